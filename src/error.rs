@@ -1,0 +1,178 @@
+//! The one error type of colorsmooth.
+//!
+//! Every bad input becomes a value of [`Error`] whose message names the
+//! problem and, for files, where it is (line or byte offset). Nothing in the
+//! core panics on user input: in wasm a panic would kill the instance.
+
+/// Everything that can go wrong in colorsmooth.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The file does not start with the `ply` magic line.
+    #[error("not a PLY file: the first line must be `ply` (found {found:?})")]
+    BadMagic {
+        /// The first bytes of the file, lossily decoded.
+        found: String,
+    },
+    /// The `format` line names an unknown format or version.
+    #[error("PLY header line {line}: unknown format {format:?} (expected ascii, binary_little_endian or binary_big_endian, version 1.0)")]
+    UnknownFormat {
+        /// Header line number (1-based).
+        line: usize,
+        /// The format as written.
+        format: String,
+    },
+    /// A property declares a scalar type PLY does not know.
+    #[error("PLY header line {line}: unknown property type {type_name:?}")]
+    UnknownPropertyType {
+        /// Header line number (1-based).
+        line: usize,
+        /// The type as written.
+        type_name: String,
+    },
+    /// Any other malformed header line (or a header without `end_header`).
+    #[error("PLY header line {line}: {message}")]
+    BadHeader {
+        /// Header line number (1-based).
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// The vertex element lacks one of x, y, z.
+    #[error("PLY vertex element has no `{axis}` property (x, y and z are required)")]
+    MissingPosition {
+        /// The missing axis name.
+        axis: &'static str,
+    },
+    /// The vertex element has no complete color triple.
+    #[error("PLY vertex element has no colors: expected red/green/blue, diffuse_red/diffuse_green/diffuse_blue or r/g/b")]
+    MissingColor,
+    /// A position or color property has a type colorsmooth cannot use.
+    #[error("PLY vertex property `{property}` has type {type_name}, expected {expected}")]
+    UnsupportedPropertyType {
+        /// Property name.
+        property: String,
+        /// Its declared type.
+        type_name: &'static str,
+        /// The types accepted for it.
+        expected: &'static str,
+    },
+    /// The vertex element holds a list property.
+    #[error("PLY vertex element has list property `{property}`: lists are only allowed in other elements")]
+    ListInVertex {
+        /// Property name.
+        property: String,
+    },
+    /// There is no `element vertex` at all.
+    #[error("PLY header declares no `vertex` element")]
+    MissingVertexElement,
+    /// An ascii body token that is not a number of the declared type.
+    #[error("PLY ascii body line {line}: {token:?} is not a valid {type_name} (element `{element}`, property `{property}`)")]
+    BadAsciiToken {
+        /// Line number in the file (1-based, header included).
+        line: usize,
+        /// The token as written.
+        token: String,
+        /// The declared type.
+        type_name: &'static str,
+        /// Element name.
+        element: String,
+        /// Property name.
+        property: String,
+    },
+    /// The body ends before every declared element has been read.
+    #[error("PLY body truncated at byte offset {offset}: element `{element}` needs more data than the file holds")]
+    Truncated {
+        /// Byte offset from the start of the file where data ran out.
+        offset: usize,
+        /// Element being read.
+        element: String,
+    },
+    /// The header declares more data than the file could possibly hold.
+    #[error("PLY body truncated at byte offset {offset}: the header declares {declared} `{element}` records (with what precedes them, at least {needed} bytes) but the body holds only {available} bytes")]
+    DeclaredTooLarge {
+        /// Byte offset where the file ends.
+        offset: usize,
+        /// Element name.
+        element: String,
+        /// Declared record count.
+        declared: u64,
+        /// Minimum bytes the declaration needs.
+        needed: u64,
+        /// Bytes present after the header.
+        available: u64,
+    },
+    /// A list whose count is negative.
+    #[error("PLY element `{element}` property `{property}` at {location}: negative list count")]
+    BadListCount {
+        /// Element name.
+        element: String,
+        /// Property name.
+        property: String,
+        /// Where (line or byte offset).
+        location: String,
+    },
+    /// Bytes remain after the last declared element.
+    #[error("PLY file has trailing data at byte offset {offset} after the last element")]
+    TrailingData {
+        /// Byte offset of the first unexpected byte.
+        offset: usize,
+    },
+    /// A float or double color that is NaN.
+    #[error("PLY vertex {vertex}: color `{property}` is NaN")]
+    NanColor {
+        /// Vertex index (0-based).
+        vertex: usize,
+        /// Property name.
+        property: String,
+    },
+    /// A parameter out of its allowed range (SPEC §1, §6).
+    #[error("invalid parameter {name} = {value}: {reason}")]
+    InvalidParameter {
+        /// Parameter name as the user knows it.
+        name: &'static str,
+        /// The value given, formatted.
+        value: String,
+        /// What values are allowed.
+        reason: &'static str,
+    },
+    /// Positions and colors (or other per-point arrays) disagree in length.
+    #[error("length mismatch: {what}")]
+    LengthMismatch {
+        /// Which arrays and their lengths.
+        what: String,
+    },
+    /// A metric needs at least two points valid in both clouds.
+    #[error("UQI needs at least 2 points valid in both clouds, found {valid}")]
+    TooFewPoints {
+        /// Number of points valid in both.
+        valid: usize,
+    },
+    /// An unknown name (filter, method, scene, noise kind, format…).
+    #[error("unknown {what} {name:?}; expected one of {expected}")]
+    UnknownName {
+        /// What kind of name.
+        what: &'static str,
+        /// The name given.
+        name: String,
+        /// The accepted names.
+        expected: String,
+    },
+    /// A file could not be read or written.
+    #[error("{path}: {message}")]
+    Io {
+        /// The path involved.
+        path: String,
+        /// The system's message.
+        message: String,
+    },
+}
+
+/// `Result` with colorsmooth's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl Error {
+    pub(crate) fn invalid(name: &'static str, value: impl std::fmt::Display, reason: &'static str) -> Self {
+        Error::InvalidParameter { name, value: value.to_string(), reason }
+    }
+}

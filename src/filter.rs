@@ -1,0 +1,129 @@
+//! The four filters of SPEC §3, applied to one point over its neighbourhood.
+//!
+//! Every kernel reads only input colors. Mean and median are exact integer
+//! arithmetic; Gaussian and bilateral weights are f64 with libm's `exp`, summed
+//! in neighbour order, so the native and wasm builds agree bit for bit.
+
+use crate::neighbors::Neighbor;
+use crate::options::{ColorRange, Filter, SmoothOptions};
+
+/// A filter with its per-run constants (the bilateral range table).
+pub struct Kernel {
+    filter: Filter,
+    range: ColorRange,
+    /// `2σc²`.
+    two_sigma_c2: f64,
+    /// `exp(−d²/(2σc²))` for a band difference d = 0..=255.
+    band_range: [f64; 256],
+}
+
+/// Scratch reused between points by one worker, so the hot loop never allocates.
+#[derive(Default)]
+pub struct Scratch {
+    band_values: Vec<u8>,
+}
+
+impl Kernel {
+    /// The kernel for these options (assumed validated).
+    pub fn new(options: &SmoothOptions) -> Self {
+        let two_sigma_c2 = 2.0 * options.sigma_c * options.sigma_c;
+        let band_range = std::array::from_fn(|d| libm::exp(-((d * d) as f64) / two_sigma_c2));
+        Kernel { filter: options.filter, range: options.range, two_sigma_c2, band_range }
+    }
+
+    /// The new color of the point with color `center`, over `neighbors`
+    /// (never empty: the point itself is in it), spatial sigma `sigma_s`.
+    pub fn apply(
+        &self,
+        center: [u8; 3],
+        neighbors: &[Neighbor],
+        colors: &[[u8; 3]],
+        sigma_s: f64,
+        scratch: &mut Scratch,
+    ) -> [u8; 3] {
+        match self.filter {
+            Filter::Mean => mean(neighbors, colors),
+            Filter::Median => median(neighbors, colors, &mut scratch.band_values),
+            Filter::Gaussian => gaussian(neighbors, colors, sigma_s),
+            Filter::Bilateral => match self.range {
+                ColorRange::Band => self.bilateral_band(center, neighbors, colors, sigma_s),
+                ColorRange::Rgb => self.bilateral_rgb(center, neighbors, colors, sigma_s),
+            },
+        }
+    }
+
+    fn bilateral_band(&self, center: [u8; 3], neighbors: &[Neighbor], colors: &[[u8; 3]], sigma_s: f64) -> [u8; 3] {
+        let two_sigma_s2 = 2.0 * sigma_s * sigma_s;
+        let mut num = [0.0f64; 3];
+        let mut den = [0.0f64; 3];
+        for n in neighbors {
+            let ws = libm::exp(-n.d2 / two_sigma_s2);
+            let c = colors[n.index as usize];
+            for b in 0..3 {
+                let w = ws * self.band_range[center[b].abs_diff(c[b]) as usize];
+                num[b] += w * c[b] as f64;
+                den[b] += w;
+            }
+        }
+        std::array::from_fn(|b| round_to_level(num[b] / den[b]))
+    }
+
+    fn bilateral_rgb(&self, center: [u8; 3], neighbors: &[Neighbor], colors: &[[u8; 3]], sigma_s: f64) -> [u8; 3] {
+        let two_sigma_s2 = 2.0 * sigma_s * sigma_s;
+        let mut num = [0.0f64; 3];
+        let mut den = 0.0f64;
+        for n in neighbors {
+            let c = colors[n.index as usize];
+            let dc2: u32 = (0..3).map(|b| (center[b].abs_diff(c[b]) as u32).pow(2)).sum();
+            let w = libm::exp(-n.d2 / two_sigma_s2) * libm::exp(-(dc2 as f64) / self.two_sigma_c2);
+            for b in 0..3 {
+                num[b] += w * c[b] as f64;
+            }
+            den += w;
+        }
+        std::array::from_fn(|b| round_to_level(num[b] / den))
+    }
+}
+
+/// Round half away from zero, clamp to 0..=255 (SPEC §3).
+#[inline]
+pub fn round_to_level(v: f64) -> u8 {
+    v.round().clamp(0.0, 255.0) as u8
+}
+
+fn mean(neighbors: &[Neighbor], colors: &[[u8; 3]]) -> [u8; 3] {
+    let mut sum = [0u64; 3];
+    for n in neighbors {
+        let c = colors[n.index as usize];
+        for b in 0..3 {
+            sum[b] += c[b] as u64;
+        }
+    }
+    let count = neighbors.len() as u64;
+    // floor(sum/n + 1/2) exactly: the values are non-negative, so half goes up.
+    std::array::from_fn(|b| ((2 * sum[b] + count) / (2 * count)).min(255) as u8)
+}
+
+fn gaussian(neighbors: &[Neighbor], colors: &[[u8; 3]], sigma_s: f64) -> [u8; 3] {
+    let two_sigma_s2 = 2.0 * sigma_s * sigma_s;
+    let mut num = [0.0f64; 3];
+    let mut den = 0.0f64;
+    for n in neighbors {
+        let w = libm::exp(-n.d2 / two_sigma_s2);
+        let c = colors[n.index as usize];
+        for b in 0..3 {
+            num[b] += w * c[b] as f64;
+        }
+        den += w;
+    }
+    std::array::from_fn(|b| round_to_level(num[b] / den))
+}
+
+fn median(neighbors: &[Neighbor], colors: &[[u8; 3]], values: &mut Vec<u8>) -> [u8; 3] {
+    let k = (neighbors.len() - 1) / 2;
+    std::array::from_fn(|b| {
+        values.clear();
+        values.extend(neighbors.iter().map(|n| colors[n.index as usize][b]));
+        *values.select_nth_unstable(k).1
+    })
+}

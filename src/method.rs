@@ -1,0 +1,314 @@
+//! The four methods of SPEC §5: original, discrimination, variation, batch.
+//!
+//! A [`Smoother`] builds the neighbourhood index once (and, for batch, walks
+//! the visiting order once) and can then smooth any index range of the cloud;
+//! the slices of several ranges are exactly the single-run result, which is
+//! what lets workers split a cloud.
+
+use std::ops::Range;
+
+use crate::cloud::{PointCloud, check_same_length, is_valid_position};
+use crate::entropy::{Histogram, is_below};
+use crate::error::{Error, Result};
+use crate::filter::{Kernel, Scratch as FilterScratch};
+use crate::neighbors::{IndexKind, Neighbor, NeighborIndex, squared_bound};
+use crate::options::{Method, SmoothOptions};
+use crate::parallel::map_blocks;
+use crate::rng::visiting_order;
+
+/// SPEC §5.2: radii r_k = R·(20 − k)/20, k = 0..=19.
+const STEPS: usize = 20;
+
+/// The result of one point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointOutcome {
+    /// Its new color (the input color when not smoothed).
+    pub color: [u8; 3],
+    /// Whether the filter was applied.
+    pub smoothed: bool,
+    /// The radius it was smoothed with (0 when not smoothed).
+    pub radius: f64,
+    /// The entropy the method computed for it (NaN for original and invalid points).
+    pub entropy: f64,
+    /// Neighbourhood members examined for it (queries and subsets).
+    neighbors: u32,
+}
+
+/// Counts and timings of a run.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SmoothStats {
+    /// Points in the range processed.
+    pub points: usize,
+    /// Valid points among them.
+    pub valid: usize,
+    /// Points smoothed.
+    pub smoothed: usize,
+    /// Batch only: seed points of the visiting walk (whole cloud).
+    pub seeds: Option<usize>,
+    /// Sum of the neighbourhood sizes queried.
+    pub neighbors_visited: u64,
+    /// Building the index (and the batch walk), milliseconds.
+    pub index_ms: f64,
+    /// Filtering the range, milliseconds.
+    pub filter_ms: f64,
+}
+
+/// New colors plus, per point, what the method did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SmoothOutput {
+    /// New colors of the points of the range.
+    pub colors: Vec<[u8; 3]>,
+    /// Smoothed or not.
+    pub smoothed: Vec<bool>,
+    /// Radius used (0 when not smoothed).
+    pub radius: Vec<f64>,
+    /// Entropy where computed, NaN elsewhere.
+    pub entropy: Vec<f64>,
+    /// Counts and timings.
+    pub stats: SmoothStats,
+}
+
+/// Per point of the batch walk: the radius of its patch and its seed's entropy.
+struct BatchPlan {
+    radius: Vec<f64>,
+    entropy: Vec<f64>,
+    seeds: usize,
+}
+
+/// A cloud prepared for smoothing with one set of options.
+pub struct Smoother {
+    index: NeighborIndex,
+    colors: Vec<[u8; 3]>,
+    options: SmoothOptions,
+    kernel: Kernel,
+    radii: [f64; STEPS],
+    bounds: [f64; STEPS],
+    batch: Option<BatchPlan>,
+    index_ms: f64,
+}
+
+/// Buffers one worker reuses from point to point.
+#[derive(Default)]
+struct Scratch {
+    neighbors: Vec<Neighbor>,
+    subset: Vec<Neighbor>,
+    shells: Vec<u8>,
+    by_shell: Vec<u32>,
+    histogram: Histogram,
+    filter: FilterScratch,
+}
+
+/// Smooths a whole cloud: the one-call form of [`Smoother`].
+pub fn smooth(cloud: &PointCloud, options: &SmoothOptions) -> Result<SmoothOutput> {
+    let smoother = Smoother::new(&cloud.positions, &cloud.colors, options.clone())?;
+    Ok(smoother.run(0..cloud.len(), &|_| {}))
+}
+
+impl Smoother {
+    /// Validates the options, builds the index with the default structure.
+    pub fn new(positions: &[[f32; 3]], colors: &[[u8; 3]], options: SmoothOptions) -> Result<Self> {
+        Self::with_index(positions, colors, options, IndexKind::default())
+    }
+
+    /// As [`Smoother::new`], with a chosen index structure.
+    pub fn with_index(
+        positions: &[[f32; 3]],
+        colors: &[[u8; 3]],
+        options: SmoothOptions,
+        kind: IndexKind,
+    ) -> Result<Self> {
+        options.validate()?;
+        check_same_length(positions.len(), colors.len())?;
+        if positions.len() > u32::MAX as usize {
+            return Err(Error::LengthMismatch { what: format!("{} points exceed the limit of 2^32 − 1", positions.len()) });
+        }
+        let started = web_time::Instant::now();
+        let r = options.radius;
+        let radii: [f64; STEPS] = std::array::from_fn(|k| r * (STEPS - k) as f64 / STEPS as f64);
+        let mut smoother = Smoother {
+            index: NeighborIndex::build(positions, kind, r),
+            colors: colors.to_vec(),
+            kernel: Kernel::new(&options),
+            bounds: radii.map(squared_bound),
+            radii,
+            options,
+            batch: None,
+            index_ms: 0.0,
+        };
+        if smoother.options.method == Method::Batch {
+            smoother.batch = Some(smoother.walk_batch());
+        }
+        smoother.index_ms = started.elapsed().as_secs_f64() * 1e3;
+        Ok(smoother)
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.colors.len()
+    }
+
+    /// True for an empty cloud.
+    pub fn is_empty(&self) -> bool {
+        self.colors.is_empty()
+    }
+
+    /// The options in force.
+    pub fn options(&self) -> &SmoothOptions {
+        &self.options
+    }
+
+    /// Smooths the points of `range`; `progress` is told how many more points are done.
+    pub fn run(&self, range: Range<usize>, progress: &(dyn Fn(usize) + Sync)) -> SmoothOutput {
+        let started = web_time::Instant::now();
+        let range = range.start.min(self.len())..range.end.min(self.len());
+        let outcomes = map_blocks(range.clone(), Scratch::default, |scratch, block| {
+            let done: Vec<PointOutcome> = block.clone().map(|i| self.point(i, scratch)).collect();
+            progress(block.len());
+            done
+        });
+        let mut stats = SmoothStats {
+            points: range.len(),
+            valid: (range.clone()).filter(|&i| is_valid_position(&self.index.positions()[i])).count(),
+            seeds: self.batch.as_ref().map(|b| b.seeds),
+            index_ms: self.index_ms,
+            ..SmoothStats::default()
+        };
+        let mut out = SmoothOutput {
+            colors: Vec::with_capacity(outcomes.len()),
+            smoothed: Vec::with_capacity(outcomes.len()),
+            radius: Vec::with_capacity(outcomes.len()),
+            entropy: Vec::with_capacity(outcomes.len()),
+            stats: SmoothStats::default(),
+        };
+        for o in outcomes {
+            stats.smoothed += o.smoothed as usize;
+            stats.neighbors_visited += o.neighbors as u64;
+            out.colors.push(o.color);
+            out.smoothed.push(o.smoothed);
+            out.radius.push(o.radius);
+            out.entropy.push(o.entropy);
+        }
+        stats.filter_ms = started.elapsed().as_secs_f64() * 1e3;
+        out.stats = stats;
+        out
+    }
+
+    fn sigma_s(&self, radius: f64) -> f64 {
+        self.options.sigma_s.unwrap_or(radius)
+    }
+
+    fn point(&self, i: usize, s: &mut Scratch) -> PointOutcome {
+        let input = self.colors[i];
+        let mut outcome = PointOutcome { color: input, smoothed: false, radius: 0.0, entropy: f64::NAN, neighbors: 0 };
+        if !is_valid_position(&self.index.positions()[i]) {
+            return outcome;
+        }
+        let r = self.options.radius;
+        let (radius, neighbors): (f64, &[Neighbor]) = match self.options.method {
+            Method::Original => {
+                self.index.within(i, r, &mut s.neighbors);
+                (r, &s.neighbors)
+            }
+            Method::Discrimination => {
+                self.index.within(i, r, &mut s.neighbors);
+                s.histogram.clear();
+                for n in &s.neighbors {
+                    s.histogram.add(self.colors[n.index as usize]);
+                }
+                outcome.entropy = s.histogram.entropy();
+                outcome.neighbors = s.neighbors.len() as u32;
+                if !is_below(outcome.entropy, self.options.threshold) {
+                    return outcome;
+                }
+                (r, &s.neighbors)
+            }
+            Method::Variation => {
+                self.index.within(i, r, &mut s.neighbors);
+                let (k, h) = self.optimal_step(s);
+                outcome.entropy = h;
+                outcome.neighbors = s.neighbors.len() as u32;
+                s.subset.clear();
+                s.subset.extend(s.neighbors.iter().zip(&s.shells).filter(|&(_, &sh)| sh as usize >= k).map(|(n, _)| *n));
+                (self.radii[k], &s.subset)
+            }
+            Method::Batch => {
+                let plan = self.batch.as_ref().expect("batch smoothers always carry their plan");
+                outcome.entropy = plan.entropy[i];
+                self.index.within(i, plan.radius[i], &mut s.neighbors);
+                (plan.radius[i], &s.neighbors)
+            }
+        };
+        outcome.neighbors += neighbors.len() as u32;
+        outcome.color = self.kernel.apply(input, neighbors, &self.colors, self.sigma_s(radius), &mut s.filter);
+        outcome.smoothed = true;
+        outcome.radius = radius;
+        outcome
+    }
+
+    /// SPEC §5.2 over `s.neighbors` = S(i, R): the first step k whose
+    /// S(i, r_k) has entropy below t (else 19), and that entropy. Leaves in
+    /// `s.shells` each neighbour's last step k with it inside S(i, r_k).
+    fn optimal_step(&self, s: &mut Scratch) -> (usize, f64) {
+        let mut bucket_len = [0u32; STEPS + 1];
+        s.shells.clear();
+        s.histogram.clear();
+        for n in &s.neighbors {
+            // bounds decrease with k; the neighbour is inside for k < count.
+            let shell = self.bounds.partition_point(|&b| n.d2 <= b) - 1;
+            s.shells.push(shell as u8);
+            bucket_len[shell + 1] += 1;
+            s.histogram.add(self.colors[n.index as usize]);
+        }
+        for k in 1..=STEPS {
+            bucket_len[k] += bucket_len[k - 1];
+        }
+        let starts = bucket_len;
+        s.by_shell.clear();
+        s.by_shell.resize(s.neighbors.len(), 0);
+        for (j, &shell) in s.shells.iter().enumerate() {
+            s.by_shell[bucket_len[shell as usize] as usize] = j as u32;
+            bucket_len[shell as usize] += 1;
+        }
+        for k in 0..STEPS - 1 {
+            let h = s.histogram.entropy();
+            if is_below(h, self.options.threshold) {
+                return (k, h);
+            }
+            for &j in &s.by_shell[starts[k] as usize..starts[k + 1] as usize] {
+                s.histogram.remove(self.colors[s.neighbors[j as usize].index as usize]);
+            }
+        }
+        (STEPS - 1, s.histogram.entropy())
+    }
+
+    /// SPEC §5.3 steps 1–4: which radius each point's patch shares.
+    fn walk_batch(&self) -> BatchPlan {
+        let n = self.len();
+        let positions = self.index.positions();
+        let mut plan = BatchPlan { radius: vec![0.0; n], entropy: vec![f64::NAN; n], seeds: 0 };
+        let mut visited = vec![false; n];
+        let mut s = Scratch::default();
+        let big_r = self.options.radius;
+        for seed in visiting_order(n, self.options.seed) {
+            let seed = seed as usize;
+            if visited[seed] || !is_valid_position(&positions[seed]) {
+                continue;
+            }
+            plan.seeds += 1;
+            self.index.within(seed, big_r, &mut s.neighbors);
+            let (k, h) = self.optimal_step(&mut s);
+            let r_star = self.radii[k];
+            let r_proc = if r_star < big_r / 2.0 { big_r - r_star } else { big_r / 2.0 };
+            let patch_bound = squared_bound(r_proc);
+            for nb in s.neighbors.iter().filter(|nb| nb.d2 <= patch_bound) {
+                let q = nb.index as usize;
+                if !visited[q] {
+                    visited[q] = true;
+                    plan.radius[q] = r_star;
+                    plan.entropy[q] = h;
+                }
+            }
+        }
+        plan
+    }
+}

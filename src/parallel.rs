@@ -1,0 +1,34 @@
+//! Work split into fixed blocks of points: on rayon's pool natively, in order
+//! on wasm. Blocks are fixed by the point count alone, so the result never
+//! depends on the number of threads.
+
+use std::ops::Range;
+
+/// Points per block: large enough to amortise scheduling, small enough for
+/// smooth progress reports.
+pub const BLOCK: usize = 2048;
+
+/// Maps `f` over consecutive blocks of `range` and concatenates the results
+/// in block order; `init` makes one scratch per worker.
+pub fn map_blocks<T, S, I, F>(range: Range<usize>, init: I, f: F) -> Vec<T>
+where
+    T: Send,
+    I: Fn() -> S + Sync + Send,
+    F: Fn(&mut S, Range<usize>) -> Vec<T> + Sync + Send,
+{
+    let start = range.start;
+    let end = range.end.max(start);
+    let blocks = (end - start).div_ceil(BLOCK);
+    let block_range = move |b: usize| start + b * BLOCK..(start + (b + 1) * BLOCK).min(end);
+    #[cfg(not(target_arch = "wasm32"))]
+    let parts: Vec<Vec<T>> = {
+        use rayon::prelude::*;
+        (0..blocks).into_par_iter().map_init(&init, |s, b| f(s, block_range(b))).collect()
+    };
+    #[cfg(target_arch = "wasm32")]
+    let parts: Vec<Vec<T>> = {
+        let mut s = init();
+        (0..blocks).map(|b| f(&mut s, block_range(b))).collect()
+    };
+    parts.into_iter().flatten().collect()
+}

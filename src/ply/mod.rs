@@ -1,0 +1,291 @@
+//! Our own PLY codec (SPEC §9): ascii and binary of either endianness,
+//! float or double positions, colors under three name families and four
+//! types, and everything else — normals, alpha, faces, comments, obj_info —
+//! kept and written back unchanged.
+//!
+//! Every element is held as little-endian records whatever the file's
+//! format, so writing the same format back is a copy, changing colors is a
+//! patch of a few bytes per point, and converting formats is one walk.
+
+mod body;
+mod header;
+mod types;
+
+use std::path::Path;
+
+pub use types::{Element, Format, Property, PropertyType, ScalarType};
+
+use crate::cloud::PointCloud;
+use crate::error::{Error, Result};
+use header::{HeaderLine, parse_header};
+use types::array;
+
+/// Where one vertex property lives in a record, and its type.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Field {
+    name: &'static str,
+    offset: usize,
+    ty: ScalarType,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct VertexLayout {
+    element: usize,
+    stride: usize,
+    position: [Field; 3],
+    color: [Field; 3],
+}
+
+/// A parsed PLY file: the cloud colorsmooth works on, plus everything else
+/// the file held, to be written back.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlyFile {
+    format: Format,
+    lines: Vec<HeaderLine>,
+    elements: Vec<Element>,
+    layout: VertexLayout,
+    cloud: PointCloud,
+}
+
+const COLOR_FAMILIES: [[&str; 3]; 3] =
+    [["red", "green", "blue"], ["diffuse_red", "diffuse_green", "diffuse_blue"], ["r", "g", "b"]];
+
+impl PlyFile {
+    /// Parses a whole PLY file held in memory.
+    pub fn parse(bytes: &[u8]) -> Result<Self> {
+        let mut header = parse_header(bytes)?;
+        let layout = vertex_layout(&header.elements)?;
+        body::read_body(&mut header.elements, header.format, bytes, header.body_start, header.line_count)?;
+        let mut ply = PlyFile {
+            format: header.format,
+            lines: header.lines,
+            elements: header.elements,
+            layout,
+            cloud: PointCloud { positions: Vec::new(), colors: Vec::new(), grid: None },
+        };
+        ply.cloud = ply.decode_cloud()?;
+        Ok(ply)
+    }
+
+    /// Reads and parses a file.
+    pub fn read(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let bytes = std::fs::read(path).map_err(|e| Error::Io { path: path.display().to_string(), message: e.to_string() })?;
+        Self::parse(&bytes)
+    }
+
+    /// A new binary little-endian file holding `cloud` (float x y z, uchar
+    /// red green blue; `obj_info num_cols/num_rows` when organized).
+    pub fn from_cloud(cloud: &PointCloud, comment: &str) -> Self {
+        let mut lines = vec![HeaderLine::Format];
+        for line in comment.lines() {
+            lines.push(HeaderLine::Text(format!("comment {line}")));
+        }
+        if let Some(g) = cloud.grid {
+            lines.push(HeaderLine::Text(format!("obj_info num_cols {}", g.width)));
+            lines.push(HeaderLine::Text(format!("obj_info num_rows {}", g.height)));
+        }
+        lines.push(HeaderLine::Element(0));
+        let scalar = |ty: ScalarType, name: &str| Property {
+            name: name.to_string(),
+            ty: PropertyType::Scalar(ty),
+            declaration: format!("property {} {name}", ty.name()),
+        };
+        let mut data = Vec::with_capacity(cloud.len() * 15);
+        for (p, c) in cloud.positions.iter().zip(&cloud.colors) {
+            for v in p {
+                data.extend_from_slice(&v.to_le_bytes());
+            }
+            data.extend_from_slice(c);
+        }
+        let elements = vec![Element {
+            name: "vertex".into(),
+            count: cloud.len(),
+            properties: vec![
+                scalar(ScalarType::Float, "x"),
+                scalar(ScalarType::Float, "y"),
+                scalar(ScalarType::Float, "z"),
+                scalar(ScalarType::UChar, "red"),
+                scalar(ScalarType::UChar, "green"),
+                scalar(ScalarType::UChar, "blue"),
+            ],
+            declaration: format!("element vertex {}", cloud.len()),
+            data,
+        }];
+        let field = |name, offset, ty| Field { name, offset, ty };
+        let f = ScalarType::Float;
+        let u = ScalarType::UChar;
+        PlyFile {
+            format: Format::BinaryLittleEndian,
+            lines,
+            elements,
+            layout: VertexLayout {
+                element: 0,
+                stride: 15,
+                position: [field("x", 0, f), field("y", 4, f), field("z", 8, f)],
+                color: [field("red", 12, u), field("green", 13, u), field("blue", 14, u)],
+            },
+            cloud: cloud.clone(),
+        }
+    }
+
+    /// The cloud: f32 positions, 8-bit colors, organized size if the file has one.
+    pub fn cloud(&self) -> &PointCloud {
+        &self.cloud
+    }
+
+    /// The body format the file was read in.
+    pub fn format(&self) -> Format {
+        self.format
+    }
+
+    /// Every element, the vertex element included.
+    pub fn elements(&self) -> &[Element] {
+        &self.elements
+    }
+
+    /// Replaces the colors of the points where `rewrite` is true, each in
+    /// its own property type (SPEC §9); the other points keep their bytes.
+    pub fn set_colors(&mut self, colors: &[[u8; 3]], rewrite: &[bool]) -> Result<()> {
+        let n = self.cloud.len();
+        if colors.len() != n || rewrite.len() != n {
+            return Err(Error::LengthMismatch {
+                what: format!("{} colors and {} flags for a file of {n} points", colors.len(), rewrite.len()),
+            });
+        }
+        let layout = self.layout.clone();
+        let data = &mut self.elements[layout.element].data;
+        for (i, (c, _)) in colors.iter().zip(rewrite).enumerate().filter(|(_, (_, r))| **r) {
+            let record = &mut data[i * layout.stride..(i + 1) * layout.stride];
+            for (field, &v) in layout.color.iter().zip(c) {
+                let at = &mut record[field.offset..field.offset + field.ty.size()];
+                match field.ty {
+                    ScalarType::UChar => at[0] = v,
+                    ScalarType::UShort => at.copy_from_slice(&(v as u16 * 257).to_le_bytes()),
+                    ScalarType::Float => at.copy_from_slice(&(v as f32 / 255.0).to_le_bytes()),
+                    _ => at.copy_from_slice(&(v as f64 / 255.0).to_le_bytes()),
+                }
+            }
+            self.cloud.colors[i] = *c;
+        }
+        Ok(())
+    }
+
+    /// The file in `format` (header lines and every element kept).
+    pub fn to_bytes(&self, format: Format) -> Vec<u8> {
+        let body: usize = self.elements.iter().map(|e| e.data.len()).sum();
+        let mut out = Vec::with_capacity(256 + if format == Format::Ascii { body * 3 } else { body });
+        out.extend_from_slice(b"ply\n");
+        for line in &self.lines {
+            match line {
+                HeaderLine::Format => out.extend_from_slice(format!("format {format} 1.0\n").as_bytes()),
+                HeaderLine::Text(text) => {
+                    out.extend_from_slice(text.as_bytes());
+                    out.push(b'\n');
+                }
+                HeaderLine::Element(e) => {
+                    let el = &self.elements[*e];
+                    out.extend_from_slice(el.declaration.as_bytes());
+                    out.push(b'\n');
+                    for p in &el.properties {
+                        out.extend_from_slice(p.declaration.as_bytes());
+                        out.push(b'\n');
+                    }
+                }
+            }
+        }
+        out.extend_from_slice(b"end_header\n");
+        body::write_body(&self.elements, format, &mut out);
+        out
+    }
+
+    fn decode_cloud(&self) -> Result<PointCloud> {
+        let l = &self.layout;
+        let el = &self.elements[l.element];
+        let mut positions = Vec::with_capacity(el.count);
+        let mut colors = Vec::with_capacity(el.count);
+        for (i, record) in el.data.chunks_exact(l.stride).enumerate() {
+            positions.push(l.position.map(|f| match f.ty {
+                ScalarType::Float => f32::from_le_bytes(array(&record[f.offset..])),
+                _ => f64::from_le_bytes(array(&record[f.offset..])) as f32,
+            }));
+            let mut c = [0u8; 3];
+            for (b, f) in l.color.iter().enumerate() {
+                let raw = &record[f.offset..];
+                c[b] = match f.ty {
+                    ScalarType::UChar => raw[0],
+                    ScalarType::UShort => (u16::from_le_bytes(array(raw)) as f64 * 255.0 / 65535.0).round() as u8,
+                    _ => {
+                        let v = f.ty.read_f64(raw);
+                        if v.is_nan() {
+                            return Err(Error::NanColor { vertex: i, property: f.name.to_string() });
+                        }
+                        (v.clamp(0.0, 1.0) * 255.0).round() as u8
+                    }
+                };
+            }
+            colors.push(c);
+        }
+        let cloud = PointCloud::new(positions, colors)?;
+        let info = |key: &str| {
+            self.lines.iter().find_map(|line| match line {
+                HeaderLine::Text(t) => {
+                    let mut w = t.split_ascii_whitespace();
+                    (w.next() == Some("obj_info") && w.next() == Some(key)).then(|| w.next()?.parse::<usize>().ok()).flatten()
+                }
+                _ => None,
+            })
+        };
+        Ok(match (info("num_cols"), info("num_rows")) {
+            (Some(w), Some(h)) if w.checked_mul(h) == Some(cloud.len()) => cloud.with_grid(w, h)?,
+            _ => cloud,
+        })
+    }
+}
+
+/// Byte offset of a scalar property in a fixed-size record.
+fn property_offset(el: &Element, name: &str) -> Option<usize> {
+    let mut offset = 0;
+    for p in &el.properties {
+        if p.name == name {
+            return Some(offset);
+        }
+        match p.ty {
+            PropertyType::Scalar(t) => offset += t.size(),
+            PropertyType::List { .. } => return None,
+        }
+    }
+    None
+}
+
+fn vertex_layout(elements: &[Element]) -> Result<VertexLayout> {
+    let element = elements.iter().position(|e| e.name == "vertex").ok_or(Error::MissingVertexElement)?;
+    let el = &elements[element];
+    if let Some(p) = el.properties.iter().find(|p| matches!(p.ty, PropertyType::List { .. })) {
+        return Err(Error::ListInVertex { property: p.name.clone() });
+    }
+    let stride = el.fixed_stride().unwrap_or(0);
+    let field = |name: &'static str, allowed: &[ScalarType], expected: &'static str| -> Result<Option<Field>> {
+        let Some(p) = el.properties.iter().find(|p| p.name == name) else { return Ok(None) };
+        let PropertyType::Scalar(ty) = p.ty else { return Err(Error::ListInVertex { property: p.name.clone() }) };
+        if !allowed.contains(&ty) {
+            return Err(Error::UnsupportedPropertyType { property: name.to_string(), type_name: ty.name(), expected });
+        }
+        Ok(property_offset(el, name).map(|offset| Field { name, offset, ty }))
+    };
+    use ScalarType::*;
+    let mut position = [Field { name: "x", offset: 0, ty: Float }; 3];
+    for (k, axis) in ["x", "y", "z"].into_iter().enumerate() {
+        position[k] = field(axis, &[Float, Double], "float or double")?.ok_or(Error::MissingPosition { axis })?;
+    }
+    for family in COLOR_FAMILIES {
+        let found: Vec<Option<Field>> = family
+            .iter()
+            .map(|name| field(name, &[UChar, UShort, Float, Double], "uchar, ushort, float or double"))
+            .collect::<Result<_>>()?;
+        if let [Some(r), Some(g), Some(b)] = found[..] {
+            return Ok(VertexLayout { element, stride, position, color: [r, g, b] });
+        }
+    }
+    Err(Error::MissingColor)
+}
