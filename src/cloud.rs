@@ -35,14 +35,21 @@ impl PointCloud {
     /// A cloud from positions and colors of the same length.
     pub fn new(positions: Vec<[f32; 3]>, colors: Vec<[u8; 3]>) -> Result<Self> {
         check_same_length(positions.len(), colors.len())?;
-        Ok(PointCloud { positions, colors, grid: None })
+        Ok(PointCloud {
+            positions,
+            colors,
+            grid: None,
+        })
     }
 
     /// Marks the cloud as organized; `width · height` must equal the point count.
     pub fn with_grid(mut self, width: usize, height: usize) -> Result<Self> {
         if width.checked_mul(height) != Some(self.len()) {
             return Err(Error::LengthMismatch {
-                what: format!("organized size {width}×{height} does not match {} points", self.len()),
+                what: format!(
+                    "organized size {width}×{height} does not match {} points",
+                    self.len()
+                ),
             });
         }
         self.grid = Some(GridSize { width, height });
@@ -61,7 +68,10 @@ impl PointCloud {
 
     /// Number of points with finite coordinates.
     pub fn valid_count(&self) -> usize {
-        self.positions.iter().filter(|p| is_valid_position(p)).count()
+        self.positions
+            .iter()
+            .filter(|p| is_valid_position(p))
+            .count()
     }
 }
 

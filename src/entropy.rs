@@ -22,7 +22,10 @@ pub struct Histogram {
 
 impl Default for Histogram {
     fn default() -> Self {
-        Histogram { counts: [[0; 256]; 3], n: 0 }
+        Histogram {
+            counts: [[0; 256]; 3],
+            n: 0,
+        }
     }
 }
 
@@ -36,8 +39,8 @@ impl Histogram {
     /// Counts one color.
     #[inline]
     pub fn add(&mut self, c: [u8; 3]) {
-        for b in 0..3 {
-            self.counts[b][c[b] as usize] += 1;
+        for (counts, &v) in self.counts.iter_mut().zip(&c) {
+            counts[v as usize] += 1;
         }
         self.n += 1;
     }
@@ -45,8 +48,8 @@ impl Histogram {
     /// Uncounts one color that was added before.
     #[inline]
     pub fn remove(&mut self, c: [u8; 3]) {
-        for b in 0..3 {
-            self.counts[b][c[b] as usize] -= 1;
+        for (counts, &v) in self.counts.iter_mut().zip(&c) {
+            counts[v as usize] -= 1;
         }
         self.n -= 1;
     }
@@ -70,7 +73,11 @@ impl Histogram {
 }
 
 /// The entropy of the colors of a neighbourhood.
-pub fn neighborhood_entropy(neighbors: &[Neighbor], colors: &[[u8; 3]], histogram: &mut Histogram) -> f64 {
+pub fn neighborhood_entropy(
+    neighbors: &[Neighbor],
+    colors: &[[u8; 3]],
+    histogram: &mut Histogram,
+) -> f64 {
     histogram.clear();
     for n in neighbors {
         histogram.add(colors[n.index as usize]);

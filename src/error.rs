@@ -15,7 +15,9 @@ pub enum Error {
         found: String,
     },
     /// The `format` line names an unknown format or version.
-    #[error("PLY header line {line}: unknown format {format:?} (expected ascii, binary_little_endian or binary_big_endian, version 1.0)")]
+    #[error(
+        "PLY header line {line}: unknown format {format:?} (expected ascii, binary_little_endian or binary_big_endian, version 1.0)"
+    )]
     UnknownFormat {
         /// Header line number (1-based).
         line: usize,
@@ -45,7 +47,9 @@ pub enum Error {
         axis: &'static str,
     },
     /// The vertex element has no complete color triple.
-    #[error("PLY vertex element has no colors: expected red/green/blue, diffuse_red/diffuse_green/diffuse_blue or r/g/b")]
+    #[error(
+        "PLY vertex element has no colors: expected red/green/blue, diffuse_red/diffuse_green/diffuse_blue or r/g/b"
+    )]
     MissingColor,
     /// A position or color property has a type colorsmooth cannot use.
     #[error("PLY vertex property `{property}` has type {type_name}, expected {expected}")]
@@ -58,7 +62,9 @@ pub enum Error {
         expected: &'static str,
     },
     /// The vertex element holds a list property.
-    #[error("PLY vertex element has list property `{property}`: lists are only allowed in other elements")]
+    #[error(
+        "PLY vertex element has list property `{property}`: lists are only allowed in other elements"
+    )]
     ListInVertex {
         /// Property name.
         property: String,
@@ -67,7 +73,9 @@ pub enum Error {
     #[error("PLY header declares no `vertex` element")]
     MissingVertexElement,
     /// An ascii body token that is not a number of the declared type.
-    #[error("PLY ascii body line {line}: {token:?} is not a valid {type_name} (element `{element}`, property `{property}`)")]
+    #[error(
+        "PLY ascii body line {line}: {token:?} is not a valid {type_name} (element `{element}`, property `{property}`)"
+    )]
     BadAsciiToken {
         /// Line number in the file (1-based, header included).
         line: usize,
@@ -81,7 +89,9 @@ pub enum Error {
         property: String,
     },
     /// The body ends before every declared element has been read.
-    #[error("PLY body truncated at byte offset {offset}: element `{element}` needs more data than the file holds")]
+    #[error(
+        "PLY body truncated at byte offset {offset}: element `{element}` needs more data than the file holds"
+    )]
     Truncated {
         /// Byte offset from the start of the file where data ran out.
         offset: usize,
@@ -89,7 +99,9 @@ pub enum Error {
         element: String,
     },
     /// The header declares more data than the file could possibly hold.
-    #[error("PLY body truncated at byte offset {offset}: the header declares {declared} `{element}` records (with what precedes them, at least {needed} bytes) but the body holds only {available} bytes")]
+    #[error(
+        "PLY body truncated at byte offset {offset}: the header declares {declared} `{element}` records (with what precedes them, at least {needed} bytes) but the body holds only {available} bytes"
+    )]
     DeclaredTooLarge {
         /// Byte offset where the file ends.
         offset: usize,
@@ -172,7 +184,15 @@ pub enum Error {
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
-    pub(crate) fn invalid(name: &'static str, value: impl std::fmt::Display, reason: &'static str) -> Self {
-        Error::InvalidParameter { name, value: value.to_string(), reason }
+    pub(crate) fn invalid(
+        name: &'static str,
+        value: impl std::fmt::Display,
+        reason: &'static str,
+    ) -> Self {
+        Error::InvalidParameter {
+            name,
+            value: value.to_string(),
+            reason,
+        }
     }
 }

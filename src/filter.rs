@@ -28,7 +28,12 @@ impl Kernel {
     pub fn new(options: &SmoothOptions) -> Self {
         let two_sigma_c2 = 2.0 * options.sigma_c * options.sigma_c;
         let band_range = std::array::from_fn(|d| libm::exp(-((d * d) as f64) / two_sigma_c2));
-        Kernel { filter: options.filter, range: options.range, two_sigma_c2, band_range }
+        Kernel {
+            filter: options.filter,
+            range: options.range,
+            two_sigma_c2,
+            band_range,
+        }
     }
 
     /// The new color of the point with color `center`, over `neighbors`
@@ -52,7 +57,13 @@ impl Kernel {
         }
     }
 
-    fn bilateral_band(&self, center: [u8; 3], neighbors: &[Neighbor], colors: &[[u8; 3]], sigma_s: f64) -> [u8; 3] {
+    fn bilateral_band(
+        &self,
+        center: [u8; 3],
+        neighbors: &[Neighbor],
+        colors: &[[u8; 3]],
+        sigma_s: f64,
+    ) -> [u8; 3] {
         let two_sigma_s2 = 2.0 * sigma_s * sigma_s;
         let mut num = [0.0f64; 3];
         let mut den = [0.0f64; 3];
@@ -68,13 +79,21 @@ impl Kernel {
         std::array::from_fn(|b| round_to_level(num[b] / den[b]))
     }
 
-    fn bilateral_rgb(&self, center: [u8; 3], neighbors: &[Neighbor], colors: &[[u8; 3]], sigma_s: f64) -> [u8; 3] {
+    fn bilateral_rgb(
+        &self,
+        center: [u8; 3],
+        neighbors: &[Neighbor],
+        colors: &[[u8; 3]],
+        sigma_s: f64,
+    ) -> [u8; 3] {
         let two_sigma_s2 = 2.0 * sigma_s * sigma_s;
         let mut num = [0.0f64; 3];
         let mut den = 0.0f64;
         for n in neighbors {
             let c = colors[n.index as usize];
-            let dc2: u32 = (0..3).map(|b| (center[b].abs_diff(c[b]) as u32).pow(2)).sum();
+            let dc2: u32 = (0..3)
+                .map(|b| (center[b].abs_diff(c[b]) as u32).pow(2))
+                .sum();
             let w = libm::exp(-n.d2 / two_sigma_s2) * libm::exp(-(dc2 as f64) / self.two_sigma_c2);
             for b in 0..3 {
                 num[b] += w * c[b] as f64;

@@ -9,10 +9,10 @@
 //!
 //! ```
 //! use colorsmooth::{Filter, Method, SmoothOptions, make_scene, smooth, quality};
-//! let clean = make_scene("kinect", 64, 48, false, 0)?;
+//! let clean = make_scene("office", 160, 120, false, 0)?;
 //! let mut noisy = clean.clone();
 //! noisy.colors = colorsmooth::add_noise(&clean, colorsmooth::Noise::Gaussian { sigma: 10.0 }, 1)?;
-//! let options = SmoothOptions::new(Filter::Gaussian, Method::Original).with_radius(0.1);
+//! let options = SmoothOptions::new(Filter::Gaussian, Method::Original).with_radius(0.03);
 //! let out = smooth(&noisy, &options)?;
 //! let mut result = noisy.clone();
 //! result.colors = out.colors;
@@ -40,10 +40,14 @@ pub use cloud::{GridSize, PointCloud, is_valid_position};
 pub use entropy::{Histogram, is_below, neighborhood_entropy};
 pub use error::{Error, Result};
 pub use filter::round_to_level;
-pub use method::{PointOutcome, SmoothOutput, SmoothStats, Smoother, smooth};
+pub use method::{PointOutcome, SmoothOutput, SmoothStats, Smoother, entropy_map, smooth};
 pub use metric::{Quality, quality, quality_of_colors};
-pub use neighbors::{IndexKind, Neighbor, NeighborIndex, brute_force_within, squared_bound, squared_distance};
+pub use neighbors::{
+    IndexKind, Neighbor, NeighborIndex, brute_force_within, squared_bound, squared_distance,
+};
 pub use noise::{Noise, NoiseKind, add_noise};
-pub use options::{ColorRange, DEFAULT_RADIUS, DEFAULT_SIGMA_C, DEFAULT_THRESHOLD, Filter, Method, SmoothOptions};
+pub use options::{
+    ColorRange, DEFAULT_RADIUS, DEFAULT_SIGMA_C, DEFAULT_THRESHOLD, Filter, Method, SmoothOptions,
+};
 pub use rng::{SplitMix64, visiting_order};
 pub use scene::{Camera, SCENES, make_scene};

@@ -8,7 +8,7 @@
 use std::ops::Range;
 
 use crate::cloud::{PointCloud, check_same_length, is_valid_position};
-use crate::entropy::{Histogram, is_below};
+use crate::entropy::{Histogram, is_below, neighborhood_entropy};
 use crate::error::{Error, Result};
 use crate::filter::{Kernel, Scratch as FilterScratch};
 use crate::neighbors::{IndexKind, Neighbor, NeighborIndex, squared_bound};
@@ -120,7 +120,9 @@ impl Smoother {
         options.validate()?;
         check_same_length(positions.len(), colors.len())?;
         if positions.len() > u32::MAX as usize {
-            return Err(Error::LengthMismatch { what: format!("{} points exceed the limit of 2^32 − 1", positions.len()) });
+            return Err(Error::LengthMismatch {
+                what: format!("{} points exceed the limit of 2^32 − 1", positions.len()),
+            });
         }
         let started = web_time::Instant::now();
         let r = options.radius;
@@ -168,7 +170,9 @@ impl Smoother {
         });
         let mut stats = SmoothStats {
             points: range.len(),
-            valid: (range.clone()).filter(|&i| is_valid_position(&self.index.positions()[i])).count(),
+            valid: (range.clone())
+                .filter(|&i| is_valid_position(&self.index.positions()[i]))
+                .count(),
             seeds: self.batch.as_ref().map(|b| b.seeds),
             index_ms: self.index_ms,
             ..SmoothStats::default()
@@ -199,7 +203,13 @@ impl Smoother {
 
     fn point(&self, i: usize, s: &mut Scratch) -> PointOutcome {
         let input = self.colors[i];
-        let mut outcome = PointOutcome { color: input, smoothed: false, radius: 0.0, entropy: f64::NAN, neighbors: 0 };
+        let mut outcome = PointOutcome {
+            color: input,
+            smoothed: false,
+            radius: 0.0,
+            entropy: f64::NAN,
+            neighbors: 0,
+        };
         if !is_valid_position(&self.index.positions()[i]) {
             return outcome;
         }
@@ -211,11 +221,8 @@ impl Smoother {
             }
             Method::Discrimination => {
                 self.index.within(i, r, &mut s.neighbors);
-                s.histogram.clear();
-                for n in &s.neighbors {
-                    s.histogram.add(self.colors[n.index as usize]);
-                }
-                outcome.entropy = s.histogram.entropy();
+                outcome.entropy =
+                    neighborhood_entropy(&s.neighbors, &self.colors, &mut s.histogram);
                 outcome.neighbors = s.neighbors.len() as u32;
                 if !is_below(outcome.entropy, self.options.threshold) {
                     return outcome;
@@ -228,18 +235,33 @@ impl Smoother {
                 outcome.entropy = h;
                 outcome.neighbors = s.neighbors.len() as u32;
                 s.subset.clear();
-                s.subset.extend(s.neighbors.iter().zip(&s.shells).filter(|&(_, &sh)| sh as usize >= k).map(|(n, _)| *n));
+                s.subset.extend(
+                    s.neighbors
+                        .iter()
+                        .zip(&s.shells)
+                        .filter(|&(_, &sh)| sh as usize >= k)
+                        .map(|(n, _)| *n),
+                );
                 (self.radii[k], &s.subset)
             }
             Method::Batch => {
-                let plan = self.batch.as_ref().expect("batch smoothers always carry their plan");
+                let plan = self
+                    .batch
+                    .as_ref()
+                    .expect("batch smoothers always carry their plan");
                 outcome.entropy = plan.entropy[i];
                 self.index.within(i, plan.radius[i], &mut s.neighbors);
                 (plan.radius[i], &s.neighbors)
             }
         };
         outcome.neighbors += neighbors.len() as u32;
-        outcome.color = self.kernel.apply(input, neighbors, &self.colors, self.sigma_s(radius), &mut s.filter);
+        outcome.color = self.kernel.apply(
+            input,
+            neighbors,
+            &self.colors,
+            self.sigma_s(radius),
+            &mut s.filter,
+        );
         outcome.smoothed = true;
         outcome.radius = radius;
         outcome
@@ -275,7 +297,8 @@ impl Smoother {
                 return (k, h);
             }
             for &j in &s.by_shell[starts[k] as usize..starts[k + 1] as usize] {
-                s.histogram.remove(self.colors[s.neighbors[j as usize].index as usize]);
+                s.histogram
+                    .remove(self.colors[s.neighbors[j as usize].index as usize]);
             }
         }
         (STEPS - 1, s.histogram.entropy())
@@ -285,7 +308,11 @@ impl Smoother {
     fn walk_batch(&self) -> BatchPlan {
         let n = self.len();
         let positions = self.index.positions();
-        let mut plan = BatchPlan { radius: vec![0.0; n], entropy: vec![f64::NAN; n], seeds: 0 };
+        let mut plan = BatchPlan {
+            radius: vec![0.0; n],
+            entropy: vec![f64::NAN; n],
+            seeds: 0,
+        };
         let mut visited = vec![false; n];
         let mut s = Scratch::default();
         let big_r = self.options.radius;
@@ -298,7 +325,11 @@ impl Smoother {
             self.index.within(seed, big_r, &mut s.neighbors);
             let (k, h) = self.optimal_step(&mut s);
             let r_star = self.radii[k];
-            let r_proc = if r_star < big_r / 2.0 { big_r - r_star } else { big_r / 2.0 };
+            let r_proc = if r_star < big_r / 2.0 {
+                big_r - r_star
+            } else {
+                big_r / 2.0
+            };
             let patch_bound = squared_bound(r_proc);
             for nb in s.neighbors.iter().filter(|nb| nb.d2 <= patch_bound) {
                 let q = nb.index as usize;
@@ -311,4 +342,26 @@ impl Smoother {
         }
         plan
     }
+}
+
+/// H(S(i, r)) for every point (NaN for invalid points): the entropy view.
+pub fn entropy_map(positions: &[[f32; 3]], colors: &[[u8; 3]], radius: f64) -> Result<Vec<f64>> {
+    SmoothOptions::default().with_radius(radius).validate()?;
+    check_same_length(positions.len(), colors.len())?;
+    let index = NeighborIndex::build(positions, IndexKind::default(), radius);
+    Ok(map_blocks(
+        0..positions.len(),
+        Scratch::default,
+        |s, block| {
+            block
+                .map(|i| {
+                    if !is_valid_position(&positions[i]) {
+                        return f64::NAN;
+                    }
+                    index.within(i, radius, &mut s.neighbors);
+                    neighborhood_entropy(&s.neighbors, colors, &mut s.histogram)
+                })
+                .collect()
+        },
+    ))
 }

@@ -25,18 +25,32 @@ pub struct Quality {
 pub fn quality(reference: &PointCloud, other: &PointCloud) -> Result<Quality> {
     if reference.len() != other.len() {
         return Err(Error::LengthMismatch {
-            what: format!("the clouds have {} and {} points", reference.len(), other.len()),
+            what: format!(
+                "the clouds have {} and {} points",
+                reference.len(),
+                other.len()
+            ),
         });
     }
-    let both = |i: usize| is_valid_position(&reference.positions[i]) && is_valid_position(&other.positions[i]);
+    let both = |i: usize| {
+        is_valid_position(&reference.positions[i]) && is_valid_position(&other.positions[i])
+    };
     quality_of_colors(&reference.colors, &other.colors, both)
 }
 
 /// As [`quality`], on color arrays; `valid(i)` says which points count.
-pub fn quality_of_colors(reference: &[[u8; 3]], other: &[[u8; 3]], valid: impl Fn(usize) -> bool) -> Result<Quality> {
+pub fn quality_of_colors(
+    reference: &[[u8; 3]],
+    other: &[[u8; 3]],
+    valid: impl Fn(usize) -> bool,
+) -> Result<Quality> {
     if reference.len() != other.len() {
         return Err(Error::LengthMismatch {
-            what: format!("the color arrays have {} and {} points", reference.len(), other.len()),
+            what: format!(
+                "the color arrays have {} and {} points",
+                reference.len(),
+                other.len()
+            ),
         });
     }
     let points: Vec<usize> = (0..reference.len()).filter(|&i| valid(i)).collect();
@@ -73,6 +87,16 @@ pub fn quality_of_colors(reference: &[[u8; 3]], other: &[[u8; 3]], valid: impl F
         };
     }
     let mse = squared_error / (3.0 * nf);
-    let psnr = if mse == 0.0 { f64::INFINITY } else { 10.0 * libm::log10(255.0 * 255.0 / mse) };
-    Ok(Quality { uqi: (bands[0] + bands[1] + bands[2]) / 3.0, bands, mse, psnr, n })
+    let psnr = if mse == 0.0 {
+        f64::INFINITY
+    } else {
+        10.0 * libm::log10(255.0 * 255.0 / mse)
+    };
+    Ok(Quality {
+        uqi: (bands[0] + bands[1] + bands[2]) / 3.0,
+        bands,
+        mse,
+        psnr,
+        n,
+    })
 }

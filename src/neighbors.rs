@@ -52,7 +52,10 @@ pub struct NeighborIndex {
 
 enum Inner {
     Grid(Grid),
-    KdTree { tree: kiddo::ImmutableKdTree<f32, 3>, valid: Vec<u32> },
+    KdTree {
+        tree: kiddo::ImmutableKdTree<f32, 3>,
+        valid: Vec<u32>,
+    },
 }
 
 impl NeighborIndex {
@@ -67,12 +70,19 @@ impl NeighborIndex {
                     .collect();
                 let points: Vec<[f32; 3]> = valid.iter().map(|&i| positions[i as usize]).collect();
                 // kiddo refuses only an empty slice; an empty cloud has no queries.
-                let tree = kiddo::ImmutableKdTree::new_from_slice(if points.is_empty() { &[[0.0; 3]] } else { &points })
-                    .expect("a non-empty slice always builds");
+                let tree = kiddo::ImmutableKdTree::new_from_slice(if points.is_empty() {
+                    &[[0.0; 3]]
+                } else {
+                    &points
+                })
+                .expect("a non-empty slice always builds");
                 Inner::KdTree { tree, valid }
             }
         };
-        NeighborIndex { positions: positions.to_vec(), inner }
+        NeighborIndex {
+            positions: positions.to_vec(),
+            inner,
+        }
     }
 
     /// The positions the index was built over.
@@ -93,13 +103,16 @@ impl NeighborIndex {
                 }
                 // Enlarged f32 bound for candidates; the f64 test decides.
                 let coarse = (bound * (1.0 + 1e-5)) as f32;
-                tree.query(&p).within::<kiddo::SquaredEuclidean<f32>>(coarse).unsorted().visit(|item| {
-                    let index = valid[item.item as usize];
-                    let d2 = squared_distance(&p, &self.positions[index as usize]);
-                    if d2 <= bound {
-                        out.push(Neighbor { index, d2 });
-                    }
-                });
+                tree.query(&p)
+                    .within::<kiddo::SquaredEuclidean<f32>>(coarse)
+                    .unsorted()
+                    .visit(|item| {
+                        let index = valid[item.item as usize];
+                        let d2 = squared_distance(&p, &self.positions[index as usize]);
+                        if d2 <= bound {
+                            out.push(Neighbor { index, d2 });
+                        }
+                    });
             }
         }
     }
@@ -138,10 +151,15 @@ impl Grid {
         let extent = (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max);
         // Keep every axis within AXIS_CELLS so a key fits in 63 bits.
         let min_cell = extent / (AXIS_CELLS - 2) as f64;
-        let cell = if cell_hint.is_finite() && cell_hint > min_cell { cell_hint } else { min_cell.max(1e-6) };
+        let cell = if cell_hint.is_finite() && cell_hint > min_cell {
+            cell_hint
+        } else {
+            min_cell.max(1e-6)
+        };
         let dims = [0, 1, 2].map(|a| ((hi[a] - lo[a]) / cell) as i64 + 1);
         let cell_of = |p: &[f32; 3]| -> u64 {
-            let c = [0, 1, 2].map(|a| (((p[a] as f64 - lo[a]) / cell) as i64).clamp(0, dims[a] - 1) as u64);
+            let c = [0, 1, 2]
+                .map(|a| (((p[a] as f64 - lo[a]) / cell) as i64).clamp(0, dims[a] - 1) as u64);
             (c[2] << (2 * AXIS_BITS)) | (c[1] << AXIS_BITS) | c[0]
         };
         let mut keyed: Vec<(u64, u32)> = (0..positions.len() as u32)
@@ -160,7 +178,15 @@ impl Grid {
         cell_starts.push(keyed.len() as u32);
         let order: Vec<u32> = keyed.iter().map(|&(_, i)| i).collect();
         let points = order.iter().map(|&i| positions[i as usize]).collect();
-        Grid { origin: lo, cell, dims, cell_keys, cell_starts, order, points }
+        Grid {
+            origin: lo,
+            cell,
+            dims,
+            cell_keys,
+            cell_starts,
+            order,
+            points,
+        }
     }
 
     fn within(&self, p: &[f32; 3], r: f64, bound: f64, out: &mut Vec<Neighbor>) {
@@ -183,11 +209,17 @@ impl Grid {
                 let last = row | x1 as u64;
                 let mut c = first;
                 while c < self.cell_keys.len() && self.cell_keys[c] <= last {
-                    let (s, e) = (self.cell_starts[c] as usize, self.cell_starts[c + 1] as usize);
+                    let (s, e) = (
+                        self.cell_starts[c] as usize,
+                        self.cell_starts[c + 1] as usize,
+                    );
                     for k in s..e {
                         let d2 = squared_distance(p, &self.points[k]);
                         if d2 <= bound {
-                            out.push(Neighbor { index: self.order[k], d2 });
+                            out.push(Neighbor {
+                                index: self.order[k],
+                                d2,
+                            });
                         }
                     }
                     c += 1;
@@ -203,7 +235,10 @@ pub fn brute_force_within(positions: &[[f32; 3]], center: usize, r: f64) -> Vec<
     let bound = squared_bound(r);
     (0..positions.len())
         .filter(|&j| is_valid_position(&positions[j]))
-        .map(|j| Neighbor { index: j as u32, d2: squared_distance(&p, &positions[j]) })
+        .map(|j| Neighbor {
+            index: j as u32,
+            d2: squared_distance(&p, &positions[j]),
+        })
         .filter(|n| n.d2 <= bound)
         .collect()
 }

@@ -48,12 +48,12 @@ impl Noise {
     /// SPEC §6: σ ≥ 0, ρ in [0, 1], a, b, c finite.
     pub fn validate(&self) -> Result<()> {
         match *self {
-            Noise::Gaussian { sigma } if !(sigma.is_finite() && sigma >= 0.0) => {
-                Err(Error::invalid("sigma", sigma, "must be a finite number ≥ 0"))
-            }
-            Noise::SaltPepper { rho } if !(rho.is_finite() && (0.0..=1.0).contains(&rho)) => {
-                Err(Error::invalid("rho", rho, "must be a probability in [0, 1]"))
-            }
+            Noise::Gaussian { sigma } if !(sigma.is_finite() && sigma >= 0.0) => Err(
+                Error::invalid("sigma", sigma, "must be a finite number ≥ 0"),
+            ),
+            Noise::SaltPepper { rho } if !(rho.is_finite() && (0.0..=1.0).contains(&rho)) => Err(
+                Error::invalid("rho", rho, "must be a probability in [0, 1]"),
+            ),
             Noise::Vignetting { a, b, c } => {
                 for (name, v) in [("a", a), ("b", b), ("c", c)] {
                     if !v.is_finite() {
@@ -105,8 +105,13 @@ pub fn add_noise(cloud: &PointCloud, noise: Noise, seed: u64) -> Result<Vec<[u8;
                         None => continue,
                     },
                 };
-                let rho2 = if corner > 0.0 { ((u - cu).powi(2) + (v - cv).powi(2)) / (corner * corner) } else { 0.0 };
-                let factor = (1.0 + a * rho2 + b * rho2 * rho2 + c6 * rho2 * rho2 * rho2).clamp(0.0, 1.0);
+                let rho2 = if corner > 0.0 {
+                    ((u - cu).powi(2) + (v - cv).powi(2)) / (corner * corner)
+                } else {
+                    0.0
+                };
+                let factor =
+                    (1.0 + a * rho2 + b * rho2 * rho2 + c6 * rho2 * rho2 * rho2).clamp(0.0, 1.0);
                 *c = c.map(|v| round_to_level(v as f64 * factor));
             }
         }

@@ -4,7 +4,6 @@
 //! names arrive as strings only at the edges (CLI, JS) and are parsed here so
 //! that every front end gives the same message for the same mistake.
 
-
 use crate::error::{Error, Result};
 
 macro_rules! named_enum {
@@ -125,7 +124,11 @@ impl Default for SmoothOptions {
 impl SmoothOptions {
     /// Default options with this filter and method.
     pub fn new(filter: Filter, method: Method) -> Self {
-        SmoothOptions { filter, method, ..Self::default() }
+        SmoothOptions {
+            filter,
+            method,
+            ..Self::default()
+        }
     }
     /// With this radius.
     pub fn with_radius(mut self, radius: f64) -> Self {
@@ -166,7 +169,11 @@ impl SmoothOptions {
         }
         positive("sigma_c", self.sigma_c)?;
         if !(self.threshold.is_finite() && (0.0..=8.0).contains(&self.threshold)) {
-            return Err(Error::invalid("threshold", self.threshold, "must be a number of bits in 0..=8"));
+            return Err(Error::invalid(
+                "threshold",
+                self.threshold,
+                "must be a number of bits in 0..=8",
+            ));
         }
         Ok(())
     }

@@ -23,7 +23,10 @@ where
     #[cfg(not(target_arch = "wasm32"))]
     let parts: Vec<Vec<T>> = {
         use rayon::prelude::*;
-        (0..blocks).into_par_iter().map_init(&init, |s, b| f(s, block_range(b))).collect()
+        (0..blocks)
+            .into_par_iter()
+            .map_init(&init, |s, b| f(s, block_range(b)))
+            .collect()
     };
     #[cfg(target_arch = "wasm32")]
     let parts: Vec<Vec<T>> = {

@@ -54,10 +54,22 @@ impl Camera {
 
 /// The names and one-line descriptions of the built-in scenes.
 pub const SCENES: &[(&str, &str)] = &[
-    ("kinect", "the benchmark frame: striped back wall, checker floor, a blue box with a logo, IR shadow"),
-    ("office", "uniform walls, a poster, a desk with a laptop whose lid carries a logo"),
-    ("room", "a textured room: checker floor, striped walls, gradient wall, plain ceiling"),
-    ("depths", "spheres and boxes at 1 to 3.5 m, with dots and stripes, in front of a plain wall"),
+    (
+        "kinect",
+        "the benchmark frame: striped back wall, checker floor, a blue box with a logo, IR shadow",
+    ),
+    (
+        "office",
+        "uniform walls, a poster, a desk with a laptop whose lid carries a logo",
+    ),
+    (
+        "room",
+        "a textured room: checker floor, striped walls, gradient wall, plain ceiling",
+    ),
+    (
+        "depths",
+        "spheres and boxes at 1 to 3.5 m, with dots and stripes, in front of a plain wall",
+    ),
 ];
 
 type Rgb = [u8; 3];
@@ -65,7 +77,12 @@ type Texture = Box<dyn Fn(&[f64; 3], usize) -> Rgb + Sync>;
 
 enum Shape {
     /// `p[axis] = value`, optionally limited to a rectangle `lo..hi` (all axes).
-    Plane { axis: usize, value: f64, lo: [f64; 3], hi: [f64; 3] },
+    Plane {
+        axis: usize,
+        value: f64,
+        lo: [f64; 3],
+        hi: [f64; 3],
+    },
     /// Axis-aligned box.
     Cuboid { lo: [f64; 3], hi: [f64; 3] },
     /// Sphere.
@@ -87,11 +104,18 @@ impl Shape {
     /// Depth (= ray parameter, the ray being (a, b, 1)) and face axis of the nearest hit.
     fn hit(&self, d: &[f64; 3]) -> Option<(f64, usize)> {
         match self {
-            Shape::Plane { axis, value, lo, hi } => {
+            Shape::Plane {
+                axis,
+                value,
+                lo,
+                hi,
+            } => {
                 let t = value / d[*axis];
                 let p = d.map(|c| c * t);
-                (t > 0.0 && t.is_finite() && (0..3).all(|k| k == *axis || (lo[k] <= p[k] && p[k] <= hi[k])))
-                    .then_some((t, *axis))
+                (t > 0.0
+                    && t.is_finite()
+                    && (0..3).all(|k| k == *axis || (lo[k] <= p[k] && p[k] <= hi[k])))
+                .then_some((t, *axis))
             }
             Shape::Cuboid { lo, hi } => {
                 let (mut near, mut far, mut axis) = (f64::NEG_INFINITY, f64::INFINITY, 0);
@@ -99,7 +123,11 @@ impl Shape {
                     let (t1, t2) = (lo[k] / d[k], hi[k] / d[k]);
                     let (tmin, tmax) = (t1.min(t2), t1.max(t2));
                     let (tmin, tmax) = if d[k] == 0.0 {
-                        if lo[k] <= 0.0 && 0.0 <= hi[k] { (f64::NEG_INFINITY, f64::INFINITY) } else { return None }
+                        if lo[k] <= 0.0 && 0.0 <= hi[k] {
+                            (f64::NEG_INFINITY, f64::INFINITY)
+                        } else {
+                            return None;
+                        }
                     } else {
                         (tmin, tmax)
                     };
@@ -132,13 +160,23 @@ fn uniform(c: Rgb) -> Texture {
 
 /// Alternating bands of `period` metres along `axis`.
 fn stripes(axis: usize, period: f64, offset: f64, a: Rgb, b: Rgb) -> Texture {
-    Box::new(move |p, _| if ((p[axis] + offset) / period).floor().rem_euclid(2.0) == 0.0 { a } else { b })
+    Box::new(move |p, _| {
+        if ((p[axis] + offset) / period).floor().rem_euclid(2.0) == 0.0 {
+            a
+        } else {
+            b
+        }
+    })
 }
 
 /// A checkerboard of `period` metres over two axes.
 fn checker(axes: [usize; 2], period: f64, a: Rgb, b: Rgb) -> Texture {
     Box::new(move |p, _| {
-        if ((p[axes[0]] / period).floor() + (p[axes[1]] / period).floor()).rem_euclid(2.0) == 0.0 { a } else { b }
+        if ((p[axes[0]] / period).floor() + (p[axes[1]] / period).floor()).rem_euclid(2.0) == 0.0 {
+            a
+        } else {
+            b
+        }
     })
 }
 
@@ -148,7 +186,16 @@ fn lerp(a: Rgb, b: Rgb, t: f64) -> Rgb {
 }
 
 fn plane(axis: usize, value: f64, texture: Texture) -> Surface {
-    Surface { shape: Shape::Plane { axis, value, lo: UNBOUNDED.0, hi: UNBOUNDED.1 }, texture, casts_shadow: false }
+    Surface {
+        shape: Shape::Plane {
+            axis,
+            value,
+            lo: UNBOUNDED.0,
+            hi: UNBOUNDED.1,
+        },
+        texture,
+        casts_shadow: false,
+    }
 }
 
 fn inside(p: &[f64; 3], lo: [f64; 2], hi: [f64; 2]) -> bool {
@@ -158,10 +205,23 @@ fn inside(p: &[f64; 3], lo: [f64; 2], hi: [f64; 2]) -> bool {
 fn kinect_scene() -> Vec<Surface> {
     let wall_stripes = stripes(0, 0.20, 2.0, [200, 60, 50], [230, 220, 200]);
     vec![
-        plane(2, 3.0, Box::new(move |p, f| if p[1] < -0.55 { [180, 180, 180] } else { wall_stripes(p, f) })),
+        plane(
+            2,
+            3.0,
+            Box::new(move |p, f| {
+                if p[1] < -0.55 {
+                    [180, 180, 180]
+                } else {
+                    wall_stripes(p, f)
+                }
+            }),
+        ),
         plane(1, 0.8, checker([0, 2], 0.30, [60, 60, 70], [200, 200, 190])),
         Surface {
-            shape: Shape::Cuboid { lo: [0.10, 0.30, 1.50], hi: [0.60, 0.80, 2.00] },
+            shape: Shape::Cuboid {
+                lo: [0.10, 0.30, 1.50],
+                hi: [0.60, 0.80, 2.00],
+            },
             texture: Box::new(|p, face| match face {
                 2 if inside(p, [0.21, 0.41], [0.33, 0.47]) => [245, 245, 245],
                 2 if inside(p, [0.20, 0.40], [0.34, 0.48]) => [10, 10, 10],
@@ -193,22 +253,42 @@ fn office_scene() -> Vec<Surface> {
         plane(0, -1.6, uniform([200, 205, 210])),
         plane(1, 0.75, uniform([120, 110, 100])),
         Surface {
-            shape: Shape::Plane { axis: 2, value: 3.19, lo: [-1.0, -0.9, 0.0], hi: [-0.2, -0.2, 9.0] },
+            shape: Shape::Plane {
+                axis: 2,
+                value: 3.19,
+                lo: [-1.0, -0.9, 0.0],
+                hi: [-0.2, -0.2, 9.0],
+            },
             texture: Box::new(poster),
             casts_shadow: false,
         },
         Surface {
-            shape: Shape::Cuboid { lo: [-0.2, 0.35, 1.6], hi: [0.9, 0.40, 2.3] },
-            texture: Box::new(|_, face| if face == 1 { [150, 110, 70] } else { [110, 80, 50] }),
+            shape: Shape::Cuboid {
+                lo: [-0.2, 0.35, 1.6],
+                hi: [0.9, 0.40, 2.3],
+            },
+            texture: Box::new(|_, face| {
+                if face == 1 {
+                    [150, 110, 70]
+                } else {
+                    [110, 80, 50]
+                }
+            }),
             casts_shadow: true,
         },
         Surface {
-            shape: Shape::Cuboid { lo: [0.1, 0.33, 1.7], hi: [0.5, 0.35, 2.0] },
+            shape: Shape::Cuboid {
+                lo: [0.1, 0.33, 1.7],
+                hi: [0.5, 0.35, 2.0],
+            },
             texture: uniform([70, 70, 75]),
             casts_shadow: true,
         },
         Surface {
-            shape: Shape::Cuboid { lo: [0.1, 0.05, 2.0], hi: [0.5, 0.33, 2.02] },
+            shape: Shape::Cuboid {
+                lo: [0.1, 0.05, 2.0],
+                hi: [0.5, 0.33, 2.02],
+            },
             texture: Box::new(|p, face| {
                 let logo = (p[0] - 0.3).powi(2) + (p[1] - 0.19).powi(2);
                 match face {
@@ -225,39 +305,89 @@ fn office_scene() -> Vec<Surface> {
 
 fn room_scene() -> Vec<Surface> {
     vec![
-        plane(2, 3.5, stripes(0, 0.25, 0.0, [40, 90, 160], [235, 230, 215])),
+        plane(
+            2,
+            3.5,
+            stripes(0, 0.25, 0.0, [40, 90, 160], [235, 230, 215]),
+        ),
         plane(1, 0.9, checker([0, 2], 0.25, [30, 30, 30], [220, 220, 220])),
         plane(1, -1.2, uniform([245, 245, 240])),
-        plane(0, -1.5, stripes(1, 0.15, 0.0, [180, 70, 60], [240, 200, 120])),
-        plane(0, 1.5, Box::new(|p, _| lerp([60, 160, 90], [230, 240, 120], (p[2] - 0.5) / 3.0))),
+        plane(
+            0,
+            -1.5,
+            stripes(1, 0.15, 0.0, [180, 70, 60], [240, 200, 120]),
+        ),
+        plane(
+            0,
+            1.5,
+            Box::new(|p, _| lerp([60, 160, 90], [230, 240, 120], (p[2] - 0.5) / 3.0)),
+        ),
     ]
 }
 
 fn depths_scene() -> Vec<Surface> {
-    let object = |shape, texture| Surface { shape, texture, casts_shadow: true };
+    let object = |shape, texture| Surface {
+        shape,
+        texture,
+        casts_shadow: true,
+    };
     vec![
         plane(2, 4.0, uniform([190, 190, 185])),
         plane(1, 0.9, uniform([110, 100, 90])),
-        object(Shape::Ball { center: [-0.45, 0.1, 1.0], radius: 0.18 }, uniform([200, 40, 40])),
         object(
-            Shape::Ball { center: [0.2, 0.0, 1.8], radius: 0.3 },
+            Shape::Ball {
+                center: [-0.45, 0.1, 1.0],
+                radius: 0.18,
+            },
+            uniform([200, 40, 40]),
+        ),
+        object(
+            Shape::Ball {
+                center: [0.2, 0.0, 1.8],
+                radius: 0.3,
+            },
             Box::new(|p, _| {
                 let (a, b) = ((p[0] * 30.0).rem_euclid(1.0), (p[1] * 30.0).rem_euclid(1.0));
-                if (a - 0.5).powi(2) + (b - 0.5).powi(2) < 0.06 { [250, 250, 250] } else { [40, 150, 70] }
+                if (a - 0.5).powi(2) + (b - 0.5).powi(2) < 0.06 {
+                    [250, 250, 250]
+                } else {
+                    [40, 150, 70]
+                }
             }),
         ),
-        object(Shape::Ball { center: [1.0, 0.3, 2.6], radius: 0.4 }, uniform([230, 200, 40])),
         object(
-            Shape::Cuboid { lo: [-0.9, 0.3, 1.3], hi: [-0.5, 0.9, 1.6] },
+            Shape::Ball {
+                center: [1.0, 0.3, 2.6],
+                radius: 0.4,
+            },
+            uniform([230, 200, 40]),
+        ),
+        object(
+            Shape::Cuboid {
+                lo: [-0.9, 0.3, 1.3],
+                hi: [-0.5, 0.9, 1.6],
+            },
             checker([0, 1], 0.05, [20, 20, 60], [240, 240, 250]),
         ),
-        object(Shape::Cuboid { lo: [-0.3, -0.6, 3.2], hi: [0.6, 0.9, 3.5] }, stripes(1, 0.03, 0.0, [30, 30, 30], [200, 120, 40])),
+        object(
+            Shape::Cuboid {
+                lo: [-0.3, -0.6, 3.2],
+                hi: [0.6, 0.9, 3.5],
+            },
+            stripes(1, 0.03, 0.0, [30, 30, 30], [200, 120, 40]),
+        ),
     ]
 }
 
 /// Renders scene `name` at `width × height`; with `depth_noise`, depth gets the
 /// Kinect axial noise `σz = 0.0012 + 0.0019·(z − 0.4)²` (seeded).
-pub fn make_scene(name: &str, width: usize, height: usize, depth_noise: bool, seed: u64) -> Result<PointCloud> {
+pub fn make_scene(
+    name: &str,
+    width: usize,
+    height: usize,
+    depth_noise: bool,
+    seed: u64,
+) -> Result<PointCloud> {
     let surfaces = match name {
         "kinect" => kinect_scene(),
         "office" => office_scene(),
@@ -272,7 +402,11 @@ pub fn make_scene(name: &str, width: usize, height: usize, depth_noise: bool, se
         }
     };
     if width == 0 || height == 0 || width.checked_mul(height).is_none_or(|n| n > 1 << 28) {
-        return Err(Error::invalid("size", format!("{width}×{height}"), "width and height must be ≥ 1, at most 2^28 pixels"));
+        return Err(Error::invalid(
+            "size",
+            format!("{width}×{height}"),
+            "width and height must be ≥ 1, at most 2^28 pixels",
+        ));
     }
     let camera = Camera::with_size(width, height);
     let n = width * height;
@@ -281,7 +415,11 @@ pub fn make_scene(name: &str, width: usize, height: usize, depth_noise: bool, se
     let mut caster = vec![false; n];
     for v in 0..height {
         for u in 0..width {
-            let d = [(u as f64 - camera.cx) / camera.fx, (v as f64 - camera.cy) / camera.fy, 1.0];
+            let d = [
+                (u as f64 - camera.cx) / camera.fx,
+                (v as f64 - camera.cy) / camera.fy,
+                1.0,
+            ];
             let nearest = surfaces
                 .iter()
                 .filter_map(|s| s.shape.hit(&d).map(|(t, face)| (t, face, s)))
@@ -315,7 +453,11 @@ pub fn make_scene(name: &str, width: usize, height: usize, depth_noise: bool, se
                 z += (0.0012 + 0.0019 * (z - 0.4).powi(2)) * rng.next_normal();
             }
             let (u, v) = ((i % width) as f64, (i / width) as f64);
-            [((u - camera.cx) / camera.fx * z) as f32, ((v - camera.cy) / camera.fy * z) as f32, z as f32]
+            [
+                ((u - camera.cx) / camera.fx * z) as f32,
+                ((v - camera.cy) / camera.fy * z) as f32,
+                z as f32,
+            ]
         })
         .collect();
     PointCloud::new(positions, colors)?.with_grid(width, height)

@@ -7,7 +7,12 @@ use super::types::{Element, Format, PropertyType, ScalarType, array};
 use crate::error::{Error, Result};
 
 /// SPEC §9: refuse a declaration the body cannot hold, before allocating.
-fn check_declared(elements: &[Element], format: Format, body_start: usize, body_len: usize) -> Result<()> {
+fn check_declared(
+    elements: &[Element],
+    format: Format,
+    body_start: usize,
+    body_len: usize,
+) -> Result<()> {
     let mut needed: u64 = 0;
     for el in elements {
         // Binary: the bytes of a record with empty lists. Ascii: every value
@@ -48,13 +53,23 @@ pub(crate) fn read_body(
     }
 }
 
-fn read_binary(elements: &mut [Element], body: &[u8], body_start: usize, big_endian: bool) -> Result<()> {
+fn read_binary(
+    elements: &mut [Element],
+    body: &[u8],
+    body_start: usize,
+    big_endian: bool,
+) -> Result<()> {
     let mut pos = 0;
     for el in elements.iter_mut() {
-        let truncated = |pos: usize| Error::Truncated { offset: body_start + pos, element: el.name.clone() };
+        let truncated = |pos: usize| Error::Truncated {
+            offset: body_start + pos,
+            element: el.name.clone(),
+        };
         if let Some(stride) = el.fixed_stride() {
             let len = el.count * stride; // bounded by check_declared
-            let records = body.get(pos..pos + len).ok_or_else(|| truncated(body.len()))?;
+            let records = body
+                .get(pos..pos + len)
+                .ok_or_else(|| truncated(body.len()))?;
             el.data = records.to_vec();
             if big_endian {
                 let sizes: Vec<usize> = el
@@ -80,22 +95,30 @@ fn read_binary(elements: &mut [Element], body: &[u8], body_start: usize, big_end
                 for p in &el.properties {
                     match p.ty {
                         PropertyType::Scalar(t) => {
-                            pos = copy_scalar(body, pos, t, big_endian, &mut data).ok_or_else(|| truncated(body.len()))?;
+                            pos = copy_scalar(body, pos, t, big_endian, &mut data)
+                                .ok_or_else(|| truncated(body.len()))?;
                         }
                         PropertyType::List { count, item } => {
                             let at = data.len();
-                            pos = copy_scalar(body, pos, count, big_endian, &mut data).ok_or_else(|| truncated(body.len()))?;
-                            let n = list_len(count, &data[at..]).ok_or_else(|| Error::BadListCount {
-                                element: el.name.clone(),
-                                property: p.name.clone(),
-                                location: format!("byte offset {}", body_start + pos - count.size()),
+                            pos = copy_scalar(body, pos, count, big_endian, &mut data)
+                                .ok_or_else(|| truncated(body.len()))?;
+                            let n = list_len(count, &data[at..]).ok_or_else(|| {
+                                Error::BadListCount {
+                                    element: el.name.clone(),
+                                    property: p.name.clone(),
+                                    location: format!(
+                                        "byte offset {}",
+                                        body_start + pos - count.size()
+                                    ),
+                                }
                             })?;
                             let len = n * item.size();
                             if pos + len > body.len() {
                                 return Err(truncated(body.len()));
                             }
                             for _ in 0..n {
-                                pos = copy_scalar(body, pos, item, big_endian, &mut data).ok_or_else(|| truncated(body.len()))?;
+                                pos = copy_scalar(body, pos, item, big_endian, &mut data)
+                                    .ok_or_else(|| truncated(body.len()))?;
                             }
                         }
                     }
@@ -105,12 +128,20 @@ fn read_binary(elements: &mut [Element], body: &[u8], body_start: usize, big_end
         }
     }
     if pos < body.len() {
-        return Err(Error::TrailingData { offset: body_start + pos });
+        return Err(Error::TrailingData {
+            offset: body_start + pos,
+        });
     }
     Ok(())
 }
 
-fn copy_scalar(body: &[u8], pos: usize, t: ScalarType, big_endian: bool, out: &mut Vec<u8>) -> Option<usize> {
+fn copy_scalar(
+    body: &[u8],
+    pos: usize,
+    t: ScalarType,
+    big_endian: bool,
+    out: &mut Vec<u8>,
+) -> Option<usize> {
     let bytes = body.get(pos..pos + t.size())?;
     let at = out.len();
     out.extend_from_slice(bytes);
@@ -147,8 +178,17 @@ impl<'a> Tokens<'a> {
     }
 }
 
-fn read_ascii(elements: &mut [Element], bytes: &[u8], body_start: usize, header_lines: usize) -> Result<()> {
-    let mut tokens = Tokens { bytes, pos: body_start, line: header_lines + 1 };
+fn read_ascii(
+    elements: &mut [Element],
+    bytes: &[u8],
+    body_start: usize,
+    header_lines: usize,
+) -> Result<()> {
+    let mut tokens = Tokens {
+        bytes,
+        pos: body_start,
+        line: header_lines + 1,
+    };
     for el in elements.iter_mut() {
         let mut data = Vec::with_capacity(el.count * el.min_record_bytes());
         for _ in 0..el.count {
@@ -176,16 +216,29 @@ fn read_ascii(elements: &mut [Element], bytes: &[u8], body_start: usize, header_
         el.data = data;
     }
     if tokens.next().is_some() {
-        let offset = tokens.pos - tokens.bytes[..tokens.pos].iter().rev().take_while(|b| !b.is_ascii_whitespace()).count();
+        let offset = tokens.pos
+            - tokens.bytes[..tokens.pos]
+                .iter()
+                .rev()
+                .take_while(|b| !b.is_ascii_whitespace())
+                .count();
         return Err(Error::TrailingData { offset });
     }
     Ok(())
 }
 
 /// The next token as a value of type `t`, appended to `data`.
-fn ascii_value(tokens: &mut Tokens, t: ScalarType, el: &Element, property: &str, data: &mut Vec<u8>) -> Result<f64> {
-    let (token, line) =
-        tokens.next().ok_or_else(|| Error::Truncated { offset: tokens.bytes.len(), element: el.name.clone() })?;
+fn ascii_value(
+    tokens: &mut Tokens,
+    t: ScalarType,
+    el: &Element,
+    property: &str,
+    data: &mut Vec<u8>,
+) -> Result<f64> {
+    let (token, line) = tokens.next().ok_or_else(|| Error::Truncated {
+        offset: tokens.bytes.len(),
+        element: el.name.clone(),
+    })?;
     parse_token(token, t, data).ok_or_else(|| Error::BadAsciiToken {
         line,
         token: String::from_utf8_lossy(token).into_owned(),
@@ -253,7 +306,11 @@ pub(crate) fn write_body(elements: &[Element], format: Format, out: &mut Vec<u8>
 /// What [`for_each_value`] reports, in file order.
 enum Value<'a> {
     /// One stored value (its bytes start the slice); `first` in its record.
-    Scalar { ty: ScalarType, bytes: &'a [u8], first: bool },
+    Scalar {
+        ty: ScalarType,
+        bytes: &'a [u8],
+        first: bool,
+    },
     /// The record just ended.
     EndOfRecord,
 }
@@ -264,7 +321,11 @@ fn for_each_value<'a>(el: &'a Element, mut f: impl FnMut(Value<'a>)) {
     for _ in 0..el.count {
         let mut first = true;
         let mut emit = |ty: ScalarType, pos: &mut usize| {
-            f(Value::Scalar { ty, bytes: &data[*pos..], first });
+            f(Value::Scalar {
+                ty,
+                bytes: &data[*pos..],
+                first,
+            });
             first = false;
             *pos += ty.size();
         };

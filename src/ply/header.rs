@@ -35,7 +35,10 @@ pub(crate) fn parse_header(bytes: &[u8]) -> Result<Header> {
             if line_no == 0 {
                 return Err(bad_magic(bytes));
             }
-            return Err(Error::BadHeader { line: line_no + 1, message: "the header has no `end_header` line".into() });
+            return Err(Error::BadHeader {
+                line: line_no + 1,
+                message: "the header has no `end_header` line".into(),
+            });
         };
         let raw = &bytes[pos..pos + len];
         pos += len + 1;
@@ -45,7 +48,10 @@ pub(crate) fn parse_header(bytes: &[u8]) -> Result<Header> {
             if line_no == 1 {
                 return Err(bad_magic(bytes));
             }
-            return Err(Error::BadHeader { line: line_no, message: "the header line is not text".into() });
+            return Err(Error::BadHeader {
+                line: line_no,
+                message: "the header line is not text".into(),
+            });
         };
         if line_no == 1 {
             if text.trim_end() != "ply" {
@@ -54,12 +60,22 @@ pub(crate) fn parse_header(bytes: &[u8]) -> Result<Header> {
             continue;
         }
         let words: Vec<&str> = text.split_ascii_whitespace().collect();
-        let bad = |message: String| Error::BadHeader { line: line_no, message };
+        let bad = |message: String| Error::BadHeader {
+            line: line_no,
+            message,
+        };
         match words.first().copied() {
             None => lines.push(HeaderLine::Text(text.to_string())),
             Some("end_header") => {
-                let format = format.ok_or_else(|| bad("`end_header` before any `format` line".into()))?;
-                return Ok(Header { format, lines, elements, body_start: pos, line_count: line_no });
+                let format =
+                    format.ok_or_else(|| bad("`end_header` before any `format` line".into()))?;
+                return Ok(Header {
+                    format,
+                    lines,
+                    elements,
+                    body_start: pos,
+                    line_count: line_no,
+                });
             }
             Some("format") => {
                 if format.is_some() {
@@ -69,7 +85,10 @@ pub(crate) fn parse_header(bytes: &[u8]) -> Result<Header> {
                     (Some(name), Some(&"1.0")) if words.len() == 3 => name.parse::<Format>().ok(),
                     _ => None,
                 };
-                format = Some(f.ok_or_else(|| Error::UnknownFormat { line: line_no, format: words[1..].join(" ") })?);
+                format = Some(f.ok_or_else(|| Error::UnknownFormat {
+                    line: line_no,
+                    format: words[1..].join(" "),
+                })?);
                 lines.push(HeaderLine::Format);
             }
             Some("comment") | Some("obj_info") => lines.push(HeaderLine::Text(text.to_string())),
@@ -81,7 +100,11 @@ pub(crate) fn parse_header(bytes: &[u8]) -> Result<Header> {
                     .parse::<u64>()
                     .ok()
                     .and_then(|c| usize::try_from(c).ok())
-                    .ok_or_else(|| bad(format!("element count {count:?} is not a non-negative integer")))?;
+                    .ok_or_else(|| {
+                        bad(format!(
+                            "element count {count:?} is not a non-negative integer"
+                        ))
+                    })?;
                 lines.push(HeaderLine::Element(elements.len()));
                 elements.push(Element {
                     name: name.to_string(),
@@ -92,27 +115,51 @@ pub(crate) fn parse_header(bytes: &[u8]) -> Result<Header> {
                 });
             }
             Some("property") => {
-                let element = elements.last_mut().ok_or_else(|| bad("`property` before any `element`".into()))?;
+                let element = elements
+                    .last_mut()
+                    .ok_or_else(|| bad("`property` before any `element`".into()))?;
                 let scalar = |name: &str| {
-                    ScalarType::parse(name)
-                        .ok_or_else(|| Error::UnknownPropertyType { line: line_no, type_name: name.to_string() })
+                    ScalarType::parse(name).ok_or_else(|| Error::UnknownPropertyType {
+                        line: line_no,
+                        type_name: name.to_string(),
+                    })
                 };
                 let (ty, name) = match words.as_slice() {
                     ["property", "list", count, item, name] => {
                         let count = scalar(count)?;
                         if matches!(count, ScalarType::Float | ScalarType::Double) {
-                            return Err(bad(format!("list count type {} must be an integer type", count.name())));
+                            return Err(bad(format!(
+                                "list count type {} must be an integer type",
+                                count.name()
+                            )));
                         }
-                        (PropertyType::List { count, item: scalar(item)? }, name)
+                        (
+                            PropertyType::List {
+                                count,
+                                item: scalar(item)?,
+                            },
+                            name,
+                        )
                     }
-                    ["property", "list", ..] => return Err(bad("expected `property list COUNT_TYPE ITEM_TYPE NAME`".into())),
+                    ["property", "list", ..] => {
+                        return Err(bad(
+                            "expected `property list COUNT_TYPE ITEM_TYPE NAME`".into()
+                        ));
+                    }
                     ["property", ty, name] => (PropertyType::Scalar(scalar(ty)?), name),
                     _ => return Err(bad("expected `property TYPE NAME`".into())),
                 };
                 if element.properties.iter().any(|p| p.name == *name) {
-                    return Err(bad(format!("property `{name}` declared twice in element `{}`", element.name)));
+                    return Err(bad(format!(
+                        "property `{name}` declared twice in element `{}`",
+                        element.name
+                    )));
                 }
-                element.properties.push(Property { name: name.to_string(), ty, declaration: text.to_string() });
+                element.properties.push(Property {
+                    name: name.to_string(),
+                    ty,
+                    declaration: text.to_string(),
+                });
             }
             Some(other) => return Err(bad(format!("unknown header keyword {other:?}"))),
         }
@@ -122,5 +169,7 @@ pub(crate) fn parse_header(bytes: &[u8]) -> Result<Header> {
 fn bad_magic(bytes: &[u8]) -> Error {
     let head = &bytes[..bytes.len().min(16)];
     let head = head.split(|&b| b == b'\n').next().unwrap_or(head);
-    Error::BadMagic { found: String::from_utf8_lossy(head).into_owned() }
+    Error::BadMagic {
+        found: String::from_utf8_lossy(head).into_owned(),
+    }
 }

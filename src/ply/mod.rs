@@ -47,21 +47,34 @@ pub struct PlyFile {
     cloud: PointCloud,
 }
 
-const COLOR_FAMILIES: [[&str; 3]; 3] =
-    [["red", "green", "blue"], ["diffuse_red", "diffuse_green", "diffuse_blue"], ["r", "g", "b"]];
+const COLOR_FAMILIES: [[&str; 3]; 3] = [
+    ["red", "green", "blue"],
+    ["diffuse_red", "diffuse_green", "diffuse_blue"],
+    ["r", "g", "b"],
+];
 
 impl PlyFile {
     /// Parses a whole PLY file held in memory.
     pub fn parse(bytes: &[u8]) -> Result<Self> {
         let mut header = parse_header(bytes)?;
         let layout = vertex_layout(&header.elements)?;
-        body::read_body(&mut header.elements, header.format, bytes, header.body_start, header.line_count)?;
+        body::read_body(
+            &mut header.elements,
+            header.format,
+            bytes,
+            header.body_start,
+            header.line_count,
+        )?;
         let mut ply = PlyFile {
             format: header.format,
             lines: header.lines,
             elements: header.elements,
             layout,
-            cloud: PointCloud { positions: Vec::new(), colors: Vec::new(), grid: None },
+            cloud: PointCloud {
+                positions: Vec::new(),
+                colors: Vec::new(),
+                grid: None,
+            },
         };
         ply.cloud = ply.decode_cloud()?;
         Ok(ply)
@@ -70,7 +83,10 @@ impl PlyFile {
     /// Reads and parses a file.
     pub fn read(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|e| Error::Io { path: path.display().to_string(), message: e.to_string() })?;
+        let bytes = std::fs::read(path).map_err(|e| Error::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
         Self::parse(&bytes)
     }
 
@@ -123,7 +139,11 @@ impl PlyFile {
                 element: 0,
                 stride: 15,
                 position: [field("x", 0, f), field("y", 4, f), field("z", 8, f)],
-                color: [field("red", 12, u), field("green", 13, u), field("blue", 14, u)],
+                color: [
+                    field("red", 12, u),
+                    field("green", 13, u),
+                    field("blue", 14, u),
+                ],
             },
             cloud: cloud.clone(),
         }
@@ -150,12 +170,21 @@ impl PlyFile {
         let n = self.cloud.len();
         if colors.len() != n || rewrite.len() != n {
             return Err(Error::LengthMismatch {
-                what: format!("{} colors and {} flags for a file of {n} points", colors.len(), rewrite.len()),
+                what: format!(
+                    "{} colors and {} flags for a file of {n} points",
+                    colors.len(),
+                    rewrite.len()
+                ),
             });
         }
         let layout = self.layout.clone();
         let data = &mut self.elements[layout.element].data;
-        for (i, (c, _)) in colors.iter().zip(rewrite).enumerate().filter(|(_, (_, r))| **r) {
+        for (i, (c, _)) in colors
+            .iter()
+            .zip(rewrite)
+            .enumerate()
+            .filter(|(_, (_, r))| **r)
+        {
             let record = &mut data[i * layout.stride..(i + 1) * layout.stride];
             for (field, &v) in layout.color.iter().zip(c) {
                 let at = &mut record[field.offset..field.offset + field.ty.size()];
@@ -174,11 +203,19 @@ impl PlyFile {
     /// The file in `format` (header lines and every element kept).
     pub fn to_bytes(&self, format: Format) -> Vec<u8> {
         let body: usize = self.elements.iter().map(|e| e.data.len()).sum();
-        let mut out = Vec::with_capacity(256 + if format == Format::Ascii { body * 3 } else { body });
+        let mut out = Vec::with_capacity(
+            256 + if format == Format::Ascii {
+                body * 3
+            } else {
+                body
+            },
+        );
         out.extend_from_slice(b"ply\n");
         for line in &self.lines {
             match line {
-                HeaderLine::Format => out.extend_from_slice(format!("format {format} 1.0\n").as_bytes()),
+                HeaderLine::Format => {
+                    out.extend_from_slice(format!("format {format} 1.0\n").as_bytes())
+                }
                 HeaderLine::Text(text) => {
                     out.extend_from_slice(text.as_bytes());
                     out.push(b'\n');
@@ -214,11 +251,16 @@ impl PlyFile {
                 let raw = &record[f.offset..];
                 c[b] = match f.ty {
                     ScalarType::UChar => raw[0],
-                    ScalarType::UShort => (u16::from_le_bytes(array(raw)) as f64 * 255.0 / 65535.0).round() as u8,
+                    ScalarType::UShort => {
+                        (u16::from_le_bytes(array(raw)) as f64 * 255.0 / 65535.0).round() as u8
+                    }
                     _ => {
                         let v = f.ty.read_f64(raw);
                         if v.is_nan() {
-                            return Err(Error::NanColor { vertex: i, property: f.name.to_string() });
+                            return Err(Error::NanColor {
+                                vertex: i,
+                                property: f.name.to_string(),
+                            });
                         }
                         (v.clamp(0.0, 1.0) * 255.0).round() as u8
                     }
@@ -231,7 +273,9 @@ impl PlyFile {
             self.lines.iter().find_map(|line| match line {
                 HeaderLine::Text(t) => {
                     let mut w = t.split_ascii_whitespace();
-                    (w.next() == Some("obj_info") && w.next() == Some(key)).then(|| w.next()?.parse::<usize>().ok()).flatten()
+                    (w.next() == Some("obj_info") && w.next() == Some(key))
+                        .then(|| w.next()?.parse::<usize>().ok())
+                        .flatten()
                 }
                 _ => None,
             })
@@ -259,32 +303,70 @@ fn property_offset(el: &Element, name: &str) -> Option<usize> {
 }
 
 fn vertex_layout(elements: &[Element]) -> Result<VertexLayout> {
-    let element = elements.iter().position(|e| e.name == "vertex").ok_or(Error::MissingVertexElement)?;
+    let element = elements
+        .iter()
+        .position(|e| e.name == "vertex")
+        .ok_or(Error::MissingVertexElement)?;
     let el = &elements[element];
-    if let Some(p) = el.properties.iter().find(|p| matches!(p.ty, PropertyType::List { .. })) {
-        return Err(Error::ListInVertex { property: p.name.clone() });
+    if let Some(p) = el
+        .properties
+        .iter()
+        .find(|p| matches!(p.ty, PropertyType::List { .. }))
+    {
+        return Err(Error::ListInVertex {
+            property: p.name.clone(),
+        });
     }
     let stride = el.fixed_stride().unwrap_or(0);
-    let field = |name: &'static str, allowed: &[ScalarType], expected: &'static str| -> Result<Option<Field>> {
-        let Some(p) = el.properties.iter().find(|p| p.name == name) else { return Ok(None) };
-        let PropertyType::Scalar(ty) = p.ty else { return Err(Error::ListInVertex { property: p.name.clone() }) };
+    let field = |name: &'static str,
+                 allowed: &[ScalarType],
+                 expected: &'static str|
+     -> Result<Option<Field>> {
+        let Some(p) = el.properties.iter().find(|p| p.name == name) else {
+            return Ok(None);
+        };
+        let PropertyType::Scalar(ty) = p.ty else {
+            return Err(Error::ListInVertex {
+                property: p.name.clone(),
+            });
+        };
         if !allowed.contains(&ty) {
-            return Err(Error::UnsupportedPropertyType { property: name.to_string(), type_name: ty.name(), expected });
+            return Err(Error::UnsupportedPropertyType {
+                property: name.to_string(),
+                type_name: ty.name(),
+                expected,
+            });
         }
         Ok(property_offset(el, name).map(|offset| Field { name, offset, ty }))
     };
     use ScalarType::*;
-    let mut position = [Field { name: "x", offset: 0, ty: Float }; 3];
+    let mut position = [Field {
+        name: "x",
+        offset: 0,
+        ty: Float,
+    }; 3];
     for (k, axis) in ["x", "y", "z"].into_iter().enumerate() {
-        position[k] = field(axis, &[Float, Double], "float or double")?.ok_or(Error::MissingPosition { axis })?;
+        position[k] = field(axis, &[Float, Double], "float or double")?
+            .ok_or(Error::MissingPosition { axis })?;
     }
     for family in COLOR_FAMILIES {
         let found: Vec<Option<Field>> = family
             .iter()
-            .map(|name| field(name, &[UChar, UShort, Float, Double], "uchar, ushort, float or double"))
+            .map(|name| {
+                field(
+                    name,
+                    &[UChar, UShort, Float, Double],
+                    "uchar, ushort, float or double",
+                )
+            })
             .collect::<Result<_>>()?;
         if let [Some(r), Some(g), Some(b)] = found[..] {
-            return Ok(VertexLayout { element, stride, position, color: [r, g, b] });
+            return Ok(VertexLayout {
+                element,
+                stride,
+                position,
+                color: [r, g, b],
+            });
         }
     }
     Err(Error::MissingColor)

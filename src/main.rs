@@ -1,0 +1,531 @@
+//! The colorsmooth command-line tool: a thin shell over the library for
+//! batch work and benchmarks. Every error exits with status 2 and a message
+//! on stderr; outputs are written to a temporary file and renamed, so an
+//! output is never half-written.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::{Parser, Subcommand};
+use colorsmooth::ply::{Format, PlyFile};
+use colorsmooth::{
+    ColorRange, Error, Filter, IndexKind, Method, Noise, NoiseKind, PointCloud, Result, SCENES,
+    SmoothOptions, Smoother,
+};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::{Value, json};
+
+#[derive(Parser)]
+#[command(
+    name = "colorsmooth",
+    version,
+    about = "Color smoothing for RGB-D point clouds (PLY in, PLY out)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Smooth the colors of a PLY cloud.
+    Smooth(SmoothArgs),
+    /// Add color noise to a PLY cloud (for test data).
+    Noise(NoiseArgs),
+    /// Write a synthetic Kinect-like scene with its clean colors.
+    Scene(SceneArgs),
+    /// Compare a cloud with a reference: UQI, per-band Q, MSE, PSNR.
+    Uqi(UqiArgs),
+    /// The distribution of the neighbourhood entropy of a cloud.
+    Entropy(EntropyArgs),
+}
+
+#[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
+struct SmoothArgs {
+    /// Input PLY.
+    input: PathBuf,
+    /// Output PLY (same format and properties as the input unless --format).
+    output: PathBuf,
+    /// mean | gaussian | bilateral | median.
+    #[arg(long, default_value = "bilateral", value_parser = parse_name::<Filter>)]
+    filter: Filter,
+    /// original | discrimination | variation | batch.
+    #[arg(long, default_value = "original", value_parser = parse_name::<Method>)]
+    method: Method,
+    /// Neighbourhood radius in metres (R_max for variation and batch).
+    #[arg(long, default_value_t = colorsmooth::DEFAULT_RADIUS)]
+    radius: f64,
+    /// Spatial sigma in metres [default: the radius each point is smoothed with].
+    #[arg(long)]
+    sigma_s: Option<f64>,
+    /// Range sigma of the bilateral filter, in levels of 0..255.
+    #[arg(long, default_value_t = colorsmooth::DEFAULT_SIGMA_C)]
+    sigma_c: f64,
+    /// Bilateral color distance: band (per band) | rgb (one weight for all bands).
+    #[arg(long, default_value = "band", value_parser = parse_name::<ColorRange>)]
+    range: ColorRange,
+    /// Entropy threshold in bits, 0..=8 (discrimination, variation, batch).
+    #[arg(long, default_value_t = colorsmooth::DEFAULT_THRESHOLD)]
+    threshold: f64,
+    /// Seed of the batch visiting order.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    #[command(flatten)]
+    run: RunArgs,
+    /// Output format: ascii | binary_little_endian | binary_big_endian [default: the input's].
+    #[arg(long, value_parser = parse_name::<Format>)]
+    format: Option<Format>,
+    /// Neighbourhood index: grid | kdtree.
+    #[arg(long, default_value = "grid", value_parser = parse_index)]
+    index: IndexKind,
+}
+
+#[derive(clap::Args)]
+struct RunArgs {
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Print one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
+struct NoiseArgs {
+    /// Input PLY.
+    input: PathBuf,
+    /// Output PLY.
+    output: PathBuf,
+    /// gaussian | salt-pepper | vignetting.
+    #[arg(long, value_parser = parse_name::<NoiseKind>)]
+    kind: NoiseKind,
+    /// Gaussian standard deviation in levels.
+    #[arg(long, default_value_t = 10.0)]
+    sigma: f64,
+    /// Salt & pepper: fraction of points turned white or black.
+    #[arg(long, default_value_t = 0.05)]
+    rho: f64,
+    /// Vignetting ρ² coefficient.
+    #[arg(long, default_value_t = -0.5)]
+    a: f64,
+    /// Vignetting ρ⁴ coefficient.
+    #[arg(long, default_value_t = 0.0)]
+    b: f64,
+    /// Vignetting ρ⁶ coefficient.
+    #[arg(long, default_value_t = 0.0)]
+    c: f64,
+    /// Noise seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output format [default: the input's].
+    #[arg(long, value_parser = parse_name::<Format>)]
+    format: Option<Format>,
+    /// Print one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(clap::Args)]
+struct SceneArgs {
+    /// Output PLY (binary little endian unless --format).
+    #[arg(required_unless_present = "list")]
+    output: Option<PathBuf>,
+    /// Scene name (see --list).
+    #[arg(long, default_value = "kinect")]
+    name: String,
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 640)]
+    width: usize,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 480)]
+    height: usize,
+    /// Add Kinect-like axial depth noise.
+    #[arg(long)]
+    depth_noise: bool,
+    /// Seed of the depth noise.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output format.
+    #[arg(long, value_parser = parse_name::<Format>)]
+    format: Option<Format>,
+    /// List the scenes and exit.
+    #[arg(long)]
+    list: bool,
+}
+
+#[derive(clap::Args)]
+struct UqiArgs {
+    /// The reference (clean) cloud.
+    reference: PathBuf,
+    /// The cloud to score.
+    other: PathBuf,
+    /// Print one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
+struct EntropyArgs {
+    /// Input PLY.
+    input: PathBuf,
+    /// Neighbourhood radius in metres.
+    #[arg(long, default_value_t = colorsmooth::DEFAULT_RADIUS)]
+    radius: f64,
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+fn parse_name<T: std::str::FromStr<Err = Error>>(s: &str) -> std::result::Result<T, String> {
+    s.parse().map_err(|e: Error| e.to_string())
+}
+
+fn parse_index(s: &str) -> std::result::Result<IndexKind, String> {
+    match s {
+        "grid" => Ok(IndexKind::Grid),
+        "kdtree" => Ok(IndexKind::KdTree),
+        _ => Err(format!("unknown index {s:?}; expected grid or kdtree")),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Smooth(a) => with_threads(a.run.threads, || smooth(&a)),
+        Command::Noise(a) => noise(&a),
+        Command::Scene(a) => scene(&a),
+        Command::Uqi(a) => uqi(&a),
+        Command::Entropy(a) => with_threads(a.run.threads, || entropy(&a)),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("colorsmooth: error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn with_threads(threads: Option<usize>, f: impl FnOnce() -> Result<()> + Send) -> Result<()> {
+    match threads {
+        None => f(),
+        Some(0) => Err(Error::InvalidParameter {
+            name: "threads",
+            value: "0".into(),
+            reason: "must be at least 1",
+        }),
+        Some(k) => rayon::ThreadPoolBuilder::new()
+            .num_threads(k)
+            .build()
+            .map_err(|_| Error::InvalidParameter {
+                name: "threads",
+                value: k.to_string(),
+                reason: "the system refused a thread pool of that size",
+            })?
+            .install(f),
+    }
+}
+
+fn ms(since: Instant) -> f64 {
+    since.elapsed().as_secs_f64() * 1e3
+}
+
+/// Writes `bytes` to a temporary file beside `path`, then renames it over `path`.
+fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+    let io = |e: std::io::Error| Error::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| io(std::io::Error::other("not a file name")))?;
+    let tmp = path.with_file_name(format!(
+        ".{}.partial-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    std::fs::write(&tmp, bytes)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            io(e)
+        })
+}
+
+fn progress_bar(total: usize, message: &'static str) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(total as u64).with_message(message);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{msg} [{bar:40}] {pos}/{len} points, {elapsed_precise} (eta {eta})",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    bar
+}
+
+fn finite_or_null(v: f64) -> Value {
+    if v.is_finite() { json!(v) } else { Value::Null }
+}
+
+fn smooth(a: &SmoothArgs) -> Result<()> {
+    let started = Instant::now();
+    let options = SmoothOptions {
+        filter: a.filter,
+        method: a.method,
+        radius: a.radius,
+        sigma_s: a.sigma_s,
+        sigma_c: a.sigma_c,
+        range: a.range,
+        threshold: a.threshold,
+        seed: a.seed,
+    };
+    options.validate()?; // before reading: bad parameters never wait on I/O
+    let mut ply = PlyFile::read(&a.input)?;
+    let read_ms = ms(started);
+    let cloud = ply.cloud();
+    let smoother = Smoother::with_index(&cloud.positions, &cloud.colors, options, a.index)?;
+    let bar = progress_bar(cloud.len(), "smoothing");
+    let out = smoother.run(0..cloud.len(), &|n| bar.inc(n as u64));
+    bar.finish_and_clear();
+    let write_started = Instant::now();
+    ply.set_colors(&out.colors, &out.smoothed)?;
+    let format = a.format.unwrap_or(ply.format());
+    write_atomically(&a.output, &ply.to_bytes(format))?;
+    let write_ms = ms(write_started);
+    let s = &out.stats;
+    let used: Vec<usize> = (0..out.smoothed.len())
+        .filter(|&i| out.smoothed[i])
+        .collect();
+    let mean_radius = used.iter().map(|&i| out.radius[i]).sum::<f64>() / used.len().max(1) as f64;
+    let entropies: Vec<f64> = out
+        .entropy
+        .iter()
+        .copied()
+        .filter(|h| h.is_finite())
+        .collect();
+    let mean_entropy = entropies.iter().sum::<f64>() / entropies.len().max(1) as f64;
+    if a.run.json {
+        let report = json!({
+            "command": "smooth",
+            "input": a.input.display().to_string(),
+            "output": a.output.display().to_string(),
+            "parameters": {
+                "filter": a.filter.name(), "method": a.method.name(), "radius": a.radius,
+                "sigma_s": a.sigma_s, "sigma_s_default": "the radius each point is smoothed with",
+                "sigma_c": a.sigma_c, "range": a.range.name(), "threshold": a.threshold, "seed": a.seed,
+                "threads": rayon::current_num_threads(), "format": format.name(),
+                "index": match a.index { IndexKind::Grid => "grid", IndexKind::KdTree => "kdtree" },
+            },
+            "counts": {
+                "points": s.points, "valid": s.valid, "smoothed": s.smoothed,
+                "not_smoothed": s.valid - s.smoothed, "invalid": s.points - s.valid, "seeds": s.seeds,
+            },
+            "timings_ms": {
+                "read": read_ms, "index": s.index_ms, "filter": s.filter_ms, "write": write_ms, "total": ms(started),
+            },
+            "metrics": {
+                "fraction_smoothed": s.smoothed as f64 / s.valid.max(1) as f64,
+                "mean_radius": mean_radius,
+                "mean_entropy": if entropies.is_empty() { Value::Null } else { json!(mean_entropy) },
+                "neighbors_visited": s.neighbors_visited,
+                "mean_neighbors": s.neighbors_visited as f64 / s.valid.max(1) as f64,
+            },
+        });
+        println!("{report}");
+    } else {
+        println!(
+            "{}: {} {} r={}: smoothed {} of {} valid points ({} in all) in {:.1} ms (index {:.1} ms) -> {}",
+            a.input.display(),
+            a.filter,
+            a.method,
+            a.radius,
+            s.smoothed,
+            s.valid,
+            s.points,
+            s.filter_ms,
+            s.index_ms,
+            a.output.display()
+        );
+    }
+    Ok(())
+}
+
+fn noise(a: &NoiseArgs) -> Result<()> {
+    let noise = match a.kind {
+        NoiseKind::Gaussian => Noise::Gaussian { sigma: a.sigma },
+        NoiseKind::SaltPepper => Noise::SaltPepper { rho: a.rho },
+        NoiseKind::Vignetting => Noise::Vignetting {
+            a: a.a,
+            b: a.b,
+            c: a.c,
+        },
+    };
+    noise.validate()?;
+    let mut ply = PlyFile::read(&a.input)?;
+    let colors = colorsmooth::add_noise(ply.cloud(), noise, a.seed)?;
+    let changed: Vec<bool> = colors
+        .iter()
+        .zip(&ply.cloud().colors)
+        .map(|(n, o)| n != o)
+        .collect();
+    let count = changed.iter().filter(|&&c| c).count();
+    ply.set_colors(&colors, &changed)?;
+    let format = a.format.unwrap_or(ply.format());
+    write_atomically(&a.output, &ply.to_bytes(format))?;
+    if a.json {
+        println!(
+            "{}",
+            json!({"command": "noise", "kind": a.kind.name(), "noise": format!("{noise:?}"), "seed": a.seed,
+                   "points": colors.len(), "changed": count, "format": format.name(),
+                   "output": a.output.display().to_string()})
+        );
+    } else {
+        println!(
+            "{}: {noise:?} changed {count} of {} points -> {}",
+            a.input.display(),
+            colors.len(),
+            a.output.display()
+        );
+    }
+    Ok(())
+}
+
+fn scene(a: &SceneArgs) -> Result<()> {
+    if a.list {
+        for (name, description) in SCENES {
+            println!("{name:8} {description}");
+        }
+        return Ok(());
+    }
+    let Some(output) = &a.output else {
+        return Ok(());
+    };
+    let cloud = colorsmooth::make_scene(&a.name, a.width, a.height, a.depth_noise, a.seed)?;
+    let comment = format!(
+        "colorsmooth synthetic scene {} {}x{}{} (clean colors, row-major)",
+        a.name,
+        a.width,
+        a.height,
+        if a.depth_noise {
+            format!(", depth noise seed {}", a.seed)
+        } else {
+            String::new()
+        }
+    );
+    let ply = PlyFile::from_cloud(&cloud, &comment);
+    write_atomically(
+        output,
+        &ply.to_bytes(a.format.unwrap_or(Format::BinaryLittleEndian)),
+    )?;
+    println!(
+        "{}: {} points ({} valid) -> {}",
+        a.name,
+        cloud.len(),
+        cloud.valid_count(),
+        output.display()
+    );
+    Ok(())
+}
+
+fn read_cloud(path: &Path) -> Result<PointCloud> {
+    Ok(PlyFile::read(path)?.cloud().clone())
+}
+
+fn uqi(a: &UqiArgs) -> Result<()> {
+    let q = colorsmooth::quality(&read_cloud(&a.reference)?, &read_cloud(&a.other)?)?;
+    if a.json {
+        println!(
+            "{}",
+            json!({"uqi": q.uqi, "bands": q.bands, "mse": q.mse, "psnr": finite_or_null(q.psnr), "n": q.n})
+        );
+    } else {
+        println!(
+            "UQI {:.6} (R {:.6}, G {:.6}, B {:.6})  MSE {:.4}  PSNR {:.3} dB  over {} points",
+            q.uqi, q.bands[0], q.bands[1], q.bands[2], q.mse, q.psnr, q.n
+        );
+    }
+    Ok(())
+}
+
+/// Thresholds reported by `entropy`: how many points each method would treat as uniform.
+const ENTROPY_THRESHOLDS: [f64; 8] = [1.0, 2.0, 3.0, 4.0, 4.5, 5.0, 5.5, 6.0];
+
+fn entropy(a: &EntropyArgs) -> Result<()> {
+    let cloud = read_cloud(&a.input)?;
+    let started = Instant::now();
+    let map = colorsmooth::entropy_map(&cloud.positions, &cloud.colors, a.radius)?;
+    let elapsed = ms(started);
+    let mut h: Vec<f64> = map.into_iter().filter(|h| h.is_finite()).collect();
+    h.sort_by(f64::total_cmp);
+    let quantile = |q: f64| {
+        if h.is_empty() {
+            f64::NAN
+        } else {
+            h[((h.len() - 1) as f64 * q).round() as usize]
+        }
+    };
+    let mean = h.iter().sum::<f64>() / h.len().max(1) as f64;
+    let mut histogram = [0usize; 16];
+    for &v in &h {
+        histogram[((v * 2.0) as usize).min(15)] += 1;
+    }
+    let below: Vec<(f64, usize)> = ENTROPY_THRESHOLDS
+        .iter()
+        .map(|&t| {
+            (
+                t,
+                h.iter().filter(|&&v| colorsmooth::is_below(v, t)).count(),
+            )
+        })
+        .collect();
+    if a.run.json {
+        println!(
+            "{}",
+            json!({
+                "radius": a.radius, "points": cloud.len(), "valid": h.len(), "time_ms": elapsed,
+                "mean": finite_or_null(mean), "min": finite_or_null(quantile(0.0)), "p10": finite_or_null(quantile(0.1)),
+                "median": finite_or_null(quantile(0.5)), "p90": finite_or_null(quantile(0.9)), "max": finite_or_null(quantile(1.0)),
+                "histogram": { "bin_width": 0.5, "counts": histogram },
+                "below": below.iter().map(|&(t, n)| json!({"threshold": t, "points": n, "fraction": n as f64 / h.len().max(1) as f64})).collect::<Vec<_>>(),
+            })
+        );
+    } else {
+        println!(
+            "entropy at r = {} over {} valid points ({:.1} ms)",
+            a.radius,
+            h.len(),
+            elapsed
+        );
+        println!(
+            "  mean {mean:.3}  min {:.3}  p10 {:.3}  median {:.3}  p90 {:.3}  max {:.3} bits",
+            quantile(0.0),
+            quantile(0.1),
+            quantile(0.5),
+            quantile(0.9),
+            quantile(1.0)
+        );
+        for (k, &n) in histogram.iter().enumerate() {
+            let bar = "#".repeat((n * 50).div_ceil(h.len().max(1)));
+            println!(
+                "  {:>4.1}–{:<4.1} {n:>8} {bar}",
+                k as f64 * 0.5,
+                k as f64 * 0.5 + 0.5
+            );
+        }
+        for (t, n) in below {
+            println!(
+                "  below {t}: {n} ({:.1} %)",
+                100.0 * n as f64 / h.len().max(1) as f64
+            );
+        }
+    }
+    Ok(())
+}

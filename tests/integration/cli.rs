@@ -1,0 +1,236 @@
+//! The command-line tool end to end: exit codes, JSON keys, atomic outputs.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_colorsmooth"))
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().unwrap()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("colorsmooth-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn json(out: &Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn scene_noise_smooth_uqi_pipeline() {
+    let (clean, noisy, smoothed) = (tmp("clean.ply"), tmp("noisy.ply"), tmp("smooth.ply"));
+    assert!(
+        run(&[
+            "scene",
+            s(&clean),
+            "--name",
+            "office",
+            "--width",
+            "160",
+            "--height",
+            "120"
+        ])
+        .status
+        .success()
+    );
+    let noise = json(&run(&[
+        "noise",
+        s(&clean),
+        s(&noisy),
+        "--kind",
+        "gaussian",
+        "--sigma",
+        "10",
+        "--json",
+    ]));
+    assert!(noise["changed"].as_u64().unwrap() > 18000);
+    let report = json(&run(&[
+        "smooth",
+        s(&noisy),
+        s(&smoothed),
+        "--filter",
+        "gaussian",
+        "--method",
+        "original",
+        "--radius",
+        "0.03",
+        "--json",
+    ]));
+    assert_eq!(report["parameters"]["filter"], "gaussian");
+    assert_eq!(report["parameters"]["sigma_s"], serde_json::Value::Null);
+    assert_eq!(report["counts"]["points"], 19200);
+    assert_eq!(report["counts"]["smoothed"], report["counts"]["valid"]);
+    assert!(report["timings_ms"]["filter"].as_f64().unwrap() >= 0.0);
+    let before = json(&run(&["uqi", s(&clean), s(&noisy), "--json"]));
+    let after = json(&run(&["uqi", s(&clean), s(&smoothed), "--json"]));
+    assert_eq!(before["bands"].as_array().unwrap().len(), 3);
+    assert!(
+        after["uqi"].as_f64().unwrap() > before["uqi"].as_f64().unwrap(),
+        "{before} {after}"
+    );
+    assert!(after["psnr"].as_f64().unwrap() > before["psnr"].as_f64().unwrap());
+    let same = json(&run(&["uqi", s(&clean), s(&clean), "--json"]));
+    assert_eq!(
+        (same["uqi"].as_f64(), same["psnr"].is_null()),
+        (Some(1.0), true)
+    );
+    let entropy = json(&run(&["entropy", s(&noisy), "--radius", "0.05", "--json"]));
+    assert_eq!(entropy["below"].as_array().unwrap().len(), 8);
+    assert!(entropy["median"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn threads_do_not_change_the_output_file() {
+    let (clean, noisy, one, two) = (
+        tmp("t-clean.ply"),
+        tmp("t-noisy.ply"),
+        tmp("t1.ply"),
+        tmp("t2.ply"),
+    );
+    assert!(
+        run(&["scene", s(&clean), "--width", "120", "--height", "90"])
+            .status
+            .success()
+    );
+    assert!(
+        run(&[
+            "noise",
+            s(&clean),
+            s(&noisy),
+            "--kind",
+            "salt-pepper",
+            "--rho",
+            "0.1"
+        ])
+        .status
+        .success()
+    );
+    for (out, threads) in [(&one, "1"), (&two, "2")] {
+        let o = run(&[
+            "smooth",
+            s(&noisy),
+            s(out),
+            "--filter",
+            "bilateral",
+            "--method",
+            "batch",
+            "--radius",
+            "0.05",
+            "--threads",
+            threads,
+        ]);
+        assert!(o.status.success());
+    }
+    assert_eq!(std::fs::read(&one).unwrap(), std::fs::read(&two).unwrap());
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_problem_and_writes_nothing() {
+    let (clean, out) = (tmp("e-clean.ply"), tmp("e-out.ply"));
+    assert!(
+        run(&["scene", s(&clean), "--width", "16", "--height", "12"])
+            .status
+            .success()
+    );
+    let cases: &[(&[&str], &str)] = &[
+        (&["--radius", "-1"], "radius"),
+        (&["--sigma-c", "0"], "sigma_c"),
+        (&["--threshold", "9"], "threshold"),
+        (&["--filter", "box"], "filter"),
+        (&["--threads", "0"], "threads"),
+    ];
+    for (extra, word) in cases {
+        let mut args = vec!["smooth", s(&clean), s(&out)];
+        args.extend_from_slice(extra);
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains(word),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let broken = tmp("broken.ply");
+    std::fs::write(
+        &broken,
+        b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n",
+    )
+    .unwrap();
+    let o = run(&["smooth", s(&broken), s(&out)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("`y`"));
+    assert!(!out.exists(), "no output after a failure");
+    let o = run(&["uqi", s(&clean), s(&tmp("missing.ply"))]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("missing.ply"));
+    let o = run(&[
+        "noise",
+        s(&clean),
+        s(&out),
+        "--kind",
+        "salt-pepper",
+        "--rho",
+        "1.5",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("rho"));
+    let o = run(&["scene", s(&out), "--name", "moon"]);
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("kinect"),
+        "lists the scenes"
+    );
+}
+
+#[test]
+fn format_conversion_keeps_the_cloud() {
+    let (clean, ascii, back) = (tmp("f-clean.ply"), tmp("f-ascii.ply"), tmp("f-back.ply"));
+    assert!(
+        run(&[
+            "scene",
+            s(&clean),
+            "--name",
+            "room",
+            "--width",
+            "32",
+            "--height",
+            "24"
+        ])
+        .status
+        .success()
+    );
+    let o = run(&[
+        "smooth",
+        s(&clean),
+        s(&ascii),
+        "--filter",
+        "median",
+        "--format",
+        "ascii",
+    ]);
+    assert!(o.status.success());
+    assert!(
+        std::fs::read(&ascii)
+            .unwrap()
+            .starts_with(b"ply\nformat ascii 1.0\n")
+    );
+    let o = run(&["smooth", s(&clean), s(&back), "--filter", "median"]);
+    assert!(o.status.success());
+    let a = colorsmooth::ply::PlyFile::read(&ascii).unwrap();
+    let b = colorsmooth::ply::PlyFile::read(&back).unwrap();
+    assert_eq!(a.cloud().colors, b.cloud().colors);
+    assert_eq!(a.cloud().grid.map(|g| (g.width, g.height)), Some((32, 24)));
+}

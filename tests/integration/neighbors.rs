@@ -1,0 +1,74 @@
+//! The fast neighbourhood indexes against a brute-force scan.
+
+use colorsmooth::{IndexKind, Neighbor, NeighborIndex, brute_force_within, is_valid_position};
+
+use crate::support::random_cloud;
+
+fn sorted(mut v: Vec<Neighbor>) -> Vec<(u32, u64)> {
+    v.sort_by_key(|n| n.index);
+    v.into_iter().map(|n| (n.index, n.d2.to_bits())).collect()
+}
+
+fn check(positions: &[[f32; 3]], kind: IndexKind, cell: f64, radii: &[f64]) {
+    let index = NeighborIndex::build(positions, kind, cell);
+    let mut out = Vec::new();
+    for i in (0..positions.len()).filter(|&i| is_valid_position(&positions[i])) {
+        for &r in radii {
+            index.within(i, r, &mut out);
+            assert_eq!(
+                sorted(out.clone()),
+                sorted(brute_force_within(positions, i, r)),
+                "{kind:?} point {i} r {r}"
+            );
+        }
+    }
+}
+
+#[test]
+fn grid_and_kdtree_equal_brute_force_on_random_clouds() {
+    for seed in 0..4 {
+        let cloud = random_cloud(700, 1.0, seed);
+        for kind in [IndexKind::Grid, IndexKind::KdTree] {
+            // Radii below, at and above the grid's cell size.
+            check(&cloud.positions, kind, 0.1, &[0.02, 0.1, 0.17, 0.6]);
+        }
+    }
+}
+
+#[test]
+fn regular_grids_keep_every_point_at_exactly_r() {
+    // A 9×9×3 lattice of step 0.01 (not exactly representable): many pairs sit at distance r.
+    let mut positions = Vec::new();
+    for k in 0..3 {
+        for j in 0..9 {
+            for i in 0..9 {
+                positions.push([i as f32 * 0.01, j as f32 * 0.01, 1.0 + k as f32 * 0.01]);
+            }
+        }
+    }
+    for kind in [IndexKind::Grid, IndexKind::KdTree] {
+        check(&positions, kind, 0.01, &[0.01, 0.02, 0.03, 0.0141421356]);
+    }
+}
+
+#[test]
+fn a_cloud_far_from_the_origin_and_tiny_radii() {
+    let cloud = random_cloud(300, 0.05, 9);
+    let shifted: Vec<[f32; 3]> = cloud
+        .positions
+        .iter()
+        .map(|p| [p[0] + 1000.0, p[1] - 500.0, p[2] + 3.0])
+        .collect();
+    for kind in [IndexKind::Grid, IndexKind::KdTree] {
+        check(&shifted, kind, 0.001, &[0.0005, 0.004, 0.02]);
+    }
+}
+
+#[test]
+fn empty_and_all_invalid_clouds_build() {
+    for kind in [IndexKind::Grid, IndexKind::KdTree] {
+        NeighborIndex::build(&[], kind, 0.1);
+        let index = NeighborIndex::build(&[[f32::NAN; 3], [0.0, f32::NAN, 0.0]], kind, 0.1);
+        assert_eq!(index.positions().len(), 2);
+    }
+}

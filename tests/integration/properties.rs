@@ -1,0 +1,189 @@
+//! Invariants over random clouds (proptest with a fixed seed).
+
+use colorsmooth::{Filter, IndexKind, Method, PointCloud, SmoothOptions, Smoother, smooth};
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+
+fn runner(cases: u32) -> TestRunner {
+    TestRunner::new_with_rng(
+        Config {
+            cases,
+            failure_persistence: None,
+            ..Config::default()
+        },
+        TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]),
+    )
+}
+
+/// Clouds of up to 60 points in a 0.2 m box, some invalid, with colors of few or many levels.
+fn clouds() -> impl Strategy<Value = PointCloud> {
+    (1usize..60).prop_flat_map(|n| {
+        (
+            proptest::collection::vec(
+                prop_oneof![9 => proptest::array::uniform3(0.0f32..0.2), 1 => Just([f32::NAN, 0.0, 0.0])],
+                n,
+            ),
+            proptest::collection::vec(proptest::array::uniform3(0u8..=255), n),
+        )
+            .prop_map(|(p, c)| PointCloud::new(p, c).unwrap())
+    })
+}
+
+fn options() -> impl Strategy<Value = SmoothOptions> {
+    (
+        proptest::sample::select(Filter::ALL),
+        proptest::sample::select(Method::ALL),
+        0.01f64..0.15,
+        0.0f64..=8.0,
+        any::<u64>(),
+        any::<bool>(),
+    )
+        .prop_map(|(f, m, r, t, seed, rgb)| {
+            let o = SmoothOptions::new(f, m)
+                .with_radius(r)
+                .with_threshold(t)
+                .with_seed(seed);
+            if rgb {
+                o.with_range(colorsmooth::ColorRange::Rgb)
+            } else {
+                o
+            }
+        })
+}
+
+#[test]
+fn length_is_kept_and_invalid_points_untouched() {
+    runner(200)
+        .run(&(clouds(), options()), |(cloud, o)| {
+            let out = smooth(&cloud, &o).unwrap();
+            prop_assert_eq!(out.colors.len(), cloud.len());
+            prop_assert_eq!(out.smoothed.len(), cloud.len());
+            for i in 0..cloud.len() {
+                if !colorsmooth::is_valid_position(&cloud.positions[i]) || !out.smoothed[i] {
+                    prop_assert_eq!(out.colors[i], cloud.colors[i]);
+                    prop_assert_eq!(out.radius[i], 0.0);
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+}
+
+#[test]
+fn a_constant_cloud_stays_constant() {
+    runner(200)
+        .run(
+            &(clouds(), options(), proptest::array::uniform3(0u8..=255)),
+            |(mut cloud, o, c)| {
+                cloud.colors.iter_mut().for_each(|x| *x = c);
+                let out = smooth(&cloud, &o).unwrap();
+                prop_assert!(out.colors.iter().all(|&x| x == c));
+                Ok(())
+            },
+        )
+        .unwrap();
+}
+
+#[test]
+fn discrimination_with_threshold_zero_changes_nothing() {
+    runner(100)
+        .run(&(clouds(), options()), |(cloud, o)| {
+            let o = SmoothOptions {
+                method: Method::Discrimination,
+                threshold: 0.0,
+                ..o
+            };
+            let out = smooth(&cloud, &o).unwrap();
+            prop_assert_eq!(&out.colors, &cloud.colors);
+            prop_assert_eq!(out.stats.smoothed, 0);
+            Ok(())
+        })
+        .unwrap();
+}
+
+#[test]
+fn batch_smooths_every_valid_point_exactly_once_with_a_walk_radius() {
+    runner(150)
+        .run(&(clouds(), options()), |(cloud, o)| {
+            let o = SmoothOptions {
+                method: Method::Batch,
+                ..o
+            };
+            let out = smooth(&cloud, &o).unwrap();
+            let radii: Vec<f64> = (0..20).map(|k| o.radius * (20 - k) as f64 / 20.0).collect();
+            for i in 0..cloud.len() {
+                let valid = colorsmooth::is_valid_position(&cloud.positions[i]);
+                prop_assert_eq!(out.smoothed[i], valid);
+                prop_assert!(!valid || radii.contains(&out.radius[i]));
+            }
+            prop_assert_eq!(out.stats.smoothed, cloud.valid_count());
+            prop_assert!(out.stats.seeds.unwrap() <= cloud.valid_count());
+            Ok(())
+        })
+        .unwrap();
+}
+
+#[test]
+fn thread_count_and_index_never_change_the_output() {
+    let pools: Vec<rayon::ThreadPool> = [1, 2, 3]
+        .iter()
+        .map(|&k| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(k)
+                .build()
+                .unwrap()
+        })
+        .collect();
+    // Clouds larger than one work block, so several threads really share them.
+    let big = (5000usize..9000).prop_flat_map(|n| {
+        (
+            proptest::collection::vec(proptest::array::uniform3(0.0f32..1.0), n),
+            proptest::collection::vec(proptest::array::uniform3(0u8..=255), n),
+        )
+            .prop_map(|(p, c)| PointCloud::new(p, c).unwrap())
+    });
+    runner(6)
+        .run(&(big, options()), |(cloud, o)| {
+            let radius = o.radius * 0.5;
+            let o = o.with_radius(radius);
+            let results: Vec<_> = pools
+                .iter()
+                .map(|pool| pool.install(|| smooth(&cloud, &o).unwrap()))
+                .collect();
+            for r in &results[1..] {
+                prop_assert_eq!(&r.colors, &results[0].colors);
+                prop_assert_eq!(&r.smoothed, &results[0].smoothed);
+                prop_assert_eq!(&r.radius, &results[0].radius);
+            }
+            let kd = Smoother::with_index(
+                &cloud.positions,
+                &cloud.colors,
+                o.clone(),
+                IndexKind::KdTree,
+            )
+            .unwrap();
+            let kd = kd.run(0..cloud.len(), &|_| {});
+            // Mean and median are exact; weighted sums may differ only in neighbour order (last bits).
+            if matches!(o.filter, Filter::Mean | Filter::Median) {
+                prop_assert_eq!(&kd.colors, &results[0].colors);
+            }
+            prop_assert_eq!(&kd.smoothed, &results[0].smoothed);
+            Ok(())
+        })
+        .unwrap();
+}
+
+#[test]
+fn ranges_are_slices_of_the_whole_run() {
+    runner(30)
+        .run(&(clouds(), options(), 0usize..60), |(cloud, o, cut)| {
+            let s = Smoother::new(&cloud.positions, &cloud.colors, o).unwrap();
+            let whole = s.run(0..cloud.len(), &|_| {});
+            let cut = cut.min(cloud.len());
+            let (a, b) = (s.run(0..cut, &|_| {}), s.run(cut..cloud.len(), &|_| {}));
+            prop_assert_eq!([a.colors, b.colors].concat(), whole.colors);
+            prop_assert_eq!([a.radius, b.radius].concat(), whole.radius);
+            Ok(())
+        })
+        .unwrap();
+}
