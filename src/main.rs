@@ -40,6 +40,17 @@ enum Command {
     Uqi(UqiArgs),
     /// The distribution of the neighbourhood entropy of a cloud.
     Entropy(EntropyArgs),
+    /// Picture clouds side by side as a PNG (organized: as images; else projected).
+    Render(RenderArgs),
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// Output PNG.
+    output: PathBuf,
+    /// One or more PLY clouds, drawn left to right.
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -200,6 +211,7 @@ fn main() -> ExitCode {
         Command::Scene(a) => scene(&a),
         Command::Uqi(a) => uqi(&a),
         Command::Entropy(a) => with_threads(a.run.threads, || entropy(&a)),
+        Command::Render(a) => render(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -527,5 +539,18 @@ fn entropy(a: &EntropyArgs) -> Result<()> {
             );
         }
     }
+    Ok(())
+}
+
+fn render(a: &RenderArgs) -> Result<()> {
+    let camera = colorsmooth::Camera::kinect();
+    let images = a
+        .inputs
+        .iter()
+        .map(|path| read_cloud(path).map(|c| colorsmooth::Image::of_cloud(&c, &c.colors, &camera)))
+        .collect::<Result<Vec<_>>>()?;
+    let image = colorsmooth::Image::beside(&images);
+    write_atomically(&a.output, &image.to_png())?;
+    println!("{}×{} -> {}", image.width, image.height, a.output.display());
     Ok(())
 }

@@ -6,6 +6,8 @@
 //! back-projected; pixels without depth (the IR shadow a Kinect leaves left of
 //! near objects) are NaN points. The colors are the clean ground truth.
 
+use glam::DVec3;
+
 use crate::cloud::PointCloud;
 use crate::error::{Error, Result};
 use crate::rng::SplitMix64;
@@ -73,20 +75,20 @@ pub const SCENES: &[(&str, &str)] = &[
 ];
 
 type Rgb = [u8; 3];
-type Texture = Box<dyn Fn(&[f64; 3], usize) -> Rgb + Sync>;
+type Texture = Box<dyn Fn(DVec3, usize) -> Rgb + Sync>;
 
 enum Shape {
     /// `p[axis] = value`, optionally limited to a rectangle `lo..hi` (all axes).
     Plane {
         axis: usize,
         value: f64,
-        lo: [f64; 3],
-        hi: [f64; 3],
+        lo: DVec3,
+        hi: DVec3,
     },
     /// Axis-aligned box.
-    Cuboid { lo: [f64; 3], hi: [f64; 3] },
+    Cuboid { lo: DVec3, hi: DVec3 },
     /// Sphere.
-    Ball { center: [f64; 3], radius: f64 },
+    Ball { center: DVec3, radius: f64 },
 }
 
 struct Surface {
@@ -97,12 +99,12 @@ struct Surface {
     casts_shadow: bool,
 }
 
-const UNBOUNDED: ([f64; 3], [f64; 3]) = ([f64::NEG_INFINITY; 3], [f64::INFINITY; 3]);
+const UNBOUNDED: (DVec3, DVec3) = (DVec3::NEG_INFINITY, DVec3::INFINITY);
 const SHADOW_PIXELS: usize = 10;
 
 impl Shape {
     /// Depth (= ray parameter, the ray being (a, b, 1)) and face axis of the nearest hit.
-    fn hit(&self, d: &[f64; 3]) -> Option<(f64, usize)> {
+    fn hit(&self, d: DVec3) -> Option<(f64, usize)> {
         match self {
             Shape::Plane {
                 axis,
@@ -111,7 +113,7 @@ impl Shape {
                 hi,
             } => {
                 let t = value / d[*axis];
-                let p = d.map(|c| c * t);
+                let p = d * t;
                 (t > 0.0
                     && t.is_finite()
                     && (0..3).all(|k| k == *axis || (lo[k] <= p[k] && p[k] <= hi[k])))
@@ -140,9 +142,7 @@ impl Shape {
                 (near <= far && near > 0.0).then_some((near, axis))
             }
             Shape::Ball { center, radius } => {
-                let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                let dc = d[0] * center[0] + d[1] * center[1] + d[2] * center[2];
-                let cc = center[0] * center[0] + center[1] * center[1] + center[2] * center[2];
+                let (dd, dc, cc) = (d.length_squared(), d.dot(*center), center.length_squared());
                 let disc = dc * dc - dd * (cc - radius * radius);
                 if disc < 0.0 {
                     return None;
@@ -198,7 +198,7 @@ fn plane(axis: usize, value: f64, texture: Texture) -> Surface {
     }
 }
 
-fn inside(p: &[f64; 3], lo: [f64; 2], hi: [f64; 2]) -> bool {
+fn inside(p: DVec3, lo: [f64; 2], hi: [f64; 2]) -> bool {
     lo[0] < p[0] && p[0] < hi[0] && lo[1] < p[1] && p[1] < hi[1]
 }
 
@@ -219,8 +219,8 @@ fn kinect_scene() -> Vec<Surface> {
         plane(1, 0.8, checker([0, 2], 0.30, [60, 60, 70], [200, 200, 190])),
         Surface {
             shape: Shape::Cuboid {
-                lo: [0.10, 0.30, 1.50],
-                hi: [0.60, 0.80, 2.00],
+                lo: DVec3::new(0.10, 0.30, 1.50),
+                hi: DVec3::new(0.60, 0.80, 2.00),
             },
             texture: Box::new(|p, face| match face {
                 2 if inside(p, [0.21, 0.41], [0.33, 0.47]) => [245, 245, 245],
@@ -235,7 +235,7 @@ fn kinect_scene() -> Vec<Surface> {
 }
 
 fn office_scene() -> Vec<Surface> {
-    let poster = |p: &[f64; 3], _: usize| -> Rgb {
+    let poster = |p: DVec3, _: usize| -> Rgb {
         // A landscape print: sky gradient, sun, hills and a striped field.
         let (u, v) = ((p[0] + 1.0) / 0.8, (p[1] + 0.9) / 0.7);
         if (u - 0.75).powi(2) + (v - 0.25).powi(2) < 0.01 {
@@ -256,16 +256,16 @@ fn office_scene() -> Vec<Surface> {
             shape: Shape::Plane {
                 axis: 2,
                 value: 3.19,
-                lo: [-1.0, -0.9, 0.0],
-                hi: [-0.2, -0.2, 9.0],
+                lo: DVec3::new(-1.0, -0.9, 0.0),
+                hi: DVec3::new(-0.2, -0.2, 9.0),
             },
             texture: Box::new(poster),
             casts_shadow: false,
         },
         Surface {
             shape: Shape::Cuboid {
-                lo: [-0.2, 0.35, 1.6],
-                hi: [0.9, 0.40, 2.3],
+                lo: DVec3::new(-0.2, 0.35, 1.6),
+                hi: DVec3::new(0.9, 0.40, 2.3),
             },
             texture: Box::new(|_, face| {
                 if face == 1 {
@@ -278,16 +278,16 @@ fn office_scene() -> Vec<Surface> {
         },
         Surface {
             shape: Shape::Cuboid {
-                lo: [0.1, 0.33, 1.7],
-                hi: [0.5, 0.35, 2.0],
+                lo: DVec3::new(0.1, 0.33, 1.7),
+                hi: DVec3::new(0.5, 0.35, 2.0),
             },
             texture: uniform([70, 70, 75]),
             casts_shadow: true,
         },
         Surface {
             shape: Shape::Cuboid {
-                lo: [0.1, 0.05, 2.0],
-                hi: [0.5, 0.33, 2.02],
+                lo: DVec3::new(0.1, 0.05, 2.0),
+                hi: DVec3::new(0.5, 0.33, 2.02),
             },
             texture: Box::new(|p, face| {
                 let logo = (p[0] - 0.3).powi(2) + (p[1] - 0.19).powi(2);
@@ -336,14 +336,14 @@ fn depths_scene() -> Vec<Surface> {
         plane(1, 0.9, uniform([110, 100, 90])),
         object(
             Shape::Ball {
-                center: [-0.45, 0.1, 1.0],
+                center: DVec3::new(-0.45, 0.1, 1.0),
                 radius: 0.18,
             },
             uniform([200, 40, 40]),
         ),
         object(
             Shape::Ball {
-                center: [0.2, 0.0, 1.8],
+                center: DVec3::new(0.2, 0.0, 1.8),
                 radius: 0.3,
             },
             Box::new(|p, _| {
@@ -357,22 +357,22 @@ fn depths_scene() -> Vec<Surface> {
         ),
         object(
             Shape::Ball {
-                center: [1.0, 0.3, 2.6],
+                center: DVec3::new(1.0, 0.3, 2.6),
                 radius: 0.4,
             },
             uniform([230, 200, 40]),
         ),
         object(
             Shape::Cuboid {
-                lo: [-0.9, 0.3, 1.3],
-                hi: [-0.5, 0.9, 1.6],
+                lo: DVec3::new(-0.9, 0.3, 1.3),
+                hi: DVec3::new(-0.5, 0.9, 1.6),
             },
             checker([0, 1], 0.05, [20, 20, 60], [240, 240, 250]),
         ),
         object(
             Shape::Cuboid {
-                lo: [-0.3, -0.6, 3.2],
-                hi: [0.6, 0.9, 3.5],
+                lo: DVec3::new(-0.3, -0.6, 3.2),
+                hi: DVec3::new(0.6, 0.9, 3.5),
             },
             stripes(1, 0.03, 0.0, [30, 30, 30], [200, 120, 40]),
         ),
@@ -415,19 +415,19 @@ pub fn make_scene(
     let mut caster = vec![false; n];
     for v in 0..height {
         for u in 0..width {
-            let d = [
+            let d = DVec3::new(
                 (u as f64 - camera.cx) / camera.fx,
                 (v as f64 - camera.cy) / camera.fy,
                 1.0,
-            ];
+            );
             let nearest = surfaces
                 .iter()
-                .filter_map(|s| s.shape.hit(&d).map(|(t, face)| (t, face, s)))
+                .filter_map(|s| s.shape.hit(d).map(|(t, face)| (t, face, s)))
                 .min_by(|a, b| a.0.total_cmp(&b.0));
             if let Some((t, face, s)) = nearest {
                 let i = v * width + u;
                 depth[i] = t;
-                colors[i] = (s.texture)(&d.map(|c| c * t), face);
+                colors[i] = (s.texture)(d * t, face);
                 caster[i] = s.casts_shadow;
             }
         }

@@ -491,3 +491,26 @@ fn set_colors_checks_lengths() {
         Err(Error::LengthMismatch { .. })
     ));
 }
+
+#[test]
+fn a_png_of_an_organized_cloud() {
+    let cloud = PointCloud::new(
+        vec![[0.0; 3], [f32::NAN; 3]],
+        vec![[255, 0, 0], [0, 255, 0]],
+    )
+    .unwrap()
+    .with_grid(2, 1)
+    .unwrap();
+    let png = colorsmooth::Image::of_cloud(&cloud, &cloud.colors, &colorsmooth::Camera::kinect())
+        .to_png();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    // IHDR: 2×1, 8-bit RGB; its CRC and IEND's are the standard values.
+    assert_eq!(
+        &png[8..33],
+        &b"\0\0\0\x0dIHDR\0\0\0\x02\0\0\0\x01\x08\x02\0\0\0\x7b\x40\xe8\xdd"[..]
+    );
+    assert_eq!(&png[png.len() - 12..], b"\0\0\0\0IEND\xae\x42\x60\x82");
+    // The scanline: filter 0, red, then the invalid point in the background color.
+    let idat = &png[33 + 8..];
+    assert_eq!(&idat[2 + 5..2 + 5 + 7], &[0, 255, 0, 0, 24, 24, 28]);
+}
