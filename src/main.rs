@@ -283,6 +283,11 @@ fn progress_bar(total: usize, message: &'static str) -> ProgressBar {
     bar
 }
 
+/// The mean, or None for no values.
+fn mean(values: &[f64]) -> Option<f64> {
+    (!values.is_empty()).then(|| values.iter().fold(0.0, |a, b| a + b) / values.len() as f64)
+}
+
 fn finite_or_null(v: f64) -> Value {
     if v.is_finite() { json!(v) } else { Value::Null }
 }
@@ -313,17 +318,16 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
     write_atomically(&a.output, &ply.to_bytes(format))?;
     let write_ms = ms(write_started);
     let s = &out.stats;
-    let used: Vec<usize> = (0..out.smoothed.len())
+    let used: Vec<f64> = (0..out.smoothed.len())
         .filter(|&i| out.smoothed[i])
+        .map(|i| out.radius[i])
         .collect();
-    let mean_radius = used.iter().map(|&i| out.radius[i]).sum::<f64>() / used.len().max(1) as f64;
     let entropies: Vec<f64> = out
         .entropy
         .iter()
         .copied()
         .filter(|h| h.is_finite())
         .collect();
-    let mean_entropy = entropies.iter().sum::<f64>() / entropies.len().max(1) as f64;
     if a.run.json {
         let report = json!({
             "command": "smooth",
@@ -345,8 +349,8 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
             },
             "metrics": {
                 "fraction_smoothed": s.smoothed as f64 / s.valid.max(1) as f64,
-                "mean_radius": mean_radius,
-                "mean_entropy": if entropies.is_empty() { Value::Null } else { json!(mean_entropy) },
+                "mean_radius": mean(&used),
+                "mean_entropy": mean(&entropies),
                 "neighbors_visited": s.neighbors_visited,
                 "mean_neighbors": s.neighbors_visited as f64 / s.valid.max(1) as f64,
             },
@@ -484,7 +488,7 @@ fn entropy(a: &EntropyArgs) -> Result<()> {
             h[((h.len() - 1) as f64 * q).round() as usize]
         }
     };
-    let mean = h.iter().sum::<f64>() / h.len().max(1) as f64;
+    let mean = mean(&h);
     let mut histogram = [0usize; 16];
     for &v in &h {
         histogram[((v * 2.0) as usize).min(15)] += 1;
@@ -503,7 +507,7 @@ fn entropy(a: &EntropyArgs) -> Result<()> {
             "{}",
             json!({
                 "radius": a.radius, "points": cloud.len(), "valid": h.len(), "time_ms": elapsed,
-                "mean": finite_or_null(mean), "min": finite_or_null(quantile(0.0)), "p10": finite_or_null(quantile(0.1)),
+                "mean": mean, "min": finite_or_null(quantile(0.0)), "p10": finite_or_null(quantile(0.1)),
                 "median": finite_or_null(quantile(0.5)), "p90": finite_or_null(quantile(0.9)), "max": finite_or_null(quantile(1.0)),
                 "histogram": { "bin_width": 0.5, "counts": histogram },
                 "below": below.iter().map(|&(t, n)| json!({"threshold": t, "points": n, "fraction": n as f64 / h.len().max(1) as f64})).collect::<Vec<_>>(),
@@ -517,7 +521,8 @@ fn entropy(a: &EntropyArgs) -> Result<()> {
             elapsed
         );
         println!(
-            "  mean {mean:.3}  min {:.3}  p10 {:.3}  median {:.3}  p90 {:.3}  max {:.3} bits",
+            "  mean {:.3}  min {:.3}  p10 {:.3}  median {:.3}  p90 {:.3}  max {:.3} bits",
+            mean.unwrap_or(f64::NAN),
             quantile(0.0),
             quantile(0.1),
             quantile(0.5),
