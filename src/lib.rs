@@ -17,6 +17,8 @@ mod parallel;
 pub mod ply;
 mod rng;
 mod scene;
+#[cfg(target_arch = "wasm32")]
+mod wasm;
 
 pub use cloud::{GridSize, PointCloud, is_valid_position};
 pub use entropy::{Histogram, is_below, neighborhood_entropy};

@@ -1,4 +1,5 @@
 //! colorsmooth's integration tests, in one binary.
+#![cfg(not(target_arch = "wasm32"))]
 
 mod cli;
 mod hand_computed;

@@ -1,0 +1,538 @@
+//! The JavaScript boundary (wasm32 only): typed arrays and option objects in,
+//! typed arrays and plain objects out, every core error as a JS `Error` with
+//! the same message. No logic lives here beyond the conversions.
+
+use js_sys::{Array, ArrayBuffer, Float32Array, Object, Reflect, Uint8Array};
+use wasm_bindgen::prelude::*;
+
+use crate::cloud::check_same_length;
+use crate::error::Error;
+use crate::options::{ColorRange, Filter, Method, SmoothOptions};
+use crate::ply::{Format, PlyFile};
+use crate::{Noise, NoiseKind, PointCloud, SCENES, SmoothOutput, Smoother};
+
+type JsResult<T> = Result<T, JsError>;
+
+fn js_error(e: Error) -> JsError {
+    JsError::new(&e.to_string())
+}
+
+fn fail<T>(message: String) -> JsResult<T> {
+    Err(JsError::new(&message))
+}
+
+/// The last resort: a panic (a bug) is reported on the console instead of
+/// vanishing into "unreachable executed".
+#[wasm_bindgen(start)]
+fn start() {
+    std::panic::set_hook(Box::new(|info| {
+        web_sys::console::error_1(&format!("colorsmooth panicked: {info}").into())
+    }));
+}
+
+fn type_name(v: &JsValue) -> String {
+    if v.is_null() {
+        return "null".into();
+    }
+    let t = v.js_typeof().as_string().unwrap_or_default();
+    let constructor = || {
+        let c = Reflect::get(v, &"constructor".into()).ok()?;
+        Reflect::get(&c, &"name".into()).ok()?.as_string()
+    };
+    if t == "object"
+        && let Some(name) = constructor()
+    {
+        return name;
+    }
+    t
+}
+
+fn positions_arg(value: &JsValue) -> JsResult<Vec<[f32; 3]>> {
+    let Some(array) = value.dyn_ref::<Float32Array>() else {
+        return fail(format!(
+            "positions must be a Float32Array (x, y, z per point), got {}",
+            type_name(value)
+        ));
+    };
+    let flat = array.to_vec();
+    if flat.len() % 3 != 0 {
+        return fail(format!(
+            "positions has {} values, not a multiple of 3 (x, y, z per point)",
+            flat.len()
+        ));
+    }
+    Ok(flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect())
+}
+
+fn colors_arg(value: &JsValue, name: &str) -> JsResult<Vec<[u8; 3]>> {
+    let flat = if let Some(a) = value.dyn_ref::<Uint8Array>() {
+        a.to_vec()
+    } else if value.is_instance_of::<js_sys::Uint8ClampedArray>() {
+        Uint8Array::new(&value.unchecked_ref::<js_sys::Uint8ClampedArray>().buffer()).to_vec()
+    } else {
+        return fail(format!(
+            "{name} must be a Uint8Array (r, g, b per point), got {}",
+            type_name(value)
+        ));
+    };
+    if flat.len() % 3 != 0 {
+        return fail(format!(
+            "{name} has {} values, not a multiple of 3 (r, g, b per point)",
+            flat.len()
+        ));
+    }
+    Ok(flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+}
+
+fn bytes_arg(value: &JsValue) -> JsResult<Vec<u8>> {
+    if let Some(a) = value.dyn_ref::<Uint8Array>() {
+        Ok(a.to_vec())
+    } else if let Some(b) = value.dyn_ref::<ArrayBuffer>() {
+        Ok(Uint8Array::new(b).to_vec())
+    } else {
+        fail(format!(
+            "PLY bytes must be a Uint8Array or an ArrayBuffer, got {}",
+            type_name(value)
+        ))
+    }
+}
+
+/// A plain options object whose keys are checked against a list.
+struct JsOptions {
+    object: Option<Object>,
+    what: &'static str,
+}
+
+impl JsOptions {
+    fn new(value: &JsValue, what: &'static str, allowed: &[&str]) -> JsResult<Self> {
+        if value.is_undefined() || value.is_null() {
+            return Ok(JsOptions { object: None, what });
+        }
+        if !value.is_object() || value.is_array() {
+            return fail(format!(
+                "{what} must be a plain object, got {}",
+                type_name(value)
+            ));
+        }
+        let object: Object = value.clone().unchecked_into();
+        for key in Object::keys(&object).iter() {
+            let key = key.as_string().unwrap_or_default();
+            if !allowed.contains(&key.as_str()) {
+                return fail(format!(
+                    "unknown {what} key {key:?}; expected one of {}",
+                    allowed.join(", ")
+                ));
+            }
+        }
+        Ok(JsOptions {
+            object: Some(object),
+            what,
+        })
+    }
+
+    fn get(&self, key: &str) -> Option<JsValue> {
+        let value = Reflect::get(self.object.as_ref()?, &key.into()).ok()?;
+        (!value.is_undefined() && !value.is_null()).then_some(value)
+    }
+
+    fn typed<T: serde::de::DeserializeOwned>(
+        &self,
+        key: &str,
+        expected: &str,
+    ) -> JsResult<Option<T>> {
+        let Some(value) = self.get(key) else {
+            return Ok(None);
+        };
+        match serde_wasm_bindgen::from_value(value.clone()) {
+            Ok(v) => Ok(Some(v)),
+            Err(_) => fail(format!(
+                "{} {key} must be {expected}, got {}",
+                self.what,
+                describe(&value)
+            )),
+        }
+    }
+
+    fn number(&self, key: &str) -> JsResult<Option<f64>> {
+        self.typed(key, "a number")
+    }
+
+    fn seed(&self, key: &str) -> JsResult<Option<u64>> {
+        self.typed(key, "a non-negative integer (number or BigInt)")
+    }
+
+    fn name<T: std::str::FromStr<Err = Error>>(&self, key: &str) -> JsResult<Option<T>> {
+        self.typed::<String>(key, "a string")?
+            .map(|s| s.parse().map_err(js_error))
+            .transpose()
+    }
+}
+
+fn describe(value: &JsValue) -> String {
+    match value.as_string() {
+        Some(s) => format!("the string {s:?}"),
+        None => match value.as_f64() {
+            Some(n) => format!("the number {n}"),
+            None => type_name(value),
+        },
+    }
+}
+
+const SMOOTH_KEYS: &[&str] = &[
+    "filter",
+    "method",
+    "radius",
+    "sigmaS",
+    "sigmaC",
+    "range",
+    "threshold",
+    "seed",
+];
+
+fn smooth_options(value: &JsValue) -> JsResult<SmoothOptions> {
+    let o = JsOptions::new(value, "option", SMOOTH_KEYS)?;
+    let d = SmoothOptions::default();
+    let options = SmoothOptions {
+        filter: o.name::<Filter>("filter")?.unwrap_or(d.filter),
+        method: o.name::<Method>("method")?.unwrap_or(d.method),
+        radius: o.number("radius")?.unwrap_or(d.radius),
+        sigma_s: o.number("sigmaS")?,
+        sigma_c: o.number("sigmaC")?.unwrap_or(d.sigma_c),
+        range: o.name::<ColorRange>("range")?.unwrap_or(d.range),
+        threshold: o.number("threshold")?.unwrap_or(d.threshold),
+        seed: o.seed("seed")?.unwrap_or(d.seed),
+    };
+    options.validate().map_err(js_error)?;
+    Ok(options)
+}
+
+fn set(object: &Object, key: &str, value: impl Into<JsValue>) {
+    // Reflect::set on a fresh plain object cannot fail.
+    let _ = Reflect::set(object, &key.into(), &value.into());
+}
+
+fn flat_colors(colors: &[[u8; 3]]) -> Uint8Array {
+    Uint8Array::from(colors.as_flattened())
+}
+
+fn output_object(out: &SmoothOutput) -> Object {
+    let o = Object::new();
+    set(&o, "colors", flat_colors(&out.colors));
+    set(
+        &o,
+        "smoothed",
+        Uint8Array::from(&out.smoothed.iter().map(|&s| s as u8).collect::<Vec<_>>()[..]),
+    );
+    set(
+        &o,
+        "radius",
+        Float32Array::from(&out.radius.iter().map(|&r| r as f32).collect::<Vec<_>>()[..]),
+    );
+    set(
+        &o,
+        "entropy",
+        Float32Array::from(&out.entropy.iter().map(|&h| h as f32).collect::<Vec<_>>()[..]),
+    );
+    let s = &out.stats;
+    let stats = Object::new();
+    set(&stats, "points", s.points as f64);
+    set(&stats, "valid", s.valid as f64);
+    set(&stats, "smoothed", s.smoothed as f64);
+    set(
+        &stats,
+        "seeds",
+        s.seeds.map_or(JsValue::NULL, |n| (n as f64).into()),
+    );
+    set(&stats, "neighborsVisited", s.neighbors_visited as f64);
+    set(&stats, "indexMs", s.index_ms);
+    set(&stats, "filterMs", s.filter_ms);
+    set(&o, "stats", stats);
+    o
+}
+
+/// A cloud prepared for smoothing: the index is built once, then any index
+/// range can be smoothed; the slices of a split equal the single run.
+#[wasm_bindgen(js_name = Smoother)]
+pub struct JsSmoother {
+    inner: Smoother,
+}
+
+#[wasm_bindgen(js_class = Smoother)]
+impl JsSmoother {
+    /// `new Smoother(positions: Float32Array, colors: Uint8Array, options?)`.
+    #[wasm_bindgen(constructor)]
+    pub fn new(positions: JsValue, colors: JsValue, options: JsValue) -> JsResult<JsSmoother> {
+        let options = smooth_options(&options)?;
+        let (positions, colors) = (positions_arg(&positions)?, colors_arg(&colors, "colors")?);
+        Ok(JsSmoother {
+            inner: Smoother::new(&positions, &colors, options).map_err(js_error)?,
+        })
+    }
+
+    /// Number of points.
+    #[wasm_bindgen(getter)]
+    pub fn length(&self) -> u32 {
+        self.inner.len() as u32
+    }
+
+    /// Smooths points `start..end` (end exclusive).
+    pub fn run(&self, start: u32, end: u32) -> JsResult<Object> {
+        if start > end || end as usize > self.inner.len() {
+            return fail(format!(
+                "range {start}..{end} is outside the cloud of {} points",
+                self.inner.len()
+            ));
+        }
+        Ok(output_object(
+            &self.inner.run(start as usize..end as usize, &|_| {}),
+        ))
+    }
+}
+
+/// `smooth(positions, colors, options?)`: the whole cloud in one call.
+#[wasm_bindgen]
+pub fn smooth(positions: JsValue, colors: JsValue, options: JsValue) -> JsResult<Object> {
+    let smoother = JsSmoother::new(positions, colors, options)?;
+    smoother.run(0, smoother.length())
+}
+
+/// A parsed PLY file: its cloud, and everything else it held for writing back.
+#[wasm_bindgen(js_name = PlyCloud)]
+pub struct JsPly {
+    inner: PlyFile,
+}
+
+#[wasm_bindgen(js_class = PlyCloud)]
+impl JsPly {
+    /// Positions, x y z per point (NaN for points without depth).
+    #[wasm_bindgen(getter)]
+    pub fn positions(&self) -> Float32Array {
+        Float32Array::from(self.inner.cloud().positions.as_flattened())
+    }
+    /// Colors, r g b per point.
+    #[wasm_bindgen(getter)]
+    pub fn colors(&self) -> Uint8Array {
+        flat_colors(&self.inner.cloud().colors)
+    }
+    /// Number of points.
+    #[wasm_bindgen(getter)]
+    pub fn length(&self) -> u32 {
+        self.inner.cloud().len() as u32
+    }
+    /// Columns of an organized cloud.
+    #[wasm_bindgen(getter)]
+    pub fn width(&self) -> Option<u32> {
+        self.inner.cloud().grid.map(|g| g.width as u32)
+    }
+    /// Rows of an organized cloud.
+    #[wasm_bindgen(getter)]
+    pub fn height(&self) -> Option<u32> {
+        self.inner.cloud().grid.map(|g| g.height as u32)
+    }
+    /// The body format read: "ascii", "binary_little_endian" or "binary_big_endian".
+    #[wasm_bindgen(getter)]
+    pub fn format(&self) -> String {
+        self.inner.format().name().to_string()
+    }
+    /// The elements: `[{ name, count, properties: [names] }]`.
+    #[wasm_bindgen(getter)]
+    pub fn elements(&self) -> Array {
+        self.inner
+            .elements()
+            .iter()
+            .map(|e| {
+                let o = Object::new();
+                set(&o, "name", e.name.as_str());
+                set(&o, "count", e.count as f64);
+                set(
+                    &o,
+                    "properties",
+                    e.properties
+                        .iter()
+                        .map(|p| JsValue::from(p.name.as_str()))
+                        .collect::<Array>(),
+                );
+                JsValue::from(o)
+            })
+            .collect()
+    }
+}
+
+/// `parsePly(bytes)`: a PLY file from a Uint8Array or an ArrayBuffer.
+#[wasm_bindgen(js_name = parsePly)]
+pub fn parse_ply(bytes: JsValue) -> JsResult<JsPly> {
+    Ok(JsPly {
+        inner: PlyFile::parse(&bytes_arg(&bytes)?).map_err(js_error)?,
+    })
+}
+
+/// `writePly(cloud, colors, format?, smoothed?)`: the file with new colors.
+/// Points flagged in `smoothed` (default: those whose color changed) are
+/// rewritten in their own property type; all else keeps its bytes.
+#[wasm_bindgen(js_name = writePly)]
+pub fn write_ply(
+    cloud: &JsPly,
+    colors: JsValue,
+    format: Option<String>,
+    smoothed: Option<Uint8Array>,
+) -> JsResult<Uint8Array> {
+    let colors = colors_arg(&colors, "colors")?;
+    let original = &cloud.inner.cloud().colors;
+    check_same_length(original.len(), colors.len()).map_err(js_error)?;
+    let rewrite: Vec<bool> = match smoothed {
+        Some(mask) if mask.length() as usize != colors.len() => {
+            return fail(format!(
+                "smoothed has {} flags for {} points",
+                mask.length(),
+                colors.len()
+            ));
+        }
+        Some(mask) => mask.to_vec().into_iter().map(|f| f != 0).collect(),
+        None => colors.iter().zip(original).map(|(a, b)| a != b).collect(),
+    };
+    let format = match format {
+        Some(f) => f.parse::<Format>().map_err(js_error)?,
+        None => cloud.inner.format(),
+    };
+    let mut file = cloud.inner.clone();
+    file.set_colors(&colors, &rewrite).map_err(js_error)?;
+    Ok(Uint8Array::from(&file.to_bytes(format)[..]))
+}
+
+/// `uqi(reference, other, positions?)`: `{ uqi, bands, mse, psnr, n }` over the
+/// points with finite positions (all points when no positions are given).
+#[wasm_bindgen]
+pub fn uqi(reference: JsValue, other: JsValue, positions: JsValue) -> JsResult<Object> {
+    let (reference, other) = (
+        colors_arg(&reference, "reference")?,
+        colors_arg(&other, "other")?,
+    );
+    let valid: Vec<bool> = if positions.is_undefined() || positions.is_null() {
+        vec![true; reference.len()]
+    } else {
+        let p = positions_arg(&positions)?;
+        check_same_length(p.len(), reference.len()).map_err(js_error)?;
+        p.iter().map(crate::is_valid_position).collect()
+    };
+    let q = crate::quality_of_colors(&reference, &other, |i| valid[i]).map_err(js_error)?;
+    let o = Object::new();
+    set(&o, "uqi", q.uqi);
+    set(
+        &o,
+        "bands",
+        q.bands.iter().map(|&b| JsValue::from(b)).collect::<Array>(),
+    );
+    set(&o, "mse", q.mse);
+    set(&o, "psnr", q.psnr);
+    set(&o, "n", q.n as f64);
+    Ok(o)
+}
+
+const NOISE_KEYS: &[&str] = &[
+    "kind", "sigma", "rho", "a", "b", "c", "seed", "width", "height",
+];
+
+fn noise_arg(o: &JsOptions) -> JsResult<Noise> {
+    let kind = o.name::<NoiseKind>("kind")?.ok_or_else(|| {
+        JsError::new("noise kind is required: gaussian, salt-pepper or vignetting")
+    })?;
+    Ok(match kind {
+        NoiseKind::Gaussian => Noise::Gaussian {
+            sigma: o.number("sigma")?.unwrap_or(10.0),
+        },
+        NoiseKind::SaltPepper => Noise::SaltPepper {
+            rho: o.number("rho")?.unwrap_or(0.05),
+        },
+        NoiseKind::Vignetting => Noise::Vignetting {
+            a: o.number("a")?.unwrap_or(-0.5),
+            b: o.number("b")?.unwrap_or(0.0),
+            c: o.number("c")?.unwrap_or(0.0),
+        },
+    })
+}
+
+/// `addNoise(positions, colors, { kind, sigma, rho, a, b, c, seed, width, height })`:
+/// new colors (SPEC §6); width and height mark an organized cloud (vignetting).
+#[wasm_bindgen(js_name = addNoise)]
+pub fn add_noise(positions: JsValue, colors: JsValue, options: JsValue) -> JsResult<Uint8Array> {
+    let o = JsOptions::new(&options, "noise option", NOISE_KEYS)?;
+    let noise = noise_arg(&o)?;
+    let mut cloud = PointCloud::new(positions_arg(&positions)?, colors_arg(&colors, "colors")?)
+        .map_err(js_error)?;
+    if let (Some(w), Some(h)) = (o.number("width")?, o.number("height")?) {
+        cloud = cloud.with_grid(w as usize, h as usize).map_err(js_error)?;
+    }
+    let seed = o.seed("seed")?.unwrap_or(1);
+    Ok(flat_colors(
+        &crate::add_noise(&cloud, noise, seed).map_err(js_error)?,
+    ))
+}
+
+/// `makeScene(name, width, height, seed?, { depthNoise, noise }?)`: a synthetic
+/// frame, `{ positions, colors, cleanColors, width, height }`; `colors` carry
+/// the noise when one is given (`noise` takes addNoise's options).
+#[wasm_bindgen(js_name = makeScene)]
+pub fn make_scene(
+    name: String,
+    width: u32,
+    height: u32,
+    seed: JsValue,
+    options: JsValue,
+) -> JsResult<Object> {
+    let seed_holder = Object::new();
+    set(&seed_holder, "seed", seed);
+    let seed = JsOptions::new(&seed_holder.into(), "scene", &["seed"])?
+        .seed("seed")?
+        .unwrap_or(0);
+    let o = JsOptions::new(&options, "scene option", &["depthNoise", "noise"])?;
+    let depth_noise = o.typed::<bool>("depthNoise", "a boolean")?.unwrap_or(false);
+    let cloud = crate::make_scene(&name, width as usize, height as usize, depth_noise, seed)
+        .map_err(js_error)?;
+    let colors = match o.get("noise") {
+        Some(noise) => {
+            let n = JsOptions::new(&noise, "noise option", NOISE_KEYS)?;
+            crate::add_noise(&cloud, noise_arg(&n)?, n.seed("seed")?.unwrap_or(1))
+                .map_err(js_error)?
+        }
+        None => cloud.colors.clone(),
+    };
+    let out = Object::new();
+    set(
+        &out,
+        "positions",
+        Float32Array::from(cloud.positions.as_flattened()),
+    );
+    set(&out, "colors", flat_colors(&colors));
+    set(&out, "cleanColors", flat_colors(&cloud.colors));
+    set(&out, "width", width);
+    set(&out, "height", height);
+    Ok(out)
+}
+
+/// `entropyMap(positions, colors, radius)`: H(S(i, r)) per point, NaN for invalid points.
+#[wasm_bindgen(js_name = entropyMap)]
+pub fn entropy_map(positions: JsValue, colors: JsValue, radius: f64) -> JsResult<Float32Array> {
+    let map = crate::entropy_map(
+        &positions_arg(&positions)?,
+        &colors_arg(&colors, "colors")?,
+        radius,
+    )
+    .map_err(js_error)?;
+    Ok(Float32Array::from(
+        &map.iter().map(|&h| h as f32).collect::<Vec<_>>()[..],
+    ))
+}
+
+/// `scenes()`: `[{ name, description }]` of the built-in scenes.
+#[wasm_bindgen]
+pub fn scenes() -> Array {
+    SCENES
+        .iter()
+        .map(|(name, description)| {
+            let o = Object::new();
+            set(&o, "name", *name);
+            set(&o, "description", *description);
+            JsValue::from(o)
+        })
+        .collect()
+}

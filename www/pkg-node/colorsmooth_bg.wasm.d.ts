@@ -1,0 +1,32 @@
+/* tslint:disable */
+/* eslint-disable */
+export const memory: WebAssembly.Memory;
+export const __wbg_plycloud_free: (a: number, b: number) => void;
+export const __wbg_smoother_free: (a: number, b: number) => void;
+export const addNoise: (a: any, b: any, c: any) => [number, number, number];
+export const entropyMap: (a: any, b: any, c: number) => [number, number, number];
+export const makeScene: (a: number, b: number, c: number, d: number, e: any, f: any) => [number, number, number];
+export const parsePly: (a: any) => [number, number, number];
+export const plycloud_colors: (a: number) => any;
+export const plycloud_elements: (a: number) => any;
+export const plycloud_format: (a: number) => [number, number];
+export const plycloud_height: (a: number) => number;
+export const plycloud_length: (a: number) => number;
+export const plycloud_positions: (a: number) => any;
+export const plycloud_width: (a: number) => number;
+export const scenes: () => any;
+export const smooth: (a: any, b: any, c: any) => [number, number, number];
+export const smoother_length: (a: number) => number;
+export const smoother_new: (a: any, b: any, c: any) => [number, number, number];
+export const smoother_run: (a: number, b: number, c: number) => [number, number, number];
+export const start: () => void;
+export const uqi: (a: any, b: any, c: any) => [number, number, number];
+export const writePly: (a: number, b: any, c: number, d: number, e: number) => [number, number, number];
+export const __wbindgen_malloc: (a: number, b: number) => number;
+export const __wbindgen_realloc: (a: number, b: number, c: number, d: number) => number;
+export const __wbindgen_free: (a: number, b: number, c: number) => void;
+export const __wbindgen_exn_store: (a: number) => void;
+export const __externref_table_alloc: () => number;
+export const __wbindgen_externrefs: WebAssembly.Table;
+export const __externref_table_dealloc: (a: number) => void;
+export const __wbindgen_start: () => void;
