@@ -536,3 +536,19 @@ pub fn scenes() -> Array {
         })
         .collect()
 }
+
+/// `defaultOptions()`: SPEC's defaults, the same object every front end shows.
+#[wasm_bindgen(js_name = defaultOptions)]
+pub fn default_options() -> Object {
+    let d = SmoothOptions::default();
+    let o = Object::new();
+    set(&o, "filter", d.filter.name());
+    set(&o, "method", d.method.name());
+    set(&o, "radius", d.radius);
+    set(&o, "sigmaS", JsValue::NULL);
+    set(&o, "sigmaC", d.sigma_c);
+    set(&o, "range", d.range.name());
+    set(&o, "threshold", d.threshold);
+    set(&o, "seed", d.seed as f64);
+    o
+}

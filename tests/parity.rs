@@ -98,6 +98,10 @@ fn compute() -> Value {
             let q = quality(&clean, &result).unwrap();
             json!({
                 "case": describe(o),
+                "options": {
+                    "filter": o.filter.name(), "method": o.method.name(), "radius": o.radius, "sigmaS": o.sigma_s,
+                    "sigmaC": o.sigma_c, "range": o.range.name(), "threshold": o.threshold, "seed": o.seed,
+                },
                 "colors_sha256": sha256(out.colors.as_flattened()),
                 "radius_sha256": sha256(&f64_bytes(&out.radius)),
                 "entropy_sha256": sha256(&f64_bytes(&out.entropy)),

@@ -1,0 +1,160 @@
+// ColorSmoother: splits a cloud over N workers, each holding the whole cloud
+// and smoothing one contiguous index range; the slices are exactly the
+// single-run result (SPEC's methods only read input colors, and the batch
+// method's visiting walk is repeated, serially, by every worker before it
+// smooths its own slice). Environment-agnostic: the browser and Node entries
+// pass in how to spawn a worker.
+
+const MIN_POINTS_PER_WORKER = 4096;
+
+function abortError() {
+  return new DOMException('colorsmooth: smoothing was cancelled', 'AbortError');
+}
+
+/** Uint8 colors from Uint8Array (as is) or Float32Array 0..1 (three.js), per SPEC §9's float rule. */
+export function toUint8Colors(colors) {
+  if (colors instanceof Uint8Array) return colors;
+  if (colors instanceof Float32Array || colors instanceof Float64Array) {
+    const out = new Uint8Array(colors.length);
+    for (let i = 0; i < colors.length; i++) {
+      const v = colors[i];
+      if (Number.isNaN(v)) throw new Error(`colors[${i}] is NaN`);
+      out[i] = Math.round(Math.min(Math.max(v, 0), 1) * 255);
+    }
+    return out;
+  }
+  throw new Error(`colors must be a Uint8Array (0..255) or a Float32Array (0..1), got ${colors?.constructor?.name ?? typeof colors}`);
+}
+
+/** Float32 colors 0..1 (v/255), e.g. for a three.js color attribute. */
+export function toFloatColors(colors) {
+  const out = new Float32Array(colors.length);
+  for (let i = 0; i < colors.length; i++) out[i] = colors[i] / 255;
+  return out;
+}
+
+export class ColorSmootherCore {
+  /**
+   * @param {{workers: number, spawn: () => WorkerPort}} config — a WorkerPort has
+   *   post(message, transfer), listen(onMessage, onError) and terminate().
+   */
+  constructor({ workers, spawn }) {
+    if (!Number.isInteger(workers) || workers < 1) throw new Error(`workers must be a positive integer, got ${workers}`);
+    this.workers = workers;
+    this._spawn = spawn;
+    this._pool = [];
+    this._queue = Promise.resolve();
+    this._job = 0;
+  }
+
+  /**
+   * Smooths `colors` of the cloud `positions` (Float32Array, xyz…).
+   * Resolves `{ colors, smoothed, radius, entropy, stats }`.
+   */
+  smooth(positions, colors, options = {}, { onProgress, signal, outputFloat = false } = {}) {
+    const run = () => this._run(positions, colors, options, { onProgress, signal, outputFloat });
+    const result = this._queue.then(run, run);
+    this._queue = result.catch(() => {});
+    return result;
+  }
+
+  /** Stops every worker; the next smooth() starts new ones. */
+  terminate() {
+    for (const w of this._pool) w.terminate();
+    this._pool = [];
+  }
+
+  _worker(k) {
+    while (this._pool.length <= k) this._pool.push(this._spawn());
+    return this._pool[k];
+  }
+
+  _run(positions, colors, options, { onProgress, signal, outputFloat }) {
+    return new Promise((resolve, reject) => {
+      if (signal?.aborted) return reject(abortError());
+      if (!(positions instanceof Float32Array)) {
+        throw new Error(`positions must be a Float32Array (x, y, z per point), got ${positions?.constructor?.name ?? typeof positions}`);
+      }
+      const rgb = toUint8Colors(colors);
+      if (positions.length % 3 !== 0) throw new Error(`positions has ${positions.length} values, not a multiple of 3`);
+      const n = positions.length / 3;
+      if (rgb.length !== 3 * n) throw new Error(`length mismatch: ${n} positions but ${rgb.length / 3} colors`);
+      if (options === null || typeof options !== 'object') throw new Error(`options must be a plain object, got ${options === null ? 'null' : typeof options}`);
+
+      const job = ++this._job;
+      const count = Math.max(1, Math.min(this.workers, Math.ceil(n / MIN_POINTS_PER_WORKER)));
+      const started = performance.now();
+      const out = {
+        colors: new Uint8Array(3 * n),
+        smoothed: new Uint8Array(n),
+        radius: new Float32Array(n),
+        entropy: new Float32Array(n),
+      };
+      const done = new Array(count).fill(0);
+      const stats = [];
+      let pending = count;
+      let settled = false;
+      const finish = (error) => {
+        if (settled) return;
+        settled = true;
+        signal?.removeEventListener('abort', onAbort);
+        if (error) {
+          // A worker that failed or was cancelled mid-job is not reused.
+          this.terminate();
+          reject(error);
+          return;
+        }
+        const sum = (key) => stats.reduce((a, s) => a + s[key], 0);
+        resolve({
+          colors: outputFloat ? toFloatColors(out.colors) : out.colors,
+          smoothed: out.smoothed,
+          radius: out.radius,
+          entropy: out.entropy,
+          stats: {
+            points: n,
+            valid: sum('valid'),
+            smoothed: sum('smoothed'),
+            seeds: stats[0].seeds,
+            neighborsVisited: sum('neighborsVisited'),
+            indexMs: Math.max(...stats.map((s) => s.indexMs)),
+            filterMs: Math.max(...stats.map((s) => s.filterMs)),
+            elapsedMs: performance.now() - started,
+            workers: count,
+          },
+        });
+      };
+      const onAbort = () => finish(abortError());
+      signal?.addEventListener('abort', onAbort);
+
+      for (let k = 0; k < count; k++) {
+        const start = Math.floor((n * k) / count);
+        const end = Math.floor((n * (k + 1)) / count);
+        const worker = this._worker(k);
+        worker.listen(
+          (msg) => {
+            if (msg.job !== job || settled) return;
+            if (msg.type === 'progress') {
+              done[k] = msg.done;
+              const total = done.reduce((a, b) => a + b, 0);
+              onProgress?.({ done: total, total: n, fraction: n ? total / n : 1, elapsedMs: performance.now() - started });
+            } else if (msg.type === 'error') {
+              finish(new Error(msg.message));
+            } else if (msg.type === 'result') {
+              out.colors.set(msg.colors, 3 * start);
+              out.smoothed.set(msg.smoothed, start);
+              out.radius.set(msg.radius, start);
+              out.entropy.set(msg.entropy, start);
+              stats.push(msg.stats);
+              if (--pending === 0) finish();
+            }
+          },
+          (error) => finish(error instanceof Error ? error : new Error(String(error?.message ?? error))),
+        );
+        // Every worker needs the whole cloud: each gets its own copy, transferred.
+        const p = positions.slice();
+        const c = rgb.slice();
+        worker.post({ type: 'smooth', job, positions: p, colors: c, options: { ...options }, start, end }, [p.buffer, c.buffer]);
+      }
+    });
+  }
+}

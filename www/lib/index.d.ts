@@ -1,0 +1,164 @@
+// Types of the colorsmooth package (browser and Node entries alike).
+
+export type Filter = 'mean' | 'gaussian' | 'bilateral' | 'median';
+export type Method = 'original' | 'discrimination' | 'variation' | 'batch';
+export type ColorRange = 'band' | 'rgb';
+export type PlyFormat = 'ascii' | 'binary_little_endian' | 'binary_big_endian';
+export type NoiseKind = 'gaussian' | 'salt-pepper' | 'vignetting';
+
+/** SPEC.md §3, §5. Every key is optional; DEFAULT_OPTIONS holds the defaults. */
+export interface SmoothOptions {
+  filter?: Filter;
+  method?: Method;
+  /** Neighbourhood radius in metres (R_max for variation and batch). Default 0.03. */
+  radius?: number;
+  /** Spatial sigma in metres; null = the radius each point is smoothed with. */
+  sigmaS?: number | null;
+  /** Bilateral range sigma, levels on 0..255. Default 5. */
+  sigmaC?: number;
+  range?: ColorRange;
+  /** Entropy threshold in bits, 0..8. Default 4. */
+  threshold?: number;
+  /** Batch visiting order seed (number or BigInt). Default 0. */
+  seed?: number | bigint;
+}
+
+export interface SmoothStats {
+  points: number;
+  valid: number;
+  smoothed: number;
+  /** Batch only: seed points of the visiting walk; null otherwise. */
+  seeds: number | null;
+  neighborsVisited: number;
+  indexMs: number;
+  filterMs: number;
+}
+
+export interface SmoothResult<C = Uint8Array> {
+  /** New colors, r g b per point. */
+  colors: C;
+  /** 1 where the filter was applied. */
+  smoothed: Uint8Array;
+  /** Radius used per point (0 when not smoothed). */
+  radius: Float32Array;
+  /** Entropy per point where the method computed one, NaN elsewhere. */
+  entropy: Float32Array;
+  stats: SmoothStats;
+}
+
+export interface Quality {
+  uqi: number;
+  /** Q of red, green, blue. */
+  bands: [number, number, number];
+  mse: number;
+  /** Infinity when MSE is 0. */
+  psnr: number;
+  n: number;
+}
+
+export interface NoiseOptions {
+  kind: NoiseKind;
+  /** gaussian: standard deviation in levels (default 10). */
+  sigma?: number;
+  /** salt-pepper: fraction of points turned white or black (default 0.05). */
+  rho?: number;
+  /** vignetting: coefficients of ρ², ρ⁴, ρ⁶ (default −0.5, 0, 0). */
+  a?: number;
+  b?: number;
+  c?: number;
+  seed?: number | bigint;
+  /** Organized size, for vignetting by pixel; else points are projected. */
+  width?: number;
+  height?: number;
+}
+
+export interface Scene {
+  positions: Float32Array;
+  /** With the noise applied when one was asked for, else the clean colors. */
+  colors: Uint8Array;
+  cleanColors: Uint8Array;
+  width: number;
+  height: number;
+}
+
+export const DEFAULT_OPTIONS: Readonly<Required<SmoothOptions>>;
+
+export function smooth(positions: Float32Array, colors: Uint8Array, options?: SmoothOptions): SmoothResult;
+export function uqi(reference: Uint8Array, other: Uint8Array, positions?: Float32Array): Quality;
+export function parsePly(bytes: Uint8Array | ArrayBuffer): PlyCloud;
+/** Points flagged in `smoothed` (default: those whose color changed) are rewritten; all else keeps its bytes. */
+export function writePly(cloud: PlyCloud, colors: Uint8Array, format?: PlyFormat, smoothed?: Uint8Array): Uint8Array;
+export function addNoise(positions: Float32Array, colors: Uint8Array, options: NoiseOptions): Uint8Array;
+export function makeScene(
+  name: string,
+  width: number,
+  height: number,
+  seed?: number | bigint,
+  options?: { depthNoise?: boolean; noise?: NoiseOptions },
+): Scene;
+export function entropyMap(positions: Float32Array, colors: Uint8Array, radius: number): Float32Array;
+export function scenes(): { name: string; description: string }[];
+export function defaultOptions(): Required<SmoothOptions>;
+
+/** Uint8 colors from a Uint8Array, or from Float32 0..1 (three.js) by round(clamp(v)·255). */
+export function toUint8Colors(colors: Uint8Array | Float32Array): Uint8Array;
+/** Float32 colors v/255, for a three.js color attribute. */
+export function toFloatColors(colors: Uint8Array): Float32Array;
+
+/** A parsed PLY file: its cloud and everything else it holds. Call free() when done. */
+export class PlyCloud {
+  private constructor();
+  readonly positions: Float32Array;
+  readonly colors: Uint8Array;
+  readonly length: number;
+  /** Set for organized clouds (obj_info num_cols / num_rows). */
+  readonly width: number | undefined;
+  readonly height: number | undefined;
+  readonly format: PlyFormat;
+  readonly elements: { name: string; count: number; properties: string[] }[];
+  free(): void;
+}
+
+/** The index built once; run(start, end) smooths any range, exactly a slice of the whole run. */
+export class Smoother {
+  constructor(positions: Float32Array, colors: Uint8Array, options?: SmoothOptions);
+  readonly length: number;
+  run(start: number, end: number): SmoothResult;
+  free(): void;
+}
+
+export interface Progress {
+  done: number;
+  total: number;
+  /** done / total, 0..1. */
+  fraction: number;
+  elapsedMs: number;
+}
+
+export interface RunControl {
+  onProgress?: (progress: Progress) => void;
+  /** Aborting terminates the workers and rejects with an AbortError. */
+  signal?: AbortSignal;
+  /** Return colors as Float32Array 0..1 instead of Uint8Array. */
+  outputFloat?: boolean;
+}
+
+/** Smooths in a pool of Web Workers (browser) or worker threads (Node). */
+export class ColorSmoother {
+  /** workers: default navigator.hardwareConcurrency (browser) or os.availableParallelism() (Node). */
+  constructor(config?: { workers?: number });
+  smooth(
+    positions: Float32Array,
+    colors: Uint8Array | Float32Array,
+    options?: SmoothOptions,
+    control?: RunControl & { outputFloat?: false },
+  ): Promise<SmoothResult<Uint8Array> & { stats: SmoothStats & { elapsedMs: number; workers: number } }>;
+  smooth(
+    positions: Float32Array,
+    colors: Uint8Array | Float32Array,
+    options: SmoothOptions | undefined,
+    control: RunControl & { outputFloat: true },
+  ): Promise<SmoothResult<Float32Array> & { stats: SmoothStats & { elapsedMs: number; workers: number } }>;
+  /** Stops the workers; the next smooth() starts new ones. */
+  terminate(): void | Promise<void>;
+}

@@ -1,0 +1,34 @@
+// colorsmooth for browsers (ES module, no bundler needed): the wasm functions,
+// ready on import, and ColorSmoother over module Workers.
+import init, { defaultOptions } from '../pkg/colorsmooth.js';
+import { ColorSmootherCore } from './color-smoother.js';
+
+await init();
+
+/** SPEC.md's defaults, from the Rust core. */
+export const DEFAULT_OPTIONS = Object.freeze(defaultOptions());
+
+export { smooth, uqi, parsePly, writePly, addNoise, makeScene, entropyMap, scenes, Smoother, PlyCloud } from '../pkg/colorsmooth.js';
+export { toUint8Colors, toFloatColors } from './color-smoother.js';
+
+function browserWorker() {
+  const worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
+  return {
+    post: (message, transfer) => worker.postMessage(message, transfer),
+    listen(onMessage, onError) {
+      worker.onmessage = (e) => onMessage(e.data);
+      worker.onerror = (e) => {
+        e.preventDefault?.();
+        onError(new Error(`colorsmooth worker failed: ${e.message ?? 'unknown error'}`));
+      };
+    },
+    terminate: () => worker.terminate(),
+  };
+}
+
+/** Smooths in `workers` Web Workers (default: navigator.hardwareConcurrency). */
+export class ColorSmoother extends ColorSmootherCore {
+  constructor({ workers = globalThis.navigator?.hardwareConcurrency || 2 } = {}) {
+    super({ workers, spawn: browserWorker });
+  }
+}

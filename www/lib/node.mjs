@@ -1,0 +1,32 @@
+// colorsmooth for Node (ES module): the wasm functions, loaded synchronously,
+// and ColorSmoother over worker_threads.
+import { createRequire } from 'node:module';
+import os from 'node:os';
+import { Worker } from 'node:worker_threads';
+import { ColorSmootherCore } from './color-smoother.js';
+
+const wasm = createRequire(import.meta.url)('../pkg-node/colorsmooth.js');
+/** SPEC.md's defaults, from the Rust core. */
+export const DEFAULT_OPTIONS = Object.freeze(wasm.defaultOptions());
+export const { smooth, uqi, parsePly, writePly, addNoise, makeScene, entropyMap, scenes, Smoother, PlyCloud } = wasm;
+export { toUint8Colors, toFloatColors } from './color-smoother.js';
+
+function nodeWorker() {
+  const worker = new Worker(new URL('./node-worker.mjs', import.meta.url));
+  worker.unref(); // an idle pool never keeps the process alive
+  return {
+    post: (message, transfer) => worker.postMessage(message, transfer),
+    listen(onMessage, onError) {
+      worker.removeAllListeners('message').removeAllListeners('error');
+      worker.on('message', onMessage).on('error', onError);
+    },
+    terminate: () => worker.terminate(),
+  };
+}
+
+/** Smooths in `workers` worker threads (default: os.availableParallelism()). */
+export class ColorSmoother extends ColorSmootherCore {
+  constructor({ workers = os.availableParallelism() } = {}) {
+    super({ workers, spawn: nodeWorker });
+  }
+}
