@@ -1,6 +1,34 @@
 #!/usr/bin/env bash
-# Installs what the build and the tests need, skipping what is already there.
+# Installs what the build and the tests need on a fresh machine, skipping
+# whatever is already there: the wasm32 target, wasm-bindgen-cli at the
+# version Cargo.lock pins, Debian's chromium (browser tests), npm packages.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-command -v cargo >/dev/null || { echo "setup: cargo is missing: install Rust from https://rustup.rs" >&2; exit 1; }
-cargo fetch --quiet
+say() { echo "setup: $*" >&2; }
+
+command -v cargo >/dev/null || { say "cargo is missing: install Rust from https://rustup.rs"; exit 1; }
+command -v node >/dev/null || { say "node is missing: install Node.js 18 or newer"; exit 1; }
+
+if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
+  say "adding the wasm32-unknown-unknown target"
+  rustup target add wasm32-unknown-unknown
+fi
+
+want=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock)
+have=$(wasm-bindgen --version 2>/dev/null | awk '{ print $2 }' || true)
+if [ "$have" != "$want" ]; then
+  say "installing wasm-bindgen-cli $want (found ${have:-none}; about 3 minutes)"
+  cargo install wasm-bindgen-cli --version "$want"
+fi
+
+if [ ! -x "${CHROMIUM:-/usr/bin/chromium}" ]; then
+  say "installing Debian's chromium for the browser tests"
+  sudo=""; [ "$(id -u)" = 0 ] || sudo=sudo
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq chromium >/dev/null
+fi
+
+if [ ! -d node_modules/binaryen ] || [ ! -d node_modules/playwright-core ] || [ package.json -nt node_modules/.package-lock.json ]; then
+  say "installing npm packages"
+  npm install --no-audit --no-fund
+fi

@@ -1,0 +1,97 @@
+// ColorSmoother over worker threads: identical results for any worker count,
+// progress, cancellation, three.js-style Float32 colors, errors.
+import assert from 'node:assert/strict';
+import { createRequire } from 'node:module';
+import { test } from 'node:test';
+import { ColorSmoother, makeScene, smooth } from '../../www/lib/node.mjs';
+
+const frame = makeScene('office', 320, 240, 0, { noise: { kind: 'gaussian', sigma: 10, seed: 4 } });
+
+test('1 and 2 workers give the single-call result for every method', async () => {
+  const one = new ColorSmoother({ workers: 1 });
+  const two = new ColorSmoother({ workers: 2 });
+  try {
+    for (const method of ['original', 'discrimination', 'variation', 'batch']) {
+      const options = { filter: 'bilateral', method, radius: 0.04, threshold: 4.5 };
+      const direct = smooth(frame.positions, frame.colors, options);
+      const a = await one.smooth(frame.positions, frame.colors, options);
+      const b = await two.smooth(frame.positions, frame.colors, options);
+      assert.equal(a.stats.workers, 1);
+      assert.equal(b.stats.workers, 2);
+      for (const key of ['colors', 'smoothed', 'radius', 'entropy']) {
+        assert.deepEqual(a[key], direct[key], `${method} ${key}, 1 worker`);
+        assert.deepEqual(b[key], direct[key], `${method} ${key}, 2 workers`);
+      }
+      assert.equal(b.stats.smoothed, direct.stats.smoothed, method);
+      assert.equal(b.stats.neighborsVisited, direct.stats.neighborsVisited, method);
+    }
+  } finally {
+    one.terminate();
+    two.terminate();
+  }
+});
+
+test('progress rises to the total', async () => {
+  const cs = new ColorSmoother({ workers: 2 });
+  const events = [];
+  await cs.smooth(frame.positions, frame.colors, { filter: 'mean' }, { onProgress: (p) => events.push(p) });
+  cs.terminate();
+  assert.ok(events.length >= 4, `${events.length} events`);
+  for (let k = 1; k < events.length; k++) assert.ok(events[k].done >= events[k - 1].done);
+  const last = events.at(-1);
+  assert.equal(last.total, frame.positions.length / 3);
+  assert.equal(last.done, last.total);
+  assert.equal(last.fraction, 1);
+});
+
+test('an AbortSignal cancels a long run, and the next run works', async () => {
+  const cs = new ColorSmoother({ workers: 2 });
+  const big = makeScene('room', 640, 480, 0, { noise: { kind: 'gaussian', sigma: 10 } });
+  const controller = new AbortController();
+  let progressed = 0;
+  const long = cs.smooth(big.positions, big.colors, { filter: 'median', method: 'variation', radius: 0.11 }, {
+    signal: controller.signal,
+    onProgress: () => progressed++,
+  });
+  setTimeout(() => controller.abort(), 200);
+  const started = performance.now();
+  await assert.rejects(long, (e) => e.name === 'AbortError');
+  assert.ok(performance.now() - started < 2000, 'cancellation is prompt');
+  const again = await cs.smooth(frame.positions, frame.colors, { filter: 'mean' });
+  assert.deepEqual(again.colors, smooth(frame.positions, frame.colors, { filter: 'mean' }).colors);
+  await assert.rejects(cs.smooth(frame.positions, frame.colors, {}, { signal: AbortSignal.abort() }), { name: 'AbortError' });
+  cs.terminate();
+});
+
+test('three.js-style Float32 colors in and out', async () => {
+  const cs = new ColorSmoother({ workers: 2 });
+  const float = Float32Array.from(frame.colors, (v) => v / 255);
+  const r = await cs.smooth(frame.positions, float, { filter: 'gaussian' }, { outputFloat: true });
+  cs.terminate();
+  const direct = smooth(frame.positions, frame.colors, { filter: 'gaussian' });
+  assert.ok(r.colors instanceof Float32Array);
+  assert.deepEqual(Uint8Array.from(r.colors, (v) => Math.round(v * 255)), direct.colors);
+});
+
+test('bad options reject with messages naming the problem', async () => {
+  const cs = new ColorSmoother({ workers: 2 });
+  await assert.rejects(cs.smooth(frame.positions, frame.colors, { radius: 0 }), /radius = 0/);
+  await assert.rejects(cs.smooth(frame.positions, frame.colors, { metod: 'batch' }), /unknown option key "metod"/);
+  await assert.rejects(cs.smooth(frame.positions, frame.colors, { method: 'fast' }), /unknown method "fast"/);
+  await assert.rejects(cs.smooth(frame.positions, frame.colors.subarray(6)), /length mismatch/);
+  await assert.rejects(cs.smooth([0, 0, 0], new Uint8Array(3)), /positions must be a Float32Array/);
+  await assert.rejects(cs.smooth(frame.positions, 'red'), /colors must be a Uint8Array/);
+  // Still usable afterwards.
+  const ok = await cs.smooth(frame.positions, frame.colors, { filter: 'mean' });
+  assert.equal(ok.stats.points, frame.positions.length / 3);
+  cs.terminate();
+  assert.throws(() => new ColorSmoother({ workers: 0 }), /workers must be a positive integer/);
+});
+
+test('the CommonJS ColorSmoother works too', async () => {
+  const cjs = createRequire(import.meta.url)('../../www/lib/node.cjs');
+  const cs = new cjs.ColorSmoother({ workers: 2 });
+  const r = await cs.smooth(frame.positions, frame.colors, { filter: 'median', method: 'batch', radius: 0.05 });
+  await cs.terminate();
+  assert.deepEqual(r.colors, smooth(frame.positions, frame.colors, { filter: 'median', method: 'batch', radius: 0.05 }).colors);
+});

@@ -1,0 +1,94 @@
+// The packed tarball, installed into a fresh folder: used from an ESM script,
+// a CJS script, and a browser page with no bundler.
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { after, before, test } from 'node:test';
+import { serve } from '../../scripts/serve.mjs';
+import { makeScene, smooth } from '../../www/lib/node.mjs';
+import { launch } from './browser.mjs';
+import { root, sha256 } from './helpers.mjs';
+
+let dir;
+let app;
+
+before(() => {
+  dir = mkdtempSync(join(tmpdir(), 'colorsmooth-pack-'));
+  // The test script has just built the package; pack it as it is.
+  const [info] = JSON.parse(
+    execFileSync('npm', ['pack', '--ignore-scripts', '--json', '--pack-destination', dir], { cwd: fileURLToPath(root), encoding: 'utf8' }),
+  );
+  const files = info.files.map((f) => f.path);
+  for (const needed of ['www/lib/index.js', 'www/lib/node.mjs', 'www/lib/node.cjs', 'www/lib/index.d.ts', 'www/pkg/colorsmooth_bg.wasm', 'www/pkg-node/colorsmooth_bg.wasm']) {
+    assert.ok(files.includes(needed), `the tarball holds ${needed}`);
+  }
+  assert.ok(!files.some((f) => f.startsWith('src/') || f.startsWith('target/')), 'no sources or build trees in the tarball');
+  app = join(dir, 'app');
+  mkdirSync(app);
+  writeFileSync(join(app, 'package.json'), JSON.stringify({ name: 'app', private: true }));
+  execFileSync('npm', ['install', join(dir, info.filename), '--no-audit', '--no-fund', '--offline'], { cwd: app });
+});
+
+after(() => rmSync(dir, { recursive: true, force: true }));
+
+const expected = () => {
+  const s = makeScene('office', 120, 90, 0, { noise: { kind: 'gaussian', sigma: 10 } });
+  return sha256(smooth(s.positions, s.colors, { filter: 'bilateral', method: 'batch', radius: 0.05 }).colors);
+};
+
+const script = (importLine) => `${importLine}
+const s = makeScene('office', 120, 90, 0, { noise: { kind: 'gaussian', sigma: 10 } });
+const options = { filter: 'bilateral', method: 'batch', radius: 0.05 };
+const direct = smooth(s.positions, s.colors, options);
+const pool = new ColorSmoother({ workers: 2 });
+pool.smooth(s.positions, s.colors, options).then(async (r) => {
+  await pool.terminate();
+  const hash = (a) => require('node:crypto').createHash('sha256').update(a).digest('hex');
+  console.log(JSON.stringify({ direct: hash(direct.colors), pool: hash(r.colors), radius: DEFAULT_OPTIONS.radius }));
+});`;
+
+test('ESM import from the installed package', () => {
+  writeFileSync(join(app, 'esm.mjs'), script("import { createRequire } from 'node:module'; const require = createRequire(import.meta.url);\nimport { makeScene, smooth, ColorSmoother, DEFAULT_OPTIONS } from 'colorsmooth';"));
+  const out = JSON.parse(execFileSync('node', ['esm.mjs'], { cwd: app, encoding: 'utf8' }));
+  assert.deepEqual(out, { direct: expected(), pool: expected(), radius: 0.03 });
+});
+
+test('CJS require from the installed package', () => {
+  writeFileSync(join(app, 'cjs.cjs'), script("const { makeScene, smooth, ColorSmoother, DEFAULT_OPTIONS } = require('colorsmooth');"));
+  const out = JSON.parse(execFileSync('node', ['cjs.cjs'], { cwd: app, encoding: 'utf8' }));
+  assert.deepEqual(out, { direct: expected(), pool: expected(), radius: 0.03 });
+});
+
+test('a page with no bundler imports the installed package and smooths', async () => {
+  writeFileSync(join(app, 'index.html'), `<!doctype html><meta charset="utf-8">
+<script type="importmap">{ "imports": { "colorsmooth": "./node_modules/colorsmooth/www/lib/index.js" } }</script>
+<script type="module">
+  import { makeScene, smooth, uqi, ColorSmoother } from 'colorsmooth';
+  const s = makeScene('office', 120, 90, 0, { noise: { kind: 'gaussian', sigma: 10 } });
+  const options = { filter: 'bilateral', method: 'batch', radius: 0.05 };
+  const direct = smooth(s.positions, s.colors, options);
+  const pool = new ColorSmoother({ workers: 2 });
+  const r = await pool.smooth(s.positions, s.colors, options);
+  const hex = async (a) => Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', a)), (b) => b.toString(16).padStart(2, '0')).join('');
+  window.result = { direct: await hex(direct.colors), pool: await hex(r.colors), workers: r.stats.workers,
+                    better: uqi(s.cleanColors, r.colors, s.positions).uqi > uqi(s.cleanColors, s.colors, s.positions).uqi };
+</script>`);
+  const server = await serve(app);
+  const browser = await launch();
+  try {
+    const page = await browser.newPage();
+    const errors = [];
+    page.on('pageerror', (e) => errors.push(e.message));
+    await page.goto(server.url);
+    await page.waitForFunction(() => window.result, null, { timeout: 30000 });
+    const result = await page.evaluate(() => window.result);
+    assert.deepEqual(errors, []);
+    assert.deepEqual(result, { direct: expected(), pool: expected(), workers: 2, better: true });
+  } finally {
+    await browser.close();
+    await server.close();
+  }
+});
