@@ -88,6 +88,8 @@ export function uqi(reference: Uint8Array, other: Uint8Array, positions?: Float3
 export function parsePly(bytes: Uint8Array | ArrayBuffer): PlyCloud;
 /** Points flagged in `smoothed` (default: those whose color changed) are rewritten; all else keeps its bytes. */
 export function writePly(cloud: PlyCloud, colors: Uint8Array, format?: PlyFormat, smoothed?: Uint8Array): Uint8Array;
+/** A new binary PLY (float xyz, uchar rgb; obj_info size when organized), e.g. to download a generated cloud. */
+export function plyFromCloud(positions: Float32Array, colors: Uint8Array, width?: number, height?: number): PlyCloud;
 export function addNoise(positions: Float32Array, colors: Uint8Array, options: NoiseOptions): Uint8Array;
 export function makeScene(
   name: string,

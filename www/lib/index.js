@@ -8,7 +8,7 @@ await init();
 /** SPEC.md's defaults, from the Rust core. */
 export const DEFAULT_OPTIONS = Object.freeze(defaultOptions());
 
-export { smooth, uqi, parsePly, writePly, addNoise, makeScene, entropyMap, scenes, Smoother, PlyCloud } from '../pkg/colorsmooth.js';
+export { smooth, uqi, parsePly, writePly, plyFromCloud, addNoise, makeScene, entropyMap, scenes, Smoother, PlyCloud } from '../pkg/colorsmooth.js';
 export { toUint8Colors, toFloatColors } from './color-smoother.js';
 
 function browserWorker() {

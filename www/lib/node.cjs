@@ -24,6 +24,7 @@ module.exports = {
   uqi: wasm.uqi,
   parsePly: wasm.parsePly,
   writePly: wasm.writePly,
+  plyFromCloud: wasm.plyFromCloud,
   addNoise: wasm.addNoise,
   makeScene: wasm.makeScene,
   entropyMap: wasm.entropyMap,

@@ -8,7 +8,7 @@ import { ColorSmootherCore } from './color-smoother.js';
 const wasm = createRequire(import.meta.url)('../pkg-node/colorsmooth.js');
 /** SPEC.md's defaults, from the Rust core. */
 export const DEFAULT_OPTIONS = Object.freeze(wasm.defaultOptions());
-export const { smooth, uqi, parsePly, writePly, addNoise, makeScene, entropyMap, scenes, Smoother, PlyCloud } = wasm;
+export const { smooth, uqi, parsePly, writePly, plyFromCloud, addNoise, makeScene, entropyMap, scenes, Smoother, PlyCloud } = wasm;
 export { toUint8Colors, toFloatColors } from './color-smoother.js';
 
 function nodeWorker() {

@@ -1,0 +1,375 @@
+// The demo page: load a cloud (a sample or a dropped PLY), add noise, smooth it
+// in Web Workers through the package's ColorSmoother, look at it in 3D or as an
+// image, read UQI against the reference, download the result.
+import {
+  ColorSmoother, DEFAULT_OPTIONS, addNoise, makeScene, parsePly, plyFromCloud, scenes, uqi, writePly,
+} from './lib/index.js';
+import { Viewer } from './viewer.js';
+import { difference, drawLegend, maskColors, scalarColors } from './colormap.js';
+
+const $ = (id) => document.getElementById(id);
+const state = { cloud: null, reference: null, referenceName: '', result: null, view: 'input', controller: null, smoother: null };
+let viewer = null;
+
+function showMessage(text, kind = 'error') {
+  const box = $('message');
+  box.textContent = text;
+  box.className = kind === 'error' ? '' : 'ok';
+  box.hidden = !text;
+}
+
+function fmt(v, digits = 6) {
+  if (v === Infinity) return '∞';
+  return Number.isFinite(v) ? v.toFixed(digits) : '–';
+}
+
+// ---------------------------------------------------------------- loading
+
+function setCloud(cloud, reference, referenceName) {
+  state.cloud?.ply?.free();
+  state.cloud = cloud;
+  state.reference = reference;
+  state.referenceName = referenceName;
+  state.result = null;
+  state.view = 'input';
+  viewer?.setCloud(cloud.positions);
+  $('flat').disabled = !cloud.width;
+  if (!cloud.width) $('flat').checked = false;
+  $('download').disabled = true;
+  const valid = countValid(cloud.positions);
+  $('cloud-info').textContent = `${cloud.name}: ${cloud.n.toLocaleString()} points (${valid.toLocaleString()} valid)` +
+    (cloud.width ? `, organized ${cloud.width}×${cloud.height}` : '') + `, ${cloud.ply.format}` +
+    (cloud.extras ? `; also ${cloud.extras}` : '');
+  refresh();
+}
+
+function countValid(p) {
+  let n = 0;
+  for (let i = 0; i < p.length; i += 3) if (Number.isFinite(p[i]) && Number.isFinite(p[i + 1]) && Number.isFinite(p[i + 2])) n++;
+  return n;
+}
+
+function loadSample() {
+  const name = $('sample-name').value;
+  const [w, h] = $('sample-size').value.split('x').map(Number);
+  const scene = makeScene(name, w, h, 0);
+  const ply = plyFromCloud(scene.positions, scene.cleanColors, w, h);
+  setCloud({ name: `sample "${name}"`, fileName: `${name}-${w}x${h}`, positions: scene.positions, colors: scene.cleanColors, width: w, height: h, n: w * h, ply },
+    scene.cleanColors, 'the clean scene');
+  showMessage(`Loaded the ${name} sample with its clean colors as the reference. Add noise, then Run.`, 'ok');
+}
+
+async function readPly(file) {
+  const bytes = new Uint8Array(await file.arrayBuffer());
+  try {
+    return parsePly(bytes);
+  } catch (e) {
+    throw new Error(`${file.name}: ${e.message}`);
+  }
+}
+
+async function openFile(file, asReference) {
+  showMessage(`Reading ${file.name} (${(file.size / 1e6).toFixed(1)} MB)…`, 'ok');
+  await new Promise((r) => setTimeout(r, 20)); // let the message paint
+  try {
+    const ply = await readPly(file);
+    if (asReference) {
+      if (!state.cloud) throw new Error('Open a cloud before its reference.');
+      if (ply.length !== state.cloud.n) throw new Error(`${file.name} has ${ply.length} points but the cloud has ${state.cloud.n}: a reference must match point for point.`);
+      state.reference = ply.colors;
+      state.referenceName = file.name;
+      ply.free();
+      refresh();
+      showMessage(`Reference: ${file.name}.`, 'ok');
+      return;
+    }
+    const extras = ply.elements.flatMap((e) => (e.name === 'vertex' ? [] : [`${e.count.toLocaleString()} ${e.name}`])).join(', ');
+    setCloud({ name: file.name, fileName: file.name.replace(/\.ply$/i, ''), positions: ply.positions, colors: ply.colors,
+      width: ply.width, height: ply.height, n: ply.length, ply, extras }, null, '');
+    showMessage(`Opened ${file.name}.`, 'ok');
+  } catch (e) {
+    showMessage(e.message);
+  }
+}
+
+// ---------------------------------------------------------------- noise and smoothing
+
+function noise() {
+  const c = state.cloud;
+  if (!c) return showMessage('Load a cloud first.');
+  const kind = $('noise-kind').value;
+  const amount = Number($('noise-amount').value);
+  const key = { gaussian: 'sigma', 'salt-pepper': 'rho', vignetting: 'a' }[kind];
+  try {
+    const colors = addNoise(c.positions, c.colors, { kind, [key]: amount, seed: Number($('noise-seed').value), width: c.width, height: c.height });
+    state.reference = c.colors;
+    state.referenceName = 'the cloud before noise';
+    c.colors = colors;
+    state.result = null;
+    state.view = 'input';
+    $('download').disabled = true;
+    refresh();
+    showMessage(`Added ${kind} noise (${key} = ${amount}).`, 'ok');
+  } catch (e) {
+    showMessage(e.message);
+  }
+}
+
+function options() {
+  const number = (id) => Number($(id).value);
+  const o = {
+    filter: $('filter').value, method: $('method').value, radius: number('radius'), sigmaC: number('sigmaC'),
+    range: $('range').value, threshold: number('threshold'), seed: number('seed'),
+  };
+  if ($('sigmaS').value.trim() !== '') o.sigmaS = number('sigmaS');
+  return o;
+}
+
+async function run() {
+  const c = state.cloud;
+  if (!c) return showMessage('Load a cloud first.');
+  const workers = Math.max(1, Math.floor(Number($('workers').value)) || 1);
+  if (!state.smoother || state.smoother.workers !== workers) {
+    state.smoother?.terminate();
+    state.smoother = new ColorSmoother({ workers });
+  }
+  const controller = new AbortController();
+  state.controller = controller;
+  $('run').disabled = true;
+  $('cancel').disabled = false;
+  $('progress').value = 0;
+  const started = performance.now();
+  const o = options();
+  try {
+    const result = await state.smoother.smooth(c.positions, c.colors, o, {
+      signal: controller.signal,
+      onProgress: (p) => {
+        $('progress').value = p.fraction;
+        $('progress-text').textContent = `${p.done.toLocaleString()} / ${p.total.toLocaleString()} points — ${(p.elapsedMs / 1000).toFixed(1)} s`;
+      },
+    });
+    result.options = o;
+    state.result = result;
+    state.view = 'result';
+    const s = result.stats;
+    $('progress-text').textContent = `Done: ${s.points.toLocaleString()} points in ${((performance.now() - started) / 1000).toFixed(2)} s.`;
+    $('run-info').textContent = `${o.filter} / ${o.method}, r = ${o.radius}: smoothed ${s.smoothed.toLocaleString()} of ${s.valid.toLocaleString()} valid points ` +
+      `(${((100 * s.smoothed) / Math.max(1, s.valid)).toFixed(1)} %) in ${s.elapsedMs.toFixed(0)} ms with ${s.workers} worker${s.workers > 1 ? 's' : ''}` +
+      (s.seeds !== null ? `, ${s.seeds.toLocaleString()} batch seeds` : '') + '.';
+    $('run-info').dataset.elapsedMs = s.elapsedMs;
+    $('download').disabled = false;
+    showMessage('');
+    refresh();
+  } catch (e) {
+    if (e.name === 'AbortError') {
+      $('progress-text').textContent = 'Cancelled.';
+      showMessage('Cancelled. The workers were stopped; Run starts again.', 'ok');
+    } else {
+      $('progress-text').textContent = 'Failed.';
+      showMessage(e.message);
+    }
+  } finally {
+    state.controller = null;
+    $('run').disabled = false;
+    $('cancel').disabled = true;
+  }
+}
+
+function download() {
+  const { cloud, result } = state;
+  if (!cloud || !result) return;
+  try {
+    const bytes = writePly(cloud.ply, result.colors, cloud.ply.format, result.smoothed);
+    const link = document.createElement('a');
+    link.href = URL.createObjectURL(new Blob([bytes], { type: 'application/octet-stream' }));
+    link.download = `${cloud.fileName}-${result.options.filter}-${result.options.method}.ply`;
+    document.body.append(link);
+    link.click();
+    link.remove();
+    setTimeout(() => URL.revokeObjectURL(link.href), 10000);
+  } catch (e) {
+    showMessage(e.message);
+  }
+}
+
+// ---------------------------------------------------------------- views and metrics
+
+const VIEWS = {
+  input: { label: 'input', ready: () => true, colors: () => ({ colors: state.cloud.colors }) },
+  result: { label: 'result', ready: () => state.result, colors: () => ({ colors: state.result.colors }) },
+  reference: { label: 'reference', ready: () => state.reference, colors: () => ({ colors: state.reference }) },
+  difference: {
+    label: 'difference',
+    ready: () => state.result,
+    colors: () => {
+      const against = state.reference ?? state.cloud.colors;
+      const d = difference(state.result.colors, against);
+      return { colors: scalarColors(d, 0, 64, 'inferno'), legend: { ramp: 'inferno', min: '0', max: '≥ 64', title: `|result − ${state.reference ? 'reference' : 'input'}|, levels` } };
+    },
+  },
+  entropy: {
+    label: 'entropy',
+    ready: () => state.result && state.result.options.method !== 'original',
+    colors: () => ({ colors: scalarColors(state.result.entropy, 0, 8, 'viridis'), legend: { ramp: 'viridis', min: '0', max: '8 bits', title: 'neighbourhood entropy H' } }),
+  },
+  mask: {
+    label: 'smoothed mask',
+    ready: () => state.result,
+    colors: () => ({ colors: maskColors(state.cloud.colors, state.result.smoothed), legend: null, note: 'red: not smoothed' }),
+  },
+  radius: {
+    label: 'radius',
+    ready: () => state.result,
+    colors: () => {
+      const r = state.result.radius;
+      const max = state.result.options.radius;
+      const shown = Float32Array.from(r, (v) => (v > 0 ? v : NaN));
+      return { colors: scalarColors(shown, 0, max, 'viridis'), legend: { ramp: 'viridis', min: '0', max: `${max} m`, title: 'radius used (gray: not smoothed)' } };
+    },
+  },
+};
+
+function refresh() {
+  const bar = $('views');
+  bar.replaceChildren();
+  if (!state.cloud) return;
+  if (!VIEWS[state.view].ready()) state.view = 'input';
+  for (const [key, v] of Object.entries(VIEWS)) {
+    if (!v.ready()) continue;
+    const b = document.createElement('button');
+    b.textContent = v.label;
+    b.dataset.view = key;
+    b.setAttribute('role', 'tab');
+    b.setAttribute('aria-selected', String(key === state.view));
+    b.onclick = () => {
+      state.view = key;
+      refresh();
+    };
+    bar.append(b);
+  }
+  draw();
+  metrics();
+}
+
+function draw() {
+  const view = VIEWS[state.view].colors();
+  const compare = $('compare').checked && state.view !== 'input';
+  const panes = compare ? [state.cloud.colors, view.colors] : [view.colors];
+  const legend = $('legend');
+  legend.hidden = !view.legend && !view.note;
+  if (view.legend) {
+    drawLegend($('legend-bar'), view.legend.ramp);
+    $('legend-bar').hidden = false;
+    $('legend-min').textContent = view.legend.min;
+    $('legend-max').textContent = view.legend.max;
+    $('legend-title').textContent = view.legend.title;
+  } else if (view.note) {
+    $('legend-bar').hidden = true;
+    $('legend-min').textContent = '';
+    $('legend-max').textContent = '';
+    $('legend-title').textContent = view.note;
+  }
+  const flat = $('flat').checked && state.cloud.width;
+  $('flat-canvas').hidden = !flat;
+  $('gl').hidden = !!flat;
+  if (flat) {
+    const { width: w, height: h } = state.cloud;
+    const canvas = $('flat-canvas');
+    canvas.width = w * panes.length;
+    canvas.height = h;
+    const ctx = canvas.getContext('2d');
+    panes.forEach((colors, k) => {
+      const image = ctx.createImageData(w, h);
+      const p = state.cloud.positions;
+      for (let i = 0; i < w * h; i++) {
+        const valid = Number.isFinite(p[3 * i]) && Number.isFinite(p[3 * i + 2]);
+        image.data[4 * i] = valid ? colors[3 * i] : 21;
+        image.data[4 * i + 1] = valid ? colors[3 * i + 1] : 22;
+        image.data[4 * i + 2] = valid ? colors[3 * i + 2] : 26;
+        image.data[4 * i + 3] = 255;
+      }
+      ctx.putImageData(image, k * w, 0);
+    });
+  } else if (viewer) {
+    panes.forEach((colors, k) => viewer.setColors(k, colors));
+    viewer.setViewports(panes.length);
+  }
+}
+
+function metrics() {
+  const cells = ['uqi', 'bands', 'mse', 'psnr'];
+  const put = (which, q) => {
+    $(`uqi-${which}`).textContent = q ? fmt(q.uqi) : '–';
+    $(`uqi-${which}`).dataset.value = q ? String(q.uqi) : '';
+    $(`bands-${which}`).textContent = q ? q.bands.map((b) => fmt(b, 4)).join(', ') : '–';
+    $(`mse-${which}`).textContent = q ? fmt(q.mse, 3) : '–';
+    $(`psnr-${which}`).textContent = q ? fmt(q.psnr, 3) : '–';
+  };
+  if (!state.reference) {
+    cells.forEach(() => {});
+    put('input', null);
+    put('result', null);
+    $('metrics').title = 'No reference: load a sample, add noise, or open a reference PLY.';
+    return;
+  }
+  $('metrics').title = `against ${state.referenceName}`;
+  try {
+    put('input', uqi(state.reference, state.cloud.colors, state.cloud.positions));
+    put('result', state.result ? uqi(state.reference, state.result.colors, state.cloud.positions) : null);
+  } catch (e) {
+    showMessage(e.message);
+  }
+}
+
+// ---------------------------------------------------------------- wiring
+
+function init() {
+  for (const s of scenes()) $('sample-name').append(new Option(`${s.name} — ${s.description}`, s.name));
+  for (const [id, key] of [['radius', 'radius'], ['sigmaC', 'sigmaC'], ['threshold', 'threshold'], ['seed', 'seed'], ['filter', 'filter'], ['method', 'method'], ['range', 'range']]) {
+    $(id).value = DEFAULT_OPTIONS[key];
+  }
+  $('workers').value = navigator.hardwareConcurrency || 2;
+  try {
+    viewer = new Viewer($('gl'));
+  } catch (e) {
+    showMessage(e.message);
+  }
+  $('load-sample').onclick = loadSample;
+  $('file-input').onchange = (e) => e.target.files[0] && openFile(e.target.files[0], false);
+  $('reference-input').onchange = (e) => e.target.files[0] && openFile(e.target.files[0], true);
+  $('add-noise').onclick = noise;
+  $('noise-kind').onchange = () => ($('noise-amount').value = { gaussian: 10, 'salt-pepper': 0.05, vignetting: -0.5 }[$('noise-kind').value]);
+  $('run').onclick = run;
+  $('cancel').onclick = () => state.controller?.abort();
+  $('download').onclick = download;
+  $('compare').onchange = () => state.cloud && draw();
+  $('flat').onchange = () => state.cloud && draw();
+  $('point-size').oninput = (e) => viewer?.setPointSize(Number(e.target.value));
+  $('reset-view').onclick = () => viewer?.resetCamera();
+
+  let depth = 0;
+  document.addEventListener('dragenter', (e) => {
+    e.preventDefault();
+    depth++;
+    $('drop-hint').hidden = false;
+  });
+  document.addEventListener('dragleave', () => {
+    if (--depth <= 0) $('drop-hint').hidden = true;
+  });
+  document.addEventListener('dragover', (e) => {
+    e.preventDefault();
+    $('reference-drop').classList.toggle('over', $('reference-drop').contains(e.target));
+  });
+  document.addEventListener('drop', (e) => {
+    e.preventDefault();
+    depth = 0;
+    $('drop-hint').hidden = true;
+    $('reference-drop').classList.remove('over');
+    const file = e.dataTransfer?.files?.[0];
+    if (file) openFile(file, $('reference-drop').contains(e.target));
+  });
+  loadSample();
+  document.body.dataset.ready = 'true';
+}
+
+init();
