@@ -20,3 +20,68 @@ export function parityInput(cs) {
 export function positionBytes(positions) {
   return Buffer.from(positions.buffer, positions.byteOffset, positions.byteLength);
 }
+
+/** A scene as PLY with normals, alpha, ushort/float colors, a face list element and comments. */
+export function richPly(cs, format, colorType) {
+  const w = 64;
+  const h = 48;
+  const scene = cs.makeScene('depths', w, h, 5, { noise: { kind: 'gaussian', sigma: 15, seed: 9 } });
+  const n = w * h;
+  const header = [
+    'ply',
+    `format ${format} 1.0`,
+    'comment written by the JS test',
+    `obj_info num_cols ${w}`,
+    `obj_info num_rows ${h}`,
+    `element vertex ${n}`,
+    'property float x', 'property float y', 'property float z',
+    'property float nx', 'property float ny', 'property float nz',
+    `property ${colorType} red`, `property ${colorType} green`, `property ${colorType} blue`,
+    'property uchar alpha',
+    'element face 2',
+    'property list uchar int vertex_indices',
+    'end_header',
+    '',
+  ].join('\n');
+  const color = (v) => (colorType === 'uchar' ? v : colorType === 'ushort' ? v * 257 : v / 255);
+  if (format === 'ascii') {
+    const lines = [];
+    for (let i = 0; i < n; i++) {
+      const p = Array.from(scene.positions.subarray(3 * i, 3 * i + 3), (v) => (Number.isNaN(v) ? 'nan' : v));
+      const c = Array.from(scene.colors.subarray(3 * i, 3 * i + 3), color);
+      lines.push([...p, 0, 0, -1, ...c, 255].join(' '));
+    }
+    lines.push('3 0 1 2', '4 0 1 65 64');
+    return new TextEncoder().encode(header + lines.join('\n') + '\n');
+  }
+  const size = colorType === 'uchar' ? 1 : colorType === 'ushort' ? 2 : 4;
+  const stride = 24 + 3 * size + 1;
+  const body = new DataView(new ArrayBuffer(n * stride + 13 + 17));
+  const le = format === 'binary_little_endian';
+  for (let i = 0; i < n; i++) {
+    const o = i * stride;
+    for (let k = 0; k < 3; k++) body.setFloat32(o + 4 * k, scene.positions[3 * i + k], le);
+    body.setFloat32(o + 20, -1, le);
+    for (let k = 0; k < 3; k++) {
+      const v = color(scene.colors[3 * i + k]);
+      const at = o + 24 + size * k;
+      if (size === 1) body.setUint8(at, v);
+      else if (size === 2) body.setUint16(at, v, le);
+      else body.setFloat32(at, v, le);
+    }
+    body.setUint8(o + 24 + 3 * size, 255);
+  }
+  let o = n * stride;
+  for (const face of [[0, 1, 2], [0, 1, 65, 64]]) {
+    body.setUint8(o++, face.length);
+    for (const v of face) {
+      body.setInt32(o, v, le);
+      o += 4;
+    }
+  }
+  const bytes = new Uint8Array(header.length + body.byteLength);
+  bytes.set(new TextEncoder().encode(header));
+  bytes.set(new Uint8Array(body.buffer), header.length);
+  return bytes;
+}
+

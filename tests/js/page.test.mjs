@@ -1,0 +1,181 @@
+// The demo page end to end in headless chromium: the sample, noise, every
+// method (UQI equal to the native CLI's), a dropped PLY with extras smoothed
+// and downloaded byte for byte as the CLI writes it, a broken file, cancel
+// and run again, and the README's screenshot.
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { after, before, test } from 'node:test';
+import { serve } from '../../scripts/serve.mjs';
+import * as cs from '../../www/lib/node.mjs';
+import { launch } from './browser.mjs';
+import { richPly, root } from './helpers.mjs';
+
+const cli = fileURLToPath(new URL('target/release/colorsmooth', root));
+let server;
+let browser;
+let page;
+let dir;
+const errors = [];
+
+before(async () => {
+  dir = mkdtempSync(join(tmpdir(), 'colorsmooth-page-'));
+  server = await serve(fileURLToPath(new URL('www/', root)));
+  browser = await launch();
+  page = await browser.newPage({ viewport: { width: 1400, height: 860 }, acceptDownloads: true });
+  page.on('pageerror', (e) => errors.push(e.message));
+  await page.goto(server.url);
+  await page.waitForSelector('body[data-ready=true]', { timeout: 30000 });
+});
+
+after(async () => {
+  await browser?.close();
+  await server?.close();
+  rmSync(dir, { recursive: true, force: true });
+});
+
+async function setOptions(o) {
+  for (const [id, value] of Object.entries(o)) {
+    const tag = await page.$eval(`#${id}`, (e) => e.tagName);
+    if (tag === 'SELECT') await page.selectOption(`#${id}`, String(value));
+    else await page.fill(`#${id}`, String(value));
+  }
+}
+
+async function runAndWait() {
+  const before = await page.textContent('#run-info');
+  await page.click('#run');
+  await page.waitForFunction((b) => document.getElementById('run').disabled === false && document.getElementById('run-info').textContent !== b, before, { timeout: 60000 });
+}
+
+function cliArgs(o) {
+  const args = ['--filter', o.filter, '--method', o.method, '--radius', String(o.radius)];
+  if (o.threshold !== undefined) args.push('--threshold', String(o.threshold));
+  if (o.sigmaC !== undefined) args.push('--sigma-c', String(o.sigmaC));
+  return args;
+}
+
+test('sample, noise, every method: the UQI shown equals the native CLI', async () => {
+  await page.selectOption('#sample-name', 'kinect');
+  await page.selectOption('#sample-size', '160x120');
+  await page.click('#load-sample');
+  await setOptions({ 'noise-kind': 'gaussian', 'noise-amount': 10, 'noise-seed': 1 });
+  await page.click('#add-noise');
+  const clean = join(dir, 'clean.ply');
+  const noisy = join(dir, 'noisy.ply');
+  execFileSync(cli, ['scene', clean, '--name', 'kinect', '--width', '160', '--height', '120']);
+  execFileSync(cli, ['noise', clean, noisy, '--kind', 'gaussian', '--sigma', '10', '--seed', '1']);
+  const inputUqi = JSON.parse(execFileSync(cli, ['uqi', clean, noisy, '--json'], { encoding: 'utf8' })).uqi;
+  assert.equal(Number(await page.getAttribute('#uqi-input', 'data-value')), inputUqi);
+  for (const method of ['original', 'discrimination', 'variation', 'batch']) {
+    const o = { filter: 'bilateral', method, radius: 0.05, threshold: 5, sigmaC: 10 };
+    await setOptions(o);
+    await runAndWait();
+    const out = join(dir, `${method}.ply`);
+    execFileSync(cli, ['smooth', noisy, out, ...cliArgs(o)]);
+    const want = JSON.parse(execFileSync(cli, ['uqi', clean, out, '--json'], { encoding: 'utf8' })).uqi;
+    assert.equal(Number(await page.getAttribute('#uqi-result', 'data-value')), want, method);
+    // The views a result brings.
+    const views = await page.$$eval('#views button', (bs) => bs.map((b) => b.dataset.view));
+    assert.deepEqual(views, ['input', 'result', 'reference', 'difference', ...(method === 'original' ? [] : ['entropy']), 'mask', 'radius']);
+  }
+  for (const view of ['entropy', 'mask', 'difference', 'radius']) {
+    await page.click(`button[data-view=${view}]`);
+    assert.equal(await page.isVisible('#legend'), true, view);
+  }
+  await page.check('#flat');
+  await page.click('button[data-view=result]');
+  assert.equal(await page.isVisible('#flat-canvas'), true);
+  await page.uncheck('#flat');
+});
+
+async function dropFile(name, bytes, selector = 'main') {
+  await page.evaluate(
+    ({ name, data, selector }) => {
+      const file = new File([Uint8Array.from(atob(data), (c) => c.charCodeAt(0))], name);
+      const transfer = new DataTransfer();
+      transfer.items.add(file);
+      const target = document.querySelector(selector);
+      target.dispatchEvent(new DragEvent('dragenter', { bubbles: true, dataTransfer: transfer }));
+      target.dispatchEvent(new DragEvent('drop', { bubbles: true, dataTransfer: transfer }));
+    },
+    { name, data: Buffer.from(bytes).toString('base64'), selector },
+  );
+}
+
+test('a dropped PLY with extras and faces comes back byte for byte as the CLI writes it', async () => {
+  const input = richPly(cs, 'binary_little_endian', 'uchar');
+  await dropFile('rich.ply', input);
+  await page.waitForFunction(() => document.getElementById('cloud-info').textContent.startsWith('rich.ply'));
+  assert.match(await page.textContent('#cloud-info'), /3,072 points.*organized 64×48.*2 face/);
+  const o = { filter: 'median', method: 'batch', radius: 0.08, threshold: 4.5 };
+  await setOptions({ ...o, seed: 3 });
+  await runAndWait();
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#download')]);
+  const got = join(dir, 'downloaded.ply');
+  await download.saveAs(got);
+  const inPath = join(dir, 'rich.ply');
+  const want = join(dir, 'rich-cli.ply');
+  writeFileSync(inPath, input);
+  execFileSync(cli, ['smooth', inPath, want, ...cliArgs(o), '--seed', '3']);
+  assert.deepEqual(readFileSync(got), readFileSync(want));
+  // A reference dropped on its box must match point for point.
+  await dropFile('other.ply', tinyPly(), '#reference-drop');
+  await page.waitForFunction(() => /point for point/.test(document.getElementById('message').textContent));
+});
+
+/** A valid 3-point PLY. */
+function tinyPly() {
+  const ply = cs.plyFromCloud(new Float32Array(9), new Uint8Array(9));
+  return cs.writePly(ply, new Uint8Array(9));
+}
+
+test('a broken file shows a clear message and the page stays usable', async () => {
+  const good = richPly(cs, 'binary_little_endian', 'uchar');
+  await dropFile('broken.ply', good.subarray(0, good.length - 40));
+  await page.waitForFunction(() => /broken\.ply: PLY body truncated/.test(document.getElementById('message').textContent));
+  assert.equal(await page.isVisible('#message'), true);
+  await dropFile('notply.ply', new TextEncoder().encode('hello world'));
+  await page.waitForFunction(() => /notply\.ply: not a PLY file/.test(document.getElementById('message').textContent));
+  // Still usable: the previous cloud is still loaded and runs.
+  assert.match(await page.textContent('#cloud-info'), /^rich\.ply/);
+  await setOptions({ filter: 'mean', method: 'original', radius: 0.05 });
+  await runAndWait();
+  assert.match(await page.textContent('#run-info'), /mean \/ original/);
+  // Bad parameters are named too.
+  await setOptions({ radius: -1 });
+  await page.click('#run');
+  await page.waitForFunction(() => /radius = -1/.test(document.getElementById('message').textContent));
+});
+
+test('cancel a long run, then run again', async () => {
+  await page.selectOption('#sample-size', '640x480');
+  await page.click('#load-sample');
+  await setOptions({ filter: 'median', method: 'variation', radius: 0.11, workers: 2 });
+  await page.click('#run');
+  await page.waitForFunction(() => document.getElementById('progress').value > 0, null, { timeout: 30000 });
+  await page.click('#cancel');
+  await page.waitForFunction(() => document.getElementById('progress-text').textContent === 'Cancelled.');
+  assert.equal(await page.isEnabled('#run'), true);
+  await setOptions({ filter: 'gaussian', method: 'original', radius: 0.02 });
+  await runAndWait();
+  assert.match(await page.textContent('#run-info'), /gaussian \/ original.*with 2 workers/);
+});
+
+test('screenshot for the README', async () => {
+  await page.selectOption('#sample-name', 'office');
+  await page.click('#load-sample');
+  await setOptions({ 'noise-kind': 'gaussian', 'noise-amount': 15, 'noise-seed': 1 });
+  await page.click('#add-noise');
+  await setOptions({ filter: 'bilateral', method: 'discrimination', radius: 0.03, sigmaC: 20, threshold: 5.5 });
+  await runAndWait();
+  await page.click('button[data-view=mask]');
+  await page.check('#compare');
+  await page.waitForTimeout(300);
+  mkdirSync(fileURLToPath(new URL('docs/images/', root)), { recursive: true });
+  await page.screenshot({ path: fileURLToPath(new URL('docs/images/demo-page.png', root)) });
+  assert.deepEqual(errors, [], 'no uncaught errors on the page');
+});
