@@ -273,7 +273,6 @@ impl Smoother {
     fn optimal_step(&self, s: &mut Scratch) -> (usize, f64) {
         let mut bucket_len = [0u32; STEPS + 1];
         s.shells.clear();
-        s.histogram.clear();
         for n in &s.neighbors {
             // bounds decrease with k; the neighbour is inside for k < count.
             let shell = self.bounds.partition_point(|&b| n.d2 <= b) - 1;
@@ -291,17 +290,30 @@ impl Smoother {
             s.by_shell[bucket_len[shell as usize] as usize] = j as u32;
             bucket_len[shell as usize] += 1;
         }
+        let mut found = (STEPS - 1, f64::NAN);
         for k in 0..STEPS - 1 {
             let h = s.histogram.entropy();
             if is_below(h, self.options.threshold) {
-                return (k, h);
+                found = (k, h);
+                break;
             }
             for &j in &s.by_shell[starts[k] as usize..starts[k + 1] as usize] {
                 s.histogram
                     .remove(self.colors[s.neighbors[j as usize].index as usize]);
             }
         }
-        (STEPS - 1, s.histogram.entropy())
+        if found.1.is_nan() {
+            found.1 = s.histogram.entropy();
+        }
+        let colors = &self.colors;
+        let remaining = s
+            .neighbors
+            .iter()
+            .zip(&s.shells)
+            .filter(|&(_, &sh)| sh as usize >= found.0);
+        s.histogram
+            .clear_after(remaining.map(|(n, _)| colors[n.index as usize]));
+        found
     }
 
     /// SPEC §5.3 steps 1–4: which radius each point's patch shares.

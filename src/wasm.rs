@@ -557,10 +557,18 @@ pub fn default_options() -> Object {
 /// (float x y z, uchar red green blue; obj_info size when organized), as a
 /// PlyCloud ready for writePly.
 #[wasm_bindgen(js_name = plyFromCloud)]
-pub fn ply_from_cloud(positions: JsValue, colors: JsValue, width: Option<u32>, height: Option<u32>) -> JsResult<JsPly> {
-    let mut cloud = PointCloud::new(positions_arg(&positions)?, colors_arg(&colors, "colors")?).map_err(js_error)?;
+pub fn ply_from_cloud(
+    positions: JsValue,
+    colors: JsValue,
+    width: Option<u32>,
+    height: Option<u32>,
+) -> JsResult<JsPly> {
+    let mut cloud = PointCloud::new(positions_arg(&positions)?, colors_arg(&colors, "colors")?)
+        .map_err(js_error)?;
     if let (Some(w), Some(h)) = (width, height) {
         cloud = cloud.with_grid(w as usize, h as usize).map_err(js_error)?;
     }
-    Ok(JsPly { inner: PlyFile::from_cloud(&cloud, "colorsmooth") })
+    Ok(JsPly {
+        inner: PlyFile::from_cloud(&cloud, "colorsmooth"),
+    })
 }
