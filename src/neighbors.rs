@@ -204,25 +204,21 @@ impl Grid {
         }
         for cz in z0..=z1 {
             for cy in y0..=y1 {
+                // The cells x0..=x1 of a row are consecutive keys, so their
+                // points are one contiguous run of the sorted points.
                 let row = ((cz as u64) << (2 * AXIS_BITS)) | ((cy as u64) << AXIS_BITS);
                 let first = self.cell_keys.partition_point(|&k| k < row | x0 as u64);
-                let last = row | x1 as u64;
-                let mut c = first;
-                while c < self.cell_keys.len() && self.cell_keys[c] <= last {
-                    let (s, e) = (
-                        self.cell_starts[c] as usize,
-                        self.cell_starts[c + 1] as usize,
-                    );
-                    for k in s..e {
-                        let d2 = squared_distance(p, &self.points[k]);
-                        if d2 <= bound {
-                            out.push(Neighbor {
-                                index: self.order[k],
-                                d2,
-                            });
-                        }
+                let last =
+                    first + self.cell_keys[first..].partition_point(|&k| k <= row | x1 as u64);
+                let (s, e) = (
+                    self.cell_starts[first] as usize,
+                    self.cell_starts[last] as usize,
+                );
+                for (point, &index) in self.points[s..e].iter().zip(&self.order[s..e]) {
+                    let d2 = squared_distance(p, point);
+                    if d2 <= bound {
+                        out.push(Neighbor { index, d2 });
                     }
-                    c += 1;
                 }
             }
         }
