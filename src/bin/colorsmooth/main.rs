@@ -3,6 +3,8 @@
 //! on stderr; outputs are written to a temporary file and renamed, so an
 //! output is never half-written.
 
+mod bench;
+
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -42,6 +44,8 @@ enum Command {
     Entropy(EntropyArgs),
     /// Picture clouds side by side as a PNG (organized: as images; else projected).
     Render(RenderArgs),
+    /// Time filter × method × radius at 1 thread and all threads (Markdown and JSON).
+    Bench(bench::BenchArgs),
 }
 
 #[derive(clap::Args)]
@@ -212,6 +216,7 @@ fn main() -> ExitCode {
         Command::Uqi(a) => uqi(&a),
         Command::Entropy(a) => with_threads(a.run.threads, || entropy(&a)),
         Command::Render(a) => render(&a),
+        Command::Bench(a) => bench::bench(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
