@@ -25,7 +25,9 @@ pub use entropy::{Histogram, is_below, neighborhood_entropy};
 pub use error::{Error, Result};
 pub use filter::round_to_level;
 pub use image::Image;
-pub use method::{PointOutcome, SmoothOutput, SmoothStats, Smoother, entropy_map, smooth};
+pub use method::{
+    PointOutcome, SmoothOutput, SmoothStats, Smoother, entropy_map, smooth, sweep_thresholds,
+};
 pub use metric::{Quality, quality, quality_of_colors};
 pub use neighbors::{
     IndexKind, Neighbor, NeighborIndex, brute_force_within, squared_bound, squared_distance,

@@ -138,7 +138,7 @@ impl Smoother {
             index_ms: 0.0,
         };
         if smoother.options.method == Method::Batch {
-            smoother.batch = Some(smoother.walk_batch());
+            smoother.batch = Some(smoother.walk_batch(smoother.options.threshold));
         }
         smoother.index_ms = started.elapsed().as_secs_f64() * 1e3;
         Ok(smoother)
@@ -231,7 +231,7 @@ impl Smoother {
             }
             Method::Variation => {
                 self.index.within(i, r, &mut s.neighbors);
-                let (k, h) = self.optimal_step(s);
+                let (k, h) = self.optimal_step(s, self.options.threshold);
                 outcome.entropy = h;
                 outcome.neighbors = s.neighbors.len() as u32;
                 s.subset.clear();
@@ -267,10 +267,10 @@ impl Smoother {
         outcome
     }
 
-    /// SPEC §5.2 over `s.neighbors` = S(i, R): the first step k whose
-    /// S(i, r_k) has entropy below t (else 19), and that entropy. Leaves in
-    /// `s.shells` each neighbour's last step k with it inside S(i, r_k).
-    fn optimal_step(&self, s: &mut Scratch) -> (usize, f64) {
+    /// Fills `s.shells` (each neighbour's last step k with it inside
+    /// S(i, r_k)), `s.by_shell` (neighbour positions grouped by shell) and the
+    /// histogram with all of `s.neighbors`; returns where each shell starts.
+    fn bucket_shells(&self, s: &mut Scratch) -> [u32; STEPS + 1] {
         let mut bucket_len = [0u32; STEPS + 1];
         s.shells.clear();
         for n in &s.neighbors {
@@ -290,34 +290,65 @@ impl Smoother {
             s.by_shell[bucket_len[shell as usize] as usize] = j as u32;
             bucket_len[shell as usize] += 1;
         }
-        let mut found = (STEPS - 1, f64::NAN);
-        for k in 0..STEPS - 1 {
-            let h = s.histogram.entropy();
-            if is_below(h, self.options.threshold) {
-                found = (k, h);
-                break;
-            }
-            for &j in &s.by_shell[starts[k] as usize..starts[k + 1] as usize] {
-                s.histogram
-                    .remove(self.colors[s.neighbors[j as usize].index as usize]);
-            }
+        starts
+    }
+
+    /// Uncounts the neighbours of shell k (leaving S(i, r_{k+1}) counted).
+    fn drop_shell(&self, s: &mut Scratch, starts: &[u32; STEPS + 1], k: usize) {
+        for &j in &s.by_shell[starts[k] as usize..starts[k + 1] as usize] {
+            s.histogram
+                .remove(self.colors[s.neighbors[j as usize].index as usize]);
         }
-        if found.1.is_nan() {
-            found.1 = s.histogram.entropy();
-        }
+    }
+
+    /// Empties the histogram, which holds the neighbours of shells ≥ k.
+    fn clear_from_shell(&self, s: &mut Scratch, k: usize) {
         let colors = &self.colors;
         let remaining = s
             .neighbors
             .iter()
             .zip(&s.shells)
-            .filter(|&(_, &sh)| sh as usize >= found.0);
+            .filter(|&(_, &sh)| sh as usize >= k);
         s.histogram
             .clear_after(remaining.map(|(n, _)| colors[n.index as usize]));
+    }
+
+    /// SPEC §5.2 over `s.neighbors` = S(i, R): the first step k whose
+    /// S(i, r_k) has entropy below `threshold` (else 19), and that entropy.
+    fn optimal_step(&self, s: &mut Scratch, threshold: f64) -> (usize, f64) {
+        let starts = self.bucket_shells(s);
+        let mut found = (STEPS - 1, f64::NAN);
+        for k in 0..STEPS - 1 {
+            let h = s.histogram.entropy();
+            if is_below(h, threshold) {
+                found = (k, h);
+                break;
+            }
+            self.drop_shell(s, &starts, k);
+        }
+        if found.1.is_nan() {
+            found.1 = s.histogram.entropy();
+        }
+        self.clear_from_shell(s, found.0);
         found
     }
 
+    /// H(S(i, r_k)) for every k = 0..=19 over `s.neighbors` = S(i, R).
+    fn entropy_profile(&self, s: &mut Scratch) -> [f64; STEPS] {
+        let starts = self.bucket_shells(s);
+        let mut profile = [0.0; STEPS];
+        for (k, h) in profile.iter_mut().enumerate() {
+            *h = s.histogram.entropy();
+            if k + 1 < STEPS {
+                self.drop_shell(s, &starts, k);
+            }
+        }
+        self.clear_from_shell(s, STEPS - 1);
+        profile
+    }
+
     /// SPEC §5.3 steps 1–4: which radius each point's patch shares.
-    fn walk_batch(&self) -> BatchPlan {
+    fn walk_batch(&self, threshold: f64) -> BatchPlan {
         let n = self.len();
         let positions = self.index.positions();
         let mut plan = BatchPlan {
@@ -335,7 +366,7 @@ impl Smoother {
             }
             plan.seeds += 1;
             self.index.within(seed, big_r, &mut s.neighbors);
-            let (k, h) = self.optimal_step(&mut s);
+            let (k, h) = self.optimal_step(&mut s, threshold);
             let r_star = self.radii[k];
             let r_proc = if r_star < big_r / 2.0 {
                 big_r - r_star
@@ -376,4 +407,178 @@ pub fn entropy_map(positions: &[[f32; 3]], colors: &[[u8; 3]], radius: f64) -> R
                 .collect()
         },
     ))
+}
+
+/// The results of several thresholds at once — each equal to a separate run
+/// with that threshold — for parameter sweeps: every point is queried once at
+/// R, its entropy profile computed once, and the filter evaluated once per
+/// distinct radius the thresholds ask of it. `stats.filter_ms` is the shared
+/// time of the whole sweep.
+pub fn sweep_thresholds(
+    positions: &[[f32; 3]],
+    colors: &[[u8; 3]],
+    options: &SmoothOptions,
+    thresholds: &[f64],
+) -> Result<Vec<SmoothOutput>> {
+    for &t in thresholds {
+        options.clone().with_threshold(t).validate()?;
+    }
+    let started = web_time::Instant::now();
+    let method = options.method;
+    // Built as `original` (no walk); batch walks once per threshold below.
+    let smoother = Smoother::new(
+        positions,
+        colors,
+        SmoothOptions {
+            method: Method::Original,
+            ..options.clone()
+        },
+    )?;
+    let plans: Vec<BatchPlan> = match method {
+        Method::Batch => thresholds.iter().map(|&t| smoother.walk_batch(t)).collect(),
+        _ => Vec::new(),
+    };
+    let n = colors.len();
+    let per_point: Vec<Vec<PointOutcome>> = map_blocks(0..n, Scratch::default, |s, block| {
+        block
+            .map(|i| smoother.sweep_point(i, method, thresholds, &plans, s))
+            .collect()
+    });
+    let filter_ms = started.elapsed().as_secs_f64() * 1e3;
+    let valid = positions.iter().filter(|p| is_valid_position(p)).count();
+    Ok((0..thresholds.len())
+        .map(|t| {
+            let mut out = SmoothOutput {
+                colors: Vec::with_capacity(n),
+                smoothed: Vec::with_capacity(n),
+                radius: Vec::with_capacity(n),
+                entropy: Vec::with_capacity(n),
+                stats: SmoothStats {
+                    points: n,
+                    valid,
+                    seeds: plans.get(t).map(|p| p.seeds),
+                    index_ms: smoother.index_ms,
+                    filter_ms,
+                    ..SmoothStats::default()
+                },
+            };
+            for o in per_point.iter().map(|p| &p[t]) {
+                out.stats.smoothed += o.smoothed as usize;
+                out.stats.neighbors_visited += o.neighbors as u64;
+                out.colors.push(o.color);
+                out.smoothed.push(o.smoothed);
+                out.radius.push(o.radius);
+                out.entropy.push(o.entropy);
+            }
+            out
+        })
+        .collect())
+}
+
+impl Smoother {
+    /// One point of [`sweep_thresholds`]: its outcome under each threshold.
+    fn sweep_point(
+        &self,
+        i: usize,
+        method: Method,
+        thresholds: &[f64],
+        plans: &[BatchPlan],
+        s: &mut Scratch,
+    ) -> Vec<PointOutcome> {
+        let input = self.colors[i];
+        let untouched = PointOutcome {
+            color: input,
+            smoothed: false,
+            radius: 0.0,
+            entropy: f64::NAN,
+            neighbors: 0,
+        };
+        if !is_valid_position(&self.index.positions()[i]) {
+            return vec![untouched; thresholds.len()];
+        }
+        self.index.within(i, self.options.radius, &mut s.neighbors);
+        // Per threshold: the step k whose radius smooths the point (None: not smoothed) and its entropy.
+        let choices: Vec<(Option<usize>, f64)> = match method {
+            Method::Original => vec![(Some(0), f64::NAN); thresholds.len()],
+            Method::Discrimination => {
+                let h = neighborhood_entropy(&s.neighbors, &self.colors, &mut s.histogram);
+                thresholds
+                    .iter()
+                    .map(|&t| (is_below(h, t).then_some(0), h))
+                    .collect()
+            }
+            Method::Variation => {
+                let profile = self.entropy_profile(s);
+                thresholds
+                    .iter()
+                    .map(|&t| {
+                        let k = profile[..STEPS - 1]
+                            .iter()
+                            .position(|&h| is_below(h, t))
+                            .unwrap_or(STEPS - 1);
+                        (Some(k), profile[k])
+                    })
+                    .collect()
+            }
+            Method::Batch => {
+                self.bucket_shells(s);
+                self.clear_from_shell(s, 0);
+                plans
+                    .iter()
+                    .map(|p| {
+                        (
+                            self.radii.iter().position(|&r| r == p.radius[i]),
+                            p.entropy[i],
+                        )
+                    })
+                    .collect()
+            }
+        };
+        // Original and discrimination smooth with r itself; the others with r_k = R·(20 − k)/20.
+        let radius_of = |k: usize| match method {
+            Method::Original | Method::Discrimination => self.options.radius,
+            Method::Variation | Method::Batch => self.radii[k],
+        };
+        let mut done: Vec<(usize, [u8; 3], u32)> = Vec::new();
+        choices
+            .into_iter()
+            .map(|(k, entropy)| {
+                let Some(k) = k else {
+                    return PointOutcome {
+                        entropy,
+                        neighbors: s.neighbors.len() as u32,
+                        ..untouched
+                    };
+                };
+                let (color, neighbors) = match done.iter().find(|d| d.0 == k) {
+                    Some(&(_, color, count)) => (color, count),
+                    None => {
+                        s.subset.clear();
+                        let members = s
+                            .neighbors
+                            .iter()
+                            .enumerate()
+                            .filter(|&(j, _)| k == 0 || s.shells[j] as usize >= k);
+                        s.subset.extend(members.map(|(_, n)| *n));
+                        let color = self.kernel.apply(
+                            input,
+                            &s.subset,
+                            &self.colors,
+                            self.sigma_s(radius_of(k)),
+                            &mut s.filter,
+                        );
+                        done.push((k, color, s.subset.len() as u32));
+                        (color, s.subset.len() as u32)
+                    }
+                };
+                PointOutcome {
+                    color,
+                    smoothed: true,
+                    radius: radius_of(k),
+                    entropy,
+                    neighbors,
+                }
+            })
+            .collect()
+    }
 }

@@ -187,3 +187,27 @@ fn ranges_are_slices_of_the_whole_run() {
         })
         .unwrap();
 }
+
+#[test]
+fn a_threshold_sweep_equals_separate_runs() {
+    let thresholds = [0.0, 1.5, 3.0, 4.0, 4.5, 5.5, 8.0];
+    runner(60)
+        .run(&(clouds(), options()), |(cloud, o)| {
+            let sweep =
+                colorsmooth::sweep_thresholds(&cloud.positions, &cloud.colors, &o, &thresholds)
+                    .unwrap();
+            prop_assert_eq!(sweep.len(), thresholds.len());
+            for (&t, got) in thresholds.iter().zip(&sweep) {
+                let want = smooth(&cloud, &o.clone().with_threshold(t)).unwrap();
+                prop_assert_eq!(&got.colors, &want.colors, "t = {}", t);
+                prop_assert_eq!(&got.smoothed, &want.smoothed);
+                prop_assert_eq!(&got.radius, &want.radius);
+                let bits = |v: &[f64]| v.iter().map(|h| h.to_bits()).collect::<Vec<_>>();
+                prop_assert_eq!(bits(&got.entropy), bits(&want.entropy));
+                prop_assert_eq!(got.stats.smoothed, want.stats.smoothed);
+                prop_assert_eq!(got.stats.seeds, want.stats.seeds);
+            }
+            Ok(())
+        })
+        .unwrap();
+}
