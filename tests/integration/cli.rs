@@ -234,3 +234,78 @@ fn format_conversion_keeps_the_cloud() {
     assert_eq!(a.cloud().colors, b.cloud().colors);
     assert_eq!(a.cloud().grid.map(|g| (g.width, g.height)), Some((32, 24)));
 }
+
+#[test]
+fn the_quick_experiment_writes_a_report_and_resumes() {
+    let out = tmp("experiment");
+    let _ = std::fs::remove_dir_all(&out);
+    let o = run(&["experiment", "--out", s(&out), "--quick"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    // 4 noises × (mean, gaussian, median, bilateral at 2 σc) × 3 radii × (original + 3 methods × 6 thresholds).
+    assert_eq!(lines.len(), 1 + 4 * 5 * 3 * (1 + 3 * 6));
+    let field = |line: &str, k: usize| line.split(',').nth(k).unwrap().to_string();
+    // A robust fact: with Gaussian noise σ = 20 every filter raises UQI over the noisy input at r = 0.03.
+    let mut checked = 0;
+    for line in lines.iter().filter(|l| {
+        l.contains(",gaussian σ=20,") && field(l, 5) == "original" && field(l, 6) == "0.03"
+    }) {
+        let (uqi, noisy): (f64, f64) = (
+            field(line, 8).parse().unwrap(),
+            field(line, 12).parse().unwrap(),
+        );
+        assert!(uqi > noisy, "{line}");
+        checked += 1;
+    }
+    assert_eq!(checked, 5);
+    // Thresholds 0 smooth nothing for discrimination; t = 8 smooths every point.
+    for line in lines.iter().filter(|l| field(l, 5) == "discrimination") {
+        let smoothed: f64 = field(line, 10).parse().unwrap();
+        match field(line, 7).as_str() {
+            "0" => assert_eq!(smoothed, 0.0, "{line}"),
+            "8" => assert!(smoothed > 0.99, "{line}"),
+            _ => {}
+        }
+    }
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("## Table 1"));
+    let table_rows = report
+        .lines()
+        .filter(|l| {
+            l.starts_with("| gaussian σ")
+                || l.starts_with("| salt")
+                || l.starts_with("| vignetting")
+        })
+        .count();
+    assert_eq!(table_rows, 16, "4 noises × 4 methods");
+    assert!(
+        report.matches("confirmed**").count() >= 12,
+        "every claim gets a verdict"
+    );
+    let plots: Vec<_> = std::fs::read_dir(out.join("plots"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert!(plots.len() >= 20, "{} plots", plots.len());
+    for p in &plots {
+        let svg = std::fs::read_to_string(p).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.contains("<polyline") && !svg.contains("plot failed"),
+            "{}",
+            p.display()
+        );
+    }
+    // Resumed: nothing is run again, the rows stay the same.
+    let again = run(&["experiment", "--out", s(&out), "--quick"]);
+    assert!(again.status.success());
+    assert!(
+        String::from_utf8_lossy(&again.stdout).contains("(240 groups resumed)"),
+        "{}",
+        String::from_utf8_lossy(&again.stdout)
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("results.csv")).unwrap(),
+        csv
+    );
+}

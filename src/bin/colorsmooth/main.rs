@@ -4,6 +4,9 @@
 //! output is never half-written.
 
 mod bench;
+mod experiment;
+mod plot;
+mod report;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -46,6 +49,10 @@ enum Command {
     Render(RenderArgs),
     /// Time filter × method × radius at 1 thread and all threads (Markdown and JSON).
     Bench(bench::BenchArgs),
+    /// The paper's experiments: the sweep, results.csv, report.md with Table 1, SVG plots.
+    Experiment(experiment::ExperimentArgs),
+    /// The paper's §8 on real scans: methods against the original, times, pictures.
+    Real(experiment::RealArgs),
 }
 
 #[derive(clap::Args)]
@@ -217,6 +224,8 @@ fn main() -> ExitCode {
         Command::Entropy(a) => with_threads(a.run.threads, || entropy(&a)),
         Command::Render(a) => render(&a),
         Command::Bench(a) => bench::bench(&a),
+        Command::Experiment(a) => experiment::experiment(&a),
+        Command::Real(a) => with_threads(None, || experiment::real(&a)),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -552,12 +561,19 @@ fn entropy(a: &EntropyArgs) -> Result<()> {
     Ok(())
 }
 
+/// An organized cloud as its own image; any other through a fitted camera, 640×480.
+pub fn picture(cloud: &PointCloud, colors: &[[u8; 3]]) -> colorsmooth::Image {
+    match cloud.grid {
+        Some(_) => colorsmooth::Image::of_cloud(cloud, colors, &colorsmooth::Camera::kinect()),
+        None => colorsmooth::Image::of_unorganized(cloud, colors, 640, 480),
+    }
+}
+
 fn render(a: &RenderArgs) -> Result<()> {
-    let camera = colorsmooth::Camera::kinect();
     let images = a
         .inputs
         .iter()
-        .map(|path| read_cloud(path).map(|c| colorsmooth::Image::of_cloud(&c, &c.colors, &camera)))
+        .map(|path| read_cloud(path).map(|c| picture(&c, &c.colors)))
         .collect::<Result<Vec<_>>>()?;
     let image = colorsmooth::Image::beside(&images);
     write_atomically(&a.output, &image.to_png())?;
