@@ -309,3 +309,51 @@ fn the_quick_experiment_writes_a_report_and_resumes() {
         csv
     );
 }
+
+#[test]
+fn bench_prints_the_table_and_writes_json() {
+    let (scene, report) = (tmp("bench-scene.ply"), tmp("bench.json"));
+    assert!(
+        run(&["scene", s(&scene), "--width", "80", "--height", "60"])
+            .status
+            .success()
+    );
+    let o = run(&[
+        "bench",
+        "--input",
+        s(&scene),
+        "--filters",
+        "mean,bilateral",
+        "--methods",
+        "original,batch",
+        "--radii",
+        "0.05",
+        "--threads",
+        "1,2",
+        "--reps",
+        "2",
+        "--json",
+        s(&report),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        table
+            .lines()
+            .filter(|l| l.starts_with("| mean") || l.starts_with("| bilateral"))
+            .count(),
+        2 * 2 * 2
+    );
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    let rows = report["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 8);
+    for r in rows {
+        assert_eq!(r["times_ms"].as_array().unwrap().len(), 2);
+        assert!(
+            r["median_ms"].as_f64().unwrap() > 0.0 && r["neighbors_visited"].as_u64().unwrap() > 0
+        );
+    }
+    // The same work at 1 and 2 threads visits the same neighbours.
+    assert_eq!(rows[0]["neighbors_visited"], rows[1]["neighbors_visited"]);
+}

@@ -284,12 +284,19 @@ pub fn write_report(
     })
 }
 
+/// The paper compared these three; the median is ours.
+const PAPER_FILTERS: [&str; 3] = ["mean", "gaussian", "bilateral"];
+
+/// The best of the paper's filters (original method) for a noise: filter, radius, UQI.
 fn best_filter(
     all: &BTreeMap<(String, String), Vec<Summary>>,
     noise: &str,
 ) -> Option<(String, f64, f64)> {
     let s = all.get(&(noise.to_string(), "original".to_string()))?;
-    let b = best(s)?;
+    let b = s
+        .iter()
+        .filter(|x| PAPER_FILTERS.contains(&x.config.filter.as_str()))
+        .max_by(|a, b| a.uqi.total_cmp(&b.uqi))?;
     Some((b.config.filter.clone(), b.config.radius, b.uqi))
 }
 
@@ -322,7 +329,7 @@ fn claims(md: &mut String, noises: &[String], all: &BTreeMap<(String, String), V
                     .collect();
                 let _ = writeln!(
                     md,
-                    "- *The {want} filter is best for {family} noise* ({noise}, original method): best is {filter} at r = {r} (UQI {}); best per filter: {}. {}",
+                    "- *The {want} filter is best for {family} noise* ({noise}, original method): of the paper's three filters the best is {filter} at r = {r} (UQI {}); best per filter (the median is ours, not the paper's): {}. {}",
                     fmt(uqi, 4),
                     others.join(", "),
                     verdict(filter == want)
@@ -442,7 +449,7 @@ fn claims(md: &mut String, noises: &[String], all: &BTreeMap<(String, String), V
             continue;
         };
         let mut peaks = Vec::new();
-        for f in ["mean", "gaussian", "median", "bilateral"] {
+        for f in PAPER_FILTERS {
             if let Some(b) = o
                 .iter()
                 .filter(|x| x.config.filter == f)
