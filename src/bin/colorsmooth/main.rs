@@ -225,7 +225,7 @@ fn main() -> ExitCode {
         Command::Render(a) => render(&a),
         Command::Bench(a) => bench::bench(&a),
         Command::Experiment(a) => experiment::experiment(&a),
-        Command::Real(a) => with_threads(None, || experiment::real(&a)),
+        Command::Real(a) => experiment::real(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
