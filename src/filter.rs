@@ -1,8 +1,10 @@
 //! The four filters of SPEC §3, applied to one point over its neighbourhood.
 //!
 //! Every kernel reads only input colors. Mean and median are exact integer
-//! arithmetic; Gaussian and bilateral weights are f64 with libm's `exp`, summed
-//! in neighbour order, so the native and wasm builds agree bit for bit.
+//! arithmetic; Gaussian and bilateral weights are f64, the spatial ones for a
+//! whole neighbourhood at once through a polynomial `exp` that the compiler
+//! vectorizes ([`spatial_weights`]), summed in neighbour order — the same
+//! arithmetic on every target, so the native and wasm builds agree bit for bit.
 
 use crate::neighbors::Neighbor;
 use crate::options::{ColorRange, Filter, SmoothOptions};
@@ -21,6 +23,7 @@ pub struct Kernel {
 #[derive(Default)]
 pub struct Scratch {
     band_values: Vec<u8>,
+    weights: Vec<f64>,
 }
 
 impl Kernel {
@@ -49,11 +52,21 @@ impl Kernel {
         match self.filter {
             Filter::Mean => mean(neighbors, colors),
             Filter::Median => median(neighbors, colors, &mut scratch.band_values),
-            Filter::Gaussian => gaussian(neighbors, colors, sigma_s),
-            Filter::Bilateral => match self.range {
-                ColorRange::Band => self.bilateral_band(center, neighbors, colors, sigma_s),
-                ColorRange::Rgb => self.bilateral_rgb(center, neighbors, colors, sigma_s),
-            },
+            Filter::Gaussian => {
+                spatial_weights(neighbors, sigma_s, &mut scratch.weights);
+                gaussian(neighbors, colors, &scratch.weights)
+            }
+            Filter::Bilateral => {
+                spatial_weights(neighbors, sigma_s, &mut scratch.weights);
+                match self.range {
+                    ColorRange::Band => {
+                        self.bilateral_band(center, neighbors, colors, &scratch.weights)
+                    }
+                    ColorRange::Rgb => {
+                        self.bilateral_rgb(center, neighbors, colors, &scratch.weights)
+                    }
+                }
+            }
         }
     }
 
@@ -62,13 +75,11 @@ impl Kernel {
         center: [u8; 3],
         neighbors: &[Neighbor],
         colors: &[[u8; 3]],
-        sigma_s: f64,
+        spatial: &[f64],
     ) -> [u8; 3] {
-        let two_sigma_s2 = 2.0 * sigma_s * sigma_s;
         let mut num = [0.0f64; 3];
         let mut den = [0.0f64; 3];
-        for n in neighbors {
-            let ws = libm::exp(-n.d2 / two_sigma_s2);
+        for (n, &ws) in neighbors.iter().zip(spatial) {
             let c = colors[n.index as usize];
             for b in 0..3 {
                 let w = ws * self.band_range[center[b].abs_diff(c[b]) as usize];
@@ -84,23 +95,77 @@ impl Kernel {
         center: [u8; 3],
         neighbors: &[Neighbor],
         colors: &[[u8; 3]],
-        sigma_s: f64,
+        spatial: &[f64],
     ) -> [u8; 3] {
-        let two_sigma_s2 = 2.0 * sigma_s * sigma_s;
         let mut num = [0.0f64; 3];
         let mut den = 0.0f64;
-        for n in neighbors {
+        for (n, &ws) in neighbors.iter().zip(spatial) {
             let c = colors[n.index as usize];
             let dc2: u32 = (0..3)
                 .map(|b| (center[b].abs_diff(c[b]) as u32).pow(2))
                 .sum();
-            let w = libm::exp(-n.d2 / two_sigma_s2) * libm::exp(-(dc2 as f64) / self.two_sigma_c2);
+            let w = ws * libm::exp(-(dc2 as f64) / self.two_sigma_c2);
             for b in 0..3 {
                 num[b] += w * c[b] as f64;
             }
             den += w;
         }
         std::array::from_fn(|b| round_to_level(num[b] / den))
+    }
+}
+
+/// `e^−t` for t in [0, 1/2]: the Taylor polynomial of degree 12 (relative
+/// error below 1e-14), branch-free so a loop of it vectorizes.
+#[inline]
+fn exp_neg_small(t: f64) -> f64 {
+    const INV_FACTORIALS: [f64; 12] = [
+        1.0 / 479_001_600.0,
+        1.0 / 39_916_800.0,
+        1.0 / 3_628_800.0,
+        1.0 / 362_880.0,
+        1.0 / 40_320.0,
+        1.0 / 5_040.0,
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        1.0 / 2.0,
+        1.0,
+    ];
+    let x = -t;
+    let mut p = INV_FACTORIALS[0];
+    for c in &INV_FACTORIALS[1..] {
+        p = p * x + c;
+    }
+    p * x + 1.0
+}
+
+/// `exp(−d²/(2σs²))` for every neighbour, into `out`. With the default
+/// σs = r every exponent is at most 1/2 and one polynomial serves; larger
+/// ones are scaled by 2^−m and squared back m times (m ≤ 8, relative error
+/// below 1e-11), and only beyond e^−128 does libm's `exp` take over.
+pub fn spatial_weights(neighbors: &[Neighbor], sigma_s: f64, out: &mut Vec<f64>) {
+    let two_sigma_s2 = 2.0 * sigma_s * sigma_s;
+    out.clear();
+    out.extend(neighbors.iter().map(|n| n.d2 / two_sigma_s2));
+    let t_max = out.iter().fold(0.0f64, |a, &t| a.max(t));
+    let mut m = 0;
+    while m <= 8 && t_max * 0.5f64.powi(m) > 0.5 {
+        m += 1;
+    }
+    match m {
+        0 => out.iter_mut().for_each(|t| *t = exp_neg_small(*t)),
+        1..=8 => {
+            let scale = 0.5f64.powi(m);
+            for t in out.iter_mut() {
+                let mut e = exp_neg_small(*t * scale);
+                for _ in 0..m {
+                    e *= e;
+                }
+                *t = e;
+            }
+        }
+        _ => out.iter_mut().for_each(|t| *t = libm::exp(-*t)),
     }
 }
 
@@ -123,12 +188,10 @@ fn mean(neighbors: &[Neighbor], colors: &[[u8; 3]]) -> [u8; 3] {
     std::array::from_fn(|b| ((2 * sum[b] + count) / (2 * count)).min(255) as u8)
 }
 
-fn gaussian(neighbors: &[Neighbor], colors: &[[u8; 3]], sigma_s: f64) -> [u8; 3] {
-    let two_sigma_s2 = 2.0 * sigma_s * sigma_s;
+fn gaussian(neighbors: &[Neighbor], colors: &[[u8; 3]], spatial: &[f64]) -> [u8; 3] {
     let mut num = [0.0f64; 3];
     let mut den = 0.0f64;
-    for n in neighbors {
-        let w = libm::exp(-n.d2 / two_sigma_s2);
+    for (n, &w) in neighbors.iter().zip(spatial) {
         let c = colors[n.index as usize];
         for b in 0..3 {
             num[b] += w * c[b] as f64;

@@ -23,7 +23,7 @@ mod wasm;
 pub use cloud::{GridSize, PointCloud, is_valid_position};
 pub use entropy::{Histogram, is_below, neighborhood_entropy};
 pub use error::{Error, Result};
-pub use filter::round_to_level;
+pub use filter::{round_to_level, spatial_weights};
 pub use image::{Image, viridis};
 pub use method::{
     PointOutcome, SmoothOutput, SmoothStats, Smoother, entropy_map, smooth, sweep_thresholds,

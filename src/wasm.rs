@@ -158,7 +158,9 @@ impl JsOptions {
     }
 
     fn seed(&self, key: &str) -> JsResult<Option<u64>> {
-        self.get(key).map(|v| seed_value(&v, &format!("{} {key}", self.what))).transpose()
+        self.get(key)
+            .map(|v| seed_value(&v, &format!("{} {key}", self.what)))
+            .transpose()
     }
 
     fn name<T: std::str::FromStr<Err = Error>>(&self, key: &str) -> JsResult<Option<T>> {
@@ -170,8 +172,12 @@ impl JsOptions {
 
 /// A seed: a non-negative integer as a number or a BigInt.
 fn seed_value(value: &JsValue, name: &str) -> JsResult<u64> {
-    serde_wasm_bindgen::from_value(value.clone())
-        .or_else(|_| fail(format!("{name} must be a non-negative integer (number or BigInt), got {}", describe(value))))
+    serde_wasm_bindgen::from_value(value.clone()).or_else(|_| {
+        fail(format!(
+            "{name} must be a non-negative integer (number or BigInt), got {}",
+            describe(value)
+        ))
+    })
 }
 
 fn describe(value: &JsValue) -> String {
