@@ -214,12 +214,23 @@ impl Grid {
                     self.cell_starts[first] as usize,
                     self.cell_starts[last] as usize,
                 );
-                for (point, &index) in self.points[s..e].iter().zip(&self.order[s..e]) {
-                    let d2 = squared_distance(p, point);
-                    if d2 <= bound {
-                        out.push(Neighbor { index, d2 });
+                // Distances of the whole run first (a loop that vectorizes),
+                // then the members kept in place.
+                let first = out.len();
+                out.extend(
+                    self.points[s..e]
+                        .iter()
+                        .zip(&self.order[s..e])
+                        .map(|(point, &index)| Neighbor { index, d2: squared_distance(p, point) }),
+                );
+                let mut kept = first;
+                for k in first..out.len() {
+                    if out[k].d2 <= bound {
+                        out[kept] = out[k];
+                        kept += 1;
                     }
                 }
+                out.truncate(kept);
             }
         }
     }
