@@ -126,9 +126,10 @@ struct Grid {
     /// Sorted keys of the occupied cells and where each starts in `points`.
     cell_keys: Vec<u64>,
     cell_starts: Vec<u32>,
-    /// Valid points in cell order: original index and position.
+    /// Valid points in cell order: original index and position (widened to
+    /// f64 once, exactly, so the distance loop does no conversions).
     order: Vec<u32>,
-    points: Vec<[f32; 3]>,
+    points: Vec<[f64; 3]>,
 }
 
 const AXIS_BITS: u32 = 21;
@@ -177,7 +178,7 @@ impl Grid {
         }
         cell_starts.push(keyed.len() as u32);
         let order: Vec<u32> = keyed.iter().map(|&(_, i)| i).collect();
-        let points = order.iter().map(|&i| positions[i as usize]).collect();
+        let points = order.iter().map(|&i| positions[i as usize].map(f64::from)).collect();
         Grid {
             origin: lo,
             cell,
@@ -217,11 +218,15 @@ impl Grid {
                 // Distances of the whole run first (a loop that vectorizes),
                 // then the members kept in place.
                 let first = out.len();
+                let q = p.map(f64::from);
                 out.extend(
                     self.points[s..e]
                         .iter()
                         .zip(&self.order[s..e])
-                        .map(|(point, &index)| Neighbor { index, d2: squared_distance(p, point) }),
+                        .map(|(point, &index)| {
+                            let (dx, dy, dz) = (point[0] - q[0], point[1] - q[1], point[2] - q[2]);
+                            Neighbor { index, d2: (dx * dx + dy * dy) + dz * dz }
+                        }),
                 );
                 let mut kept = first;
                 for k in first..out.len() {
