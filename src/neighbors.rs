@@ -126,6 +126,9 @@ struct Grid {
     /// Sorted keys of the occupied cells and where each starts in `points`.
     cell_keys: Vec<u64>,
     cell_starts: Vec<u32>,
+    /// For each row (cz, cy), the index of its first cell: the rows' cells
+    /// without a search over all keys (None when the rows would not fit).
+    row_first: Option<Vec<u32>>,
     /// Valid points in cell order: original index and position (widened to
     /// f64 once, exactly, so the distance loop does no conversions).
     order: Vec<u32>,
@@ -178,13 +181,33 @@ impl Grid {
         }
         cell_starts.push(keyed.len() as u32);
         let order: Vec<u32> = keyed.iter().map(|&(_, i)| i).collect();
-        let points = order.iter().map(|&i| positions[i as usize].map(f64::from)).collect();
+        let points = order
+            .iter()
+            .map(|&i| positions[i as usize].map(f64::from))
+            .collect();
+        let rows = dims[1] * dims[2];
+        let row_first = (rows <= 1 << 24).then(|| {
+            let row_of = |key: u64| {
+                ((key >> (2 * AXIS_BITS)) as i64 * dims[1]
+                    + ((key >> AXIS_BITS) & (AXIS_CELLS as u64 - 1)) as i64)
+                    as usize
+            };
+            let mut first = vec![0u32; rows as usize + 1];
+            for &key in &cell_keys {
+                first[row_of(key) + 1] += 1;
+            }
+            for r in 1..first.len() {
+                first[r] += first[r - 1];
+            }
+            first
+        });
         Grid {
             origin: lo,
             cell,
             dims,
             cell_keys,
             cell_starts,
+            row_first,
             order,
             points,
         }
@@ -208,9 +231,16 @@ impl Grid {
                 // The cells x0..=x1 of a row are consecutive keys, so their
                 // points are one contiguous run of the sorted points.
                 let row = ((cz as u64) << (2 * AXIS_BITS)) | ((cy as u64) << AXIS_BITS);
-                let first = self.cell_keys.partition_point(|&k| k < row | x0 as u64);
-                let last =
-                    first + self.cell_keys[first..].partition_point(|&k| k <= row | x1 as u64);
+                let (lo, hi) = match &self.row_first {
+                    Some(f) => {
+                        let r = (cz * self.dims[1] + cy) as usize;
+                        (f[r] as usize, f[r + 1] as usize)
+                    }
+                    None => (0, self.cell_keys.len()),
+                };
+                let cells = &self.cell_keys[lo..hi];
+                let first = lo + cells.partition_point(|&k| k < row | x0 as u64);
+                let last = lo + cells.partition_point(|&k| k <= row | x1 as u64);
                 let (s, e) = (
                     self.cell_starts[first] as usize,
                     self.cell_starts[last] as usize,
@@ -219,15 +249,15 @@ impl Grid {
                 // then the members kept in place.
                 let first = out.len();
                 let q = p.map(f64::from);
-                out.extend(
-                    self.points[s..e]
-                        .iter()
-                        .zip(&self.order[s..e])
-                        .map(|(point, &index)| {
-                            let (dx, dy, dz) = (point[0] - q[0], point[1] - q[1], point[2] - q[2]);
-                            Neighbor { index, d2: (dx * dx + dy * dy) + dz * dz }
-                        }),
-                );
+                out.extend(self.points[s..e].iter().zip(&self.order[s..e]).map(
+                    |(point, &index)| {
+                        let (dx, dy, dz) = (point[0] - q[0], point[1] - q[1], point[2] - q[2]);
+                        Neighbor {
+                            index,
+                            d2: (dx * dx + dy * dy) + dz * dz,
+                        }
+                    },
+                ));
                 let mut kept = first;
                 for k in first..out.len() {
                     if out[k].d2 <= bound {
