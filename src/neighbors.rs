@@ -132,7 +132,14 @@ struct Grid {
     /// Valid points in cell order: original index and position (widened to
     /// f64 once, exactly, so the distance loop does no conversions).
     order: Vec<u32>,
-    points: Vec<[f64; 3]>,
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    zs: Vec<f64>,
+}
+
+thread_local! {
+    /// Squared distances of one row run, reused by the queries of a thread.
+    static RUN_D2: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
 const AXIS_BITS: u32 = 21;
@@ -181,10 +188,13 @@ impl Grid {
         }
         cell_starts.push(keyed.len() as u32);
         let order: Vec<u32> = keyed.iter().map(|&(_, i)| i).collect();
-        let points = order
-            .iter()
-            .map(|&i| positions[i as usize].map(f64::from))
-            .collect();
+        let axis = |a: usize| {
+            order
+                .iter()
+                .map(|&i| positions[i as usize][a] as f64)
+                .collect::<Vec<f64>>()
+        };
+        let (xs, ys, zs) = (axis(0), axis(1), axis(2));
         let rows = dims[1] * dims[2];
         let row_first = (rows <= 1 << 24).then(|| {
             let row_of = |key: u64| {
@@ -209,7 +219,9 @@ impl Grid {
             cell_starts,
             row_first,
             order,
-            points,
+            xs,
+            ys,
+            zs,
         }
     }
 
@@ -247,25 +259,20 @@ impl Grid {
                 );
                 // Distances of the whole run first (a loop that vectorizes),
                 // then the members kept in place.
-                let first = out.len();
                 let q = p.map(f64::from);
-                out.extend(self.points[s..e].iter().zip(&self.order[s..e]).map(
-                    |(point, &index)| {
-                        let (dx, dy, dz) = (point[0] - q[0], point[1] - q[1], point[2] - q[2]);
-                        Neighbor {
-                            index,
-                            d2: (dx * dx + dy * dy) + dz * dz,
+                RUN_D2.with_borrow_mut(|d2| {
+                    d2.clear();
+                    d2.extend((s..e).map(|k| {
+                        let (dx, dy, dz) =
+                            (self.xs[k] - q[0], self.ys[k] - q[1], self.zs[k] - q[2]);
+                        (dx * dx + dy * dy) + dz * dz
+                    }));
+                    for (&d2, &index) in d2.iter().zip(&self.order[s..e]) {
+                        if d2 <= bound {
+                            out.push(Neighbor { index, d2 });
                         }
-                    },
-                ));
-                let mut kept = first;
-                for k in first..out.len() {
-                    if out[k].d2 <= bound {
-                        out[kept] = out[k];
-                        kept += 1;
                     }
-                }
-                out.truncate(kept);
+                });
             }
         }
     }
