@@ -1,16 +1,19 @@
 #!/usr/bin/env bash
-# Builds the npm package's wasm: cargo for wasm32, wasm-bindgen for the web
-# (ES module) and for Node (CommonJS), then wasm-opt from the npm binaryen.
+# Builds the npm package's wasm: cargo for wasm32 with SIMD (simd128: the
+# distance and weight loops vectorize; bit-identical to the scalar build, which
+# the golden tests check), wasm-bindgen for the web (ES module) and for Node
+# (CommonJS), then wasm-opt from the npm binaryen.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+export CARGO_TARGET_DIR=target/wasm-simd RUSTFLAGS="-C target-feature=+simd128"
 cargo build --release --target wasm32-unknown-unknown --lib --no-default-features
-wasm=target/wasm32-unknown-unknown/release/colorsmooth.wasm
+wasm=$CARGO_TARGET_DIR/wasm32-unknown-unknown/release/colorsmooth.wasm
 wasm-bindgen --target web --no-typescript --out-dir www/pkg "$wasm"
 wasm-bindgen --target nodejs --no-typescript --out-dir www/pkg-node "$wasm"
 # The package is "type": "module"; the Node glue is CommonJS.
 echo '{ "type": "commonjs" }' > www/pkg-node/package.json
 features=(--enable-bulk-memory --enable-mutable-globals --enable-nontrapping-float-to-int
-          --enable-sign-ext --enable-reference-types --enable-multivalue)
+          --enable-sign-ext --enable-reference-types --enable-multivalue --enable-simd)
 for dir in www/pkg www/pkg-node; do
   node_modules/.bin/wasm-opt -O3 "${features[@]}" "$dir/colorsmooth_bg.wasm" -o "$dir/colorsmooth_bg.wasm"
 done
