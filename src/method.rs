@@ -34,6 +34,19 @@ pub struct PointOutcome {
     neighbors: u32,
 }
 
+impl PointOutcome {
+    /// A point left as it was: its input color, not smoothed.
+    fn untouched(color: [u8; 3]) -> Self {
+        PointOutcome {
+            color,
+            smoothed: false,
+            radius: 0.0,
+            entropy: f64::NAN,
+            neighbors: 0,
+        }
+    }
+}
+
 /// Counts and timings of a run.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SmoothStats {
@@ -203,13 +216,7 @@ impl Smoother {
 
     fn point(&self, i: usize, s: &mut Scratch) -> PointOutcome {
         let input = self.colors[i];
-        let mut outcome = PointOutcome {
-            color: input,
-            smoothed: false,
-            radius: 0.0,
-            entropy: f64::NAN,
-            neighbors: 0,
-        };
+        let mut outcome = PointOutcome::untouched(input);
         if !is_valid_position(&self.index.positions()[i]) {
             return outcome;
         }
@@ -486,13 +493,7 @@ impl Smoother {
         s: &mut Scratch,
     ) -> Vec<PointOutcome> {
         let input = self.colors[i];
-        let untouched = PointOutcome {
-            color: input,
-            smoothed: false,
-            radius: 0.0,
-            entropy: f64::NAN,
-            neighbors: 0,
-        };
+        let untouched = PointOutcome::untouched(input);
         if !is_valid_position(&self.index.positions()[i]) {
             return vec![untouched; thresholds.len()];
         }

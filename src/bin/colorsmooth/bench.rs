@@ -118,14 +118,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
                     .with_radius(radius)
                     .with_threshold(args.threshold);
                 for &k in &threads {
-                    let pool = rayon::ThreadPoolBuilder::new()
-                        .num_threads(k)
-                        .build()
-                        .map_err(|_| Error::InvalidParameter {
-                            name: "threads",
-                            value: k.to_string(),
-                            reason: "the system refused a thread pool of that size",
-                        })?;
+                    let pool = crate::thread_pool(k)?;
                     reset_peak();
                     let mut times = Vec::new();
                     let mut last = None;

@@ -244,16 +244,20 @@ fn with_threads(threads: Option<usize>, f: impl FnOnce() -> Result<()> + Send) -
             value: "0".into(),
             reason: "must be at least 1",
         }),
-        Some(k) => rayon::ThreadPoolBuilder::new()
-            .num_threads(k)
-            .build()
-            .map_err(|_| Error::InvalidParameter {
-                name: "threads",
-                value: k.to_string(),
-                reason: "the system refused a thread pool of that size",
-            })?
-            .install(f),
+        Some(k) => thread_pool(k)?.install(f),
     }
+}
+
+/// A rayon pool of `k` threads.
+pub fn thread_pool(k: usize) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(k)
+        .build()
+        .map_err(|_| Error::InvalidParameter {
+            name: "threads",
+            value: k.to_string(),
+            reason: "the system refused a thread pool of that size",
+        })
 }
 
 fn ms(since: Instant) -> f64 {
