@@ -97,20 +97,12 @@ impl Kernel {
         colors: &[[u8; 3]],
         spatial: &[f64],
     ) -> [u8; 3] {
-        let mut num = [0.0f64; 3];
-        let mut den = 0.0f64;
-        for (n, &ws) in neighbors.iter().zip(spatial) {
-            let c = colors[n.index as usize];
+        shared_weight_mean(neighbors, colors, spatial, |c, ws| {
             let dc2: u32 = (0..3)
                 .map(|b| (center[b].abs_diff(c[b]) as u32).pow(2))
                 .sum();
-            let w = ws * libm::exp(-(dc2 as f64) / self.two_sigma_c2);
-            for b in 0..3 {
-                num[b] += w * c[b] as f64;
-            }
-            den += w;
-        }
-        std::array::from_fn(|b| round_to_level(num[b] / den))
+            ws * libm::exp(-(dc2 as f64) / self.two_sigma_c2)
+        })
     }
 }
 
@@ -189,10 +181,22 @@ fn mean(neighbors: &[Neighbor], colors: &[[u8; 3]]) -> [u8; 3] {
 }
 
 fn gaussian(neighbors: &[Neighbor], colors: &[[u8; 3]], spatial: &[f64]) -> [u8; 3] {
+    shared_weight_mean(neighbors, colors, spatial, |_, ws| ws)
+}
+
+/// Σ w·c / Σ w per band with one weight per neighbour for all three bands
+/// (Gaussian; bilateral `rgb`), from the neighbour's color and spatial weight.
+fn shared_weight_mean(
+    neighbors: &[Neighbor],
+    colors: &[[u8; 3]],
+    spatial: &[f64],
+    weight: impl Fn([u8; 3], f64) -> f64,
+) -> [u8; 3] {
     let mut num = [0.0f64; 3];
     let mut den = 0.0f64;
-    for (n, &w) in neighbors.iter().zip(spatial) {
+    for (n, &ws) in neighbors.iter().zip(spatial) {
         let c = colors[n.index as usize];
+        let w = weight(c, ws);
         for b in 0..3 {
             num[b] += w * c[b] as f64;
         }
