@@ -6,13 +6,15 @@
 //! vectorizes ([`spatial_weights`]), summed in neighbour order — the same
 //! arithmetic on every target, so the native and wasm builds agree bit for bit.
 
-use crate::neighbors::Neighbor;
+use crate::neighbors::{Neighbor, squared_bound};
 use crate::options::{ColorRange, Filter, SmoothOptions};
 
 /// A filter with its per-run constants (the bilateral range table).
 pub struct Kernel {
     filter: Filter,
     range: ColorRange,
+    /// σs when given (else the radius in use, SPEC §3).
+    sigma_s: Option<f64>,
     /// `2σc²`.
     two_sigma_c2: f64,
     /// `exp(−d²/(2σc²))` for a band difference d = 0..=255.
@@ -34,30 +36,32 @@ impl Kernel {
         Kernel {
             filter: options.filter,
             range: options.range,
+            sigma_s: options.sigma_s,
             two_sigma_c2,
             band_range,
         }
     }
 
     /// The new color of the point with color `center`, over `neighbors`
-    /// (never empty: the point itself is in it), spatial sigma `sigma_s`.
+    /// (never empty: the point itself is in it), all within `radius`.
     pub fn apply(
         &self,
         center: [u8; 3],
         neighbors: &[Neighbor],
         colors: &[[u8; 3]],
-        sigma_s: f64,
+        radius: f64,
         scratch: &mut Scratch,
     ) -> [u8; 3] {
+        let sigma_s = self.sigma_s.unwrap_or(radius);
         match self.filter {
             Filter::Mean => mean(neighbors, colors),
             Filter::Median => median(neighbors, colors, &mut scratch.band_values),
             Filter::Gaussian => {
-                spatial_weights(neighbors, sigma_s, &mut scratch.weights);
+                spatial_weights(neighbors, radius, sigma_s, &mut scratch.weights);
                 gaussian(neighbors, colors, &scratch.weights)
             }
             Filter::Bilateral => {
-                spatial_weights(neighbors, sigma_s, &mut scratch.weights);
+                spatial_weights(neighbors, radius, sigma_s, &mut scratch.weights);
                 match self.range {
                     ColorRange::Band => {
                         self.bilateral_band(center, neighbors, colors, &scratch.weights)
@@ -106,13 +110,12 @@ impl Kernel {
     }
 }
 
-/// `e^−t` for t in [0, 1/2]: the Taylor polynomial of degree 12 (relative
-/// error below 1e-14), branch-free so a loop of it vectorizes.
+/// `e^−t` for t in [0, 1/2], as `e^−1/4 · e^−u` with u = t − 1/4 and the
+/// Taylor polynomial of degree 10 in u (relative error below 1e-14);
+/// branch-free so a loop of it vectorizes.
 #[inline]
 fn exp_neg_small(t: f64) -> f64 {
-    const INV_FACTORIALS: [f64; 12] = [
-        1.0 / 479_001_600.0,
-        1.0 / 39_916_800.0,
+    const INV_FACTORIALS: [f64; 10] = [
         1.0 / 3_628_800.0,
         1.0 / 362_880.0,
         1.0 / 40_320.0,
@@ -124,40 +127,43 @@ fn exp_neg_small(t: f64) -> f64 {
         1.0 / 2.0,
         1.0,
     ];
-    let x = -t;
+    /// e^−1/4.
+    const E_QUARTER: f64 = 0.778_800_783_071_404_9;
+    let x = 0.25 - t;
     let mut p = INV_FACTORIALS[0];
     for c in &INV_FACTORIALS[1..] {
         p = p * x + c;
     }
-    p * x + 1.0
+    (p * x + 1.0) * E_QUARTER
 }
 
-/// `exp(−d²/(2σs²))` for every neighbour, into `out`. With the default
+/// `exp(−d²/(2σs²))` for every neighbour (all within `radius`), into `out`. With the default
 /// σs = r every exponent is at most 1/2 and one polynomial serves; larger
 /// ones are scaled by 2^−m and squared back m times (m ≤ 8, relative error
 /// below 1e-11), and only beyond e^−128 does libm's `exp` take over.
-pub fn spatial_weights(neighbors: &[Neighbor], sigma_s: f64, out: &mut Vec<f64>) {
-    let two_sigma_s2 = 2.0 * sigma_s * sigma_s;
-    out.clear();
-    out.extend(neighbors.iter().map(|n| n.d2 / two_sigma_s2));
-    let t_max = out.iter().fold(0.0f64, |a, &t| a.max(t));
+pub fn spatial_weights(neighbors: &[Neighbor], radius: f64, sigma_s: f64, out: &mut Vec<f64>) {
+    let inverse = 1.0 / (2.0 * sigma_s * sigma_s);
+    // Every d² is within the radius's bound, so that bounds the exponents
+    // (with a hair of slack: the polynomial is good a little past 1/2).
+    let t_max = squared_bound(radius) * inverse / (1.0 + 1e-6);
     let mut m = 0;
     while m <= 8 && t_max * 0.5f64.powi(m) > 0.5 {
         m += 1;
     }
+    out.clear();
     match m {
-        0 => out.iter_mut().for_each(|t| *t = exp_neg_small(*t)),
+        0 => out.extend(neighbors.iter().map(|n| exp_neg_small(n.d2 * inverse))),
         1..=8 => {
-            let scale = 0.5f64.powi(m);
-            for t in out.iter_mut() {
-                let mut e = exp_neg_small(*t * scale);
+            let scale = inverse * 0.5f64.powi(m);
+            out.extend(neighbors.iter().map(|n| {
+                let mut e = exp_neg_small(n.d2 * scale);
                 for _ in 0..m {
                     e *= e;
                 }
-                *t = e;
-            }
+                e
+            }));
         }
-        _ => out.iter_mut().for_each(|t| *t = libm::exp(-*t)),
+        _ => out.extend(neighbors.iter().map(|n| libm::exp(-n.d2 * inverse))),
     }
 }
 

@@ -210,10 +210,6 @@ impl Smoother {
         out
     }
 
-    fn sigma_s(&self, radius: f64) -> f64 {
-        self.options.sigma_s.unwrap_or(radius)
-    }
-
     fn point(&self, i: usize, s: &mut Scratch) -> PointOutcome {
         let input = self.colors[i];
         let mut outcome = PointOutcome::untouched(input);
@@ -262,13 +258,9 @@ impl Smoother {
             }
         };
         outcome.neighbors += neighbors.len() as u32;
-        outcome.color = self.kernel.apply(
-            input,
-            neighbors,
-            &self.colors,
-            self.sigma_s(radius),
-            &mut s.filter,
-        );
+        outcome.color = self
+            .kernel
+            .apply(input, neighbors, &self.colors, radius, &mut s.filter);
         outcome.smoothed = true;
         outcome.radius = radius;
         outcome
@@ -565,7 +557,7 @@ impl Smoother {
                             input,
                             &s.subset,
                             &self.colors,
-                            self.sigma_s(radius_of(k)),
+                            radius_of(k),
                             &mut s.filter,
                         );
                         done.push((k, color, s.subset.len() as u32));

@@ -119,16 +119,23 @@ impl NeighborIndex {
 }
 
 /// Points sorted by cell (z, y, x); each cell a contiguous run in index order.
+///
+/// Cells are r/2 wide, so a query reaches five rows of cells (cy, cz) per
+/// axis, and in each row only the cells within the sphere's chord at that
+/// row's distance: about 0.6 times the candidates of 3×3×3 cells of size r
+/// on surface-like clouds. Each row keeps a dense table of where its cells
+/// start, so a row's candidates are found in O(1).
 struct Grid {
     origin: [f64; 3],
     cell: f64,
     dims: [i64; 3],
-    /// Sorted keys of the occupied cells and where each starts in `points`.
-    cell_keys: Vec<u64>,
-    cell_starts: Vec<u32>,
-    /// For each row (cz, cy), the index of its first cell: the rows' cells
-    /// without a search over all keys (None when the rows would not fit).
-    row_first: Option<Vec<u32>>,
+    /// Per row `cz·dims[1] + cy`: its first occupied cx and the offset of its
+    /// table in `row_starts` (an empty row has no table).
+    rows: Vec<RowTable>,
+    /// For each row with cells cx_min..=cx_max, entry j is where the points
+    /// of cells ≥ cx_min + j start in the sorted order (cx_max − cx_min + 2
+    /// entries, the last one the row's end).
+    row_starts: Vec<u32>,
     /// Valid points in cell order: original index and position (widened to
     /// f64 once, exactly, so the distance loop does no conversions).
     order: Vec<u32>,
@@ -137,130 +144,181 @@ struct Grid {
     zs: Vec<f64>,
 }
 
+#[derive(Clone, Copy, Default)]
+struct RowTable {
+    offset: u32,
+    cx_min: u32,
+    /// Number of cells cx_min.. covered by the table (0: empty row).
+    width: u32,
+}
+
 thread_local! {
     /// Squared distances of one row run, reused by the queries of a thread.
     static RUN_D2: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
-const AXIS_BITS: u32 = 21;
-const AXIS_CELLS: i64 = 1 << AXIS_BITS;
+/// Cells per query radius along an axis.
+const CELLS_PER_RADIUS: f64 = 2.0;
+
+/// The distance from `q` to the interval [lo, hi] (0 inside it).
+#[inline]
+fn gap(q: f64, lo: f64, hi: f64) -> f64 {
+    (lo - q).max(q - hi).max(0.0)
+}
 
 impl Grid {
-    fn build(positions: &[[f32; 3]], cell_hint: f64) -> Self {
+    fn build(positions: &[[f32; 3]], radius_hint: f64) -> Self {
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
-        for p in positions.iter().filter(|p| is_valid_position(p)) {
+        let valid: Vec<u32> = (0..positions.len() as u32)
+            .filter(|&i| is_valid_position(&positions[i as usize]))
+            .collect();
+        for &i in &valid {
+            let p = positions[i as usize];
             for a in 0..3 {
                 lo[a] = lo[a].min(p[a] as f64);
                 hi[a] = hi[a].max(p[a] as f64);
             }
         }
-        if lo[0] > hi[0] {
+        if valid.is_empty() {
             lo = [0.0; 3];
             hi = [0.0; 3];
         }
         let extent = (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max);
-        // Keep every axis within AXIS_CELLS so a key fits in 63 bits.
-        let min_cell = extent / (AXIS_CELLS - 2) as f64;
-        let cell = if cell_hint.is_finite() && cell_hint > min_cell {
-            cell_hint
+        let hint = radius_hint / CELLS_PER_RADIUS;
+        // Tables stay proportional to the cloud: a cell too fine for the
+        // extent is doubled until the rows and row tables fit.
+        let budget = 32 * valid.len() + (1 << 16);
+        let mut cell = if hint.is_finite() && hint > 0.0 {
+            hint
         } else {
-            min_cell.max(1e-6)
+            1.0
         };
-        let dims = [0, 1, 2].map(|a| ((hi[a] - lo[a]) / cell) as i64 + 1);
-        let cell_of = |p: &[f32; 3]| -> u64 {
-            let c = [0, 1, 2]
-                .map(|a| (((p[a] as f64 - lo[a]) / cell) as i64).clamp(0, dims[a] - 1) as u64);
-            (c[2] << (2 * AXIS_BITS)) | (c[1] << AXIS_BITS) | c[0]
-        };
-        let mut keyed: Vec<(u64, u32)> = (0..positions.len() as u32)
-            .filter(|&i| is_valid_position(&positions[i as usize]))
-            .map(|i| (cell_of(&positions[i as usize]), i))
-            .collect();
-        keyed.sort_unstable();
-        let mut cell_keys = Vec::new();
-        let mut cell_starts = Vec::new();
-        for (k, &(key, _)) in keyed.iter().enumerate() {
-            if cell_keys.last() != Some(&key) {
-                cell_keys.push(key);
-                cell_starts.push(k as u32);
+        cell = cell.max(extent / (1u64 << 40) as f64).max(1e-9);
+        loop {
+            let dims = [0, 1, 2].map(|a| ((hi[a] - lo[a]) / cell) as i64 + 1);
+            let rows = dims[1].saturating_mul(dims[2]);
+            if rows as usize <= budget && dims[0] < 1 << 31 {
+                if let Some(grid) = Self::try_build(positions, &valid, lo, cell, dims, budget) {
+                    return grid;
+                }
             }
-        }
-        cell_starts.push(keyed.len() as u32);
-        let order: Vec<u32> = keyed.iter().map(|&(_, i)| i).collect();
-        let axis = |a: usize| {
-            order
-                .iter()
-                .map(|&i| positions[i as usize][a] as f64)
-                .collect::<Vec<f64>>()
-        };
-        let (xs, ys, zs) = (axis(0), axis(1), axis(2));
-        let rows = dims[1] * dims[2];
-        let row_first = (rows <= 1 << 24).then(|| {
-            let row_of = |key: u64| {
-                ((key >> (2 * AXIS_BITS)) as i64 * dims[1]
-                    + ((key >> AXIS_BITS) & (AXIS_CELLS as u64 - 1)) as i64)
-                    as usize
-            };
-            let mut first = vec![0u32; rows as usize + 1];
-            for &key in &cell_keys {
-                first[row_of(key) + 1] += 1;
-            }
-            for r in 1..first.len() {
-                first[r] += first[r - 1];
-            }
-            first
-        });
-        Grid {
-            origin: lo,
-            cell,
-            dims,
-            cell_keys,
-            cell_starts,
-            row_first,
-            order,
-            xs,
-            ys,
-            zs,
+            cell *= 2.0;
         }
     }
 
-    fn within(&self, p: &[f32; 3], r: f64, bound: f64, out: &mut Vec<Neighbor>) {
-        // Cell ranges widened by a hair so rounding never drops a boundary cell.
-        let span = |a: usize| {
-            let lo = ((p[a] as f64 - r - self.origin[a]) / self.cell - 1e-9).floor() as i64;
-            let hi = ((p[a] as f64 + r - self.origin[a]) / self.cell + 1e-9).floor() as i64;
-            (lo.max(0), hi.min(self.dims[a] - 1))
+    /// The grid with this cell size, or None when its row tables would
+    /// exceed `budget` entries.
+    fn try_build(
+        positions: &[[f32; 3]],
+        valid: &[u32],
+        origin: [f64; 3],
+        cell: f64,
+        dims: [i64; 3],
+        budget: usize,
+    ) -> Option<Self> {
+        let cell_of = |p: &[f32; 3]| -> [i64; 3] {
+            [0, 1, 2].map(|a| (((p[a] as f64 - origin[a]) / cell) as i64).clamp(0, dims[a] - 1))
         };
-        let (x0, x1) = span(0);
-        let (y0, y1) = span(1);
-        let (z0, z1) = span(2);
-        if x0 > x1 || y0 > y1 || z0 > z1 {
-            return;
+        // (row, cx, index): sorting gives rows, then cells, then index order.
+        let mut keyed: Vec<(u64, u32, u32)> = valid
+            .iter()
+            .map(|&i| {
+                let c = cell_of(&positions[i as usize]);
+                ((c[2] * dims[1] + c[1]) as u64, c[0] as u32, i)
+            })
+            .collect();
+        keyed.sort_unstable();
+        let mut rows = vec![RowTable::default(); (dims[1] * dims[2]) as usize];
+        let mut row_starts: Vec<u32> = Vec::new();
+        let mut k = 0;
+        while k < keyed.len() {
+            let row = keyed[k].0;
+            let end = k + keyed[k..].partition_point(|e| e.0 == row);
+            let (cx_min, cx_max) = (keyed[k].1, keyed[end - 1].1);
+            let width = cx_max - cx_min + 1;
+            if row_starts.len() + width as usize + 1 > budget {
+                return None;
+            }
+            rows[row as usize] = RowTable {
+                offset: row_starts.len() as u32,
+                cx_min,
+                width,
+            };
+            let mut j = k;
+            for cx in cx_min..=cx_max {
+                while j < end && keyed[j].1 < cx {
+                    j += 1;
+                }
+                row_starts.push(j as u32);
+            }
+            row_starts.push(end as u32);
+            k = end;
         }
-        for cz in z0..=z1 {
-            for cy in y0..=y1 {
-                // The cells x0..=x1 of a row are consecutive keys, so their
-                // points are one contiguous run of the sorted points.
-                let row = ((cz as u64) << (2 * AXIS_BITS)) | ((cy as u64) << AXIS_BITS);
-                let (lo, hi) = match &self.row_first {
-                    Some(f) => {
-                        let r = (cz * self.dims[1] + cy) as usize;
-                        (f[r] as usize, f[r + 1] as usize)
+        let order: Vec<u32> = keyed.iter().map(|e| e.2).collect();
+        let axis = |a: usize| -> Vec<f64> {
+            order
+                .iter()
+                .map(|&i| positions[i as usize][a] as f64)
+                .collect()
+        };
+        Some(Grid {
+            origin,
+            cell,
+            dims,
+            rows,
+            row_starts,
+            xs: axis(0),
+            ys: axis(1),
+            zs: axis(2),
+            order,
+        })
+    }
+
+    /// Cells a..=b of an axis that the interval [q − reach, q + reach]
+    /// touches, widened by a hair so rounding never drops a boundary cell.
+    fn cells(&self, a: usize, q: f64, reach: f64) -> (i64, i64) {
+        let lo = ((q - reach - self.origin[a]) / self.cell - 1e-9).floor() as i64;
+        let hi = ((q + reach - self.origin[a]) / self.cell + 1e-9).floor() as i64;
+        (lo.max(0), hi.min(self.dims[a] - 1))
+    }
+
+    /// The interval a cell covers along axis `a`, padded by a millionth of a
+    /// cell against the rounding of the cell assignment.
+    fn extent(&self, a: usize, c: i64) -> (f64, f64) {
+        let pad = self.cell * 1e-6;
+        let lo = self.origin[a] + c as f64 * self.cell;
+        (lo - pad, lo + self.cell + pad)
+    }
+
+    fn within(&self, p: &[f32; 3], r: f64, bound: f64, out: &mut Vec<Neighbor>) {
+        let q = p.map(f64::from);
+        let (z0, z1) = self.cells(2, q[2], r);
+        let (y0, y1) = self.cells(1, q[1], r);
+        RUN_D2.with_borrow_mut(|d2| {
+            for cz in z0..=z1 {
+                let (zlo, zhi) = self.extent(2, cz);
+                let dz = gap(q[2], zlo, zhi);
+                for cy in y0..=y1 {
+                    let table = self.rows[(cz * self.dims[1] + cy) as usize];
+                    let (ylo, yhi) = self.extent(1, cy);
+                    let dy = gap(q[1], ylo, yhi);
+                    let rho2 = dy * dy + dz * dz;
+                    if table.width == 0 || rho2 > bound {
+                        continue;
                     }
-                    None => (0, self.cell_keys.len()),
-                };
-                let cells = &self.cell_keys[lo..hi];
-                let first = lo + cells.partition_point(|&k| k < row | x0 as u64);
-                let last = lo + cells.partition_point(|&k| k <= row | x1 as u64);
-                let (s, e) = (
-                    self.cell_starts[first] as usize,
-                    self.cell_starts[last] as usize,
-                );
-                // Distances of the whole run first (a loop that vectorizes),
-                // then the members kept in place.
-                let q = p.map(f64::from);
-                RUN_D2.with_borrow_mut(|d2| {
+                    // Only the cells within the sphere's chord at this row.
+                    let (x0, x1) = self.cells(0, q[0], (bound - rho2).sqrt());
+                    let x0 = x0.max(table.cx_min as i64) - table.cx_min as i64;
+                    let x1 = x1.min((table.cx_min + table.width - 1) as i64) - table.cx_min as i64;
+                    if x0 > x1 {
+                        continue;
+                    }
+                    let first = table.offset as usize;
+                    let s = self.row_starts[first + x0 as usize] as usize;
+                    let e = self.row_starts[first + x1 as usize + 1] as usize;
+                    // Distances of the whole run first (a loop that
+                    // vectorizes), then the members kept in place.
                     d2.clear();
                     d2.extend((s..e).map(|k| {
                         let (dx, dy, dz) =
@@ -272,9 +330,9 @@ impl Grid {
                             out.push(Neighbor { index, d2 });
                         }
                     }
-                });
+                }
             }
-        }
+        });
     }
 }
 

@@ -364,7 +364,7 @@ fn spatial_weights_agree_with_libm_exp() {
         .collect();
     let mut weights = Vec::new();
     for sigma_s in [0.1, 0.07, 0.05, 0.02, 0.01, 0.005, 0.0025] {
-        colorsmooth::spatial_weights(&neighbors, sigma_s, &mut weights);
+        colorsmooth::spatial_weights(&neighbors, 0.1, sigma_s, &mut weights);
         for (n, &w) in neighbors.iter().zip(&weights) {
             let exact = libm::exp(-n.d2 / (2.0 * sigma_s * sigma_s));
             assert!(
