@@ -198,10 +198,11 @@ impl Grid {
         loop {
             let dims = [0, 1, 2].map(|a| ((hi[a] - lo[a]) / cell) as i64 + 1);
             let rows = dims[1].saturating_mul(dims[2]);
-            if rows as usize <= budget && dims[0] < 1 << 31 {
-                if let Some(grid) = Self::try_build(positions, &valid, lo, cell, dims, budget) {
-                    return grid;
-                }
+            if rows as usize <= budget
+                && dims[0] < 1 << 31
+                && let Some(grid) = Self::try_build(positions, &valid, lo, cell, dims, budget)
+            {
+                return grid;
             }
             cell *= 2.0;
         }
