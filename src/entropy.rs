@@ -7,7 +7,7 @@
 //! Rounding differs from the literal sum by ~1e-13 at most, far inside the
 //! 1e-9 margin of "below t"; `log2` is libm's, so every target agrees bit for bit.
 
-use crate::neighbors::Neighbor;
+use crate::neighbors::Neighborhood;
 
 /// SPEC §4: "H is below t" means `H < t − 1e-9`.
 #[inline]
@@ -105,14 +105,14 @@ impl Histogram {
 
 /// The entropy of the colors of a neighbourhood; leaves `histogram` empty.
 pub fn neighborhood_entropy(
-    neighbors: &[Neighbor],
+    neighbors: &Neighborhood,
     colors: &[[u8; 3]],
     histogram: &mut Histogram,
 ) -> f64 {
-    for n in neighbors {
-        histogram.add(colors[n.index as usize]);
+    for &j in neighbors.indices() {
+        histogram.add(colors[j as usize]);
     }
     let h = histogram.entropy();
-    histogram.clear_after(neighbors.iter().map(|n| colors[n.index as usize]));
+    histogram.clear_after(neighbors.indices().iter().map(|&j| colors[j as usize]));
     h
 }

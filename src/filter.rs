@@ -6,7 +6,7 @@
 //! vectorizes ([`spatial_weights`]), summed in neighbour order — the same
 //! arithmetic on every target, so the native and wasm builds agree bit for bit.
 
-use crate::neighbors::{Neighbor, squared_bound};
+use crate::neighbors::{Neighborhood, squared_bound};
 use crate::options::{ColorRange, Filter, SmoothOptions};
 
 /// A filter with its per-run constants (the bilateral range table).
@@ -47,7 +47,7 @@ impl Kernel {
     pub fn apply(
         &self,
         center: [u8; 3],
-        neighbors: &[Neighbor],
+        neighbors: &Neighborhood,
         colors: &[[u8; 3]],
         radius: f64,
         scratch: &mut Scratch,
@@ -57,11 +57,21 @@ impl Kernel {
             Filter::Mean => mean(neighbors, colors),
             Filter::Median => median(neighbors, colors, &mut scratch.band_values),
             Filter::Gaussian => {
-                spatial_weights(neighbors, radius, sigma_s, &mut scratch.weights);
+                spatial_weights(
+                    neighbors.squared_distances(),
+                    radius,
+                    sigma_s,
+                    &mut scratch.weights,
+                );
                 gaussian(neighbors, colors, &scratch.weights)
             }
             Filter::Bilateral => {
-                spatial_weights(neighbors, radius, sigma_s, &mut scratch.weights);
+                spatial_weights(
+                    neighbors.squared_distances(),
+                    radius,
+                    sigma_s,
+                    &mut scratch.weights,
+                );
                 match self.range {
                     ColorRange::Band => {
                         self.bilateral_band(center, neighbors, colors, &scratch.weights)
@@ -77,14 +87,14 @@ impl Kernel {
     fn bilateral_band(
         &self,
         center: [u8; 3],
-        neighbors: &[Neighbor],
+        neighbors: &Neighborhood,
         colors: &[[u8; 3]],
         spatial: &[f64],
     ) -> [u8; 3] {
         let mut num = [0.0f64; 3];
         let mut den = [0.0f64; 3];
-        for (n, &ws) in neighbors.iter().zip(spatial) {
-            let c = colors[n.index as usize];
+        for (&j, &ws) in neighbors.indices().iter().zip(spatial) {
+            let c = colors[j as usize];
             for b in 0..3 {
                 let w = ws * self.band_range[center[b].abs_diff(c[b]) as usize];
                 num[b] += w * c[b] as f64;
@@ -97,7 +107,7 @@ impl Kernel {
     fn bilateral_rgb(
         &self,
         center: [u8; 3],
-        neighbors: &[Neighbor],
+        neighbors: &Neighborhood,
         colors: &[[u8; 3]],
         spatial: &[f64],
     ) -> [u8; 3] {
@@ -137,11 +147,11 @@ fn exp_neg_small(t: f64) -> f64 {
     (p * x + 1.0) * E_QUARTER
 }
 
-/// `exp(−d²/(2σs²))` for every neighbour (all within `radius`), into `out`. With the default
+/// `exp(−d²/(2σs²))` for every squared distance (all within `radius`), into `out`. With the default
 /// σs = r every exponent is at most 1/2 and one polynomial serves; larger
 /// ones are scaled by 2^−m and squared back m times (m ≤ 8, relative error
 /// below 1e-11), and only beyond e^−128 does libm's `exp` take over.
-pub fn spatial_weights(neighbors: &[Neighbor], radius: f64, sigma_s: f64, out: &mut Vec<f64>) {
+pub fn spatial_weights(d2: &[f64], radius: f64, sigma_s: f64, out: &mut Vec<f64>) {
     let inverse = 1.0 / (2.0 * sigma_s * sigma_s);
     // Every d² is within the radius's bound, so that bounds the exponents
     // (with a hair of slack: the polynomial is good a little past 1/2).
@@ -152,18 +162,18 @@ pub fn spatial_weights(neighbors: &[Neighbor], radius: f64, sigma_s: f64, out: &
     }
     out.clear();
     match m {
-        0 => out.extend(neighbors.iter().map(|n| exp_neg_small(n.d2 * inverse))),
+        0 => out.extend(d2.iter().map(|d2| exp_neg_small(d2 * inverse))),
         1..=8 => {
             let scale = inverse * 0.5f64.powi(m);
-            out.extend(neighbors.iter().map(|n| {
-                let mut e = exp_neg_small(n.d2 * scale);
+            out.extend(d2.iter().map(|d2| {
+                let mut e = exp_neg_small(d2 * scale);
                 for _ in 0..m {
                     e *= e;
                 }
                 e
             }));
         }
-        _ => out.extend(neighbors.iter().map(|n| libm::exp(-n.d2 * inverse))),
+        _ => out.extend(d2.iter().map(|d2| libm::exp(-d2 * inverse))),
     }
 }
 
@@ -173,10 +183,10 @@ pub fn round_to_level(v: f64) -> u8 {
     v.round().clamp(0.0, 255.0) as u8
 }
 
-fn mean(neighbors: &[Neighbor], colors: &[[u8; 3]]) -> [u8; 3] {
+fn mean(neighbors: &Neighborhood, colors: &[[u8; 3]]) -> [u8; 3] {
     let mut sum = [0u64; 3];
-    for n in neighbors {
-        let c = colors[n.index as usize];
+    for &j in neighbors.indices() {
+        let c = colors[j as usize];
         for b in 0..3 {
             sum[b] += c[b] as u64;
         }
@@ -186,22 +196,22 @@ fn mean(neighbors: &[Neighbor], colors: &[[u8; 3]]) -> [u8; 3] {
     std::array::from_fn(|b| ((2 * sum[b] + count) / (2 * count)).min(255) as u8)
 }
 
-fn gaussian(neighbors: &[Neighbor], colors: &[[u8; 3]], spatial: &[f64]) -> [u8; 3] {
+fn gaussian(neighbors: &Neighborhood, colors: &[[u8; 3]], spatial: &[f64]) -> [u8; 3] {
     shared_weight_mean(neighbors, colors, spatial, |_, ws| ws)
 }
 
 /// Σ w·c / Σ w per band with one weight per neighbour for all three bands
 /// (Gaussian; bilateral `rgb`), from the neighbour's color and spatial weight.
 fn shared_weight_mean(
-    neighbors: &[Neighbor],
+    neighbors: &Neighborhood,
     colors: &[[u8; 3]],
     spatial: &[f64],
     weight: impl Fn([u8; 3], f64) -> f64,
 ) -> [u8; 3] {
     let mut num = [0.0f64; 3];
     let mut den = 0.0f64;
-    for (n, &ws) in neighbors.iter().zip(spatial) {
-        let c = colors[n.index as usize];
+    for (&j, &ws) in neighbors.indices().iter().zip(spatial) {
+        let c = colors[j as usize];
         let w = weight(c, ws);
         for b in 0..3 {
             num[b] += w * c[b] as f64;
@@ -211,11 +221,11 @@ fn shared_weight_mean(
     std::array::from_fn(|b| round_to_level(num[b] / den))
 }
 
-fn median(neighbors: &[Neighbor], colors: &[[u8; 3]], values: &mut Vec<u8>) -> [u8; 3] {
+fn median(neighbors: &Neighborhood, colors: &[[u8; 3]], values: &mut Vec<u8>) -> [u8; 3] {
     let k = (neighbors.len() - 1) / 2;
     std::array::from_fn(|b| {
         values.clear();
-        values.extend(neighbors.iter().map(|n| colors[n.index as usize][b]));
+        values.extend(neighbors.indices().iter().map(|&j| colors[j as usize][b]));
         *values.select_nth_unstable(k).1
     })
 }

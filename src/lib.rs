@@ -30,7 +30,8 @@ pub use method::{
 };
 pub use metric::{Quality, quality, quality_of_colors};
 pub use neighbors::{
-    IndexKind, Neighbor, NeighborIndex, brute_force_within, squared_bound, squared_distance,
+    IndexKind, Neighbor, NeighborIndex, Neighborhood, brute_force_within, squared_bound,
+    squared_distance,
 };
 pub use noise::{Noise, NoiseKind, add_noise};
 pub use options::{

@@ -11,7 +11,7 @@ use crate::cloud::{PointCloud, check_same_length, is_valid_position};
 use crate::entropy::{Histogram, is_below, neighborhood_entropy};
 use crate::error::{Error, Result};
 use crate::filter::{Kernel, Scratch as FilterScratch};
-use crate::neighbors::{IndexKind, Neighbor, NeighborIndex, squared_bound};
+use crate::neighbors::{IndexKind, NeighborIndex, Neighborhood, squared_bound};
 use crate::options::{Method, SmoothOptions};
 use crate::parallel::map_blocks;
 use crate::rng::visiting_order;
@@ -103,8 +103,8 @@ pub struct Smoother {
 /// Buffers one worker reuses from point to point.
 #[derive(Default)]
 struct Scratch {
-    neighbors: Vec<Neighbor>,
-    subset: Vec<Neighbor>,
+    neighbors: Neighborhood,
+    subset: Neighborhood,
     shells: Vec<u8>,
     by_shell: Vec<u32>,
     histogram: Histogram,
@@ -217,7 +217,7 @@ impl Smoother {
             return outcome;
         }
         let r = self.options.radius;
-        let (radius, neighbors): (f64, &[Neighbor]) = match self.options.method {
+        let (radius, neighbors): (f64, &Neighborhood) = match self.options.method {
             Method::Original => {
                 self.index.within(i, r, &mut s.neighbors);
                 (r, &s.neighbors)
@@ -243,7 +243,7 @@ impl Smoother {
                         .iter()
                         .zip(&s.shells)
                         .filter(|&(_, &sh)| sh as usize >= k)
-                        .map(|(n, _)| *n),
+                        .map(|(n, _)| n),
                 );
                 (self.radii[k], &s.subset)
             }
@@ -272,7 +272,7 @@ impl Smoother {
     fn bucket_shells(&self, s: &mut Scratch) -> [u32; STEPS + 1] {
         let mut bucket_len = [0u32; STEPS + 1];
         s.shells.clear();
-        for n in &s.neighbors {
+        for n in s.neighbors.iter() {
             // bounds decrease with k; the neighbour is inside for k < count.
             let shell = self.bounds.partition_point(|&b| n.d2 <= b) - 1;
             s.shells.push(shell as u8);
@@ -296,7 +296,7 @@ impl Smoother {
     fn drop_shell(&self, s: &mut Scratch, starts: &[u32; STEPS + 1], k: usize) {
         for &j in &s.by_shell[starts[k] as usize..starts[k + 1] as usize] {
             s.histogram
-                .remove(self.colors[s.neighbors[j as usize].index as usize]);
+                .remove(self.colors[s.neighbors.indices()[j as usize] as usize]);
         }
     }
 
@@ -552,7 +552,7 @@ impl Smoother {
                             .iter()
                             .enumerate()
                             .filter(|&(j, _)| k == 0 || s.shells[j] as usize >= k);
-                        s.subset.extend(members.map(|(_, n)| *n));
+                        s.subset.extend(members.map(|(_, n)| n));
                         let color = self.kernel.apply(
                             input,
                             &s.subset,

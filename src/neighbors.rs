@@ -19,6 +19,83 @@ pub struct Neighbor {
     pub d2: f64,
 }
 
+/// A neighbourhood as two columns, members in the index's order: the point
+/// indices and the squared distances (kept apart so the weight and sum loops
+/// read contiguous values, and the grid's scan can append branch-free).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Neighborhood {
+    index: Vec<u32>,
+    d2: Vec<f64>,
+}
+
+impl Neighborhood {
+    /// Number of members.
+    pub fn len(&self) -> usize {
+        self.index.len()
+    }
+
+    /// True when there are no members.
+    pub fn is_empty(&self) -> bool {
+        self.index.is_empty()
+    }
+
+    /// Removes every member.
+    pub fn clear(&mut self) {
+        self.index.clear();
+        self.d2.clear();
+    }
+
+    /// Appends a member.
+    pub fn push(&mut self, n: Neighbor) {
+        self.index.push(n.index);
+        self.d2.push(n.d2);
+    }
+
+    /// The members' point indices.
+    pub fn indices(&self) -> &[u32] {
+        &self.index
+    }
+
+    /// The members' squared distances.
+    pub fn squared_distances(&self) -> &[f64] {
+        &self.d2
+    }
+
+    /// The members in order.
+    pub fn iter(&self) -> impl Iterator<Item = Neighbor> + '_ {
+        self.index
+            .iter()
+            .zip(&self.d2)
+            .map(|(&index, &d2)| Neighbor { index, d2 })
+    }
+
+    /// Appends the candidates whose squared distance is within `bound`:
+    /// every one is written and only members advance the end, since
+    /// membership along a run is too irregular for the branch predictor.
+    fn extend_within(&mut self, index: &[u32], d2: &[f64], bound: f64) {
+        let start = self.len();
+        self.index.resize(start + index.len(), 0);
+        self.d2.resize(start + index.len(), 0.0);
+        let (slots, distances) = (&mut self.index[start..], &mut self.d2[start..]);
+        let mut end = 0;
+        for (&i, &d) in index.iter().zip(d2) {
+            slots[end] = i;
+            distances[end] = d;
+            end += (d <= bound) as usize;
+        }
+        self.index.truncate(start + end);
+        self.d2.truncate(start + end);
+    }
+}
+
+impl Extend<Neighbor> for Neighborhood {
+    fn extend<T: IntoIterator<Item = Neighbor>>(&mut self, members: T) {
+        for n in members {
+            self.push(n);
+        }
+    }
+}
+
 /// The inclusive squared bound of SPEC §2 for radius `r`.
 #[inline]
 pub fn squared_bound(r: f64) -> f64 {
@@ -91,7 +168,7 @@ impl NeighborIndex {
     }
 
     /// Fills `out` with S(center, r); `center` must be a valid point.
-    pub fn within(&self, center: usize, r: f64, out: &mut Vec<Neighbor>) {
+    pub fn within(&self, center: usize, r: f64, out: &mut Neighborhood) {
         out.clear();
         let p = self.positions[center];
         let bound = squared_bound(r);
@@ -292,7 +369,7 @@ impl Grid {
         (lo - pad, lo + self.cell + pad)
     }
 
-    fn within(&self, p: &[f32; 3], r: f64, bound: f64, out: &mut Vec<Neighbor>) {
+    fn within(&self, p: &[f32; 3], r: f64, bound: f64, out: &mut Neighborhood) {
         let q = p.map(f64::from);
         let (z0, z1) = self.cells(2, q[2], r);
         let (y0, y1) = self.cells(1, q[1], r);
@@ -319,18 +396,14 @@ impl Grid {
                     let s = self.row_starts[first + x0 as usize] as usize;
                     let e = self.row_starts[first + x1 as usize + 1] as usize;
                     // Distances of the whole run first (a loop that
-                    // vectorizes), then the members kept in place.
+                    // vectorizes), then the members kept.
                     d2.clear();
                     d2.extend((s..e).map(|k| {
                         let (dx, dy, dz) =
                             (self.xs[k] - q[0], self.ys[k] - q[1], self.zs[k] - q[2]);
                         (dx * dx + dy * dy) + dz * dz
                     }));
-                    for (&d2, &index) in d2.iter().zip(&self.order[s..e]) {
-                        if d2 <= bound {
-                            out.push(Neighbor { index, d2 });
-                        }
-                    }
+                    out.extend_within(&self.order[s..e], d2, bound);
                 }
             }
         });

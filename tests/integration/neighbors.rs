@@ -1,6 +1,8 @@
 //! The fast neighbourhood indexes against a brute-force scan.
 
-use colorsmooth::{IndexKind, Neighbor, NeighborIndex, brute_force_within, is_valid_position};
+use colorsmooth::{
+    IndexKind, Neighbor, NeighborIndex, Neighborhood, brute_force_within, is_valid_position,
+};
 
 use crate::support::random_cloud;
 
@@ -11,12 +13,12 @@ fn sorted(mut v: Vec<Neighbor>) -> Vec<(u32, u64)> {
 
 fn check(positions: &[[f32; 3]], kind: IndexKind, cell: f64, radii: &[f64]) {
     let index = NeighborIndex::build(positions, kind, cell);
-    let mut out = Vec::new();
+    let mut out = Neighborhood::default();
     for i in (0..positions.len()).filter(|&i| is_valid_position(&positions[i])) {
         for &r in radii {
             index.within(i, r, &mut out);
             assert_eq!(
-                sorted(out.clone()),
+                sorted(out.iter().collect()),
                 sorted(brute_force_within(positions, i, r)),
                 "{kind:?} point {i} r {r}"
             );
