@@ -4,6 +4,8 @@
 //! with `T(c) = c·log2 c`, and `Σ_v T(n_v)` is kept up to date as points join
 //! and leave, so an entropy costs O(1) however many levels are present and the
 //! variation method's 19 shrinking radii cost one pass over the neighbours.
+//! A set seen once (discrimination, the entropy view) is counted first and
+//! summed over its levels after ([`Histogram::entropy_of`]).
 //! Rounding differs from the literal sum by ~1e-13 at most, far inside the
 //! 1e-9 margin of "below t"; `log2` is libm's, so every target agrees bit for bit.
 
@@ -37,18 +39,19 @@ impl Default for Histogram {
 }
 
 impl Histogram {
-    fn grow(&mut self) {
-        while self.table.len() <= self.n as usize + 1 {
+    /// Extends `table` to cover counts up to `n`.
+    fn grow_to(&mut self, n: usize) {
+        while self.table.len() <= n {
             let c = self.table.len() as f64;
             self.table.push(c * libm::log2(c));
         }
     }
 
     /// Counts one color.
-    #[inline]
+    #[inline(always)]
     pub fn add(&mut self, c: [u8; 3]) {
         if self.table.len() <= self.n as usize + 1 {
-            self.grow();
+            self.grow_to(self.n as usize + 1);
         }
         for ((counts, sum), &v) in self.counts.iter_mut().zip(&mut self.sums).zip(&c) {
             let k = counts[v as usize] as usize;
@@ -59,7 +62,7 @@ impl Histogram {
     }
 
     /// Uncounts one color that was added before.
-    #[inline]
+    #[inline(always)]
     pub fn remove(&mut self, c: [u8; 3]) {
         for ((counts, sum), &v) in self.counts.iter_mut().zip(&mut self.sums).zip(&c) {
             let k = counts[v as usize] as usize;
@@ -93,13 +96,44 @@ impl Histogram {
 
     /// `H = (H_r + H_g + H_b) / 3` in bits; 0 for an empty set.
     pub fn entropy(&self) -> f64 {
-        if self.n == 0 {
+        self.entropy_from(self.n, self.sums)
+    }
+
+    fn entropy_from(&self, n: u32, sums: [f64; 3]) -> f64 {
+        if n == 0 {
             return 0.0;
         }
-        let n = self.n as f64;
-        let t = self.table[self.n as usize];
-        let band = |sum: f64| ((t - sum) / n).max(0.0);
-        ((band(self.sums[0]) + band(self.sums[1])) + band(self.sums[2])) / 3.0
+        let t = self.table[n as usize];
+        let band = |sum: f64| ((t - sum) / n as f64).max(0.0);
+        ((band(sums[0]) + band(sums[1])) + band(sums[2])) / 3.0
+    }
+
+    /// The entropy of a set of colors seen once (the histogram must be empty),
+    /// without the running sums:
+    /// count them all, then one more pass adds `T(n_v)` at each level's
+    /// first appearance and zeroes its count (later ones add `T(0)` = 0), which
+    /// leaves the histogram empty again. Branch-free, and about three times
+    /// faster than counting with running sums.
+    pub fn entropy_of<I>(&mut self, colors: I) -> f64
+    where
+        I: Iterator<Item = [u8; 3]> + Clone,
+    {
+        let mut n = 0u32;
+        for c in colors.clone() {
+            for (counts, &v) in self.counts.iter_mut().zip(&c) {
+                counts[v as usize] += 1;
+            }
+            n += 1;
+        }
+        self.grow_to(n as usize);
+        let mut sums = [0.0f64; 3];
+        for c in colors {
+            for ((counts, sum), &v) in self.counts.iter_mut().zip(&mut sums).zip(&c) {
+                *sum += self.table[counts[v as usize] as usize];
+                counts[v as usize] = 0;
+            }
+        }
+        self.entropy_from(n, sums)
     }
 }
 
@@ -109,10 +143,5 @@ pub fn neighborhood_entropy(
     colors: &[[u8; 3]],
     histogram: &mut Histogram,
 ) -> f64 {
-    for &j in neighbors.indices() {
-        histogram.add(colors[j as usize]);
-    }
-    let h = histogram.entropy();
-    histogram.clear_after(neighbors.indices().iter().map(|&j| colors[j as usize]));
-    h
+    histogram.entropy_of(neighbors.indices().iter().map(|&j| colors[j as usize]))
 }
