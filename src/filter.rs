@@ -1,7 +1,7 @@
 //! The four filters of SPEC §3, applied to one point over its neighbourhood.
 //!
-//! Every kernel reads only input colors. Mean and median are exact integer
-//! arithmetic; Gaussian and bilateral weights are f64, the spatial ones for a
+//! Every kernel reads only input colors. Mean and median (a counting sort)
+//! are exact integer arithmetic; Gaussian and bilateral weights are f64, the spatial ones for a
 //! whole neighbourhood at once through a polynomial `exp` that the compiler
 //! vectorizes ([`spatial_weights`]), summed in neighbour order — the same
 //! arithmetic on every target, so the native and wasm builds agree bit for bit.
@@ -24,7 +24,8 @@ pub struct Kernel {
 /// Scratch reused between points by one worker, so the hot loop never allocates.
 #[derive(Default)]
 pub struct Scratch {
-    band_values: Vec<u8>,
+    /// Per band, how many neighbours have each level (the median's counting sort).
+    level_counts: Vec<[u32; 256]>,
     weights: Vec<f64>,
 }
 
@@ -55,7 +56,7 @@ impl Kernel {
         let sigma_s = self.sigma_s.unwrap_or(radius);
         match self.filter {
             Filter::Mean => mean(neighbors, colors),
-            Filter::Median => median(neighbors, colors, &mut scratch.band_values),
+            Filter::Median => median(neighbors, colors, &mut scratch.level_counts),
             Filter::Gaussian => {
                 spatial_weights(
                     neighbors.squared_distances(),
@@ -221,11 +222,29 @@ fn shared_weight_mean(
     std::array::from_fn(|b| round_to_level(num[b] / den))
 }
 
-fn median(neighbors: &Neighborhood, colors: &[[u8; 3]], values: &mut Vec<u8>) -> [u8; 3] {
-    let k = (neighbors.len() - 1) / 2;
-    std::array::from_fn(|b| {
-        values.clear();
-        values.extend(neighbors.indices().iter().map(|&j| colors[j as usize][b]));
-        *values.select_nth_unstable(k).1
-    })
+/// The lower median per band by counting: levels are 0..=255, so a count
+/// per level and a walk up to the ⌊(|S| − 1)/2⌋-th value beats selecting
+/// among the values; the counts are zeroed again for the next point.
+fn median(neighbors: &Neighborhood, colors: &[[u8; 3]], counts: &mut Vec<[u32; 256]>) -> [u8; 3] {
+    counts.resize(3, [0; 256]);
+    for &j in neighbors.indices() {
+        for (band, &v) in counts.iter_mut().zip(&colors[j as usize]) {
+            band[v as usize] += 1;
+        }
+    }
+    let k = ((neighbors.len() - 1) / 2) as u32;
+    let median = std::array::from_fn(|b| {
+        let mut below = 0;
+        let level = counts[b].iter().position(|&c| {
+            below += c;
+            below > k
+        });
+        level.unwrap_or(255) as u8
+    });
+    for &j in neighbors.indices() {
+        for (band, &v) in counts.iter_mut().zip(&colors[j as usize]) {
+            band[v as usize] = 0;
+        }
+    }
+    median
 }
