@@ -306,7 +306,7 @@ impl Grid {
                 ((c[2] * dims[1] + c[1]) as u64, c[0] as u32, i)
             })
             .collect();
-        keyed.sort_unstable();
+        crate::parallel::sort_unstable(&mut keyed);
         let mut rows = vec![RowTable::default(); (dims[1] * dims[2]) as usize];
         let mut row_starts: Vec<u32> = Vec::new();
         let mut k = 0;
@@ -356,8 +356,10 @@ impl Grid {
     /// Cells a..=b of an axis that the interval [q − reach, q + reach]
     /// touches, widened by a hair so rounding never drops a boundary cell.
     fn cells(&self, a: usize, q: f64, reach: f64) -> (i64, i64) {
-        let lo = ((q - reach - self.origin[a]) / self.cell - 1e-9).floor() as i64;
-        let hi = ((q + reach - self.origin[a]) / self.cell + 1e-9).floor() as i64;
+        // Truncation is floor for the non-negative values, and a negative
+        // one clamps to 0 either way (baseline x86-64 has no floor instruction).
+        let lo = ((q - reach - self.origin[a]) / self.cell - 1e-9) as i64;
+        let hi = ((q + reach - self.origin[a]) / self.cell + 1e-9) as i64;
         (lo.max(0), hi.min(self.dims[a] - 1))
     }
 

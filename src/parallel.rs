@@ -35,3 +35,14 @@ where
     };
     parts.into_iter().flatten().collect()
 }
+
+/// Sorts in place: rayon's parallel sort natively, the standard one on wasm.
+pub fn sort_unstable<T: Ord + Send>(items: &mut [T]) {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        use rayon::prelude::*;
+        items.par_sort_unstable();
+    }
+    #[cfg(target_arch = "wasm32")]
+    items.sort_unstable();
+}
