@@ -357,3 +357,44 @@ fn bench_prints_the_table_and_writes_json() {
     // The same work at 1 and 2 threads visits the same neighbours.
     assert_eq!(rows[0]["neighbors_visited"], rows[1]["neighbors_visited"]);
 }
+
+#[test]
+fn bench_sizes_keeps_the_neighbourhoods_as_the_frames_grow() {
+    let report = tmp("bench-sizes.json");
+    let o = run(&[
+        "bench",
+        "--sizes",
+        "1200,4800",
+        "--filters",
+        "mean",
+        "--methods",
+        "original",
+        "--radii",
+        "0.05",
+        "--threads",
+        "1",
+        "--reps",
+        "1",
+        "--json",
+        s(&report),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    let rows = report["rows"].as_array().unwrap();
+    let points: Vec<u64> = rows.iter().map(|r| r["points"].as_u64().unwrap()).collect();
+    assert_eq!(points, [1200, 4800]);
+    // Four times the points, half the radius: about the same |S| per point.
+    let size = |r: &serde_json::Value| {
+        r["neighbors_visited"].as_f64().unwrap() / r["valid"].as_f64().unwrap()
+    };
+    let (small, large) = (size(&rows[0]), size(&rows[1]));
+    assert!(
+        (rows[0]["radius"].as_f64().unwrap() / rows[1]["radius"].as_f64().unwrap() - 2.0).abs()
+            < 1e-9
+    );
+    assert!(
+        large / small > 0.7 && large / small < 1.5,
+        "{small} vs {large}"
+    );
+}

@@ -1,6 +1,9 @@
 //! `colorsmooth bench`: the timing matrix of filter × method × radius at
 //! 1 thread and all threads — median of N runs of index build + filtering
 //! (no I/O), neighbours visited per second, peak memory — as Markdown and JSON.
+//! With `--sizes`, the same kernels over generated frames of 10³ … 10⁶
+//! points instead, each radius scaled with the sampling density so that the
+//! neighbourhoods keep their size: time per point should stay flat.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -43,6 +46,21 @@ pub struct BenchArgs {
     /// Write the JSON rows here.
     #[arg(long)]
     json: Option<PathBuf>,
+    /// Point counts of generated `kinect` frames (comma-separated, e.g.
+    /// 1000,10000,100000,1000000) to time instead of one input; each radius
+    /// is the one at 640×480, scaled by √(307200 / points).
+    #[arg(long, value_delimiter = ',', conflicts_with = "input")]
+    sizes: Vec<usize>,
+}
+
+/// The 640×480 frame the radii refer to in `--sizes`.
+const REFERENCE_POINTS: f64 = 640.0 * 480.0;
+
+/// A `kinect` frame of about `points` pixels (4:3) with Gaussian noise σ = 10.
+fn noisy_frame(width: usize, height: usize) -> Result<PointCloud> {
+    let mut cloud = colorsmooth::make_scene("kinect", width, height, false, 0)?;
+    cloud.colors = colorsmooth::add_noise(&cloud, Noise::Gaussian { sigma: 10.0 }, 1)?;
+    Ok(cloud)
 }
 
 /// Peak resident memory (VmHWM) in MB, reset before each configuration
@@ -64,19 +82,51 @@ fn input(args: &BenchArgs) -> Result<(PointCloud, String)> {
             PlyFile::read(path)?.cloud().clone(),
             path.display().to_string(),
         )),
-        None => {
-            let mut cloud = colorsmooth::make_scene("kinect", 640, 480, false, 0)?;
-            cloud.colors = colorsmooth::add_noise(&cloud, Noise::Gaussian { sigma: 10.0 }, 1)?;
-            Ok((
-                cloud,
-                "kinect 640×480, gaussian noise σ = 10 (seed 1)".into(),
-            ))
-        }
+        None => Ok((
+            noisy_frame(640, 480)?,
+            "kinect 640×480, gaussian noise σ = 10 (seed 1)".into(),
+        )),
     }
 }
 
+/// One configuration timed: the median and every run, the last run's
+/// counts, and the peak memory.
+struct Timing {
+    median: f64,
+    times: Vec<f64>,
+    stats: colorsmooth::SmoothStats,
+    peak: Option<f64>,
+}
+
+fn time(
+    cloud: &PointCloud,
+    options: &SmoothOptions,
+    threads: usize,
+    reps: usize,
+) -> Result<Timing> {
+    let pool = crate::thread_pool(threads)?;
+    reset_peak();
+    let mut times = Vec::new();
+    let mut stats = colorsmooth::SmoothStats::default();
+    for _ in 0..reps {
+        let started = Instant::now();
+        let out = pool.install(|| -> Result<_> {
+            let s = Smoother::new(&cloud.positions, &cloud.colors, options.clone())?;
+            Ok(s.run(0..cloud.len(), &|_| {}))
+        })?;
+        times.push(started.elapsed().as_secs_f64() * 1e3);
+        stats = out.stats;
+    }
+    times.sort_by(f64::total_cmp);
+    Ok(Timing {
+        median: times[times.len() / 2],
+        times,
+        stats,
+        peak: peak_mb(),
+    })
+}
+
 pub fn bench(args: &BenchArgs) -> Result<()> {
-    let (cloud, name) = input(args)?;
     let filters: Vec<Filter> = args
         .filters
         .iter()
@@ -100,6 +150,10 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             reason: "must be at least 1",
         });
     }
+    if !args.sizes.is_empty() {
+        return scaling(args, &filters, &methods, &threads);
+    }
+    let (cloud, name) = input(args)?;
     let mut rows = Vec::new();
     println!(
         "input: {name}, {} points ({} valid); median of {} runs\n",
@@ -118,53 +172,101 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
                     .with_radius(radius)
                     .with_threshold(args.threshold);
                 for &k in &threads {
-                    let pool = crate::thread_pool(k)?;
-                    reset_peak();
-                    let mut times = Vec::new();
-                    let mut last = None;
-                    for _ in 0..args.reps {
-                        let started = Instant::now();
-                        let out = pool.install(|| -> Result<_> {
-                            let s =
-                                Smoother::new(&cloud.positions, &cloud.colors, options.clone())?;
-                            Ok(s.run(0..cloud.len(), &|_| {}))
-                        })?;
-                        times.push(started.elapsed().as_secs_f64() * 1e3);
-                        last = Some(out.stats);
-                    }
-                    times.sort_by(f64::total_cmp);
-                    let median = times[times.len() / 2];
-                    let stats = last.unwrap_or_default();
-                    let peak = peak_mb();
-                    let per_second = stats.neighbors_visited as f64 / (median / 1e3);
+                    let t = time(&cloud, &options, k, args.reps)?;
+                    let stats = &t.stats;
+                    let per_second = stats.neighbors_visited as f64 / (t.median / 1e3);
                     println!(
-                        "| {filter} | {method} | {radius} | {k} | {median:.1} | {:.1} | {:.0} | {:.3e} | {} |",
+                        "| {filter} | {method} | {radius} | {k} | {:.1} | {:.1} | {:.0} | {:.3e} | {} |",
+                        t.median,
                         stats.index_ms,
                         stats.neighbors_visited as f64 / stats.valid.max(1) as f64,
                         per_second,
-                        peak.map_or("–".into(), |p| format!("{p:.0}"))
+                        t.peak.map_or("–".into(), |p| format!("{p:.0}"))
                     );
                     rows.push(json!({
                         "filter": filter.name(), "method": method.name(), "radius": radius, "threads": k,
-                        "median_ms": median, "times_ms": times, "index_ms": stats.index_ms,
+                        "median_ms": t.median, "times_ms": t.times, "index_ms": stats.index_ms,
                         "neighbors_visited": stats.neighbors_visited, "neighbors_per_second": per_second,
-                        "smoothed": stats.smoothed, "valid": stats.valid, "peak_mb": peak,
+                        "smoothed": stats.smoothed, "valid": stats.valid, "peak_mb": t.peak,
                     }));
                 }
             }
         }
     }
-    if let Some(path) = &args.json {
-        let report: Value =
-            json!({ "input": name, "points": cloud.len(), "reps": args.reps, "rows": rows });
-        std::fs::write(
-            path,
-            serde_json::to_string_pretty(&report).unwrap_or_default(),
-        )
-        .map_err(|e| Error::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+    let report = json!({ "input": name, "points": cloud.len(), "reps": args.reps, "rows": rows });
+    write_json(args, &report)
+}
+
+fn write_json(args: &BenchArgs, report: &Value) -> Result<()> {
+    let Some(path) = &args.json else {
+        return Ok(());
+    };
+    std::fs::write(
+        path,
+        serde_json::to_string_pretty(report).unwrap_or_default(),
+    )
+    .map_err(|e| Error::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// `--sizes`: each filter × method over frames of the given point counts,
+/// radii scaled to keep the neighbourhood sizes of the 640×480 frame.
+fn scaling(
+    args: &BenchArgs,
+    filters: &[Filter],
+    methods: &[Method],
+    threads: &[usize],
+) -> Result<()> {
+    println!(
+        "kinect frames with gaussian noise σ = 10; median of {} runs\n",
+        args.reps
+    );
+    println!(
+        "| filter | method | points | r | threads | ms | ns / point | mean \\|S\\| | ns / neighbour | peak MB |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    let mut rows = Vec::new();
+    for &points in &args.sizes {
+        let width = ((points as f64 * 4.0 / 3.0).sqrt().round() as usize).max(1);
+        let height = (points as f64 / width as f64).round().max(1.0) as usize;
+        let cloud = noisy_frame(width, height)?;
+        let scale = (REFERENCE_POINTS / (width * height) as f64).sqrt();
+        for &filter in filters {
+            for &method in methods {
+                for &reference in &args.radii {
+                    let radius = reference * scale;
+                    let options = SmoothOptions::new(filter, method)
+                        .with_radius(radius)
+                        .with_threshold(args.threshold);
+                    for &k in threads {
+                        let t = time(&cloud, &options, k, args.reps)?;
+                        let valid = t.stats.valid.max(1) as f64;
+                        let visited = t.stats.neighbors_visited.max(1) as f64;
+                        let (per_point, per_neighbor) =
+                            (t.median * 1e6 / valid, t.median * 1e6 / visited);
+                        println!(
+                            "| {filter} | {method} | {} | {radius:.4} | {k} | {:.2} | {per_point:.0} | {:.0} | {per_neighbor:.2} | {} |",
+                            cloud.len(),
+                            t.median,
+                            visited / valid,
+                            t.peak.map_or("–".into(), |p| format!("{p:.0}"))
+                        );
+                        rows.push(json!({
+                            "filter": filter.name(), "method": method.name(), "points": cloud.len(),
+                            "radius": radius, "reference_radius": reference, "threads": k,
+                            "median_ms": t.median, "times_ms": t.times, "ns_per_point": per_point,
+                            "ns_per_neighbor": per_neighbor, "neighbors_visited": t.stats.neighbors_visited,
+                            "valid": t.stats.valid, "peak_mb": t.peak,
+                        }));
+                    }
+                }
+            }
+        }
     }
-    Ok(())
+    write_json(
+        args,
+        &json!({ "sizes": args.sizes, "reps": args.reps, "rows": rows }),
+    )
 }
