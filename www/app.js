@@ -125,6 +125,9 @@ function options() {
   return o;
 }
 
+/** Least time between two progress repaints during a run. */
+const PROGRESS_EVERY_MS = 250;
+
 async function run() {
   const c = state.cloud;
   if (!c) return showMessage('Load a cloud first.');
@@ -140,10 +143,15 @@ async function run() {
   $('progress').value = 0;
   const started = performance.now();
   const o = options();
+  let shownAt = -Infinity;
   try {
     const result = await state.smoother.smooth(c.positions, c.colors, o, {
       signal: controller.signal,
       onProgress: (p) => {
+        // A few repaints a second: on a machine with as many workers as
+        // cores, every repaint takes time from the workers.
+        if (p.done < p.total && p.elapsedMs - shownAt < PROGRESS_EVERY_MS) return;
+        shownAt = p.elapsedMs;
         $('progress').value = p.fraction;
         $('progress-text').textContent = `${p.done.toLocaleString()} / ${p.total.toLocaleString()} points — ${(p.elapsedMs / 1000).toFixed(1)} s`;
       },

@@ -31,6 +31,24 @@ test('1 and 2 workers give the single-call result for every method', async () =>
   }
 });
 
+test('the ranges dealt to workers cover every point once, in turn', async () => {
+  const { dealRanges } = await import('../../www/lib/color-smoother.js');
+  for (const [n, count] of [[0, 1], [5000, 1], [76800, 2], [307200, 3], [4097, 2]]) {
+    const shares = dealRanges(n, count);
+    assert.equal(shares.length, count);
+    const all = shares.flat().sort((a, b) => a[0] - b[0]);
+    let next = 0;
+    for (const [start, end] of all) {
+      assert.equal(start, next, `n ${n}, ${count} workers`);
+      assert.ok(end > start);
+      next = end;
+    }
+    assert.equal(next, n);
+    // Consecutive ranges go to different workers.
+    if (count > 1 && all.length >= count) assert.notDeepEqual(shares[0][0], shares[1][0]);
+  }
+});
+
 test('progress rises to the total', async () => {
   const cs = new ColorSmoother({ workers: 2 });
   const events = [];

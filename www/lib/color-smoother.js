@@ -1,11 +1,27 @@
 // ColorSmoother: splits a cloud over N workers, each holding the whole cloud
-// and smoothing one contiguous index range; the slices are exactly the
+// and smoothing its share of index ranges; the slices are exactly the
 // single-run result (SPEC's methods only read input colors, and the batch
 // method's visiting walk is repeated, serially, by every worker before it
-// smooths its own slice). Environment-agnostic: the browser and Node entries
-// pass in how to spawn a worker.
+// smooths its own slices). The ranges are dealt out in turn, several per
+// worker, so that parts of the scan that cost more (near surfaces have
+// larger neighbourhoods) are shared too. Environment-agnostic: the browser
+// and Node entries pass in how to spawn a worker.
 
 const MIN_POINTS_PER_WORKER = 4096;
+/** Ranges per worker: balance against the per-range overhead. */
+const RANGES_PER_WORKER = 8;
+
+/** [start, end) ranges of 0..n dealt out in turn to `count` workers. */
+export function dealRanges(n, count) {
+  const pieces = Math.max(count, Math.min(count * RANGES_PER_WORKER, Math.floor(n / 2048)));
+  const shares = Array.from({ length: count }, () => []);
+  for (let j = 0; j < pieces; j++) {
+    const start = Math.floor((n * j) / pieces);
+    const end = Math.floor((n * (j + 1)) / pieces);
+    if (end > start) shares[j % count].push([start, end]);
+  }
+  return shares;
+}
 
 function abortError() {
   return new DOMException('colorsmooth: smoothing was cancelled', 'AbortError');
@@ -126,9 +142,9 @@ export class ColorSmootherCore {
       const onAbort = () => finish(abortError());
       signal?.addEventListener('abort', onAbort);
 
+      const shares = dealRanges(n, count);
       for (let k = 0; k < count; k++) {
-        const start = Math.floor((n * k) / count);
-        const end = Math.floor((n * (k + 1)) / count);
+        const ranges = shares[k];
         const worker = this._worker(k);
         worker.listen(
           (msg) => {
@@ -140,10 +156,16 @@ export class ColorSmootherCore {
             } else if (msg.type === 'error') {
               finish(new Error(msg.message));
             } else if (msg.type === 'result') {
-              out.colors.set(msg.colors, 3 * start);
-              out.smoothed.set(msg.smoothed, start);
-              out.radius.set(msg.radius, start);
-              out.entropy.set(msg.entropy, start);
+              // The worker's slices, concatenated in the order of its ranges.
+              let at = 0;
+              for (const [start, end] of ranges) {
+                const len = end - start;
+                out.colors.set(msg.colors.subarray(3 * at, 3 * (at + len)), 3 * start);
+                out.smoothed.set(msg.smoothed.subarray(at, at + len), start);
+                out.radius.set(msg.radius.subarray(at, at + len), start);
+                out.entropy.set(msg.entropy.subarray(at, at + len), start);
+                at += len;
+              }
               stats.push(msg.stats);
               if (--pending === 0) finish();
             }
@@ -153,7 +175,7 @@ export class ColorSmootherCore {
         // Every worker needs the whole cloud: each gets its own copy, transferred.
         const p = positions.slice();
         const c = rgb.slice();
-        worker.post({ type: 'smooth', job, positions: p, colors: c, options: { ...options }, start, end }, [p.buffer, c.buffer]);
+        worker.post({ type: 'smooth', job, positions: p, colors: c, options: { ...options }, ranges }, [p.buffer, c.buffer]);
       }
     });
   }

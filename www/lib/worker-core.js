@@ -1,15 +1,15 @@
 // The worker side of ColorSmoother: build the index once, smooth the given
-// range in chunks (reporting progress after each), post the slice back with
-// its buffers transferred.
+// ranges in chunks (reporting progress after each), post the slices back,
+// concatenated in range order, with their buffers transferred.
 
 const CHUNK = 8192;
 
 export function serveSmoothing(msg, Smoother, post) {
-  const { job, positions, colors, options, start, end } = msg;
+  const { job, positions, colors, options, ranges } = msg;
   let smoother;
   try {
     smoother = new Smoother(positions, colors, options);
-    const n = end - start;
+    const n = ranges.reduce((a, [start, end]) => a + end - start, 0);
     const out = {
       colors: new Uint8Array(3 * n),
       smoothed: new Uint8Array(n),
@@ -17,20 +17,24 @@ export function serveSmoothing(msg, Smoother, post) {
       entropy: new Float32Array(n),
     };
     const stats = { valid: 0, smoothed: 0, seeds: null, neighborsVisited: 0, indexMs: 0, filterMs: 0 };
-    for (let s = start; s < end; s += CHUNK) {
-      const e = Math.min(s + CHUNK, end);
-      const r = smoother.run(s, e);
-      out.colors.set(r.colors, 3 * (s - start));
-      out.smoothed.set(r.smoothed, s - start);
-      out.radius.set(r.radius, s - start);
-      out.entropy.set(r.entropy, s - start);
-      stats.valid += r.stats.valid;
-      stats.smoothed += r.stats.smoothed;
-      stats.seeds = r.stats.seeds;
-      stats.neighborsVisited += r.stats.neighborsVisited;
-      stats.indexMs = r.stats.indexMs;
-      stats.filterMs += r.stats.filterMs;
-      post({ type: 'progress', job, done: e - start });
+    let at = 0;
+    for (const [start, end] of ranges) {
+      for (let s = start; s < end; s += CHUNK) {
+        const e = Math.min(s + CHUNK, end);
+        const r = smoother.run(s, e);
+        out.colors.set(r.colors, 3 * at);
+        out.smoothed.set(r.smoothed, at);
+        out.radius.set(r.radius, at);
+        out.entropy.set(r.entropy, at);
+        at += e - s;
+        stats.valid += r.stats.valid;
+        stats.smoothed += r.stats.smoothed;
+        stats.seeds = r.stats.seeds;
+        stats.neighborsVisited += r.stats.neighborsVisited;
+        stats.indexMs = r.stats.indexMs;
+        stats.filterMs += r.stats.filterMs;
+        post({ type: 'progress', job, done: at });
+      }
     }
     post({ type: 'result', job, ...out, stats }, [out.colors.buffer, out.smoothed.buffer, out.radius.buffer, out.entropy.buffer]);
   } catch (error) {
