@@ -13,7 +13,7 @@ use crate::error::{Error, Result};
 use crate::filter::{Kernel, Scratch as FilterScratch};
 use crate::neighbors::{IndexKind, NeighborIndex, Neighborhood, squared_bound};
 use crate::options::{Method, SmoothOptions};
-use crate::parallel::map_blocks;
+use crate::parallel::{map_blocks, map_blocks_of, threads};
 use crate::rng::visiting_order;
 
 /// SPEC §5.2: radii r_k = R·(20 − k)/20, k = 0..=19.
@@ -347,6 +347,14 @@ impl Smoother {
     }
 
     /// SPEC §5.3 steps 1–4: which radius each point's patch shares.
+    ///
+    /// The walk is serial by definition, but its costly part — each seed's
+    /// query and entropy profile — is not: on several threads, a window of
+    /// the next seeds still open is worked out in parallel, then applied in
+    /// visiting order, skipping those an earlier seed of the window has
+    /// covered meanwhile (the serial walk would have skipped them too). The
+    /// window grows while few are wasted and shrinks when many are. Same plan
+    /// as the one-by-one walk, on any number of threads.
     fn walk_batch(&self, threshold: f64) -> BatchPlan {
         let n = self.len();
         let positions = self.index.positions();
@@ -356,34 +364,94 @@ impl Smoother {
             seeds: 0,
         };
         let mut visited = vec![false; n];
-        let mut s = Scratch::default();
-        let big_r = self.options.radius;
-        for seed in visiting_order(n, self.options.seed) {
-            let seed = seed as usize;
-            if visited[seed] || !is_valid_position(&positions[seed]) {
-                continue;
+        let order = visiting_order(n, self.options.seed);
+        let parallel = threads() > 1;
+        let mut width = if parallel { WALK_WINDOW.start } else { 1 };
+        let mut serial = Scratch::default();
+        let mut next = 0;
+        while next < order.len() {
+            let mut window = Vec::with_capacity(width);
+            while next < order.len() && window.len() < width {
+                let seed = order[next] as usize;
+                next += 1;
+                if !visited[seed] && is_valid_position(&positions[seed]) {
+                    window.push(seed);
+                }
             }
-            plan.seeds += 1;
-            self.index.within(seed, big_r, &mut s.neighbors);
-            let (k, h) = self.optimal_step(&mut s, threshold);
-            let r_star = self.radii[k];
-            let r_proc = if r_star < big_r / 2.0 {
-                big_r - r_star
+            let patches = if parallel {
+                map_blocks_of(WALK_BLOCK, 0..window.len(), Scratch::default, |s, block| {
+                    block.map(|w| self.patch(window[w], threshold, s)).collect()
+                })
             } else {
-                big_r / 2.0
+                window
+                    .iter()
+                    .map(|&seed| self.patch(seed, threshold, &mut serial))
+                    .collect()
             };
-            let patch_bound = squared_bound(r_proc);
-            for nb in s.neighbors.iter().filter(|nb| nb.d2 <= patch_bound) {
-                let q = nb.index as usize;
-                if !visited[q] {
-                    visited[q] = true;
-                    plan.radius[q] = r_star;
-                    plan.entropy[q] = h;
+            let mut wasted = 0;
+            for (&seed, patch) in window.iter().zip(patches) {
+                if visited[seed] {
+                    wasted += 1;
+                    continue;
+                }
+                plan.seeds += 1;
+                for &q in &patch.members {
+                    let q = q as usize;
+                    if !visited[q] {
+                        visited[q] = true;
+                        plan.radius[q] = patch.radius;
+                        plan.entropy[q] = patch.entropy;
+                    }
+                }
+            }
+            if parallel {
+                if 4 * wasted < window.len() {
+                    width = (2 * width).min(WALK_WINDOW.end);
+                } else if 2 * wasted > window.len() {
+                    width = (width / 2).max(WALK_WINDOW.start);
                 }
             }
         }
         plan
     }
+
+    /// SPEC §5.3 steps 2–3 for one seed: r* and its entropy, and the points
+    /// within r_proc that its patch would take.
+    fn patch(&self, seed: usize, threshold: f64, s: &mut Scratch) -> Patch {
+        let big_r = self.options.radius;
+        self.index.within(seed, big_r, &mut s.neighbors);
+        let (k, entropy) = self.optimal_step(s, threshold);
+        let radius = self.radii[k];
+        let r_proc = if radius < big_r / 2.0 {
+            big_r - radius
+        } else {
+            big_r / 2.0
+        };
+        let patch_bound = squared_bound(r_proc);
+        let members = s
+            .neighbors
+            .iter()
+            .filter(|nb| nb.d2 <= patch_bound)
+            .map(|nb| nb.index)
+            .collect();
+        Patch {
+            radius,
+            entropy,
+            members,
+        }
+    }
+}
+
+/// Open seeds of the batch walk worked out together (the window's least and
+/// largest width), and per worker block.
+const WALK_WINDOW: Range<usize> = 64..8192;
+const WALK_BLOCK: usize = 32;
+
+/// What one seed of the batch walk would assign.
+struct Patch {
+    radius: f64,
+    entropy: f64,
+    members: Vec<u32>,
 }
 
 /// H(S(i, r)) for every point (NaN for invalid points): the entropy view.

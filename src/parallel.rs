@@ -16,10 +16,21 @@ where
     I: Fn() -> S + Sync + Send,
     F: Fn(&mut S, Range<usize>) -> Vec<T> + Sync + Send,
 {
+    map_blocks_of(BLOCK, range, init, f)
+}
+
+/// [`map_blocks`] with blocks of `size` items.
+pub fn map_blocks_of<T, S, I, F>(size: usize, range: Range<usize>, init: I, f: F) -> Vec<T>
+where
+    T: Send,
+    I: Fn() -> S + Sync + Send,
+    F: Fn(&mut S, Range<usize>) -> Vec<T> + Sync + Send,
+{
+    let size = size.max(1);
     let start = range.start;
     let end = range.end.max(start);
-    let blocks = (end - start).div_ceil(BLOCK);
-    let block_range = move |b: usize| start + b * BLOCK..(start + (b + 1) * BLOCK).min(end);
+    let blocks = (end - start).div_ceil(size);
+    let block_range = move |b: usize| start + b * size..(start + (b + 1) * size).min(end);
     #[cfg(not(target_arch = "wasm32"))]
     let parts: Vec<Vec<T>> = {
         use rayon::prelude::*;
@@ -45,4 +56,12 @@ pub fn sort_unstable<T: Ord + Send>(items: &mut [T]) {
     }
     #[cfg(target_arch = "wasm32")]
     items.sort_unstable();
+}
+
+/// Threads the current pool runs on (1 on wasm).
+pub fn threads() -> usize {
+    #[cfg(not(target_arch = "wasm32"))]
+    return rayon::current_num_threads();
+    #[cfg(target_arch = "wasm32")]
+    1
 }

@@ -211,3 +211,37 @@ fn a_threshold_sweep_equals_separate_runs() {
         })
         .unwrap();
 }
+
+#[test]
+fn the_parallel_batch_walk_equals_the_serial_one() {
+    // Enough seeds for many windows, some of them wasted: on one thread the
+    // walk goes seed by seed, on two it works windows out ahead.
+    let mut cloud = colorsmooth::make_scene("kinect", 160, 120, false, 0).unwrap();
+    cloud.colors =
+        colorsmooth::add_noise(&cloud, colorsmooth::Noise::Gaussian { sigma: 10.0 }, 3).unwrap();
+    let pool = |k| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(k)
+            .build()
+            .unwrap()
+    };
+    for (radius, threshold) in [(0.02, 4.0), (0.06, 4.5), (0.12, 3.0)] {
+        let o = SmoothOptions::new(Filter::Mean, Method::Batch)
+            .with_radius(radius)
+            .with_threshold(threshold);
+        let one = pool(1).install(|| smooth(&cloud, &o).unwrap());
+        let two = pool(2).install(|| smooth(&cloud, &o).unwrap());
+        assert!(
+            one.stats.seeds.unwrap() > 100,
+            "r {radius}: {:?}",
+            one.stats.seeds
+        );
+        assert_eq!(one.stats.seeds, two.stats.seeds, "r {radius}");
+        assert_eq!(one.radius, two.radius, "r {radius}");
+        assert_eq!(one.colors, two.colors, "r {radius}");
+        assert_eq!(
+            one.entropy.iter().map(|h| h.to_bits()).collect::<Vec<_>>(),
+            two.entropy.iter().map(|h| h.to_bits()).collect::<Vec<_>>()
+        );
+    }
+}
