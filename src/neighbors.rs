@@ -8,6 +8,8 @@
 //! Both find candidates with a slightly enlarged bound and decide membership
 //! with the exact f64 test, so they return the same sets.
 
+use std::ops::Range;
+
 use crate::cloud::is_valid_position;
 
 /// One member of a neighbourhood: its point index and squared distance.
@@ -69,19 +71,37 @@ impl Neighborhood {
             .map(|(&index, &d2)| Neighbor { index, d2 })
     }
 
-    /// Appends the candidates whose squared distance is within `bound`:
-    /// every one is written and only members advance the end, since
-    /// membership along a run is too irregular for the branch predictor.
-    fn extend_within(&mut self, index: &[u32], d2: &[f64], bound: f64) {
+    /// Appends the points of the `runs` of sorted columns whose squared
+    /// distance from `q` is within `bound`, in order: every candidate is
+    /// written and only members advance the end, since membership along a
+    /// run is too irregular for the branch predictor.
+    fn extend_within(
+        &mut self,
+        q: [f64; 3],
+        (xs, ys, zs): (&[f64], &[f64], &[f64]),
+        order: &[u32],
+        runs: &[Range<u32>],
+        bound: f64,
+    ) {
         let start = self.len();
-        self.index.resize(start + index.len(), 0);
-        self.d2.resize(start + index.len(), 0.0);
+        let candidates: usize = runs.iter().map(|r| r.len()).sum();
+        self.index.resize(start + candidates, 0);
+        self.d2.resize(start + candidates, 0.0);
         let (slots, distances) = (&mut self.index[start..], &mut self.d2[start..]);
         let mut end = 0;
-        for (&i, &d) in index.iter().zip(d2) {
-            slots[end] = i;
-            distances[end] = d;
-            end += (d <= bound) as usize;
+        for run in runs {
+            let run = run.start as usize..run.end as usize;
+            let points = xs[run.clone()]
+                .iter()
+                .zip(&ys[run.clone()])
+                .zip(&zs[run.clone()]);
+            for (((x, y), z), &i) in points.zip(&order[run]) {
+                let (dx, dy, dz) = (x - q[0], y - q[1], z - q[2]);
+                let d2 = (dx * dx + dy * dy) + dz * dz;
+                slots[end] = i;
+                distances[end] = d2;
+                end += (d2 <= bound) as usize;
+            }
         }
         self.index.truncate(start + end);
         self.d2.truncate(start + end);
@@ -230,8 +250,8 @@ struct RowTable {
 }
 
 thread_local! {
-    /// Squared distances of one row run, reused by the queries of a thread.
-    static RUN_D2: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+    /// The row runs of one query, reused by the queries of a thread.
+    static RUNS: std::cell::RefCell<Vec<Range<u32>>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
 /// Cells per query radius along an axis.
@@ -375,7 +395,8 @@ impl Grid {
         let q = p.map(f64::from);
         let (z0, z1) = self.cells(2, q[2], r);
         let (y0, y1) = self.cells(1, q[1], r);
-        RUN_D2.with_borrow_mut(|d2| {
+        RUNS.with_borrow_mut(|runs| {
+            runs.clear();
             for cz in z0..=z1 {
                 let (zlo, zhi) = self.extent(2, cz);
                 let dz = gap(q[2], zlo, zhi);
@@ -391,23 +412,16 @@ impl Grid {
                     let (x0, x1) = self.cells(0, q[0], (bound - rho2).sqrt());
                     let x0 = x0.max(table.cx_min as i64) - table.cx_min as i64;
                     let x1 = x1.min((table.cx_min + table.width - 1) as i64) - table.cx_min as i64;
-                    if x0 > x1 {
-                        continue;
+                    if x0 <= x1 {
+                        let first = table.offset as usize;
+                        let s = self.row_starts[first + x0 as usize];
+                        let e = self.row_starts[first + x1 as usize + 1];
+                        runs.push(s..e);
                     }
-                    let first = table.offset as usize;
-                    let s = self.row_starts[first + x0 as usize] as usize;
-                    let e = self.row_starts[first + x1 as usize + 1] as usize;
-                    // Distances of the whole run first (a loop that
-                    // vectorizes), then the members kept.
-                    d2.clear();
-                    d2.extend((s..e).map(|k| {
-                        let (dx, dy, dz) =
-                            (self.xs[k] - q[0], self.ys[k] - q[1], self.zs[k] - q[2]);
-                        (dx * dx + dy * dy) + dz * dz
-                    }));
-                    out.extend_within(&self.order[s..e], d2, bound);
                 }
             }
+            let columns = (&self.xs[..], &self.ys[..], &self.zs[..]);
+            out.extend_within(q, columns, &self.order, runs, bound);
         });
     }
 }
