@@ -1,9 +1,10 @@
 //! Neighbourhood color entropy (SPEC §4, the paper's eq. 9–10).
 //!
 //! `H_b = −Σ p log2 p` with `p = n_v/n` is evaluated as `(T(n) − Σ_v T(n_v)) / n`
-//! with `T(c) = c·log2 c`, and `Σ_v T(n_v)` is kept up to date as points join
-//! and leave, so an entropy costs O(1) however many levels are present and the
-//! variation method's 19 shrinking radii cost one pass over the neighbours.
+//! with `T(c) = c·log2 c`, and `Σ_v T(n_v)` is kept up to date as points join,
+//! so an entropy costs O(1) however many levels are present and the variation
+//! method's 20 radii cost one pass over the neighbours (shell by shell, from
+//! the inside out).
 //! A set seen once (discrimination, the entropy view) is counted first and
 //! summed over its levels after ([`Histogram::entropy_of`]).
 //! Rounding differs from the literal sum by ~1e-13 at most, far inside the
@@ -17,7 +18,7 @@ pub fn is_below(h: f64, threshold: f64) -> bool {
     h < threshold - 1e-9
 }
 
-/// Per-band level counts of a set of points and their running `Σ T(n_v)`.
+/// Per-band level counts of a growing set of points and their running `Σ T(n_v)`.
 #[derive(Clone)]
 pub struct Histogram {
     counts: [[u32; 256]; 3],
@@ -59,17 +60,6 @@ impl Histogram {
             counts[v as usize] += 1;
         }
         self.n += 1;
-    }
-
-    /// Uncounts one color that was added before.
-    #[inline(always)]
-    pub fn remove(&mut self, c: [u8; 3]) {
-        for ((counts, sum), &v) in self.counts.iter_mut().zip(&mut self.sums).zip(&c) {
-            let k = counts[v as usize] as usize;
-            *sum -= self.table[k] - self.table[k - 1];
-            counts[v as usize] -= 1;
-        }
-        self.n -= 1;
     }
 
     /// Removes every color still counted (the caller lists them) and resets

@@ -267,17 +267,16 @@ impl Smoother {
     }
 
     /// Fills `s.shells` (each neighbour's last step k with it inside
-    /// S(i, r_k)), `s.by_shell` (neighbour positions grouped by shell) and the
-    /// histogram with all of `s.neighbors`; returns where each shell starts.
+    /// S(i, r_k)) and `s.by_shell` (neighbour positions grouped by shell);
+    /// returns where each shell starts.
     fn bucket_shells(&self, s: &mut Scratch) -> [u32; STEPS + 1] {
         let mut bucket_len = [0u32; STEPS + 1];
         s.shells.clear();
-        for n in s.neighbors.iter() {
+        for &d2 in s.neighbors.squared_distances() {
             // bounds decrease with k; the neighbour is inside for k < count.
-            let shell = self.bounds.partition_point(|&b| n.d2 <= b) - 1;
+            let shell = self.bounds.partition_point(|&b| d2 <= b) - 1;
             s.shells.push(shell as u8);
             bucket_len[shell + 1] += 1;
-            s.histogram.add(self.colors[n.index as usize]);
         }
         for k in 1..=STEPS {
             bucket_len[k] += bucket_len[k - 1];
@@ -292,57 +291,32 @@ impl Smoother {
         starts
     }
 
-    /// Uncounts the neighbours of shell k (leaving S(i, r_{k+1}) counted).
-    fn drop_shell(&self, s: &mut Scratch, starts: &[u32; STEPS + 1], k: usize) {
-        for &j in &s.by_shell[starts[k] as usize..starts[k + 1] as usize] {
-            s.histogram
-                .remove(self.colors[s.neighbors.indices()[j as usize] as usize]);
-        }
-    }
-
-    /// Empties the histogram, which holds the neighbours of shells ≥ k.
-    fn clear_from_shell(&self, s: &mut Scratch, k: usize) {
-        let colors = &self.colors;
-        let remaining = s
-            .neighbors
-            .iter()
-            .zip(&s.shells)
-            .filter(|&(_, &sh)| sh as usize >= k);
-        s.histogram
-            .clear_after(remaining.map(|(n, _)| colors[n.index as usize]));
-    }
-
     /// SPEC §5.2 over `s.neighbors` = S(i, R): the first step k whose
     /// S(i, r_k) has entropy below `threshold` (else 19), and that entropy.
     fn optimal_step(&self, s: &mut Scratch, threshold: f64) -> (usize, f64) {
-        let starts = self.bucket_shells(s);
-        let mut found = (STEPS - 1, f64::NAN);
-        for k in 0..STEPS - 1 {
-            let h = s.histogram.entropy();
-            if is_below(h, threshold) {
-                found = (k, h);
-                break;
-            }
-            self.drop_shell(s, &starts, k);
-        }
-        if found.1.is_nan() {
-            found.1 = s.histogram.entropy();
-        }
-        self.clear_from_shell(s, found.0);
-        found
+        let profile = self.entropy_profile(s);
+        let k = profile[..STEPS - 1]
+            .iter()
+            .position(|&h| is_below(h, threshold))
+            .unwrap_or(STEPS - 1);
+        (k, profile[k])
     }
 
-    /// H(S(i, r_k)) for every k = 0..=19 over `s.neighbors` = S(i, R).
+    /// H(S(i, r_k)) for every k = 0..=19 over `s.neighbors` = S(i, R), from
+    /// the inside out: the histogram grows by one shell per step (S(i, r_19)
+    /// first), so each member is counted once and never uncounted.
     fn entropy_profile(&self, s: &mut Scratch) -> [f64; STEPS] {
         let starts = self.bucket_shells(s);
+        let (colors, indices) = (&self.colors, s.neighbors.indices());
         let mut profile = [0.0; STEPS];
-        for (k, h) in profile.iter_mut().enumerate() {
-            *h = s.histogram.entropy();
-            if k + 1 < STEPS {
-                self.drop_shell(s, &starts, k);
+        for k in (0..STEPS).rev() {
+            for &j in &s.by_shell[starts[k] as usize..starts[k + 1] as usize] {
+                s.histogram.add(colors[indices[j as usize] as usize]);
             }
+            profile[k] = s.histogram.entropy();
         }
-        self.clear_from_shell(s, STEPS - 1);
+        s.histogram
+            .clear_after(indices.iter().map(|&j| colors[j as usize]));
         profile
     }
 
@@ -583,7 +557,6 @@ impl Smoother {
             }
             Method::Batch => {
                 self.bucket_shells(s);
-                self.clear_from_shell(s, 0);
                 plans
                     .iter()
                     .map(|p| {
