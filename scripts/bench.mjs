@@ -64,9 +64,9 @@ try {
       await page.fill('#radius', String(o.radius));
       const ts = [];
       for (let r = 0; r < reps + 1; r++) {
-        const before = await page.textContent('#run-info');
+        const before = await page.getAttribute('#run-info', 'data-runs');
         await page.click('#run');
-        await page.waitForFunction((b) => !document.getElementById('run').disabled && document.getElementById('run-info').textContent !== b, before, { timeout: 120000 });
+        await page.waitForFunction((b) => document.getElementById('run-info').dataset.runs !== (b ?? undefined), before, { timeout: 120000 });
         if (r > 0) ts.push(Number(await page.getAttribute('#run-info', 'data-elapsed-ms')));
       }
       rows[k][`page${workers}Ms`] = median(ts);

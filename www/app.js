@@ -180,6 +180,8 @@ async function run() {
     state.controller = null;
     $('run').disabled = false;
     $('cancel').disabled = true;
+    // Counts finished runs (done, failed or cancelled), for scripts that wait on one.
+    $('run-info').dataset.runs = String(Number($('run-info').dataset.runs ?? 0) + 1);
   }
 }
 

@@ -46,9 +46,9 @@ async function setOptions(o) {
 }
 
 async function runAndWait() {
-  const before = await page.textContent('#run-info');
+  const before = await page.getAttribute('#run-info', 'data-runs');
   await page.click('#run');
-  await page.waitForFunction((b) => document.getElementById('run').disabled === false && document.getElementById('run-info').textContent !== b, before, { timeout: 60000 });
+  await page.waitForFunction((b) => document.getElementById('run-info').dataset.runs !== (b ?? undefined), before, { timeout: 60000 });
 }
 
 function cliArgs(o) {
