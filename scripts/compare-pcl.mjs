@@ -94,6 +94,8 @@ for (const row of rows) {
   row.oursMs = at(1).median_ms;
   row.oursAllMs = at(threads).median_ms;
   row.meanNeighbors = at(1).neighbors_visited / at(1).valid;
+  row.indexMs = at(1).index_ms;
+  row.peakMb = Math.max(at(1).peak_mb ?? 0, at(threads).peak_mb ?? 0);
   row.speedUp = row.pclMs / row.oursMs;
   row.target = target(row.filter, row.method, row.radius);
   row.threadSpeedUp = row.oursMs / row.oursAllMs;
