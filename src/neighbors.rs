@@ -228,7 +228,7 @@ struct Grid {
     dims: [i64; 3],
     /// Per row `cz·dims[1] + cy`: its first occupied cx and the offset of its
     /// table in `row_starts` (an empty row has no table).
-    rows: Vec<RowTable>,
+    rows: Rows,
     /// For each row with cells cx_min..=cx_max, entry j is where the points
     /// of cells ≥ cx_min + j start in the sorted order (cx_max − cx_min + 2
     /// entries, the last one the row's end).
@@ -239,6 +239,29 @@ struct Grid {
     xs: Vec<f64>,
     ys: Vec<f64>,
     zs: Vec<f64>,
+}
+
+/// The rows' tables: one slot per row while there are few rows, else the
+/// occupied rows only, found by binary search (a stray point far from the
+/// rest makes the rows of fine cells number in the billions).
+enum Rows {
+    Dense(Vec<RowTable>),
+    Sparse {
+        ids: Vec<u64>,
+        tables: Vec<RowTable>,
+    },
+}
+
+impl Rows {
+    #[inline]
+    fn get(&self, row: u64) -> RowTable {
+        match self {
+            Rows::Dense(tables) => tables[row as usize],
+            Rows::Sparse { ids, tables } => ids
+                .binary_search(&row)
+                .map_or(RowTable::default(), |k| tables[k]),
+        }
+    }
 }
 
 #[derive(Clone, Copy, Default)]
@@ -283,22 +306,20 @@ impl Grid {
         }
         let extent = (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max);
         let hint = radius_hint / CELLS_PER_RADIUS;
-        // Tables stay proportional to the cloud: a cell too fine for the
-        // extent is doubled until the rows and row tables fit.
+        // Tables stay proportional to the cloud: in the rare cloud whose
+        // occupied rows span more cells than that, the cell is doubled until
+        // they fit.
         let budget = 32 * valid.len() + (1 << 16);
         let mut cell = if hint.is_finite() && hint > 0.0 {
             hint
         } else {
             1.0
         };
-        cell = cell.max(extent / (1u64 << 40) as f64).max(1e-9);
+        // Every axis within 2^30 cells, so cells fit a u32 and rows a u64.
+        cell = cell.max(extent / (1u64 << 30) as f64).max(1e-9);
         loop {
             let dims = [0, 1, 2].map(|a| ((hi[a] - lo[a]) / cell) as i64 + 1);
-            let rows = dims[1].saturating_mul(dims[2]);
-            if rows as usize <= budget
-                && dims[0] < 1 << 31
-                && let Some(grid) = Self::try_build(positions, &valid, lo, cell, dims, budget)
-            {
+            if let Some(grid) = Self::try_build(positions, &valid, lo, cell, dims, budget) {
                 return grid;
             }
             cell *= 2.0;
@@ -327,7 +348,9 @@ impl Grid {
             })
             .collect();
         crate::parallel::sort_unstable(&mut keyed);
-        let mut rows = vec![RowTable::default(); (dims[1] * dims[2]) as usize];
+        let mut dense = ((dims[1] * dims[2]) as usize <= budget)
+            .then(|| vec![RowTable::default(); (dims[1] * dims[2]) as usize]);
+        let (mut ids, mut tables) = (Vec::new(), Vec::new());
         let mut row_starts: Vec<u32> = Vec::new();
         let mut k = 0;
         while k < keyed.len() {
@@ -338,11 +361,18 @@ impl Grid {
             if row_starts.len() + width as usize + 1 > budget {
                 return None;
             }
-            rows[row as usize] = RowTable {
+            let table = RowTable {
                 offset: row_starts.len() as u32,
                 cx_min,
                 width,
             };
+            match &mut dense {
+                Some(rows) => rows[row as usize] = table,
+                None => {
+                    ids.push(row);
+                    tables.push(table);
+                }
+            }
             let mut j = k;
             for cx in cx_min..=cx_max {
                 while j < end && keyed[j].1 < cx {
@@ -359,6 +389,10 @@ impl Grid {
                 .iter()
                 .map(|&i| positions[i as usize][a] as f64)
                 .collect()
+        };
+        let rows = match dense {
+            Some(rows) => Rows::Dense(rows),
+            None => Rows::Sparse { ids, tables },
         };
         Some(Grid {
             origin,
@@ -401,7 +435,7 @@ impl Grid {
                 let (zlo, zhi) = self.extent(2, cz);
                 let dz = gap(q[2], zlo, zhi);
                 for cy in y0..=y1 {
-                    let table = self.rows[(cz * self.dims[1] + cy) as usize];
+                    let table = self.rows.get((cz * self.dims[1] + cy) as u64);
                     let (ylo, yhi) = self.extent(1, cy);
                     let dy = gap(q[1], ylo, yhi);
                     let rho2 = dy * dy + dz * dz;

@@ -74,3 +74,18 @@ fn empty_and_all_invalid_clouds_build() {
         assert_eq!(index.positions().len(), 2);
     }
 }
+
+#[test]
+fn a_sparse_cloud_too_wide_for_fine_cells_still_answers_exactly() {
+    // Two small clusters 2 km apart and a radius of 1 mm: cells of r/2 would
+    // need ~10^12 rows, so the grid coarsens its cells until its tables fit.
+    let near = random_cloud(200, 0.01, 3);
+    let far = random_cloud(200, 0.01, 4);
+    let mut positions = near.positions.clone();
+    positions.extend(
+        far.positions
+            .iter()
+            .map(|p| [p[0] + 2000.0, p[1] - 1500.0, p[2] + 700.0]),
+    );
+    check(&positions, IndexKind::Grid, 0.001, &[0.0005, 0.001, 0.004]);
+}
