@@ -3,8 +3,9 @@
 //! `S(i, r) = { j valid : d²(i, j) ≤ r²·(1 + 1e-9) }` with d² in f64 from the
 //! f32 coordinates. Two indexes answer the same query behind [`NeighborIndex`]:
 //! a uniform grid of sorted cells (the default: fixed-radius queries on
-//! surface-like clouds touch few cells, and the neighbours come out in one
-//! fixed order, so sums are the same on every target) and kiddo's k-d tree.
+//! surface-like clouds touch few cells, each row trimmed to the sphere's
+//! chord, and the neighbours come out in one fixed order, so sums are the
+//! same on every target) and kiddo's k-d tree.
 //! Both find candidates with a slightly enlarged bound and decide membership
 //! with the exact f64 test, so they return the same sets.
 
@@ -156,11 +157,11 @@ enum Inner {
 }
 
 impl NeighborIndex {
-    /// Builds the index; `cell_hint` is the largest radius that will be asked
-    /// (the grid's cell size), ignored by the k-d tree.
-    pub fn build(positions: &[[f32; 3]], kind: IndexKind, cell_hint: f64) -> Self {
+    /// Builds the index; `radius_hint` is the largest radius that will be
+    /// asked (the grid's cells are half of it), ignored by the k-d tree.
+    pub fn build(positions: &[[f32; 3]], kind: IndexKind, radius_hint: f64) -> Self {
         let inner = match kind {
-            IndexKind::Grid => Inner::Grid(Grid::build(positions, cell_hint)),
+            IndexKind::Grid => Inner::Grid(Grid::build(positions, radius_hint)),
             IndexKind::KdTree => {
                 let valid: Vec<u32> = (0..positions.len() as u32)
                     .filter(|&i| is_valid_position(&positions[i as usize]))
@@ -221,7 +222,7 @@ impl NeighborIndex {
 /// axis, and in each row only the cells within the sphere's chord at that
 /// row's distance: about 0.6 times the candidates of 3×3×3 cells of size r
 /// on surface-like clouds. Each row keeps a dense table of where its cells
-/// start, so a row's candidates are found in O(1).
+/// start, so a row's candidates are found in O(1) once the row is found.
 struct Grid {
     origin: [f64; 3],
     cell: f64,
