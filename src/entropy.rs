@@ -18,7 +18,8 @@ pub fn is_below(h: f64, threshold: f64) -> bool {
     h < threshold - 1e-9
 }
 
-/// Per-band level counts of a growing set of points and their running `Σ T(n_v)`.
+/// Per-band level counts of a growing set of points and their running
+/// `Σ T(n_v)`.
 #[derive(Clone)]
 pub struct Histogram {
     counts: [[u32; 256]; 3],
@@ -98,12 +99,11 @@ impl Histogram {
         ((band(sums[0]) + band(sums[1])) + band(sums[2])) / 3.0
     }
 
-    /// The entropy of a set of colors seen once (the histogram must be empty),
-    /// without the running sums:
-    /// count them all, then one more pass adds `T(n_v)` at each level's
-    /// first appearance and zeroes its count (later ones add `T(0)` = 0), which
-    /// leaves the histogram empty again. Branch-free, and about three times
-    /// faster than counting with running sums.
+    /// The entropy of a set of colors seen once (the histogram must be
+    /// empty), without the running sums: count them all, then one more pass
+    /// adds `T(n_v)` at each level's first appearance and zeroes its count
+    /// (later ones add `T(0)` = 0), which leaves the histogram empty again.
+    /// Branch-free, with no chain of dependent additions per member.
     pub fn entropy_of<I>(&mut self, colors: I) -> f64
     where
         I: Iterator<Item = [u8; 3]> + Clone,

@@ -1,10 +1,11 @@
 //! The four filters of SPEC §3, applied to one point over its neighbourhood.
 //!
 //! Every kernel reads only input colors. Mean and median (a counting sort)
-//! are exact integer arithmetic; Gaussian and bilateral weights are f64, the spatial ones for a
-//! whole neighbourhood at once through a polynomial `exp` that the compiler
-//! vectorizes ([`spatial_weights`]), summed in neighbour order — the same
-//! arithmetic on every target, so the native and wasm builds agree bit for bit.
+//! are exact integer arithmetic; Gaussian and bilateral weights are f64, the
+//! spatial ones for a whole neighbourhood at once through a polynomial `exp`
+//! that the compiler vectorizes ([`spatial_weights`]), summed in neighbour
+//! order — the same arithmetic on every target, so the native and wasm builds
+//! agree bit for bit.
 
 use crate::neighbors::{Neighborhood, squared_bound};
 use crate::options::{ColorRange, Filter, SmoothOptions};
@@ -53,34 +54,24 @@ impl Kernel {
         radius: f64,
         scratch: &mut Scratch,
     ) -> [u8; 3] {
-        let sigma_s = self.sigma_s.unwrap_or(radius);
-        match self.filter {
-            Filter::Mean => mean(neighbors, colors),
-            Filter::Median => median(neighbors, colors, &mut scratch.level_counts),
-            Filter::Gaussian => {
-                spatial_weights(
-                    neighbors.squared_distances(),
-                    radius,
-                    sigma_s,
-                    &mut scratch.weights,
-                );
+        let spatial = |weights: &mut Vec<f64>| {
+            let sigma_s = self.sigma_s.unwrap_or(radius);
+            spatial_weights(neighbors.squared_distances(), radius, sigma_s, weights);
+        };
+        match (self.filter, self.range) {
+            (Filter::Mean, _) => mean(neighbors, colors),
+            (Filter::Median, _) => median(neighbors, colors, &mut scratch.level_counts),
+            (Filter::Gaussian, _) => {
+                spatial(&mut scratch.weights);
                 gaussian(neighbors, colors, &scratch.weights)
             }
-            Filter::Bilateral => {
-                spatial_weights(
-                    neighbors.squared_distances(),
-                    radius,
-                    sigma_s,
-                    &mut scratch.weights,
-                );
-                match self.range {
-                    ColorRange::Band => {
-                        self.bilateral_band(center, neighbors, colors, &scratch.weights)
-                    }
-                    ColorRange::Rgb => {
-                        self.bilateral_rgb(center, neighbors, colors, &scratch.weights)
-                    }
-                }
+            (Filter::Bilateral, ColorRange::Band) => {
+                spatial(&mut scratch.weights);
+                self.bilateral_band(center, neighbors, colors, &scratch.weights)
+            }
+            (Filter::Bilateral, ColorRange::Rgb) => {
+                spatial(&mut scratch.weights);
+                self.bilateral_rgb(center, neighbors, colors, &scratch.weights)
             }
         }
     }
@@ -148,8 +139,9 @@ fn exp_neg_small(t: f64) -> f64 {
     (p * x + 1.0) * E_QUARTER
 }
 
-/// `exp(−d²/(2σs²))` for every squared distance (all within `radius`), into `out`. With the default
-/// σs = r every exponent is at most 1/2 and one polynomial serves; larger
+/// `exp(−d²/(2σs²))` for every squared distance (all within `radius`), into
+/// `out`. With the default σs = r every exponent is at most 1/2 and one
+/// polynomial serves; larger
 /// ones are scaled by 2^−m and squared back m times (m ≤ 8, relative error
 /// below 1e-11), and only beyond e^−128 does libm's `exp` take over.
 pub fn spatial_weights(d2: &[f64], radius: f64, sigma_s: f64, out: &mut Vec<f64>) {

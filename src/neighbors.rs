@@ -436,11 +436,14 @@ impl Grid {
                 let (zlo, zhi) = self.extent(2, cz);
                 let dz = gap(q[2], zlo, zhi);
                 for cy in y0..=y1 {
-                    let table = self.rows.get((cz * self.dims[1] + cy) as u64);
                     let (ylo, yhi) = self.extent(1, cy);
                     let dy = gap(q[1], ylo, yhi);
                     let rho2 = dy * dy + dz * dz;
-                    if table.width == 0 || rho2 > bound {
+                    if rho2 > bound {
+                        continue;
+                    }
+                    let table = self.rows.get((cz * self.dims[1] + cy) as u64);
+                    if table.width == 0 {
                         continue;
                     }
                     // Only the cells within the sphere's chord at this row.
