@@ -7,7 +7,7 @@
 //! order — the same arithmetic on every target, so the native and wasm builds
 //! agree bit for bit.
 
-use crate::neighbors::{Neighborhood, squared_bound};
+use crate::neighbors::{NeighborIndex, Neighborhood, squared_bound};
 use crate::options::{ColorRange, Filter, SmoothOptions};
 
 /// A filter with its per-run constants (the bilateral range table).
@@ -73,6 +73,35 @@ impl Kernel {
                 spatial(&mut scratch.weights);
                 self.bilateral_rgb(center, neighbors, colors, &scratch.weights)
             }
+        }
+    }
+
+    /// The new color over S(center, radius) folded straight from the index
+    /// (`center` a valid point of it) and that set's size, for the filters
+    /// whose sums do not depend on the members' order (mean, median); None
+    /// for the weighted ones.
+    pub fn fold(
+        &self,
+        index: &NeighborIndex,
+        center: usize,
+        radius: f64,
+        scratch: &mut Scratch,
+    ) -> Option<([u8; 3], u32)> {
+        match self.filter {
+            Filter::Mean => {
+                let mut sum = [0; 3];
+                let count = index.fold_levels(center, radius, &mut sum, add_levels);
+                Some((rounded_mean(sum, count), count))
+            }
+            Filter::Median => {
+                let counts = &mut scratch.level_counts;
+                counts.resize(3, [0; 256]);
+                let count = index.fold_levels(center, radius, counts, |c, inside, levels| {
+                    count_levels(c, inside, levels)
+                });
+                Some((lower_median(counts, count), count))
+            }
+            Filter::Gaussian | Filter::Bilateral => None,
         }
     }
 
@@ -176,17 +205,27 @@ pub fn round_to_level(v: f64) -> u8 {
     v.round().clamp(0.0, 255.0) as u8
 }
 
-fn mean(neighbors: &Neighborhood, colors: &[[u8; 3]]) -> [u8; 3] {
-    let mut sum = [0u64; 3];
-    for &j in neighbors.indices() {
-        let c = colors[j as usize];
-        for b in 0..3 {
-            sum[b] += c[b] as u64;
-        }
+/// Adds a candidate's levels to per-band sums, weighted by `inside` (0 or 1).
+#[inline(always)]
+fn add_levels(sum: &mut [u64; 3], inside: u32, c: [u8; 3]) {
+    for b in 0..3 {
+        sum[b] += (inside * c[b] as u32) as u64;
     }
-    let count = neighbors.len() as u64;
+}
+
+/// The rounded mean of `count` levels summing to `sum`, per band.
+fn rounded_mean(sum: [u64; 3], count: u32) -> [u8; 3] {
+    let count = count as u64;
     // floor(sum/n + 1/2) exactly: the values are non-negative, so half goes up.
-    std::array::from_fn(|b| ((2 * sum[b] + count) / (2 * count)).min(255) as u8)
+    sum.map(|s| ((2 * s + count) / (2 * count)).min(255) as u8)
+}
+
+fn mean(neighbors: &Neighborhood, colors: &[[u8; 3]]) -> [u8; 3] {
+    let mut sum = [0; 3];
+    for &j in neighbors.indices() {
+        add_levels(&mut sum, 1, colors[j as usize]);
+    }
+    rounded_mean(sum, neighbors.len() as u32)
 }
 
 fn gaussian(neighbors: &Neighborhood, colors: &[[u8; 3]], spatial: &[f64]) -> [u8; 3] {
@@ -214,29 +253,37 @@ fn shared_weight_mean(
     std::array::from_fn(|b| round_to_level(num[b] / den))
 }
 
+/// Counts a candidate's levels per band, weighted by `inside` (0 or 1).
+#[inline(always)]
+fn count_levels(counts: &mut [[u32; 256]], inside: u32, c: [u8; 3]) {
+    for (band, &v) in counts.iter_mut().zip(&c) {
+        band[v as usize] += inside;
+    }
+}
+
 /// The lower median per band by counting: levels are 0..=255, so a count
 /// per level and a walk up to the ⌊(|S| − 1)/2⌋-th value beats selecting
-/// among the values; the counts are zeroed again for the next point.
+/// among the values. The counts are zeroed for the next point.
+fn lower_median(counts: &mut [[u32; 256]], count: u32) -> [u8; 3] {
+    let k = (count - 1) / 2;
+    let mut median = [255; 3];
+    for (level, band) in median.iter_mut().zip(counts.iter_mut()) {
+        let mut below = 0;
+        if let Some(v) = band.iter().position(|&c| {
+            below += c;
+            below > k
+        }) {
+            *level = v as u8;
+        }
+        band.fill(0);
+    }
+    median
+}
+
 fn median(neighbors: &Neighborhood, colors: &[[u8; 3]], counts: &mut Vec<[u32; 256]>) -> [u8; 3] {
     counts.resize(3, [0; 256]);
     for &j in neighbors.indices() {
-        for (band, &v) in counts.iter_mut().zip(&colors[j as usize]) {
-            band[v as usize] += 1;
-        }
+        count_levels(counts, 1, colors[j as usize]);
     }
-    let k = ((neighbors.len() - 1) / 2) as u32;
-    let median = std::array::from_fn(|b| {
-        let mut below = 0;
-        let level = counts[b].iter().position(|&c| {
-            below += c;
-            below > k
-        });
-        level.unwrap_or(255) as u8
-    });
-    for &j in neighbors.indices() {
-        for (band, &v) in counts.iter_mut().zip(&colors[j as usize]) {
-            band[v as usize] = 0;
-        }
-    }
-    median
+    lower_median(counts, neighbors.len() as u32)
 }

@@ -145,6 +145,7 @@ pub enum IndexKind {
 /// A spatial index over the valid points of one cloud.
 pub struct NeighborIndex {
     positions: Vec<[f32; 3]>,
+    colors: Vec<[u8; 3]>,
     inner: Inner,
 }
 
@@ -157,11 +158,17 @@ enum Inner {
 }
 
 impl NeighborIndex {
-    /// Builds the index; `radius_hint` is the largest radius that will be
+    /// Builds the index over the points and their colors (`colors` as long
+    /// as `positions`); `radius_hint` is the largest radius that will be
     /// asked (the grid's cells are half of it), ignored by the k-d tree.
-    pub fn build(positions: &[[f32; 3]], kind: IndexKind, radius_hint: f64) -> Self {
+    pub fn build(
+        positions: &[[f32; 3]],
+        colors: &[[u8; 3]],
+        kind: IndexKind,
+        radius_hint: f64,
+    ) -> Self {
         let inner = match kind {
-            IndexKind::Grid => Inner::Grid(Grid::build(positions, radius_hint)),
+            IndexKind::Grid => Inner::Grid(Grid::build(positions, colors, radius_hint)),
             IndexKind::KdTree => {
                 let valid: Vec<u32> = (0..positions.len() as u32)
                     .filter(|&i| is_valid_position(&positions[i as usize]))
@@ -179,6 +186,7 @@ impl NeighborIndex {
         };
         NeighborIndex {
             positions: positions.to_vec(),
+            colors: colors.to_vec(),
             inner,
         }
     }
@@ -186,6 +194,31 @@ impl NeighborIndex {
     /// The positions the index was built over.
     pub fn positions(&self) -> &[[f32; 3]] {
         &self.positions
+    }
+
+    /// Folds `step(acc, inside, levels)` over S(center, r) and returns its
+    /// size; `center` must be a valid point. The grid passes every candidate
+    /// of its runs straight from its sorted columns, `inside` 1 for the
+    /// members and 0 for the others (a branch-free loop that vectorizes, for
+    /// sums that do not care about order); the k-d tree passes its members.
+    #[inline]
+    pub fn fold_levels<A>(
+        &self,
+        center: usize,
+        r: f64,
+        acc: &mut A,
+        step: impl Fn(&mut A, u32, [u8; 3]),
+    ) -> u32 {
+        match &self.inner {
+            Inner::Grid(grid) => grid.fold_levels(&self.positions[center], r, acc, step),
+            Inner::KdTree { .. } => MEMBERS.with_borrow_mut(|members| {
+                self.within(center, r, members);
+                for &j in members.indices() {
+                    step(acc, 1, self.colors[j as usize]);
+                }
+                members.len() as u32
+            }),
+        }
     }
 
     /// Fills `out` with S(center, r); `center` must be a valid point.
@@ -234,12 +267,13 @@ struct Grid {
     /// of cells ≥ cx_min + j start in the sorted order (cx_max − cx_min + 2
     /// entries, the last one the row's end).
     row_starts: Vec<u32>,
-    /// Valid points in cell order: original index and position (widened to
-    /// f64 once, exactly, so the distance loop does no conversions).
+    /// Valid points in cell order: original index, position (widened to
+    /// f64 once, exactly, so the distance loop does no conversions) and levels.
     order: Vec<u32>,
     xs: Vec<f64>,
     ys: Vec<f64>,
     zs: Vec<f64>,
+    bands: [Vec<u8>; 3],
 }
 
 /// The rows' tables: one slot per row while there are few rows, else the
@@ -276,6 +310,8 @@ struct RowTable {
 thread_local! {
     /// The row runs of one query, reused by the queries of a thread.
     static RUNS: std::cell::RefCell<Vec<Range<u32>>> = const { std::cell::RefCell::new(Vec::new()) };
+    /// The k-d tree's members of one fold.
+    static MEMBERS: std::cell::RefCell<Neighborhood> = std::cell::RefCell::new(Neighborhood::default());
 }
 
 /// Cells per query radius along an axis.
@@ -288,7 +324,7 @@ fn gap(q: f64, lo: f64, hi: f64) -> f64 {
 }
 
 impl Grid {
-    fn build(positions: &[[f32; 3]], radius_hint: f64) -> Self {
+    fn build(positions: &[[f32; 3]], colors: &[[u8; 3]], radius_hint: f64) -> Self {
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
         let valid: Vec<u32> = (0..positions.len() as u32)
@@ -320,7 +356,7 @@ impl Grid {
         cell = cell.max(extent / (1u64 << 30) as f64).max(1e-9);
         loop {
             let dims = [0, 1, 2].map(|a| ((hi[a] - lo[a]) / cell) as i64 + 1);
-            if let Some(grid) = Self::try_build(positions, &valid, lo, cell, dims, budget) {
+            if let Some(grid) = Self::try_build(positions, colors, &valid, lo, cell, dims, budget) {
                 return grid;
             }
             cell *= 2.0;
@@ -331,6 +367,7 @@ impl Grid {
     /// exceed `budget` entries.
     fn try_build(
         positions: &[[f32; 3]],
+        colors: &[[u8; 3]],
         valid: &[u32],
         origin: [f64; 3],
         cell: f64,
@@ -391,6 +428,7 @@ impl Grid {
                 .map(|&i| positions[i as usize][a] as f64)
                 .collect()
         };
+        let band = |b: usize| -> Vec<u8> { order.iter().map(|&i| colors[i as usize][b]).collect() };
         let rows = match dense {
             Some(rows) => Rows::Dense(rows),
             None => Rows::Sparse { ids, tables },
@@ -404,6 +442,7 @@ impl Grid {
             xs: axis(0),
             ys: axis(1),
             zs: axis(2),
+            bands: [band(0), band(1), band(2)],
             order,
         })
     }
@@ -428,39 +467,78 @@ impl Grid {
 
     fn within(&self, p: &[f32; 3], r: f64, bound: f64, out: &mut Neighborhood) {
         let q = p.map(f64::from);
-        let (z0, z1) = self.cells(2, q[2], r);
-        let (y0, y1) = self.cells(1, q[1], r);
         RUNS.with_borrow_mut(|runs| {
-            runs.clear();
-            for cz in z0..=z1 {
-                let (zlo, zhi) = self.extent(2, cz);
-                let dz = gap(q[2], zlo, zhi);
-                for cy in y0..=y1 {
-                    let (ylo, yhi) = self.extent(1, cy);
-                    let dy = gap(q[1], ylo, yhi);
-                    let rho2 = dy * dy + dz * dz;
-                    if rho2 > bound {
-                        continue;
-                    }
-                    let table = self.rows.get((cz * self.dims[1] + cy) as u64);
-                    if table.width == 0 {
-                        continue;
-                    }
-                    // Only the cells within the sphere's chord at this row.
-                    let (x0, x1) = self.cells(0, q[0], (bound - rho2).sqrt());
-                    let x0 = x0.max(table.cx_min as i64) - table.cx_min as i64;
-                    let x1 = x1.min((table.cx_min + table.width - 1) as i64) - table.cx_min as i64;
-                    if x0 <= x1 {
-                        let first = table.offset as usize;
-                        let s = self.row_starts[first + x0 as usize];
-                        let e = self.row_starts[first + x1 as usize + 1];
-                        runs.push(s..e);
-                    }
-                }
-            }
+            self.collect_runs(q, r, bound, runs);
             let columns = (&self.xs[..], &self.ys[..], &self.zs[..]);
             out.extend_within(q, columns, &self.order, runs, bound);
         });
+    }
+
+    /// [`NeighborIndex::fold_levels`] over the runs of the query's rows.
+    #[inline]
+    fn fold_levels<A>(
+        &self,
+        p: &[f32; 3],
+        r: f64,
+        acc: &mut A,
+        step: impl Fn(&mut A, u32, [u8; 3]),
+    ) -> u32 {
+        let q = p.map(f64::from);
+        let bound = squared_bound(r);
+        RUNS.with_borrow_mut(|runs| {
+            self.collect_runs(q, r, bound, runs);
+            let mut members = 0;
+            for run in runs.iter() {
+                let run = run.start as usize..run.end as usize;
+                let (xs, ys, zs) = (
+                    &self.xs[run.clone()],
+                    &self.ys[run.clone()],
+                    &self.zs[run.clone()],
+                );
+                let [r, g, b] = [0, 1, 2].map(|b| &self.bands[b][run.clone()]);
+                for k in 0..xs.len() {
+                    let (dx, dy, dz) = (xs[k] - q[0], ys[k] - q[1], zs[k] - q[2]);
+                    let inside = ((dx * dx + dy * dy) + dz * dz <= bound) as u32;
+                    members += inside;
+                    step(acc, inside, [r[k], g[k], b[k]]);
+                }
+            }
+            members
+        })
+    }
+
+    /// Sets `runs` to the sorted ranges of the cells that the sphere of
+    /// radius `r` (squared bound `bound`) around `q` may reach.
+    fn collect_runs(&self, q: [f64; 3], r: f64, bound: f64, runs: &mut Vec<Range<u32>>) {
+        let (z0, z1) = self.cells(2, q[2], r);
+        let (y0, y1) = self.cells(1, q[1], r);
+        runs.clear();
+        for cz in z0..=z1 {
+            let (zlo, zhi) = self.extent(2, cz);
+            let dz = gap(q[2], zlo, zhi);
+            for cy in y0..=y1 {
+                let (ylo, yhi) = self.extent(1, cy);
+                let dy = gap(q[1], ylo, yhi);
+                let rho2 = dy * dy + dz * dz;
+                if rho2 > bound {
+                    continue;
+                }
+                let table = self.rows.get((cz * self.dims[1] + cy) as u64);
+                if table.width == 0 {
+                    continue;
+                }
+                // Only the cells within the sphere's chord at this row.
+                let (x0, x1) = self.cells(0, q[0], (bound - rho2).sqrt());
+                let x0 = x0.max(table.cx_min as i64) - table.cx_min as i64;
+                let x1 = x1.min((table.cx_min + table.width - 1) as i64) - table.cx_min as i64;
+                if x0 <= x1 {
+                    let first = table.offset as usize;
+                    let s = self.row_starts[first + x0 as usize];
+                    let e = self.row_starts[first + x1 as usize + 1];
+                    runs.push(s..e);
+                }
+            }
+        }
     }
 }
 

@@ -12,7 +12,7 @@ fn sorted(mut v: Vec<Neighbor>) -> Vec<(u32, u64)> {
 }
 
 fn check(positions: &[[f32; 3]], kind: IndexKind, cell: f64, radii: &[f64]) {
-    let index = NeighborIndex::build(positions, kind, cell);
+    let index = NeighborIndex::build(positions, &vec![[0; 3]; positions.len()], kind, cell);
     let mut out = Neighborhood::default();
     for i in (0..positions.len()).filter(|&i| is_valid_position(&positions[i])) {
         for &r in radii {
@@ -69,8 +69,13 @@ fn a_cloud_far_from_the_origin_and_tiny_radii() {
 #[test]
 fn empty_and_all_invalid_clouds_build() {
     for kind in [IndexKind::Grid, IndexKind::KdTree] {
-        NeighborIndex::build(&[], kind, 0.1);
-        let index = NeighborIndex::build(&[[f32::NAN; 3], [0.0, f32::NAN, 0.0]], kind, 0.1);
+        NeighborIndex::build(&[], &[], kind, 0.1);
+        let index = NeighborIndex::build(
+            &[[f32::NAN; 3], [0.0, f32::NAN, 0.0]],
+            &[[0; 3]; 2],
+            kind,
+            0.1,
+        );
         assert_eq!(index.positions().len(), 2);
     }
 }
