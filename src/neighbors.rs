@@ -259,6 +259,8 @@ impl NeighborIndex {
 struct Grid {
     origin: [f64; 3],
     cell: f64,
+    /// 1 / cell.
+    inverse_cell: f64,
     dims: [i64; 3],
     /// Per row `cz·dims[1] + cy`: its first occupied cx and the offset of its
     /// table in `row_starts` (an empty row has no table).
@@ -436,6 +438,7 @@ impl Grid {
         Some(Grid {
             origin,
             cell,
+            inverse_cell: 1.0 / cell,
             dims,
             rows,
             row_starts,
@@ -448,12 +451,14 @@ impl Grid {
     }
 
     /// Cells a..=b of an axis that the interval [q − reach, q + reach]
-    /// touches, widened by a hair so rounding never drops a boundary cell.
+    /// touches, widened by a millionth of a cell so rounding never drops a
+    /// boundary cell.
+    #[inline]
     fn cells(&self, a: usize, q: f64, reach: f64) -> (i64, i64) {
         // Truncation is floor for the non-negative values, and a negative
         // one clamps to 0 either way (baseline x86-64 has no floor instruction).
-        let lo = ((q - reach - self.origin[a]) / self.cell - 1e-9) as i64;
-        let hi = ((q + reach - self.origin[a]) / self.cell + 1e-9) as i64;
+        let lo = ((q - reach - self.origin[a]) * self.inverse_cell - 1e-6) as i64;
+        let hi = ((q + reach - self.origin[a]) * self.inverse_cell + 1e-6) as i64;
         (lo.max(0), hi.min(self.dims[a] - 1))
     }
 
@@ -516,14 +521,19 @@ impl Grid {
         for cz in z0..=z1 {
             let (zlo, zhi) = self.extent(2, cz);
             let dz = gap(q[2], zlo, zhi);
+            let dz2 = dz * dz;
+            if dz2 > bound {
+                continue;
+            }
+            let first_row = cz * self.dims[1];
             for cy in y0..=y1 {
                 let (ylo, yhi) = self.extent(1, cy);
                 let dy = gap(q[1], ylo, yhi);
-                let rho2 = dy * dy + dz * dz;
+                let rho2 = dy * dy + dz2;
                 if rho2 > bound {
                     continue;
                 }
-                let table = self.rows.get((cz * self.dims[1] + cy) as u64);
+                let table = self.rows.get((first_row + cy) as u64);
                 if table.width == 0 {
                     continue;
                 }
