@@ -376,20 +376,22 @@ impl Grid {
         dims: [i64; 3],
         budget: usize,
     ) -> Option<Self> {
+        let inverse_cell = 1.0 / cell;
         let cell_of = |p: &[f32; 3]| -> [i64; 3] {
-            [0, 1, 2].map(|a| (((p[a] as f64 - origin[a]) / cell) as i64).clamp(0, dims[a] - 1))
+            [0, 1, 2]
+                .map(|a| (((p[a] as f64 - origin[a]) * inverse_cell) as i64).clamp(0, dims[a] - 1))
         };
-        // (row, cx, index): sorting gives rows, then cells, then index order.
-        let mut keyed: Vec<(u64, u32, u32)> = valid
+        // (row, cx, index), in index order.
+        let keyed: Vec<(u64, u32, u32)> = valid
             .iter()
             .map(|&i| {
                 let c = cell_of(&positions[i as usize]);
                 ((c[2] * dims[1] + c[1]) as u64, c[0] as u32, i)
             })
             .collect();
-        crate::parallel::sort_unstable(&mut keyed);
-        let mut dense = ((dims[1] * dims[2]) as usize <= budget)
-            .then(|| vec![RowTable::default(); (dims[1] * dims[2]) as usize]);
+        let rows_in_grid = (dims[1] * dims[2]) as usize;
+        let keyed = sort_by_cell(keyed, rows_in_grid, dims[0] as usize, budget);
+        let mut dense = (rows_in_grid <= budget).then(|| vec![RowTable::default(); rows_in_grid]);
         let (mut ids, mut tables) = (Vec::new(), Vec::new());
         let mut row_starts: Vec<u32> = Vec::new();
         let mut k = 0;
@@ -438,7 +440,7 @@ impl Grid {
         Some(Grid {
             origin,
             cell,
-            inverse_cell: 1.0 / cell,
+            inverse_cell,
             dims,
             rows,
             row_starts,
@@ -550,6 +552,46 @@ impl Grid {
             }
         }
     }
+}
+
+/// (row, cx, index) triples in index order, sorted by row, then cx, then
+/// index: two stable counting passes (by cx, then by row) when both key
+/// ranges fit in `budget` — a few linear passes instead of a comparison
+/// sort — else a comparison sort.
+fn sort_by_cell(
+    mut keyed: Vec<(u64, u32, u32)>,
+    rows: usize,
+    columns: usize,
+    budget: usize,
+) -> Vec<(u64, u32, u32)> {
+    if rows > budget || columns > budget {
+        crate::parallel::sort_unstable(&mut keyed);
+        return keyed;
+    }
+    let by_column = counting_pass(&keyed, columns, |e| e.1 as usize);
+    counting_pass(&by_column, rows, |e| e.0 as usize)
+}
+
+/// `items` stably sorted by `key` (< `buckets`).
+fn counting_pass<T: Copy + Default>(
+    items: &[T],
+    buckets: usize,
+    key: impl Fn(&T) -> usize,
+) -> Vec<T> {
+    let mut next = vec![0u32; buckets + 1];
+    for e in items {
+        next[key(e) + 1] += 1;
+    }
+    for b in 1..=buckets {
+        next[b] += next[b - 1];
+    }
+    let mut out = vec![T::default(); items.len()];
+    for e in items {
+        let slot = &mut next[key(e)];
+        out[*slot as usize] = *e;
+        *slot += 1;
+    }
+    out
 }
 
 /// S(center, r) by scanning every point: the reference the indexes are tested against.
