@@ -29,5 +29,10 @@ for c in "bilateral original,variation 0.05" "gaussian original 0.03" "mean batc
   target/release/colorsmooth bench --input "$KINECT" --filters $1 --methods $2 --radii $3 --threads 1 --reps 5
 done > $OUT/native-for-wasm.md
 date -u +"wasm done %H:%M:%S" >> $OUT/run.log
+# The same code built for this machine's CPU (AVX-512 here) instead of
+# baseline x86-64: what a native-only build would give (not the shipped one).
+RUSTFLAGS="-C target-cpu=native" CARGO_TARGET_DIR=target/native-cpu cargo build --release --features cli 2>>$OUT/run.log
+target/native-cpu/release/colorsmooth bench --input "$KINECT" --methods original,batch --threads 1 --reps 5 --json $OUT/native-cpu.json > $OUT/native-cpu.md 2>>$OUT/run.log
+date -u +"native-cpu done %H:%M:%S" >> $OUT/run.log
 target/release/colorsmooth bench --sizes 1000,10000,100000,1000000 --methods original --radii 0.05 --reps 3 --json $OUT/sizes.json > $OUT/sizes.md 2>>$OUT/run.log
 date -u +"finished %H:%M:%S" >> $OUT/run.log
