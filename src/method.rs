@@ -141,7 +141,7 @@ impl Smoother {
         let r = options.radius;
         let radii: [f64; STEPS] = std::array::from_fn(|k| r * (STEPS - k) as f64 / STEPS as f64);
         let mut smoother = Smoother {
-            index: NeighborIndex::build(positions, colors, kind, r),
+            index: NeighborIndex::build(positions, colors, kind, r)?,
             colors: colors.to_vec(),
             kernel: Kernel::new(&options),
             bounds: radii.map(squared_bound),
@@ -219,7 +219,7 @@ impl Smoother {
         let r = self.options.radius;
         let (radius, neighbors): (f64, &Neighborhood) = match self.options.method {
             Method::Original => {
-                if let Some(folded) = self.folded(i, r, &mut outcome, s) {
+                if let Some(folded) = self.folded(i, r, &outcome, s) {
                     return folded;
                 }
                 self.index.within(i, r, &mut s.neighbors);
@@ -256,7 +256,7 @@ impl Smoother {
                     .as_ref()
                     .expect("batch smoothers always carry their plan");
                 outcome.entropy = plan.entropy[i];
-                if let Some(folded) = self.folded(i, plan.radius[i], &mut outcome, s) {
+                if let Some(folded) = self.folded(i, plan.radius[i], &outcome, s) {
                     return folded;
                 }
                 self.index.within(i, plan.radius[i], &mut s.neighbors);
@@ -278,7 +278,7 @@ impl Smoother {
         &self,
         i: usize,
         radius: f64,
-        outcome: &mut PointOutcome,
+        outcome: &PointOutcome,
         s: &mut Scratch,
     ) -> Option<PointOutcome> {
         let (color, members) = self.kernel.fold(&self.index, i, radius, &mut s.filter)?;
@@ -457,7 +457,7 @@ struct Patch {
 pub fn entropy_map(positions: &[[f32; 3]], colors: &[[u8; 3]], radius: f64) -> Result<Vec<f64>> {
     SmoothOptions::default().with_radius(radius).validate()?;
     check_same_length(positions.len(), colors.len())?;
-    let index = NeighborIndex::build(positions, colors, IndexKind::default(), radius);
+    let index = NeighborIndex::build(positions, colors, IndexKind::default(), radius)?;
     Ok(map_blocks(
         0..positions.len(),
         Scratch::default,

@@ -11,7 +11,8 @@
 
 use std::ops::Range;
 
-use crate::cloud::is_valid_position;
+use crate::cloud::{check_same_length, is_valid_position};
+use crate::error::Result;
 
 /// One member of a neighbourhood: its point index and squared distance.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -158,15 +159,17 @@ enum Inner {
 }
 
 impl NeighborIndex {
-    /// Builds the index over the points and their colors (`colors` as long
-    /// as `positions`); `radius_hint` is the largest radius that will be
-    /// asked (the grid's cells are half of it), ignored by the k-d tree.
+    /// Builds the index over the points and their colors (as many colors
+    /// as positions, else an error); `radius_hint` is the largest radius
+    /// that will be asked (the grid's cells are half of it), ignored by the
+    /// k-d tree.
     pub fn build(
         positions: &[[f32; 3]],
         colors: &[[u8; 3]],
         kind: IndexKind,
         radius_hint: f64,
-    ) -> Self {
+    ) -> Result<Self> {
+        check_same_length(positions.len(), colors.len())?;
         let inner = match kind {
             IndexKind::Grid => Inner::Grid(Grid::build(positions, colors, radius_hint)),
             IndexKind::KdTree => {
@@ -184,11 +187,11 @@ impl NeighborIndex {
                 Inner::KdTree { tree, valid }
             }
         };
-        NeighborIndex {
+        Ok(NeighborIndex {
             positions: positions.to_vec(),
             colors: colors.to_vec(),
             inner,
-        }
+        })
     }
 
     /// The positions the index was built over.

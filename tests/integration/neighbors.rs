@@ -12,7 +12,8 @@ fn sorted(mut v: Vec<Neighbor>) -> Vec<(u32, u64)> {
 }
 
 fn check(positions: &[[f32; 3]], kind: IndexKind, cell: f64, radii: &[f64]) {
-    let index = NeighborIndex::build(positions, &vec![[0; 3]; positions.len()], kind, cell);
+    let index =
+        NeighborIndex::build(positions, &vec![[0; 3]; positions.len()], kind, cell).unwrap();
     let mut out = Neighborhood::default();
     for i in (0..positions.len()).filter(|&i| is_valid_position(&positions[i])) {
         for &r in radii {
@@ -69,14 +70,21 @@ fn a_cloud_far_from_the_origin_and_tiny_radii() {
 #[test]
 fn empty_and_all_invalid_clouds_build() {
     for kind in [IndexKind::Grid, IndexKind::KdTree] {
-        NeighborIndex::build(&[], &[], kind, 0.1);
+        NeighborIndex::build(&[], &[], kind, 0.1).unwrap();
         let index = NeighborIndex::build(
             &[[f32::NAN; 3], [0.0, f32::NAN, 0.0]],
             &[[0; 3]; 2],
             kind,
             0.1,
-        );
+        )
+        .unwrap();
         assert_eq!(index.positions().len(), 2);
+        let mismatch = NeighborIndex::build(&[[0.0; 3]; 2], &[[0; 3]], kind, 0.1);
+        let message = mismatch
+            .err()
+            .expect("two positions, one color")
+            .to_string();
+        assert!(message.contains("2 positions but 1 colors"), "{message}");
     }
 }
 
