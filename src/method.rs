@@ -7,7 +7,7 @@
 
 use std::ops::Range;
 
-use crate::cloud::{PointCloud, check_same_length, is_valid_position};
+use crate::cloud::{PointCloud, is_valid_position};
 use crate::entropy::{Histogram, is_below, neighborhood_entropy};
 use crate::error::{Error, Result};
 use crate::filter::{Kernel, Scratch as FilterScratch};
@@ -90,8 +90,8 @@ struct BatchPlan {
 
 /// A cloud prepared for smoothing with one set of options.
 pub struct Smoother {
+    /// The index, which also keeps the input colors.
     index: NeighborIndex,
-    colors: Vec<[u8; 3]>,
     options: SmoothOptions,
     kernel: Kernel,
     radii: [f64; STEPS],
@@ -131,7 +131,6 @@ impl Smoother {
         kind: IndexKind,
     ) -> Result<Self> {
         options.validate()?;
-        check_same_length(positions.len(), colors.len())?;
         if positions.len() > u32::MAX as usize {
             return Err(Error::LengthMismatch {
                 what: format!("{} points exceed the limit of 2^32 − 1", positions.len()),
@@ -142,7 +141,6 @@ impl Smoother {
         let radii: [f64; STEPS] = std::array::from_fn(|k| r * (STEPS - k) as f64 / STEPS as f64);
         let mut smoother = Smoother {
             index: NeighborIndex::build(positions, colors, kind, r)?,
-            colors: colors.to_vec(),
             kernel: Kernel::new(&options),
             bounds: radii.map(squared_bound),
             radii,
@@ -159,12 +157,12 @@ impl Smoother {
 
     /// Number of points.
     pub fn len(&self) -> usize {
-        self.colors.len()
+        self.index.colors().len()
     }
 
     /// True for an empty cloud.
     pub fn is_empty(&self) -> bool {
-        self.colors.is_empty()
+        self.index.colors().is_empty()
     }
 
     /// The options in force.
@@ -211,7 +209,7 @@ impl Smoother {
     }
 
     fn point(&self, i: usize, s: &mut Scratch) -> PointOutcome {
-        let input = self.colors[i];
+        let input = self.index.colors()[i];
         let mut outcome = PointOutcome::untouched(input);
         if !is_valid_position(&self.index.positions()[i]) {
             return outcome;
@@ -228,7 +226,7 @@ impl Smoother {
             Method::Discrimination => {
                 self.index.within(i, r, &mut s.neighbors);
                 outcome.entropy =
-                    neighborhood_entropy(&s.neighbors, &self.colors, &mut s.histogram);
+                    neighborhood_entropy(&s.neighbors, self.index.colors(), &mut s.histogram);
                 outcome.neighbors = s.neighbors.len() as u32;
                 if !is_below(outcome.entropy, self.options.threshold) {
                     return outcome;
@@ -264,9 +262,9 @@ impl Smoother {
             }
         };
         outcome.neighbors += neighbors.len() as u32;
-        outcome.color = self
-            .kernel
-            .apply(input, neighbors, &self.colors, radius, &mut s.filter);
+        outcome.color =
+            self.kernel
+                .apply(input, neighbors, self.index.colors(), radius, &mut s.filter);
         outcome.smoothed = true;
         outcome.radius = radius;
         outcome
@@ -332,7 +330,7 @@ impl Smoother {
     /// first), so each member is counted once and never uncounted.
     fn entropy_profile(&self, s: &mut Scratch) -> [f64; STEPS] {
         let starts = self.bucket_shells(s);
-        let (colors, indices) = (&self.colors, s.neighbors.indices());
+        let (colors, indices) = (self.index.colors(), s.neighbors.indices());
         let mut profile = [0.0; STEPS];
         for k in (0..STEPS).rev() {
             for &j in &s.by_shell[starts[k] as usize..starts[k + 1] as usize] {
@@ -456,7 +454,6 @@ struct Patch {
 /// H(S(i, r)) for every point (NaN for invalid points): the entropy view.
 pub fn entropy_map(positions: &[[f32; 3]], colors: &[[u8; 3]], radius: f64) -> Result<Vec<f64>> {
     SmoothOptions::default().with_radius(radius).validate()?;
-    check_same_length(positions.len(), colors.len())?;
     let index = NeighborIndex::build(positions, colors, IndexKind::default(), radius)?;
     Ok(map_blocks(
         0..positions.len(),
@@ -551,7 +548,7 @@ impl Smoother {
         plans: &[BatchPlan],
         s: &mut Scratch,
     ) -> Vec<PointOutcome> {
-        let input = self.colors[i];
+        let input = self.index.colors()[i];
         let untouched = PointOutcome::untouched(input);
         if !is_valid_position(&self.index.positions()[i]) {
             return vec![untouched; thresholds.len()];
@@ -561,7 +558,7 @@ impl Smoother {
         let choices: Vec<(Option<usize>, f64)> = match method {
             Method::Original => vec![(Some(0), f64::NAN); thresholds.len()],
             Method::Discrimination => {
-                let h = neighborhood_entropy(&s.neighbors, &self.colors, &mut s.histogram);
+                let h = neighborhood_entropy(&s.neighbors, self.index.colors(), &mut s.histogram);
                 thresholds
                     .iter()
                     .map(|&t| (is_below(h, t).then_some(0), h))
@@ -622,7 +619,7 @@ impl Smoother {
                         let color = self.kernel.apply(
                             input,
                             &s.subset,
-                            &self.colors,
+                            self.index.colors(),
                             radius_of(k),
                             &mut s.filter,
                         );

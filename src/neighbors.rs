@@ -199,6 +199,11 @@ impl NeighborIndex {
         &self.positions
     }
 
+    /// The colors the index was built over.
+    pub fn colors(&self) -> &[[u8; 3]] {
+        &self.colors
+    }
+
     /// Folds `step(acc, inside, levels)` over S(center, r) and returns its
     /// size; `center` must be a valid point. The grid passes every candidate
     /// of its runs straight from its sorted columns, `inside` 1 for the
