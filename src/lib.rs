@@ -5,6 +5,7 @@
 mod options;
 
 mod cloud;
+mod color_space;
 mod entropy;
 mod error;
 mod filter;
@@ -21,6 +22,10 @@ mod scene;
 mod wasm;
 
 pub use cloud::{GridSize, PointCloud, is_valid_position};
+pub use color_space::{
+    ClientColors, ColorSpace, ColorValues, level_of_unit, linear_to_srgb, srgb_to_linear,
+    unit_of_level,
+};
 pub use entropy::{Histogram, is_below, neighborhood_entropy};
 pub use error::{Error, Result};
 pub use filter::{round_to_level, spatial_weights};

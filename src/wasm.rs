@@ -2,14 +2,17 @@
 //! typed arrays and plain objects out, every core error as a JS `Error` with
 //! the same message. No logic lives here beyond the conversions.
 
-use js_sys::{Array, ArrayBuffer, Float32Array, Object, Reflect, Uint8Array};
+use js_sys::{Array, ArrayBuffer, Float32Array, Object, Reflect, Uint8Array, Uint16Array};
 use wasm_bindgen::prelude::*;
 
 use crate::cloud::check_same_length;
 use crate::error::Error;
 use crate::options::{ColorRange, Filter, Method, SmoothOptions};
 use crate::ply::{Format, PlyFile};
-use crate::{Noise, NoiseKind, PointCloud, SCENES, SmoothOutput, Smoother};
+use crate::{
+    ClientColors, ColorSpace, ColorValues, Noise, NoiseKind, PointCloud, SCENES, SmoothOutput,
+    Smoother,
+};
 
 type JsResult<T> = Result<T, JsError>;
 
@@ -94,6 +97,207 @@ fn bytes_arg(value: &JsValue) -> JsResult<Vec<u8>> {
             "PLY bytes must be a Uint8Array or an ArrayBuffer, got {}",
             type_name(value)
         ))
+    }
+}
+
+/// Where a three.js color attribute keeps its values: the typed array, the
+/// first value's index, the values per point.
+struct AttributeLayout {
+    array: JsValue,
+    offset: usize,
+    stride: usize,
+    count: usize,
+    normalized: bool,
+}
+
+fn flag(object: &JsValue, key: &str) -> bool {
+    Reflect::get(object, &key.into()).is_ok_and(|v| v.is_truthy())
+}
+
+fn count_field(object: &JsValue, key: &str, what: &str) -> JsResult<usize> {
+    let v = Reflect::get(object, &key.into())
+        .ok()
+        .and_then(|v| v.as_f64())
+        .filter(|v| *v >= 0.0 && v.fract() == 0.0);
+    v.map(|v| v as usize)
+        .ok_or_else(|| JsError::new(&format!("{what} has no valid `{key}`")))
+}
+
+/// A `BufferAttribute` or `InterleavedBufferAttribute`, read through the
+/// fields its accessors read (`array`, `itemSize`, `data.stride`, `offset`).
+fn attribute_layout(value: &JsValue) -> JsResult<Option<AttributeLayout>> {
+    let interleaved = flag(value, "isInterleavedBufferAttribute");
+    if !interleaved && !flag(value, "isBufferAttribute") {
+        return Ok(None);
+    }
+    let what = "the color attribute";
+    let item_size = count_field(value, "itemSize", what)?;
+    if item_size < 3 {
+        return fail(format!(
+            "{what} has itemSize {item_size}; colors need 3 (rgb) or 4 (rgba)"
+        ));
+    }
+    let count = count_field(value, "count", what)?;
+    let (array, offset, stride) = if interleaved {
+        let data = Reflect::get(value, &"data".into()).unwrap_or(JsValue::UNDEFINED);
+        let array = Reflect::get(&data, &"array".into()).unwrap_or(JsValue::UNDEFINED);
+        (
+            array,
+            count_field(value, "offset", what)?,
+            count_field(&data, "stride", "the interleaved buffer")?,
+        )
+    } else {
+        let array = Reflect::get(value, &"array".into()).unwrap_or(JsValue::UNDEFINED);
+        (array, 0, item_size)
+    };
+    Ok(Some(AttributeLayout {
+        array,
+        offset,
+        stride,
+        count,
+        normalized: flag(value, "normalized"),
+    }))
+}
+
+/// The values of a typed array of colors: Uint8 (or Uint8Clamped), Uint16 or Float32.
+fn color_values(value: &JsValue, name: &str) -> JsResult<ColorValues> {
+    if let Some(a) = value.dyn_ref::<Uint8Array>() {
+        Ok(ColorValues::U8(a.to_vec()))
+    } else if let Some(a) = value.dyn_ref::<js_sys::Uint8ClampedArray>() {
+        Ok(ColorValues::U8(a.to_vec()))
+    } else if let Some(a) = value.dyn_ref::<Uint16Array>() {
+        Ok(ColorValues::U16(a.to_vec()))
+    } else if let Some(a) = value.dyn_ref::<Float32Array>() {
+        Ok(ColorValues::F32(a.to_vec()))
+    } else {
+        fail(format!(
+            "{name} must be a Uint8Array, Uint16Array or Float32Array (r, g, b per point) or a three.js color attribute, got {}",
+            type_name(value)
+        ))
+    }
+}
+
+/// The r, g, b of each of `layout.count` items, in the attribute's value type.
+fn attribute_values(layout: &AttributeLayout) -> JsResult<ColorValues> {
+    let all = color_values(&layout.array, "the color attribute's array")?;
+    let pick = |len: usize| -> JsResult<Vec<usize>> {
+        let last = layout.count.checked_sub(1).map(|k| layout.offset + k * layout.stride + 2);
+        if last.is_some_and(|last| last >= len) {
+            return fail(format!(
+                "the color attribute declares {} items but its array holds {len} values",
+                layout.count
+            ));
+        }
+        Ok((0..layout.count)
+            .flat_map(|k| (0..3).map(move |b| layout.offset + k * layout.stride + b))
+            .collect())
+    };
+    if !layout.normalized && !matches!(all, ColorValues::F32(_)) {
+        return fail(
+            "the color attribute holds integers but is not normalized: three.js reads them as linear values, not 0..1"
+                .into(),
+        );
+    }
+    Ok(match all {
+        ColorValues::U8(v) => ColorValues::U8(pick(v.len())?.into_iter().map(|i| v[i]).collect()),
+        ColorValues::U16(v) => {
+            ColorValues::U16(pick(v.len())?.into_iter().map(|i| v[i]).collect())
+        }
+        ColorValues::F32(v) => {
+            ColorValues::F32(pick(v.len())?.into_iter().map(|i| v[i]).collect())
+        }
+    })
+}
+
+/// How a run hands colors over and back: `{ colorSpace, outputFloat }`.
+struct ColorControl {
+    space: Option<ColorSpace>,
+    output_float: bool,
+}
+
+const CONTROL_KEYS: &[&str] = &["colorSpace", "outputFloat"];
+
+fn color_control(value: &JsValue) -> JsResult<ColorControl> {
+    let o = JsOptions::new(value, "control", CONTROL_KEYS)?;
+    Ok(ColorControl {
+        space: o.name::<ColorSpace>("colorSpace")?,
+        output_float: o.typed::<bool>("outputFloat", "a boolean")?.unwrap_or(false),
+    })
+}
+
+/// A client's colors (SPEC §9): typed arrays default to sRGB, three.js
+/// attributes to linear-sRGB (three.js's working color space).
+fn client_colors(value: &JsValue, name: &str, space: Option<ColorSpace>) -> JsResult<ClientColors> {
+    let (values, default) = match attribute_layout(value)? {
+        Some(layout) => (attribute_values(&layout)?, ColorSpace::SrgbLinear),
+        None => (color_values(value, name)?, ColorSpace::Srgb),
+    };
+    ClientColors::new(values, space.unwrap_or(default)).map_err(js_error)
+}
+
+/// The client's values with `levels` where `smoothed` is set, as a typed
+/// array of the input's type (or Float32 with `output_float`).
+fn client_output(
+    colors: &ClientColors,
+    levels: &[[u8; 3]],
+    smoothed: &[bool],
+    output_float: bool,
+) -> JsResult<JsValue> {
+    if output_float {
+        let floats = colors.floats_with_levels(levels, smoothed).map_err(js_error)?;
+        return Ok(Float32Array::from(&floats[..]).into());
+    }
+    Ok(match colors.with_levels(levels, smoothed).map_err(js_error)? {
+        ColorValues::U8(v) => Uint8Array::from(&v[..]).into(),
+        ColorValues::U16(v) => Uint16Array::from(&v[..]).into(),
+        ColorValues::F32(v) => Float32Array::from(&v[..]).into(),
+    })
+}
+
+/// Colors held on the main thread while workers smooth their levels:
+/// `new ColorInput(colors, control?)`, `.levels`, then `.finish(levels, smoothed)`.
+#[wasm_bindgen(js_name = ColorInput)]
+pub struct JsColorInput {
+    colors: ClientColors,
+    output_float: bool,
+}
+
+#[wasm_bindgen(js_class = ColorInput)]
+impl JsColorInput {
+    /// Reads `colors` (typed array or three.js attribute) in `control.colorSpace`.
+    #[wasm_bindgen(constructor)]
+    pub fn new(colors: JsValue, control: JsValue) -> JsResult<JsColorInput> {
+        let control = color_control(&control)?;
+        Ok(JsColorInput {
+            colors: client_colors(&colors, "colors", control.space)?,
+            output_float: control.output_float,
+        })
+    }
+
+    /// Number of points.
+    #[wasm_bindgen(getter)]
+    pub fn length(&self) -> u32 {
+        self.colors.points() as u32
+    }
+
+    /// The color space the values are read in.
+    #[wasm_bindgen(getter, js_name = colorSpace)]
+    pub fn color_space(&self) -> String {
+        self.colors.space.name().into()
+    }
+
+    /// The sRGB levels the filters work on, r g b per point.
+    #[wasm_bindgen(getter)]
+    pub fn levels(&self) -> JsResult<Uint8Array> {
+        Ok(flat_colors(&self.colors.to_levels().map_err(js_error)?))
+    }
+
+    /// The input's values with the smoothed points' new levels, in the
+    /// input's representation (Float32 with `outputFloat`).
+    pub fn finish(&self, levels: Uint8Array, smoothed: Uint8Array) -> JsResult<JsValue> {
+        let levels = colors_arg(&levels.into(), "levels")?;
+        let smoothed: Vec<bool> = smoothed.to_vec().into_iter().map(|f| f != 0).collect();
+        client_output(&self.colors, &levels, &smoothed, self.output_float)
     }
 }
 
@@ -301,11 +505,30 @@ impl JsSmoother {
     }
 }
 
-/// `smooth(positions, colors, options?)`: the whole cloud in one call.
+/// `smooth(positions, colors, options?, control?)`: the whole cloud in one
+/// call. `colors` may be a typed array or a three.js color attribute;
+/// `control` is `{ colorSpace, outputFloat }`, and the colors come back in the
+/// input's representation (Float32 with `outputFloat`).
 #[wasm_bindgen]
-pub fn smooth(positions: JsValue, colors: JsValue, options: JsValue) -> JsResult<Object> {
-    let smoother = JsSmoother::new(positions, colors, options)?;
-    smoother.run(0, smoother.length())
+pub fn smooth(
+    positions: JsValue,
+    colors: JsValue,
+    options: JsValue,
+    control: JsValue,
+) -> JsResult<Object> {
+    let options = smooth_options(&options)?;
+    let input = JsColorInput::new(colors, control)?;
+    let levels = input.colors.to_levels().map_err(js_error)?;
+    let smoother =
+        Smoother::new(&positions_arg(&positions)?, &levels, options).map_err(js_error)?;
+    let out = smoother.run(0..smoother.len(), &|_| {});
+    let result = output_object(&out);
+    set(
+        &result,
+        "colors",
+        client_output(&input.colors, &out.colors, &out.smoothed, input.output_float)?,
+    );
+    Ok(result)
 }
 
 /// A parsed PLY file: its cloud, and everything else it held for writing back.

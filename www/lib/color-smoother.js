@@ -27,48 +27,30 @@ function abortError() {
   return new DOMException('colorsmooth: smoothing was cancelled', 'AbortError');
 }
 
-/** Uint8 colors from Uint8Array (as is) or Float32Array 0..1 (three.js), per SPEC §9's float rule. */
-export function toUint8Colors(colors) {
-  if (colors instanceof Uint8Array) return colors;
-  if (colors instanceof Float32Array || colors instanceof Float64Array) {
-    const out = new Uint8Array(colors.length);
-    for (let i = 0; i < colors.length; i++) {
-      const v = colors[i];
-      if (Number.isNaN(v)) throw new Error(`colors[${i}] is NaN`);
-      out[i] = Math.round(Math.min(Math.max(v, 0), 1) * 255);
-    }
-    return out;
-  }
-  throw new Error(`colors must be a Uint8Array (0..255) or a Float32Array (0..1), got ${colors?.constructor?.name ?? typeof colors}`);
-}
-
-/** Float32 colors 0..1 (v/255), e.g. for a three.js color attribute. */
-export function toFloatColors(colors) {
-  const out = new Float32Array(colors.length);
-  for (let i = 0; i < colors.length; i++) out[i] = colors[i] / 255;
-  return out;
-}
-
 export class ColorSmootherCore {
   /**
-   * @param {{workers: number, spawn: () => WorkerPort}} config — a WorkerPort has
-   *   post(message, transfer), listen(onMessage, onError) and terminate().
+   * @param {{workers: number, spawn: () => WorkerPort, ColorInput: Function}} config —
+   *   a WorkerPort has post(message, transfer), listen(onMessage, onError) and
+   *   terminate(); ColorInput is the wasm class that turns a client's colors
+   *   into sRGB levels and the results back (SPEC §9).
    */
-  constructor({ workers, spawn }) {
+  constructor({ workers, spawn, ColorInput }) {
     if (!Number.isInteger(workers) || workers < 1) throw new Error(`workers must be a positive integer, got ${workers}`);
     this.workers = workers;
     this._spawn = spawn;
+    this._ColorInput = ColorInput;
     this._pool = [];
     this._queue = Promise.resolve();
     this._job = 0;
   }
 
   /**
-   * Smooths `colors` of the cloud `positions` (Float32Array, xyz…).
-   * Resolves `{ colors, smoothed, radius, entropy, stats }`.
+   * Smooths `colors` (a typed array or a three.js color attribute) of the
+   * cloud `positions` (Float32Array, xyz…). Resolves `{ colors, smoothed,
+   * radius, entropy, stats }`, the colors in the input's representation.
    */
-  smooth(positions, colors, options = {}, { onProgress, signal, outputFloat = false } = {}) {
-    const run = () => this._run(positions, colors, options, { onProgress, signal, outputFloat });
+  smooth(positions, colors, options = {}, { onProgress, signal, ...control } = {}) {
+    const run = () => this._run(positions, colors, options, { onProgress, signal, control });
     const result = this._queue.then(run, run);
     this._queue = result.catch(() => {});
     return result;
@@ -85,17 +67,24 @@ export class ColorSmootherCore {
     return this._pool[k];
   }
 
-  _run(positions, colors, options, { onProgress, signal, outputFloat }) {
+  _run(positions, colors, options, { onProgress, signal, control }) {
     return new Promise((resolve, reject) => {
       if (signal?.aborted) return reject(abortError());
       if (!(positions instanceof Float32Array)) {
         throw new Error(`positions must be a Float32Array (x, y, z per point), got ${positions?.constructor?.name ?? typeof positions}`);
       }
-      const rgb = toUint8Colors(colors);
       if (positions.length % 3 !== 0) throw new Error(`positions has ${positions.length} values, not a multiple of 3`);
-      const n = positions.length / 3;
-      if (rgb.length !== 3 * n) throw new Error(`length mismatch: ${n} positions but ${rgb.length / 3} colors`);
       if (options === null || typeof options !== 'object') throw new Error(`options must be a plain object, got ${options === null ? 'null' : typeof options}`);
+      const n = positions.length / 3;
+      const input = new this._ColorInput(colors, control);
+      let rgb;
+      try {
+        rgb = input.levels;
+        if (rgb.length !== 3 * n) throw new Error(`length mismatch: ${n} positions but ${rgb.length / 3} colors`);
+      } catch (error) {
+        input.free();
+        throw error;
+      }
 
       const job = ++this._job;
       const count = Math.max(1, Math.min(this.workers, Math.ceil(n / MIN_POINTS_PER_WORKER)));
@@ -115,14 +104,24 @@ export class ColorSmootherCore {
         settled = true;
         signal?.removeEventListener('abort', onAbort);
         if (error) {
+          input.free();
           // A worker that failed or was cancelled mid-job is not reused.
           this.terminate();
           reject(error);
           return;
         }
         const sum = (key) => stats.reduce((a, s) => a + s[key], 0);
+        let colorsOut;
+        try {
+          colorsOut = input.finish(out.colors, out.smoothed);
+        } catch (e) {
+          reject(e);
+          return;
+        } finally {
+          input.free();
+        }
         resolve({
-          colors: outputFloat ? toFloatColors(out.colors) : out.colors,
+          colors: colorsOut,
           smoothed: out.smoothed,
           radius: out.radius,
           entropy: out.entropy,

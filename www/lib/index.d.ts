@@ -5,6 +5,33 @@ export type Method = 'original' | 'discrimination' | 'variation' | 'batch';
 export type ColorRange = 'band' | 'rgb';
 export type PlyFormat = 'ascii' | 'binary_little_endian' | 'binary_big_endian';
 export type NoiseKind = 'gaussian' | 'salt-pepper' | 'vignetting';
+/** SPEC §9: the filters work on sRGB levels; linear values are converted in and out. */
+export type ColorSpace = 'srgb' | 'srgb-linear';
+
+/** The parts of a three.js BufferAttribute / InterleavedBufferAttribute colorsmooth reads. */
+export interface ColorAttributeLike {
+  readonly isBufferAttribute?: true;
+  readonly isInterleavedBufferAttribute?: true;
+  readonly itemSize: number;
+  readonly count: number;
+  readonly normalized: boolean;
+}
+
+/**
+ * Colors as a client holds them, r g b per point: a Uint8Array (levels, or
+ * normalized linear values), a Uint16Array (normalized), a Float32Array
+ * (0..1), or a three.js color attribute. Typed arrays are read as 'srgb'
+ * unless the control says otherwise; three.js attributes as 'srgb-linear'.
+ */
+export type ColorInputValues = Uint8Array | Uint8ClampedArray | Uint16Array | Float32Array | ColorAttributeLike;
+
+/** How colors are read and handed back. */
+export interface ColorControl {
+  /** Default: 'srgb' for typed arrays, 'srgb-linear' for three.js attributes. */
+  colorSpace?: ColorSpace;
+  /** Return Float32 values 0..1 (in the same color space) instead of the input's type. */
+  outputFloat?: boolean;
+}
 
 /** SPEC.md §3, §5. Every key is optional; DEFAULT_OPTIONS holds the defaults. */
 export interface SmoothOptions {
@@ -34,8 +61,8 @@ export interface SmoothStats {
   filterMs: number;
 }
 
-export interface SmoothResult<C = Uint8Array> {
-  /** New colors, r g b per point. */
+export interface SmoothResult<C = Uint8Array | Uint16Array | Float32Array> {
+  /** New colors, r g b per point, in the input's representation and color space. */
   colors: C;
   /** 1 where the filter was applied. */
   smoothed: Uint8Array;
@@ -83,7 +110,7 @@ export interface Scene {
 
 export const DEFAULT_OPTIONS: Readonly<Required<SmoothOptions>>;
 
-export function smooth(positions: Float32Array, colors: Uint8Array, options?: SmoothOptions): SmoothResult;
+export function smooth(positions: Float32Array, colors: ColorInputValues, options?: SmoothOptions, control?: ColorControl): SmoothResult;
 export function uqi(reference: Uint8Array, other: Uint8Array, positions?: Float32Array): Quality;
 export function parsePly(bytes: Uint8Array | ArrayBuffer): PlyCloud;
 /** Points flagged in `smoothed` (default: those whose color changed) are rewritten; all else keeps its bytes. */
@@ -102,10 +129,17 @@ export function entropyMap(positions: Float32Array, colors: Uint8Array, radius: 
 export function scenes(): { name: string; description: string }[];
 export function defaultOptions(): Required<SmoothOptions>;
 
-/** Uint8 colors from a Uint8Array, or from Float32 0..1 (three.js) by round(clamp(v)·255). */
-export function toUint8Colors(colors: Uint8Array | Float32Array): Uint8Array;
-/** Float32 colors v/255, for a three.js color attribute. */
-export function toFloatColors(colors: Uint8Array): Float32Array;
+/** A client's colors turned into sRGB levels, and levels back into the client's representation. */
+export class ColorInput {
+  constructor(colors: ColorInputValues, control?: ColorControl);
+  readonly length: number;
+  readonly colorSpace: ColorSpace;
+  /** The sRGB levels the filters work on. */
+  readonly levels: Uint8Array;
+  /** The input with new levels where `smoothed` is set and the level changed; every other value kept exactly. */
+  finish(levels: Uint8Array, smoothed: Uint8Array): Uint8Array | Uint16Array | Float32Array;
+  free(): void;
+}
 
 /** A parsed PLY file: its cloud and everything else it holds. Call free() when done. */
 export class PlyCloud {
@@ -137,30 +171,23 @@ export interface Progress {
   elapsedMs: number;
 }
 
-export interface RunControl {
+export interface RunControl extends ColorControl {
   onProgress?: (progress: Progress) => void;
   /** Aborting terminates the workers and rejects with an AbortError. */
   signal?: AbortSignal;
-  /** Return colors as Float32Array 0..1 instead of Uint8Array. */
-  outputFloat?: boolean;
 }
 
 /** Smooths in a pool of Web Workers (browser) or worker threads (Node). */
 export class ColorSmoother {
   /** workers: default navigator.hardwareConcurrency (browser) or os.availableParallelism() (Node). */
   constructor(config?: { workers?: number });
+  /** Resolves the colors in the input's representation (Float32 with outputFloat). */
   smooth(
     positions: Float32Array,
-    colors: Uint8Array | Float32Array,
+    colors: ColorInputValues,
     options?: SmoothOptions,
-    control?: RunControl & { outputFloat?: false },
-  ): Promise<SmoothResult<Uint8Array> & { stats: SmoothStats & { elapsedMs: number; workers: number } }>;
-  smooth(
-    positions: Float32Array,
-    colors: Uint8Array | Float32Array,
-    options: SmoothOptions | undefined,
-    control: RunControl & { outputFloat: true },
-  ): Promise<SmoothResult<Float32Array> & { stats: SmoothStats & { elapsedMs: number; workers: number } }>;
+    control?: RunControl,
+  ): Promise<SmoothResult & { stats: SmoothStats & { elapsedMs: number; workers: number } }>;
   /** Stops the workers; the next smooth() starts new ones. */
   terminate(): void | Promise<void>;
 }

@@ -1,6 +1,6 @@
 // colorsmooth for browsers (ES module, no bundler needed): the wasm functions,
 // ready on import, and ColorSmoother over module Workers.
-import init, { defaultOptions } from '../pkg/colorsmooth.js';
+import init, { ColorInput, defaultOptions } from '../pkg/colorsmooth.js';
 import { ColorSmootherCore } from './color-smoother.js';
 
 await init();
@@ -8,8 +8,7 @@ await init();
 /** SPEC.md's defaults, from the Rust core. */
 export const DEFAULT_OPTIONS = Object.freeze(defaultOptions());
 
-export { smooth, uqi, parsePly, writePly, plyFromCloud, addNoise, makeScene, entropyMap, scenes, Smoother, PlyCloud } from '../pkg/colorsmooth.js';
-export { toUint8Colors, toFloatColors } from './color-smoother.js';
+export { smooth, uqi, parsePly, writePly, plyFromCloud, addNoise, makeScene, entropyMap, scenes, Smoother, PlyCloud, ColorInput } from '../pkg/colorsmooth.js';
 
 function browserWorker() {
   const worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
@@ -29,6 +28,6 @@ function browserWorker() {
 /** Smooths in `workers` Web Workers (default: navigator.hardwareConcurrency). */
 export class ColorSmoother extends ColorSmootherCore {
   constructor({ workers = globalThis.navigator?.hardwareConcurrency || 2 } = {}) {
-    super({ workers, spawn: browserWorker });
+    super({ workers, spawn: browserWorker, ColorInput });
   }
 }

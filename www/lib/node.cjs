@@ -31,6 +31,7 @@ module.exports = {
   scenes: wasm.scenes,
   Smoother: wasm.Smoother,
   PlyCloud: wasm.PlyCloud,
+  ColorInput: wasm.ColorInput,
   DEFAULT_OPTIONS,
   ColorSmoother,
 };

@@ -8,8 +8,7 @@ import { ColorSmootherCore } from './color-smoother.js';
 const wasm = createRequire(import.meta.url)('../pkg-node/colorsmooth.js');
 /** SPEC.md's defaults, from the Rust core. */
 export const DEFAULT_OPTIONS = Object.freeze(wasm.defaultOptions());
-export const { smooth, uqi, parsePly, writePly, plyFromCloud, addNoise, makeScene, entropyMap, scenes, Smoother, PlyCloud } = wasm;
-export { toUint8Colors, toFloatColors } from './color-smoother.js';
+export const { smooth, uqi, parsePly, writePly, plyFromCloud, addNoise, makeScene, entropyMap, scenes, Smoother, PlyCloud, ColorInput } = wasm;
 
 function nodeWorker() {
   const worker = new Worker(new URL('./node-worker.mjs', import.meta.url));
@@ -27,6 +26,6 @@ function nodeWorker() {
 /** Smooths in `workers` worker threads (default: os.availableParallelism()). */
 export class ColorSmoother extends ColorSmootherCore {
   constructor({ workers = os.availableParallelism() } = {}) {
-    super({ workers, spawn: nodeWorker });
+    super({ workers, spawn: nodeWorker, ColorInput: wasm.ColorInput });
   }
 }

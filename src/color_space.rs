@@ -1,0 +1,237 @@
+//! Colors as clients hold them (SPEC §9): sRGB levels as sensors and files
+//! write them, or linear-sRGB values as three.js keeps vertex colors.
+//!
+//! The filters always work on sRGB levels 0..255. [`ClientColors`] turns what
+//! a client handed over (bytes, 16-bit or float values, in either color
+//! space) into levels, and the filtered levels back into the client's own
+//! representation. The transfer functions use three.js's own constants
+//! (`ColorManagement`'s `SRGBToLinear` / `LinearToSRGB`), so a value converted
+//! here equals the one three.js computes; `libm` keeps native and wasm
+//! bit-identical.
+
+use crate::error::{Error, Result};
+use crate::options::named_enum;
+
+named_enum!(
+    /// The color space of a client's color values.
+    ColorSpace, "color space", {
+    /// Gamma-encoded sRGB: the levels a sensor or a file holds.
+    Srgb => "srgb",
+    /// Linear-sRGB, as three.js holds vertex colors (its working color space).
+    SrgbLinear => "srgb-linear",
+});
+
+/// The sRGB decoding function (sRGB value in 0..1 → linear), as three.js computes it.
+pub fn srgb_to_linear(c: f64) -> f64 {
+    if c < 0.04045 {
+        c * 0.0773993808
+    } else {
+        libm::pow(c * 0.9478672986 + 0.0521327014, 2.4)
+    }
+}
+
+/// The sRGB encoding function (linear value in 0..1 → sRGB), as three.js computes it.
+pub fn linear_to_srgb(c: f64) -> f64 {
+    if c < 0.0031308 {
+        c * 12.92
+    } else {
+        1.055 * libm::pow(c, 0.41666) - 0.055
+    }
+}
+
+/// The level of a value on the unit scale (0..1) in `space`:
+/// round(clamp(v, 0, 1)·255) after encoding linear values to sRGB.
+pub fn level_of_unit(v: f64, space: ColorSpace) -> u8 {
+    let v = v.clamp(0.0, 1.0);
+    let srgb = match space {
+        ColorSpace::Srgb => v,
+        ColorSpace::SrgbLinear => linear_to_srgb(v),
+    };
+    (srgb.clamp(0.0, 1.0) * 255.0).round() as u8
+}
+
+/// A level as a value on the unit scale in `space` (decoded to linear for
+/// [`ColorSpace::SrgbLinear`]).
+pub fn unit_of_level(level: u8, space: ColorSpace) -> f64 {
+    let v = level as f64 / 255.0;
+    match space {
+        ColorSpace::Srgb => v,
+        ColorSpace::SrgbLinear => srgb_to_linear(v),
+    }
+}
+
+/// Per-point color values in a client's own representation, three per point.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ColorValues {
+    /// 8-bit values: levels (sRGB), or normalized linear values v/255.
+    U8(Vec<u8>),
+    /// 16-bit normalized values v/65535.
+    U16(Vec<u16>),
+    /// Floats on the unit scale.
+    F32(Vec<f32>),
+}
+
+impl ColorValues {
+    /// Number of values (three per point).
+    pub fn len(&self) -> usize {
+        match self {
+            ColorValues::U8(v) => v.len(),
+            ColorValues::U16(v) => v.len(),
+            ColorValues::F32(v) => v.len(),
+        }
+    }
+
+    /// True when there are no values.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// A client's colors and their color space: converted to levels for the
+/// filters, and the filtered levels converted back to the same representation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClientColors {
+    /// The values as handed over.
+    pub values: ColorValues,
+    /// Their color space.
+    pub space: ColorSpace,
+}
+
+impl ClientColors {
+    /// Colors in `space`; the value count must be a multiple of 3.
+    pub fn new(values: ColorValues, space: ColorSpace) -> Result<Self> {
+        if values.len() % 3 != 0 {
+            return Err(Error::LengthMismatch {
+                what: format!(
+                    "{} color values, not a multiple of 3 (r, g, b per point)",
+                    values.len()
+                ),
+            });
+        }
+        Ok(ClientColors { values, space })
+    }
+
+    /// Number of points.
+    pub fn points(&self) -> usize {
+        self.values.len() / 3
+    }
+
+    /// The sRGB levels the filters work on. A NaN float is an error naming
+    /// its index.
+    pub fn to_levels(&self) -> Result<Vec<[u8; 3]>> {
+        let space = self.space;
+        let flat: Vec<u8> = match &self.values {
+            ColorValues::U8(v) => match space {
+                ColorSpace::Srgb => v.clone(),
+                ColorSpace::SrgbLinear => v
+                    .iter()
+                    .map(|&u| level_of_unit(u as f64 / 255.0, space))
+                    .collect(),
+            },
+            ColorValues::U16(v) => v
+                .iter()
+                .map(|&u| match space {
+                    // SPEC §9's ushort rule, as for PLY files.
+                    ColorSpace::Srgb => (u as f64 * 255.0 / 65535.0).round() as u8,
+                    ColorSpace::SrgbLinear => level_of_unit(u as f64 / 65535.0, space),
+                })
+                .collect(),
+            ColorValues::F32(v) => {
+                if let Some(i) = v.iter().position(|x| x.is_nan()) {
+                    return Err(Error::invalid(
+                        "colors",
+                        format!("NaN at index {i}"),
+                        "color values must be numbers",
+                    ));
+                }
+                v.iter()
+                    .map(|&x| level_of_unit(x as f64, space))
+                    .collect()
+            }
+        };
+        Ok(flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+    }
+
+    /// The values with the points flagged in `rewrite` replaced by `levels`,
+    /// each converted to this representation (8-bit linear values rounded as
+    /// three.js rounds a normalized attribute, `round(v·255)`). Every other
+    /// value — of a point not flagged, or whose level did not change — is
+    /// kept exactly, so nothing is lost to the round trip through levels.
+    pub fn with_levels(&self, levels: &[[u8; 3]], rewrite: &[bool]) -> Result<ColorValues> {
+        let changed = self.changed_values(levels, rewrite)?;
+        let changed = |i: usize| changed[i];
+        let space = self.space;
+        let level = |i: usize| levels[i / 3][i % 3];
+        Ok(match &self.values {
+            ColorValues::U8(v) => ColorValues::U8(
+                (0..v.len())
+                    .map(|i| match (changed(i), space) {
+                        (false, _) => v[i],
+                        (true, ColorSpace::Srgb) => level(i),
+                        (true, ColorSpace::SrgbLinear) => {
+                            (unit_of_level(level(i), space) * 255.0).round() as u8
+                        }
+                    })
+                    .collect(),
+            ),
+            ColorValues::U16(v) => ColorValues::U16(
+                (0..v.len())
+                    .map(|i| match (changed(i), space) {
+                        (false, _) => v[i],
+                        (true, ColorSpace::Srgb) => level(i) as u16 * 257,
+                        (true, ColorSpace::SrgbLinear) => {
+                            (unit_of_level(level(i), space) * 65535.0).round() as u16
+                        }
+                    })
+                    .collect(),
+            ),
+            ColorValues::F32(_) => ColorValues::F32(self.floats_with_levels(levels, rewrite)?),
+        })
+    }
+
+    /// Float values on the unit scale of this color space: `levels` where a
+    /// flagged point's level changed, the originals (converted exactly) elsewhere.
+    pub fn floats_with_levels(&self, levels: &[[u8; 3]], rewrite: &[bool]) -> Result<Vec<f32>> {
+        let changed = self.changed_values(levels, rewrite)?;
+        let space = self.space;
+        Ok((0..self.values.len())
+            .map(|i| {
+                if changed[i] {
+                    return unit_float(levels[i / 3][i % 3], space);
+                }
+                match &self.values {
+                    ColorValues::U8(v) => v[i] as f32 / 255.0,
+                    ColorValues::U16(v) => v[i] as f32 / 65535.0,
+                    ColorValues::F32(v) => v[i],
+                }
+            })
+            .collect())
+    }
+
+    /// Per value: is the point flagged and its level different from the input's?
+    fn changed_values(&self, levels: &[[u8; 3]], rewrite: &[bool]) -> Result<Vec<bool>> {
+        let n = self.points();
+        if levels.len() != n || rewrite.len() != n {
+            return Err(Error::LengthMismatch {
+                what: format!(
+                    "{} levels and {} flags for {n} colors",
+                    levels.len(),
+                    rewrite.len()
+                ),
+            });
+        }
+        let before = self.to_levels()?;
+        Ok((0..3 * n)
+            .map(|i| rewrite[i / 3] && levels[i / 3][i % 3] != before[i / 3][i % 3])
+            .collect())
+    }
+}
+
+/// A level as an f32 on the unit scale: v/255 in f32 for sRGB (as the PLY
+/// float rule writes it), the decoded linear value rounded to f32 otherwise.
+fn unit_float(level: u8, space: ColorSpace) -> f32 {
+    match space {
+        ColorSpace::Srgb => level as f32 / 255.0,
+        ColorSpace::SrgbLinear => srgb_to_linear(level as f64 / 255.0) as f32,
+    }
+}
