@@ -1,6 +1,8 @@
 // A static file server on 127.0.0.1 (a free port unless PORT is set), for the
 // demo page and the browser tests. `node scripts/serve.mjs [DIR]` serves DIR
 // (default www/) until stopped; `serve(dir)` does the same from a test.
+// /node_modules/… is served from the repository's node_modules, for the
+// examples' import maps (three.js from its npm package, no bundler).
 import { createReadStream, statSync } from 'node:fs';
 import { createServer } from 'node:http';
 import { extname, join, normalize, resolve, sep } from 'node:path';
@@ -16,12 +18,21 @@ const TYPES = {
   '.png': 'image/png',
   '.svg': 'image/svg+xml',
   '.ply': 'application/octet-stream',
+  '.las': 'application/octet-stream',
+  '.laz': 'application/octet-stream',
+  '.pcd': 'application/octet-stream',
 };
 
+const NODE_MODULES = fileURLToPath(new URL('../node_modules/', import.meta.url));
+
 export function serve(dir, port = 0) {
-  const base = resolve(dir);
   const server = createServer((req, res) => {
-    const path = decodeURIComponent(new URL(req.url, 'http://x').pathname);
+    let path = decodeURIComponent(new URL(req.url, 'http://x').pathname);
+    let base = resolve(dir);
+    if (path.startsWith('/node_modules/')) {
+      base = resolve(NODE_MODULES);
+      path = path.slice('/node_modules'.length);
+    }
     let file = normalize(join(base, path));
     if (file !== base && !file.startsWith(base + sep)) {
       res.writeHead(403).end('forbidden');

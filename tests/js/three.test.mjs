@@ -3,18 +3,15 @@
 // colors made from 8-bit sRGB, smoothed through ColorSmoother and the plain
 // smooth(), against the native CLI on the same sRGB values (SPEC §9).
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
-import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { fileURLToPath } from 'node:url';
 import { after, before, test } from 'node:test';
 import * as THREE from 'three';
-import { PLYLoader } from 'three/examples/jsm/loaders/PLYLoader.js';
 import * as cs from '../../www/lib/node.mjs';
-import { richPly, root } from './helpers.mjs';
+import { richPly } from './helpers.mjs';
+import { cliLevels, expectedLinearBytes, geometryOf, toLinear, toSrgbLevel } from './three-helpers.mjs';
 
-const cli = fileURLToPath(new URL('target/release/colorsmooth', root));
 const options = { filter: 'bilateral', method: 'discrimination', radius: 0.1, threshold: 5 };
 let dir;
 let pool;
@@ -28,38 +25,7 @@ after(() => {
   rmSync(dir, { recursive: true, force: true });
 });
 
-/** The CLI's output colors (sRGB levels) for a PLY file's bytes. */
-function cliLevels(bytes) {
-  const inPath = join(dir, 'in.ply');
-  const outPath = join(dir, 'out.ply');
-  writeFileSync(inPath, bytes);
-  execFileSync(cli, ['smooth', inPath, outPath, '--filter', options.filter, '--method', options.method,
-    '--radius', String(options.radius), '--threshold', String(options.threshold)]);
-  const out = cs.parsePly(readFileSync(outPath));
-  const levels = out.colors;
-  out.free();
-  return levels;
-}
-
-const color = new THREE.Color();
-/** three.js's own conversions, value by value. */
-const toSrgbLevel = (linear) => {
-  color.setRGB(linear, linear, linear, THREE.LinearSRGBColorSpace);
-  return Math.round(Math.min(Math.max(color.getRGB({}, THREE.SRGBColorSpace).r, 0), 1) * 255);
-};
-const toLinear = (level) => color.setRGB(level / 255, 0, 0, THREE.SRGBColorSpace).r;
-
 const file = () => richPly(cs, 'binary_little_endian', 'uchar');
-/** PLYLoader's geometry (its bounding-sphere warning about the frame's NaN holes silenced). */
-function geometryOf(bytes) {
-  const warn = console.error;
-  console.error = () => {};
-  try {
-    return new PLYLoader().parse(bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength));
-  } finally {
-    console.error = warn;
-  }
-}
 
 test("PLYLoader's normalized Uint8 linear colors: the CLI's result on the same sRGB values", async () => {
   const geometry = geometryOf(file());
@@ -68,13 +34,7 @@ test("PLYLoader's normalized Uint8 linear colors: the CLI's result on the same s
   const linear = attribute.array;
   const positions = geometry.getAttribute('position').array;
 
-  // The sRGB values colorsmooth sees, by three.js's conversion, through the CLI.
-  const levels = Uint8Array.from(linear, (u) => toSrgbLevel(u / 255));
-  const ply = cs.plyFromCloud(positions, levels);
-  const smoothed = cliLevels(cs.writePly(ply, levels));
-  ply.free();
-  // Back as three.js would load the CLI's file; values whose level stayed keep their bytes.
-  const expected = Uint8Array.from(linear, (u, i) => (smoothed[i] === levels[i] ? u : Math.round(toLinear(smoothed[i]) * 255)));
+  const expected = expectedLinearBytes(positions, linear, options, dir);
   assert.ok(expected.some((v, i) => v !== linear[i]), 'the filter changed some colors');
 
   const fromPool = await pool.smooth(positions, attribute, options);
@@ -92,7 +52,7 @@ test('Float32 linear colors made from 8-bit sRGB give back exactly the CLI bytes
   const fileLevels = cs.parsePly(bytes).colors;
   const linear = Float32Array.from(fileLevels, (s) => toLinear(s));
   const positions = source.getAttribute('position').array;
-  const expected = cliLevels(bytes);
+  const expected = cliLevels(bytes, options, dir);
   const back = (colors) => Uint8Array.from(colors, (v) => toSrgbLevel(v));
 
   const attribute = new THREE.Float32BufferAttribute(linear, 3);
