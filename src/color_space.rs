@@ -100,7 +100,7 @@ pub struct ClientColors {
 impl ClientColors {
     /// Colors in `space`; the value count must be a multiple of 3.
     pub fn new(values: ColorValues, space: ColorSpace) -> Result<Self> {
-        if values.len() % 3 != 0 {
+        if !values.len().is_multiple_of(3) {
             return Err(Error::LengthMismatch {
                 what: format!(
                     "{} color values, not a multiple of 3 (r, g, b per point)",
