@@ -17,4 +17,8 @@ features=(--enable-bulk-memory --enable-mutable-globals --enable-nontrapping-flo
 for dir in www/pkg www/pkg-node; do
   node_modules/.bin/wasm-opt -O3 "${features[@]}" "$dir/colorsmooth_bg.wasm" -o "$dir/colorsmooth_bg.wasm"
 done
+
+# The types for `require` (TypeScript reads .d.cts for CommonJS): the same
+# declarations, copied so that there is one source.
+cp www/lib/index.d.ts www/lib/index.d.cts
 ls -l www/pkg/colorsmooth_bg.wasm

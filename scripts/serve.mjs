@@ -1,9 +1,10 @@
 // A static file server on 127.0.0.1 (a free port unless PORT is set), for the
 // demo page and the browser tests. `node scripts/serve.mjs [DIR]` serves DIR
 // (default www/) until stopped; `serve(dir)` does the same from a test.
-// /node_modules/… is served from the repository's node_modules, for the
-// examples' import maps (three.js from its npm package, no bundler).
-import { createReadStream, statSync } from 'node:fs';
+// A /node_modules/… path that DIR does not hold is served from the
+// repository's node_modules, for the examples' import maps (three.js from its
+// npm package, no bundler).
+import { createReadStream, existsSync, statSync } from 'node:fs';
 import { createServer } from 'node:http';
 import { extname, join, normalize, resolve, sep } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -29,7 +30,7 @@ export function serve(dir, port = 0) {
   const server = createServer((req, res) => {
     let path = decodeURIComponent(new URL(req.url, 'http://x').pathname);
     let base = resolve(dir);
-    if (path.startsWith('/node_modules/')) {
+    if (path.startsWith('/node_modules/') && !existsSync(join(base, 'node_modules'))) {
       base = resolve(NODE_MODULES);
       path = path.slice('/node_modules'.length);
     }

@@ -2,15 +2,16 @@
 // a CJS script, and a browser page with no bundler.
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { after, before, test } from 'node:test';
 import { serve } from '../../scripts/serve.mjs';
-import { makeScene, smooth } from '../../www/lib/node.mjs';
 import { launch } from './browser.mjs';
-import { root, sha256 } from './helpers.mjs';
+import * as cs from '../../www/lib/node.mjs';
+import { richPly, root, sha256 } from './helpers.mjs';
+import { expectedLinearBytes, geometryOf } from './three-helpers.mjs';
 
 let dir;
 let app;
@@ -29,14 +30,16 @@ before(() => {
   app = join(dir, 'app');
   mkdirSync(app);
   writeFileSync(join(app, 'package.json'), JSON.stringify({ name: 'app', private: true }));
-  execFileSync('npm', ['install', join(dir, info.filename), '--no-audit', '--no-fund', '--offline'], { cwd: app });
+  // three as a user's app has it: the same release the repository tests with, from the npm cache.
+  const three = JSON.parse(readFileSync(new URL('node_modules/three/package.json', root), 'utf8')).version;
+  execFileSync('npm', ['install', join(dir, info.filename), `three@${three}`, '--no-audit', '--no-fund', '--offline'], { cwd: app });
 });
 
 after(() => rmSync(dir, { recursive: true, force: true }));
 
 const expected = () => {
-  const s = makeScene('office', 120, 90, 0, { noise: { kind: 'gaussian', sigma: 10 } });
-  return sha256(smooth(s.positions, s.colors, { filter: 'bilateral', method: 'batch', radius: 0.05 }).colors);
+  const s = cs.makeScene('office', 120, 90, 0, { noise: { kind: 'gaussian', sigma: 10 } });
+  return sha256(cs.smooth(s.positions, s.colors, { filter: 'bilateral', method: 'batch', radius: 0.05 }).colors);
 };
 
 const script = (importLine) => `${importLine}
@@ -91,4 +94,58 @@ test('a page with no bundler imports the installed package and smooths', async (
     await browser.close();
     await server.close();
   }
+});
+
+test("a three.js app: PLYLoader's geometry smoothed through the installed package equals the CLI", () => {
+  const bytes = richPly(cs, 'binary_little_endian', 'uchar');
+  writeFileSync(join(app, 'scan.ply'), bytes);
+  writeFileSync(join(app, 'three.mjs'), `import { readFileSync } from 'node:fs';
+import { createHash } from 'node:crypto';
+import { PLYLoader } from 'three/addons/loaders/PLYLoader.js';
+import { ColorSmoother, smooth } from 'colorsmooth';
+console.error = () => {}; // PLYLoader warns about the frame's NaN holes
+const file = readFileSync('scan.ply');
+const geometry = new PLYLoader().parse(file.buffer.slice(file.byteOffset, file.byteOffset + file.length));
+const positions = geometry.getAttribute('position').array;
+const color = geometry.getAttribute('color');
+const options = { filter: 'bilateral', radius: 0.08 };
+const pool = new ColorSmoother({ workers: 2 });
+const r = await pool.smooth(positions, color, options);
+pool.terminate();
+const hash = (a) => createHash('sha256').update(a).digest('hex');
+console.log(JSON.stringify({ type: r.colors.constructor.name, pool: hash(r.colors), direct: hash(smooth(positions, color, options).colors) }));
+`);
+  const out = JSON.parse(execFileSync('node', ['three.mjs'], { cwd: app, encoding: 'utf8' }));
+  const geometry = geometryOf(bytes);
+  const want = sha256(expectedLinearBytes(geometry.getAttribute('position').array, geometry.getAttribute('color').array, { filter: 'bilateral', radius: 0.08 }, dir));
+  assert.deepEqual(out, { type: 'Uint8Array', pool: want, direct: want });
+});
+
+test('TypeScript finds the types through import and through require', () => {
+  writeFileSync(join(app, 'esm.mts'), `import { smooth, ColorSmoother, type SmoothResult } from 'colorsmooth';
+const r: SmoothResult = smooth(new Float32Array(3), new Uint8Array(3), { filter: 'mean' }, { colorSpace: 'srgb-linear' });
+const pending: Promise<SmoothResult> = new ColorSmoother({ workers: 1 }).smooth(new Float32Array(3), new Float32Array(3), {}, { outputFloat: true });
+// @ts-expect-error: not a filter
+smooth(new Float32Array(3), new Uint8Array(3), { filter: 'blur' });
+export { r, pending };
+`);
+  writeFileSync(join(app, 'cjs.cts'), `import colorsmooth = require('colorsmooth');
+const r: colorsmooth.SmoothResult = colorsmooth.smooth(new Float32Array(3), new Uint8Array(3));
+// @ts-expect-error: not a color space
+colorsmooth.smooth(new Float32Array(3), new Uint8Array(3), {}, { colorSpace: 'linear' });
+export = r;
+`);
+  writeFileSync(join(app, 'tsconfig.json'), JSON.stringify({
+    compilerOptions: { module: 'node16', moduleResolution: 'node16', strict: true, noEmit: true, types: [], lib: ['es2022', 'dom'] },
+    files: ['esm.mts', 'cjs.cts'],
+  }));
+  const tsc = fileURLToPath(new URL('node_modules/typescript/bin/tsc', root));
+  execFileSync('node', [tsc, '-p', app], { encoding: 'utf8' });
+  // And the compiler does read them: a wrong type is an error.
+  writeFileSync(join(app, 'wrong.mts'), "import { smooth } from 'colorsmooth';\nconst n: number = smooth(new Float32Array(3), new Uint8Array(3));\n");
+  writeFileSync(join(app, 'tsconfig.json'), JSON.stringify({
+    compilerOptions: { module: 'node16', moduleResolution: 'node16', strict: true, noEmit: true, types: [], lib: ['es2022', 'dom'] },
+    files: ['wrong.mts'],
+  }));
+  assert.throws(() => execFileSync('node', [tsc, '-p', app], { encoding: 'utf8' }), (e) => /TS2322/.test(e.stdout));
 });
