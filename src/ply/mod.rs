@@ -1,7 +1,8 @@
 //! Our own PLY codec (SPEC §9): ascii and binary of either endianness,
-//! float or double positions, colors under three name families and four
-//! types, and everything else — normals, alpha, faces, comments, obj_info —
-//! kept and written back unchanged.
+//! float or double positions (doubles taken relative to a local origin),
+//! colors under three name families and four types or packed into one
+//! `rgb`/`rgba` value, and everything else — normals, alpha, faces,
+//! comments, obj_info — kept and written back unchanged.
 //!
 //! Every element is held as little-endian records whatever the file's
 //! format, so writing the same format back is a copy, changing colors is a
@@ -28,12 +29,21 @@ struct Field {
     ty: ScalarType,
 }
 
+/// Where a vertex keeps its color.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum ColorFields {
+    /// One property per band.
+    Bands([Field; 3]),
+    /// `rgb` or `rgba` as 0xAARRGGBB in a float's or a uint's four bytes.
+    Packed(Field),
+}
+
 #[derive(Debug, Clone, PartialEq)]
 struct VertexLayout {
     element: usize,
     stride: usize,
     position: [Field; 3],
-    color: [Field; 3],
+    color: ColorFields,
 }
 
 /// A parsed PLY file: the cloud colorsmooth works on, plus everything else
@@ -45,6 +55,7 @@ pub struct PlyFile {
     elements: Vec<Element>,
     layout: VertexLayout,
     cloud: PointCloud,
+    origin: [f64; 3],
 }
 
 const COLOR_FAMILIES: [[&str; 3]; 3] = [
@@ -75,7 +86,9 @@ impl PlyFile {
                 colors: Vec::new(),
                 grid: None,
             },
+            origin: [0.0; 3],
         };
+        ply.origin = ply.local_origin();
         ply.cloud = ply.decode_cloud()?;
         Ok(ply)
     }
@@ -139,19 +152,26 @@ impl PlyFile {
                 element: 0,
                 stride: 15,
                 position: [field("x", 0, f), field("y", 4, f), field("z", 8, f)],
-                color: [
+                color: ColorFields::Bands([
                     field("red", 12, u),
                     field("green", 13, u),
                     field("blue", 14, u),
-                ],
+                ]),
             },
             cloud: cloud.clone(),
+            origin: [0.0; 3],
         }
     }
 
     /// The cloud: f32 positions, 8-bit colors, organized size if the file has one.
     pub fn cloud(&self) -> &PointCloud {
         &self.cloud
+    }
+
+    /// What was subtracted from each axis before narrowing to f32 (SPEC §9):
+    /// ⌊minimum⌋ of a double axis, 0 for a float axis.
+    pub fn origin(&self) -> [f64; 3] {
+        self.origin
     }
 
     /// The body format the file was read in.
@@ -186,13 +206,26 @@ impl PlyFile {
             .filter(|(_, (_, r))| **r)
         {
             let record = &mut data[i * layout.stride..(i + 1) * layout.stride];
-            for (field, &v) in layout.color.iter().zip(c) {
-                let at = &mut record[field.offset..field.offset + field.ty.size()];
-                match field.ty {
-                    ScalarType::UChar => at[0] = v,
-                    ScalarType::UShort => at.copy_from_slice(&(v as u16 * 257).to_le_bytes()),
-                    ScalarType::Float => at.copy_from_slice(&(v as f32 / 255.0).to_le_bytes()),
-                    _ => at.copy_from_slice(&(v as f64 / 255.0).to_le_bytes()),
+            match layout.color {
+                ColorFields::Bands(fields) => {
+                    for (field, &v) in fields.iter().zip(c) {
+                        let at = &mut record[field.offset..field.offset + field.ty.size()];
+                        match field.ty {
+                            ScalarType::UChar => at[0] = v,
+                            ScalarType::UShort => {
+                                at.copy_from_slice(&(v as u16 * 257).to_le_bytes())
+                            }
+                            ScalarType::Float => {
+                                at.copy_from_slice(&(v as f32 / 255.0).to_le_bytes())
+                            }
+                            _ => at.copy_from_slice(&(v as f64 / 255.0).to_le_bytes()),
+                        }
+                    }
+                }
+                ColorFields::Packed(field) => {
+                    let at = &mut record[field.offset..field.offset + 4];
+                    let packed = repack(u32::from_le_bytes(array(at)), *c);
+                    at.copy_from_slice(&packed.to_le_bytes());
                 }
             }
             self.cloud.colors[i] = *c;
@@ -241,32 +274,22 @@ impl PlyFile {
         let el = &self.elements[l.element];
         let mut positions = Vec::with_capacity(el.count);
         let mut colors = Vec::with_capacity(el.count);
+        let origin = self.origin;
         for (i, record) in el.data.chunks_exact(l.stride).enumerate() {
-            positions.push(l.position.map(|f| match f.ty {
-                ScalarType::Float => f32::from_le_bytes(array(&record[f.offset..])),
-                _ => f64::from_le_bytes(array(&record[f.offset..])) as f32,
-            }));
-            let mut c = [0u8; 3];
-            for (b, f) in l.color.iter().enumerate() {
-                let raw = &record[f.offset..];
-                c[b] = match f.ty {
-                    ScalarType::UChar => raw[0],
-                    ScalarType::UShort => {
-                        (u16::from_le_bytes(array(raw)) as f64 * 255.0 / 65535.0).round() as u8
-                    }
-                    _ => {
-                        let v = f.ty.read_f64(raw);
-                        if v.is_nan() {
-                            return Err(Error::NanColor {
-                                vertex: i,
-                                property: f.name.to_string(),
-                            });
-                        }
-                        (v.clamp(0.0, 1.0) * 255.0).round() as u8
-                    }
+            let mut p = [0f32; 3];
+            for (k, f) in l.position.iter().enumerate() {
+                p[k] = match f.ty {
+                    ScalarType::Float => f32::from_le_bytes(array(&record[f.offset..])),
+                    _ => (f64::from_le_bytes(array(&record[f.offset..])) - origin[k]) as f32,
                 };
             }
-            colors.push(c);
+            positions.push(p);
+            colors.push(match l.color {
+                ColorFields::Bands(fields) => band_color(record, &fields, i)?,
+                ColorFields::Packed(f) => {
+                    unpack(u32::from_le_bytes(array(&record[f.offset..f.offset + 4])))
+                }
+            });
         }
         let cloud = PointCloud::new(positions, colors)?;
         let info = |key: &str| {
@@ -285,6 +308,59 @@ impl PlyFile {
             _ => cloud,
         })
     }
+
+    /// SPEC §9: ⌊min⌋ over the finite values of each double axis, in f64.
+    fn local_origin(&self) -> [f64; 3] {
+        let l = &self.layout;
+        let el = &self.elements[l.element];
+        l.position.map(|f| {
+            if f.ty != ScalarType::Double {
+                return 0.0;
+            }
+            let min = el
+                .data
+                .chunks_exact(l.stride)
+                .map(|r| f64::from_le_bytes(array(&r[f.offset..])))
+                .filter(|v| v.is_finite())
+                .fold(f64::INFINITY, f64::min);
+            if min.is_finite() { min.floor() } else { 0.0 }
+        })
+    }
+}
+
+/// One color from its three band properties (SPEC §9's type rules).
+fn band_color(record: &[u8], fields: &[Field; 3], vertex: usize) -> Result<[u8; 3]> {
+    let mut c = [0u8; 3];
+    for (b, f) in fields.iter().enumerate() {
+        let raw = &record[f.offset..];
+        c[b] = match f.ty {
+            ScalarType::UChar => raw[0],
+            ScalarType::UShort => {
+                (u16::from_le_bytes(array(raw)) as f64 * 255.0 / 65535.0).round() as u8
+            }
+            _ => {
+                let v = f.ty.read_f64(raw);
+                if v.is_nan() {
+                    return Err(Error::NanColor {
+                        vertex,
+                        property: f.name.to_string(),
+                    });
+                }
+                (v.clamp(0.0, 1.0) * 255.0).round() as u8
+            }
+        };
+    }
+    Ok(c)
+}
+
+/// r, g, b of a packed 0xAARRGGBB value.
+pub(crate) fn unpack(packed: u32) -> [u8; 3] {
+    [(packed >> 16) as u8, (packed >> 8) as u8, packed as u8]
+}
+
+/// `packed` with its r, g, b replaced by `c`, its top (alpha) byte kept.
+pub(crate) fn repack(packed: u32, c: [u8; 3]) -> u32 {
+    (packed & 0xff00_0000) | (c[0] as u32) << 16 | (c[1] as u32) << 8 | c[2] as u32
 }
 
 /// Byte offset of a scalar property in a fixed-size record.
@@ -365,9 +441,20 @@ fn vertex_layout(elements: &[Element]) -> Result<VertexLayout> {
                 element,
                 stride,
                 position,
-                color: [r, g, b],
+                color: ColorFields::Bands([r, g, b]),
             });
         }
     }
-    Err(Error::MissingColor)
+    let packed = match field("rgb", &[Float, UInt], "float or uint (packed 0x00RRGGBB)")? {
+        Some(f) => Some(f),
+        None => field("rgba", &[UInt], "uint (packed 0xAARRGGBB)")?,
+    };
+    packed
+        .map(|f| VertexLayout {
+            element,
+            stride,
+            position,
+            color: ColorFields::Packed(f),
+        })
+        .ok_or(Error::MissingColor)
 }

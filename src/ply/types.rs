@@ -138,6 +138,11 @@ pub struct Element {
 }
 
 impl Element {
+    /// The records, little-endian whatever the file's format, in file order.
+    pub fn data(&self) -> &[u8] {
+        &self.data
+    }
+
     /// Bytes per record when there is no list property.
     pub(crate) fn fixed_stride(&self) -> Option<usize> {
         self.properties

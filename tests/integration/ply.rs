@@ -85,7 +85,9 @@ fn double_positions_are_narrowed_and_written_back_untouched() {
     .concat();
     let bytes = file(header, &body);
     let mut ply = PlyFile::parse(&bytes).unwrap();
-    assert_eq!(ply.cloud().positions[0], [x as f32, 0.0, 1.0]);
+    // SPEC §9: each double axis relative to ⌊its minimum⌋ (here 0, 0, 1).
+    assert_eq!(ply.origin(), [0.0, 0.0, 1.0]);
+    assert_eq!(ply.cloud().positions[0], [x as f32, 0.0, 0.0]);
     let out = smooth(
         ply.cloud(),
         &SmoothOptions::new(Filter::Mean, Method::Original).with_radius(0.05),
@@ -513,4 +515,105 @@ fn a_png_of_an_organized_cloud() {
     // The scanline: filter 0, red, then the invalid point in the background color.
     let idat = &png[33 + 8..];
     assert_eq!(&idat[2 + 5..2 + 5 + 7], &[0, 255, 0, 0, 24, 24, 28]);
+}
+
+/// A binary PLY of `cloud` with double positions moved by `shift`.
+fn double_ply(cloud: &PointCloud, shift: [f64; 3]) -> Vec<u8> {
+    let header = format!(
+        "ply\nformat binary_little_endian 1.0\nelement vertex {}\nproperty double x\nproperty double y\nproperty double z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n",
+        cloud.len()
+    );
+    let mut body = Vec::new();
+    for (p, c) in cloud.positions.iter().zip(&cloud.colors) {
+        for k in 0..3 {
+            body.extend_from_slice(&(p[k] as f64 + shift[k]).to_le_bytes());
+        }
+        body.extend_from_slice(c);
+    }
+    file(&header, &body)
+}
+
+#[test]
+fn a_scan_moved_by_a_million_metres_smooths_the_same() {
+    // Positions on a 2^-16 m lattice, so that the shifted doubles are exact.
+    let mut cloud = colorsmooth::make_scene("office", 64, 48, true, 2).unwrap();
+    for p in &mut cloud.positions {
+        *p = p.map(|v| (v * 65536.0).round() / 65536.0);
+    }
+    cloud.colors = colorsmooth::add_noise(&cloud, colorsmooth::Noise::Gaussian { sigma: 12.0 }, 4).unwrap();
+    let options = SmoothOptions::new(Filter::Bilateral, Method::Original).with_radius(0.1);
+    let here = PlyFile::parse(&double_ply(&cloud, [0.0; 3])).unwrap();
+    let far = PlyFile::parse(&double_ply(&cloud, [1e6, 5e6, 0.0])).unwrap();
+    assert_eq!(far.origin()[0] - here.origin()[0], 1e6);
+    assert_eq!(far.origin()[1] - here.origin()[1], 5e6);
+    let a = smooth(here.cloud(), &options).unwrap();
+    let b = smooth(far.cloud(), &options).unwrap();
+    assert!(a.stats.smoothed > 1000);
+    assert_eq!(a.colors, b.colors);
+    // Without the origin, f32 at 10⁶ / 5·10⁶ m has a spacing of 1/16 / 1/2 m:
+    // the x-y footprint collapses onto a few lattice points.
+    let collapsed: std::collections::HashSet<[u32; 2]> = cloud
+        .positions
+        .iter()
+        .filter(|p| colorsmooth::is_valid_position(p))
+        .map(|p| [(p[0] as f64 + 1e6) as f32, (p[1] as f64 + 5e6) as f32].map(f32::to_bits))
+        .collect();
+    assert!(collapsed.len() * 5 < cloud.valid_count(), "{} distinct", collapsed.len());
+}
+
+/// A 3-point PLY whose colors are one packed property (`decl`) holding `values`.
+fn packed_ply(format: Format, decl: &str, values: [u32; 3]) -> Vec<u8> {
+    let header = |f: Format| format!(
+        "ply\nformat {f} 1.0\ncomment packed colors as PCL writes them\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n{decl}\nproperty float intensity\nend_header\n"
+    );
+    let mut body = Vec::new();
+    for (i, v) in values.iter().enumerate() {
+        body.extend(le(&[&(0.01 * i as f32), &0f32, &1f32]));
+        body.extend_from_slice(&v.to_le_bytes());
+        body.extend(le(&[&0.5f32]));
+    }
+    let binary = file(&header(Format::BinaryLittleEndian), &body);
+    if format == Format::BinaryLittleEndian {
+        return binary;
+    }
+    PlyFile::parse(&binary).unwrap().to_bytes(format)
+}
+
+#[test]
+fn packed_rgb_and_rgba_are_colors_written_back_packed_with_alpha_kept() {
+    let values = [0x80_0a_14_1e, 0xff_28_32_3c, 0x01_46_50_5a];
+    for decl in ["property float rgb", "property uint rgb", "property uint rgba", "property uint32 rgba"] {
+        for format in [Format::BinaryLittleEndian, Format::BinaryBigEndian, Format::Ascii] {
+            let bytes = packed_ply(format, decl, values);
+            let mut ply = PlyFile::parse(&bytes).unwrap();
+            assert_eq!(ply.cloud().colors, vec![[10, 20, 30], [40, 50, 60], [70, 80, 90]], "{decl} {format}");
+            let out = smooth(
+                ply.cloud(),
+                &SmoothOptions::new(Filter::Mean, Method::Original).with_radius(0.015),
+            )
+            .unwrap();
+            assert_eq!(out.colors, vec![[25, 35, 45], [40, 50, 60], [55, 65, 75]]);
+            ply.set_colors(&out.colors, &out.smoothed).unwrap();
+            let back = PlyFile::parse(&ply.to_bytes(Format::BinaryLittleEndian)).unwrap();
+            let raw: Vec<u32> = back.elements()[0]
+                .data()
+                .chunks_exact(20)
+                .map(|r| u32::from_le_bytes(r[12..16].try_into().unwrap()))
+                .collect();
+            assert_eq!(raw, vec![0x80_19_23_2d, 0xff_28_32_3c, 0x01_37_41_4b], "{decl} {format}");
+            // Everything else unchanged: the same file but for the colors.
+            let unchanged = PlyFile::parse(&bytes).unwrap();
+            assert_eq!(unchanged.to_bytes(format), bytes);
+        }
+    }
+}
+
+#[test]
+fn a_packed_color_of_another_type_names_the_types_allowed() {
+    let header = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nproperty uchar rgb\nend_header\n";
+    let err = PlyFile::parse(&file(header, b"0 0 0 7\n")).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "PLY vertex property `rgb` has type uchar, expected float or uint (packed 0x00RRGGBB)"
+    );
 }
