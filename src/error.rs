@@ -138,6 +138,52 @@ pub enum Error {
         /// Property name.
         property: String,
     },
+    /// The first bytes match no format colorsmooth reads.
+    #[error(
+        "not a point cloud file colorsmooth reads: expected PLY (`ply`), LAS/LAZ (`LASF`) or PCD (`# .PCD`, `VERSION` or `FIELDS`) at the start, found {found:?}"
+    )]
+    UnknownFileFormat {
+        /// The first bytes of the file, lossily decoded.
+        found: String,
+    },
+    /// A file without colors the filters can use.
+    #[error("{format} file has no colors: expected {expected}")]
+    NoColors {
+        /// The container ("PCD", "LAS").
+        format: &'static str,
+        /// What would have been colors.
+        expected: &'static str,
+    },
+    /// A malformed PCD file.
+    #[error("PCD {location}: {message}")]
+    BadPcd {
+        /// Where (header line, data line or byte offset).
+        location: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A malformed LAS or LAZ file.
+    #[error("LAS file: {message}")]
+    BadLas {
+        /// What is wrong (with its byte offset where there is one).
+        message: String,
+    },
+    /// An output encoding the input's container cannot be written in.
+    #[error("{container} files are written as {expected}; `{encoding}` is not one of them")]
+    WrongEncoding {
+        /// The input's container.
+        container: &'static str,
+        /// The encoding asked for.
+        encoding: &'static str,
+        /// The encodings allowed.
+        expected: &'static str,
+    },
+    /// An allocation whose size came from a file failed.
+    #[error("out of memory: could not allocate {what}")]
+    OutOfMemory {
+        /// What was being allocated.
+        what: String,
+    },
     /// A parameter out of its allowed range (SPEC §1, §6).
     #[error("invalid parameter {name} = {value}: {reason}")]
     InvalidParameter {

@@ -10,12 +10,12 @@ mod entropy;
 mod error;
 mod filter;
 mod image;
+pub mod io;
 mod method;
 mod metric;
 mod neighbors;
 mod noise;
 mod parallel;
-pub mod ply;
 mod rng;
 mod scene;
 #[cfg(target_arch = "wasm32")]
@@ -30,6 +30,7 @@ pub use entropy::{Histogram, is_below, neighborhood_entropy};
 pub use error::{Error, Result};
 pub use filter::{round_to_level, spatial_weights};
 pub use image::{Image, viridis};
+pub use io::{CloudFile, Encoding, ply};
 pub use method::{
     PointOutcome, SmoothOutput, SmoothStats, Smoother, entropy_map, smooth, sweep_thresholds,
 };

@@ -8,7 +8,6 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use colorsmooth::ply::PlyFile;
 use colorsmooth::{Error, Filter, Method, Noise, PointCloud, Result, SmoothOptions, Smoother};
 use serde_json::{Value, json};
 
@@ -79,7 +78,7 @@ fn peak_mb() -> Option<f64> {
 fn input(args: &BenchArgs) -> Result<(PointCloud, String)> {
     match &args.input {
         Some(path) => Ok((
-            PlyFile::read(path)?.cloud().clone(),
+            crate::read_cloud(path)?,
             path.display().to_string(),
         )),
         None => Ok((

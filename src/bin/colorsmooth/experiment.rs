@@ -432,7 +432,7 @@ pub fn real(args: &RealArgs) -> Result<()> {
         args.radius, args.threshold
     );
     for path in &args.inputs {
-        let cloud = colorsmooth::ply::PlyFile::read(path)?.cloud().clone();
+        let cloud = crate::read_cloud(path)?;
         let name = path
             .file_stem()
             .map_or("scan".into(), |s| s.to_string_lossy().into_owned());

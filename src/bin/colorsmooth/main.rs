@@ -15,6 +15,7 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 use colorsmooth::ply::{Format, PlyFile};
+use colorsmooth::{CloudFile, Encoding};
 use colorsmooth::{
     ColorRange, Error, Filter, IndexKind, Method, Noise, NoiseKind, PointCloud, Result, SCENES,
     SmoothOptions, Smoother,
@@ -26,7 +27,7 @@ use serde_json::{Value, json};
 #[command(
     name = "colorsmooth",
     version,
-    about = "Color smoothing for RGB-D point clouds (PLY in, PLY out)"
+    about = "Color smoothing for RGB-D point clouds (PLY, LAS/LAZ and PCD in, the same format out)"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -35,9 +36,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Smooth the colors of a PLY cloud.
+    /// Smooth the colors of a cloud (PLY, LAS/LAZ or PCD).
     Smooth(SmoothArgs),
-    /// Add color noise to a PLY cloud (for test data).
+    /// Add color noise to a cloud (for test data).
     Noise(NoiseArgs),
     /// Write a synthetic Kinect-like scene with its clean colors.
     Scene(SceneArgs),
@@ -67,9 +68,9 @@ struct RenderArgs {
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 struct SmoothArgs {
-    /// Input PLY.
+    /// Input cloud: PLY, LAS/LAZ or PCD (recognised from its first bytes).
     input: PathBuf,
-    /// Output PLY (same format and properties as the input unless --format).
+    /// Output cloud, in the input's format with everything else it held.
     output: PathBuf,
     /// mean | gaussian | bilateral | median.
     #[arg(long, default_value = "bilateral", value_parser = parse_name::<Filter>)]
@@ -97,9 +98,10 @@ struct SmoothArgs {
     seed: u64,
     #[command(flatten)]
     run: RunArgs,
-    /// Output format: ascii | binary_little_endian | binary_big_endian [default: the input's].
-    #[arg(long, value_parser = parse_name::<Format>)]
-    format: Option<Format>,
+    /// Output encoding within the input's format [default: the input's]: PLY ascii |
+    /// binary_little_endian | binary_big_endian; PCD ascii | binary | binary_compressed; LAS las; LAZ laz.
+    #[arg(long, value_parser = parse_name::<Encoding>)]
+    format: Option<Encoding>,
     /// Neighbourhood index: grid | kdtree.
     #[arg(long, default_value = "grid", value_parser = parse_index)]
     index: IndexKind,
@@ -118,9 +120,9 @@ struct RunArgs {
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 struct NoiseArgs {
-    /// Input PLY.
+    /// Input cloud: PLY, LAS/LAZ or PCD.
     input: PathBuf,
-    /// Output PLY.
+    /// Output cloud, in the input's format.
     output: PathBuf,
     /// gaussian | salt-pepper | vignetting.
     #[arg(long, value_parser = parse_name::<NoiseKind>)]
@@ -143,9 +145,9 @@ struct NoiseArgs {
     /// Noise seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Output format [default: the input's].
-    #[arg(long, value_parser = parse_name::<Format>)]
-    format: Option<Format>,
+    /// Output encoding within the input's format [default: the input's] (see smooth --help).
+    #[arg(long, value_parser = parse_name::<Encoding>)]
+    format: Option<Encoding>,
     /// Print one JSON object on stdout.
     #[arg(long)]
     json: bool,
@@ -323,17 +325,17 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
         seed: a.seed,
     };
     options.validate()?; // before reading: bad parameters never wait on I/O
-    let mut ply = PlyFile::read(&a.input)?;
+    let mut file = CloudFile::read(&a.input)?;
     let read_ms = ms(started);
-    let cloud = ply.cloud();
+    let cloud = file.cloud();
     let smoother = Smoother::with_index(&cloud.positions, &cloud.colors, options, a.index)?;
     let bar = progress_bar(cloud.len(), "smoothing");
     let out = smoother.run(0..cloud.len(), &|n| bar.inc(n as u64));
     bar.finish_and_clear();
     let write_started = Instant::now();
-    ply.set_colors(&out.colors, &out.smoothed)?;
-    let format = a.format.unwrap_or(ply.format());
-    write_atomically(&a.output, &ply.to_bytes(format))?;
+    file.set_colors(&out.colors, &out.smoothed)?;
+    let format = a.format.unwrap_or(file.encoding());
+    write_atomically(&a.output, &file.to_bytes(Some(format))?)?;
     let write_ms = ms(write_started);
     let s = &out.stats;
     let used: Vec<f64> = (0..out.smoothed.len())
@@ -403,17 +405,17 @@ fn noise(a: &NoiseArgs) -> Result<()> {
         },
     };
     noise.validate()?;
-    let mut ply = PlyFile::read(&a.input)?;
-    let colors = colorsmooth::add_noise(ply.cloud(), noise, a.seed)?;
+    let mut file = CloudFile::read(&a.input)?;
+    let colors = colorsmooth::add_noise(file.cloud(), noise, a.seed)?;
     let changed: Vec<bool> = colors
         .iter()
-        .zip(&ply.cloud().colors)
+        .zip(&file.cloud().colors)
         .map(|(n, o)| n != o)
         .collect();
     let count = changed.iter().filter(|&&c| c).count();
-    ply.set_colors(&colors, &changed)?;
-    let format = a.format.unwrap_or(ply.format());
-    write_atomically(&a.output, &ply.to_bytes(format))?;
+    file.set_colors(&colors, &changed)?;
+    let format = a.format.unwrap_or(file.encoding());
+    write_atomically(&a.output, &file.to_bytes(Some(format))?)?;
     if a.json {
         println!(
             "{}",
@@ -469,8 +471,9 @@ fn scene(a: &SceneArgs) -> Result<()> {
     Ok(())
 }
 
-fn read_cloud(path: &Path) -> Result<PointCloud> {
-    Ok(PlyFile::read(path)?.cloud().clone())
+/// The cloud of a file of any format colorsmooth reads.
+pub fn read_cloud(path: &Path) -> Result<PointCloud> {
+    Ok(CloudFile::read(path)?.cloud().clone())
 }
 
 fn uqi(a: &UqiArgs) -> Result<()> {

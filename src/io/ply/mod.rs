@@ -19,7 +19,7 @@ pub use types::{Element, Format, Property, PropertyType, ScalarType};
 use crate::cloud::PointCloud;
 use crate::error::{Error, Result};
 use header::{HeaderLine, parse_header};
-use types::array;
+use super::{array, check_color_update, repack, unpack};
 
 /// Where one vertex property lives in a record, and its type.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -187,16 +187,7 @@ impl PlyFile {
     /// Replaces the colors of the points where `rewrite` is true, each in
     /// its own property type (SPEC §9); the other points keep their bytes.
     pub fn set_colors(&mut self, colors: &[[u8; 3]], rewrite: &[bool]) -> Result<()> {
-        let n = self.cloud.len();
-        if colors.len() != n || rewrite.len() != n {
-            return Err(Error::LengthMismatch {
-                what: format!(
-                    "{} colors and {} flags for a file of {n} points",
-                    colors.len(),
-                    rewrite.len()
-                ),
-            });
-        }
+        check_color_update(self.cloud.len(), colors, rewrite)?;
         let layout = self.layout.clone();
         let data = &mut self.elements[layout.element].data;
         for (i, (c, _)) in colors
@@ -351,16 +342,6 @@ fn band_color(record: &[u8], fields: &[Field; 3], vertex: usize) -> Result<[u8; 
         };
     }
     Ok(c)
-}
-
-/// r, g, b of a packed 0xAARRGGBB value.
-pub(crate) fn unpack(packed: u32) -> [u8; 3] {
-    [(packed >> 16) as u8, (packed >> 8) as u8, packed as u8]
-}
-
-/// `packed` with its r, g, b replaced by `c`, its top (alpha) byte kept.
-pub(crate) fn repack(packed: u32, c: [u8; 3]) -> u32 {
-    (packed & 0xff00_0000) | (c[0] as u32) << 16 | (c[1] as u32) << 8 | c[2] as u32
 }
 
 /// Byte offset of a scalar property in a fixed-size record.

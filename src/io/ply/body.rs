@@ -3,7 +3,8 @@
 
 use std::io::Write;
 
-use super::types::{Element, Format, PropertyType, ScalarType, array};
+use super::types::{Element, Format, PropertyType, ScalarType};
+use crate::io::array;
 use crate::error::{Error, Result};
 
 /// SPEC §9: refuse a declaration the body cannot hold, before allocating.

@@ -1,5 +1,6 @@
 //! PLY's scalar types and property declarations.
 
+use crate::io::array;
 use crate::options::named_enum;
 
 named_enum!(
@@ -88,14 +89,6 @@ impl ScalarType {
             ScalarType::Double => f64::from_le_bytes(array(bytes)),
         }
     }
-}
-
-/// The first N bytes of `bytes` (the caller knows there are enough).
-#[inline]
-pub(crate) fn array<const N: usize>(bytes: &[u8]) -> [u8; N] {
-    let mut a = [0u8; N];
-    a.copy_from_slice(&bytes[..N]);
-    a
 }
 
 /// A property: one scalar, or a list with its count and item types.

@@ -1,0 +1,293 @@
+//! LAS 1.0–1.4 and LAZ (SPEC §9): the point formats with RGB (2, 3, 5, 7, 8,
+//! 10), 16-bit colors, coordinates taken relative to a local origin.
+//!
+//! The file is kept as bytes: the header and every VLR before the points,
+//! the point records, and whatever follows them (EVLRs, waveform data). A
+//! smoothed color is a patch of six bytes in its record, so an LAS file comes
+//! back byte for byte but for those patches. LAZ points are decompressed
+//! with the `laz` crate (pure Rust, builds for wasm32) and compressed again
+//! with the file's own laszip VLR; then only the header's EVLR offset changes.
+
+use std::io::Cursor;
+
+use laz::{LasZipCompressor, LasZipDecompressor, LazVlr};
+
+use crate::cloud::PointCloud;
+use crate::error::{Error, Result};
+
+fn bad(message: impl Into<String>) -> Error {
+    Error::BadLas {
+        message: message.into(),
+    }
+}
+
+/// A parsed LAS or LAZ file: its cloud and every byte it held.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LasFile {
+    /// The header, the VLRs and anything else before the point data.
+    head: Vec<u8>,
+    /// The point records, uncompressed.
+    points: Vec<u8>,
+    /// Everything after the point data (EVLRs, waveform packets).
+    tail: Vec<u8>,
+    compressed: bool,
+    record_length: usize,
+    color_offset: usize,
+    cloud: PointCloud,
+    origin: [f64; 3],
+}
+
+/// Where RGB sits in a record of each point format that has it.
+fn color_offset(format: u8) -> Option<usize> {
+    match format {
+        2 => Some(20),
+        3 | 5 => Some(28),
+        7 | 8 | 10 => Some(30),
+        _ => None,
+    }
+}
+
+/// The smallest record of a point format (extra bytes come after it).
+fn minimum_record(format: u8) -> usize {
+    match format {
+        2 => 26,
+        3 => 34,
+        5 => 63,
+        7 => 36,
+        8 => 38,
+        _ => 67,
+    }
+}
+
+fn le_u16(b: &[u8], at: usize) -> u16 {
+    u16::from_le_bytes(super::array(&b[at..]))
+}
+fn le_u32(b: &[u8], at: usize) -> u32 {
+    u32::from_le_bytes(super::array(&b[at..]))
+}
+fn le_u64(b: &[u8], at: usize) -> u64 {
+    u64::from_le_bytes(super::array(&b[at..]))
+}
+fn le_f64(b: &[u8], at: usize) -> f64 {
+    f64::from_le_bytes(super::array(&b[at..]))
+}
+
+/// Offset of the 1.4 header's "start of first EVLR".
+const EVLR_START: usize = 235;
+
+impl LasFile {
+    /// True when `bytes` start with LAS's `LASF` signature.
+    pub fn sniff(bytes: &[u8]) -> bool {
+        bytes.starts_with(b"LASF")
+    }
+
+    /// Parses a whole LAS or LAZ file held in memory.
+    pub fn parse(bytes: &[u8]) -> Result<Self> {
+        if bytes.len() < 227 {
+            return Err(bad(format!(
+                "the file has {} bytes, fewer than a header's 227",
+                bytes.len()
+            )));
+        }
+        let (major, minor) = (bytes[24], bytes[25]);
+        if major != 1 || minor > 4 {
+            return Err(bad(format!(
+                "version {major}.{minor} (colorsmooth reads 1.0 to 1.4)"
+            )));
+        }
+        let header_size = le_u16(bytes, 94) as usize;
+        let data_start = le_u32(bytes, 96) as usize;
+        let format_byte = bytes[104];
+        // LASzip marks a compressed file by setting bit 7 (or 6) of the format.
+        let compressed = format_byte & 0xc0 != 0;
+        let format = format_byte & 0x3f;
+        let record_length = le_u16(bytes, 105) as usize;
+        let legacy_count = le_u32(bytes, 107) as u64;
+        let count = if minor >= 4 && header_size >= 375 && legacy_count == 0 {
+            le_u64(bytes, 247)
+        } else {
+            legacy_count
+        };
+        if header_size < 227 || data_start < header_size || data_start > bytes.len() {
+            return Err(bad(format!(
+                "header size {header_size} and point data offset {data_start} do not fit a file of {} bytes",
+                bytes.len()
+            )));
+        }
+        let color_offset = color_offset(format).ok_or_else(|| {
+            Error::NoColors {
+                format: "LAS",
+                expected: "a point format with RGB (2, 3, 5, 7, 8 or 10)",
+            }
+        })?;
+        if record_length < minimum_record(format) {
+            return Err(bad(format!(
+                "point format {format} needs records of at least {} bytes, the header says {record_length}",
+                minimum_record(format)
+            )));
+        }
+        let count = usize::try_from(count).map_err(|_| bad(format!("{count} points")))?;
+        let points_len = count
+            .checked_mul(record_length)
+            .ok_or_else(|| bad(format!("{count} points of {record_length} bytes overflow")))?;
+        let (points, tail_start) = if compressed {
+            let vlr = laszip_vlr(bytes, header_size, data_start)?;
+            // LAZ compresses at best a few hundred-fold: refuse a count the file cannot hold.
+            if points_len / 1024 > bytes.len() {
+                return Err(bad(format!(
+                    "the header declares {count} points of {record_length} bytes, more than {} compressed bytes can hold",
+                    bytes.len()
+                )));
+            }
+            let mut points = Vec::new();
+            super::reserve(&mut points, points_len)?;
+            points.resize(points_len, 0);
+            let mut source = Cursor::new(bytes);
+            source.set_position(data_start as u64);
+            LasZipDecompressor::new(source, vlr)
+                .and_then(|mut d| Ok(d.decompress_many(&mut points)?))
+                .map_err(|e| bad(format!("LAZ point data: {e}")))?;
+            let evlrs = if minor >= 4 && header_size >= 375 {
+                le_u64(bytes, EVLR_START) as usize
+            } else {
+                0
+            };
+            (points, if evlrs > 0 && evlrs <= bytes.len() { evlrs } else { bytes.len() })
+        } else {
+            let end = data_start
+                .checked_add(points_len)
+                .filter(|end| *end <= bytes.len())
+                .ok_or_else(|| {
+                    Error::Truncated {
+                        offset: bytes.len(),
+                        element: format!(
+                            "LAS points ({count} of {record_length} bytes from offset {data_start})"
+                        ),
+                    }
+                })?;
+            (bytes[data_start..end].to_vec(), end)
+        };
+        let scale = [131, 139, 147].map(|at| le_f64(bytes, at));
+        let offset = [155, 163, 171].map(|at| le_f64(bytes, at));
+        let mut file = LasFile {
+            head: bytes[..data_start].to_vec(),
+            points,
+            tail: bytes[tail_start..].to_vec(),
+            compressed,
+            record_length,
+            color_offset,
+            cloud: PointCloud::new(Vec::new(), Vec::new())?,
+            origin: [0.0; 3],
+        };
+        let coordinate = |record: &[u8], k: usize| {
+            le_u32(record, 4 * k) as i32 as f64 * scale[k] + offset[k]
+        };
+        for k in 0..3 {
+            let min = file
+                .points
+                .chunks_exact(record_length)
+                .map(|r| coordinate(r, k))
+                .filter(|v| v.is_finite())
+                .fold(f64::INFINITY, f64::min);
+            file.origin[k] = if min.is_finite() { min.floor() } else { 0.0 };
+        }
+        let mut positions = Vec::new();
+        let mut colors = Vec::new();
+        super::reserve(&mut positions, count)?;
+        super::reserve(&mut colors, count)?;
+        for record in file.points.chunks_exact(record_length) {
+            positions.push([0, 1, 2].map(|k| (coordinate(record, k) - file.origin[k]) as f32));
+            colors.push([0, 1, 2].map(|b| {
+                let v = le_u16(record, color_offset + 2 * b);
+                (v as f64 * 255.0 / 65535.0).round() as u8
+            }));
+        }
+        file.cloud = PointCloud::new(positions, colors)?;
+        Ok(file)
+    }
+
+    /// The cloud: positions relative to [`origin`](Self::origin), 8-bit colors.
+    pub fn cloud(&self) -> &PointCloud {
+        &self.cloud
+    }
+
+    /// ⌊minimum⌋ of each scaled coordinate, subtracted before narrowing (SPEC §9).
+    pub fn origin(&self) -> [f64; 3] {
+        self.origin
+    }
+
+    /// True for LAZ.
+    pub fn is_compressed(&self) -> bool {
+        self.compressed
+    }
+
+    /// The LAS version, e.g. (1, 4).
+    pub fn version(&self) -> (u8, u8) {
+        (self.head[24], self.head[25])
+    }
+
+    /// The point data format (2, 3, 5, 7, 8 or 10).
+    pub fn point_format(&self) -> u8 {
+        self.head[104] & 0x3f
+    }
+
+    /// Sets the colors of the points where `rewrite` is true to level·257
+    /// (SPEC §9); every other byte stays.
+    pub fn set_colors(&mut self, colors: &[[u8; 3]], rewrite: &[bool]) -> Result<()> {
+        super::check_color_update(self.cloud.len(), colors, rewrite)?;
+        for (i, c) in colors.iter().enumerate().filter(|(i, _)| rewrite[*i]) {
+            let at = i * self.record_length + self.color_offset;
+            for (b, &level) in c.iter().enumerate() {
+                self.points[at + 2 * b..at + 2 * b + 2]
+                    .copy_from_slice(&(level as u16 * 257).to_le_bytes());
+            }
+            self.cloud.colors[i] = *c;
+        }
+        Ok(())
+    }
+
+    /// The file: LAS as read with its colors patched, LAZ compressed again.
+    pub fn to_bytes(&self) -> Result<Vec<u8>> {
+        if !self.compressed {
+            return Ok([&self.head[..], &self.points, &self.tail].concat());
+        }
+        let vlr = laszip_vlr(&self.head, le_u16(&self.head, 94) as usize, self.head.len())?;
+        let mut out = Cursor::new(self.head.clone());
+        out.set_position(self.head.len() as u64);
+        LasZipCompressor::new(&mut out, vlr)
+            .and_then(|mut c| {
+                c.compress_many(&self.points)?;
+                Ok(c.done()?)
+            })
+            .map_err(|e| bad(format!("LAZ compression: {e}")))?;
+        let mut out = out.into_inner();
+        if !self.tail.is_empty() && self.head.len() >= EVLR_START + 8 && self.version().1 >= 4 {
+            let evlrs = out.len() as u64;
+            out[EVLR_START..EVLR_START + 8].copy_from_slice(&evlrs.to_le_bytes());
+        }
+        out.extend_from_slice(&self.tail);
+        Ok(out)
+    }
+}
+
+/// The laszip VLR (user "laszip encoded", record 22204) among the VLRs.
+fn laszip_vlr(bytes: &[u8], header_size: usize, data_start: usize) -> Result<LazVlr> {
+    let vlrs = le_u32(bytes, 100) as usize;
+    let mut at = header_size;
+    for _ in 0..vlrs {
+        if at + 54 > data_start {
+            break;
+        }
+        let user = &bytes[at + 2..at + 18];
+        let record = le_u16(bytes, at + 18);
+        let len = le_u16(bytes, at + 20) as usize;
+        let data = bytes
+            .get(at + 54..at + 54 + len)
+            .ok_or_else(|| bad(format!("VLR at byte offset {at} runs past the file")))?;
+        if user.starts_with(b"laszip encoded") && record == 22204 {
+            return LazVlr::from_buffer(data).map_err(|e| bad(format!("laszip VLR: {e}")));
+        }
+        at += 54 + len;
+    }
+    Err(bad("compressed (LAZ) but no laszip VLR"))
+}

@@ -1,0 +1,205 @@
+//! Cloud files: PLY, LAS/LAZ and PCD behind one entry point that recognises
+//! the format from the first bytes, not the name (SPEC §9).
+//!
+//! Each codec keeps everything the filters do not touch and writes it back
+//! unchanged; only the smoothed points' colors change. [`CloudFile`] is what
+//! the CLI, the wasm API and the page use; the codecs stay reachable for
+//! what only one format has (PLY elements, PCD fields, LAS versions).
+
+pub mod las;
+mod lzf;
+pub mod pcd;
+pub mod ply;
+
+use std::path::Path;
+
+use crate::cloud::PointCloud;
+use crate::error::{Error, Result};
+use crate::options::named_enum;
+use las::LasFile;
+use pcd::{DataKind, PcdFile};
+use ply::PlyFile;
+
+named_enum!(
+    /// How a file is written: the encodings of every container colorsmooth reads.
+    Encoding, "format", {
+    /// PLY or PCD text.
+    Ascii => "ascii",
+    /// PLY, little-endian binary.
+    BinaryLittleEndian => "binary_little_endian",
+    /// PLY, big-endian binary.
+    BinaryBigEndian => "binary_big_endian",
+    /// PCD binary records.
+    Binary => "binary",
+    /// PCD, LZF-compressed columns.
+    BinaryCompressed => "binary_compressed",
+    /// Uncompressed LAS.
+    Las => "las",
+    /// LASzip-compressed LAS.
+    Laz => "laz",
+});
+
+/// A cloud file of any format colorsmooth reads.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CloudFile {
+    /// Stanford PLY.
+    Ply(PlyFile),
+    /// ASPRS LAS or LAZ.
+    Las(LasFile),
+    /// PCL's PCD.
+    Pcd(PcdFile),
+}
+
+impl CloudFile {
+    /// Parses a file held in memory, recognising its format from the first bytes.
+    pub fn parse(bytes: &[u8]) -> Result<Self> {
+        if bytes.starts_with(b"ply") {
+            Ok(CloudFile::Ply(PlyFile::parse(bytes)?))
+        } else if LasFile::sniff(bytes) {
+            Ok(CloudFile::Las(LasFile::parse(bytes)?))
+        } else if PcdFile::sniff(bytes) {
+            Ok(CloudFile::Pcd(PcdFile::parse(bytes)?))
+        } else {
+            let head = &bytes[..bytes.len().min(16)];
+            Err(Error::UnknownFileFormat {
+                found: String::from_utf8_lossy(head.split(|&b| b == b'\n').next().unwrap_or(head))
+                    .into_owned(),
+            })
+        }
+    }
+
+    /// Reads and parses a file.
+    pub fn read(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let bytes = std::fs::read(path).map_err(|e| Error::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Self::parse(&bytes)
+    }
+
+    /// The cloud the filters work on.
+    pub fn cloud(&self) -> &PointCloud {
+        match self {
+            CloudFile::Ply(f) => f.cloud(),
+            CloudFile::Las(f) => f.cloud(),
+            CloudFile::Pcd(f) => f.cloud(),
+        }
+    }
+
+    /// What was subtracted from each axis before narrowing to f32 (SPEC §9).
+    pub fn origin(&self) -> [f64; 3] {
+        match self {
+            CloudFile::Ply(f) => f.origin(),
+            CloudFile::Las(f) => f.origin(),
+            CloudFile::Pcd(f) => f.origin(),
+        }
+    }
+
+    /// "PLY", "LAS" or "PCD".
+    pub fn container(&self) -> &'static str {
+        match self {
+            CloudFile::Ply(_) => "PLY",
+            CloudFile::Las(_) => "LAS",
+            CloudFile::Pcd(_) => "PCD",
+        }
+    }
+
+    /// The encoding the file was read in.
+    pub fn encoding(&self) -> Encoding {
+        match self {
+            CloudFile::Ply(f) => match f.format() {
+                ply::Format::Ascii => Encoding::Ascii,
+                ply::Format::BinaryLittleEndian => Encoding::BinaryLittleEndian,
+                ply::Format::BinaryBigEndian => Encoding::BinaryBigEndian,
+            },
+            CloudFile::Las(f) if f.is_compressed() => Encoding::Laz,
+            CloudFile::Las(_) => Encoding::Las,
+            CloudFile::Pcd(f) => match f.kind() {
+                DataKind::Ascii => Encoding::Ascii,
+                DataKind::Binary => Encoding::Binary,
+                DataKind::BinaryCompressed => Encoding::BinaryCompressed,
+            },
+        }
+    }
+
+    /// Replaces the colors of the points where `rewrite` is true, each in
+    /// its file's own representation; the other points keep their bytes.
+    pub fn set_colors(&mut self, colors: &[[u8; 3]], rewrite: &[bool]) -> Result<()> {
+        match self {
+            CloudFile::Ply(f) => f.set_colors(colors, rewrite),
+            CloudFile::Las(f) => f.set_colors(colors, rewrite),
+            CloudFile::Pcd(f) => f.set_colors(colors, rewrite),
+        }
+    }
+
+    /// The file in `encoding` (default: the one it was read in). A container
+    /// is written in its own encodings only: PLY as PLY, LAZ as LAZ.
+    pub fn to_bytes(&self, encoding: Option<Encoding>) -> Result<Vec<u8>> {
+        let encoding = encoding.unwrap_or(self.encoding());
+        let wrong = |expected: &'static str| Error::WrongEncoding {
+            container: self.container(),
+            encoding: encoding.name(),
+            expected,
+        };
+        Ok(match (self, encoding) {
+            (CloudFile::Ply(f), Encoding::Ascii) => f.to_bytes(ply::Format::Ascii),
+            (CloudFile::Ply(f), Encoding::BinaryLittleEndian) => {
+                f.to_bytes(ply::Format::BinaryLittleEndian)
+            }
+            (CloudFile::Ply(f), Encoding::BinaryBigEndian) => {
+                f.to_bytes(ply::Format::BinaryBigEndian)
+            }
+            (CloudFile::Ply(_), _) => {
+                return Err(wrong("ascii, binary_little_endian or binary_big_endian"));
+            }
+            (CloudFile::Pcd(f), Encoding::Ascii) => f.to_bytes(DataKind::Ascii),
+            (CloudFile::Pcd(f), Encoding::Binary) => f.to_bytes(DataKind::Binary),
+            (CloudFile::Pcd(f), Encoding::BinaryCompressed) => f.to_bytes(DataKind::BinaryCompressed),
+            (CloudFile::Pcd(_), _) => return Err(wrong("ascii, binary or binary_compressed")),
+            (CloudFile::Las(f), e) if e == self.encoding() => f.to_bytes()?,
+            (CloudFile::Las(f), _) => {
+                return Err(wrong(if f.is_compressed() { "laz (LAZ in, LAZ out)" } else { "las (LAS in, LAS out)" }));
+            }
+        })
+    }
+}
+
+/// The first N bytes of `bytes` (the caller knows there are enough).
+#[inline]
+pub(crate) fn array<const N: usize>(bytes: &[u8]) -> [u8; N] {
+    let mut a = [0u8; N];
+    a.copy_from_slice(&bytes[..N]);
+    a
+}
+
+/// r, g, b of a packed 0xAARRGGBB value.
+pub(crate) fn unpack(packed: u32) -> [u8; 3] {
+    [(packed >> 16) as u8, (packed >> 8) as u8, packed as u8]
+}
+
+/// `packed` with its r, g, b replaced by `c`, its top (alpha) byte kept.
+pub(crate) fn repack(packed: u32, c: [u8; 3]) -> u32 {
+    (packed & 0xff00_0000) | (c[0] as u32) << 16 | (c[1] as u32) << 8 | c[2] as u32
+}
+
+/// New colors and their flags must cover the file's points.
+pub(crate) fn check_color_update(points: usize, colors: &[[u8; 3]], rewrite: &[bool]) -> Result<()> {
+    if colors.len() != points || rewrite.len() != points {
+        return Err(Error::LengthMismatch {
+            what: format!(
+                "{} colors and {} flags for a file of {points} points",
+                colors.len(),
+                rewrite.len()
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// Room for `n` more items, or an error instead of an abort.
+pub(crate) fn reserve<T>(v: &mut Vec<T>, n: usize) -> Result<()> {
+    v.try_reserve_exact(n).map_err(|_| Error::OutOfMemory {
+        what: format!("{n} × {} bytes", std::mem::size_of::<T>()),
+    })
+}
