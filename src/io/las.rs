@@ -226,6 +226,16 @@ impl LasFile {
         (self.head[24], self.head[25])
     }
 
+    /// The point records, uncompressed, in file order.
+    pub fn records(&self) -> &[u8] {
+        &self.points
+    }
+
+    /// Bytes per point record (extra bytes included).
+    pub fn record_length(&self) -> usize {
+        self.record_length
+    }
+
     /// The point data format (2, 3, 5, 7, 8 or 10).
     pub fn point_format(&self) -> u8 {
         self.head[104] & 0x3f
