@@ -8,7 +8,8 @@ use wasm_bindgen::prelude::*;
 use crate::cloud::check_same_length;
 use crate::error::Error;
 use crate::options::{ColorRange, Filter, Method, SmoothOptions};
-use crate::ply::{Format, PlyFile};
+use crate::io::{CloudFile, Encoding};
+use crate::ply::PlyFile;
 use crate::{
     ClientColors, ColorSpace, ColorValues, Noise, NoiseKind, PointCloud, SCENES, SmoothOutput,
     Smoother,
@@ -531,20 +532,21 @@ pub fn smooth(
     Ok(result)
 }
 
-/// A parsed PLY file: its cloud, and everything else it held for writing back.
-#[wasm_bindgen(js_name = PlyCloud)]
-pub struct JsPly {
-    inner: PlyFile,
+/// A parsed cloud file (PLY, LAS/LAZ or PCD): its cloud, and everything else
+/// it held for writing back.
+#[wasm_bindgen(js_name = CloudFile)]
+pub struct JsCloudFile {
+    inner: CloudFile,
 }
 
-#[wasm_bindgen(js_class = PlyCloud)]
-impl JsPly {
-    /// Positions, x y z per point (NaN for points without depth).
+#[wasm_bindgen(js_class = CloudFile)]
+impl JsCloudFile {
+    /// Positions, x y z per point relative to `origin` (NaN for points without depth).
     #[wasm_bindgen(getter)]
     pub fn positions(&self) -> Float32Array {
         Float32Array::from(self.inner.cloud().positions.as_flattened())
     }
-    /// Colors, r g b per point.
+    /// Colors, r g b per point (sRGB levels).
     #[wasm_bindgen(getter)]
     pub fn colors(&self) -> Uint8Array {
         flat_colors(&self.inner.cloud().colors)
@@ -564,49 +566,77 @@ impl JsPly {
     pub fn height(&self) -> Option<u32> {
         self.inner.cloud().grid.map(|g| g.height as u32)
     }
-    /// The body format read: "ascii", "binary_little_endian" or "binary_big_endian".
+    /// "PLY", "LAS" or "PCD".
+    #[wasm_bindgen(getter)]
+    pub fn container(&self) -> String {
+        self.inner.container().into()
+    }
+    /// The encoding read: "ascii", "binary_little_endian", "binary_big_endian"
+    /// (PLY), "binary", "binary_compressed" (PCD), "las" or "laz".
     #[wasm_bindgen(getter)]
     pub fn format(&self) -> String {
-        self.inner.format().name().to_string()
+        self.inner.encoding().name().to_string()
     }
-    /// The elements: `[{ name, count, properties: [names] }]`.
+    /// What was subtracted from each axis before narrowing to f32: `[x, y, z]`.
+    #[wasm_bindgen(getter)]
+    pub fn origin(&self) -> Array {
+        self.inner.origin().iter().map(|&v| JsValue::from(v)).collect()
+    }
+    /// The elements: `[{ name, count, properties: [names] }]` (PLY's own; a
+    /// PCD's fields as one `points` element; a LAS file's points).
     #[wasm_bindgen(getter)]
     pub fn elements(&self) -> Array {
-        self.inner
-            .elements()
-            .iter()
-            .map(|e| {
-                let o = Object::new();
-                set(&o, "name", e.name.as_str());
-                set(&o, "count", e.count as f64);
-                set(
-                    &o,
-                    "properties",
-                    e.properties
-                        .iter()
-                        .map(|p| JsValue::from(p.name.as_str()))
-                        .collect::<Array>(),
-                );
-                JsValue::from(o)
-            })
-            .collect()
+        let element = |name: &str, count: usize, properties: Vec<&str>| {
+            let o = Object::new();
+            set(&o, "name", name);
+            set(&o, "count", count as f64);
+            set(
+                &o,
+                "properties",
+                properties.into_iter().map(JsValue::from).collect::<Array>(),
+            );
+            JsValue::from(o)
+        };
+        match &self.inner {
+            CloudFile::Ply(ply) => ply
+                .elements()
+                .iter()
+                .map(|e| element(&e.name, e.count, e.properties.iter().map(|p| p.name.as_str()).collect()))
+                .collect(),
+            CloudFile::Pcd(pcd) => [element("points", pcd.cloud().len(), pcd.field_names())]
+                .into_iter()
+                .collect(),
+            CloudFile::Las(las) => [element("points", las.cloud().len(), Vec::new())]
+                .into_iter()
+                .collect(),
+        }
     }
 }
 
-/// `parsePly(bytes)`: a PLY file from a Uint8Array or an ArrayBuffer.
-#[wasm_bindgen(js_name = parsePly)]
-pub fn parse_ply(bytes: JsValue) -> JsResult<JsPly> {
-    Ok(JsPly {
-        inner: PlyFile::parse(&bytes_arg(&bytes)?).map_err(js_error)?,
+/// `parseCloud(bytes)`: a PLY, LAS/LAZ or PCD file (recognised from its first
+/// bytes) from a Uint8Array or an ArrayBuffer.
+#[wasm_bindgen(js_name = parseCloud)]
+pub fn parse_cloud(bytes: JsValue) -> JsResult<JsCloudFile> {
+    Ok(JsCloudFile {
+        inner: CloudFile::parse(&bytes_arg(&bytes)?).map_err(js_error)?,
     })
 }
 
-/// `writePly(cloud, colors, format?, smoothed?)`: the file with new colors.
-/// Points flagged in `smoothed` (default: those whose color changed) are
-/// rewritten in their own property type; all else keeps its bytes.
-#[wasm_bindgen(js_name = writePly)]
-pub fn write_ply(
-    cloud: &JsPly,
+/// `parsePly(bytes)`: a PLY file (another format is an error).
+#[wasm_bindgen(js_name = parsePly)]
+pub fn parse_ply(bytes: JsValue) -> JsResult<JsCloudFile> {
+    Ok(JsCloudFile {
+        inner: CloudFile::Ply(PlyFile::parse(&bytes_arg(&bytes)?).map_err(js_error)?),
+    })
+}
+
+/// `writeCloud(cloud, colors, format?, smoothed?)`: the file with new colors,
+/// in its own container. Points flagged in `smoothed` (default: those whose
+/// color changed) are rewritten in their own representation; all else keeps
+/// its bytes.
+#[wasm_bindgen(js_name = writeCloud)]
+pub fn write_cloud(
+    cloud: &JsCloudFile,
     colors: JsValue,
     format: Option<String>,
     smoothed: Option<Uint8Array>,
@@ -625,13 +655,12 @@ pub fn write_ply(
         Some(mask) => mask.to_vec().into_iter().map(|f| f != 0).collect(),
         None => colors.iter().zip(original).map(|(a, b)| a != b).collect(),
     };
-    let format = match format {
-        Some(f) => f.parse::<Format>().map_err(js_error)?,
-        None => cloud.inner.format(),
-    };
+    let format = format
+        .map(|f| f.parse::<Encoding>().map_err(js_error))
+        .transpose()?;
     let mut file = cloud.inner.clone();
     file.set_colors(&colors, &rewrite).map_err(js_error)?;
-    Ok(Uint8Array::from(&file.to_bytes(format)[..]))
+    Ok(Uint8Array::from(&file.to_bytes(format).map_err(js_error)?[..]))
 }
 
 /// `uqi(reference, other, positions?)`: `{ uqi, bands, mse, psnr, n }` over the
@@ -790,20 +819,20 @@ pub fn default_options() -> Object {
 
 /// `plyFromCloud(positions, colors, width?, height?)`: a new binary PLY file
 /// (float x y z, uchar red green blue; obj_info size when organized), as a
-/// PlyCloud ready for writePly.
+/// CloudFile ready for writeCloud.
 #[wasm_bindgen(js_name = plyFromCloud)]
 pub fn ply_from_cloud(
     positions: JsValue,
     colors: JsValue,
     width: Option<u32>,
     height: Option<u32>,
-) -> JsResult<JsPly> {
+) -> JsResult<JsCloudFile> {
     let mut cloud = PointCloud::new(positions_arg(&positions)?, colors_arg(&colors, "colors")?)
         .map_err(js_error)?;
     if let (Some(w), Some(h)) = (width, height) {
         cloud = cloud.with_grid(w as usize, h as usize).map_err(js_error)?;
     }
-    Ok(JsPly {
-        inner: PlyFile::from_cloud(&cloud, "colorsmooth"),
+    Ok(JsCloudFile {
+        inner: CloudFile::Ply(PlyFile::from_cloud(&cloud, "colorsmooth")),
     })
 }

@@ -2,7 +2,7 @@
 // in Web Workers through the package's ColorSmoother, look at it in 3D or as an
 // image, read UQI against the reference, download the result.
 import {
-  ColorSmoother, DEFAULT_OPTIONS, addNoise, makeScene, parsePly, plyFromCloud, scenes, uqi, writePly,
+  ColorSmoother, DEFAULT_OPTIONS, addNoise, makeScene, parseCloud, plyFromCloud, scenes, uqi, writeCloud,
 } from './lib/index.js';
 import { Viewer } from './viewer.js';
 import { difference, drawLegend, maskColors, scalarColors } from './colormap.js';
@@ -38,7 +38,7 @@ function setCloud(cloud, reference, referenceName) {
   $('download').disabled = true;
   const valid = countValid(cloud.positions);
   $('cloud-info').textContent = `${cloud.name}: ${cloud.n.toLocaleString()} points (${valid.toLocaleString()} valid)` +
-    (cloud.width ? `, organized ${cloud.width}×${cloud.height}` : '') + `, ${cloud.ply.format}` +
+    (cloud.width ? `, organized ${cloud.width}×${cloud.height}` : '') + `, ${cloud.ply.container} ${cloud.ply.format}` +
     (cloud.extras ? `; also ${cloud.extras}` : '');
   refresh();
 }
@@ -59,10 +59,15 @@ function loadSample() {
   showMessage(`Loaded the ${name} sample with its clean colors as the reference. Add noise, then Run.`, 'ok');
 }
 
-async function readPly(file) {
+/** The file name's extension for a cloud file's container and encoding. */
+function extensionOf(ply) {
+  return ply.container === 'LAS' ? `.${ply.format}` : `.${ply.container.toLowerCase()}`;
+}
+
+async function readCloudFile(file) {
   const bytes = new Uint8Array(await file.arrayBuffer());
   try {
-    return parsePly(bytes);
+    return parseCloud(bytes);
   } catch (e) {
     throw new Error(`${file.name}: ${e.message}`);
   }
@@ -72,7 +77,7 @@ async function openFile(file, asReference) {
   showMessage(`Reading ${file.name} (${(file.size / 1e6).toFixed(1)} MB)…`, 'ok');
   await new Promise((r) => setTimeout(r, 20)); // let the message paint
   try {
-    const ply = await readPly(file);
+    const ply = await readCloudFile(file);
     if (asReference) {
       if (!state.cloud) throw new Error('Open a cloud before its reference.');
       if (ply.length !== state.cloud.n) throw new Error(`${file.name} has ${ply.length} points but the cloud has ${state.cloud.n}: a reference must match point for point.`);
@@ -83,8 +88,8 @@ async function openFile(file, asReference) {
       showMessage(`Reference: ${file.name}.`, 'ok');
       return;
     }
-    const extras = ply.elements.flatMap((e) => (e.name === 'vertex' ? [] : [`${e.count.toLocaleString()} ${e.name}`])).join(', ');
-    setCloud({ name: file.name, fileName: file.name.replace(/\.ply$/i, ''), positions: ply.positions, colors: ply.colors,
+    const extras = ply.elements.flatMap((e) => (e.name === 'vertex' || e.name === 'points' ? [] : [`${e.count.toLocaleString()} ${e.name}`])).join(', ');
+    setCloud({ name: file.name, fileName: file.name.replace(/\.(ply|las|laz|pcd)$/i, ''), positions: ply.positions, colors: ply.colors,
       width: ply.width, height: ply.height, n: ply.length, ply, extras }, null, '');
     showMessage(`Opened ${file.name}.`, 'ok');
   } catch (e) {
@@ -189,10 +194,10 @@ function download() {
   const { cloud, result } = state;
   if (!cloud || !result) return;
   try {
-    const bytes = writePly(cloud.ply, result.colors, cloud.ply.format, result.smoothed);
+    const bytes = writeCloud(cloud.ply, result.colors, cloud.ply.format, result.smoothed);
     const link = document.createElement('a');
     link.href = URL.createObjectURL(new Blob([bytes], { type: 'application/octet-stream' }));
-    link.download = `${cloud.fileName}-${result.options.filter}-${result.options.method}.ply`;
+    link.download = `${cloud.fileName}-${result.options.filter}-${result.options.method}${extensionOf(cloud.ply)}`;
     document.body.append(link);
     link.click();
     link.remove();

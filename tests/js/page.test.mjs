@@ -139,7 +139,7 @@ test('a broken file shows a clear message and the page stays usable', async () =
   await page.waitForFunction(() => /broken\.ply: PLY body truncated/.test(document.getElementById('message').textContent));
   assert.equal(await page.isVisible('#message'), true);
   await dropFile('notply.ply', new TextEncoder().encode('hello world'));
-  await page.waitForFunction(() => /notply\.ply: not a PLY file/.test(document.getElementById('message').textContent));
+  await page.waitForFunction(() => /notply\.ply: not a point cloud file colorsmooth reads/.test(document.getElementById('message').textContent));
   // Still usable: the previous cloud is still loaded and runs.
   assert.match(await page.textContent('#cloud-info'), /^rich\.ply/);
   await setOptions({ filter: 'mean', method: 'original', radius: 0.05 });
@@ -149,6 +149,28 @@ test('a broken file shows a clear message and the page stays usable', async () =
   await setOptions({ radius: -1 });
   await page.click('#run');
   await page.waitForFunction(() => /radius = -1/.test(document.getElementById('message').textContent));
+});
+
+test('dropped LAZ and PCD files come back in their own format as the CLI writes them', async () => {
+  for (const [name, container] of [['las/scan_1_4_format8.laz', 'LAS laz'], ['pcl/frame_binary_compressed.pcd', 'PCD binary_compressed']]) {
+    const input = readFileSync(new URL(`tests/fixtures/${name}`, root));
+    const base = name.split('/')[1];
+    await dropFile(base, input);
+    await page.waitForFunction((b) => document.getElementById('cloud-info').textContent.startsWith(b), base);
+    assert.match(await page.textContent('#cloud-info'), new RegExp(container));
+    const o = { filter: 'bilateral', method: 'original', radius: 0.05, sigmaC: 5 };
+    await setOptions(o);
+    await runAndWait();
+    const [download] = await Promise.all([page.waitForEvent('download'), page.click('#download')]);
+    assert.equal(download.suggestedFilename(), base.replace(/\.(\w+)$/, '-bilateral-original.$1'));
+    const got = join(dir, `downloaded-${base}`);
+    await download.saveAs(got);
+    const inPath = join(dir, base);
+    const want = join(dir, `cli-${base}`);
+    writeFileSync(inPath, input);
+    execFileSync(cli, ['smooth', inPath, want, ...cliArgs(o)]);
+    assert.ok(readFileSync(got).equals(readFileSync(want)), `${base}: the page's download equals the CLI's output`);
+  }
 });
 
 test('cancel a long run, then run again', async () => {
@@ -175,7 +197,9 @@ test('screenshot for the README', async () => {
   await page.click('button[data-view=mask]');
   await page.check('#compare');
   await page.waitForTimeout(300);
-  mkdirSync(fileURLToPath(new URL('docs/images/', root)), { recursive: true });
-  await page.screenshot({ path: fileURLToPath(new URL('docs/images/demo-page.png', root)) });
+  // Into the README only when asked (UPDATE_SCREENSHOTS=1): tests leave tracked files alone.
+  const images = process.env.UPDATE_SCREENSHOTS ? fileURLToPath(new URL('docs/images/', root)) : dir;
+  mkdirSync(images, { recursive: true });
+  await page.screenshot({ path: join(images, 'demo-page.png') });
   assert.deepEqual(errors, [], 'no uncaught errors on the page');
 });

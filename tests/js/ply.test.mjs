@@ -53,7 +53,7 @@ test('a broken file and bad write arguments give clear errors', () => {
   assert.throws(() => parsePly(good.subarray(0, good.length - 3)), /truncated at byte offset/);
   const cloud = parsePly(good);
   assert.throws(() => writePly(cloud, new Uint8Array(9)), /length mismatch/);
-  assert.throws(() => writePly(cloud, cloud.colors, 'binary'), /unknown PLY format "binary"/);
+  assert.throws(() => writePly(cloud, cloud.colors, 'binary'), /PLY files are written as ascii, binary_little_endian or binary_big_endian; `binary` is not one of them/);
   assert.throws(() => writePly(cloud, cloud.colors, undefined, new Uint8Array(2)), /smoothed has 2 flags/);
   // No mask: unchanged colors keep their bytes, the file comes back identical.
   assert.deepEqual(writePly(cloud, cloud.colors), good);

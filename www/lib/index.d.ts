@@ -4,6 +4,8 @@ export type Filter = 'mean' | 'gaussian' | 'bilateral' | 'median';
 export type Method = 'original' | 'discrimination' | 'variation' | 'batch';
 export type ColorRange = 'band' | 'rgb';
 export type PlyFormat = 'ascii' | 'binary_little_endian' | 'binary_big_endian';
+/** Every container's encodings: PLY's three, PCD's ascii | binary | binary_compressed, LAS's las | laz. */
+export type CloudFormat = PlyFormat | 'binary' | 'binary_compressed' | 'las' | 'laz';
 export type NoiseKind = 'gaussian' | 'salt-pepper' | 'vignetting';
 /** SPEC §9: the filters work on sRGB levels; linear values are converted in and out. */
 export type ColorSpace = 'srgb' | 'srgb-linear';
@@ -112,11 +114,19 @@ export const DEFAULT_OPTIONS: Readonly<Required<SmoothOptions>>;
 
 export function smooth(positions: Float32Array, colors: ColorInputValues, options?: SmoothOptions, control?: ColorControl): SmoothResult;
 export function uqi(reference: Uint8Array, other: Uint8Array, positions?: Float32Array): Quality;
-export function parsePly(bytes: Uint8Array | ArrayBuffer): PlyCloud;
-/** Points flagged in `smoothed` (default: those whose color changed) are rewritten; all else keeps its bytes. */
-export function writePly(cloud: PlyCloud, colors: Uint8Array, format?: PlyFormat, smoothed?: Uint8Array): Uint8Array;
+/** A PLY, LAS/LAZ or PCD file, recognised from its first bytes. */
+export function parseCloud(bytes: Uint8Array | ArrayBuffer): CloudFile;
+/** A PLY file (another format is an error). */
+export function parsePly(bytes: Uint8Array | ArrayBuffer): CloudFile;
+/**
+ * The file with new colors, in its own container (format: one of its encodings; default the one read).
+ * Points flagged in `smoothed` (default: those whose color changed) are rewritten; all else keeps its bytes.
+ */
+export function writeCloud(cloud: CloudFile, colors: Uint8Array, format?: CloudFormat, smoothed?: Uint8Array): Uint8Array;
+/** The same function as writeCloud, under its first name. */
+export function writePly(cloud: CloudFile, colors: Uint8Array, format?: CloudFormat, smoothed?: Uint8Array): Uint8Array;
 /** A new binary PLY (float xyz, uchar rgb; obj_info size when organized), e.g. to download a generated cloud. */
-export function plyFromCloud(positions: Float32Array, colors: Uint8Array, width?: number, height?: number): PlyCloud;
+export function plyFromCloud(positions: Float32Array, colors: Uint8Array, width?: number, height?: number): CloudFile;
 export function addNoise(positions: Float32Array, colors: Uint8Array, options: NoiseOptions): Uint8Array;
 export function makeScene(
   name: string,
@@ -141,19 +151,26 @@ export class ColorInput {
   free(): void;
 }
 
-/** A parsed PLY file: its cloud and everything else it holds. Call free() when done. */
-export class PlyCloud {
+/** A parsed cloud file: its cloud and everything else it holds. Call free() when done. */
+export class CloudFile {
   private constructor();
+  /** x y z per point, relative to `origin` (SPEC §9: double and LAS coordinates). */
   readonly positions: Float32Array;
   readonly colors: Uint8Array;
   readonly length: number;
-  /** Set for organized clouds (obj_info num_cols / num_rows). */
+  /** Set for organized clouds (PLY obj_info num_cols / num_rows, PCD HEIGHT > 1). */
   readonly width: number | undefined;
   readonly height: number | undefined;
-  readonly format: PlyFormat;
+  readonly container: 'PLY' | 'LAS' | 'PCD';
+  readonly format: CloudFormat;
+  /** What was subtracted from each axis before narrowing to f32. */
+  readonly origin: [number, number, number];
+  /** PLY's elements; a PCD's fields as one `points` element; a LAS file's points. */
   readonly elements: { name: string; count: number; properties: string[] }[];
   free(): void;
 }
+/** The first name of CloudFile. */
+export { CloudFile as PlyCloud };
 
 /** The index built once; run(start, end) smooths any range, exactly a slice of the whole run. */
 export class Smoother {

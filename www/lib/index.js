@@ -8,7 +8,11 @@ await init();
 /** SPEC.md's defaults, from the Rust core. */
 export const DEFAULT_OPTIONS = Object.freeze(defaultOptions());
 
-export { smooth, uqi, parsePly, writePly, plyFromCloud, addNoise, makeScene, entropyMap, scenes, Smoother, PlyCloud, ColorInput } from '../pkg/colorsmooth.js';
+export {
+  smooth, uqi, parseCloud, parsePly, writeCloud, plyFromCloud, addNoise, makeScene, entropyMap, scenes, Smoother, CloudFile, ColorInput,
+  // The names of the PLY-only API, kept: writePly writes any container, PlyCloud is a CloudFile.
+  writeCloud as writePly, CloudFile as PlyCloud,
+} from '../pkg/colorsmooth.js';
 
 function browserWorker() {
   const worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
