@@ -1,8 +1,9 @@
-//! Pictures of clouds as PNG, with no image dependency: an organized cloud
-//! is already an image; any other cloud is projected through a pinhole camera
-//! with a depth buffer. Used by `colorsmooth render` for docs and reports.
+//! Pictures of clouds as PNG (compressed by the `png` crate): an organized
+//! cloud is already an image; any other cloud is projected through a pinhole
+//! camera with a depth buffer. Used by `colorsmooth render` for docs and reports.
 
 use crate::cloud::{PointCloud, is_valid_position};
+use crate::error::{Error, Result};
 use crate::scene::Camera;
 
 /// An RGB raster.
@@ -172,22 +173,31 @@ impl Image {
         }
     }
 
-    /// The image as a PNG file (8-bit RGB, stored deflate blocks).
-    pub fn to_png(&self) -> Vec<u8> {
-        let mut raw = Vec::with_capacity(self.height * (1 + 3 * self.width));
-        for row in self.pixels.chunks(self.width.max(1)).take(self.height) {
-            raw.push(0); // filter: none
-            raw.extend(row.iter().flatten());
+    /// The image as a PNG file (8-bit RGB, deflate-compressed, adaptive filters).
+    pub fn to_png(&self) -> Result<Vec<u8>> {
+        if self.width == 0 || self.height == 0 {
+            return Err(Error::invalid(
+                "image size",
+                format!("{}×{}", self.width, self.height),
+                "a PNG needs at least one pixel",
+            ));
         }
-        let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
-        let mut ihdr = Vec::new();
-        ihdr.extend_from_slice(&(self.width as u32).to_be_bytes());
-        ihdr.extend_from_slice(&(self.height as u32).to_be_bytes());
-        ihdr.extend_from_slice(&[8, 2, 0, 0, 0]);
-        chunk(&mut png, b"IHDR", &ihdr);
-        chunk(&mut png, b"IDAT", &zlib_stored(&raw));
-        chunk(&mut png, b"IEND", &[]);
-        png
+        let failed = |e: png::EncodingError| Error::Io {
+            path: "PNG encoder".into(),
+            message: e.to_string(),
+        };
+        let mut out = Vec::new();
+        let mut encoder = png::Encoder::new(&mut out, self.width as u32, self.height as u32);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_compression(png::Compression::High);
+        encoder.set_filter(png::Filter::Adaptive);
+        let mut writer = encoder.write_header().map_err(failed)?;
+        writer
+            .write_image_data(self.pixels.as_flattened())
+            .map_err(failed)?;
+        writer.finish().map_err(failed)?;
+        Ok(out)
     }
 }
 
@@ -209,50 +219,3 @@ pub fn viridis(t: f64) -> [u8; 3] {
     std::array::from_fn(|b| (STOPS[k][b] + (STOPS[k + 1][b] - STOPS[k][b]) * f).round() as u8)
 }
 
-fn chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
-    out.extend_from_slice(&(data.len() as u32).to_be_bytes());
-    let start = out.len();
-    out.extend_from_slice(kind);
-    out.extend_from_slice(data);
-    let crc = crc32(&out[start..]);
-    out.extend_from_slice(&crc.to_be_bytes());
-}
-
-/// A zlib stream of uncompressed deflate blocks.
-fn zlib_stored(data: &[u8]) -> Vec<u8> {
-    let mut out = vec![0x78, 0x01];
-    let blocks: Vec<&[u8]> = if data.is_empty() {
-        vec![&[]]
-    } else {
-        data.chunks(65535).collect()
-    };
-    for (k, block) in blocks.iter().enumerate() {
-        out.push((k + 1 == blocks.len()) as u8);
-        let len = block.len() as u16;
-        out.extend_from_slice(&len.to_le_bytes());
-        out.extend_from_slice(&(!len).to_le_bytes());
-        out.extend_from_slice(block);
-    }
-    let (mut a, mut b) = (1u32, 0u32);
-    for &x in data {
-        a = (a + x as u32) % 65521;
-        b = (b + a) % 65521;
-    }
-    out.extend_from_slice(&((b << 16) | a).to_be_bytes());
-    out
-}
-
-fn crc32(data: &[u8]) -> u32 {
-    let mut crc = !0u32;
-    for &x in data {
-        crc ^= x as u32;
-        for _ in 0..8 {
-            crc = if crc & 1 != 0 {
-                (crc >> 1) ^ 0xEDB8_8320
-            } else {
-                crc >> 1
-            };
-        }
-    }
-    !crc
-}

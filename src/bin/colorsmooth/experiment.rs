@@ -514,7 +514,7 @@ pub fn real(args: &RealArgs) -> Result<()> {
         let _ = writeln!(md);
         for (k, (label, colors)) in pictures.iter().enumerate() {
             let file = format!("{name}_{k}.png");
-            let png = crate::picture(&cloud, colors).to_png();
+            let png = crate::picture(&cloud, colors).to_png()?;
             let target = args.out.join(&file);
             std::fs::write(&target, png).map_err(io(&target))?;
             let _ = writeln!(md, "![{name}: {label}]({file})\n*{label}*\n");

@@ -583,7 +583,7 @@ fn render(a: &RenderArgs) -> Result<()> {
         .map(|path| read_cloud(path).map(|c| picture(&c, &c.colors)))
         .collect::<Result<Vec<_>>>()?;
     let image = colorsmooth::Image::beside(&images);
-    write_atomically(&a.output, &image.to_png())?;
+    write_atomically(&a.output, &image.to_png()?)?;
     println!("{}×{} -> {}", image.width, image.height, a.output.display());
     Ok(())
 }
