@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs what the build and the tests need on a fresh machine, skipping
-# whatever is already there: the wasm32 target, wasm-bindgen-cli at the
-# version Cargo.lock pins, Debian's chromium (browser tests), npm packages.
+# whatever is already there: the wasm32 target, clippy, wasm-bindgen-cli at
+# the version Cargo.lock pins, Debian's chromium (browser tests), npm packages.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 say() { echo "setup: $*" >&2; }
@@ -12,6 +12,11 @@ command -v node >/dev/null || { say "node is missing: install Node.js 18 or newe
 if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
   say "adding the wasm32-unknown-unknown target"
   rustup target add wasm32-unknown-unknown
+fi
+
+if ! cargo clippy --version >/dev/null 2>&1; then
+  say "adding clippy"
+  rustup component add clippy
 fi
 
 want=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock)

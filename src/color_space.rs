@@ -144,9 +144,7 @@ impl ClientColors {
                         "color values must be numbers",
                     ));
                 }
-                v.iter()
-                    .map(|&x| level_of_unit(x as f64, space))
-                    .collect()
+                v.iter().map(|&x| level_of_unit(x as f64, space)).collect()
             }
         };
         Ok(flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())

@@ -218,4 +218,3 @@ pub fn viridis(t: f64) -> [u8; 3] {
     let f = x - k as f64;
     std::array::from_fn(|b| (STOPS[k][b] + (STOPS[k + 1][b] - STOPS[k][b]) * f).round() as u8)
 }
-

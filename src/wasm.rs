@@ -7,8 +7,8 @@ use wasm_bindgen::prelude::*;
 
 use crate::cloud::check_same_length;
 use crate::error::Error;
-use crate::options::{ColorRange, Filter, Method, SmoothOptions};
 use crate::io::{CloudFile, Encoding};
+use crate::options::{ColorRange, Filter, Method, SmoothOptions};
 use crate::ply::PlyFile;
 use crate::{
     ClientColors, ColorSpace, ColorValues, Noise, NoiseKind, PointCloud, SCENES, SmoothOutput,
@@ -182,7 +182,10 @@ fn color_values(value: &JsValue, name: &str) -> JsResult<ColorValues> {
 fn attribute_values(layout: &AttributeLayout) -> JsResult<ColorValues> {
     let all = color_values(&layout.array, "the color attribute's array")?;
     let pick = |len: usize| -> JsResult<Vec<usize>> {
-        let last = layout.count.checked_sub(1).map(|k| layout.offset + k * layout.stride + 2);
+        let last = layout
+            .count
+            .checked_sub(1)
+            .map(|k| layout.offset + k * layout.stride + 2);
         if last.is_some_and(|last| last >= len) {
             return fail(format!(
                 "the color attribute declares {} items but its array holds {len} values",
@@ -201,12 +204,8 @@ fn attribute_values(layout: &AttributeLayout) -> JsResult<ColorValues> {
     }
     Ok(match all {
         ColorValues::U8(v) => ColorValues::U8(pick(v.len())?.into_iter().map(|i| v[i]).collect()),
-        ColorValues::U16(v) => {
-            ColorValues::U16(pick(v.len())?.into_iter().map(|i| v[i]).collect())
-        }
-        ColorValues::F32(v) => {
-            ColorValues::F32(pick(v.len())?.into_iter().map(|i| v[i]).collect())
-        }
+        ColorValues::U16(v) => ColorValues::U16(pick(v.len())?.into_iter().map(|i| v[i]).collect()),
+        ColorValues::F32(v) => ColorValues::F32(pick(v.len())?.into_iter().map(|i| v[i]).collect()),
     })
 }
 
@@ -222,7 +221,9 @@ fn color_control(value: &JsValue) -> JsResult<ColorControl> {
     let o = JsOptions::new(value, "control", CONTROL_KEYS)?;
     Ok(ColorControl {
         space: o.name::<ColorSpace>("colorSpace")?,
-        output_float: o.typed::<bool>("outputFloat", "a boolean")?.unwrap_or(false),
+        output_float: o
+            .typed::<bool>("outputFloat", "a boolean")?
+            .unwrap_or(false),
     })
 }
 
@@ -245,14 +246,18 @@ fn client_output(
     output_float: bool,
 ) -> JsResult<JsValue> {
     if output_float {
-        let floats = colors.floats_with_levels(levels, smoothed).map_err(js_error)?;
+        let floats = colors
+            .floats_with_levels(levels, smoothed)
+            .map_err(js_error)?;
         return Ok(Float32Array::from(&floats[..]).into());
     }
-    Ok(match colors.with_levels(levels, smoothed).map_err(js_error)? {
-        ColorValues::U8(v) => Uint8Array::from(&v[..]).into(),
-        ColorValues::U16(v) => Uint16Array::from(&v[..]).into(),
-        ColorValues::F32(v) => Float32Array::from(&v[..]).into(),
-    })
+    Ok(
+        match colors.with_levels(levels, smoothed).map_err(js_error)? {
+            ColorValues::U8(v) => Uint8Array::from(&v[..]).into(),
+            ColorValues::U16(v) => Uint16Array::from(&v[..]).into(),
+            ColorValues::F32(v) => Float32Array::from(&v[..]).into(),
+        },
+    )
 }
 
 /// Colors held on the main thread while workers smooth their levels:
@@ -527,7 +532,12 @@ pub fn smooth(
     set(
         &result,
         "colors",
-        client_output(&input.colors, &out.colors, &out.smoothed, input.output_float)?,
+        client_output(
+            &input.colors,
+            &out.colors,
+            &out.smoothed,
+            input.output_float,
+        )?,
     );
     Ok(result)
 }
@@ -580,7 +590,11 @@ impl JsCloudFile {
     /// What was subtracted from each axis before narrowing to f32: `[x, y, z]`.
     #[wasm_bindgen(getter)]
     pub fn origin(&self) -> Array {
-        self.inner.origin().iter().map(|&v| JsValue::from(v)).collect()
+        self.inner
+            .origin()
+            .iter()
+            .map(|&v| JsValue::from(v))
+            .collect()
     }
     /// The elements: `[{ name, count, properties: [names] }]` (PLY's own; a
     /// PCD's fields as one `points` element; a LAS file's points).
@@ -601,7 +615,13 @@ impl JsCloudFile {
             CloudFile::Ply(ply) => ply
                 .elements()
                 .iter()
-                .map(|e| element(&e.name, e.count, e.properties.iter().map(|p| p.name.as_str()).collect()))
+                .map(|e| {
+                    element(
+                        &e.name,
+                        e.count,
+                        e.properties.iter().map(|p| p.name.as_str()).collect(),
+                    )
+                })
                 .collect(),
             CloudFile::Pcd(pcd) => [element("points", pcd.cloud().len(), pcd.field_names())]
                 .into_iter()
@@ -660,7 +680,9 @@ pub fn write_cloud(
         .transpose()?;
     let mut file = cloud.inner.clone();
     file.set_colors(&colors, &rewrite).map_err(js_error)?;
-    Ok(Uint8Array::from(&file.to_bytes(format).map_err(js_error)?[..]))
+    Ok(Uint8Array::from(
+        &file.to_bytes(format).map_err(js_error)?[..],
+    ))
 }
 
 /// `uqi(reference, other, positions?)`: `{ uqi, bands, mse, psnr, n }` over the

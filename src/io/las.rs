@@ -114,11 +114,9 @@ impl LasFile {
                 bytes.len()
             )));
         }
-        let color_offset = color_offset(format).ok_or_else(|| {
-            Error::NoColors {
-                format: "LAS",
-                expected: "a point format with RGB (2, 3, 5, 7, 8 or 10)",
-            }
+        let color_offset = color_offset(format).ok_or(Error::NoColors {
+            format: "LAS",
+            expected: "a point format with RGB (2, 3, 5, 7, 8 or 10)",
         })?;
         if record_length < minimum_record(format) {
             return Err(bad(format!(
@@ -152,18 +150,23 @@ impl LasFile {
             } else {
                 0
             };
-            (points, if evlrs > 0 && evlrs <= bytes.len() { evlrs } else { bytes.len() })
+            (
+                points,
+                if evlrs > 0 && evlrs <= bytes.len() {
+                    evlrs
+                } else {
+                    bytes.len()
+                },
+            )
         } else {
             let end = data_start
                 .checked_add(points_len)
                 .filter(|end| *end <= bytes.len())
-                .ok_or_else(|| {
-                    Error::Truncated {
-                        offset: bytes.len(),
-                        element: format!(
-                            "LAS points ({count} of {record_length} bytes from offset {data_start})"
-                        ),
-                    }
+                .ok_or_else(|| Error::Truncated {
+                    offset: bytes.len(),
+                    element: format!(
+                        "LAS points ({count} of {record_length} bytes from offset {data_start})"
+                    ),
                 })?;
             (bytes[data_start..end].to_vec(), end)
         };
@@ -179,9 +182,8 @@ impl LasFile {
             cloud: PointCloud::new(Vec::new(), Vec::new())?,
             origin: [0.0; 3],
         };
-        let coordinate = |record: &[u8], k: usize| {
-            le_u32(record, 4 * k) as i32 as f64 * scale[k] + offset[k]
-        };
+        let coordinate =
+            |record: &[u8], k: usize| le_u32(record, 4 * k) as i32 as f64 * scale[k] + offset[k];
         for k in 0..3 {
             let min = file
                 .points

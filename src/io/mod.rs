@@ -155,11 +155,17 @@ impl CloudFile {
             }
             (CloudFile::Pcd(f), Encoding::Ascii) => f.to_bytes(DataKind::Ascii),
             (CloudFile::Pcd(f), Encoding::Binary) => f.to_bytes(DataKind::Binary),
-            (CloudFile::Pcd(f), Encoding::BinaryCompressed) => f.to_bytes(DataKind::BinaryCompressed),
+            (CloudFile::Pcd(f), Encoding::BinaryCompressed) => {
+                f.to_bytes(DataKind::BinaryCompressed)
+            }
             (CloudFile::Pcd(_), _) => return Err(wrong("ascii, binary or binary_compressed")),
             (CloudFile::Las(f), e) if e == self.encoding() => f.to_bytes()?,
             (CloudFile::Las(f), _) => {
-                return Err(wrong(if f.is_compressed() { "laz (LAZ in, LAZ out)" } else { "las (LAS in, LAS out)" }));
+                return Err(wrong(if f.is_compressed() {
+                    "laz (LAZ in, LAZ out)"
+                } else {
+                    "las (LAS in, LAS out)"
+                }));
             }
         })
     }
@@ -184,7 +190,11 @@ pub(crate) fn repack(packed: u32, c: [u8; 3]) -> u32 {
 }
 
 /// New colors and their flags must cover the file's points.
-pub(crate) fn check_color_update(points: usize, colors: &[[u8; 3]], rewrite: &[bool]) -> Result<()> {
+pub(crate) fn check_color_update(
+    points: usize,
+    colors: &[[u8; 3]],
+    rewrite: &[bool],
+) -> Result<()> {
     if colors.len() != points || rewrite.len() != points {
         return Err(Error::LengthMismatch {
             what: format!(

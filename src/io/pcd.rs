@@ -12,10 +12,10 @@
 use std::io::Write;
 
 use super::lzf;
+use super::{repack, unpack};
 use crate::cloud::PointCloud;
 use crate::error::{Error, Result};
 use crate::options::named_enum;
-use super::{repack, unpack};
 
 named_enum!(
     /// PCD's data kinds.
@@ -105,7 +105,10 @@ impl PcdFile {
         let mut position = [0; 3];
         for (k, axis) in ["x", "y", "z"].into_iter().enumerate() {
             let i = find(axis).ok_or_else(|| {
-                bad("header", format!("no `{axis}` field (x, y and z are required)"))
+                bad(
+                    "header",
+                    format!("no `{axis}` field (x, y and z are required)"),
+                )
             })?;
             let f = &fields[i];
             if f.kind != b'F' || f.count != 1 {
@@ -119,10 +122,12 @@ impl PcdFile {
             }
             position[k] = i;
         }
-        let color = find("rgb").or_else(|| find("rgba")).ok_or(Error::NoColors {
-            format: "PCD",
-            expected: "a packed `rgb` or `rgba` field",
-        })?;
+        let color = find("rgb")
+            .or_else(|| find("rgba"))
+            .ok_or(Error::NoColors {
+                format: "PCD",
+                expected: "a packed `rgb` or `rgba` field",
+            })?;
         let c = &fields[color];
         if c.size != 4 || c.count != 1 || c.kind == b'I' {
             return Err(bad(
@@ -135,7 +140,10 @@ impl PcdFile {
         }
         let body = &bytes[body_start..];
         let (data, used) = match kind {
-            DataKind::Ascii => (read_ascii(bytes, body_start, &fields, points, stride)?, body.len()),
+            DataKind::Ascii => (
+                read_ascii(bytes, body_start, &fields, points, stride)?,
+                body.len(),
+            ),
             DataKind::Binary => read_binary(body, body_start, points, stride)?,
             DataKind::BinaryCompressed => {
                 read_compressed(body, body_start, &fields, points, stride)?
@@ -204,7 +212,9 @@ impl PcdFile {
 
     /// The file with its data in `kind`.
     pub fn to_bytes(&self, kind: DataKind) -> Vec<u8> {
-        let mut out = Vec::with_capacity(512 + self.data.len() * (1 + 2 * (kind == DataKind::Ascii) as usize));
+        let mut out = Vec::with_capacity(
+            512 + self.data.len() * (1 + 2 * (kind == DataKind::Ascii) as usize),
+        );
         // PCL writes a float `rgb` in ascii as the integer of its bits, and says so in TYPE.
         let as_uint = |f: &PcdField| kind == DataKind::Ascii && f.name == "rgb" && f.kind == b'F';
         for line in &self.lines {
@@ -356,7 +366,10 @@ fn parse_header(bytes: &[u8]) -> Result<Header> {
                     .iter()
                     .map(|v| match *v {
                         "I" | "U" | "F" => Ok(v.as_bytes()[0]),
-                        _ => Err(bad(&here, format!("unknown TYPE {v:?} (expected I, U or F)"))),
+                        _ => Err(bad(
+                            &here,
+                            format!("unknown TYPE {v:?} (expected I, U or F)"),
+                        )),
                     })
                     .collect::<Result<Vec<_>>>()?;
                 types = Some(t);
@@ -370,7 +383,12 @@ fn parse_header(bytes: &[u8]) -> Result<Header> {
             "DATA" => {
                 let kind = match values {
                     [k] => k.parse::<DataKind>().map_err(|_| {
-                        bad(&here, format!("unknown DATA {k:?} (expected ascii, binary or binary_compressed)"))
+                        bad(
+                            &here,
+                            format!(
+                                "unknown DATA {k:?} (expected ascii, binary or binary_compressed)"
+                            ),
+                        )
                     })?,
                     _ => return Err(bad(&here, "expected `DATA ascii|binary|binary_compressed`")),
                 };
@@ -379,7 +397,10 @@ fn parse_header(bytes: &[u8]) -> Result<Header> {
                 let sizes = sizes.ok_or_else(|| bad(&here, "no SIZE line before DATA"))?;
                 let types = types.ok_or_else(|| bad(&here, "no TYPE line before DATA"))?;
                 let counts = counts.unwrap_or_else(|| vec![1; names.len()]);
-                if sizes.len() != names.len() || types.len() != names.len() || counts.len() != names.len() {
+                if sizes.len() != names.len()
+                    || types.len() != names.len()
+                    || counts.len() != names.len()
+                {
                     return Err(bad(
                         "header",
                         format!(
@@ -424,7 +445,12 @@ fn single(values: &[&str], here: &str, number: impl Fn(&str) -> Result<usize>) -
     }
 }
 
-fn make_fields(names: Vec<String>, sizes: &[usize], types: &[u8], counts: &[usize]) -> Result<Vec<PcdField>> {
+fn make_fields(
+    names: Vec<String>,
+    sizes: &[usize],
+    types: &[u8],
+    counts: &[usize],
+) -> Result<Vec<PcdField>> {
     let mut offset = 0usize;
     let mut fields = Vec::with_capacity(names.len());
     for (k, name) in names.into_iter().enumerate() {
@@ -436,7 +462,10 @@ fn make_fields(names: Vec<String>, sizes: &[usize], types: &[u8], counts: &[usiz
         if !valid_size || count == 0 {
             return Err(bad(
                 "header",
-                format!("field `{name}` has TYPE {} SIZE {size} COUNT {count}", kind as char),
+                format!(
+                    "field `{name}` has TYPE {} SIZE {size} COUNT {count}",
+                    kind as char
+                ),
             ));
         }
         if name != "_" && fields.iter().any(|f: &PcdField| f.name == name) {
@@ -446,7 +475,13 @@ fn make_fields(names: Vec<String>, sizes: &[usize], types: &[u8], counts: &[usiz
             .checked_mul(count)
             .filter(|b| *b <= 1 << 20)
             .ok_or_else(|| bad("header", format!("field `{name}` is too large")))?;
-        fields.push(PcdField { name, size, kind, count, offset });
+        fields.push(PcdField {
+            name,
+            size,
+            kind,
+            count,
+            offset,
+        });
         offset += bytes;
     }
     Ok(fields)
@@ -469,7 +504,12 @@ fn declared_bytes(points: usize, stride: usize, available: usize, offset: usize)
 }
 
 /// The records and the bytes they took.
-fn read_binary(body: &[u8], body_start: usize, points: usize, stride: usize) -> Result<(Vec<u8>, usize)> {
+fn read_binary(
+    body: &[u8],
+    body_start: usize,
+    points: usize,
+    stride: usize,
+) -> Result<(Vec<u8>, usize)> {
     let needed = declared_bytes(points, stride, body.len(), body_start)?;
     Ok((body[..needed].to_vec(), needed))
 }
@@ -490,23 +530,45 @@ fn read_compressed(
     let compressed = u32::from_le_bytes(super::array(a)) as usize;
     let size = u32::from_le_bytes(super::array(b)) as usize;
     let at = format!("byte offset {body_start}");
-    let expected = points.checked_mul(stride).filter(|n| *n == size).ok_or_else(|| {
-        bad(&at, format!("uncompressed size {size} is not {points} points × {stride} bytes"))
-    })?;
+    let expected = points
+        .checked_mul(stride)
+        .filter(|n| *n == size)
+        .ok_or_else(|| {
+            bad(
+                &at,
+                format!("uncompressed size {size} is not {points} points × {stride} bytes"),
+            )
+        })?;
     let stream = body.get(8..8 + compressed).ok_or_else(|| {
-        bad(&at, format!("compressed size {compressed} but only {} bytes follow", body.len() - 8))
+        bad(
+            &at,
+            format!(
+                "compressed size {compressed} but only {} bytes follow",
+                body.len() - 8
+            ),
+        )
     })?;
     // LZF expands at most 132-fold: refuse before allocating what cannot be there.
     if expected > compressed.saturating_mul(132) + 64 {
-        return Err(bad(&at, format!("{compressed} compressed bytes cannot hold {expected}")));
+        return Err(bad(
+            &at,
+            format!("{compressed} compressed bytes cannot hold {expected}"),
+        ));
     }
-    let columns = lzf::decompress(stream, expected)
-        .ok_or_else(|| bad(&at, "the LZF stream is corrupt or does not hold the declared size"))?;
+    let columns = lzf::decompress(stream, expected).ok_or_else(|| {
+        bad(
+            &at,
+            "the LZF stream is corrupt or does not hold the declared size",
+        )
+    })?;
     let mut data = vec![0u8; expected];
     let mut column = 0;
     for f in fields {
         let n = f.bytes();
-        for (i, value) in columns[column..column + points * n].chunks_exact(n.max(1)).enumerate() {
+        for (i, value) in columns[column..column + points * n]
+            .chunks_exact(n.max(1))
+            .enumerate()
+        {
             data[i * stride + f.offset..i * stride + f.offset + n].copy_from_slice(value);
         }
         column += points * n;
@@ -514,7 +576,13 @@ fn read_compressed(
     Ok((data, 8 + compressed))
 }
 
-fn read_ascii(bytes: &[u8], body_start: usize, fields: &[PcdField], points: usize, stride: usize) -> Result<Vec<u8>> {
+fn read_ascii(
+    bytes: &[u8],
+    body_start: usize,
+    fields: &[PcdField],
+    points: usize,
+    stride: usize,
+) -> Result<Vec<u8>> {
     // Every value takes at least one character and one separator.
     let values: usize = fields.iter().map(|f| f.count).sum();
     declared_bytes(points, 2 * values, bytes.len() - body_start + 1, body_start)?;

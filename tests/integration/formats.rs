@@ -6,7 +6,11 @@ use colorsmooth::io::pcd::DataKind;
 use colorsmooth::{CloudFile, Encoding, Error, Filter, Method, PointCloud, SmoothOptions, smooth};
 
 fn fixture(path: &str) -> Vec<u8> {
-    std::fs::read(format!("{}/tests/fixtures/{path}", env!("CARGO_MANIFEST_DIR"))).unwrap()
+    std::fs::read(format!(
+        "{}/tests/fixtures/{path}",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
 }
 
 fn parse(path: &str) -> CloudFile {
@@ -17,7 +21,10 @@ fn parse(path: &str) -> CloudFile {
 fn same_points(a: &PointCloud, b: &PointCloud) {
     assert_eq!(a.len(), b.len());
     for (p, q) in a.positions.iter().zip(&b.positions) {
-        assert_eq!(colorsmooth::is_valid_position(p), colorsmooth::is_valid_position(q));
+        assert_eq!(
+            colorsmooth::is_valid_position(p),
+            colorsmooth::is_valid_position(q)
+        );
         if colorsmooth::is_valid_position(p) {
             assert_eq!(p.map(f32::to_bits), q.map(f32::to_bits));
         }
@@ -34,7 +41,10 @@ fn options() -> SmoothOptions {
 const PCL_FILES: [(&str, Encoding); 3] = [
     ("pcl/frame_ascii.pcd", Encoding::Ascii),
     ("pcl/frame_binary.pcd", Encoding::Binary),
-    ("pcl/frame_binary_compressed.pcd", Encoding::BinaryCompressed),
+    (
+        "pcl/frame_binary_compressed.pcd",
+        Encoding::BinaryCompressed,
+    ),
 ];
 
 #[test]
@@ -42,9 +52,17 @@ fn pcl_files_of_every_kind_hold_the_cloud_of_their_ply() {
     let source = parse("pcl/source.ply");
     for (path, encoding) in PCL_FILES {
         let file = parse(path);
-        assert_eq!((file.container(), file.encoding()), ("PCD", encoding), "{path}");
+        assert_eq!(
+            (file.container(), file.encoding()),
+            ("PCD", encoding),
+            "{path}"
+        );
         same_points(file.cloud(), source.cloud());
-        assert_eq!(file.cloud().grid, source.cloud().grid, "{path}: organized 32×24");
+        assert_eq!(
+            file.cloud().grid,
+            source.cloud().grid,
+            "{path}: organized 32×24"
+        );
         assert_eq!(file.cloud().valid_count(), 768 - 80);
     }
 }
@@ -69,11 +87,17 @@ fn pcd_smooths_like_ply_and_keeps_every_other_byte() {
         let out = smooth(file.cloud(), &options()).unwrap();
         assert_eq!(out.colors, want.colors, "{path}");
         file.set_colors(&out.colors, &out.smoothed).unwrap();
-        for kind in [Encoding::Ascii, Encoding::Binary, Encoding::BinaryCompressed] {
+        for kind in [
+            Encoding::Ascii,
+            Encoding::Binary,
+            Encoding::BinaryCompressed,
+        ] {
             let written = CloudFile::parse(&file.to_bytes(Some(kind)).unwrap()).unwrap();
             assert_eq!(written.encoding(), kind);
             same_points(written.cloud(), source.cloud());
-            let CloudFile::Pcd(pcd) = &written else { panic!("{path} is PCD") };
+            let CloudFile::Pcd(pcd) = &written else {
+                panic!("{path} is PCD")
+            };
             assert_eq!(pcd.field_names(), ["x", "y", "z", "rgb"]);
         }
     }
@@ -88,7 +112,12 @@ fn pcd_ascii_output_stores_a_float_rgb_as_pcl_does() {
     // PCL's own ascii conversion of the same file, value for value.
     let pcl = String::from_utf8(fixture("pcl/frame_ascii.pcd")).unwrap();
     let values = |t: &str| -> Vec<String> {
-        t.split("DATA ascii\n").nth(1).unwrap().split_ascii_whitespace().map(str::to_string).collect()
+        t.split("DATA ascii\n")
+            .nth(1)
+            .unwrap()
+            .split_ascii_whitespace()
+            .map(str::to_string)
+            .collect()
     };
     let (ours, theirs) = (values(&text), values(&pcl));
     assert_eq!(ours.len(), theirs.len());
@@ -105,17 +134,31 @@ fn pcd_ascii_output_stores_a_float_rgb_as_pcl_does() {
 fn pcd_rgba_and_other_fields_are_kept() {
     let text = "# written by hand\nVERSION .7\nFIELDS x y z rgba normal_x _ label\nSIZE 4 4 4 4 4 1 2\nTYPE F F F U F U I\nCOUNT 1 1 1 1 1 3 1\nWIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n0 0 1 2148144158 0.5 1 2 3 -7\n0.01 0 1 4280824380 0.5 4 5 6 8\nnan nan nan 0 0 0 0 0 0\n";
     let mut file = CloudFile::parse(text.as_bytes()).unwrap();
-    assert_eq!(file.cloud().colors, vec![[10, 20, 30], [40, 50, 60], [0, 0, 0]]);
+    assert_eq!(
+        file.cloud().colors,
+        vec![[10, 20, 30], [40, 50, 60], [0, 0, 0]]
+    );
     assert_eq!(file.cloud().valid_count(), 2);
-    let out = smooth(file.cloud(), &SmoothOptions::new(Filter::Mean, Method::Original).with_radius(0.02)).unwrap();
+    let out = smooth(
+        file.cloud(),
+        &SmoothOptions::new(Filter::Mean, Method::Original).with_radius(0.02),
+    )
+    .unwrap();
     file.set_colors(&out.colors, &out.smoothed).unwrap();
     let written = String::from_utf8(file.to_bytes(None).unwrap()).unwrap();
     // Alpha bytes 0x80 and 0xff kept, r g b averaged (25, 35, 45).
     assert!(written.ends_with("DATA ascii\n0 0 1 2149131053 0.5 1 2 3 -7\n0.01 0 1 4279837485 0.5 4 5 6 8\nnan nan nan 0 0 0 0 0 0\n"), "{written}");
-    assert!(written.starts_with("# written by hand\nVERSION .7\nFIELDS x y z rgba normal_x _ label\n"));
+    assert!(
+        written.starts_with("# written by hand\nVERSION .7\nFIELDS x y z rgba normal_x _ label\n")
+    );
     let binary = CloudFile::parse(&file.to_bytes(Some(Encoding::Binary)).unwrap()).unwrap();
-    assert_eq!(String::from_utf8(binary.to_bytes(Some(Encoding::Ascii)).unwrap()).unwrap(), written);
-    let CloudFile::Pcd(pcd) = binary else { panic!() };
+    assert_eq!(
+        String::from_utf8(binary.to_bytes(Some(Encoding::Ascii)).unwrap()).unwrap(),
+        written
+    );
+    let CloudFile::Pcd(pcd) = binary else {
+        panic!()
+    };
     assert_eq!(pcd.kind(), DataKind::Binary);
 }
 
@@ -132,9 +175,17 @@ fn laspy_files_hold_the_cloud_of_their_ply_from_a_local_origin() {
     assert_eq!(ply.origin(), [500000.0, 4500000.0, 119.0]);
     for (path, encoding, version, format) in LAS_FILES {
         let file = parse(path);
-        assert_eq!((file.container(), file.encoding()), ("LAS", encoding), "{path}");
+        assert_eq!(
+            (file.container(), file.encoding()),
+            ("LAS", encoding),
+            "{path}"
+        );
         let CloudFile::Las(las) = &file else { panic!() };
-        assert_eq!((las.version(), las.point_format()), (version, format), "{path}");
+        assert_eq!(
+            (las.version(), las.point_format()),
+            (version, format),
+            "{path}"
+        );
         assert_eq!(file.origin(), ply.origin(), "{path}");
         same_points(file.cloud(), ply.cloud());
         // 2 cm spacing survives: at UTM coordinates a plain f32 would round to 0.5 m.
@@ -153,20 +204,34 @@ fn las_and_laz_smooth_like_ply_and_keep_everything_else() {
         let mut file = CloudFile::parse(&bytes).unwrap();
         let out = smooth(file.cloud(), &options()).unwrap();
         assert_eq!(out.colors, want.colors, "{path}");
-        let CloudFile::Las(before) = file.clone() else { panic!() };
+        let CloudFile::Las(before) = file.clone() else {
+            panic!()
+        };
         file.set_colors(&out.colors, &out.smoothed).unwrap();
         let written = file.to_bytes(None).unwrap();
         let back = CloudFile::parse(&written).unwrap();
         assert_eq!(back.encoding(), encoding);
         assert_eq!(back.cloud().colors, want.colors, "{path}");
-        let CloudFile::Las(after) = &back else { panic!() };
+        let CloudFile::Las(after) = &back else {
+            panic!()
+        };
         // Every record byte but a smoothed point's six RGB bytes.
         let len = before.record_length();
-        let rgb = match before.point_format() { 2 => 20, 3 => 28, _ => 30 };
-        for (i, (a, b)) in before.records().chunks(len).zip(after.records().chunks(len)).enumerate() {
+        let rgb = match before.point_format() {
+            2 => 20,
+            3 => 28,
+            _ => 30,
+        };
+        for (i, (a, b)) in before
+            .records()
+            .chunks(len)
+            .zip(after.records().chunks(len))
+            .enumerate()
+        {
             assert_eq!(a[..rgb], b[..rgb], "{path} point {i}");
             assert_eq!(a[rgb + 6..], b[rgb + 6..], "{path} point {i}");
-            let level = |r: &[u8], k: usize| u16::from_le_bytes([r[rgb + 2 * k], r[rgb + 2 * k + 1]]);
+            let level =
+                |r: &[u8], k: usize| u16::from_le_bytes([r[rgb + 2 * k], r[rgb + 2 * k + 1]]);
             for k in 0..3 {
                 if out.smoothed[i] {
                     assert_eq!(level(b, k), out.colors[i][k] as u16 * 257);
@@ -177,16 +242,24 @@ fn las_and_laz_smooth_like_ply_and_keep_everything_else() {
         }
         // The header and VLRs unchanged (LAZ: but the EVLR offset); the EVLR kept.
         let data_start = u32::from_le_bytes(bytes[96..100].try_into().unwrap()) as usize;
-        let head_differs: Vec<usize> = (0..data_start).filter(|&k| bytes[k] != written[k]).collect();
+        let head_differs: Vec<usize> = (0..data_start)
+            .filter(|&k| bytes[k] != written[k])
+            .collect();
         if encoding == Encoding::Las {
             assert_eq!(written.len(), bytes.len());
             assert!(head_differs.is_empty(), "{path}: {head_differs:?}");
         } else {
-            assert!(head_differs.iter().all(|k| (235..243).contains(k)), "{path}: {head_differs:?}");
+            assert!(
+                head_differs.iter().all(|k| (235..243).contains(k)),
+                "{path}: {head_differs:?}"
+            );
         }
         let tail = |b: &[u8]| b.windows(16).any(|w| w == b"after the points");
         assert_eq!(tail(&written), tail(&bytes), "{path}: the EVLR");
-        assert!(written.windows(13).any(|w| w == b"kept as it is") == bytes.windows(13).any(|w| w == b"kept as it is"));
+        assert!(
+            written.windows(13).any(|w| w == b"kept as it is")
+                == bytes.windows(13).any(|w| w == b"kept as it is")
+        );
     }
 }
 
@@ -200,27 +273,53 @@ fn files_colorsmooth_cannot_use_are_refused_by_name() {
     // LAS point format 1 has no colors.
     let mut las = fixture("las/scan_1_2_format2.las");
     las[104] = 1;
-    assert_eq!(err(&las), "LAS file has no colors: expected a point format with RGB (2, 3, 5, 7, 8 or 10)");
+    assert_eq!(
+        err(&las),
+        "LAS file has no colors: expected a point format with RGB (2, 3, 5, 7, 8 or 10)"
+    );
     let las = fixture("las/scan_1_2_format2.las");
-    assert!(err(&las[..las.len() - 5]).contains("truncated at byte offset"), "{}", err(&las[..las.len() - 5]));
+    assert!(
+        err(&las[..las.len() - 5]).contains("truncated at byte offset"),
+        "{}",
+        err(&las[..las.len() - 5])
+    );
     assert!(err(&las[..100]).starts_with("LAS file: the file has 100 bytes"));
     let laz = fixture("las/scan_1_2_format3.laz");
-    assert!(err(&laz[..laz.len() - 200]).starts_with("LAS file: LAZ point data:"), "{}", err(&laz[..laz.len() - 200]));
+    assert!(
+        err(&laz[..laz.len() - 200]).starts_with("LAS file: LAZ point data:"),
+        "{}",
+        err(&laz[..laz.len() - 200])
+    );
     // PCD without colors, a cut body, a corrupt LZF stream.
     assert_eq!(
         err(b"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n0 0 0\n"),
         "PCD file has no colors: expected a packed `rgb` or `rgba` field"
     );
     let binary = fixture("pcl/frame_binary.pcd");
-    let header_end = binary.windows(12).position(|w| w == b"DATA binary\n").unwrap() + 12;
+    let header_end = binary
+        .windows(12)
+        .position(|w| w == b"DATA binary\n")
+        .unwrap()
+        + 12;
     assert_eq!(
         err(&binary[..header_end + 100]),
-        format!("PCD body at byte offset {header_end}: the header declares 768 points of 16 bytes but the body holds only 100 bytes")
+        format!(
+            "PCD body at byte offset {header_end}: the header declares 768 points of 16 bytes but the body holds only 100 bytes"
+        )
     );
     let mut compressed = fixture("pcl/frame_binary_compressed.pcd");
-    let at = compressed.windows(23).position(|w| w == b"DATA binary_compressed\n").unwrap() + 23 + 8;
+    let at = compressed
+        .windows(23)
+        .position(|w| w == b"DATA binary_compressed\n")
+        .unwrap()
+        + 23
+        + 8;
     compressed[at..at + 40].fill(0xff);
-    assert!(err(&compressed).contains("the LZF stream is corrupt"), "{}", err(&compressed));
+    assert!(
+        err(&compressed).contains("the LZF stream is corrupt"),
+        "{}",
+        err(&compressed)
+    );
     assert_eq!(
         err(b"FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nWIDTH 2\nPOINTS 2\nDATA ascii\n0 0 0 1\n0 0 zero 1\n"),
         "PCD line 8: \"zero\" is not a valid F 4 (field `z`)"
@@ -229,7 +328,11 @@ fn files_colorsmooth_cannot_use_are_refused_by_name() {
     let file = parse("pcl/frame_binary.pcd");
     assert_eq!(
         file.to_bytes(Some(Encoding::BinaryBigEndian)).unwrap_err(),
-        Error::WrongEncoding { container: "PCD", encoding: "binary_big_endian", expected: "ascii, binary or binary_compressed" }
+        Error::WrongEncoding {
+            container: "PCD",
+            encoding: "binary_big_endian",
+            expected: "ascii, binary or binary_compressed"
+        }
     );
     let laz = parse("las/scan_1_2_format3.laz");
     assert_eq!(

@@ -2,6 +2,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 mod cli;
+mod color_space;
 mod formats;
 mod hand_computed;
 mod neighbors;

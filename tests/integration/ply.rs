@@ -514,14 +514,28 @@ fn a_png_of_an_organized_cloud() {
     );
     assert_eq!(&png[png.len() - 12..], b"\0\0\0\0IEND\xae\x42\x60\x82");
     // Decoded: red, then the invalid point in the background color.
-    let mut reader = png::Decoder::new(std::io::Cursor::new(&png)).read_info().unwrap();
+    let mut reader = png::Decoder::new(std::io::Cursor::new(&png))
+        .read_info()
+        .unwrap();
     let mut pixels = vec![0; 6];
     reader.next_frame(&mut pixels).unwrap();
     assert_eq!(pixels, [255, 0, 0, 24, 24, 28]);
     // Compressed: a flat 640×480 picture takes a few kilobytes, not 900 kB.
-    let flat = colorsmooth::Image { width: 640, height: 480, pixels: vec![[30, 60, 90]; 640 * 480] };
+    let flat = colorsmooth::Image {
+        width: 640,
+        height: 480,
+        pixels: vec![[30, 60, 90]; 640 * 480],
+    };
     assert!(flat.to_png().unwrap().len() < 4096);
-    assert!(colorsmooth::Image { width: 0, height: 3, pixels: vec![] }.to_png().is_err());
+    assert!(
+        colorsmooth::Image {
+            width: 0,
+            height: 3,
+            pixels: vec![]
+        }
+        .to_png()
+        .is_err()
+    );
 }
 
 /// A binary PLY of `cloud` with double positions moved by `shift`.
@@ -547,7 +561,8 @@ fn a_scan_moved_by_a_million_metres_smooths_the_same() {
     for p in &mut cloud.positions {
         *p = p.map(|v| (v * 65536.0).round() / 65536.0);
     }
-    cloud.colors = colorsmooth::add_noise(&cloud, colorsmooth::Noise::Gaussian { sigma: 12.0 }, 4).unwrap();
+    cloud.colors =
+        colorsmooth::add_noise(&cloud, colorsmooth::Noise::Gaussian { sigma: 12.0 }, 4).unwrap();
     let options = SmoothOptions::new(Filter::Bilateral, Method::Original).with_radius(0.1);
     let here = PlyFile::parse(&double_ply(&cloud, [0.0; 3])).unwrap();
     let far = PlyFile::parse(&double_ply(&cloud, [1e6, 5e6, 0.0])).unwrap();
@@ -565,14 +580,20 @@ fn a_scan_moved_by_a_million_metres_smooths_the_same() {
         .filter(|p| colorsmooth::is_valid_position(p))
         .map(|p| [(p[0] as f64 + 1e6) as f32, (p[1] as f64 + 5e6) as f32].map(f32::to_bits))
         .collect();
-    assert!(collapsed.len() * 5 < cloud.valid_count(), "{} distinct", collapsed.len());
+    assert!(
+        collapsed.len() * 5 < cloud.valid_count(),
+        "{} distinct",
+        collapsed.len()
+    );
 }
 
 /// A 3-point PLY whose colors are one packed property (`decl`) holding `values`.
 fn packed_ply(format: Format, decl: &str, values: [u32; 3]) -> Vec<u8> {
-    let header = |f: Format| format!(
-        "ply\nformat {f} 1.0\ncomment packed colors as PCL writes them\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n{decl}\nproperty float intensity\nend_header\n"
-    );
+    let header = |f: Format| {
+        format!(
+            "ply\nformat {f} 1.0\ncomment packed colors as PCL writes them\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n{decl}\nproperty float intensity\nend_header\n"
+        )
+    };
     let mut body = Vec::new();
     for (i, v) in values.iter().enumerate() {
         body.extend(le(&[&(0.01 * i as f32), &0f32, &1f32]));
@@ -589,11 +610,24 @@ fn packed_ply(format: Format, decl: &str, values: [u32; 3]) -> Vec<u8> {
 #[test]
 fn packed_rgb_and_rgba_are_colors_written_back_packed_with_alpha_kept() {
     let values = [0x80_0a_14_1e, 0xff_28_32_3c, 0x01_46_50_5a];
-    for decl in ["property float rgb", "property uint rgb", "property uint rgba", "property uint32 rgba"] {
-        for format in [Format::BinaryLittleEndian, Format::BinaryBigEndian, Format::Ascii] {
+    for decl in [
+        "property float rgb",
+        "property uint rgb",
+        "property uint rgba",
+        "property uint32 rgba",
+    ] {
+        for format in [
+            Format::BinaryLittleEndian,
+            Format::BinaryBigEndian,
+            Format::Ascii,
+        ] {
             let bytes = packed_ply(format, decl, values);
             let mut ply = PlyFile::parse(&bytes).unwrap();
-            assert_eq!(ply.cloud().colors, vec![[10, 20, 30], [40, 50, 60], [70, 80, 90]], "{decl} {format}");
+            assert_eq!(
+                ply.cloud().colors,
+                vec![[10, 20, 30], [40, 50, 60], [70, 80, 90]],
+                "{decl} {format}"
+            );
             let out = smooth(
                 ply.cloud(),
                 &SmoothOptions::new(Filter::Mean, Method::Original).with_radius(0.015),
@@ -607,7 +641,11 @@ fn packed_rgb_and_rgba_are_colors_written_back_packed_with_alpha_kept() {
                 .chunks_exact(20)
                 .map(|r| u32::from_le_bytes(r[12..16].try_into().unwrap()))
                 .collect();
-            assert_eq!(raw, vec![0x80_19_23_2d, 0xff_28_32_3c, 0x01_37_41_4b], "{decl} {format}");
+            assert_eq!(
+                raw,
+                vec![0x80_19_23_2d, 0xff_28_32_3c, 0x01_37_41_4b],
+                "{decl} {format}"
+            );
             // Everything else unchanged: the same file but for the colors.
             let unchanged = PlyFile::parse(&bytes).unwrap();
             assert_eq!(unchanged.to_bytes(format), bytes);

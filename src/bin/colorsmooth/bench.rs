@@ -77,10 +77,7 @@ fn peak_mb() -> Option<f64> {
 
 fn input(args: &BenchArgs) -> Result<(PointCloud, String)> {
     match &args.input {
-        Some(path) => Ok((
-            crate::read_cloud(path)?,
-            path.display().to_string(),
-        )),
+        Some(path) => Ok((crate::read_cloud(path)?, path.display().to_string())),
         None => Ok((
             noisy_frame(640, 480)?,
             "kinect 640×480, gaussian noise σ = 10 (seed 1)".into(),

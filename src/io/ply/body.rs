@@ -4,8 +4,8 @@
 use std::io::Write;
 
 use super::types::{Element, Format, PropertyType, ScalarType};
-use crate::io::array;
 use crate::error::{Error, Result};
+use crate::io::array;
 
 /// SPEC §9: refuse a declaration the body cannot hold, before allocating.
 fn check_declared(

@@ -16,10 +16,10 @@ use std::path::Path;
 
 pub use types::{Element, Format, Property, PropertyType, ScalarType};
 
+use super::{array, check_color_update, repack, unpack};
 use crate::cloud::PointCloud;
 use crate::error::{Error, Result};
 use header::{HeaderLine, parse_header};
-use super::{array, check_color_update, repack, unpack};
 
 /// Where one vertex property lives in a record, and its type.
 #[derive(Debug, Clone, Copy, PartialEq)]
