@@ -204,63 +204,101 @@ fn las_and_laz_smooth_like_ply_and_keep_everything_else() {
         let mut file = CloudFile::parse(&bytes).unwrap();
         let out = smooth(file.cloud(), &options()).unwrap();
         assert_eq!(out.colors, want.colors, "{path}");
-        let CloudFile::Las(before) = file.clone() else {
-            panic!()
-        };
         file.set_colors(&out.colors, &out.smoothed).unwrap();
         let written = file.to_bytes(None).unwrap();
-        let back = CloudFile::parse(&written).unwrap();
-        assert_eq!(back.encoding(), encoding);
-        assert_eq!(back.cloud().colors, want.colors, "{path}");
-        let CloudFile::Las(after) = &back else {
-            panic!()
-        };
-        // Every record byte but a smoothed point's six RGB bytes.
-        let len = before.record_length();
-        let rgb = match before.point_format() {
-            2 => 20,
-            3 => 28,
-            _ => 30,
-        };
-        for (i, (a, b)) in before
-            .records()
-            .chunks(len)
-            .zip(after.records().chunks(len))
-            .enumerate()
-        {
-            assert_eq!(a[..rgb], b[..rgb], "{path} point {i}");
-            assert_eq!(a[rgb + 6..], b[rgb + 6..], "{path} point {i}");
-            let level =
-                |r: &[u8], k: usize| u16::from_le_bytes([r[rgb + 2 * k], r[rgb + 2 * k + 1]]);
-            for k in 0..3 {
-                if out.smoothed[i] {
-                    assert_eq!(level(b, k), out.colors[i][k] as u16 * 257);
-                } else {
-                    assert_eq!(level(b, k), level(a, k));
-                }
-            }
-        }
-        // The header and VLRs unchanged (LAZ: but the EVLR offset); the EVLR kept.
-        let data_start = u32::from_le_bytes(bytes[96..100].try_into().unwrap()) as usize;
-        let head_differs: Vec<usize> = (0..data_start)
-            .filter(|&k| bytes[k] != written[k])
-            .collect();
-        if encoding == Encoding::Las {
-            assert_eq!(written.len(), bytes.len());
-            assert!(head_differs.is_empty(), "{path}: {head_differs:?}");
-        } else {
-            assert!(
-                head_differs.iter().all(|k| (235..243).contains(k)),
-                "{path}: {head_differs:?}"
-            );
-        }
-        let tail = |b: &[u8]| b.windows(16).any(|w| w == b"after the points");
-        assert_eq!(tail(&written), tail(&bytes), "{path}: the EVLR");
-        assert!(
-            written.windows(13).any(|w| w == b"kept as it is")
-                == bytes.windows(13).any(|w| w == b"kept as it is")
-        );
+        assert_eq!(CloudFile::parse(&written).unwrap().encoding(), encoding);
+        kept_but_colors(path, &bytes, &written, &out.smoothed, &out.colors);
     }
+}
+
+#[test]
+fn a_laz_tile_written_by_liblas_comes_back_with_only_its_colors_changed() {
+    let bytes = fixture("potree/lion_r25.laz");
+    let mut file = CloudFile::parse(&bytes).unwrap();
+    let CloudFile::Las(las) = &file else { panic!() };
+    assert_eq!(
+        (las.version(), las.point_format(), file.cloud().len()),
+        ((1, 2), 2, 6333)
+    );
+    let out = smooth(file.cloud(), &SmoothOptions::default().with_radius(0.05)).unwrap();
+    assert!(out.stats.smoothed > 6000);
+    file.set_colors(&out.colors, &out.smoothed).unwrap();
+    let written = file.to_bytes(None).unwrap();
+    kept_but_colors(
+        "potree/lion_r25.laz",
+        &bytes,
+        &written,
+        &out.smoothed,
+        &out.colors,
+    );
+}
+
+/// `written` is `original` but for the RGB of the smoothed points (level·257):
+/// every other record byte, the header and VLRs (LAZ: but the EVLR offset),
+/// the EVLRs.
+fn kept_but_colors(
+    path: &str,
+    original: &[u8],
+    written: &[u8],
+    smoothed: &[bool],
+    colors: &[[u8; 3]],
+) {
+    let (CloudFile::Las(before), CloudFile::Las(after)) = (
+        CloudFile::parse(original).unwrap(),
+        CloudFile::parse(written).unwrap(),
+    ) else {
+        panic!("{path}: LAS in and out")
+    };
+    assert_eq!(before.is_compressed(), after.is_compressed());
+    assert_eq!(after.cloud().colors, colors, "{path}");
+    let len = before.record_length();
+    let rgb = match before.point_format() {
+        2 => 20,
+        3 => 28,
+        _ => 30,
+    };
+    for (i, (a, b)) in before
+        .records()
+        .chunks(len)
+        .zip(after.records().chunks(len))
+        .enumerate()
+    {
+        assert_eq!(a[..rgb], b[..rgb], "{path} point {i}");
+        assert_eq!(a[rgb + 6..], b[rgb + 6..], "{path} point {i}");
+        let level = |r: &[u8], k: usize| u16::from_le_bytes([r[rgb + 2 * k], r[rgb + 2 * k + 1]]);
+        for (k, &c) in colors[i].iter().enumerate() {
+            let want = if smoothed[i] {
+                c as u16 * 257
+            } else {
+                level(a, k)
+            };
+            assert_eq!(level(b, k), want, "{path} point {i}");
+        }
+    }
+    let data_start = u32::from_le_bytes(original[96..100].try_into().unwrap()) as usize;
+    let head_differs: Vec<usize> = (0..data_start)
+        .filter(|&k| original[k] != written[k])
+        .collect();
+    if before.is_compressed() {
+        assert!(
+            head_differs.iter().all(|k| (235..243).contains(k)),
+            "{path}: {head_differs:?}"
+        );
+    } else {
+        assert_eq!(written.len(), original.len());
+        assert!(head_differs.is_empty(), "{path}: {head_differs:?}");
+    }
+    let has = |b: &[u8], text: &[u8]| b.windows(text.len()).any(|w| w == text);
+    assert_eq!(
+        has(written, b"after the points"),
+        has(original, b"after the points"),
+        "{path}: the EVLR"
+    );
+    assert_eq!(
+        has(written, b"kept as it is"),
+        has(original, b"kept as it is"),
+        "{path}: the VLR"
+    );
 }
 
 #[test]
