@@ -11,7 +11,7 @@ import { serve } from '../../scripts/serve.mjs';
 import { launch } from './browser.mjs';
 import * as cs from '../../www/lib/node.mjs';
 import { richPly, root, sha256 } from './helpers.mjs';
-import { expectedLinearBytes, geometryOf } from './three-helpers.mjs';
+import { cliLevels, expectedLinearBytes, geometryOf } from './three-helpers.mjs';
 
 let dir;
 let app;
@@ -96,13 +96,14 @@ test('a page with no bundler imports the installed package and smooths', async (
   }
 });
 
-test("a three.js app: PLYLoader's geometry smoothed through the installed package equals the CLI", () => {
+test("a three.js app: PLYLoader's Uint8 and Float32 linear geometries smoothed through the installed package equal the CLI", () => {
   const bytes = richPly(cs, 'binary_little_endian', 'uchar');
   writeFileSync(join(app, 'scan.ply'), bytes);
   writeFileSync(join(app, 'three.mjs'), `import { readFileSync } from 'node:fs';
 import { createHash } from 'node:crypto';
+import * as THREE from 'three';
 import { PLYLoader } from 'three/addons/loaders/PLYLoader.js';
-import { ColorSmoother, smooth } from 'colorsmooth';
+import { ColorSmoother, parseCloud, smooth } from 'colorsmooth';
 console.error = () => {}; // PLYLoader warns about the frame's NaN holes
 const file = readFileSync('scan.ply');
 const geometry = new PLYLoader().parse(file.buffer.slice(file.byteOffset, file.byteOffset + file.length));
@@ -111,14 +112,23 @@ const color = geometry.getAttribute('color');
 const options = { filter: 'bilateral', radius: 0.08 };
 const pool = new ColorSmoother({ workers: 2 });
 const r = await pool.smooth(positions, color, options);
+// Float32 linear colors made from the file's 8-bit sRGB, and back to sRGB by three.js.
+const c = new THREE.Color();
+const levels = parseCloud(file).colors;
+const linear = new THREE.Float32BufferAttribute(Float32Array.from(levels, (l) => c.setRGB(l / 255, 0, 0, THREE.SRGBColorSpace).r), 3);
+const f = await pool.smooth(positions, linear, options);
+const srgb = Uint8Array.from(f.colors, (v) => Math.round(Math.min(Math.max(c.setRGB(v, v, v).getRGB({}, THREE.SRGBColorSpace).r, 0), 1) * 255));
 pool.terminate();
 const hash = (a) => createHash('sha256').update(a).digest('hex');
-console.log(JSON.stringify({ type: r.colors.constructor.name, pool: hash(r.colors), direct: hash(smooth(positions, color, options).colors) }));
+console.log(JSON.stringify({ type: r.colors.constructor.name, pool: hash(r.colors), direct: hash(smooth(positions, color, options).colors),
+  float: f.colors.constructor.name, floatBack: hash(srgb) }));
 `);
   const out = JSON.parse(execFileSync('node', ['three.mjs'], { cwd: app, encoding: 'utf8' }));
   const geometry = geometryOf(bytes);
-  const want = sha256(expectedLinearBytes(geometry.getAttribute('position').array, geometry.getAttribute('color').array, { filter: 'bilateral', radius: 0.08 }, dir));
-  assert.deepEqual(out, { type: 'Uint8Array', pool: want, direct: want });
+  const options = { filter: 'bilateral', radius: 0.08 };
+  const want = sha256(expectedLinearBytes(geometry.getAttribute('position').array, geometry.getAttribute('color').array, options, dir));
+  const cli = sha256(cliLevels(bytes, options, dir));
+  assert.deepEqual(out, { type: 'Uint8Array', pool: want, direct: want, float: 'Float32Array', floatBack: cli });
 });
 
 test('TypeScript finds the types through import and through require', () => {
