@@ -184,6 +184,20 @@ pub enum Error {
         /// What was being allocated.
         what: String,
     },
+    /// A run whose estimated work exceeds the budget (SPEC §9).
+    #[error(
+        "this run would visit about {estimate:.2e} neighbour pairs (radius {radius} m over {points} valid points), above the work budget max_pairs = {max_pairs:.2e}: use a smaller radius, or raise the budget (--max-pairs on the command line, maxPairs in JS, \"max pairs\" on the page)"
+    )]
+    TooMuchWork {
+        /// The estimated pairs (as f64 for the message's notation).
+        estimate: f64,
+        /// The budget.
+        max_pairs: f64,
+        /// The query radius.
+        radius: f64,
+        /// Valid points.
+        points: usize,
+    },
     /// A parameter out of its allowed range (SPEC §1, §6).
     #[error("invalid parameter {name} = {value}: {reason}")]
     InvalidParameter {

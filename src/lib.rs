@@ -9,6 +9,8 @@ mod color_space;
 mod entropy;
 mod error;
 mod filter;
+#[doc(hidden)]
+pub mod fuzzing;
 mod image;
 pub mod io;
 mod method;
@@ -41,7 +43,8 @@ pub use neighbors::{
 };
 pub use noise::{Noise, NoiseKind, add_noise};
 pub use options::{
-    ColorRange, DEFAULT_RADIUS, DEFAULT_SIGMA_C, DEFAULT_THRESHOLD, Filter, Method, SmoothOptions,
+    ColorRange, DEFAULT_MAX_PAIRS, DEFAULT_RADIUS, DEFAULT_SIGMA_C, DEFAULT_THRESHOLD, Filter, Method,
+    SmoothOptions,
 };
 pub use rng::{SplitMix64, visiting_order};
 pub use scene::{Camera, SCENES, make_scene};

@@ -60,6 +60,8 @@ pub struct SmoothStats {
     pub seeds: Option<usize>,
     /// Sum of the neighbourhood sizes queried.
     pub neighbors_visited: u64,
+    /// The whole run's neighbour pairs as estimated before it started (SPEC §9).
+    pub estimated_pairs: u64,
     /// Building the index (and the batch walk), milliseconds.
     pub index_ms: f64,
     /// Filtering the range, milliseconds.
@@ -98,6 +100,7 @@ pub struct Smoother {
     bounds: [f64; STEPS],
     batch: Option<BatchPlan>,
     index_ms: f64,
+    estimated_pairs: u64,
 }
 
 /// Buffers one worker reuses from point to point.
@@ -139,14 +142,26 @@ impl Smoother {
         let started = web_time::Instant::now();
         let r = options.radius;
         let radii: [f64; STEPS] = std::array::from_fn(|k| r * (STEPS - k) as f64 / STEPS as f64);
+        let index = NeighborIndex::build(positions, colors, kind, r)?;
+        // SPEC §9: refuse what would run for hours before starting it.
+        let estimate = index.estimated_pairs(r);
+        if estimate > options.max_pairs {
+            return Err(Error::TooMuchWork {
+                estimate: estimate as f64,
+                max_pairs: options.max_pairs as f64,
+                radius: r,
+                points: positions.iter().filter(|p| is_valid_position(p)).count(),
+            });
+        }
         let mut smoother = Smoother {
-            index: NeighborIndex::build(positions, colors, kind, r)?,
+            index,
             kernel: Kernel::new(&options),
             bounds: radii.map(squared_bound),
             radii,
             options,
             batch: None,
             index_ms: 0.0,
+            estimated_pairs: estimate,
         };
         if smoother.options.method == Method::Batch {
             smoother.batch = Some(smoother.walk_batch(smoother.options.threshold));
@@ -186,6 +201,7 @@ impl Smoother {
                 .count(),
             seeds: self.batch.as_ref().map(|b| b.seeds),
             index_ms: self.index_ms,
+            estimated_pairs: self.estimated_pairs,
             ..SmoothStats::default()
         };
         let mut out = SmoothOutput {
@@ -521,6 +537,7 @@ pub fn sweep_thresholds(
                     valid,
                     seeds: plans.get(t).map(|p| p.seeds),
                     index_ms: smoother.index_ms,
+                    estimated_pairs: smoother.estimated_pairs,
                     filter_ms,
                     ..SmoothStats::default()
                 },

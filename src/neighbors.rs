@@ -229,6 +229,20 @@ impl NeighborIndex {
         }
     }
 
+    /// The neighbour pairs a run at radius `r` will visit, estimated without
+    /// running it (SPEC §9's work budget): per occupied grid cell, its points
+    /// times the candidates a query from the cell's centre would test. The
+    /// candidates include the points just outside the sphere, so this is the
+    /// distance tests the grid will make (about 1.6 members on surfaces).
+    /// Cheap: one query per occupied cell, not per point; the k-d tree is
+    /// estimated through a grid built for the purpose.
+    pub fn estimated_pairs(&self, r: f64) -> u64 {
+        match &self.inner {
+            Inner::Grid(grid) => grid.candidate_pairs(r),
+            Inner::KdTree { .. } => Grid::build(&self.positions, &self.colors, r).candidate_pairs(r),
+        }
+    }
+
     /// Fills `out` with S(center, r); `center` must be a valid point.
     pub fn within(&self, center: usize, r: f64, out: &mut Neighborhood) {
         out.clear();
@@ -326,6 +340,9 @@ thread_local! {
 
 /// Cells per query radius along an axis.
 const CELLS_PER_RADIUS: f64 = 2.0;
+
+/// Occupied cells queried to estimate a run's work.
+const SAMPLED_CELLS: usize = 4096;
 
 /// The distance from `q` to the interval [lo, hi] (0 inside it).
 #[inline]
@@ -520,6 +537,53 @@ impl Grid {
             }
             members
         })
+    }
+
+    /// See [`NeighborIndex::estimated_pairs`]. At most [`SAMPLED_CELLS`]
+    /// occupied cells (every k-th, a fixed choice) are queried and the sum
+    /// scaled to all points, so the estimate costs about a millisecond.
+    fn candidate_pairs(&self, r: f64) -> u64 {
+        let bound = squared_bound(r);
+        let tables: Vec<(u64, RowTable)> = match &self.rows {
+            Rows::Dense(tables) => (0..).zip(tables.iter().copied()).filter(|(_, t)| t.width > 0).collect(),
+            Rows::Sparse { ids, tables } => ids.iter().copied().zip(tables.iter().copied()).collect(),
+        };
+        let cell_points = |t: &RowTable, j: usize| {
+            let first = t.offset as usize + j;
+            (self.row_starts[first + 1] - self.row_starts[first]) as u64
+        };
+        let occupied: usize = tables
+            .iter()
+            .map(|(_, t)| (0..t.width as usize).filter(|&j| cell_points(t, j) > 0).count())
+            .sum();
+        let stride = occupied.div_ceil(SAMPLED_CELLS).max(1);
+        let (mut runs, mut seen) = (Vec::new(), 0usize);
+        let (mut sampled_points, mut sampled_pairs) = (0u64, 0u64);
+        for (row, t) in &tables {
+            let (cz, cy) = (*row as i64 / self.dims[1], *row as i64 % self.dims[1]);
+            for j in 0..t.width as usize {
+                let points = cell_points(t, j);
+                if points == 0 {
+                    continue;
+                }
+                seen += 1;
+                if (seen - 1) % stride != 0 {
+                    continue;
+                }
+                let cell = [t.cx_min as i64 + j as i64, cy, cz];
+                let centre = [0, 1, 2].map(|a| self.origin[a] + (cell[a] as f64 + 0.5) * self.cell);
+                self.collect_runs(centre, r, bound, &mut runs);
+                let candidates: u64 = runs.iter().map(|run| (run.end - run.start) as u64).sum();
+                sampled_points += points;
+                sampled_pairs = sampled_pairs.saturating_add(points.saturating_mul(candidates));
+            }
+        }
+        if sampled_points == 0 {
+            return 0;
+        }
+        let scale = self.order.len() as f64 / sampled_points as f64;
+        let estimate = sampled_pairs as f64 * scale;
+        if estimate >= u64::MAX as f64 { u64::MAX } else { estimate as u64 }
     }
 
     /// Sets `runs` to the sorted ranges of the cells that the sphere of

@@ -97,6 +97,9 @@ pub struct SmoothOptions {
     pub threshold: f64,
     /// Seed of the batch visiting order.
     pub seed: u64,
+    /// The work budget (SPEC §9): a run whose estimated neighbour pairs
+    /// exceed it is refused before it starts.
+    pub max_pairs: u64,
 }
 
 /// The radius used when none is given: 3 cm, the paper's best for Kinect noise.
@@ -105,6 +108,9 @@ pub const DEFAULT_RADIUS: f64 = 0.03;
 pub const DEFAULT_SIGMA_C: f64 = 5.0;
 /// SPEC §5: the entropy threshold defaults to 4 bits.
 pub const DEFAULT_THRESHOLD: f64 = 4.0;
+/// SPEC §9: the work budget, ten times the paper's largest case (r = 0.11 on
+/// a 640×480 frame, about 4·10⁸ pairs).
+pub const DEFAULT_MAX_PAIRS: u64 = 4_000_000_000;
 
 impl Default for SmoothOptions {
     fn default() -> Self {
@@ -117,6 +123,7 @@ impl Default for SmoothOptions {
             range: ColorRange::Band,
             threshold: DEFAULT_THRESHOLD,
             seed: 0,
+            max_pairs: DEFAULT_MAX_PAIRS,
         }
     }
 }
@@ -158,6 +165,11 @@ impl SmoothOptions {
     /// With this batch seed.
     pub fn with_seed(mut self, seed: u64) -> Self {
         self.seed = seed;
+        self
+    }
+    /// With this work budget (neighbour pairs).
+    pub fn with_max_pairs(mut self, max_pairs: u64) -> Self {
+        self.max_pairs = max_pairs;
         self
     }
 

@@ -409,6 +409,7 @@ const SMOOTH_KEYS: &[&str] = &[
     "range",
     "threshold",
     "seed",
+    "maxPairs",
 ];
 
 fn smooth_options(value: &JsValue) -> JsResult<SmoothOptions> {
@@ -423,6 +424,7 @@ fn smooth_options(value: &JsValue) -> JsResult<SmoothOptions> {
         range: o.name::<ColorRange>("range")?.unwrap_or(d.range),
         threshold: o.number("threshold")?.unwrap_or(d.threshold),
         seed: o.seed("seed")?.unwrap_or(d.seed),
+        max_pairs: o.seed("maxPairs")?.unwrap_or(d.max_pairs),
     };
     options.validate().map_err(js_error)?;
     Ok(options)
@@ -466,6 +468,7 @@ fn output_object(out: &SmoothOutput) -> Object {
         s.seeds.map_or(JsValue::NULL, |n| (n as f64).into()),
     );
     set(&stats, "neighborsVisited", s.neighbors_visited as f64);
+    set(&stats, "estimatedPairs", s.estimated_pairs as f64);
     set(&stats, "indexMs", s.index_ms);
     set(&stats, "filterMs", s.filter_ms);
     set(&o, "stats", stats);
@@ -836,6 +839,7 @@ pub fn default_options() -> Object {
     set(&o, "range", d.range.name());
     set(&o, "threshold", d.threshold);
     set(&o, "seed", d.seed as f64);
+    set(&o, "maxPairs", d.max_pairs as f64);
     o
 }
 

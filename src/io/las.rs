@@ -137,6 +137,7 @@ impl LasFile {
                     bytes.len()
                 )));
             }
+            check_chunk_table(bytes, data_start, count as u64, &vlr)?;
             let mut points = Vec::new();
             super::reserve(&mut points, points_len)?;
             points.resize(points_len, 0);
@@ -280,6 +281,39 @@ impl LasFile {
         out.extend_from_slice(&self.tail);
         Ok(out)
     }
+}
+
+/// The chunk table's entry count against the points it can describe, read
+/// as the `laz` crate finds the table (an offset at the start of the point
+/// data, or in the file's last 8 bytes), before the crate allocates the
+/// entries: a corrupt count would otherwise ask for gigabytes.
+fn check_chunk_table(bytes: &[u8], data_start: usize, count: u64, vlr: &LazVlr) -> Result<()> {
+    let offset_at = |at: usize| bytes.get(at..at + 8).map(|b| i64::from_le_bytes(super::array(b)));
+    let after_start = |o: i64| (o > data_start as i64).then_some(o as u64);
+    let table = offset_at(data_start)
+        .and_then(after_start)
+        .or_else(|| bytes.len().checked_sub(8).and_then(offset_at).and_then(after_start));
+    let Some(table) = table else {
+        return Ok(()); // no table: the crate reports it
+    };
+    let Some(entries) = usize::try_from(table)
+        .ok()
+        .and_then(|t| bytes.get(t + 4..t + 8))
+        .map(|b| u32::from_le_bytes(super::array(b)) as u64)
+    else {
+        return Ok(()); // out of the file: the crate reports it
+    };
+    let most = if vlr.uses_variable_size_chunks() {
+        count
+    } else {
+        count.div_ceil(vlr.chunk_size().max(1) as u64)
+    } + 1;
+    if entries > most {
+        return Err(bad(format!(
+            "the LAZ chunk table at byte offset {table} lists {entries} chunks, more than {count} points can fill"
+        )));
+    }
+    Ok(())
 }
 
 /// The laszip VLR (user "laszip encoded", record 22204) among the VLRs.

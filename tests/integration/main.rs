@@ -4,6 +4,7 @@
 mod cli;
 mod color_space;
 mod formats;
+mod fuzz_replay;
 mod hand_computed;
 mod neighbors;
 mod ply;

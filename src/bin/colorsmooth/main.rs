@@ -96,6 +96,9 @@ struct SmoothArgs {
     /// Seed of the batch visiting order.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Work budget: refuse a run whose estimated neighbour pairs exceed it (SPEC §9).
+    #[arg(long, default_value_t = colorsmooth::DEFAULT_MAX_PAIRS)]
+    max_pairs: u64,
     #[command(flatten)]
     run: RunArgs,
     /// Output encoding within the input's format [default: the input's]: PLY ascii |
@@ -323,6 +326,7 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
         range: a.range,
         threshold: a.threshold,
         seed: a.seed,
+        max_pairs: a.max_pairs,
     };
     options.validate()?; // before reading: bad parameters never wait on I/O
     let mut file = CloudFile::read(&a.input)?;
@@ -356,7 +360,7 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
             "parameters": {
                 "filter": a.filter.name(), "method": a.method.name(), "radius": a.radius,
                 "sigma_s": a.sigma_s, "sigma_s_default": "the radius each point is smoothed with",
-                "sigma_c": a.sigma_c, "range": a.range.name(), "threshold": a.threshold, "seed": a.seed,
+                "sigma_c": a.sigma_c, "range": a.range.name(), "threshold": a.threshold, "seed": a.seed, "max_pairs": a.max_pairs,
                 "threads": rayon::current_num_threads(), "format": format.name(),
                 "index": match a.index { IndexKind::Grid => "grid", IndexKind::KdTree => "kdtree" },
             },
@@ -371,7 +375,7 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
                 "fraction_smoothed": s.smoothed as f64 / s.valid.max(1) as f64,
                 "mean_radius": mean(&used),
                 "mean_entropy": mean(&entropies),
-                "neighbors_visited": s.neighbors_visited,
+                "neighbors_visited": s.neighbors_visited, "estimated_pairs": s.estimated_pairs,
                 "mean_neighbors": s.neighbors_visited as f64 / s.valid.max(1) as f64,
             },
         });

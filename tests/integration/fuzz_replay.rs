@@ -1,0 +1,45 @@
+//! The fuzzer's corpus and every input it ever flagged, replayed on stable
+//! through the fuzz target's own body (`colorsmooth::fuzzing`), plus one test
+//! per finding that pins what the fix does.
+
+use std::path::Path;
+
+use colorsmooth::CloudFile;
+
+fn inputs(dir: &str) -> Vec<(String, Vec<u8>)> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz").join(dir);
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    files
+        .into_iter()
+        .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap()))
+        .collect()
+}
+
+#[test]
+fn the_cloud_file_corpus_replays_without_a_panic() {
+    let corpus = inputs("corpus/cloud_file");
+    assert!(corpus.len() >= 10, "{} inputs", corpus.len());
+    for (name, bytes) in corpus.iter().chain(&inputs("regressions/cloud_file")) {
+        let replay = std::panic::catch_unwind(|| colorsmooth::fuzzing::cloud_file(bytes));
+        assert!(replay.is_ok(), "fuzz input {name}");
+    }
+}
+
+fn finding(name: &str) -> String {
+    let bytes = std::fs::read(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/regressions/cloud_file").join(name),
+    )
+    .unwrap();
+    CloudFile::parse(&bytes).unwrap_err().to_string()
+}
+
+#[test]
+fn laz_chunk_table_count_of_billions_is_refused_before_allocating() {
+    // The laz crate sized its chunk table from this count (25 GB).
+    let err = finding("laz_chunk_table_count_of_billions");
+    assert!(err.contains("chunks, more than 576 points can fill"), "{err}");
+}
