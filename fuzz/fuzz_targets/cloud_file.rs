@@ -4,6 +4,20 @@
 
 use libfuzzer_sys::fuzz_target;
 
-fuzz_target!(|data: &[u8]| {
-    colorsmooth::fuzzing::cloud_file(data);
-});
+fuzz_target!(
+    init: {
+        // The laz crate panics on some corrupt streams (an index out of
+        // bounds, overflow checks in this build); colorsmooth catches those
+        // panics and reports an error (io/las.rs `guarded`). Let them unwind
+        // to that catch instead of aborting here; any other panic is a finding.
+        let abort = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !info.location().is_some_and(|l| l.file().contains("/laz-")) {
+                abort(info)
+            }
+        }));
+    },
+    |data: &[u8]| {
+        colorsmooth::fuzzing::cloud_file(data);
+    }
+);

@@ -10,7 +10,7 @@
 
 use std::io::Cursor;
 
-use laz::{LasZipCompressor, LasZipDecompressor, LazVlr};
+use laz::{LasZipCompressor, LasZipDecompressor, LazItemType, LazVlr};
 
 use crate::cloud::PointCloud;
 use crate::error::{Error, Result};
@@ -138,14 +138,16 @@ impl LasFile {
                 )));
             }
             check_chunk_table(bytes, data_start, count as u64, &vlr)?;
+            check_layer_sizes(bytes, data_start, count as u64, &vlr)?;
             let mut points = Vec::new();
             super::reserve(&mut points, points_len)?;
             points.resize(points_len, 0);
             let mut source = Cursor::new(bytes);
             source.set_position(data_start as u64);
-            LasZipDecompressor::new(source, vlr)
-                .and_then(|mut d| Ok(d.decompress_many(&mut points)?))
-                .map_err(|e| bad(format!("LAZ point data: {e}")))?;
+            guarded(|| {
+                LasZipDecompressor::new(source, vlr).and_then(|mut d| Ok(d.decompress_many(&mut points)?))
+            })
+            .map_err(|e| bad(format!("LAZ point data: {e}")))?;
             let evlrs = if minor >= 4 && header_size >= 375 {
                 le_u64(bytes, EVLR_START) as usize
             } else {
@@ -267,12 +269,13 @@ impl LasFile {
         let vlr = laszip_vlr(&self.head, le_u16(&self.head, 94) as usize, self.head.len())?;
         let mut out = Cursor::new(self.head.clone());
         out.set_position(self.head.len() as u64);
-        LasZipCompressor::new(&mut out, vlr)
-            .and_then(|mut c| {
+        guarded(|| {
+            LasZipCompressor::new(&mut out, vlr).and_then(|mut c| {
                 c.compress_many(&self.points)?;
                 Ok(c.done()?)
             })
-            .map_err(|e| bad(format!("LAZ compression: {e}")))?;
+        })
+        .map_err(|e| bad(format!("LAZ compression: {e}")))?;
         let mut out = out.into_inner();
         if !self.tail.is_empty() && self.head.len() >= EVLR_START + 8 && self.version().1 >= 4 {
             let evlrs = out.len() as u64;
@@ -312,6 +315,64 @@ fn check_chunk_table(bytes: &[u8], data_start: usize, count: u64, vlr: &LazVlr) 
         return Err(bad(format!(
             "the LAZ chunk table at byte offset {table} lists {entries} chunks, more than {count} points can fill"
         )));
+    }
+    Ok(())
+}
+
+/// Runs a call into the `laz` crate, whose decoders can panic on corrupt
+/// data (an index out of bounds, found by fuzzing): natively the panic
+/// becomes an error. In wasm a panic aborts, which is why the page parses
+/// files in a worker of its own (see docs/reliability.md).
+fn guarded<T>(
+    call: impl FnOnce() -> std::result::Result<T, laz::LasZipError>,
+) -> std::result::Result<T, String> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(call)) {
+        Ok(result) => result.map_err(|e| e.to_string()),
+        Err(_) => Err("the laz decoder failed on corrupt data".into()),
+    }
+}
+
+/// LASzip's layered chunks (point formats 6–10) hold the first point, the
+/// chunk's point count and the byte size of every layer, then the layers;
+/// the `laz` crate sizes a buffer from each size before reading it. The
+/// chunks are walked here first, as the crate reads them one after another,
+/// and every size checked against what the file holds.
+fn check_layer_sizes(bytes: &[u8], data_start: usize, count: u64, vlr: &LazVlr) -> Result<()> {
+    let layers: Option<usize> = vlr
+        .items()
+        .iter()
+        .map(|item| match item.item_type() {
+            LazItemType::Point14 => Some(9),
+            LazItemType::RGB14 | LazItemType::WavePacket14 => Some(1),
+            LazItemType::RGBNIR14 => Some(2),
+            LazItemType::Byte14(n) => Some(n as usize),
+            _ => None,
+        })
+        .sum();
+    let Some(layers) = layers else {
+        return Ok(()); // not layered
+    };
+    let u32_at = |at: usize| bytes.get(at..at + 4).map(|b| u32::from_le_bytes(super::array(b)) as u64);
+    let first_point = vlr.items_size() as usize;
+    let (mut chunk, mut points) = (data_start + 8, 0u64);
+    let mut k = 0;
+    while points < count {
+        let cut = || bad(format!("LAZ chunk {k} at byte offset {chunk} is cut short"));
+        let in_chunk = u32_at(chunk + first_point).ok_or_else(cut)?;
+        let sizes_at = chunk + first_point + 4;
+        let mut end = (sizes_at + 4 * layers) as u64;
+        for l in 0..layers {
+            end += u32_at(sizes_at + 4 * l).ok_or_else(cut)?;
+        }
+        if end > bytes.len() as u64 || in_chunk == 0 {
+            return Err(bad(format!(
+                "LAZ chunk {k} at byte offset {chunk} declares {in_chunk} points in layers of {} bytes, past the file's end",
+                end - chunk as u64
+            )));
+        }
+        points += in_chunk;
+        chunk = end as usize;
+        k += 1;
     }
     Ok(())
 }

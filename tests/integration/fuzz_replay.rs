@@ -43,3 +43,18 @@ fn laz_chunk_table_count_of_billions_is_refused_before_allocating() {
     let err = finding("laz_chunk_table_count_of_billions");
     assert!(err.contains("chunks, more than 576 points can fill"), "{err}");
 }
+
+#[test]
+fn laz_layer_size_of_gigabytes_is_refused_before_allocating() {
+    // A layered chunk (point format 8) whose layer sizes add up to 18 GB:
+    // the laz crate resized a buffer to each before reading it.
+    let err = finding("laz_layer_size_of_gigabytes");
+    assert!(err.contains("declares 576 points in layers of 18342954054 bytes, past the file's end"), "{err}");
+}
+
+#[test]
+fn laz_decoder_panics_on_corrupt_stream_become_an_error() {
+    // The laz crate's arithmetic decoder indexes out of bounds on this stream.
+    let err = finding("laz_decoder_panics_on_corrupt_stream");
+    assert_eq!(err, "LAS file: LAZ point data: the laz decoder failed on corrupt data");
+}
