@@ -8,8 +8,9 @@ use crate::error::{Error, Result};
 pub(crate) enum HeaderLine {
     /// The `format` line (rewritten when the output format changes).
     Format,
-    /// A `comment` or `obj_info` line, verbatim.
-    Text(String),
+    /// A `comment` or `obj_info` line (or a blank one), verbatim: its bytes,
+    /// which need not be UTF-8 (writers put Latin-1 in comments).
+    Text(Vec<u8>),
     /// An `element` line and its `property` lines (index into the elements).
     Element(usize),
 }
@@ -44,6 +45,14 @@ pub(crate) fn parse_header(bytes: &[u8]) -> Result<Header> {
         pos += len + 1;
         line_no += 1;
         let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
+        let free_text = |keyword: &[u8]| {
+            raw.strip_prefix(keyword)
+                .is_some_and(|rest| rest.first().is_none_or(|b| b.is_ascii_whitespace()))
+        };
+        if line_no > 1 && (free_text(b"comment") || free_text(b"obj_info")) {
+            lines.push(HeaderLine::Text(raw.to_vec()));
+            continue;
+        }
         let Ok(text) = std::str::from_utf8(raw) else {
             if line_no == 1 {
                 return Err(bad_magic(bytes));
@@ -65,7 +74,7 @@ pub(crate) fn parse_header(bytes: &[u8]) -> Result<Header> {
             message,
         };
         match words.first().copied() {
-            None => lines.push(HeaderLine::Text(text.to_string())),
+            None => lines.push(HeaderLine::Text(raw.to_vec())),
             Some("end_header") => {
                 let format =
                     format.ok_or_else(|| bad("`end_header` before any `format` line".into()))?;
@@ -91,7 +100,6 @@ pub(crate) fn parse_header(bytes: &[u8]) -> Result<Header> {
                 })?);
                 lines.push(HeaderLine::Format);
             }
-            Some("comment") | Some("obj_info") => lines.push(HeaderLine::Text(text.to_string())),
             Some("element") => {
                 let (Some(name), Some(count), 3) = (words.get(1), words.get(2), words.len()) else {
                     return Err(bad("expected `element NAME COUNT`".into()));

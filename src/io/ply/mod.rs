@@ -108,11 +108,11 @@ impl PlyFile {
     pub fn from_cloud(cloud: &PointCloud, comment: &str) -> Self {
         let mut lines = vec![HeaderLine::Format];
         for line in comment.lines() {
-            lines.push(HeaderLine::Text(format!("comment {line}")));
+            lines.push(HeaderLine::Text(format!("comment {line}").into_bytes()));
         }
         if let Some(g) = cloud.grid {
-            lines.push(HeaderLine::Text(format!("obj_info num_cols {}", g.width)));
-            lines.push(HeaderLine::Text(format!("obj_info num_rows {}", g.height)));
+            lines.push(HeaderLine::Text(format!("obj_info num_cols {}", g.width).into_bytes()));
+            lines.push(HeaderLine::Text(format!("obj_info num_rows {}", g.height).into_bytes()));
         }
         lines.push(HeaderLine::Element(0));
         let scalar = |ty: ScalarType, name: &str| Property {
@@ -224,9 +224,20 @@ impl PlyFile {
         Ok(())
     }
 
-    /// The file in `format` (header lines and every element kept).
+    /// The file in `format` (header lines and every element kept). In ascii
+    /// a packed `float rgb` is written as `uint rgb`, the integer of its
+    /// bits, as PCL does for PCD: an opaque color's bits are a NaN as a
+    /// float, and "nan" would lose them.
     pub fn to_bytes(&self, format: Format) -> Vec<u8> {
-        let body: usize = self.elements.iter().map(|e| e.data.len()).sum();
+        let retyped;
+        let elements = match self.layout.color {
+            ColorFields::Packed(f) if f.ty == ScalarType::Float && format == Format::Ascii => {
+                retyped = self.with_uint_color(f.name);
+                &retyped
+            }
+            _ => &self.elements,
+        };
+        let body: usize = elements.iter().map(|e| e.data.len()).sum();
         let mut out = Vec::with_capacity(
             256 + if format == Format::Ascii {
                 body * 3
@@ -241,11 +252,11 @@ impl PlyFile {
                     out.extend_from_slice(format!("format {format} 1.0\n").as_bytes())
                 }
                 HeaderLine::Text(text) => {
-                    out.extend_from_slice(text.as_bytes());
+                    out.extend_from_slice(text);
                     out.push(b'\n');
                 }
                 HeaderLine::Element(e) => {
-                    let el = &self.elements[*e];
+                    let el = &elements[*e];
                     out.extend_from_slice(el.declaration.as_bytes());
                     out.push(b'\n');
                     for p in &el.properties {
@@ -256,8 +267,20 @@ impl PlyFile {
             }
         }
         out.extend_from_slice(b"end_header\n");
-        body::write_body(&self.elements, format, &mut out);
+        body::write_body(elements, format, &mut out);
         out
+    }
+
+    /// The elements with the vertex property `name` declared `uint`.
+    fn with_uint_color(&self, name: &str) -> Vec<Element> {
+        let mut elements = self.elements.clone();
+        for p in &mut elements[self.layout.element].properties {
+            if p.name == name {
+                p.ty = PropertyType::Scalar(ScalarType::UInt);
+                p.declaration = format!("property uint {name}");
+            }
+        }
+        elements
     }
 
     fn decode_cloud(&self) -> Result<PointCloud> {
@@ -286,7 +309,7 @@ impl PlyFile {
         let info = |key: &str| {
             self.lines.iter().find_map(|line| match line {
                 HeaderLine::Text(t) => {
-                    let mut w = t.split_ascii_whitespace();
+                    let mut w = std::str::from_utf8(t).ok()?.split_ascii_whitespace();
                     (w.next() == Some("obj_info") && w.next() == Some(key))
                         .then(|| w.next()?.parse::<usize>().ok())
                         .flatten()
