@@ -102,18 +102,18 @@ impl LasFile {
         let compressed = format_byte & 0xc0 != 0;
         let format = format_byte & 0x3f;
         let record_length = le_u16(bytes, 105) as usize;
-        let legacy_count = le_u32(bytes, 107) as u64;
-        let count = if minor >= 4 && header_size >= 375 && legacy_count == 0 {
-            le_u64(bytes, 247)
-        } else {
-            legacy_count
-        };
         if header_size < 227 || data_start < header_size || data_start > bytes.len() {
             return Err(bad(format!(
                 "header size {header_size} and point data offset {data_start} do not fit a file of {} bytes",
                 bytes.len()
             )));
         }
+        let legacy_count = le_u32(bytes, 107) as u64;
+        let count = if minor >= 4 && header_size >= 375 && legacy_count == 0 {
+            le_u64(bytes, 247)
+        } else {
+            legacy_count
+        };
         let color_offset = color_offset(format).ok_or(Error::NoColors {
             format: "LAS",
             expected: "a point format with RGB (2, 3, 5, 7, 8 or 10)",
@@ -135,6 +135,12 @@ impl LasFile {
                 return Err(bad(format!(
                     "the header declares {count} points of {record_length} bytes, more than {} compressed bytes can hold",
                     bytes.len()
+                )));
+            }
+            if vlr.items_size() != record_length as u64 {
+                return Err(bad(format!(
+                    "the header's records are {record_length} bytes but the laszip VLR's items make {}",
+                    vlr.items_size()
                 )));
             }
             check_chunk_table(bytes, data_start, count as u64, &vlr)?;

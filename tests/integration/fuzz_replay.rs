@@ -58,3 +58,19 @@ fn laz_decoder_panics_on_corrupt_stream_become_an_error() {
     let err = finding("laz_decoder_panics_on_corrupt_stream");
     assert_eq!(err, "LAS file: LAZ point data: the laz decoder failed on corrupt data");
 }
+
+#[test]
+fn las_header_size_past_the_file_end_is_refused() {
+    // A 1.4 header size of 375 in a 230-byte file: the point count was read
+    // from past the end before the sizes were checked.
+    let err = finding("las_header_size_past_the_file_end");
+    assert_eq!(err, "LAS file: header size 375 and point data offset 794 do not fit a file of 230 bytes");
+}
+
+#[test]
+fn laz_records_longer_than_the_vlr_items_are_refused() {
+    // The header's record length and the laszip items disagreed: the points
+    // were compressed misaligned and came back with other colors.
+    let err = finding("laz_records_longer_than_the_vlr_items");
+    assert_eq!(err, "LAS file: the header's records are 34 bytes but the laszip VLR's items make 50");
+}

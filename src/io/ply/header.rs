@@ -8,9 +8,11 @@ use crate::error::{Error, Result};
 pub(crate) enum HeaderLine {
     /// The `format` line (rewritten when the output format changes).
     Format,
-    /// A `comment` or `obj_info` line (or a blank one), verbatim: its bytes,
-    /// which need not be UTF-8 (writers put Latin-1 in comments).
-    Text(Vec<u8>),
+    /// A `comment` or `obj_info` line (or a blank one), verbatim: its bytes
+    /// in the file's header text, which need not be UTF-8 (writers put
+    /// Latin-1 in comments). One buffer for all of them, so that a header of
+    /// megabytes of comments costs its size once.
+    Text(std::ops::Range<usize>),
     /// An `element` line and its `property` lines (index into the elements).
     Element(usize),
 }
@@ -18,6 +20,8 @@ pub(crate) enum HeaderLine {
 pub(crate) struct Header {
     pub format: Format,
     pub lines: Vec<HeaderLine>,
+    /// The bytes of the `Text` lines.
+    pub text: Vec<u8>,
     pub elements: Vec<Element>,
     /// Byte offset of the body.
     pub body_start: usize,
@@ -30,6 +34,18 @@ pub(crate) fn parse_header(bytes: &[u8]) -> Result<Header> {
     let mut line_no = 0;
     let mut format = None;
     let mut lines = Vec::new();
+    // Sized once: up to where the header seems to end.
+    let header_len = bytes
+        .windows(11)
+        .position(|w| w == b"\nend_header")
+        .unwrap_or(0);
+    let mut header_text = Vec::new();
+    crate::io::reserve(&mut header_text, header_len)?;
+    let mut push_text = |lines: &mut Vec<HeaderLine>, raw: &[u8]| {
+        let start = header_text.len();
+        header_text.extend_from_slice(raw);
+        lines.push(HeaderLine::Text(start..header_text.len()));
+    };
     let mut elements: Vec<Element> = Vec::new();
     loop {
         let Some(len) = bytes[pos..].iter().position(|&b| b == b'\n') else {
@@ -50,7 +66,7 @@ pub(crate) fn parse_header(bytes: &[u8]) -> Result<Header> {
                 .is_some_and(|rest| rest.first().is_none_or(|b| b.is_ascii_whitespace()))
         };
         if line_no > 1 && (free_text(b"comment") || free_text(b"obj_info")) {
-            lines.push(HeaderLine::Text(raw.to_vec()));
+            push_text(&mut lines, raw);
             continue;
         }
         let Ok(text) = std::str::from_utf8(raw) else {
@@ -74,13 +90,14 @@ pub(crate) fn parse_header(bytes: &[u8]) -> Result<Header> {
             message,
         };
         match words.first().copied() {
-            None => lines.push(HeaderLine::Text(raw.to_vec())),
+            None => push_text(&mut lines, raw),
             Some("end_header") => {
                 let format =
                     format.ok_or_else(|| bad("`end_header` before any `format` line".into()))?;
                 return Ok(Header {
                     format,
                     lines,
+                    text: header_text,
                     elements,
                     body_start: pos,
                     line_count: line_no,

@@ -52,6 +52,8 @@ struct VertexLayout {
 pub struct PlyFile {
     format: Format,
     lines: Vec<HeaderLine>,
+    /// The bytes of the header's `Text` lines.
+    text: Vec<u8>,
     elements: Vec<Element>,
     layout: VertexLayout,
     cloud: PointCloud,
@@ -79,6 +81,7 @@ impl PlyFile {
         let mut ply = PlyFile {
             format: header.format,
             lines: header.lines,
+            text: header.text,
             elements: header.elements,
             layout,
             cloud: PointCloud {
@@ -107,12 +110,18 @@ impl PlyFile {
     /// red green blue; `obj_info num_cols/num_rows` when organized).
     pub fn from_cloud(cloud: &PointCloud, comment: &str) -> Self {
         let mut lines = vec![HeaderLine::Format];
+        let mut text = Vec::new();
+        let mut push_text = |line: String| {
+            let start = text.len();
+            text.extend_from_slice(line.as_bytes());
+            lines.push(HeaderLine::Text(start..text.len()));
+        };
         for line in comment.lines() {
-            lines.push(HeaderLine::Text(format!("comment {line}").into_bytes()));
+            push_text(format!("comment {line}"));
         }
         if let Some(g) = cloud.grid {
-            lines.push(HeaderLine::Text(format!("obj_info num_cols {}", g.width).into_bytes()));
-            lines.push(HeaderLine::Text(format!("obj_info num_rows {}", g.height).into_bytes()));
+            push_text(format!("obj_info num_cols {}", g.width));
+            push_text(format!("obj_info num_rows {}", g.height));
         }
         lines.push(HeaderLine::Element(0));
         let scalar = |ty: ScalarType, name: &str| Property {
@@ -147,6 +156,7 @@ impl PlyFile {
         PlyFile {
             format: Format::BinaryLittleEndian,
             lines,
+            text,
             elements,
             layout: VertexLayout {
                 element: 0,
@@ -239,11 +249,13 @@ impl PlyFile {
         };
         let body: usize = elements.iter().map(|e| e.data.len()).sum();
         let mut out = Vec::with_capacity(
-            256 + if format == Format::Ascii {
-                body * 3
-            } else {
-                body
-            },
+            256 + self.text.len()
+                + self.lines.len()
+                + if format == Format::Ascii {
+                    body * 3
+                } else {
+                    body
+                },
         );
         out.extend_from_slice(b"ply\n");
         for line in &self.lines {
@@ -251,8 +263,8 @@ impl PlyFile {
                 HeaderLine::Format => {
                     out.extend_from_slice(format!("format {format} 1.0\n").as_bytes())
                 }
-                HeaderLine::Text(text) => {
-                    out.extend_from_slice(text);
+                HeaderLine::Text(range) => {
+                    out.extend_from_slice(&self.text[range.clone()]);
                     out.push(b'\n');
                 }
                 HeaderLine::Element(e) => {
@@ -308,8 +320,10 @@ impl PlyFile {
         let cloud = PointCloud::new(positions, colors)?;
         let info = |key: &str| {
             self.lines.iter().find_map(|line| match line {
-                HeaderLine::Text(t) => {
-                    let mut w = std::str::from_utf8(t).ok()?.split_ascii_whitespace();
+                HeaderLine::Text(range) => {
+                    let mut w = std::str::from_utf8(&self.text[range.clone()])
+                        .ok()?
+                        .split_ascii_whitespace();
                     (w.next() == Some("obj_info") && w.next() == Some(key))
                         .then(|| w.next()?.parse::<usize>().ok())
                         .flatten()
