@@ -124,7 +124,7 @@ function options() {
   const number = (id) => Number($(id).value);
   const o = {
     filter: $('filter').value, method: $('method').value, radius: number('radius'), sigmaC: number('sigmaC'),
-    range: $('range').value, threshold: number('threshold'), seed: number('seed'),
+    range: $('range').value, threshold: number('threshold'), seed: number('seed'), maxPairs: number('maxPairs'),
   };
   if ($('sigmaS').value.trim() !== '') o.sigmaS = number('sigmaS');
   return o;

@@ -398,3 +398,27 @@ fn bench_sizes_keeps_the_neighbourhoods_as_the_frames_grow() {
         "{small} vs {large}"
     );
 }
+
+#[test]
+fn a_huge_radius_is_refused_before_any_work_naming_the_estimate_and_the_option() {
+    let (frame, out) = (tmp("budget-frame.ply"), tmp("budget-out.ply"));
+    assert!(run(&["scene", s(&frame)]).status.success()); // 640×480
+    let refused = run(&["smooth", s(&frame), s(&out), "--radius", "3"]);
+    assert_eq!(refused.status.code(), Some(2));
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(message.contains("neighbour pairs (radius 3 m over 305590 valid points), above the work budget max_pairs = 4.00e9"), "{message}");
+    assert!(message.contains("--max-pairs"), "{message}");
+    assert!(!out.exists(), "nothing written");
+    // The paper's largest case fits the default budget, and its estimate is
+    // within twice the members found (the grid tests ~1.6 candidates each).
+    let report = json(&run(&["smooth", s(&frame), s(&out), "--radius", "0.11", "--filter", "mean", "--json"]));
+    let (estimate, visited) = (
+        report["metrics"]["estimated_pairs"].as_f64().unwrap(),
+        report["metrics"]["neighbors_visited"].as_f64().unwrap(),
+    );
+    assert!(visited < estimate && estimate < 2.0 * visited, "{estimate} vs {visited}");
+    // A smaller budget refuses that one too.
+    let tight = run(&["smooth", s(&frame), s(&out), "--radius", "0.11", "--max-pairs", "100000000"]);
+    assert_eq!(tight.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&tight.stderr).contains("max_pairs = 1.00e8"));
+}

@@ -187,6 +187,21 @@ test('cancel a long run, then run again', async () => {
   assert.match(await page.textContent('#run-info'), /gaussian \/ original.*with 2 workers/);
 });
 
+test('a huge radius on a 640×480 frame is refused up front, naming the budget field', async () => {
+  await page.selectOption('#sample-size', '640x480');
+  await page.click('#load-sample');
+  await setOptions({ filter: 'mean', method: 'original', radius: 3, workers: 2 });
+  const started = Date.now();
+  await runAndWait();
+  const message = await page.textContent('#message');
+  assert.match(message, /above the work budget max_pairs = 4\.00e9.*"max pairs" on the page/);
+  console.log(`# refused in ${Date.now() - started} ms`);
+  // Raising the field is how to ask for it anyway; a small radius runs.
+  await setOptions({ radius: 0.01, maxPairs: 4e9 });
+  await runAndWait();
+  assert.match(await page.textContent('#run-info'), /mean \/ original, r = 0\.01/);
+});
+
 test('screenshot for the README', async () => {
   await page.selectOption('#sample-name', 'office');
   await page.click('#load-sample');

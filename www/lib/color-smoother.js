@@ -131,6 +131,7 @@ export class ColorSmootherCore {
             smoothed: sum('smoothed'),
             seeds: stats[0].seeds,
             neighborsVisited: sum('neighborsVisited'),
+            estimatedPairs: stats[0].estimatedPairs,
             indexMs: Math.max(...stats.map((s) => s.indexMs)),
             filterMs: Math.max(...stats.map((s) => s.filterMs)),
             elapsedMs: performance.now() - started,

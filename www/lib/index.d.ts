@@ -50,6 +50,8 @@ export interface SmoothOptions {
   threshold?: number;
   /** Batch visiting order seed (number or BigInt). Default 0. */
   seed?: number | bigint;
+  /** Work budget (SPEC §9): a run estimated to visit more neighbour pairs is refused before it starts. Default 4e9. */
+  maxPairs?: number | bigint;
 }
 
 export interface SmoothStats {
@@ -59,6 +61,8 @@ export interface SmoothStats {
   /** Batch only: seed points of the visiting walk; null otherwise. */
   seeds: number | null;
   neighborsVisited: number;
+  /** The neighbour pairs the run was estimated to visit before it started. */
+  estimatedPairs: number;
   indexMs: number;
   filterMs: number;
 }

@@ -16,7 +16,7 @@ export function serveSmoothing(msg, Smoother, post) {
       radius: new Float32Array(n),
       entropy: new Float32Array(n),
     };
-    const stats = { valid: 0, smoothed: 0, seeds: null, neighborsVisited: 0, indexMs: 0, filterMs: 0 };
+    const stats = { valid: 0, smoothed: 0, seeds: null, neighborsVisited: 0, estimatedPairs: 0, indexMs: 0, filterMs: 0 };
     let at = 0;
     for (const [start, end] of ranges) {
       for (let s = start; s < end; s += CHUNK) {
@@ -31,6 +31,7 @@ export function serveSmoothing(msg, Smoother, post) {
         stats.smoothed += r.stats.smoothed;
         stats.seeds = r.stats.seeds;
         stats.neighborsVisited += r.stats.neighborsVisited;
+        stats.estimatedPairs = r.stats.estimatedPairs;
         stats.indexMs = r.stats.indexMs;
         stats.filterMs += r.stats.filterMs;
         post({ type: 'progress', job, done: at });
