@@ -8,6 +8,7 @@ mod fuzz_replay;
 mod hand_computed;
 mod malformed;
 mod neighbors;
+mod nothing_lost;
 mod ply;
 mod properties;
 mod support;
