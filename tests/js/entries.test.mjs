@@ -7,14 +7,14 @@ import * as esm from '../../www/lib/node.mjs';
 import { golden, parityInput, positionBytes, sha256 } from './helpers.mjs';
 
 const cjs = createRequire(import.meta.url)('../../www/lib/node.cjs');
-const EXPORTS = ['smooth', 'uqi', 'parsePly', 'writePly', 'plyFromCloud', 'addNoise', 'makeScene', 'entropyMap', 'scenes', 'Smoother', 'PlyCloud', 'ColorSmoother'];
+const EXPORTS = ['smooth', 'uqi', 'parseCloud', 'parsePly', 'writeCloud', 'writePly', 'plyFromCloud', 'addNoise', 'makeScene', 'entropyMap', 'scenes', 'Smoother', 'CloudFile', 'PlyCloud', 'ColorInput', 'ColorSmoother'];
 
 test('ESM and CJS expose the same API and SPEC defaults', () => {
   for (const name of EXPORTS) {
     assert.equal(typeof esm[name], 'function', `esm ${name}`);
     assert.equal(typeof cjs[name], 'function', `cjs ${name}`);
   }
-  const spec = { filter: 'bilateral', method: 'original', radius: 0.03, sigmaS: null, sigmaC: 5, range: 'band', threshold: 4, seed: 0 };
+  const spec = { filter: 'bilateral', method: 'original', radius: 0.03, sigmaS: null, sigmaC: 5, range: 'band', threshold: 4, seed: 0, maxPairs: 4e9 };
   assert.deepEqual({ ...esm.DEFAULT_OPTIONS }, spec);
   assert.deepEqual({ ...cjs.DEFAULT_OPTIONS }, spec);
   assert.deepEqual(esm.scenes().map((s) => s.name), ['kinect', 'office', 'room', 'depths']);
