@@ -219,7 +219,20 @@ fn parse_index(s: &str) -> std::result::Result<IndexKind, String> {
     }
 }
 
+/// The temporary file being written, removed if Ctrl-C stops the tool.
+static PARTIAL: std::sync::Mutex<Option<PathBuf>> = std::sync::Mutex::new(None);
+
 fn main() -> ExitCode {
+    // Ctrl-C stops at once and leaves no partial output: the run itself
+    // writes nothing until it is done, and a write under way is removed.
+    #[cfg(not(target_arch = "wasm32"))]
+    let _ = ctrlc::set_handler(|| {
+        if let Some(path) = PARTIAL.lock().ok().and_then(|mut p| p.take()) {
+            let _ = std::fs::remove_file(path);
+        }
+        eprintln!("colorsmooth: interrupted; no output written");
+        std::process::exit(130);
+    });
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Smooth(a) => with_threads(a.run.threads, || smooth(&a)),
@@ -283,12 +296,18 @@ fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
         name.to_string_lossy(),
         std::process::id()
     ));
-    std::fs::write(&tmp, bytes)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            io(e)
-        })
+    let partial = |p: Option<PathBuf>| {
+        if let Ok(mut slot) = PARTIAL.lock() {
+            *slot = p;
+        }
+    };
+    partial(Some(tmp.clone()));
+    let written = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
+    partial(None);
+    written.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        io(e)
+    })
 }
 
 fn progress_bar(total: usize, message: &'static str) -> ProgressBar {
