@@ -37,9 +37,17 @@ fn same_cloud(a: &PointCloud, b: &PointCloud, encoding: Encoding) {
     assert_eq!(a.grid, b.grid, "{encoding}: organized size");
     for (i, (p, q)) in a.positions.iter().zip(&b.positions).enumerate() {
         let valid = is_valid_position(p);
-        assert_eq!(valid, is_valid_position(q), "{encoding}: validity of point {i}");
+        assert_eq!(
+            valid,
+            is_valid_position(q),
+            "{encoding}: validity of point {i}"
+        );
         if valid {
-            assert_eq!(p.map(f32::to_bits), q.map(f32::to_bits), "{encoding}: point {i}");
+            assert_eq!(
+                p.map(f32::to_bits),
+                q.map(f32::to_bits),
+                "{encoding}: point {i}"
+            );
         }
     }
 }

@@ -43,8 +43,8 @@ pub use neighbors::{
 };
 pub use noise::{Noise, NoiseKind, add_noise};
 pub use options::{
-    ColorRange, DEFAULT_MAX_PAIRS, DEFAULT_RADIUS, DEFAULT_SIGMA_C, DEFAULT_THRESHOLD, Filter, Method,
-    SmoothOptions,
+    ColorRange, DEFAULT_MAX_PAIRS, DEFAULT_RADIUS, DEFAULT_SIGMA_C, DEFAULT_THRESHOLD, Filter,
+    Method, SmoothOptions,
 };
 pub use rng::{SplitMix64, visiting_order};
 pub use scene::{Camera, SCENES, make_scene};

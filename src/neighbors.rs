@@ -239,7 +239,9 @@ impl NeighborIndex {
     pub fn estimated_pairs(&self, r: f64) -> u64 {
         match &self.inner {
             Inner::Grid(grid) => grid.candidate_pairs(r),
-            Inner::KdTree { .. } => Grid::build(&self.positions, &self.colors, r).candidate_pairs(r),
+            Inner::KdTree { .. } => {
+                Grid::build(&self.positions, &self.colors, r).candidate_pairs(r)
+            }
         }
     }
 
@@ -545,8 +547,13 @@ impl Grid {
     fn candidate_pairs(&self, r: f64) -> u64 {
         let bound = squared_bound(r);
         let tables: Vec<(u64, RowTable)> = match &self.rows {
-            Rows::Dense(tables) => (0..).zip(tables.iter().copied()).filter(|(_, t)| t.width > 0).collect(),
-            Rows::Sparse { ids, tables } => ids.iter().copied().zip(tables.iter().copied()).collect(),
+            Rows::Dense(tables) => (0..)
+                .zip(tables.iter().copied())
+                .filter(|(_, t)| t.width > 0)
+                .collect(),
+            Rows::Sparse { ids, tables } => {
+                ids.iter().copied().zip(tables.iter().copied()).collect()
+            }
         };
         let cell_points = |t: &RowTable, j: usize| {
             let first = t.offset as usize + j;
@@ -554,7 +561,11 @@ impl Grid {
         };
         let occupied: usize = tables
             .iter()
-            .map(|(_, t)| (0..t.width as usize).filter(|&j| cell_points(t, j) > 0).count())
+            .map(|(_, t)| {
+                (0..t.width as usize)
+                    .filter(|&j| cell_points(t, j) > 0)
+                    .count()
+            })
             .sum();
         let stride = occupied.div_ceil(SAMPLED_CELLS).max(1);
         let (mut runs, mut seen) = (Vec::new(), 0usize);
@@ -583,7 +594,11 @@ impl Grid {
         }
         let scale = self.order.len() as f64 / sampled_points as f64;
         let estimate = sampled_pairs as f64 * scale;
-        if estimate >= u64::MAX as f64 { u64::MAX } else { estimate as u64 }
+        if estimate >= u64::MAX as f64 {
+            u64::MAX
+        } else {
+            estimate as u64
+        }
     }
 
     /// Sets `runs` to the sorted ranges of the cells that the sphere of

@@ -151,7 +151,8 @@ impl LasFile {
             let mut source = Cursor::new(bytes);
             source.set_position(data_start as u64);
             guarded(|| {
-                LasZipDecompressor::new(source, vlr).and_then(|mut d| Ok(d.decompress_many(&mut points)?))
+                LasZipDecompressor::new(source, vlr)
+                    .and_then(|mut d| Ok(d.decompress_many(&mut points)?))
             })
             .map_err(|e| bad(format!("LAZ point data: {e}")))?;
             let evlrs = if minor >= 4 && header_size >= 375 {
@@ -297,11 +298,19 @@ impl LasFile {
 /// data, or in the file's last 8 bytes), before the crate allocates the
 /// entries: a corrupt count would otherwise ask for gigabytes.
 fn check_chunk_table(bytes: &[u8], data_start: usize, count: u64, vlr: &LazVlr) -> Result<()> {
-    let offset_at = |at: usize| bytes.get(at..at + 8).map(|b| i64::from_le_bytes(super::array(b)));
+    let offset_at = |at: usize| {
+        bytes
+            .get(at..at + 8)
+            .map(|b| i64::from_le_bytes(super::array(b)))
+    };
     let after_start = |o: i64| (o > data_start as i64).then_some(o as u64);
-    let table = offset_at(data_start)
-        .and_then(after_start)
-        .or_else(|| bytes.len().checked_sub(8).and_then(offset_at).and_then(after_start));
+    let table = offset_at(data_start).and_then(after_start).or_else(|| {
+        bytes
+            .len()
+            .checked_sub(8)
+            .and_then(offset_at)
+            .and_then(after_start)
+    });
     let Some(table) = table else {
         return Ok(()); // no table: the crate reports it
     };
@@ -358,7 +367,11 @@ fn check_layer_sizes(bytes: &[u8], data_start: usize, count: u64, vlr: &LazVlr) 
     let Some(layers) = layers else {
         return Ok(()); // not layered
     };
-    let u32_at = |at: usize| bytes.get(at..at + 4).map(|b| u32::from_le_bytes(super::array(b)) as u64);
+    let u32_at = |at: usize| {
+        bytes
+            .get(at..at + 4)
+            .map(|b| u32::from_le_bytes(super::array(b)) as u64)
+    };
     let first_point = vlr.items_size() as usize;
     let (mut chunk, mut points) = (data_start + 8, 0u64);
     let mut k = 0;

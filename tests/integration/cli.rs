@@ -411,14 +411,34 @@ fn a_huge_radius_is_refused_before_any_work_naming_the_estimate_and_the_option()
     assert!(!out.exists(), "nothing written");
     // The paper's largest case fits the default budget, and its estimate is
     // within twice the members found (the grid tests ~1.6 candidates each).
-    let report = json(&run(&["smooth", s(&frame), s(&out), "--radius", "0.11", "--filter", "mean", "--json"]));
+    let report = json(&run(&[
+        "smooth",
+        s(&frame),
+        s(&out),
+        "--radius",
+        "0.11",
+        "--filter",
+        "mean",
+        "--json",
+    ]));
     let (estimate, visited) = (
         report["metrics"]["estimated_pairs"].as_f64().unwrap(),
         report["metrics"]["neighbors_visited"].as_f64().unwrap(),
     );
-    assert!(visited < estimate && estimate < 2.0 * visited, "{estimate} vs {visited}");
+    assert!(
+        visited < estimate && estimate < 2.0 * visited,
+        "{estimate} vs {visited}"
+    );
     // A smaller budget refuses that one too.
-    let tight = run(&["smooth", s(&frame), s(&out), "--radius", "0.11", "--max-pairs", "100000000"]);
+    let tight = run(&[
+        "smooth",
+        s(&frame),
+        s(&out),
+        "--radius",
+        "0.11",
+        "--max-pairs",
+        "100000000",
+    ]);
     assert_eq!(tight.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&tight.stderr).contains("max_pairs = 1.00e8"));
 }
@@ -428,19 +448,42 @@ fn ctrl_c_stops_a_long_run_and_leaves_no_output() {
     let (frame, out) = (tmp("interrupt-frame.ply"), tmp("interrupt-out.ply"));
     assert!(run(&["scene", s(&frame)]).status.success());
     // Several seconds of work: median variation at r = 0.11 on 640×480.
-    let mut child = bin()
-        .args(["smooth", s(&frame), s(&out), "--filter", "median", "--method", "variation", "--radius", "0.11"])
+    let child = bin()
+        .args([
+            "smooth",
+            s(&frame),
+            s(&out),
+            "--filter",
+            "median",
+            "--method",
+            "variation",
+            "--radius",
+            "0.11",
+        ])
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
     std::thread::sleep(std::time::Duration::from_millis(800));
-    let sent = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
     assert!(sent.success());
     let done = child.wait_with_output().unwrap();
-    assert_eq!(done.status.code(), Some(130), "{}", String::from_utf8_lossy(&done.stderr));
+    assert_eq!(
+        done.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
     assert!(String::from_utf8_lossy(&done.stderr).contains("interrupted; no output written"));
     assert!(!out.exists());
     let dir = out.parent().unwrap();
-    let partial = std::fs::read_dir(dir).unwrap().any(|e| e.unwrap().file_name().to_string_lossy().starts_with(".interrupt-out.ply.partial"));
+    let partial = std::fs::read_dir(dir).unwrap().any(|e| {
+        e.unwrap()
+            .file_name()
+            .to_string_lossy()
+            .starts_with(".interrupt-out.ply.partial")
+    });
     assert!(!partial, "no partial file left");
 }

@@ -15,7 +15,12 @@ fn inputs(dir: &str) -> Vec<(String, Vec<u8>)> {
     files.sort();
     files
         .into_iter()
-        .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap()))
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
         .collect()
 }
 
@@ -31,7 +36,9 @@ fn the_cloud_file_corpus_replays_without_a_panic() {
 
 fn finding(name: &str) -> String {
     let bytes = std::fs::read(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/regressions/cloud_file").join(name),
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("fuzz/regressions/cloud_file")
+            .join(name),
     )
     .unwrap();
     CloudFile::parse(&bytes).unwrap_err().to_string()
@@ -41,7 +48,10 @@ fn finding(name: &str) -> String {
 fn laz_chunk_table_count_of_billions_is_refused_before_allocating() {
     // The laz crate sized its chunk table from this count (25 GB).
     let err = finding("laz_chunk_table_count_of_billions");
-    assert!(err.contains("chunks, more than 576 points can fill"), "{err}");
+    assert!(
+        err.contains("chunks, more than 576 points can fill"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -49,14 +59,20 @@ fn laz_layer_size_of_gigabytes_is_refused_before_allocating() {
     // A layered chunk (point format 8) whose layer sizes add up to 18 GB:
     // the laz crate resized a buffer to each before reading it.
     let err = finding("laz_layer_size_of_gigabytes");
-    assert!(err.contains("declares 576 points in layers of 18342954054 bytes, past the file's end"), "{err}");
+    assert!(
+        err.contains("declares 576 points in layers of 18342954054 bytes, past the file's end"),
+        "{err}"
+    );
 }
 
 #[test]
 fn laz_decoder_panics_on_corrupt_stream_become_an_error() {
     // The laz crate's arithmetic decoder indexes out of bounds on this stream.
     let err = finding("laz_decoder_panics_on_corrupt_stream");
-    assert_eq!(err, "LAS file: LAZ point data: the laz decoder failed on corrupt data");
+    assert_eq!(
+        err,
+        "LAS file: LAZ point data: the laz decoder failed on corrupt data"
+    );
 }
 
 #[test]
@@ -64,7 +80,10 @@ fn las_header_size_past_the_file_end_is_refused() {
     // A 1.4 header size of 375 in a 230-byte file: the point count was read
     // from past the end before the sizes were checked.
     let err = finding("las_header_size_past_the_file_end");
-    assert_eq!(err, "LAS file: header size 375 and point data offset 794 do not fit a file of 230 bytes");
+    assert_eq!(
+        err,
+        "LAS file: header size 375 and point data offset 794 do not fit a file of 230 bytes"
+    );
 }
 
 #[test]
@@ -72,5 +91,8 @@ fn laz_records_longer_than_the_vlr_items_are_refused() {
     // The header's record length and the laszip items disagreed: the points
     // were compressed misaligned and came back with other colors.
     let err = finding("laz_records_longer_than_the_vlr_items");
-    assert_eq!(err, "LAS file: the header's records are 34 bytes but the laszip VLR's items make 50");
+    assert_eq!(
+        err,
+        "LAS file: the header's records are 34 bytes but the laszip VLR's items make 50"
+    );
 }

@@ -30,7 +30,10 @@ fn error(bytes: &[u8]) -> Error {
 type Case = (&'static str, Vec<u8>, fn(&Error) -> bool, String);
 
 fn ply_cases() -> Vec<Case> {
-    let two = cat(header("binary_little_endian", "2", ""), [record([0.0; 3], [1, 2, 3]), record([1.0; 3], [4, 5, 6])].concat());
+    let two = cat(
+        header("binary_little_endian", "2", ""),
+        [record([0.0; 3], [1, 2, 3]), record([1.0; 3], [4, 5, 6])].concat(),
+    );
     let body_start = header("binary_little_endian", "2", "").len();
     let mut cases: Vec<Case> = vec![
         ("bad magic", b"plx\nformat ascii 1.0\n".to_vec(), |e| matches!(e, Error::UnknownFileFormat { .. }), "found \"plx\"".into()),
@@ -66,25 +69,100 @@ fn ply_cases() -> Vec<Case> {
     ];
     // Truncation at every byte of the last binary record.
     for cut in 1..=15 {
-        cases.push(("binary record cut short", two[..two.len() - cut].to_vec(), |e| matches!(e, Error::DeclaredTooLarge { .. } | Error::Truncated { .. }), format!("byte offset {}", two.len() - cut)));
+        cases.push((
+            "binary record cut short",
+            two[..two.len() - cut].to_vec(),
+            |e| matches!(e, Error::DeclaredTooLarge { .. } | Error::Truncated { .. }),
+            format!("byte offset {}", two.len() - cut),
+        ));
     }
     cases
 }
 
 fn pcd_cases() -> Vec<Case> {
-    let h = |data: &str, points: usize| format!("FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\nWIDTH {points}\nHEIGHT 1\nPOINTS {points}\nDATA {data}\n");
+    let h = |data: &str, points: usize| {
+        format!(
+            "FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\nWIDTH {points}\nHEIGHT 1\nPOINTS {points}\nDATA {data}\n"
+        )
+    };
     vec![
-        ("PCD without DATA", b"FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nWIDTH 1\n".to_vec(), |e| matches!(e, Error::BadPcd { .. }), "header line 5: the header ends before its `DATA` line".into()),
-        ("PCD unknown TYPE", h("ascii", 1).replace("TYPE F F F U", "TYPE F F F Q").into_bytes(), |e| matches!(e, Error::BadPcd { .. }), "header line 3: unknown TYPE \"Q\"".into()),
-        ("PCD FIELDS and SIZE disagree", h("ascii", 1).replace("SIZE 4 4 4 4", "SIZE 4 4 4").into_bytes(), |e| matches!(e, Error::BadPcd { .. }), "4 FIELDS but 3 SIZE".into()),
-        ("PCD WIDTH × HEIGHT is not POINTS", h("ascii", 2).replace("POINTS 2", "POINTS 3").into_bytes(), |e| matches!(e, Error::BadPcd { .. }), "WIDTH 2 × HEIGHT 1 is not POINTS 3".into()),
-        ("PCD float of 2 bytes", h("ascii", 1).replace("SIZE 4 4 4 4", "SIZE 2 4 4 4").into_bytes(), |e| matches!(e, Error::BadPcd { .. }), "field `x` has TYPE F SIZE 2".into()),
-        ("PCD binary cut short", cat(h("binary", 2), vec![0u8; 20]), |e| matches!(e, Error::BadPcd { .. }), "the header declares 2 points of 16 bytes but the body holds only 20 bytes".into()),
-        ("PCD binary with trailing data", cat(h("binary", 1), [vec![0u8; 16], b"x".to_vec()].concat()), |e| matches!(e, Error::BadPcd { .. }), "trailing data after the last point".into()),
-        ("PCD compressed sizes wrong", cat(h("binary_compressed", 1), [8u32.to_le_bytes(), 99u32.to_le_bytes()].concat()), |e| matches!(e, Error::BadPcd { .. }), "uncompressed size 99 is not 1 points × 16 bytes".into()),
-        ("PCD ascii bad value", cat(h("ascii", 1), "0 0 x 0\n"), |e| matches!(e, Error::BadPcd { .. }), "line 9: \"x\" is not a valid F 4 (field `z`)".into()),
-        ("PCD ascii values missing", cat(h("ascii", 2), "0.000000 0.000000 0.000000 0\n0 0\n"), |e| matches!(e, Error::BadPcd { .. }), "the data ends at point 1 of 2".into()),
-        ("PCD x as an integer", h("ascii", 1).replace("TYPE F F F U", "TYPE I F F U").into_bytes(), |e| matches!(e, Error::BadPcd { .. }), "field `x` is I 4 × 1, expected a float".into()),
+        (
+            "PCD without DATA",
+            b"FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nWIDTH 1\n".to_vec(),
+            |e| matches!(e, Error::BadPcd { .. }),
+            "header line 5: the header ends before its `DATA` line".into(),
+        ),
+        (
+            "PCD unknown TYPE",
+            h("ascii", 1)
+                .replace("TYPE F F F U", "TYPE F F F Q")
+                .into_bytes(),
+            |e| matches!(e, Error::BadPcd { .. }),
+            "header line 3: unknown TYPE \"Q\"".into(),
+        ),
+        (
+            "PCD FIELDS and SIZE disagree",
+            h("ascii", 1)
+                .replace("SIZE 4 4 4 4", "SIZE 4 4 4")
+                .into_bytes(),
+            |e| matches!(e, Error::BadPcd { .. }),
+            "4 FIELDS but 3 SIZE".into(),
+        ),
+        (
+            "PCD WIDTH × HEIGHT is not POINTS",
+            h("ascii", 2).replace("POINTS 2", "POINTS 3").into_bytes(),
+            |e| matches!(e, Error::BadPcd { .. }),
+            "WIDTH 2 × HEIGHT 1 is not POINTS 3".into(),
+        ),
+        (
+            "PCD float of 2 bytes",
+            h("ascii", 1)
+                .replace("SIZE 4 4 4 4", "SIZE 2 4 4 4")
+                .into_bytes(),
+            |e| matches!(e, Error::BadPcd { .. }),
+            "field `x` has TYPE F SIZE 2".into(),
+        ),
+        (
+            "PCD binary cut short",
+            cat(h("binary", 2), vec![0u8; 20]),
+            |e| matches!(e, Error::BadPcd { .. }),
+            "the header declares 2 points of 16 bytes but the body holds only 20 bytes".into(),
+        ),
+        (
+            "PCD binary with trailing data",
+            cat(h("binary", 1), [vec![0u8; 16], b"x".to_vec()].concat()),
+            |e| matches!(e, Error::BadPcd { .. }),
+            "trailing data after the last point".into(),
+        ),
+        (
+            "PCD compressed sizes wrong",
+            cat(
+                h("binary_compressed", 1),
+                [8u32.to_le_bytes(), 99u32.to_le_bytes()].concat(),
+            ),
+            |e| matches!(e, Error::BadPcd { .. }),
+            "uncompressed size 99 is not 1 points × 16 bytes".into(),
+        ),
+        (
+            "PCD ascii bad value",
+            cat(h("ascii", 1), "0 0 x 0\n"),
+            |e| matches!(e, Error::BadPcd { .. }),
+            "line 9: \"x\" is not a valid F 4 (field `z`)".into(),
+        ),
+        (
+            "PCD ascii values missing",
+            cat(h("ascii", 2), "0.000000 0.000000 0.000000 0\n0 0\n"),
+            |e| matches!(e, Error::BadPcd { .. }),
+            "the data ends at point 1 of 2".into(),
+        ),
+        (
+            "PCD x as an integer",
+            h("ascii", 1)
+                .replace("TYPE F F F U", "TYPE I F F U")
+                .into_bytes(),
+            |e| matches!(e, Error::BadPcd { .. }),
+            "field `x` is I 4 × 1, expected a float".into(),
+        ),
     ]
 }
 
@@ -104,11 +182,36 @@ fn las_cases() -> Vec<Case> {
         h
     };
     vec![
-        ("LAS version 2.0", with(24, &[2, 0]), |e| matches!(e, Error::BadLas { .. }), "version 2.0".into()),
-        ("LAS header size below 227", with(94, &100u16.to_le_bytes()), |e| matches!(e, Error::BadLas { .. }), "header size 100".into()),
-        ("LAS records shorter than the format", with(105, &20u16.to_le_bytes()), |e| matches!(e, Error::BadLas { .. }), "point format 2 needs records of at least 26 bytes".into()),
-        ("LAS points missing", cat(&header, vec![0u8; 26 * 3]), |e| matches!(e, Error::Truncated { .. }), "truncated at byte offset 305".into()),
-        ("LAZ without its VLR", with(104, &[0x82]), |e| matches!(e, Error::BadLas { .. }), "compressed (LAZ) but no laszip VLR".into()),
+        (
+            "LAS version 2.0",
+            with(24, &[2, 0]),
+            |e| matches!(e, Error::BadLas { .. }),
+            "version 2.0".into(),
+        ),
+        (
+            "LAS header size below 227",
+            with(94, &100u16.to_le_bytes()),
+            |e| matches!(e, Error::BadLas { .. }),
+            "header size 100".into(),
+        ),
+        (
+            "LAS records shorter than the format",
+            with(105, &20u16.to_le_bytes()),
+            |e| matches!(e, Error::BadLas { .. }),
+            "point format 2 needs records of at least 26 bytes".into(),
+        ),
+        (
+            "LAS points missing",
+            cat(&header, vec![0u8; 26 * 3]),
+            |e| matches!(e, Error::Truncated { .. }),
+            "truncated at byte offset 305".into(),
+        ),
+        (
+            "LAZ without its VLR",
+            with(104, &[0x82]),
+            |e| matches!(e, Error::BadLas { .. }),
+            "compressed (LAZ) but no laszip VLR".into(),
+        ),
     ]
 }
 
@@ -130,7 +233,11 @@ fn malformed_files_name_their_error_and_where_it_is() {
 #[test]
 fn a_header_of_megabytes_of_comments_reads() {
     let comments = "comment a writer that says a great deal about itself\n".repeat(200_000);
-    let bytes = cat(header("binary_little_endian", "1", "").replace("end_header\n", &format!("{comments}end_header\n")), record([0.0, 0.0, 1.0], [9, 8, 7]));
+    let bytes = cat(
+        header("binary_little_endian", "1", "")
+            .replace("end_header\n", &format!("{comments}end_header\n")),
+        record([0.0, 0.0, 1.0], [9, 8, 7]),
+    );
     assert!(bytes.len() > 10_000_000);
     let file = CloudFile::parse(&bytes).unwrap();
     assert_eq!(file.cloud().colors, [[9, 8, 7]]);
@@ -150,7 +257,11 @@ fn legal_but_unusual_files_read_correctly() {
     assert_eq!(cloud.valid_count(), 1);
     assert_eq!(cloud.colors[0], [10, 20, 30]);
     let CloudFile::Ply(ply) = &file else { panic!() };
-    let names: Vec<_> = ply.elements().iter().map(|e| (e.name.as_str(), e.count)).collect();
+    let names: Vec<_> = ply
+        .elements()
+        .iter()
+        .map(|e| (e.name.as_str(), e.count))
+        .collect();
     assert_eq!(names, [("camera", 1), ("vertex", 4), ("face", 2)]);
     // Written back: the Latin-1 comment byte for byte.
     let out = file.to_bytes(None).unwrap();
@@ -173,6 +284,12 @@ fn an_opaque_packed_float_color_survives_ascii() {
     assert_eq!(file.cloud().colors, [[0x80, 0x10, 0x20]]);
     let ascii = file.to_bytes(Some(colorsmooth::Encoding::Ascii)).unwrap();
     let text = String::from_utf8(ascii.clone()).unwrap();
-    assert!(text.contains("property uint rgb\n") && text.ends_with(" 4286582816\n"), "{text}");
-    assert_eq!(CloudFile::parse(&ascii).unwrap().cloud().colors, [[0x80, 0x10, 0x20]]);
+    assert!(
+        text.contains("property uint rgb\n") && text.ends_with(" 4286582816\n"),
+        "{text}"
+    );
+    assert_eq!(
+        CloudFile::parse(&ascii).unwrap().cloud().colors,
+        [[0x80, 0x10, 0x20]]
+    );
 }
