@@ -129,3 +129,40 @@ test('a run above the work budget is refused up front, and maxPairs raises it', 
     pool.terminate();
   }
 });
+
+test('a worker that crashes rejects the run; the next run starts new workers; overlapping runs are queued', async () => {
+  const { Worker } = await import('node:worker_threads');
+  const { ColorSmootherCore } = await import('../../www/lib/color-smoother.js');
+  const { ColorInput } = await import('../../www/lib/node.mjs');
+  const port = (worker) => ({
+    post: (message, transfer) => worker.postMessage(message, transfer),
+    listen(onMessage, onError) {
+      worker.removeAllListeners('message').removeAllListeners('error');
+      worker.on('message', onMessage).on('error', onError);
+    },
+    terminate: () => worker.terminate(),
+  });
+  let spawned = 0;
+  const pool = new ColorSmootherCore({
+    workers: 2,
+    ColorInput,
+    spawn: () => {
+      spawned += 1;
+      // The first worker dies on its first message, as an out-of-memory worker would.
+      if (spawned === 1) return port(new Worker("require('node:worker_threads').parentPort.on('message', () => { throw new Error('worker died'); });", { eval: true }));
+      return port(new Worker(new URL('../../www/lib/node-worker.mjs', import.meta.url)));
+    },
+  });
+  const options = { filter: 'gaussian', radius: 0.03 };
+  await assert.rejects(pool.smooth(frame.positions, frame.colors, options), /worker died/);
+  const want = smooth(frame.positions, frame.colors, options).colors;
+  // Two runs at once: queued, each the single-call result.
+  const [a, b] = await Promise.all([
+    pool.smooth(frame.positions, frame.colors, options),
+    pool.smooth(frame.positions, frame.colors, { ...options, radius: 0.02 }),
+  ]);
+  assert.deepEqual(a.colors, want);
+  assert.deepEqual(b.colors, smooth(frame.positions, frame.colors, { ...options, radius: 0.02 }).colors);
+  assert.equal(spawned, 4, 'the failed pool was replaced by two new workers');
+  pool.terminate();
+});
