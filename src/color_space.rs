@@ -50,6 +50,16 @@ pub fn level_of_unit(v: f64, space: ColorSpace) -> u8 {
     (srgb.clamp(0.0, 1.0) * 255.0).round() as u8
 }
 
+/// SPEC §9's 16-bit rule: level = round(v·255/65535) (PLY ushort, LAS RGB).
+pub(crate) fn level_of_u16(v: u16) -> u8 {
+    (v as f64 * 255.0 / 65535.0).round() as u8
+}
+
+/// A level as a 16-bit value, level·257 (the inverse of [`level_of_u16`]).
+pub(crate) fn u16_of_level(level: u8) -> u16 {
+    level as u16 * 257
+}
+
 /// A level as a value on the unit scale in `space` (decoded to linear for
 /// [`ColorSpace::SrgbLinear`]).
 pub fn unit_of_level(level: u8, space: ColorSpace) -> f64 {
@@ -88,17 +98,20 @@ impl ColorValues {
 }
 
 /// A client's colors and their color space: converted to levels for the
-/// filters, and the filtered levels converted back to the same representation.
+/// filters (once, when made), and the filtered levels converted back to the
+/// same representation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClientColors {
     /// The values as handed over.
     pub values: ColorValues,
     /// Their color space.
     pub space: ColorSpace,
+    levels: Vec<[u8; 3]>,
 }
 
 impl ClientColors {
-    /// Colors in `space`; the value count must be a multiple of 3.
+    /// Colors in `space`; the value count must be a multiple of 3, and a
+    /// NaN float is an error naming its index.
     pub fn new(values: ColorValues, space: ColorSpace) -> Result<Self> {
         if !values.len().is_multiple_of(3) {
             return Err(Error::LengthMismatch {
@@ -108,7 +121,12 @@ impl ClientColors {
                 ),
             });
         }
-        Ok(ClientColors { values, space })
+        let levels = levels_of(&values, space)?;
+        Ok(ClientColors {
+            values,
+            space,
+            levels,
+        })
     }
 
     /// Number of points.
@@ -116,38 +134,9 @@ impl ClientColors {
         self.values.len() / 3
     }
 
-    /// The sRGB levels the filters work on. A NaN float is an error naming
-    /// its index.
-    pub fn to_levels(&self) -> Result<Vec<[u8; 3]>> {
-        let space = self.space;
-        let flat: Vec<u8> = match &self.values {
-            ColorValues::U8(v) => match space {
-                ColorSpace::Srgb => v.clone(),
-                ColorSpace::SrgbLinear => v
-                    .iter()
-                    .map(|&u| level_of_unit(u as f64 / 255.0, space))
-                    .collect(),
-            },
-            ColorValues::U16(v) => v
-                .iter()
-                .map(|&u| match space {
-                    // SPEC §9's ushort rule, as for PLY files.
-                    ColorSpace::Srgb => (u as f64 * 255.0 / 65535.0).round() as u8,
-                    ColorSpace::SrgbLinear => level_of_unit(u as f64 / 65535.0, space),
-                })
-                .collect(),
-            ColorValues::F32(v) => {
-                if let Some(i) = v.iter().position(|x| x.is_nan()) {
-                    return Err(Error::invalid(
-                        "colors",
-                        format!("NaN at index {i}"),
-                        "color values must be numbers",
-                    ));
-                }
-                v.iter().map(|&x| level_of_unit(x as f64, space)).collect()
-            }
-        };
-        Ok(flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+    /// The sRGB levels the filters work on.
+    pub fn levels(&self) -> &[[u8; 3]] {
+        &self.levels
     }
 
     /// The values with the points flagged in `rewrite` replaced by `levels`,
@@ -176,7 +165,7 @@ impl ClientColors {
                 (0..v.len())
                     .map(|i| match (changed(i), space) {
                         (false, _) => v[i],
-                        (true, ColorSpace::Srgb) => level(i) as u16 * 257,
+                        (true, ColorSpace::Srgb) => u16_of_level(level(i)),
                         (true, ColorSpace::SrgbLinear) => {
                             (unit_of_level(level(i), space) * 65535.0).round() as u16
                         }
@@ -218,11 +207,43 @@ impl ClientColors {
                 ),
             });
         }
-        let before = self.to_levels()?;
+        let before = &self.levels;
         Ok((0..3 * n)
             .map(|i| rewrite[i / 3] && levels[i / 3][i % 3] != before[i / 3][i % 3])
             .collect())
     }
+}
+
+/// The sRGB levels of `values` read in `space`.
+fn levels_of(values: &ColorValues, space: ColorSpace) -> Result<Vec<[u8; 3]>> {
+    let flat: Vec<u8> = match values {
+        ColorValues::U8(v) => match space {
+            ColorSpace::Srgb => v.clone(),
+            ColorSpace::SrgbLinear => v
+                .iter()
+                .map(|&u| level_of_unit(u as f64 / 255.0, space))
+                .collect(),
+        },
+        ColorValues::U16(v) => v
+            .iter()
+            .map(|&u| match space {
+                // SPEC §9's ushort rule, as for PLY files.
+                ColorSpace::Srgb => level_of_u16(u),
+                ColorSpace::SrgbLinear => level_of_unit(u as f64 / 65535.0, space),
+            })
+            .collect(),
+        ColorValues::F32(v) => {
+            if let Some(i) = v.iter().position(|x| x.is_nan()) {
+                return Err(Error::invalid(
+                    "colors",
+                    format!("NaN at index {i}"),
+                    "color values must be numbers",
+                ));
+            }
+            v.iter().map(|&x| level_of_unit(x as f64, space)).collect()
+        }
+    };
+    Ok(flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
 }
 
 /// A level as an f32 on the unit scale: v/255 in f32 for sRGB (as the PLY

@@ -234,8 +234,9 @@ impl NeighborIndex {
     /// times the candidates a query from the cell's centre would test. The
     /// candidates include the points just outside the sphere, so this is the
     /// distance tests the grid will make (about 1.6 members on surfaces).
-    /// Cheap: one query per occupied cell, not per point; the k-d tree is
-    /// estimated through a grid built for the purpose.
+    /// Cheap: a query from at most 4,096 occupied cells, scaled
+    /// to the cloud; the k-d tree is estimated through a grid built for the
+    /// purpose.
     pub fn estimated_pairs(&self, r: f64) -> u64 {
         match &self.inner {
             Inner::Grid(grid) => grid.candidate_pairs(r),
@@ -541,9 +542,8 @@ impl Grid {
         })
     }
 
-    /// See [`NeighborIndex::estimated_pairs`]. At most [`SAMPLED_CELLS`]
-    /// occupied cells (every k-th, a fixed choice) are queried and the sum
-    /// scaled to all points, so the estimate costs about a millisecond.
+    /// See [`NeighborIndex::estimated_pairs`]: every k-th occupied cell (a
+    /// fixed choice) is queried, so the estimate costs about a millisecond.
     fn candidate_pairs(&self, r: f64) -> u64 {
         let bound = squared_bound(r);
         let tables: Vec<(u64, RowTable)> = match &self.rows {

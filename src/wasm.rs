@@ -294,8 +294,8 @@ impl JsColorInput {
 
     /// The sRGB levels the filters work on, r g b per point.
     #[wasm_bindgen(getter)]
-    pub fn levels(&self) -> JsResult<Uint8Array> {
-        Ok(flat_colors(&self.colors.to_levels().map_err(js_error)?))
+    pub fn levels(&self) -> Uint8Array {
+        flat_colors(self.colors.levels())
     }
 
     /// The input's values with the smoothed points' new levels, in the
@@ -439,9 +439,11 @@ fn flat_colors(colors: &[[u8; 3]]) -> Uint8Array {
     Uint8Array::from(colors.as_flattened())
 }
 
-fn output_object(out: &SmoothOutput) -> Object {
+/// A run's result as JS sees it, with its colors already in the caller's
+/// representation.
+fn output_object(out: &SmoothOutput, colors: JsValue) -> Object {
     let o = Object::new();
-    set(&o, "colors", flat_colors(&out.colors));
+    set(&o, "colors", colors);
     set(
         &o,
         "smoothed",
@@ -508,9 +510,8 @@ impl JsSmoother {
                 self.inner.len()
             ));
         }
-        Ok(output_object(
-            &self.inner.run(start as usize..end as usize, &|_| {}),
-        ))
+        let out = self.inner.run(start as usize..end as usize, &|_| {});
+        Ok(output_object(&out, flat_colors(&out.colors).into()))
     }
 }
 
@@ -527,22 +528,16 @@ pub fn smooth(
 ) -> JsResult<Object> {
     let options = smooth_options(&options)?;
     let input = JsColorInput::new(colors, control)?;
-    let levels = input.colors.to_levels().map_err(js_error)?;
-    let smoother =
-        Smoother::new(&positions_arg(&positions)?, &levels, options).map_err(js_error)?;
+    let smoother = Smoother::new(&positions_arg(&positions)?, input.colors.levels(), options)
+        .map_err(js_error)?;
     let out = smoother.run(0..smoother.len(), &|_| {});
-    let result = output_object(&out);
-    set(
-        &result,
-        "colors",
-        client_output(
-            &input.colors,
-            &out.colors,
-            &out.smoothed,
-            input.output_float,
-        )?,
-    );
-    Ok(result)
+    let colors = client_output(
+        &input.colors,
+        &out.colors,
+        &out.smoothed,
+        input.output_float,
+    )?;
+    Ok(output_object(&out, colors))
 }
 
 /// A parsed cloud file (PLY, LAS/LAZ or PCD): its cloud, and everything else

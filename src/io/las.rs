@@ -13,6 +13,7 @@ use std::io::Cursor;
 use laz::{LasZipCompressor, LasZipDecompressor, LazItemType, LazVlr};
 
 use crate::cloud::PointCloud;
+use crate::color_space::{level_of_u16, u16_of_level};
 use crate::error::{Error, Result};
 
 fn bad(message: impl Into<String>) -> Error {
@@ -209,10 +210,7 @@ impl LasFile {
         super::reserve(&mut colors, count)?;
         for record in file.points.chunks_exact(record_length) {
             positions.push([0, 1, 2].map(|k| (coordinate(record, k) - file.origin[k]) as f32));
-            colors.push([0, 1, 2].map(|b| {
-                let v = le_u16(record, color_offset + 2 * b);
-                (v as f64 * 255.0 / 65535.0).round() as u8
-            }));
+            colors.push([0, 1, 2].map(|b| level_of_u16(le_u16(record, color_offset + 2 * b))));
         }
         file.cloud = PointCloud::new(positions, colors)?;
         Ok(file)
@@ -261,7 +259,7 @@ impl LasFile {
             let at = i * self.record_length + self.color_offset;
             for (b, &level) in c.iter().enumerate() {
                 self.points[at + 2 * b..at + 2 * b + 2]
-                    .copy_from_slice(&(level as u16 * 257).to_le_bytes());
+                    .copy_from_slice(&u16_of_level(level).to_le_bytes());
             }
             self.cloud.colors[i] = *c;
         }

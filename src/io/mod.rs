@@ -60,22 +60,15 @@ impl CloudFile {
         } else if PcdFile::sniff(bytes) {
             Ok(CloudFile::Pcd(PcdFile::parse(bytes)?))
         } else {
-            let head = &bytes[..bytes.len().min(16)];
             Err(Error::UnknownFileFormat {
-                found: String::from_utf8_lossy(head.split(|&b| b == b'\n').next().unwrap_or(head))
-                    .into_owned(),
+                found: first_line(bytes),
             })
         }
     }
 
     /// Reads and parses a file.
     pub fn read(path: impl AsRef<Path>) -> Result<Self> {
-        let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|e| Error::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        Self::parse(&bytes)
+        Self::parse(&read_bytes(path.as_ref())?)
     }
 
     /// The cloud the filters work on.
@@ -169,6 +162,21 @@ impl CloudFile {
             }
         })
     }
+}
+
+/// A file's bytes, or an error naming the file.
+pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>> {
+    std::fs::read(path).map_err(|e| Error::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// The start of a file for an error message: its first line within 16 bytes.
+pub(crate) fn first_line(bytes: &[u8]) -> String {
+    let head = &bytes[..bytes.len().min(16)];
+    let head = head.split(|&b| b == b'\n').next().unwrap_or(head);
+    String::from_utf8_lossy(head).into_owned()
 }
 
 /// The first N bytes of `bytes` (the caller knows there are enough).

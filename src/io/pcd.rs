@@ -90,7 +90,6 @@ impl PcdFile {
 
     /// Parses a whole PCD file held in memory.
     pub fn parse(bytes: &[u8]) -> Result<Self> {
-        let header = parse_header(bytes)?;
         let Header {
             lines,
             fields,
@@ -99,7 +98,7 @@ impl PcdFile {
             points,
             kind,
             body_start,
-        } = header;
+        } = parse_header(bytes)?;
         let stride: usize = fields.iter().map(PcdField::bytes).sum();
         let find = |name: &str| fields.iter().position(|f| f.name == name);
         let mut position = [0; 3];

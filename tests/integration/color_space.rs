@@ -43,7 +43,7 @@ fn values_are_handed_back_in_their_own_representation() {
         ColorSpace::SrgbLinear,
     )
     .unwrap();
-    let levels = linear.to_levels().unwrap();
+    let levels = linear.levels();
     assert_eq!(levels, [[255, 128, 0], [56, 56, 56]]);
     // Point 0 smoothed: red's level unchanged, so 254 stays 254 (not 255);
     // green and blue changed, rounded as three.js rounds (round(v·255)).
@@ -55,7 +55,7 @@ fn values_are_handed_back_in_their_own_representation() {
     // 16-bit sRGB follows the PLY ushort rule both ways.
     let wide =
         ClientColors::new(ColorValues::U16(vec![0, 32896, 65535]), ColorSpace::Srgb).unwrap();
-    assert_eq!(wide.to_levels().unwrap(), [[0, 128, 255]]);
+    assert_eq!(wide.levels(), [[0, 128, 255]]);
     assert_eq!(
         wide.with_levels(&[[1, 128, 254]], &[true]).unwrap(),
         ColorValues::U16(vec![257, 32896, 65278])
@@ -76,10 +76,9 @@ fn bad_client_colors_are_named() {
         err.to_string(),
         "length mismatch: 4 color values, not a multiple of 3 (r, g, b per point)"
     );
-    let nan =
-        ClientColors::new(ColorValues::F32(vec![0.0, f32::NAN, 0.0]), ColorSpace::Srgb).unwrap();
+    let nan = ClientColors::new(ColorValues::F32(vec![0.0, f32::NAN, 0.0]), ColorSpace::Srgb);
     assert_eq!(
-        nan.to_levels().unwrap_err().to_string(),
+        nan.unwrap_err().to_string(),
         "invalid parameter colors = NaN at index 1: color values must be numbers"
     );
     let ok = ClientColors::new(ColorValues::U8(vec![1, 2, 3]), ColorSpace::Srgb).unwrap();

@@ -77,13 +77,10 @@ export class ColorSmootherCore {
       if (options === null || typeof options !== 'object') throw new Error(`options must be a plain object, got ${options === null ? 'null' : typeof options}`);
       const n = positions.length / 3;
       const input = new this._ColorInput(colors, control);
-      let rgb;
-      try {
-        rgb = input.levels;
-        if (rgb.length !== 3 * n) throw new Error(`length mismatch: ${n} positions but ${rgb.length / 3} colors`);
-      } catch (error) {
+      const rgb = input.levels;
+      if (rgb.length !== 3 * n) {
         input.free();
-        throw error;
+        throw new Error(`length mismatch: ${n} positions but ${rgb.length / 3} colors`);
       }
 
       const job = ++this._job;

@@ -192,9 +192,7 @@ pub(crate) fn parse_header(bytes: &[u8]) -> Result<Header> {
 }
 
 fn bad_magic(bytes: &[u8]) -> Error {
-    let head = &bytes[..bytes.len().min(16)];
-    let head = head.split(|&b| b == b'\n').next().unwrap_or(head);
     Error::BadMagic {
-        found: String::from_utf8_lossy(head).into_owned(),
+        found: crate::io::first_line(bytes),
     }
 }

@@ -18,6 +18,7 @@ pub use types::{Element, Format, Property, PropertyType, ScalarType};
 
 use super::{array, check_color_update, repack, unpack};
 use crate::cloud::PointCloud;
+use crate::color_space::{ColorSpace, level_of_u16, level_of_unit, u16_of_level};
 use crate::error::{Error, Result};
 use header::{HeaderLine, parse_header};
 
@@ -98,12 +99,7 @@ impl PlyFile {
 
     /// Reads and parses a file.
     pub fn read(path: impl AsRef<Path>) -> Result<Self> {
-        let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|e| Error::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        Self::parse(&bytes)
+        Self::parse(&super::read_bytes(path.as_ref())?)
     }
 
     /// A new binary little-endian file holding `cloud` (float x y z, uchar
@@ -214,7 +210,7 @@ impl PlyFile {
                         match field.ty {
                             ScalarType::UChar => at[0] = v,
                             ScalarType::UShort => {
-                                at.copy_from_slice(&(v as u16 * 257).to_le_bytes())
+                                at.copy_from_slice(&u16_of_level(v).to_le_bytes())
                             }
                             ScalarType::Float => {
                                 at.copy_from_slice(&(v as f32 / 255.0).to_le_bytes())
@@ -363,9 +359,7 @@ fn band_color(record: &[u8], fields: &[Field; 3], vertex: usize) -> Result<[u8; 
         let raw = &record[f.offset..];
         c[b] = match f.ty {
             ScalarType::UChar => raw[0],
-            ScalarType::UShort => {
-                (u16::from_le_bytes(array(raw)) as f64 * 255.0 / 65535.0).round() as u8
-            }
+            ScalarType::UShort => level_of_u16(u16::from_le_bytes(array(raw))),
             _ => {
                 let v = f.ty.read_f64(raw);
                 if v.is_nan() {
@@ -374,7 +368,7 @@ fn band_color(record: &[u8], fields: &[Field; 3], vertex: usize) -> Result<[u8; 
                         property: f.name.to_string(),
                     });
                 }
-                (v.clamp(0.0, 1.0) * 255.0).round() as u8
+                level_of_unit(v, ColorSpace::Srgb)
             }
         };
     }
