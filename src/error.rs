@@ -230,6 +230,34 @@ pub enum Error {
         /// The accepted names.
         expected: String,
     },
+    /// An options object has a key the call does not take.
+    #[error("unknown {what} key {key:?}; expected one of {expected}")]
+    UnknownOptionKey {
+        /// Which options object ("option", "noise option", …).
+        what: &'static str,
+        /// The key given.
+        key: String,
+        /// The keys accepted.
+        expected: String,
+    },
+    /// An option's value has the wrong type.
+    #[error("{option} must be {expected}, got {got}")]
+    OptionType {
+        /// The object and key ("option radius").
+        option: String,
+        /// The type wanted.
+        expected: &'static str,
+        /// The value given, described.
+        got: String,
+    },
+    /// A required option is absent.
+    #[error("{option} is required: {expected}")]
+    MissingOption {
+        /// The object and key ("noise option kind").
+        option: String,
+        /// What it may be.
+        expected: &'static str,
+    },
     /// A file could not be read or written.
     #[error("{path}: {message}")]
     Io {

@@ -17,6 +17,7 @@ mod method;
 mod metric;
 mod neighbors;
 mod noise;
+mod option_object;
 mod parallel;
 mod rng;
 mod scene;
@@ -42,6 +43,7 @@ pub use neighbors::{
     squared_distance,
 };
 pub use noise::{Noise, NoiseKind, add_noise};
+pub use option_object::{NOISE_KEYS, OptionObject, OptionValue, SMOOTH_KEYS};
 pub use options::{
     ColorRange, DEFAULT_MAX_PAIRS, DEFAULT_RADIUS, DEFAULT_SIGMA_C, DEFAULT_THRESHOLD, Filter,
     Method, SmoothOptions,

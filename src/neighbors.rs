@@ -280,7 +280,11 @@ impl NeighborIndex {
 /// axis, and in each row only the cells within the sphere's chord at that
 /// row's distance: about 0.6 times the candidates of 3×3×3 cells of size r
 /// on surface-like clouds. Each row keeps a dense table of where its cells
-/// start, so a row's candidates are found in O(1) once the row is found.
+/// start, so a row's candidates are found in O(1) once the row is found —
+/// unless its occupied cells are few for its span (a surface that folds back
+/// along x: a 10-million-point sheet had rows of thousands of cells with a
+/// few occupied), then it lists its occupied cells, found by binary search,
+/// so that the tables stay within a few entries per point.
 struct Grid {
     origin: [f64; 3],
     cell: f64,
@@ -290,9 +294,11 @@ struct Grid {
     /// Per row `cz·dims[1] + cy`: its first occupied cx and the offset of its
     /// table in `row_starts` (an empty row has no table).
     rows: Rows,
-    /// For each row with cells cx_min..=cx_max, entry j is where the points
-    /// of cells ≥ cx_min + j start in the sorted order (cx_max − cx_min + 2
-    /// entries, the last one the row's end).
+    /// For a dense row with cells cx_min..=cx_max, entry j is where the
+    /// points of cells ≥ cx_min + j start in the sorted order (cx_max −
+    /// cx_min + 2 entries, the last one the row's end). A listed row of m
+    /// occupied cells has m + 1 entries (each cell's start, then the row's
+    /// end) followed by the m cells' cx.
     row_starts: Vec<u32>,
     /// Valid points in cell order: original index, position (widened to
     /// f64 once, exactly, so the distance loop does no conversions) and levels.
@@ -330,8 +336,35 @@ impl Rows {
 struct RowTable {
     offset: u32,
     cx_min: u32,
-    /// Number of cells cx_min.. covered by the table (0: empty row).
+    /// Number of cells cx_min.. the row spans (0: empty row).
     width: u32,
+    /// Occupied cells listed (0: the table is dense).
+    listed: u32,
+}
+
+impl RowTable {
+    /// A row listing its cells when a dense table would take more than
+    /// twice the entries of the list.
+    fn for_row(offset: usize, cx_min: u32, width: u32, occupied: u32) -> Self {
+        let listed = match width as u64 + 1 > 2 * (2 * occupied as u64 + 1) {
+            true => occupied,
+            false => 0,
+        };
+        RowTable {
+            offset: offset as u32,
+            cx_min,
+            width,
+            listed,
+        }
+    }
+
+    /// Entries of `row_starts` the table takes.
+    fn entries(&self) -> usize {
+        match self.listed {
+            0 => self.width as usize + 1,
+            m => 2 * m as usize + 1,
+        }
+    }
 }
 
 thread_local! {
@@ -373,10 +406,13 @@ impl Grid {
         }
         let extent = (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max);
         let hint = radius_hint / CELLS_PER_RADIUS;
-        // Tables stay proportional to the cloud: in the rare cloud whose
-        // occupied rows span more cells than that, the cell is doubled until
-        // they fit.
-        let budget = 32 * valid.len() + (1 << 16);
+        // Tables stay proportional to the cloud: the row tables take at most
+        // six entries per point (a dense row at most 4m + 2 for m occupied
+        // cells, a listed one 2m + 1), within this budget, which also bounds
+        // the counting sort and the one-slot-per-row index (else rows are
+        // found by binary search). Were a table ever over it, the cell would
+        // be doubled until it fits.
+        let budget = 8 * valid.len() + (1 << 16);
         let mut cell = if hint.is_finite() && hint > 0.0 {
             hint
         } else {
@@ -419,7 +455,9 @@ impl Grid {
             .collect();
         let rows_in_grid = (dims[1] * dims[2]) as usize;
         let keyed = sort_by_cell(keyed, rows_in_grid, dims[0] as usize, budget);
-        let mut dense = (rows_in_grid <= budget).then(|| vec![RowTable::default(); rows_in_grid]);
+        // One slot per row while the slots cost at most 32 bytes a point.
+        let one_slot_per_row = rows_in_grid <= budget / 4;
+        let mut dense = one_slot_per_row.then(|| vec![RowTable::default(); rows_in_grid]);
         let (mut ids, mut tables) = (Vec::new(), Vec::new());
         let mut row_starts: Vec<u32> = Vec::new();
         let mut k = 0;
@@ -428,14 +466,14 @@ impl Grid {
             let end = k + keyed[k..].partition_point(|e| e.0 == row);
             let (cx_min, cx_max) = (keyed[k].1, keyed[end - 1].1);
             let width = cx_max - cx_min + 1;
-            if row_starts.len() + width as usize + 1 > budget {
+            let occupied = 1 + keyed[k..end]
+                .windows(2)
+                .filter(|w| w[0].1 != w[1].1)
+                .count();
+            let table = RowTable::for_row(row_starts.len(), cx_min, width, occupied as u32);
+            if row_starts.len() + table.entries() > budget {
                 return None;
             }
-            let table = RowTable {
-                offset: row_starts.len() as u32,
-                cx_min,
-                width,
-            };
             match &mut dense {
                 Some(rows) => rows[row as usize] = table,
                 None => {
@@ -443,14 +481,22 @@ impl Grid {
                     tables.push(table);
                 }
             }
-            let mut j = k;
-            for cx in cx_min..=cx_max {
-                while j < end && keyed[j].1 < cx {
-                    j += 1;
+            if table.listed == 0 {
+                let mut j = k;
+                for cx in cx_min..=cx_max {
+                    while j < end && keyed[j].1 < cx {
+                        j += 1;
+                    }
+                    row_starts.push(j as u32);
                 }
-                row_starts.push(j as u32);
+                row_starts.push(end as u32);
+            } else {
+                let cell_starts = (k..end).filter(|&j| j == k || keyed[j - 1].1 != keyed[j].1);
+                let firsts: Vec<usize> = cell_starts.collect();
+                row_starts.extend(firsts.iter().map(|&j| j as u32));
+                row_starts.push(end as u32);
+                row_starts.extend(firsts.iter().map(|&j| keyed[j].1));
             }
-            row_starts.push(end as u32);
             k = end;
         }
         let order: Vec<u32> = keyed.iter().map(|e| e.2).collect();
@@ -555,33 +601,18 @@ impl Grid {
                 ids.iter().copied().zip(tables.iter().copied()).collect()
             }
         };
-        let cell_points = |t: &RowTable, j: usize| {
-            let first = t.offset as usize + j;
-            (self.row_starts[first + 1] - self.row_starts[first]) as u64
-        };
-        let occupied: usize = tables
-            .iter()
-            .map(|(_, t)| {
-                (0..t.width as usize)
-                    .filter(|&j| cell_points(t, j) > 0)
-                    .count()
-            })
-            .sum();
+        let occupied: usize = tables.iter().map(|(_, t)| self.row_cells(*t).count()).sum();
         let stride = occupied.div_ceil(SAMPLED_CELLS).max(1);
         let (mut runs, mut seen) = (Vec::new(), 0usize);
         let (mut sampled_points, mut sampled_pairs) = (0u64, 0u64);
         for (row, t) in &tables {
             let (cz, cy) = (*row as i64 / self.dims[1], *row as i64 % self.dims[1]);
-            for j in 0..t.width as usize {
-                let points = cell_points(t, j);
-                if points == 0 {
-                    continue;
-                }
+            for (cx, points) in self.row_cells(*t) {
                 seen += 1;
                 if (seen - 1) % stride != 0 {
                     continue;
                 }
-                let cell = [t.cx_min as i64 + j as i64, cy, cz];
+                let cell = [cx, cy, cz];
                 let centre = [0, 1, 2].map(|a| self.origin[a] + (cell[a] as f64 + 0.5) * self.cell);
                 self.collect_runs(centre, r, bound, &mut runs);
                 let candidates: u64 = runs.iter().map(|run| (run.end - run.start) as u64).sum();
@@ -603,6 +634,43 @@ impl Grid {
 
     /// Sets `runs` to the sorted ranges of the cells that the sphere of
     /// radius `r` (squared bound `bound`) around `q` may reach.
+    /// The points of a row's cells x0..=x1, if any.
+    #[inline]
+    fn row_run(&self, table: &RowTable, x0: i64, x1: i64) -> Option<Range<u32>> {
+        let first = table.offset as usize;
+        let (i, j) = match table.listed {
+            0 => {
+                let x0 = x0.max(table.cx_min as i64) - table.cx_min as i64;
+                let x1 = x1.min((table.cx_min + table.width - 1) as i64) - table.cx_min as i64;
+                (x0, x1 + 1)
+            }
+            m => {
+                let cx = &self.row_starts[first + m as usize + 1..][..m as usize];
+                let i = cx.partition_point(|&c| (c as i64) < x0);
+                let j = cx.partition_point(|&c| c as i64 <= x1);
+                (i as i64, j as i64)
+            }
+        };
+        (i < j).then(|| self.row_starts[first + i as usize]..self.row_starts[first + j as usize])
+    }
+
+    /// A row's occupied cells: (cx, points in it).
+    fn row_cells(&self, table: RowTable) -> impl Iterator<Item = (i64, u64)> + '_ {
+        let first = table.offset as usize;
+        let (count, listed) = match table.listed {
+            0 => (table.width as usize, None),
+            m => (m as usize, Some(first + m as usize + 1)),
+        };
+        (0..count).filter_map(move |j| {
+            let points = (self.row_starts[first + j + 1] - self.row_starts[first + j]) as u64;
+            let cx = match listed {
+                None => table.cx_min as i64 + j as i64,
+                Some(at) => self.row_starts[at + j] as i64,
+            };
+            (points > 0).then_some((cx, points))
+        })
+    }
+
     fn collect_runs(&self, q: [f64; 3], r: f64, bound: f64, runs: &mut Vec<Range<u32>>) {
         let (z0, z1) = self.cells(2, q[2], r);
         let (y0, y1) = self.cells(1, q[1], r);
@@ -628,13 +696,8 @@ impl Grid {
                 }
                 // Only the cells within the sphere's chord at this row.
                 let (x0, x1) = self.cells(0, q[0], (bound - rho2).sqrt());
-                let x0 = x0.max(table.cx_min as i64) - table.cx_min as i64;
-                let x1 = x1.min((table.cx_min + table.width - 1) as i64) - table.cx_min as i64;
-                if x0 <= x1 {
-                    let first = table.offset as usize;
-                    let s = self.row_starts[first + x0 as usize];
-                    let e = self.row_starts[first + x1 as usize + 1];
-                    runs.push(s..e);
+                if let Some(run) = self.row_run(&table, x0, x1) {
+                    runs.push(run);
                 }
             }
         }

@@ -3,16 +3,17 @@
 //! the same message. No logic lives here beyond the conversions.
 
 use js_sys::{Array, ArrayBuffer, Float32Array, Object, Reflect, Uint8Array, Uint16Array};
+use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
 use crate::cloud::check_same_length;
 use crate::error::Error;
 use crate::io::{CloudFile, Encoding};
-use crate::options::{ColorRange, Filter, Method, SmoothOptions};
+use crate::options::SmoothOptions;
 use crate::ply::PlyFile;
 use crate::{
-    ClientColors, ColorSpace, ColorValues, Noise, NoiseKind, PointCloud, SCENES, SmoothOutput,
-    Smoother,
+    ClientColors, ColorSpace, ColorValues, NOISE_KEYS, OptionObject, OptionValue, PointCloud,
+    SCENES, SMOOTH_KEYS, SmoothOutput, Smoother,
 };
 
 type JsResult<T> = Result<T, JsError>;
@@ -58,34 +59,42 @@ fn positions_arg(value: &JsValue) -> JsResult<Vec<[f32; 3]>> {
             type_name(value)
         ));
     };
-    let flat = array.to_vec();
-    if flat.len() % 3 != 0 {
+    let len = array.length() as usize;
+    if !len.is_multiple_of(3) {
         return fail(format!(
-            "positions has {} values, not a multiple of 3 (x, y, z per point)",
-            flat.len()
+            "positions has {len} values, not a multiple of 3 (x, y, z per point)"
         ));
     }
-    Ok(flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect())
+    // Copied once, straight into the points (a big cloud has no second copy).
+    let mut points = Vec::new();
+    crate::io::reserve(&mut points, len / 3).map_err(js_error)?;
+    points.resize(len / 3, [0.0; 3]);
+    array.copy_to(points.as_flattened_mut());
+    Ok(points)
 }
 
 fn colors_arg(value: &JsValue, name: &str) -> JsResult<Vec<[u8; 3]>> {
-    let flat = if let Some(a) = value.dyn_ref::<Uint8Array>() {
-        a.to_vec()
-    } else if value.is_instance_of::<js_sys::Uint8ClampedArray>() {
-        Uint8Array::new(&value.unchecked_ref::<js_sys::Uint8ClampedArray>().buffer()).to_vec()
+    let array = if let Some(a) = value.dyn_ref::<Uint8Array>() {
+        a.clone()
+    } else if let Some(a) = value.dyn_ref::<js_sys::Uint8ClampedArray>() {
+        Uint8Array::new_with_byte_offset_and_length(&a.buffer(), a.byte_offset(), a.length())
     } else {
         return fail(format!(
             "{name} must be a Uint8Array (r, g, b per point), got {}",
             type_name(value)
         ));
     };
-    if flat.len() % 3 != 0 {
+    let len = array.length() as usize;
+    if !len.is_multiple_of(3) {
         return fail(format!(
-            "{name} has {} values, not a multiple of 3 (r, g, b per point)",
-            flat.len()
+            "{name} has {len} values, not a multiple of 3 (r, g, b per point)"
         ));
     }
-    Ok(flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+    let mut colors = Vec::new();
+    crate::io::reserve(&mut colors, len / 3).map_err(js_error)?;
+    colors.resize(len / 3, [0; 3]);
+    array.copy_to(colors.as_flattened_mut());
+    Ok(colors)
 }
 
 fn bytes_arg(value: &JsValue) -> JsResult<Vec<u8>> {
@@ -218,12 +227,10 @@ struct ColorControl {
 const CONTROL_KEYS: &[&str] = &["colorSpace", "outputFloat"];
 
 fn color_control(value: &JsValue) -> JsResult<ColorControl> {
-    let o = JsOptions::new(value, "control", CONTROL_KEYS)?;
+    let o = option_object(value, "control", CONTROL_KEYS)?;
     Ok(ColorControl {
-        space: o.name::<ColorSpace>("colorSpace")?,
-        output_float: o
-            .typed::<bool>("outputFloat", "a boolean")?
-            .unwrap_or(false),
+        space: o.name::<ColorSpace>("colorSpace").map_err(js_error)?,
+        output_float: o.boolean("outputFloat").map_err(js_error)?.unwrap_or(false),
     })
 }
 
@@ -307,127 +314,48 @@ impl JsColorInput {
     }
 }
 
-/// A plain options object whose keys are checked against a list.
-struct JsOptions {
-    object: Option<Object>,
-    what: &'static str,
-}
-
-impl JsOptions {
-    fn new(value: &JsValue, what: &'static str, allowed: &[&str]) -> JsResult<Self> {
-        if value.is_undefined() || value.is_null() {
-            return Ok(JsOptions { object: None, what });
-        }
-        if !value.is_object() || value.is_array() {
-            return fail(format!(
-                "{what} must be a plain object, got {}",
-                type_name(value)
-            ));
-        }
-        let object: Object = value.clone().unchecked_into();
-        for key in Object::keys(&object).iter() {
-            let key = key.as_string().unwrap_or_default();
-            if !allowed.contains(&key.as_str()) {
-                return fail(format!(
-                    "unknown {what} key {key:?}; expected one of {}",
-                    allowed.join(", ")
-                ));
-            }
-        }
-        Ok(JsOptions {
-            object: Some(object),
-            what,
-        })
+/// A JS value as the core's [`OptionValue`]; `None` for undefined and null.
+fn option_value(value: JsValue) -> Option<OptionValue> {
+    if value.is_undefined() || value.is_null() {
+        return None;
     }
-
-    fn get(&self, key: &str) -> Option<JsValue> {
-        let value = Reflect::get(self.object.as_ref()?, &key.into()).ok()?;
-        (!value.is_undefined() && !value.is_null()).then_some(value)
-    }
-
-    fn typed<T: serde::de::DeserializeOwned>(
-        &self,
-        key: &str,
-        expected: &str,
-    ) -> JsResult<Option<T>> {
-        let Some(value) = self.get(key) else {
-            return Ok(None);
-        };
-        match serde_wasm_bindgen::from_value(value.clone()) {
-            Ok(v) => Ok(Some(v)),
-            Err(_) => fail(format!(
-                "{} {key} must be {expected}, got {}",
-                self.what,
-                describe(&value)
-            )),
-        }
-    }
-
-    fn number(&self, key: &str) -> JsResult<Option<f64>> {
-        self.typed(key, "a number")
-    }
-
-    fn seed(&self, key: &str) -> JsResult<Option<u64>> {
-        self.get(key)
-            .map(|v| seed_value(&v, &format!("{} {key}", self.what)))
-            .transpose()
-    }
-
-    fn name<T: std::str::FromStr<Err = Error>>(&self, key: &str) -> JsResult<Option<T>> {
-        self.typed::<String>(key, "a string")?
-            .map(|s| s.parse().map_err(js_error))
-            .transpose()
-    }
-}
-
-/// A seed: a non-negative integer as a number or a BigInt.
-fn seed_value(value: &JsValue, name: &str) -> JsResult<u64> {
-    serde_wasm_bindgen::from_value(value.clone()).or_else(|_| {
-        fail(format!(
-            "{name} must be a non-negative integer (number or BigInt), got {}",
-            describe(value)
-        ))
+    Some(if let Some(b) = value.as_bool() {
+        OptionValue::Bool(b)
+    } else if let Some(n) = value.as_f64() {
+        OptionValue::Number(n)
+    } else if value.is_bigint() {
+        OptionValue::BigInt(u64::try_from(value).ok())
+    } else if let Some(s) = value.as_string() {
+        OptionValue::Text(s)
+    } else {
+        OptionValue::Other(type_name(&value))
     })
 }
 
-fn describe(value: &JsValue) -> String {
-    match value.as_string() {
-        Some(s) => format!("the string {s:?}"),
-        None => match value.as_f64() {
-            Some(n) => format!("the number {n}"),
-            None => type_name(value),
-        },
+/// A plain JS object (or undefined/null: every default) as an [`OptionObject`].
+fn option_object(value: &JsValue, what: &'static str, allowed: &[&str]) -> JsResult<OptionObject> {
+    if value.is_undefined() || value.is_null() {
+        return Ok(OptionObject::empty(what));
     }
+    if !value.is_object() || value.is_array() {
+        return fail(format!(
+            "{what} must be a plain object, got {}",
+            type_name(value)
+        ));
+    }
+    let object: &Object = value.unchecked_ref();
+    let keys = Object::keys(object);
+    let entries = keys.iter().map(|key| {
+        let value = Reflect::get(object, &key).unwrap_or(JsValue::UNDEFINED);
+        (key.as_string().unwrap_or_default(), option_value(value))
+    });
+    OptionObject::new(what, allowed, entries).map_err(js_error)
 }
 
-const SMOOTH_KEYS: &[&str] = &[
-    "filter",
-    "method",
-    "radius",
-    "sigmaS",
-    "sigmaC",
-    "range",
-    "threshold",
-    "seed",
-    "maxPairs",
-];
-
 fn smooth_options(value: &JsValue) -> JsResult<SmoothOptions> {
-    let o = JsOptions::new(value, "option", SMOOTH_KEYS)?;
-    let d = SmoothOptions::default();
-    let options = SmoothOptions {
-        filter: o.name::<Filter>("filter")?.unwrap_or(d.filter),
-        method: o.name::<Method>("method")?.unwrap_or(d.method),
-        radius: o.number("radius")?.unwrap_or(d.radius),
-        sigma_s: o.number("sigmaS")?,
-        sigma_c: o.number("sigmaC")?.unwrap_or(d.sigma_c),
-        range: o.name::<ColorRange>("range")?.unwrap_or(d.range),
-        threshold: o.number("threshold")?.unwrap_or(d.threshold),
-        seed: o.seed("seed")?.unwrap_or(d.seed),
-        max_pairs: o.seed("maxPairs")?.unwrap_or(d.max_pairs),
-    };
-    options.validate().map_err(js_error)?;
-    Ok(options)
+    option_object(value, "option", SMOOTH_KEYS)?
+        .smooth_options()
+        .map_err(js_error)
 }
 
 fn set(object: &Object, key: &str, value: impl Into<JsValue>) {
@@ -441,6 +369,20 @@ fn flat_colors(colors: &[[u8; 3]]) -> Uint8Array {
 
 /// A run's result as JS sees it, with its colors already in the caller's
 /// representation.
+/// A run's counts and times as JS sees them (numbers; `seeds` null unless batch).
+#[derive(serde::Serialize)]
+#[serde(rename_all = "camelCase")]
+struct JsStats {
+    points: f64,
+    valid: f64,
+    smoothed: f64,
+    seeds: Option<f64>,
+    neighbors_visited: f64,
+    estimated_pairs: f64,
+    index_ms: f64,
+    filter_ms: f64,
+}
+
 fn output_object(out: &SmoothOutput, colors: JsValue) -> Object {
     let o = Object::new();
     set(&o, "colors", colors);
@@ -460,19 +402,19 @@ fn output_object(out: &SmoothOutput, colors: JsValue) -> Object {
         Float32Array::from(&out.entropy.iter().map(|&h| h as f32).collect::<Vec<_>>()[..]),
     );
     let s = &out.stats;
-    let stats = Object::new();
-    set(&stats, "points", s.points as f64);
-    set(&stats, "valid", s.valid as f64);
-    set(&stats, "smoothed", s.smoothed as f64);
-    set(
-        &stats,
-        "seeds",
-        s.seeds.map_or(JsValue::NULL, |n| (n as f64).into()),
-    );
-    set(&stats, "neighborsVisited", s.neighbors_visited as f64);
-    set(&stats, "estimatedPairs", s.estimated_pairs as f64);
-    set(&stats, "indexMs", s.index_ms);
-    set(&stats, "filterMs", s.filter_ms);
+    let stats = JsStats {
+        points: s.points as f64,
+        valid: s.valid as f64,
+        smoothed: s.smoothed as f64,
+        seeds: s.seeds.map(|n| n as f64),
+        neighbors_visited: s.neighbors_visited as f64,
+        estimated_pairs: s.estimated_pairs as f64,
+        index_ms: s.index_ms,
+        filter_ms: s.filter_ms,
+    };
+    let stats = stats
+        .serialize(&serde_wasm_bindgen::Serializer::new().serialize_missing_as_null(true))
+        .unwrap_or(JsValue::NULL);
     set(&o, "stats", stats);
     o
 }
@@ -631,6 +573,20 @@ impl JsCloudFile {
     }
 }
 
+/// `memoryBytes()`: the size of this instance's linear memory, which holds
+/// every cloud it was given (and never shrinks).
+#[wasm_bindgen(js_name = memoryBytes)]
+pub fn memory_bytes() -> f64 {
+    (core::arch::wasm32::memory_size::<0>() * 65536) as f64
+}
+
+/// `declaredPoints(bytes)`: the point count a PLY, LAS/LAZ or PCD header
+/// declares, from the header alone (`bytes` may be the file's first bytes).
+#[wasm_bindgen(js_name = declaredPoints)]
+pub fn declared_points(bytes: JsValue) -> JsResult<f64> {
+    Ok(CloudFile::declared_points(&bytes_arg(&bytes)?).map_err(js_error)? as f64)
+}
+
 /// `parseCloud(bytes)`: a PLY, LAS/LAZ or PCD file (recognised from its first
 /// bytes) from a Uint8Array or an ArrayBuffer.
 #[wasm_bindgen(js_name = parseCloud)]
@@ -712,41 +668,21 @@ pub fn uqi(reference: JsValue, other: JsValue, positions: JsValue) -> JsResult<O
     Ok(o)
 }
 
-const NOISE_KEYS: &[&str] = &[
-    "kind", "sigma", "rho", "a", "b", "c", "seed", "width", "height",
-];
-
-fn noise_arg(o: &JsOptions) -> JsResult<Noise> {
-    let kind = o.name::<NoiseKind>("kind")?.ok_or_else(|| {
-        JsError::new("noise kind is required: gaussian, salt-pepper or vignetting")
-    })?;
-    Ok(match kind {
-        NoiseKind::Gaussian => Noise::Gaussian {
-            sigma: o.number("sigma")?.unwrap_or(10.0),
-        },
-        NoiseKind::SaltPepper => Noise::SaltPepper {
-            rho: o.number("rho")?.unwrap_or(0.05),
-        },
-        NoiseKind::Vignetting => Noise::Vignetting {
-            a: o.number("a")?.unwrap_or(-0.5),
-            b: o.number("b")?.unwrap_or(0.0),
-            c: o.number("c")?.unwrap_or(0.0),
-        },
-    })
-}
-
 /// `addNoise(positions, colors, { kind, sigma, rho, a, b, c, seed, width, height })`:
 /// new colors (SPEC §6); width and height mark an organized cloud (vignetting).
 #[wasm_bindgen(js_name = addNoise)]
 pub fn add_noise(positions: JsValue, colors: JsValue, options: JsValue) -> JsResult<Uint8Array> {
-    let o = JsOptions::new(&options, "noise option", NOISE_KEYS)?;
-    let noise = noise_arg(&o)?;
+    let o = option_object(&options, "noise option", NOISE_KEYS)?;
+    let noise = o.noise().map_err(js_error)?;
     let mut cloud = PointCloud::new(positions_arg(&positions)?, colors_arg(&colors, "colors")?)
         .map_err(js_error)?;
-    if let (Some(w), Some(h)) = (o.number("width")?, o.number("height")?) {
+    if let (Some(w), Some(h)) = (
+        o.integer("width").map_err(js_error)?,
+        o.integer("height").map_err(js_error)?,
+    ) {
         cloud = cloud.with_grid(w as usize, h as usize).map_err(js_error)?;
     }
-    let seed = o.seed("seed")?.unwrap_or(1);
+    let seed = o.integer("seed").map_err(js_error)?.unwrap_or(1);
     Ok(flat_colors(
         &crate::add_noise(&cloud, noise, seed).map_err(js_error)?,
     ))
@@ -763,22 +699,25 @@ pub fn make_scene(
     seed: JsValue,
     options: JsValue,
 ) -> JsResult<Object> {
-    let seed_holder = Object::new();
-    set(&seed_holder, "seed", seed);
-    let seed = JsOptions::new(&seed_holder.into(), "scene", &["seed"])?
-        .seed("seed")?
+    let seed = OptionObject::new("scene", &["seed"], [("seed".into(), option_value(seed))])
+        .and_then(|o| o.integer("seed"))
+        .map_err(js_error)?
         .unwrap_or(0);
-    let o = JsOptions::new(&options, "scene option", &["depthNoise", "noise"])?;
-    let depth_noise = o.typed::<bool>("depthNoise", "a boolean")?.unwrap_or(false);
+    let o = option_object(&options, "scene option", &["depthNoise", "noise"])?;
+    let depth_noise = o.boolean("depthNoise").map_err(js_error)?.unwrap_or(false);
     let cloud = crate::make_scene(&name, width as usize, height as usize, depth_noise, seed)
         .map_err(js_error)?;
-    let colors = match o.get("noise") {
-        Some(noise) => {
-            let n = JsOptions::new(&noise, "noise option", NOISE_KEYS)?;
-            crate::add_noise(&cloud, noise_arg(&n)?, n.seed("seed")?.unwrap_or(1))
-                .map_err(js_error)?
+    let noise = match options.is_object() {
+        true => Reflect::get(&options, &"noise".into()).unwrap_or(JsValue::UNDEFINED),
+        false => JsValue::UNDEFINED,
+    };
+    let colors = match noise.is_undefined() || noise.is_null() {
+        false => {
+            let n = option_object(&noise, "noise option", NOISE_KEYS)?;
+            let seed = n.integer("seed").map_err(js_error)?.unwrap_or(1);
+            crate::add_noise(&cloud, n.noise().map_err(js_error)?, seed).map_err(js_error)?
         }
-        None => cloud.colors.clone(),
+        true => cloud.colors.clone(),
     };
     let out = Object::new();
     set(

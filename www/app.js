@@ -1,15 +1,26 @@
 // The demo page: load a cloud (a sample or a dropped PLY), add noise, smooth it
 // in Web Workers through the package's ColorSmoother, look at it in 3D or as an
 // image, read UQI against the reference, download the result.
-import {
-  ColorSmoother, DEFAULT_OPTIONS, addNoise, makeScene, parseCloud, plyFromCloud, scenes, uqi, writeCloud,
-} from './lib/index.js';
+import { ColorSmoother, DEFAULT_OPTIONS, addNoise, makeScene, scenes, uqi } from './lib/index.js';
+import { CloudFiles } from './cloud-files.js';
 import { Viewer } from './viewer.js';
 import { difference, drawLegend, maskColors, scalarColors } from './colormap.js';
 
 const $ = (id) => document.getElementById(id);
 const state = { cloud: null, reference: null, referenceName: '', result: null, view: 'input', controller: null, smoother: null };
 let viewer = null;
+/** Reads and writes cloud files in a worker, and keeps the open one for the download. */
+const files = new CloudFiles();
+
+/**
+ * The largest cloud the page takes: at about 200 bytes a point at peak over
+ * the page, its file worker and two smoothing workers (docs/reliability.md),
+ * 20 million points need about 4 GB. Bigger clouds are refused from their
+ * header; the CLI has no such limit.
+ */
+const MAX_POINTS = 20_000_000;
+/** Files over 2 GiB are refused before reading: a browser's ArrayBuffer is no bigger. */
+const MAX_FILE_BYTES = 2 ** 31;
 
 function showMessage(text, kind = 'error') {
   const box = $('message');
@@ -26,7 +37,6 @@ function fmt(v, digits = 6) {
 // ---------------------------------------------------------------- loading
 
 function setCloud(cloud, reference, referenceName) {
-  state.cloud?.ply?.free();
   state.cloud = cloud;
   state.reference = reference;
   state.referenceName = referenceName;
@@ -38,7 +48,7 @@ function setCloud(cloud, reference, referenceName) {
   $('download').disabled = true;
   const valid = countValid(cloud.positions);
   $('cloud-info').textContent = `${cloud.name}: ${cloud.n.toLocaleString()} points (${valid.toLocaleString()} valid)` +
-    (cloud.width ? `, organized ${cloud.width}×${cloud.height}` : '') + `, ${cloud.ply.container} ${cloud.ply.format}` +
+    (cloud.width ? `, organized ${cloud.width}×${cloud.height}` : '') + `, ${cloud.file.container} ${cloud.file.format}` +
     (cloud.extras ? `; also ${cloud.extras}` : '');
   refresh();
 }
@@ -49,48 +59,45 @@ function countValid(p) {
   return n;
 }
 
-function loadSample() {
+async function loadSample() {
   const name = $('sample-name').value;
   const [w, h] = $('sample-size').value.split('x').map(Number);
   const scene = makeScene(name, w, h, 0);
-  const ply = plyFromCloud(scene.positions, scene.cleanColors, w, h);
-  setCloud({ name: `sample "${name}"`, fileName: `${name}-${w}x${h}`, positions: scene.positions, colors: scene.cleanColors, width: w, height: h, n: w * h, ply },
-    scene.cleanColors, 'the clean scene');
-  showMessage(`Loaded the ${name} sample with its clean colors as the reference. Add noise, then Run.`, 'ok');
-}
-
-/** The file name's extension for a cloud file's container and encoding. */
-function extensionOf(ply) {
-  return ply.container === 'LAS' ? `.${ply.format}` : `.${ply.container.toLowerCase()}`;
-}
-
-async function readCloudFile(file) {
-  const bytes = new Uint8Array(await file.arrayBuffer());
   try {
-    return parseCloud(bytes);
+    const file = await files.request('adopt', { positions: scene.positions.slice(), colors: scene.cleanColors.slice(), width: w, height: h });
+    setCloud({ name: `sample "${name}"`, fileName: `${name}-${w}x${h}`, positions: scene.positions, colors: scene.cleanColors, width: w, height: h, n: w * h, file },
+      scene.cleanColors, 'the clean scene');
+    showMessage(`Loaded the ${name} sample with its clean colors as the reference. Add noise, then Run.`, 'ok');
   } catch (e) {
-    throw new Error(`${file.name}: ${e.message}`);
+    showMessage(e.message);
   }
 }
 
+/** The file name's extension for a cloud file's container and encoding. */
+function extensionOf(file) {
+  return file.container === 'LAS' ? `.${file.format}` : `.${file.container.toLowerCase()}`;
+}
+
 async function openFile(file, asReference) {
+  if (file.size > MAX_FILE_BYTES) {
+    return showMessage(`${file.name} is ${(file.size / 2 ** 30).toFixed(1)} GiB; this page reads files up to 2 GiB (the colorsmooth CLI has no such limit).`);
+  }
+  if (asReference && !state.cloud) return showMessage('Open a cloud before its reference.');
   showMessage(`Reading ${file.name} (${(file.size / 1e6).toFixed(1)} MB)…`, 'ok');
-  await new Promise((r) => setTimeout(r, 20)); // let the message paint
   try {
-    const ply = await readCloudFile(file);
+    const read = await files.request('open', { file, maxPoints: MAX_POINTS, reference: asReference });
     if (asReference) {
-      if (!state.cloud) throw new Error('Open a cloud before its reference.');
-      if (ply.length !== state.cloud.n) throw new Error(`${file.name} has ${ply.length} points but the cloud has ${state.cloud.n}: a reference must match point for point.`);
-      state.reference = ply.colors;
+      if (read.length !== state.cloud.n) throw new Error(`${file.name} has ${read.length} points but the cloud has ${state.cloud.n}: a reference must match point for point.`);
+      state.reference = read.colors;
       state.referenceName = file.name;
-      ply.free();
       refresh();
       showMessage(`Reference: ${file.name}.`, 'ok');
       return;
     }
-    const extras = ply.elements.flatMap((e) => (e.name === 'vertex' || e.name === 'points' ? [] : [`${e.count.toLocaleString()} ${e.name}`])).join(', ');
-    setCloud({ name: file.name, fileName: file.name.replace(/\.(ply|las|laz|pcd)$/i, ''), positions: ply.positions, colors: ply.colors,
-      width: ply.width, height: ply.height, n: ply.length, ply, extras }, null, '');
+    const extras = read.elements.flatMap((e) => (e.name === 'vertex' || e.name === 'points' ? [] : [`${e.count.toLocaleString()} ${e.name}`])).join(', ');
+    setCloud({ name: file.name, fileName: file.name.replace(/\.(ply|las|laz|pcd)$/i, ''), positions: read.positions, colors: read.colors,
+      width: read.width, height: read.height, n: read.length, file: read, extras }, null, '');
+    $('cloud-info').dataset.fileWorkerBytes = read.memoryBytes;
     showMessage(`Opened ${file.name}.`, 'ok');
   } catch (e) {
     showMessage(e.message);
@@ -170,6 +177,7 @@ async function run() {
       `(${((100 * s.smoothed) / Math.max(1, s.valid)).toFixed(1)} %) in ${s.elapsedMs.toFixed(0)} ms with ${s.workers} worker${s.workers > 1 ? 's' : ''}` +
       (s.seeds !== null ? `, ${s.seeds.toLocaleString()} batch seeds` : '') + '.';
     $('run-info').dataset.elapsedMs = s.elapsedMs;
+    $('run-info').dataset.workerMemoryBytes = s.workerMemoryBytes;
     $('download').disabled = false;
     showMessage('');
     refresh();
@@ -190,14 +198,14 @@ async function run() {
   }
 }
 
-function download() {
+async function download() {
   const { cloud, result } = state;
   if (!cloud || !result) return;
   try {
-    const bytes = writeCloud(cloud.ply, result.colors, cloud.ply.format, result.smoothed);
+    const { bytes } = await files.request('write', { colors: result.colors.slice(), smoothed: result.smoothed.slice() });
     const link = document.createElement('a');
     link.href = URL.createObjectURL(new Blob([bytes], { type: 'application/octet-stream' }));
-    link.download = `${cloud.fileName}-${result.options.filter}-${result.options.method}${extensionOf(cloud.ply)}`;
+    link.download = `${cloud.fileName}-${result.options.filter}-${result.options.method}${extensionOf(cloud.file)}`;
     document.body.append(link);
     link.click();
     link.remove();
@@ -383,8 +391,8 @@ function init() {
     const file = e.dataTransfer?.files?.[0];
     if (file) openFile(file, $('reference-drop').contains(e.target));
   });
-  loadSample();
-  document.body.dataset.ready = 'true';
+  $('page-limit').textContent = `Up to ${MAX_POINTS.toLocaleString()} points (files up to 2 GiB); the CLI takes any size.`;
+  loadSample().then(() => (document.body.dataset.ready = 'true'));
 }
 
 init();

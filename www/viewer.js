@@ -77,25 +77,31 @@ export class Viewer {
   /** New cloud: keep the valid points' positions, frame the camera on them. */
   setCloud(positions) {
     const n = positions.length / 3;
-    const valid = [];
+    // Typed arrays throughout: a 10-million-point scan is no array of numbers.
+    let valid = new Uint32Array(n);
+    let count = 0;
     const lo = [Infinity, Infinity, Infinity];
     const hi = [-Infinity, -Infinity, -Infinity];
     for (let i = 0; i < n; i++) {
       const x = positions[3 * i], y = positions[3 * i + 1], z = positions[3 * i + 2];
       if (Number.isFinite(x) && Number.isFinite(y) && Number.isFinite(z)) {
-        valid.push(i);
-        lo[0] = Math.min(lo[0], x); lo[1] = Math.min(lo[1], y); lo[2] = Math.min(lo[2], z);
-        hi[0] = Math.max(hi[0], x); hi[1] = Math.max(hi[1], y); hi[2] = Math.max(hi[2], z);
+        valid[count++] = i;
+        if (x < lo[0]) lo[0] = x; if (x > hi[0]) hi[0] = x;
+        if (y < lo[1]) lo[1] = y; if (y > hi[1]) hi[1] = y;
+        if (z < lo[2]) lo[2] = z; if (z > hi[2]) hi[2] = z;
       }
     }
-    this.valid = Uint32Array.from(valid);
-    const packed = new Float32Array(3 * valid.length);
-    this.valid.forEach((i, k) => packed.set(positions.subarray(3 * i, 3 * i + 3), 3 * k));
+    valid = valid.slice(0, count);
+    this.valid = valid;
+    const packed = count === n ? positions : new Float32Array(3 * count);
+    if (packed !== positions) {
+      for (let k = 0; k < count; k++) packed.set(positions.subarray(3 * valid[k], 3 * valid[k] + 3), 3 * k);
+    }
     const gl = this.gl;
     gl.bindBuffer(gl.ARRAY_BUFFER, this.positionBuffer);
     gl.bufferData(gl.ARRAY_BUFFER, packed, gl.STATIC_DRAW);
-    this.count = valid.length;
-    if (valid.length) {
+    this.count = count;
+    if (count) {
       this.home = { center: [0, 1, 2].map((a) => (lo[a] + hi[a]) / 2), size: Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) || 1 };
     }
     this.resetCamera();
@@ -110,13 +116,16 @@ export class Viewer {
   /** Colors (Uint8 rgb per point of the whole cloud) of viewport k. */
   setColors(k, colors) {
     const gl = this.gl;
-    const packed = new Uint8Array(3 * this.count);
     const valid = this.valid;
-    for (let j = 0; j < valid.length; j++) {
-      const i = 3 * valid[j];
-      packed[3 * j] = colors[i];
-      packed[3 * j + 1] = colors[i + 1];
-      packed[3 * j + 2] = colors[i + 2];
+    let packed = colors;
+    if (valid.length !== colors.length / 3) {
+      packed = new Uint8Array(3 * this.count);
+      for (let j = 0; j < valid.length; j++) {
+        const i = 3 * valid[j];
+        packed[3 * j] = colors[i];
+        packed[3 * j + 1] = colors[i + 1];
+        packed[3 * j + 2] = colors[i + 2];
+      }
     }
     gl.bindVertexArray(this.vaos[k]);
     const position = gl.getAttribLocation(this.program, 'position');

@@ -82,14 +82,26 @@ impl LasFile {
         bytes.starts_with(b"LASF")
     }
 
-    /// Parses a whole LAS or LAZ file held in memory.
-    pub fn parse(bytes: &[u8]) -> Result<Self> {
+    /// The point count the header declares (LAS 1.4's 64-bit count when the
+    /// legacy one is zero), read from the header alone.
+    pub fn declared_points(bytes: &[u8]) -> Result<u64> {
         if bytes.len() < 227 {
             return Err(bad(format!(
                 "the file has {} bytes, fewer than a header's 227",
                 bytes.len()
             )));
         }
+        let legacy_count = le_u32(bytes, 107) as u64;
+        let extended = bytes[25] >= 4 && le_u16(bytes, 94) >= 375 && bytes.len() >= 255;
+        Ok(match extended && legacy_count == 0 {
+            true => le_u64(bytes, 247),
+            false => legacy_count,
+        })
+    }
+
+    /// Parses a whole LAS or LAZ file held in memory.
+    pub fn parse(bytes: &[u8]) -> Result<Self> {
+        let count = Self::declared_points(bytes)?;
         let (major, minor) = (bytes[24], bytes[25]);
         if major != 1 || minor > 4 {
             return Err(bad(format!(
@@ -109,12 +121,6 @@ impl LasFile {
                 bytes.len()
             )));
         }
-        let legacy_count = le_u32(bytes, 107) as u64;
-        let count = if minor >= 4 && header_size >= 375 && legacy_count == 0 {
-            le_u64(bytes, 247)
-        } else {
-            legacy_count
-        };
         let color_offset = color_offset(format).ok_or(Error::NoColors {
             format: "LAS",
             expected: "a point format with RGB (2, 3, 5, 7, 8 or 10)",

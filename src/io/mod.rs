@@ -66,6 +66,23 @@ impl CloudFile {
         }
     }
 
+    /// The number of points the file's header declares, from the header
+    /// alone: a front end with a memory ceiling refuses a cloud with this
+    /// before reading its body. `bytes` may be just the file's start.
+    pub fn declared_points(bytes: &[u8]) -> Result<u64> {
+        if bytes.starts_with(b"ply") {
+            PlyFile::declared_points(bytes)
+        } else if LasFile::sniff(bytes) {
+            LasFile::declared_points(bytes)
+        } else if PcdFile::sniff(bytes) {
+            PcdFile::declared_points(bytes)
+        } else {
+            Err(Error::UnknownFileFormat {
+                found: first_line(bytes),
+            })
+        }
+    }
+
     /// Reads and parses a file.
     pub fn read(path: impl AsRef<Path>) -> Result<Self> {
         Self::parse(&read_bytes(path.as_ref())?)

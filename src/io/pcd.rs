@@ -88,6 +88,11 @@ impl PcdFile {
             .any(|m| bytes.starts_with(m))
     }
 
+    /// The `POINTS` the header declares, read from the header alone.
+    pub fn declared_points(bytes: &[u8]) -> Result<u64> {
+        Ok(parse_header(bytes)?.points as u64)
+    }
+
     /// Parses a whole PCD file held in memory.
     pub fn parse(bytes: &[u8]) -> Result<Self> {
         let Header {

@@ -90,8 +90,9 @@ fn empty_and_all_invalid_clouds_build() {
 
 #[test]
 fn a_sparse_cloud_too_wide_for_fine_cells_still_answers_exactly() {
-    // Two small clusters 2 km apart and a radius of 1 mm: cells of r/2 would
-    // need ~10^12 rows, so the grid coarsens its cells until its tables fit.
+    // Two small clusters 2 km apart and a radius of 1 mm: cells of r/2 make
+    // ~10^12 rows, so the grid keeps tables for the occupied rows only and
+    // lists the occupied cells of each.
     let near = random_cloud(200, 0.01, 3);
     let far = random_cloud(200, 0.01, 4);
     let mut positions = near.positions.clone();
@@ -101,4 +102,18 @@ fn a_sparse_cloud_too_wide_for_fine_cells_still_answers_exactly() {
             .map(|p| [p[0] + 2000.0, p[1] - 1500.0, p[2] + 700.0]),
     );
     check(&positions, IndexKind::Grid, 0.001, &[0.0005, 0.001, 0.004]);
+}
+
+#[test]
+fn a_sheet_folding_back_along_x_answers_exactly() {
+    // z = sin(x): each (y, z) row of cells meets the sheet twice, far apart,
+    // so rows list their few occupied cells; the crest's rows are dense.
+    let mut positions = Vec::new();
+    for j in 0..12 {
+        for i in 0..160 {
+            let x = i as f32 * 0.02;
+            positions.push([x, j as f32 * 0.02, 0.3 * x.sin()]);
+        }
+    }
+    check(&positions, IndexKind::Grid, 0.03, &[0.01, 0.02, 0.03, 0.05]);
 }

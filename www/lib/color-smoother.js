@@ -133,6 +133,7 @@ export class ColorSmootherCore {
             filterMs: Math.max(...stats.map((s) => s.filterMs)),
             elapsedMs: performance.now() - started,
             workers: count,
+            workerMemoryBytes: Math.max(...stats.map((s) => s.memoryBytes)),
           },
         });
       };

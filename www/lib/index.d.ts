@@ -118,6 +118,8 @@ export const DEFAULT_OPTIONS: Readonly<Required<SmoothOptions>>;
 
 export function smooth(positions: Float32Array, colors: ColorInputValues, options?: SmoothOptions, control?: ColorControl): SmoothResult;
 export function uqi(reference: Uint8Array, other: Uint8Array, positions?: Float32Array): Quality;
+/** The point count a PLY, LAS/LAZ or PCD header declares, read from the header alone (the file's first bytes are enough): refuse a cloud before reading it. */
+export function declaredPoints(bytes: Uint8Array | ArrayBuffer): number;
 /** A PLY, LAS/LAZ or PCD file, recognised from its first bytes. */
 export function parseCloud(bytes: Uint8Array | ArrayBuffer): CloudFile;
 /** A PLY file (another format is an error). */
@@ -208,7 +210,7 @@ export class ColorSmoother {
     colors: ColorInputValues,
     options?: SmoothOptions,
     control?: RunControl,
-  ): Promise<SmoothResult & { stats: SmoothStats & { elapsedMs: number; workers: number } }>;
+  ): Promise<SmoothResult & { stats: SmoothStats & { elapsedMs: number; workers: number; /** The largest worker's wasm memory, bytes. */ workerMemoryBytes: number } }>;
   /** Stops the workers; the next smooth() starts new ones. */
   terminate(): void | Promise<void>;
 }

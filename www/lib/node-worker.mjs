@@ -3,5 +3,5 @@ import { createRequire } from 'node:module';
 import { parentPort } from 'node:worker_threads';
 import { serveSmoothing } from './worker-core.js';
 
-const { Smoother } = createRequire(import.meta.url)('../pkg-node/colorsmooth.js');
-parentPort.on('message', (message) => serveSmoothing(message, Smoother, (m, transfer) => parentPort.postMessage(m, transfer)));
+const wasm = createRequire(import.meta.url)('../pkg-node/colorsmooth.js');
+parentPort.on('message', (message) => serveSmoothing(message, wasm, (m, transfer) => parentPort.postMessage(m, transfer)));

@@ -22,6 +22,7 @@ class ColorSmoother {
 module.exports = {
   smooth: wasm.smooth,
   uqi: wasm.uqi,
+  declaredPoints: wasm.declaredPoints,
   parseCloud: wasm.parseCloud,
   parsePly: wasm.parsePly,
   writeCloud: wasm.writeCloud,

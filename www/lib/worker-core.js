@@ -1,10 +1,11 @@
 // The worker side of ColorSmoother: build the index once, smooth the given
 // ranges in chunks (reporting progress after each), post the slices back,
-// concatenated in range order, with their buffers transferred.
+// concatenated in range order, with their buffers transferred, and the size
+// of the worker's wasm memory (what holding the cloud costs it).
 
 const CHUNK = 8192;
 
-export function serveSmoothing(msg, Smoother, post) {
+export function serveSmoothing(msg, { Smoother, memoryBytes }, post) {
   const { job, positions, colors, options, ranges } = msg;
   let smoother;
   try {
@@ -37,6 +38,7 @@ export function serveSmoothing(msg, Smoother, post) {
         post({ type: 'progress', job, done: at });
       }
     }
+    stats.memoryBytes = memoryBytes();
     post({ type: 'result', job, ...out, stats }, [out.colors.buffer, out.smoothed.buffer, out.radius.buffer, out.entropy.buffer]);
   } catch (error) {
     post({ type: 'error', job, message: error?.message ?? String(error) });

@@ -97,6 +97,14 @@ impl PlyFile {
         Ok(ply)
     }
 
+    /// The vertex count the header declares, read from the header alone
+    /// (for refusing a cloud before its body is read).
+    pub fn declared_points(bytes: &[u8]) -> Result<u64> {
+        let header = parse_header(bytes)?;
+        let vertex = header.elements.iter().find(|e| e.name == "vertex");
+        Ok(vertex.ok_or(Error::MissingVertexElement)?.count as u64)
+    }
+
     /// Reads and parses a file.
     pub fn read(path: impl AsRef<Path>) -> Result<Self> {
         Self::parse(&super::read_bytes(path.as_ref())?)

@@ -1,0 +1,79 @@
+// The page's file worker: reads, parses and writes cloud files off the main
+// thread, and keeps the open file (every element and property the filters do
+// not touch) for the download. A file whose header declares more points than
+// the page takes is refused from its first bytes, before its body is read.
+import init, { declaredPoints, memoryBytes, parseCloud, plyFromCloud, writeCloud } from './pkg/colorsmooth.js';
+
+/** How much of a file is read to find its declared point count. */
+const HEAD_BYTES = 1 << 20;
+
+const ready = init();
+let current = null;
+
+function summary(cloud) {
+  return {
+    length: cloud.length,
+    width: cloud.width ?? null,
+    height: cloud.height ?? null,
+    container: cloud.container,
+    format: cloud.format,
+    elements: cloud.elements,
+  };
+}
+
+async function open({ file, maxPoints, reference }) {
+  const head = new Uint8Array(await file.slice(0, HEAD_BYTES).arrayBuffer());
+  let declared = null;
+  try {
+    declared = declaredPoints(head);
+  } catch {
+    // A header longer than HEAD_BYTES (or a broken one): the full parse below says what is wrong.
+  }
+  const tooMany = (n) => new Error(`${file.name} has ${n.toLocaleString('en')} points; this page takes at most ${maxPoints.toLocaleString('en')} (the colorsmooth CLI has no such limit)`);
+  if (declared !== null && declared > maxPoints) throw tooMany(declared);
+  let cloud;
+  try {
+    cloud = parseCloud(new Uint8Array(await file.arrayBuffer()));
+  } catch (e) {
+    throw new Error(`${file.name}: ${e.message}`);
+  }
+  if (cloud.length > maxPoints) {
+    cloud.free();
+    throw tooMany(cloud.length);
+  }
+  const colors = cloud.colors;
+  const info = summary(cloud);
+  if (reference) {
+    cloud.free();
+    return { reply: { ...info, colors }, transfer: [colors.buffer] };
+  }
+  const positions = cloud.positions;
+  current?.free();
+  current = cloud;
+  return { reply: { ...info, positions, colors }, transfer: [positions.buffer, colors.buffer] };
+}
+
+/** A cloud made on the page (a sample) becomes the file to download. */
+function adopt({ positions, colors, width, height }) {
+  current?.free();
+  current = plyFromCloud(positions, colors, width, height);
+  return { reply: summary(current), transfer: [] };
+}
+
+function write({ colors, smoothed }) {
+  if (!current) throw new Error('no cloud is open');
+  const bytes = writeCloud(current, colors, current.format, smoothed);
+  return { reply: { bytes }, transfer: [bytes.buffer] };
+}
+
+const handlers = { open, adopt, write };
+
+self.onmessage = async ({ data }) => {
+  try {
+    await ready;
+    const { reply, transfer } = await handlers[data.type](data);
+    self.postMessage({ id: data.id, ok: true, ...reply, memoryBytes: memoryBytes() }, transfer);
+  } catch (e) {
+    self.postMessage({ id: data.id, ok: false, message: e?.message ?? String(e) });
+  }
+};
