@@ -202,6 +202,43 @@ test('a huge radius on a 640×480 frame is refused up front, naming the budget f
   assert.match(await page.textContent('#run-info'), /mean \/ original, r = 0\.01/);
 });
 
+test('a smoothing worker that crashes or fails to load shows an error; the next run starts new workers', async () => {
+  await page.selectOption('#sample-size', '160x120');
+  await page.click('#load-sample');
+  await setOptions({ filter: 'gaussian', method: 'original', radius: 0.03 });
+  // New pools (a new worker count each time) fetch worker.js again, here replaced.
+  const failures = [
+    ['throws', { contentType: 'text/javascript', body: "self.onmessage = () => { throw new Error('test: the worker crashed'); };" }, /the worker crashed/],
+    ['runs out of memory', {
+      contentType: 'text/javascript',
+      body: 'self.onmessage = () => { const m = new WebAssembly.Memory({ initial: 1, maximum: 65536 }); for (;;) m.grow(4096); };',
+    }, /colorsmooth worker failed/],
+    ['does not load', { status: 500, body: 'no worker here' }, /colorsmooth worker failed: .*worker\.js did not load/],
+  ];
+  let workers = 3;
+  for (const [what, response, message] of failures) {
+    await page.route('**/lib/worker.js', (route) => route.fulfill(response));
+    await setOptions({ workers: workers++ });
+    await runAndWait();
+    assert.equal(await page.textContent('#progress-text'), 'Failed.', what);
+    const shown = await page.textContent('#message');
+    assert.match(shown, message, what);
+    console.log(`# a worker that ${what}: ${shown}`);
+    await page.unroute('**/lib/worker.js');
+    await runAndWait();
+    assert.match(await page.textContent('#run-info'), /gaussian \/ original, r = 0\.03: smoothed/, `${what}: the next run works`);
+    assert.equal(await page.textContent('#message'), '', what);
+  }
+  // A second Run while one is in flight is refused: the button is off until the run ends.
+  await page.selectOption('#sample-size', '640x480');
+  await page.click('#load-sample');
+  await setOptions({ filter: 'median', method: 'variation', radius: 0.11 });
+  await page.click('#run');
+  assert.equal(await page.isEnabled('#run'), false);
+  await page.click('#cancel');
+  await page.waitForFunction(() => document.getElementById('progress-text').textContent === 'Cancelled.');
+});
+
 test('screenshot for the README', async () => {
   await page.selectOption('#sample-name', 'office');
   await page.click('#load-sample');

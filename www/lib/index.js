@@ -22,7 +22,7 @@ function browserWorker() {
       worker.onmessage = (e) => onMessage(e.data);
       worker.onerror = (e) => {
         e.preventDefault?.();
-        onError(new Error(`colorsmooth worker failed: ${e.message ?? 'unknown error'}`));
+        onError(new Error(`colorsmooth worker failed: ${e.message || `${new URL('./worker.js', import.meta.url)} did not load, or the worker stopped`}`));
       };
     },
     terminate: () => worker.terminate(),
