@@ -9,11 +9,20 @@ use crate::io::{CloudFile, Encoding};
 use crate::option_object::{OptionObject, OptionValue, SMOOTH_KEYS};
 use crate::options::{ColorRange, Filter, Method};
 
-/// Any bytes through [`CloudFile::parse`]; a file that parses gets half its
+/// Any bytes through [`CloudFile::parse`] and [`CloudFile::parse_owned`],
+/// which must agree; a file that parses gets half its
 /// colors changed and is written in every encoding of its container, each
 /// of which must read back to the same cloud.
 pub fn cloud_file(data: &[u8]) {
-    let Ok(mut file) = CloudFile::parse(data) else {
+    let parsed = CloudFile::parse(data);
+    // The reader that takes the buffer reads the same file (compared as
+    // written: NaN positions are not equal to themselves), or fails the same way.
+    match (&parsed, CloudFile::parse_owned(data.to_vec())) {
+        (Ok(a), Ok(b)) => assert_eq!(a.to_bytes(None), b.to_bytes(None), "parse_owned"),
+        (Err(a), Err(b)) => assert_eq!(*a, b, "parse_owned"),
+        (a, b) => panic!("parse gave {a:?}, parse_owned {b:?}"),
+    }
+    let Ok(mut file) = parsed else {
         return;
     };
     let n = file.cloud().len();

@@ -5,6 +5,7 @@
 //! the slices of several ranges are exactly the single-run result, which is
 //! what lets workers split a cloud.
 
+use std::borrow::Cow;
 use std::ops::Range;
 
 use crate::cloud::{PointCloud, is_valid_position};
@@ -122,18 +123,23 @@ pub fn smooth(cloud: &PointCloud, options: &SmoothOptions) -> Result<SmoothOutpu
 
 impl Smoother {
     /// Validates the options, builds the index with the default structure.
-    pub fn new(positions: &[[f32; 3]], colors: &[[u8; 3]], options: SmoothOptions) -> Result<Self> {
+    pub fn new<'a>(
+        positions: impl Into<Cow<'a, [[f32; 3]]>>,
+        colors: impl Into<Cow<'a, [[u8; 3]]>>,
+        options: SmoothOptions,
+    ) -> Result<Self> {
         Self::with_index(positions, colors, options, IndexKind::default())
     }
 
     /// As [`Smoother::new`], with a chosen index structure.
-    pub fn with_index(
-        positions: &[[f32; 3]],
-        colors: &[[u8; 3]],
+    pub fn with_index<'a>(
+        positions: impl Into<Cow<'a, [[f32; 3]]>>,
+        colors: impl Into<Cow<'a, [[u8; 3]]>>,
         options: SmoothOptions,
         kind: IndexKind,
     ) -> Result<Self> {
         options.validate()?;
+        let (positions, colors) = (positions.into(), colors.into());
         if positions.len() > u32::MAX as usize {
             return Err(Error::LengthMismatch {
                 what: format!("{} points exceed the limit of 2^32 − 1", positions.len()),
@@ -150,7 +156,11 @@ impl Smoother {
                 estimate: estimate as f64,
                 max_pairs: options.max_pairs as f64,
                 radius: r,
-                points: positions.iter().filter(|p| is_valid_position(p)).count(),
+                points: index
+                    .positions()
+                    .iter()
+                    .filter(|p| is_valid_position(p))
+                    .count(),
             });
         }
         let mut smoother = Smoother {

@@ -9,6 +9,7 @@
 //! Both find candidates with a slightly enlarged bound and decide membership
 //! with the exact f64 test, so they return the same sets.
 
+use std::borrow::Cow;
 use std::ops::Range;
 
 use crate::cloud::{check_same_length, is_valid_position};
@@ -162,16 +163,17 @@ impl NeighborIndex {
     /// Builds the index over the points and their colors (as many colors
     /// as positions, else an error); `radius_hint` is the largest radius
     /// that will be asked (the grid's cells are half of it), ignored by the
-    /// k-d tree.
-    pub fn build(
-        positions: &[[f32; 3]],
-        colors: &[[u8; 3]],
+    /// k-d tree. Vectors given by value are kept without a copy.
+    pub fn build<'a>(
+        positions: impl Into<Cow<'a, [[f32; 3]]>>,
+        colors: impl Into<Cow<'a, [[u8; 3]]>>,
         kind: IndexKind,
         radius_hint: f64,
     ) -> Result<Self> {
+        let (positions, colors) = (positions.into().into_owned(), colors.into().into_owned());
         check_same_length(positions.len(), colors.len())?;
         let inner = match kind {
-            IndexKind::Grid => Inner::Grid(Grid::build(positions, colors, radius_hint)),
+            IndexKind::Grid => Inner::Grid(Grid::build(&positions, &colors, radius_hint)),
             IndexKind::KdTree => {
                 let valid: Vec<u32> = (0..positions.len() as u32)
                     .filter(|&i| is_valid_position(&positions[i as usize]))
@@ -188,8 +190,8 @@ impl NeighborIndex {
             }
         };
         Ok(NeighborIndex {
-            positions: positions.to_vec(),
-            colors: colors.to_vec(),
+            positions,
+            colors,
             inner,
         })
     }
@@ -500,6 +502,7 @@ impl Grid {
             k = end;
         }
         let order: Vec<u32> = keyed.iter().map(|e| e.2).collect();
+        drop(keyed);
         let axis = |a: usize| -> Vec<f64> {
             order
                 .iter()
@@ -719,6 +722,7 @@ fn sort_by_cell(
         return keyed;
     }
     let by_column = counting_pass(&keyed, columns, |e| e.1 as usize);
+    drop(keyed);
     counting_pass(&by_column, rows, |e| e.0 as usize)
 }
 

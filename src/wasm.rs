@@ -434,7 +434,7 @@ impl JsSmoother {
         let options = smooth_options(&options)?;
         let (positions, colors) = (positions_arg(&positions)?, colors_arg(&colors, "colors")?);
         Ok(JsSmoother {
-            inner: Smoother::new(&positions, &colors, options).map_err(js_error)?,
+            inner: Smoother::new(positions, colors, options).map_err(js_error)?,
         })
     }
 
@@ -592,7 +592,7 @@ pub fn declared_points(bytes: JsValue) -> JsResult<f64> {
 #[wasm_bindgen(js_name = parseCloud)]
 pub fn parse_cloud(bytes: JsValue) -> JsResult<JsCloudFile> {
     Ok(JsCloudFile {
-        inner: CloudFile::parse(&bytes_arg(&bytes)?).map_err(js_error)?,
+        inner: CloudFile::parse_owned(bytes_arg(&bytes)?).map_err(js_error)?,
     })
 }
 

@@ -83,9 +83,18 @@ impl CloudFile {
         }
     }
 
+    /// As [`CloudFile::parse`], taking the buffer: a binary PLY keeps its
+    /// vertex records in it instead of copying them.
+    pub fn parse_owned(bytes: Vec<u8>) -> Result<Self> {
+        match bytes.starts_with(b"ply") {
+            true => Ok(CloudFile::Ply(PlyFile::parse_owned(bytes)?)),
+            false => Self::parse(&bytes),
+        }
+    }
+
     /// Reads and parses a file.
     pub fn read(path: impl AsRef<Path>) -> Result<Self> {
-        Self::parse(&read_bytes(path.as_ref())?)
+        Self::parse_owned(read_bytes(path.as_ref())?)
     }
 
     /// The cloud the filters work on.

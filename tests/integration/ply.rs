@@ -202,6 +202,33 @@ fn rich_file(format: &str) -> Vec<u8> {
 }
 
 #[test]
+fn taking_the_buffer_reads_the_same_file_in_every_format() {
+    let little = rich_file("binary_little_endian");
+    let ply = PlyFile::parse(&little).unwrap();
+    for format in [
+        Format::BinaryLittleEndian,
+        Format::BinaryBigEndian,
+        Format::Ascii,
+    ] {
+        let bytes = ply.to_bytes(format);
+        let owned = PlyFile::parse_owned(bytes.clone()).unwrap();
+        // The vertices (112 of the body's 141 bytes) were left in the buffer.
+        assert_eq!(owned.to_bytes(format), bytes, "{format}");
+        assert_eq!(
+            owned.to_bytes(Format::BinaryLittleEndian),
+            little,
+            "{format}"
+        );
+        assert_eq!(owned.cloud().colors, ply.cloud().colors, "{format}");
+    }
+    let truncated = little[..little.len() - 3].to_vec();
+    assert_eq!(
+        PlyFile::parse_owned(truncated.clone()).unwrap_err(),
+        PlyFile::parse(&truncated).unwrap_err()
+    );
+}
+
+#[test]
 fn extras_and_faces_are_byte_identical_after_a_filter() {
     let input = rich_file("binary_little_endian");
     let mut ply = PlyFile::parse(&input).unwrap();

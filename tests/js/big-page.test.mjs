@@ -5,7 +5,7 @@
 // from its first bytes.
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { closeSync, mkdtempSync, openSync, readFileSync, rmSync, writeSync } from 'node:fs';
+import { closeSync, mkdtempSync, openSync, readFileSync, readdirSync, rmSync, writeSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -75,6 +75,22 @@ after(async () => {
 
 const mb = (bytes) => `${(bytes / 2 ** 20).toFixed(0)} MiB`;
 
+/** Peak resident memory (VmHWM) of this machine's chromium processes of a type. */
+function chromiumPeak(type) {
+  let total = 0;
+  for (const pid of readdirSync('/proc').filter((p) => /^\d+$/.test(p))) {
+    try {
+      const cmdline = readFileSync(`/proc/${pid}/cmdline`, 'utf8');
+      if (!cmdline.includes('chromium') || !cmdline.includes(`--type=${type}`)) continue;
+      const hwm = /VmHWM:\s+(\d+) kB/.exec(readFileSync(`/proc/${pid}/status`, 'utf8'));
+      total += hwm ? Number(hwm[1]) * 1024 : 0;
+    } catch {
+      // The process ended while being read.
+    }
+  }
+  return total;
+}
+
 test('a 10-million-point PLY opens, draws, smooths with 2 workers and downloads as the CLI writes it', async () => {
   const input = join(dir, 'big.ply');
   writeBigPly(input);
@@ -116,7 +132,8 @@ test('a 10-million-point PLY opens, draws, smooths with 2 workers and downloads 
   execFileSync(cli, ['smooth', input, want, '--filter', 'mean', '--radius', '0.0015']);
   assert.equal(sha256(readFileSync(got)), sha256(readFileSync(want)), 'the download equals the CLI output');
   assert.equal(crashed, false);
-  console.log(`# 10,000,000 points: opened in ${openMs} ms, smoothed in ${runMs} ms; wasm memory: file worker ${mb(fileWorker)}, each smoothing worker ${mb(workerBytes)}`);
+  console.log(`# 10,000,000 points: opened in ${openMs} ms, smoothed in ${runMs} ms; wasm memory: file worker ${mb(fileWorker)}, each smoothing worker ${mb(workerBytes)}; ` +
+    `peak resident: renderer (page and its workers) ${mb(chromiumPeak('renderer'))}, GPU process ${mb(chromiumPeak('gpu-process'))}`);
 });
 
 test('a header declaring more points than the page takes is refused from its first bytes', async () => {

@@ -37,20 +37,52 @@ fn check_declared(
     Ok(())
 }
 
-/// Fills every element's records from the body.
+/// The records of one element left in the file's buffer, to be taken
+/// without a copy by a reader that owns the buffer.
+pub(crate) struct Untaken {
+    /// Index of the element.
+    pub element: usize,
+    /// Its records' byte range in the file.
+    pub range: std::ops::Range<usize>,
+}
+
+/// Fills every element's records from the body; with `leave_largest`, a
+/// binary element of fixed-size records holding at least half the body
+/// (the vertices, in practice) is left in the buffer and named instead.
 pub(crate) fn read_body(
     elements: &mut [Element],
     format: Format,
     bytes: &[u8],
     body_start: usize,
     header_lines: usize,
-) -> Result<()> {
+    leave_largest: bool,
+) -> Result<Option<Untaken>> {
     let body = &bytes[body_start..];
     check_declared(elements, format, body_start, body.len())?;
     match format {
-        Format::Ascii => read_ascii(elements, bytes, body_start, header_lines),
-        Format::BinaryLittleEndian => read_binary(elements, body, body_start, false),
-        Format::BinaryBigEndian => read_binary(elements, body, body_start, true),
+        Format::Ascii => read_ascii(elements, bytes, body_start, header_lines).map(|()| None),
+        Format::BinaryLittleEndian => read_binary(elements, body, body_start, false, leave_largest),
+        Format::BinaryBigEndian => read_binary(elements, body, body_start, true, leave_largest),
+    }
+}
+
+/// Reverses the bytes of every scalar of a store of fixed-size big-endian
+/// records (variable-size records are converted as they are read).
+pub(crate) fn to_little_endian(el: &mut Element, stride: usize) {
+    let sizes: Vec<usize> = el
+        .properties
+        .iter()
+        .map(|p| match p.ty {
+            PropertyType::Scalar(t) => t.size(),
+            PropertyType::List { .. } => 0,
+        })
+        .collect();
+    for record in el.data.chunks_exact_mut(stride) {
+        let mut at = 0;
+        for &size in &sizes {
+            record[at..at + size].reverse();
+            at += size;
+        }
     }
 }
 
@@ -59,9 +91,11 @@ fn read_binary(
     body: &[u8],
     body_start: usize,
     big_endian: bool,
-) -> Result<()> {
+    leave_largest: bool,
+) -> Result<Option<Untaken>> {
+    let mut untaken = None;
     let mut pos = 0;
-    for el in elements.iter_mut() {
+    for (k, el) in elements.iter_mut().enumerate() {
         let truncated = |pos: usize| Error::Truncated {
             offset: body_start + pos,
             element: el.name.clone(),
@@ -71,22 +105,15 @@ fn read_binary(
             let records = body
                 .get(pos..pos + len)
                 .ok_or_else(|| truncated(body.len()))?;
-            el.data = records.to_vec();
-            if big_endian {
-                let sizes: Vec<usize> = el
-                    .properties
-                    .iter()
-                    .map(|p| match p.ty {
-                        PropertyType::Scalar(t) => t.size(),
-                        PropertyType::List { .. } => 0,
-                    })
-                    .collect();
-                for record in el.data.chunks_exact_mut(stride) {
-                    let mut at = 0;
-                    for &size in &sizes {
-                        record[at..at + size].reverse();
-                        at += size;
-                    }
+            if leave_largest && untaken.is_none() && 2 * len >= body.len() {
+                untaken = Some(Untaken {
+                    element: k,
+                    range: body_start + pos..body_start + pos + len,
+                });
+            } else {
+                el.data = records.to_vec();
+                if big_endian {
+                    to_little_endian(el, stride);
                 }
             }
             pos += len;
@@ -133,7 +160,7 @@ fn read_binary(
             offset: body_start + pos,
         });
     }
-    Ok(())
+    Ok(untaken)
 }
 
 fn copy_scalar(

@@ -20,7 +20,7 @@ use super::{array, check_color_update, repack, unpack};
 use crate::cloud::PointCloud;
 use crate::color_space::{ColorSpace, level_of_u16, level_of_unit, u16_of_level};
 use crate::error::{Error, Result};
-use header::{HeaderLine, parse_header};
+use header::{Header, HeaderLine, parse_header};
 
 /// Where one vertex property lives in a record, and its type.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,15 +70,45 @@ const COLOR_FAMILIES: [[&str; 3]; 3] = [
 impl PlyFile {
     /// Parses a whole PLY file held in memory.
     pub fn parse(bytes: &[u8]) -> Result<Self> {
+        let (header, layout, _) = Self::read_records(bytes, false)?;
+        Self::assemble(header, layout)
+    }
+
+    /// As [`PlyFile::parse`], taking the buffer: a binary file's vertex
+    /// records stay in it (moved to its start) instead of being copied, so
+    /// reading costs the file's size once plus the cloud.
+    pub fn parse_owned(mut bytes: Vec<u8>) -> Result<Self> {
+        let (mut header, layout, untaken) = Self::read_records(&bytes, true)?;
+        if let Some(body::Untaken { element, range }) = untaken {
+            bytes.truncate(range.end);
+            bytes.drain(..range.start);
+            let el = &mut header.elements[element];
+            el.data = bytes;
+            if let (Format::BinaryBigEndian, Some(stride)) = (header.format, el.fixed_stride()) {
+                body::to_little_endian(el, stride);
+            }
+        }
+        Self::assemble(header, layout)
+    }
+
+    fn read_records(
+        bytes: &[u8],
+        leave_largest: bool,
+    ) -> Result<(Header, VertexLayout, Option<body::Untaken>)> {
         let mut header = parse_header(bytes)?;
         let layout = vertex_layout(&header.elements)?;
-        body::read_body(
+        let untaken = body::read_body(
             &mut header.elements,
             header.format,
             bytes,
             header.body_start,
             header.line_count,
+            leave_largest,
         )?;
+        Ok((header, layout, untaken))
+    }
+
+    fn assemble(header: Header, layout: VertexLayout) -> Result<Self> {
         let mut ply = PlyFile {
             format: header.format,
             lines: header.lines,
@@ -107,7 +137,7 @@ impl PlyFile {
 
     /// Reads and parses a file.
     pub fn read(path: impl AsRef<Path>) -> Result<Self> {
-        Self::parse(&super::read_bytes(path.as_ref())?)
+        Self::parse_owned(super::read_bytes(path.as_ref())?)
     }
 
     /// A new binary little-endian file holding `cloud` (float x y z, uchar
