@@ -11,6 +11,10 @@ const state = { cloud: null, reference: null, referenceName: '', result: null, v
 let viewer = null;
 /** Reads and writes cloud files in a worker, and keeps the open one for the download. */
 const files = new CloudFiles();
+// A restarted file worker has lost the open file: the download needs it again.
+files.onRestart = () => {
+  if (state.cloud) state.cloud.fileLost = true;
+};
 
 /**
  * The largest cloud the page takes: at about 200 bytes a point at peak over
@@ -201,6 +205,7 @@ async function run() {
 async function download() {
   const { cloud, result } = state;
   if (!cloud || !result) return;
+  if (cloud.fileLost) return showMessage(`${cloud.name} is no longer held for the download (the file worker restarted): open it again.`);
   try {
     const { bytes } = await files.request('write', { colors: result.colors.slice(), smoothed: result.smoothed.slice() });
     const link = document.createElement('a');

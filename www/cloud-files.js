@@ -15,6 +15,7 @@ export class CloudFiles {
       const request = this._pending.get(data.id);
       this._pending.delete(data.id);
       if (data.ok) request?.resolve(data);
+      else if (data.restart) this._fail(new Error(data.message), request);
       else request?.reject(new Error(data.message));
     };
     worker.onerror = (e) => {
@@ -24,11 +25,14 @@ export class CloudFiles {
     return worker;
   }
 
-  _fail(error) {
+  /** Ends the worker and what it held: the open file is gone. */
+  _fail(error, request) {
     this._worker?.terminate();
     this._worker = null;
-    for (const request of this._pending.values()) request.reject(error);
+    request?.reject(error);
+    for (const pending of this._pending.values()) pending.reject(error);
     this._pending.clear();
+    this.onRestart?.();
   }
 
   /** Sends `{ type, ...payload }`; resolves the worker's reply. */

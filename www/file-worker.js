@@ -8,6 +8,9 @@ import init, { declaredPoints, memoryBytes, parseCloud, plyFromCloud, writeCloud
 const HEAD_BYTES = 1 << 20;
 
 const ready = init();
+
+/** A wasm trap (a panic, or a stack overflow: a RangeError) rather than an error value. */
+const isTrap = (e) => e instanceof WebAssembly.RuntimeError || e instanceof RangeError;
 let current = null;
 
 function summary(cloud) {
@@ -35,6 +38,7 @@ async function open({ file, maxPoints, reference }) {
   try {
     cloud = parseCloud(new Uint8Array(await file.arrayBuffer()));
   } catch (e) {
+    if (isTrap(e)) throw e;
     throw new Error(`${file.name}: ${e.message}`);
   }
   if (cloud.length > maxPoints) {
@@ -74,6 +78,11 @@ self.onmessage = async ({ data }) => {
     const { reply, transfer } = await handlers[data.type](data);
     self.postMessage({ id: data.id, ok: true, ...reply, memoryBytes: memoryBytes() }, transfer);
   } catch (e) {
-    self.postMessage({ id: data.id, ok: false, message: e?.message ?? String(e) });
+    // A trap (a decoder's panic or stack overflow on a corrupt file) leaves
+    // the instance unusable: say so, and let the page start a new worker.
+    const trapped = isTrap(e);
+    const name = data.file?.name ?? 'the file';
+    const message = trapped ? `${name}: the decoder failed on corrupt data (${e.message}); the file worker was restarted` : (e?.message ?? String(e));
+    self.postMessage({ id: data.id, ok: false, message, restart: trapped });
   }
 };

@@ -151,6 +151,28 @@ test('a broken file shows a clear message and the page stays usable', async () =
   await page.waitForFunction(() => /radius = -1/.test(document.getElementById('message').textContent));
 });
 
+test('a LAZ file that makes the decoder panic or recurse without end fails with a message; the page goes on', async () => {
+  const openAndRun = async () => {
+    await dropFile('rich.ply', richPly(cs, 'binary_little_endian', 'uchar'));
+    await page.waitForFunction(() => document.getElementById('cloud-info').textContent.startsWith('rich.ply'));
+    await setOptions({ filter: 'mean', method: 'original', radius: 0.05 });
+    await runAndWait();
+  };
+  await openAndRun();
+  for (const [name, dir] of [['laz_decoder_panics_on_corrupt_stream', 'regressions'], ['laz_gps_time_recursion_overflows_the_stack', 'open']]) {
+    const input = readFileSync(new URL(`fuzz/${dir}/cloud_file/${name}`, root));
+    await dropFile(`${name}.laz`, input);
+    await page.waitForFunction((n) => document.getElementById('message').textContent.startsWith(`${n}.laz: the decoder failed on corrupt data`), name);
+  }
+  // The restarted file worker no longer holds rich.ply: the download says so; opened again, it works.
+  assert.match(await page.textContent('#cloud-info'), /^rich\.ply/);
+  await page.click('#download');
+  assert.match(await page.textContent('#message'), /no longer held for the download.*open it again/);
+  await openAndRun();
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#download')]);
+  assert.equal(download.suggestedFilename(), 'rich-mean-original.ply');
+});
+
 test('dropped LAZ and PCD files come back in their own format as the CLI writes them', async () => {
   for (const [name, container] of [['las/scan_1_4_format8.laz', 'LAS laz'], ['pcl/frame_binary_compressed.pcd', 'PCD binary_compressed']]) {
     const input = readFileSync(new URL(`tests/fixtures/${name}`, root));
