@@ -17,10 +17,11 @@ files.onRestart = () => {
 };
 
 /**
- * The largest cloud the page takes: at about 200 bytes a point at peak over
- * the page, its file worker and two smoothing workers (docs/reliability.md),
- * 20 million points need about 4 GB. Bigger clouds are refused from their
- * header; the CLI has no such limit.
+ * The largest cloud the page takes: 20 million points opened, smoothed with
+ * 2 workers and downloaded in headless chromium at a peak of 6.1 GB in the
+ * tab (about 300 bytes a point over the page, its file worker and two
+ * smoothing workers; docs/reliability.md). Bigger clouds are refused from
+ * their header; the CLI has no such limit.
  */
 const MAX_POINTS = 20_000_000;
 /** Files over 2 GiB are refused before reading: a browser's ArrayBuffer is no bigger. */
