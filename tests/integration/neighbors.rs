@@ -12,8 +12,7 @@ fn sorted(mut v: Vec<Neighbor>) -> Vec<(u32, u64)> {
 }
 
 fn check(positions: &[[f32; 3]], kind: IndexKind, cell: f64, radii: &[f64]) {
-    let index =
-        NeighborIndex::build(positions, &vec![[0; 3]; positions.len()], kind, cell).unwrap();
+    let index = NeighborIndex::build(positions, vec![[0; 3]; positions.len()], kind, cell).unwrap();
     let mut out = Neighborhood::default();
     for i in (0..positions.len()).filter(|&i| is_valid_position(&positions[i])) {
         for &r in radii {
