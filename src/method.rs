@@ -4,6 +4,11 @@
 //! the visiting order once) and can then smooth any index range of the cloud;
 //! the slices of several ranges are exactly the single-run result, which is
 //! what lets workers split a cloud.
+//!
+//! Each point goes through two steps, the same for a run and for a threshold
+//! sweep: the method's decision (smoothed or not, the radius step, the
+//! entropy — one query at R at most), then the filter, once per distinct
+//! radius the decisions ask for.
 
 use std::borrow::Cow;
 use std::ops::Range;
@@ -84,11 +89,38 @@ pub struct SmoothOutput {
     pub stats: SmoothStats,
 }
 
-/// Per point of the batch walk: the radius of its patch and its seed's entropy.
+/// Per point of the batch walk: the radius step of its patch and its seed's entropy.
 struct BatchPlan {
-    radius: Vec<f64>,
+    step: Vec<u8>,
     entropy: Vec<f64>,
     seeds: usize,
+}
+
+/// What the method learns of a point before any threshold applies: its
+/// entropy at R (discrimination) or over the 20 radii (variation) from the
+/// one query at R, which it leaves in the scratch; nothing for original and
+/// batch (whose walk decided already).
+enum Evidence {
+    None,
+    Entropy(f64),
+    Profile([f64; STEPS]),
+}
+
+/// SPEC §5 for one point under one threshold: the radius step it is
+/// smoothed with (`None`: left as it is) and the entropy the method computed.
+#[derive(Debug, Clone, Copy)]
+struct Decision {
+    step: Option<usize>,
+    entropy: f64,
+}
+
+/// SPEC §5.2's rule: the first step k = 0..=18 whose entropy is below the
+/// threshold, else 19.
+fn first_step_below(profile: &[f64; STEPS], threshold: f64) -> usize {
+    profile[..STEPS - 1]
+        .iter()
+        .position(|&h| is_below(h, threshold))
+        .unwrap_or(STEPS - 1)
 }
 
 /// A cloud prepared for smoothing with one set of options.
@@ -113,6 +145,9 @@ struct Scratch {
     by_shell: Vec<u32>,
     histogram: Histogram,
     filter: FilterScratch,
+    /// The filter's results at the steps already applied to this point:
+    /// (step, color, members).
+    applied: Vec<(usize, [u8; 3], u32)>,
 }
 
 /// Smooths a whole cloud: the one-call form of [`Smoother`].
@@ -199,12 +234,12 @@ impl Smoother {
     pub fn run(&self, range: Range<usize>, progress: &(dyn Fn(usize) + Sync)) -> SmoothOutput {
         let started = web_time::Instant::now();
         let range = range.start.min(self.len())..range.end.min(self.len());
-        let outcomes = map_blocks(range.clone(), Scratch::default, |scratch, block| {
-            let done: Vec<PointOutcome> = block.clone().map(|i| self.point(i, scratch)).collect();
+        let outcomes = map_blocks(range.clone(), Scratch::default, |s, block| {
+            let done: Vec<PointOutcome> = block.clone().map(|i| self.point(i, s)).collect();
             progress(block.len());
             done
         });
-        let mut stats = SmoothStats {
+        let stats = SmoothStats {
             points: range.len(),
             valid: (range.clone())
                 .filter(|&i| is_valid_position(&self.index.positions()[i]))
@@ -212,107 +247,182 @@ impl Smoother {
             seeds: self.batch.as_ref().map(|b| b.seeds),
             index_ms: self.index_ms,
             estimated_pairs: self.estimated_pairs,
+            filter_ms: started.elapsed().as_secs_f64() * 1e3,
             ..SmoothStats::default()
         };
-        let mut out = SmoothOutput {
-            colors: Vec::with_capacity(outcomes.len()),
-            smoothed: Vec::with_capacity(outcomes.len()),
-            radius: Vec::with_capacity(outcomes.len()),
-            entropy: Vec::with_capacity(outcomes.len()),
-            stats: SmoothStats::default(),
-        };
-        for o in outcomes {
-            stats.smoothed += o.smoothed as usize;
-            stats.neighbors_visited += o.neighbors as u64;
-            out.colors.push(o.color);
-            out.smoothed.push(o.smoothed);
-            out.radius.push(o.radius);
-            out.entropy.push(o.entropy);
-        }
-        stats.filter_ms = started.elapsed().as_secs_f64() * 1e3;
-        out.stats = stats;
-        out
+        assemble(outcomes.iter(), stats)
     }
 
+    /// Point i of a run: its evidence, its decision under the run's
+    /// threshold, the filter at the step decided.
     fn point(&self, i: usize, s: &mut Scratch) -> PointOutcome {
         let input = self.index.colors()[i];
-        let mut outcome = PointOutcome::untouched(input);
         if !is_valid_position(&self.index.positions()[i]) {
-            return outcome;
+            return PointOutcome::untouched(input);
         }
-        let r = self.options.radius;
-        let (radius, neighbors): (f64, &Neighborhood) = match self.options.method {
-            Method::Original => {
-                if let Some(folded) = self.folded(i, r, &outcome, s) {
-                    return folded;
-                }
-                self.index.within(i, r, &mut s.neighbors);
-                (r, &s.neighbors)
+        let (evidence, queried) = self.evidence(i, s);
+        let decision = self.decide(i, &evidence, self.options.threshold, self.batch.as_ref());
+        let (color, members) = match decision.step {
+            Some(k) => self.filter_at(i, k, queried > 0, s),
+            None => (input, 0),
+        };
+        self.outcome(input, decision, queried, color, members)
+    }
+
+    /// Point i under each threshold (`plans[t]`: the batch walk of
+    /// `thresholds[t]`): one evidence, a decision per threshold, the filter
+    /// once per distinct step they ask for.
+    fn sweep_point(
+        &self,
+        i: usize,
+        thresholds: &[f64],
+        plans: &[BatchPlan],
+        s: &mut Scratch,
+    ) -> Vec<PointOutcome> {
+        let input = self.index.colors()[i];
+        if !is_valid_position(&self.index.positions()[i]) {
+            return vec![PointOutcome::untouched(input); thresholds.len()];
+        }
+        let (evidence, queried) = self.evidence(i, s);
+        s.applied.clear();
+        (0..thresholds.len())
+            .map(|t| {
+                let decision = self.decide(i, &evidence, thresholds[t], plans.get(t));
+                let (color, members) = match decision.step {
+                    None => (input, 0),
+                    Some(k) => match s.applied.iter().find(|a| a.0 == k) {
+                        Some(&(_, color, members)) => (color, members),
+                        None => {
+                            let (color, members) = self.filter_at(i, k, queried > 0, s);
+                            s.applied.push((k, color, members));
+                            (color, members)
+                        }
+                    },
+                };
+                self.outcome(input, decision, queried, color, members)
+            })
+            .collect()
+    }
+
+    /// What the method learns of valid point i before a threshold applies,
+    /// and the members its query examined (|S(i, R)|, then held in
+    /// `s.neighbors`, with the shells in `s.shells` for variation; 0 when
+    /// it needs no query).
+    fn evidence(&self, i: usize, s: &mut Scratch) -> (Evidence, u32) {
+        match self.options.method {
+            Method::Original | Method::Batch => (Evidence::None, 0),
+            method => {
+                self.index.within(i, self.options.radius, &mut s.neighbors);
+                let evidence = match method {
+                    Method::Discrimination => Evidence::Entropy(neighborhood_entropy(
+                        &s.neighbors,
+                        self.index.colors(),
+                        &mut s.histogram,
+                    )),
+                    _ => Evidence::Profile(self.entropy_profile(s)),
+                };
+                (evidence, s.neighbors.len() as u32)
             }
-            Method::Discrimination => {
-                self.index.within(i, r, &mut s.neighbors);
-                outcome.entropy =
-                    neighborhood_entropy(&s.neighbors, self.index.colors(), &mut s.histogram);
-                outcome.neighbors = s.neighbors.len() as u32;
-                if !is_below(outcome.entropy, self.options.threshold) {
-                    return outcome;
+        }
+    }
+
+    /// SPEC §5: point i's decision under `threshold` from its evidence
+    /// (batch: from `plan`, the walk of that threshold).
+    fn decide(
+        &self,
+        i: usize,
+        evidence: &Evidence,
+        threshold: f64,
+        plan: Option<&BatchPlan>,
+    ) -> Decision {
+        match (evidence, plan) {
+            (Evidence::Entropy(h), _) => Decision {
+                step: is_below(*h, threshold).then_some(0),
+                entropy: *h,
+            },
+            (Evidence::Profile(profile), _) => {
+                let k = first_step_below(profile, threshold);
+                Decision {
+                    step: Some(k),
+                    entropy: profile[k],
                 }
-                (r, &s.neighbors)
             }
-            Method::Variation => {
-                self.index.within(i, r, &mut s.neighbors);
-                let (k, h) = self.optimal_step(s, self.options.threshold);
-                outcome.entropy = h;
-                outcome.neighbors = s.neighbors.len() as u32;
+            (Evidence::None, Some(plan)) => Decision {
+                step: Some(plan.step[i] as usize),
+                entropy: plan.entropy[i],
+            },
+            (Evidence::None, None) => Decision {
+                step: Some(0),
+                entropy: f64::NAN,
+            },
+        }
+    }
+
+    /// The outcome of a decision: the filtered color and the members
+    /// examined (the evidence's query and the filter's) when smoothed.
+    fn outcome(
+        &self,
+        input: [u8; 3],
+        decision: Decision,
+        queried: u32,
+        color: [u8; 3],
+        members: u32,
+    ) -> PointOutcome {
+        let smoothed = decision.step.is_some();
+        PointOutcome {
+            color: if smoothed { color } else { input },
+            smoothed,
+            radius: decision.step.map_or(0.0, |k| self.radius_of(k)),
+            entropy: decision.entropy,
+            neighbors: queried + members,
+        }
+    }
+
+    /// The radius of step k: R itself for original and discrimination,
+    /// r_k = R·(20 − k)/20 for variation and batch.
+    fn radius_of(&self, k: usize) -> f64 {
+        match self.options.method {
+            Method::Original | Method::Discrimination => self.options.radius,
+            Method::Variation | Method::Batch => self.radii[k],
+        }
+    }
+
+    /// The filter on point i at step k, and the members it used: over
+    /// S(i, R) held in `s.neighbors` when the decision `queried` it (all of
+    /// it at step 0, the members of shells ≥ k otherwise), else from the
+    /// index at the step's radius (folded straight from it when the filter
+    /// can be).
+    fn filter_at(&self, i: usize, k: usize, queried: bool, s: &mut Scratch) -> ([u8; 3], u32) {
+        let (input, colors, radius) = (
+            self.index.colors()[i],
+            self.index.colors(),
+            self.radius_of(k),
+        );
+        let members = if queried {
+            if k > 0 {
                 s.subset.clear();
                 s.subset.extend(
                     s.neighbors
                         .iter()
                         .zip(&s.shells)
-                        .filter(|&(_, &sh)| sh as usize >= k)
+                        .filter(|&(_, &shell)| shell as usize >= k)
                         .map(|(n, _)| n),
                 );
-                (self.radii[k], &s.subset)
+                &s.subset
+            } else {
+                &s.neighbors
             }
-            Method::Batch => {
-                let plan = self
-                    .batch
-                    .as_ref()
-                    .expect("batch smoothers always carry their plan");
-                outcome.entropy = plan.entropy[i];
-                if let Some(folded) = self.folded(i, plan.radius[i], &outcome, s) {
-                    return folded;
-                }
-                self.index.within(i, plan.radius[i], &mut s.neighbors);
-                (plan.radius[i], &s.neighbors)
+        } else {
+            if let Some(folded) = self.kernel.fold(&self.index, i, radius, &mut s.filter) {
+                return folded;
             }
+            self.index.within(i, radius, &mut s.neighbors);
+            &s.neighbors
         };
-        outcome.neighbors += neighbors.len() as u32;
-        outcome.color =
-            self.kernel
-                .apply(input, neighbors, self.index.colors(), radius, &mut s.filter);
-        outcome.smoothed = true;
-        outcome.radius = radius;
-        outcome
-    }
-
-    /// `outcome` smoothed over S(i, radius) when the filter folds straight
-    /// from the index (no member list needed).
-    fn folded(
-        &self,
-        i: usize,
-        radius: f64,
-        outcome: &PointOutcome,
-        s: &mut Scratch,
-    ) -> Option<PointOutcome> {
-        let (color, members) = self.kernel.fold(&self.index, i, radius, &mut s.filter)?;
-        Some(PointOutcome {
-            color,
-            smoothed: true,
-            radius,
-            neighbors: outcome.neighbors + members,
-            ..*outcome
-        })
+        let color = self
+            .kernel
+            .apply(input, members, colors, radius, &mut s.filter);
+        (color, members.len() as u32)
     }
 
     /// Fills `s.shells` (each neighbour's last step k with it inside
@@ -338,17 +448,6 @@ impl Smoother {
             bucket_len[shell as usize] += 1;
         }
         starts
-    }
-
-    /// SPEC §5.2 over `s.neighbors` = S(i, R): the first step k whose
-    /// S(i, r_k) has entropy below `threshold` (else 19), and that entropy.
-    fn optimal_step(&self, s: &mut Scratch, threshold: f64) -> (usize, f64) {
-        let profile = self.entropy_profile(s);
-        let k = profile[..STEPS - 1]
-            .iter()
-            .position(|&h| is_below(h, threshold))
-            .unwrap_or(STEPS - 1);
-        (k, profile[k])
     }
 
     /// H(S(i, r_k)) for every k = 0..=19 over `s.neighbors` = S(i, R), from
@@ -382,7 +481,7 @@ impl Smoother {
         let n = self.len();
         let positions = self.index.positions();
         let mut plan = BatchPlan {
-            radius: vec![0.0; n],
+            step: vec![0; n],
             entropy: vec![f64::NAN; n],
             seeds: 0,
         };
@@ -422,7 +521,7 @@ impl Smoother {
                     let q = q as usize;
                     if !visited[q] {
                         visited[q] = true;
-                        plan.radius[q] = patch.radius;
+                        plan.step[q] = patch.step as u8;
                         plan.entropy[q] = patch.entropy;
                     }
                 }
@@ -443,7 +542,8 @@ impl Smoother {
     fn patch(&self, seed: usize, threshold: f64, s: &mut Scratch) -> Patch {
         let big_r = self.options.radius;
         self.index.within(seed, big_r, &mut s.neighbors);
-        let (k, entropy) = self.optimal_step(s, threshold);
+        let profile = self.entropy_profile(s);
+        let k = first_step_below(&profile, threshold);
         let radius = self.radii[k];
         let r_proc = if radius < big_r / 2.0 {
             big_r - radius
@@ -458,8 +558,8 @@ impl Smoother {
             .map(|nb| nb.index)
             .collect();
         Patch {
-            radius,
-            entropy,
+            step: k,
+            entropy: profile[k],
             members,
         }
     }
@@ -472,7 +572,7 @@ const WALK_BLOCK: usize = 32;
 
 /// What one seed of the batch walk would assign.
 struct Patch {
-    radius: f64,
+    step: usize,
     entropy: f64,
     members: Vec<u32>,
 }
@@ -513,9 +613,8 @@ pub fn sweep_thresholds(
         options.clone().with_threshold(t).validate()?;
     }
     let started = web_time::Instant::now();
-    let method = options.method;
     // Built as `original` (no walk); batch walks once per threshold below.
-    let smoother = Smoother::new(
+    let mut smoother = Smoother::new(
         positions,
         colors,
         SmoothOptions {
@@ -523,145 +622,57 @@ pub fn sweep_thresholds(
             ..options.clone()
         },
     )?;
-    let plans: Vec<BatchPlan> = match method {
+    smoother.options.method = options.method;
+    let plans: Vec<BatchPlan> = match options.method {
         Method::Batch => thresholds.iter().map(|&t| smoother.walk_batch(t)).collect(),
         _ => Vec::new(),
     };
     let n = colors.len();
     let per_point: Vec<Vec<PointOutcome>> = map_blocks(0..n, Scratch::default, |s, block| {
         block
-            .map(|i| smoother.sweep_point(i, method, thresholds, &plans, s))
+            .map(|i| smoother.sweep_point(i, thresholds, &plans, s))
             .collect()
     });
     let filter_ms = started.elapsed().as_secs_f64() * 1e3;
     let valid = positions.iter().filter(|p| is_valid_position(p)).count();
     Ok((0..thresholds.len())
         .map(|t| {
-            let mut out = SmoothOutput {
-                colors: Vec::with_capacity(n),
-                smoothed: Vec::with_capacity(n),
-                radius: Vec::with_capacity(n),
-                entropy: Vec::with_capacity(n),
-                stats: SmoothStats {
-                    points: n,
-                    valid,
-                    seeds: plans.get(t).map(|p| p.seeds),
-                    index_ms: smoother.index_ms,
-                    estimated_pairs: smoother.estimated_pairs,
-                    filter_ms,
-                    ..SmoothStats::default()
-                },
+            let stats = SmoothStats {
+                points: n,
+                valid,
+                seeds: plans.get(t).map(|p| p.seeds),
+                index_ms: smoother.index_ms,
+                estimated_pairs: smoother.estimated_pairs,
+                filter_ms,
+                ..SmoothStats::default()
             };
-            for o in per_point.iter().map(|p| &p[t]) {
-                out.stats.smoothed += o.smoothed as usize;
-                out.stats.neighbors_visited += o.neighbors as u64;
-                out.colors.push(o.color);
-                out.smoothed.push(o.smoothed);
-                out.radius.push(o.radius);
-                out.entropy.push(o.entropy);
-            }
-            out
+            assemble(per_point.iter().map(|p| &p[t]), stats)
         })
         .collect())
 }
 
-impl Smoother {
-    /// One point of [`sweep_thresholds`]: its outcome under each threshold.
-    fn sweep_point(
-        &self,
-        i: usize,
-        method: Method,
-        thresholds: &[f64],
-        plans: &[BatchPlan],
-        s: &mut Scratch,
-    ) -> Vec<PointOutcome> {
-        let input = self.index.colors()[i];
-        let untouched = PointOutcome::untouched(input);
-        if !is_valid_position(&self.index.positions()[i]) {
-            return vec![untouched; thresholds.len()];
-        }
-        self.index.within(i, self.options.radius, &mut s.neighbors);
-        // Per threshold: the step k whose radius smooths the point (None: not smoothed) and its entropy.
-        let choices: Vec<(Option<usize>, f64)> = match method {
-            Method::Original => vec![(Some(0), f64::NAN); thresholds.len()],
-            Method::Discrimination => {
-                let h = neighborhood_entropy(&s.neighbors, self.index.colors(), &mut s.histogram);
-                thresholds
-                    .iter()
-                    .map(|&t| (is_below(h, t).then_some(0), h))
-                    .collect()
-            }
-            Method::Variation => {
-                let profile = self.entropy_profile(s);
-                thresholds
-                    .iter()
-                    .map(|&t| {
-                        let k = profile[..STEPS - 1]
-                            .iter()
-                            .position(|&h| is_below(h, t))
-                            .unwrap_or(STEPS - 1);
-                        (Some(k), profile[k])
-                    })
-                    .collect()
-            }
-            Method::Batch => {
-                self.bucket_shells(s);
-                plans
-                    .iter()
-                    .map(|p| {
-                        (
-                            self.radii.iter().position(|&r| r == p.radius[i]),
-                            p.entropy[i],
-                        )
-                    })
-                    .collect()
-            }
-        };
-        // Original and discrimination smooth with r itself; the others with r_k = R·(20 − k)/20.
-        let radius_of = |k: usize| match method {
-            Method::Original | Method::Discrimination => self.options.radius,
-            Method::Variation | Method::Batch => self.radii[k],
-        };
-        let mut done: Vec<(usize, [u8; 3], u32)> = Vec::new();
-        choices
-            .into_iter()
-            .map(|(k, entropy)| {
-                let Some(k) = k else {
-                    return PointOutcome {
-                        entropy,
-                        neighbors: s.neighbors.len() as u32,
-                        ..untouched
-                    };
-                };
-                let (color, neighbors) = match done.iter().find(|d| d.0 == k) {
-                    Some(&(_, color, count)) => (color, count),
-                    None => {
-                        s.subset.clear();
-                        let members = s
-                            .neighbors
-                            .iter()
-                            .enumerate()
-                            .filter(|&(j, _)| k == 0 || s.shells[j] as usize >= k);
-                        s.subset.extend(members.map(|(_, n)| n));
-                        let color = self.kernel.apply(
-                            input,
-                            &s.subset,
-                            self.index.colors(),
-                            radius_of(k),
-                            &mut s.filter,
-                        );
-                        done.push((k, color, s.subset.len() as u32));
-                        (color, s.subset.len() as u32)
-                    }
-                };
-                PointOutcome {
-                    color,
-                    smoothed: true,
-                    radius: radius_of(k),
-                    entropy,
-                    neighbors,
-                }
-            })
-            .collect()
+/// The outcomes of a range as the output, counting the smoothed points and
+/// the neighbours visited into `stats`.
+fn assemble<'a>(
+    outcomes: impl ExactSizeIterator<Item = &'a PointOutcome>,
+    mut stats: SmoothStats,
+) -> SmoothOutput {
+    let n = outcomes.len();
+    let mut out = SmoothOutput {
+        colors: Vec::with_capacity(n),
+        smoothed: Vec::with_capacity(n),
+        radius: Vec::with_capacity(n),
+        entropy: Vec::with_capacity(n),
+        stats: SmoothStats::default(),
+    };
+    for o in outcomes {
+        stats.smoothed += o.smoothed as usize;
+        stats.neighbors_visited += o.neighbors as u64;
+        out.colors.push(o.color);
+        out.smoothed.push(o.smoothed);
+        out.radius.push(o.radius);
+        out.entropy.push(o.entropy);
     }
+    out.stats = stats;
+    out
 }

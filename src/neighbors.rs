@@ -296,6 +296,8 @@ struct Grid {
     /// Per row `cz·dims[1] + cy`: its first occupied cx and the offset of its
     /// table in `row_starts` (an empty row has no table).
     rows: Rows,
+    /// Whether any row lists its cells.
+    has_listed_rows: bool,
     /// For a dense row with cells cx_min..=cx_max, entry j is where the
     /// points of cells ≥ cx_min + j start in the sorted order (cx_max −
     /// cx_min + 2 entries, the last one the row's end). A listed row of m
@@ -337,34 +339,39 @@ impl Rows {
 #[derive(Clone, Copy, Default)]
 struct RowTable {
     offset: u32,
+    /// The first cell of a dense table; for a listed row, the cells it lists.
     cx_min: u32,
-    /// Number of cells cx_min.. the row spans (0: empty row).
+    /// Cells cx_min.. a dense table spans; 0 for a listed row, and for an
+    /// empty one (whose `cx_min` is 0), so that the dense path tests one field.
     width: u32,
-    /// Occupied cells listed (0: the table is dense).
-    listed: u32,
 }
 
 impl RowTable {
-    /// A row listing its cells when a dense table would take more than
-    /// twice the entries of the list.
-    fn for_row(offset: usize, cx_min: u32, width: u32, occupied: u32) -> Self {
-        let listed = match width as u64 + 1 > 2 * (2 * occupied as u64 + 1) {
-            true => occupied,
-            false => 0,
-        };
+    /// A row of cells cx_min..cx_min + span with `occupied` of them
+    /// occupied: listed when a dense table would take more than twice the
+    /// entries of the list.
+    fn for_row(offset: usize, cx_min: u32, span: u32, occupied: u32) -> Self {
+        let listed = span as u64 + 1 > 2 * (2 * occupied as u64 + 1);
         RowTable {
             offset: offset as u32,
-            cx_min,
-            width,
-            listed,
+            cx_min: if listed { occupied } else { cx_min },
+            width: if listed { 0 } else { span },
+        }
+    }
+
+    /// The number of cells a listed row lists (0 for a dense or empty row).
+    fn listed(&self) -> usize {
+        match self.width {
+            0 => self.cx_min as usize,
+            _ => 0,
         }
     }
 
     /// Entries of `row_starts` the table takes.
     fn entries(&self) -> usize {
-        match self.listed {
+        match self.listed() {
             0 => self.width as usize + 1,
-            m => 2 * m as usize + 1,
+            m => 2 * m + 1,
         }
     }
 }
@@ -457,11 +464,14 @@ impl Grid {
             .collect();
         let rows_in_grid = (dims[1] * dims[2]) as usize;
         let keyed = sort_by_cell(keyed, rows_in_grid, dims[0] as usize, budget);
-        // One slot per row while the slots cost at most 32 bytes a point.
-        let one_slot_per_row = rows_in_grid <= budget / 4;
+        // One slot per row (12 bytes) while there are at most as many rows
+        // as the budget: the rows of a frame's fine cells outnumber its
+        // points several times, and a slot is found without a search.
+        let one_slot_per_row = rows_in_grid <= budget;
         let mut dense = one_slot_per_row.then(|| vec![RowTable::default(); rows_in_grid]);
         let (mut ids, mut tables) = (Vec::new(), Vec::new());
         let mut row_starts: Vec<u32> = Vec::new();
+        let mut has_listed_rows = false;
         let mut k = 0;
         while k < keyed.len() {
             let row = keyed[k].0;
@@ -483,7 +493,8 @@ impl Grid {
                     tables.push(table);
                 }
             }
-            if table.listed == 0 {
+            has_listed_rows |= table.listed() > 0;
+            if table.listed() == 0 {
                 let mut j = k;
                 for cx in cx_min..=cx_max {
                     while j < end && keyed[j].1 < cx {
@@ -520,6 +531,7 @@ impl Grid {
             inverse_cell,
             dims,
             rows,
+            has_listed_rows,
             row_starts,
             xs: axis(0),
             ys: axis(1),
@@ -598,7 +610,7 @@ impl Grid {
         let tables: Vec<(u64, RowTable)> = match &self.rows {
             Rows::Dense(tables) => (0..)
                 .zip(tables.iter().copied())
-                .filter(|(_, t)| t.width > 0)
+                .filter(|(_, t)| t.width > 0 || t.listed() > 0)
                 .collect(),
             Rows::Sparse { ids, tables } => {
                 ids.iter().copied().zip(tables.iter().copied()).collect()
@@ -637,34 +649,22 @@ impl Grid {
 
     /// Sets `runs` to the sorted ranges of the cells that the sphere of
     /// radius `r` (squared bound `bound`) around `q` may reach.
-    /// The points of a row's cells x0..=x1, if any.
-    #[inline]
-    fn row_run(&self, table: &RowTable, x0: i64, x1: i64) -> Option<Range<u32>> {
-        let first = table.offset as usize;
-        let (i, j) = match table.listed {
-            0 => {
-                let x0 = x0.max(table.cx_min as i64) - table.cx_min as i64;
-                let x1 = x1.min((table.cx_min + table.width - 1) as i64) - table.cx_min as i64;
-                (x0, x1 + 1)
-            }
-            m => {
-                let cx = &self.row_starts[first + m as usize + 1..][..m as usize];
-                let i = cx.partition_point(|&c| (c as i64) < x0);
-                let j = cx.partition_point(|&c| c as i64 <= x1);
-                (i as i64, j as i64)
-            }
-        };
-        (i < j).then(|| self.row_starts[first + i as usize]..self.row_starts[first + j as usize])
+    /// The points of a listed row's cells x0..=x1, if any.
+    #[cold]
+    fn listed_run(&self, table: &RowTable, x0: i64, x1: i64) -> Option<Range<u32>> {
+        let (first, m) = (table.offset as usize, table.listed());
+        let cx = &self.row_starts[first + m + 1..][..m];
+        let i = cx.partition_point(|&c| (c as i64) < x0);
+        let j = cx.partition_point(|&c| c as i64 <= x1);
+        (i < j).then(|| self.row_starts[first + i]..self.row_starts[first + j])
     }
 
     /// A row's occupied cells: (cx, points in it).
     fn row_cells(&self, table: RowTable) -> impl Iterator<Item = (i64, u64)> + '_ {
         let first = table.offset as usize;
-        let (count, listed) = match table.listed {
-            0 => (table.width as usize, None),
-            m => (m as usize, Some(first + m as usize + 1)),
-        };
-        (0..count).filter_map(move |j| {
+        let m = table.listed();
+        let listed = (m > 0).then_some(first + m + 1);
+        (0..table.width as usize + m).filter_map(move |j| {
             let points = (self.row_starts[first + j + 1] - self.row_starts[first + j]) as u64;
             let cx = match listed {
                 None => table.cx_min as i64 + j as i64,
@@ -675,6 +675,22 @@ impl Grid {
     }
 
     fn collect_runs(&self, q: [f64; 3], r: f64, bound: f64, runs: &mut Vec<Range<u32>>) {
+        // Two copies of the loop: the one for grids without listed rows
+        // tests nothing more per row than it did before rows could list.
+        match self.has_listed_rows {
+            true => self.collect_row_runs::<true>(q, r, bound, runs),
+            false => self.collect_row_runs::<false>(q, r, bound, runs),
+        }
+    }
+
+    #[inline]
+    fn collect_row_runs<const LISTED: bool>(
+        &self,
+        q: [f64; 3],
+        r: f64,
+        bound: f64,
+        runs: &mut Vec<Range<u32>>,
+    ) {
         let (z0, z1) = self.cells(2, q[2], r);
         let (y0, y1) = self.cells(1, q[1], r);
         runs.clear();
@@ -695,12 +711,21 @@ impl Grid {
                 }
                 let table = self.rows.get((first_row + cy) as u64);
                 if table.width == 0 {
+                    if LISTED && table.listed() > 0 {
+                        let (x0, x1) = self.cells(0, q[0], (bound - rho2).sqrt());
+                        runs.extend(self.listed_run(&table, x0, x1));
+                    }
                     continue;
                 }
                 // Only the cells within the sphere's chord at this row.
                 let (x0, x1) = self.cells(0, q[0], (bound - rho2).sqrt());
-                if let Some(run) = self.row_run(&table, x0, x1) {
-                    runs.push(run);
+                let x0 = x0.max(table.cx_min as i64) - table.cx_min as i64;
+                let x1 = x1.min((table.cx_min + table.width - 1) as i64) - table.cx_min as i64;
+                if x0 <= x1 {
+                    let first = table.offset as usize;
+                    let s = self.row_starts[first + x0 as usize];
+                    let e = self.row_starts[first + x1 as usize + 1];
+                    runs.push(s..e);
                 }
             }
         }
