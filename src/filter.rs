@@ -1,4 +1,5 @@
-//! The four filters of SPEC §3, applied to one point over its neighbourhood.
+//! The four neighbourhood filters of SPEC §3, applied to one point over its
+//! neighbourhood (the lattice of §3.1 is global: `lattice.rs`).
 //!
 //! Every kernel reads only input colors. Mean and median (a counting sort)
 //! are exact integer arithmetic; Gaussian and bilateral weights are f64, the
@@ -73,6 +74,14 @@ impl Kernel {
                 spatial(&mut scratch.weights);
                 self.bilateral_rgb(center, neighbors, colors, &scratch.weights)
             }
+            // Refused by SmoothOptions::validate; the Gaussian is what it would mean.
+            (Filter::Bilateral, ColorRange::None) => {
+                spatial(&mut scratch.weights);
+                gaussian(neighbors, colors, &scratch.weights)
+            }
+            (Filter::Lattice, _) => {
+                unreachable!("the lattice is no neighbourhood filter: the Smoother slices it")
+            }
         }
     }
 
@@ -101,7 +110,7 @@ impl Kernel {
                 });
                 Some((lower_median(counts, count), count))
             }
-            Filter::Gaussian | Filter::Bilateral => None,
+            Filter::Gaussian | Filter::Bilateral | Filter::Lattice => None,
         }
     }
 

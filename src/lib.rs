@@ -13,6 +13,7 @@ mod filter;
 pub mod fuzzing;
 mod image;
 pub mod io;
+mod lattice;
 mod method;
 mod metric;
 mod neighbors;

@@ -16,9 +16,10 @@ use std::ops::Range;
 use crate::cloud::{PointCloud, is_valid_position};
 use crate::entropy::{Histogram, is_below, neighborhood_entropy};
 use crate::error::{Error, Result};
+use crate::filter::round_to_level;
 use crate::filter::{Kernel, Scratch as FilterScratch};
 use crate::neighbors::{IndexKind, NeighborIndex, Neighborhood, squared_bound};
-use crate::options::{Method, SmoothOptions};
+use crate::options::{ColorRange, Filter, Method, SmoothOptions};
 use crate::parallel::{map_blocks, map_blocks_of, threads};
 use crate::rng::visiting_order;
 
@@ -185,7 +186,11 @@ impl Smoother {
         let radii: [f64; STEPS] = std::array::from_fn(|k| r * (STEPS - k) as f64 / STEPS as f64);
         let index = NeighborIndex::build(positions, colors, kind, r)?;
         // SPEC §9: refuse what would run for hours before starting it.
-        let estimate = index.estimated_pairs(r);
+        // The lattice's work does not grow with r; its methods' queries at R do.
+        let estimate = match (options.filter, options.method) {
+            (Filter::Lattice, Method::Original) => 0,
+            _ => index.estimated_pairs(r),
+        };
         if estimate > options.max_pairs {
             return Err(Error::TooMuchWork {
                 estimate: estimate as f64,
@@ -234,11 +239,20 @@ impl Smoother {
     pub fn run(&self, range: Range<usize>, progress: &(dyn Fn(usize) + Sync)) -> SmoothOutput {
         let started = web_time::Instant::now();
         let range = range.start.min(self.len())..range.end.min(self.len());
-        let outcomes = map_blocks(range.clone(), Scratch::default, |s, block| {
-            let done: Vec<PointOutcome> = block.clone().map(|i| self.point(i, s)).collect();
-            progress(block.len());
-            done
-        });
+        let outcomes = match self.options.filter {
+            Filter::Lattice => {
+                let threshold = [self.options.threshold];
+                let mut per_threshold =
+                    self.lattice_outcomes(range.clone(), &threshold, self.batch.as_slice());
+                progress(range.len());
+                per_threshold.swap_remove(0)
+            }
+            _ => map_blocks(range.clone(), Scratch::default, |s, block| {
+                let done: Vec<PointOutcome> = block.clone().map(|i| self.point(i, s)).collect();
+                progress(block.len());
+                done
+            }),
+        };
         let stats = SmoothStats {
             points: range.len(),
             valid: (range.clone())
@@ -302,6 +316,113 @@ impl Smoother {
                 self.outcome(input, decision, queried, color, members)
             })
             .collect()
+    }
+
+    /// SPEC §3.1 under each threshold (`plans[t]`: the batch walk of
+    /// `thresholds[t]`), per threshold the outcomes of `range`: every
+    /// point's decisions as for the other filters, then one lattice per
+    /// distinct step decided, built over all the cloud's valid points (so a
+    /// range is exactly a slice of the whole run), each point sliced from
+    /// its step's lattice.
+    fn lattice_outcomes(
+        &self,
+        range: Range<usize>,
+        thresholds: &[f64],
+        plans: &[BatchPlan],
+    ) -> Vec<Vec<PointOutcome>> {
+        let decided: Vec<Option<(Vec<Decision>, u32)>> =
+            map_blocks(range.clone(), Scratch::default, |s, block| {
+                block
+                    .map(|i| {
+                        is_valid_position(&self.index.positions()[i]).then(|| {
+                            let (evidence, queried) = self.evidence(i, s);
+                            let decisions = (0..thresholds.len())
+                                .map(|t| self.decide(i, &evidence, thresholds[t], plans.get(t)))
+                                .collect();
+                            (decisions, queried)
+                        })
+                    })
+                    .collect()
+            });
+        let colors = self.index.colors();
+        let mut outcomes: Vec<Vec<PointOutcome>> = (0..thresholds.len())
+            .map(|t| {
+                range
+                    .clone()
+                    .zip(&decided)
+                    .map(|(i, d)| match d {
+                        Some((decisions, queried)) => {
+                            self.outcome(colors[i], decisions[t], *queried, colors[i], 0)
+                        }
+                        None => PointOutcome::untouched(colors[i]),
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut steps: Vec<usize> = decided
+            .iter()
+            .flatten()
+            .flat_map(|(decisions, _)| decisions.iter().filter_map(|d| d.step))
+            .collect();
+        steps.sort_unstable();
+        steps.dedup();
+        for k in steps {
+            let sliced = self.lattice_at(k);
+            for (t, outcomes) in outcomes.iter_mut().enumerate() {
+                for ((i, d), o) in range.clone().zip(&decided).zip(outcomes.iter_mut()) {
+                    if d.as_ref()
+                        .is_some_and(|(decisions, _)| decisions[t].step == Some(k))
+                    {
+                        o.color = sliced[i];
+                    }
+                }
+            }
+        }
+        outcomes
+    }
+
+    /// The lattice of step k's radius over every valid point (σs = r/3
+    /// unless given, SPEC §3.1): the new color of each point (invalid points
+    /// keep theirs).
+    fn lattice_at(&self, k: usize) -> Vec<[u8; 3]> {
+        let (positions, colors) = (self.index.positions(), self.index.colors());
+        let sigma_s = self.options.sigma_s.unwrap_or(self.radius_of(k) / 3.0);
+        let valid: Vec<usize> = (0..positions.len())
+            .filter(|&i| is_valid_position(&positions[i]))
+            .collect();
+        let (inv_s, inv_c) = ((1.0 / sigma_s) as f32, (1.0 / self.options.sigma_c) as f32);
+        let values: Vec<[f32; 3]> = valid.iter().map(|&i| colors[i].map(f32::from)).collect();
+        let filtered = match self.options.range {
+            ColorRange::None => {
+                let features: Vec<[f32; 3]> = valid
+                    .iter()
+                    .map(|&i| positions[i].map(|x| x * inv_s))
+                    .collect();
+                crate::lattice::filter::<3, 4>(&features, &values)
+            }
+            _ => {
+                let features: Vec<[f32; 6]> = valid
+                    .iter()
+                    .map(|&i| {
+                        let (p, c) = (positions[i], colors[i]);
+                        [
+                            p[0] * inv_s,
+                            p[1] * inv_s,
+                            p[2] * inv_s,
+                            c[0] as f32 * inv_c,
+                            c[1] as f32 * inv_c,
+                            c[2] as f32 * inv_c,
+                        ]
+                    })
+                    .collect();
+                crate::lattice::filter::<6, 7>(&features, &values)
+            }
+        };
+        let mut out = colors.to_vec();
+        for (&i, v) in valid.iter().zip(&filtered) {
+            out[i] = v.map(|x| round_to_level(x as f64));
+        }
+        out
     }
 
     /// What the method learns of valid point i before a threshold applies,
@@ -628,11 +749,20 @@ pub fn sweep_thresholds(
         _ => Vec::new(),
     };
     let n = colors.len();
-    let per_point: Vec<Vec<PointOutcome>> = map_blocks(0..n, Scratch::default, |s, block| {
-        block
-            .map(|i| smoother.sweep_point(i, thresholds, &plans, s))
-            .collect()
-    });
+    let per_threshold: Vec<Vec<PointOutcome>> = match options.filter {
+        Filter::Lattice => smoother.lattice_outcomes(0..n, thresholds, &plans),
+        _ => {
+            let per_point: Vec<Vec<PointOutcome>> =
+                map_blocks(0..n, Scratch::default, |s, block| {
+                    block
+                        .map(|i| smoother.sweep_point(i, thresholds, &plans, s))
+                        .collect()
+                });
+            (0..thresholds.len())
+                .map(|t| per_point.iter().map(|p| p[t]).collect())
+                .collect()
+        }
+    };
     let filter_ms = started.elapsed().as_secs_f64() * 1e3;
     let valid = positions.iter().filter(|p| is_valid_position(p)).count();
     Ok((0..thresholds.len())
@@ -646,7 +776,7 @@ pub fn sweep_thresholds(
                 filter_ms,
                 ..SmoothStats::default()
             };
-            assemble(per_point.iter().map(|p| &p[t]), stats)
+            assemble(per_threshold[t].iter(), stats)
         })
         .collect())
 }

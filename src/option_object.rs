@@ -157,13 +157,16 @@ impl OptionObject {
     /// `smooth`'s options over the defaults, validated (SPEC §1).
     pub fn smooth_options(&self) -> Result<SmoothOptions> {
         let d = SmoothOptions::default();
+        let filter = self.name::<Filter>("filter")?.unwrap_or(d.filter);
         let options = SmoothOptions {
-            filter: self.name::<Filter>("filter")?.unwrap_or(d.filter),
+            filter,
             method: self.name::<Method>("method")?.unwrap_or(d.method),
             radius: self.number("radius")?.unwrap_or(d.radius),
             sigma_s: self.number("sigmaS")?,
             sigma_c: self.number("sigmaC")?.unwrap_or(d.sigma_c),
-            range: self.name::<ColorRange>("range")?.unwrap_or(d.range),
+            range: self
+                .name::<ColorRange>("range")?
+                .unwrap_or(ColorRange::default_for(filter)),
             threshold: self.number("threshold")?.unwrap_or(d.threshold),
             seed: self.integer("seed")?.unwrap_or(d.seed),
             max_pairs: self.integer("maxPairs")?.unwrap_or(d.max_pairs),

@@ -54,6 +54,9 @@ named_enum!(
     Bilateral => "bilateral",
     /// Per-band lower median.
     Median => "median",
+    /// The joint position–color Gaussian on the permutohedral lattice
+    /// (SPEC §3.1): approximate, linear in the points whatever the radius.
+    Lattice => "lattice",
 });
 
 named_enum!(
@@ -76,7 +79,20 @@ named_enum!(
     Band => "band",
     /// One weight from the squared RGB distance, shared by the three bands.
     Rgb => "rgb",
+    /// No color term (the lattice only: an approximate Gaussian).
+    None => "none",
 });
+
+impl ColorRange {
+    /// The range a filter uses unless told otherwise: rgb for the lattice
+    /// (SPEC §3.1), band for the rest (SPEC §3).
+    pub fn default_for(filter: Filter) -> Self {
+        match filter {
+            Filter::Lattice => ColorRange::Rgb,
+            _ => ColorRange::Band,
+        }
+    }
+}
 
 /// Everything a smoothing run needs besides the cloud.
 #[derive(Debug, Clone, PartialEq)]
@@ -129,11 +145,13 @@ impl Default for SmoothOptions {
 }
 
 impl SmoothOptions {
-    /// Default options with this filter and method.
+    /// Default options with this filter and method (and the filter's
+    /// default range).
     pub fn new(filter: Filter, method: Method) -> Self {
         SmoothOptions {
             filter,
             method,
+            range: ColorRange::default_for(filter),
             ..Self::default()
         }
     }
@@ -180,6 +198,23 @@ impl SmoothOptions {
             positive("sigma_s", s)?;
         }
         positive("sigma_c", self.sigma_c)?;
+        match (self.filter, self.range) {
+            (Filter::Bilateral, ColorRange::None) => {
+                return Err(Error::invalid(
+                    "range",
+                    self.range,
+                    "the bilateral takes band or rgb (none is the lattice's Gaussian)",
+                ));
+            }
+            (Filter::Lattice, ColorRange::Band) => {
+                return Err(Error::invalid(
+                    "range",
+                    self.range,
+                    "the lattice takes rgb or none (band is the exact bilateral's)",
+                ));
+            }
+            _ => {}
+        }
         if !(self.threshold.is_finite() && (0.0..=8.0).contains(&self.threshold)) {
             return Err(Error::invalid(
                 "threshold",

@@ -368,6 +368,12 @@ function init() {
   $('reference-input').onchange = (e) => e.target.files[0] && openFile(e.target.files[0], true);
   $('add-noise').onclick = noise;
   $('noise-kind').onchange = () => ($('noise-amount').value = { gaussian: 10, 'salt-pepper': 0.05, vignetting: -0.5 }[$('noise-kind').value]);
+  // Each filter's own range: the lattice takes rgb or none, the bilateral band or rgb.
+  $('filter').onchange = () => {
+    const lattice = $('filter').value === 'lattice';
+    if (lattice && $('range').value === 'band') $('range').value = 'rgb';
+    if (!lattice && $('range').value === 'none') $('range').value = 'band';
+  };
   $('run').onclick = run;
   $('cancel').onclick = () => state.controller?.abort();
   $('download').onclick = download;

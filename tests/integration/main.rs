@@ -6,6 +6,7 @@ mod color_space;
 mod formats;
 mod fuzz_replay;
 mod hand_computed;
+mod lattice;
 mod malformed;
 mod neighbors;
 mod nothing_lost;

@@ -224,6 +224,27 @@ test('a huge radius on a 640×480 frame is refused up front, naming the budget f
   assert.match(await page.textContent('#run-info'), /mean \/ original, r = 0\.01/);
 });
 
+test('the lattice filter runs in the page and equals the native CLI', async () => {
+  await page.selectOption('#sample-name', 'kinect');
+  await page.selectOption('#sample-size', '160x120');
+  await page.click('#load-sample');
+  await setOptions({ 'noise-kind': 'gaussian', 'noise-amount': 10, 'noise-seed': 1 });
+  await page.click('#add-noise');
+  await setOptions({ filter: 'lattice', method: 'variation', radius: 0.11, sigmaC: 10, threshold: 5, workers: 2 });
+  assert.equal(await page.inputValue('#range'), 'rgb', 'choosing the lattice picks its range');
+  await runAndWait();
+  const clean = join(dir, 'lattice-clean.ply');
+  const noisy = join(dir, 'lattice-noisy.ply');
+  const out = join(dir, 'lattice.ply');
+  execFileSync(cli, ['scene', clean, '--name', 'kinect', '--width', '160', '--height', '120']);
+  execFileSync(cli, ['noise', clean, noisy, '--kind', 'gaussian', '--sigma', '10', '--seed', '1']);
+  execFileSync(cli, ['smooth', noisy, out, '--filter', 'lattice', '--method', 'variation', '--radius', '0.11', '--sigma-c', '10', '--threshold', '5']);
+  const want = JSON.parse(execFileSync(cli, ['uqi', clean, out, '--json'], { encoding: 'utf8' })).uqi;
+  assert.equal(Number(await page.getAttribute('#uqi-result', 'data-value')), want);
+  await setOptions({ filter: 'bilateral' });
+  assert.equal(await page.inputValue('#range'), 'rgb');
+});
+
 test('a smoothing worker that crashes or fails to load shows an error; the next run starts new workers', async () => {
   await page.selectOption('#sample-size', '160x120');
   await page.click('#load-sample');

@@ -1,8 +1,10 @@
 // Types of the colorsmooth package (browser and Node entries alike).
 
-export type Filter = 'mean' | 'gaussian' | 'bilateral' | 'median';
+/** `lattice`: the approximate joint position–color Gaussian of SPEC §3.1, linear in the points. */
+export type Filter = 'mean' | 'gaussian' | 'bilateral' | 'median' | 'lattice';
 export type Method = 'original' | 'discrimination' | 'variation' | 'batch';
-export type ColorRange = 'band' | 'rgb';
+/** `none`: the lattice without colors (a Gaussian). Default: band for the bilateral, rgb for the lattice. */
+export type ColorRange = 'band' | 'rgb' | 'none';
 export type PlyFormat = 'ascii' | 'binary_little_endian' | 'binary_big_endian';
 /** Every container's encodings: PLY's three, PCD's ascii | binary | binary_compressed, LAS's las | laz. */
 export type CloudFormat = PlyFormat | 'binary' | 'binary_compressed' | 'las' | 'laz';

@@ -72,7 +72,7 @@ struct SmoothArgs {
     input: PathBuf,
     /// Output cloud, in the input's format with everything else it held.
     output: PathBuf,
-    /// mean | gaussian | bilateral | median.
+    /// mean | gaussian | bilateral | median | lattice (approximate, linear in the points: SPEC §3.1).
     #[arg(long, default_value = "bilateral", value_parser = parse_name::<Filter>)]
     filter: Filter,
     /// original | discrimination | variation | batch.
@@ -81,15 +81,15 @@ struct SmoothArgs {
     /// Neighbourhood radius in metres (R_max for variation and batch).
     #[arg(long, default_value_t = colorsmooth::DEFAULT_RADIUS)]
     radius: f64,
-    /// Spatial sigma in metres [default: the radius each point is smoothed with].
+    /// Spatial sigma in metres [default: the radius each point is smoothed with; a third of it for the lattice].
     #[arg(long)]
     sigma_s: Option<f64>,
     /// Range sigma of the bilateral filter, in levels of 0..255.
     #[arg(long, default_value_t = colorsmooth::DEFAULT_SIGMA_C)]
     sigma_c: f64,
-    /// Bilateral color distance: band (per band) | rgb (one weight for all bands).
-    #[arg(long, default_value = "band", value_parser = parse_name::<ColorRange>)]
-    range: ColorRange,
+    /// Color distance: band (per band) | rgb (one weight for all bands) | none (the lattice without colors: a Gaussian) [default: band for the bilateral, rgb for the lattice].
+    #[arg(long, value_parser = parse_name::<ColorRange>)]
+    range: Option<ColorRange>,
     /// Entropy threshold in bits, 0..=8 (discrimination, variation, batch).
     #[arg(long, default_value_t = colorsmooth::DEFAULT_THRESHOLD)]
     threshold: f64,
@@ -342,7 +342,7 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
         radius: a.radius,
         sigma_s: a.sigma_s,
         sigma_c: a.sigma_c,
-        range: a.range,
+        range: a.range.unwrap_or(ColorRange::default_for(a.filter)),
         threshold: a.threshold,
         seed: a.seed,
         max_pairs: a.max_pairs,
@@ -379,7 +379,7 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
             "parameters": {
                 "filter": a.filter.name(), "method": a.method.name(), "radius": a.radius,
                 "sigma_s": a.sigma_s, "sigma_s_default": "the radius each point is smoothed with",
-                "sigma_c": a.sigma_c, "range": a.range.name(), "threshold": a.threshold, "seed": a.seed, "max_pairs": a.max_pairs,
+                "sigma_c": a.sigma_c, "range": smoother.options().range.name(), "threshold": a.threshold, "seed": a.seed, "max_pairs": a.max_pairs,
                 "threads": rayon::current_num_threads(), "format": format.name(),
                 "index": match a.index { IndexKind::Grid => "grid", IndexKind::KdTree => "kdtree" },
             },
