@@ -12,38 +12,82 @@
 //! previous pass — so the thread count never changes a bit, and f32 IEEE
 //! arithmetic (no transcendental function) is the same on native and wasm.
 
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
+use crate::parallel::{fill_blocks, map_blocks};
 
-use crate::parallel::map_blocks;
-
-/// A fast, fixed hash for lattice keys: the key's words folded by
-/// multiply-rotate, then SplitMix64's finalizer so that every bit of the
-/// result depends on every bit of the key (the table uses both ends).
-/// Lookups only: the hash never changes a result.
-#[derive(Default)]
-struct KeyHasher(u64);
-
-impl Hasher for KeyHasher {
-    fn finish(&self) -> u64 {
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(8) {
-            let mut word = [0u8; 8];
-            word[..chunk.len()].copy_from_slice(chunk);
-            self.write_u64(u64::from_le_bytes(word));
-        }
-    }
-    fn write_u64(&mut self, v: u64) {
-        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
+/// The lattice's vertices: their keys in the order points first reach them,
+/// and an open-addressing table of their numbers (4 bytes a slot, at most
+/// half full) — small, so that the blur's lookups mostly hit the cache. The
+/// hash only places numbers in the table: it never changes a result.
+struct Vertices<const D: usize> {
+    keys: Vec<[i32; D]>,
+    slots: Vec<u32>,
 }
 
-type KeyMap<const D: usize> = HashMap<[i32; D], u32, BuildHasherDefault<KeyHasher>>;
+const EMPTY: u32 = u32::MAX;
+
+impl<const D: usize> Vertices<D> {
+    fn with_capacity(points: usize) -> Self {
+        let slots = (2 * points).next_power_of_two().max(16);
+        Vertices {
+            keys: Vec::with_capacity(points),
+            slots: vec![EMPTY; slots],
+        }
+    }
+
+    fn slot(&self, key: &[i32; D]) -> usize {
+        // Multiply-rotate over the coordinates, then SplitMix64's finalizer.
+        let mut h = 0u64;
+        for &c in key {
+            h = (h.rotate_left(5) ^ c as u32 as u64).wrapping_mul(0x517c_c1b7_2722_0a95);
+        }
+        h = (h ^ (h >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        h = (h ^ (h >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        (h ^ (h >> 31)) as usize & (self.slots.len() - 1)
+    }
+
+    /// The number of the vertex with this key, if there is one.
+    fn get(&self, key: &[i32; D]) -> Option<u32> {
+        let mut s = self.slot(key);
+        loop {
+            match self.slots[s] {
+                EMPTY => return None,
+                id if self.keys[id as usize] == *key => return Some(id),
+                _ => s = (s + 1) & (self.slots.len() - 1),
+            }
+        }
+    }
+
+    /// The number of the vertex with this key, numbering it if it is new.
+    fn number(&mut self, key: [i32; D]) -> u32 {
+        if 2 * (self.keys.len() + 1) > self.slots.len() {
+            self.grow();
+        }
+        let mut s = self.slot(&key);
+        loop {
+            match self.slots[s] {
+                EMPTY => {
+                    let id = self.keys.len() as u32;
+                    self.keys.push(key);
+                    self.slots[s] = id;
+                    return id;
+                }
+                id if self.keys[id as usize] == key => return id,
+                _ => s = (s + 1) & (self.slots.len() - 1),
+            }
+        }
+    }
+
+    fn grow(&mut self) {
+        self.slots = vec![EMPTY; 2 * self.slots.len()];
+        for id in 0..self.keys.len() {
+            let mut s = self.slot(&self.keys[id]);
+            while self.slots[s] != EMPTY {
+                s = (s + 1) & (self.slots.len() - 1);
+            }
+            self.slots[s] = id as u32;
+        }
+    }
+}
 
 /// Where one point sits in the lattice: its simplex's vertices and weights.
 #[derive(Clone, Copy)]
@@ -74,20 +118,14 @@ pub(crate) fn filter<const D: usize, const D1: usize>(
     );
 
     // Vertices numbered in the order the points reach them.
-    let mut ids: KeyMap<D> = HashMap::default();
-    let mut keys: Vec<[i32; D]> = Vec::new();
+    let mut table = Vertices::<D>::with_capacity(2 * n);
     let mut vertex_of: Vec<u32> = Vec::with_capacity(n * D1);
     for e in &embeddings {
         for r in 0..D1 {
-            let key: [i32; D] = std::array::from_fn(|k| e.keys[r][k]);
-            let next = keys.len() as u32;
-            let id = *ids.entry(key).or_insert_with(|| {
-                keys.push(key);
-                next
-            });
-            vertex_of.push(id);
+            vertex_of.push(table.number(std::array::from_fn(|k| e.keys[r][k])));
         }
     }
+    let keys = &table.keys;
 
     // Splat: homogeneous values (r, g, b, 1) with the barycentric weights, in point order.
     let vertices = keys.len();
@@ -114,28 +152,20 @@ pub(crate) fn filter<const D: usize, const D1: usize>(
                     sign
                 };
             }
-            ids.get(&key).map(|&id| id as usize)
+            table.get(&key).map(|id| id as usize)
         };
-        let previous = std::mem::take(&mut grid);
-        grid = map_blocks(
-            0..vertices,
-            || (),
-            |_, block| {
-                block
-                    .map(|v| {
-                        let mut out = previous[v].map(|x| 0.5 * x);
-                        for sign in [1, -1] {
-                            if let Some(u) = neighbours(v, sign) {
-                                for (o, x) in out.iter_mut().zip(previous[u]) {
-                                    *o += 0.25 * x;
-                                }
-                            }
-                        }
-                        out
-                    })
-                    .collect()
-            },
-        );
+        let previous = std::mem::replace(&mut grid, vec![[0.0; 4]; vertices]);
+        fill_blocks(&mut grid, |v| {
+            let mut out = previous[v].map(|x| 0.5 * x);
+            for sign in [1, -1] {
+                if let Some(u) = neighbours(v, sign) {
+                    for (o, x) in out.iter_mut().zip(previous[u]) {
+                        *o += 0.25 * x;
+                    }
+                }
+            }
+            out
+        });
     }
 
     // Slice with the splat's weights, normalized by the homogeneous weight.

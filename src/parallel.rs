@@ -47,6 +47,30 @@ where
     parts.into_iter().flatten().collect()
 }
 
+/// Fills `out[i] = f(i)` in fixed blocks: on rayon's pool natively, in
+/// order on wasm; each item depends only on its index.
+pub fn fill_blocks<T, F>(out: &mut [T], f: F)
+where
+    T: Send,
+    F: Fn(usize) -> T + Sync + Send,
+{
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        use rayon::prelude::*;
+        out.par_chunks_mut(BLOCK)
+            .enumerate()
+            .for_each(|(b, chunk)| {
+                for (k, o) in chunk.iter_mut().enumerate() {
+                    *o = f(b * BLOCK + k);
+                }
+            });
+    }
+    #[cfg(target_arch = "wasm32")]
+    for (i, o) in out.iter_mut().enumerate() {
+        *o = f(i);
+    }
+}
+
 /// Sorts in place: rayon's parallel sort natively, the standard one on wasm.
 pub fn sort_unstable<T: Ord + Send>(items: &mut [T]) {
     #[cfg(not(target_arch = "wasm32"))]
