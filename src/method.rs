@@ -12,6 +12,7 @@
 
 use std::borrow::Cow;
 use std::ops::Range;
+use std::sync::OnceLock;
 
 use crate::cloud::{PointCloud, is_valid_position};
 use crate::entropy::{Histogram, is_below, neighborhood_entropy};
@@ -133,6 +134,9 @@ pub struct Smoother {
     radii: [f64; STEPS],
     bounds: [f64; STEPS],
     batch: Option<BatchPlan>,
+    /// The lattice filter's colors per step, each made once when first
+    /// asked (a worker runs its share in many ranges).
+    lattices: [OnceLock<Vec<[u8; 3]>>; STEPS],
     index_ms: f64,
     estimated_pairs: u64,
 }
@@ -174,6 +178,23 @@ impl Smoother {
         options: SmoothOptions,
         kind: IndexKind,
     ) -> Result<Self> {
+        let started = web_time::Instant::now();
+        let mut smoother = Self::prepare(positions, colors, options, kind)?;
+        if smoother.options.method == Method::Batch {
+            smoother.batch = Some(smoother.walk_batch(smoother.options.threshold));
+        }
+        smoother.index_ms = started.elapsed().as_secs_f64() * 1e3;
+        Ok(smoother)
+    }
+
+    /// The smoother without its batch walk (a sweep walks once per
+    /// threshold): options checked, index built, work budget applied.
+    fn prepare<'a>(
+        positions: impl Into<Cow<'a, [[f32; 3]]>>,
+        colors: impl Into<Cow<'a, [[u8; 3]]>>,
+        options: SmoothOptions,
+        kind: IndexKind,
+    ) -> Result<Self> {
         options.validate()?;
         let (positions, colors) = (positions.into(), colors.into());
         if positions.len() > u32::MAX as usize {
@@ -203,21 +224,17 @@ impl Smoother {
                     .count(),
             });
         }
-        let mut smoother = Smoother {
+        Ok(Smoother {
             index,
             kernel: Kernel::new(&options),
             bounds: radii.map(squared_bound),
             radii,
             options,
             batch: None,
-            index_ms: 0.0,
+            lattices: Default::default(),
+            index_ms: started.elapsed().as_secs_f64() * 1e3,
             estimated_pairs: estimate,
-        };
-        if smoother.options.method == Method::Batch {
-            smoother.batch = Some(smoother.walk_batch(smoother.options.threshold));
-        }
-        smoother.index_ms = started.elapsed().as_secs_f64() * 1e3;
-        Ok(smoother)
+        })
     }
 
     /// Number of points.
@@ -367,7 +384,7 @@ impl Smoother {
         steps.sort_unstable();
         steps.dedup();
         for k in steps {
-            let sliced = self.lattice_at(k);
+            let sliced = self.lattices[k].get_or_init(|| self.lattice_at(k));
             for (t, outcomes) in outcomes.iter_mut().enumerate() {
                 for ((i, d), o) in range.clone().zip(&decided).zip(outcomes.iter_mut()) {
                     if d.as_ref()
@@ -734,16 +751,8 @@ pub fn sweep_thresholds(
         options.clone().with_threshold(t).validate()?;
     }
     let started = web_time::Instant::now();
-    // Built as `original` (no walk); batch walks once per threshold below.
-    let mut smoother = Smoother::new(
-        positions,
-        colors,
-        SmoothOptions {
-            method: Method::Original,
-            ..options.clone()
-        },
-    )?;
-    smoother.options.method = options.method;
+    // Batch walks once per threshold below.
+    let smoother = Smoother::prepare(positions, colors, options.clone(), IndexKind::default())?;
     let plans: Vec<BatchPlan> = match options.method {
         Method::Batch => thresholds.iter().map(|&t| smoother.walk_batch(t)).collect(),
         _ => Vec::new(),

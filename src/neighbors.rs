@@ -504,11 +504,10 @@ impl Grid {
                 }
                 row_starts.push(end as u32);
             } else {
-                let cell_starts = (k..end).filter(|&j| j == k || keyed[j - 1].1 != keyed[j].1);
-                let firsts: Vec<usize> = cell_starts.collect();
-                row_starts.extend(firsts.iter().map(|&j| j as u32));
+                let firsts = (k..end).filter(|&j| j == k || keyed[j - 1].1 != keyed[j].1);
+                row_starts.extend(firsts.clone().map(|j| j as u32));
                 row_starts.push(end as u32);
-                row_starts.extend(firsts.iter().map(|&j| keyed[j].1));
+                row_starts.extend(firsts.map(|j| keyed[j].1));
             }
             k = end;
         }
@@ -647,8 +646,6 @@ impl Grid {
         }
     }
 
-    /// Sets `runs` to the sorted ranges of the cells that the sphere of
-    /// radius `r` (squared bound `bound`) around `q` may reach.
     /// The points of a listed row's cells x0..=x1, if any.
     #[cold]
     fn listed_run(&self, table: &RowTable, x0: i64, x1: i64) -> Option<Range<u32>> {
@@ -674,6 +671,8 @@ impl Grid {
         })
     }
 
+    /// Sets `runs` to the sorted ranges of the cells that the sphere of
+    /// radius `r` (squared bound `bound`) around `q` may reach.
     fn collect_runs(&self, q: [f64; 3], r: f64, bound: f64, runs: &mut Vec<Range<u32>>) {
         // Two copies of the loop: the one for grids without listed rows
         // tests nothing more per row than it did before rows could list.

@@ -175,6 +175,11 @@ impl OptionObject {
         Ok(options)
     }
 
+    /// The seed of the noise (default 1).
+    pub fn noise_seed(&self) -> Result<u64> {
+        Ok(self.integer("seed")?.unwrap_or(1))
+    }
+
     /// A noise model (SPEC §6): `kind` is required, the parameters default to
     /// σ = 10, ρ = 0.05, a = −0.5, b = c = 0.
     pub fn noise(&self) -> Result<Noise> {

@@ -65,12 +65,17 @@ fn positions_arg(value: &JsValue) -> JsResult<Vec<[f32; 3]>> {
             "positions has {len} values, not a multiple of 3 (x, y, z per point)"
         ));
     }
-    // Copied once, straight into the points (a big cloud has no second copy).
-    let mut points = Vec::new();
-    crate::io::reserve(&mut points, len / 3).map_err(js_error)?;
-    points.resize(len / 3, [0.0; 3]);
-    array.copy_to(points.as_flattened_mut());
-    Ok(points)
+    triples(len, |flat| array.copy_to(flat))
+}
+
+/// `len` values copied by `copy` straight into triples: a big cloud has no
+/// second copy.
+fn triples<T: Copy + Default>(len: usize, copy: impl FnOnce(&mut [T])) -> JsResult<Vec<[T; 3]>> {
+    let mut out = Vec::new();
+    crate::io::reserve(&mut out, len / 3).map_err(js_error)?;
+    out.resize(len / 3, [T::default(); 3]);
+    copy(out.as_flattened_mut());
+    Ok(out)
 }
 
 fn colors_arg(value: &JsValue, name: &str) -> JsResult<Vec<[u8; 3]>> {
@@ -90,11 +95,7 @@ fn colors_arg(value: &JsValue, name: &str) -> JsResult<Vec<[u8; 3]>> {
             "{name} has {len} values, not a multiple of 3 (r, g, b per point)"
         ));
     }
-    let mut colors = Vec::new();
-    crate::io::reserve(&mut colors, len / 3).map_err(js_error)?;
-    colors.resize(len / 3, [0; 3]);
-    array.copy_to(colors.as_flattened_mut());
-    Ok(colors)
+    triples(len, |flat| array.copy_to(flat))
 }
 
 fn bytes_arg(value: &JsValue) -> JsResult<Vec<u8>> {
@@ -367,8 +368,6 @@ fn flat_colors(colors: &[[u8; 3]]) -> Uint8Array {
     Uint8Array::from(colors.as_flattened())
 }
 
-/// A run's result as JS sees it, with its colors already in the caller's
-/// representation.
 /// A run's counts and times as JS sees them (numbers; `seeds` null unless batch).
 #[derive(serde::Serialize)]
 #[serde(rename_all = "camelCase")]
@@ -383,6 +382,8 @@ struct JsStats {
     filter_ms: f64,
 }
 
+/// A run's result as JS sees it, with its colors already in the caller's
+/// representation.
 fn output_object(out: &SmoothOutput, colors: JsValue) -> Object {
     let o = Object::new();
     set(&o, "colors", colors);
@@ -470,7 +471,7 @@ pub fn smooth(
 ) -> JsResult<Object> {
     let options = smooth_options(&options)?;
     let input = JsColorInput::new(colors, control)?;
-    let smoother = Smoother::new(&positions_arg(&positions)?, input.colors.levels(), options)
+    let smoother = Smoother::new(positions_arg(&positions)?, input.colors.levels(), options)
         .map_err(js_error)?;
     let out = smoother.run(0..smoother.len(), &|_| {});
     let colors = client_output(
@@ -682,7 +683,7 @@ pub fn add_noise(positions: JsValue, colors: JsValue, options: JsValue) -> JsRes
     ) {
         cloud = cloud.with_grid(w as usize, h as usize).map_err(js_error)?;
     }
-    let seed = o.integer("seed").map_err(js_error)?.unwrap_or(1);
+    let seed = o.noise_seed().map_err(js_error)?;
     Ok(flat_colors(
         &crate::add_noise(&cloud, noise, seed).map_err(js_error)?,
     ))
@@ -707,17 +708,17 @@ pub fn make_scene(
     let depth_noise = o.boolean("depthNoise").map_err(js_error)?.unwrap_or(false);
     let cloud = crate::make_scene(&name, width as usize, height as usize, depth_noise, seed)
         .map_err(js_error)?;
-    let noise = match options.is_object() {
-        true => Reflect::get(&options, &"noise".into()).unwrap_or(JsValue::UNDEFINED),
-        false => JsValue::UNDEFINED,
-    };
-    let colors = match noise.is_undefined() || noise.is_null() {
-        false => {
-            let n = option_object(&noise, "noise option", NOISE_KEYS)?;
-            let seed = n.integer("seed").map_err(js_error)?.unwrap_or(1);
-            crate::add_noise(&cloud, n.noise().map_err(js_error)?, seed).map_err(js_error)?
-        }
-        true => cloud.colors.clone(),
+    // The object's own `noise` key, itself an options object.
+    let noise = Reflect::get(&options, &"noise".into()).unwrap_or(JsValue::UNDEFINED);
+    let colors = if noise.is_undefined() || noise.is_null() {
+        cloud.colors.clone()
+    } else {
+        let n = option_object(&noise, "noise option", NOISE_KEYS)?;
+        let (noise, seed) = (
+            n.noise().map_err(js_error)?,
+            n.noise_seed().map_err(js_error)?,
+        );
+        crate::add_noise(&cloud, noise, seed).map_err(js_error)?
     };
     let out = Object::new();
     set(

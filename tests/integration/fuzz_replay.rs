@@ -24,24 +24,30 @@ fn inputs(dir: &str) -> Vec<(String, Vec<u8>)> {
         .collect()
 }
 
+/// Every input through a fuzz target's body, none of which may panic.
+fn replay(inputs: &[(String, Vec<u8>)], body: fn(&[u8])) {
+    for (name, bytes) in inputs {
+        let replay = std::panic::catch_unwind(|| body(bytes));
+        assert!(replay.is_ok(), "fuzz input {name}");
+    }
+}
+
 #[test]
 fn the_cloud_file_corpus_replays_without_a_panic() {
     let corpus = inputs("corpus/cloud_file");
     assert!(corpus.len() >= 10, "{} inputs", corpus.len());
-    for (name, bytes) in corpus.iter().chain(&inputs("regressions/cloud_file")) {
-        let replay = std::panic::catch_unwind(|| colorsmooth::fuzzing::cloud_file(bytes));
-        assert!(replay.is_ok(), "fuzz input {name}");
-    }
+    replay(&corpus, colorsmooth::fuzzing::cloud_file);
+    replay(
+        &inputs("regressions/cloud_file"),
+        colorsmooth::fuzzing::cloud_file,
+    );
 }
 
 #[test]
 fn the_smooth_options_corpus_replays_without_a_panic() {
     let corpus = inputs("corpus/smooth_options");
     assert!(corpus.len() >= 10, "{} inputs", corpus.len());
-    for (name, bytes) in &corpus {
-        let replay = std::panic::catch_unwind(|| colorsmooth::fuzzing::smooth_options(bytes));
-        assert!(replay.is_ok(), "fuzz input {name}");
-    }
+    replay(&corpus, colorsmooth::fuzzing::smooth_options);
 }
 
 fn finding(name: &str) -> String {

@@ -10,15 +10,13 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { after, before, test } from 'node:test';
-import { serve } from '../../scripts/serve.mjs';
-import { launch } from './browser.mjs';
+import { openDemoPage } from './browser.mjs';
 import { root, sha256 } from './helpers.mjs';
 
 const cli = fileURLToPath(new URL('target/release/colorsmooth', root));
 const WIDTH = 4000;
 const HEIGHT = 2500;
-let server;
-let browser;
+let demo;
 let page;
 let dir;
 let crashed = false;
@@ -59,17 +57,12 @@ function writeBigPly(path) {
 
 before(async () => {
   dir = mkdtempSync(join(tmpdir(), 'colorsmooth-big-'));
-  server = await serve(fileURLToPath(new URL('www/', root)));
-  browser = await launch();
-  page = await browser.newPage({ viewport: { width: 1200, height: 800 }, acceptDownloads: true });
-  page.on('crash', () => (crashed = true));
-  await page.goto(server.url);
-  await page.waitForSelector('body[data-ready=true]', { timeout: 30000 });
+  demo = await openDemoPage({ width: 1200, height: 800 }, (p) => p.on('crash', () => (crashed = true)));
+  page = demo.page;
 });
 
 after(async () => {
-  await browser?.close();
-  await server?.close();
+  await demo?.close();
   rmSync(dir, { recursive: true, force: true });
 });
 

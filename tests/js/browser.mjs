@@ -1,8 +1,29 @@
 // Headless Debian chromium through playwright-core, for the browser tests.
 import { existsSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
+import { serve } from '../../scripts/serve.mjs';
 
 export const CHROMIUM = process.env.CHROMIUM ?? '/usr/bin/chromium';
+
+/**
+ * The demo page (`www/`) served here and open, ready, in headless chromium;
+ * `watch(page)` runs before it loads (to listen for errors and crashes).
+ * `close()` ends the browser and the server.
+ */
+export async function openDemoPage(viewport, watch = () => {}) {
+  const server = await serve(fileURLToPath(new URL('../../www/', import.meta.url)));
+  const browser = await launch();
+  const page = await browser.newPage({ viewport, acceptDownloads: true });
+  watch(page);
+  await page.goto(server.url);
+  await page.waitForSelector('body[data-ready=true]', { timeout: 30000 });
+  const close = async () => {
+    await browser.close();
+    await server.close();
+  };
+  return { page, close };
+}
 
 export async function launch() {
   if (!existsSync(CHROMIUM)) throw new Error(`${CHROMIUM} is missing: scripts/setup.sh installs Debian's chromium`);

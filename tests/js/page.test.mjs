@@ -9,31 +9,24 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { after, before, test } from 'node:test';
-import { serve } from '../../scripts/serve.mjs';
 import * as cs from '../../www/lib/node.mjs';
-import { launch } from './browser.mjs';
+import { openDemoPage } from './browser.mjs';
 import { richPly, root } from './helpers.mjs';
 
 const cli = fileURLToPath(new URL('target/release/colorsmooth', root));
-let server;
-let browser;
+let demo;
 let page;
 let dir;
 const errors = [];
 
 before(async () => {
   dir = mkdtempSync(join(tmpdir(), 'colorsmooth-page-'));
-  server = await serve(fileURLToPath(new URL('www/', root)));
-  browser = await launch();
-  page = await browser.newPage({ viewport: { width: 1400, height: 860 }, acceptDownloads: true });
-  page.on('pageerror', (e) => errors.push(e.message));
-  await page.goto(server.url);
-  await page.waitForSelector('body[data-ready=true]', { timeout: 30000 });
+  demo = await openDemoPage({ width: 1400, height: 860 }, (p) => p.on('pageerror', (e) => errors.push(e.message)));
+  page = demo.page;
 });
 
 after(async () => {
-  await browser?.close();
-  await server?.close();
+  await demo?.close();
   rmSync(dir, { recursive: true, force: true });
 });
 
@@ -58,7 +51,14 @@ function cliArgs(o) {
   return args;
 }
 
-test('sample, noise, every method: the UQI shown equals the native CLI', async () => {
+/** UQI of `out` against `clean`, by the CLI. */
+const cliUqi = (clean, out) => JSON.parse(execFileSync(cli, ['uqi', clean, out, '--json'], { encoding: 'utf8' })).uqi;
+
+/**
+ * The 160×120 kinect sample with Gaussian noise σ = 10 (seed 1) on the page,
+ * and the same clean and noisy clouds written by the CLI.
+ */
+async function noisyKinectSample() {
   await page.selectOption('#sample-name', 'kinect');
   await page.selectOption('#sample-size', '160x120');
   await page.click('#load-sample');
@@ -68,7 +68,12 @@ test('sample, noise, every method: the UQI shown equals the native CLI', async (
   const noisy = join(dir, 'noisy.ply');
   execFileSync(cli, ['scene', clean, '--name', 'kinect', '--width', '160', '--height', '120']);
   execFileSync(cli, ['noise', clean, noisy, '--kind', 'gaussian', '--sigma', '10', '--seed', '1']);
-  const inputUqi = JSON.parse(execFileSync(cli, ['uqi', clean, noisy, '--json'], { encoding: 'utf8' })).uqi;
+  return { clean, noisy };
+}
+
+test('sample, noise, every method: the UQI shown equals the native CLI', async () => {
+  const { clean, noisy } = await noisyKinectSample();
+  const inputUqi = cliUqi(clean, noisy);
   assert.equal(Number(await page.getAttribute('#uqi-input', 'data-value')), inputUqi);
   for (const method of ['original', 'discrimination', 'variation', 'batch']) {
     const o = { filter: 'bilateral', method, radius: 0.05, threshold: 5, sigmaC: 10 };
@@ -76,8 +81,7 @@ test('sample, noise, every method: the UQI shown equals the native CLI', async (
     await runAndWait();
     const out = join(dir, `${method}.ply`);
     execFileSync(cli, ['smooth', noisy, out, ...cliArgs(o)]);
-    const want = JSON.parse(execFileSync(cli, ['uqi', clean, out, '--json'], { encoding: 'utf8' })).uqi;
-    assert.equal(Number(await page.getAttribute('#uqi-result', 'data-value')), want, method);
+    assert.equal(Number(await page.getAttribute('#uqi-result', 'data-value')), cliUqi(clean, out), method);
     // The views a result brings.
     const views = await page.$$eval('#views button', (bs) => bs.map((b) => b.dataset.view));
     assert.deepEqual(views, ['input', 'result', 'reference', 'difference', ...(method === 'original' ? [] : ['entropy']), 'mask', 'radius']);
@@ -225,22 +229,14 @@ test('a huge radius on a 640×480 frame is refused up front, naming the budget f
 });
 
 test('the lattice filter runs in the page and equals the native CLI', async () => {
-  await page.selectOption('#sample-name', 'kinect');
-  await page.selectOption('#sample-size', '160x120');
-  await page.click('#load-sample');
-  await setOptions({ 'noise-kind': 'gaussian', 'noise-amount': 10, 'noise-seed': 1 });
-  await page.click('#add-noise');
-  await setOptions({ filter: 'lattice', method: 'variation', radius: 0.11, sigmaC: 10, threshold: 5, workers: 2 });
+  const { clean, noisy } = await noisyKinectSample();
+  const o = { filter: 'lattice', method: 'variation', radius: 0.11, sigmaC: 10, threshold: 5 };
+  await setOptions({ ...o, workers: 2 });
   assert.equal(await page.inputValue('#range'), 'rgb', 'choosing the lattice picks its range');
   await runAndWait();
-  const clean = join(dir, 'lattice-clean.ply');
-  const noisy = join(dir, 'lattice-noisy.ply');
   const out = join(dir, 'lattice.ply');
-  execFileSync(cli, ['scene', clean, '--name', 'kinect', '--width', '160', '--height', '120']);
-  execFileSync(cli, ['noise', clean, noisy, '--kind', 'gaussian', '--sigma', '10', '--seed', '1']);
-  execFileSync(cli, ['smooth', noisy, out, '--filter', 'lattice', '--method', 'variation', '--radius', '0.11', '--sigma-c', '10', '--threshold', '5']);
-  const want = JSON.parse(execFileSync(cli, ['uqi', clean, out, '--json'], { encoding: 'utf8' })).uqi;
-  assert.equal(Number(await page.getAttribute('#uqi-result', 'data-value')), want);
+  execFileSync(cli, ['smooth', noisy, out, ...cliArgs(o)]);
+  assert.equal(Number(await page.getAttribute('#uqi-result', 'data-value')), cliUqi(clean, out));
   await setOptions({ filter: 'bilateral' });
   assert.equal(await page.inputValue('#range'), 'rgb');
 });
