@@ -12,144 +12,436 @@
 //! previous pass — so the thread count never changes a bit, and f32 IEEE
 //! arithmetic (no transcendental function) is the same on native and wasm.
 
-use crate::parallel::{fill_blocks, map_blocks};
+use crate::parallel::{BLOCK, fill_blocks, fill_runs, fill_runs_zip, map_blocks};
 
-/// The lattice's vertices: their keys in the order points first reach them,
-/// and an open-addressing table of their numbers (4 bytes a slot, at most
-/// half full; 11 % faster than a HashMap of the keys). The hash only places
-/// numbers in the table: it never changes a result.
-struct Vertices<const D: usize> {
-    keys: Vec<[i32; D]>,
-    slots: Vec<u32>,
-}
-
-const EMPTY: u32 = u32::MAX;
-
-impl<const D: usize> Vertices<D> {
-    fn with_capacity(points: usize) -> Self {
-        let slots = (2 * points).next_power_of_two().max(16);
-        Vertices {
-            keys: Vec::with_capacity(points),
-            slots: vec![EMPTY; slots],
-        }
-    }
-
-    fn slot(&self, key: &[i32; D]) -> usize {
-        // Multiply-rotate over the coordinates, then SplitMix64's finalizer.
-        let mut h = 0u64;
-        for &c in key {
-            h = (h.rotate_left(5) ^ c as u32 as u64).wrapping_mul(0x517c_c1b7_2722_0a95);
-        }
-        h = (h ^ (h >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        h = (h ^ (h >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        (h ^ (h >> 31)) as usize & (self.slots.len() - 1)
-    }
-
-    /// The slot where the probe for `key` ends: its vertex's, or an empty one.
-    fn find(&self, key: &[i32; D]) -> usize {
-        let mut s = self.slot(key);
-        while self.slots[s] != EMPTY && self.keys[self.slots[s] as usize] != *key {
-            s = (s + 1) & (self.slots.len() - 1);
-        }
-        s
-    }
-
-    /// The number of the vertex with this key, if there is one.
-    fn get(&self, key: &[i32; D]) -> Option<u32> {
-        Some(self.slots[self.find(key)]).filter(|&id| id != EMPTY)
-    }
-
-    /// The number of the vertex with this key, numbering it if it is new.
-    fn number(&mut self, key: [i32; D]) -> u32 {
-        if 2 * (self.keys.len() + 1) > self.slots.len() {
-            self.slots = vec![EMPTY; 2 * self.slots.len()];
-            for id in 0..self.keys.len() {
-                let s = self.find(&self.keys[id]);
-                self.slots[s] = id as u32;
-            }
-        }
-        let s = self.find(&key);
-        if self.slots[s] == EMPTY {
-            self.slots[s] = self.keys.len() as u32;
-            self.keys.push(key);
-        }
-        self.slots[s]
-    }
-}
-
-/// Where one point sits in the lattice: its simplex's vertices and weights.
+/// Where one point sits in the lattice: the remainder-0 point its simplex
+/// starts from, the ranks that order the simplex's vertices, and the
+/// point's barycentric weight on each vertex.
 #[derive(Clone, Copy)]
-struct Embedding<const D: usize, const D1: usize> {
-    /// The first d coordinates of each vertex's key (the last is implied).
-    keys: [[i32; D]; D1],
+struct Simplex<const D1: usize> {
+    origin: [i32; D1],
+    rank: [i32; D1],
     weights: [f32; D1],
+}
+
+impl<const D1: usize> Simplex<D1> {
+    /// Vertex r's key (its first d coordinates; the last is implied): the
+    /// origin plus the canonical simplex's r-th vertex, ordered by rank.
+    fn keys<const D: usize>(&self) -> [[i32; D]; D1] {
+        let d = D as i32;
+        std::array::from_fn(|r| {
+            let r = r as i32;
+            std::array::from_fn(|k| {
+                self.origin[k]
+                    + if self.rank[k] <= d - r {
+                        r
+                    } else {
+                        r - (d + 1)
+                    }
+            })
+        })
+    }
+
+    /// The lattice direction from vertex r to vertex r + 1: the coordinate
+    /// of rank d − r loses d, every other gains 1 (the blur's steps).
+    fn directions(&self) -> [usize; D1] {
+        let mut by_rank = [0usize; D1];
+        for (k, &rank) in self.rank.iter().enumerate() {
+            by_rank[rank as usize] = k;
+        }
+        std::array::from_fn(|r| by_rank[D1 - 1 - r])
+    }
 }
 
 /// The lattice filter of `values` (r, g, b per point) over points whose
 /// features are `features` (already divided by their sigmas; D of them, D1 =
 /// D + 1): for each point, the Gaussian-weighted mean of all the values,
 /// as f32 r, g, b.
+///
+/// The vertices are found by sorting, not hashing: every (key, point
+/// vertex) pair is sorted by key, equal keys make one vertex, and the
+/// vertices stay in key order. Adding a lattice direction to every key keeps
+/// that order, so each blur pass finds all neighbours in one merge walk over
+/// the sorted keys — streaming memory where a hash table's probes miss the
+/// cache. Keys are packed into 128-bit integers (with the pair's number in
+/// the low bits) and radix-sorted; a cloud too wide for that packing sorts
+/// the keys themselves, to the same order and the same result.
 pub(crate) fn filter<const D: usize, const D1: usize>(
     features: &[[f32; D]],
     values: &[[f32; 3]],
 ) -> Vec<[f32; 3]> {
     const { assert!(D1 == D + 1 && D <= 6, "d ≤ 6 features, a lattice of d + 1") };
-    let n = features.len();
-    let embeddings: Vec<Embedding<D, D1>> = map_blocks(
-        0..n,
+    let steps: [[i32; D]; D1] = std::array::from_fn(|direction| {
+        std::array::from_fn(|k| if k == direction { -(D as i32) } else { 1 })
+    });
+    let (low, high) = key_bounds::<D, D1>(features);
+    match Packing::new(&low, &high, features.len() * D1) {
+        Some(packing) => {
+            let steps = steps.map(|s| packing.step(&s));
+            let (weights, sorted) = packing.embed_and_sort::<D1>(features, &steps);
+            blur_and_slice(sorted, &steps, &weights, values)
+        }
+        None => {
+            let (weights, sorted) = embed_and_sort::<D, D1>(features);
+            blur_and_slice(sorted, &steps, &weights, values)
+        }
+    }
+}
+
+/// Bounds on every key coordinate of every point's simplex, from the
+/// features' ranges: the lift is linear, and a key lies within 2(d+1) of
+/// the lifted point (3(d+1) and a relative 10⁻⁵ allowed, for f32's rounding).
+fn key_bounds<const D: usize, const D1: usize>(features: &[[f32; D]]) -> ([i32; D], [i32; D]) {
+    let (mut lo, mut hi) = ([f64::INFINITY; D], [f64::NEG_INFINITY; D]);
+    for f in features {
+        for k in 0..D {
+            lo[k] = lo[k].min(f[k] as f64);
+            hi[k] = hi[k].max(f[k] as f64);
+        }
+    }
+    if features.is_empty() {
+        return ([0; D], [0; D]);
+    }
+    let deviation = D1 as f64 * (2.0f64 / 3.0).sqrt();
+    // scaled_i = f[i - 1] · c_i, c_i > 0
+    let scaled = |i: usize| {
+        let c = deviation / ((i * (i + 1)) as f64).sqrt();
+        (lo[i - 1] * c, hi[i - 1] * c)
+    };
+    let (mut low, mut high) = ([0i32; D], [0i32; D]);
+    for k in 0..D {
+        // elevated[k] = Σ_{j > k} scaled_j − k · scaled_k
+        let (mut a, mut b) = (0.0f64, 0.0f64);
+        for j in k.max(1)..=D {
+            let (s_lo, s_hi) = scaled(j);
+            if j == k {
+                a -= k as f64 * s_hi;
+                b -= k as f64 * s_lo;
+            } else {
+                a += s_lo;
+                b += s_hi;
+            }
+        }
+        let slack = 3.0 * D1 as f64 + 1e-5 * (a.abs() + b.abs()) + 1.0;
+        low[k] = (a - slack).floor().clamp(i32::MIN as f64, i32::MAX as f64) as i32;
+        high[k] = (b + slack).ceil().clamp(i32::MIN as f64, i32::MAX as f64) as i32;
+    }
+    (low, high)
+}
+
+/// The pairs sorted by key: the distinct keys in order, where each one's
+/// pairs start, and each pair's number (point i's vertex r is i·D1 + r), the
+/// pairs of one key in point order.
+struct SortedPairs<K> {
+    keys: Vec<K>,
+    starts: Vec<u32>,
+    pairs: Vec<u32>,
+}
+
+impl<K: Copy + PartialEq + Send + Sync> SortedPairs<K> {
+    /// From the sorted sequence of each pair's key and number.
+    fn from_sorted(
+        len: usize,
+        key: impl Fn(usize) -> K + Sync,
+        pair: impl Fn(usize) -> u32 + Sync,
+    ) -> Self {
+        let starts: Vec<u32> = map_blocks(
+            0..len,
+            || (),
+            |_, block| {
+                block
+                    .filter(|&j| j == 0 || key(j) != key(j - 1))
+                    .map(|j| j as u32)
+                    .collect()
+            },
+        );
+        let keys = starts.iter().map(|&s| key(s as usize)).collect();
+        let pairs = map_blocks(0..len, || (), |_, block| block.map(&pair).collect());
+        SortedPairs {
+            keys,
+            starts,
+            pairs,
+        }
+    }
+
+    /// The numbers of vertex v's pairs.
+    fn of(&self, v: usize) -> &[u32] {
+        let end = self
+            .starts
+            .get(v + 1)
+            .map_or(self.pairs.len(), |&e| e as usize);
+        &self.pairs[self.starts[v] as usize..end]
+    }
+}
+
+/// The fallback for clouds too wide to pack: the weights, and the keys
+/// themselves sorted.
+fn embed_and_sort<const D: usize, const D1: usize>(
+    features: &[[f32; D]],
+) -> (Vec<[f32; D1]>, SortedPairs<[i32; D]>) {
+    let weights = map_blocks(
+        0..features.len(),
         || (),
-        |_, block| block.map(|i| embed::<D, D1>(&features[i])).collect(),
+        |_, block| {
+            block
+                .map(|i| embed::<D, D1>(&features[i]).weights)
+                .collect()
+        },
     );
+    let mut pairs: Vec<([i32; D], u32)> = map_blocks(
+        0..features.len(),
+        || (),
+        |_, block| {
+            block
+                .flat_map(|i| {
+                    let keys = embed::<D, D1>(&features[i]).keys::<D>();
+                    (0..D1).map(move |r| (keys[r], (i * D1 + r) as u32))
+                })
+                .collect()
+        },
+    );
+    crate::parallel::sort_unstable(&mut pairs);
+    (
+        weights,
+        SortedPairs::from_sorted(pairs.len(), |j| pairs[j].0, |j| pairs[j].1),
+    )
+}
 
-    // Vertices numbered in the order the points reach them.
-    let mut table = Vertices::<D>::with_capacity(2 * n);
-    let mut vertex_of: Vec<u32> = Vec::with_capacity(n * D1);
-    for e in &embeddings {
-        for &key in &e.keys {
-            vertex_of.push(table.number(key));
+/// Keys packed into one integer: coordinate k less its field's origin in its
+/// own bits, the first coordinate highest, so that packed keys order as the
+/// keys do; each field has room for a blur step either way. Below the key,
+/// the pair's number.
+struct Packing<const D: usize> {
+    origin: [i64; D],
+    shift: [u32; D],
+    pair_bits: u32,
+    key_bits: u32,
+}
+
+impl<const D: usize> Packing<D> {
+    /// None when the fields and the pair numbers need more than 128 bits.
+    fn new(low: &[i32; D], high: &[i32; D], pairs: usize) -> Option<Self> {
+        let pair_bits = usize::BITS - pairs.max(1).leading_zeros();
+        let (mut origin, mut shift, mut used) = ([0i64; D], [0u32; D], pair_bits);
+        for k in (0..D).rev() {
+            let room = D as i64;
+            origin[k] = low[k] as i64 - room;
+            let span = (high[k] as i64 + room - origin[k]).max(0) as u64;
+            shift[k] = used;
+            used += u64::BITS - span.leading_zeros();
+        }
+        let key_bits = used - pair_bits;
+        (key_bits <= u64::BITS).then_some(Packing {
+            origin,
+            shift,
+            pair_bits,
+            key_bits,
+        })
+    }
+
+    /// The key alone, packed (shifted down by the pair bits).
+    fn pack(&self, key: &[i32; D]) -> u64 {
+        (0..D).fold(0, |packed, k| {
+            packed | ((key[k] as i64 - self.origin[k]) as u64) << (self.shift[k] - self.pair_bits)
+        })
+    }
+
+    /// What adding `step` to a key adds to its packed form (modulo 2¹²⁸),
+    /// shifted down to the key alone.
+    fn step(&self, step: &[i32; D]) -> u64 {
+        (0..D).fold(0u64, |sum, k| {
+            sum.wrapping_add(((step[k] as i64) << (self.shift[k] - self.pair_bits)) as u64)
+        })
+    }
+
+    /// Every point's weights, and its vertices' packed keys and numbers
+    /// sorted by key. Vertex r + 1's key is vertex r's plus one lattice
+    /// step, so a point packs one key and adds six steps (`steps`, packed).
+    fn embed_and_sort<const D1: usize>(
+        &self,
+        features: &[[f32; D]],
+        steps: &[u64; D1],
+    ) -> (Vec<[f32; D1]>, SortedPairs<u64>) {
+        let n = features.len();
+        let mut weights = vec![[0.0f32; D1]; n];
+        let mut packed = vec![0u128; n * D1];
+        fill_runs_zip(
+            BLOCK,
+            D1,
+            &mut weights,
+            &mut packed,
+            |first, weights, packed| {
+                for ((i, w), pairs) in (first..).zip(weights).zip(packed.chunks_mut(D1)) {
+                    let simplex = embed::<D, D1>(&features[i]);
+                    *w = simplex.weights;
+                    let directions = simplex.directions();
+                    let mut key = self.pack(&std::array::from_fn(|k| simplex.origin[k]));
+                    for (r, pair) in pairs.iter_mut().enumerate() {
+                        *pair = (key as u128) << self.pair_bits | (i * D1 + r) as u128;
+                        key = key.wrapping_add(steps[directions[r]]);
+                    }
+                }
+            },
+        );
+        sort_pairs(&mut packed, self.pair_bits, self.pair_bits + self.key_bits);
+        let mask = (1u128 << self.pair_bits) - 1;
+        let sorted = SortedPairs::from_sorted(
+            n * D1,
+            |j| (packed[j] >> self.pair_bits) as u64,
+            |j| (packed[j] & mask) as u32,
+        );
+        (weights, sorted)
+    }
+}
+
+/// Sorts packed pairs, made in pair order, by their bits from `low` to
+/// `high` (stable, so pairs of one key stay in pair order): one pass spreads
+/// them into buckets by their top bits, then each bucket, small enough for
+/// the cache, is radix-sorted by the bits below (the buckets in parallel).
+fn sort_pairs(items: &mut Vec<u128>, low: u32, high: u32) {
+    const TOP: u32 = 11;
+    let shift = high.saturating_sub(TOP).max(low);
+    let bucket = |x: u128| (x >> shift) as usize & ((1 << TOP) - 1);
+    let mut starts = vec![0usize; (1 << TOP) + 1];
+    for &x in items.iter() {
+        starts[bucket(x) + 1] += 1;
+    }
+    for b in 1..starts.len() {
+        starts[b] += starts[b - 1];
+    }
+    let mut spread = vec![0u128; items.len()];
+    let mut next = starts.clone();
+    for &x in items.iter() {
+        let slot = &mut next[bucket(x)];
+        spread[*slot] = x;
+        *slot += 1;
+    }
+    *items = spread;
+    let mut buckets = Vec::with_capacity(1 << TOP);
+    let mut rest = items.as_mut_slice();
+    for b in 0..1 << TOP {
+        let (part, tail) = rest.split_at_mut(starts[b + 1] - starts[b]);
+        buckets.push(part);
+        rest = tail;
+    }
+    crate::parallel::each(buckets, |part| radix_sort(part, low, shift));
+}
+
+/// Least-significant-digit radix sort of `items` by their bits from `low`
+/// to `high` (stable). One read makes every digit's histogram; a digit that
+/// all items share is skipped.
+fn radix_sort(items: &mut [u128], low: u32, high: u32) {
+    const DIGIT: u32 = 8;
+    let digits = high.saturating_sub(low).div_ceil(DIGIT) as usize;
+    let digit = |x: u128, d: usize| (x >> (low + d as u32 * DIGIT)) as usize & 0xff;
+    let mut counts = vec![[0usize; 256]; digits];
+    for &x in items.iter() {
+        for (d, count) in counts.iter_mut().enumerate() {
+            count[digit(x, d)] += 1;
         }
     }
-    let keys = &table.keys;
+    let mut scratch = vec![0u128; items.len()];
+    let mut in_scratch = false;
+    for (d, count) in counts.iter_mut().enumerate() {
+        if count.contains(&items.len()) {
+            continue;
+        }
+        let mut next = 0;
+        for c in count.iter_mut() {
+            (*c, next) = (next, next + *c);
+        }
+        let (from, to) = if in_scratch {
+            (&*scratch, &mut *items)
+        } else {
+            (&*items, &mut *scratch)
+        };
+        for &x in from {
+            let slot = &mut count[digit(x, d)];
+            to[*slot] = x;
+            *slot += 1;
+        }
+        in_scratch = !in_scratch;
+    }
+    if in_scratch {
+        items.copy_from_slice(&scratch);
+    }
+}
 
-    // Splat: homogeneous values (r, g, b, 1) with the barycentric weights, in point order.
-    let vertices = keys.len();
+/// A vertex key that the blur steps from: a step added to every key keeps
+/// their order.
+trait Key: Ord + Copy + Send + Sync {
+    fn plus(self, step: Self) -> Self;
+    fn minus(self, step: Self) -> Self;
+}
+
+impl<const D: usize> Key for [i32; D] {
+    fn plus(self, step: Self) -> Self {
+        std::array::from_fn(|k| self[k].wrapping_add(step[k]))
+    }
+    fn minus(self, step: Self) -> Self {
+        std::array::from_fn(|k| self[k].wrapping_sub(step[k]))
+    }
+}
+
+impl Key for u64 {
+    fn plus(self, step: Self) -> Self {
+        self.wrapping_add(step)
+    }
+    fn minus(self, step: Self) -> Self {
+        self.wrapping_sub(step)
+    }
+}
+
+/// Splat, blur and slice over the sorted vertices.
+fn blur_and_slice<K: Key, const D1: usize>(
+    sorted: SortedPairs<K>,
+    steps: &[K; D1],
+    weights: &[[f32; D1]],
+    values: &[[f32; 3]],
+) -> Vec<[f32; 3]> {
+    let (n, vertices) = (weights.len(), sorted.keys.len());
+    let mut vertex_of = vec![0u32; n * D1];
+    for v in 0..vertices {
+        for &p in sorted.of(v) {
+            vertex_of[p as usize] = v as u32;
+        }
+    }
+
+    // Splat: homogeneous values (r, g, b, 1) with the barycentric weights,
+    // each vertex's in point order.
     let mut grid = vec![[0.0f32; 4]; vertices];
-    for (i, e) in embeddings.iter().enumerate() {
-        let [r, g, b] = values[i];
-        for (k, &w) in e.weights.iter().enumerate() {
-            let v = &mut grid[vertex_of[i * D1 + k] as usize];
-            v[0] += w * r;
-            v[1] += w * g;
-            v[2] += w * b;
-            v[3] += w;
+    fill_blocks(&mut grid, |v| {
+        let mut sum = [0.0f32; 4];
+        for &p in sorted.of(v) {
+            let (i, r) = (p as usize / D1, p as usize % D1);
+            let w = weights[i][r];
+            let [red, green, blue] = values[i];
+            sum[0] += w * red;
+            sum[1] += w * green;
+            sum[2] += w * blue;
+            sum[3] += w;
         }
-    }
+        sum
+    });
+    let keys = sorted.keys;
 
     // Blur: [1 2 1] / 4 along each lattice direction; a missing neighbour is 0.
-    for direction in 0..D1 {
-        let neighbours = |v: usize, sign: i32| -> Option<usize> {
-            let mut key = keys[v];
-            for (k, c) in key.iter_mut().enumerate() {
-                *c += if k == direction {
-                    -sign * D as i32
-                } else {
-                    sign
-                };
-            }
-            table.get(&key).map(|id| id as usize)
-        };
-        let previous = std::mem::replace(&mut grid, vec![[0.0; 4]; vertices]);
-        fill_blocks(&mut grid, |v| {
-            let mut out = previous[v].map(|x| 0.5 * x);
-            for sign in [1, -1] {
-                if let Some(u) = neighbours(v, sign) {
-                    for (o, x) in out.iter_mut().zip(previous[u]) {
+    let mut blurred = vec![[0.0f32; 4]; vertices];
+    for &step in steps {
+        let previous = &grid;
+        fill_runs(BLOCK, &mut blurred, |first, out| {
+            let mut ahead = Walk::new(&keys, first, |key| key.plus(step));
+            let mut behind = Walk::new(&keys, first, |key| key.minus(step));
+            for (v, o) in (first..).zip(out.iter_mut()) {
+                *o = previous[v].map(|x| 0.5 * x);
+                for u in [ahead.find(v), behind.find(v)].into_iter().flatten() {
+                    for (o, x) in o.iter_mut().zip(previous[u]) {
                         *o += 0.25 * x;
                     }
                 }
             }
-            out
         });
+        std::mem::swap(&mut grid, &mut blurred);
     }
 
     // Slice with the splat's weights, normalized by the homogeneous weight.
@@ -160,8 +452,8 @@ pub(crate) fn filter<const D: usize, const D1: usize>(
             block
                 .map(|i| {
                     let mut acc = [0.0f32; 4];
-                    for (k, &w) in embeddings[i].weights.iter().enumerate() {
-                        let v = grid[vertex_of[i * D1 + k] as usize];
+                    for (r, &w) in weights[i].iter().enumerate() {
+                        let v = grid[vertex_of[i * D1 + r] as usize];
                         for (a, x) in acc.iter_mut().zip(v) {
                             *a += w * x;
                         }
@@ -173,9 +465,37 @@ pub(crate) fn filter<const D: usize, const D1: usize>(
     )
 }
 
+/// The neighbours of consecutive vertices along one step, found by walking
+/// the sorted keys: the stepped key grows with the key, so the walk only
+/// moves forward.
+struct Walk<'a, K, F> {
+    keys: &'a [K],
+    to: F,
+    at: usize,
+}
+
+impl<'a, K: Key, F: Fn(K) -> K> Walk<'a, K, F> {
+    /// A walk for the vertices from `first` on.
+    fn new(keys: &'a [K], first: usize, to: F) -> Self {
+        let at = keys
+            .get(first)
+            .map_or(keys.len(), |&key| keys.partition_point(|&k| k < to(key)));
+        Walk { keys, to, at }
+    }
+
+    /// The neighbour of vertex v (vertices asked in increasing order).
+    fn find(&mut self, v: usize) -> Option<usize> {
+        let target = (self.to)(self.keys[v]);
+        while self.at < self.keys.len() && self.keys[self.at] < target {
+            self.at += 1;
+        }
+        (self.keys.get(self.at) == Some(&target)).then_some(self.at)
+    }
+}
+
 /// Lifts a feature vector onto the lattice's hyperplane and finds the
 /// simplex around it (the reference algorithm of Adams et al., in f32).
-fn embed<const D: usize, const D1: usize>(feature: &[f32; D]) -> Embedding<D, D1> {
+fn embed<const D: usize, const D1: usize>(feature: &[f32; D]) -> Simplex<D1> {
     let d = D as i32;
     // The blur's [1 2 1] passes make a Gaussian of deviation √(2/3)(d+1) in
     // lattice units: features in sigmas are scaled to it.
@@ -194,7 +514,7 @@ fn embed<const D: usize, const D1: usize>(feature: &[f32; D]) -> Embedding<D, D1
     let mut greedy = [0i32; D1];
     let mut excess = 0i32;
     for i in 0..D1 {
-        let rounded = (elevated[i] * down).round() as i32;
+        let rounded = round_half_away(elevated[i] * down);
         greedy[i] = rounded * (d + 1);
         excess += rounded;
     }
@@ -202,11 +522,9 @@ fn embed<const D: usize, const D1: usize>(feature: &[f32; D]) -> Embedding<D, D1
     for i in 0..D {
         let di = elevated[i] - greedy[i] as f32;
         for j in i + 1..D1 {
-            if di < elevated[j] - greedy[j] as f32 {
-                rank[i] += 1;
-            } else {
-                rank[j] += 1;
-            }
+            let before = (di < elevated[j] - greedy[j] as f32) as i32;
+            rank[i] += before;
+            rank[j] += 1 - before;
         }
     }
     // Back onto the hyperplane (coordinates summing to 0).
@@ -237,25 +555,56 @@ fn embed<const D: usize, const D1: usize>(feature: &[f32; D]) -> Embedding<D, D1
     }
     barycentric[0] += 1.0 + barycentric[D1];
 
-    // Vertex r of the simplex: the remainder-0 point plus the canonical
-    // simplex's r-th vertex, ordered by rank.
-    let mut keys = [[0i32; D]; D1];
-    for (r, key) in keys.iter_mut().enumerate() {
-        let r = r as i32;
-        for i in 0..D {
-            let canonical = if rank[i] <= d - r { r } else { r - (d + 1) };
-            key[i] = greedy[i] + canonical;
-        }
-    }
-    Embedding {
-        keys,
+    Simplex {
+        origin: greedy,
+        rank,
         weights: std::array::from_fn(|r| barycentric[r]),
+    }
+}
+
+/// `x.round() as i32` (halves away from zero, saturating) without the
+/// library call that `round` is on baseline x86-64 and wasm: the fraction
+/// x − trunc(x) is exact in f32.
+fn round_half_away(x: f32) -> i32 {
+    let whole = x as i32;
+    let fraction = x - whole as f32;
+    if fraction >= 0.5 {
+        whole.saturating_add(1)
+    } else if fraction <= -0.5 {
+        whole.saturating_sub(1)
+    } else {
+        whole
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rounding_matches_the_standard_library() {
+        let mut rng = crate::rng::SplitMix64::new(3);
+        let edges = [
+            0.5f32,
+            -0.5,
+            1.5,
+            -2.5,
+            0.49999997,
+            -0.49999997,
+            8388607.5,
+            2.1e9,
+            3e9,
+            -3e9,
+        ];
+        let random = (0..100_000).map(|_| f32::from_bits(rng.next_u64() as u32));
+        for x in edges
+            .into_iter()
+            .chain(random)
+            .chain([f32::NAN, f32::INFINITY, f32::NEG_INFINITY])
+        {
+            assert_eq!(round_half_away(x), x.round() as i32, "{x:e}");
+        }
+    }
 
     #[test]
     fn barycentric_weights_sum_to_one_and_the_vertices_surround_the_point() {

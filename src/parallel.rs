@@ -44,7 +44,11 @@ where
         let mut s = init();
         (0..blocks).map(|b| f(&mut s, block_range(b))).collect()
     };
-    parts.into_iter().flatten().collect()
+    let mut all = Vec::with_capacity(parts.iter().map(Vec::len).sum());
+    for part in parts {
+        all.extend(part);
+    }
+    all
 }
 
 /// Fills `out[i] = f(i)` in fixed blocks: on rayon's pool natively, in
@@ -69,6 +73,68 @@ where
     for (i, o) in out.iter_mut().enumerate() {
         *o = f(i);
     }
+}
+
+/// Fills `out` in fixed blocks of `size` items: `f(first, block)` writes the
+/// items from index `first` on (for work that walks forward through a
+/// block, or makes several items at once), on rayon's pool natively, in
+/// order on wasm.
+pub fn fill_runs<T, F>(size: usize, out: &mut [T], f: F)
+where
+    T: Send,
+    F: Fn(usize, &mut [T]) + Sync + Send,
+{
+    let size = size.max(1);
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        use rayon::prelude::*;
+        out.par_chunks_mut(size)
+            .enumerate()
+            .for_each(|(b, chunk)| f(b * size, chunk));
+    }
+    #[cfg(target_arch = "wasm32")]
+    for (b, chunk) in out.chunks_mut(size).enumerate() {
+        f(b * size, chunk);
+    }
+}
+
+/// [`fill_runs`] over two outputs at once: block b holds `size` items of
+/// `a` and `size · per` items of `b`, from item b · `size` of `a` on.
+pub fn fill_runs_zip<A, B, F>(size: usize, per: usize, a: &mut [A], b: &mut [B], f: F)
+where
+    A: Send,
+    B: Send,
+    F: Fn(usize, &mut [A], &mut [B]) + Sync + Send,
+{
+    let size = size.max(1);
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        use rayon::prelude::*;
+        a.par_chunks_mut(size)
+            .zip(b.par_chunks_mut(size * per.max(1)))
+            .enumerate()
+            .for_each(|(k, (x, y))| f(k * size, x, y));
+    }
+    #[cfg(target_arch = "wasm32")]
+    for (k, (x, y)) in a
+        .chunks_mut(size)
+        .zip(b.chunks_mut(size * per.max(1)))
+        .enumerate()
+    {
+        f(k * size, x, y);
+    }
+}
+
+/// Runs `f` on each item (independent parts of one job): on rayon's pool
+/// natively, in order on wasm.
+pub fn each<T: Send, F: Fn(T) + Sync + Send>(items: Vec<T>, f: F) {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        use rayon::prelude::*;
+        items.into_par_iter().for_each(f);
+    }
+    #[cfg(target_arch = "wasm32")]
+    items.into_iter().for_each(f);
 }
 
 /// Sorts in place: rayon's parallel sort natively, the standard one on wasm.
