@@ -607,6 +607,36 @@ mod tests {
     }
 
     #[test]
+    fn packed_and_unpacked_keys_give_the_same_result() {
+        // The packed path is the usual one; clouds too wide for 64 bits of
+        // key sort the keys themselves. Both must agree bit for bit.
+        let mut rng = crate::rng::SplitMix64::new(11);
+        let mut uniform = |scale: f64| (rng.next_f64() * scale) as f32;
+        let features: Vec<[f32; 6]> = (0..3000)
+            .map(|_| std::array::from_fn(|k| uniform(if k < 3 { 40.0 } else { 8.0 })))
+            .collect();
+        let values: Vec<[f32; 3]> = (0..3000)
+            .map(|_| std::array::from_fn(|_| uniform(255.0)))
+            .collect();
+        let steps: [[i32; 6]; 7] =
+            std::array::from_fn(|j| std::array::from_fn(|k| if k == j { -6 } else { 1 }));
+        let (weights, sorted) = embed_and_sort::<6, 7>(&features);
+        let unpacked = blur_and_slice(sorted, &steps, &weights, &values);
+        let (low, high) = key_bounds::<6, 7>(&features);
+        assert!(Packing::new(&low, &high, 7 * features.len()).is_some());
+        let packed = filter::<6, 7>(&features, &values);
+        assert!(packed.iter().zip(&unpacked).all(|(a, b)| a.map(f32::to_bits) == b.map(f32::to_bits)));
+        // 10⁶ sigmas across: more than 64 bits of key.
+        let wide: Vec<[f32; 6]> = features.iter().map(|f| f.map(|x| x * 25_000.0)).collect();
+        let (low, high) = key_bounds::<6, 7>(&wide);
+        assert!(Packing::new(&low, &high, 7 * wide.len()).is_none());
+        // Each point is alone there: it keeps its own value.
+        for (o, v) in filter::<6, 7>(&wide, &values).iter().zip(&values) {
+            assert!((0..3).all(|b| (o[b] - v[b]).abs() < 1e-3), "{o:?} vs {v:?}");
+        }
+    }
+
+    #[test]
     fn barycentric_weights_sum_to_one_and_the_vertices_surround_the_point() {
         for f in [[0.0f32, 0.0, 0.0], [0.3, -1.7, 2.2], [10.5, 3.25, -7.0]] {
             let e = embed::<3, 4>(&f);
