@@ -625,7 +625,12 @@ mod tests {
         let (low, high) = key_bounds::<6, 7>(&features);
         assert!(Packing::new(&low, &high, 7 * features.len()).is_some());
         let packed = filter::<6, 7>(&features, &values);
-        assert!(packed.iter().zip(&unpacked).all(|(a, b)| a.map(f32::to_bits) == b.map(f32::to_bits)));
+        assert!(
+            packed
+                .iter()
+                .zip(&unpacked)
+                .all(|(a, b)| a.map(f32::to_bits) == b.map(f32::to_bits))
+        );
         // 10⁶ sigmas across: more than 64 bits of key.
         let wide: Vec<[f32; 6]> = features.iter().map(|f| f.map(|x| x * 25_000.0)).collect();
         let (low, high) = key_bounds::<6, 7>(&wide);

@@ -205,7 +205,11 @@ impl Smoother {
         let started = web_time::Instant::now();
         let r = options.radius;
         let radii: [f64; STEPS] = std::array::from_fn(|k| r * (STEPS - k) as f64 / STEPS as f64);
-        let index = NeighborIndex::build(positions, colors, kind, r)?;
+        // The lattice over every point asks no neighbours.
+        let index = match (options.filter, options.method) {
+            (Filter::Lattice, Method::Original) => NeighborIndex::unindexed(positions, colors)?,
+            _ => NeighborIndex::build(positions, colors, kind, r)?,
+        };
         // SPEC §9: refuse what would run for hours before starting it.
         // The lattice's work does not grow with r; its methods' queries at R do.
         let estimate = match (options.filter, options.method) {
@@ -347,29 +351,38 @@ impl Smoother {
         thresholds: &[f64],
         plans: &[BatchPlan],
     ) -> Vec<Vec<PointOutcome>> {
-        let decided: Vec<Option<(Vec<Decision>, u32)>> =
+        // Each valid point's decision under each threshold, with the members
+        // its query examined: point i's under threshold t at (i − start)·T + t.
+        let per_point = thresholds.len();
+        let decided: Vec<Option<(Decision, u32)>> =
             map_blocks(range.clone(), Scratch::default, |s, block| {
-                block
-                    .map(|i| {
-                        is_valid_position(&self.index.positions()[i]).then(|| {
-                            let (evidence, queried) = self.evidence(i, s);
-                            let decisions = (0..thresholds.len())
-                                .map(|t| self.decide(i, &evidence, thresholds[t], plans.get(t)))
-                                .collect();
-                            (decisions, queried)
-                        })
-                    })
-                    .collect()
+                let mut decided = Vec::with_capacity(block.len() * per_point);
+                for i in block {
+                    if is_valid_position(&self.index.positions()[i]) {
+                        let (evidence, queried) = self.evidence(i, s);
+                        decided.extend(thresholds.iter().zip(0..).map(|(&threshold, t)| {
+                            Some((self.decide(i, &evidence, threshold, plans.get(t)), queried))
+                        }));
+                    } else {
+                        decided.extend(std::iter::repeat_n(None, per_point));
+                    }
+                }
+                decided
             });
         let colors = self.index.colors();
-        let mut outcomes: Vec<Vec<PointOutcome>> = (0..thresholds.len())
+        let decision = |t: usize| {
+            decided
+                .iter()
+                .skip(t)
+                .step_by(per_point.max(1))
+                .zip(range.clone())
+        };
+        let mut outcomes: Vec<Vec<PointOutcome>> = (0..per_point)
             .map(|t| {
-                range
-                    .clone()
-                    .zip(&decided)
-                    .map(|(i, d)| match d {
-                        Some((decisions, queried)) => {
-                            self.outcome(colors[i], decisions[t], *queried, colors[i], 0)
+                decision(t)
+                    .map(|(d, i)| match d {
+                        Some((decision, queried)) => {
+                            self.outcome(colors[i], *decision, *queried, colors[i], 0)
                         }
                         None => PointOutcome::untouched(colors[i]),
                     })
@@ -379,17 +392,15 @@ impl Smoother {
         let mut steps: Vec<usize> = decided
             .iter()
             .flatten()
-            .flat_map(|(decisions, _)| decisions.iter().filter_map(|d| d.step))
+            .filter_map(|(d, _)| d.step)
             .collect();
         steps.sort_unstable();
         steps.dedup();
         for k in steps {
             let sliced = self.lattices[k].get_or_init(|| self.lattice_at(k));
             for (t, outcomes) in outcomes.iter_mut().enumerate() {
-                for ((i, d), o) in range.clone().zip(&decided).zip(outcomes.iter_mut()) {
-                    if d.as_ref()
-                        .is_some_and(|(decisions, _)| decisions[t].step == Some(k))
-                    {
+                for ((d, i), o) in decision(t).zip(outcomes.iter_mut()) {
+                    if d.is_some_and(|(decision, _)| decision.step == Some(k)) {
                         o.color = sliced[i];
                     }
                 }

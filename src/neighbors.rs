@@ -153,6 +153,8 @@ pub struct NeighborIndex {
 
 enum Inner {
     Grid(Grid),
+    /// No structure: a query scans every point (for runs that ask none).
+    Scan,
     KdTree {
         tree: kiddo::ImmutableKdTree<f32, 3>,
         valid: Vec<u32>,
@@ -196,6 +198,21 @@ impl NeighborIndex {
         })
     }
 
+    /// The points without a spatial structure, for runs that make no query
+    /// (the lattice's original method): a query would scan every point.
+    pub fn unindexed<'a>(
+        positions: impl Into<Cow<'a, [[f32; 3]]>>,
+        colors: impl Into<Cow<'a, [[u8; 3]]>>,
+    ) -> Result<Self> {
+        let (positions, colors) = (positions.into().into_owned(), colors.into().into_owned());
+        check_same_length(positions.len(), colors.len())?;
+        Ok(NeighborIndex {
+            positions,
+            colors,
+            inner: Inner::Scan,
+        })
+    }
+
     /// The positions the index was built over.
     pub fn positions(&self) -> &[[f32; 3]] {
         &self.positions
@@ -221,7 +238,7 @@ impl NeighborIndex {
     ) -> u32 {
         match &self.inner {
             Inner::Grid(grid) => grid.fold_levels(&self.positions[center], r, acc, step),
-            Inner::KdTree { .. } => MEMBERS.with_borrow_mut(|members| {
+            Inner::KdTree { .. } | Inner::Scan => MEMBERS.with_borrow_mut(|members| {
                 self.within(center, r, members);
                 for &j in members.indices() {
                     step(acc, 1, self.colors[j as usize]);
@@ -242,7 +259,7 @@ impl NeighborIndex {
     pub fn estimated_pairs(&self, r: f64) -> u64 {
         match &self.inner {
             Inner::Grid(grid) => grid.candidate_pairs(r),
-            Inner::KdTree { .. } => {
+            Inner::KdTree { .. } | Inner::Scan => {
                 Grid::build(&self.positions, &self.colors, r).candidate_pairs(r)
             }
         }
@@ -255,6 +272,11 @@ impl NeighborIndex {
         let bound = squared_bound(r);
         match &self.inner {
             Inner::Grid(grid) => grid.within(&p, r, bound, out),
+            Inner::Scan => {
+                for n in brute_force_within(&self.positions, center, r) {
+                    out.push(n);
+                }
+            }
             Inner::KdTree { tree, valid } => {
                 if valid.is_empty() {
                     return;

@@ -13,6 +13,10 @@ fn sorted(mut v: Vec<Neighbor>) -> Vec<(u32, u64)> {
 
 fn check(positions: &[[f32; 3]], kind: IndexKind, cell: f64, radii: &[f64]) {
     let index = NeighborIndex::build(positions, vec![[0; 3]; positions.len()], kind, cell).unwrap();
+    check_index(&index, positions, &format!("{kind:?}"), radii);
+}
+
+fn check_index(index: &NeighborIndex, positions: &[[f32; 3]], kind: &str, radii: &[f64]) {
     let mut out = Neighborhood::default();
     for i in (0..positions.len()).filter(|&i| is_valid_position(&positions[i])) {
         for &r in radii {
@@ -20,7 +24,7 @@ fn check(positions: &[[f32; 3]], kind: IndexKind, cell: f64, radii: &[f64]) {
             assert_eq!(
                 sorted(out.iter().collect()),
                 sorted(brute_force_within(positions, i, r)),
-                "{kind:?} point {i} r {r}"
+                "{kind} point {i} r {r}"
             );
         }
     }
@@ -35,6 +39,16 @@ fn grid_and_kdtree_equal_brute_force_on_random_clouds() {
             check(&cloud.positions, kind, 0.1, &[0.02, 0.1, 0.17, 0.6]);
         }
     }
+}
+
+#[test]
+fn an_unindexed_cloud_answers_by_scanning() {
+    // What the lattice's original method builds: no structure, and queries still right.
+    let cloud = random_cloud(300, 1.0, 5);
+    let colors = vec![[0; 3]; cloud.positions.len()];
+    let index = NeighborIndex::unindexed(&cloud.positions, colors).unwrap();
+    check_index(&index, &cloud.positions, "unindexed", &[0.05, 0.3]);
+    assert!(NeighborIndex::unindexed(&cloud.positions, vec![[0; 3]; 2]).is_err());
 }
 
 #[test]

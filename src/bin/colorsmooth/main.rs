@@ -378,7 +378,10 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
             "output": a.output.display().to_string(),
             "parameters": {
                 "filter": a.filter.name(), "method": a.method.name(), "radius": a.radius,
-                "sigma_s": a.sigma_s, "sigma_s_default": "the radius each point is smoothed with",
+                "sigma_s": a.sigma_s, "sigma_s_default": match a.filter {
+                    Filter::Lattice => "a third of the radius each point is smoothed with",
+                    _ => "the radius each point is smoothed with",
+                },
                 "sigma_c": a.sigma_c, "range": smoother.options().range.name(), "threshold": a.threshold, "seed": a.seed, "max_pairs": a.max_pairs,
                 "threads": rayon::current_num_threads(), "format": format.name(),
                 "index": match a.index { IndexKind::Grid => "grid", IndexKind::KdTree => "kdtree" },
