@@ -12,7 +12,9 @@
 //! previous pass — so the thread count never changes a bit, and f32 IEEE
 //! arithmetic (no transcendental function) is the same on native and wasm.
 
-use crate::parallel::{BLOCK, fill_blocks, fill_runs, fill_runs_zip, map_blocks};
+use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
+
+use crate::parallel::{BLOCK, fill_blocks, fill_runs, fill_runs_zip, map_blocks, map_blocks_of};
 
 /// Where one point sits in the lattice: the remainder-0 point its simplex
 /// starts from, the ranks that order the simplex's vertices, and the
@@ -130,21 +132,30 @@ fn key_bounds<const D: usize, const D1: usize>(features: &[[f32; D]]) -> ([i32; 
 }
 
 /// The pairs sorted by key: the distinct keys in order, where each one's
-/// pairs start, and each pair's number (point i's vertex r is i·D1 + r), the
-/// pairs of one key in point order.
+/// pairs start, each pair's number (point i's vertex r is i·D1 + r), the
+/// pairs of one key in point order, and the other way round, the vertex of
+/// each pair number.
 struct SortedPairs<K> {
     keys: Vec<K>,
     starts: Vec<u32>,
     pairs: Vec<u32>,
+    vertex_of: Vec<AtomicU32>,
 }
 
 impl<K: Copy + PartialEq + Send + Sync> SortedPairs<K> {
-    /// From the sorted sequence of each pair's key and number.
+    /// From the sorted sequence of each pair's key and number, block by
+    /// block in parallel. Each pair number has exactly one vertex, so the
+    /// vertex numbers are stored through atomics in any order to the same
+    /// result.
     fn from_sorted(
         len: usize,
         key: impl Fn(usize) -> K + Sync,
         pair: impl Fn(usize) -> u32 + Sync,
     ) -> Self {
+        if len == 0 {
+            let (keys, starts, pairs, vertex_of) = Default::default();
+            return SortedPairs { keys, starts, pairs, vertex_of };
+        }
         let starts: Vec<u32> = map_blocks(
             0..len,
             || (),
@@ -155,12 +166,25 @@ impl<K: Copy + PartialEq + Send + Sync> SortedPairs<K> {
                     .collect()
             },
         );
-        let keys = starts.iter().map(|&s| key(s as usize)).collect();
-        let pairs = map_blocks(0..len, || (), |_, block| block.map(&pair).collect());
+        let (mut keys, mut pairs) = (vec![key(0); starts.len()], vec![0u32; len]);
+        fill_blocks(&mut keys, |v| key(starts[v] as usize));
+        fill_blocks(&mut pairs, |j| pair(j));
+        let vertex_of: Vec<AtomicU32> = (0..len).map(|_| AtomicU32::new(0)).collect();
+        let blocks = (0..len).step_by(BLOCK).map(|first| first..(first + BLOCK).min(len));
+        crate::parallel::each(blocks.collect(), |block| {
+            let mut v = starts.partition_point(|&s| s as usize <= block.start) - 1;
+            for j in block {
+                if starts.get(v + 1) == Some(&(j as u32)) {
+                    v += 1;
+                }
+                vertex_of[pairs[j] as usize].store(v as u32, Relaxed);
+            }
+        });
         SortedPairs {
             keys,
             starts,
             pairs,
+            vertex_of,
         }
     }
 
@@ -297,40 +321,65 @@ impl<const D: usize> Packing<D> {
 /// Sorts packed pairs, made in pair order, by their bits from `low` to
 /// `high` (stable, so pairs of one key stay in pair order): one pass spreads
 /// them into buckets by their top bits, then each bucket, small enough for
-/// the cache, is radix-sorted by the bits below (the buckets in parallel).
+/// the cache, is radix-sorted by the bits below. Both passes run in
+/// parallel over fixed parts: the spread's blocks each own one piece of
+/// every bucket, cut from the counts, so the result is the serial one.
 fn sort_pairs(items: &mut Vec<u128>, low: u32, high: u32) {
     const TOP: u32 = 11;
+    const SPREAD_BLOCK: usize = 1 << 17;
+    let buckets = 1usize << TOP;
     let shift = high.saturating_sub(TOP).max(low);
-    let bucket = |x: u128| (x >> shift) as usize & ((1 << TOP) - 1);
-    let mut starts = vec![0usize; (1 << TOP) + 1];
-    for &x in items.iter() {
-        starts[bucket(x) + 1] += 1;
+    let bucket = |x: u128| (x >> shift) as usize & (buckets - 1);
+    let len = items.len();
+    let blocks: Vec<std::ops::Range<usize>> = (0..len)
+        .step_by(SPREAD_BLOCK)
+        .map(|first| first..(first + SPREAD_BLOCK).min(len))
+        .collect();
+    let counts: Vec<Vec<usize>> = map_blocks_of(1, 0..blocks.len(), || (), |_, k| {
+        let mut count = vec![0usize; buckets];
+        for &x in &items[blocks[k.start].clone()] {
+            count[bucket(x)] += 1;
+        }
+        vec![count]
+    });
+    // Bucket b is block 0's piece of it, then block 1's, and so on.
+    let mut spread = vec![0u128; len];
+    let mut pieces: Vec<Vec<&mut [u128]>> = blocks.iter().map(|_| Vec::with_capacity(buckets)).collect();
+    let mut rest = spread.as_mut_slice();
+    for b in 0..buckets {
+        for (k, count) in counts.iter().enumerate() {
+            let (piece, tail) = rest.split_at_mut(count[b]);
+            pieces[k].push(piece);
+            rest = tail;
+        }
     }
-    for b in 1..starts.len() {
-        starts[b] += starts[b - 1];
+    let work: Vec<_> = blocks.iter().zip(pieces).collect();
+    crate::parallel::each(work, |(block, mut pieces)| {
+        let mut filled = vec![0usize; buckets];
+        for &x in &items[block.clone()] {
+            let b = bucket(x);
+            pieces[b][filled[b]] = x;
+            filled[b] += 1;
+        }
+    });
+    // Each bucket sorted by the bits below, the old order as its scratch.
+    let mut parts = Vec::with_capacity(buckets);
+    let (mut rest, mut scratch) = (spread.as_mut_slice(), items.as_mut_slice());
+    for b in 0..buckets {
+        let size = counts.iter().map(|count| count[b]).sum();
+        let (part, tail) = rest.split_at_mut(size);
+        let (room, others) = scratch.split_at_mut(size);
+        parts.push((part, room));
+        (rest, scratch) = (tail, others);
     }
-    let mut spread = vec![0u128; items.len()];
-    let mut next = starts.clone();
-    for &x in items.iter() {
-        let slot = &mut next[bucket(x)];
-        spread[*slot] = x;
-        *slot += 1;
-    }
+    crate::parallel::each(parts, |(part, room)| radix_sort(part, room, low, shift));
     *items = spread;
-    let mut buckets = Vec::with_capacity(1 << TOP);
-    let mut rest = items.as_mut_slice();
-    for b in 0..1 << TOP {
-        let (part, tail) = rest.split_at_mut(starts[b + 1] - starts[b]);
-        buckets.push(part);
-        rest = tail;
-    }
-    crate::parallel::each(buckets, |part| radix_sort(part, low, shift));
 }
 
 /// Least-significant-digit radix sort of `items` by their bits from `low`
-/// to `high` (stable). One read makes every digit's histogram; a digit that
-/// all items share is skipped.
-fn radix_sort(items: &mut [u128], low: u32, high: u32) {
+/// to `high` (stable), `scratch` as long as `items`. One read makes every
+/// digit's histogram; a digit that all items share is skipped.
+fn radix_sort(items: &mut [u128], scratch: &mut [u128], low: u32, high: u32) {
     const DIGIT: u32 = 8;
     let digits = high.saturating_sub(low).div_ceil(DIGIT) as usize;
     let digit = |x: u128, d: usize| (x >> (low + d as u32 * DIGIT)) as usize & 0xff;
@@ -340,7 +389,6 @@ fn radix_sort(items: &mut [u128], low: u32, high: u32) {
             count[digit(x, d)] += 1;
         }
     }
-    let mut scratch = vec![0u128; items.len()];
     let mut in_scratch = false;
     for (d, count) in counts.iter_mut().enumerate() {
         if count.contains(&items.len()) {
@@ -363,7 +411,7 @@ fn radix_sort(items: &mut [u128], low: u32, high: u32) {
         in_scratch = !in_scratch;
     }
     if in_scratch {
-        items.copy_from_slice(&scratch);
+        items.copy_from_slice(scratch);
     }
 }
 
@@ -400,12 +448,6 @@ fn blur_and_slice<K: Key, const D1: usize>(
     values: &[[f32; 3]],
 ) -> Vec<[f32; 3]> {
     let (n, vertices) = (weights.len(), sorted.keys.len());
-    let mut vertex_of = vec![0u32; n * D1];
-    for v in 0..vertices {
-        for &p in sorted.of(v) {
-            vertex_of[p as usize] = v as u32;
-        }
-    }
 
     // Splat: homogeneous values (r, g, b, 1) with the barycentric weights,
     // each vertex's in point order.
@@ -423,7 +465,7 @@ fn blur_and_slice<K: Key, const D1: usize>(
         }
         sum
     });
-    let keys = sorted.keys;
+    let (keys, vertex_of) = (sorted.keys, sorted.vertex_of);
 
     // Blur: [1 2 1] / 4 along each lattice direction; a missing neighbour is 0.
     let mut blurred = vec![[0.0f32; 4]; vertices];
@@ -453,7 +495,7 @@ fn blur_and_slice<K: Key, const D1: usize>(
                 .map(|i| {
                     let mut acc = [0.0f32; 4];
                     for (r, &w) in weights[i].iter().enumerate() {
-                        let v = grid[vertex_of[i * D1 + r] as usize];
+                        let v = grid[vertex_of[i * D1 + r].load(Relaxed) as usize];
                         for (a, x) in acc.iter_mut().zip(v) {
                             *a += w * x;
                         }
@@ -639,6 +681,12 @@ mod tests {
         for (o, v) in filter::<6, 7>(&wide, &values).iter().zip(&values) {
             assert!((0..3).all(|b| (o[b] - v[b]).abs() < 1e-3), "{o:?} vs {v:?}");
         }
+    }
+
+    #[test]
+    fn no_points_make_no_lattice() {
+        assert!(filter::<6, 7>(&[], &[]).is_empty());
+        assert!(filter::<3, 4>(&[], &[]).is_empty());
     }
 
     #[test]

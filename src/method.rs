@@ -389,14 +389,13 @@ impl Smoother {
                     .collect()
             })
             .collect();
-        let mut steps: Vec<usize> = decided
-            .iter()
-            .flatten()
-            .filter_map(|(d, _)| d.step)
-            .collect();
-        steps.sort_unstable();
-        steps.dedup();
-        for k in steps {
+        let mut used = [false; STEPS];
+        for (d, _) in decided.iter().flatten() {
+            if let Some(k) = d.step {
+                used[k] = true;
+            }
+        }
+        for k in (0..STEPS).filter(|&k| used[k]) {
             let sliced = self.lattices[k].get_or_init(|| self.lattice_at(k));
             for (t, outcomes) in outcomes.iter_mut().enumerate() {
                 for ((d, i), o) in decision(t).zip(outcomes.iter_mut()) {
