@@ -14,7 +14,7 @@
 
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
-use crate::parallel::{BLOCK, fill_blocks, fill_runs, fill_runs_zip, map_blocks, map_blocks_of};
+use crate::parallel::{BLOCK, fill_blocks, fill_runs, fill_runs_zip, map_blocks};
 
 /// Where one point sits in the lattice: the remainder-0 point its simplex
 /// starts from, the ranks that order the simplex's vertices, and the
@@ -307,7 +307,7 @@ impl<const D: usize> Packing<D> {
                 }
             },
         );
-        sort_pairs(&mut packed, self.pair_bits, self.pair_bits + self.key_bits);
+        sort_pairs(&mut packed, self.pair_bits + self.key_bits);
         let mask = (1u128 << self.pair_bits) - 1;
         let sorted = SortedPairs::from_sorted(
             n * D1,
@@ -318,101 +318,49 @@ impl<const D: usize> Packing<D> {
     }
 }
 
-/// Sorts packed pairs, made in pair order, by their bits from `low` to
-/// `high` (stable, so pairs of one key stay in pair order): one pass spreads
-/// them into buckets by their top bits, then each bucket, small enough for
-/// the cache, is radix-sorted by the bits below. Both passes run in
-/// parallel over fixed parts: the spread's blocks each own one piece of
-/// every bucket, cut from the counts, so the result is the serial one.
-fn sort_pairs(items: &mut Vec<u128>, low: u32, high: u32) {
+/// Sorts packed pairs (each one distinct: its number is in its low bits)
+/// in place: one pass moves them into buckets by their top bits, swapping
+/// each into its bucket's next free slot (an American flag sort); then each
+/// bucket, small enough for the cache, is sorted on its own, the buckets in
+/// parallel. No second buffer: the pairs are the lattice's largest array.
+fn sort_pairs(items: &mut [u128], high: u32) {
     const TOP: u32 = 11;
-    const SPREAD_BLOCK: usize = 1 << 17;
     let buckets = 1usize << TOP;
-    let shift = high.saturating_sub(TOP).max(low);
+    let shift = high.saturating_sub(TOP);
     let bucket = |x: u128| (x >> shift) as usize & (buckets - 1);
-    let len = items.len();
-    let blocks: Vec<std::ops::Range<usize>> = (0..len)
-        .step_by(SPREAD_BLOCK)
-        .map(|first| first..(first + SPREAD_BLOCK).min(len))
-        .collect();
-    let counts: Vec<Vec<usize>> = map_blocks_of(1, 0..blocks.len(), || (), |_, k| {
-        let mut count = vec![0usize; buckets];
-        for &x in &items[blocks[k.start].clone()] {
-            count[bucket(x)] += 1;
-        }
-        vec![count]
-    });
-    // Bucket b is block 0's piece of it, then block 1's, and so on.
-    let mut spread = vec![0u128; len];
-    let mut pieces: Vec<Vec<&mut [u128]>> = blocks.iter().map(|_| Vec::with_capacity(buckets)).collect();
-    let mut rest = spread.as_mut_slice();
-    for b in 0..buckets {
-        for (k, count) in counts.iter().enumerate() {
-            let (piece, tail) = rest.split_at_mut(count[b]);
-            pieces[k].push(piece);
-            rest = tail;
-        }
-    }
-    let work: Vec<_> = blocks.iter().zip(pieces).collect();
-    crate::parallel::each(work, |(block, mut pieces)| {
-        let mut filled = vec![0usize; buckets];
-        for &x in &items[block.clone()] {
-            let b = bucket(x);
-            pieces[b][filled[b]] = x;
-            filled[b] += 1;
-        }
-    });
-    // Each bucket sorted by the bits below, the old order as its scratch.
-    let mut parts = Vec::with_capacity(buckets);
-    let (mut rest, mut scratch) = (spread.as_mut_slice(), items.as_mut_slice());
-    for b in 0..buckets {
-        let size = counts.iter().map(|count| count[b]).sum();
-        let (part, tail) = rest.split_at_mut(size);
-        let (room, others) = scratch.split_at_mut(size);
-        parts.push((part, room));
-        (rest, scratch) = (tail, others);
-    }
-    crate::parallel::each(parts, |(part, room)| radix_sort(part, room, low, shift));
-    *items = spread;
-}
-
-/// Least-significant-digit radix sort of `items` by their bits from `low`
-/// to `high` (stable), `scratch` as long as `items`. One read makes every
-/// digit's histogram; a digit that all items share is skipped.
-fn radix_sort(items: &mut [u128], scratch: &mut [u128], low: u32, high: u32) {
-    const DIGIT: u32 = 8;
-    let digits = high.saturating_sub(low).div_ceil(DIGIT) as usize;
-    let digit = |x: u128, d: usize| (x >> (low + d as u32 * DIGIT)) as usize & 0xff;
-    let mut counts = vec![[0usize; 256]; digits];
+    let mut ends = vec![0usize; buckets];
     for &x in items.iter() {
-        for (d, count) in counts.iter_mut().enumerate() {
-            count[digit(x, d)] += 1;
+        ends[bucket(x)] += 1;
+    }
+    let mut next = vec![0usize; buckets];
+    let mut total = 0;
+    for b in 0..buckets {
+        next[b] = total;
+        total += ends[b];
+        ends[b] = total;
+    }
+    for b in 0..buckets {
+        while next[b] < ends[b] {
+            let mut x = items[next[b]];
+            let mut home = bucket(x);
+            while home != b {
+                std::mem::swap(&mut x, &mut items[next[home]]);
+                next[home] += 1;
+                home = bucket(x);
+            }
+            items[next[b]] = x;
+            next[b] += 1;
         }
     }
-    let mut in_scratch = false;
-    for (d, count) in counts.iter_mut().enumerate() {
-        if count.contains(&items.len()) {
-            continue;
-        }
-        let mut next = 0;
-        for c in count.iter_mut() {
-            (*c, next) = (next, next + *c);
-        }
-        let (from, to) = if in_scratch {
-            (&*scratch, &mut *items)
-        } else {
-            (&*items, &mut *scratch)
-        };
-        for &x in from {
-            let slot = &mut count[digit(x, d)];
-            to[*slot] = x;
-            *slot += 1;
-        }
-        in_scratch = !in_scratch;
+    let mut parts = Vec::with_capacity(buckets);
+    let mut rest = items;
+    let mut start = 0;
+    for &end in &ends {
+        let (part, tail) = rest.split_at_mut(end - start);
+        parts.push(part);
+        (rest, start) = (tail, end);
     }
-    if in_scratch {
-        items.copy_from_slice(scratch);
-    }
+    crate::parallel::each(parts, |part| part.sort_unstable());
 }
 
 /// A vertex key that the blur steps from: a step added to every key keeps
@@ -465,7 +413,8 @@ fn blur_and_slice<K: Key, const D1: usize>(
         }
         sum
     });
-    let (keys, vertex_of) = (sorted.keys, sorted.vertex_of);
+    let SortedPairs { keys, starts, pairs, vertex_of } = sorted;
+    drop((starts, pairs));
 
     // Blur: [1 2 1] / 4 along each lattice direction; a missing neighbour is 0.
     let mut blurred = vec![[0.0f32; 4]; vertices];

@@ -369,26 +369,7 @@ impl Smoother {
                 }
                 decided
             });
-        let colors = self.index.colors();
-        let decision = |t: usize| {
-            decided
-                .iter()
-                .skip(t)
-                .step_by(per_point.max(1))
-                .zip(range.clone())
-        };
-        let mut outcomes: Vec<Vec<PointOutcome>> = (0..per_point)
-            .map(|t| {
-                decision(t)
-                    .map(|(d, i)| match d {
-                        Some((decision, queried)) => {
-                            self.outcome(colors[i], *decision, *queried, colors[i], 0)
-                        }
-                        None => PointOutcome::untouched(colors[i]),
-                    })
-                    .collect()
-            })
-            .collect();
+        // The lattices first, before the outcomes take their room.
         let mut used = [false; STEPS];
         for (d, _) in decided.iter().flatten() {
             if let Some(k) = d.step {
@@ -396,16 +377,25 @@ impl Smoother {
             }
         }
         for k in (0..STEPS).filter(|&k| used[k]) {
-            let sliced = self.lattices[k].get_or_init(|| self.lattice_at(k));
-            for (t, outcomes) in outcomes.iter_mut().enumerate() {
-                for ((d, i), o) in decision(t).zip(outcomes.iter_mut()) {
-                    if d.is_some_and(|(decision, _)| decision.step == Some(k)) {
-                        o.color = sliced[i];
-                    }
-                }
-            }
+            self.lattices[k].get_or_init(|| self.lattice_at(k));
         }
-        outcomes
+        let colors = self.index.colors();
+        (0..per_point)
+            .map(|t| {
+                let decisions = decided.iter().skip(t).step_by(per_point.max(1));
+                decisions
+                    .zip(range.clone())
+                    .map(|(d, i)| match d {
+                        Some((decision, queried)) => {
+                            let color = decision.step.and_then(|k| self.lattices[k].get());
+                            let color = color.map_or(colors[i], |sliced| sliced[i]);
+                            self.outcome(colors[i], *decision, *queried, color, 0)
+                        }
+                        None => PointOutcome::untouched(colors[i]),
+                    })
+                    .collect()
+            })
+            .collect()
     }
 
     /// The lattice of step k's radius over every valid point (σs = r/3
