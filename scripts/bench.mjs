@@ -1,7 +1,8 @@
 // `npm run bench`: the wasm build timed in Node (1 thread, and ColorSmoother
 // with 1 and 2 worker threads) and in headless chromium through the demo
 // page's Web Workers (1 and 2), on the 640×480 kinect frame with Gaussian
-// noise σ = 10. Medians of N runs; Markdown on stdout, JSON with --json FILE.
+// noise σ = 10. Medians of N runs; Markdown on stdout, JSON with --json FILE;
+// --filter NAME times only that filter's rows.
 import { writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { ColorSmoother, addNoise, makeScene, smooth } from '../www/lib/node.mjs';
@@ -11,12 +12,15 @@ import { launch } from '../tests/js/browser.mjs';
 const args = process.argv.slice(2);
 const reps = Number(args[args.indexOf('--reps') + 1] ?? 0) || 3;
 const jsonPath = args.includes('--json') ? args[args.indexOf('--json') + 1] : null;
+const only = args.includes('--filter') ? args[args.indexOf('--filter') + 1] : null;
 const configs = [
   { filter: 'bilateral', method: 'original', radius: 0.05 },
   { filter: 'gaussian', method: 'original', radius: 0.03 },
   { filter: 'mean', method: 'batch', radius: 0.05 },
   { filter: 'bilateral', method: 'variation', radius: 0.05 },
-];
+  { filter: 'lattice', method: 'original', radius: 0.05 },
+  { filter: 'lattice', method: 'original', radius: 0.11 },
+].filter((o) => !only || o.filter === only);
 
 const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
 const scene = makeScene('kinect', 640, 480, 0);

@@ -154,7 +154,12 @@ impl<K: Copy + PartialEq + Send + Sync> SortedPairs<K> {
     ) -> Self {
         if len == 0 {
             let (keys, starts, pairs, vertex_of) = Default::default();
-            return SortedPairs { keys, starts, pairs, vertex_of };
+            return SortedPairs {
+                keys,
+                starts,
+                pairs,
+                vertex_of,
+            };
         }
         let starts: Vec<u32> = map_blocks(
             0..len,
@@ -170,7 +175,9 @@ impl<K: Copy + PartialEq + Send + Sync> SortedPairs<K> {
         fill_blocks(&mut keys, |v| key(starts[v] as usize));
         fill_blocks(&mut pairs, |j| pair(j));
         let vertex_of: Vec<AtomicU32> = (0..len).map(|_| AtomicU32::new(0)).collect();
-        let blocks = (0..len).step_by(BLOCK).map(|first| first..(first + BLOCK).min(len));
+        let blocks = (0..len)
+            .step_by(BLOCK)
+            .map(|first| first..(first + BLOCK).min(len));
         crate::parallel::each(blocks.collect(), |block| {
             let mut v = starts.partition_point(|&s| s as usize <= block.start) - 1;
             for j in block {
@@ -413,7 +420,12 @@ fn blur_and_slice<K: Key, const D1: usize>(
         }
         sum
     });
-    let SortedPairs { keys, starts, pairs, vertex_of } = sorted;
+    let SortedPairs {
+        keys,
+        starts,
+        pairs,
+        vertex_of,
+    } = sorted;
     drop((starts, pairs));
 
     // Blur: [1 2 1] / 4 along each lattice direction; a missing neighbour is 0.

@@ -32,6 +32,14 @@ pub struct ExperimentArgs {
     /// Scene size WxH [default: 320x240; --quick: 160x120].
     #[arg(long)]
     size: Option<String>,
+    /// Instead of the sweep: the lattice beside the exact rgb and per-band
+    /// bilaterals (UQI against the clean scenes and between filters, times,
+    /// pictures) into lattice.md.
+    #[arg(long)]
+    lattice: bool,
+    /// Real scans for --lattice, scored against the exact filters.
+    #[arg(long = "real", requires = "lattice")]
+    real: Vec<PathBuf>,
 }
 
 /// The sweep's axes.
@@ -198,7 +206,7 @@ impl Row {
     }
 }
 
-fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+pub fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
     move |e| Error::Io {
         path: path.display().to_string(),
         message: e.to_string(),
@@ -216,6 +224,15 @@ pub fn read_rows(path: &Path) -> Result<Vec<Row>> {
 pub fn experiment(args: &ExperimentArgs) -> Result<()> {
     let started = Instant::now();
     let plan = Plan::new(args)?;
+    if args.lattice {
+        return crate::lattice_quality::lattice_quality(
+            &args.out,
+            &plan.scenes,
+            (plan.width, plan.height),
+            &plan.noises,
+            &args.real,
+        );
+    }
     std::fs::create_dir_all(args.out.join("plots")).map_err(io(&args.out))?;
     let csv_path = args.out.join("results.csv");
     let done: BTreeSet<String> = read_rows(&csv_path)?.iter().map(Row::group).collect();

@@ -5,6 +5,7 @@
 
 mod bench;
 mod experiment;
+mod lattice_quality;
 mod plot;
 mod report;
 
