@@ -42,6 +42,9 @@ pub struct BenchArgs {
     /// Entropy threshold of the entropy methods.
     #[arg(long, default_value_t = colorsmooth::DEFAULT_THRESHOLD)]
     threshold: f64,
+    /// Range sigma of the bilateral and the lattice, in levels.
+    #[arg(long, default_value_t = 5.0)]
+    sigma_c: f64,
     /// Write the JSON rows here.
     #[arg(long)]
     json: Option<PathBuf>,
@@ -166,7 +169,8 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             for &radius in &args.radii {
                 let options = SmoothOptions::new(filter, method)
                     .with_radius(radius)
-                    .with_threshold(args.threshold);
+                    .with_threshold(args.threshold)
+                    .with_sigma_c(args.sigma_c);
                 for &k in &threads {
                     let t = time(&cloud, &options, k, args.reps)?;
                     let stats = &t.stats;
@@ -189,7 +193,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             }
         }
     }
-    let report = json!({ "input": name, "points": cloud.len(), "reps": args.reps, "rows": rows });
+    let report = json!({ "input": name, "points": cloud.len(), "reps": args.reps, "sigma_c": args.sigma_c, "rows": rows });
     write_json(args, &report)
 }
 
@@ -235,18 +239,21 @@ fn scaling(
                     let radius = reference * scale;
                     let options = SmoothOptions::new(filter, method)
                         .with_radius(radius)
-                        .with_threshold(args.threshold);
+                        .with_threshold(args.threshold)
+                        .with_sigma_c(args.sigma_c);
                     for &k in threads {
                         let t = time(&cloud, &options, k, args.reps)?;
                         let valid = t.stats.valid.max(1) as f64;
-                        let visited = t.stats.neighbors_visited.max(1) as f64;
-                        let (per_point, per_neighbor) =
-                            (t.median * 1e6 / valid, t.median * 1e6 / visited);
+                        let visited = t.stats.neighbors_visited as f64;
+                        let per_point = t.median * 1e6 / valid;
+                        // The lattice visits no neighbourhoods.
+                        let per_neighbor = (visited > 0.0).then(|| t.median * 1e6 / visited);
                         println!(
-                            "| {filter} | {method} | {} | {radius:.4} | {k} | {:.2} | {per_point:.0} | {:.0} | {per_neighbor:.2} | {} |",
+                            "| {filter} | {method} | {} | {radius:.4} | {k} | {:.2} | {per_point:.0} | {:.0} | {} | {} |",
                             cloud.len(),
                             t.median,
                             visited / valid,
+                            per_neighbor.map_or("–".into(), |n| format!("{n:.2}")),
                             t.peak.map_or("–".into(), |p| format!("{p:.0}"))
                         );
                         rows.push(json!({
@@ -263,6 +270,6 @@ fn scaling(
     }
     write_json(
         args,
-        &json!({ "sizes": args.sizes, "reps": args.reps, "rows": rows }),
+        &json!({ "sizes": args.sizes, "reps": args.reps, "sigma_c": args.sigma_c, "rows": rows }),
     )
 }
