@@ -77,10 +77,14 @@ pub(crate) fn filter<const D: usize, const D1: usize>(
         std::array::from_fn(|k| if k == direction { -(D as i32) } else { 1 })
     });
     let (low, high) = key_bounds::<D, D1>(features);
-    match Packing::new(&low, &high, features.len() * D1) {
+    match Packing::new(&low, &high) {
         Some(packing) => {
-            let steps = steps.map(|s| packing.step(&s));
-            let (weights, sorted) = packing.embed_and_sort::<D1>(features, &steps);
+            let steps: [PackedStep; D1] = std::array::from_fn(|j| packing.step(j));
+            let (weights, sorted) = if packing.key_bits + point_bits(features.len()) <= u64::BITS {
+                packing.embed_and_sort::<u64, D1>(features, &steps)
+            } else {
+                packing.embed_and_sort::<u128, D1>(features, &steps)
+            };
             blur_and_slice(sorted, &steps, &weights, values)
         }
         None => {
@@ -90,45 +94,39 @@ pub(crate) fn filter<const D: usize, const D1: usize>(
     }
 }
 
-/// Bounds on every key coordinate of every point's simplex, from the
-/// features' ranges: the lift is linear, and a key lies within 2(d+1) of
-/// the lifted point (3(d+1) and a relative 10⁻⁵ allowed, for f32's rounding).
+/// Bounds on every key coordinate of every point's simplex: a key
+/// coordinate lies within 2.5(d + 1) of the lifted point's (the rounding to
+/// the remainder-0 point, its correction onto the hyperplane, the canonical
+/// simplex), so the lifted points' ranges, widened by 3(d + 1), hold them.
 fn key_bounds<const D: usize, const D1: usize>(features: &[[f32; D]]) -> ([i32; D], [i32; D]) {
-    let (mut lo, mut hi) = ([f64::INFINITY; D], [f64::NEG_INFINITY; D]);
-    for f in features {
-        for k in 0..D {
-            lo[k] = lo[k].min(f[k] as f64);
-            hi[k] = hi[k].max(f[k] as f64);
-        }
-    }
-    if features.is_empty() {
-        return ([0; D], [0; D]);
-    }
-    let deviation = D1 as f64 * (2.0f64 / 3.0).sqrt();
-    // scaled_i = f[i - 1] · c_i, c_i > 0
-    let scaled = |i: usize| {
-        let c = deviation / ((i * (i + 1)) as f64).sqrt();
-        (lo[i - 1] * c, hi[i - 1] * c)
-    };
-    let (mut low, mut high) = ([0i32; D], [0i32; D]);
-    for k in 0..D {
-        // elevated[k] = Σ_{j > k} scaled_j − k · scaled_k
-        let (mut a, mut b) = (0.0f64, 0.0f64);
-        for j in k.max(1)..=D {
-            let (s_lo, s_hi) = scaled(j);
-            if j == k {
-                a -= k as f64 * s_hi;
-                b -= k as f64 * s_lo;
-            } else {
-                a += s_lo;
-                b += s_hi;
+    use std::sync::atomic::AtomicI32;
+    let low: [AtomicI32; D] = std::array::from_fn(|_| AtomicI32::new(i32::MAX));
+    let high: [AtomicI32; D] = std::array::from_fn(|_| AtomicI32::new(i32::MIN));
+    let slack = 3.0 * D1 as f32;
+    let _: Vec<()> = map_blocks(
+        0..features.len(),
+        || (),
+        |_, block| {
+            let (mut lo, mut hi) = ([f32::INFINITY; D], [f32::NEG_INFINITY; D]);
+            for i in block {
+                let elevated = elevate::<D, D1>(&features[i]);
+                for k in 0..D {
+                    lo[k] = lo[k].min(elevated[k]);
+                    hi[k] = hi[k].max(elevated[k]);
+                }
             }
-        }
-        let slack = 3.0 * D1 as f64 + 1e-5 * (a.abs() + b.abs()) + 1.0;
-        low[k] = (a - slack).floor().clamp(i32::MIN as f64, i32::MAX as f64) as i32;
-        high[k] = (b + slack).ceil().clamp(i32::MIN as f64, i32::MAX as f64) as i32;
-    }
-    (low, high)
+            // Least and greatest do not depend on the order blocks finish in.
+            for k in 0..D {
+                low[k].fetch_min((lo[k] - slack).floor() as i32, Relaxed);
+                high[k].fetch_max((hi[k] + slack).ceil() as i32, Relaxed);
+            }
+            Vec::new()
+        },
+    );
+    (
+        low.map(AtomicI32::into_inner),
+        high.map(AtomicI32::into_inner),
+    )
 }
 
 /// The pairs sorted by key: the distinct keys in order, where each one's
@@ -173,7 +171,7 @@ impl<K: Copy + PartialEq + Send + Sync> SortedPairs<K> {
         );
         let (mut keys, mut pairs) = (vec![key(0); starts.len()], vec![0u32; len]);
         fill_blocks(&mut keys, |v| key(starts[v] as usize));
-        fill_blocks(&mut pairs, |j| pair(j));
+        fill_blocks(&mut pairs, &pair);
         let vertex_of: Vec<AtomicU32> = (0..len).map(|_| AtomicU32::new(0)).collect();
         let blocks = (0..len)
             .step_by(BLOCK)
@@ -238,103 +236,180 @@ fn embed_and_sort<const D: usize, const D1: usize>(
     )
 }
 
-/// Keys packed into one integer: coordinate k less its field's origin in its
-/// own bits, the first coordinate highest, so that packed keys order as the
-/// keys do; each field has room for a blur step either way. Below the key,
-/// the pair's number.
+/// Keys packed into 64 bits. Every coordinate of a vertex of remainder class
+/// c (the simplex's vertex c) is c modulo d + 1, so a key is its class and
+/// the quotients m_k = (key_k − c)/(d + 1): the class in the top bits, then
+/// each m_k less its field's origin, the first highest — about 14 bits fewer
+/// than the coordinates for d = 6. Each field has room for one blur step
+/// either way.
 struct Packing<const D: usize> {
     origin: [i64; D],
     shift: [u32; D],
-    pair_bits: u32,
+    class_shift: u32,
     key_bits: u32,
 }
 
+/// A lattice step in packed form: what it adds to a key whose class stays
+/// below d (`regular`: class + 1, the step's own coordinate's quotient − 1),
+/// and to a key of class d (`wrap`: class back to 0, every other quotient
+/// + 1), modulo 2⁶⁴.
+#[derive(Clone, Copy)]
+struct PackedStep {
+    regular: u64,
+    wrap: u64,
+    class_shift: u32,
+    top_class: u64,
+}
+
 impl<const D: usize> Packing<D> {
-    /// None when the fields and the pair numbers need more than 128 bits.
-    fn new(low: &[i32; D], high: &[i32; D], pairs: usize) -> Option<Self> {
-        let pair_bits = usize::BITS - pairs.max(1).leading_zeros();
-        let (mut origin, mut shift, mut used) = ([0i64; D], [0u32; D], pair_bits);
+    /// From bounds on the key coordinates; None when the key needs more
+    /// than 64 bits.
+    fn new(low: &[i32; D], high: &[i32; D]) -> Option<Self> {
+        let d1 = D as i64 + 1;
+        let (mut origin, mut shift, mut used) = ([0i64; D], [0u32; D], 0u32);
         for k in (0..D).rev() {
-            let room = D as i64;
-            origin[k] = low[k] as i64 - room;
-            let span = (high[k] as i64 + room - origin[k]).max(0) as u64;
+            // m = (key − c)/(d + 1) over classes 0..=d, one step of room.
+            origin[k] = (low[k] as i64 - D as i64).div_euclid(d1) - 1;
+            let top = (high[k] as i64).div_euclid(d1) + 1;
+            let span = (top - origin[k]).max(0) as u64;
             shift[k] = used;
             used += u64::BITS - span.leading_zeros();
         }
-        let key_bits = used - pair_bits;
+        let class_bits = usize::BITS - D.leading_zeros();
+        let key_bits = used + class_bits;
         (key_bits <= u64::BITS).then_some(Packing {
             origin,
             shift,
-            pair_bits,
+            class_shift: used,
             key_bits,
         })
     }
 
-    /// The key alone, packed (shifted down by the pair bits).
-    fn pack(&self, key: &[i32; D]) -> u64 {
-        (0..D).fold(0, |packed, k| {
-            packed | ((key[k] as i64 - self.origin[k]) as u64) << (self.shift[k] - self.pair_bits)
+    fn pack(&self, key: &[i32; D], class: usize) -> u64 {
+        let d1 = D as i64 + 1;
+        (0..D).fold((class as u64) << self.class_shift, |packed, k| {
+            let quotient = (key[k] as i64 - class as i64).div_euclid(d1);
+            packed | ((quotient - self.origin[k]) as u64) << self.shift[k]
         })
     }
 
-    /// What adding `step` to a key adds to its packed form (modulo 2¹²⁸),
-    /// shifted down to the key alone.
-    fn step(&self, step: &[i32; D]) -> u64 {
-        (0..D).fold(0u64, |sum, k| {
-            sum.wrapping_add(((step[k] as i64) << (self.shift[k] - self.pair_bits)) as u64)
-        })
+    /// The packed form of the lattice step along `direction` (its
+    /// coordinate loses d, the others gain 1; direction d: all gain 1).
+    fn step(&self, direction: usize) -> PackedStep {
+        let unit = |k: usize| 1u64 << self.shift[k];
+        let others = (0..D)
+            .filter(|&k| k != direction)
+            .fold(0u64, |sum, k| sum.wrapping_add(unit(k)));
+        let own = if direction < D { unit(direction) } else { 0 };
+        PackedStep {
+            regular: (1u64 << self.class_shift).wrapping_sub(own),
+            wrap: others.wrapping_sub((D as u64) << self.class_shift),
+            class_shift: self.class_shift,
+            top_class: D as u64,
+        }
     }
 
-    /// Every point's weights, and its vertices' packed keys and numbers
-    /// sorted by key. Vertex r + 1's key is vertex r's plus one lattice
-    /// step, so a point packs one key and adds six steps (`steps`, packed).
-    fn embed_and_sort<const D1: usize>(
+    /// Every point's weights, and its vertices' packed keys sorted (with
+    /// the point's number below each key, in records of type R). Vertex
+    /// r + 1's key is vertex r's plus one regular step, so a point packs
+    /// one key and adds six steps.
+    fn embed_and_sort<R: Record, const D1: usize>(
         &self,
         features: &[[f32; D]],
-        steps: &[u64; D1],
+        steps: &[PackedStep; D1],
     ) -> (Vec<[f32; D1]>, SortedPairs<u64>) {
         let n = features.len();
+        let point_bits = point_bits(n);
         let mut weights = vec![[0.0f32; D1]; n];
-        let mut packed = vec![0u128; n * D1];
+        let mut records = vec![R::default(); n * D1];
         fill_runs_zip(
             BLOCK,
             D1,
             &mut weights,
-            &mut packed,
-            |first, weights, packed| {
-                for ((i, w), pairs) in (first..).zip(weights).zip(packed.chunks_mut(D1)) {
+            &mut records,
+            |first, weights, records| {
+                for ((i, w), records) in (first..).zip(weights).zip(records.chunks_mut(D1)) {
                     let simplex = embed::<D, D1>(&features[i]);
                     *w = simplex.weights;
                     let directions = simplex.directions();
-                    let mut key = self.pack(&std::array::from_fn(|k| simplex.origin[k]));
-                    for (r, pair) in pairs.iter_mut().enumerate() {
-                        *pair = (key as u128) << self.pair_bits | (i * D1 + r) as u128;
-                        key = key.wrapping_add(steps[directions[r]]);
+                    let mut key = self.pack(&std::array::from_fn(|k| simplex.origin[k]), 0);
+                    for (r, record) in records.iter_mut().enumerate() {
+                        *record = R::new(key, i, point_bits);
+                        key = key.wrapping_add(steps[directions[r]].regular);
                     }
                 }
             },
         );
-        sort_pairs(&mut packed, self.pair_bits + self.key_bits);
-        let mask = (1u128 << self.pair_bits) - 1;
+        sort_pairs(&mut records, point_bits + self.key_bits);
+        let class_shift = self.class_shift;
         let sorted = SortedPairs::from_sorted(
             n * D1,
-            |j| (packed[j] >> self.pair_bits) as u64,
-            |j| (packed[j] & mask) as u32,
+            |j| records[j].key(point_bits),
+            |j| {
+                let class = (records[j].key(point_bits) >> class_shift) as usize;
+                (records[j].point(point_bits) * D1 + class) as u32
+            },
         );
         (weights, sorted)
     }
 }
 
-/// Sorts packed pairs (each one distinct: its number is in its low bits)
-/// in place: one pass moves them into buckets by their top bits, swapping
-/// each into its bucket's next free slot (an American flag sort); then each
-/// bucket, small enough for the cache, is sorted on its own, the buckets in
-/// parallel. No second buffer: the pairs are the lattice's largest array.
-fn sort_pairs(items: &mut [u128], high: u32) {
+/// Bits for the numbers of `points` points.
+fn point_bits(points: usize) -> u32 {
+    usize::BITS - points.max(1).leading_zeros()
+}
+
+/// A sortable (key, point number) integer: the key above the number, so
+/// records order by key, then by point.
+trait Record: Copy + Ord + Send + Sync + Default {
+    fn new(key: u64, point: usize, point_bits: u32) -> Self;
+    fn key(self, point_bits: u32) -> u64;
+    fn point(self, point_bits: u32) -> usize;
+    /// The bits from `shift` up.
+    fn above(self, shift: u32) -> usize;
+}
+
+impl Record for u64 {
+    fn new(key: u64, point: usize, point_bits: u32) -> Self {
+        key << point_bits | point as u64
+    }
+    fn key(self, point_bits: u32) -> u64 {
+        self >> point_bits
+    }
+    fn point(self, point_bits: u32) -> usize {
+        (self & ((1 << point_bits) - 1)) as usize
+    }
+    fn above(self, shift: u32) -> usize {
+        (self >> shift) as usize
+    }
+}
+
+impl Record for u128 {
+    fn new(key: u64, point: usize, point_bits: u32) -> Self {
+        (key as u128) << point_bits | point as u128
+    }
+    fn key(self, point_bits: u32) -> u64 {
+        (self >> point_bits) as u64
+    }
+    fn point(self, point_bits: u32) -> usize {
+        (self & ((1 << point_bits) - 1)) as usize
+    }
+    fn above(self, shift: u32) -> usize {
+        (self >> shift) as usize
+    }
+}
+
+/// Sorts records below 2^`high` (each one distinct: a point's vertices
+/// differ in class) in place: one pass moves them into buckets by their
+/// top bits, swapping each into its bucket's next free slot (an American
+/// flag sort); then each bucket, small enough for the cache, is sorted on
+/// its own, the buckets in parallel. No second buffer: the records are the
+/// lattice's largest array.
+fn sort_pairs<R: Record>(items: &mut [R], high: u32) {
     const TOP: u32 = 11;
     let buckets = 1usize << TOP;
     let shift = high.saturating_sub(TOP);
-    let bucket = |x: u128| (x >> shift) as usize & (buckets - 1);
+    let bucket = |x: R| x.above(shift) & (buckets - 1);
     let mut ends = vec![0usize; buckets];
     for &x in items.iter() {
         ends[bucket(x)] += 1;
@@ -370,35 +445,46 @@ fn sort_pairs(items: &mut [u128], high: u32) {
     crate::parallel::each(parts, |part| part.sort_unstable());
 }
 
-/// A vertex key that the blur steps from: a step added to every key keeps
-/// their order.
+/// A vertex key that the blur steps from: a step added to keys keeps
+/// their order (for packed keys, within one remainder class).
 trait Key: Ord + Copy + Send + Sync {
-    fn plus(self, step: Self) -> Self;
-    fn minus(self, step: Self) -> Self;
+    type Step: Copy + Send + Sync;
+    fn plus(self, step: &Self::Step) -> Self;
+    fn minus(self, step: &Self::Step) -> Self;
 }
 
 impl<const D: usize> Key for [i32; D] {
-    fn plus(self, step: Self) -> Self {
+    type Step = [i32; D];
+    fn plus(self, step: &Self::Step) -> Self {
         std::array::from_fn(|k| self[k].wrapping_add(step[k]))
     }
-    fn minus(self, step: Self) -> Self {
+    fn minus(self, step: &Self::Step) -> Self {
         std::array::from_fn(|k| self[k].wrapping_sub(step[k]))
     }
 }
 
 impl Key for u64 {
-    fn plus(self, step: Self) -> Self {
-        self.wrapping_add(step)
+    type Step = PackedStep;
+    fn plus(self, step: &PackedStep) -> Self {
+        if self >> step.class_shift < step.top_class {
+            self.wrapping_add(step.regular)
+        } else {
+            self.wrapping_add(step.wrap)
+        }
     }
-    fn minus(self, step: Self) -> Self {
-        self.wrapping_sub(step)
+    fn minus(self, step: &PackedStep) -> Self {
+        if self >> step.class_shift > 0 {
+            self.wrapping_sub(step.regular)
+        } else {
+            self.wrapping_sub(step.wrap)
+        }
     }
 }
 
 /// Splat, blur and slice over the sorted vertices.
 fn blur_and_slice<K: Key, const D1: usize>(
     sorted: SortedPairs<K>,
-    steps: &[K; D1],
+    steps: &[K::Step; D1],
     weights: &[[f32; D1]],
     values: &[[f32; 3]],
 ) -> Vec<[f32; 3]> {
@@ -433,8 +519,8 @@ fn blur_and_slice<K: Key, const D1: usize>(
     for &step in steps {
         let previous = &grid;
         fill_runs(BLOCK, &mut blurred, |first, out| {
-            let mut ahead = Walk::new(&keys, first, |key| key.plus(step));
-            let mut behind = Walk::new(&keys, first, |key| key.minus(step));
+            let mut ahead = Walk::new(&keys, |key: K| key.plus(&step));
+            let mut behind = Walk::new(&keys, |key: K| key.minus(&step));
             for (v, o) in (first..).zip(out.iter_mut()) {
                 *o = previous[v].map(|x| 0.5 * x);
                 for u in [ahead.find(v), behind.find(v)].into_iter().flatten() {
@@ -469,26 +555,33 @@ fn blur_and_slice<K: Key, const D1: usize>(
 }
 
 /// The neighbours of consecutive vertices along one step, found by walking
-/// the sorted keys: the stepped key grows with the key, so the walk only
-/// moves forward.
+/// the sorted keys: the stepped key grows with the key (within a remainder
+/// class, for packed keys), so the walk moves forward, and seeks again
+/// where the stepped keys start over (at a class boundary).
 struct Walk<'a, K, F> {
     keys: &'a [K],
     to: F,
     at: usize,
+    last: Option<K>,
 }
 
 impl<'a, K: Key, F: Fn(K) -> K> Walk<'a, K, F> {
-    /// A walk for the vertices from `first` on.
-    fn new(keys: &'a [K], first: usize, to: F) -> Self {
-        let at = keys
-            .get(first)
-            .map_or(keys.len(), |&key| keys.partition_point(|&k| k < to(key)));
-        Walk { keys, to, at }
+    fn new(keys: &'a [K], to: F) -> Self {
+        Walk {
+            keys,
+            to,
+            at: 0,
+            last: None,
+        }
     }
 
     /// The neighbour of vertex v (vertices asked in increasing order).
     fn find(&mut self, v: usize) -> Option<usize> {
         let target = (self.to)(self.keys[v]);
+        if self.last.is_none_or(|last| target < last) {
+            self.at = self.keys.partition_point(|&k| k < target);
+        }
+        self.last = Some(target);
         while self.at < self.keys.len() && self.keys[self.at] < target {
             self.at += 1;
         }
@@ -496,13 +589,12 @@ impl<'a, K: Key, F: Fn(K) -> K> Walk<'a, K, F> {
     }
 }
 
-/// Lifts a feature vector onto the lattice's hyperplane and finds the
-/// simplex around it (the reference algorithm of Adams et al., in f32).
-fn embed<const D: usize, const D1: usize>(feature: &[f32; D]) -> Simplex<D1> {
-    let d = D as i32;
+/// A feature vector lifted onto the lattice's hyperplane (d + 1
+/// coordinates summing to 0).
+fn elevate<const D: usize, const D1: usize>(feature: &[f32; D]) -> [f32; D1] {
     // The blur's [1 2 1] passes make a Gaussian of deviation √(2/3)(d+1) in
     // lattice units: features in sigmas are scaled to it.
-    let deviation = (d + 1) as f32 * (2.0f32 / 3.0).sqrt();
+    let deviation = D1 as f32 * (2.0f32 / 3.0).sqrt();
     let mut elevated = [0.0f32; D1];
     let mut sum = 0.0f32;
     for i in (1..=D).rev() {
@@ -511,6 +603,14 @@ fn embed<const D: usize, const D1: usize>(feature: &[f32; D]) -> Simplex<D1> {
         sum += scaled;
     }
     elevated[0] = sum;
+    elevated
+}
+
+/// Lifts a feature vector onto the lattice's hyperplane and finds the
+/// simplex around it (the reference algorithm of Adams et al., in f32).
+fn embed<const D: usize, const D1: usize>(feature: &[f32; D]) -> Simplex<D1> {
+    let d = D as i32;
+    let elevated = elevate::<D, D1>(feature);
 
     // The nearest remainder-0 lattice point, then the simplex's ordering.
     let down = 1.0 / (d + 1) as f32;
@@ -611,8 +711,10 @@ mod tests {
 
     #[test]
     fn packed_and_unpacked_keys_give_the_same_result() {
-        // The packed path is the usual one; clouds too wide for 64 bits of
-        // key sort the keys themselves. Both must agree bit for bit.
+        // Keys packed with their point in 64-bit records (the usual case),
+        // in 128-bit records (more points, or a wider cloud), or too wide
+        // for 64 bits of key and sorted as they are: all three agree bit
+        // for bit.
         let mut rng = crate::rng::SplitMix64::new(11);
         let mut uniform = |scale: f64| (rng.next_f64() * scale) as f32;
         let features: Vec<[f32; 6]> = (0..3000)
@@ -623,22 +725,24 @@ mod tests {
             .collect();
         let steps: [[i32; 6]; 7] =
             std::array::from_fn(|j| std::array::from_fn(|k| if k == j { -6 } else { 1 }));
-        let (weights, sorted) = embed_and_sort::<6, 7>(&features);
-        let unpacked = blur_and_slice(sorted, &steps, &weights, &values);
-        let (low, high) = key_bounds::<6, 7>(&features);
-        assert!(Packing::new(&low, &high, 7 * features.len()).is_some());
-        let packed = filter::<6, 7>(&features, &values);
-        assert!(
-            packed
-                .iter()
-                .zip(&unpacked)
-                .all(|(a, b)| a.map(f32::to_bits) == b.map(f32::to_bits))
+        let mut records = Vec::new();
+        for scale in [1.0f32, 16.0, 25_000.0] {
+            let scaled: Vec<[f32; 6]> = features.iter().map(|f| f.map(|x| x * scale)).collect();
+            let (weights, sorted) = embed_and_sort::<6, 7>(&scaled);
+            let unpacked = blur_and_slice(sorted, &steps, &weights, &values);
+            let (low, high) = key_bounds::<6, 7>(&scaled);
+            records.push(Packing::new(&low, &high).map(|p| p.key_bits + point_bits(3000) <= 64));
+            let packed = filter::<6, 7>(&scaled, &values);
+            let same = |(a, b): (&[f32; 3], &[f32; 3])| a.map(f32::to_bits) == b.map(f32::to_bits);
+            assert!(packed.iter().zip(&unpacked).all(same), "scale {scale}");
+        }
+        assert_eq!(
+            records,
+            [Some(true), Some(false), None],
+            "u64, u128, unpacked"
         );
-        // 10⁶ sigmas across: more than 64 bits of key.
+        // 10⁶ sigmas across, each point alone: it keeps its own value.
         let wide: Vec<[f32; 6]> = features.iter().map(|f| f.map(|x| x * 25_000.0)).collect();
-        let (low, high) = key_bounds::<6, 7>(&wide);
-        assert!(Packing::new(&low, &high, 7 * wide.len()).is_none());
-        // Each point is alone there: it keeps its own value.
         for (o, v) in filter::<6, 7>(&wide, &values).iter().zip(&values) {
             assert!((0..3).all(|b| (o[b] - v[b]).abs() < 1e-3), "{o:?} vs {v:?}");
         }
