@@ -7,10 +7,11 @@
 //! splatted onto the d+1 vertices of the simplex around it with barycentric
 //! weights, blurred with [1 2 1] along each of the d+1 lattice directions,
 //! and sliced back with the same weights. Deterministic by construction:
-//! vertices are numbered in the order the points first reach them, splats
-//! are summed in point order, and the blur and the slice read only the
-//! previous pass — so the thread count never changes a bit, and f32 IEEE
-//! arithmetic (no transcendental function) is the same on native and wasm.
+//! vertices are numbered in key order (a sort of every point's vertex keys,
+//! each one distinct), splats are summed in point order, and the blur and
+//! the slice read only the previous pass — so the thread count never
+//! changes a bit, and f32 IEEE arithmetic (no transcendental function) is
+//! the same on native and wasm.
 
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
@@ -65,9 +66,10 @@ impl<const D1: usize> Simplex<D1> {
 /// vertices stay in key order. Adding a lattice direction to every key keeps
 /// that order, so each blur pass finds all neighbours in one merge walk over
 /// the sorted keys — streaming memory where a hash table's probes miss the
-/// cache. Keys are packed into 128-bit integers (with the pair's number in
-/// the low bits) and radix-sorted; a cloud too wide for that packing sorts
-/// the keys themselves, to the same order and the same result.
+/// cache. Keys are packed into 64 bits by remainder class (`Packing`),
+/// with the point's number below them in one integer, and sorted in place;
+/// a cloud too wide for that packing sorts the keys themselves, to the same
+/// result.
 pub(crate) fn filter<const D: usize, const D1: usize>(
     features: &[[f32; D]],
     values: &[[f32; 3]],
