@@ -132,34 +132,25 @@ fn key_bounds<const D: usize, const D1: usize>(features: &[[f32; D]]) -> ([i32; 
 }
 
 /// The pairs sorted by key: the distinct keys in order, where each one's
-/// pairs start, each pair's number (point i's vertex r is i·D1 + r), the
-/// pairs of one key in point order, and the other way round, the vertex of
-/// each pair number.
+/// pairs start, and each pair's number (point i's vertex r is i·D1 + r), the
+/// pairs of one key in point order.
 struct SortedPairs<K> {
     keys: Vec<K>,
     starts: Vec<u32>,
     pairs: Vec<u32>,
-    vertex_of: Vec<AtomicU32>,
 }
 
 impl<K: Copy + PartialEq + Send + Sync> SortedPairs<K> {
     /// From the sorted sequence of each pair's key and number, block by
-    /// block in parallel. Each pair number has exactly one vertex, so the
-    /// vertex numbers are stored through atomics in any order to the same
-    /// result.
+    /// block in parallel.
     fn from_sorted(
         len: usize,
         key: impl Fn(usize) -> K + Sync,
         pair: impl Fn(usize) -> u32 + Sync,
     ) -> Self {
         if len == 0 {
-            let (keys, starts, pairs, vertex_of) = Default::default();
-            return SortedPairs {
-                keys,
-                starts,
-                pairs,
-                vertex_of,
-            };
+            let (keys, starts, pairs) = Default::default();
+            return SortedPairs { keys, starts, pairs };
         }
         let starts: Vec<u32> = map_blocks(
             0..len,
@@ -174,25 +165,7 @@ impl<K: Copy + PartialEq + Send + Sync> SortedPairs<K> {
         let (mut keys, mut pairs) = (vec![key(0); starts.len()], vec![0u32; len]);
         fill_blocks(&mut keys, |v| key(starts[v] as usize));
         fill_blocks(&mut pairs, &pair);
-        let vertex_of: Vec<AtomicU32> = (0..len).map(|_| AtomicU32::new(0)).collect();
-        let blocks = (0..len)
-            .step_by(BLOCK)
-            .map(|first| first..(first + BLOCK).min(len));
-        crate::parallel::each(blocks.collect(), |block| {
-            let mut v = starts.partition_point(|&s| s as usize <= block.start) - 1;
-            for j in block {
-                if starts.get(v + 1) == Some(&(j as u32)) {
-                    v += 1;
-                }
-                vertex_of[pairs[j] as usize].store(v as u32, Relaxed);
-            }
-        });
-        SortedPairs {
-            keys,
-            starts,
-            pairs,
-            vertex_of,
-        }
+        SortedPairs { keys, starts, pairs }
     }
 
     /// The numbers of vertex v's pairs.
@@ -202,6 +175,28 @@ impl<K: Copy + PartialEq + Send + Sync> SortedPairs<K> {
             .get(v + 1)
             .map_or(self.pairs.len(), |&e| e as usize);
         &self.pairs[self.starts[v] as usize..end]
+    }
+
+    /// The vertex of each pair number (made after the sorted records are
+    /// gone, to lower the peak). Each pair number has exactly one vertex,
+    /// so the numbers are stored through atomics, block by block in
+    /// parallel, in any order to the same result.
+    fn vertex_of(&self) -> Vec<AtomicU32> {
+        let len = self.pairs.len();
+        let vertex_of: Vec<AtomicU32> = (0..len).map(|_| AtomicU32::new(0)).collect();
+        let blocks = (0..len)
+            .step_by(BLOCK)
+            .map(|first| first..(first + BLOCK).min(len));
+        crate::parallel::each(blocks.collect(), |block| {
+            let mut v = self.starts.partition_point(|&s| s as usize <= block.start) - 1;
+            for j in block {
+                if self.starts.get(v + 1) == Some(&(j as u32)) {
+                    v += 1;
+                }
+                vertex_of[self.pairs[j] as usize].store(v as u32, Relaxed);
+            }
+        });
+        vertex_of
     }
 }
 
@@ -508,12 +503,8 @@ fn blur_and_slice<K: Key, const D1: usize>(
         }
         sum
     });
-    let SortedPairs {
-        keys,
-        starts,
-        pairs,
-        vertex_of,
-    } = sorted;
+    let vertex_of = sorted.vertex_of();
+    let SortedPairs { keys, starts, pairs } = sorted;
     drop((starts, pairs));
 
     // Blur: [1 2 1] / 4 along each lattice direction; a missing neighbour is 0.
