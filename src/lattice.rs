@@ -17,6 +17,14 @@ use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
 use crate::parallel::{BLOCK, fill_blocks, fill_runs, fill_runs_zip, map_blocks};
 
+/// The points a lattice filters: each one's features (already divided by
+/// their sigmas) and its value (r, g, b), read where they are.
+pub(crate) trait Points<const D: usize>: Sync {
+    fn len(&self) -> usize;
+    fn feature(&self, i: usize) -> [f32; D];
+    fn value(&self, i: usize) -> [f32; 3];
+}
+
 /// Where one point sits in the lattice: the remainder-0 point its simplex
 /// starts from, the ranks that order the simplex's vertices, and the
 /// point's barycentric weight on each vertex.
@@ -56,10 +64,9 @@ impl<const D1: usize> Simplex<D1> {
     }
 }
 
-/// The lattice filter of `values` (r, g, b per point) over points whose
-/// features are `features` (already divided by their sigmas; D of them, D1 =
-/// D + 1): for each point, the Gaussian-weighted mean of all the values,
-/// as f32 r, g, b.
+/// The lattice filter of the points' values over their features (D of
+/// them, D1 = D + 1): for each point, the Gaussian-weighted mean of all the
+/// values, as f32 r, g, b.
 ///
 /// The vertices are found by sorting, not hashing: every (key, point
 /// vertex) pair is sorted by key, equal keys make one vertex, and the
@@ -70,28 +77,25 @@ impl<const D1: usize> Simplex<D1> {
 /// with the point's number below them in one integer, and sorted in place;
 /// a cloud too wide for that packing sorts the keys themselves, to the same
 /// result.
-pub(crate) fn filter<const D: usize, const D1: usize>(
-    features: &[[f32; D]],
-    values: &[[f32; 3]],
-) -> Vec<[f32; 3]> {
+pub(crate) fn filter<const D: usize, const D1: usize>(points: &impl Points<D>) -> Vec<[f32; 3]> {
     const { assert!(D1 == D + 1 && D <= 6, "d ≤ 6 features, a lattice of d + 1") };
     let steps: [[i32; D]; D1] = std::array::from_fn(|direction| {
         std::array::from_fn(|k| if k == direction { -(D as i32) } else { 1 })
     });
-    let (low, high) = key_bounds::<D, D1>(features);
+    let (low, high) = key_bounds::<D, D1>(points);
     match Packing::new(&low, &high) {
         Some(packing) => {
             let steps: [PackedStep; D1] = std::array::from_fn(|j| packing.step(j));
-            let (weights, sorted) = if packing.key_bits + point_bits(features.len()) <= u64::BITS {
-                packing.embed_and_sort::<u64, D1>(features, &steps)
+            let (weights, sorted) = if packing.key_bits + point_bits(points.len()) <= u64::BITS {
+                packing.embed_and_sort::<u64, D1>(points, &steps)
             } else {
-                packing.embed_and_sort::<u128, D1>(features, &steps)
+                packing.embed_and_sort::<u128, D1>(points, &steps)
             };
-            blur_and_slice(sorted, &steps, &weights, values)
+            blur_and_slice(sorted, &steps, &weights, points)
         }
         None => {
-            let (weights, sorted) = embed_and_sort::<D, D1>(features);
-            blur_and_slice(sorted, &steps, &weights, values)
+            let (weights, sorted) = embed_and_sort::<D, D1>(points);
+            blur_and_slice(sorted, &steps, &weights, points)
         }
     }
 }
@@ -100,18 +104,18 @@ pub(crate) fn filter<const D: usize, const D1: usize>(
 /// coordinate lies within 2.5(d + 1) of the lifted point's (the rounding to
 /// the remainder-0 point, its correction onto the hyperplane, the canonical
 /// simplex), so the lifted points' ranges, widened by 3(d + 1), hold them.
-fn key_bounds<const D: usize, const D1: usize>(features: &[[f32; D]]) -> ([i32; D], [i32; D]) {
+fn key_bounds<const D: usize, const D1: usize>(points: &impl Points<D>) -> ([i32; D], [i32; D]) {
     use std::sync::atomic::AtomicI32;
     let low: [AtomicI32; D] = std::array::from_fn(|_| AtomicI32::new(i32::MAX));
     let high: [AtomicI32; D] = std::array::from_fn(|_| AtomicI32::new(i32::MIN));
     let slack = 3.0 * D1 as f32;
     let _: Vec<()> = map_blocks(
-        0..features.len(),
+        0..points.len(),
         || (),
         |_, block| {
             let (mut lo, mut hi) = ([f32::INFINITY; D], [f32::NEG_INFINITY; D]);
             for i in block {
-                let elevated = elevate::<D, D1>(&features[i]);
+                let elevated = elevate::<D, D1>(&points.feature(i));
                 for k in 0..D {
                     lo[k] = lo[k].min(elevated[k]);
                     hi[k] = hi[k].max(elevated[k]);
@@ -150,7 +154,11 @@ impl<K: Copy + PartialEq + Send + Sync> SortedPairs<K> {
     ) -> Self {
         if len == 0 {
             let (keys, starts, pairs) = Default::default();
-            return SortedPairs { keys, starts, pairs };
+            return SortedPairs {
+                keys,
+                starts,
+                pairs,
+            };
         }
         let starts: Vec<u32> = map_blocks(
             0..len,
@@ -165,7 +173,11 @@ impl<K: Copy + PartialEq + Send + Sync> SortedPairs<K> {
         let (mut keys, mut pairs) = (vec![key(0); starts.len()], vec![0u32; len]);
         fill_blocks(&mut keys, |v| key(starts[v] as usize));
         fill_blocks(&mut pairs, &pair);
-        SortedPairs { keys, starts, pairs }
+        SortedPairs {
+            keys,
+            starts,
+            pairs,
+        }
     }
 
     /// The numbers of vertex v's pairs.
@@ -203,24 +215,24 @@ impl<K: Copy + PartialEq + Send + Sync> SortedPairs<K> {
 /// The fallback for clouds too wide to pack: the weights, and the keys
 /// themselves sorted.
 fn embed_and_sort<const D: usize, const D1: usize>(
-    features: &[[f32; D]],
+    points: &impl Points<D>,
 ) -> (Vec<[f32; D1]>, SortedPairs<[i32; D]>) {
     let weights = map_blocks(
-        0..features.len(),
+        0..points.len(),
         || (),
         |_, block| {
             block
-                .map(|i| embed::<D, D1>(&features[i]).weights)
+                .map(|i| embed::<D, D1>(&points.feature(i)).weights)
                 .collect()
         },
     );
     let mut pairs: Vec<([i32; D], u32)> = map_blocks(
-        0..features.len(),
+        0..points.len(),
         || (),
         |_, block| {
             block
                 .flat_map(|i| {
-                    let keys = embed::<D, D1>(&features[i]).keys::<D>();
+                    let keys = embed::<D, D1>(&points.feature(i)).keys::<D>();
                     (0..D1).map(move |r| (keys[r], (i * D1 + r) as u32))
                 })
                 .collect()
@@ -312,10 +324,10 @@ impl<const D: usize> Packing<D> {
     /// one key and adds six steps.
     fn embed_and_sort<R: Record, const D1: usize>(
         &self,
-        features: &[[f32; D]],
+        points: &impl Points<D>,
         steps: &[PackedStep; D1],
     ) -> (Vec<[f32; D1]>, SortedPairs<u64>) {
-        let n = features.len();
+        let n = points.len();
         let point_bits = point_bits(n);
         let mut weights = vec![[0.0f32; D1]; n];
         let mut records = vec![R::default(); n * D1];
@@ -326,7 +338,7 @@ impl<const D: usize> Packing<D> {
             &mut records,
             |first, weights, records| {
                 for ((i, w), records) in (first..).zip(weights).zip(records.chunks_mut(D1)) {
-                    let simplex = embed::<D, D1>(&features[i]);
+                    let simplex = embed::<D, D1>(&points.feature(i));
                     *w = simplex.weights;
                     let directions = simplex.directions();
                     let mut key = self.pack(&std::array::from_fn(|k| simplex.origin[k]), 0);
@@ -479,11 +491,11 @@ impl Key for u64 {
 }
 
 /// Splat, blur and slice over the sorted vertices.
-fn blur_and_slice<K: Key, const D1: usize>(
+fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
     sorted: SortedPairs<K>,
     steps: &[K::Step; D1],
     weights: &[[f32; D1]],
-    values: &[[f32; 3]],
+    points: &impl Points<D>,
 ) -> Vec<[f32; 3]> {
     let (n, vertices) = (weights.len(), sorted.keys.len());
 
@@ -495,7 +507,7 @@ fn blur_and_slice<K: Key, const D1: usize>(
         for &p in sorted.of(v) {
             let (i, r) = (p as usize / D1, p as usize % D1);
             let w = weights[i][r];
-            let [red, green, blue] = values[i];
+            let [red, green, blue] = points.value(i);
             sum[0] += w * red;
             sum[1] += w * green;
             sum[2] += w * blue;
@@ -504,7 +516,11 @@ fn blur_and_slice<K: Key, const D1: usize>(
         sum
     });
     let vertex_of = sorted.vertex_of();
-    let SortedPairs { keys, starts, pairs } = sorted;
+    let SortedPairs {
+        keys,
+        starts,
+        pairs,
+    } = sorted;
     drop((starts, pairs));
 
     // Blur: [1 2 1] / 4 along each lattice direction; a missing neighbour is 0.
@@ -677,6 +693,21 @@ fn round_half_away(x: f32) -> i32 {
 mod tests {
     use super::*;
 
+    /// Points held in two arrays.
+    struct Arrays<'a, const D: usize>(&'a [[f32; D]], &'a [[f32; 3]]);
+
+    impl<const D: usize> Points<D> for Arrays<'_, D> {
+        fn len(&self) -> usize {
+            self.0.len()
+        }
+        fn feature(&self, i: usize) -> [f32; D] {
+            self.0[i]
+        }
+        fn value(&self, i: usize) -> [f32; 3] {
+            self.1[i]
+        }
+    }
+
     #[test]
     fn rounding_matches_the_standard_library() {
         let mut rng = crate::rng::SplitMix64::new(3);
@@ -721,11 +752,12 @@ mod tests {
         let mut records = Vec::new();
         for scale in [1.0f32, 16.0, 25_000.0] {
             let scaled: Vec<[f32; 6]> = features.iter().map(|f| f.map(|x| x * scale)).collect();
-            let (weights, sorted) = embed_and_sort::<6, 7>(&scaled);
-            let unpacked = blur_and_slice(sorted, &steps, &weights, &values);
-            let (low, high) = key_bounds::<6, 7>(&scaled);
+            let points = Arrays(&scaled, &values);
+            let (weights, sorted) = embed_and_sort::<6, 7>(&points);
+            let unpacked = blur_and_slice(sorted, &steps, &weights, &points);
+            let (low, high) = key_bounds::<6, 7>(&points);
             records.push(Packing::new(&low, &high).map(|p| p.key_bits + point_bits(3000) <= 64));
-            let packed = filter::<6, 7>(&scaled, &values);
+            let packed = filter::<6, 7>(&points);
             let same = |(a, b): (&[f32; 3], &[f32; 3])| a.map(f32::to_bits) == b.map(f32::to_bits);
             assert!(packed.iter().zip(&unpacked).all(same), "scale {scale}");
         }
@@ -736,15 +768,15 @@ mod tests {
         );
         // 10⁶ sigmas across, each point alone: it keeps its own value.
         let wide: Vec<[f32; 6]> = features.iter().map(|f| f.map(|x| x * 25_000.0)).collect();
-        for (o, v) in filter::<6, 7>(&wide, &values).iter().zip(&values) {
+        for (o, v) in filter::<6, 7>(&Arrays(&wide, &values)).iter().zip(&values) {
             assert!((0..3).all(|b| (o[b] - v[b]).abs() < 1e-3), "{o:?} vs {v:?}");
         }
     }
 
     #[test]
     fn no_points_make_no_lattice() {
-        assert!(filter::<6, 7>(&[], &[]).is_empty());
-        assert!(filter::<3, 4>(&[], &[]).is_empty());
+        assert!(filter::<6, 7>(&Arrays(&[], &[])).is_empty());
+        assert!(filter::<3, 4>(&Arrays(&[], &[])).is_empty());
     }
 
     #[test]
@@ -775,7 +807,7 @@ mod tests {
         let values: Vec<[f32; 3]> = (0..n)
             .map(|_| std::array::from_fn(|_| uniform(255.0)))
             .collect();
-        let out = filter::<3, 4>(&features, &values);
+        let out = filter::<3, 4>(&Arrays(&features, &values));
         let mut error = 0.0f64;
         for i in 0..n {
             let (mut num, mut den) = ([0.0f64; 3], 0.0f64);
@@ -809,7 +841,7 @@ mod tests {
             features.push([t + 100.0, 0.0, 0.0]);
             values.push([200.0, 100.0, 0.0]);
         }
-        let out = filter::<3, 4>(&features, &values);
+        let out = filter::<3, 4>(&Arrays(&features, &values));
         for (o, v) in out.iter().zip(&values) {
             for b in 0..3 {
                 assert!((o[b] - v[b]).abs() < 1e-3, "{o:?} vs {v:?}");

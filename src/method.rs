@@ -407,33 +407,16 @@ impl Smoother {
         let valid: Vec<usize> = (0..positions.len())
             .filter(|&i| is_valid_position(&positions[i]))
             .collect();
-        let (inv_s, inv_c) = ((1.0 / sigma_s) as f32, (1.0 / self.options.sigma_c) as f32);
-        let values: Vec<[f32; 3]> = valid.iter().map(|&i| colors[i].map(f32::from)).collect();
+        let points = LatticePoints {
+            positions,
+            colors,
+            valid: &valid,
+            inv_s: (1.0 / sigma_s) as f32,
+            inv_c: (1.0 / self.options.sigma_c) as f32,
+        };
         let filtered = match self.options.range {
-            ColorRange::None => {
-                let features: Vec<[f32; 3]> = valid
-                    .iter()
-                    .map(|&i| positions[i].map(|x| x * inv_s))
-                    .collect();
-                crate::lattice::filter::<3, 4>(&features, &values)
-            }
-            _ => {
-                let features: Vec<[f32; 6]> = valid
-                    .iter()
-                    .map(|&i| {
-                        let (p, c) = (positions[i], colors[i]);
-                        [
-                            p[0] * inv_s,
-                            p[1] * inv_s,
-                            p[2] * inv_s,
-                            c[0] as f32 * inv_c,
-                            c[1] as f32 * inv_c,
-                            c[2] as f32 * inv_c,
-                        ]
-                    })
-                    .collect();
-                crate::lattice::filter::<6, 7>(&features, &values)
-            }
+            ColorRange::None => crate::lattice::filter::<3, 4>(&points),
+            _ => crate::lattice::filter::<6, 7>(&points),
         };
         let mut out = colors.to_vec();
         for (&i, v) in valid.iter().zip(&filtered) {
@@ -700,6 +683,48 @@ impl Smoother {
             entropy: profile[k],
             members,
         }
+    }
+}
+
+/// The valid points as a lattice reads them: positions / σs, and colors /
+/// σc for the 6-D lattice (SPEC §3.1), straight from the cloud.
+struct LatticePoints<'a> {
+    positions: &'a [[f32; 3]],
+    colors: &'a [[u8; 3]],
+    valid: &'a [usize],
+    inv_s: f32,
+    inv_c: f32,
+}
+
+impl crate::lattice::Points<3> for LatticePoints<'_> {
+    fn len(&self) -> usize {
+        self.valid.len()
+    }
+    fn feature(&self, i: usize) -> [f32; 3] {
+        self.positions[self.valid[i]].map(|x| x * self.inv_s)
+    }
+    fn value(&self, i: usize) -> [f32; 3] {
+        self.colors[self.valid[i]].map(f32::from)
+    }
+}
+
+impl crate::lattice::Points<6> for LatticePoints<'_> {
+    fn len(&self) -> usize {
+        self.valid.len()
+    }
+    fn feature(&self, i: usize) -> [f32; 6] {
+        let (p, c) = (self.positions[self.valid[i]], self.colors[self.valid[i]]);
+        [
+            p[0] * self.inv_s,
+            p[1] * self.inv_s,
+            p[2] * self.inv_s,
+            c[0] as f32 * self.inv_c,
+            c[1] as f32 * self.inv_c,
+            c[2] as f32 * self.inv_c,
+        ]
+    }
+    fn value(&self, i: usize) -> [f32; 3] {
+        self.colors[self.valid[i]].map(f32::from)
     }
 }
 
