@@ -105,11 +105,8 @@ pub(crate) fn filter<const D: usize, const D1: usize>(points: &impl Points<D>) -
 /// the remainder-0 point, its correction onto the hyperplane, the canonical
 /// simplex), so the lifted points' ranges, widened by 3(d + 1), hold them.
 fn key_bounds<const D: usize, const D1: usize>(points: &impl Points<D>) -> ([i32; D], [i32; D]) {
-    use std::sync::atomic::AtomicI32;
-    let low: [AtomicI32; D] = std::array::from_fn(|_| AtomicI32::new(i32::MAX));
-    let high: [AtomicI32; D] = std::array::from_fn(|_| AtomicI32::new(i32::MIN));
     let slack = 3.0 * D1 as f32;
-    let _: Vec<()> = map_blocks(
+    let per_block = map_blocks(
         0..points.len(),
         || (),
         |_, block| {
@@ -121,18 +118,17 @@ fn key_bounds<const D: usize, const D1: usize>(points: &impl Points<D>) -> ([i32
                     hi[k] = hi[k].max(elevated[k]);
                 }
             }
-            // Least and greatest do not depend on the order blocks finish in.
-            for k in 0..D {
-                low[k].fetch_min((lo[k] - slack).floor() as i32, Relaxed);
-                high[k].fetch_max((hi[k] + slack).ceil() as i32, Relaxed);
-            }
-            Vec::new()
+            vec![(lo, hi)]
         },
     );
-    (
-        low.map(AtomicI32::into_inner),
-        high.map(AtomicI32::into_inner),
-    )
+    let (mut low, mut high) = ([i32::MAX; D], [i32::MIN; D]);
+    for (lo, hi) in per_block {
+        for k in 0..D {
+            low[k] = low[k].min((lo[k] - slack).floor() as i32);
+            high[k] = high[k].max((hi[k] + slack).ceil() as i32);
+        }
+    }
+    (low, high)
 }
 
 /// The pairs sorted by key: the distinct keys in order, where each one's
@@ -294,10 +290,12 @@ impl<const D: usize> Packing<D> {
         })
     }
 
-    fn pack(&self, key: &[i32; D], class: usize) -> u64 {
+    /// The key of a remainder-0 point (class 0: every coordinate a
+    /// multiple of d + 1).
+    fn pack(&self, origin: &[i32; D]) -> u64 {
         let d1 = D as i64 + 1;
-        (0..D).fold((class as u64) << self.class_shift, |packed, k| {
-            let quotient = (key[k] as i64 - class as i64).div_euclid(d1);
+        (0..D).fold(0, |packed, k| {
+            let quotient = (origin[k] as i64).div_euclid(d1);
             packed | ((quotient - self.origin[k]) as u64) << self.shift[k]
         })
     }
@@ -341,7 +339,7 @@ impl<const D: usize> Packing<D> {
                     let simplex = embed::<D, D1>(&points.feature(i));
                     *w = simplex.weights;
                     let directions = simplex.directions();
-                    let mut key = self.pack(&std::array::from_fn(|k| simplex.origin[k]), 0);
+                    let mut key = self.pack(&std::array::from_fn(|k| simplex.origin[k]));
                     for (r, record) in records.iter_mut().enumerate() {
                         *record = R::new(key, i, point_bits);
                         key = key.wrapping_add(steps[directions[r]].regular);

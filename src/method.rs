@@ -205,17 +205,15 @@ impl Smoother {
         let started = web_time::Instant::now();
         let r = options.radius;
         let radii: [f64; STEPS] = std::array::from_fn(|k| r * (STEPS - k) as f64 / STEPS as f64);
-        // The lattice over every point asks no neighbours.
-        let index = match (options.filter, options.method) {
-            (Filter::Lattice, Method::Original) => NeighborIndex::unindexed(positions, colors)?,
-            _ => NeighborIndex::build(positions, colors, kind, r)?,
+        // The lattice over every point asks no neighbours (and its work
+        // does not grow with r); its entropy methods' queries at R do.
+        let queries = !(options.filter == Filter::Lattice && options.method == Method::Original);
+        let index = match queries {
+            true => NeighborIndex::build(positions, colors, kind, r)?,
+            false => NeighborIndex::unindexed(positions, colors)?,
         };
         // SPEC §9: refuse what would run for hours before starting it.
-        // The lattice's work does not grow with r; its methods' queries at R do.
-        let estimate = match (options.filter, options.method) {
-            (Filter::Lattice, Method::Original) => 0,
-            _ => index.estimated_pairs(r),
-        };
+        let estimate = if queries { index.estimated_pairs(r) } else { 0 };
         if estimate > options.max_pairs {
             return Err(Error::TooMuchWork {
                 estimate: estimate as f64,

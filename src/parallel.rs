@@ -58,21 +58,11 @@ where
     T: Send,
     F: Fn(usize) -> T + Sync + Send,
 {
-    #[cfg(not(target_arch = "wasm32"))]
-    {
-        use rayon::prelude::*;
-        out.par_chunks_mut(BLOCK)
-            .enumerate()
-            .for_each(|(b, chunk)| {
-                for (k, o) in chunk.iter_mut().enumerate() {
-                    *o = f(b * BLOCK + k);
-                }
-            });
-    }
-    #[cfg(target_arch = "wasm32")]
-    for (i, o) in out.iter_mut().enumerate() {
-        *o = f(i);
-    }
+    fill_runs(BLOCK, out, |first, block| {
+        for (i, o) in (first..).zip(block) {
+            *o = f(i);
+        }
+    });
 }
 
 /// Fills `out` in fixed blocks of `size` items: `f(first, block)` writes the
