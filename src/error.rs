@@ -220,6 +220,12 @@ pub enum Error {
         /// Number of points valid in both.
         valid: usize,
     },
+    /// The windowed UQI needs an organized cloud with at least one complete window.
+    #[error("the windowed UQI needs {needs}")]
+    NoWindows {
+        /// What was missing.
+        needs: String,
+    },
     /// An unknown name (filter, method, scene, noise kind, format…).
     #[error("unknown {what} {name:?}; expected one of {expected}")]
     UnknownName {

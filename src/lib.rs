@@ -38,7 +38,10 @@ pub use io::{CloudFile, Encoding, ply};
 pub use method::{
     PointOutcome, SmoothOutput, SmoothStats, Smoother, entropy_map, smooth, sweep_thresholds,
 };
-pub use metric::{Quality, quality, quality_of_colors};
+pub use metric::{
+    Quality, UQI_WINDOW, WindowedQuality, quality, quality_of_colors, windowed_quality,
+    windowed_quality_of_colors,
+};
 pub use neighbors::{
     IndexKind, Neighbor, NeighborIndex, Neighborhood, brute_force_within, squared_bound,
     squared_distance,

@@ -1,9 +1,11 @@
 //! Quality of a result against a reference: UQI per band, MSE and PSNR (SPEC §8).
 //!
 //! The universal quality index of Wang and Bovik, as the paper's eq. 3–6:
-//! sample (n − 1) statistics over the points valid in both clouds.
+//! sample (n − 1) statistics over the points valid in both clouds. The
+//! windowed form is the index as Wang and Bovik defined it for images: Q over
+//! every 8×8 window of an organized cloud, averaged.
 
-use crate::cloud::{PointCloud, is_valid_position};
+use crate::cloud::{GridSize, PointCloud, is_valid_position};
 use crate::error::{Error, Result};
 
 /// UQI, its three per-band Q values, MSE and PSNR over `n` points.
@@ -99,4 +101,242 @@ pub fn quality_of_colors(
         psnr,
         n,
     })
+}
+
+/// Side of the windowed UQI's square window, in pixels.
+pub const UQI_WINDOW: usize = 8;
+
+/// The windowed UQI (SPEC §8): the mean of the per-band Q over the windows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindowedQuality {
+    /// Mean of the three band values.
+    pub uqi: f64,
+    /// Mean Q of red, green, blue over the windows.
+    pub bands: [f64; 3],
+    /// Windows whose 64 points are valid in both clouds.
+    pub windows: usize,
+}
+
+/// The windowed UQI of `other` against `reference`, on the grid of the
+/// reference (or of `other` when only it is organized).
+pub fn windowed_quality(reference: &PointCloud, other: &PointCloud) -> Result<WindowedQuality> {
+    if reference.len() != other.len() {
+        return Err(Error::LengthMismatch {
+            what: format!(
+                "the clouds have {} and {} points",
+                reference.len(),
+                other.len()
+            ),
+        });
+    }
+    let grid = reference
+        .grid
+        .or(other.grid)
+        .ok_or_else(|| Error::NoWindows {
+            needs: "an organized cloud (width × height); neither cloud is organized".into(),
+        })?;
+    let valid: Vec<bool> = reference
+        .positions
+        .iter()
+        .zip(&other.positions)
+        .map(|(p, q)| is_valid_position(p) && is_valid_position(q))
+        .collect();
+    windowed_quality_of_colors(&reference.colors, &other.colors, &valid, grid)
+}
+
+/// As [`windowed_quality`], on row-major color arrays of a `grid`, with
+/// `valid[i]` saying which points count.
+pub fn windowed_quality_of_colors(
+    reference: &[[u8; 3]],
+    other: &[[u8; 3]],
+    valid: &[bool],
+    grid: GridSize,
+) -> Result<WindowedQuality> {
+    let GridSize { width, height } = grid;
+    let n = width.checked_mul(height);
+    if n != Some(reference.len()) || reference.len() != other.len() || valid.len() != other.len() {
+        return Err(Error::LengthMismatch {
+            what: format!(
+                "a {width}×{height} grid with {} reference colors, {} colors and {} validity flags",
+                reference.len(),
+                other.len(),
+                valid.len()
+            ),
+        });
+    }
+    let complete = SummedArea::new(grid, |i| u64::from(valid[i]));
+    let full = (UQI_WINDOW * UQI_WINDOW) as u64;
+    let corners: Vec<(usize, usize)> = (0..(height + 1).saturating_sub(UQI_WINDOW))
+        .flat_map(|y| (0..(width + 1).saturating_sub(UQI_WINDOW)).map(move |x| (x, y)))
+        .filter(|&(x, y)| complete.window(x, y) == full)
+        .collect();
+    if corners.is_empty() {
+        return Err(Error::NoWindows {
+            needs: format!(
+                "at least one {UQI_WINDOW}×{UQI_WINDOW} window of points valid in both clouds; the {width}×{height} grid has none"
+            ),
+        });
+    }
+    let mut bands = [0.0; 3];
+    for (b, band) in bands.iter_mut().enumerate() {
+        let level = |colors: &[[u8; 3]], i: usize| u64::from(colors[i][b]) * u64::from(valid[i]);
+        let sums = [
+            SummedArea::new(grid, |i| level(reference, i)),
+            SummedArea::new(grid, |i| level(other, i)),
+            SummedArea::new(grid, |i| level(reference, i).pow(2)),
+            SummedArea::new(grid, |i| level(other, i).pow(2)),
+            SummedArea::new(grid, |i| level(reference, i) * level(other, i)),
+        ];
+        let total: f64 = corners
+            .iter()
+            .map(|&(x, y)| window_q(full, sums.each_ref().map(|s| s.window(x, y))))
+            .sum();
+        *band = total / corners.len() as f64;
+    }
+    Ok(WindowedQuality {
+        uqi: (bands[0] + bands[1] + bands[2]) / 3.0,
+        bands,
+        windows: corners.len(),
+    })
+}
+
+/// Q of one band of one window from its exact integer sums
+/// `[Σp, Σq, Σp², Σq², Σpq]` over `n` points. The 1/n and 1/(n − 1) factors
+/// of the means, variances and covariance cancel in Q, so what is left is
+/// `4·(nΣpq − ΣpΣq)·Σp·Σq / ((nΣp² − (Σp)² + nΣq² − (Σq)²)·((Σp)² + (Σq)²))`.
+fn window_q(n: u64, [sp, sq, spp, sqq, spq]: [u64; 5]) -> f64 {
+    let n = i128::from(n);
+    let (sp, sq) = (i128::from(sp), i128::from(sq));
+    let covariance = n * i128::from(spq) - sp * sq;
+    let variances = (n * i128::from(spp) - sp * sp) + (n * i128::from(sqq) - sq * sq);
+    let means = sp * sp + sq * sq;
+    if variances == 0 || means == 0 {
+        // Both bands constant (or both zero): identical exactly when the means agree.
+        return if sp == sq { 1.0 } else { 0.0 };
+    }
+    4.0 * covariance as f64 * sp as f64 * sq as f64 / (variances as f64 * means as f64)
+}
+
+/// A summed-area table: the sum over any rectangle of a grid in four lookups.
+struct SummedArea {
+    stride: usize,
+    sums: Vec<u64>,
+}
+
+impl SummedArea {
+    fn new(grid: GridSize, value: impl Fn(usize) -> u64) -> Self {
+        let stride = grid.width + 1;
+        let mut sums = vec![0u64; stride * (grid.height + 1)];
+        for y in 0..grid.height {
+            let mut row = 0;
+            for x in 0..grid.width {
+                row += value(y * grid.width + x);
+                sums[(y + 1) * stride + x + 1] = sums[y * stride + x + 1] + row;
+            }
+        }
+        SummedArea { stride, sums }
+    }
+
+    /// Sum over the window whose top-left pixel is (x, y).
+    fn window(&self, x: usize, y: usize) -> u64 {
+        let (top, bottom) = (y * self.stride, (y + UQI_WINDOW) * self.stride);
+        let (left, right) = (x, x + UQI_WINDOW);
+        self.sums[bottom + right] + self.sums[top + left]
+            - self.sums[top + right]
+            - self.sums[bottom + left]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+
+    fn grid(width: usize, height: usize) -> GridSize {
+        GridSize { width, height }
+    }
+
+    fn random_colors(n: usize, seed: u64) -> Vec<[u8; 3]> {
+        let mut rng = SplitMix64::new(seed);
+        (0..n)
+            .map(|_| [0; 3].map(|_: u8| (rng.next_u64() % 256) as u8))
+            .collect()
+    }
+
+    #[test]
+    fn one_window_is_the_global_index_of_its_points() {
+        let (p, q) = (random_colors(64, 1), random_colors(64, 2));
+        let w = windowed_quality_of_colors(&p, &q, &[true; 64], grid(8, 8)).unwrap();
+        let g = quality_of_colors(&p, &q, |_| true).unwrap();
+        assert_eq!(w.windows, 1);
+        for (windowed, global) in w.bands.iter().zip(g.bands) {
+            assert!((windowed - global).abs() < 1e-12, "{w:?} {g:?}");
+        }
+    }
+
+    #[test]
+    fn a_shifted_band_scores_by_hand() {
+        // p alternates 10/30 (mean 20), q = p + 20 (mean 40): σpq = σp² = σq², so
+        // Q = 2·20·40 / (20² + 40²) = 0.8 in every window.
+        let p: Vec<[u8; 3]> = (0..90).map(|i| [[10, 30][i % 2]; 3]).collect();
+        let q: Vec<[u8; 3]> = p.iter().map(|c| c.map(|v| v + 20)).collect();
+        let w = windowed_quality_of_colors(&p, &q, &[true; 90], grid(10, 9)).unwrap();
+        assert_eq!(w.windows, 3 * 2);
+        assert!((w.uqi - 0.8).abs() < 1e-15, "{w:?}");
+    }
+
+    #[test]
+    fn constant_windows_are_one_when_equal_and_zero_otherwise() {
+        let p = vec![[50, 0, 7]; 64];
+        let q = vec![[50, 0, 8]; 64];
+        let w = windowed_quality_of_colors(&p, &q, &[true; 64], grid(8, 8)).unwrap();
+        assert_eq!(w.bands, [1.0, 1.0, 0.0]);
+    }
+
+    #[test]
+    fn equals_the_mean_of_the_global_index_over_complete_windows() {
+        let (width, height) = (19, 13);
+        let n = width * height;
+        let (p, q) = (random_colors(n, 3), random_colors(n, 4));
+        let mut rng = SplitMix64::new(5);
+        let valid: Vec<bool> = (0..n).map(|_| rng.next_f64() > 0.01).collect();
+        let (mut sums, mut windows) = ([0.0; 3], 0);
+        for y in 0..=height - 8 {
+            for x in 0..=width - 8 {
+                let inside: Vec<usize> = (0..64).map(|k| (y + k / 8) * width + x + k % 8).collect();
+                if inside.iter().all(|&i| valid[i]) {
+                    let window = |c: &[[u8; 3]]| inside.iter().map(|&i| c[i]).collect::<Vec<_>>();
+                    let g = quality_of_colors(&window(&p), &window(&q), |_| true).unwrap();
+                    (0..3).for_each(|b| sums[b] += g.bands[b]);
+                    windows += 1;
+                }
+            }
+        }
+        let w = windowed_quality_of_colors(&p, &q, &valid, grid(width, height)).unwrap();
+        assert!(windows > 10 && windows < (width - 7) * (height - 7));
+        assert_eq!(w.windows, windows);
+        for (band, sum) in w.bands.iter().zip(sums) {
+            assert!((band - sum / windows as f64).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn unorganized_or_windowless_clouds_are_errors() {
+        let positions = vec![[0.0f32, 0.0, 1.0]; 64];
+        let cloud = PointCloud::new(positions, random_colors(64, 6)).unwrap();
+        let err = windowed_quality(&cloud, &cloud).unwrap_err().to_string();
+        assert!(err.contains("organized"), "{err}");
+        let small = random_colors(49, 7);
+        let err = windowed_quality_of_colors(&small, &small, &[true; 49], grid(7, 7))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("7×7 grid has none"), "{err}");
+        let mut valid = vec![true; 64];
+        valid[27] = false;
+        let full = random_colors(64, 8);
+        assert!(matches!(
+            windowed_quality_of_colors(&full, &full, &valid, grid(8, 8)),
+            Err(Error::NoWindows { .. })
+        ));
+    }
 }

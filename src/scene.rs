@@ -5,6 +5,12 @@
 //! gradients, small high-contrast details). Each pixel with depth is
 //! back-projected; pixels without depth (the IR shadow a Kinect leaves left of
 //! near objects) are NaN points. The colors are the clean ground truth.
+//!
+//! Each scene also comes `-natural`: the same geometry with its flat colors
+//! modulated by a fractal texture whose amplitude falls as 1/f (the spectrum
+//! of natural images), and lit by a point light so that shading varies across
+//! every surface. Piecewise-constant colors favour edge-preserving filters;
+//! the natural variants are the fairer test of the paper's claims.
 
 use glam::DVec3;
 
@@ -72,7 +78,22 @@ pub const SCENES: &[(&str, &str)] = &[
         "depths",
         "spheres and boxes at 1 to 3.5 m, with dots and stripes, in front of a plain wall",
     ),
+    (
+        "kinect-natural",
+        "the kinect scene with 1/f fractal texture on every surface and point-light shading",
+    ),
+    (
+        "office-natural",
+        "the office scene with 1/f fractal texture on every surface and point-light shading",
+    ),
+    (
+        "room-natural",
+        "the room scene with 1/f fractal texture on every surface and point-light shading",
+    ),
 ];
+
+/// The suffix that gives a scene natural texture and shading.
+const NATURAL: &str = "-natural";
 
 type Rgb = [u8; 3];
 type Texture = Box<dyn Fn(DVec3, usize) -> Rgb + Sync>;
@@ -152,6 +173,86 @@ impl Shape {
             }
         }
     }
+}
+
+impl Shape {
+    /// The unit normal at hit point `p` on face `face`, facing the camera.
+    fn normal(&self, p: DVec3, face: usize) -> DVec3 {
+        let n = match self {
+            Shape::Ball { center, .. } => (p - *center).normalize(),
+            Shape::Plane { .. } | Shape::Cuboid { .. } => {
+                let mut n = DVec3::ZERO;
+                n[face] = 1.0;
+                n
+            }
+        };
+        if n.dot(p) > 0.0 { -n } else { n }
+    }
+}
+
+/// Where the natural scenes' point light hangs: above the camera, to its right.
+const LIGHT: DVec3 = DVec3::new(0.8, -1.6, 0.4);
+
+/// A lattice value in [0, 1) for integer cell corner `c` of octave `octave`.
+fn lattice_value(c: [i64; 3], octave: u64) -> f64 {
+    let mut rng = SplitMix64::new(
+        (c[0] as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            ^ (c[1] as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
+            ^ (c[2] as u64).wrapping_mul(0x1656_67B1_9E37_79F9)
+            ^ octave.wrapping_mul(0x27D4_EB2F_1656_67C5),
+    );
+    rng.next_f64()
+}
+
+/// Smoothly interpolated value noise in [0, 1) at `p` (cells of size 1).
+fn value_noise(p: DVec3, octave: u64) -> f64 {
+    let cell = p.floor();
+    let t = (p - cell).to_array().map(|t| t * t * (3.0 - 2.0 * t));
+    let base = cell.to_array().map(|c| c as i64);
+    let mut sum = 0.0;
+    for corner in 0..8 {
+        let mut weight = 1.0;
+        let mut c = base;
+        for k in 0..3 {
+            if corner >> k & 1 == 1 {
+                c[k] += 1;
+                weight *= t[k];
+            } else {
+                weight *= 1.0 - t[k];
+            }
+        }
+        sum += weight * lattice_value(c, octave);
+    }
+    sum
+}
+
+/// Fractal noise in about [−1, 1]: octaves from 60 cm down to 1 cm, each of
+/// half the amplitude of the one before (an amplitude spectrum ∝ 1/f).
+fn fractal(p: DVec3, channel: u64) -> f64 {
+    const OCTAVES: u64 = 6;
+    let (mut sum, mut amplitude, mut scale, mut total) = (0.0, 1.0, 1.0 / 0.6, 0.0);
+    for octave in 0..OCTAVES {
+        sum += amplitude * (2.0 * value_noise(p * scale, channel * OCTAVES + octave) - 1.0);
+        total += amplitude;
+        amplitude *= 0.5;
+        scale *= 2.0;
+    }
+    2.0 * sum / total
+}
+
+/// A flat color made natural: 1/f texture in brightness (±35 %) and a little
+/// in hue (±12 levels), then Lambertian shading from [`LIGHT`] with ambient light.
+fn naturalize(flat: Rgb, p: DVec3, normal: DVec3) -> Rgb {
+    let to_light = LIGHT - p;
+    let falloff = 4.0 / (4.0 + to_light.length_squared());
+    let shade = 0.35 + 1.1 * falloff * normal.dot(to_light.normalize()).max(0.0);
+    let brightness = 1.0 + 0.35 * fractal(p, 0);
+    std::array::from_fn(|k| {
+        let hue = 12.0 * fractal(p, 1 + k as u64);
+        ((flat[k] as f64 * brightness + hue) * shade)
+            .round()
+            .clamp(0.0, 255.0) as u8
+    })
 }
 
 fn uniform(c: Rgb) -> Texture {
@@ -388,7 +489,11 @@ pub fn make_scene(
     depth_noise: bool,
     seed: u64,
 ) -> Result<PointCloud> {
-    let surfaces = match name {
+    let (base, natural) = match name.strip_suffix(NATURAL) {
+        Some(base) if base != "depths" => (base, true),
+        _ => (name, false),
+    };
+    let surfaces = match base {
         "kinect" => kinect_scene(),
         "office" => office_scene(),
         "room" => room_scene(),
@@ -427,7 +532,11 @@ pub fn make_scene(
             if let Some((t, face, s)) = nearest {
                 let i = v * width + u;
                 depth[i] = t;
-                colors[i] = (s.texture)(d * t, face);
+                let p = d * t;
+                colors[i] = (s.texture)(p, face);
+                if natural {
+                    colors[i] = naturalize(colors[i], p, s.shape.normal(p, face));
+                }
                 caster[i] = s.casts_shadow;
             }
         }
@@ -461,4 +570,52 @@ pub fn make_scene(
         })
         .collect();
     PointCloud::new(positions, colors)?.with_grid(width, height)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Mean absolute difference of the green band between pixels `lag` apart in a row, over `rows`.
+    fn mean_step(cloud: &PointCloud, lag: usize, rows: std::ops::Range<usize>) -> f64 {
+        let w = cloud.grid.unwrap().width;
+        let (mut sum, mut n) = (0.0, 0);
+        for v in rows {
+            for u in 0..w - lag {
+                let (a, b) = (cloud.colors[v * w + u][1], cloud.colors[v * w + u + lag][1]);
+                sum += (a as f64 - b as f64).abs();
+                n += 1;
+            }
+        }
+        sum / n as f64
+    }
+
+    #[test]
+    fn natural_scenes_keep_the_geometry_and_texture_every_surface() {
+        let flat = make_scene("kinect", 160, 120, true, 4).unwrap();
+        let natural = make_scene("kinect-natural", 160, 120, true, 4).unwrap();
+        assert_eq!(
+            format!("{:?}", flat.positions),
+            format!("{:?}", natural.positions)
+        );
+        // The top rows see the uniform grey upper wall: flat there, textured when natural.
+        assert_eq!(mean_step(&flat, 1, 0..10), 0.0);
+        let near = mean_step(&natural, 1, 0..10);
+        let far = mean_step(&natural, 16, 0..10);
+        assert!(near > 0.3, "{near}");
+        // A 1/f texture varies more over longer distances, but far less than in proportion.
+        assert!(far > 2.0 * near && far < 16.0 * near, "{near} {far}");
+        assert_eq!(
+            natural.colors,
+            make_scene("kinect-natural", 160, 120, false, 9)
+                .unwrap()
+                .colors
+        );
+    }
+
+    #[test]
+    fn unknown_scenes_are_named_errors() {
+        let err = make_scene("depths-natural", 8, 8, false, 0).unwrap_err();
+        assert!(err.to_string().contains("kinect-natural"), "{err}");
+    }
 }

@@ -648,13 +648,7 @@ pub fn uqi(reference: JsValue, other: JsValue, positions: JsValue) -> JsResult<O
         colors_arg(&reference, "reference")?,
         colors_arg(&other, "other")?,
     );
-    let valid: Vec<bool> = if positions.is_undefined() || positions.is_null() {
-        vec![true; reference.len()]
-    } else {
-        let p = positions_arg(&positions)?;
-        check_same_length(p.len(), reference.len()).map_err(js_error)?;
-        p.iter().map(crate::is_valid_position).collect()
-    };
+    let valid = valid_points(&positions, reference.len())?;
     let q = crate::quality_of_colors(&reference, &other, |i| valid[i]).map_err(js_error)?;
     let o = Object::new();
     set(&o, "uqi", q.uqi);
@@ -666,6 +660,50 @@ pub fn uqi(reference: JsValue, other: JsValue, positions: JsValue) -> JsResult<O
     set(&o, "mse", q.mse);
     set(&o, "psnr", q.psnr);
     set(&o, "n", q.n as f64);
+    Ok(o)
+}
+
+/// Which of `n` points have finite positions (all when no positions are given).
+fn valid_points(positions: &JsValue, n: usize) -> JsResult<Vec<bool>> {
+    if positions.is_undefined() || positions.is_null() {
+        return Ok(vec![true; n]);
+    }
+    let p = positions_arg(positions)?;
+    check_same_length(p.len(), n).map_err(js_error)?;
+    Ok(p.iter().map(crate::is_valid_position).collect())
+}
+
+/// `windowedUqi(reference, other, positions?, width, height)`: `{ uqi, bands,
+/// windows }`, the mean Q over the 8×8 windows of an organized cloud whose
+/// points all have finite positions (all points count when no positions are
+/// given; SPEC §8).
+#[wasm_bindgen(js_name = windowedUqi)]
+pub fn windowed_uqi(
+    reference: JsValue,
+    other: JsValue,
+    positions: JsValue,
+    width: u32,
+    height: u32,
+) -> JsResult<Object> {
+    let (reference, other) = (
+        colors_arg(&reference, "reference")?,
+        colors_arg(&other, "other")?,
+    );
+    let valid = valid_points(&positions, reference.len())?;
+    let grid = crate::GridSize {
+        width: width as usize,
+        height: height as usize,
+    };
+    let q =
+        crate::windowed_quality_of_colors(&reference, &other, &valid, grid).map_err(js_error)?;
+    let o = Object::new();
+    set(&o, "uqi", q.uqi);
+    set(
+        &o,
+        "bands",
+        q.bands.iter().map(|&b| JsValue::from(b)).collect::<Array>(),
+    );
+    set(&o, "windows", q.windows as f64);
     Ok(o)
 }
 

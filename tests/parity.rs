@@ -2,14 +2,14 @@
 //!
 //! A small generated scene (96×72 with depth noise, NaN holes and color
 //! noise) is smoothed with every filter × method × a few parameter sets; the
-//! SHA-256 of the outputs, the counts and the UQI (as f64 bits) must equal
+//! SHA-256 of the outputs, the counts and the UQI, global and windowed (as f64 bits), must equal
 //! `tests/golden/parity.json` bit for bit — natively (`cargo test`) and in
 //! wasm on Node (`cargo test --target wasm32-unknown-unknown --test parity`).
 //! `REGENERATE_GOLDEN=1 cargo test --test parity` rewrites the file natively.
 
 use colorsmooth::{
     ColorRange, Filter, Method, Noise, PointCloud, SmoothOptions, add_noise, make_scene, quality,
-    smooth,
+    smooth, windowed_quality_of_colors,
 };
 use serde_json::{Value, json};
 use sha2::{Digest, Sha256};
@@ -96,6 +96,11 @@ fn compute() -> Value {
             let mut result = noisy.clone();
             result.colors = out.colors.clone();
             let q = quality(&clean, &result).unwrap();
+            // Over every window: the holes leave no complete window otherwise.
+            let all = vec![true; clean.len()];
+            let grid = clean.grid.unwrap();
+            let windowed =
+                windowed_quality_of_colors(&clean.colors, &out.colors, &all, grid).unwrap();
             json!({
                 "case": describe(o),
                 "options": {
@@ -110,6 +115,8 @@ fn compute() -> Value {
                 "neighbors_visited": out.stats.neighbors_visited,
                 "uqi": q.uqi,
                 "uqi_bits": format!("{:016x}", q.uqi.to_bits()),
+                "uqi_windowed": windowed.uqi,
+                "uqi_windowed_bits": format!("{:016x}", windowed.uqi.to_bits()),
             })
         })
         .collect();

@@ -1,7 +1,7 @@
 // The demo page: load a cloud (a sample or a dropped PLY), add noise, smooth it
 // in Web Workers through the package's ColorSmoother, look at it in 3D or as an
 // image, read UQI against the reference, download the result.
-import { ColorSmoother, DEFAULT_OPTIONS, addNoise, makeScene, scenes, uqi } from './lib/index.js';
+import { ColorSmoother, DEFAULT_OPTIONS, addNoise, makeScene, scenes, uqi, windowedUqi } from './lib/index.js';
 import { CloudFiles } from './cloud-files.js';
 import { Viewer } from './viewer.js';
 import { difference, drawLegend, maskColors, scalarColors } from './colormap.js';
@@ -326,25 +326,36 @@ function draw() {
 }
 
 function metrics() {
-  const cells = ['uqi', 'bands', 'mse', 'psnr'];
-  const put = (which, q) => {
+  const put = (which, q, windowed) => {
     $(`uqi-${which}`).textContent = q ? fmt(q.uqi) : '–';
     $(`uqi-${which}`).dataset.value = q ? String(q.uqi) : '';
+    $(`uqiw-${which}`).textContent = windowed ? fmt(windowed.uqi) : '–';
+    $(`uqiw-${which}`).dataset.value = windowed ? String(windowed.uqi) : '';
     $(`bands-${which}`).textContent = q ? q.bands.map((b) => fmt(b, 4)).join(', ') : '–';
     $(`mse-${which}`).textContent = q ? fmt(q.mse, 3) : '–';
     $(`psnr-${which}`).textContent = q ? fmt(q.psnr, 3) : '–';
   };
   if (!state.reference) {
-    cells.forEach(() => {});
-    put('input', null);
-    put('result', null);
+    put('input', null, null);
+    put('result', null, null);
     $('metrics').title = 'No reference: load a sample, add noise, or open a reference PLY.';
     return;
   }
   $('metrics').title = `against ${state.referenceName}`;
+  const { positions, width, height } = state.cloud;
+  const score = (colors) => {
+    if (!colors) return [null, null];
+    let windowed = null;
+    try {
+      if (width) windowed = windowedUqi(state.reference, colors, positions, width, height);
+    } catch {
+      // An organized cloud without one complete 8×8 window has no windowed UQI: shown as –.
+    }
+    return [uqi(state.reference, colors, positions), windowed];
+  };
   try {
-    put('input', uqi(state.reference, state.cloud.colors, state.cloud.positions));
-    put('result', state.result ? uqi(state.reference, state.result.colors, state.cloud.positions) : null);
+    put('input', ...score(state.cloud.colors));
+    put('result', ...score(state.result?.colors));
   } catch (e) {
     showMessage(e.message);
   }

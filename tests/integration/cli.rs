@@ -88,6 +88,20 @@ fn scene_noise_smooth_uqi_pipeline() {
         (same["uqi"].as_f64(), same["psnr"].is_null()),
         (Some(1.0), true)
     );
+    let windowed = |other: &Path| json(&run(&["uqi", s(&clean), s(other), "--windowed", "--json"]));
+    let (before, after, same) = (windowed(&noisy), windowed(&smoothed), windowed(&clean));
+    assert_eq!(same["uqi_windowed"].as_f64(), Some(1.0));
+    // The windows that miss the desk's IR shadow, of the 153 × 113 on the grid.
+    let windows = same["windows"].as_u64().unwrap();
+    assert!((15_000..153 * 113).contains(&windows), "{same}");
+    assert!(
+        after["uqi_windowed"].as_f64().unwrap() > before["uqi_windowed"].as_f64().unwrap(),
+        "{before} {after}"
+    );
+    assert!(
+        before["uqi_windowed"].as_f64().unwrap() < before["uqi"].as_f64().unwrap(),
+        "uniform walls score near 0 in a window: {before}"
+    );
     let entropy = json(&run(&["entropy", s(&noisy), "--radius", "0.05", "--json"]));
     assert_eq!(entropy["below"].as_array().unwrap().len(), 8);
     assert!(entropy["median"].as_f64().unwrap() > 0.0);
@@ -174,6 +188,15 @@ fn bad_input_exits_2_naming_the_problem_and_writes_nothing() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("`y`"));
     assert!(!out.exists(), "no output after a failure");
+    let unorganized = tmp("unorganized.ply");
+    std::fs::write(
+        &unorganized,
+        b"ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n0 0 1 1 2 3\n0 1 1 4 5 6\n",
+    )
+    .unwrap();
+    let o = run(&["uqi", s(&unorganized), s(&unorganized), "--windowed"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("organized"));
     let o = run(&["uqi", s(&clean), s(&tmp("missing.ply"))]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("missing.ply"));

@@ -7,7 +7,7 @@ import * as esm from '../../www/lib/node.mjs';
 import { golden, parityInput, positionBytes, sha256 } from './helpers.mjs';
 
 const cjs = createRequire(import.meta.url)('../../www/lib/node.cjs');
-const EXPORTS = ['smooth', 'uqi', 'declaredPoints', 'parseCloud', 'parsePly', 'writeCloud', 'writePly', 'plyFromCloud', 'addNoise', 'makeScene', 'entropyMap', 'scenes', 'Smoother', 'CloudFile', 'PlyCloud', 'ColorInput', 'ColorSmoother'];
+const EXPORTS = ['smooth', 'uqi', 'windowedUqi', 'declaredPoints', 'parseCloud', 'parsePly', 'writeCloud', 'writePly', 'plyFromCloud', 'addNoise', 'makeScene', 'entropyMap', 'scenes', 'Smoother', 'CloudFile', 'PlyCloud', 'ColorInput', 'ColorSmoother'];
 
 test('ESM and CJS expose the same API and SPEC defaults', () => {
   for (const name of EXPORTS) {
@@ -17,7 +17,7 @@ test('ESM and CJS expose the same API and SPEC defaults', () => {
   const spec = { filter: 'bilateral', method: 'original', radius: 0.03, sigmaS: null, sigmaC: 5, range: 'band', threshold: 4, seed: 0, maxPairs: 4e9 };
   assert.deepEqual({ ...esm.DEFAULT_OPTIONS }, spec);
   assert.deepEqual({ ...cjs.DEFAULT_OPTIONS }, spec);
-  assert.deepEqual(esm.scenes().map((s) => s.name), ['kinect', 'office', 'room', 'depths']);
+  assert.deepEqual(esm.scenes().map((s) => s.name), ['kinect', 'office', 'room', 'depths', 'kinect-natural', 'office-natural', 'room-natural']);
 });
 
 test('the package reproduces the native golden vectors bit for bit', () => {
@@ -33,6 +33,7 @@ test('the package reproduces the native golden vectors bit for bit', () => {
       assert.equal(out.stats.seeds, c.seeds, c.case);
       assert.equal(out.stats.neighborsVisited, c.neighbors_visited, c.case);
       assert.equal(cs.uqi(input.clean, out.colors, input.positions).uqi, c.uqi, c.case);
+      assert.equal(cs.windowedUqi(input.clean, out.colors, null, 96, 72).uqi, c.uqi_windowed, c.case);
     }
   }
 });

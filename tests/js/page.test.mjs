@@ -51,8 +51,8 @@ function cliArgs(o) {
   return args;
 }
 
-/** UQI of `out` against `clean`, by the CLI. */
-const cliUqi = (clean, out) => JSON.parse(execFileSync(cli, ['uqi', clean, out, '--json'], { encoding: 'utf8' })).uqi;
+/** UQI of `out` against `clean`, by the CLI (the windowed one with `key` = 'uqi_windowed'). */
+const cliUqi = (clean, out, key = 'uqi') => JSON.parse(execFileSync(cli, ['uqi', clean, out, '--json', '--windowed'], { encoding: 'utf8' }))[key];
 
 /**
  * The 160×120 kinect sample with Gaussian noise σ = 10 (seed 1) on the page,
@@ -75,6 +75,7 @@ test('sample, noise, every method: the UQI shown equals the native CLI', async (
   const { clean, noisy } = await noisyKinectSample();
   const inputUqi = cliUqi(clean, noisy);
   assert.equal(Number(await page.getAttribute('#uqi-input', 'data-value')), inputUqi);
+  assert.equal(Number(await page.getAttribute('#uqiw-input', 'data-value')), cliUqi(clean, noisy, 'uqi_windowed'));
   for (const method of ['original', 'discrimination', 'variation', 'batch']) {
     const o = { filter: 'bilateral', method, radius: 0.05, threshold: 5, sigmaC: 10 };
     await setOptions(o);
@@ -82,6 +83,7 @@ test('sample, noise, every method: the UQI shown equals the native CLI', async (
     const out = join(dir, `${method}.ply`);
     execFileSync(cli, ['smooth', noisy, out, ...cliArgs(o)]);
     assert.equal(Number(await page.getAttribute('#uqi-result', 'data-value')), cliUqi(clean, out), method);
+    assert.equal(Number(await page.getAttribute('#uqiw-result', 'data-value')), cliUqi(clean, out, 'uqi_windowed'), method);
     // The views a result brings.
     const views = await page.$$eval('#views button', (bs) => bs.map((b) => b.dataset.view));
     assert.deepEqual(views, ['input', 'result', 'reference', 'difference', ...(method === 'original' ? [] : ['entropy']), 'mask', 'radius']);

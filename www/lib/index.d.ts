@@ -91,6 +91,14 @@ export interface Quality {
   n: number;
 }
 
+export interface WindowedQuality {
+  uqi: number;
+  /** Mean Q of red, green, blue over the windows. */
+  bands: [number, number, number];
+  /** Complete 8×8 windows. */
+  windows: number;
+}
+
 export interface NoiseOptions {
   kind: NoiseKind;
   /** gaussian: standard deviation in levels (default 10). */
@@ -120,6 +128,8 @@ export const DEFAULT_OPTIONS: Readonly<Required<SmoothOptions>>;
 
 export function smooth(positions: Float32Array, colors: ColorInputValues, options?: SmoothOptions, control?: ColorControl): SmoothResult;
 export function uqi(reference: Uint8Array, other: Uint8Array, positions?: Float32Array): Quality;
+/** The windowed UQI (Wang & Bovik): mean Q over every 8×8 window of an organized width×height cloud whose 64 points have finite positions (all points count without positions). */
+export function windowedUqi(reference: Uint8Array, other: Uint8Array, positions: Float32Array | null | undefined, width: number, height: number): WindowedQuality;
 /** The point count a PLY, LAS/LAZ or PCD header declares, read from the header alone (the file's first bytes are enough): refuse a cloud before reading it. */
 export function declaredPoints(bytes: Uint8Array | ArrayBuffer): number;
 /** A PLY, LAS/LAZ or PCD file, recognised from its first bytes. */

@@ -9,7 +9,7 @@ await init();
 export const DEFAULT_OPTIONS = Object.freeze(defaultOptions());
 
 export {
-  smooth, uqi, declaredPoints, parseCloud, parsePly, writeCloud, plyFromCloud, addNoise, makeScene, entropyMap, scenes, Smoother, CloudFile, ColorInput,
+  smooth, uqi, windowedUqi, declaredPoints, parseCloud, parsePly, writeCloud, plyFromCloud, addNoise, makeScene, entropyMap, scenes, Smoother, CloudFile, ColorInput,
   // The names of the PLY-only API, kept: writePly writes any container, PlyCloud is a CloudFile.
   writeCloud as writePly, CloudFile as PlyCloud,
 } from '../pkg/colorsmooth.js';

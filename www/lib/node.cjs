@@ -22,6 +22,7 @@ class ColorSmoother {
 module.exports = {
   smooth: wasm.smooth,
   uqi: wasm.uqi,
+  windowedUqi: wasm.windowedUqi,
   declaredPoints: wasm.declaredPoints,
   parseCloud: wasm.parseCloud,
   parsePly: wasm.parsePly,

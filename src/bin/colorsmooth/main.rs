@@ -191,6 +191,9 @@ struct UqiArgs {
     reference: PathBuf,
     /// The cloud to score.
     other: PathBuf,
+    /// Also the windowed UQI (8×8 windows of an organized cloud, SPEC §8).
+    #[arg(long)]
+    windowed: bool,
     /// Print one JSON object on stdout.
     #[arg(long)]
     json: bool,
@@ -504,17 +507,37 @@ pub fn read_cloud(path: &Path) -> Result<PointCloud> {
 }
 
 fn uqi(a: &UqiArgs) -> Result<()> {
-    let q = colorsmooth::quality(&read_cloud(&a.reference)?, &read_cloud(&a.other)?)?;
+    let (reference, other) = (read_cloud(&a.reference)?, read_cloud(&a.other)?);
+    let q = colorsmooth::quality(&reference, &other)?;
+    let windowed = a
+        .windowed
+        .then(|| colorsmooth::windowed_quality(&reference, &other))
+        .transpose()?;
     if a.json {
-        println!(
-            "{}",
-            json!({"uqi": q.uqi, "bands": q.bands, "mse": q.mse, "psnr": finite_or_null(q.psnr), "n": q.n})
-        );
+        let mut o = json!({"uqi": q.uqi, "bands": q.bands, "mse": q.mse, "psnr": finite_or_null(q.psnr), "n": q.n});
+        if let Some(w) = windowed {
+            o["uqi_windowed"] = json!(w.uqi);
+            o["bands_windowed"] = json!(w.bands);
+            o["windows"] = json!(w.windows);
+        }
+        println!("{o}");
     } else {
         println!(
             "UQI {:.6} (R {:.6}, G {:.6}, B {:.6})  MSE {:.4}  PSNR {:.3} dB  over {} points",
             q.uqi, q.bands[0], q.bands[1], q.bands[2], q.mse, q.psnr, q.n
         );
+        if let Some(w) = windowed {
+            println!(
+                "windowed UQI {:.6} (R {:.6}, G {:.6}, B {:.6})  over {} windows of {}×{}",
+                w.uqi,
+                w.bands[0],
+                w.bands[1],
+                w.bands[2],
+                w.windows,
+                colorsmooth::UQI_WINDOW,
+                colorsmooth::UQI_WINDOW
+            );
+        }
     }
     Ok(())
 }
