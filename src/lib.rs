@@ -32,7 +32,7 @@ pub use color_space::{
 };
 pub use entropy::{Histogram, is_below, neighborhood_entropy};
 pub use error::{Error, Result};
-pub use filter::{round_to_level, spatial_weights};
+pub use filter::{Kernel, Scratch, round_to_level, spatial_weights};
 pub use image::{Image, viridis};
 pub use io::{CloudFile, Encoding, ply};
 pub use method::{

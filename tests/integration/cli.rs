@@ -266,51 +266,86 @@ fn the_quick_experiment_writes_a_report_and_resumes() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
-    // 4 noises × (mean, gaussian, median, bilateral at 2 σc) × 3 radii × (original + 3 methods × 6 thresholds).
-    assert_eq!(lines.len(), 1 + 4 * 5 * 3 * (1 + 3 * 6));
     let field = |line: &str, k: usize| line.split(',').nth(k).unwrap().to_string();
-    // A robust fact: with Gaussian noise σ = 20 every filter raises UQI over the noisy input at r = 0.03.
+    let seed = |line: &str| field(line, 2);
+    // The sweep at seed 1: 4 noises × (mean, gaussian, bilateral at σc 5, 1, 10, 20, median)
+    // × 3 radii × (original + 3 methods × 6 thresholds).
+    let sweep = lines.iter().filter(|l| seed(l) == "1").count();
+    assert_eq!(sweep, 4 * 7 * 3 * (1 + 3 * 6));
+    // Seeds 2 and 3 re-run the same reported configurations, at least the
+    // original with each paper filter at each radius per noise.
+    let (two, three) = (
+        lines.iter().filter(|l| seed(l) == "2").count(),
+        lines.iter().filter(|l| seed(l) == "3").count(),
+    );
+    assert!(two >= 4 * 3 * 3 && two == three, "{two} {three}");
+    // A robust fact: with Gaussian noise σ = 20 every filter at σc = 5 raises UQI over the noisy input at r = 0.03.
     let mut checked = 0;
     for line in lines.iter().filter(|l| {
-        l.contains(",gaussian σ=20,") && field(l, 5) == "original" && field(l, 6) == "0.03"
+        l.contains(",1,gaussian σ=20,")
+            && field(l, 5) == "5"
+            && field(l, 6) == "original"
+            && field(l, 7) == "0.03"
     }) {
         let (uqi, noisy): (f64, f64) = (
-            field(line, 8).parse().unwrap(),
-            field(line, 12).parse().unwrap(),
+            field(line, 9).parse().unwrap(),
+            field(line, 13).parse().unwrap(),
         );
         assert!(uqi > noisy, "{line}");
+        // The windowed UQI is there (an organized scene) and below the global one.
+        let windowed: f64 = field(line, 10).parse().unwrap();
+        assert!(windowed < uqi, "{line}");
         checked += 1;
     }
-    assert_eq!(checked, 5);
+    assert_eq!(checked, 4);
     // Thresholds 0 smooth nothing for discrimination; t = 8 smooths every point.
-    for line in lines.iter().filter(|l| field(l, 5) == "discrimination") {
-        let smoothed: f64 = field(line, 10).parse().unwrap();
-        match field(line, 7).as_str() {
+    for line in lines.iter().filter(|l| field(l, 6) == "discrimination") {
+        let smoothed: f64 = field(line, 12).parse().unwrap();
+        match field(line, 8).as_str() {
             "0" => assert_eq!(smoothed, 0.0, "{line}"),
             "8" => assert!(smoothed > 0.99, "{line}"),
             _ => {}
         }
     }
+    // Timings: three runs of each, the naive variation among them, each beside its original.
+    let timings = std::fs::read_to_string(out.join("timings.csv")).unwrap();
+    let timed: Vec<&str> = timings.lines().skip(1).collect();
+    assert!(timed.iter().any(|l| l.contains(",naive,2,")), "{timings}");
+    assert!(
+        timed
+            .iter()
+            .all(|l| field(l, 12).parse::<f64>().unwrap() > 0.0)
+    );
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(report.contains("## Table 1"));
+    assert!(report.contains("## Table 1 at the paper's settings"));
     let table_rows = report
         .lines()
         .filter(|l| {
-            l.starts_with("| gaussian σ")
-                || l.starts_with("| salt")
-                || l.starts_with("| vignetting")
+            ["| gaussian σ", "| salt", "| vignetting"]
+                .iter()
+                .any(|p| l.starts_with(p))
         })
         .count();
-    assert_eq!(table_rows, 16, "4 noises × 4 methods");
-    assert!(
-        report.matches("confirmed**").count() >= 12,
-        "every claim gets a verdict"
-    );
+    // Table 1 and the per-scene table: 4 noises × 4 methods each; beyond the paper as many.
+    assert_eq!(table_rows, 3 * 16, "{report}");
+    assert!(report.contains(" ± "), "seeds give a spread");
+    assert!(report.contains("## Beyond the paper"));
+    assert!(report.contains("UQI_w"));
+    let verdicts = report
+        .lines()
+        .filter(|l| {
+            l.starts_with("- *")
+                && ["**confirmed**", "**partly**", "**not confirmed**"]
+                    .iter()
+                    .any(|v| l.contains(v))
+        })
+        .count();
+    assert_eq!(verdicts, 9, "one verdict per claim:\n{report}");
     let plots: Vec<_> = std::fs::read_dir(out.join("plots"))
         .unwrap()
         .map(|e| e.unwrap().path())
         .collect();
-    assert!(plots.len() >= 20, "{} plots", plots.len());
+    assert!(plots.len() >= 9, "{} plots", plots.len());
     for p in &plots {
         let svg = std::fs::read_to_string(p).unwrap();
         assert!(
@@ -323,13 +358,17 @@ fn the_quick_experiment_writes_a_report_and_resumes() {
     let again = run(&["experiment", "--out", s(&out), "--quick"]);
     assert!(again.status.success());
     assert!(
-        String::from_utf8_lossy(&again.stdout).contains("(240 groups resumed)"),
+        String::from_utf8_lossy(&again.stdout).contains("(336 sweep groups resumed)"),
         "{}",
         String::from_utf8_lossy(&again.stdout)
     );
     assert_eq!(
         std::fs::read_to_string(out.join("results.csv")).unwrap(),
         csv
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("timings.csv")).unwrap(),
+        timings
     );
 }
 

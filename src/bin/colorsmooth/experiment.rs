@@ -1,37 +1,61 @@
-//! `colorsmooth experiment`: the paper's §7 sweep — noise × filter × method ×
-//! radius × threshold (× σc for the bilateral) on synthetic scenes with ground
-//! truth — with UQI, PSNR, fraction smoothed and time per run in
-//! `results.csv` (appended; finished groups are skipped on a rerun), then a
-//! Table 1 like the paper's, the claims checked, and SVG plots.
+//! `colorsmooth experiment`: the paper's §7 experiments, reproduced fairly.
+//!
+//! Four phases, each resumable (what is already in the CSV files is skipped):
+//! 1. the sweep — noise × filter × method × radius × threshold on scenes with
+//!    ground truth (natural-textured synthetic scenes with depth noise, and
+//!    real scans whose colors are taken as clean), seed 1, into results.csv;
+//! 2. seeds — the configurations the tables report, re-run with more noise
+//!    seeds for the spread;
+//! 3. timings — those configurations timed on one thread, each run beside the
+//!    original method at the same filter and radius, and the variation method
+//!    also as the paper describes it (a query per radius), into timings.csv;
+//! 4. the report (report.rs): Table 1 at the paper's settings, per-scene
+//!    tables, results beyond the paper, verdicts and plots.
 
-use std::collections::{BTreeMap, BTreeSet};
-use std::fmt::Write as _;
-use std::io::Write as _;
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use colorsmooth::{
-    Error, Filter, Method, Noise, PointCloud, Result, SmoothOptions, quality, smooth,
-    sweep_thresholds,
+    Error, Filter, Histogram, IndexKind, Kernel, Method, NeighborIndex, Neighborhood, Noise,
+    PointCloud, Result, Scratch, SmoothOptions, is_below, is_valid_position, neighborhood_entropy,
+    quality, smooth, sweep_thresholds, windowed_quality,
 };
 use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
 
-use crate::plot::{Series, line_chart};
+use crate::report::{self, Selection};
+use crate::results::{
+    Appender, Axes, Config, PAPER_SIGMA_C, ROW_HEADER, Row, SWEEP_SEED, Setting, TIMING_HEADER,
+    Timing, Variant, group_key, io, read_rows, read_timings, timing_key,
+};
 
 #[derive(clap::Args)]
 pub struct ExperimentArgs {
-    /// Output folder (results.csv, report.md, plots/).
+    /// Output folder (results.csv, timings.csv, report.md, plots/).
     #[arg(long)]
     out: PathBuf,
-    /// A reduced sweep on a 160×120 scene (about a minute).
+    /// A reduced run on a 160×120 scene (about a minute).
     #[arg(long)]
     quick: bool,
-    /// Scenes to use [default: kinect, office, room; --quick: kinect].
+    /// Synthetic scenes [default: kinect-natural, office-natural; --quick: kinect-natural].
     #[arg(long = "scene")]
     scenes: Vec<String>,
-    /// Scene size WxH [default: 320x240; --quick: 160x120].
+    /// Real scans whose colors serve as the clean ground truth (noise is added on top).
+    #[arg(long = "truth")]
+    truths: Vec<PathBuf>,
+    /// Scene size WxH [default: 640x480, the paper's; --quick: 160x120].
     #[arg(long)]
     size: Option<String>,
+    /// Noise seeds for the reported configurations (the sweep uses seed 1).
+    #[arg(long, default_value_t = 3)]
+    seeds: u64,
+    /// Timed runs per configuration (the tables show the median).
+    #[arg(long, default_value_t = 3)]
+    runs: usize,
+    /// Beyond the paper: the median filter and σc = 1, 10, 20 too.
+    #[arg(long)]
+    beyond: bool,
     /// Instead of the sweep: the lattice beside the exact rgb and per-band
     /// bilaterals (UQI against the clean scenes and between filters, times,
     /// pictures) into lattice.md.
@@ -42,17 +66,48 @@ pub struct ExperimentArgs {
     real: Vec<PathBuf>,
 }
 
-/// The sweep's axes.
+/// A scene with ground truth.
+enum Scene {
+    /// Rendered by `make_scene`, with depth noise seeded like the color noise.
+    Synthetic(String),
+    /// A real scan, its colors taken as clean.
+    Truth { name: String, cloud: PointCloud },
+}
+
+impl Scene {
+    fn name(&self) -> &str {
+        match self {
+            Scene::Synthetic(name) | Scene::Truth { name, .. } => name,
+        }
+    }
+
+    fn clean(&self, (width, height): (usize, usize), seed: u64) -> Result<PointCloud> {
+        match self {
+            Scene::Synthetic(name) => colorsmooth::make_scene(name, width, height, true, seed),
+            Scene::Truth { cloud, .. } => Ok(cloud.clone()),
+        }
+    }
+
+    fn size(&self, (width, height): (usize, usize)) -> String {
+        match self {
+            Scene::Synthetic(_) => format!("{width}x{height}"),
+            Scene::Truth { .. } => "scan".into(),
+        }
+    }
+}
+
+/// The experiment's axes.
 struct Plan {
-    scenes: Vec<String>,
-    width: usize,
-    height: usize,
+    scenes: Vec<Scene>,
+    size: (usize, usize),
     noises: Vec<(&'static str, Noise)>,
     radii: Vec<f64>,
     thresholds: Vec<f64>,
-    sigma_cs: Vec<f64>,
-    /// Thresholds at which entropy methods are also timed alone.
-    timed_thresholds: Vec<f64>,
+    /// (filter, σc): σc matters to the bilateral only.
+    filters: Vec<(Filter, f64)>,
+    seeds: u64,
+    runs: usize,
+    quick: bool,
 }
 
 impl Plan {
@@ -70,475 +125,460 @@ impl Plan {
                 },
             ),
         ];
-        let (default_size, scenes) = if args.quick {
-            ("160x120", vec!["kinect"])
+        let (default_size, default_scenes) = if args.quick {
+            ("160x120", vec!["kinect-natural"])
         } else {
-            ("320x240", vec!["kinect", "office", "room"])
+            ("640x480", vec!["kinect-natural", "office-natural"])
         };
         let size = args.size.as_deref().unwrap_or(default_size);
-        let (w, h) = size
+        let parsed = size
             .split_once('x')
             .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
             .ok_or_else(|| Error::InvalidParameter {
                 name: "size",
                 value: size.into(),
-                reason: "expected WxH, e.g. 320x240",
+                reason: "expected WxH, e.g. 640x480",
             })?;
-        let scenes = if args.scenes.is_empty() {
-            scenes.into_iter().map(String::from).collect()
+        let names: Vec<String> = if args.scenes.is_empty() && args.truths.is_empty() {
+            default_scenes.into_iter().map(String::from).collect()
         } else {
             args.scenes.clone()
         };
-        Ok(if args.quick {
-            Plan {
-                scenes,
-                width: w,
-                height: h,
-                noises,
-                radii: vec![0.01, 0.03, 0.05],
-                thresholds: vec![0.0, 2.0, 4.0, 5.0, 6.0, 8.0],
-                sigma_cs: vec![5.0, 20.0],
-                timed_thresholds: vec![4.0, 5.0],
-            }
-        } else {
-            Plan {
-                scenes,
-                width: w,
-                height: h,
-                noises,
-                radii: vec![0.01, 0.03, 0.05, 0.07, 0.09, 0.11],
-                thresholds: (0..=16).map(|k| k as f64 * 0.5).collect(),
-                sigma_cs: vec![1.0, 5.0, 10.0, 20.0],
-                timed_thresholds: vec![4.0, 5.0],
-            }
-        })
-    }
-
-    /// (filter, σc) pairs: σc matters to the bilateral only.
-    fn filters(&self) -> Vec<(Filter, f64)> {
-        let mut v = vec![
-            (Filter::Mean, 5.0),
-            (Filter::Gaussian, 5.0),
-            (Filter::Median, 5.0),
-        ];
-        v.extend(self.sigma_cs.iter().map(|&c| (Filter::Bilateral, c)));
-        v
-    }
-}
-
-/// One line of results.csv.
-#[derive(Clone, Debug)]
-pub struct Row {
-    pub scene: String,
-    pub size: String,
-    pub noise: String,
-    pub filter: String,
-    pub sigma_c: f64,
-    pub method: String,
-    pub radius: f64,
-    /// None for original.
-    pub threshold: Option<f64>,
-    pub uqi: f64,
-    pub psnr: f64,
-    pub smoothed: f64,
-    /// Set for runs timed alone.
-    pub time_ms: Option<f64>,
-    pub uqi_noisy: f64,
-}
-
-const HEADER: &str = "scene,size,noise,filter,sigma_c,method,radius,threshold,uqi,psnr,fraction_smoothed,time_ms,uqi_noisy";
-
-impl Row {
-    fn group(&self) -> String {
-        format!(
-            "{}|{}|{}|{}|{}|{}|{}",
-            self.scene, self.size, self.noise, self.filter, self.sigma_c, self.method, self.radius
-        )
-    }
-
-    fn csv(&self) -> String {
-        let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
-        format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            self.scene,
-            self.size,
-            self.noise,
-            self.filter,
-            self.sigma_c,
-            self.method,
-            self.radius,
-            opt(self.threshold),
-            self.uqi,
-            self.psnr,
-            self.smoothed,
-            opt(self.time_ms),
-            self.uqi_noisy
-        )
-    }
-
-    fn parse(line: &str) -> Option<Row> {
-        let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 13 {
-            return None;
+        let mut scenes: Vec<Scene> = names.into_iter().map(Scene::Synthetic).collect();
+        for path in &args.truths {
+            let name = path
+                .file_stem()
+                .map_or("scan".into(), |s| s.to_string_lossy().into_owned());
+            scenes.push(Scene::Truth {
+                name,
+                cloud: crate::read_cloud(path)?,
+            });
         }
-        let opt = |s: &str| {
-            if s.is_empty() {
-                Some(None)
-            } else {
-                s.parse().ok().map(Some)
-            }
+        let mut filters = vec![
+            (Filter::Mean, PAPER_SIGMA_C),
+            (Filter::Gaussian, PAPER_SIGMA_C),
+            (Filter::Bilateral, PAPER_SIGMA_C),
+        ];
+        if args.beyond || args.quick {
+            filters.push((Filter::Median, PAPER_SIGMA_C));
+            filters.extend([1.0, 10.0, 20.0].map(|c| (Filter::Bilateral, c)));
+        }
+        let (radii, thresholds) = if args.quick {
+            (vec![0.01, 0.03, 0.05], vec![0.0, 2.0, 4.0, 5.0, 6.0, 8.0])
+        } else {
+            (
+                vec![0.01, 0.03, 0.05, 0.07, 0.09, 0.11],
+                (0..=16).map(|k| k as f64 * 0.5).collect(),
+            )
         };
-        Some(Row {
-            scene: f[0].into(),
-            size: f[1].into(),
-            noise: f[2].into(),
-            filter: f[3].into(),
-            sigma_c: f[4].parse().ok()?,
-            method: f[5].into(),
-            radius: f[6].parse().ok()?,
-            threshold: opt(f[7])?,
-            uqi: f[8].parse().ok()?,
-            psnr: f[9].parse().ok()?,
-            smoothed: f[10].parse().ok()?,
-            time_ms: opt(f[11])?,
-            uqi_noisy: f[12].parse().ok()?,
+        Ok(Plan {
+            scenes,
+            size: parsed,
+            noises,
+            radii,
+            thresholds,
+            filters,
+            seeds: args.seeds.max(1),
+            runs: args.runs.max(1),
+            quick: args.quick,
+        })
+    }
+
+    fn scene_names(&self) -> Vec<String> {
+        self.scenes.iter().map(|s| s.name().to_string()).collect()
+    }
+
+    fn axes(&self) -> Axes {
+        Axes {
+            scenes: self.scene_names(),
+            noises: self.noises.iter().map(|n| n.0.to_string()).collect(),
+            radii: self.radii.clone(),
+            size: format!("{}x{}", self.size.0, self.size.1),
+            runs: self.runs,
+            quick: self.quick,
+        }
+    }
+}
+
+/// A clean scene, its noisy version and the setting they make.
+struct Input {
+    setting: Setting,
+    clean: PointCloud,
+    noisy: PointCloud,
+    uqi_noisy: f64,
+    uqi_windowed_noisy: Option<f64>,
+}
+
+fn input(plan: &Plan, scene: &Scene, seed: u64, noise: (&str, Noise)) -> Result<Input> {
+    let clean = scene.clean(plan.size, seed)?;
+    let mut noisy = clean.clone();
+    noisy.colors = colorsmooth::add_noise(&clean, noise.1, seed)?;
+    Ok(Input {
+        setting: Setting {
+            scene: scene.name().into(),
+            size: scene.size(plan.size),
+            seed,
+            noise: noise.0.into(),
+        },
+        uqi_noisy: quality(&clean, &noisy)?.uqi,
+        uqi_windowed_noisy: windowed(&clean, &noisy)?,
+        clean,
+        noisy,
+    })
+}
+
+/// The windowed UQI, for organized clouds with complete windows.
+fn windowed(clean: &PointCloud, other: &PointCloud) -> Result<Option<f64>> {
+    match windowed_quality(clean, other) {
+        Ok(q) => Ok(Some(q.uqi)),
+        Err(Error::NoWindows { .. }) => Ok(None),
+        Err(e) => Err(e),
+    }
+}
+
+impl Input {
+    fn row(&self, config: Config, colors: Vec<[u8; 3]>, smoothed: usize) -> Result<Row> {
+        let mut result = self.noisy.clone();
+        result.colors = colors;
+        let q = quality(&self.clean, &result)?;
+        Ok(Row {
+            setting: self.setting.clone(),
+            config,
+            uqi: q.uqi,
+            uqi_windowed: windowed(&self.clean, &result)?,
+            psnr: q.psnr,
+            smoothed: smoothed as f64 / self.noisy.valid_count().max(1) as f64,
+            uqi_noisy: self.uqi_noisy,
+            uqi_windowed_noisy: self.uqi_windowed_noisy,
         })
     }
 }
 
-pub fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
-    move |e| Error::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
+fn options(config: &Config) -> SmoothOptions {
+    let o = SmoothOptions::new(config.filter, config.method)
+        .with_radius(config.radius)
+        .with_sigma_c(config.sigma_c);
+    match config.threshold {
+        Some(t) => o.with_threshold(t),
+        None => o,
     }
 }
 
-pub fn read_rows(path: &Path) -> Result<Vec<Row>> {
-    match std::fs::read_to_string(path) {
-        Ok(text) => Ok(text.lines().skip(1).filter_map(Row::parse).collect()),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Vec::new()),
-        Err(e) => Err(io(path)(e)),
-    }
+fn progress(len: usize, what: &str) -> ProgressBar {
+    let bar = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        ProgressBar::new(len as u64)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template(&format!(
+            "{{msg}} [{{bar:40}}] {{pos}}/{{len}} {what}, {{elapsed_precise}} (eta {{eta}})"
+        ))
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
 }
 
 pub fn experiment(args: &ExperimentArgs) -> Result<()> {
     let started = Instant::now();
     let plan = Plan::new(args)?;
     if args.lattice {
+        let names = plan.scene_names();
         return crate::lattice_quality::lattice_quality(
             &args.out,
-            &plan.scenes,
-            (plan.width, plan.height),
+            &names,
+            plan.size,
             &plan.noises,
             &args.real,
         );
     }
     std::fs::create_dir_all(args.out.join("plots")).map_err(io(&args.out))?;
-    let csv_path = args.out.join("results.csv");
-    let done: BTreeSet<String> = read_rows(&csv_path)?.iter().map(Row::group).collect();
-    let mut csv = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&csv_path)
-        .map_err(io(&csv_path))?;
-    if done.is_empty() {
-        writeln!(csv, "{HEADER}").map_err(io(&csv_path))?;
-    }
-    let size = format!("{}x{}", plan.width, plan.height);
-    let groups = plan.scenes.len()
-        * plan.noises.len()
-        * plan.filters().len()
-        * plan.radii.len()
-        * Method::ALL.len();
-    let bar = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
-        ProgressBar::new(groups as u64)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{msg} [{bar:40}] {pos}/{len} runs groups, {elapsed_precise} (eta {eta})",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    let mut skipped = 0;
-    for scene in &plan.scenes {
-        let clean = colorsmooth::make_scene(scene, plan.width, plan.height, false, 0)?;
-        for &(noise_name, noise) in &plan.noises {
-            let mut noisy = clean.clone();
-            noisy.colors = colorsmooth::add_noise(&clean, noise, 1)?;
-            let uqi_noisy = quality(&clean, &noisy)?.uqi;
-            bar.set_message(format!("{scene} {noise_name}"));
-            for (filter, sigma_c) in plan.filters() {
-                for &radius in &plan.radii {
-                    for &method in Method::ALL {
-                        let base = Row {
-                            scene: scene.clone(),
-                            size: size.clone(),
-                            noise: noise_name.into(),
-                            filter: filter.name().into(),
-                            sigma_c,
-                            method: method.name().into(),
-                            radius,
-                            threshold: None,
-                            uqi: 0.0,
-                            psnr: 0.0,
-                            smoothed: 0.0,
-                            time_ms: None,
-                            uqi_noisy,
-                        };
-                        bar.inc(1);
-                        if done.contains(&base.group()) {
-                            skipped += 1;
-                            continue;
-                        }
-                        let options = SmoothOptions::new(filter, method)
-                            .with_radius(radius)
-                            .with_sigma_c(sigma_c);
-                        let rows = run_group(&clean, &noisy, &options, &plan, base)?;
-                        for row in rows {
-                            writeln!(csv, "{}", row.csv()).map_err(io(&csv_path))?;
-                        }
-                        csv.flush().map_err(io(&csv_path))?;
-                    }
-                }
-            }
-        }
-    }
-    bar.finish_and_clear();
-    let rows: Vec<Row> = read_rows(&csv_path)?
+    let results = args.out.join("results.csv");
+    let timings = args.out.join("timings.csv");
+    let resumed = sweep(&plan, &results)?;
+    let axes = plan.axes();
+    let selection = Selection::of(&read_rows(&results)?, &axes);
+    reseed(&plan, &results, &selection)?;
+    time(&plan, &timings, &selection)?;
+    let rows: Vec<Row> = read_rows(&results)?
         .into_iter()
-        .filter(|r| r.size == size && plan.scenes.contains(&r.scene))
+        .filter(|r| plan.scene_names().contains(&r.setting.scene))
         .collect();
-    crate::report::write_report(
+    report::write_report(
         &args.out,
         &rows,
-        &plan.noise_names(),
+        &read_timings(&timings)?,
+        &axes,
         started.elapsed().as_secs_f64(),
-        skipped,
-        args.quick,
+        resumed,
     )?;
     println!(
-        "{} rows in {} ({} groups resumed), report and plots in {} ({:.0} s)",
+        "{} rows in {}, timings in {} ({resumed} sweep groups resumed), report and plots in {} ({:.0} s)",
         rows.len(),
-        csv_path.display(),
-        skipped,
+        results.display(),
+        timings.display(),
         args.out.display(),
         started.elapsed().as_secs_f64()
     );
     Ok(())
 }
 
-impl Plan {
-    fn noise_names(&self) -> Vec<String> {
-        self.noises.iter().map(|n| n.0.to_string()).collect()
-    }
-}
-
-fn score(clean: &PointCloud, noisy: &PointCloud, colors: Vec<[u8; 3]>) -> Result<(f64, f64)> {
-    let mut result = noisy.clone();
-    result.colors = colors;
-    let q = quality(clean, &result)?;
-    Ok((q.uqi, q.psnr))
-}
-
-/// One (filter, σc, method, radius): every threshold of the plan for the entropy methods.
-fn run_group(
-    clean: &PointCloud,
-    noisy: &PointCloud,
-    options: &SmoothOptions,
-    plan: &Plan,
-    base: Row,
-) -> Result<Vec<Row>> {
-    let valid = noisy.valid_count().max(1) as f64;
-    if options.method == Method::Original {
-        let t = Instant::now();
-        let out = smooth(noisy, options)?;
-        let time_ms = t.elapsed().as_secs_f64() * 1e3;
-        let smoothed = out.stats.smoothed as f64 / valid;
-        let (uqi, psnr) = score(clean, noisy, out.colors)?;
-        return Ok(vec![Row {
-            uqi,
-            psnr,
-            smoothed,
-            time_ms: Some(time_ms),
-            ..base
-        }]);
-    }
-    let outs = sweep_thresholds(&noisy.positions, &noisy.colors, options, &plan.thresholds)?;
-    let mut rows = Vec::new();
-    for (&threshold, out) in plan.thresholds.iter().zip(outs) {
-        let time_ms = if plan.timed_thresholds.contains(&threshold) {
-            let t = Instant::now();
-            smooth(noisy, &options.clone().with_threshold(threshold))?;
-            Some(t.elapsed().as_secs_f64() * 1e3)
-        } else {
-            None
-        };
-        let smoothed = out.stats.smoothed as f64 / valid;
-        let (uqi, psnr) = score(clean, noisy, out.colors)?;
-        rows.push(Row {
-            threshold: Some(threshold),
-            uqi,
-            psnr,
-            smoothed,
-            time_ms,
-            ..base.clone()
-        });
-    }
-    Ok(rows)
-}
-
-/// Mean of `f` over rows grouped by `key`, in key order.
-pub fn mean_by<K: Ord + Clone>(
-    rows: &[&Row],
-    key: impl Fn(&Row) -> K,
-    f: impl Fn(&Row) -> Option<f64>,
-) -> BTreeMap<K, f64> {
-    let mut acc: BTreeMap<K, (f64, usize)> = BTreeMap::new();
-    for r in rows {
-        if let Some(v) = f(r) {
-            let e = acc.entry(key(r)).or_insert((0.0, 0));
-            e.0 += v;
-            e.1 += 1;
-        }
-    }
-    acc.into_iter()
-        .map(|(k, (s, n))| (k, s / n as f64))
-        .collect()
-}
-
-/// Writes a line chart of `series` to `path`.
-pub fn chart(path: &Path, title: &str, x: &str, y: &str, series: Vec<Series>) -> Result<()> {
-    let svg = line_chart(title, x, y, &series);
-    std::fs::write(path, svg).map_err(io(path))
-}
-
-/// Formats an f64 compactly for tables.
-pub fn fmt(v: f64, digits: usize) -> String {
-    let mut s = String::new();
-    let _ = write!(s, "{v:.digits$}");
-    s
-}
-
-#[derive(clap::Args)]
-pub struct RealArgs {
-    /// Output folder (real.md and PNG pictures).
-    #[arg(long)]
-    out: PathBuf,
-    /// Real colored scans (PLY).
-    #[arg(required = true)]
-    inputs: Vec<PathBuf>,
-    /// Radius in metres (the paper's §8 uses 4 cm).
-    #[arg(long, default_value_t = 0.04)]
-    radius: f64,
-    /// Entropy threshold of the entropy methods.
-    #[arg(long, default_value_t = colorsmooth::DEFAULT_THRESHOLD)]
-    threshold: f64,
-}
-
-/// The paper's §8 on real scans, without ground truth: every method against the
-/// original method's output for the same filter (UQI), time, fraction
-/// smoothed, and pictures of input, output, entropy and smoothed mask.
-pub fn real(args: &RealArgs) -> Result<()> {
-    std::fs::create_dir_all(&args.out).map_err(io(&args.out))?;
-    let mut md = String::new();
-    let _ = writeln!(
-        md,
-        "# Real scans\n\nNo ground truth: as in the paper's §8, each method is scored by UQI against the original method's output with the same filter. r = {} m, t = {}, σs = r, σc = 5; times on all cores.\n",
-        args.radius, args.threshold
-    );
-    for path in &args.inputs {
-        let cloud = crate::read_cloud(path)?;
-        let name = path
-            .file_stem()
-            .map_or("scan".into(), |s| s.to_string_lossy().into_owned());
-        let _ = writeln!(
-            md,
-            "## {name}\n\n{} points ({} valid).\n",
-            cloud.len(),
-            cloud.valid_count()
-        );
-        let _ = writeln!(
-            md,
-            "| filter | method | time ms | × original time | smoothed | UQI vs original |"
-        );
-        let _ = writeln!(md, "|---|---|---|---|---|---|");
-        let mut pictures: Vec<(String, Vec<[u8; 3]>)> =
-            vec![("input".into(), cloud.colors.clone())];
-        for filter in [
-            Filter::Gaussian,
-            Filter::Mean,
-            Filter::Bilateral,
-            Filter::Median,
-        ] {
-            let mut original: Option<(Vec<[u8; 3]>, f64)> = None;
-            for &method in Method::ALL {
-                let options = SmoothOptions::new(filter, method)
-                    .with_radius(args.radius)
-                    .with_threshold(args.threshold);
-                let t = Instant::now();
-                let out = smooth(&cloud, &options)?;
-                let ms = t.elapsed().as_secs_f64() * 1e3;
-                let (reference, base_ms) = original
-                    .get_or_insert_with(|| (out.colors.clone(), ms))
-                    .clone();
-                let q = colorsmooth::quality_of_colors(&reference, &out.colors, |i| {
-                    colorsmooth::is_valid_position(&cloud.positions[i])
-                })?;
-                let _ = writeln!(
-                    md,
-                    "| {filter} | {method} | {} | {} | {:.1} % | {} |",
-                    fmt(ms, 0),
-                    fmt(ms / base_ms, 2),
-                    100.0 * out.stats.smoothed as f64 / cloud.valid_count().max(1) as f64,
-                    fmt(q.uqi, 4)
-                );
-                if filter == Filter::Bilateral {
-                    match method {
-                        Method::Original => {
-                            pictures.push(("bilateral original".into(), out.colors.clone()))
+/// Phase 1: every configuration at the sweep seed. Returns the groups resumed.
+fn sweep(plan: &Plan, path: &Path) -> Result<usize> {
+    let done: BTreeSet<String> = read_rows(path)?.iter().map(Row::group).collect();
+    let mut csv = Appender::open(path, ROW_HEADER)?;
+    let groups = plan.scenes.len()
+        * plan.noises.len()
+        * plan.filters.len()
+        * plan.radii.len()
+        * Method::ALL.len();
+    let bar = progress(groups, "sweep groups");
+    let mut resumed = 0;
+    for scene in &plan.scenes {
+        for &noise in &plan.noises {
+            let mut input: Option<Input> = None;
+            for &(filter, sigma_c) in &plan.filters {
+                for &radius in &plan.radii {
+                    for &method in Method::ALL {
+                        let config = Config {
+                            filter,
+                            sigma_c,
+                            method,
+                            radius,
+                            threshold: None,
+                        };
+                        bar.inc(1);
+                        let setting = Setting {
+                            scene: scene.name().into(),
+                            size: scene.size(plan.size),
+                            seed: SWEEP_SEED,
+                            noise: noise.0.into(),
+                        };
+                        if done.contains(&group_key(&setting, &config)) {
+                            resumed += 1;
+                            continue;
                         }
-                        Method::Discrimination => {
-                            let entropy = out
-                                .entropy
+                        if input.is_none() {
+                            input = Some(self::input(plan, scene, SWEEP_SEED, noise)?);
+                        }
+                        let input = input.as_ref().expect("made just above");
+                        bar.set_message(format!("{} {}", scene.name(), noise.0));
+                        csv.append(
+                            run_group(input, config, &plan.thresholds)?
                                 .iter()
-                                .map(|&h| colorsmooth::viridis(h / 8.0))
-                                .collect();
-                            pictures.push(("entropy (0–8 bits)".into(), entropy));
-                            let mask = out
-                                .smoothed
-                                .iter()
-                                .zip(&cloud.colors)
-                                .map(|(&s, c)| {
-                                    let g = ((c[0] as u32 + c[1] as u32 + c[2] as u32) / 3) as u8;
-                                    if s { [g, g, g] } else { [230, 30, 30] }
-                                })
-                                .collect();
-                            pictures.push((
-                                "smoothed mask, discrimination (red: not smoothed)".into(),
-                                mask,
-                            ));
-                        }
-                        Method::Variation => {
-                            pictures.push(("bilateral variation".into(), out.colors.clone()))
-                        }
-                        Method::Batch => {}
+                                .map(Row::csv),
+                        )?;
                     }
                 }
             }
         }
-        let _ = writeln!(md);
-        for (k, (label, colors)) in pictures.iter().enumerate() {
-            let file = format!("{name}_{k}.png");
-            let png = crate::picture(&cloud, colors).to_png()?;
-            let target = args.out.join(&file);
-            std::fs::write(&target, png).map_err(io(&target))?;
-            let _ = writeln!(md, "![{name}: {label}]({file})\n*{label}*\n");
+    }
+    bar.finish_and_clear();
+    Ok(resumed)
+}
+
+/// One (filter, σc, method, radius): every threshold at once for the entropy methods.
+fn run_group(input: &Input, config: Config, thresholds: &[f64]) -> Result<Vec<Row>> {
+    if config.method == Method::Original {
+        let out = smooth(&input.noisy, &options(&config))?;
+        return Ok(vec![input.row(config, out.colors, out.stats.smoothed)?]);
+    }
+    let outs = sweep_thresholds(
+        &input.noisy.positions,
+        &input.noisy.colors,
+        &options(&config),
+        thresholds,
+    )?;
+    thresholds
+        .iter()
+        .zip(outs)
+        .map(|(&t, out)| {
+            let config = Config {
+                threshold: Some(t),
+                ..config.clone()
+            };
+            input.row(config, out.colors, out.stats.smoothed)
+        })
+        .collect()
+}
+
+/// Phase 2: the reported configurations at the other seeds.
+fn reseed(plan: &Plan, path: &Path, selection: &Selection) -> Result<()> {
+    let done: BTreeSet<String> = read_rows(path)?
+        .iter()
+        .map(|r| format!("{}|{}", r.group(), r.config.describe()))
+        .collect();
+    let mut csv = Appender::open(path, ROW_HEADER)?;
+    let seeds = SWEEP_SEED + 1..=plan.seeds;
+    let bar = progress(
+        plan.scenes.len() * plan.noises.len() * seeds.clone().count(),
+        "seeded inputs",
+    );
+    for scene in &plan.scenes {
+        for &noise in &plan.noises {
+            for seed in seeds.clone() {
+                bar.inc(1);
+                let configs = selection.configs(scene.name(), noise.0);
+                let setting = Setting {
+                    scene: scene.name().into(),
+                    size: scene.size(plan.size),
+                    seed,
+                    noise: noise.0.into(),
+                };
+                let todo: Vec<&Config> = configs
+                    .iter()
+                    .filter(|c| {
+                        !done.contains(&format!("{}|{}", group_key(&setting, c), c.describe()))
+                    })
+                    .collect();
+                if todo.is_empty() {
+                    continue;
+                }
+                bar.set_message(format!("{} {} seed {seed}", scene.name(), noise.0));
+                let input = input(plan, scene, seed, noise)?;
+                for config in todo {
+                    let out = smooth(&input.noisy, &options(config))?;
+                    let row = input.row(config.clone(), out.colors, out.stats.smoothed)?;
+                    csv.append([row.csv()])?;
+                }
+            }
         }
     }
-    let target = args.out.join("real.md");
-    std::fs::write(&target, md).map_err(io(&target))?;
-    println!("{} written", target.display());
+    bar.finish_and_clear();
     Ok(())
+}
+
+/// Phase 3: the reported configurations timed on one thread on the timing
+/// scene, each run beside the original at the same filter and radius.
+fn time(plan: &Plan, path: &Path, selection: &Selection) -> Result<()> {
+    let existing = read_timings(path)?;
+    let runs_of = |key: &str| existing.iter().filter(|t| t.key() == key).count();
+    let mut csv = Appender::open(path, TIMING_HEADER)?;
+    let pool = crate::thread_pool(1)?;
+    let Some(scene) = plan.scenes.first() else {
+        return Ok(());
+    };
+    let bar = progress(plan.noises.len(), "noises timed");
+    for &noise in &plan.noises {
+        bar.inc(1);
+        let mut jobs: Vec<(Config, Variant)> = Vec::new();
+        for config in selection.timed(noise.0) {
+            if config.method == Method::Variation {
+                jobs.push((config.clone(), Variant::Naive));
+            }
+            jobs.push((config, Variant::Ours));
+        }
+        let setting = Setting {
+            scene: scene.name().into(),
+            size: scene.size(plan.size),
+            seed: SWEEP_SEED,
+            noise: noise.0.into(),
+        };
+        let jobs: Vec<(Config, Variant, usize)> = jobs
+            .into_iter()
+            .map(|(c, v)| {
+                let done = runs_of(&timing_key(&setting, &c, v));
+                (c, v, done)
+            })
+            .filter(|j| j.2 < plan.runs)
+            .collect();
+        if jobs.is_empty() {
+            continue;
+        }
+        bar.set_message(format!("{} {}", scene.name(), noise.0));
+        let input = input(plan, scene, SWEEP_SEED, noise)?;
+        for (config, variant, done) in jobs {
+            for run in done..plan.runs {
+                let (time_ms, original_ms) = pool.install(|| -> Result<(f64, f64)> {
+                    let t = Instant::now();
+                    match variant {
+                        Variant::Ours => drop(smooth(&input.noisy, &options(&config))?),
+                        Variant::Naive => drop(naive_variation(&input.noisy, &options(&config))?),
+                    }
+                    let time_ms = t.elapsed().as_secs_f64() * 1e3;
+                    let t = Instant::now();
+                    smooth(&input.noisy, &options(&config.original()))?;
+                    Ok((time_ms, t.elapsed().as_secs_f64() * 1e3))
+                })?;
+                let timing = Timing {
+                    setting: input.setting.clone(),
+                    config: config.clone(),
+                    variant,
+                    run,
+                    time_ms,
+                    original_ms,
+                };
+                csv.append([timing.csv()])?;
+            }
+        }
+    }
+    bar.finish_and_clear();
+    Ok(())
+}
+
+/// The variation method as the paper describes it (SPEC §5.2 read
+/// literally): for each point a query and an entropy per radius, from R down,
+/// until one is below t; then the filter over that neighbourhood. The same
+/// colors as the library's variation, which queries once at R and shrinks
+/// its histograms instead; this is what "variation is 3–4× slower" is about.
+pub fn naive_variation(cloud: &PointCloud, options: &SmoothOptions) -> Result<Vec<[u8; 3]>> {
+    options.validate()?;
+    const STEPS: usize = 20;
+    let index = NeighborIndex::build(
+        &cloud.positions[..],
+        &cloud.colors[..],
+        IndexKind::default(),
+        options.radius,
+    )?;
+    let kernel = Kernel::new(options);
+    let colors = &cloud.colors;
+    Ok((0..cloud.len())
+        .into_par_iter()
+        .map_init(
+            || {
+                (
+                    Neighborhood::default(),
+                    Histogram::default(),
+                    Scratch::default(),
+                )
+            },
+            |(neighbors, histogram, scratch), i| {
+                if !is_valid_position(&cloud.positions[i]) {
+                    return colors[i];
+                }
+                let mut radius = options.radius;
+                for k in 0..STEPS {
+                    radius = options.radius * (STEPS - k) as f64 / STEPS as f64;
+                    index.within(i, radius, neighbors);
+                    let entropy = neighborhood_entropy(neighbors, colors, histogram);
+                    if k == STEPS - 1 || is_below(entropy, options.threshold) {
+                        break;
+                    }
+                }
+                kernel.apply(colors[i], neighbors, colors, radius, scratch)
+            },
+        )
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_naive_variation_gives_the_library_s_colors() {
+        let clean = colorsmooth::make_scene("kinect-natural", 64, 48, true, 2).unwrap();
+        let mut noisy = clean.clone();
+        noisy.colors = colorsmooth::add_noise(&clean, Noise::Gaussian { sigma: 15.0 }, 3).unwrap();
+        for filter in [Filter::Mean, Filter::Gaussian, Filter::Bilateral] {
+            for threshold in [2.0, 4.5, 6.0] {
+                let o = SmoothOptions::new(filter, Method::Variation)
+                    .with_radius(0.09)
+                    .with_threshold(threshold);
+                let ours = smooth(&noisy, &o).unwrap().colors;
+                let naive = naive_variation(&noisy, &o).unwrap();
+                assert_eq!(ours, naive, "{filter} t = {threshold}");
+            }
+        }
+    }
 }

@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use colorsmooth::{ColorRange, Filter, Method, PointCloud, Result, SmoothOptions, smooth};
 
-use crate::experiment::{fmt, io};
+use crate::results::{fmt, io};
 
 /// Radii and range sigmas of the comparison.
 const RADII: [f64; 2] = [0.05, 0.11];

@@ -7,7 +7,9 @@ mod bench;
 mod experiment;
 mod lattice_quality;
 mod plot;
+mod real_scans;
 mod report;
+mod results;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -54,7 +56,7 @@ enum Command {
     /// The paper's experiments: the sweep, results.csv, report.md with Table 1, SVG plots.
     Experiment(experiment::ExperimentArgs),
     /// The paper's §8 on real scans: methods against the original, times, pictures.
-    Real(experiment::RealArgs),
+    Real(real_scans::RealArgs),
 }
 
 #[derive(clap::Args)]
@@ -247,7 +249,7 @@ fn main() -> ExitCode {
         Command::Render(a) => render(&a),
         Command::Bench(a) => bench::bench(&a),
         Command::Experiment(a) => experiment::experiment(&a),
-        Command::Real(a) => experiment::real(&a),
+        Command::Real(a) => real_scans::real(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

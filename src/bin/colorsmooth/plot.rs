@@ -2,16 +2,36 @@
 
 use plotters::prelude::*;
 
-/// One line: a name and its (x, y) points.
+/// One line: a name, its (x, y) points and, optionally, a ± error per point
+/// (drawn as a vertical bar).
 pub struct Series {
     pub name: String,
     pub points: Vec<(f64, f64)>,
+    pub errors: Vec<f64>,
+}
+
+impl Series {
+    pub fn new(name: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Series {
+            name: name.into(),
+            points,
+            errors: Vec::new(),
+        }
+    }
 }
 
 /// An SVG line chart of `series`; the axes fit the data.
 pub fn line_chart(title: &str, x_label: &str, y_label: &str, series: &[Series]) -> String {
     let mut svg = String::new();
-    let points = || series.iter().flat_map(|s| s.points.iter().copied());
+    // Every point with its error bar's ends, so the axes fit the bars too.
+    let points = || {
+        series.iter().flat_map(|s| {
+            s.points.iter().enumerate().flat_map(|(k, &(x, y))| {
+                let e = s.errors.get(k).copied().unwrap_or(0.0);
+                [(x, y - e), (x, y + e)]
+            })
+        })
+    };
     let (mut x0, mut x1) = points().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (x, _)| {
         (a.min(x), b.max(x))
     });
@@ -75,6 +95,15 @@ fn draw(
                 PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
             });
         chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 3, color.filled())))?;
+        chart.draw_series(
+            s.points
+                .iter()
+                .zip(&s.errors)
+                .filter(|(_, e)| **e > 0.0)
+                .map(|(&(x, y), &e)| {
+                    ErrorBar::new_vertical(x, y - e, y, y + e, color.stroke_width(1), 6)
+                }),
+        )?;
     }
     chart
         .configure_series_labels()

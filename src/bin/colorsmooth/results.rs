@@ -1,0 +1,407 @@
+//! The experiment's records and their CSV files, shared by the runner that
+//! writes them and the report that reads them (so neither depends on the
+//! other): `results.csv` (one line per scored run), `timings.csv` (one line
+//! per timed run), plus the small formatting and statistics helpers both use.
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::Path;
+
+use colorsmooth::{Error, Filter, Method, Result};
+
+use crate::plot::{Series, line_chart};
+
+/// The paper's σc, the one its Table 1 fixes for the entropy methods.
+pub const PAPER_SIGMA_C: f64 = 5.0;
+/// The seed of the sweep; other seeds re-run only the reported configurations.
+pub const SWEEP_SEED: u64 = 1;
+
+/// What an experiment covered, as the report needs to know it.
+pub struct Axes {
+    /// Scene names; the first is the one timed.
+    pub scenes: Vec<String>,
+    pub noises: Vec<String>,
+    pub radii: Vec<f64>,
+    /// Image size of the synthetic scenes ("640x480").
+    pub size: String,
+    pub runs: usize,
+    pub quick: bool,
+}
+
+/// A configuration of one run: filter, σc (the bilateral's), method, radius
+/// and, for the entropy methods, the threshold.
+#[derive(Clone, Debug, PartialEq, PartialOrd)]
+pub struct Config {
+    pub filter: Filter,
+    pub sigma_c: f64,
+    pub method: Method,
+    pub radius: f64,
+    /// None for original.
+    pub threshold: Option<f64>,
+}
+
+impl Config {
+    /// "bilateral σc = 5, r = 0.03, t = 4"; a threshold of 8 (every
+    /// entropy is below it, so the method is the original) is flagged.
+    pub fn describe(&self) -> String {
+        let mut s = self.filter.to_string();
+        if self.filter == Filter::Bilateral {
+            let _ = write!(s, " σc = {}", self.sigma_c);
+        }
+        let _ = write!(s, ", r = {}", self.radius);
+        if let Some(t) = self.threshold {
+            let _ = write!(s, ", t = {t}");
+            if t >= 8.0 && self.method != Method::Batch {
+                s.push_str(" (= original)");
+            }
+        }
+        s
+    }
+
+    /// The same filter and radius with the original method.
+    pub fn original(&self) -> Config {
+        Config {
+            method: Method::Original,
+            threshold: None,
+            ..self.clone()
+        }
+    }
+
+    fn fields(&self) -> String {
+        format!(
+            "{},{},{},{},{}",
+            self.filter,
+            self.sigma_c,
+            self.method,
+            self.radius,
+            opt(self.threshold)
+        )
+    }
+
+    fn parse(f: &[&str]) -> Option<Config> {
+        Some(Config {
+            filter: f[0].parse().ok()?,
+            sigma_c: f[1].parse().ok()?,
+            method: f[2].parse().ok()?,
+            radius: f[3].parse().ok()?,
+            threshold: parse_opt(f[4])?,
+        })
+    }
+}
+
+/// Where a run happened: scene (or real scan used as ground truth), image
+/// size, seed (depth and color noise) and noise.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Setting {
+    pub scene: String,
+    pub size: String,
+    pub seed: u64,
+    pub noise: String,
+}
+
+impl Setting {
+    fn fields(&self) -> String {
+        format!("{},{},{},{}", self.scene, self.size, self.seed, self.noise)
+    }
+
+    fn parse(f: &[&str]) -> Option<Setting> {
+        Some(Setting {
+            scene: f[0].into(),
+            size: f[1].into(),
+            seed: f[2].parse().ok()?,
+            noise: f[3].into(),
+        })
+    }
+}
+
+/// One line of results.csv: a run scored against the clean colors.
+#[derive(Clone, Debug)]
+pub struct Row {
+    pub setting: Setting,
+    pub config: Config,
+    pub uqi: f64,
+    /// The windowed UQI, for organized clouds.
+    pub uqi_windowed: Option<f64>,
+    pub psnr: f64,
+    pub smoothed: f64,
+    pub uqi_noisy: f64,
+    pub uqi_windowed_noisy: Option<f64>,
+}
+
+pub const ROW_HEADER: &str = "scene,size,seed,noise,filter,sigma_c,method,radius,threshold,uqi,uqi_windowed,psnr,fraction_smoothed,uqi_noisy,uqi_windowed_noisy";
+
+impl Row {
+    /// The runs one sweep group makes together (every threshold at once).
+    pub fn group(&self) -> String {
+        group_key(&self.setting, &self.config)
+    }
+
+    pub fn csv(&self) -> String {
+        format!(
+            "{},{},{},{},{},{},{},{}",
+            self.setting.fields(),
+            self.config.fields(),
+            self.uqi,
+            opt(self.uqi_windowed),
+            self.psnr,
+            self.smoothed,
+            self.uqi_noisy,
+            opt(self.uqi_windowed_noisy)
+        )
+    }
+
+    fn parse(line: &str) -> Option<Row> {
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != 15 {
+            return None;
+        }
+        Some(Row {
+            setting: Setting::parse(&f[0..4])?,
+            config: Config::parse(&f[4..9])?,
+            uqi: f[9].parse().ok()?,
+            uqi_windowed: parse_opt(f[10])?,
+            psnr: f[11].parse().ok()?,
+            smoothed: f[12].parse().ok()?,
+            uqi_noisy: f[13].parse().ok()?,
+            uqi_windowed_noisy: parse_opt(f[14])?,
+        })
+    }
+}
+
+/// A sweep group: a setting and a configuration without its threshold.
+pub fn group_key(setting: &Setting, config: &Config) -> String {
+    format!(
+        "{}|{}|{}|{}|{}",
+        setting.fields(),
+        config.filter,
+        config.sigma_c,
+        config.method,
+        config.radius
+    )
+}
+
+/// Which implementation a timing is of: ours, or the variation method as
+/// the paper describes it (a query per radius).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Variant {
+    Ours,
+    Naive,
+}
+
+/// One line of timings.csv: a configuration and the original method at the
+/// same filter and radius, timed one after the other on one thread.
+#[derive(Clone, Debug)]
+pub struct Timing {
+    pub setting: Setting,
+    pub config: Config,
+    pub variant: Variant,
+    pub run: usize,
+    pub time_ms: f64,
+    pub original_ms: f64,
+}
+
+pub const TIMING_HEADER: &str =
+    "scene,size,seed,noise,filter,sigma_c,method,radius,threshold,variant,run,time_ms,original_ms";
+
+impl Timing {
+    /// Everything but the run and its times.
+    pub fn key(&self) -> String {
+        timing_key(&self.setting, &self.config, self.variant)
+    }
+
+    pub fn csv(&self) -> String {
+        format!(
+            "{},{},{},{},{},{}",
+            self.setting.fields(),
+            self.config.fields(),
+            match self.variant {
+                Variant::Ours => "ours",
+                Variant::Naive => "naive",
+            },
+            self.run,
+            self.time_ms,
+            self.original_ms
+        )
+    }
+
+    fn parse(line: &str) -> Option<Timing> {
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != 13 {
+            return None;
+        }
+        Some(Timing {
+            setting: Setting::parse(&f[0..4])?,
+            config: Config::parse(&f[4..9])?,
+            variant: match f[9] {
+                "ours" => Variant::Ours,
+                "naive" => Variant::Naive,
+                _ => return None,
+            },
+            run: f[10].parse().ok()?,
+            time_ms: f[11].parse().ok()?,
+            original_ms: f[12].parse().ok()?,
+        })
+    }
+}
+
+pub fn timing_key(setting: &Setting, config: &Config, variant: Variant) -> String {
+    format!(
+        "{}|{}|{variant:?}",
+        setting.fields(),
+        config.fields().replace(',', "|")
+    )
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or(String::new(), |v| v.to_string())
+}
+
+fn parse_opt(s: &str) -> Option<Option<f64>> {
+    if s.is_empty() {
+        Some(None)
+    } else {
+        s.parse().ok().map(Some)
+    }
+}
+
+pub fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+    move |e| Error::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// The parsed lines of a CSV file (none when it does not exist yet).
+fn read_lines<T>(path: &Path, parse: impl Fn(&str) -> Option<T>) -> Result<Vec<T>> {
+    match std::fs::read_to_string(path) {
+        Ok(text) => Ok(text.lines().skip(1).filter_map(parse).collect()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Vec::new()),
+        Err(e) => Err(io(path)(e)),
+    }
+}
+
+pub fn read_rows(path: &Path) -> Result<Vec<Row>> {
+    read_lines(path, Row::parse)
+}
+
+pub fn read_timings(path: &Path) -> Result<Vec<Timing>> {
+    read_lines(path, Timing::parse)
+}
+
+/// A CSV file opened for appending, its header written when it is new.
+pub struct Appender<'a> {
+    path: &'a Path,
+    file: std::fs::File,
+}
+
+impl<'a> Appender<'a> {
+    pub fn open(path: &'a Path, header: &str) -> Result<Self> {
+        let fresh = !path.exists();
+        let mut file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(path)
+            .map_err(io(path))?;
+        if fresh {
+            writeln!(file, "{header}").map_err(io(path))?;
+        }
+        Ok(Appender { path, file })
+    }
+
+    /// Appends lines and flushes them, so an interrupted run keeps them.
+    pub fn append(&mut self, lines: impl IntoIterator<Item = String>) -> Result<()> {
+        for line in lines {
+            writeln!(self.file, "{line}").map_err(io(self.path))?;
+        }
+        self.file.flush().map_err(io(self.path))
+    }
+}
+
+/// Mean and sample standard deviation (0 for one value).
+pub fn mean_sd(values: &[f64]) -> (f64, f64) {
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    if values.len() < 2 {
+        return (mean, 0.0);
+    }
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (mean, var.sqrt())
+}
+
+/// The median (the mean of the middle two for an even count).
+pub fn median(values: &[f64]) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        (v[m - 1] + v[m]) / 2.0
+    }
+}
+
+/// Writes a line chart of `series` to `path`.
+pub fn chart(path: &Path, title: &str, x: &str, y: &str, series: Vec<Series>) -> Result<()> {
+    let svg = line_chart(title, x, y, &series);
+    std::fs::write(path, svg).map_err(io(path))
+}
+
+/// Formats an f64 compactly for tables.
+pub fn fmt(v: f64, digits: usize) -> String {
+    format!("{v:.digits$}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_and_timings_survive_their_csv() {
+        let setting = Setting {
+            scene: "kinect-natural".into(),
+            size: "64x48".into(),
+            seed: 2,
+            noise: "gaussian σ=10".into(),
+        };
+        let config = Config {
+            filter: Filter::Bilateral,
+            sigma_c: 5.0,
+            method: Method::Variation,
+            radius: 0.03,
+            threshold: Some(4.5),
+        };
+        let row = Row {
+            setting: setting.clone(),
+            config: config.clone(),
+            uqi: 0.93,
+            uqi_windowed: None,
+            psnr: 30.5,
+            smoothed: 0.5,
+            uqi_noisy: 0.9,
+            uqi_windowed_noisy: Some(0.4),
+        };
+        let back = Row::parse(&row.csv()).unwrap();
+        assert_eq!(back.csv(), row.csv());
+        assert_eq!(back.config, config);
+        assert_eq!(ROW_HEADER.split(',').count(), 15);
+        let timing = Timing {
+            setting,
+            config,
+            variant: Variant::Naive,
+            run: 1,
+            time_ms: 12.5,
+            original_ms: 3.0,
+        };
+        let back = Timing::parse(&timing.csv()).unwrap();
+        assert_eq!((back.key(), back.csv()), (timing.key(), timing.csv()));
+        assert_eq!(TIMING_HEADER.split(',').count(), 13);
+    }
+
+    #[test]
+    fn statistics() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[4.0, 1.0, 2.0, 3.0]), 2.5);
+        let (m, sd) = mean_sd(&[1.0, 2.0, 3.0]);
+        assert_eq!((m, sd), (2.0, 1.0));
+    }
+}
