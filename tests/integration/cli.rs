@@ -549,3 +549,40 @@ fn ctrl_c_stops_a_long_run_and_leaves_no_output() {
     });
     assert!(!partial, "no partial file left");
 }
+
+#[test]
+fn real_scores_each_method_against_the_input_with_verdicts_and_a_colour_bar() {
+    let (scan, out) = (tmp("real-scan.ply"), tmp("real"));
+    let _ = std::fs::remove_dir_all(&out);
+    let scene = [
+        "scene",
+        s(&scan),
+        "--name",
+        "office-natural",
+        "--width",
+        "80",
+        "--height",
+        "60",
+    ];
+    assert!(run(&scene).status.success());
+    let o = run(&["real", "--out", s(&out), s(&scan), "--runs", "2"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(out.join("real.md")).unwrap();
+    // 4 filters × 4 methods; the original against itself scores 1.
+    let rows: Vec<&str> = md
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| filter"))
+        .collect();
+    assert_eq!(rows.len(), 16, "{md}");
+    assert!(
+        rows.iter()
+            .filter(|l| l.contains("| original |"))
+            .all(|l| l.ends_with("| 1.0000 |")),
+        "{md}"
+    );
+    let verdicts = md.lines().filter(|l| l.starts_with("- *")).count();
+    assert_eq!(verdicts, 6, "{md}");
+    let bar = std::fs::read_to_string(out.join("entropy_colorbar.svg")).unwrap();
+    assert!(bar.contains("<rect") && bar.contains("entropy (bits)"));
+    assert!(md.contains("](entropy_colorbar.svg)"));
+}
