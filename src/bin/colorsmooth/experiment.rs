@@ -47,6 +47,10 @@ pub struct ExperimentArgs {
     /// Scene size WxH [default: 640x480, the paper's; --quick: 160x120].
     #[arg(long)]
     size: Option<String>,
+    /// Radii in metres, comma-separated [default: 0.01 to 0.11 by 0.02, the
+    /// paper's; --quick: 0.01, 0.03, 0.05].
+    #[arg(long, value_delimiter = ',')]
+    radii: Vec<f64>,
     /// Noise seeds for the reported configurations (the sweep uses seed 1).
     #[arg(long, default_value_t = 3)]
     seeds: u64,
@@ -163,7 +167,7 @@ impl Plan {
             filters.push((Filter::Median, PAPER_SIGMA_C));
             filters.extend([1.0, 10.0, 20.0].map(|c| (Filter::Bilateral, c)));
         }
-        let (radii, thresholds) = if args.quick {
+        let (default_radii, thresholds) = if args.quick {
             (vec![0.01, 0.03, 0.05], vec![0.0, 2.0, 4.0, 5.0, 6.0, 8.0])
         } else {
             (
@@ -171,6 +175,18 @@ impl Plan {
                 (0..=16).map(|k| k as f64 * 0.5).collect(),
             )
         };
+        let radii = if args.radii.is_empty() {
+            default_radii
+        } else {
+            args.radii.clone()
+        };
+        if let Some(&bad) = radii.iter().find(|r| !(r.is_finite() && **r > 0.0)) {
+            return Err(Error::InvalidParameter {
+                name: "radii",
+                value: bad.to_string(),
+                reason: "every radius must be finite and > 0",
+            });
+        }
         Ok(Plan {
             scenes,
             size: parsed,
