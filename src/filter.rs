@@ -55,14 +55,26 @@ impl Kernel {
         radius: f64,
         scratch: &mut Scratch,
     ) -> [u8; 3] {
+        // σs defaults to the radius, and to r/3 for the lattice (SPEC §3, §3.1).
         let spatial = |weights: &mut Vec<f64>| {
-            let sigma_s = self.sigma_s.unwrap_or(radius);
+            let default = if self.filter == Filter::Lattice {
+                radius / 3.0
+            } else {
+                radius
+            };
+            let sigma_s = self.sigma_s.unwrap_or(default);
             spatial_weights(neighbors.squared_distances(), radius, sigma_s, weights);
         };
         match (self.filter, self.range) {
             (Filter::Mean, _) => mean(neighbors, colors),
             (Filter::Median, _) => median(neighbors, colors, &mut scratch.level_counts),
-            (Filter::Gaussian, _) => {
+            // A bilateral without a range term (refused by SmoothOptions::validate)
+            // would be the Gaussian; the lattice is sliced by the Smoother, and
+            // over one neighbourhood it is what it approximates: the Gaussian
+            // (range none) or the exact rgb bilateral.
+            (Filter::Gaussian, _)
+            | (Filter::Bilateral, ColorRange::None)
+            | (Filter::Lattice, ColorRange::None) => {
                 spatial(&mut scratch.weights);
                 gaussian(neighbors, colors, &scratch.weights)
             }
@@ -70,17 +82,10 @@ impl Kernel {
                 spatial(&mut scratch.weights);
                 self.bilateral_band(center, neighbors, colors, &scratch.weights)
             }
-            (Filter::Bilateral, ColorRange::Rgb) => {
+            (Filter::Bilateral | Filter::Lattice, ColorRange::Rgb)
+            | (Filter::Lattice, ColorRange::Band) => {
                 spatial(&mut scratch.weights);
                 self.bilateral_rgb(center, neighbors, colors, &scratch.weights)
-            }
-            // Refused by SmoothOptions::validate; the Gaussian is what it would mean.
-            (Filter::Bilateral, ColorRange::None) => {
-                spatial(&mut scratch.weights);
-                gaussian(neighbors, colors, &scratch.weights)
-            }
-            (Filter::Lattice, _) => {
-                unreachable!("the lattice is no neighbourhood filter: the Smoother slices it")
             }
         }
     }

@@ -71,3 +71,41 @@ fn the_lattice_refuses_the_band_range_and_the_bilateral_refuses_none() {
         ColorRange::Rgb
     );
 }
+
+#[test]
+fn the_kernel_asked_for_the_lattice_over_one_neighbourhood_gives_what_it_approximates() {
+    use colorsmooth::{IndexKind, Kernel, NeighborIndex, Neighborhood, Scratch};
+    let clean = make_scene("kinect", 32, 24, false, 0).unwrap();
+    let colors = add_noise(&clean, Noise::Gaussian { sigma: 20.0 }, 4).unwrap();
+    let index =
+        NeighborIndex::build(&clean.positions[..], &colors[..], IndexKind::Grid, 0.2).unwrap();
+    let (mut neighbors, mut scratch) = (Neighborhood::default(), Scratch::default());
+    let r = 0.2;
+    let exact = |range| {
+        Kernel::new(
+            &SmoothOptions::new(Filter::Bilateral, Method::Original)
+                .with_range(range)
+                .with_sigma_s(r / 3.0)
+                .with_sigma_c(10.0),
+        )
+    };
+    let gaussian =
+        Kernel::new(&SmoothOptions::new(Filter::Gaussian, Method::Original).with_sigma_s(r / 3.0));
+    let lattice = |range| {
+        Kernel::new(
+            &SmoothOptions::new(Filter::Lattice, Method::Original)
+                .with_range(range)
+                .with_sigma_c(10.0),
+        )
+    };
+    let mut differ = 0;
+    for i in (0..clean.len()).step_by(7) {
+        index.within(i, r, &mut neighbors);
+        let mut at = |k: &Kernel| k.apply(colors[i], &neighbors, &colors, r, &mut scratch);
+        let rgb = at(&exact(ColorRange::Rgb));
+        assert_eq!(at(&lattice(ColorRange::Rgb)), rgb);
+        assert_eq!(at(&lattice(ColorRange::None)), at(&gaussian));
+        differ += usize::from(rgb != at(&exact(ColorRange::Band)));
+    }
+    assert!(differ > 0, "the rgb and band bilaterals differ somewhere");
+}
