@@ -54,7 +54,7 @@ pub struct ExperimentArgs {
     /// Noise seeds for the reported configurations (the sweep uses seed 1).
     #[arg(long, default_value_t = 3)]
     seeds: u64,
-    /// Timed runs per configuration (the tables show the median).
+    /// Timed runs per configuration (the tables show the median; 0: no timings).
     #[arg(long, default_value_t = 3)]
     runs: usize,
     /// Beyond the paper: the median filter and σc = 1, 10, 20 too.
@@ -195,7 +195,7 @@ impl Plan {
             thresholds,
             filters,
             seeds: args.seeds.max(1),
-            runs: args.runs.max(1),
+            runs: args.runs,
             quick: args.quick,
         })
     }

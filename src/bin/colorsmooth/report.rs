@@ -391,11 +391,18 @@ pub fn write_report(
         seeds,
         timings.len(),
     );
+    let timing = if axes.runs == 0 {
+        "No timings in this run (`--runs 0`).".to_string()
+    } else {
+        format!(
+            "Times are medians of {} runs on one thread on the {} scene; each run of a method is followed by a run of the original method at the same filter and radius, and **every ratio is method time / original time**.",
+            axes.runs,
+            axes.scenes.first().map_or("", String::as_str)
+        )
+    };
     let _ = writeln!(
         md,
-        "UQI is the global index of SPEC §8 (the paper's eq. 3–6), UQI_w the windowed one (8×8 windows, Wang & Bovik 2002; organized clouds only). ± is the sample standard deviation over the noise seeds. Times are medians of {} runs on one thread on the {} scene; each run of a method is followed by a run of the original method at the same filter and radius, and **every ratio is method time / original time**.\n",
-        axes.runs,
-        axes.scenes.first().map_or("", String::as_str)
+        "UQI is the global index of SPEC §8 (the paper's eq. 3–6), UQI_w the windowed one (8×8 windows, Wang & Bovik 2002; organized clouds only). ± is the sample standard deviation over the noise seeds. {timing}\n"
     );
     table_1(&mut md, &data, &selection);
     per_scene(&mut md, &data, &selection);
