@@ -326,8 +326,9 @@ fn the_quick_experiment_writes_a_report_and_resumes() {
                 .any(|p| l.starts_with(p))
         })
         .count();
-    // Table 1 and the per-scene table: 4 noises × 4 methods each; beyond the paper as many.
-    assert_eq!(table_rows, 3 * 16, "{report}");
+    // Table 1 and the per-scene table: 4 noises × 4 methods each; beyond the
+    // paper as many; the windowed UQI against the paper's, one row per noise.
+    assert_eq!(table_rows, 3 * 16 + 4, "{report}");
     assert!(report.contains(" ± "), "seeds give a spread");
     assert!(report.contains("## Beyond the paper"));
     assert!(report.contains("UQI_w"));

@@ -544,43 +544,51 @@ fn beyond(md: &mut String, data: &Data, selection: &Selection) {
     let _ = writeln!(md);
 }
 
-/// Does the windowed UQI explain the paper's low values?
+/// Does the windowed UQI explain the paper's low values? Per noise, the
+/// paper's four values beside our global and windowed UQI of Table 1's rows.
 fn windowed_range(md: &mut String, data: &Data, selection: &Selection) {
     let axes = data.axes;
-    let (mut results, mut inputs, mut globals) = (Vec::new(), Vec::new(), Vec::new());
-    for ((noise, _), config) in &selection.paper {
-        if let Some(s) = data.score(&axes.scenes, noise, config) {
-            results.extend(s.windowed);
-            inputs.extend(s.noisy_windowed);
-            globals.push(s.uqi.0);
-        }
-    }
-    if results.is_empty() {
-        return;
-    }
     let range = |v: &[f64]| {
         let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        (lo, hi)
+        if v.is_empty() {
+            "–".to_string()
+        } else if fmt(lo, 2) == fmt(hi, 2) {
+            fmt(lo, 2)
+        } else {
+            format!("{}–{}", fmt(lo, 2), fmt(hi, 2))
+        }
     };
-    let (r, i, g) = (range(&results), range(&inputs), range(&globals));
-    let overlap = r.0 <= 0.69 && 0.36 <= r.1;
+    let mut lines = Vec::new();
+    for noise in &axes.noises {
+        let (mut global, mut windowed, mut input) = (Vec::new(), Vec::new(), Vec::new());
+        for &method in Method::ALL {
+            let Some(config) = selection.paper.get(&(noise.clone(), method)) else {
+                continue;
+            };
+            if let Some(s) = data.score(&axes.scenes, noise, config) {
+                global.push(s.uqi.0);
+                windowed.extend(s.windowed);
+                input.extend(s.noisy_windowed);
+            }
+        }
+        let paper: Vec<f64> = PAPER_TABLE_1
+            .iter()
+            .filter(|p| p.family == family(noise))
+            .map(|p| p.uqi)
+            .collect();
+        lines.push(format!(
+            "| {noise} | {} | {} | {} | {} |",
+            range(&paper),
+            range(&global),
+            range(&windowed),
+            range(&input)
+        ));
+    }
     let _ = writeln!(
         md,
-        "## Does the windowed UQI explain the paper's values?\n\nThe paper's Table 1 reports UQI 0.36–0.69. Over Table 1's rows here the global UQI spans {}–{}, the windowed UQI of the results {}–{} and that of the noisy inputs {}–{}. {}\n\nA window on a uniform wall has a clean variance near 0, so its Q is near 0 whatever the filter does (the covariance with a constant is 0); the windowed index therefore scores mostly how much of the scene is textured, and it rewards the filter only on textured windows. The paper does not say which form it used.\n",
-        fmt(g.0, 4),
-        fmt(g.1, 4),
-        fmt(r.0, 4),
-        fmt(r.1, 4),
-        fmt(i.0, 4),
-        fmt(i.1, 4),
-        if overlap {
-            "The windowed values fall in the paper's range: the windowed form is a plausible explanation of its low values (with its unknown noise levels and scene)."
-        } else if r.1 < 0.36 {
-            "The windowed values fall below the paper's range: the windowed form alone does not explain it; with it, scenes more textured than ours would be needed."
-        } else {
-            "The windowed values lie above the paper's range: the windowed form alone does not explain it; stronger noise or lower contrast would also be needed."
-        }
+        "## Does the windowed UQI explain the paper's values?\n\nThe paper's Table 1 reports UQI 0.36–0.69. Per noise, its four methods' values beside ours for Table 1's rows (the four methods, pooled over the scenes):\n\n| noise | the paper | our UQI | our UQI_w | UQI_w of the noisy input |\n|---|---|---|---|---|\n{}\n\nA window on a uniform surface has a clean variance near 0, so its Q is near 0 whatever the filter does (the covariance with a near-constant is near 0): the windowed index scores mostly how much of the scene is textured, and rewards the filter only on textured windows. The paper does not say which form it used.\n",
+        lines.join("\n")
     );
 }
 
