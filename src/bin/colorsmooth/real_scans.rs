@@ -78,8 +78,11 @@ pub fn real(args: &RealArgs) -> Result<()> {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "# Real scans (the paper's §8)\n\nNo ground truth. As in the paper's Figure 21, each method is scored by UQI against the **input** scan (1 = unchanged); also against the original method's output with the same filter. r = {} m, t = {}, σs = r, σc = 5; times are medians of {} runs on all cores, and ratios are method time / original time.\n",
-        args.radius, args.threshold, args.runs
+        "# Real scans (the paper's §8)\n\nNo ground truth. As in the paper's Figure 21, each method is scored by UQI against the **input** scan (1 = unchanged); also against the original method's output with the same filter. r = {} m, t = {}, σs = r, σc = 5; times are medians of {} runs on {} thread(s), and ratios are method time / original time.\n",
+        args.radius,
+        args.threshold,
+        args.runs,
+        rayon::current_num_threads()
     );
     let mut all: Vec<(String, Vec<Outcome>)> = Vec::new();
     for path in &args.inputs {
