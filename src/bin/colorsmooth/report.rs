@@ -182,7 +182,12 @@ pub struct Selection {
 }
 
 impl Selection {
+    /// Chosen from the rows of `axes`' scenes only (a results file may hold others).
     pub fn of(rows: &[Row], axes: &Axes) -> Selection {
+        let rows: Vec<&Row> = rows
+            .iter()
+            .filter(|r| axes.scenes.contains(&r.setting.scene))
+            .collect();
         let mut s = Selection {
             paper: BTreeMap::new(),
             per_scene: BTreeMap::new(),
@@ -196,15 +201,16 @@ impl Selection {
                 let paper = |r: &&Row| {
                     of(r) && at_paper_settings(&r.config) && r.config.filter == paper_filter(noise)
                 };
-                if let Some(c) = best(rows.iter().filter(paper)) {
+                if let Some(c) = best(rows.iter().copied().filter(paper)) {
                     s.paper.insert((noise.clone(), method), c);
                 }
-                if let Some(c) = best(rows.iter().filter(of)) {
+                if let Some(c) = best(rows.iter().copied().filter(of)) {
                     s.beyond.insert((noise.clone(), method), c);
                 }
                 for scene in &axes.scenes {
                     if let Some(c) = best(
                         rows.iter()
+                            .copied()
                             .filter(|r| paper(r) && &r.setting.scene == scene),
                     ) {
                         s.per_scene
