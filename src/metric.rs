@@ -25,6 +25,12 @@ pub struct Quality {
 
 /// Compares `other` with `reference` over the points valid in both.
 pub fn quality(reference: &PointCloud, other: &PointCloud) -> Result<Quality> {
+    let valid = valid_in_both(reference, other)?;
+    quality_of_colors(&reference.colors, &other.colors, |i| valid[i])
+}
+
+/// Which points are valid in both clouds (of the same size, else an error).
+fn valid_in_both(reference: &PointCloud, other: &PointCloud) -> Result<Vec<bool>> {
     if reference.len() != other.len() {
         return Err(Error::LengthMismatch {
             what: format!(
@@ -34,10 +40,12 @@ pub fn quality(reference: &PointCloud, other: &PointCloud) -> Result<Quality> {
             ),
         });
     }
-    let both = |i: usize| {
-        is_valid_position(&reference.positions[i]) && is_valid_position(&other.positions[i])
-    };
-    quality_of_colors(&reference.colors, &other.colors, both)
+    Ok(reference
+        .positions
+        .iter()
+        .zip(&other.positions)
+        .map(|(p, q)| is_valid_position(p) && is_valid_position(q))
+        .collect())
 }
 
 /// As [`quality`], on color arrays; `valid(i)` says which points count.
@@ -120,27 +128,13 @@ pub struct WindowedQuality {
 /// The windowed UQI of `other` against `reference`, on the grid of the
 /// reference (or of `other` when only it is organized).
 pub fn windowed_quality(reference: &PointCloud, other: &PointCloud) -> Result<WindowedQuality> {
-    if reference.len() != other.len() {
-        return Err(Error::LengthMismatch {
-            what: format!(
-                "the clouds have {} and {} points",
-                reference.len(),
-                other.len()
-            ),
-        });
-    }
+    let valid = valid_in_both(reference, other)?;
     let grid = reference
         .grid
         .or(other.grid)
         .ok_or_else(|| Error::NoWindows {
             needs: "an organized cloud (width × height); neither cloud is organized".into(),
         })?;
-    let valid: Vec<bool> = reference
-        .positions
-        .iter()
-        .zip(&other.positions)
-        .map(|(p, q)| is_valid_position(p) && is_valid_position(q))
-        .collect();
     windowed_quality_of_colors(&reference.colors, &other.colors, &valid, grid)
 }
 

@@ -644,33 +644,13 @@ pub fn write_cloud(
 /// points with finite positions (all points when no positions are given).
 #[wasm_bindgen]
 pub fn uqi(reference: JsValue, other: JsValue, positions: JsValue) -> JsResult<Object> {
-    let (reference, other) = (
-        colors_arg(&reference, "reference")?,
-        colors_arg(&other, "other")?,
-    );
-    let valid = valid_points(&positions, reference.len())?;
+    let (reference, other, valid) = scored_colors(&reference, &other, &positions)?;
     let q = crate::quality_of_colors(&reference, &other, |i| valid[i]).map_err(js_error)?;
-    let o = Object::new();
-    set(&o, "uqi", q.uqi);
-    set(
-        &o,
-        "bands",
-        q.bands.iter().map(|&b| JsValue::from(b)).collect::<Array>(),
-    );
+    let o = index_object(q.uqi, q.bands);
     set(&o, "mse", q.mse);
     set(&o, "psnr", q.psnr);
     set(&o, "n", q.n as f64);
     Ok(o)
-}
-
-/// Which of `n` points have finite positions (all when no positions are given).
-fn valid_points(positions: &JsValue, n: usize) -> JsResult<Vec<bool>> {
-    if positions.is_undefined() || positions.is_null() {
-        return Ok(vec![true; n]);
-    }
-    let p = positions_arg(positions)?;
-    check_same_length(p.len(), n).map_err(js_error)?;
-    Ok(p.iter().map(crate::is_valid_position).collect())
 }
 
 /// `windowedUqi(reference, other, positions?, width, height)`: `{ uqi, bands,
@@ -685,26 +665,47 @@ pub fn windowed_uqi(
     width: u32,
     height: u32,
 ) -> JsResult<Object> {
-    let (reference, other) = (
-        colors_arg(&reference, "reference")?,
-        colors_arg(&other, "other")?,
-    );
-    let valid = valid_points(&positions, reference.len())?;
+    let (reference, other, valid) = scored_colors(&reference, &other, &positions)?;
     let grid = crate::GridSize {
         width: width as usize,
         height: height as usize,
     };
     let q =
         crate::windowed_quality_of_colors(&reference, &other, &valid, grid).map_err(js_error)?;
+    let o = index_object(q.uqi, q.bands);
+    set(&o, "windows", q.windows as f64);
+    Ok(o)
+}
+
+/// The two color arrays a metric compares and which points count: those with
+/// finite positions (all when no positions are given).
+fn scored_colors(
+    reference: &JsValue,
+    other: &JsValue,
+    positions: &JsValue,
+) -> JsResult<(Vec<[u8; 3]>, Vec<[u8; 3]>, Vec<bool>)> {
+    let reference = colors_arg(reference, "reference")?;
+    let other = colors_arg(other, "other")?;
+    let n = reference.len();
+    if positions.is_undefined() || positions.is_null() {
+        return Ok((reference, other, vec![true; n]));
+    }
+    let p = positions_arg(positions)?;
+    check_same_length(p.len(), n).map_err(js_error)?;
+    let valid = p.iter().map(crate::is_valid_position).collect();
+    Ok((reference, other, valid))
+}
+
+/// `{ uqi, bands }`, the part both forms of the index share.
+fn index_object(uqi: f64, bands: [f64; 3]) -> Object {
     let o = Object::new();
-    set(&o, "uqi", q.uqi);
+    set(&o, "uqi", uqi);
     set(
         &o,
         "bands",
-        q.bands.iter().map(|&b| JsValue::from(b)).collect::<Array>(),
+        bands.iter().map(|&b| JsValue::from(b)).collect::<Array>(),
     );
-    set(&o, "windows", q.windows as f64);
-    Ok(o)
+    o
 }
 
 /// `addNoise(positions, colors, { kind, sigma, rho, a, b, c, seed, width, height })`:

@@ -200,6 +200,15 @@ impl Plan {
         })
     }
 
+    fn setting(&self, scene: &Scene, seed: u64, noise: &str) -> Setting {
+        Setting {
+            scene: scene.name().into(),
+            size: scene.size(self.size),
+            seed,
+            noise: noise.into(),
+        }
+    }
+
     fn scene_names(&self) -> Vec<String> {
         self.scenes.iter().map(|s| s.name().to_string()).collect()
     }
@@ -230,12 +239,7 @@ fn input(plan: &Plan, scene: &Scene, seed: u64, noise: (&str, Noise)) -> Result<
     let mut noisy = clean.clone();
     noisy.colors = colorsmooth::add_noise(&clean, noise.1, seed)?;
     Ok(Input {
-        setting: Setting {
-            scene: scene.name().into(),
-            size: scene.size(plan.size),
-            seed,
-            noise: noise.0.into(),
-        },
+        setting: plan.setting(scene, seed, noise.0),
         uqi_noisy: quality(&clean, &noisy)?.uqi,
         uqi_windowed_noisy: windowed(&clean, &noisy)?,
         clean,
@@ -364,12 +368,7 @@ fn sweep(plan: &Plan, path: &Path) -> Result<usize> {
                             threshold: None,
                         };
                         bar.inc(1);
-                        let setting = Setting {
-                            scene: scene.name().into(),
-                            size: scene.size(plan.size),
-                            seed: SWEEP_SEED,
-                            noise: noise.0.into(),
-                        };
+                        let setting = plan.setting(scene, SWEEP_SEED, noise.0);
                         if done.contains(&group_key(&setting, &config)) {
                             resumed += 1;
                             continue;
@@ -418,11 +417,16 @@ fn run_group(input: &Input, config: Config, thresholds: &[f64]) -> Result<Vec<Ro
         .collect()
 }
 
+/// One run: its sweep group and its threshold.
+fn run_key(setting: &Setting, config: &Config) -> String {
+    format!("{}|{}", group_key(setting, config), config.describe())
+}
+
 /// Phase 2: the reported configurations at the other seeds.
 fn reseed(plan: &Plan, path: &Path, selection: &Selection) -> Result<()> {
     let done: BTreeSet<String> = read_rows(path)?
         .iter()
-        .map(|r| format!("{}|{}", r.group(), r.config.describe()))
+        .map(|r| run_key(&r.setting, &r.config))
         .collect();
     let mut csv = Appender::open(path, ROW_HEADER)?;
     let seeds = SWEEP_SEED + 1..=plan.seeds;
@@ -435,17 +439,10 @@ fn reseed(plan: &Plan, path: &Path, selection: &Selection) -> Result<()> {
             for seed in seeds.clone() {
                 bar.inc(1);
                 let configs = selection.configs(scene.name(), noise.0);
-                let setting = Setting {
-                    scene: scene.name().into(),
-                    size: scene.size(plan.size),
-                    seed,
-                    noise: noise.0.into(),
-                };
+                let setting = plan.setting(scene, seed, noise.0);
                 let todo: Vec<&Config> = configs
                     .iter()
-                    .filter(|c| {
-                        !done.contains(&format!("{}|{}", group_key(&setting, c), c.describe()))
-                    })
+                    .filter(|c| !done.contains(&run_key(&setting, c)))
                     .collect();
                 if todo.is_empty() {
                     continue;
@@ -484,12 +481,7 @@ fn time(plan: &Plan, path: &Path, selection: &Selection) -> Result<()> {
             }
             jobs.push((config, Variant::Ours));
         }
-        let setting = Setting {
-            scene: scene.name().into(),
-            size: scene.size(plan.size),
-            seed: SWEEP_SEED,
-            noise: noise.0.into(),
-        };
+        let setting = plan.setting(scene, SWEEP_SEED, noise.0);
         let jobs: Vec<(Config, Variant, usize)> = jobs
             .into_iter()
             .map(|(c, v)| {

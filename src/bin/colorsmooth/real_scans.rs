@@ -11,7 +11,7 @@ use std::time::Instant;
 use colorsmooth::{Filter, Method, PointCloud, Result, SmoothOptions, SmoothOutput, smooth};
 use plotters::prelude::*;
 
-use crate::results::{fmt, io, median};
+use crate::results::{Case, fmt, io, median, write_claim};
 
 #[derive(clap::Args)]
 pub struct RealArgs {
@@ -239,7 +239,7 @@ fn verdicts(md: &mut String, all: &[(String, Vec<Outcome>)]) {
             .find(|x| x.filter == f && x.method == m)
             .map(|x| (x.ms, x.vs_input, x.vs_original))
     };
-    let mut claims: Vec<(&str, Vec<(bool, String)>)> = vec![
+    let mut claims: Vec<(&str, Vec<Case>)> = vec![
         (
             "Discrimination stays closest to the input (highest UQI against it), because it leaves many points alone",
             Vec::new(),
@@ -312,23 +312,7 @@ fn verdicts(md: &mut String, all: &[(String, Vec<Outcome>)]) {
         }
     }
     for (claim, cases) in claims {
-        let holds = cases.iter().filter(|c| c.0).count();
-        let verdict = match holds {
-            _ if cases.is_empty() => "**not tested**",
-            h if h == cases.len() => "**confirmed**",
-            0 => "**not confirmed**",
-            _ => "**partly**",
-        };
-        let _ = writeln!(
-            md,
-            "- *{claim}*: {verdict} — holds in {holds} of {}. {}",
-            cases.len(),
-            cases
-                .iter()
-                .map(|c| format!("{}{}", if c.0 { "✓ " } else { "✗ " }, c.1))
-                .collect::<Vec<_>>()
-                .join("; ")
-        );
+        write_claim(md, claim, "every scan and filter", &cases);
     }
     let _ = writeln!(md);
 }

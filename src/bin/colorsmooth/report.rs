@@ -12,6 +12,7 @@ use colorsmooth::{Filter, Method, Result};
 use crate::plot::Series;
 use crate::results::{
     Axes, Config, PAPER_SIGMA_C, Row, SWEEP_SEED, Timing, Variant, chart, fmt, io, mean_sd, median,
+    write_claim,
 };
 
 /// A row of the paper's Table 1 (one synthetic Kinect scene, 640×480).
@@ -598,16 +599,6 @@ fn windowed_range(md: &mut String, data: &Data, selection: &Selection) {
     );
 }
 
-/// "confirmed" when every case holds, "not confirmed" when none does, else "partly".
-fn verdict(holds: usize, cases: usize) -> &'static str {
-    match (holds, cases) {
-        (_, 0) => "**not tested** (no data)",
-        (h, c) if h == c => "**confirmed**",
-        (0, _) => "**not confirmed**",
-        _ => "**partly**",
-    }
-}
-
 /// Best radius and its UQI (mean over seeds) per paper filter, original method.
 fn filter_peaks(data: &Data, scene: &str, noise: &str) -> Vec<(Filter, f64, f64)> {
     PAPER_FILTERS
@@ -668,17 +659,13 @@ fn claims(md: &mut String, data: &Data, selection: &Selection) {
                 }
             }
         }
-        let holds = cases.iter().filter(|c| c.0).count();
-        let _ = writeln!(
+        write_claim(
             md,
-            "- *{claim}* (original method, σc = {PAPER_SIGMA_C}, each filter at its best radius, mean over seeds): {} — holds in {holds} of {} cases. {}",
-            verdict(holds, cases.len()),
-            cases.len(),
-            cases
-                .iter()
-                .map(|c| format!("{}{}", if c.0 { "✓ " } else { "✗ " }, c.1))
-                .collect::<Vec<_>>()
-                .join("; ")
+            claim,
+            &format!(
+                "original method, σc = {PAPER_SIGMA_C}, each filter at its best radius, mean over seeds"
+            ),
+            &cases,
         );
     }
     // 4: UQI against the radius.
@@ -696,18 +683,11 @@ fn claims(md: &mut String, data: &Data, selection: &Selection) {
             }
         }
     }
-    let holds = cases.iter().filter(|c| c.0).count();
-    let _ = writeln!(
+    write_claim(
         md,
-        "- *UQI peaks at r = 0.03 for Gaussian noise and falls with the radius for salt-and-pepper noise and vignetting* (original method): {} — holds in {holds} of {} cases. Misses: {}.",
-        verdict(holds, cases.len()),
-        cases.len(),
-        cases
-            .iter()
-            .filter(|c| !c.0)
-            .map(|c| c.1.clone())
-            .collect::<Vec<_>>()
-            .join("; ")
+        "UQI peaks at r = 0.03 for Gaussian noise and falls with the radius for salt-and-pepper noise and vignetting",
+        "original method, each filter's best radius, mean over seeds",
+        &cases,
     );
     // 5: discrimination at t = 5.
     let noise = &selection.first_noise;
@@ -734,17 +714,14 @@ fn claims(md: &mut String, data: &Data, selection: &Selection) {
             ),
         ));
     }
-    let holds = cases.iter().filter(|c| c.0).count();
-    let _ = writeln!(
+    write_claim(
         md,
-        "- *Discrimination at t = 5 takes about half the original's time and smooths about half of the points* (Gaussian filter, {noise}, {}; holds when the time ratio is 0.33–0.67 and 25–75 % are smoothed): {} — {}.",
-        axes.scenes.first().map_or("", String::as_str),
-        verdict(holds, cases.len()),
-        cases
-            .iter()
-            .map(|c| c.1.clone())
-            .collect::<Vec<_>>()
-            .join("; ")
+        "Discrimination at t = 5 takes about half the original's time and smooths about half of the points",
+        &format!(
+            "Gaussian filter, {noise}, {}; holds when the time ratio is 0.33–0.67 and 25–75 % are smoothed",
+            axes.scenes.first().map_or("", String::as_str)
+        ),
+        &cases,
     );
     // 6: variation has the best UQI; 7: at 3–4× the time; 8: batch close at less time; 9: entropy methods beat the original.
     let (mut best_v, mut slow, mut batch, mut beat) =
@@ -805,43 +782,29 @@ fn claims(md: &mut String, data: &Data, selection: &Selection) {
             }
         }
     }
-    let say = |md: &mut String, claim: &str, cases: &[(bool, String)], condition: &str| {
-        let holds = cases.iter().filter(|c| c.0).count();
-        let _ = writeln!(
-            md,
-            "- *{claim}* ({condition}): {} — holds in {holds} of {}. {}",
-            verdict(holds, cases.len()),
-            cases.len(),
-            cases
-                .iter()
-                .map(|c| format!("{}{}", if c.0 { "✓ " } else { "✗ " }, c.1))
-                .collect::<Vec<_>>()
-                .join("; ")
-        );
-    };
-    say(
+    write_claim(
         md,
         "Variation gives the best UQI of the four methods",
-        &best_v,
         "Table 1's configurations, pooled over scenes, mean over seeds",
+        &best_v,
     );
-    say(
+    write_claim(
         md,
         "Variation is 3–4× slower than the original",
-        &slow,
         "Table 1's variation configuration, time over the original's at the same filter and radius; holds when the paper's algorithm (a query per radius) is 2.5–5× the original",
+        &slow,
     );
-    say(
+    write_claim(
         md,
         "Batch comes close to variation's UQI in less time",
-        &batch,
         "Table 1's configurations; holds when the UQI is within 0.005 and batch's time ratio is below variation's",
+        &batch,
     );
-    say(
+    write_claim(
         md,
         "The entropy methods improve on the original method",
-        &beat,
         "Table 1's configurations; holds when the method's UQI exceeds the original's by more than 0.0001",
+        &beat,
     );
     let _ = writeln!(md);
 }

@@ -340,6 +340,36 @@ pub fn median(values: &[f64]) -> f64 {
     }
 }
 
+/// One case of a claim: whether it holds there, and what was measured.
+pub type Case = (bool, String);
+
+/// "confirmed" when every case holds, "not confirmed" when none does, else "partly".
+pub fn verdict(cases: &[Case]) -> &'static str {
+    let holds = cases.iter().filter(|c| c.0).count();
+    match holds {
+        _ if cases.is_empty() => "**not tested** (no data)",
+        h if h == cases.len() => "**confirmed**",
+        0 => "**not confirmed**",
+        _ => "**partly**",
+    }
+}
+
+/// A claim's line in a report: its verdict, under what condition, and every case.
+pub fn write_claim(md: &mut String, claim: &str, condition: &str, cases: &[Case]) {
+    let holds = cases.iter().filter(|c| c.0).count();
+    let listed: Vec<String> = cases
+        .iter()
+        .map(|c| format!("{}{}", if c.0 { "✓ " } else { "✗ " }, c.1))
+        .collect();
+    let _ = writeln!(
+        md,
+        "- *{claim}* ({condition}): {} — holds in {holds} of {}. {}",
+        verdict(cases),
+        cases.len(),
+        listed.join("; ")
+    );
+}
+
 /// Writes a line chart of `series` to `path`.
 pub fn chart(path: &Path, title: &str, x: &str, y: &str, series: Vec<Series>) -> Result<()> {
     let svg = line_chart(title, x, y, &series);
