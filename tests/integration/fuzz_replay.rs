@@ -83,11 +83,24 @@ fn laz_layer_size_of_gigabytes_is_refused_before_allocating() {
 
 #[test]
 fn laz_decoder_panics_on_corrupt_stream_become_an_error() {
-    // The laz crate's arithmetic decoder indexes out of bounds on this stream.
+    // The laz crate's arithmetic decoder indexed past its model's table on
+    // this stream (a panic, a trap in wasm); the vendored copy checks it.
     let err = finding("laz_decoder_panics_on_corrupt_stream");
     assert_eq!(
         err,
-        "LAS file: LAZ point data: the laz decoder failed on corrupt data"
+        "LAS file: LAZ point data: IoError: corrupt arithmetic-coded stream: the value is past the model's table"
+    );
+}
+
+#[test]
+fn laz_gps_time_recursion_overflows_the_stack_no_more() {
+    // Point format 6: the laz crate decoded gps time sequence switches by
+    // calling itself, without end on this stream (a stack overflow abort
+    // natively, a RangeError in wasm); the vendored copy loops, bounded.
+    let err = finding("laz_gps_time_recursion_overflows_the_stack");
+    assert_eq!(
+        err,
+        "LAS file: LAZ point data: IoError: corrupt gps time: more sequence switches than sequences"
     );
 }
 

@@ -157,19 +157,39 @@ test('a broken file shows a clear message and the page stays usable', async () =
   await page.waitForFunction(() => /radius = -1/.test(document.getElementById('message').textContent));
 });
 
-test('a LAZ file that makes the decoder panic or recurse without end fails with a message; the page goes on', async () => {
+test('corrupt LAZ files fail with the reader\'s message; a file worker that traps is restarted; the page goes on', async () => {
   const openAndRun = async () => {
     await dropFile('rich.ply', richPly(cs, 'binary_little_endian', 'uchar'));
     await page.waitForFunction(() => document.getElementById('cloud-info').textContent.startsWith('rich.ply'));
     await setOptions({ filter: 'mean', method: 'original', radius: 0.05 });
     await runAndWait();
   };
+  // The two LAZ streams on which the laz crate panicked and recursed without end are error values now.
   await openAndRun();
-  for (const [name, dir] of [['laz_decoder_panics_on_corrupt_stream', 'regressions'], ['laz_gps_time_recursion_overflows_the_stack', 'open']]) {
-    const input = readFileSync(new URL(`fuzz/${dir}/cloud_file/${name}`, root));
-    await dropFile(`${name}.laz`, input);
-    await page.waitForFunction((n) => document.getElementById('message').textContent.startsWith(`${n}.laz: the decoder failed on corrupt data`), name);
+  for (const [name, message] of [
+    ['laz_decoder_panics_on_corrupt_stream', 'corrupt arithmetic-coded stream'],
+    ['laz_gps_time_recursion_overflows_the_stack', 'corrupt gps time'],
+  ]) {
+    await dropFile(`${name}.laz`, readFileSync(new URL(`fuzz/regressions/cloud_file/${name}`, root)));
+    await page.waitForFunction(([n, m]) => document.getElementById('message').textContent.startsWith(`${n}.laz: LAS file: LAZ point data: IoError: ${m}`), [name, message]);
   }
+  const [kept] = await Promise.all([page.waitForEvent('download'), page.click('#download')]);
+  assert.equal(kept.suggestedFilename(), 'rich-mean-original.ply', 'the open cloud is still held');
+  // A trap in the file worker (a stack overflow, injected into its parse for files named trap*) is reported
+  // and the worker replaced. Routing turns the HTTP cache off, so the restarted worker is injected too.
+  await page.route('**/file-worker.js', async (route) => {
+    const real = await (await route.fetch()).text();
+    const parse = 'cloud = parseCloud(';
+    assert.ok(real.includes(parse), 'the file worker parses where the fault is injected');
+    const overflow = 'const overflow = (n) => overflow(n + 1) + 1;\n';
+    const body = overflow + real.replace(parse, `cloud = file.name.startsWith('trap') ? overflow(0) : parseCloud(`);
+    await route.fulfill({ contentType: 'text/javascript', body });
+  });
+  await page.reload();
+  await page.waitForSelector('body[data-ready=true]', { timeout: 30000 });
+  await openAndRun();
+  await dropFile('trap.laz', Buffer.from('LASF'));
+  await page.waitForFunction(() => document.getElementById('message').textContent.startsWith('trap.laz: the decoder failed on corrupt data (Maximum call stack size exceeded); the file worker was restarted'));
   // The restarted file worker no longer holds rich.ply: the download says so; opened again, it works.
   assert.match(await page.textContent('#cloud-info'), /^rich\.ply/);
   await page.click('#download');
@@ -177,6 +197,7 @@ test('a LAZ file that makes the decoder panic or recurse without end fails with 
   await openAndRun();
   const [download] = await Promise.all([page.waitForEvent('download'), page.click('#download')]);
   assert.equal(download.suggestedFilename(), 'rich-mean-original.ply');
+  await page.unroute('**/file-worker.js');
 });
 
 test('dropped LAZ and PCD files come back in their own format as the CLI writes them', async () => {
