@@ -6,13 +6,14 @@ use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(
     init: {
-        // The laz crate panics on some corrupt streams (an index out of
-        // bounds, overflow checks in this build); colorsmooth catches those
-        // panics and reports an error (io/las.rs `guarded`). Let them unwind
-        // to that catch instead of aborting here; any other panic is a finding.
+        // The laz crate (vendor/laz) trips overflow checks on corrupt
+        // streams in this build (release builds wrap); colorsmooth catches
+        // such panics and reports an error (io/las.rs `guarded`). Let them
+        // unwind to that catch instead of aborting here; any other panic is
+        // a finding.
         let abort = std::panic::take_hook();
         std::panic::set_hook(Box::new(move |info| {
-            if !info.location().is_some_and(|l| l.file().contains("/laz-")) {
+            if !info.location().is_some_and(|l| l.file().contains("vendor/laz/")) {
                 abort(info)
             }
         }));
