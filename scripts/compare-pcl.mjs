@@ -6,6 +6,15 @@
 // all threads (`colorsmooth bench`, median of --reps), the speed-ups against
 // the targets of issue 5, and whether the two outputs agree (band values
 // that differ, and by how much). Markdown on stdout, everything in --json.
+//
+// With `--lattice [--clean PLY] [--sigma-c 10]` (radii 0.05,0.11 unless
+// given): issue 13's table instead. For each radius, σs = r/3: PCL's
+// bilateral per band and `rgb`, colorsmooth's exact bilateral per band and
+// `rgb` and the lattice, each `smooth --threads 1` timed as index + filtering
+// (median of --reps), the lattice also on all threads; the speed-ups against
+// the targets (20× the faster exact filter, 50× the faster PCL bilateral,
+// 1.7× for two threads); UQI(lattice, exact rgb); with --clean, each one's
+// UQI against the clean frame; peak RSS of each run (`/usr/bin/time`).
 import { execFileSync, spawnSync } from 'node:child_process';
 import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -28,7 +37,8 @@ const reps = Number(option('reps', 5));
 const pclReps = Number(option('pcl-reps', 3));
 const filters = option('filters', 'mean,gaussian,bilateral,median').split(',');
 const methods = option('methods', 'original,discrimination,variation,batch').split(',');
-const radii = option('radii', '0.01,0.03,0.05,0.11').split(',').map(Number);
+const lattice = args.includes('--lattice');
+const radii = option('radii', lattice ? '0.05,0.11' : '0.01,0.03,0.05,0.11').split(',').map(Number);
 const jsonPath = option('json');
 const root = fileURLToPath(new URL('..', import.meta.url));
 const colorsmooth = join(root, 'target/release/colorsmooth');
@@ -59,6 +69,11 @@ function compare(a, b) {
   return { differ, largest };
 }
 
+if (lattice) {
+  compareLattice();
+  process.exit(0);
+}
+
 // 1. The PCL baseline, one configuration after another.
 const rows = [];
 for (const filter of filters) {
@@ -66,15 +81,7 @@ for (const filter of filters) {
     for (const radius of radii) {
       const flags = ['--filter', filter, '--method', method, '--radius', String(radius)];
       const pclOut = join(scratch, 'pcl.ply');
-      const times = [];
-      for (let k = 0; k < pclReps; k++) {
-        const run = spawnSync(pcl, [input, pclOut, ...flags, '--threads', '1'], { encoding: 'utf8' });
-        const text = `${run.stdout}${run.stderr}`;
-        if (run.status !== 0) throw new Error(`${pcl} ${flags.join(' ')} failed: ${text}`);
-        const ms = /filter_ms=([0-9.]+)/.exec(text);
-        if (!ms) throw new Error(`no filter_ms in the output of ${pcl} ${flags.join(' ')}: ${text}`);
-        times.push(Number(ms[1]));
-      }
+      const times = timePcl(flags, pclOut);
       const oursOut = join(scratch, 'ours.ply');
       execFileSync(colorsmooth, ['smooth', input, oursOut, ...flags], { stdio: 'ignore' });
       rows.push({ filter, method, radius, pclMs: median(times), pclTimesMs: times, ...compare(colorsOf(pclOut), colorsOf(oursOut)) });
@@ -109,3 +116,79 @@ for (const r of rows) {
   console.log(`| ${r.filter} | ${r.method} | ${r.radius} | ${r.meanNeighbors.toFixed(0)} | ${r.pclMs.toFixed(1)} | ${r.oursMs.toFixed(1)} | ${r.speedUp.toFixed(2)}× | ${r.target}×${met} | ${r.oursAllMs.toFixed(1)} | ${r.threadSpeedUp.toFixed(2)}× | ${r.differ} (${r.largest}) |`);
 }
 if (jsonPath) writeFileSync(jsonPath, JSON.stringify({ input, pclReps, reps, threads, rows }, null, 2));
+
+/** PCL's filter_ms for one configuration, --pcl-reps runs; its output in `out`. */
+function timePcl(flags, out) {
+  const times = [];
+  for (let k = 0; k < pclReps; k++) {
+    const run = spawnSync(pcl, [input, out, ...flags, '--threads', '1'], { encoding: 'utf8' });
+    const text = `${run.stdout}${run.stderr}`;
+    if (run.status !== 0) throw new Error(`${pcl} ${flags.join(' ')} failed: ${text}`);
+    const ms = /filter_ms=([0-9.]+)/.exec(text);
+    if (!ms) throw new Error(`no filter_ms in the output of ${pcl} ${flags.join(' ')}: ${text}`);
+    times.push(Number(ms[1]));
+  }
+  return times;
+}
+
+const timeTool = ['/usr/bin/time', '/bin/time'].find((t) => spawnSync(t, ['-f', '%M', 'true']).status === 0);
+
+/** colorsmooth `smooth` timed as index + filtering (median of --reps) and its peak RSS in MB; its output in `out`. */
+function timeOurs(flags, threads, out) {
+  const times = [];
+  let peakMb = null;
+  for (let k = 0; k < reps; k++) {
+    const command = [colorsmooth, 'smooth', input, out, ...flags, '--threads', String(threads), '--json'];
+    const run = timeTool ? spawnSync(timeTool, ['-f', 'peak_kb=%M', ...command], { encoding: 'utf8' }) : spawnSync(command[0], command.slice(1), { encoding: 'utf8' });
+    if (run.status !== 0) throw new Error(`colorsmooth ${flags.join(' ')} failed: ${run.stderr}`);
+    const { timings_ms: t } = JSON.parse(run.stdout);
+    times.push(t.index + t.filter);
+    const kb = /peak_kb=(\d+)/.exec(run.stderr);
+    if (kb) peakMb = Math.max(peakMb ?? 0, Number(kb[1]) / 1024);
+  }
+  return { ms: median(times), peakMb };
+}
+
+const uqi = (reference, other) => JSON.parse(execFileSync(colorsmooth, ['uqi', reference, other, '--json'], { encoding: 'utf8' })).uqi;
+
+/** Issue 13's comparison: the lattice against the exact bilateral and PCL's, at σs = r/3. */
+function compareLattice() {
+  const sigmaC = option('sigma-c', '10');
+  const clean = option('clean');
+  const allThreads = Number(execFileSync('nproc', { encoding: 'utf8' }).trim());
+  const out = (name) => join(scratch, `${name}.ply`);
+  const results = [];
+  for (const radius of radii) {
+    const common = ['--radius', String(radius), '--sigma-s', String(radius / 3), '--sigma-c', sigmaC];
+    const pclBand = median(timePcl(['--filter', 'bilateral', '--method', 'original', '--range', 'band', ...common], out('pcl-band')));
+    const pclRgb = median(timePcl(['--filter', 'bilateral', '--method', 'original', '--range', 'rgb', ...common], out('pcl-rgb')));
+    process.stderr.write(`pcl r = ${radius}: band ${pclBand.toFixed(0)} ms, rgb ${pclRgb.toFixed(0)} ms\n`);
+    const band = timeOurs(['--filter', 'bilateral', '--range', 'band', ...common], 1, out('band'));
+    const rgb = timeOurs(['--filter', 'bilateral', '--range', 'rgb', ...common], 1, out('rgb'));
+    const all = timeOurs(['--filter', 'lattice', ...common], allThreads, out('lattice'));
+    const one = timeOurs(['--filter', 'lattice', ...common], 1, out('lattice'));
+    const row = {
+      radius, sigmaS: radius / 3, sigmaC: Number(sigmaC), pclBandMs: pclBand, pclRgbMs: pclRgb,
+      bandMs: band.ms, rgbMs: rgb.ms, latticeMs: one.ms, latticeAllMs: all.ms, threads: allThreads,
+      peakMb: { band: band.peakMb, rgb: rgb.peakMb, lattice: one.peakMb },
+      uqiLatticeVsRgb: uqi(out('rgb'), out('lattice')),
+      uqiVsClean: clean ? { lattice: uqi(clean, out('lattice')), rgb: uqi(clean, out('rgb')), band: uqi(clean, out('band')) } : null,
+    };
+    row.vsExact = Math.min(row.bandMs, row.rgbMs) / row.latticeMs;
+    row.vsPcl = Math.min(row.pclBandMs, row.pclRgbMs) / row.latticeMs;
+    row.threadSpeedUp = row.latticeMs / row.latticeAllMs;
+    results.push(row);
+    process.stderr.write(`colorsmooth r = ${radius}: band ${band.ms.toFixed(0)}, rgb ${rgb.ms.toFixed(0)}, lattice ${one.ms.toFixed(0)} (${allThreads} threads ${all.ms.toFixed(0)}) ms\n`);
+  }
+  const x = (v, target) => `${v.toFixed(1)}×${v >= target ? '' : ' (not met)'}`;
+  const mb = (v) => (v === null ? '—' : v.toFixed(0));
+  console.log(`input: ${input}; σs = r/3, σc = ${sigmaC}; PCL median of ${pclReps}, colorsmooth median of ${reps} (index + filtering); 1 thread unless stated\n`);
+  console.log('| r | PCL band / rgb ms | exact band / rgb ms | lattice ms | vs faster exact (≥ 20×) | vs faster PCL (≥ 50×) | lattice, ' + `${results[0]?.threads} threads ms | thread speed-up (≥ 1.7×) | peak MB band / rgb / lattice | UQI(lattice, exact rgb) (≥ 0.98) |` + (clean ? ' UQI vs clean: lattice / rgb / band (lattice ≥ rgb − 0.005) |' : ''));
+  console.log('|---|---|---|---|---|---|---|---|---|---|' + (clean ? '---|' : ''));
+  for (const r of results) {
+    const q = r.uqiVsClean;
+    const cleanCell = q ? ` ${q.lattice.toFixed(5)} / ${q.rgb.toFixed(5)} / ${q.band.toFixed(5)}${q.lattice >= q.rgb - 0.005 ? '' : ' (not met)'} |` : '';
+    console.log(`| ${r.radius} | ${r.pclBandMs.toFixed(0)} / ${r.pclRgbMs.toFixed(0)} | ${r.bandMs.toFixed(0)} / ${r.rgbMs.toFixed(0)} | ${r.latticeMs.toFixed(0)} | ${x(r.vsExact, 20)} | ${x(r.vsPcl, 50)} | ${r.latticeAllMs.toFixed(0)} | ${x(r.threadSpeedUp, 1.7)} | ${mb(r.peakMb.band)} / ${mb(r.peakMb.rgb)} / ${mb(r.peakMb.lattice)} | ${r.uqiLatticeVsRgb.toFixed(5)}${r.uqiLatticeVsRgb >= 0.98 ? '' : ' (not met)'} |${cleanCell}`);
+  }
+  if (jsonPath) writeFileSync(jsonPath, JSON.stringify({ input, clean, pclReps, reps, rows: results }, null, 2));
+}

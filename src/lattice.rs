@@ -596,6 +596,25 @@ impl<'a, K: Key, F: Fn(K) -> K> Walk<'a, K, F> {
     }
 }
 
+/// How far apart, in sigmas (feature distance), two points of a d-feature
+/// lattice can be and still affect each other's output; a little more,
+/// for f32 rounding. A point splats onto and slices from the vertices of its
+/// simplex, each within the simplex's diameter of it (edges k(d + 1 − k)(d + 1)
+/// long, squared, in lattice units); the d + 1 blur passes carry a vertex's
+/// value at most one step along each direction, and those steps, which sum
+/// to zero over all directions, add up to at most √((d + 1)² m − (d + 1)(m mod 2))
+/// for m = d + 1 of them. Lattice units are `deviation` times the sigmas
+/// (`elevate`'s columns are orthonormal).
+pub(crate) fn reach_in_sigmas(d: usize) -> f64 {
+    let d1 = (d + 1) as f64;
+    let diameter = (1..=d)
+        .map(|k| (k as f64 * (d1 - k as f64) * d1).sqrt())
+        .fold(0.0, f64::max);
+    let blur = (d1 * d1 * d1 - d1 * ((d + 1) % 2) as f64).sqrt();
+    let deviation = d1 * (2.0f64 / 3.0).sqrt();
+    (2.0 * diameter + blur) / deviation * 1.01
+}
+
 /// A feature vector lifted onto the lattice's hyperplane (d + 1
 /// coordinates summing to 0).
 fn elevate<const D: usize, const D1: usize>(feature: &[f32; D]) -> [f32; D1] {

@@ -22,6 +22,7 @@ mod option_object;
 mod parallel;
 mod rng;
 mod scene;
+mod slab;
 #[cfg(target_arch = "wasm32")]
 mod wasm;
 
@@ -54,3 +55,4 @@ pub use options::{
 };
 pub use rng::{SplitMix64, visiting_order};
 pub use scene::{Camera, SCENES, make_scene};
+pub use slab::{Slab, lattice_halo, split as split_into_slabs};

@@ -399,25 +399,54 @@ impl Smoother {
     /// The lattice of step k's radius over every valid point (σs = r/3
     /// unless given, SPEC §3.1): the new color of each point (invalid points
     /// keep theirs).
+    ///
+    /// On more than one thread the cloud is cut into a slab per thread, each
+    /// with the halo the lattice reaches (`crate::slab`), and the slabs'
+    /// lattices are built side by side: the same bits as one lattice, with
+    /// none of its serial phases.
     fn lattice_at(&self, k: usize) -> Vec<[u8; 3]> {
         let (positions, colors) = (self.index.positions(), self.index.colors());
         let sigma_s = self.options.sigma_s.unwrap_or(self.radius_of(k) / 3.0);
-        let valid: Vec<usize> = (0..positions.len())
-            .filter(|&i| is_valid_position(&positions[i]))
-            .collect();
-        let points = LatticePoints {
-            positions,
-            colors,
-            valid: &valid,
-            inv_s: (1.0 / sigma_s) as f32,
-            inv_c: (1.0 / self.options.sigma_c) as f32,
+        let dimensions = if self.options.range == ColorRange::None {
+            3
+        } else {
+            6
         };
-        let filtered = match self.options.range {
-            ColorRange::None => crate::lattice::filter::<3, 4>(&points),
-            _ => crate::lattice::filter::<6, 7>(&points),
-        };
+        let halo = crate::lattice::reach_in_sigmas(dimensions) * sigma_s;
+        let slabs = crate::slab::split(positions, threads(), halo);
+        let sliced = map_blocks_of(
+            1,
+            0..slabs.len(),
+            || (),
+            |_, one| {
+                let slab = &slabs[one.start];
+                let (valid, own): (Vec<usize>, Vec<bool>) = (slab.members.iter())
+                    .map(|&i| i as usize)
+                    .zip(slab.owned_mask())
+                    .filter(|&(i, _)| is_valid_position(&positions[i]))
+                    .unzip();
+                let points = LatticePoints {
+                    positions,
+                    colors,
+                    valid: &valid,
+                    inv_s: (1.0 / sigma_s) as f32,
+                    inv_c: (1.0 / self.options.sigma_c) as f32,
+                };
+                let filtered = match self.options.range {
+                    ColorRange::None => crate::lattice::filter::<3, 4>(&points),
+                    _ => crate::lattice::filter::<6, 7>(&points),
+                };
+                let owned = valid.into_iter().zip(own).zip(filtered);
+                vec![
+                    owned
+                        .filter(|&((_, own), _)| own)
+                        .map(|((i, _), v)| (i, v))
+                        .collect::<Vec<_>>(),
+                ]
+            },
+        );
         let mut out = colors.to_vec();
-        for (&i, v) in valid.iter().zip(&filtered) {
+        for (i, v) in sliced.into_iter().flatten() {
             out[i] = v.map(|x| round_to_level(x as f64));
         }
         out

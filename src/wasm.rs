@@ -458,6 +458,33 @@ impl JsSmoother {
     }
 }
 
+/// `latticeSlabs(positions, options, count)`: how a lattice run splits over
+/// `count` workers so that each gives its points' colors bit for bit
+/// (`crate::slab`): an array of `{ members: Uint32Array, owned: Uint32Array }`
+/// (the points a worker needs, ascending, and the start, end pairs of its own
+/// among them), or null when `options` cannot be split (another filter, or
+/// the batch method).
+#[wasm_bindgen(js_name = latticeSlabs)]
+pub fn lattice_slabs(positions: JsValue, options: JsValue, count: u32) -> JsResult<JsValue> {
+    let options = smooth_options(&options)?;
+    let Some(halo) = crate::lattice_halo(&options) else {
+        return Ok(JsValue::NULL);
+    };
+    let positions = positions_arg(&positions)?;
+    let slabs = crate::split_into_slabs(&positions, count as usize, halo);
+    let out = Array::new();
+    for slab in &slabs {
+        let o = Object::new();
+        set(&o, "members", js_sys::Uint32Array::from(&slab.members[..]));
+        let owned: Vec<u32> = (slab.owned.iter())
+            .flat_map(|run| [run.start as u32, run.end as u32])
+            .collect();
+        set(&o, "owned", js_sys::Uint32Array::from(&owned[..]));
+        out.push(&o);
+    }
+    Ok(out.into())
+}
+
 /// `smooth(positions, colors, options?, control?)`: the whole cloud in one
 /// call. `colors` may be a typed array or a three.js color attribute;
 /// `control` is `{ colorSpace, outputFloat }`, and the colors come back in the

@@ -109,3 +109,84 @@ fn the_kernel_asked_for_the_lattice_over_one_neighbourhood_gives_what_it_approxi
     }
     assert!(differ > 0, "the rgb and band bilaterals differ somewhere");
 }
+
+/// The 160×120 frame with Gaussian noise σ = 10, and lattice options.
+fn noisy_frame() -> colorsmooth::PointCloud {
+    let mut cloud = make_scene("kinect", 160, 120, false, 0).unwrap();
+    cloud.colors = add_noise(&cloud, Noise::Gaussian { sigma: 10.0 }, 1).unwrap();
+    cloud
+}
+
+#[test]
+fn slabs_with_the_lattice_halo_give_the_whole_lattice_bit_for_bit() {
+    // What ColorSmoother's workers do: each smooths its slab as a cloud of its own.
+    // r = 0.03: a halo of 6.5 cm on a frame 3.6 m wide, so the slabs are real.
+    let cloud = noisy_frame();
+    for (method, range) in [
+        (Method::Original, ColorRange::Rgb),
+        (Method::Original, ColorRange::None),
+    ] {
+        let o = SmoothOptions::new(Filter::Lattice, method)
+            .with_radius(0.03)
+            .with_sigma_c(10.0)
+            .with_range(range);
+        let whole = smooth(&cloud, &o).unwrap();
+        let halo = colorsmooth::lattice_halo(&o).unwrap();
+        let differing = |halo: f64| {
+            let mut differ = 0;
+            for slab in colorsmooth::split_into_slabs(&cloud.positions, 3, halo) {
+                assert!(slab.members.len() < cloud.len() * 2 / 3, "real slabs");
+                let part = colorsmooth::PointCloud::new(
+                    slab.members
+                        .iter()
+                        .map(|&i| cloud.positions[i as usize])
+                        .collect(),
+                    slab.members
+                        .iter()
+                        .map(|&i| cloud.colors[i as usize])
+                        .collect(),
+                )
+                .unwrap();
+                let out = smooth(&part, &o).unwrap();
+                for (at, i) in slab
+                    .owned
+                    .iter()
+                    .flat_map(|run| run.clone())
+                    .map(|at| (at, slab.members[at] as usize))
+                {
+                    differ += usize::from(out.colors[at] != whole.colors[i]);
+                }
+            }
+            differ
+        };
+        assert_eq!(differing(halo), 0, "{method} {range}: slabs with the halo");
+        // The halo is needed: with a tenth of it, points near the cuts
+        // change (17 of 19,200 for rgb here, 277 for none).
+        assert!(
+            differing(halo / 10.0) > 0,
+            "{method} {range}: a tenth of the halo"
+        );
+    }
+}
+
+#[test]
+fn the_thread_count_never_changes_the_lattice() {
+    // More threads, more slabs (one per thread, natively): the same bits.
+    let cloud = noisy_frame();
+    let pool = |k| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(k)
+            .build()
+            .unwrap()
+    };
+    for method in [Method::Original, Method::Discrimination, Method::Batch] {
+        let o = SmoothOptions::new(Filter::Lattice, method)
+            .with_radius(0.03)
+            .with_sigma_c(10.0);
+        let one = pool(1).install(|| smooth(&cloud, &o).unwrap());
+        for k in [2, 3, 4] {
+            let many = pool(k).install(|| smooth(&cloud, &o).unwrap());
+            assert_eq!(many.colors, one.colors, "{method}, {k} threads");
+        }
+    }
+}

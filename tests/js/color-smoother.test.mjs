@@ -3,7 +3,7 @@
 import assert from 'node:assert/strict';
 import { createRequire } from 'node:module';
 import { test } from 'node:test';
-import { ColorSmoother, makeScene, smooth } from '../../www/lib/node.mjs';
+import { ColorSmoother, latticeSlabs, makeScene, smooth } from '../../www/lib/node.mjs';
 
 const frame = makeScene('office', 320, 240, 0, { noise: { kind: 'gaussian', sigma: 10, seed: 4 } });
 
@@ -29,6 +29,33 @@ test('1 and 2 workers give the single-call result for every method', async () =>
     one.terminate();
     two.terminate();
   }
+});
+
+test('the lattice over 2 and 3 workers, a spatial slab each, gives the one-lattice result; each worker holds less', async () => {
+  for (const options of [{ filter: 'lattice', radius: 0.03, sigmaC: 10 }, { filter: 'lattice', radius: 0.05, range: 'none' }]) {
+    const direct = smooth(frame.positions, frame.colors, options);
+    const slabs = latticeSlabs(frame.positions, options, 3);
+    assert.equal(slabs.length, 3);
+    const owned = slabs.flatMap(({ members, owned: o }) => Array.from({ length: o.length / 2 }, (_, r) => Array.from(members.subarray(o[2 * r], o[2 * r + 1])))).flat();
+    assert.deepEqual(owned.sort((a, b) => a - b), Array.from({ length: frame.positions.length / 3 }, (_, i) => i), 'every point owned once');
+    let oneWorker;
+    for (const workers of [1, 2, 3]) {
+      const pool = new ColorSmoother({ workers });
+      try {
+        const out = await pool.smooth(frame.positions, frame.colors, options);
+        assert.equal(out.stats.workers, workers);
+        assert.equal(out.stats.valid, direct.stats.valid, `${workers} workers count each point once`);
+        for (const key of ['colors', 'smoothed', 'radius']) assert.deepEqual(out[key], direct[key], `${options.range ?? 'rgb'} ${key}, ${workers} workers`);
+        if (workers === 1) oneWorker = out.stats.workerMemoryBytes;
+        else assert.ok(out.stats.workerMemoryBytes < oneWorker, `${workers} workers: ${out.stats.workerMemoryBytes} B each, one worker ${oneWorker} B`);
+      } finally {
+        pool.terminate();
+      }
+    }
+  }
+  // Only the lattice's original method splits: the others come back null.
+  assert.equal(latticeSlabs(frame.positions, { filter: 'lattice', method: 'variation' }, 2), null);
+  assert.equal(latticeSlabs(frame.positions, { filter: 'bilateral' }, 2), null);
 });
 
 test('the ranges dealt to workers cover every point once, in turn', async () => {

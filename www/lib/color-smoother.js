@@ -4,8 +4,12 @@
 // method's visiting walk is repeated, serially, by every worker before it
 // smooths its own slices). The ranges are dealt out in turn, several per
 // worker, so that parts of the scan that cost more (near surfaces have
-// larger neighbourhoods) are shared too. Environment-agnostic: the browser
-// and Node entries pass in how to spawn a worker.
+// larger neighbourhoods) are shared too. The lattice over every point (its
+// original method) is global instead: each worker gets a spatial slab of
+// the cloud with a halo as wide as the lattice reaches (latticeSlabs, from
+// the core) and smooths its own points of it, bit for bit the one-lattice
+// result, holding only its slab. Environment-agnostic: the browser and Node
+// entries pass in how to spawn a worker.
 
 const MIN_POINTS_PER_WORKER = 4096;
 /** Ranges per worker: balance against the per-range overhead. */
@@ -29,16 +33,18 @@ function abortError() {
 
 export class ColorSmootherCore {
   /**
-   * @param {{workers: number, spawn: () => WorkerPort, ColorInput: Function}} config —
+   * @param {{workers: number, spawn: () => WorkerPort, ColorInput: Function, latticeSlabs: Function}} config —
    *   a WorkerPort has post(message, transfer), listen(onMessage, onError) and
    *   terminate(); ColorInput is the wasm class that turns a client's colors
-   *   into sRGB levels and the results back (SPEC §9).
+   *   into sRGB levels and the results back (SPEC §9); latticeSlabs the wasm
+   *   function that cuts a lattice run into slabs.
    */
-  constructor({ workers, spawn, ColorInput }) {
+  constructor({ workers, spawn, ColorInput, latticeSlabs }) {
     if (!Number.isInteger(workers) || workers < 1) throw new Error(`workers must be a positive integer, got ${workers}`);
     this.workers = workers;
     this._spawn = spawn;
     this._ColorInput = ColorInput;
+    this._latticeSlabs = latticeSlabs;
     this._pool = [];
     this._queue = Promise.resolve();
     this._job = 0;
@@ -84,7 +90,8 @@ export class ColorSmootherCore {
       }
 
       const job = ++this._job;
-      const count = Math.max(1, Math.min(this.workers, Math.ceil(n / MIN_POINTS_PER_WORKER)));
+      const parts = this._parts(positions, rgb, options, Math.max(1, Math.min(this.workers, Math.ceil(n / MIN_POINTS_PER_WORKER))));
+      const count = parts.length;
       const started = performance.now();
       const out = {
         colors: new Uint8Array(3 * n),
@@ -140,9 +147,8 @@ export class ColorSmootherCore {
       const onAbort = () => finish(abortError());
       signal?.addEventListener('abort', onAbort);
 
-      const shares = dealRanges(n, count);
       for (let k = 0; k < count; k++) {
-        const ranges = shares[k];
+        const { ranges, members } = parts[k];
         const worker = this._worker(k);
         worker.listen(
           (msg) => {
@@ -154,9 +160,20 @@ export class ColorSmootherCore {
             } else if (msg.type === 'error') {
               finish(new Error(msg.message));
             } else if (msg.type === 'result') {
-              // The worker's slices, concatenated in the order of its ranges.
+              // The worker's slices, concatenated in the order of its ranges
+              // (of its slab's members, when it has a slab).
               let at = 0;
               for (const [start, end] of ranges) {
+                if (members) {
+                  for (let j = start; j < end; j++, at++) {
+                    const i = members[j];
+                    out.colors.set(msg.colors.subarray(3 * at, 3 * at + 3), 3 * i);
+                    out.smoothed[i] = msg.smoothed[at];
+                    out.radius[i] = msg.radius[at];
+                    out.entropy[i] = msg.entropy[at];
+                  }
+                  continue;
+                }
                 const len = end - start;
                 out.colors.set(msg.colors.subarray(3 * at, 3 * (at + len)), 3 * start);
                 out.smoothed.set(msg.smoothed.subarray(at, at + len), start);
@@ -170,11 +187,34 @@ export class ColorSmootherCore {
           },
           (error) => finish(error instanceof Error ? error : new Error(String(error?.message ?? error))),
         );
-        // Every worker needs the whole cloud: each gets its own copy, transferred.
-        const p = positions.slice();
-        const c = rgb.slice();
+        const { positions: p, colors: c } = parts[k];
         worker.post({ type: 'smooth', job, positions: p, colors: c, options: { ...options }, ranges }, [p.buffer, c.buffer]);
       }
+    });
+  }
+
+  /**
+   * What each of up to `count` workers gets: its cloud (copies, to be
+   * transferred), the ranges of it to smooth, and for a slab the cloud's
+   * point behind each of its points (`members`; none when it holds the
+   * whole cloud).
+   */
+  _parts(positions, rgb, options, count) {
+    const slabs = count > 1 ? this._latticeSlabs?.(positions, options, count) : null;
+    if (!slabs || slabs.length < 2) {
+      // Every worker needs the whole cloud: each gets its own copy.
+      return dealRanges(positions.length / 3, count).map((ranges) => ({ positions: positions.slice(), colors: rgb.slice(), ranges, members: null }));
+    }
+    return slabs.map(({ members, owned }) => {
+      const p = new Float32Array(3 * members.length);
+      const c = new Uint8Array(3 * members.length);
+      members.forEach((i, j) => {
+        p.set(positions.subarray(3 * i, 3 * i + 3), 3 * j);
+        c.set(rgb.subarray(3 * i, 3 * i + 3), 3 * j);
+      });
+      const ranges = [];
+      for (let r = 0; r < owned.length; r += 2) ranges.push([owned[r], owned[r + 1]]);
+      return { positions: p, colors: c, ranges, members };
     });
   }
 }

@@ -130,6 +130,17 @@ export function smooth(positions: Float32Array, colors: ColorInputValues, option
 export function uqi(reference: Uint8Array, other: Uint8Array, positions?: Float32Array): Quality;
 /** The windowed UQI (Wang & Bovik): mean Q over every 8×8 window of an organized width×height cloud whose 64 points have finite positions (all points count without positions). */
 export function windowedUqi(reference: Uint8Array, other: Uint8Array, positions: Float32Array | null | undefined, width: number, height: number): WindowedQuality;
+/** One worker's part of a lattice run: the points it needs (ascending) and the start, end pairs of its own among them. */
+export interface LatticeSlab {
+  members: Uint32Array;
+  owned: Uint32Array;
+}
+/**
+ * How a lattice run (filter 'lattice', method 'original') splits over `count` workers: spatial slabs along the
+ * widest axis, each with a halo as wide as the lattice reaches, so that each gives its own points bit for bit the
+ * one-lattice colors (what ColorSmoother does). null for options that do not split.
+ */
+export function latticeSlabs(positions: Float32Array, options: SmoothOptions, count: number): LatticeSlab[] | null;
 /** The point count a PLY, LAS/LAZ or PCD header declares, read from the header alone (the file's first bytes are enough): refuse a cloud before reading it. */
 export function declaredPoints(bytes: Uint8Array | ArrayBuffer): number;
 /** A PLY, LAS/LAZ or PCD file, recognised from its first bytes. */

@@ -1,6 +1,6 @@
 // colorsmooth for browsers (ES module, no bundler needed): the wasm functions,
 // ready on import, and ColorSmoother over module Workers.
-import init, { ColorInput, defaultOptions } from '../pkg/colorsmooth.js';
+import init, { ColorInput, defaultOptions, latticeSlabs } from '../pkg/colorsmooth.js';
 import { ColorSmootherCore } from './color-smoother.js';
 
 await init();
@@ -9,7 +9,7 @@ await init();
 export const DEFAULT_OPTIONS = Object.freeze(defaultOptions());
 
 export {
-  smooth, uqi, windowedUqi, declaredPoints, parseCloud, parsePly, writeCloud, plyFromCloud, addNoise, makeScene, entropyMap, scenes, Smoother, CloudFile, ColorInput,
+  smooth, uqi, windowedUqi, declaredPoints, parseCloud, parsePly, writeCloud, plyFromCloud, addNoise, makeScene, entropyMap, scenes, Smoother, CloudFile, ColorInput, latticeSlabs,
   // The names of the PLY-only API, kept: writePly writes any container, PlyCloud is a CloudFile.
   writeCloud as writePly, CloudFile as PlyCloud,
 } from '../pkg/colorsmooth.js';
@@ -32,6 +32,6 @@ function browserWorker() {
 /** Smooths in `workers` Web Workers (default: navigator.hardwareConcurrency). */
 export class ColorSmoother extends ColorSmootherCore {
   constructor({ workers = globalThis.navigator?.hardwareConcurrency || 2 } = {}) {
-    super({ workers, spawn: browserWorker, ColorInput });
+    super({ workers, spawn: browserWorker, ColorInput, latticeSlabs });
   }
 }

@@ -37,6 +37,7 @@ module.exports = {
   CloudFile: wasm.CloudFile,
   PlyCloud: wasm.CloudFile,
   ColorInput: wasm.ColorInput,
+  latticeSlabs: wasm.latticeSlabs,
   DEFAULT_OPTIONS,
   ColorSmoother,
 };

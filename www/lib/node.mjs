@@ -8,7 +8,7 @@ import { ColorSmootherCore } from './color-smoother.js';
 const wasm = createRequire(import.meta.url)('../pkg-node/colorsmooth.js');
 /** SPEC.md's defaults, from the Rust core. */
 export const DEFAULT_OPTIONS = Object.freeze(wasm.defaultOptions());
-export const { smooth, uqi, windowedUqi, declaredPoints, parseCloud, parsePly, writeCloud, plyFromCloud, addNoise, makeScene, entropyMap, scenes, Smoother, CloudFile, ColorInput } = wasm;
+export const { smooth, uqi, windowedUqi, declaredPoints, parseCloud, parsePly, writeCloud, plyFromCloud, addNoise, makeScene, entropyMap, scenes, Smoother, CloudFile, ColorInput, latticeSlabs } = wasm;
 // The names of the PLY-only API, kept: writePly writes any container, PlyCloud is a CloudFile.
 export { writeCloud as writePly, CloudFile as PlyCloud };
 
@@ -28,6 +28,6 @@ function nodeWorker() {
 /** Smooths in `workers` worker threads (default: os.availableParallelism()). */
 export class ColorSmoother extends ColorSmootherCore {
   constructor({ workers = os.availableParallelism() } = {}) {
-    super({ workers, spawn: nodeWorker, ColorInput: wasm.ColorInput });
+    super({ workers, spawn: nodeWorker, ColorInput: wasm.ColorInput, latticeSlabs: wasm.latticeSlabs });
   }
 }

@@ -1,0 +1,250 @@
+//! Spatial slabs: one lattice (SPEC §3.1) split over threads or workers
+//! without changing a bit of its output.
+//!
+//! The lattice is global, but a point's output depends only on the points
+//! whose features lie within a fixed distance of its own
+//! ([`crate::lattice::reach_in_sigmas`]: about 6.4 σs for `range = "rgb"`).
+//! So a cloud cut into slabs along its widest axis, each slab holding its
+//! own points and a halo of every point within that reach, gives each own
+//! point exactly the global lattice's value: the halo's points splat the
+//! same vertices in the same order, and every vertex a blur pass reads
+//! exists in the slab as it does globally. Each slab's lattice is then
+//! built on its own (a thread each natively, a worker each in the page),
+//! where one global lattice has serial phases and a worker would hold the
+//! whole cloud.
+
+use std::ops::Range;
+
+use crate::cloud::is_valid_position;
+use crate::lattice::reach_in_sigmas;
+use crate::options::{ColorRange, Filter, Method, SmoothOptions};
+
+/// One slab: the points it needs, ascending (its own and its halo's), and
+/// where among them its own points are.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Slab {
+    /// Point indices, ascending.
+    pub members: Vec<u32>,
+    /// `[start, end)` runs of `members` that the slab owns (its output).
+    pub owned: Vec<Range<usize>>,
+}
+
+impl Slab {
+    /// For each member, whether the slab owns it.
+    pub fn owned_mask(&self) -> Vec<bool> {
+        let mut mask = vec![false; self.members.len()];
+        for run in &self.owned {
+            mask[run.clone()].fill(true);
+        }
+        mask
+    }
+
+    /// The point indices the slab owns, ascending.
+    pub fn owned_points(&self) -> impl Iterator<Item = u32> + '_ {
+        self.owned
+            .iter()
+            .flat_map(|run| self.members[run.clone()].iter().copied())
+    }
+}
+
+/// The halo a slab needs so that `options` smooth its own points exactly as
+/// over the whole cloud, in metres: [`reach_in_sigmas`] of σs (the radius
+/// / 3 unless given). `None` unless the run is the lattice over every point
+/// (the original method): the entropy methods' decisions, work budget and
+/// batch walk span the cloud, so a caller would have to split them too.
+pub fn lattice_halo(options: &SmoothOptions) -> Option<f64> {
+    if options.filter != Filter::Lattice || options.method != Method::Original {
+        return None;
+    }
+    let sigma_s = options.sigma_s.unwrap_or(options.radius / 3.0);
+    let dimensions = if options.range == ColorRange::None {
+        3
+    } else {
+        6
+    };
+    Some(reach_in_sigmas(dimensions) * sigma_s)
+}
+
+/// Cuts the cloud into `count` slabs of about equal numbers of valid points
+/// along the axis on which they spread widest, each with the points within
+/// `halo` of it. Invalid points belong to the first slab (they are never
+/// smoothed). Fewer slabs come back when there are fewer distinct
+/// coordinates than slabs; one when `count` ≤ 1.
+pub fn split(positions: &[[f32; 3]], count: usize, halo: f64) -> Vec<Slab> {
+    let valid: Vec<usize> = (0..positions.len())
+        .filter(|&i| is_valid_position(&positions[i]))
+        .collect();
+    let bounds = match widest_axis(positions, &valid) {
+        Some(axis) if count > 1 => Some((axis, cuts(positions, &valid, axis, count))),
+        _ => None,
+    };
+    let Some((axis, cuts)) = bounds else {
+        let members: Vec<u32> = (0..positions.len() as u32).collect();
+        let owned = std::iter::once(0..members.len()).collect();
+        return vec![Slab { members, owned }];
+    };
+    // Slab j owns [cuts[j − 1], cuts[j]) along the axis (open at the ends)
+    // and needs [cuts[j − 1] − halo, cuts[j] + halo).
+    let slabs = cuts.len() + 1;
+    let low = |j: usize| {
+        if j == 0 {
+            f64::NEG_INFINITY
+        } else {
+            cuts[j - 1]
+        }
+    };
+    let high = |j: usize| {
+        if j + 1 == slabs {
+            f64::INFINITY
+        } else {
+            cuts[j]
+        }
+    };
+    (0..slabs)
+        .map(|j| {
+            let mut slab = Slab {
+                members: Vec::new(),
+                owned: Vec::new(),
+            };
+            for (i, p) in positions.iter().enumerate() {
+                let (needed, own) = if is_valid_position(p) {
+                    let x = f64::from(p[axis]);
+                    (
+                        x >= low(j) - halo && x < high(j) + halo,
+                        x >= low(j) && x < high(j),
+                    )
+                } else {
+                    (j == 0, j == 0)
+                };
+                if !needed {
+                    continue;
+                }
+                let at = slab.members.len();
+                slab.members.push(i as u32);
+                if own {
+                    match slab.owned.last_mut() {
+                        Some(run) if run.end == at => run.end = at + 1,
+                        _ => slab.owned.push(at..at + 1),
+                    }
+                }
+            }
+            slab
+        })
+        .collect()
+}
+
+/// The axis (0, 1, 2) with the widest spread of the valid points.
+fn widest_axis(positions: &[[f32; 3]], valid: &[usize]) -> Option<usize> {
+    let spread = |axis: usize| {
+        let values = valid.iter().map(|&i| positions[i][axis]);
+        values.clone().fold(f32::NEG_INFINITY, f32::max) - values.fold(f32::INFINITY, f32::min)
+    };
+    (!valid.is_empty()).then(|| {
+        (0..3)
+            .max_by(|&a, &b| spread(a).total_cmp(&spread(b)))
+            .unwrap_or(0)
+    })
+}
+
+/// Up to `count − 1` distinct cut coordinates at the quantiles of the valid
+/// points along `axis`, ascending (each a selection, not a sort).
+fn cuts(positions: &[[f32; 3]], valid: &[usize], axis: usize, count: usize) -> Vec<f64> {
+    let mut along: Vec<f32> = valid.iter().map(|&i| positions[i][axis]).collect();
+    let least = along.iter().copied().fold(f32::INFINITY, f32::min);
+    let mut cuts: Vec<f64> = (1..count)
+        .map(|j| {
+            f64::from(
+                *along
+                    .select_nth_unstable_by(j * valid.len() / count, f32::total_cmp)
+                    .1,
+            )
+        })
+        .filter(|&c| c > f64::from(least))
+        .collect();
+    cuts.dedup();
+    cuts
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line(n: usize) -> Vec<[f32; 3]> {
+        (0..n)
+            .map(|i| [i as f32, 0.5, (i % 3) as f32 * 0.1])
+            .collect()
+    }
+
+    #[test]
+    fn every_point_is_owned_by_exactly_one_slab() {
+        let mut positions = line(100);
+        positions[7] = [f32::NAN; 3];
+        for count in 1..5 {
+            let slabs = split(&positions, count, 2.5);
+            assert_eq!(slabs.len(), count);
+            let mut owned: Vec<u32> = slabs.iter().flat_map(Slab::owned_points).collect();
+            owned.sort_unstable();
+            assert_eq!(owned, (0..100).collect::<Vec<_>>(), "{count} slabs");
+            assert!(
+                slabs[0].owned_points().any(|i| i == 7),
+                "invalid points go to the first slab"
+            );
+        }
+    }
+
+    #[test]
+    fn slabs_split_the_widest_axis_evenly_and_hold_their_halo() {
+        // x runs 0..99; two slabs own x < 50 and x ≥ 50, each with 2.5 m more.
+        let slabs = split(&line(100), 2, 2.5);
+        assert_eq!(slabs[0].owned, vec![0..50]);
+        assert_eq!(slabs[0].members, (0..53).collect::<Vec<_>>());
+        assert_eq!(slabs[1].members, (48..100).collect::<Vec<_>>());
+        assert_eq!(slabs[1].owned, vec![2..52]);
+    }
+
+    #[test]
+    fn a_cloud_with_too_few_distinct_coordinates_gives_fewer_slabs() {
+        let positions = vec![[1.0f32, 2.0, 3.0]; 10];
+        assert_eq!(split(&positions, 4, 0.1).len(), 1);
+        assert_eq!(split(&[], 4, 0.1).len(), 1);
+    }
+
+    #[test]
+    fn the_halo_is_the_lattice_reach_of_sigma_s() {
+        let options = |method, sigma_s, range| SmoothOptions {
+            filter: Filter::Lattice,
+            method,
+            radius: 0.3,
+            sigma_s,
+            range,
+            ..SmoothOptions::default()
+        };
+        let halo = |o: SmoothOptions| lattice_halo(&o);
+        let rgb = halo(options(Method::Original, None, ColorRange::Rgb)).unwrap();
+        assert!((rgb - reach_in_sigmas(6) * 0.1).abs() < 1e-12);
+        let none = halo(options(Method::Original, Some(0.01), ColorRange::None)).unwrap();
+        assert!((none - reach_in_sigmas(3) * 0.01).abs() < 1e-12);
+        assert_eq!(
+            halo(options(Method::Variation, None, ColorRange::Rgb)),
+            None
+        );
+        assert_eq!(halo(options(Method::Batch, None, ColorRange::Rgb)), None);
+        let bilateral = SmoothOptions::default();
+        assert_eq!(lattice_halo(&bilateral), None);
+    }
+
+    #[test]
+    fn the_reach_is_about_six_sigmas_in_six_features_and_five_in_three() {
+        // 2·√84 + √336 lattice units over 7·√(2/3); 2·4 + 8 over 4·√(2/3); +1 %.
+        assert!(
+            (reach_in_sigmas(6) - 6.4784).abs() < 1e-3,
+            "{}",
+            reach_in_sigmas(6)
+        );
+        assert!(
+            (reach_in_sigmas(3) - 4.9480).abs() < 1e-3,
+            "{}",
+            reach_in_sigmas(3)
+        );
+    }
+}
