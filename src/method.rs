@@ -413,7 +413,14 @@ impl Smoother {
             6
         };
         let halo = crate::lattice::reach_in_sigmas(dimensions) * sigma_s;
-        let slabs = crate::slab::split(positions, threads(), halo);
+        let mut slabs = crate::slab::split(positions, threads(), halo);
+        if slabs
+            .iter()
+            .any(|s| s.members.len() * 10 > positions.len() * 9)
+        {
+            // Halos over most of the cloud: one lattice, its phases in parallel.
+            slabs = crate::slab::split(positions, 1, halo);
+        }
         let sliced = map_blocks_of(
             1,
             0..slabs.len(),

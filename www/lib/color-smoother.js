@@ -167,7 +167,7 @@ export class ColorSmootherCore {
                 if (members) {
                   for (let j = start; j < end; j++, at++) {
                     const i = members[j];
-                    out.colors.set(msg.colors.subarray(3 * at, 3 * at + 3), 3 * i);
+                    for (let b = 0; b < 3; b++) out.colors[3 * i + b] = msg.colors[3 * at + b];
                     out.smoothed[i] = msg.smoothed[at];
                     out.radius[i] = msg.radius[at];
                     out.entropy[i] = msg.entropy[at];
@@ -208,10 +208,12 @@ export class ColorSmootherCore {
     return slabs.map(({ members, owned }) => {
       const p = new Float32Array(3 * members.length);
       const c = new Uint8Array(3 * members.length);
-      members.forEach((i, j) => {
-        p.set(positions.subarray(3 * i, 3 * i + 3), 3 * j);
-        c.set(rgb.subarray(3 * i, 3 * i + 3), 3 * j);
-      });
+      for (let j = 0; j < members.length; j++) {
+        for (let b = 0; b < 3; b++) {
+          p[3 * j + b] = positions[3 * members[j] + b];
+          c[3 * j + b] = rgb[3 * members[j] + b];
+        }
+      }
       const ranges = [];
       for (let r = 0; r < owned.length; r += 2) ranges.push([owned[r], owned[r + 1]]);
       return { positions: p, colors: c, ranges, members };
