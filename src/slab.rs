@@ -71,14 +71,15 @@ pub fn lattice_halo(options: &SmoothOptions) -> Option<f64> {
 /// smoothed). Fewer slabs come back when there are fewer distinct
 /// coordinates than slabs; one when `count` ≤ 1.
 pub fn split(positions: &[[f32; 3]], count: usize, halo: f64) -> Vec<Slab> {
-    let valid: Vec<usize> = (0..positions.len())
-        .filter(|&i| is_valid_position(&positions[i]))
-        .collect();
-    let bounds = match widest_axis(positions, &valid) {
-        Some(axis) if count > 1 => Some((axis, cuts(positions, &valid, axis, count))),
-        _ => None,
+    let valid: Vec<usize> = match count {
+        0 | 1 => Vec::new(),
+        _ => (0..positions.len())
+            .filter(|&i| is_valid_position(&positions[i]))
+            .collect(),
     };
-    let Some((axis, cuts)) = bounds else {
+    let bounds =
+        widest_axis(positions, &valid).map(|axis| (axis, cuts(positions, &valid, axis, count)));
+    let Some((axis, cuts)) = bounds.filter(|(_, cuts)| !cuts.is_empty()) else {
         let members: Vec<u32> = (0..positions.len() as u32).collect();
         let owned = std::iter::once(0..members.len()).collect();
         return vec![Slab { members, owned }];
