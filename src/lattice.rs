@@ -15,6 +15,7 @@
 
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
+use crate::options::ColorRange;
 use crate::parallel::{BLOCK, fill_blocks, fill_runs, fill_runs_zip, map_blocks};
 
 /// The points a lattice filters: each one's features (already divided by
@@ -594,6 +595,18 @@ impl<'a, K: Key, F: Fn(K) -> K> Walk<'a, K, F> {
         }
         (self.keys.get(self.at) == Some(&target)).then_some(self.at)
     }
+}
+
+/// The features a lattice over `range` has: position and color (6), or
+/// position alone (3).
+pub(crate) fn dimensions(range: ColorRange) -> usize {
+    if range == ColorRange::None { 3 } else { 6 }
+}
+
+/// How far, in metres, a point's lattice output reaches for spatial
+/// deviation `sigma_s`: [`reach_in_sigmas`] of the lattice over `range`.
+pub(crate) fn reach(range: ColorRange, sigma_s: f64) -> f64 {
+    reach_in_sigmas(dimensions(range)) * sigma_s
 }
 
 /// How far apart, in sigmas (feature distance), two points of a d-feature

@@ -16,8 +16,7 @@
 use std::ops::Range;
 
 use crate::cloud::is_valid_position;
-use crate::lattice::reach_in_sigmas;
-use crate::options::{ColorRange, Filter, Method, SmoothOptions};
+use crate::options::{Filter, Method, SmoothOptions};
 
 /// One slab: the points it needs, ascending (its own and its halo's), and
 /// where among them its own points are.
@@ -48,7 +47,7 @@ impl Slab {
 }
 
 /// The halo a slab needs so that `options` smooth its own points exactly as
-/// over the whole cloud, in metres: [`reach_in_sigmas`] of σs (the radius
+/// over the whole cloud, in metres: the lattice's reach for σs (the radius
 /// / 3 unless given). `None` unless the run is the lattice over every point
 /// (the original method): the entropy methods' decisions, work budget and
 /// batch walk span the cloud, so a caller would have to split them too.
@@ -57,12 +56,7 @@ pub fn lattice_halo(options: &SmoothOptions) -> Option<f64> {
         return None;
     }
     let sigma_s = options.sigma_s.unwrap_or(options.radius / 3.0);
-    let dimensions = if options.range == ColorRange::None {
-        3
-    } else {
-        6
-    };
-    Some(reach_in_sigmas(dimensions) * sigma_s)
+    Some(crate::lattice::reach(options.range, sigma_s))
 }
 
 /// Cuts the cloud into `count` slabs of about equal numbers of valid points
@@ -169,6 +163,8 @@ fn cuts(positions: &[[f32; 3]], valid: &[usize], axis: usize, count: usize) -> V
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lattice::reach_in_sigmas;
+    use crate::options::ColorRange;
 
     fn line(n: usize) -> Vec<[f32; 3]> {
         (0..n)
