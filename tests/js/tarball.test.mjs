@@ -30,9 +30,11 @@ before(() => {
   app = join(dir, 'app');
   mkdirSync(app);
   writeFileSync(join(app, 'package.json'), JSON.stringify({ name: 'app', private: true }));
-  // three as a user's app has it: the same release the repository tests with, from the npm cache.
+  // three as a user's app has it: the same release the repository tests with (from the npm cache
+  // when it is there; a fresh machine's cache holds only the lockfile's tarballs, not three's
+  // registry entry, so the registry is asked then).
   const three = JSON.parse(readFileSync(new URL('node_modules/three/package.json', root), 'utf8')).version;
-  execFileSync('npm', ['install', join(dir, info.filename), `three@${three}`, '--no-audit', '--no-fund', '--offline'], { cwd: app });
+  execFileSync('npm', ['install', join(dir, info.filename), `three@${three}`, '--no-audit', '--no-fund', '--prefer-offline'], { cwd: app });
 });
 
 after(() => rmSync(dir, { recursive: true, force: true }));
