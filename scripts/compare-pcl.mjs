@@ -57,6 +57,12 @@ function colorsOf(path) {
   }
 }
 
+/** GNU time, for the peak RSS of a run, where it is installed. */
+const timeTool = ['/usr/bin/time', '/bin/time'].find((t) => spawnSync(t, ['-f', '%M', 'true']).status === 0);
+
+/** UQI of `other` against `reference`, by the CLI. */
+const uqi = (reference, other) => JSON.parse(execFileSync(colorsmooth, ['uqi', reference, other, '--json'], { encoding: 'utf8' })).uqi;
+
 /** Band values that differ between two outputs, and the largest difference. */
 function compare(a, b) {
   let differ = 0;
@@ -131,8 +137,6 @@ function timePcl(flags, out) {
   return times;
 }
 
-const timeTool = ['/usr/bin/time', '/bin/time'].find((t) => spawnSync(t, ['-f', '%M', 'true']).status === 0);
-
 /** colorsmooth `smooth` timed as index + filtering (median of --reps) and its peak RSS in MB; its output in `out`. */
 function timeOurs(flags, threads, out) {
   const times = [];
@@ -148,8 +152,6 @@ function timeOurs(flags, threads, out) {
   }
   return { ms: median(times), peakMb };
 }
-
-const uqi = (reference, other) => JSON.parse(execFileSync(colorsmooth, ['uqi', reference, other, '--json'], { encoding: 'utf8' })).uqi;
 
 /** Issue 13's comparison: the lattice against the exact bilateral and PCL's, at σs = r/3. */
 function compareLattice() {
