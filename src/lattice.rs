@@ -15,7 +15,6 @@
 
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
-use crate::options::ColorRange;
 use crate::parallel::{BLOCK, fill_blocks, fill_runs, fill_runs_zip, map_blocks};
 
 /// The points a lattice filters: each one's features (already divided by
@@ -597,35 +596,24 @@ impl<'a, K: Key, F: Fn(K) -> K> Walk<'a, K, F> {
     }
 }
 
-/// The features a lattice over `range` has: position and color (6), or
-/// position alone (3).
-pub(crate) fn dimensions(range: ColorRange) -> usize {
-    if range == ColorRange::None { 3 } else { 6 }
-}
-
-/// How far, in metres, a point's lattice output reaches for spatial
-/// deviation `sigma_s`: [`reach_in_sigmas`] of the lattice over `range`.
-pub(crate) fn reach(range: ColorRange, sigma_s: f64) -> f64 {
-    reach_in_sigmas(dimensions(range)) * sigma_s
-}
-
-/// How far apart, in sigmas (feature distance), two points of a d-feature
-/// lattice can be and still affect each other's output; a little more,
-/// for f32 rounding. A point splats onto and slices from the vertices of its
-/// simplex, each within the simplex's diameter of it (edges k(d + 1 − k)(d + 1)
-/// long, squared, in lattice units); the d + 1 blur passes carry a vertex's
-/// value at most one step along each direction, and those steps, which sum
-/// to zero over all directions, add up to at most √((d + 1)² m − (d + 1)(m mod 2))
-/// for m = d + 1 of them. Lattice units are `deviation` times the sigmas
-/// (`elevate`'s columns are orthonormal).
-pub(crate) fn reach_in_sigmas(d: usize) -> f64 {
-    let d1 = (d + 1) as f64;
-    let diameter = (1..=d)
-        .map(|k| (k as f64 * (d1 - k as f64) * d1).sqrt())
-        .fold(0.0, f64::max);
-    let blur = (d1 * d1 * d1 - d1 * ((d + 1) % 2) as f64).sqrt();
-    let deviation = d1 * (2.0f64 / 3.0).sqrt();
-    (2.0 * diameter + blur) / deviation * 1.01
+/// How far apart along feature `feature` (0-based: x, y, z first), in
+/// sigmas, two points can be and still affect each other's output, in a
+/// lattice of any dimension; a little more, for f32 rounding. `elevate`
+/// maps feature i + 1 onto the unit column w = (1, …, 1, −(i + 1), 0, …) /
+/// √((i + 1)(i + 2)) (i + 1 ones), scaled by `deviation`, so the feature's
+/// difference between two points is w · (the difference of their elevated
+/// positions) / deviation. A point lies in its simplex, whose vertices
+/// differ by (d + 1) 1_S − |S| 1 for subsets S: along w it is at most
+/// (d + 1) ‖w‖₁ / 2 from each vertex it splats onto or slices from. The
+/// d + 1 blur passes move a value at most one step ±((d + 1) e_j − 1) along
+/// each direction j: at most (d + 1) ‖w‖₁ along w. In all 2 (d + 1) ‖w‖₁,
+/// and deviation = (d + 1) √(2/3): 2 ‖w‖₁ / √(2/3), whatever d is — 3.46 σ
+/// for x, 4.00 for y, 4.24 for z. (The vertices a blur path passes through
+/// exist, in the whole lattice, through points within the same bound.)
+pub(crate) fn reach_along_in_sigmas(feature: usize) -> f64 {
+    let i = (feature + 1) as f64;
+    let l1 = 2.0 * i / (i * (i + 1.0)).sqrt();
+    2.0 * l1 / (2.0f64 / 3.0).sqrt() * 1.01
 }
 
 /// A feature vector lifted onto the lattice's hyperplane (d + 1

@@ -407,7 +407,7 @@ impl Smoother {
     fn lattice_at(&self, k: usize) -> Vec<[u8; 3]> {
         let (positions, colors) = (self.index.positions(), self.index.colors());
         let sigma_s = self.options.sigma_s.unwrap_or(self.radius_of(k) / 3.0);
-        let halo = crate::lattice::reach(self.options.range, sigma_s);
+        let halo = crate::slab::lattice_reach(sigma_s);
         let mut slabs = crate::slab::split(positions, threads(), halo);
         if slabs
             .iter()

@@ -2,16 +2,16 @@
 //! without changing a bit of its output.
 //!
 //! The lattice is global, but a point's output depends only on the points
-//! whose features lie within a fixed distance of its own
-//! ([`crate::lattice::reach_in_sigmas`]: about 6.4 σs for `range = "rgb"`).
-//! So a cloud cut into slabs along its widest axis, each slab holding its
-//! own points and a halo of every point within that reach, gives each own
-//! point exactly the global lattice's value: the halo's points splat the
-//! same vertices in the same order, and every vertex a blur pass reads
-//! exists in the slab as it does globally. Each slab's lattice is then
-//! built on its own (a thread each natively, a worker each in the page),
-//! where one global lattice has serial phases and a worker would hold the
-//! whole cloud.
+//! within a fixed distance of it along each position axis
+//! (`lattice::reach_along_in_sigmas`: 3.46 σs along x, 4.00 along y, 4.24
+//! along z, for either range). So a cloud cut into slabs along its widest
+//! axis, each slab holding its own points and a halo of every point within
+//! that reach, gives each own point exactly the global lattice's value: the
+//! halo's points splat the same vertices in the same order, and every
+//! vertex a blur pass reads exists in the slab as it does globally. Each
+//! slab's lattice is then built on its own (a thread each natively, a
+//! worker each in the page), where one global lattice has serial phases and
+//! a worker would hold the whole cloud.
 
 use std::ops::Range;
 
@@ -46,25 +46,31 @@ impl Slab {
     }
 }
 
-/// The halo a slab needs so that `options` smooth its own points exactly as
-/// over the whole cloud, in metres: the lattice's reach for σs (the radius
-/// / 3 unless given). `None` unless the run is the lattice over every point
-/// (the original method): the entropy methods' decisions, work budget and
-/// batch walk span the cloud, so a caller would have to split them too.
-pub fn lattice_halo(options: &SmoothOptions) -> Option<f64> {
+/// The halo a slab needs along each position axis so that `options`
+/// smooth its own points exactly as over the whole cloud, in metres: the
+/// lattice's reach for σs (the radius / 3 unless given). `None` unless the
+/// run is the lattice over every point (the original method): the entropy
+/// methods' decisions, work budget and batch walk span the cloud, so a
+/// caller would have to split them too.
+pub fn lattice_halo(options: &SmoothOptions) -> Option<[f64; 3]> {
     if options.filter != Filter::Lattice || options.method != Method::Original {
         return None;
     }
     let sigma_s = options.sigma_s.unwrap_or(options.radius / 3.0);
-    Some(crate::lattice::reach(options.range, sigma_s))
+    Some(lattice_reach(sigma_s))
+}
+
+/// The lattice's reach along x, y and z for spatial deviation `sigma_s`.
+pub(crate) fn lattice_reach(sigma_s: f64) -> [f64; 3] {
+    [0, 1, 2].map(|axis| crate::lattice::reach_along_in_sigmas(axis) * sigma_s)
 }
 
 /// Cuts the cloud into `count` slabs of about equal numbers of valid points
 /// along the axis on which they spread widest, each with the points within
-/// `halo` of it. Invalid points belong to the first slab (they are never
+/// `halo` (per axis) of it. Invalid points belong to the first slab (they are never
 /// smoothed). Fewer slabs come back when there are fewer distinct
 /// coordinates than slabs; one when `count` ≤ 1.
-pub fn split(positions: &[[f32; 3]], count: usize, halo: f64) -> Vec<Slab> {
+pub fn split(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -> Vec<Slab> {
     let valid: Vec<usize> = match count {
         0 | 1 => Vec::new(),
         _ => (0..positions.len())
@@ -80,7 +86,7 @@ pub fn split(positions: &[[f32; 3]], count: usize, halo: f64) -> Vec<Slab> {
     };
     // Slab j owns [cuts[j − 1], cuts[j]) along the axis (open at the ends)
     // and needs [cuts[j − 1] − halo, cuts[j] + halo).
-    let slabs = cuts.len() + 1;
+    let (slabs, halo) = (cuts.len() + 1, halo[axis]);
     let low = |j: usize| {
         if j == 0 {
             f64::NEG_INFINITY
@@ -163,7 +169,6 @@ fn cuts(positions: &[[f32; 3]], valid: &[usize], axis: usize, count: usize) -> V
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lattice::reach_in_sigmas;
     use crate::options::ColorRange;
 
     fn line(n: usize) -> Vec<[f32; 3]> {
@@ -177,7 +182,7 @@ mod tests {
         let mut positions = line(100);
         positions[7] = [f32::NAN; 3];
         for count in 1..5 {
-            let slabs = split(&positions, count, 2.5);
+            let slabs = split(&positions, count, [2.5; 3]);
             assert_eq!(slabs.len(), count);
             let mut owned: Vec<u32> = slabs.iter().flat_map(Slab::owned_points).collect();
             owned.sort_unstable();
@@ -192,7 +197,7 @@ mod tests {
     #[test]
     fn slabs_split_the_widest_axis_evenly_and_hold_their_halo() {
         // x runs 0..99; two slabs own x < 50 and x ≥ 50, each with 2.5 m more.
-        let slabs = split(&line(100), 2, 2.5);
+        let slabs = split(&line(100), 2, [2.5, 0.0, 0.0]);
         assert_eq!(slabs[0].owned, vec![0..50]);
         assert_eq!(slabs[0].members, (0..53).collect::<Vec<_>>());
         assert_eq!(slabs[1].members, (48..100).collect::<Vec<_>>());
@@ -202,8 +207,8 @@ mod tests {
     #[test]
     fn a_cloud_with_too_few_distinct_coordinates_gives_fewer_slabs() {
         let positions = vec![[1.0f32, 2.0, 3.0]; 10];
-        assert_eq!(split(&positions, 4, 0.1).len(), 1);
-        assert_eq!(split(&[], 4, 0.1).len(), 1);
+        assert_eq!(split(&positions, 4, [0.1; 3]).len(), 1);
+        assert_eq!(split(&[], 4, [0.1; 3]).len(), 1);
     }
 
     #[test]
@@ -217,10 +222,13 @@ mod tests {
             ..SmoothOptions::default()
         };
         let halo = |o: SmoothOptions| lattice_halo(&o);
+        let close = |a: [f64; 3], b: [f64; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 1e-4);
+        // 3.4641, 4.0 and 4.2426 σs (+1 %), for either range.
+        let reach = [3.49874, 4.04, 4.28507];
         let rgb = halo(options(Method::Original, None, ColorRange::Rgb)).unwrap();
-        assert!((rgb - reach_in_sigmas(6) * 0.1).abs() < 1e-12);
+        assert!(close(rgb, reach.map(|x| x * 0.1)), "{rgb:?}");
         let none = halo(options(Method::Original, Some(0.01), ColorRange::None)).unwrap();
-        assert!((none - reach_in_sigmas(3) * 0.01).abs() < 1e-12);
+        assert!(close(none, reach.map(|x| x * 0.01)), "{none:?}");
         assert_eq!(
             halo(options(Method::Variation, None, ColorRange::Rgb)),
             None
@@ -228,20 +236,5 @@ mod tests {
         assert_eq!(halo(options(Method::Batch, None, ColorRange::Rgb)), None);
         let bilateral = SmoothOptions::default();
         assert_eq!(lattice_halo(&bilateral), None);
-    }
-
-    #[test]
-    fn the_reach_is_about_six_sigmas_in_six_features_and_five_in_three() {
-        // 2·√84 + √336 lattice units over 7·√(2/3); 2·4 + 8 over 4·√(2/3); +1 %.
-        assert!(
-            (reach_in_sigmas(6) - 6.4784).abs() < 1e-3,
-            "{}",
-            reach_in_sigmas(6)
-        );
-        assert!(
-            (reach_in_sigmas(3) - 4.9480).abs() < 1e-3,
-            "{}",
-            reach_in_sigmas(3)
-        );
     }
 }

@@ -704,13 +704,16 @@ pub fn windowed_uqi(
     Ok(o)
 }
 
+/// A metric's reference colors, other colors and which points count.
+type ScoredColors = (Vec<[u8; 3]>, Vec<[u8; 3]>, Vec<bool>);
+
 /// The two color arrays a metric compares and which points count: those with
 /// finite positions (all when no positions are given).
 fn scored_colors(
     reference: &JsValue,
     other: &JsValue,
     positions: &JsValue,
-) -> JsResult<(Vec<[u8; 3]>, Vec<[u8; 3]>, Vec<bool>)> {
+) -> JsResult<ScoredColors> {
     let reference = colors_arg(reference, "reference")?;
     let other = colors_arg(other, "other")?;
     let n = reference.len();

@@ -120,19 +120,28 @@ fn noisy_frame() -> colorsmooth::PointCloud {
 #[test]
 fn slabs_with_the_lattice_halo_give_the_whole_lattice_bit_for_bit() {
     // What ColorSmoother's workers do: each smooths its slab as a cloud of its own.
-    // r = 0.03: a halo of 6.5 cm on a frame 3.6 m wide, so the slabs are real.
-    let cloud = noisy_frame();
-    for (method, range) in [
-        (Method::Original, ColorRange::Rgb),
-        (Method::Original, ColorRange::None),
+    // r = 0.03: a halo of 3.5–4.3 cm on a frame 3.6 m wide, so the slabs are real.
+    // The frame as it is, then with its width along y and along z, so that each
+    // axis's halo is the one cut.
+    let frame = noisy_frame();
+    for (swap, method, range) in [
+        ((0, 0), Method::Original, ColorRange::Rgb),
+        ((0, 0), Method::Original, ColorRange::None),
+        ((0, 1), Method::Original, ColorRange::Rgb),
+        ((0, 2), Method::Original, ColorRange::Rgb),
+        ((0, 2), Method::Original, ColorRange::None),
     ] {
+        let mut cloud = frame.clone();
+        for p in &mut cloud.positions {
+            p.swap(swap.0, swap.1);
+        }
         let o = SmoothOptions::new(Filter::Lattice, method)
             .with_radius(0.03)
             .with_sigma_c(10.0)
             .with_range(range);
         let whole = smooth(&cloud, &o).unwrap();
         let halo = colorsmooth::lattice_halo(&o).unwrap();
-        let differing = |halo: f64| {
+        let differing = |halo: [f64; 3]| {
             let mut differ = 0;
             for slab in colorsmooth::split_into_slabs(&cloud.positions, 3, halo) {
                 assert!(slab.members.len() < cloud.len() * 2 / 3, "real slabs");
@@ -159,13 +168,12 @@ fn slabs_with_the_lattice_halo_give_the_whole_lattice_bit_for_bit() {
             }
             differ
         };
-        assert_eq!(differing(halo), 0, "{method} {range}: slabs with the halo");
-        // The halo is needed: with a tenth of it, points near the cuts
-        // change (17 of 19,200 for rgb here, 277 for none).
-        assert!(
-            differing(halo / 10.0) > 0,
-            "{method} {range}: a tenth of the halo"
-        );
+        let case = format!("{method} {range}, axes {swap:?} swapped");
+        assert_eq!(differing(halo), 0, "{case}: slabs with the halo");
+        // The halo is needed: with a tenth of it, points near the cuts change.
+        let tenth = differing(halo.map(|h| h / 10.0));
+        eprintln!("{case}: {tenth} differ with a tenth of the halo");
+        assert!(tenth > 0, "{case}: a tenth of the halo");
     }
 }
 
