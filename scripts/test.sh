@@ -7,8 +7,9 @@ cd "$(dirname "$0")/.."
 scripts/setup.sh
 echo "== native tests (cargo test)"
 cargo test --release
-echo "== lints and docs (clippy, rustdoc; warnings denied)"
+echo "== lints and docs (clippy native and wasm, rustdoc; warnings denied)"
 cargo clippy --release --all-targets -- -D warnings
+cargo clippy --release --target wasm32-unknown-unknown --lib -- -D warnings
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps
 echo "== wasm tests on Node (golden parity): cargo test --target wasm32-unknown-unknown, scalar and simd128 builds"
 cargo test --release --target wasm32-unknown-unknown
