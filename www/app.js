@@ -52,7 +52,7 @@ function setCloud(cloud, reference, referenceName) {
   if (!cloud.width) $('flat').checked = false;
   $('download').disabled = true;
   const valid = countValid(cloud.positions);
-  $('cloud-info').textContent = `${cloud.name}: ${cloud.n.toLocaleString()} points (${valid.toLocaleString()} valid)` +
+  $('cloud-info').textContent = `${cloud.name}: ${cloud.n.toLocaleString()} point${cloud.n === 1 ? '' : 's'} (${valid.toLocaleString()} valid)` +
     (cloud.width ? `, organized ${cloud.width}×${cloud.height}` : '') + `, ${cloud.file.container} ${cloud.file.format}` +
     (cloud.extras ? `; also ${cloud.extras}` : '');
   refresh();

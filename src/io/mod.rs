@@ -247,3 +247,45 @@ pub(crate) fn reserve<T>(v: &mut Vec<T>, n: usize) -> Result<()> {
         what: format!("{n} × {} bytes", std::mem::size_of::<T>()),
     })
 }
+
+/// A count or size from a header: `Err` with what is wrong with `text` —
+/// not a non-negative integer, or more than this build can address (on
+/// wasm, 2³² − 1: a count the CLI reads can be too large for the page).
+pub(crate) fn parse_count(text: &str) -> std::result::Result<usize, String> {
+    let too_large = || {
+        format!(
+            "{text:?} is more than this build can address ({})",
+            usize::MAX
+        )
+    };
+    match text.parse::<u64>() {
+        Ok(n) => usize::try_from(n).map_err(|_| too_large()),
+        Err(e) if *e.kind() == std::num::IntErrorKind::PosOverflow => Err(too_large()),
+        Err(_) => Err(format!("{text:?} is not a non-negative integer")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_count_is_a_non_negative_integer_this_build_can_address() {
+        assert_eq!(parse_count("4096"), Ok(4096));
+        assert_eq!(parse_count("0"), Ok(0));
+        for bad in ["-1", "1.5", "", "12a"] {
+            assert_eq!(
+                parse_count(bad),
+                Err(format!("{bad:?} is not a non-negative integer"))
+            );
+        }
+        let huge = "99999999999999999999";
+        assert_eq!(
+            parse_count(huge),
+            Err(format!(
+                "{huge:?} is more than this build can address ({})",
+                usize::MAX
+            ))
+        );
+    }
+}

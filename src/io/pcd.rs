@@ -356,10 +356,7 @@ fn parse_header(bytes: &[u8]) -> Result<Header> {
             continue;
         }
         let values = &words[1..];
-        let number = |v: &str| {
-            v.parse::<usize>()
-                .map_err(|_| bad(&here, format!("{v:?} is not a non-negative integer")))
-        };
+        let number = |v: &str| crate::io::parse_count(v).map_err(|what| bad(&here, what));
         let numbers = || values.iter().map(|v| number(v)).collect::<Result<Vec<_>>>();
         match keyword {
             "VERSION" | "VIEWPOINT" => {}

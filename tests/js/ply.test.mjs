@@ -51,6 +51,10 @@ test('parse, smooth and write back equal the native CLI byte for byte', () => {
 test('a broken file and bad write arguments give clear errors', () => {
   const good = richPly(cs, 'binary_little_endian', 'uchar');
   assert.throws(() => parsePly(good.subarray(0, good.length - 3)), /truncated at byte offset/);
+  // A count the native CLI can hold (and then finds the body too short for)
+  // but a 32-bit wasm build cannot is named as such, not as a non-integer.
+  const huge = new TextEncoder().encode('ply\nformat ascii 1.0\nelement vertex 999999999999\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n');
+  assert.throws(() => parsePly(huge), /PLY header line 3: element count "999999999999" is more than this build can address \(4294967295\)/);
   const cloud = parsePly(good);
   assert.throws(() => writePly(cloud, new Uint8Array(9)), /length mismatch/);
   assert.throws(() => writePly(cloud, cloud.colors, 'binary'), /PLY files are written as ascii, binary_little_endian or binary_big_endian; `binary` is not one of them/);

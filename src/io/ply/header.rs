@@ -121,15 +121,8 @@ pub(crate) fn parse_header(bytes: &[u8]) -> Result<Header> {
                 let (Some(name), Some(count), 3) = (words.get(1), words.get(2), words.len()) else {
                     return Err(bad("expected `element NAME COUNT`".into()));
                 };
-                let count = count
-                    .parse::<u64>()
-                    .ok()
-                    .and_then(|c| usize::try_from(c).ok())
-                    .ok_or_else(|| {
-                        bad(format!(
-                            "element count {count:?} is not a non-negative integer"
-                        ))
-                    })?;
+                let count = crate::io::parse_count(count)
+                    .map_err(|what| bad(format!("element count {what}")))?;
                 lines.push(HeaderLine::Element(elements.len()));
                 elements.push(Element {
                     name: name.to_string(),
