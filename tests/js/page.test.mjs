@@ -1,6 +1,7 @@
 // The demo page end to end in headless chromium: the sample, noise, every
 // method (UQI equal to the native CLI's), a dropped PLY with extras smoothed
-// and downloaded byte for byte as the CLI writes it, a broken file, cancel
+// and downloaded byte for byte as the CLI writes it, a broken file, headers
+// with counts no page could hold, cancel
 // and run again, and the README's screenshot.
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
@@ -155,6 +156,27 @@ test('a broken file shows a clear message and the page stays usable', async () =
   await setOptions({ radius: -1 });
   await page.click('#run');
   await page.waitForFunction(() => /radius = -1/.test(document.getElementById('message').textContent));
+});
+
+test('headers whose counts no page could hold are refused with what is wrong', async () => {
+  const text = (t) => new TextEncoder().encode(t);
+  // More vertices than a 32-bit wasm build addresses (the CLI then finds the body short).
+  await dropFile('trillion.ply', text('ply\nformat ascii 1.0\nelement vertex 999999999999\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n'));
+  await page.waitForFunction(() => /trillion\.ply: PLY header line 3: element count "999999999999" is more than this build can address/.test(document.getElementById('message').textContent));
+  // A PCD whose POINTS overflows 32 bits.
+  const pcd = '# .PCD v0.7\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 4294967295\nHEIGHT 4294967295\nPOINTS 18446744065119617025\nDATA ascii\n1 2 3 4\n';
+  await dropFile('overflow.pcd', text(pcd));
+  await page.waitForFunction(() => /overflow\.pcd: PCD header line 9: "18446744065119617025" is more than this build can address/.test(document.getElementById('message').textContent));
+  // A LAS header declaring 2^32 − 1 points in a 487-byte file: refused from its header.
+  const las = new Uint8Array(487);
+  const view = new DataView(las.buffer);
+  las.set(text('LASF'), 0);
+  las[24] = 1; las[25] = 2; las[104] = 2;
+  view.setUint16(94, 227, true); view.setUint32(96, 227, true);
+  view.setUint16(105, 26, true); view.setUint32(107, 0xffffffff, true);
+  for (let k = 0; k < 3; k++) view.setFloat64(131 + 8 * k, 0.01, true);
+  await dropFile('billions.las', las);
+  await page.waitForFunction(() => /billions\.las has 4,294,967,295 points; this page takes at most 20,000,000/.test(document.getElementById('message').textContent));
 });
 
 test('corrupt LAZ files fail with the reader\'s message; a file worker that traps is restarted; the page goes on', async () => {
