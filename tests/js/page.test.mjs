@@ -1,8 +1,8 @@
 // The demo page end to end in headless chromium: the sample, noise, every
 // method (UQI equal to the native CLI's), a dropped PLY with extras smoothed
 // and downloaded byte for byte as the CLI writes it, a broken file, headers
-// with counts no page could hold, cancel
-// and run again, and the README's screenshot.
+// with counts no page could hold, cancel and run again, and the README's
+// screenshot.
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
