@@ -125,3 +125,14 @@ fn laz_records_longer_than_the_vlr_items_are_refused() {
         "LAS file: the header's records are 34 bytes but the laszip VLR's items make 50"
     );
 }
+
+#[test]
+fn laz_items_size_sum_overflows_u16_no_more() {
+    // The laz crate summed the laszip VLR's item sizes in 16 bits: these add
+    // up to 65,573 (an overflow panic in the fuzz build, 37 when wrapped).
+    let err = finding("laz_items_size_sum_overflows_u16");
+    assert_eq!(
+        err,
+        "LAS file: the header's records are 42 bytes but the laszip VLR's items make 65573"
+    );
+}
