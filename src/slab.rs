@@ -67,8 +67,8 @@ pub(crate) fn lattice_reach(sigma_s: f64) -> [f64; 3] {
 
 /// Cuts the cloud into `count` slabs of about equal numbers of valid points
 /// along the axis on which they spread widest, each with the points within
-/// `halo` (per axis) of it. Invalid points belong to the first slab (they are never
-/// smoothed). Fewer slabs come back when there are fewer distinct
+/// that axis's `halo` of it. Invalid points belong to the first slab (they
+/// are never smoothed). Fewer slabs come back when there are fewer distinct
 /// coordinates than slabs; one when `count` ≤ 1.
 pub fn split(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -> Vec<Slab> {
     let valid: Vec<usize> = match count {
