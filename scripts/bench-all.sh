@@ -13,7 +13,7 @@ MOTORCYCLE=${3:-}
 OUT=docs/bench
 mkdir -p $OUT
 npm run build >/dev/null
-cargo build --release --features cli
+cargo build --release
 date -u +"started %Y-%m-%dT%H:%M:%SZ" > $OUT/run.log
 git rev-parse HEAD >> $OUT/run.log
 node scripts/compare-pcl.mjs --pcl "$PCL" --input "$KINECT" --reps 5 --pcl-reps 3 --json $OUT/kinect-vs-pcl.json > $OUT/kinect-vs-pcl.md 2>>$OUT/run.log
@@ -31,7 +31,7 @@ done > $OUT/native-for-wasm.md
 date -u +"wasm done %H:%M:%S" >> $OUT/run.log
 # The same code built for this machine's CPU (AVX-512 here) instead of
 # baseline x86-64: what a native-only build would give (not the shipped one).
-RUSTFLAGS="-C target-cpu=native" CARGO_TARGET_DIR=target/native-cpu cargo build --release --features cli 2>>$OUT/run.log
+RUSTFLAGS="-C target-cpu=native" CARGO_TARGET_DIR=target/native-cpu cargo build --release 2>>$OUT/run.log
 target/native-cpu/release/colorsmooth bench --input "$KINECT" --methods original,batch --threads 1 --reps 5 --json $OUT/native-cpu.json > $OUT/native-cpu.md 2>>$OUT/run.log
 date -u +"native-cpu done %H:%M:%S" >> $OUT/run.log
 target/release/colorsmooth bench --sizes 1000,10000,100000,1000000 --methods original --radii 0.05 --reps 3 --json $OUT/sizes.json > $OUT/sizes.md 2>>$OUT/run.log

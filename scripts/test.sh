@@ -14,7 +14,7 @@ RUSTDOCFLAGS="-D warnings" cargo doc --no-deps
 echo "== wasm tests on Node (golden parity): cargo test --target wasm32-unknown-unknown, scalar and simd128 builds"
 cargo test --release --target wasm32-unknown-unknown
 CARGO_TARGET_DIR=target/wasm-simd RUSTFLAGS="-C target-feature=+simd128" \
-  cargo test --release --target wasm32-unknown-unknown --no-default-features --test parity
+  cargo test --release --target wasm32-unknown-unknown -p colorsmooth --test parity
 echo "== the npm package"
 scripts/build-wasm.sh
 echo "== JS tests (node --test)"

@@ -66,6 +66,13 @@ impl PointCloud {
         self.positions.is_empty()
     }
 
+    /// Which points `colors` gives a different color than the cloud's own:
+    /// what a writer rewrites when the caller does not say.
+    pub fn changed_points(&self, colors: &[[u8; 3]]) -> Result<Vec<bool>> {
+        check_same_length(self.len(), colors.len())?;
+        Ok(colors.iter().zip(&self.colors).map(|(a, b)| a != b).collect())
+    }
+
     /// Number of points with finite coordinates.
     pub fn valid_count(&self) -> usize {
         self.positions
@@ -76,7 +83,7 @@ impl PointCloud {
 }
 
 /// Positions and colors must describe the same points.
-pub(crate) fn check_same_length(positions: usize, colors: usize) -> Result<()> {
+pub fn check_same_length(positions: usize, colors: usize) -> Result<()> {
     if positions != colors {
         return Err(Error::LengthMismatch {
             what: format!("{positions} positions but {colors} colors"),

@@ -81,6 +81,54 @@ pub enum ColorValues {
     F32(Vec<f32>),
 }
 
+/// Where a three.js color attribute (`BufferAttribute` or
+/// `InterleavedBufferAttribute`) keeps its colors in its typed array: the
+/// first value's index, the values between points, the point count, and
+/// whether integer values are normalized (read as v/max).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct AttributeLayout {
+    /// Index of the first point's red value.
+    pub offset: usize,
+    /// Values from one point's red to the next point's.
+    pub stride: usize,
+    /// Number of points.
+    pub count: usize,
+    /// Integers are normalized (three.js's `normalized`).
+    pub normalized: bool,
+}
+
+impl AttributeLayout {
+    /// The r, g, b of each of the `count` points out of the attribute's
+    /// whole array, in its value type. Integers must be normalized: three.js
+    /// reads them as linear values otherwise, not as 0..1.
+    pub fn select(&self, all: ColorValues) -> Result<ColorValues> {
+        if !self.normalized && !matches!(all, ColorValues::F32(_)) {
+            return Err(Error::BadColorAttribute {
+                message: "holds integers but is not normalized: three.js reads them as linear values, not 0..1".into(),
+            });
+        }
+        let len = all.len();
+        let last = (self.count.checked_sub(1))
+            .and_then(|k| k.checked_mul(self.stride))
+            .and_then(|v| v.checked_add(self.offset + 2));
+        if self.count > 0 && last.is_none_or(|last| last >= len) {
+            return Err(Error::BadColorAttribute {
+                message: format!(
+                    "declares {} items but its array holds {len} values",
+                    self.count
+                ),
+            });
+        }
+        let indices = (0..self.count)
+            .flat_map(|k| (0..3).map(move |b| self.offset + k * self.stride + b));
+        Ok(match all {
+            ColorValues::U8(v) => ColorValues::U8(indices.map(|i| v[i]).collect()),
+            ColorValues::U16(v) => ColorValues::U16(indices.map(|i| v[i]).collect()),
+            ColorValues::F32(v) => ColorValues::F32(indices.map(|i| v[i]).collect()),
+        })
+    }
+}
+
 impl ColorValues {
     /// Number of values (three per point).
     pub fn len(&self) -> usize {

@@ -75,16 +75,6 @@ impl Histogram {
         self.sums = [0.0; 3];
     }
 
-    /// Number of points counted.
-    pub fn len(&self) -> u32 {
-        self.n
-    }
-
-    /// True when nothing is counted.
-    pub fn is_empty(&self) -> bool {
-        self.n == 0
-    }
-
     /// `H = (H_r + H_g + H_b) / 3` in bits; 0 for an empty set.
     pub fn entropy(&self) -> f64 {
         self.entropy_from(self.n, self.sums)

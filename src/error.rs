@@ -264,6 +264,12 @@ pub enum Error {
         /// What it may be.
         expected: &'static str,
     },
+    /// A three.js color attribute whose layout does not describe colors.
+    #[error("the color attribute {message}")]
+    BadColorAttribute {
+        /// What is wrong with it.
+        message: String,
+    },
     /// A file could not be read or written.
     #[error("{path}: {message}")]
     Io {

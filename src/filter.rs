@@ -9,13 +9,13 @@
 //! agree bit for bit.
 
 use crate::neighbors::{NeighborIndex, Neighborhood, squared_bound};
-use crate::options::{ColorRange, Filter, SmoothOptions};
+use crate::options::{ColorRange, Filter, SmoothOptions, default_sigma_s};
 
 /// A filter with its per-run constants (the bilateral range table).
 pub struct Kernel {
     filter: Filter,
     range: ColorRange,
-    /// σs when given (else the radius in use, SPEC §3).
+    /// σs when given (else [`default_sigma_s`] of the radius in use).
     sigma_s: Option<f64>,
     /// `2σc²`.
     two_sigma_c2: f64,
@@ -55,14 +55,8 @@ impl Kernel {
         radius: f64,
         scratch: &mut Scratch,
     ) -> [u8; 3] {
-        // σs defaults to the radius, and to r/3 for the lattice (SPEC §3, §3.1).
         let spatial = |weights: &mut Vec<f64>| {
-            let default = if self.filter == Filter::Lattice {
-                radius / 3.0
-            } else {
-                radius
-            };
-            let sigma_s = self.sigma_s.unwrap_or(default);
+            let sigma_s = (self.sigma_s).unwrap_or_else(|| default_sigma_s(self.filter, radius));
             spatial_weights(neighbors.squared_distances(), radius, sigma_s, weights);
         };
         match (self.filter, self.range) {
@@ -300,4 +294,27 @@ fn median(neighbors: &Neighborhood, colors: &[[u8; 3]], counts: &mut Vec<[u32; 2
         count_levels(counts, 1, colors[j as usize]);
     }
     lower_median(counts, neighbors.len() as u32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spatial_weights_agree_with_libm_exp() {
+        // Distances up to r = 0.1 and σs from r (exponents ≤ 1/2) down to r/40
+        // (exponents up to 800, past the squaring range into libm's).
+        let d2: Vec<f64> = (0..=1000).map(|k| (k as f64 * 1e-4).powi(2)).collect();
+        let mut weights = Vec::new();
+        for sigma_s in [0.1, 0.07, 0.05, 0.02, 0.01, 0.005, 0.0025] {
+            spatial_weights(&d2, 0.1, sigma_s, &mut weights);
+            for (&d2, &w) in d2.iter().zip(&weights) {
+                let exact = libm::exp(-d2 / (2.0 * sigma_s * sigma_s));
+                assert!(
+                    (w - exact).abs() <= 1e-11 * exact,
+                    "σs {sigma_s}, d² {d2}: {w} vs {exact}"
+                );
+            }
+        }
+    }
 }

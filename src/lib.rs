@@ -6,36 +6,32 @@ mod options;
 
 mod cloud;
 mod color_space;
+mod colormap;
 mod entropy;
 mod error;
 mod filter;
-#[doc(hidden)]
 pub mod fuzzing;
-mod image;
 pub mod io;
 mod lattice;
 mod method;
 mod metric;
 mod neighbors;
 mod noise;
-mod option_object;
 mod parallel;
+mod queries;
 mod rng;
 mod scene;
 mod slab;
-#[cfg(target_arch = "wasm32")]
-mod wasm;
 
-pub use cloud::{GridSize, PointCloud, is_valid_position};
+pub use cloud::{GridSize, PointCloud, check_same_length, is_valid_position};
 pub use color_space::{
-    ClientColors, ColorSpace, ColorValues, level_of_unit, linear_to_srgb, srgb_to_linear,
-    unit_of_level,
+    AttributeLayout, ClientColors, ColorSpace, ColorValues, level_of_unit, linear_to_srgb,
+    srgb_to_linear, unit_of_level,
 };
-pub use entropy::{Histogram, is_below, neighborhood_entropy};
+pub use colormap::viridis;
+pub use entropy::is_below;
 pub use error::{Error, Result};
-pub use filter::{Kernel, Scratch, round_to_level, spatial_weights};
-pub use image::{Image, viridis};
-pub use io::{CloudFile, Encoding, ply};
+pub use io::{CloudFile, Encoding, ply, read_cloud};
 pub use method::{
     PointOutcome, SmoothOutput, SmoothStats, Smoother, entropy_map, smooth, sweep_thresholds,
 };
@@ -43,16 +39,14 @@ pub use metric::{
     Quality, UQI_WINDOW, WindowedQuality, quality, quality_of_colors, windowed_quality,
     windowed_quality_of_colors,
 };
-pub use neighbors::{
-    IndexKind, Neighbor, NeighborIndex, Neighborhood, brute_force_within, squared_bound,
-    squared_distance,
-};
-pub use noise::{Noise, NoiseKind, add_noise};
-pub use option_object::{NOISE_KEYS, OptionObject, OptionValue, SMOOTH_KEYS};
+pub use neighbors::IndexKind;
+pub use noise::{NOISE_DEFAULTS, Noise, NoiseDefaults, NoiseKind, add_noise};
 pub use options::{
     ColorRange, DEFAULT_MAX_PAIRS, DEFAULT_RADIUS, DEFAULT_SIGMA_C, DEFAULT_THRESHOLD, Filter,
-    Method, SmoothOptions,
+    Method, SmoothOptions, default_sigma_s,
 };
+pub use parallel::with_threads;
+pub use queries::{NeighborhoodQueries, QueryCursor};
 pub use rng::{SplitMix64, visiting_order};
 pub use scene::{Camera, SCENES, make_scene};
-pub use slab::{Slab, lattice_halo, split as split_into_slabs};
+pub use slab::{Slab, lattice_halo, slabs_for_workers};

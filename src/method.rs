@@ -406,16 +406,9 @@ impl Smoother {
     /// none of its serial phases.
     fn lattice_at(&self, k: usize) -> Vec<[u8; 3]> {
         let (positions, colors) = (self.index.positions(), self.index.colors());
-        let sigma_s = self.options.sigma_s.unwrap_or(self.radius_of(k) / 3.0);
+        let sigma_s = self.options.sigma_s_at(self.radius_of(k));
         let halo = crate::slab::lattice_reach(sigma_s);
-        let mut slabs = crate::slab::split(positions, threads(), halo);
-        if slabs
-            .iter()
-            .any(|s| s.members.len() * 10 > positions.len() * 9)
-        {
-            // Halos over most of the cloud: one lattice, its phases in parallel.
-            slabs = crate::slab::split(positions, 1, halo);
-        }
+        let slabs = crate::slab::slabs_for_workers(positions, threads(), halo);
         let sliced = map_blocks_of(
             1,
             0..slabs.len(),

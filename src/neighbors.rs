@@ -39,11 +39,6 @@ impl Neighborhood {
         self.index.len()
     }
 
-    /// True when there are no members.
-    pub fn is_empty(&self) -> bool {
-        self.index.is_empty()
-    }
-
     /// Removes every member.
     pub fn clear(&mut self) {
         self.index.clear();
@@ -807,3 +802,7 @@ pub fn brute_force_within(positions: &[[f32; 3]], center: usize, r: f64) -> Vec<
         .filter(|n| n.d2 <= bound)
         .collect()
 }
+
+#[cfg(test)]
+#[path = "neighbors_tests.rs"]
+mod against_brute_force;

@@ -35,7 +35,7 @@ pub enum Noise {
     },
     /// Each band × clamp(1 + a·ρ² + b·ρ⁴ + c·ρ⁶, 0, 1).
     Vignetting {
-        /// ρ² coefficient (default −0.5).
+        /// ρ² coefficient.
         a: f64,
         /// ρ⁴ coefficient.
         b: f64,
@@ -43,6 +43,34 @@ pub enum Noise {
         c: f64,
     },
 }
+
+/// SPEC §6's defaults for a noise model's parameters and its seed: the one
+/// source the CLI, the JS API and the page take them from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NoiseDefaults {
+    /// Gaussian standard deviation in levels.
+    pub sigma: f64,
+    /// Salt & pepper fraction of points hit.
+    pub rho: f64,
+    /// Vignetting ρ² coefficient.
+    pub a: f64,
+    /// Vignetting ρ⁴ coefficient.
+    pub b: f64,
+    /// Vignetting ρ⁶ coefficient.
+    pub c: f64,
+    /// Noise seed.
+    pub seed: u64,
+}
+
+/// σ = 10, ρ = 0.05, a = −0.5, b = c = 0, seed 1.
+pub const NOISE_DEFAULTS: NoiseDefaults = NoiseDefaults {
+    sigma: 10.0,
+    rho: 0.05,
+    a: -0.5,
+    b: 0.0,
+    c: 0.0,
+    seed: 1,
+};
 
 impl Noise {
     /// SPEC §6: σ ≥ 0, ρ in [0, 1], a, b, c finite.

@@ -92,6 +92,27 @@ impl ColorRange {
             _ => ColorRange::Band,
         }
     }
+
+    /// The ranges `filter` takes: band or rgb for the bilateral, rgb or
+    /// none for the lattice; the other filters have no color term and
+    /// take (and ignore) any.
+    pub fn taken_by(filter: Filter) -> &'static [ColorRange] {
+        match filter {
+            Filter::Bilateral => &[ColorRange::Band, ColorRange::Rgb],
+            Filter::Lattice => &[ColorRange::Rgb, ColorRange::None],
+            _ => ColorRange::ALL,
+        }
+    }
+}
+
+/// The spatial sigma when none is given (SPEC §3, §3.1): the radius a point
+/// is smoothed with, and a third of it for the lattice, whose Gaussian has
+/// no cut at the radius.
+pub fn default_sigma_s(filter: Filter, radius: f64) -> f64 {
+    match filter {
+        Filter::Lattice => radius / 3.0,
+        _ => radius,
+    }
 }
 
 /// Everything a smoothing run needs besides the cloud.
@@ -103,7 +124,8 @@ pub struct SmoothOptions {
     pub method: Method,
     /// Neighbourhood radius r (metres); R_max for variation and batch.
     pub radius: f64,
-    /// Spatial sigma (metres); `None` = the radius each point is smoothed with.
+    /// Spatial sigma (metres); `None` = [`default_sigma_s`] of the radius each
+    /// point is smoothed with (the radius; a third of it for the lattice).
     pub sigma_s: Option<f64>,
     /// Range sigma on the 0..255 scale (bilateral only).
     pub sigma_c: f64,
@@ -161,6 +183,14 @@ impl SmoothOptions {
         self
     }
     /// With this spatial sigma (instead of the radius used).
+    /// The spatial sigma of a point smoothed with `radius`: the given one,
+    /// else [`default_sigma_s`].
+    pub fn sigma_s_at(&self, radius: f64) -> f64 {
+        self.sigma_s
+            .unwrap_or_else(|| default_sigma_s(self.filter, radius))
+    }
+
+    /// With spatial sigma `sigma_s` (metres).
     pub fn with_sigma_s(mut self, sigma_s: f64) -> Self {
         self.sigma_s = Some(sigma_s);
         self
@@ -198,22 +228,12 @@ impl SmoothOptions {
             positive("sigma_s", s)?;
         }
         positive("sigma_c", self.sigma_c)?;
-        match (self.filter, self.range) {
-            (Filter::Bilateral, ColorRange::None) => {
-                return Err(Error::invalid(
-                    "range",
-                    self.range,
-                    "the bilateral takes band or rgb (none is the lattice's Gaussian)",
-                ));
-            }
-            (Filter::Lattice, ColorRange::Band) => {
-                return Err(Error::invalid(
-                    "range",
-                    self.range,
-                    "the lattice takes rgb or none (band is the exact bilateral's)",
-                ));
-            }
-            _ => {}
+        if !ColorRange::taken_by(self.filter).contains(&self.range) {
+            let reason = match self.filter {
+                Filter::Lattice => "the lattice takes rgb or none (band is the exact bilateral's)",
+                _ => "the bilateral takes band or rgb (none is the lattice's Gaussian)",
+            };
+            return Err(Error::invalid("range", self.range, reason));
         }
         if !(self.threshold.is_finite() && (0.0..=8.0).contains(&self.threshold)) {
             return Err(Error::invalid(

@@ -145,3 +145,28 @@ pub fn threads() -> usize {
     #[cfg(target_arch = "wasm32")]
     1
 }
+
+/// Runs `f` on a pool of `threads` threads (natively; on wasm, where the
+/// core runs in order, `f` just runs). `None` runs on the caller's pool (all
+/// cores unless set); 0 threads, or a pool the system refuses, is an error.
+/// Results never depend on the thread count (blocks are fixed by the points).
+pub fn with_threads<T: Send>(
+    threads: Option<usize>,
+    f: impl FnOnce() -> crate::Result<T> + Send,
+) -> crate::Result<T> {
+    use crate::error::Error;
+    match threads {
+        None => f(),
+        Some(0) => Err(Error::invalid("threads", 0, "must be at least 1")),
+        #[cfg(not(target_arch = "wasm32"))]
+        Some(k) => rayon::ThreadPoolBuilder::new()
+            .num_threads(k)
+            .build()
+            .map_err(|_| {
+                Error::invalid("threads", k, "the system refused a thread pool of that size")
+            })?
+            .install(f),
+        #[cfg(target_arch = "wasm32")]
+        Some(_) => f(),
+    }
+}

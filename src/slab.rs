@@ -56,8 +56,23 @@ pub fn lattice_halo(options: &SmoothOptions) -> Option<[f64; 3]> {
     if options.filter != Filter::Lattice || options.method != Method::Original {
         return None;
     }
-    let sigma_s = options.sigma_s.unwrap_or(options.radius / 3.0);
+    let sigma_s = options.sigma_s_at(options.radius);
     Some(lattice_reach(sigma_s))
+}
+
+/// The slabs a lattice run over `count` threads or workers uses: [`split`],
+/// or one slab when some slab's halo would take in most of the cloud (then
+/// one lattice, its phases in parallel, beats slabs that each rebuild most
+/// of it). The native run and the page's workers both split this way.
+pub fn slabs_for_workers(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -> Vec<Slab> {
+    let slabs = split(positions, count, halo);
+    if slabs
+        .iter()
+        .any(|s| s.members.len() * 10 > positions.len() * 9)
+    {
+        return split(positions, 1, halo);
+    }
+    slabs
 }
 
 /// The lattice's reach along x, y and z for spatial deviation `sigma_s`.

@@ -6,5 +6,5 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    colorsmooth::fuzzing::smooth_options(data);
+    colorsmooth_wasm::fuzzing::smooth_options(data);
 });

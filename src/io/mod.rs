@@ -39,6 +39,38 @@ named_enum!(
     Laz => "laz",
 });
 
+/// The containers colorsmooth reads, told apart by their first bytes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Container {
+    Ply,
+    Las,
+    Pcd,
+}
+
+impl Container {
+    /// The container whose signature `bytes` start with (SPEC §9), or an
+    /// error that shows the first line.
+    fn sniff(bytes: &[u8]) -> Result<Self> {
+        if bytes.starts_with(b"ply") {
+            Ok(Container::Ply)
+        } else if LasFile::sniff(bytes) {
+            Ok(Container::Las)
+        } else if PcdFile::sniff(bytes) {
+            Ok(Container::Pcd)
+        } else {
+            Err(Error::UnknownFileFormat {
+                found: first_line(bytes),
+            })
+        }
+    }
+}
+
+/// Reads a file of any format colorsmooth reads and keeps only its cloud
+/// (for tools that score or picture clouds and write nothing back).
+pub fn read_cloud(path: impl AsRef<Path>) -> Result<PointCloud> {
+    Ok(CloudFile::read(path)?.cloud().clone())
+}
+
 /// A cloud file of any format colorsmooth reads.
 #[derive(Debug, Clone, PartialEq)]
 pub enum CloudFile {
@@ -53,42 +85,30 @@ pub enum CloudFile {
 impl CloudFile {
     /// Parses a file held in memory, recognising its format from the first bytes.
     pub fn parse(bytes: &[u8]) -> Result<Self> {
-        if bytes.starts_with(b"ply") {
-            Ok(CloudFile::Ply(PlyFile::parse(bytes)?))
-        } else if LasFile::sniff(bytes) {
-            Ok(CloudFile::Las(LasFile::parse(bytes)?))
-        } else if PcdFile::sniff(bytes) {
-            Ok(CloudFile::Pcd(PcdFile::parse(bytes)?))
-        } else {
-            Err(Error::UnknownFileFormat {
-                found: first_line(bytes),
-            })
-        }
+        Ok(match Container::sniff(bytes)? {
+            Container::Ply => CloudFile::Ply(PlyFile::parse(bytes)?),
+            Container::Las => CloudFile::Las(LasFile::parse(bytes)?),
+            Container::Pcd => CloudFile::Pcd(PcdFile::parse(bytes)?),
+        })
     }
 
     /// The number of points the file's header declares, from the header
     /// alone: a front end with a memory ceiling refuses a cloud with this
     /// before reading its body. `bytes` may be just the file's start.
     pub fn declared_points(bytes: &[u8]) -> Result<u64> {
-        if bytes.starts_with(b"ply") {
-            PlyFile::declared_points(bytes)
-        } else if LasFile::sniff(bytes) {
-            LasFile::declared_points(bytes)
-        } else if PcdFile::sniff(bytes) {
-            PcdFile::declared_points(bytes)
-        } else {
-            Err(Error::UnknownFileFormat {
-                found: first_line(bytes),
-            })
+        match Container::sniff(bytes)? {
+            Container::Ply => PlyFile::declared_points(bytes),
+            Container::Las => LasFile::declared_points(bytes),
+            Container::Pcd => PcdFile::declared_points(bytes),
         }
     }
 
     /// As [`CloudFile::parse`], taking the buffer: a binary PLY keeps its
     /// vertex records in it instead of copying them.
     pub fn parse_owned(bytes: Vec<u8>) -> Result<Self> {
-        match bytes.starts_with(b"ply") {
-            true => Ok(CloudFile::Ply(PlyFile::parse_owned(bytes)?)),
-            false => Self::parse(&bytes),
+        match Container::sniff(&bytes)? {
+            Container::Ply => Ok(CloudFile::Ply(PlyFile::parse_owned(bytes)?)),
+            _ => Self::parse(&bytes),
         }
     }
 
@@ -241,8 +261,10 @@ pub(crate) fn check_color_update(
     Ok(())
 }
 
-/// Room for `n` more items, or an error instead of an abort.
-pub(crate) fn reserve<T>(v: &mut Vec<T>, n: usize) -> Result<()> {
+/// Room for `n` more items, or [`Error::OutOfMemory`] instead of an abort:
+/// what readers and front ends use before copying a cloud of a size taken
+/// from a file or a caller.
+pub fn reserve<T>(v: &mut Vec<T>, n: usize) -> Result<()> {
     v.try_reserve_exact(n).map_err(|_| Error::OutOfMemory {
         what: format!("{n} × {} bytes", std::mem::size_of::<T>()),
     })

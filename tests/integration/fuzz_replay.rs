@@ -43,13 +43,6 @@ fn the_cloud_file_corpus_replays_without_a_panic() {
     );
 }
 
-#[test]
-fn the_smooth_options_corpus_replays_without_a_panic() {
-    let corpus = inputs("corpus/smooth_options");
-    assert!(corpus.len() >= 10, "{} inputs", corpus.len());
-    replay(&corpus, colorsmooth::fuzzing::smooth_options);
-}
-
 fn finding(name: &str) -> String {
     let bytes = std::fs::read(
         Path::new(env!("CARGO_MANIFEST_DIR"))

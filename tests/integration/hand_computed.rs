@@ -351,21 +351,3 @@ fn bad_parameters_name_themselves() {
     let mismatched = colorsmooth::Smoother::new(&[[0.0; 3]], &[], SmoothOptions::default());
     assert!(matches!(mismatched, Err(Error::LengthMismatch { .. })));
 }
-
-#[test]
-fn spatial_weights_agree_with_libm_exp() {
-    // Distances up to r = 0.1 and σs from r (exponents ≤ 1/2) down to r/40
-    // (exponents up to 800, past the squaring range into libm's).
-    let d2: Vec<f64> = (0..=1000).map(|k| (k as f64 * 1e-4).powi(2)).collect();
-    let mut weights = Vec::new();
-    for sigma_s in [0.1, 0.07, 0.05, 0.02, 0.01, 0.005, 0.0025] {
-        colorsmooth::spatial_weights(&d2, 0.1, sigma_s, &mut weights);
-        for (&d2, &w) in d2.iter().zip(&weights) {
-            let exact = libm::exp(-d2 / (2.0 * sigma_s * sigma_s));
-            assert!(
-                (w - exact).abs() <= 1e-11 * exact,
-                "σs {sigma_s}, d² {d2}: {w} vs {exact}"
-            );
-        }
-    }
-}

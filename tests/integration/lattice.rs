@@ -74,40 +74,41 @@ fn the_lattice_refuses_the_band_range_and_the_bilateral_refuses_none() {
 
 #[test]
 fn the_kernel_asked_for_the_lattice_over_one_neighbourhood_gives_what_it_approximates() {
-    use colorsmooth::{IndexKind, Kernel, NeighborIndex, Neighborhood, Scratch};
-    let clean = make_scene("kinect", 32, 24, false, 0).unwrap();
-    let colors = add_noise(&clean, Noise::Gaussian { sigma: 20.0 }, 4).unwrap();
-    let index =
-        NeighborIndex::build(&clean.positions[..], &colors[..], IndexKind::Grid, 0.2).unwrap();
-    let (mut neighbors, mut scratch) = (Neighborhood::default(), Scratch::default());
+    use colorsmooth::NeighborhoodQueries;
+    let mut cloud = make_scene("kinect", 32, 24, false, 0).unwrap();
+    cloud.colors = add_noise(&cloud, Noise::Gaussian { sigma: 20.0 }, 4).unwrap();
     let r = 0.2;
     let exact = |range| {
-        Kernel::new(
-            &SmoothOptions::new(Filter::Bilateral, Method::Original)
-                .with_range(range)
-                .with_sigma_s(r / 3.0)
-                .with_sigma_c(10.0),
-        )
+        SmoothOptions::new(Filter::Bilateral, Method::Original)
+            .with_radius(r)
+            .with_range(range)
+            .with_sigma_s(r / 3.0)
+            .with_sigma_c(10.0)
     };
-    let gaussian =
-        Kernel::new(&SmoothOptions::new(Filter::Gaussian, Method::Original).with_sigma_s(r / 3.0));
+    let gaussian = SmoothOptions::new(Filter::Gaussian, Method::Original)
+        .with_radius(r)
+        .with_sigma_s(r / 3.0);
     let lattice = |range| {
-        Kernel::new(
-            &SmoothOptions::new(Filter::Lattice, Method::Original)
-                .with_range(range)
-                .with_sigma_c(10.0),
-        )
+        SmoothOptions::new(Filter::Lattice, Method::Original)
+            .with_radius(r)
+            .with_range(range)
+            .with_sigma_c(10.0)
     };
-    let mut differ = 0;
-    for i in (0..clean.len()).step_by(7) {
-        index.within(i, r, &mut neighbors);
-        let mut at = |k: &Kernel| k.apply(colors[i], &neighbors, &colors, r, &mut scratch);
-        let rgb = at(&exact(ColorRange::Rgb));
-        assert_eq!(at(&lattice(ColorRange::Rgb)), rgb);
-        assert_eq!(at(&lattice(ColorRange::None)), at(&gaussian));
-        differ += usize::from(rgb != at(&exact(ColorRange::Band)));
-    }
-    assert!(differ > 0, "the rgb and band bilaterals differ somewhere");
+    let filtered = |options: SmoothOptions| {
+        let queries = NeighborhoodQueries::new(&cloud, &options).unwrap();
+        let mut cursor = queries.cursor();
+        (0..cloud.len())
+            .step_by(7)
+            .map(|i| {
+                cursor.entropy_within(i, r);
+                cursor.filtered().unwrap()
+            })
+            .collect::<Vec<_>>()
+    };
+    let rgb = filtered(exact(ColorRange::Rgb));
+    assert_eq!(filtered(lattice(ColorRange::Rgb)), rgb);
+    assert_eq!(filtered(lattice(ColorRange::None)), filtered(gaussian));
+    assert_ne!(rgb, filtered(exact(ColorRange::Band)), "the rgb and band bilaterals differ somewhere");
 }
 
 /// The 160×120 frame with Gaussian noise σ = 10, and lattice options.
@@ -143,7 +144,7 @@ fn slabs_with_the_lattice_halo_give_the_whole_lattice_bit_for_bit() {
         let halo = colorsmooth::lattice_halo(&o).unwrap();
         let differing = |halo: [f64; 3]| {
             let mut differ = 0;
-            for slab in colorsmooth::split_into_slabs(&cloud.positions, 3, halo) {
+            for slab in colorsmooth::slabs_for_workers(&cloud.positions, 3, halo) {
                 assert!(slab.members.len() < cloud.len() * 2 / 3, "real slabs");
                 let part = colorsmooth::PointCloud::new(
                     slab.members

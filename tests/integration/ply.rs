@@ -521,50 +521,6 @@ fn set_colors_checks_lengths() {
     ));
 }
 
-#[test]
-fn a_png_of_an_organized_cloud() {
-    let cloud = PointCloud::new(
-        vec![[0.0; 3], [f32::NAN; 3]],
-        vec![[255, 0, 0], [0, 255, 0]],
-    )
-    .unwrap()
-    .with_grid(2, 1)
-    .unwrap();
-    let png = colorsmooth::Image::of_cloud(&cloud, &cloud.colors, &colorsmooth::Camera::kinect())
-        .to_png()
-        .unwrap();
-    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
-    // IHDR: 2×1, 8-bit RGB; its CRC and IEND's are the standard values.
-    assert_eq!(
-        &png[8..33],
-        &b"\0\0\0\x0dIHDR\0\0\0\x02\0\0\0\x01\x08\x02\0\0\0\x7b\x40\xe8\xdd"[..]
-    );
-    assert_eq!(&png[png.len() - 12..], b"\0\0\0\0IEND\xae\x42\x60\x82");
-    // Decoded: red, then the invalid point in the background color.
-    let mut reader = png::Decoder::new(std::io::Cursor::new(&png))
-        .read_info()
-        .unwrap();
-    let mut pixels = vec![0; 6];
-    reader.next_frame(&mut pixels).unwrap();
-    assert_eq!(pixels, [255, 0, 0, 24, 24, 28]);
-    // Compressed: a flat 640×480 picture takes a few kilobytes, not 900 kB.
-    let flat = colorsmooth::Image {
-        width: 640,
-        height: 480,
-        pixels: vec![[30, 60, 90]; 640 * 480],
-    };
-    assert!(flat.to_png().unwrap().len() < 4096);
-    assert!(
-        colorsmooth::Image {
-            width: 0,
-            height: 3,
-            pixels: vec![]
-        }
-        .to_png()
-        .is_err()
-    );
-}
-
 /// A binary PLY of `cloud` with double positions moved by `shift`.
 fn double_ply(cloud: &PointCloud, shift: [f64; 3]) -> Vec<u8> {
     let header = format!(

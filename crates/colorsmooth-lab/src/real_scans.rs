@@ -11,7 +11,7 @@ use std::time::Instant;
 use colorsmooth::{Filter, Method, PointCloud, Result, SmoothOptions, SmoothOutput, smooth};
 use plotters::prelude::*;
 
-use crate::results::{Case, fmt, io, median, write_claim};
+use crate::results::{Case, fmt, io, median, uqi, write_claim};
 
 #[derive(clap::Args)]
 pub struct RealArgs {
@@ -52,13 +52,6 @@ struct Outcome {
     smoothed: f64,
 }
 
-fn uqi(cloud: &PointCloud, reference: &[[u8; 3]], other: &[[u8; 3]]) -> Result<f64> {
-    Ok(colorsmooth::quality_of_colors(reference, other, |i| {
-        colorsmooth::is_valid_position(&cloud.positions[i])
-    })?
-    .uqi)
-}
-
 /// Runs `options` `runs` times; the output and the median time in ms.
 fn timed(cloud: &PointCloud, options: &SmoothOptions, runs: usize) -> Result<(SmoothOutput, f64)> {
     let mut times = Vec::new();
@@ -86,7 +79,7 @@ pub fn real(args: &RealArgs) -> Result<()> {
     );
     let mut all: Vec<(String, Vec<Outcome>)> = Vec::new();
     for path in &args.inputs {
-        let cloud = crate::read_cloud(path)?;
+        let cloud = colorsmooth::read_cloud(path)?;
         let name = path
             .file_stem()
             .map_or("scan".into(), |s| s.to_string_lossy().into_owned());
@@ -135,7 +128,7 @@ pub fn real(args: &RealArgs) -> Result<()> {
         let _ = writeln!(md);
         for (k, (label, colors)) in pictures.iter().enumerate() {
             let file = format!("{name}_{k}.png");
-            let png = crate::picture(&cloud, colors).to_png()?;
+            let png = crate::image::picture(&cloud, colors).to_png()?;
             let target = args.out.join(&file);
             std::fs::write(&target, png).map_err(io(&target))?;
             let _ = writeln!(md, "![{name}: {label}]({file})\n*{label}*\n");

@@ -80,7 +80,7 @@ fn peak_mb() -> Option<f64> {
 
 fn input(args: &BenchArgs) -> Result<(PointCloud, String)> {
     match &args.input {
-        Some(path) => Ok((crate::read_cloud(path)?, path.display().to_string())),
+        Some(path) => Ok((colorsmooth::read_cloud(path)?, path.display().to_string())),
         None => Ok((
             noisy_frame(640, 480)?,
             "kinect 640×480, gaussian noise σ = 10 (seed 1)".into(),
@@ -103,19 +103,19 @@ fn time(
     threads: usize,
     reps: usize,
 ) -> Result<Timing> {
-    let pool = crate::thread_pool(threads)?;
     reset_peak();
     let mut times = Vec::new();
     let mut stats = colorsmooth::SmoothStats::default();
-    for _ in 0..reps {
-        let started = Instant::now();
-        let out = pool.install(|| -> Result<_> {
+    colorsmooth::with_threads(Some(threads), || {
+        for _ in 0..reps {
+            let started = Instant::now();
             let s = Smoother::new(&cloud.positions, &cloud.colors, options.clone())?;
-            Ok(s.run(0..cloud.len(), &|_| {}))
-        })?;
-        times.push(started.elapsed().as_secs_f64() * 1e3);
-        stats = out.stats;
-    }
+            let out = s.run(0..cloud.len(), &|_| {});
+            times.push(started.elapsed().as_secs_f64() * 1e3);
+            stats = out.stats;
+        }
+        Ok(())
+    })?;
     times.sort_by(f64::total_cmp);
     Ok(Timing {
         median: times[times.len() / 2],

@@ -1,11 +1,11 @@
 //! Option objects as a front end hands them over — the own keys of a JS
-//! object with their values — checked and read in the core, so that the
+//! object with their values — checked and read in plain Rust, so that the
 //! fuzzer and native tests reach exactly the checks and messages JavaScript
-//! gets (the wasm binding only turns each `JsValue` into an [`OptionValue`]).
+//! gets (the bindings only turn each `JsValue` into an [`OptionValue`]).
 
-use crate::error::{Error, Result};
-use crate::noise::{Noise, NoiseKind};
-use crate::options::{ColorRange, Filter, Method, SmoothOptions};
+use colorsmooth::{
+    ColorRange, Error, Filter, Method, NOISE_DEFAULTS, Noise, NoiseKind, Result, SmoothOptions,
+};
 
 /// One option's value, by its JavaScript type.
 #[derive(Debug, Clone, PartialEq)]
@@ -175,13 +175,13 @@ impl OptionObject {
         Ok(options)
     }
 
-    /// The seed of the noise (default 1).
+    /// The seed of the noise ([`NOISE_DEFAULTS`] unless given).
     pub fn noise_seed(&self) -> Result<u64> {
-        Ok(self.integer("seed")?.unwrap_or(1))
+        Ok(self.integer("seed")?.unwrap_or(NOISE_DEFAULTS.seed))
     }
 
     /// A noise model (SPEC §6): `kind` is required, the parameters default to
-    /// σ = 10, ρ = 0.05, a = −0.5, b = c = 0.
+    /// [`NOISE_DEFAULTS`].
     pub fn noise(&self) -> Result<Noise> {
         let kind = self
             .name::<NoiseKind>("kind")?
@@ -189,17 +189,18 @@ impl OptionObject {
                 option: format!("{} kind", self.what),
                 expected: "gaussian, salt-pepper or vignetting",
             })?;
+        let d = NOISE_DEFAULTS;
         Ok(match kind {
             NoiseKind::Gaussian => Noise::Gaussian {
-                sigma: self.number("sigma")?.unwrap_or(10.0),
+                sigma: self.number("sigma")?.unwrap_or(d.sigma),
             },
             NoiseKind::SaltPepper => Noise::SaltPepper {
-                rho: self.number("rho")?.unwrap_or(0.05),
+                rho: self.number("rho")?.unwrap_or(d.rho),
             },
             NoiseKind::Vignetting => Noise::Vignetting {
-                a: self.number("a")?.unwrap_or(-0.5),
-                b: self.number("b")?.unwrap_or(0.0),
-                c: self.number("c")?.unwrap_or(0.0),
+                a: self.number("a")?.unwrap_or(d.a),
+                b: self.number("b")?.unwrap_or(d.b),
+                c: self.number("c")?.unwrap_or(d.c),
             },
         })
     }

@@ -17,9 +17,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use colorsmooth::{
-    Error, Filter, Histogram, IndexKind, Kernel, Method, NeighborIndex, Neighborhood, Noise,
-    PointCloud, Result, Scratch, SmoothOptions, is_below, is_valid_position, neighborhood_entropy,
-    quality, smooth, sweep_thresholds, windowed_quality,
+    Error, Filter, Method, NeighborhoodQueries, Noise, PointCloud, Result, SmoothOptions, is_below,
+    is_valid_position, quality, smooth, sweep_thresholds, windowed_quality,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -155,7 +154,7 @@ impl Plan {
                 .map_or("scan".into(), |s| s.to_string_lossy().into_owned());
             scenes.push(Scene::Truth {
                 name,
-                cloud: crate::read_cloud(path)?,
+                cloud: colorsmooth::read_cloud(path)?,
             });
         }
         let mut filters = vec![
@@ -467,7 +466,6 @@ fn time(plan: &Plan, path: &Path, selection: &Selection) -> Result<()> {
     let existing = read_timings(path)?;
     let runs_of = |key: &str| existing.iter().filter(|t| t.key() == key).count();
     let mut csv = Appender::open(path, TIMING_HEADER)?;
-    let pool = crate::thread_pool(1)?;
     let Some(scene) = plan.scenes.first() else {
         return Ok(());
     };
@@ -497,7 +495,7 @@ fn time(plan: &Plan, path: &Path, selection: &Selection) -> Result<()> {
         let input = input(plan, scene, SWEEP_SEED, noise)?;
         for (config, variant, done) in jobs {
             for run in done..plan.runs {
-                let (time_ms, original_ms) = pool.install(|| -> Result<(f64, f64)> {
+                let (time_ms, original_ms) = colorsmooth::with_threads(Some(1), || -> Result<(f64, f64)> {
                     let t = Instant::now();
                     match variant {
                         Variant::Ours => drop(smooth(&input.noisy, &options(&config))?),
@@ -530,40 +528,25 @@ fn time(plan: &Plan, path: &Path, selection: &Selection) -> Result<()> {
 /// colors as the library's variation, which queries once at R and shrinks
 /// its histograms instead; this is what "variation is 3–4× slower" is about.
 pub fn naive_variation(cloud: &PointCloud, options: &SmoothOptions) -> Result<Vec<[u8; 3]>> {
-    options.validate()?;
     const STEPS: usize = 20;
-    let index = NeighborIndex::build(
-        &cloud.positions[..],
-        &cloud.colors[..],
-        IndexKind::default(),
-        options.radius,
-    )?;
-    let kernel = Kernel::new(options);
+    let queries = NeighborhoodQueries::new(cloud, options)?;
     let colors = &cloud.colors;
     Ok((0..cloud.len())
         .into_par_iter()
         .map_init(
-            || {
-                (
-                    Neighborhood::default(),
-                    Histogram::default(),
-                    Scratch::default(),
-                )
-            },
-            |(neighbors, histogram, scratch), i| {
+            || queries.cursor(),
+            |cursor, i| {
                 if !is_valid_position(&cloud.positions[i]) {
                     return colors[i];
                 }
-                let mut radius = options.radius;
                 for k in 0..STEPS {
-                    radius = options.radius * (STEPS - k) as f64 / STEPS as f64;
-                    index.within(i, radius, neighbors);
-                    let entropy = neighborhood_entropy(neighbors, colors, histogram);
+                    let radius = options.radius * (STEPS - k) as f64 / STEPS as f64;
+                    let entropy = cursor.entropy_within(i, radius);
                     if k == STEPS - 1 || is_below(entropy, options.threshold) {
                         break;
                     }
                 }
-                kernel.apply(colors[i], neighbors, colors, radius, scratch)
+                cursor.filtered().unwrap_or(colors[i])
             },
         )
         .collect())

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::Path;
 
-use colorsmooth::{Error, Filter, Method, Result};
+use colorsmooth::{Error, Filter, Method, PointCloud, Result};
 
 use crate::plot::{Series, line_chart};
 
@@ -374,6 +374,12 @@ pub fn write_claim(md: &mut String, claim: &str, condition: &str, cases: &[Case]
 pub fn chart(path: &Path, title: &str, x: &str, y: &str, series: Vec<Series>) -> Result<()> {
     let svg = line_chart(title, x, y, &series);
     std::fs::write(path, svg).map_err(io(path))
+}
+
+/// The UQI of `other` against `reference` over the cloud's valid points.
+pub fn uqi(cloud: &PointCloud, reference: &[[u8; 3]], other: &[[u8; 3]]) -> Result<f64> {
+    let valid = |i| colorsmooth::is_valid_position(&cloud.positions[i]);
+    Ok(colorsmooth::quality_of_colors(reference, other, valid)?.uqi)
 }
 
 /// Formats an f64 compactly for tables.

@@ -1,10 +1,24 @@
 //! The fast neighbourhood indexes against a brute-force scan.
 
-use colorsmooth::{
-    IndexKind, Neighbor, NeighborIndex, Neighborhood, brute_force_within, is_valid_position,
-};
 
-use crate::support::random_cloud;
+use super::*;
+use crate::cloud::{PointCloud, is_valid_position};
+use crate::rng::SplitMix64;
+
+/// A random cloud in a box of side `side`, 5 % of its points invalid.
+fn random_cloud(n: usize, side: f32, seed: u64) -> PointCloud {
+    let mut rng = SplitMix64::new(seed);
+    let positions = (0..n)
+        .map(|_| {
+            if rng.next_f64() < 0.05 {
+                [f32::NAN, 0.0, 0.0]
+            } else {
+                [0, 1, 2].map(|_| rng.next_f64() as f32 * side)
+            }
+        })
+        .collect();
+    PointCloud::new(positions, vec![[0; 3]; n]).unwrap()
+}
 
 fn sorted(mut v: Vec<Neighbor>) -> Vec<(u32, u64)> {
     v.sort_by_key(|n| n.index);

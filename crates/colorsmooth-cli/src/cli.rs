@@ -1,15 +1,4 @@
-//! The colorsmooth command-line tool: a thin shell over the library for
-//! batch work and benchmarks. Every error exits with status 2 and a message
-//! on stderr; outputs are written to a temporary file and renamed, so an
-//! output is never half-written.
-
-mod bench;
-mod experiment;
-mod lattice_quality;
-mod plot;
-mod real_scans;
-mod report;
-mod results;
+//! The commands: argument parsing, progress, files.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -20,7 +9,7 @@ use clap::{Parser, Subcommand};
 use colorsmooth::ply::{Format, PlyFile};
 use colorsmooth::{CloudFile, Encoding};
 use colorsmooth::{
-    ColorRange, Error, Filter, IndexKind, Method, Noise, NoiseKind, PointCloud, Result, SCENES,
+    ColorRange, Error, Filter, IndexKind, Method, NOISE_DEFAULTS, Noise, NoiseKind, Result, SCENES,
     SmoothOptions, Smoother,
 };
 use indicatif::{ProgressBar, ProgressStyle};
@@ -52,11 +41,11 @@ enum Command {
     /// Picture clouds side by side as a PNG (organized: as images; else projected).
     Render(RenderArgs),
     /// Time filter × method × radius at 1 thread and all threads (Markdown and JSON).
-    Bench(bench::BenchArgs),
+    Bench(colorsmooth_lab::BenchArgs),
     /// The paper's experiments: the sweep, results.csv, report.md with Table 1, SVG plots.
-    Experiment(experiment::ExperimentArgs),
+    Experiment(colorsmooth_lab::ExperimentArgs),
     /// The paper's §8 on real scans: methods against the original, times, pictures.
-    Real(real_scans::RealArgs),
+    Real(colorsmooth_lab::RealArgs),
 }
 
 #[derive(clap::Args)]
@@ -134,22 +123,22 @@ struct NoiseArgs {
     #[arg(long, value_parser = parse_name::<NoiseKind>)]
     kind: NoiseKind,
     /// Gaussian standard deviation in levels.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = NOISE_DEFAULTS.sigma)]
     sigma: f64,
     /// Salt & pepper: fraction of points turned white or black.
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = NOISE_DEFAULTS.rho)]
     rho: f64,
     /// Vignetting ρ² coefficient.
-    #[arg(long, default_value_t = -0.5)]
+    #[arg(long, default_value_t = NOISE_DEFAULTS.a)]
     a: f64,
     /// Vignetting ρ⁴ coefficient.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = NOISE_DEFAULTS.b)]
     b: f64,
     /// Vignetting ρ⁶ coefficient.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = NOISE_DEFAULTS.c)]
     c: f64,
     /// Noise seed.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = NOISE_DEFAULTS.seed)]
     seed: u64,
     /// Output encoding within the input's format [default: the input's] (see smooth --help).
     #[arg(long, value_parser = parse_name::<Encoding>)]
@@ -228,10 +217,9 @@ fn parse_index(s: &str) -> std::result::Result<IndexKind, String> {
 /// The temporary file being written, removed if Ctrl-C stops the tool.
 static PARTIAL: std::sync::Mutex<Option<PathBuf>> = std::sync::Mutex::new(None);
 
-fn main() -> ExitCode {
+pub fn main() -> ExitCode {
     // Ctrl-C stops at once and leaves no partial output: the run itself
     // writes nothing until it is done, and a write under way is removed.
-    #[cfg(not(target_arch = "wasm32"))]
     let _ = ctrlc::set_handler(|| {
         if let Some(path) = PARTIAL.lock().ok().and_then(|mut p| p.take()) {
             let _ = std::fs::remove_file(path);
@@ -241,15 +229,15 @@ fn main() -> ExitCode {
     });
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Smooth(a) => with_threads(a.run.threads, || smooth(&a)),
+        Command::Smooth(a) => colorsmooth::with_threads(a.run.threads, || smooth(&a)),
         Command::Noise(a) => noise(&a),
         Command::Scene(a) => scene(&a),
         Command::Uqi(a) => uqi(&a),
-        Command::Entropy(a) => with_threads(a.run.threads, || entropy(&a)),
+        Command::Entropy(a) => colorsmooth::with_threads(a.run.threads, || entropy(&a)),
         Command::Render(a) => render(&a),
-        Command::Bench(a) => bench::bench(&a),
-        Command::Experiment(a) => experiment::experiment(&a),
-        Command::Real(a) => real_scans::real(&a),
+        Command::Bench(a) => colorsmooth_lab::bench(&a),
+        Command::Experiment(a) => colorsmooth_lab::experiment(&a),
+        Command::Real(a) => colorsmooth_lab::real(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -258,30 +246,6 @@ fn main() -> ExitCode {
             ExitCode::from(2)
         }
     }
-}
-
-fn with_threads(threads: Option<usize>, f: impl FnOnce() -> Result<()> + Send) -> Result<()> {
-    match threads {
-        None => f(),
-        Some(0) => Err(Error::InvalidParameter {
-            name: "threads",
-            value: "0".into(),
-            reason: "must be at least 1",
-        }),
-        Some(k) => thread_pool(k)?.install(f),
-    }
-}
-
-/// A rayon pool of `k` threads.
-pub fn thread_pool(k: usize) -> Result<rayon::ThreadPool> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(k)
-        .build()
-        .map_err(|_| Error::InvalidParameter {
-            name: "threads",
-            value: k.to_string(),
-            reason: "the system refused a thread pool of that size",
-        })
 }
 
 fn ms(since: Instant) -> f64 {
@@ -308,12 +272,25 @@ fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
         }
     };
     partial(Some(tmp.clone()));
-    let written = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
+    let written = std::fs::write(&tmp, bytes).and_then(|()| {
+        hold_before_rename();
+        std::fs::rename(&tmp, path)
+    });
     partial(None);
     written.map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         io(e)
     })
+}
+
+/// With `COLORSMOOTH_HOLD_OUTPUT_MS` set, waits that long between writing
+/// the temporary file and renaming it: how the tests interrupt a write under
+/// way, which is otherwise over in milliseconds.
+fn hold_before_rename() {
+    let hold = std::env::var("COLORSMOOTH_HOLD_OUTPUT_MS").ok();
+    if let Some(ms) = hold.and_then(|v| v.parse().ok()) {
+        std::thread::sleep(std::time::Duration::from_millis(ms));
+    }
 }
 
 fn progress_bar(total: usize, message: &'static str) -> ProgressBar {
@@ -384,10 +361,8 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
             "output": a.output.display().to_string(),
             "parameters": {
                 "filter": a.filter.name(), "method": a.method.name(), "radius": a.radius,
-                "sigma_s": a.sigma_s, "sigma_s_default": match a.filter {
-                    Filter::Lattice => "a third of the radius each point is smoothed with",
-                    _ => "the radius each point is smoothed with",
-                },
+                "sigma_s": a.sigma_s,
+                "sigma_s_default_per_radius": colorsmooth::default_sigma_s(a.filter, 1.0),
                 "sigma_c": a.sigma_c, "range": smoother.options().range.name(), "threshold": a.threshold, "seed": a.seed, "max_pairs": a.max_pairs,
                 "threads": rayon::current_num_threads(), "format": format.name(),
                 "index": match a.index { IndexKind::Grid => "grid", IndexKind::KdTree => "kdtree" },
@@ -439,11 +414,7 @@ fn noise(a: &NoiseArgs) -> Result<()> {
     noise.validate()?;
     let mut file = CloudFile::read(&a.input)?;
     let colors = colorsmooth::add_noise(file.cloud(), noise, a.seed)?;
-    let changed: Vec<bool> = colors
-        .iter()
-        .zip(&file.cloud().colors)
-        .map(|(n, o)| n != o)
-        .collect();
+    let changed = file.cloud().changed_points(&colors)?;
     let count = changed.iter().filter(|&&c| c).count();
     file.set_colors(&colors, &changed)?;
     let format = a.format.unwrap_or(file.encoding());
@@ -503,13 +474,8 @@ fn scene(a: &SceneArgs) -> Result<()> {
     Ok(())
 }
 
-/// The cloud of a file of any format colorsmooth reads.
-pub fn read_cloud(path: &Path) -> Result<PointCloud> {
-    Ok(CloudFile::read(path)?.cloud().clone())
-}
-
 fn uqi(a: &UqiArgs) -> Result<()> {
-    let (reference, other) = (read_cloud(&a.reference)?, read_cloud(&a.other)?);
+    let (reference, other) = (colorsmooth::read_cloud(&a.reference)?, colorsmooth::read_cloud(&a.other)?);
     let q = colorsmooth::quality(&reference, &other)?;
     let windowed = a
         .windowed
@@ -548,7 +514,7 @@ fn uqi(a: &UqiArgs) -> Result<()> {
 const ENTROPY_THRESHOLDS: [f64; 8] = [1.0, 2.0, 3.0, 4.0, 4.5, 5.0, 5.5, 6.0];
 
 fn entropy(a: &EntropyArgs) -> Result<()> {
-    let cloud = read_cloud(&a.input)?;
+    let cloud = colorsmooth::read_cloud(&a.input)?;
     let started = Instant::now();
     let map = colorsmooth::entropy_map(&cloud.positions, &cloud.colors, a.radius)?;
     let elapsed = ms(started);
@@ -620,21 +586,13 @@ fn entropy(a: &EntropyArgs) -> Result<()> {
     Ok(())
 }
 
-/// An organized cloud as its own image; any other through a fitted camera, 640×480.
-pub fn picture(cloud: &PointCloud, colors: &[[u8; 3]]) -> colorsmooth::Image {
-    match cloud.grid {
-        Some(_) => colorsmooth::Image::of_cloud(cloud, colors, &colorsmooth::Camera::kinect()),
-        None => colorsmooth::Image::of_unorganized(cloud, colors, 640, 480),
-    }
-}
-
 fn render(a: &RenderArgs) -> Result<()> {
     let images = a
         .inputs
         .iter()
-        .map(|path| read_cloud(path).map(|c| picture(&c, &c.colors)))
+        .map(|path| colorsmooth::read_cloud(path).map(|c| colorsmooth_lab::picture(&c, &c.colors)))
         .collect::<Result<Vec<_>>>()?;
-    let image = colorsmooth::Image::beside(&images);
+    let image = colorsmooth_lab::Image::beside(&images);
     write_atomically(&a.output, &image.to_png()?)?;
     println!("{}×{} -> {}", image.width, image.height, a.output.display());
     Ok(())

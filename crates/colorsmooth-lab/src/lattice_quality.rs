@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use colorsmooth::{ColorRange, Filter, Method, PointCloud, Result, SmoothOptions, smooth};
 
-use crate::results::{fmt, io};
+use crate::results::{fmt, io, uqi};
 
 /// Radii and range sigmas of the comparison.
 const RADII: [f64; 2] = [0.05, 0.11];
@@ -49,11 +49,6 @@ fn run_all(cloud: &PointCloud, radius: f64, sigma_c: f64) -> Result<Vec<(Vec<[u8
             Ok((out.colors, started.elapsed().as_secs_f64() * 1e3))
         })
         .collect()
-}
-
-fn uqi(cloud: &PointCloud, reference: &[[u8; 3]], other: &[[u8; 3]]) -> Result<f64> {
-    let valid = |i| colorsmooth::is_valid_position(&cloud.positions[i]);
-    Ok(colorsmooth::quality_of_colors(reference, other, valid)?.uqi)
 }
 
 /// The comparison on `scenes` (w × h, each noise of `noises`) and on the
@@ -122,7 +117,7 @@ pub fn lattice_quality(
         );
     }
     for path in real {
-        let cloud = crate::read_cloud(path)?;
+        let cloud = colorsmooth::read_cloud(path)?;
         let name = path
             .file_stem()
             .map_or("scan".into(), |s| s.to_string_lossy().into_owned());
@@ -156,11 +151,11 @@ pub fn lattice_quality(
                 std::array::from_fn(|c| (128 + 8 * (a[c] as i32 - b[c] as i32)).clamp(0, 255) as u8)
             })
             .collect();
-        let image = colorsmooth::Image::beside(&[
-            crate::picture(cloud, &cloud.colors),
-            crate::picture(cloud, &runs[1].0),
-            crate::picture(cloud, &runs[0].0),
-            crate::picture(cloud, &difference),
+        let image = crate::image::Image::beside(&[
+            crate::image::picture(cloud, &cloud.colors),
+            crate::image::picture(cloud, &runs[1].0),
+            crate::image::picture(cloud, &runs[0].0),
+            crate::image::picture(cloud, &difference),
         ]);
         let file = format!("lattice_{k}.png");
         let target = out.join(&file);

@@ -1,10 +1,9 @@
 //! Pictures of clouds as PNG (compressed by the `png` crate): an organized
 //! cloud is already an image; any other cloud is projected through a pinhole
-//! camera with a depth buffer. Used by `colorsmooth render` for docs and reports.
+//! camera with a depth buffer. Used by `colorsmooth render` and the lab's
+//! reports; the core itself writes no pictures.
 
-use crate::cloud::{PointCloud, is_valid_position};
-use crate::error::{Error, Result};
-use crate::scene::Camera;
+use colorsmooth::{Camera, Error, PointCloud, Result, is_valid_position};
 
 /// An RGB raster.
 #[derive(Debug, Clone, PartialEq)]
@@ -176,11 +175,11 @@ impl Image {
     /// The image as a PNG file (8-bit RGB, deflate-compressed, adaptive filters).
     pub fn to_png(&self) -> Result<Vec<u8>> {
         if self.width == 0 || self.height == 0 {
-            return Err(Error::invalid(
-                "image size",
-                format!("{}×{}", self.width, self.height),
-                "a PNG needs at least one pixel",
-            ));
+            return Err(Error::InvalidParameter {
+                name: "image size",
+                value: format!("{}×{}", self.width, self.height),
+                reason: "a PNG needs at least one pixel",
+            });
         }
         let failed = |e: png::EncodingError| Error::Io {
             path: "PNG encoder".into(),
@@ -201,20 +200,59 @@ impl Image {
     }
 }
 
-/// A viridis-like color for t in [0, 1]; gray for NaN.
-pub fn viridis(t: f64) -> [u8; 3] {
-    const STOPS: [[f64; 3]; 5] = [
-        [68.0, 1.0, 84.0],
-        [59.0, 82.0, 139.0],
-        [33.0, 145.0, 140.0],
-        [94.0, 201.0, 98.0],
-        [253.0, 231.0, 37.0],
-    ];
-    if t.is_nan() {
-        return [70, 70, 78];
+/// An organized cloud as its own image; any other through a fitted camera, 640×480.
+pub fn picture(cloud: &PointCloud, colors: &[[u8; 3]]) -> Image {
+    match cloud.grid {
+        Some(_) => Image::of_cloud(cloud, colors, &Camera::kinect()),
+        None => Image::of_unorganized(cloud, colors, 640, 480),
     }
-    let x = t.clamp(0.0, 1.0) * 4.0;
-    let k = (x as usize).min(3);
-    let f = x - k as f64;
-    std::array::from_fn(|b| (STOPS[k][b] + (STOPS[k + 1][b] - STOPS[k][b]) * f).round() as u8)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_png_of_an_organized_cloud() {
+        let cloud = PointCloud::new(
+            vec![[0.0; 3], [f32::NAN; 3]],
+            vec![[255, 0, 0], [0, 255, 0]],
+        )
+        .unwrap()
+        .with_grid(2, 1)
+        .unwrap();
+        let png = Image::of_cloud(&cloud, &cloud.colors, &Camera::kinect())
+            .to_png()
+            .unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+        // IHDR: 2×1, 8-bit RGB; its CRC and IEND's are the standard values.
+        assert_eq!(
+            &png[8..33],
+            &b"\0\0\0\x0dIHDR\0\0\0\x02\0\0\0\x01\x08\x02\0\0\0\x7b\x40\xe8\xdd"[..]
+        );
+        assert_eq!(&png[png.len() - 12..], b"\0\0\0\0IEND\xae\x42\x60\x82");
+        // Decoded: red, then the invalid point in the background color.
+        let mut reader = png::Decoder::new(std::io::Cursor::new(&png))
+            .read_info()
+            .unwrap();
+        let mut pixels = vec![0; 6];
+        reader.next_frame(&mut pixels).unwrap();
+        assert_eq!(pixels, [255, 0, 0, 24, 24, 28]);
+        // Compressed: a flat 640×480 picture takes a few kilobytes, not 900 kB.
+        let flat = Image {
+            width: 640,
+            height: 480,
+            pixels: vec![[30, 60, 90]; 640 * 480],
+        };
+        assert!(flat.to_png().unwrap().len() < 4096);
+        assert!(
+            Image {
+                width: 0,
+                height: 3,
+                pixels: vec![]
+            }
+            .to_png()
+            .is_err()
+        );
+    }
 }

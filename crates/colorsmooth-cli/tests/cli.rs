@@ -506,6 +506,28 @@ fn a_huge_radius_is_refused_before_any_work_naming_the_estimate_and_the_option()
     assert!(String::from_utf8_lossy(&tight.stderr).contains("max_pairs = 1.00e8"));
 }
 
+/// Sends SIGINT to `child`; its exit code and stderr.
+fn interrupt(child: std::process::Child) -> (Option<i32>, String) {
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let done = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&done.stderr).into_owned();
+    (done.status.code(), stderr)
+}
+
+/// The temporary files beside `out` that a write to it leaves.
+fn partial_files(out: &Path) -> Vec<PathBuf> {
+    let prefix = format!(".{}.partial", out.file_name().unwrap().to_string_lossy());
+    std::fs::read_dir(out.parent().unwrap())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with(&prefix))
+        .collect()
+}
+
 #[test]
 fn ctrl_c_stops_a_long_run_and_leaves_no_output() {
     let (frame, out) = (tmp("interrupt-frame.ply"), tmp("interrupt-out.ply"));
@@ -513,42 +535,41 @@ fn ctrl_c_stops_a_long_run_and_leaves_no_output() {
     // Several seconds of work: median variation at r = 0.11 on 640×480.
     let child = bin()
         .args([
-            "smooth",
-            s(&frame),
-            s(&out),
-            "--filter",
-            "median",
-            "--method",
-            "variation",
-            "--radius",
-            "0.11",
+            "smooth", s(&frame), s(&out), "--filter", "median", "--method", "variation",
+            "--radius", "0.11",
         ])
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
     std::thread::sleep(std::time::Duration::from_millis(800));
-    let sent = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
-    let done = child.wait_with_output().unwrap();
-    assert_eq!(
-        done.status.code(),
-        Some(130),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
-    assert!(String::from_utf8_lossy(&done.stderr).contains("interrupted; no output written"));
+    let (code, stderr) = interrupt(child);
+    assert_eq!(code, Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted; no output written"));
     assert!(!out.exists());
-    let dir = out.parent().unwrap();
-    let partial = std::fs::read_dir(dir).unwrap().any(|e| {
-        e.unwrap()
-            .file_name()
-            .to_string_lossy()
-            .starts_with(".interrupt-out.ply.partial")
-    });
-    assert!(!partial, "no partial file left");
+    assert!(partial_files(&out).is_empty(), "no partial file left");
+}
+
+#[test]
+fn ctrl_c_during_the_write_removes_the_partial_file() {
+    let (frame, out) = (tmp("interrupt-write-frame.ply"), tmp("interrupt-write-out.ply"));
+    assert!(run(&["scene", s(&frame), "--width", "64", "--height", "48"]).status.success());
+    // The write is held between the temporary file and the rename, so the
+    // signal comes while the partial file exists.
+    let child = bin()
+        .args(["smooth", s(&frame), s(&out), "--radius", "0.05"])
+        .env("COLORSMOOTH_HOLD_OUTPUT_MS", "30000")
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while partial_files(&out).is_empty() {
+        assert!(started.elapsed().as_secs() < 60, "no partial file appeared");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let (code, stderr) = interrupt(child);
+    assert_eq!(code, Some(130), "{stderr}");
+    assert!(!out.exists(), "no output");
+    assert!(partial_files(&out).is_empty(), "the partial file is removed");
 }
 
 #[test]

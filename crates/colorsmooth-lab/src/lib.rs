@@ -1,0 +1,20 @@
+//! The colorsmooth lab: the paper's reproduction and the studies around it —
+//! the experiment runner and its report (Table 1, verdicts, plots), the
+//! real-scan study (§8), the lattice's accuracy, the benchmarks — and the
+//! pictures they and `colorsmooth render` draw. It uses the core's public
+//! API only; the CLI exposes each study as a subcommand.
+#![cfg(not(target_arch = "wasm32"))]
+
+pub mod bench;
+pub mod experiment;
+pub mod image;
+mod lattice_quality;
+mod plot;
+pub mod real_scans;
+mod report;
+mod results;
+
+pub use bench::{BenchArgs, bench};
+pub use experiment::{ExperimentArgs, experiment, naive_variation};
+pub use image::{Image, picture};
+pub use real_scans::{RealArgs, real};

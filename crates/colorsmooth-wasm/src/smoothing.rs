@@ -1,0 +1,242 @@
+//! Smoothing: the whole cloud in one call, a prepared [`JsSmoother`] for
+//! ranges of points (the workers' unit), the lattice's slabs for workers,
+//! the entropy map, and the core's defaults and rules for every front end.
+
+use colorsmooth::{ColorRange, Filter, SmoothOptions, SmoothOutput, Smoother};
+use js_sys::{Array, Float32Array, Object, Uint8Array};
+use serde::Serialize;
+use wasm_bindgen::prelude::*;
+
+use crate::convert::{
+    JsResult, colors_arg, fail, flat_colors, js_error, positions_arg, set, smooth_options,
+};
+use crate::three_colors::{JsColorInput, client_output};
+
+/// A run's counts and times as JS sees them (numbers; `seeds` null unless batch).
+#[derive(serde::Serialize)]
+#[serde(rename_all = "camelCase")]
+struct JsStats {
+    points: f64,
+    valid: f64,
+    smoothed: f64,
+    seeds: Option<f64>,
+    neighbors_visited: f64,
+    estimated_pairs: f64,
+    index_ms: f64,
+    filter_ms: f64,
+}
+
+/// A run's result as JS sees it, with its colors already in the caller's
+/// representation.
+fn output_object(out: &SmoothOutput, colors: JsValue) -> Object {
+    let o = Object::new();
+    set(&o, "colors", colors);
+    set(
+        &o,
+        "smoothed",
+        Uint8Array::from(&out.smoothed.iter().map(|&s| s as u8).collect::<Vec<_>>()[..]),
+    );
+    set(
+        &o,
+        "radius",
+        Float32Array::from(&out.radius.iter().map(|&r| r as f32).collect::<Vec<_>>()[..]),
+    );
+    set(
+        &o,
+        "entropy",
+        Float32Array::from(&out.entropy.iter().map(|&h| h as f32).collect::<Vec<_>>()[..]),
+    );
+    let s = &out.stats;
+    let stats = JsStats {
+        points: s.points as f64,
+        valid: s.valid as f64,
+        smoothed: s.smoothed as f64,
+        seeds: s.seeds.map(|n| n as f64),
+        neighbors_visited: s.neighbors_visited as f64,
+        estimated_pairs: s.estimated_pairs as f64,
+        index_ms: s.index_ms,
+        filter_ms: s.filter_ms,
+    };
+    let stats = stats
+        .serialize(&serde_wasm_bindgen::Serializer::new().serialize_missing_as_null(true))
+        .unwrap_or(JsValue::NULL);
+    set(&o, "stats", stats);
+    o
+}
+
+/// A cloud prepared for smoothing: the index is built once, then any index
+/// range can be smoothed; the slices of a split equal the single run.
+#[wasm_bindgen(js_name = Smoother)]
+pub struct JsSmoother {
+    inner: Smoother,
+}
+
+#[wasm_bindgen(js_class = Smoother)]
+impl JsSmoother {
+    /// `new Smoother(positions: Float32Array, colors: Uint8Array, options?)`.
+    #[wasm_bindgen(constructor)]
+    pub fn new(positions: JsValue, colors: JsValue, options: JsValue) -> JsResult<JsSmoother> {
+        let options = smooth_options(&options)?;
+        let (positions, colors) = (positions_arg(&positions)?, colors_arg(&colors, "colors")?);
+        Ok(JsSmoother {
+            inner: Smoother::new(positions, colors, options).map_err(js_error)?,
+        })
+    }
+
+    /// Number of points.
+    #[wasm_bindgen(getter)]
+    pub fn length(&self) -> u32 {
+        self.inner.len() as u32
+    }
+
+    /// Smooths points `start..end` (end exclusive).
+    pub fn run(&self, start: u32, end: u32) -> JsResult<Object> {
+        if start > end || end as usize > self.inner.len() {
+            return fail(format!(
+                "range {start}..{end} is outside the cloud of {} points",
+                self.inner.len()
+            ));
+        }
+        let out = self.inner.run(start as usize..end as usize, &|_| {});
+        Ok(output_object(&out, flat_colors(&out.colors).into()))
+    }
+}
+
+/// `latticeSlabs(positions, options, count)`: how a lattice run splits over
+/// `count` workers so that each gives its points' colors bit for bit
+/// (`crate::slab`): an array of `{ members: Uint32Array, owned: Uint32Array }`
+/// (the points a worker needs, ascending, and the start, end pairs of its own
+/// among them), or null when `options` cannot be split (another filter, or
+/// the batch method).
+#[wasm_bindgen(js_name = latticeSlabs)]
+pub fn lattice_slabs(positions: JsValue, options: JsValue, count: u32) -> JsResult<JsValue> {
+    let options = smooth_options(&options)?;
+    let Some(halo) = colorsmooth::lattice_halo(&options) else {
+        return Ok(JsValue::NULL);
+    };
+    let positions = positions_arg(&positions)?;
+    let slabs = colorsmooth::slabs_for_workers(&positions, count as usize, halo);
+    let out = Array::new();
+    for slab in &slabs {
+        let o = Object::new();
+        set(&o, "members", js_sys::Uint32Array::from(&slab.members[..]));
+        let owned: Vec<u32> = (slab.owned.iter())
+            .flat_map(|run| [run.start as u32, run.end as u32])
+            .collect();
+        set(&o, "owned", js_sys::Uint32Array::from(&owned[..]));
+        out.push(&o);
+    }
+    Ok(out.into())
+}
+
+/// `smooth(positions, colors, options?, control?)`: the whole cloud in one
+/// call. `colors` may be a typed array or a three.js color attribute;
+/// `control` is `{ colorSpace, outputFloat }`, and the colors come back in the
+/// input's representation (Float32 with `outputFloat`).
+#[wasm_bindgen]
+pub fn smooth(
+    positions: JsValue,
+    colors: JsValue,
+    options: JsValue,
+    control: JsValue,
+) -> JsResult<Object> {
+    let options = smooth_options(&options)?;
+    let input = JsColorInput::new(colors, control)?;
+    let smoother = Smoother::new(positions_arg(&positions)?, input.colors.levels(), options)
+        .map_err(js_error)?;
+    let out = smoother.run(0..smoother.len(), &|_| {});
+    let colors = client_output(
+        &input.colors,
+        &out.colors,
+        &out.smoothed,
+        input.output_float,
+    )?;
+    Ok(output_object(&out, colors))
+}
+
+/// `defaultOptions()`: SPEC's defaults, the same object every front end shows.
+#[wasm_bindgen(js_name = defaultOptions)]
+pub fn default_options() -> Object {
+    let d = SmoothOptions::default();
+    let o = Object::new();
+    set(&o, "filter", d.filter.name());
+    set(&o, "method", d.method.name());
+    set(&o, "radius", d.radius);
+    set(&o, "sigmaS", JsValue::NULL);
+    set(&o, "sigmaC", d.sigma_c);
+    set(&o, "range", d.range.name());
+    set(&o, "threshold", d.threshold);
+    set(&o, "seed", d.seed as f64);
+    set(&o, "maxPairs", d.max_pairs as f64);
+    o
+}
+
+/// `entropyMap(positions, colors, radius)`: H(S(i, r)) per point, NaN for invalid points.
+#[wasm_bindgen(js_name = entropyMap)]
+pub fn entropy_map(positions: JsValue, colors: JsValue, radius: f64) -> JsResult<Float32Array> {
+    let map = colorsmooth::entropy_map(
+        &positions_arg(&positions)?,
+        &colors_arg(&colors, "colors")?,
+        radius,
+    )
+    .map_err(js_error)?;
+    Ok(Float32Array::from(
+        &map.iter().map(|&h| h as f32).collect::<Vec<_>>()[..],
+    ))
+}
+
+/// `defaultNoise()`: SPEC §6's noise defaults, `{ sigma, rho, a, b, c, seed }`.
+#[wasm_bindgen(js_name = defaultNoise)]
+pub fn default_noise() -> Object {
+    let d = colorsmooth::NOISE_DEFAULTS;
+    let o = Object::new();
+    set(&o, "sigma", d.sigma);
+    set(&o, "rho", d.rho);
+    set(&o, "a", d.a);
+    set(&o, "b", d.b);
+    set(&o, "c", d.c);
+    set(&o, "seed", d.seed as f64);
+    o
+}
+
+/// `defaultSigmaS(filter, radius)`: σs when none is given (the radius; a
+/// third of it for the lattice).
+#[wasm_bindgen(js_name = defaultSigmaS)]
+pub fn default_sigma_s(filter: String, radius: f64) -> JsResult<f64> {
+    let filter: Filter = filter.parse().map_err(js_error)?;
+    Ok(colorsmooth::default_sigma_s(filter, radius))
+}
+
+/// `rangesFor(filter)`: the ranges the filter takes, its default first.
+#[wasm_bindgen(js_name = rangesFor)]
+pub fn ranges_for(filter: String) -> JsResult<Array> {
+    let filter: Filter = filter.parse().map_err(js_error)?;
+    let default = ColorRange::default_for(filter);
+    let others = (ColorRange::taken_by(filter).iter()).filter(|&&r| r != default);
+    Ok(std::iter::once(&default)
+        .chain(others)
+        .map(|r| JsValue::from(r.name()))
+        .collect())
+}
+
+/// `validPoints(positions)`: 1 for each point whose x, y and z are finite
+/// (SPEC §1), else 0.
+#[wasm_bindgen(js_name = validPoints)]
+pub fn valid_points(positions: &Float32Array) -> Uint8Array {
+    let flat = positions.to_vec();
+    let valid: Vec<u8> = (flat.chunks_exact(3))
+        .map(|p| u8::from(colorsmooth::is_valid_position(&[p[0], p[1], p[2]])))
+        .collect();
+    Uint8Array::from(&valid[..])
+}
+
+/// `viridis(steps)`: the colormap of every picture, sampled at `steps`
+/// evenly spaced points of [0, 1], r g b per sample.
+#[wasm_bindgen]
+pub fn viridis(steps: u32) -> Uint8Array {
+    let last = f64::from(steps.max(2) - 1);
+    let table: Vec<u8> = (0..steps)
+        .flat_map(|k| colorsmooth::viridis(f64::from(k) / last))
+        .collect();
+    Uint8Array::from(&table[..])
+}
