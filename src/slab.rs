@@ -60,8 +60,9 @@ pub fn lattice_halo(options: &SmoothOptions) -> Option<[f64; 3]> {
     Some(lattice_reach(sigma_s))
 }
 
-/// The slabs a lattice run over `count` threads or workers uses: [`split`],
-/// or one slab when some slab's halo would take in most of the cloud (then
+/// The slabs a lattice run over `count` threads or workers uses: the cloud
+/// cut along its widest axis into `count` slabs with `halo` (from
+/// [`lattice_halo`]), or one slab when some slab's halo would take in most of the cloud (then
 /// one lattice, its phases in parallel, beats slabs that each rebuild most
 /// of it). The native run and the page's workers both split this way.
 pub fn slabs_for_workers(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -> Vec<Slab> {

@@ -1,7 +1,7 @@
 // The demo page: load a cloud (a sample or a dropped PLY), add noise, smooth it
 // in Web Workers through the package's ColorSmoother, look at it in 3D or as an
 // image, read UQI against the reference, download the result.
-import { ColorSmoother, DEFAULT_OPTIONS, addNoise, makeScene, scenes, uqi, windowedUqi } from './lib/index.js';
+import { ColorSmoother, DEFAULT_NOISE, DEFAULT_OPTIONS, addNoise, defaultSigmaS, makeScene, rangesFor, scenes, uqi, validPoints, windowedUqi } from './lib/index.js';
 import { CloudFiles } from './cloud-files.js';
 import { Viewer } from './viewer.js';
 import { difference, drawLegend, maskColors, scalarColors } from './colormap.js';
@@ -59,9 +59,7 @@ function setCloud(cloud, reference, referenceName) {
 }
 
 function countValid(p) {
-  let n = 0;
-  for (let i = 0; i < p.length; i += 3) if (Number.isFinite(p[i]) && Number.isFinite(p[i + 1]) && Number.isFinite(p[i + 2])) n++;
-  return n;
+  return validPoints(p).reduce((n, v) => n + v, 0);
 }
 
 async function loadSample() {
@@ -111,12 +109,15 @@ async function openFile(file, asReference) {
 
 // ---------------------------------------------------------------- noise and smoothing
 
+/** The parameter the noise field sets, per kind. */
+const NOISE_AMOUNT = { gaussian: 'sigma', 'salt-pepper': 'rho', vignetting: 'a' };
+
 function noise() {
   const c = state.cloud;
   if (!c) return showMessage('Load a cloud first.');
   const kind = $('noise-kind').value;
   const amount = Number($('noise-amount').value);
-  const key = { gaussian: 'sigma', 'salt-pepper': 'rho', vignetting: 'a' }[kind];
+  const key = NOISE_AMOUNT[kind];
   try {
     const colors = addNoise(c.positions, c.colors, { kind, [key]: amount, seed: Number($('noise-seed').value), width: c.width, height: c.height });
     state.reference = c.colors;
@@ -307,14 +308,13 @@ function draw() {
     canvas.width = w * panes.length;
     canvas.height = h;
     const ctx = canvas.getContext('2d');
+    const valid = validPoints(state.cloud.positions);
     panes.forEach((colors, k) => {
       const image = ctx.createImageData(w, h);
-      const p = state.cloud.positions;
       for (let i = 0; i < w * h; i++) {
-        const valid = Number.isFinite(p[3 * i]) && Number.isFinite(p[3 * i + 2]);
-        image.data[4 * i] = valid ? colors[3 * i] : 21;
-        image.data[4 * i + 1] = valid ? colors[3 * i + 1] : 22;
-        image.data[4 * i + 2] = valid ? colors[3 * i + 2] : 26;
+        image.data[4 * i] = valid[i] ? colors[3 * i] : 21;
+        image.data[4 * i + 1] = valid[i] ? colors[3 * i + 1] : 22;
+        image.data[4 * i + 2] = valid[i] ? colors[3 * i + 2] : 26;
         image.data[4 * i + 3] = 255;
       }
       ctx.putImageData(image, k * w, 0);
@@ -365,7 +365,7 @@ function metrics() {
 
 function init() {
   for (const s of scenes()) $('sample-name').append(new Option(`${s.name} — ${s.description}`, s.name));
-  for (const [id, key] of [['radius', 'radius'], ['sigmaC', 'sigmaC'], ['threshold', 'threshold'], ['seed', 'seed'], ['filter', 'filter'], ['method', 'method'], ['range', 'range']]) {
+  for (const [id, key] of [['radius', 'radius'], ['sigmaC', 'sigmaC'], ['threshold', 'threshold'], ['seed', 'seed'], ['maxPairs', 'maxPairs'], ['filter', 'filter'], ['method', 'method'], ['range', 'range']]) {
     $(id).value = DEFAULT_OPTIONS[key];
   }
   $('workers').value = navigator.hardwareConcurrency || 2;
@@ -378,13 +378,19 @@ function init() {
   $('file-input').onchange = (e) => e.target.files[0] && openFile(e.target.files[0], false);
   $('reference-input').onchange = (e) => e.target.files[0] && openFile(e.target.files[0], true);
   $('add-noise').onclick = noise;
-  $('noise-kind').onchange = () => ($('noise-amount').value = { gaussian: 10, 'salt-pepper': 0.05, vignetting: -0.5 }[$('noise-kind').value]);
-  // Each filter's own range: the lattice takes rgb or none, the bilateral band or rgb.
+  const noiseAmount = () => ($('noise-amount').value = DEFAULT_NOISE[NOISE_AMOUNT[$('noise-kind').value]]);
+  $('noise-kind').onchange = noiseAmount;
+  noiseAmount();
+  $('noise-seed').value = DEFAULT_NOISE.seed;
+  // Each filter's own ranges and σs default, from the core.
   $('filter').onchange = () => {
-    const lattice = $('filter').value === 'lattice';
-    if (lattice && $('range').value === 'band') $('range').value = 'rgb';
-    if (!lattice && $('range').value === 'none') $('range').value = 'band';
+    const filter = $('filter').value;
+    const ranges = rangesFor(filter);
+    if (!ranges.includes($('range').value)) $('range').value = ranges[0];
+    const share = defaultSigmaS(filter, 1);
+    $('sigmaS').placeholder = share === 1 ? '= radius' : `= radius × ${+share.toFixed(4)}`;
   };
+  $('filter').onchange();
   $('run').onclick = run;
   $('cancel').onclick = () => state.controller?.abort();
   $('download').onclick = download;

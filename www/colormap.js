@@ -1,18 +1,26 @@
 // Color maps for the scalar views, and the derived views themselves.
 
-// Viridis-like (entropy, radius) and inferno-like (difference) ramps, 5 stops each.
-const RAMPS = {
-  viridis: [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]],
-  inferno: [[0, 0, 4], [87, 16, 110], [188, 55, 84], [249, 142, 9], [252, 255, 164]],
+import { viridis } from './lib/index.js';
+
+const STEPS = 256;
+// Viridis (entropy, radius) from the core, the colormap of every picture the
+// CLI and the lab draw; inferno-like (difference) from its 5 stops.
+const INFERNO = [[0, 0, 4], [87, 16, 110], [188, 55, 84], [249, 142, 9], [252, 255, 164]];
+const TABLES = {
+  viridis: viridis(STEPS),
+  inferno: Uint8Array.from({ length: 3 * STEPS }, (_, i) => {
+    const x = (Math.floor(i / 3) / (STEPS - 1)) * (INFERNO.length - 1);
+    const k = Math.min(Math.floor(x), INFERNO.length - 2);
+    const a = INFERNO[k][i % 3];
+    return Math.round(a + (INFERNO[k + 1][i % 3] - a) * (x - k));
+  }),
 };
 const MISSING = [70, 70, 78];
 
+/** The color of t in [0, 1] on ramp `name`. */
 export function ramp(name, t) {
-  const stops = RAMPS[name];
-  const x = Math.min(Math.max(t, 0), 1) * (stops.length - 1);
-  const k = Math.min(Math.floor(x), stops.length - 2);
-  const f = x - k;
-  return stops[k].map((a, i) => Math.round(a + (stops[k + 1][i] - a) * f));
+  const k = Math.round(Math.min(Math.max(t, 0), 1) * (STEPS - 1));
+  return Array.from(TABLES[name].subarray(3 * k, 3 * k + 3));
 }
 
 /** Per-point values to colors; NaN -> gray. */

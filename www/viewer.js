@@ -2,6 +2,8 @@
 // viewport (side by side shares the camera), orbit / pan / zoom with the mouse,
 // drawn on demand. Points with NaN coordinates are left out once, on load.
 
+import { validPoints } from './lib/index.js';
+
 const VERTEX = `#version 300 es
 in vec3 position;
 in vec3 color;
@@ -82,9 +84,10 @@ export class Viewer {
     let count = 0;
     const lo = [Infinity, Infinity, Infinity];
     const hi = [-Infinity, -Infinity, -Infinity];
+    const isValid = validPoints(positions);
     for (let i = 0; i < n; i++) {
       const x = positions[3 * i], y = positions[3 * i + 1], z = positions[3 * i + 2];
-      if (Number.isFinite(x) && Number.isFinite(y) && Number.isFinite(z)) {
+      if (isValid[i]) {
         valid[count++] = i;
         if (x < lo[0]) lo[0] = x; if (x > hi[0]) hi[0] = x;
         if (y < lo[1]) lo[1] = y; if (y > hi[1]) hi[1] = y;

@@ -338,10 +338,12 @@ fn check_chunk_table(bytes: &[u8], data_start: usize, count: u64, vlr: &LazVlr) 
     Ok(())
 }
 
-/// Runs a call into the `laz` crate, whose decoders can panic on corrupt
-/// data (an index out of bounds, found by fuzzing): natively the panic
-/// becomes an error. In wasm a panic aborts, which is why the page parses
-/// files in a worker of its own (see docs/reliability.md).
+/// Runs a call into the `laz` crate. The panics fuzzing found in its
+/// decoders on corrupt data are fixed in the vendored copy
+/// (vendor/README.md); this guard is the last resort for any not yet
+/// found: natively such a panic becomes an error. In wasm a panic aborts,
+/// which is why the page parses files in a worker of its own (see
+/// docs/reliability.md).
 fn guarded<T>(
     call: impl FnOnce() -> std::result::Result<T, laz::LasZipError>,
 ) -> std::result::Result<T, String> {

@@ -7,13 +7,17 @@ import * as esm from '../../www/lib/node.mjs';
 import { golden, parityInput, positionBytes, sha256 } from './helpers.mjs';
 
 const cjs = createRequire(import.meta.url)('../../www/lib/node.cjs');
-const EXPORTS = ['smooth', 'uqi', 'windowedUqi', 'declaredPoints', 'parseCloud', 'parsePly', 'writeCloud', 'writePly', 'plyFromCloud', 'addNoise', 'makeScene', 'entropyMap', 'scenes', 'Smoother', 'CloudFile', 'PlyCloud', 'ColorInput', 'latticeSlabs', 'ColorSmoother'];
+const EXPORTS = ['smooth', 'uqi', 'windowedUqi', 'declaredPoints', 'parseCloud', 'parsePly', 'writeCloud', 'writePly', 'plyFromCloud', 'addNoise', 'makeScene', 'entropyMap', 'scenes', 'Smoother', 'CloudFile', 'PlyCloud', 'ColorInput', 'latticeSlabs', 'ColorSmoother', 'defaultNoise', 'defaultSigmaS', 'rangesFor', 'validPoints', 'viridis', 'memoryBytes'];
 
 test('ESM and CJS expose the same API and SPEC defaults', () => {
   for (const name of EXPORTS) {
     assert.equal(typeof esm[name], 'function', `esm ${name}`);
     assert.equal(typeof cjs[name], 'function', `cjs ${name}`);
   }
+  assert.deepEqual(Object.keys(esm).sort(), Object.keys(cjs).sort(), 'one export list');
+  const noise = { sigma: 10, rho: 0.05, a: -0.5, b: 0, c: 0, seed: 1 };
+  assert.deepEqual({ ...esm.DEFAULT_NOISE }, noise);
+  assert.deepEqual({ ...cjs.DEFAULT_NOISE }, noise);
   const spec = { filter: 'bilateral', method: 'original', radius: 0.03, sigmaS: null, sigmaC: 5, range: 'band', threshold: 4, seed: 0, maxPairs: 4e9 };
   assert.deepEqual({ ...esm.DEFAULT_OPTIONS }, spec);
   assert.deepEqual({ ...cjs.DEFAULT_OPTIONS }, spec);
@@ -36,6 +40,20 @@ test('the package reproduces the native golden vectors bit for bit', () => {
       assert.equal(cs.windowedUqi(input.clean, out.colors, null, 96, 72).uqi, c.uqi_windowed, c.case);
     }
   }
+});
+
+test('the rules every front end takes from the core', () => {
+  assert.equal(esm.defaultSigmaS('bilateral', 0.06), 0.06);
+  assert.equal(esm.defaultSigmaS('lattice', 0.06), 0.02);
+  assert.deepEqual(esm.rangesFor('bilateral'), ['band', 'rgb']);
+  assert.deepEqual(esm.rangesFor('lattice'), ['rgb', 'none']);
+  assert.deepEqual(esm.rangesFor('mean'), ['band', 'rgb', 'none']);
+  assert.throws(() => esm.rangesFor('box'), /unknown filter "box"/);
+  const positions = new Float32Array([0, 0, 0, NaN, 0, 0, 0, Infinity, 0, 0, 0, NaN, 1, 2, 3]);
+  assert.deepEqual([...esm.validPoints(positions)], [1, 0, 0, 0, 1]);
+  const ramp = esm.viridis(5);
+  assert.deepEqual([...ramp.subarray(0, 3)], [68, 1, 84]);
+  assert.deepEqual([...ramp.subarray(12, 15)], [253, 231, 37]);
 });
 
 test('Smoother ranges are slices of the whole run', () => {

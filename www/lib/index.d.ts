@@ -41,18 +41,19 @@ export interface ColorControl {
 export interface SmoothOptions {
   filter?: Filter;
   method?: Method;
-  /** Neighbourhood radius in metres (R_max for variation and batch). Default 0.03. */
+  /** Neighbourhood radius in metres (R_max for variation and batch). */
   radius?: number;
-  /** Spatial sigma in metres; null = the radius each point is smoothed with. */
+  /** Spatial sigma in metres; null = defaultSigmaS(filter, r) of the radius r each point is smoothed with. */
   sigmaS?: number | null;
-  /** Bilateral range sigma, levels on 0..255. Default 5. */
+  /** Bilateral range sigma, levels on 0..255. */
   sigmaC?: number;
+  /** The bilateral's or the lattice's color distance: one of rangesFor(filter). */
   range?: ColorRange;
-  /** Entropy threshold in bits, 0..8. Default 4. */
+  /** Entropy threshold in bits, 0..8. */
   threshold?: number;
-  /** Batch visiting order seed (number or BigInt). Default 0. */
+  /** Batch visiting order seed (number or BigInt). */
   seed?: number | bigint;
-  /** Work budget (SPEC §9): a run estimated to visit more neighbour pairs is refused before it starts. Default 4e9. */
+  /** Work budget (SPEC §9): a run estimated to visit more neighbour pairs is refused before it starts. */
   maxPairs?: number | bigint;
 }
 
@@ -99,13 +100,14 @@ export interface WindowedQuality {
   windows: number;
 }
 
+/** SPEC.md §6. Every parameter is optional but kind; DEFAULT_NOISE holds the defaults. */
 export interface NoiseOptions {
   kind: NoiseKind;
-  /** gaussian: standard deviation in levels (default 10). */
+  /** gaussian: standard deviation in levels. */
   sigma?: number;
-  /** salt-pepper: fraction of points turned white or black (default 0.05). */
+  /** salt-pepper: fraction of points turned white or black. */
   rho?: number;
-  /** vignetting: coefficients of ρ², ρ⁴, ρ⁶ (default −0.5, 0, 0). */
+  /** vignetting: coefficients of ρ², ρ⁴, ρ⁶. */
   a?: number;
   b?: number;
   c?: number;
@@ -124,7 +126,10 @@ export interface Scene {
   height: number;
 }
 
+/** SPEC.md's smoothing defaults, from the Rust core. */
 export const DEFAULT_OPTIONS: Readonly<Required<SmoothOptions>>;
+/** SPEC.md's noise defaults, from the Rust core. */
+export const DEFAULT_NOISE: Readonly<Required<Omit<NoiseOptions, 'kind' | 'width' | 'height'>>>;
 
 export function smooth(positions: Float32Array, colors: ColorInputValues, options?: SmoothOptions, control?: ColorControl): SmoothResult;
 export function uqi(reference: Uint8Array, other: Uint8Array, positions?: Float32Array): Quality;
@@ -167,6 +172,17 @@ export function makeScene(
 export function entropyMap(positions: Float32Array, colors: Uint8Array, radius: number): Float32Array;
 export function scenes(): { name: string; description: string }[];
 export function defaultOptions(): Required<SmoothOptions>;
+export function defaultNoise(): Required<Omit<NoiseOptions, 'kind' | 'width' | 'height'>>;
+/** σs when none is given for a point smoothed with `radius` (the radius; a third of it for the lattice). */
+export function defaultSigmaS(filter: Filter, radius: number): number;
+/** The ranges `filter` takes, its default first. */
+export function rangesFor(filter: Filter): ColorRange[];
+/** 1 for each point whose x, y and z are finite (SPEC §1), else 0. */
+export function validPoints(positions: Float32Array): Uint8Array;
+/** The colormap of every picture, sampled at `steps` evenly spaced points of [0, 1], r g b per sample. */
+export function viridis(steps: number): Uint8Array;
+/** This wasm instance's linear memory in bytes (it holds every cloud it was given, and never shrinks). */
+export function memoryBytes(): number;
 
 /** A client's colors turned into sRGB levels, and levels back into the client's representation. */
 export class ColorInput {

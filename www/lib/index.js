@@ -1,18 +1,18 @@
 // colorsmooth for browsers (ES module, no bundler needed): the wasm functions,
 // ready on import, and ColorSmoother over module Workers.
-import init, { ColorInput, defaultOptions, latticeSlabs } from '../pkg/colorsmooth.js';
+import init, { ColorInput, defaultNoise, defaultOptions, latticeSlabs } from '../pkg/colorsmooth.js';
 import { ColorSmootherCore } from './color-smoother.js';
 
 await init();
 
-/** SPEC.md's defaults, from the Rust core. */
-export const DEFAULT_OPTIONS = Object.freeze(defaultOptions());
+// The wasm API: its one export list is the Rust binding's (crates/colorsmooth-wasm).
+export * from '../pkg/colorsmooth.js';
+// The names of the PLY-only API, kept: writePly writes any container, PlyCloud is a CloudFile.
+export { writeCloud as writePly, CloudFile as PlyCloud } from '../pkg/colorsmooth.js';
 
-export {
-  smooth, uqi, windowedUqi, declaredPoints, parseCloud, parsePly, writeCloud, plyFromCloud, addNoise, makeScene, entropyMap, scenes, Smoother, CloudFile, ColorInput, latticeSlabs,
-  // The names of the PLY-only API, kept: writePly writes any container, PlyCloud is a CloudFile.
-  writeCloud as writePly, CloudFile as PlyCloud,
-} from '../pkg/colorsmooth.js';
+/** SPEC.md's smoothing and noise defaults, from the Rust core. */
+export const DEFAULT_OPTIONS = Object.freeze(defaultOptions());
+export const DEFAULT_NOISE = Object.freeze(defaultNoise());
 
 function browserWorker() {
   const worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });

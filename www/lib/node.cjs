@@ -3,8 +3,9 @@
 'use strict';
 const wasm = require('../pkg-node/colorsmooth.js');
 
-/** SPEC.md's defaults, from the Rust core. */
+/** SPEC.md's smoothing and noise defaults, from the Rust core. */
 const DEFAULT_OPTIONS = Object.freeze(wasm.defaultOptions());
+const DEFAULT_NOISE = Object.freeze(wasm.defaultNoise());
 
 class ColorSmoother {
   constructor(config = {}) {
@@ -19,25 +20,13 @@ class ColorSmoother {
   }
 }
 
+// The wasm API: its one export list is the Rust binding's (crates/colorsmooth-wasm).
 module.exports = {
-  smooth: wasm.smooth,
-  uqi: wasm.uqi,
-  windowedUqi: wasm.windowedUqi,
-  declaredPoints: wasm.declaredPoints,
-  parseCloud: wasm.parseCloud,
-  parsePly: wasm.parsePly,
-  writeCloud: wasm.writeCloud,
+  ...wasm,
+  // The names of the PLY-only API, kept: writePly writes any container, PlyCloud is a CloudFile.
   writePly: wasm.writeCloud,
-  plyFromCloud: wasm.plyFromCloud,
-  addNoise: wasm.addNoise,
-  makeScene: wasm.makeScene,
-  entropyMap: wasm.entropyMap,
-  scenes: wasm.scenes,
-  Smoother: wasm.Smoother,
-  CloudFile: wasm.CloudFile,
   PlyCloud: wasm.CloudFile,
-  ColorInput: wasm.ColorInput,
-  latticeSlabs: wasm.latticeSlabs,
   DEFAULT_OPTIONS,
+  DEFAULT_NOISE,
   ColorSmoother,
 };

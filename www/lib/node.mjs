@@ -6,11 +6,13 @@ import { Worker } from 'node:worker_threads';
 import { ColorSmootherCore } from './color-smoother.js';
 
 const wasm = createRequire(import.meta.url)('../pkg-node/colorsmooth.js');
-/** SPEC.md's defaults, from the Rust core. */
-export const DEFAULT_OPTIONS = Object.freeze(wasm.defaultOptions());
-export const { smooth, uqi, windowedUqi, declaredPoints, parseCloud, parsePly, writeCloud, plyFromCloud, addNoise, makeScene, entropyMap, scenes, Smoother, CloudFile, ColorInput, latticeSlabs } = wasm;
+// The wasm API: its one export list is the Rust binding's (crates/colorsmooth-wasm).
+export * from '../pkg-node/colorsmooth.js';
 // The names of the PLY-only API, kept: writePly writes any container, PlyCloud is a CloudFile.
-export { writeCloud as writePly, CloudFile as PlyCloud };
+export { writeCloud as writePly, CloudFile as PlyCloud } from '../pkg-node/colorsmooth.js';
+/** SPEC.md's smoothing and noise defaults, from the Rust core. */
+export const DEFAULT_OPTIONS = Object.freeze(wasm.defaultOptions());
+export const DEFAULT_NOISE = Object.freeze(wasm.defaultNoise());
 
 function nodeWorker() {
   const worker = new Worker(new URL('./node-worker.mjs', import.meta.url));

@@ -3,10 +3,10 @@
 //! with the core's message. Conversions only: every rule (defaults, the
 //! three.js attribute layout, which points a writer rewrites) is the core's.
 //!
-//! By topic: [`files`] (parse and write cloud files), [`smoothing`] (the
-//! filters, the workers' slabs, the defaults), [`metrics`] (UQI),
-//! [`three_colors`] (client colors: typed arrays and three.js attributes),
-//! [`scenes`] (synthetic frames and noise). [`option_object`] reads an
+//! By topic: `files` (parse and write cloud files), `smoothing` (the
+//! filters, the workers' slabs, the defaults), `metrics` (UQI),
+//! `three_colors` (client colors: typed arrays and three.js attributes),
+//! `scenes` (synthetic frames and noise). [`option_object`] reads an
 //! options object's entries natively too, so the fuzzer and the tests reach
 //! the same checks JavaScript gets.
 
