@@ -1,0 +1,111 @@
+//! Splat, blur and slice over the sorted vertices.
+
+use super::*;
+
+/// Splat, blur and slice over the sorted vertices.
+pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
+    sorted: SortedPairs<K>,
+    steps: &[K::Step; D1],
+    weights: &[[f32; D1]],
+    points: &impl Points<D>,
+) -> Vec<[f32; 3]> {
+    let (n, vertices) = (weights.len(), sorted.keys.len());
+
+    // Splat: homogeneous values (r, g, b, 1) with the barycentric weights,
+    // each vertex's in point order.
+    let mut grid = vec![[0.0f32; 4]; vertices];
+    fill_blocks(&mut grid, |v| {
+        let mut sum = [0.0f32; 4];
+        for &p in sorted.of(v) {
+            let (i, r) = (p as usize / D1, p as usize % D1);
+            let w = weights[i][r];
+            let [red, green, blue] = points.value(i);
+            sum[0] += w * red;
+            sum[1] += w * green;
+            sum[2] += w * blue;
+            sum[3] += w;
+        }
+        sum
+    });
+    let vertex_of = sorted.vertex_of();
+    let SortedPairs {
+        keys,
+        starts,
+        pairs,
+    } = sorted;
+    drop((starts, pairs));
+
+    // Blur: [1 2 1] / 4 along each lattice direction; a missing neighbour is 0.
+    let mut blurred = vec![[0.0f32; 4]; vertices];
+    for &step in steps {
+        let previous = &grid;
+        fill_runs(BLOCK, &mut blurred, |first, out| {
+            let mut ahead = Walk::new(&keys, |key: K| key.plus(&step));
+            let mut behind = Walk::new(&keys, |key: K| key.minus(&step));
+            for (v, o) in (first..).zip(out.iter_mut()) {
+                *o = previous[v].map(|x| 0.5 * x);
+                for u in [ahead.find(v), behind.find(v)].into_iter().flatten() {
+                    for (o, x) in o.iter_mut().zip(previous[u]) {
+                        *o += 0.25 * x;
+                    }
+                }
+            }
+        });
+        std::mem::swap(&mut grid, &mut blurred);
+    }
+
+    // Slice with the splat's weights, normalized by the homogeneous weight.
+    map_blocks(
+        0..n,
+        || (),
+        |_, block| {
+            block
+                .map(|i| {
+                    let mut acc = [0.0f32; 4];
+                    for (r, &w) in weights[i].iter().enumerate() {
+                        let v = grid[vertex_of[i * D1 + r].load(Relaxed) as usize];
+                        for (a, x) in acc.iter_mut().zip(v) {
+                            *a += w * x;
+                        }
+                    }
+                    [acc[0] / acc[3], acc[1] / acc[3], acc[2] / acc[3]]
+                })
+                .collect()
+        },
+    )
+}
+
+/// The neighbours of consecutive vertices along one step, found by walking
+/// the sorted keys: the stepped key grows with the key (within a remainder
+/// class, for packed keys), so the walk moves forward, and seeks again
+/// where the stepped keys start over (at a class boundary).
+pub(super) struct Walk<'a, K, F> {
+    pub(super) keys: &'a [K],
+    pub(super) to: F,
+    pub(super) at: usize,
+    pub(super) last: Option<K>,
+}
+
+impl<'a, K: Key, F: Fn(K) -> K> Walk<'a, K, F> {
+    pub(super) fn new(keys: &'a [K], to: F) -> Self {
+        Walk {
+            keys,
+            to,
+            at: 0,
+            last: None,
+        }
+    }
+
+    /// The neighbour of vertex v (vertices asked in increasing order).
+    pub(super) fn find(&mut self, v: usize) -> Option<usize> {
+        let target = (self.to)(self.keys[v]);
+        if self.last.is_none_or(|last| target < last) {
+            self.at = self.keys.partition_point(|&k| k < target);
+        }
+        self.last = Some(target);
+        while self.at < self.keys.len() && self.keys[self.at] < target {
+            self.at += 1;
+        }
+        (self.keys.get(self.at) == Some(&target)).then_some(self.at)
+    }
+}

@@ -1,0 +1,237 @@
+//! SPEC §3.1: the joint position–color Gaussian on the permutohedral lattice
+//! (Adams, Baek, Davis 2010), in time linear in the points whatever the
+//! radius.
+//!
+//! Each point's feature vector (position / σs, and color / σc for `range =
+//! "rgb"`) is lifted onto the hyperplane of the d+1-dimensional lattice,
+//! splatted onto the d+1 vertices of the simplex around it with barycentric
+//! weights, blurred with [1 2 1] along each of the d+1 lattice directions,
+//! and sliced back with the same weights. Deterministic by construction:
+//! vertices are numbered in key order (a sort of every point's vertex keys,
+//! each one distinct), splats are summed in point order, and the blur and
+//! the slice read only the previous pass — so the thread count never
+//! changes a bit, and f32 IEEE arithmetic (no transcendental function) is
+//! the same on native and wasm.
+
+use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
+
+use crate::parallel::{BLOCK, fill_blocks, fill_runs, fill_runs_zip, map_blocks};
+
+
+mod blur;
+mod keys;
+mod simplex;
+mod sort;
+
+use blur::*;
+use keys::*;
+pub(crate) use simplex::reach_along_in_sigmas;
+use simplex::*;
+use sort::*;
+
+/// The points a lattice filters: each one's features (already divided by
+/// their sigmas) and its value (r, g, b), read where they are.
+pub(crate) trait Points<const D: usize>: Sync {
+    fn len(&self) -> usize;
+    fn feature(&self, i: usize) -> [f32; D];
+    fn value(&self, i: usize) -> [f32; 3];
+}
+
+
+/// The lattice filter of the points' values over their features (D of
+/// them, D1 = D + 1): for each point, the Gaussian-weighted mean of all the
+/// values, as f32 r, g, b.
+///
+/// The vertices are found by sorting, not hashing: every (key, point
+/// vertex) pair is sorted by key, equal keys make one vertex, and the
+/// vertices stay in key order. Adding a lattice direction to every key keeps
+/// that order, so each blur pass finds all neighbours in one merge walk over
+/// the sorted keys — streaming memory where a hash table's probes miss the
+/// cache. Keys are packed into 64 bits by remainder class (`Packing`),
+/// with the point's number below them in one integer, and sorted in place;
+/// a cloud too wide for that packing sorts the keys themselves, to the same
+/// result.
+pub(crate) fn filter<const D: usize, const D1: usize>(points: &impl Points<D>) -> Vec<[f32; 3]> {
+    const { assert!(D1 == D + 1 && D <= 6, "d ≤ 6 features, a lattice of d + 1") };
+    let steps: [[i32; D]; D1] = std::array::from_fn(|direction| {
+        std::array::from_fn(|k| if k == direction { -(D as i32) } else { 1 })
+    });
+    let (low, high) = key_bounds::<D, D1>(points);
+    match Packing::new(&low, &high) {
+        Some(packing) => {
+            let steps: [PackedStep; D1] = std::array::from_fn(|j| packing.step(j));
+            let (weights, sorted) = if packing.key_bits + point_bits(points.len()) <= u64::BITS {
+                packing.embed_and_sort::<u64, D1>(points, &steps)
+            } else {
+                packing.embed_and_sort::<u128, D1>(points, &steps)
+            };
+            blur_and_slice(sorted, &steps, &weights, points)
+        }
+        None => {
+            let (weights, sorted) = embed_and_sort::<D, D1>(points);
+            blur_and_slice(sorted, &steps, &weights, points)
+        }
+    }
+}
+
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Points held in two arrays.
+    struct Arrays<'a, const D: usize>(&'a [[f32; D]], &'a [[f32; 3]]);
+
+    impl<const D: usize> Points<D> for Arrays<'_, D> {
+        fn len(&self) -> usize {
+            self.0.len()
+        }
+        fn feature(&self, i: usize) -> [f32; D] {
+            self.0[i]
+        }
+        fn value(&self, i: usize) -> [f32; 3] {
+            self.1[i]
+        }
+    }
+
+    #[test]
+    fn rounding_matches_the_standard_library() {
+        let mut rng = crate::rng::SplitMix64::new(3);
+        let edges = [
+            0.5f32,
+            -0.5,
+            1.5,
+            -2.5,
+            0.49999997,
+            -0.49999997,
+            8388607.5,
+            2.1e9,
+            3e9,
+            -3e9,
+        ];
+        let random = (0..100_000).map(|_| f32::from_bits(rng.next_u64() as u32));
+        for x in edges
+            .into_iter()
+            .chain(random)
+            .chain([f32::NAN, f32::INFINITY, f32::NEG_INFINITY])
+        {
+            assert_eq!(round_half_away(x), x.round() as i32, "{x:e}");
+        }
+    }
+
+    #[test]
+    fn packed_and_unpacked_keys_give_the_same_result() {
+        // Keys packed with their point in 64-bit records (the usual case),
+        // in 128-bit records (more points, or a wider cloud), or too wide
+        // for 64 bits of key and sorted as they are: all three agree bit
+        // for bit.
+        let mut rng = crate::rng::SplitMix64::new(11);
+        let mut uniform = |scale: f64| (rng.next_f64() * scale) as f32;
+        let features: Vec<[f32; 6]> = (0..3000)
+            .map(|_| std::array::from_fn(|k| uniform(if k < 3 { 40.0 } else { 8.0 })))
+            .collect();
+        let values: Vec<[f32; 3]> = (0..3000)
+            .map(|_| std::array::from_fn(|_| uniform(255.0)))
+            .collect();
+        let steps: [[i32; 6]; 7] =
+            std::array::from_fn(|j| std::array::from_fn(|k| if k == j { -6 } else { 1 }));
+        let mut records = Vec::new();
+        for scale in [1.0f32, 16.0, 25_000.0] {
+            let scaled: Vec<[f32; 6]> = features.iter().map(|f| f.map(|x| x * scale)).collect();
+            let points = Arrays(&scaled, &values);
+            let (weights, sorted) = embed_and_sort::<6, 7>(&points);
+            let unpacked = blur_and_slice(sorted, &steps, &weights, &points);
+            let (low, high) = key_bounds::<6, 7>(&points);
+            records.push(Packing::new(&low, &high).map(|p| p.key_bits + point_bits(3000) <= 64));
+            let packed = filter::<6, 7>(&points);
+            let same = |(a, b): (&[f32; 3], &[f32; 3])| a.map(f32::to_bits) == b.map(f32::to_bits);
+            assert!(packed.iter().zip(&unpacked).all(same), "scale {scale}");
+        }
+        assert_eq!(
+            records,
+            [Some(true), Some(false), None],
+            "u64, u128, unpacked"
+        );
+        // 10⁶ sigmas across, each point alone: it keeps its own value.
+        let wide: Vec<[f32; 6]> = features.iter().map(|f| f.map(|x| x * 25_000.0)).collect();
+        for (o, v) in filter::<6, 7>(&Arrays(&wide, &values)).iter().zip(&values) {
+            assert!((0..3).all(|b| (o[b] - v[b]).abs() < 1e-3), "{o:?} vs {v:?}");
+        }
+    }
+
+    #[test]
+    fn no_points_make_no_lattice() {
+        assert!(filter::<6, 7>(&Arrays(&[], &[])).is_empty());
+        assert!(filter::<3, 4>(&Arrays(&[], &[])).is_empty());
+    }
+
+    #[test]
+    fn barycentric_weights_sum_to_one_and_the_vertices_surround_the_point() {
+        for f in [[0.0f32, 0.0, 0.0], [0.3, -1.7, 2.2], [10.5, 3.25, -7.0]] {
+            let e = embed::<3, 4>(&f);
+            let total: f32 = e.weights.iter().sum();
+            assert!((total - 1.0).abs() < 1e-5, "{f:?}: {total}");
+            assert!(
+                e.weights.iter().all(|&w| (-1e-6..=1.0 + 1e-6).contains(&w)),
+                "{f:?}: {:?}",
+                e.weights
+            );
+        }
+    }
+
+    #[test]
+    fn random_values_come_within_two_levels_of_the_exact_gaussian() {
+        // The worst case for a lattice: values with no spatial structure.
+        // (Its kernel's deviation is about 1.05 of the nominal one: over
+        // scales 0.8–1.3 the error is least between 1.0 and 1.1, 1.2 levels.)
+        let mut rng = crate::rng::SplitMix64::new(7);
+        let n = 1000;
+        let mut uniform = |scale: f64| (rng.next_f64() * scale) as f32;
+        let features: Vec<[f32; 3]> = (0..n)
+            .map(|_| std::array::from_fn(|_| uniform(10.0)))
+            .collect();
+        let values: Vec<[f32; 3]> = (0..n)
+            .map(|_| std::array::from_fn(|_| uniform(255.0)))
+            .collect();
+        let out = filter::<3, 4>(&Arrays(&features, &values));
+        let mut error = 0.0f64;
+        for i in 0..n {
+            let (mut num, mut den) = ([0.0f64; 3], 0.0f64);
+            for j in 0..n {
+                let d2: f64 = (0..3)
+                    .map(|k| ((features[i][k] - features[j][k]) as f64).powi(2))
+                    .sum();
+                let w = (-d2 / 2.0).exp();
+                den += w;
+                for b in 0..3 {
+                    num[b] += w * values[j][b] as f64;
+                }
+            }
+            for b in 0..3 {
+                error += (num[b] / den - out[i][b] as f64).abs();
+            }
+        }
+        let mean = error / (3 * n) as f64;
+        assert!(mean < 2.0, "mean absolute error {mean:.3} levels");
+    }
+
+    #[test]
+    fn a_constant_field_stays_constant_and_far_groups_do_not_mix() {
+        // Two clusters 100 sigmas apart: each keeps its own color.
+        let mut features = Vec::new();
+        let mut values = Vec::new();
+        for i in 0..50 {
+            let t = i as f32 * 0.1;
+            features.push([t, 0.0, 0.0]);
+            values.push([10.0, 20.0, 30.0]);
+            features.push([t + 100.0, 0.0, 0.0]);
+            values.push([200.0, 100.0, 0.0]);
+        }
+        let out = filter::<3, 4>(&Arrays(&features, &values));
+        for (o, v) in out.iter().zip(&values) {
+            for b in 0..3 {
+                assert!((o[b] - v[b]).abs() < 1e-3, "{o:?} vs {v:?}");
+            }
+        }
+    }
+}

@@ -1,0 +1,395 @@
+//! The four methods of SPEC §5: original, discrimination, variation, batch.
+//!
+//! A [`Smoother`] builds the neighbourhood index once (and, for batch, walks
+//! the visiting order once) and can then smooth any index range of the cloud;
+//! the slices of several ranges are exactly the single-run result, which is
+//! what lets workers split a cloud.
+//!
+//! Each point goes through two steps, the same for a run and for a threshold
+//! sweep: the method's decision (smoothed or not, the radius step, the
+//! entropy — one query at R at most), then the filter, once per distinct
+//! radius the decisions ask for.
+
+use std::borrow::Cow;
+use std::ops::Range;
+use std::sync::OnceLock;
+
+use crate::cloud::{PointCloud, is_valid_position};
+use crate::entropy::{Histogram, is_below, neighborhood_entropy};
+use crate::error::{Error, Result};
+use crate::filter::round_to_level;
+use crate::filter::{Kernel, Scratch as FilterScratch};
+use crate::neighbors::{IndexKind, NeighborIndex, Neighborhood, squared_bound};
+use crate::options::{ColorRange, Filter, Method, SmoothOptions};
+use crate::parallel::{map_blocks, map_blocks_of, threads};
+use crate::rng::visiting_order;
+
+mod batch;
+mod decide;
+mod lattice_run;
+mod sweep;
+
+pub use sweep::sweep_thresholds;
+use batch::*;
+use decide::*;
+
+/// SPEC §5.2: radii r_k = R·(20 − k)/20, k = 0..=19.
+const STEPS: usize = 20;
+
+/// The result of one point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointOutcome {
+    /// Its new color (the input color when not smoothed).
+    pub color: [u8; 3],
+    /// Whether the filter was applied.
+    pub smoothed: bool,
+    /// The radius it was smoothed with (0 when not smoothed).
+    pub radius: f64,
+    /// The entropy the method computed for it (NaN for original and invalid points).
+    pub entropy: f64,
+    /// Neighbourhood members examined for it (queries and subsets).
+    neighbors: u32,
+}
+
+impl PointOutcome {
+    /// A point left as it was: its input color, not smoothed.
+    fn untouched(color: [u8; 3]) -> Self {
+        PointOutcome {
+            color,
+            smoothed: false,
+            radius: 0.0,
+            entropy: f64::NAN,
+            neighbors: 0,
+        }
+    }
+}
+
+/// Counts and timings of a run.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SmoothStats {
+    /// Points in the range processed.
+    pub points: usize,
+    /// Valid points among them.
+    pub valid: usize,
+    /// Points smoothed.
+    pub smoothed: usize,
+    /// Batch only: seed points of the visiting walk (whole cloud).
+    pub seeds: Option<usize>,
+    /// Sum of the neighbourhood sizes queried.
+    pub neighbors_visited: u64,
+    /// The whole run's neighbour pairs as estimated before it started (SPEC §9).
+    pub estimated_pairs: u64,
+    /// Building the index (and the batch walk), milliseconds.
+    pub index_ms: f64,
+    /// Filtering the range, milliseconds.
+    pub filter_ms: f64,
+}
+
+/// New colors plus, per point, what the method did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SmoothOutput {
+    /// New colors of the points of the range.
+    pub colors: Vec<[u8; 3]>,
+    /// Smoothed or not.
+    pub smoothed: Vec<bool>,
+    /// Radius used (0 when not smoothed).
+    pub radius: Vec<f64>,
+    /// Entropy where computed, NaN elsewhere.
+    pub entropy: Vec<f64>,
+    /// Counts and timings.
+    pub stats: SmoothStats,
+}
+
+/// A cloud prepared for smoothing with one set of options.
+pub struct Smoother {
+    /// The index, which also keeps the input colors.
+    index: NeighborIndex,
+    options: SmoothOptions,
+    kernel: Kernel,
+    radii: [f64; STEPS],
+    bounds: [f64; STEPS],
+    batch: Option<BatchPlan>,
+    /// The lattice filter's colors per step, each made once when first
+    /// asked (a worker runs its share in many ranges).
+    lattices: [OnceLock<Vec<[u8; 3]>>; STEPS],
+    index_ms: f64,
+    estimated_pairs: u64,
+}
+
+/// Buffers one worker reuses from point to point.
+#[derive(Default)]
+struct Scratch {
+    neighbors: Neighborhood,
+    subset: Neighborhood,
+    shells: Vec<u8>,
+    by_shell: Vec<u32>,
+    histogram: Histogram,
+    filter: FilterScratch,
+    /// The filter's results at the steps already applied to this point:
+    /// (step, color, members).
+    applied: Vec<(usize, [u8; 3], u32)>,
+}
+
+/// Smooths a whole cloud: the one-call form of [`Smoother`].
+pub fn smooth(cloud: &PointCloud, options: &SmoothOptions) -> Result<SmoothOutput> {
+    let smoother = Smoother::new(&cloud.positions, &cloud.colors, options.clone())?;
+    Ok(smoother.run(0..cloud.len(), &|_| {}))
+}
+
+impl Smoother {
+    /// Validates the options, builds the index with the default structure.
+    pub fn new<'a>(
+        positions: impl Into<Cow<'a, [[f32; 3]]>>,
+        colors: impl Into<Cow<'a, [[u8; 3]]>>,
+        options: SmoothOptions,
+    ) -> Result<Self> {
+        Self::with_index(positions, colors, options, IndexKind::default())
+    }
+
+    /// As [`Smoother::new`], with a chosen index structure.
+    pub fn with_index<'a>(
+        positions: impl Into<Cow<'a, [[f32; 3]]>>,
+        colors: impl Into<Cow<'a, [[u8; 3]]>>,
+        options: SmoothOptions,
+        kind: IndexKind,
+    ) -> Result<Self> {
+        let started = web_time::Instant::now();
+        let mut smoother = Self::prepare(positions, colors, options, kind)?;
+        if smoother.options.method == Method::Batch {
+            smoother.batch = Some(smoother.walk_batch(smoother.options.threshold));
+        }
+        smoother.index_ms = started.elapsed().as_secs_f64() * 1e3;
+        Ok(smoother)
+    }
+
+    /// The smoother without its batch walk (a sweep walks once per
+    /// threshold): options checked, index built, work budget applied.
+    fn prepare<'a>(
+        positions: impl Into<Cow<'a, [[f32; 3]]>>,
+        colors: impl Into<Cow<'a, [[u8; 3]]>>,
+        options: SmoothOptions,
+        kind: IndexKind,
+    ) -> Result<Self> {
+        options.validate()?;
+        let (positions, colors) = (positions.into(), colors.into());
+        if positions.len() > u32::MAX as usize {
+            return Err(Error::LengthMismatch {
+                what: format!("{} points exceed the limit of 2^32 − 1", positions.len()),
+            });
+        }
+        let started = web_time::Instant::now();
+        let r = options.radius;
+        let radii: [f64; STEPS] = std::array::from_fn(|k| r * (STEPS - k) as f64 / STEPS as f64);
+        // The lattice over every point asks no neighbours (and its work
+        // does not grow with r); its entropy methods' queries at R do.
+        let queries = !(options.filter == Filter::Lattice && options.method == Method::Original);
+        let index = match queries {
+            true => NeighborIndex::build(positions, colors, kind, r)?,
+            false => NeighborIndex::unindexed(positions, colors)?,
+        };
+        // SPEC §9: refuse what would run for hours before starting it.
+        let estimate = if queries { index.estimated_pairs(r) } else { 0 };
+        if estimate > options.max_pairs {
+            return Err(Error::TooMuchWork {
+                estimate: estimate as f64,
+                max_pairs: options.max_pairs as f64,
+                radius: r,
+                points: index
+                    .positions()
+                    .iter()
+                    .filter(|p| is_valid_position(p))
+                    .count(),
+            });
+        }
+        Ok(Smoother {
+            index,
+            kernel: Kernel::new(&options),
+            bounds: radii.map(squared_bound),
+            radii,
+            options,
+            batch: None,
+            lattices: Default::default(),
+            index_ms: started.elapsed().as_secs_f64() * 1e3,
+            estimated_pairs: estimate,
+        })
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.index.colors().len()
+    }
+
+    /// True for an empty cloud.
+    pub fn is_empty(&self) -> bool {
+        self.index.colors().is_empty()
+    }
+
+    /// The options in force.
+    pub fn options(&self) -> &SmoothOptions {
+        &self.options
+    }
+
+    /// Smooths the points of `range`; `progress` is told how many more points are done.
+    pub fn run(&self, range: Range<usize>, progress: &(dyn Fn(usize) + Sync)) -> SmoothOutput {
+        let started = web_time::Instant::now();
+        let range = range.start.min(self.len())..range.end.min(self.len());
+        let outcomes = match self.options.filter {
+            Filter::Lattice => {
+                let threshold = [self.options.threshold];
+                let mut per_threshold =
+                    self.lattice_outcomes(range.clone(), &threshold, self.batch.as_slice());
+                progress(range.len());
+                per_threshold.swap_remove(0)
+            }
+            _ => map_blocks(range.clone(), Scratch::default, |s, block| {
+                let done: Vec<PointOutcome> = block.clone().map(|i| self.point(i, s)).collect();
+                progress(block.len());
+                done
+            }),
+        };
+        let stats = SmoothStats {
+            points: range.len(),
+            valid: (range.clone())
+                .filter(|&i| is_valid_position(&self.index.positions()[i]))
+                .count(),
+            seeds: self.batch.as_ref().map(|b| b.seeds),
+            index_ms: self.index_ms,
+            estimated_pairs: self.estimated_pairs,
+            filter_ms: started.elapsed().as_secs_f64() * 1e3,
+            ..SmoothStats::default()
+        };
+        assemble(outcomes.iter(), stats)
+    }
+
+    /// Point i of a run: its evidence, its decision under the run's
+    /// threshold, the filter at the step decided.
+    fn point(&self, i: usize, s: &mut Scratch) -> PointOutcome {
+        let input = self.index.colors()[i];
+        if !is_valid_position(&self.index.positions()[i]) {
+            return PointOutcome::untouched(input);
+        }
+        let (evidence, queried) = self.evidence(i, s);
+        let decision = self.decide(i, &evidence, self.options.threshold, self.batch.as_ref());
+        let (color, members) = match decision.step {
+            Some(k) => self.filter_at(i, k, queried > 0, s),
+            None => (input, 0),
+        };
+        self.outcome(input, decision, queried, color, members)
+    }
+
+    /// The outcome of a decision: the filtered color and the members
+    /// examined (the evidence's query and the filter's) when smoothed.
+    fn outcome(
+        &self,
+        input: [u8; 3],
+        decision: Decision,
+        queried: u32,
+        color: [u8; 3],
+        members: u32,
+    ) -> PointOutcome {
+        let smoothed = decision.step.is_some();
+        PointOutcome {
+            color: if smoothed { color } else { input },
+            smoothed,
+            radius: decision.step.map_or(0.0, |k| self.radius_of(k)),
+            entropy: decision.entropy,
+            neighbors: queried + members,
+        }
+    }
+
+    /// The radius of step k: R itself for original and discrimination,
+    /// r_k = R·(20 − k)/20 for variation and batch.
+    fn radius_of(&self, k: usize) -> f64 {
+        match self.options.method {
+            Method::Original | Method::Discrimination => self.options.radius,
+            Method::Variation | Method::Batch => self.radii[k],
+        }
+    }
+
+    /// The filter on point i at step k, and the members it used: over
+    /// S(i, R) held in `s.neighbors` when the decision `queried` it (all of
+    /// it at step 0, the members of shells ≥ k otherwise), else from the
+    /// index at the step's radius (folded straight from it when the filter
+    /// can be).
+    fn filter_at(&self, i: usize, k: usize, queried: bool, s: &mut Scratch) -> ([u8; 3], u32) {
+        let (input, colors, radius) = (
+            self.index.colors()[i],
+            self.index.colors(),
+            self.radius_of(k),
+        );
+        let members = if queried {
+            if k > 0 {
+                s.subset.clear();
+                s.subset.extend(
+                    s.neighbors
+                        .iter()
+                        .zip(&s.shells)
+                        .filter(|&(_, &shell)| shell as usize >= k)
+                        .map(|(n, _)| n),
+                );
+                &s.subset
+            } else {
+                &s.neighbors
+            }
+        } else {
+            if let Some(folded) = self.kernel.fold(&self.index, i, radius, &mut s.filter) {
+                return folded;
+            }
+            self.index.within(i, radius, &mut s.neighbors);
+            &s.neighbors
+        };
+        let color = self
+            .kernel
+            .apply(input, members, colors, radius, &mut s.filter);
+        (color, members.len() as u32)
+    }
+
+}
+
+/// H(S(i, r)) for every point (NaN for invalid points): the entropy view.
+pub fn entropy_map(positions: &[[f32; 3]], colors: &[[u8; 3]], radius: f64) -> Result<Vec<f64>> {
+    SmoothOptions::default().with_radius(radius).validate()?;
+    let index = NeighborIndex::build(positions, colors, IndexKind::default(), radius)?;
+    Ok(map_blocks(
+        0..positions.len(),
+        Scratch::default,
+        |s, block| {
+            block
+                .map(|i| {
+                    if !is_valid_position(&positions[i]) {
+                        return f64::NAN;
+                    }
+                    index.within(i, radius, &mut s.neighbors);
+                    neighborhood_entropy(&s.neighbors, colors, &mut s.histogram)
+                })
+                .collect()
+        },
+    ))
+}
+
+
+/// The outcomes of a range as the output, counting the smoothed points and
+/// the neighbours visited into `stats`.
+fn assemble<'a>(
+    outcomes: impl ExactSizeIterator<Item = &'a PointOutcome>,
+    mut stats: SmoothStats,
+) -> SmoothOutput {
+    let n = outcomes.len();
+    let mut out = SmoothOutput {
+        colors: Vec::with_capacity(n),
+        smoothed: Vec::with_capacity(n),
+        radius: Vec::with_capacity(n),
+        entropy: Vec::with_capacity(n),
+        stats: SmoothStats::default(),
+    };
+    for o in outcomes {
+        stats.smoothed += o.smoothed as usize;
+        stats.neighbors_visited += o.neighbors as u64;
+        out.colors.push(o.color);
+        out.smoothed.push(o.smoothed);
+        out.radius.push(o.radius);
+        out.entropy.push(o.entropy);
+    }
+    out.stats = stats;
+    out
+}
