@@ -58,6 +58,17 @@ impl Config {
         s
     }
 
+    /// The original method with `filter` at `radius` and the paper's σc.
+    pub fn paper_original(filter: Filter, radius: f64) -> Config {
+        Config {
+            filter,
+            sigma_c: PAPER_SIGMA_C,
+            method: Method::Original,
+            radius,
+            threshold: None,
+        }
+    }
+
     /// The same filter and radius with the original method.
     pub fn original(&self) -> Config {
         Config {

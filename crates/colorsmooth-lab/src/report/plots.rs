@@ -20,13 +20,7 @@ pub(super) fn plots(out: &Path, md: &mut String, data: &Data, selection: &Select
             .map(|&filter| {
                 let mut s = Series::new(filter.to_string(), Vec::new());
                 for &radius in &axes.radii {
-                    let c = Config {
-                        filter,
-                        sigma_c: PAPER_SIGMA_C,
-                        method: Method::Original,
-                        radius,
-                        threshold: None,
-                    };
+                    let c = Config::paper_original(filter, radius);
                     if let Some(score) = data.score(&axes.scenes, noise, &c) {
                         s.points.push((radius, score.uqi.0));
                         s.errors.push(score.uqi.1);

@@ -93,13 +93,7 @@ impl Selection {
         }
         for filter in PAPER_FILTERS {
             for &radius in &self.radii {
-                let c = Config {
-                    filter,
-                    sigma_c: PAPER_SIGMA_C,
-                    method: Method::Original,
-                    radius,
-                    threshold: None,
-                };
+                let c = Config::paper_original(filter, radius);
                 all.insert(format!("{} {}", c.method, c.describe()), c);
             }
         }

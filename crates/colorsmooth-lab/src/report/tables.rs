@@ -188,13 +188,7 @@ pub(super) fn filter_peaks(data: &Data, scene: &str, noise: &str) -> Vec<(Filter
                 .radii
                 .iter()
                 .filter_map(|&radius| {
-                    let c = Config {
-                        filter,
-                        sigma_c: PAPER_SIGMA_C,
-                        method: Method::Original,
-                        radius,
-                        threshold: None,
-                    };
+                    let c = Config::paper_original(filter, radius);
                     let s = data.score(&[scene.to_string()], noise, &c)?;
                     Some((filter, radius, s.uqi.0))
                 })
