@@ -70,7 +70,11 @@ impl PointCloud {
     /// what a writer rewrites when the caller does not say.
     pub fn changed_points(&self, colors: &[[u8; 3]]) -> Result<Vec<bool>> {
         check_same_length(self.len(), colors.len())?;
-        Ok(colors.iter().zip(&self.colors).map(|(a, b)| a != b).collect())
+        Ok(colors
+            .iter()
+            .zip(&self.colors)
+            .map(|(a, b)| a != b)
+            .collect())
     }
 
     /// Number of points with finite coordinates.

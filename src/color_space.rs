@@ -60,6 +60,56 @@ pub(crate) fn u16_of_level(level: u8) -> u16 {
     level as u16 * 257
 }
 
+/// How a file's 16-bit color values hold 8-bit levels, decided once from
+/// every R, G and B value of the file (SPEC §9, revision 3, for LAS RGB and
+/// PCD's U2 color fields).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WideLevels {
+    /// No value exceeds 255: the values are the levels (PDAL's and libLAS's
+    /// test data, many converters).
+    EightBit,
+    /// Every nonzero value is a multiple of 256: v = L·256 (`L << 8`).
+    Times256,
+    /// Anything else: full scale, v = L·257 (read as v >> 8).
+    Times257,
+}
+
+impl WideLevels {
+    /// The convention of a file whose color values are `values`.
+    pub fn of(values: impl IntoIterator<Item = u16>) -> Self {
+        let (mut max, mut multiples_of_256) = (0, true);
+        for v in values {
+            max = max.max(v);
+            multiples_of_256 &= v % 256 == 0;
+        }
+        match (max <= 255, multiples_of_256) {
+            (true, _) => WideLevels::EightBit,
+            (false, true) => WideLevels::Times256,
+            (false, false) => WideLevels::Times257,
+        }
+    }
+
+    /// The level a value holds.
+    pub fn level(self, v: u16) -> u8 {
+        match self {
+            WideLevels::EightBit => v as u8,
+            _ => (v >> 8) as u8,
+        }
+    }
+
+    /// What replaces the value `old` when its level becomes `level`: `old`
+    /// itself when the level did not change, else the level written in
+    /// the file's convention.
+    pub fn rewrite(self, old: u16, level: u8) -> u16 {
+        match (self.level(old) == level, self) {
+            (true, _) => old,
+            (false, WideLevels::EightBit) => level as u16,
+            (false, WideLevels::Times256) => (level as u16) << 8,
+            (false, WideLevels::Times257) => level as u16 * 257,
+        }
+    }
+}
+
 /// A level as a value on the unit scale in `space` (decoded to linear for
 /// [`ColorSpace::SrgbLinear`]).
 pub fn unit_of_level(level: u8, space: ColorSpace) -> f64 {
@@ -119,8 +169,8 @@ impl AttributeLayout {
                 ),
             });
         }
-        let indices = (0..self.count)
-            .flat_map(|k| (0..3).map(move |b| self.offset + k * self.stride + b));
+        let indices =
+            (0..self.count).flat_map(|k| (0..3).map(move |b| self.offset + k * self.stride + b));
         Ok(match all {
             ColorValues::U8(v) => ColorValues::U8(indices.map(|i| v[i]).collect()),
             ColorValues::U16(v) => ColorValues::U16(indices.map(|i| v[i]).collect()),

@@ -1,6 +1,5 @@
 //! The fast neighbourhood indexes against a brute-force scan.
 
-
 use super::*;
 use crate::cloud::{PointCloud, is_valid_position};
 use crate::rng::SplitMix64;

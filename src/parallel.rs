@@ -163,7 +163,11 @@ pub fn with_threads<T: Send>(
             .num_threads(k)
             .build()
             .map_err(|_| {
-                Error::invalid("threads", k, "the system refused a thread pool of that size")
+                Error::invalid(
+                    "threads",
+                    k,
+                    "the system refused a thread pool of that size",
+                )
             })?
             .install(f),
         #[cfg(target_arch = "wasm32")]

@@ -88,6 +88,12 @@ impl QueryCursor<'_, '_> {
         let (i, radius) = self.gathered?;
         let colors = self.queries.colors;
         let kernel = &self.queries.kernel;
-        Some(kernel.apply(colors[i], &self.neighbors, colors, radius, &mut self.scratch))
+        Some(kernel.apply(
+            colors[i],
+            &self.neighbors,
+            colors,
+            radius,
+            &mut self.scratch,
+        ))
     }
 }

@@ -7,7 +7,9 @@ use super::*;
 /// coordinate lies within 2.5(d + 1) of the lifted point's (the rounding to
 /// the remainder-0 point, its correction onto the hyperplane, the canonical
 /// simplex), so the lifted points' ranges, widened by 3(d + 1), hold them.
-pub(super) fn key_bounds<const D: usize, const D1: usize>(points: &impl Points<D>) -> ([i32; D], [i32; D]) {
+pub(super) fn key_bounds<const D: usize, const D1: usize>(
+    points: &impl Points<D>,
+) -> ([i32; D], [i32; D]) {
     let slack = 3.0 * D1 as f32;
     let per_block = map_blocks(
         0..points.len(),
@@ -33,7 +35,6 @@ pub(super) fn key_bounds<const D: usize, const D1: usize>(points: &impl Points<D
     }
     (low, high)
 }
-
 
 /// Keys packed into 64 bits. Every coordinate of a vertex of remainder class
 /// c (the simplex's vertex c) is c modulo d + 1, so a key is its class and
@@ -159,7 +160,6 @@ impl<const D: usize> Packing<D> {
 pub(super) fn point_bits(points: usize) -> u32 {
     usize::BITS - points.max(1).leading_zeros()
 }
-
 
 /// A vertex key that the blur steps from: a step added to keys keeps
 /// their order (for packed keys, within one remainder class).

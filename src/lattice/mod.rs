@@ -17,7 +17,6 @@ use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
 use crate::parallel::{BLOCK, fill_blocks, fill_runs, fill_runs_zip, map_blocks};
 
-
 mod blur;
 mod keys;
 mod simplex;
@@ -36,7 +35,6 @@ pub(crate) trait Points<const D: usize>: Sync {
     fn feature(&self, i: usize) -> [f32; D];
     fn value(&self, i: usize) -> [f32; 3];
 }
-
 
 /// The lattice filter of the points' values over their features (D of
 /// them, D1 = D + 1): for each point, the Gaussian-weighted mean of all the
@@ -73,7 +71,6 @@ pub(crate) fn filter<const D: usize, const D1: usize>(points: &impl Points<D>) -
         }
     }
 }
-
 
 #[cfg(test)]
 mod tests {

@@ -41,7 +41,6 @@ impl<const D1: usize> Simplex<D1> {
     }
 }
 
-
 /// How far apart along feature `feature` (0-based: x, y, z first), in
 /// sigmas, two points can be and still affect each other's output, in a
 /// lattice of any dimension; a little more, for f32 rounding. `elevate`

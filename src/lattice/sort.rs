@@ -80,7 +80,6 @@ impl<K: Copy + PartialEq + Send + Sync> SortedPairs<K> {
     }
 }
 
-
 /// The fallback for clouds too wide to pack: the weights, and the keys
 /// themselves sorted.
 pub(super) fn embed_and_sort<const D: usize, const D1: usize>(
@@ -113,7 +112,6 @@ pub(super) fn embed_and_sort<const D: usize, const D1: usize>(
         SortedPairs::from_sorted(pairs.len(), |j| pairs[j].0, |j| pairs[j].1),
     )
 }
-
 
 /// A sortable (key, point number) integer: the key above the number, so
 /// records order by key, then by point.

@@ -10,7 +10,6 @@ pub(super) struct BatchPlan {
     pub(super) seeds: usize,
 }
 
-
 impl Smoother {
     /// SPEC §5.3 steps 1–4: which radius each point's patch shares.
     ///

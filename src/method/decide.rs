@@ -31,7 +31,6 @@ pub(super) fn first_step_below(profile: &[f64; STEPS], threshold: f64) -> usize 
         .unwrap_or(STEPS - 1)
 }
 
-
 impl Smoother {
     /// What the method learns of valid point i before a threshold applies,
     /// and the members its query examined (|S(i, R)|, then held in
@@ -129,5 +128,4 @@ impl Smoother {
             .clear_after(indices.iter().map(|&j| colors[j as usize]));
         profile
     }
-
 }

@@ -114,7 +114,6 @@ impl Smoother {
         }
         out
     }
-
 }
 
 /// The valid points as a lattice reads them: positions / σs, and colors /

@@ -29,9 +29,9 @@ mod decide;
 mod lattice_run;
 mod sweep;
 
-pub use sweep::sweep_thresholds;
 use batch::*;
 use decide::*;
+pub use sweep::sweep_thresholds;
 
 /// SPEC §5.2: radii r_k = R·(20 − k)/20, k = 0..=19.
 const STEPS: usize = 20;
@@ -343,7 +343,6 @@ impl Smoother {
             .apply(input, members, colors, radius, &mut s.filter);
         (color, members.len() as u32)
     }
-
 }
 
 /// H(S(i, r)) for every point (NaN for invalid points): the entropy view.
@@ -366,7 +365,6 @@ pub fn entropy_map(positions: &[[f32; 3]], colors: &[[u8; 3]], radius: f64) -> R
         },
     ))
 }
-
 
 /// The outcomes of a range as the output, counting the smoothed points and
 /// the neighbours visited into `stats`.

@@ -38,7 +38,6 @@ impl Smoother {
             })
             .collect()
     }
-
 }
 
 /// The results of several thresholds at once — each equal to a separate run

@@ -17,8 +17,8 @@ fn parse(path: &str) -> CloudFile {
     CloudFile::parse(&fixture(path)).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
-/// Same points: identical position bits where valid, the same invalid points, same colors.
-fn same_points(a: &PointCloud, b: &PointCloud) {
+/// Same positions: identical bits where valid, the same invalid points.
+fn same_positions(a: &PointCloud, b: &PointCloud) {
     assert_eq!(a.len(), b.len());
     for (p, q) in a.positions.iter().zip(&b.positions) {
         assert_eq!(
@@ -29,7 +29,22 @@ fn same_points(a: &PointCloud, b: &PointCloud) {
             assert_eq!(p.map(f32::to_bits), q.map(f32::to_bits));
         }
     }
+}
+
+/// Same points: the same positions and colors.
+fn same_points(a: &PointCloud, b: &PointCloud) {
+    same_positions(a, b);
     assert_eq!(a.colors, b.colors);
+}
+
+/// The PLY's cloud with the LAS file's levels: the PLY holds the same 16-bit
+/// values, which SPEC §9 reads as round(v·255/65535) in a PLY and as v >> 8
+/// in a LAS file of full-scale values.
+fn with_levels_of(ply: &PointCloud, las: &CloudFile) -> PointCloud {
+    PointCloud {
+        colors: las.cloud().colors.clone(),
+        ..ply.clone()
+    }
 }
 
 fn options() -> SmoothOptions {
@@ -187,7 +202,21 @@ fn laspy_files_hold_the_cloud_of_their_ply_from_a_local_origin() {
             "{path}"
         );
         assert_eq!(file.origin(), ply.origin(), "{path}");
-        same_points(file.cloud(), ply.cloud());
+        same_positions(file.cloud(), ply.cloud());
+        // laspy's values are L·257 ± 100: full scale, read as v >> 8.
+        assert_eq!(
+            las.color_levels(),
+            colorsmooth::WideLevels::Times257,
+            "{path}"
+        );
+        let values = |r: &[u8]| {
+            [0, 1, 2]
+                .map(|k| u16::from_le_bytes([r[rgb_at(las) + 2 * k], r[rgb_at(las) + 2 * k + 1]]))
+        };
+        let want: Vec<[u8; 3]> = (las.records().chunks(las.record_length()))
+            .map(|r| values(r).map(|v| (v >> 8) as u8))
+            .collect();
+        assert_eq!(file.cloud().colors, want, "{path}");
         // 2 cm spacing survives: at UTM coordinates a plain f32 would round to 0.5 m.
         let p = &file.cloud().positions;
         assert!((p[1][0] - p[0][0] - 0.02).abs() < 1e-5, "{:?}", &p[..2]);
@@ -197,11 +226,11 @@ fn laspy_files_hold_the_cloud_of_their_ply_from_a_local_origin() {
 #[test]
 fn las_and_laz_smooth_like_ply_and_keep_everything_else() {
     let ply = parse("las/scan.ply");
-    let want = smooth(ply.cloud(), &options()).unwrap();
-    assert!(want.stats.smoothed > 100);
     for (path, encoding, _, _) in LAS_FILES {
         let bytes = fixture(path);
         let mut file = CloudFile::parse(&bytes).unwrap();
+        let want = smooth(&with_levels_of(ply.cloud(), &file), &options()).unwrap();
+        assert!(want.stats.smoothed > 100);
         let out = smooth(file.cloud(), &options()).unwrap();
         assert_eq!(out.colors, want.colors, "{path}");
         file.set_colors(&out.colors, &out.smoothed).unwrap();
@@ -233,9 +262,19 @@ fn a_laz_tile_written_by_liblas_comes_back_with_only_its_colors_changed() {
     );
 }
 
-/// `written` is `original` but for the RGB of the smoothed points (level·257):
-/// every other record byte, the header and VLRs (LAZ: but the EVLR offset),
-/// the EVLRs.
+/// Where RGB sits in the file's records.
+fn rgb_at(las: &colorsmooth::io::las::LasFile) -> usize {
+    match las.point_format() {
+        2 => 20,
+        3 => 28,
+        _ => 30,
+    }
+}
+
+/// `written` is `original` but for the RGB of the smoothed points whose
+/// level changed (written in the file's own convention, SPEC §9): every
+/// other record byte, the header and VLRs (LAZ: but the EVLR offset), the
+/// EVLRs.
 fn kept_but_colors(
     path: &str,
     original: &[u8],
@@ -252,11 +291,13 @@ fn kept_but_colors(
     assert_eq!(before.is_compressed(), after.is_compressed());
     assert_eq!(after.cloud().colors, colors, "{path}");
     let len = before.record_length();
-    let rgb = match before.point_format() {
-        2 => 20,
-        3 => 28,
-        _ => 30,
-    };
+    let rgb = rgb_at(&before);
+    let wide = before.color_levels();
+    assert_eq!(
+        after.color_levels(),
+        wide,
+        "{path}: the convention survives"
+    );
     for (i, (a, b)) in before
         .records()
         .chunks(len)
@@ -267,10 +308,9 @@ fn kept_but_colors(
         assert_eq!(a[rgb + 6..], b[rgb + 6..], "{path} point {i}");
         let level = |r: &[u8], k: usize| u16::from_le_bytes([r[rgb + 2 * k], r[rgb + 2 * k + 1]]);
         for (k, &c) in colors[i].iter().enumerate() {
-            let want = if smoothed[i] {
-                c as u16 * 257
-            } else {
-                level(a, k)
+            let want = match smoothed[i] {
+                true => wide.rewrite(level(a, k), c),
+                false => level(a, k),
             };
             assert_eq!(level(b, k), want, "{path} point {i}");
         }
@@ -331,7 +371,7 @@ fn files_colorsmooth_cannot_use_are_refused_by_name() {
     // PCD without colors, a cut body, a corrupt LZF stream.
     assert_eq!(
         err(b"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n0 0 0\n"),
-        "PCD file has no colors: expected a packed `rgb` or `rgba` field"
+        "PCD file has no colors: expected a packed `rgb` or `rgba` field, or `r g b` / `red green blue` fields"
     );
     let binary = fixture("pcl/frame_binary.pcd");
     let header_end = binary

@@ -108,7 +108,11 @@ fn the_kernel_asked_for_the_lattice_over_one_neighbourhood_gives_what_it_approxi
     let rgb = filtered(exact(ColorRange::Rgb));
     assert_eq!(filtered(lattice(ColorRange::Rgb)), rgb);
     assert_eq!(filtered(lattice(ColorRange::None)), filtered(gaussian));
-    assert_ne!(rgb, filtered(exact(ColorRange::Band)), "the rgb and band bilaterals differ somewhere");
+    assert_ne!(
+        rgb,
+        filtered(exact(ColorRange::Band)),
+        "the rgb and band bilaterals differ somewhere"
+    );
 }
 
 /// The 160×120 frame with Gaussian noise σ = 10, and lattice options.

@@ -475,7 +475,10 @@ fn scene(a: &SceneArgs) -> Result<()> {
 }
 
 fn uqi(a: &UqiArgs) -> Result<()> {
-    let (reference, other) = (colorsmooth::read_cloud(&a.reference)?, colorsmooth::read_cloud(&a.other)?);
+    let (reference, other) = (
+        colorsmooth::read_cloud(&a.reference)?,
+        colorsmooth::read_cloud(&a.other)?,
+    );
     let q = colorsmooth::quality(&reference, &other)?;
     let windowed = a
         .windowed

@@ -524,7 +524,12 @@ fn partial_files(out: &Path) -> Vec<PathBuf> {
     std::fs::read_dir(out.parent().unwrap())
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with(&prefix))
+        .filter(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with(&prefix)
+        })
         .collect()
 }
 
@@ -535,8 +540,15 @@ fn ctrl_c_stops_a_long_run_and_leaves_no_output() {
     // Several seconds of work: median variation at r = 0.11 on 640×480.
     let child = bin()
         .args([
-            "smooth", s(&frame), s(&out), "--filter", "median", "--method", "variation",
-            "--radius", "0.11",
+            "smooth",
+            s(&frame),
+            s(&out),
+            "--filter",
+            "median",
+            "--method",
+            "variation",
+            "--radius",
+            "0.11",
         ])
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -551,8 +563,15 @@ fn ctrl_c_stops_a_long_run_and_leaves_no_output() {
 
 #[test]
 fn ctrl_c_during_the_write_removes_the_partial_file() {
-    let (frame, out) = (tmp("interrupt-write-frame.ply"), tmp("interrupt-write-out.ply"));
-    assert!(run(&["scene", s(&frame), "--width", "64", "--height", "48"]).status.success());
+    let (frame, out) = (
+        tmp("interrupt-write-frame.ply"),
+        tmp("interrupt-write-out.ply"),
+    );
+    assert!(
+        run(&["scene", s(&frame), "--width", "64", "--height", "48"])
+            .status
+            .success()
+    );
     // The write is held between the temporary file and the rename, so the
     // signal comes while the partial file exists.
     let child = bin()
@@ -569,7 +588,10 @@ fn ctrl_c_during_the_write_removes_the_partial_file() {
     let (code, stderr) = interrupt(child);
     assert_eq!(code, Some(130), "{stderr}");
     assert!(!out.exists(), "no output");
-    assert!(partial_files(&out).is_empty(), "the partial file is removed");
+    assert!(
+        partial_files(&out).is_empty(),
+        "the partial file is removed"
+    );
 }
 
 #[test]

@@ -495,17 +495,20 @@ fn time(plan: &Plan, path: &Path, selection: &Selection) -> Result<()> {
         let input = input(plan, scene, SWEEP_SEED, noise)?;
         for (config, variant, done) in jobs {
             for run in done..plan.runs {
-                let (time_ms, original_ms) = colorsmooth::with_threads(Some(1), || -> Result<(f64, f64)> {
-                    let t = Instant::now();
-                    match variant {
-                        Variant::Ours => drop(smooth(&input.noisy, &options(&config))?),
-                        Variant::Naive => drop(naive_variation(&input.noisy, &options(&config))?),
-                    }
-                    let time_ms = t.elapsed().as_secs_f64() * 1e3;
-                    let t = Instant::now();
-                    smooth(&input.noisy, &options(&config.original()))?;
-                    Ok((time_ms, t.elapsed().as_secs_f64() * 1e3))
-                })?;
+                let (time_ms, original_ms) =
+                    colorsmooth::with_threads(Some(1), || -> Result<(f64, f64)> {
+                        let t = Instant::now();
+                        match variant {
+                            Variant::Ours => drop(smooth(&input.noisy, &options(&config))?),
+                            Variant::Naive => {
+                                drop(naive_variation(&input.noisy, &options(&config))?)
+                            }
+                        }
+                        let time_ms = t.elapsed().as_secs_f64() * 1e3;
+                        let t = Instant::now();
+                        smooth(&input.noisy, &options(&config.original()))?;
+                        Ok((time_ms, t.elapsed().as_secs_f64() * 1e3))
+                    })?;
                 let timing = Timing {
                     setting: input.setting.clone(),
                     config: config.clone(),

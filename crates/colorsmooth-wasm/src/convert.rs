@@ -52,7 +52,10 @@ pub(crate) fn positions_arg(value: &JsValue) -> JsResult<Vec<[f32; 3]>> {
 
 /// `len` values copied by `copy` straight into triples: a big cloud has no
 /// second copy.
-pub(crate) fn triples<T: Copy + Default>(len: usize, copy: impl FnOnce(&mut [T])) -> JsResult<Vec<[T; 3]>> {
+pub(crate) fn triples<T: Copy + Default>(
+    len: usize,
+    copy: impl FnOnce(&mut [T]),
+) -> JsResult<Vec<[T; 3]>> {
     let mut out = Vec::new();
     colorsmooth::io::reserve(&mut out, len / 3).map_err(js_error)?;
     out.resize(len / 3, [T::default(); 3]);
@@ -112,7 +115,11 @@ pub(crate) fn option_value(value: JsValue) -> Option<OptionValue> {
 }
 
 /// A plain JS object (or undefined/null: every default) as an [`OptionObject`].
-pub(crate) fn option_object(value: &JsValue, what: &'static str, allowed: &[&str]) -> JsResult<OptionObject> {
+pub(crate) fn option_object(
+    value: &JsValue,
+    what: &'static str,
+    allowed: &[&str],
+) -> JsResult<OptionObject> {
     if value.is_undefined() || value.is_null() {
         return Ok(OptionObject::empty(what));
     }
@@ -145,4 +152,3 @@ pub(crate) fn set(object: &Object, key: &str, value: impl Into<JsValue>) {
 pub(crate) fn flat_colors(colors: &[[u8; 3]]) -> Uint8Array {
     Uint8Array::from(colors.as_flattened())
 }
-

@@ -6,7 +6,9 @@ use colorsmooth::{CloudFile, Encoding, PointCloud};
 use js_sys::{Array, Float32Array, Object, Uint8Array};
 use wasm_bindgen::prelude::*;
 
-use crate::convert::{JsResult, bytes_arg, colors_arg, fail, flat_colors, js_error, positions_arg, set};
+use crate::convert::{
+    JsResult, bytes_arg, colors_arg, fail, flat_colors, js_error, positions_arg, set,
+};
 
 /// A parsed cloud file (PLY, LAS/LAZ or PCD): its cloud, and everything else
 /// it held for writing back.
@@ -151,7 +153,11 @@ pub fn write_cloud(
             ));
         }
         Some(mask) => mask.to_vec().into_iter().map(|f| f != 0).collect(),
-        None => cloud.inner.cloud().changed_points(&colors).map_err(js_error)?,
+        None => cloud
+            .inner
+            .cloud()
+            .changed_points(&colors)
+            .map_err(js_error)?,
     };
     let format = format
         .map(|f| f.parse::<Encoding>().map_err(js_error))

@@ -37,8 +37,8 @@ pub fn windowed_uqi(
         width: width as usize,
         height: height as usize,
     };
-    let q =
-        colorsmooth::windowed_quality_of_colors(&reference, &other, &valid, grid).map_err(js_error)?;
+    let q = colorsmooth::windowed_quality_of_colors(&reference, &other, &valid, grid)
+        .map_err(js_error)?;
     let o = index_object(q.uqi, q.bands);
     set(&o, "windows", q.windows as f64);
     Ok(o)
@@ -77,4 +77,3 @@ fn index_object(uqi: f64, bands: [f64; 3]) -> Object {
     );
     o
 }
-

@@ -4,7 +4,9 @@ use colorsmooth::{PointCloud, SCENES};
 use js_sys::{Array, Float32Array, Object, Reflect, Uint8Array};
 use wasm_bindgen::prelude::*;
 
-use crate::convert::{JsResult, colors_arg, flat_colors, js_error, option_object, option_value, positions_arg, set};
+use crate::convert::{
+    JsResult, colors_arg, flat_colors, js_error, option_object, option_value, positions_arg, set,
+};
 use crate::option_object::{NOISE_KEYS, OptionObject};
 
 /// `addNoise(positions, colors, { kind, sigma, rho, a, b, c, seed, width, height })`:
@@ -84,4 +86,3 @@ pub fn scenes() -> Array {
         })
         .collect()
 }
-

@@ -94,7 +94,11 @@ fn color_control(value: &JsValue) -> JsResult<ColorControl> {
 
 /// A client's colors (SPEC §9): typed arrays default to sRGB, three.js
 /// attributes to linear-sRGB (three.js's working color space).
-pub(crate) fn client_colors(value: &JsValue, name: &str, space: Option<ColorSpace>) -> JsResult<ClientColors> {
+pub(crate) fn client_colors(
+    value: &JsValue,
+    name: &str,
+    space: Option<ColorSpace>,
+) -> JsResult<ClientColors> {
     let (values, default) = match attribute_layout(value)? {
         Some((array, layout)) => (
             layout
@@ -176,4 +180,3 @@ impl JsColorInput {
         client_output(&self.colors, &levels, &smoothed, self.output_float)
     }
 }
-

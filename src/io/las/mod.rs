@@ -1,5 +1,7 @@
-//! LAS 1.0–1.4 and LAZ (SPEC §9): the point formats with RGB (2, 3, 5, 7, 8,
-//! 10), 16-bit colors, coordinates taken relative to a local origin.
+//! LAS 1.0–1.4, LAZ and COPC (SPEC §9): the point formats with RGB (2, 3,
+//! 5, 7, 8, 10), 16-bit colors in the file's own convention (8-bit values,
+//! or levels scaled by 256 or 257), coordinates taken relative to a local
+//! origin.
 //!
 //! The file is kept as bytes: the header and every VLR before the points,
 //! the point records, and whatever follows them (EVLRs, waveform data). A
@@ -10,10 +12,13 @@
 
 use std::io::Cursor;
 
+use laz::laszip::ChunkTable;
 use laz::{LasZipCompressor, LasZipDecompressor, LazItemType, LazVlr};
 
+mod copc;
+
 use crate::cloud::PointCloud;
-use crate::color_space::{level_of_u16, u16_of_level};
+use crate::color_space::WideLevels;
 use crate::error::{Error, Result};
 
 fn bad(message: impl Into<String>) -> Error {
@@ -34,6 +39,13 @@ pub struct LasFile {
     compressed: bool,
     record_length: usize,
     color_offset: usize,
+    /// How the file's RGB values hold levels, decided from all of them.
+    wide: WideLevels,
+    /// The point count of each chunk when the LAZ chunks are of variable
+    /// size (COPC's nodes): each is compressed again on its own.
+    chunk_points: Option<Vec<u64>>,
+    /// A COPC file's hierarchy, patched when its chunks move.
+    copc: Option<copc::Hierarchy>,
     cloud: PointCloud,
     origin: [f64; 3],
 }
@@ -65,6 +77,9 @@ fn le_u16(b: &[u8], at: usize) -> u16 {
 }
 fn le_u32(b: &[u8], at: usize) -> u32 {
     u32::from_le_bytes(super::array(&b[at..]))
+}
+fn le_i32(b: &[u8], at: usize) -> i32 {
+    i32::from_le_bytes(super::array(&b[at..]))
 }
 fn le_u64(b: &[u8], at: usize) -> u64 {
     u64::from_le_bytes(super::array(&b[at..]))
@@ -135,6 +150,7 @@ impl LasFile {
         let points_len = count
             .checked_mul(record_length)
             .ok_or_else(|| bad(format!("{count} points of {record_length} bytes overflow")))?;
+        let mut chunks = None;
         let (points, tail_start) = if compressed {
             let vlr = laszip_vlr(bytes, header_size, data_start)?;
             // LAZ compresses at best a few hundred-fold: refuse a count the file cannot hold.
@@ -152,6 +168,9 @@ impl LasFile {
             }
             check_chunk_table(bytes, data_start, count as u64, &vlr)?;
             check_layer_sizes(bytes, data_start, count as u64, &vlr)?;
+            if vlr.uses_variable_size_chunks() {
+                chunks = Some(chunk_layout(bytes, data_start, count as u64, &vlr)?);
+            }
             let mut points = Vec::new();
             super::reserve(&mut points, points_len)?;
             points.resize(points_len, 0);
@@ -196,9 +215,17 @@ impl LasFile {
             compressed,
             record_length,
             color_offset,
+            wide: WideLevels::EightBit,
+            chunk_points: chunks.as_ref().map(|c| c.iter().map(|c| c.2).collect()),
+            copc: None,
             cloud: PointCloud::new(Vec::new(), Vec::new())?,
             origin: [0.0; 3],
         };
+        if let (Some(chunks), Some(info_at)) = (&chunks, copc::info_vlr(&file.head, header_size)) {
+            let hierarchy =
+                copc::Hierarchy::read(&file.head, info_at, &file.tail, tail_start as u64, chunks)?;
+            file.copc = Some(hierarchy);
+        }
         let coordinate =
             |record: &[u8], k: usize| le_u32(record, 4 * k) as i32 as f64 * scale[k] + offset[k];
         for k in 0..3 {
@@ -210,13 +237,15 @@ impl LasFile {
                 .fold(f64::INFINITY, f64::min);
             file.origin[k] = if min.is_finite() { min.floor() } else { 0.0 };
         }
+        let rgb = |record: &[u8]| [0, 1, 2].map(|b| le_u16(record, color_offset + 2 * b));
+        file.wide = WideLevels::of(file.points.chunks_exact(record_length).flat_map(rgb));
         let mut positions = Vec::new();
         let mut colors = Vec::new();
         super::reserve(&mut positions, count)?;
         super::reserve(&mut colors, count)?;
         for record in file.points.chunks_exact(record_length) {
             positions.push([0, 1, 2].map(|k| (coordinate(record, k) - file.origin[k]) as f32));
-            colors.push([0, 1, 2].map(|b| level_of_u16(le_u16(record, color_offset + 2 * b))));
+            colors.push(rgb(record).map(|v| file.wide.level(v)));
         }
         file.cloud = PointCloud::new(positions, colors)?;
         Ok(file)
@@ -257,22 +286,35 @@ impl LasFile {
         self.head[104] & 0x3f
     }
 
-    /// Sets the colors of the points where `rewrite` is true to level·257
-    /// (SPEC §9); every other byte stays.
+    /// How the file's RGB values hold levels (SPEC §9): 8-bit as they are,
+    /// or levels scaled by 256 or 257.
+    pub fn color_levels(&self) -> WideLevels {
+        self.wide
+    }
+
+    /// Sets the colors of the points where `rewrite` is true, each band in
+    /// the file's own convention ([`color_levels`](Self::color_levels)); a
+    /// band whose level did not change, and every other byte, stays.
     pub fn set_colors(&mut self, colors: &[[u8; 3]], rewrite: &[bool]) -> Result<()> {
         super::check_color_update(self.cloud.len(), colors, rewrite)?;
         for (i, c) in colors.iter().enumerate().filter(|(i, _)| rewrite[*i]) {
             let at = i * self.record_length + self.color_offset;
             for (b, &level) in c.iter().enumerate() {
-                self.points[at + 2 * b..at + 2 * b + 2]
-                    .copy_from_slice(&u16_of_level(level).to_le_bytes());
+                let value = self.wide.rewrite(le_u16(&self.points, at + 2 * b), level);
+                self.points[at + 2 * b..at + 2 * b + 2].copy_from_slice(&value.to_le_bytes());
             }
             self.cloud.colors[i] = *c;
         }
         Ok(())
     }
 
-    /// The file: LAS as read with its colors patched, LAZ compressed again.
+    /// True for a COPC file (its hierarchy is rewritten with its chunks).
+    pub fn is_copc(&self) -> bool {
+        self.copc.is_some()
+    }
+
+    /// The file: LAS as read with its colors patched, LAZ compressed again
+    /// in the same chunks (a COPC's hierarchy and info VLR updated for them).
     pub fn to_bytes(&self) -> Result<Vec<u8>> {
         if !self.compressed {
             return Ok([&self.head[..], &self.points, &self.tail].concat());
@@ -280,21 +322,67 @@ impl LasFile {
         let vlr = laszip_vlr(&self.head, le_u16(&self.head, 94) as usize, self.head.len())?;
         let mut out = Cursor::new(self.head.clone());
         out.set_position(self.head.len() as u64);
+        let chunks = (self.chunk_points.iter().flatten()).scan(0usize, |start, &n| {
+            let range = *start..*start + n as usize * self.record_length;
+            *start = range.end;
+            Some(&self.points[range])
+        });
         guarded(|| {
-            LasZipCompressor::new(&mut out, vlr).and_then(|mut c| {
-                c.compress_many(&self.points)?;
+            LasZipCompressor::new(&mut out, vlr.clone()).and_then(|mut c| {
+                match self.chunk_points {
+                    Some(_) => c.compress_chunks(chunks)?,
+                    None => c.compress_many(&self.points)?,
+                }
                 Ok(c.done()?)
             })
         })
         .map_err(|e| bad(format!("LAZ compression: {e}")))?;
         let mut out = out.into_inner();
+        let mut tail = self.tail.clone();
+        if let Some(copc) = &self.copc {
+            let count = self.points.len() / self.record_length;
+            let chunks = chunk_layout(&out, self.head.len(), count as u64, &vlr)?;
+            let tail_start = out.len() as u64;
+            copc.rewrite(&mut out, &mut tail, tail_start, &chunks)?;
+        }
         if !self.tail.is_empty() && self.head.len() >= EVLR_START + 8 && self.version().1 >= 4 {
             let evlrs = out.len() as u64;
             out[EVLR_START..EVLR_START + 8].copy_from_slice(&evlrs.to_le_bytes());
         }
-        out.extend_from_slice(&self.tail);
+        out.extend_from_slice(&tail);
         Ok(out)
     }
+}
+
+/// Each LAZ chunk's file offset, byte size and point count, from the chunk
+/// table of a file with variable-size chunks (whose counts must add up to
+/// the header's).
+fn chunk_layout(
+    bytes: &[u8],
+    data_start: usize,
+    count: u64,
+    vlr: &LazVlr,
+) -> Result<Vec<(u64, u64, u64)>> {
+    let mut source = Cursor::new(bytes);
+    source.set_position(data_start as u64);
+    let table = guarded(|| ChunkTable::read_from(&mut source, vlr))
+        .map_err(|e| bad(format!("LAZ chunk table: {e}")))?;
+    let mut offset = data_start as u64 + 8;
+    let chunks: Vec<(u64, u64, u64)> = (table.as_ref().iter())
+        .map(|c| {
+            let chunk = (offset, c.byte_count, c.point_count);
+            offset += c.byte_count;
+            chunk
+        })
+        .collect();
+    let listed: u64 = chunks.iter().map(|c| c.2).sum();
+    if listed != count {
+        return Err(bad(format!(
+            "the LAZ chunk table lists {listed} points in {} chunks, the header {count}",
+            chunks.len()
+        )));
+    }
+    Ok(chunks)
 }
 
 /// The chunk table's entry count against the points it can describe, read

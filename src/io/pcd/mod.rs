@@ -1,7 +1,8 @@
 //! PCD, PCL's own format (v0.7; SPEC §9): `ascii`, `binary` and
 //! `binary_compressed` (LZF over the fields stored one after another),
 //! organized WIDTH×HEIGHT clouds with NaN points, colors packed into an
-//! `rgb` (float or uint) or `rgba` field, every other field kept.
+//! `rgb` (float or uint) or `rgba` field or held in three U 1 or U 2 fields
+//! (as PDAL writes them), every other field kept.
 //!
 //! Our own codec rather than a crate: none we found keeps unknown fields,
 //! `COUNT` > 1 fields and the data kind byte for byte and also reads
@@ -14,6 +15,7 @@ use std::io::Write;
 use super::lzf;
 use super::{repack, unpack};
 use crate::cloud::PointCloud;
+use crate::color_space::WideLevels;
 use crate::error::{Error, Result};
 use crate::options::named_enum;
 
@@ -54,6 +56,58 @@ enum Line {
     Data(String),
 }
 
+/// Where a PCD file keeps its colors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum PcdColors {
+    /// One packed `rgb` or `rgba` field (F 4 or U 4): 0x00RRGGBB.
+    Packed(usize),
+    /// Three fields `r g b` or `red green blue`, U 1 each (levels as they
+    /// are, `None`) or U 2 each (16-bit values in the file's convention).
+    Separate([usize; 3], Option<WideLevels>),
+}
+
+/// The color fields of a header: a packed `rgb`/`rgba`, else three
+/// separate U 1 or U 2 fields (SPEC §9, revision 3).
+fn find_colors(fields: &[PcdField], find: impl Fn(&str) -> Option<usize>) -> Result<PcdColors> {
+    if let Some(color) = find("rgb").or_else(|| find("rgba")) {
+        let c = &fields[color];
+        if c.size != 4 || c.count != 1 || c.kind == b'I' {
+            return Err(bad(
+                "header",
+                format!(
+                    "field `{}` is {} {} × {}, expected a packed color (F 4 or U 4, COUNT 1)",
+                    c.name, c.kind as char, c.size, c.count
+                ),
+            ));
+        }
+        return Ok(PcdColors::Packed(color));
+    }
+    let separate = [["r", "g", "b"], ["red", "green", "blue"]]
+        .into_iter()
+        .find_map(|names| {
+            let [r, g, b] = names.map(&find);
+            Some([r?, g?, b?])
+        })
+        .ok_or(Error::NoColors {
+            format: "PCD",
+            expected: "a packed `rgb` or `rgba` field, or `r g b` / `red green blue` fields",
+        })?;
+    let size = fields[separate[0]].size;
+    for &k in &separate {
+        let f = &fields[k];
+        if f.kind != b'U' || f.count != 1 || !matches!(f.size, 1 | 2) || f.size != size {
+            return Err(bad(
+                "header",
+                format!(
+                    "color field `{}` is {} {} × {}, expected U 1 or U 2 (COUNT 1) like the other two",
+                    f.name, f.kind as char, f.size, f.count
+                ),
+            ));
+        }
+    }
+    Ok(PcdColors::Separate(separate, None))
+}
+
 /// A parsed PCD file: its cloud, and everything else it held.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PcdFile {
@@ -68,7 +122,7 @@ pub struct PcdFile {
     /// written back when the kind is kept.
     padding: usize,
     position: [usize; 3],
-    color: usize,
+    color: PcdColors,
     cloud: PointCloud,
     origin: [f64; 3],
 }
@@ -105,7 +159,12 @@ impl PcdFile {
             body_start,
         } = parse_header(bytes)?;
         let stride: usize = fields.iter().map(PcdField::bytes).sum();
-        let find = |name: &str| fields.iter().position(|f| f.name == name);
+        // PDAL writes `X Y Z … Red Green Blue`: names match whatever their case.
+        let find = |name: &str| {
+            fields
+                .iter()
+                .position(|f| f.name.eq_ignore_ascii_case(name))
+        };
         let mut position = [0; 3];
         for (k, axis) in ["x", "y", "z"].into_iter().enumerate() {
             let i = find(axis).ok_or_else(|| {
@@ -126,22 +185,7 @@ impl PcdFile {
             }
             position[k] = i;
         }
-        let color = find("rgb")
-            .or_else(|| find("rgba"))
-            .ok_or(Error::NoColors {
-                format: "PCD",
-                expected: "a packed `rgb` or `rgba` field",
-            })?;
-        let c = &fields[color];
-        if c.size != 4 || c.count != 1 || c.kind == b'I' {
-            return Err(bad(
-                "header",
-                format!(
-                    "field `{}` is {} {} × {}, expected a packed color (F 4 or U 4, COUNT 1)",
-                    c.name, c.kind as char, c.size, c.count
-                ),
-            ));
-        }
+        let color = find_colors(&fields, find)?;
         let body = &bytes[body_start..];
         let (data, used) = match kind {
             DataKind::Ascii => (
@@ -173,6 +217,9 @@ impl PcdFile {
             origin: [0.0; 3],
         };
         file.origin = file.local_origin();
+        if let (PcdColors::Separate(bands, _), Some(wide)) = (file.color, file.wide_levels()) {
+            file.color = PcdColors::Separate(bands, Some(wide));
+        }
         file.cloud = file.decode_cloud()?;
         if height > 1 {
             file.cloud = file.cloud.with_grid(width, height)?;
@@ -200,15 +247,33 @@ impl PcdFile {
         self.fields.iter().map(|f| f.name.as_str()).collect()
     }
 
-    /// Replaces the packed colors of the points where `rewrite` is true (the
-    /// alpha byte kept); the other points keep their bytes.
+    /// Replaces the colors of the points where `rewrite` is true, in their
+    /// own fields' type (a packed field's alpha byte kept; a 16-bit value
+    /// whose level did not change kept); the other points keep their bytes.
     pub fn set_colors(&mut self, colors: &[[u8; 3]], rewrite: &[bool]) -> Result<()> {
         super::check_color_update(self.points, colors, rewrite)?;
-        let at = self.fields[self.color].offset;
         for (i, c) in colors.iter().enumerate().filter(|(i, _)| rewrite[*i]) {
-            let bytes = &mut self.data[i * self.stride + at..i * self.stride + at + 4];
-            let packed = repack(u32::from_le_bytes(super::array(bytes)), *c);
-            bytes.copy_from_slice(&packed.to_le_bytes());
+            let record = &mut self.data[i * self.stride..(i + 1) * self.stride];
+            match self.color {
+                PcdColors::Packed(field) => {
+                    let at = self.fields[field].offset;
+                    let bytes = &mut record[at..at + 4];
+                    let packed = repack(u32::from_le_bytes(super::array(bytes)), *c);
+                    bytes.copy_from_slice(&packed.to_le_bytes());
+                }
+                PcdColors::Separate(bands, None) => {
+                    for (b, &field) in bands.iter().enumerate() {
+                        record[self.fields[field].offset] = c[b];
+                    }
+                }
+                PcdColors::Separate(bands, Some(wide)) => {
+                    for (b, &field) in bands.iter().enumerate() {
+                        let at = self.fields[field].offset;
+                        let old = u16::from_le_bytes(super::array(&record[at..]));
+                        record[at..at + 2].copy_from_slice(&wide.rewrite(old, c[b]).to_le_bytes());
+                    }
+                }
+            }
             self.cloud.colors[i] = *c;
         }
         Ok(())
@@ -220,7 +285,9 @@ impl PcdFile {
             512 + self.data.len() * (1 + 2 * (kind == DataKind::Ascii) as usize),
         );
         // PCL writes a float `rgb` in ascii as the integer of its bits, and says so in TYPE.
-        let as_uint = |f: &PcdField| kind == DataKind::Ascii && f.name == "rgb" && f.kind == b'F';
+        let as_uint = |f: &PcdField| {
+            kind == DataKind::Ascii && f.name.eq_ignore_ascii_case("rgb") && f.kind == b'F'
+        };
         for line in &self.lines {
             let text = match line {
                 Line::Text(t) => t.clone(),
@@ -306,15 +373,35 @@ impl PcdFile {
         })
     }
 
+    /// The 16-bit convention of separate U 2 color fields, from every value.
+    fn wide_levels(&self) -> Option<WideLevels> {
+        let PcdColors::Separate(bands, _) = self.color else {
+            return None;
+        };
+        let offsets = bands.map(|f| self.fields[f].offset);
+        (self.fields[bands[0]].size == 2).then(|| {
+            WideLevels::of(
+                (self.data.chunks_exact(self.stride).take(self.points))
+                    .flat_map(|r| offsets.map(|at| u16::from_le_bytes(super::array(&r[at..])))),
+            )
+        })
+    }
+
     fn decode_cloud(&self) -> Result<PointCloud> {
         let mut positions = Vec::new();
         let mut colors = Vec::new();
         super::reserve(&mut positions, self.points)?;
         super::reserve(&mut colors, self.points)?;
-        let at = self.fields[self.color].offset;
+        let at = |field: usize| self.fields[field].offset;
         for record in self.data.chunks_exact(self.stride).take(self.points) {
             positions.push([0, 1, 2].map(|k| (self.axis_value(record, k) - self.origin[k]) as f32));
-            colors.push(unpack(u32::from_le_bytes(super::array(&record[at..]))));
+            colors.push(match self.color {
+                PcdColors::Packed(f) => unpack(u32::from_le_bytes(super::array(&record[at(f)..]))),
+                PcdColors::Separate(bands, None) => bands.map(|f| record[at(f)]),
+                PcdColors::Separate(bands, Some(wide)) => {
+                    bands.map(|f| wide.level(u16::from_le_bytes(super::array(&record[at(f)..]))))
+                }
+            });
         }
         PointCloud::new(positions, colors)
     }

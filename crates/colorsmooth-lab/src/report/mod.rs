@@ -15,7 +15,6 @@ use crate::results::{
     write_claim,
 };
 
-
 mod claims;
 mod paper;
 mod plots;
@@ -86,7 +85,12 @@ impl Data<'_> {
     }
 
     /// Median time, median original time at the same filter and radius, runs.
-    pub(super) fn time(&self, noise: &str, config: &Config, variant: Variant) -> Option<(f64, f64, usize)> {
+    pub(super) fn time(
+        &self,
+        noise: &str,
+        config: &Config,
+        variant: Variant,
+    ) -> Option<(f64, f64, usize)> {
         let t: Vec<&Timing> = self
             .timings
             .iter()
@@ -167,4 +171,3 @@ pub fn write_report(
     let path = out.join("report.md");
     std::fs::write(&path, md).map_err(io(&path))
 }
-
