@@ -10,4 +10,5 @@ mod malformed;
 mod nothing_lost;
 mod ply;
 mod properties;
+mod real_lidar;
 mod support;

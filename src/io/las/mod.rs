@@ -322,17 +322,24 @@ impl LasFile {
         let vlr = laszip_vlr(&self.head, le_u16(&self.head, 94) as usize, self.head.len())?;
         let mut out = Cursor::new(self.head.clone());
         out.set_position(self.head.len() as u64);
-        let chunks = (self.chunk_points.iter().flatten()).scan(0usize, |start, &n| {
-            let range = *start..*start + n as usize * self.record_length;
-            *start = range.end;
-            Some(&self.points[range])
-        });
+        // Variable-size chunks keep their point counts: every chunk but the
+        // last is finished by hand, the last by `done` (which would add an
+        // empty chunk after a finished one).
+        let mut chunks: Vec<&[u8]> = (self.chunk_points.iter().flatten())
+            .scan(0usize, |start, &n| {
+                let range = *start..*start + n as usize * self.record_length;
+                *start = range.end;
+                Some(&self.points[range])
+            })
+            .collect();
+        let last = match self.chunk_points {
+            Some(_) => chunks.pop().unwrap_or_default(),
+            None => &self.points[..],
+        };
         guarded(|| {
             LasZipCompressor::new(&mut out, vlr.clone()).and_then(|mut c| {
-                match self.chunk_points {
-                    Some(_) => c.compress_chunks(chunks)?,
-                    None => c.compress_many(&self.points)?,
-                }
+                c.compress_chunks(chunks)?;
+                c.compress_many(last)?;
                 Ok(c.done()?)
             })
         })

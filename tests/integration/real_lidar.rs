@@ -1,0 +1,415 @@
+//! Real files from PDAL's and las-rs's test data (`tests/fixtures/lidar`,
+//! with their licences): each smoothed with the colors the PLY path gives on
+//! the same levels, read back in its own convention (SPEC §9 revision 3),
+//! every other dimension, VLR and EVLR kept; a COPC's hierarchy walked and
+//! checked against the new chunks.
+
+use colorsmooth::io::las::LasFile;
+use colorsmooth::ply::{Format, PlyFile};
+use colorsmooth::{CloudFile, Encoding, Error, Filter, Method, SmoothOptions, WideLevels, smooth};
+
+fn fixture(name: &str) -> Vec<u8> {
+    let path = format!("{}/tests/fixtures/lidar/{name}", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// The colored LAS/LAZ/COPC files, the convention their values are in,
+/// whether they are COPC, and a radius that gives their points about ten
+/// neighbours (the autzen extracts hold a point every 100 feet or so,
+/// sample_c a few per foot).
+const LAS_FILES: [(&str, WideLevels, bool, f64); 11] = [
+    (
+        "pdal-1.2-with-color.las",
+        WideLevels::EightBit,
+        false,
+        AUTZEN,
+    ),
+    ("pdal-interesting.las", WideLevels::EightBit, false, AUTZEN),
+    ("pdal-sample_c_thin.las", WideLevels::Times256, false, 3.0),
+    ("pdal-extrabytes.las", WideLevels::EightBit, false, AUTZEN),
+    (
+        "pdal-laszip-generated.laz",
+        WideLevels::EightBit,
+        false,
+        AUTZEN,
+    ),
+    (
+        "pdal-liblas-generated.laz",
+        WideLevels::EightBit,
+        false,
+        AUTZEN,
+    ),
+    (
+        "pdal-1.2-with-color.copc.laz",
+        WideLevels::EightBit,
+        true,
+        AUTZEN,
+    ),
+    (
+        "pdal-autzen_clip_native.copc.laz",
+        WideLevels::Times256,
+        true,
+        20.0,
+    ),
+    ("las-rs-autzen.copc.laz", WideLevels::Times256, true, 400.0),
+    ("las-rs-extrabytes.laz", WideLevels::EightBit, false, AUTZEN),
+    // The same file with every color value v written as v·257 (full scale),
+    // as a converter that scales 8-bit levels properly writes it.
+    (
+        "pdal-1.2-with-color.las+257",
+        WideLevels::Times257,
+        false,
+        AUTZEN,
+    ),
+];
+
+const AUTZEN: f64 = 150.0;
+
+/// A bilateral with a σc that lets colors mix.
+fn options(radius: f64) -> SmoothOptions {
+    SmoothOptions::new(Filter::Bilateral, Method::Original)
+        .with_radius(radius)
+        .with_sigma_c(25.0)
+}
+
+fn las_bytes(name: &str) -> Vec<u8> {
+    match name.strip_suffix("+257") {
+        None => fixture(name),
+        Some(base) => {
+            let mut bytes = fixture(base);
+            let las = las_of(&CloudFile::parse(&bytes).unwrap());
+            let start = u32::from_le_bytes(bytes[96..100].try_into().unwrap()) as usize;
+            for i in 0..las.cloud().len() {
+                let at = start + i * las.record_length() + rgb_at(&las);
+                for k in 0..3 {
+                    let v = u16_at(&bytes, at + 2 * k) * 257;
+                    bytes[at + 2 * k..at + 2 * k + 2].copy_from_slice(&v.to_le_bytes());
+                }
+            }
+            bytes
+        }
+    }
+}
+
+fn las_of(file: &CloudFile) -> LasFile {
+    match file {
+        CloudFile::Las(las) => las.clone(),
+        _ => panic!("a LAS file"),
+    }
+}
+
+fn rgb_at(las: &LasFile) -> usize {
+    match las.point_format() {
+        2 => 20,
+        3 | 5 => 28,
+        _ => 30,
+    }
+}
+
+fn u16_at(b: &[u8], at: usize) -> u16 {
+    u16::from_le_bytes([b[at], b[at + 1]])
+}
+
+fn u64_at(b: &[u8], at: usize) -> u64 {
+    u64::from_le_bytes(b[at..at + 8].try_into().unwrap())
+}
+
+#[test]
+fn real_las_laz_and_copc_files_smooth_like_the_ply_path_and_keep_everything_else() {
+    for (name, convention, copc, radius) in LAS_FILES {
+        let bytes = las_bytes(name);
+        let mut file = CloudFile::parse(&bytes).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let before = las_of(&file);
+        assert_eq!(before.color_levels(), convention, "{name}");
+        assert_eq!(before.is_copc(), copc, "{name}");
+        // The levels are the values (8-bit) or their high bytes.
+        let rgb = rgb_at(&before);
+        for (record, color) in before
+            .records()
+            .chunks(before.record_length())
+            .zip(&file.cloud().colors)
+        {
+            let values = [0, 1, 2].map(|k| u16_at(record, rgb + 2 * k));
+            let levels = match convention {
+                WideLevels::EightBit => values.map(|v| v as u8),
+                _ => values.map(|v| (v >> 8) as u8),
+            };
+            assert_eq!(&levels, color, "{name}");
+        }
+        if let Some(base) = name.strip_suffix("+257") {
+            let eight_bit = CloudFile::parse(&fixture(base)).unwrap();
+            assert_eq!(
+                file.cloud().colors,
+                eight_bit.cloud().colors,
+                "{name}: the same levels"
+            );
+        }
+        let out = smooth(file.cloud(), &options(radius)).unwrap();
+        let changed = (out.colors.iter().zip(&file.cloud().colors))
+            .filter(|(a, b)| a != b)
+            .count();
+        assert!(
+            changed * 4 > file.cloud().len(),
+            "{name}: {changed} colors changed"
+        );
+        // The PLY path on the same levels gives the same colors.
+        let ply = PlyFile::from_cloud(file.cloud(), "the same cloud");
+        let ply = CloudFile::parse(&ply.to_bytes(Format::BinaryLittleEndian)).unwrap();
+        assert_eq!(
+            smooth(ply.cloud(), &options(radius)).unwrap().colors,
+            out.colors,
+            "{name}"
+        );
+
+        file.set_colors(&out.colors, &out.smoothed).unwrap();
+        let written = file.to_bytes(None).unwrap();
+        let back = CloudFile::parse(&written).unwrap_or_else(|e| panic!("{name} written: {e}"));
+        let after = las_of(&back);
+        assert_eq!(back.cloud().colors, out.colors, "{name}");
+        assert_eq!(back.cloud().positions, file.cloud().positions, "{name}");
+        assert_eq!(
+            after.color_levels(),
+            convention,
+            "{name}: the convention survives"
+        );
+        assert_eq!(back.encoding(), file.encoding(), "{name}");
+        // Every record byte but the colors, each new value in the file's convention.
+        for (i, (a, b)) in (before.records().chunks(before.record_length()))
+            .zip(after.records().chunks(after.record_length()))
+            .enumerate()
+        {
+            assert_eq!(
+                (&a[..rgb], &a[rgb + 6..]),
+                (&b[..rgb], &b[rgb + 6..]),
+                "{name} point {i}"
+            );
+            for k in 0..3 {
+                let (old, new) = (u16_at(a, rgb + 2 * k), u16_at(b, rgb + 2 * k));
+                let want = match out.smoothed[i] {
+                    true => convention.rewrite(old, out.colors[i][k]),
+                    false => old,
+                };
+                assert_eq!(new, want, "{name} point {i} band {k}");
+            }
+        }
+        // The header and VLRs: only the EVLR start (LAS 1.4 LAZ) and a COPC's
+        // root page offset may move.
+        let data_start = u32::from_le_bytes(bytes[96..100].try_into().unwrap()) as usize;
+        let root = copc_info(&bytes).map(|info| info + 40);
+        let moved: Vec<usize> = (0..data_start)
+            .filter(|&k| bytes[k] != written[k])
+            .collect();
+        assert!(
+            moved
+                .iter()
+                .all(|&k| (235..243).contains(&k) || root.is_some_and(|r| (r..r + 8).contains(&k))),
+            "{name}: header bytes {moved:?} changed"
+        );
+        if file.encoding() == Encoding::Las {
+            assert_eq!(written.len(), bytes.len(), "{name}");
+        }
+        if copc {
+            let (old, new) = (hierarchy(&bytes), hierarchy(&written));
+            assert_eq!(
+                old.iter().map(|n| (n.0, n.3)).collect::<Vec<_>>(),
+                new.iter().map(|n| (n.0, n.3)).collect::<Vec<_>>(),
+                "{name}: the same nodes with the same point counts"
+            );
+            chunks_follow_the_hierarchy(name, &written, &new);
+        }
+    }
+}
+
+/// A hierarchy node: its key, chunk offset, byte size and point count.
+type Node = ([i32; 4], u64, i32, i32);
+
+/// Where the COPC info VLR's payload starts, if there is one.
+fn copc_info(bytes: &[u8]) -> Option<usize> {
+    let (header, vlrs) = (
+        u16_at(bytes, 94) as usize,
+        u32::from_le_bytes(bytes[100..104].try_into().unwrap()),
+    );
+    let mut at = header;
+    for _ in 0..vlrs {
+        let len = u16_at(bytes, at + 20) as usize;
+        if &bytes[at + 2..at + 7] == b"copc\0" && u16_at(bytes, at + 18) == 1 {
+            return Some(at + 54);
+        }
+        at += 54 + len;
+    }
+    None
+}
+
+/// Every node with points, in page order, walked from the info VLR's root
+/// page: our own reading of the COPC spec, independent of the writer's.
+fn hierarchy(bytes: &[u8]) -> Vec<Node> {
+    let info = copc_info(bytes).expect("a COPC info VLR");
+    let mut pages = vec![(u64_at(bytes, info + 40), u64_at(bytes, info + 48))];
+    let mut nodes = Vec::new();
+    while let Some((offset, size)) = pages.pop() {
+        let page = &bytes[offset as usize..(offset + size) as usize];
+        for e in page.chunks_exact(32) {
+            let key = [0, 4, 8, 12].map(|k| i32::from_le_bytes(e[k..k + 4].try_into().unwrap()));
+            let offset = u64_at(e, 16);
+            let size = i32::from_le_bytes(e[24..28].try_into().unwrap());
+            let points = i32::from_le_bytes(e[28..32].try_into().unwrap());
+            match points {
+                -1 => pages.push((offset, size as u64)),
+                0 => {}
+                _ => nodes.push((key, offset, size, points)),
+            }
+        }
+    }
+    nodes
+}
+
+/// The nodes' chunks tile the point data in file order, one after another
+/// from just past the chunk table offset, holding every point; the chunk
+/// table says the same.
+fn chunks_follow_the_hierarchy(name: &str, bytes: &[u8], nodes: &[Node]) {
+    let data_start = u32::from_le_bytes(bytes[96..100].try_into().unwrap()) as u64;
+    let mut by_offset = nodes.to_vec();
+    by_offset.sort_by_key(|n| n.1);
+    let mut next = data_start + 8;
+    for (key, offset, size, _) in &by_offset {
+        assert_eq!(*offset, next, "{name}: node {key:?}");
+        next += *size as u64;
+    }
+    let table = u64_at(bytes, data_start as usize);
+    assert_eq!(
+        next, table,
+        "{name}: the chunks end where the chunk table starts"
+    );
+    let count = u64_at(bytes, 247);
+    assert_eq!(
+        by_offset.iter().map(|n| n.3 as u64).sum::<u64>(),
+        count,
+        "{name}"
+    );
+    let chunks = u32::from_le_bytes(
+        bytes[table as usize + 4..table as usize + 8]
+            .try_into()
+            .unwrap(),
+    );
+    assert_eq!(chunks as usize, nodes.len(), "{name}: one chunk per node");
+}
+
+#[test]
+fn a_copc_whose_hierarchy_does_not_describe_its_chunks_is_refused() {
+    let bytes = fixture("pdal-1.2-with-color.copc.laz");
+    let nodes = hierarchy(&bytes);
+    let info = copc_info(&bytes).unwrap();
+    let root = u64_at(&bytes, info + 40) as usize;
+    // The root page's first entry with points, its byte size off by one.
+    let first = (0..u64_at(&bytes, info + 48) as usize / 32)
+        .map(|k| root + 32 * k)
+        .find(|&at| i32::from_le_bytes(bytes[at + 28..at + 32].try_into().unwrap()) > 0)
+        .unwrap();
+    let mut broken = bytes.clone();
+    broken[first + 24] ^= 1;
+    let err = CloudFile::parse(&broken).unwrap_err().to_string();
+    assert!(
+        err.contains("COPC hierarchy") && err.contains("not rewritten"),
+        "{err}"
+    );
+    // A root page outside the file.
+    let mut broken = bytes.clone();
+    broken[info + 40..info + 48].copy_from_slice(&(bytes.len() as u64 + 64).to_le_bytes());
+    let err = CloudFile::parse(&broken).unwrap_err().to_string();
+    assert!(
+        err.contains("neither among the VLRs nor the EVLRs"),
+        "{err}"
+    );
+    assert!(nodes.len() > 10);
+}
+
+#[test]
+fn pdal_s_pcd_reads_and_writes_back() {
+    let bytes = fixture("pdal-autzen-utm.pcd");
+    let mut file = CloudFile::parse(&bytes).unwrap();
+    let CloudFile::Pcd(pcd) = &file else {
+        panic!("PCD")
+    };
+    assert_eq!(pcd.field_names()[..3], ["X", "Y", "Z"]);
+    assert_eq!(file.cloud().len(), 1065);
+    // F 8 UTM positions from a local origin; the U 2 colors are 8-bit values.
+    assert_eq!(file.origin()[..2], [493994.0, 4877429.0]);
+    let las = CloudFile::parse(&fixture("pdal-1.2-with-color.las")).unwrap();
+    let mut theirs = las.cloud().colors.clone();
+    let mut ours = file.cloud().colors.clone();
+    theirs.sort();
+    ours.sort();
+    assert_eq!(
+        ours, theirs,
+        "the same points' colors as PDAL's LAS of them"
+    );
+    // Unchanged, it comes back byte for byte.
+    assert!(file.to_bytes(None).unwrap() == bytes);
+    let out = smooth(file.cloud(), &options(AUTZEN)).unwrap();
+    file.set_colors(&out.colors, &out.smoothed).unwrap();
+    for kind in [
+        Encoding::Binary,
+        Encoding::Ascii,
+        Encoding::BinaryCompressed,
+    ] {
+        let written = file.to_bytes(Some(kind)).unwrap();
+        let back = CloudFile::parse(&written).unwrap();
+        assert_eq!(back.cloud().colors, out.colors, "{kind}");
+        assert_eq!(back.origin(), file.origin(), "{kind}");
+        assert_eq!(back.cloud().positions, file.cloud().positions, "{kind}");
+    }
+    // Binary: only the three U 2 color fields of smoothed points changed.
+    let written = file.to_bytes(None).unwrap();
+    assert_eq!(written.len(), bytes.len());
+    let body = bytes
+        .windows(12)
+        .position(|w| w == b"DATA binary\n")
+        .unwrap()
+        + 12;
+    for (k, (a, b)) in bytes
+        .iter()
+        .zip(&written)
+        .enumerate()
+        .filter(|(_, (a, b))| a != b)
+    {
+        let field = (k - body) % 52;
+        assert!(
+            (46..52).contains(&field),
+            "byte {k} ({a} → {b}) is not a color"
+        );
+    }
+}
+
+#[test]
+fn pcd_field_names_match_without_regard_to_case_and_separate_colors_keep_their_type() {
+    let text = "VERSION .7\nFIELDS X y Z R G B\nSIZE 8 4 4 1 1 1\nTYPE F F F U U U\nCOUNT 1 1 1 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n500000.5 0 1 10 20 30\n500000.51 0 1 30 40 50\n";
+    let mut file = CloudFile::parse(text.as_bytes()).unwrap();
+    assert_eq!(file.cloud().colors, vec![[10, 20, 30], [30, 40, 50]]);
+    assert_eq!(file.origin(), [500000.0, 0.0, 0.0]);
+    let mean = SmoothOptions::new(Filter::Mean, Method::Original).with_radius(0.05);
+    let out = smooth(file.cloud(), &mean).unwrap();
+    file.set_colors(&out.colors, &out.smoothed).unwrap();
+    let written = String::from_utf8(file.to_bytes(None).unwrap()).unwrap();
+    assert!(
+        written.ends_with("500000.5 0 1 20 30 40\n500000.51 0 1 20 30 40\n"),
+        "{written}"
+    );
+    let mixed = text.replace("SIZE 8 4 4 1 1 1", "SIZE 8 4 4 1 2 1");
+    let err = CloudFile::parse(mixed.as_bytes()).unwrap_err().to_string();
+    assert!(
+        err.contains(
+            "color field `G` is U 2 × 1, expected U 1 or U 2 (COUNT 1) like the other two"
+        ),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_las_file_without_colors_is_refused_by_name() {
+    let err = CloudFile::parse(&fixture("las-rs-autzen.las")).unwrap_err();
+    assert!(matches!(err, Error::NoColors { .. }), "{err}");
+    assert_eq!(
+        err.to_string(),
+        "LAS file has no colors: expected a point format with RGB (2, 3, 5, 7, 8 or 10)"
+    );
+}
