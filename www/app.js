@@ -53,7 +53,7 @@ function setCloud(cloud, reference, referenceName) {
   $('download').disabled = true;
   const valid = countValid(cloud.positions);
   $('cloud-info').textContent = `${cloud.name}: ${cloud.n.toLocaleString()} point${cloud.n === 1 ? '' : 's'} (${valid.toLocaleString()} valid)` +
-    (cloud.width ? `, organized ${cloud.width}×${cloud.height}` : '') + `, ${cloud.file.container} ${cloud.file.format}` +
+    (cloud.width ? `, organized ${cloud.width}×${cloud.height}` : '') + `, ${cloud.file.container} ${cloud.file.format}${cloud.file.copc ? ' (COPC)' : ''}` +
     (cloud.extras ? `; also ${cloud.extras}` : '');
   refresh();
 }
@@ -78,6 +78,7 @@ async function loadSample() {
 
 /** The file name's extension for a cloud file's container and encoding. */
 function extensionOf(file) {
+  if (file.copc) return '.copc.laz';
   return file.container === 'LAS' ? `.${file.format}` : `.${file.container.toLowerCase()}`;
 }
 
@@ -98,7 +99,7 @@ async function openFile(file, asReference) {
       return;
     }
     const extras = read.elements.flatMap((e) => (e.name === 'vertex' || e.name === 'points' ? [] : [`${e.count.toLocaleString()} ${e.name}`])).join(', ');
-    setCloud({ name: file.name, fileName: file.name.replace(/\.(ply|las|laz|pcd)$/i, ''), positions: read.positions, colors: read.colors,
+    setCloud({ name: file.name, fileName: file.name.replace(/(\.copc)?\.(ply|las|laz|pcd)$/i, ''), positions: read.positions, colors: read.colors,
       width: read.width, height: read.height, n: read.length, file: read, extras }, null, '');
     $('cloud-info').dataset.fileWorkerBytes = read.memoryBytes;
     showMessage(`Opened ${file.name}.`, 'ok');

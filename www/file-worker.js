@@ -20,6 +20,7 @@ function summary(cloud) {
     height: cloud.height ?? null,
     container: cloud.container,
     format: cloud.format,
+    copc: cloud.copc,
     elements: cloud.elements,
   };
 }

@@ -222,18 +222,27 @@ test('corrupt LAZ files fail with the reader\'s message; a file worker that trap
   await page.unroute('**/file-worker.js');
 });
 
-test('dropped LAZ and PCD files come back in their own format as the CLI writes them', async () => {
-  for (const [name, container] of [['las/scan_1_4_format8.laz', 'LAS laz'], ['pcl/frame_binary_compressed.pcd', 'PCD binary_compressed']]) {
+test('dropped LAS, LAZ, COPC and PCD files come back in their own format as the CLI writes them', async () => {
+  // Ours (laspy's 16-bit LAZ, PCL's PCD), and real files of PDAL's test data: an 8-bit LAS (libLAS),
+  // a COPC (PDAL's writers.copc), PDAL's PCD with F 8 positions and U 2 colors.
+  const files = [
+    ['las/scan_1_4_format8.laz', 'LAS laz', 0.05],
+    ['pcl/frame_binary_compressed.pcd', 'PCD binary_compressed', 0.05],
+    ['lidar/pdal-1.2-with-color.las', 'LAS las', 150],
+    ['lidar/pdal-1.2-with-color.copc.laz', 'LAS laz \\(COPC\\)', 150],
+    ['lidar/pdal-autzen-utm.pcd', 'PCD binary', 150],
+  ];
+  for (const [name, container, radius] of files) {
     const input = readFileSync(new URL(`tests/fixtures/${name}`, root));
     const base = name.split('/')[1];
     await dropFile(base, input);
     await page.waitForFunction((b) => document.getElementById('cloud-info').textContent.startsWith(b), base);
     assert.match(await page.textContent('#cloud-info'), new RegExp(container));
-    const o = { filter: 'bilateral', method: 'original', radius: 0.05, sigmaC: 5 };
+    const o = { filter: 'bilateral', method: 'original', radius, sigmaC: 25 };
     await setOptions(o);
     await runAndWait();
     const [download] = await Promise.all([page.waitForEvent('download'), page.click('#download')]);
-    assert.equal(download.suggestedFilename(), base.replace(/\.(\w+)$/, '-bilateral-original.$1'));
+    assert.equal(download.suggestedFilename(), base.replace(/((\.copc)?\.\w+)$/, '-bilateral-original$1'));
     const got = join(dir, `downloaded-${base}`);
     await download.saveAs(got);
     const inPath = join(dir, base);
@@ -241,6 +250,11 @@ test('dropped LAZ and PCD files come back in their own format as the CLI writes 
     writeFileSync(inPath, input);
     execFileSync(cli, ['smooth', inPath, want, ...cliArgs(o)]);
     assert.ok(readFileSync(got).equals(readFileSync(want)), `${base}: the page's download equals the CLI's output`);
+    assert.ok(!readFileSync(got).equals(input), `${base}: colors changed`);
+    if (base.endsWith('.copc.laz')) {
+      // laspy's CopcReader finds every point, whole cube and node by node.
+      execFileSync('python3', [fileURLToPath(new URL('scripts/check_copc.py', root)), inPath, got]);
+    }
   }
 });
 

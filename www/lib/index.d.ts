@@ -208,6 +208,8 @@ export class CloudFile {
   readonly height: number | undefined;
   readonly container: 'PLY' | 'LAS' | 'PCD';
   readonly format: CloudFormat;
+  /** A COPC file (LAZ): written back with its octree, its hierarchy updated for the new chunks. */
+  readonly copc: boolean;
   /** What was subtracted from each axis before narrowing to f32. */
   readonly origin: [number, number, number];
   /** PLY's elements; a PCD's fields as one `points` element; a LAS file's points. */

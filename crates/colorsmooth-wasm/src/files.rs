@@ -49,6 +49,11 @@ impl JsCloudFile {
     pub fn container(&self) -> String {
         self.inner.container().into()
     }
+    /// True for a COPC file (a LAZ whose octree and hierarchy are kept).
+    #[wasm_bindgen(getter)]
+    pub fn copc(&self) -> bool {
+        matches!(&self.inner, CloudFile::Las(las) if las.is_copc())
+    }
     /// The encoding read: "ascii", "binary_little_endian", "binary_big_endian"
     /// (PLY), "binary", "binary_compressed" (PCD), "las" or "laz".
     #[wasm_bindgen(getter)]
