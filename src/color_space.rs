@@ -80,7 +80,7 @@ impl WideLevels {
         let (mut max, mut multiples_of_256) = (0, true);
         for v in values {
             max = max.max(v);
-            multiples_of_256 &= v % 256 == 0;
+            multiples_of_256 &= v.is_multiple_of(256);
         }
         match (max <= 255, multiples_of_256) {
             (true, _) => WideLevels::EightBit,

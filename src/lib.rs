@@ -22,6 +22,7 @@ mod queries;
 mod rng;
 mod scene;
 mod slab;
+mod tiles;
 
 pub use cloud::{GridSize, PointCloud, check_same_length, is_valid_position};
 pub use color_space::{
@@ -50,3 +51,4 @@ pub use queries::{NeighborhoodQueries, QueryCursor};
 pub use rng::{SplitMix64, visiting_order};
 pub use scene::{Camera, SCENES, make_scene};
 pub use slab::{Slab, lattice_halo, slabs_for_workers};
+pub use tiles::{Tile, plan_tiles, smooth_in_tiles, tile_halo, tile_of};

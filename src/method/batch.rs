@@ -10,6 +10,29 @@ pub(super) struct BatchPlan {
     pub(super) seeds: usize,
 }
 
+/// The seeds a batch walk visits, in order, and which points may join a
+/// patch: the whole cloud in SPEC §5.3's visiting order, or a tile's own
+/// points in the global order restricted to them (SPEC §10).
+pub(crate) struct BatchWalk {
+    pub(crate) order: Vec<u32>,
+    /// `None`: every point joins.
+    pub(crate) joins: Option<Vec<bool>>,
+}
+
+impl BatchWalk {
+    /// The whole cloud's walk.
+    pub(crate) fn whole(n: usize, seed: u64) -> Self {
+        BatchWalk {
+            order: visiting_order(n, seed),
+            joins: None,
+        }
+    }
+
+    fn joins(&self, q: usize) -> bool {
+        self.joins.as_ref().is_none_or(|own| own[q])
+    }
+}
+
 impl Smoother {
     /// SPEC §5.3 steps 1–4: which radius each point's patch shares.
     ///
@@ -20,7 +43,7 @@ impl Smoother {
     /// covered meanwhile (the serial walk would have skipped them too). The
     /// window grows while few are wasted and shrinks when many are. Same plan
     /// as the one-by-one walk, on any number of threads.
-    pub(super) fn walk_batch(&self, threshold: f64) -> BatchPlan {
+    pub(super) fn walk_batch(&self, threshold: f64, walk: &BatchWalk) -> BatchPlan {
         let n = self.len();
         let positions = self.index.positions();
         let mut plan = BatchPlan {
@@ -29,7 +52,7 @@ impl Smoother {
             seeds: 0,
         };
         let mut visited = vec![false; n];
-        let order = visiting_order(n, self.options.seed);
+        let order = &walk.order;
         let parallel = threads() > 1;
         let mut width = if parallel { WALK_WINDOW.start } else { 1 };
         let mut serial = Scratch::default();
@@ -62,7 +85,7 @@ impl Smoother {
                 plan.seeds += 1;
                 for &q in &patch.members {
                     let q = q as usize;
-                    if !visited[q] {
+                    if !visited[q] && walk.joins(q) {
                         visited[q] = true;
                         plan.step[q] = patch.step as u8;
                         plan.entropy[q] = patch.entropy;

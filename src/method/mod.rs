@@ -29,6 +29,7 @@ mod decide;
 mod lattice_run;
 mod sweep;
 
+pub(crate) use batch::BatchWalk;
 use batch::*;
 use decide::*;
 pub use sweep::sweep_thresholds;
@@ -153,10 +154,34 @@ impl Smoother {
         options: SmoothOptions,
         kind: IndexKind,
     ) -> Result<Self> {
+        let positions = positions.into();
+        let walk = (options.method == Method::Batch)
+            .then(|| BatchWalk::whole(positions.len(), options.seed));
+        Self::walking(positions, colors, options, kind, walk)
+    }
+
+    /// A tile of a cloud (SPEC §10): its own points and its halo, and for
+    /// batch the tile's walk (its own points in the global visiting order).
+    pub(crate) fn for_tile(
+        positions: Vec<[f32; 3]>,
+        colors: Vec<[u8; 3]>,
+        options: SmoothOptions,
+        walk: Option<BatchWalk>,
+    ) -> Result<Self> {
+        Self::walking(positions, colors, options, IndexKind::default(), walk)
+    }
+
+    fn walking<'a>(
+        positions: impl Into<Cow<'a, [[f32; 3]]>>,
+        colors: impl Into<Cow<'a, [[u8; 3]]>>,
+        options: SmoothOptions,
+        kind: IndexKind,
+        walk: Option<BatchWalk>,
+    ) -> Result<Self> {
         let started = web_time::Instant::now();
         let mut smoother = Self::prepare(positions, colors, options, kind)?;
-        if smoother.options.method == Method::Batch {
-            smoother.batch = Some(smoother.walk_batch(smoother.options.threshold));
+        if let Some(walk) = walk.filter(|_| smoother.options.method == Method::Batch) {
+            smoother.batch = Some(smoother.walk_batch(smoother.options.threshold, &walk));
         }
         smoother.index_ms = started.elapsed().as_secs_f64() * 1e3;
         Ok(smoother)

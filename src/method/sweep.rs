@@ -58,7 +58,12 @@ pub fn sweep_thresholds(
     // Batch walks once per threshold below.
     let smoother = Smoother::prepare(positions, colors, options.clone(), IndexKind::default())?;
     let plans: Vec<BatchPlan> = match options.method {
-        Method::Batch => thresholds.iter().map(|&t| smoother.walk_batch(t)).collect(),
+        Method::Batch => {
+            let walk = BatchWalk::whole(smoother.len(), options.seed);
+            (thresholds.iter())
+                .map(|&t| smoother.walk_batch(t, &walk))
+                .collect()
+        }
         _ => Vec::new(),
     };
     let n = colors.len();

@@ -12,3 +12,4 @@ mod ply;
 mod properties;
 mod real_lidar;
 mod support;
+mod tiles;

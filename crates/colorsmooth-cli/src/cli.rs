@@ -100,6 +100,11 @@ struct SmoothArgs {
     /// Neighbourhood index: grid | kdtree.
     #[arg(long, default_value = "grid", value_parser = parse_index)]
     index: IndexKind,
+    /// Smooth tile by tile, square tiles of this side in x and y (the file's
+    /// unit) with a halo (SPEC §10): the same output for every method but
+    /// batch, whose answer depends on the side.
+    #[arg(long)]
+    tile_size: Option<f64>,
 }
 
 #[derive(clap::Args)]
@@ -319,13 +324,14 @@ fn finite_or_null(v: f64) -> Value {
 
 fn smooth(a: &SmoothArgs) -> Result<()> {
     let started = Instant::now();
+    let range = a.range.unwrap_or(ColorRange::default_for(a.filter));
     let options = SmoothOptions {
         filter: a.filter,
         method: a.method,
         radius: a.radius,
         sigma_s: a.sigma_s,
         sigma_c: a.sigma_c,
-        range: a.range.unwrap_or(ColorRange::default_for(a.filter)),
+        range,
         threshold: a.threshold,
         seed: a.seed,
         max_pairs: a.max_pairs,
@@ -334,10 +340,16 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
     let mut file = CloudFile::read(&a.input)?;
     let read_ms = ms(started);
     let cloud = file.cloud();
-    let smoother = Smoother::with_index(&cloud.positions, &cloud.colors, options, a.index)?;
-    let bar = progress_bar(cloud.len(), "smoothing");
-    let out = smoother.run(0..cloud.len(), &|n| bar.inc(n as u64));
-    bar.finish_and_clear();
+    let out = match a.tile_size {
+        Some(side) => colorsmooth::smooth_in_tiles(cloud, &options, side)?,
+        None => {
+            let smoother = Smoother::with_index(&cloud.positions, &cloud.colors, options, a.index)?;
+            let bar = progress_bar(cloud.len(), "smoothing");
+            let out = smoother.run(0..cloud.len(), &|n| bar.inc(n as u64));
+            bar.finish_and_clear();
+            out
+        }
+    };
     let write_started = Instant::now();
     file.set_colors(&out.colors, &out.smoothed)?;
     let format = a.format.unwrap_or(file.encoding());
@@ -363,7 +375,7 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
                 "filter": a.filter.name(), "method": a.method.name(), "radius": a.radius,
                 "sigma_s": a.sigma_s,
                 "sigma_s_default_per_radius": colorsmooth::default_sigma_s(a.filter, 1.0),
-                "sigma_c": a.sigma_c, "range": smoother.options().range.name(), "threshold": a.threshold, "seed": a.seed, "max_pairs": a.max_pairs,
+                "sigma_c": a.sigma_c, "range": range.name(), "tile_size": a.tile_size, "threshold": a.threshold, "seed": a.seed, "max_pairs": a.max_pairs,
                 "threads": rayon::current_num_threads(), "format": format.name(),
                 "index": match a.index { IndexKind::Grid => "grid", IndexKind::KdTree => "kdtree" },
             },

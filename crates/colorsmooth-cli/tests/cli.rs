@@ -630,3 +630,83 @@ fn real_scores_each_method_against_the_input_with_verdicts_and_a_colour_bar() {
     assert!(bar.contains("<rect") && bar.contains("entropy (bits)"));
     assert!(md.contains("](entropy_colorbar.svg)"));
 }
+
+#[test]
+fn tiles_give_the_whole_run_s_file_byte_for_byte() {
+    let frame = tmp("tiles-frame.ply");
+    assert!(
+        run(&[
+            "scene",
+            s(&frame),
+            "--width",
+            "96",
+            "--height",
+            "72",
+            "--depth-noise"
+        ])
+        .status
+        .success()
+    );
+    let laz = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/fixtures/lidar/pdal-laszip-generated.laz");
+    for (input, args) in [
+        (
+            frame.clone(),
+            vec![
+                "--filter",
+                "bilateral",
+                "--method",
+                "variation",
+                "--radius",
+                "0.05",
+            ],
+        ),
+        (
+            frame.clone(),
+            vec!["--filter", "lattice", "--radius", "0.08"],
+        ),
+        (laz, vec!["--filter", "gaussian", "--radius", "150"]),
+    ] {
+        let (whole, tiled) = (tmp("tiles-whole"), tmp("tiles-tiled"));
+        let side = if args.contains(&"150") { "400" } else { "0.2" };
+        let smooth = |out: &Path, extra: &[&str]| {
+            let mut all = vec!["smooth", s(&input), s(out)];
+            all.extend(&args);
+            all.extend(extra);
+            let done = run(&all);
+            assert!(
+                done.status.success(),
+                "{}",
+                String::from_utf8_lossy(&done.stderr)
+            );
+        };
+        smooth(&whole, &[]);
+        smooth(&tiled, &["--tile-size", side]);
+        assert!(
+            std::fs::read(&whole).unwrap() == std::fs::read(&tiled).unwrap(),
+            "{args:?}"
+        );
+    }
+    let batch = run(&[
+        "smooth",
+        s(&frame),
+        s(&tmp("tiles-batch.ply")),
+        "--method",
+        "batch",
+        "--tile-size",
+        "0.3",
+        "--json",
+    ]);
+    assert_eq!(json(&batch)["parameters"]["tile_size"], 0.3);
+    let bad = run(&[
+        "smooth",
+        s(&frame),
+        s(&tmp("tiles-bad.ply")),
+        "--tile-size",
+        "0",
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&bad.stderr).contains("tile_size = 0: must be a finite number > 0")
+    );
+}

@@ -84,7 +84,7 @@ impl Hierarchy {
     ) -> Result<Self> {
         let refuse = |why: String| bad(format!("COPC hierarchy: {why}; the file is not rewritten"));
         let page = |offset: u64, size: u64| -> Result<(Site, usize)> {
-            let whole = size % ENTRY as u64 == 0;
+            let whole = size.is_multiple_of(ENTRY as u64);
             if whole
                 && offset
                     .checked_add(size)

@@ -1,0 +1,196 @@
+//! Tiles (SPEC §10): a cloud processed in square pieces, each over its own
+//! points and a halo of every valid point near its square, with the whole
+//! run's answer — the unit of a run within a memory budget or spread over
+//! machines.
+//!
+//! Every method but batch is local: a point's neighbourhoods, entropies,
+//! radii and lattice values depend only on points within the halo h of it
+//! (R for the exact filters, the larger of R and the lattice's reach along
+//! x and y for the lattice), so a tile's own points come out bit for bit as
+//! in the whole run, whatever the side. Batch's patches chain across space,
+//! so each tile walks its own points in the global visiting order; its
+//! answer depends on the side, which is stated with it.
+//!
+//! ```
+//! use colorsmooth::{Filter, Method, SmoothOptions, make_scene, smooth, smooth_in_tiles};
+//!
+//! let cloud = make_scene("kinect", 64, 48, false, 0)?;
+//! let options = SmoothOptions::new(Filter::Gaussian, Method::Variation).with_radius(0.05);
+//! // Tiles of 30 cm give the whole run's colors.
+//! assert_eq!(smooth_in_tiles(&cloud, &options, 0.3)?.colors, smooth(&cloud, &options)?.colors);
+//! # Ok::<(), colorsmooth::Error>(())
+//! ```
+
+use std::collections::BTreeMap;
+
+use crate::cloud::{PointCloud, is_valid_position};
+use crate::error::{Error, Result};
+use crate::method::{BatchWalk, SmoothOutput, SmoothStats, Smoother};
+use crate::options::{Filter, Method, SmoothOptions};
+use crate::rng::visiting_order;
+use crate::slab::lattice_reach;
+
+/// The tile of a valid point: (⌊x/T⌋, ⌊y/T⌋) in the cloud's coordinates
+/// (those relative to the file's local origin, SPEC §9), in f64.
+pub fn tile_of(position: &[f32; 3], side: f64) -> [i64; 2] {
+    [0, 1].map(|k| (position[k] as f64 / side).floor() as i64)
+}
+
+/// The halo a tile of a run with `options` needs (SPEC §10): R, or for the
+/// lattice the larger of R and its reach along x and y.
+pub fn tile_halo(options: &SmoothOptions) -> f64 {
+    let big_r = options.radius;
+    match options.filter {
+        Filter::Lattice => {
+            let reach = lattice_reach(options.sigma_s_at(big_r));
+            big_r.max(reach[0]).max(reach[1])
+        }
+        _ => big_r,
+    }
+}
+
+/// One tile: its grid key, the points it needs (own and halo, ascending)
+/// and which of them it owns.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Tile {
+    /// (⌊x/T⌋, ⌊y/T⌋).
+    pub key: [i64; 2],
+    /// Point indices, ascending: its own points and its halo's.
+    pub members: Vec<u32>,
+    /// Per member, whether the tile owns it.
+    pub own: Vec<bool>,
+}
+
+/// The tiles of side `side` over `positions` with halo `halo`, in key
+/// order; tiles without own points are left out, invalid points belong to
+/// none. The halo is grown by a millionth (and a micrometre) so that a
+/// point's tile, found by a division, and its neighbours, found by
+/// distances, never disagree by a rounding: any larger halo gives the same
+/// answer.
+pub fn plan_tiles(positions: &[[f32; 3]], side: f64, halo: f64) -> Result<Vec<Tile>> {
+    if !(side.is_finite() && side > 0.0) {
+        return Err(Error::invalid(
+            "tile_size",
+            side,
+            "must be a finite number > 0",
+        ));
+    }
+    let halo = halo * (1.0 + 1e-6) + 1e-6;
+    let reach = (halo / side).ceil() as i64;
+    let mut tiles: BTreeMap<[i64; 2], Tile> = BTreeMap::new();
+    for (i, p) in positions.iter().enumerate() {
+        if is_valid_position(p) {
+            let key = tile_of(p, side);
+            let tile = tiles.entry(key).or_insert_with(|| Tile {
+                key,
+                members: Vec::new(),
+                own: Vec::new(),
+            });
+            tile.members.push(i as u32);
+            tile.own.push(true);
+        }
+    }
+    let keys: Vec<[i64; 2]> = tiles.keys().copied().collect();
+    let mut halos: BTreeMap<[i64; 2], Vec<u32>> = BTreeMap::new();
+    for (i, p) in positions
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| is_valid_position(p))
+    {
+        let own = tile_of(p, side);
+        let (x, y) = (p[0] as f64, p[1] as f64);
+        for dx in -reach..=reach {
+            for dy in -reach..=reach {
+                let key = [own[0] + dx, own[1] + dy];
+                if (dx, dy) == (0, 0) || !tiles.contains_key(&key) {
+                    continue;
+                }
+                let (x0, y0) = (key[0] as f64 * side, key[1] as f64 * side);
+                let near = |v: f64, low: f64| v >= low - halo && v <= low + side + halo;
+                if near(x, x0) && near(y, y0) {
+                    halos.entry(key).or_default().push(i as u32);
+                }
+            }
+        }
+    }
+    for key in keys {
+        let tile = tiles.get_mut(&key).expect("a planned tile");
+        let extra = halos.remove(&key).unwrap_or_default();
+        let mut all: Vec<(u32, bool)> = (tile.members.iter().map(|&m| (m, true)))
+            .chain(extra.into_iter().map(|m| (m, false)))
+            .collect();
+        all.sort_unstable();
+        (tile.members, tile.own) = all.into_iter().unzip();
+    }
+    Ok(tiles.into_values().collect())
+}
+
+/// Smooths `cloud` tile by tile (SPEC §10), tiles of side `side` in its
+/// coordinates: the whole run's output, bit for bit, for every method but
+/// batch, which follows §10's per-tile rule. The counts are the whole
+/// cloud's; `neighbors_visited`, `estimated_pairs` and the times add up the
+/// tiles' work, halos included.
+pub fn smooth_in_tiles(
+    cloud: &PointCloud,
+    options: &SmoothOptions,
+    side: f64,
+) -> Result<SmoothOutput> {
+    options.validate()?;
+    let tiles = plan_tiles(&cloud.positions, side, tile_halo(options))?;
+    let n = cloud.len();
+    let order =
+        (options.method == Method::Batch).then(|| rank_in(&visiting_order(n, options.seed)));
+    let mut out = SmoothOutput {
+        colors: cloud.colors.clone(),
+        smoothed: vec![false; n],
+        radius: vec![0.0; n],
+        entropy: vec![f64::NAN; n],
+        stats: SmoothStats {
+            points: n,
+            valid: cloud.valid_count(),
+            ..SmoothStats::default()
+        },
+    };
+    let mut seeds = 0;
+    for tile in &tiles {
+        let members = tile.members.iter().map(|&m| m as usize);
+        let positions = members.clone().map(|m| cloud.positions[m]).collect();
+        let colors = members.clone().map(|m| cloud.colors[m]).collect();
+        let walk = order.as_ref().map(|rank| {
+            let mut own: Vec<u32> = (0..tile.members.len() as u32)
+                .filter(|&k| tile.own[k as usize])
+                .collect();
+            own.sort_by_key(|&k| rank[tile.members[k as usize] as usize]);
+            BatchWalk {
+                order: own,
+                joins: Some(tile.own.clone()),
+            }
+        });
+        let smoother = Smoother::for_tile(positions, colors, options.clone(), walk)?;
+        let part = smoother.run(0..smoother.len(), &|_| {});
+        for (k, m) in members.enumerate().filter(|&(k, _)| tile.own[k]) {
+            out.colors[m] = part.colors[k];
+            out.smoothed[m] = part.smoothed[k];
+            out.radius[m] = part.radius[k];
+            out.entropy[m] = part.entropy[k];
+        }
+        let s = &part.stats;
+        seeds += s.seeds.unwrap_or(0);
+        out.stats.neighbors_visited += s.neighbors_visited;
+        out.stats.estimated_pairs += s.estimated_pairs;
+        out.stats.index_ms += s.index_ms;
+        out.stats.filter_ms += s.filter_ms;
+    }
+    out.stats.smoothed = out.smoothed.iter().filter(|&&s| s).count();
+    out.stats.seeds = order.map(|_| seeds);
+    Ok(out)
+}
+
+/// For each point, its place in `order`.
+fn rank_in(order: &[u32]) -> Vec<u32> {
+    let mut rank = vec![0; order.len()];
+    for (place, &i) in order.iter().enumerate() {
+        rank[i as usize] = place as u32;
+    }
+    rank
+}
