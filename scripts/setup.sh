@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Installs what the build and the tests need on a fresh machine, skipping
 # whatever is already there: the wasm32 target, clippy, wasm-bindgen-cli at
-# the version Cargo.lock pins, Debian's chromium (browser tests), laspy
-# (PyPI), npm packages.
+# the version Cargo.lock pins, Debian's chromium (browser tests), laspy and
+# Dask (PyPI), npm packages.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 say() { echo "setup: $*" >&2; }
@@ -35,10 +35,11 @@ if [ ! -x "${CHROMIUM:-/usr/bin/chromium}" ]; then
 fi
 
 # The field's own readers and the distributed engine, from PyPI: laspy
-# (with lazrs) checks smoothed LAS/LAZ/COPC files in the tests.
-if ! python3 -c "import laspy, lazrs, numpy" 2>/dev/null; then
-  say "installing laspy, lazrs and numpy from PyPI"
-  python3 -m pip install --quiet "laspy==2.7.0" "lazrs==0.8.2" numpy
+# (with lazrs) checks smoothed LAS/LAZ/COPC files in the tests; Dask runs
+# the tiles as jobs (scripts/dask_smooth.py).
+if ! python3 -c "import laspy, lazrs, numpy, dask.distributed" 2>/dev/null; then
+  say "installing laspy, lazrs, numpy and dask[distributed] from PyPI"
+  python3 -m pip install --quiet "laspy==2.7.0" "lazrs==0.8.2" numpy "dask[distributed]==2026.11.0"
 fi
 
 if [ ! -d node_modules/binaryen ] || [ ! -d node_modules/playwright-core ] || [ ! -d node_modules/three ] || [ package.json -nt node_modules/.package-lock.json ]; then

@@ -51,4 +51,4 @@ pub use queries::{NeighborhoodQueries, QueryCursor};
 pub use rng::{SplitMix64, visiting_order};
 pub use scene::{Camera, SCENES, make_scene};
 pub use slab::{Slab, lattice_halo, slabs_for_workers};
-pub use tiles::{Tile, plan_tiles, smooth_in_tiles, tile_halo, tile_of};
+pub use tiles::{BatchOrder, Tile, plan_tiles, smooth_in_tiles, smooth_tile, tile_halo, tile_of};

@@ -138,8 +138,7 @@ pub fn smooth_in_tiles(
     options.validate()?;
     let tiles = plan_tiles(&cloud.positions, side, tile_halo(options))?;
     let n = cloud.len();
-    let order =
-        (options.method == Method::Batch).then(|| rank_in(&visiting_order(n, options.seed)));
+    let order = BatchOrder::of(cloud, options);
     let mut out = SmoothOutput {
         colors: cloud.colors.clone(),
         smoothed: vec![false; n],
@@ -153,21 +152,8 @@ pub fn smooth_in_tiles(
     };
     let mut seeds = 0;
     for tile in &tiles {
+        let part = smooth_tile(cloud, options, tile, order.as_ref())?;
         let members = tile.members.iter().map(|&m| m as usize);
-        let positions = members.clone().map(|m| cloud.positions[m]).collect();
-        let colors = members.clone().map(|m| cloud.colors[m]).collect();
-        let walk = order.as_ref().map(|rank| {
-            let mut own: Vec<u32> = (0..tile.members.len() as u32)
-                .filter(|&k| tile.own[k as usize])
-                .collect();
-            own.sort_by_key(|&k| rank[tile.members[k as usize] as usize]);
-            BatchWalk {
-                order: own,
-                joins: Some(tile.own.clone()),
-            }
-        });
-        let smoother = Smoother::for_tile(positions, colors, options.clone(), walk)?;
-        let part = smoother.run(0..smoother.len(), &|_| {});
         for (k, m) in members.enumerate().filter(|&(k, _)| tile.own[k]) {
             out.colors[m] = part.colors[k];
             out.smoothed[m] = part.smoothed[k];
@@ -184,6 +170,54 @@ pub fn smooth_in_tiles(
     out.stats.smoothed = out.smoothed.iter().filter(|&&s| s).count();
     out.stats.seeds = order.map(|_| seeds);
     Ok(out)
+}
+
+/// The batch method's global visiting order as each point's place in it
+/// (SPEC §5.3), which every tile's walk follows: decided once for the
+/// cloud, as §10 asks of whole-file decisions.
+pub struct BatchOrder(Vec<u32>);
+
+impl BatchOrder {
+    /// The order of a batch run over `cloud`; `None` for the other methods.
+    pub fn of(cloud: &PointCloud, options: &SmoothOptions) -> Option<Self> {
+        (options.method == Method::Batch)
+            .then(|| BatchOrder(rank_in(&visiting_order(cloud.len(), options.seed))))
+    }
+}
+
+/// One tile's run over its members (own and halo points, in `tile.members`
+/// order); the results of its own points are the tiled run's. `order` is
+/// [`BatchOrder::of`] the whole cloud (batch only).
+pub fn smooth_tile(
+    cloud: &PointCloud,
+    options: &SmoothOptions,
+    tile: &Tile,
+    order: Option<&BatchOrder>,
+) -> Result<SmoothOutput> {
+    let members = tile.members.iter().map(|&m| m as usize);
+    if members.clone().any(|m| m >= cloud.len()) || tile.own.len() != tile.members.len() {
+        return Err(Error::LengthMismatch {
+            what: format!(
+                "tile {:?} does not fit a cloud of {} points",
+                tile.key,
+                cloud.len()
+            ),
+        });
+    }
+    let positions = members.clone().map(|m| cloud.positions[m]).collect();
+    let colors = members.map(|m| cloud.colors[m]).collect();
+    let walk = order.map(|BatchOrder(rank)| {
+        let mut own: Vec<u32> = (0..tile.members.len() as u32)
+            .filter(|&k| tile.own[k as usize])
+            .collect();
+        own.sort_by_key(|&k| rank[tile.members[k as usize] as usize]);
+        BatchWalk {
+            order: own,
+            joins: Some(tile.own.clone()),
+        }
+    });
+    let smoother = Smoother::for_tile(positions, colors, options.clone(), walk)?;
+    Ok(smoother.run(0..smoother.len(), &|_| {}))
 }
 
 /// For each point, its place in `order`.

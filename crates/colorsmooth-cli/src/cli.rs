@@ -46,6 +46,9 @@ enum Command {
     Experiment(colorsmooth_lab::ExperimentArgs),
     /// The paper's §8 on real scans: methods against the original, times, pictures.
     Real(colorsmooth_lab::RealArgs),
+    /// SPEC §10's tiles as independent jobs: plan, run one, merge (for Dask, Slurm, …).
+    #[command(subcommand)]
+    Tiles(crate::tiles::TilesCommand),
 }
 
 #[derive(clap::Args)]
@@ -64,6 +67,27 @@ struct SmoothArgs {
     input: PathBuf,
     /// Output cloud, in the input's format with everything else it held.
     output: PathBuf,
+    #[command(flatten)]
+    options: OptionArgs,
+    #[command(flatten)]
+    run: RunArgs,
+    /// Output encoding within the input's format [default: the input's]: PLY ascii |
+    /// binary_little_endian | binary_big_endian; PCD ascii | binary | binary_compressed; LAS las; LAZ laz.
+    #[arg(long, value_parser = parse_name::<Encoding>)]
+    format: Option<Encoding>,
+    /// Neighbourhood index: grid | kdtree.
+    #[arg(long, default_value = "grid", value_parser = parse_index)]
+    index: IndexKind,
+    /// Smooth tile by tile, square tiles of this side in x and y (the file's
+    /// unit) with a halo (SPEC §10): the same output for every method but
+    /// batch, whose answer depends on the side.
+    #[arg(long)]
+    tile_size: Option<f64>,
+}
+
+/// The smoothing options (SPEC §1), shared by `smooth` and `tiles plan`.
+#[derive(clap::Args)]
+pub(crate) struct OptionArgs {
     /// mean | gaussian | bilateral | median | lattice (approximate, linear in the points: SPEC §3.1).
     #[arg(long, default_value = "bilateral", value_parser = parse_name::<Filter>)]
     filter: Filter,
@@ -91,20 +115,23 @@ struct SmoothArgs {
     /// Work budget: refuse a run whose estimated neighbour pairs exceed it (SPEC §9).
     #[arg(long, default_value_t = colorsmooth::DEFAULT_MAX_PAIRS)]
     max_pairs: u64,
-    #[command(flatten)]
-    run: RunArgs,
-    /// Output encoding within the input's format [default: the input's]: PLY ascii |
-    /// binary_little_endian | binary_big_endian; PCD ascii | binary | binary_compressed; LAS las; LAZ laz.
-    #[arg(long, value_parser = parse_name::<Encoding>)]
-    format: Option<Encoding>,
-    /// Neighbourhood index: grid | kdtree.
-    #[arg(long, default_value = "grid", value_parser = parse_index)]
-    index: IndexKind,
-    /// Smooth tile by tile, square tiles of this side in x and y (the file's
-    /// unit) with a halo (SPEC §10): the same output for every method but
-    /// batch, whose answer depends on the side.
-    #[arg(long)]
-    tile_size: Option<f64>,
+}
+
+impl OptionArgs {
+    /// The options, with the filter's default range unless one is given.
+    pub(crate) fn options(&self) -> SmoothOptions {
+        SmoothOptions {
+            filter: self.filter,
+            method: self.method,
+            radius: self.radius,
+            sigma_s: self.sigma_s,
+            sigma_c: self.sigma_c,
+            range: self.range.unwrap_or(ColorRange::default_for(self.filter)),
+            threshold: self.threshold,
+            seed: self.seed,
+            max_pairs: self.max_pairs,
+        }
+    }
 }
 
 #[derive(clap::Args)]
@@ -207,7 +234,9 @@ struct EntropyArgs {
     run: RunArgs,
 }
 
-fn parse_name<T: std::str::FromStr<Err = Error>>(s: &str) -> std::result::Result<T, String> {
+pub(crate) fn parse_name<T: std::str::FromStr<Err = Error>>(
+    s: &str,
+) -> std::result::Result<T, String> {
     s.parse().map_err(|e: Error| e.to_string())
 }
 
@@ -243,6 +272,7 @@ pub fn main() -> ExitCode {
         Command::Bench(a) => colorsmooth_lab::bench(&a),
         Command::Experiment(a) => colorsmooth_lab::experiment(&a),
         Command::Real(a) => colorsmooth_lab::real(&a),
+        Command::Tiles(a) => crate::tiles::tiles(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -258,7 +288,7 @@ fn ms(since: Instant) -> f64 {
 }
 
 /// Writes `bytes` to a temporary file beside `path`, then renames it over `path`.
-fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
     let io = |e: std::io::Error| Error::Io {
         path: path.display().to_string(),
         message: e.to_string(),
@@ -324,18 +354,7 @@ fn finite_or_null(v: f64) -> Value {
 
 fn smooth(a: &SmoothArgs) -> Result<()> {
     let started = Instant::now();
-    let range = a.range.unwrap_or(ColorRange::default_for(a.filter));
-    let options = SmoothOptions {
-        filter: a.filter,
-        method: a.method,
-        radius: a.radius,
-        sigma_s: a.sigma_s,
-        sigma_c: a.sigma_c,
-        range,
-        threshold: a.threshold,
-        seed: a.seed,
-        max_pairs: a.max_pairs,
-    };
+    let options = a.options.options();
     options.validate()?; // before reading: bad parameters never wait on I/O
     let mut file = CloudFile::read(&a.input)?;
     let read_ms = ms(started);
@@ -343,7 +362,8 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
     let out = match a.tile_size {
         Some(side) => colorsmooth::smooth_in_tiles(cloud, &options, side)?,
         None => {
-            let smoother = Smoother::with_index(&cloud.positions, &cloud.colors, options, a.index)?;
+            let smoother =
+                Smoother::with_index(&cloud.positions, &cloud.colors, options.clone(), a.index)?;
             let bar = progress_bar(cloud.len(), "smoothing");
             let out = smoother.run(0..cloud.len(), &|n| bar.inc(n as u64));
             bar.finish_and_clear();
@@ -372,10 +392,10 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
             "input": a.input.display().to_string(),
             "output": a.output.display().to_string(),
             "parameters": {
-                "filter": a.filter.name(), "method": a.method.name(), "radius": a.radius,
-                "sigma_s": a.sigma_s,
-                "sigma_s_default_per_radius": colorsmooth::default_sigma_s(a.filter, 1.0),
-                "sigma_c": a.sigma_c, "range": range.name(), "tile_size": a.tile_size, "threshold": a.threshold, "seed": a.seed, "max_pairs": a.max_pairs,
+                "filter": options.filter.name(), "method": options.method.name(), "radius": options.radius,
+                "sigma_s": options.sigma_s,
+                "sigma_s_default_per_radius": colorsmooth::default_sigma_s(options.filter, 1.0),
+                "sigma_c": options.sigma_c, "range": options.range.name(), "tile_size": a.tile_size, "threshold": options.threshold, "seed": options.seed, "max_pairs": options.max_pairs,
                 "threads": rayon::current_num_threads(), "format": format.name(),
                 "index": match a.index { IndexKind::Grid => "grid", IndexKind::KdTree => "kdtree" },
             },
@@ -399,9 +419,9 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
         println!(
             "{}: {} {} r={}: smoothed {} of {} valid points ({} in all) in {:.1} ms (index {:.1} ms) -> {}",
             a.input.display(),
-            a.filter,
-            a.method,
-            a.radius,
+            options.filter,
+            options.method,
+            options.radius,
             s.smoothed,
             s.valid,
             s.points,

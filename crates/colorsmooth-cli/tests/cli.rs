@@ -710,3 +710,80 @@ fn tiles_give_the_whole_run_s_file_byte_for_byte() {
         String::from_utf8_lossy(&bad.stderr).contains("tile_size = 0: must be a finite number > 0")
     );
 }
+
+#[test]
+fn tiles_plan_run_and_merge_give_the_single_run_s_file() {
+    let frame = tmp("jobs-frame.ply");
+    assert!(
+        run(&[
+            "scene",
+            s(&frame),
+            "--width",
+            "96",
+            "--height",
+            "72",
+            "--depth-noise"
+        ])
+        .status
+        .success()
+    );
+    for method in ["discrimination", "batch"] {
+        let (plan, dir, merged, single) = (
+            tmp(&format!("jobs-{method}.json")),
+            tmp(&format!("jobs-{method}")),
+            tmp("jobs-merged.ply"),
+            tmp("jobs-single.ply"),
+        );
+        let options = ["--method", method, "--radius", "0.05", "--threshold", "5"];
+        let mut args = vec!["tiles", "plan", s(&frame), s(&plan), "--tile-size", "0.4"];
+        args.extend(options);
+        assert!(run(&args).status.success());
+        let jobs =
+            serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(&plan).unwrap())
+                .unwrap()["jobs"]
+                .as_array()
+                .unwrap()
+                .len();
+        assert!(jobs > 3, "{jobs} jobs");
+        // Merging before every job has run names the missing one.
+        assert!(
+            run(&["tiles", "run", s(&plan), "0", s(&dir)])
+                .status
+                .success()
+        );
+        let early = run(&["tiles", "merge", s(&plan), s(&dir), s(&merged)]);
+        assert_eq!(early.status.code(), Some(2));
+        assert!(
+            String::from_utf8_lossy(&early.stderr).contains("job 1's colors"),
+            "{}",
+            String::from_utf8_lossy(&early.stderr)
+        );
+        for k in (1..jobs).rev() {
+            assert!(
+                run(&["tiles", "run", s(&plan), &k.to_string(), s(&dir)])
+                    .status
+                    .success()
+            );
+        }
+        assert!(
+            run(&["tiles", "merge", s(&plan), s(&dir), s(&merged)])
+                .status
+                .success()
+        );
+        let mut args = vec!["smooth", s(&frame), s(&single)];
+        args.extend(options);
+        if method == "batch" {
+            args.extend(["--tile-size", "0.4"]);
+        }
+        assert!(run(&args).status.success());
+        assert!(
+            std::fs::read(&merged).unwrap() == std::fs::read(&single).unwrap(),
+            "{method}"
+        );
+        let past = run(&["tiles", "run", s(&plan), &jobs.to_string(), s(&dir)]);
+        assert!(
+            String::from_utf8_lossy(&past.stderr)
+                .contains(&format!("job {jobs} is not one of its {jobs} jobs"))
+        );
+    }
+}

@@ -1,0 +1,99 @@
+#!/usr/bin/env python3
+"""Smooths a cloud on a Dask cluster: colorsmooth's tiles (SPEC §10) as jobs.
+
+    python3 scripts/dask_smooth.py IN OUT --scheduler local:N|tcp://HOST:PORT
+        [--bin PATH] [--work DIR] [--tile-size T] [every `colorsmooth smooth` option]
+
+The job unit is the colorsmooth CLI itself: the driver runs
+`colorsmooth tiles plan`, maps `colorsmooth tiles run PLAN K DIR` over the
+cluster's workers (one task per tile, retried when it fails), then runs
+`colorsmooth tiles merge`. OUT is the file a single process writes
+(`colorsmooth smooth IN OUT`, byte for byte; with `--tile-size` for batch).
+
+`local:N` starts a LocalCluster of N worker processes on this machine;
+`tcp://HOST:PORT` uses a running scheduler, whose workers must see the
+input, the binary and the work folder at the same paths (shared storage;
+see docs/scale.md). The CLI comes from --bin, else `colorsmooth` on PATH.
+"""
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+from dask.distributed import Client, LocalCluster, wait
+
+# Set to a job number, the task for that job fails on its first attempt
+# (a file in the work folder remembers it): how the test shows a retry.
+FAIL_ONCE = "COLORSMOOTH_DASK_FAIL_ONCE"
+
+
+def run_job(binary, plan, job, work):
+    """One tile on a worker: the CLI's `tiles run`; raises on its failure."""
+    marker = os.path.join(work, f"failed-once-{job}")
+    if os.environ.get(FAIL_ONCE) == str(job) and not os.path.exists(marker):
+        open(marker, "w").close()
+        raise RuntimeError(f"job {job}: failing once, as {FAIL_ONCE} asks")
+    done = subprocess.run([binary, "tiles", "run", plan, str(job), work], capture_output=True, text=True)
+    if done.returncode != 0:
+        raise RuntimeError(f"job {job}: {done.stderr.strip()}")
+    return job
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("input")
+    parser.add_argument("output")
+    parser.add_argument("--scheduler", required=True, help="local:N or tcp://HOST:PORT")
+    parser.add_argument("--bin", help="the colorsmooth CLI (default: colorsmooth on PATH)")
+    parser.add_argument("--work", help="folder for the plan and the jobs' colors (default: a temporary one)")
+    parser.add_argument("--tile-size", type=float, required=True)
+    parser.add_argument("--retries", type=int, default=2)
+    args, smooth_options = parser.parse_known_args()
+
+    binary = args.bin or shutil.which("colorsmooth")
+    if binary is None:
+        sys.exit("dask_smooth: no colorsmooth on PATH; give --bin")
+    binary = os.path.abspath(binary)
+    work = os.path.abspath(args.work or tempfile.mkdtemp(prefix="colorsmooth-dask-"))
+    os.makedirs(work, exist_ok=True)
+    plan = os.path.join(work, "plan.json")
+    started = time.monotonic()
+    subprocess.run([binary, "tiles", "plan", args.input, plan, "--tile-size", str(args.tile_size), *smooth_options],
+                   check=True, stdout=subprocess.DEVNULL)
+    jobs = len(json.load(open(plan))["jobs"])
+    planned = time.monotonic()
+
+    if args.scheduler.startswith("local:"):
+        workers = int(args.scheduler.split(":", 1)[1])
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+        client = Client(cluster)
+    else:
+        cluster, client = None, Client(args.scheduler)
+    try:
+        futures = client.map(run_job, [binary] * jobs, [plan] * jobs, range(jobs), [work] * jobs,
+                             retries=args.retries, pure=False)
+        wait(futures)
+        failed = [f for f in futures if f.status != "finished"]
+        if failed:
+            sys.exit(f"dask_smooth: {len(failed)} of {jobs} jobs failed: {failed[0].exception()}")
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    ran = time.monotonic()
+    subprocess.run([binary, "tiles", "merge", plan, work, args.output], check=True, stdout=subprocess.DEVNULL)
+    merged = time.monotonic()
+    print(json.dumps({
+        "jobs": jobs, "scheduler": args.scheduler, "work": work,
+        "seconds": {"plan": planned - started, "jobs": ran - planned, "merge": merged - ran, "total": merged - started},
+    }))
+    if args.work is None:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()

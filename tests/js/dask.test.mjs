@@ -1,0 +1,44 @@
+// Many machines through Dask (scripts/dask_smooth.py, SPEC §10): the tiles
+// as jobs of the CLI on a LocalCluster of two worker processes, one job
+// failing once and retried, give the single process's file byte for byte —
+// for a frame (variation, batch) and a real LAZ.
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { after, test } from 'node:test';
+import { root } from './helpers.mjs';
+
+const cli = fileURLToPath(new URL('target/release/colorsmooth', root));
+const driver = fileURLToPath(new URL('scripts/dask_smooth.py', root));
+const dir = mkdtempSync(join(tmpdir(), 'colorsmooth-dask-'));
+after(() => rmSync(dir, { recursive: true, force: true }));
+
+test('the Dask driver gives the single-process bytes, retrying a job that fails', { timeout: 300000 }, () => {
+  const frame = join(dir, 'frame.ply');
+  execFileSync(cli, ['scene', frame, '--width', '160', '--height', '120', '--depth-noise']);
+  execFileSync(cli, ['noise', frame, frame, '--kind', 'gaussian']);
+  const laz = fileURLToPath(new URL('tests/fixtures/lidar/pdal-laszip-generated.laz', root));
+  const cases = [
+    [frame, '0.5', ['--method', 'variation', '--radius', '0.05']],
+    [frame, '0.5', ['--method', 'batch', '--radius', '0.05', '--seed', '3']],
+    [laz, '400', ['--filter', 'gaussian', '--radius', '150']],
+  ];
+  for (const [k, [input, side, options]] of cases.entries()) {
+    const single = join(dir, `single-${k}`);
+    const batch = options.includes('batch') ? ['--tile-size', side] : [];
+    execFileSync(cli, ['smooth', input, single, ...options, ...batch]);
+    const out = join(dir, `dask-${k}`);
+    const work = join(dir, `work-${k}`);
+    const said = execFileSync('python3', [driver, input, out, '--scheduler', 'local:2', '--bin', cli, '--work', work, '--tile-size', side, ...options], {
+      encoding: 'utf8',
+      env: { ...process.env, COLORSMOOTH_DASK_FAIL_ONCE: '1' },
+    });
+    const report = JSON.parse(said.trim().split('\n').at(-1));
+    assert.ok(report.jobs >= 2, `${k}: ${report.jobs} jobs`);
+    assert.ok(readFileSync(out).equals(readFileSync(single)), `case ${k}: Dask's file is the single run's`);
+    assert.ok(readFileSync(join(work, 'failed-once-1')), 'job 1 failed once and was retried');
+  }
+});
