@@ -17,7 +17,7 @@
 //! let cloud = make_scene("kinect", 64, 48, false, 0)?;
 //! let options = SmoothOptions::new(Filter::Gaussian, Method::Variation).with_radius(0.05);
 //! // Tiles of 30 cm give the whole run's colors.
-//! assert_eq!(smooth_in_tiles(&cloud, &options, 0.3)?.colors, smooth(&cloud, &options)?.colors);
+//! assert_eq!(smooth_in_tiles(&cloud, &options, 0.3, &|_| {})?.colors, smooth(&cloud, &options)?.colors);
 //! # Ok::<(), colorsmooth::Error>(())
 //! ```
 
@@ -130,10 +130,13 @@ pub fn plan_tiles(positions: &[[f32; 3]], side: f64, halo: f64) -> Result<Vec<Ti
 /// batch, which follows §10's per-tile rule. The counts are the whole
 /// cloud's; `neighbors_visited`, `estimated_pairs` and the times add up the
 /// tiles' work, halos included.
+///
+/// `progress` is told how many own points each finished tile held.
 pub fn smooth_in_tiles(
     cloud: &PointCloud,
     options: &SmoothOptions,
     side: f64,
+    progress: &(dyn Fn(usize) + Sync),
 ) -> Result<SmoothOutput> {
     options.validate()?;
     let tiles = plan_tiles(&cloud.positions, side, tile_halo(options))?;
@@ -160,6 +163,7 @@ pub fn smooth_in_tiles(
             out.radius[m] = part.radius[k];
             out.entropy[m] = part.entropy[k];
         }
+        progress(tile.own.iter().filter(|&&o| o).count());
         let s = &part.stats;
         seeds += s.seeds.unwrap_or(0);
         out.stats.neighbors_visited += s.neighbors_visited;

@@ -73,7 +73,7 @@ fn tiled_runs_equal_the_whole_run_bit_for_bit_for_every_filter_and_local_method(
         let whole = smooth(&cloud, &options).unwrap();
         // Sides from a third of the radius to larger than the cloud.
         for side in [radius / 3.0, 0.03 + 0.4 * rng.next_f64(), 5.0] {
-            let tiled = smooth_in_tiles(&cloud, &options, side).unwrap();
+            let tiled = smooth_in_tiles(&cloud, &options, side, &|_| {}).unwrap();
             assert!(
                 per_point(&tiled) == per_point(&whole),
                 "case {case}: {filter} {method} r {radius} T {side}"
@@ -174,21 +174,21 @@ fn batch_in_one_tile_is_batch_and_in_many_follows_the_per_tile_rule() {
         .with_threshold(6.0)
         .with_seed(4);
     let whole = smooth(&cloud, &options).unwrap();
-    let one = smooth_in_tiles(&cloud, &options, 100.0).unwrap();
+    let one = smooth_in_tiles(&cloud, &options, 100.0, &|_| {}).unwrap();
     assert!(
         per_point(&one) == per_point(&whole),
         "one tile is the whole walk"
     );
     assert_eq!(one.stats.seeds, whole.stats.seeds);
-    let tiled = smooth_in_tiles(&cloud, &options, 0.05).unwrap();
+    let tiled = smooth_in_tiles(&cloud, &options, 0.05, &|_| {}).unwrap();
     assert!(
-        per_point(&tiled) == per_point(&smooth_in_tiles(&cloud, &options, 0.05).unwrap()),
+        per_point(&tiled) == per_point(&smooth_in_tiles(&cloud, &options, 0.05, &|_| {}).unwrap()),
         "deterministic"
     );
     // Where the patches' radii differ from seed to seed, the side changes the answer.
     let differs = [1.0, 2.0, 3.0, 4.0, 5.0, 7.0].into_iter().any(|t| {
         let o = options.clone().with_threshold(t);
-        per_point(&smooth_in_tiles(&cloud, &o, 0.05).unwrap())
+        per_point(&smooth_in_tiles(&cloud, &o, 0.05, &|_| {}).unwrap())
             != per_point(&smooth(&cloud, &o).unwrap())
     });
     assert!(differs, "the side changes batch's answer");

@@ -359,17 +359,17 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
     let mut file = CloudFile::read(&a.input)?;
     let read_ms = ms(started);
     let cloud = file.cloud();
+    let bar = progress_bar(cloud.len(), "smoothing");
+    let done = |n: usize| bar.inc(n as u64);
     let out = match a.tile_size {
-        Some(side) => colorsmooth::smooth_in_tiles(cloud, &options, side)?,
+        Some(side) => colorsmooth::smooth_in_tiles(cloud, &options, side, &done)?,
         None => {
             let smoother =
                 Smoother::with_index(&cloud.positions, &cloud.colors, options.clone(), a.index)?;
-            let bar = progress_bar(cloud.len(), "smoothing");
-            let out = smoother.run(0..cloud.len(), &|n| bar.inc(n as u64));
-            bar.finish_and_clear();
-            out
+            smoother.run(0..cloud.len(), &done)
         }
     };
+    bar.finish_and_clear();
     let write_started = Instant::now();
     file.set_colors(&out.colors, &out.smoothed)?;
     let format = a.format.unwrap_or(file.encoding());

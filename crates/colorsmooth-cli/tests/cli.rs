@@ -1,3 +1,4 @@
+#![cfg(not(target_arch = "wasm32"))]
 //! The command-line tool end to end: exit codes, JSON keys, atomic outputs.
 
 use std::path::{Path, PathBuf};
