@@ -203,7 +203,7 @@ fn las_cases() -> Vec<Case> {
         (
             "LAS points missing",
             cat(&header, vec![0u8; 26 * 3]),
-            |e| matches!(e, Error::Truncated { .. }),
+            |e| matches!(e, Error::BadLas { .. }),
             "truncated at byte offset 305".into(),
         ),
         (

@@ -169,7 +169,10 @@ impl LasFile {
             check_chunk_table(bytes, data_start, count as u64, &vlr)?;
             check_layer_sizes(bytes, data_start, count as u64, &vlr)?;
             if vlr.uses_variable_size_chunks() {
-                chunks = Some(chunk_layout(bytes, data_start, count as u64, &vlr)?);
+                // Old LASzip (1.2r0) wrote variable-size chunks without a
+                // table; the points still decode in order, and are written
+                // back as one chunk with a table. A COPC must have one.
+                chunks = Some(chunk_layout(bytes, data_start, count as u64, &vlr));
             }
             let mut points = Vec::new();
             super::reserve(&mut points, points_len)?;
@@ -198,11 +201,11 @@ impl LasFile {
             let end = data_start
                 .checked_add(points_len)
                 .filter(|end| *end <= bytes.len())
-                .ok_or_else(|| Error::Truncated {
-                    offset: bytes.len(),
-                    element: format!(
-                        "LAS points ({count} of {record_length} bytes from offset {data_start})"
-                    ),
+                .ok_or_else(|| {
+                    bad(format!(
+                        "the points are truncated at byte offset {}: the header declares {count} of {record_length} bytes from offset {data_start}",
+                        bytes.len()
+                    ))
                 })?;
             (bytes[data_start..end].to_vec(), end)
         };
@@ -216,12 +219,14 @@ impl LasFile {
             record_length,
             color_offset,
             wide: WideLevels::EightBit,
-            chunk_points: chunks.as_ref().map(|c| c.iter().map(|c| c.2).collect()),
+            chunk_points: (chunks.as_ref().and_then(|c| c.as_ref().ok()))
+                .map(|c| c.iter().map(|c| c.2).collect()),
             copc: None,
             cloud: PointCloud::new(Vec::new(), Vec::new())?,
             origin: [0.0; 3],
         };
         if let (Some(chunks), Some(info_at)) = (&chunks, copc::info_vlr(&file.head, header_size)) {
+            let chunks = chunks.as_ref().map_err(Clone::clone)?;
             let hierarchy =
                 copc::Hierarchy::read(&file.head, info_at, &file.tail, tail_start as u64, chunks)?;
             file.copc = Some(hierarchy);
@@ -444,7 +449,7 @@ fn guarded<T>(
 ) -> std::result::Result<T, String> {
     match std::panic::catch_unwind(std::panic::AssertUnwindSafe(call)) {
         Ok(result) => result.map_err(|e| e.to_string()),
-        Err(_) => Err("the laz decoder failed on corrupt data".into()),
+        Err(_) => Err("the laz decoder failed: a corrupt stream, or a LASzip variant the laz crate does not read".into()),
     }
 }
 
