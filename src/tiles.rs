@@ -61,6 +61,10 @@ pub struct Tile {
     pub own: Vec<bool>,
 }
 
+/// How many tile sides a halo may span: 50, so a point is in at most
+/// 101² tiles' halos.
+const MOST_TILES_ACROSS_A_HALO: f64 = 50.0;
+
 /// The tiles of side `side` over `positions` with halo `halo`, in key
 /// order; tiles without own points are left out, invalid points belong to
 /// none. The halo is grown by a millionth (and a micrometre) so that a
@@ -76,7 +80,17 @@ pub fn plan_tiles(positions: &[[f32; 3]], side: f64, halo: f64) -> Result<Vec<Ti
         ));
     }
     let halo = halo * (1.0 + 1e-6) + 1e-6;
-    let reach = (halo / side).ceil() as i64;
+    // A point lies in the halos of up to (2·⌈h/T⌉ + 1)² tiles: far below
+    // the halo, the plan would hold each point that many times.
+    let reach = (halo / side).ceil();
+    if reach > MOST_TILES_ACROSS_A_HALO {
+        return Err(Error::invalid(
+            "tile_size",
+            side,
+            "is too small for the halo: a point would be held by thousands of tiles (use at least a fiftieth of the radius)",
+        ));
+    }
+    let reach = reach as i64;
     let mut tiles: BTreeMap<[i64; 2], Tile> = BTreeMap::new();
     for (i, p) in positions.iter().enumerate() {
         if is_valid_position(p) {

@@ -162,6 +162,12 @@ fn the_plan_owns_every_valid_point_once_and_holds_its_halo() {
         );
     }
     assert!(plan_tiles(&cloud.positions, 0.0, halo).is_err());
+    assert!(plan_tiles(&cloud.positions, f64::NAN, halo).is_err());
+    // A side far below the halo is refused up front, not planned for hours.
+    let err = plan_tiles(&cloud.positions, 1e-9, halo)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("too small for the halo"), "{err}");
 }
 
 #[test]
