@@ -632,22 +632,17 @@ fn real_scores_each_method_against_the_input_with_verdicts_and_a_colour_bar() {
     assert!(md.contains("](entropy_colorbar.svg)"));
 }
 
+/// A 96×72 scene with depth noise, written by the CLI.
+fn small_frame(name: &str) -> PathBuf {
+    let frame = tmp(name);
+    let args = ["scene", s(&frame), "--width", "96", "--height", "72", "--depth-noise"];
+    assert!(run(&args).status.success());
+    frame
+}
+
 #[test]
 fn tiles_give_the_whole_run_s_file_byte_for_byte() {
-    let frame = tmp("tiles-frame.ply");
-    assert!(
-        run(&[
-            "scene",
-            s(&frame),
-            "--width",
-            "96",
-            "--height",
-            "72",
-            "--depth-noise"
-        ])
-        .status
-        .success()
-    );
+    let frame = small_frame("tiles-frame.ply");
     let laz = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../tests/fixtures/lidar/pdal-laszip-generated.laz");
     for (input, args) in [
@@ -714,20 +709,7 @@ fn tiles_give_the_whole_run_s_file_byte_for_byte() {
 
 #[test]
 fn tiles_plan_run_and_merge_give_the_single_run_s_file() {
-    let frame = tmp("jobs-frame.ply");
-    assert!(
-        run(&[
-            "scene",
-            s(&frame),
-            "--width",
-            "96",
-            "--height",
-            "72",
-            "--depth-noise"
-        ])
-        .status
-        .success()
-    );
+    let frame = small_frame("jobs-frame.ply");
     for method in ["discrimination", "batch"] {
         let (plan, dir, merged, single) = (
             tmp(&format!("jobs-{method}.json")),
