@@ -635,7 +635,15 @@ fn real_scores_each_method_against_the_input_with_verdicts_and_a_colour_bar() {
 /// A 96×72 scene with depth noise, written by the CLI.
 fn small_frame(name: &str) -> PathBuf {
     let frame = tmp(name);
-    let args = ["scene", s(&frame), "--width", "96", "--height", "72", "--depth-noise"];
+    let args = [
+        "scene",
+        s(&frame),
+        "--width",
+        "96",
+        "--height",
+        "72",
+        "--depth-noise",
+    ];
     assert!(run(&args).status.success());
     frame
 }
