@@ -8,7 +8,7 @@ fuzz_target!(
     init: {
         // The laz crate (vendor/laz) trips overflow checks on corrupt
         // streams in this build (release builds wrap); colorsmooth catches
-        // such panics and reports an error (io/las.rs `guarded`). Let them
+        // such panics and reports an error (io/las/mod.rs `guarded`). Let them
         // unwind to that catch instead of aborting here; any other panic is
         // a finding.
         let abort = std::panic::take_hook();
