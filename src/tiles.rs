@@ -91,50 +91,40 @@ pub fn plan_tiles(positions: &[[f32; 3]], side: f64, halo: f64) -> Result<Vec<Ti
         ));
     }
     let reach = reach as i64;
-    let mut tiles: BTreeMap<[i64; 2], Tile> = BTreeMap::new();
-    for (i, p) in positions.iter().enumerate() {
-        if is_valid_position(p) {
-            let key = tile_of(p, side);
-            let tile = tiles.entry(key).or_insert_with(|| Tile {
+    let valid = || (positions.iter().enumerate()).filter(|(_, p)| is_valid_position(p));
+    // The tiles with own points; then each point, in order, joins its own
+    // tile and every neighbour whose grown square holds it, so members come
+    // out ascending.
+    let mut tiles: BTreeMap<[i64; 2], Tile> = valid()
+        .map(|(_, p)| tile_of(p, side))
+        .map(|key| {
+            (
                 key,
-                members: Vec::new(),
-                own: Vec::new(),
-            });
-            tile.members.push(i as u32);
-            tile.own.push(true);
-        }
-    }
-    let keys: Vec<[i64; 2]> = tiles.keys().copied().collect();
-    let mut halos: BTreeMap<[i64; 2], Vec<u32>> = BTreeMap::new();
-    for (i, p) in positions
-        .iter()
-        .enumerate()
-        .filter(|(_, p)| is_valid_position(p))
-    {
-        let own = tile_of(p, side);
-        let (x, y) = (p[0] as f64, p[1] as f64);
+                Tile {
+                    key,
+                    members: Vec::new(),
+                    own: Vec::new(),
+                },
+            )
+        })
+        .collect();
+    let near = |v: f64, low: f64| v >= low - halo && v <= low + side + halo;
+    for (i, p) in valid() {
+        let home = tile_of(p, side);
         for dx in -reach..=reach {
             for dy in -reach..=reach {
-                let key = [own[0] + dx, own[1] + dy];
-                if (dx, dy) == (0, 0) || !tiles.contains_key(&key) {
+                let key = [home[0] + dx, home[1] + dy];
+                let Some(tile) = tiles.get_mut(&key) else {
                     continue;
-                }
+                };
                 let (x0, y0) = (key[0] as f64 * side, key[1] as f64 * side);
-                let near = |v: f64, low: f64| v >= low - halo && v <= low + side + halo;
-                if near(x, x0) && near(y, y0) {
-                    halos.entry(key).or_default().push(i as u32);
+                let own = key == home;
+                if own || (near(p[0] as f64, x0) && near(p[1] as f64, y0)) {
+                    tile.members.push(i as u32);
+                    tile.own.push(own);
                 }
             }
         }
-    }
-    for key in keys {
-        let tile = tiles.get_mut(&key).expect("a planned tile");
-        let extra = halos.remove(&key).unwrap_or_default();
-        let mut all: Vec<(u32, bool)> = (tile.members.iter().map(|&m| (m, true)))
-            .chain(extra.into_iter().map(|m| (m, false)))
-            .collect();
-        all.sort_unstable();
-        (tile.members, tile.own) = all.into_iter().unzip();
     }
     Ok(tiles.into_values().collect())
 }
