@@ -320,6 +320,16 @@ fn a_copc_whose_hierarchy_does_not_describe_its_chunks_is_refused() {
         err.contains("neither among the VLRs nor the EVLRs"),
         "{err}"
     );
+    // The laszip VLR's chunk size (u32 at 12 of its payload) made fixed:
+    // no longer one chunk per node.
+    let laszip = (0..bytes.len() - 16)
+        .find(|&k| &bytes[k..k + 14] == b"laszip encoded")
+        .unwrap()
+        + 52;
+    let mut broken = bytes.clone();
+    broken[laszip + 12..laszip + 16].copy_from_slice(&50_000u32.to_le_bytes());
+    let err = CloudFile::parse(&broken).unwrap_err().to_string();
+    assert!(err.contains("chunks are of fixed size"), "{err}");
     assert!(nodes.len() > 10);
 }
 

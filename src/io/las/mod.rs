@@ -8,7 +8,8 @@
 //! smoothed color is a patch of six bytes in its record, so an LAS file comes
 //! back byte for byte but for those patches. LAZ points are decompressed
 //! with the `laz` crate (pure Rust, builds for wasm32) and compressed again
-//! with the file's own laszip VLR; then only the header's EVLR offset changes.
+//! with the file's own laszip VLR and chunks; then only the header's EVLR
+//! offset changes (and a COPC's hierarchy, `copc.rs`).
 
 use std::io::Cursor;
 
@@ -25,6 +26,14 @@ fn bad(message: impl Into<String>) -> Error {
     Error::BadLas {
         message: message.into(),
     }
+}
+
+/// A COPC's nodes are its variable-size LAZ chunks: without them its
+/// hierarchy could not follow the recompressed data.
+fn fixed_size_copc() -> Error {
+    bad(
+        "COPC hierarchy: the LAZ chunks are of fixed size, not one per node; the file is not rewritten",
+    )
 }
 
 /// A parsed LAS or LAZ file: its cloud and every byte it held.
@@ -166,6 +175,13 @@ impl LasFile {
                     vlr.items_size()
                 )));
             }
+            // Refused before the chunk table and the points are read: with a
+            // fixed chunk size they would not even decode.
+            if !vlr.uses_variable_size_chunks()
+                && copc::info_vlr(&bytes[..data_start], header_size).is_some()
+            {
+                return Err(fixed_size_copc());
+            }
             check_chunk_table(bytes, data_start, count as u64, &vlr)?;
             check_layer_sizes(bytes, data_start, count as u64, &vlr)?;
             if vlr.uses_variable_size_chunks() {
@@ -225,8 +241,9 @@ impl LasFile {
             cloud: PointCloud::new(Vec::new(), Vec::new())?,
             origin: [0.0; 3],
         };
-        if let (Some(chunks), Some(info_at)) = (&chunks, copc::info_vlr(&file.head, header_size)) {
-            let chunks = chunks.as_ref().map_err(Clone::clone)?;
+        if let Some(info_at) = copc::info_vlr(&file.head, header_size).filter(|_| compressed) {
+            let layout = chunks.as_ref().ok_or_else(fixed_size_copc)?;
+            let chunks = layout.as_ref().map_err(Clone::clone)?;
             let hierarchy =
                 copc::Hierarchy::read(&file.head, info_at, &file.tail, tail_start as u64, chunks)?;
             file.copc = Some(hierarchy);
