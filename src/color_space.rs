@@ -74,19 +74,48 @@ pub enum WideLevels {
     Times257,
 }
 
-impl WideLevels {
-    /// The convention of a file whose color values are `values`.
-    pub fn of(values: impl IntoIterator<Item = u16>) -> Self {
-        let (mut max, mut multiples_of_256) = (0, true);
-        for v in values {
-            max = max.max(v);
-            multiples_of_256 &= v.is_multiple_of(256);
+/// [`WideLevels::of`] a file's values seen a record at a time, for readers
+/// that stream the file instead of holding it.
+#[derive(Debug, Clone, Copy)]
+pub struct WideLevelsScan {
+    max: u16,
+    multiples_of_256: bool,
+}
+
+impl Default for WideLevelsScan {
+    fn default() -> Self {
+        WideLevelsScan {
+            max: 0,
+            multiples_of_256: true,
         }
-        match (max <= 255, multiples_of_256) {
+    }
+}
+
+impl WideLevelsScan {
+    /// Takes one record's R, G, B values into account.
+    pub fn add(&mut self, rgb: [u16; 3]) {
+        for v in rgb {
+            self.max = self.max.max(v);
+            self.multiples_of_256 &= v.is_multiple_of(256);
+        }
+    }
+
+    /// The convention of every value seen.
+    pub fn decide(&self) -> WideLevels {
+        match (self.max <= 255, self.multiples_of_256) {
             (true, _) => WideLevels::EightBit,
             (false, true) => WideLevels::Times256,
             (false, false) => WideLevels::Times257,
         }
+    }
+}
+
+impl WideLevels {
+    /// The convention of a file whose color values are `values`.
+    pub fn of(values: impl IntoIterator<Item = u16>) -> Self {
+        let mut scan = WideLevelsScan::default();
+        values.into_iter().for_each(|v| scan.add([v, v, v]));
+        scan.decide()
     }
 
     /// The level a value holds.

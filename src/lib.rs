@@ -26,8 +26,8 @@ mod tiles;
 
 pub use cloud::{GridSize, PointCloud, check_same_length, is_valid_position};
 pub use color_space::{
-    AttributeLayout, ClientColors, ColorSpace, ColorValues, WideLevels, level_of_unit,
-    linear_to_srgb, srgb_to_linear, unit_of_level,
+    AttributeLayout, ClientColors, ColorSpace, ColorValues, WideLevels, WideLevelsScan,
+    level_of_unit, linear_to_srgb, srgb_to_linear, unit_of_level,
 };
 pub use colormap::viridis;
 pub use entropy::is_below;

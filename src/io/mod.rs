@@ -210,6 +210,32 @@ impl CloudFile {
     }
 }
 
+/// SPEC §9's local origin, ⌊min⌋ of the finite values of each axis (0 on
+/// an axis without one), taken over points as they come.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LocalOrigin([f64; 3]);
+
+impl Default for LocalOrigin {
+    fn default() -> Self {
+        LocalOrigin([f64::INFINITY; 3])
+    }
+}
+
+impl LocalOrigin {
+    pub(crate) fn add(&mut self, coordinates: [f64; 3]) {
+        for (min, v) in self.0.iter_mut().zip(coordinates) {
+            if v.is_finite() {
+                *min = min.min(v);
+            }
+        }
+    }
+
+    pub(crate) fn origin(&self) -> [f64; 3] {
+        self.0
+            .map(|min| if min.is_finite() { min.floor() } else { 0.0 })
+    }
+}
+
 /// A file's bytes, or an error naming the file.
 pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>> {
     std::fs::read(path).map_err(|e| Error::Io {

@@ -18,8 +18,9 @@ use laz::{LasZipCompressor, LasZipDecompressor, LazItemType, LazVlr};
 
 mod copc;
 
+use super::LocalOrigin;
 use crate::cloud::PointCloud;
-use crate::color_space::WideLevels;
+use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::{Error, Result};
 
 fn bad(message: impl Into<String>) -> Error {
@@ -45,9 +46,8 @@ pub struct LasFile {
     points: Vec<u8>,
     /// Everything after the point data (EVLRs, waveform packets).
     tail: Vec<u8>,
-    compressed: bool,
-    record_length: usize,
-    color_offset: usize,
+    /// Where the records' fields are, and their count.
+    layout: RecordLayout,
     /// How the file's RGB values hold levels, decided from all of them.
     wide: WideLevels,
     /// The point count of each chunk when the LAZ chunks are of variable
@@ -100,6 +100,98 @@ fn le_f64(b: &[u8], at: usize) -> f64 {
 /// Offset of the 1.4 header's "start of first EVLR".
 const EVLR_START: usize = 235;
 
+/// What a LAS header says about the point records, from the header alone
+/// (checked against the file's length): shared by the whole-file parse and
+/// the streamed reader.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct RecordLayout {
+    pub(crate) count: usize,
+    pub(crate) header_size: usize,
+    /// Offset of the point data (the head is everything before it).
+    pub(crate) data_start: usize,
+    pub(crate) compressed: bool,
+    pub(crate) record_length: usize,
+    pub(crate) color_offset: usize,
+    scale: [f64; 3],
+    offset: [f64; 3],
+}
+
+impl RecordLayout {
+    /// The layout the header at the start of `bytes` gives, for a file of
+    /// `file_len` bytes.
+    pub(crate) fn of_header(bytes: &[u8], file_len: usize) -> Result<Self> {
+        let count = LasFile::declared_points(bytes)?;
+        let (major, minor) = (bytes[24], bytes[25]);
+        if major != 1 || minor > 4 {
+            return Err(bad(format!(
+                "version {major}.{minor} (colorsmooth reads 1.0 to 1.4)"
+            )));
+        }
+        let header_size = le_u16(bytes, 94) as usize;
+        let data_start = le_u32(bytes, 96) as usize;
+        let format_byte = bytes[104];
+        // LASzip marks a compressed file by setting bit 7 (or 6) of the format.
+        let compressed = format_byte & 0xc0 != 0;
+        let format = format_byte & 0x3f;
+        let record_length = le_u16(bytes, 105) as usize;
+        if header_size < 227 || data_start < header_size || data_start > file_len {
+            return Err(bad(format!(
+                "header size {header_size} and point data offset {data_start} do not fit a file of {file_len} bytes"
+            )));
+        }
+        let color_offset = color_offset(format).ok_or(Error::NoColors {
+            format: "LAS",
+            expected: "a point format with RGB (2, 3, 5, 7, 8 or 10)",
+        })?;
+        if record_length < minimum_record(format) {
+            return Err(bad(format!(
+                "point format {format} needs records of at least {} bytes, the header says {record_length}",
+                minimum_record(format)
+            )));
+        }
+        let count = usize::try_from(count).map_err(|_| bad(format!("{count} points")))?;
+        count
+            .checked_mul(record_length)
+            .ok_or_else(|| bad(format!("{count} points of {record_length} bytes overflow")))?;
+        Ok(RecordLayout {
+            count,
+            header_size,
+            data_start,
+            compressed,
+            record_length,
+            color_offset,
+            scale: [131, 139, 147].map(|at| le_f64(bytes, at)),
+            offset: [155, 163, 171].map(|at| le_f64(bytes, at)),
+        })
+    }
+
+    /// A record's scaled coordinates.
+    pub(crate) fn coordinates(&self, record: &[u8]) -> [f64; 3] {
+        [0, 1, 2].map(|k| le_i32(record, 4 * k) as f64 * self.scale[k] + self.offset[k])
+    }
+
+    /// A record's position in the cloud: relative to `origin`, narrowed.
+    pub(crate) fn position(&self, record: &[u8], origin: [f64; 3]) -> [f32; 3] {
+        let c = self.coordinates(record);
+        [0, 1, 2].map(|k| (c[k] - origin[k]) as f32)
+    }
+
+    /// A record's R, G, B values as stored.
+    pub(crate) fn rgb(&self, record: &[u8]) -> [u16; 3] {
+        [0, 1, 2].map(|b| le_u16(record, self.color_offset + 2 * b))
+    }
+
+    /// Replaces a record's color bands whose level changed, in `wide`'s
+    /// convention.
+    pub(crate) fn set_rgb(&self, record: &mut [u8], color: [u8; 3], wide: WideLevels) {
+        for (b, &level) in color.iter().enumerate() {
+            let at = self.color_offset + 2 * b;
+            let value = wide.rewrite(le_u16(record, at), level);
+            record[at..at + 2].copy_from_slice(&value.to_le_bytes());
+        }
+    }
+}
+
 impl LasFile {
     /// True when `bytes` start with LAS's `LASF` signature.
     pub fn sniff(bytes: &[u8]) -> bool {
@@ -125,40 +217,17 @@ impl LasFile {
 
     /// Parses a whole LAS or LAZ file held in memory.
     pub fn parse(bytes: &[u8]) -> Result<Self> {
-        let count = Self::declared_points(bytes)?;
-        let (major, minor) = (bytes[24], bytes[25]);
-        if major != 1 || minor > 4 {
-            return Err(bad(format!(
-                "version {major}.{minor} (colorsmooth reads 1.0 to 1.4)"
-            )));
-        }
-        let header_size = le_u16(bytes, 94) as usize;
-        let data_start = le_u32(bytes, 96) as usize;
-        let format_byte = bytes[104];
-        // LASzip marks a compressed file by setting bit 7 (or 6) of the format.
-        let compressed = format_byte & 0xc0 != 0;
-        let format = format_byte & 0x3f;
-        let record_length = le_u16(bytes, 105) as usize;
-        if header_size < 227 || data_start < header_size || data_start > bytes.len() {
-            return Err(bad(format!(
-                "header size {header_size} and point data offset {data_start} do not fit a file of {} bytes",
-                bytes.len()
-            )));
-        }
-        let color_offset = color_offset(format).ok_or(Error::NoColors {
-            format: "LAS",
-            expected: "a point format with RGB (2, 3, 5, 7, 8 or 10)",
-        })?;
-        if record_length < minimum_record(format) {
-            return Err(bad(format!(
-                "point format {format} needs records of at least {} bytes, the header says {record_length}",
-                minimum_record(format)
-            )));
-        }
-        let count = usize::try_from(count).map_err(|_| bad(format!("{count} points")))?;
-        let points_len = count
-            .checked_mul(record_length)
-            .ok_or_else(|| bad(format!("{count} points of {record_length} bytes overflow")))?;
+        let layout = RecordLayout::of_header(bytes, bytes.len())?;
+        let RecordLayout {
+            count,
+            header_size,
+            data_start,
+            compressed,
+            record_length,
+            ..
+        } = layout;
+        let minor = bytes[25];
+        let points_len = count * record_length;
         let mut chunks = None;
         let (points, tail_start) = if compressed {
             let vlr = laszip_vlr(bytes, header_size, data_start)?;
@@ -225,15 +294,11 @@ impl LasFile {
                 })?;
             (bytes[data_start..end].to_vec(), end)
         };
-        let scale = [131, 139, 147].map(|at| le_f64(bytes, at));
-        let offset = [155, 163, 171].map(|at| le_f64(bytes, at));
         let mut file = LasFile {
             head: bytes[..data_start].to_vec(),
             points,
             tail: bytes[tail_start..].to_vec(),
-            compressed,
-            record_length,
-            color_offset,
+            layout,
             wide: WideLevels::EightBit,
             chunk_points: (chunks.as_ref().and_then(|c| c.as_ref().ok()))
                 .map(|c| c.iter().map(|c| c.2).collect()),
@@ -248,26 +313,20 @@ impl LasFile {
                 copc::Hierarchy::read(&file.head, info_at, &file.tail, tail_start as u64, chunks)?;
             file.copc = Some(hierarchy);
         }
-        let coordinate =
-            |record: &[u8], k: usize| le_u32(record, 4 * k) as i32 as f64 * scale[k] + offset[k];
-        for k in 0..3 {
-            let min = file
-                .points
-                .chunks_exact(record_length)
-                .map(|r| coordinate(r, k))
-                .filter(|v| v.is_finite())
-                .fold(f64::INFINITY, f64::min);
-            file.origin[k] = if min.is_finite() { min.floor() } else { 0.0 };
+        let mut origin = LocalOrigin::default();
+        let mut wide = WideLevelsScan::default();
+        for record in file.points.chunks_exact(record_length) {
+            origin.add(layout.coordinates(record));
+            wide.add(layout.rgb(record));
         }
-        let rgb = |record: &[u8]| [0, 1, 2].map(|b| le_u16(record, color_offset + 2 * b));
-        file.wide = WideLevels::of(file.points.chunks_exact(record_length).flat_map(rgb));
+        (file.origin, file.wide) = (origin.origin(), wide.decide());
         let mut positions = Vec::new();
         let mut colors = Vec::new();
         super::reserve(&mut positions, count)?;
         super::reserve(&mut colors, count)?;
         for record in file.points.chunks_exact(record_length) {
-            positions.push([0, 1, 2].map(|k| (coordinate(record, k) - file.origin[k]) as f32));
-            colors.push(rgb(record).map(|v| file.wide.level(v)));
+            positions.push(layout.position(record, file.origin));
+            colors.push(layout.rgb(record).map(|v| file.wide.level(v)));
         }
         file.cloud = PointCloud::new(positions, colors)?;
         Ok(file)
@@ -285,7 +344,7 @@ impl LasFile {
 
     /// True for LAZ.
     pub fn is_compressed(&self) -> bool {
-        self.compressed
+        self.layout.compressed
     }
 
     /// The LAS version, e.g. (1, 4).
@@ -300,7 +359,7 @@ impl LasFile {
 
     /// Bytes per point record (extra bytes included).
     pub fn record_length(&self) -> usize {
-        self.record_length
+        self.layout.record_length
     }
 
     /// The point data format (2, 3, 5, 7, 8 or 10).
@@ -320,11 +379,9 @@ impl LasFile {
     pub fn set_colors(&mut self, colors: &[[u8; 3]], rewrite: &[bool]) -> Result<()> {
         super::check_color_update(self.cloud.len(), colors, rewrite)?;
         for (i, c) in colors.iter().enumerate().filter(|(i, _)| rewrite[*i]) {
-            let at = i * self.record_length + self.color_offset;
-            for (b, &level) in c.iter().enumerate() {
-                let value = self.wide.rewrite(le_u16(&self.points, at + 2 * b), level);
-                self.points[at + 2 * b..at + 2 * b + 2].copy_from_slice(&value.to_le_bytes());
-            }
+            let record = &mut self.points
+                [i * self.layout.record_length..(i + 1) * self.layout.record_length];
+            self.layout.set_rgb(record, *c, self.wide);
             self.cloud.colors[i] = *c;
         }
         Ok(())
@@ -338,7 +395,7 @@ impl LasFile {
     /// The file: LAS as read with its colors patched, LAZ compressed again
     /// in the same chunks (a COPC's hierarchy and info VLR updated for them).
     pub fn to_bytes(&self) -> Result<Vec<u8>> {
-        if !self.compressed {
+        if !self.layout.compressed {
             return Ok([&self.head[..], &self.points, &self.tail].concat());
         }
         let vlr = laszip_vlr(&self.head, le_u16(&self.head, 94) as usize, self.head.len())?;
@@ -349,7 +406,7 @@ impl LasFile {
         // empty chunk after a finished one).
         let mut chunks: Vec<&[u8]> = (self.chunk_points.iter().flatten())
             .scan(0usize, |start, &n| {
-                let range = *start..*start + n as usize * self.record_length;
+                let range = *start..*start + n as usize * self.layout.record_length;
                 *start = range.end;
                 Some(&self.points[range])
             })
@@ -369,7 +426,7 @@ impl LasFile {
         let mut out = out.into_inner();
         let mut tail = self.tail.clone();
         if let Some(copc) = &self.copc {
-            let count = self.points.len() / self.record_length;
+            let count = self.points.len() / self.layout.record_length;
             let chunks = chunk_layout(&out, self.head.len(), count as u64, &vlr)?;
             let tail_start = out.len() as u64;
             copc.rewrite(&mut out, &mut tail, tail_start, &chunks)?;

@@ -359,18 +359,13 @@ impl PcdFile {
     }
 
     fn local_origin(&self) -> [f64; 3] {
-        [0, 1, 2].map(|axis| {
-            if self.fields[self.position[axis]].size != 8 {
-                return 0.0;
-            }
-            let min = self
-                .data
-                .chunks_exact(self.stride)
-                .map(|r| self.axis_value(r, axis))
-                .filter(|v| v.is_finite())
-                .fold(f64::INFINITY, f64::min);
-            if min.is_finite() { min.floor() } else { 0.0 }
-        })
+        let mut origin = super::LocalOrigin::default();
+        for r in self.data.chunks_exact(self.stride) {
+            origin.add([0, 1, 2].map(|axis| self.axis_value(r, axis)));
+        }
+        let double = |axis: usize| self.fields[self.position[axis]].size == 8;
+        let o = origin.origin();
+        [0, 1, 2].map(|axis| if double(axis) { o[axis] } else { 0.0 })
     }
 
     /// The 16-bit convention of separate U 2 color fields, from every value.

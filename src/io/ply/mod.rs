@@ -374,19 +374,16 @@ impl PlyFile {
     /// SPEC §9: ⌊min⌋ over the finite values of each double axis, in f64.
     fn local_origin(&self) -> [f64; 3] {
         let l = &self.layout;
-        let el = &self.elements[l.element];
-        l.position.map(|f| {
-            if f.ty != ScalarType::Double {
-                return 0.0;
-            }
-            let min = el
-                .data
-                .chunks_exact(l.stride)
-                .map(|r| f64::from_le_bytes(array(&r[f.offset..])))
-                .filter(|v| v.is_finite())
-                .fold(f64::INFINITY, f64::min);
-            if min.is_finite() { min.floor() } else { 0.0 }
-        })
+        let double = l.position.map(|f| f.ty == ScalarType::Double);
+        let mut origin = super::LocalOrigin::default();
+        for r in self.elements[l.element].data.chunks_exact(l.stride) {
+            origin.add([0, 1, 2].map(|k| match double[k] {
+                true => f64::from_le_bytes(array(&r[l.position[k].offset..])),
+                false => 0.0,
+            }));
+        }
+        let o = origin.origin();
+        [0, 1, 2].map(|k| if double[k] { o[k] } else { 0.0 })
     }
 }
 
