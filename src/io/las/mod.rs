@@ -13,10 +13,14 @@
 
 use std::io::Cursor;
 
-use laz::laszip::ChunkTable;
-use laz::{LasZipCompressor, LasZipDecompressor, LazItemType, LazVlr};
+use laz::{LasZipDecompressor, LazItemType, LazVlr};
 
 mod copc;
+mod frame;
+mod stream;
+
+use frame::Frame;
+pub use stream::LasStream;
 
 use super::LocalOrigin;
 use crate::cloud::PointCloud;
@@ -40,21 +44,12 @@ fn fixed_size_copc() -> Error {
 /// A parsed LAS or LAZ file: its cloud and every byte it held.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LasFile {
-    /// The header, the VLRs and anything else before the point data.
-    head: Vec<u8>,
+    /// Everything but the point records.
+    frame: Frame,
     /// The point records, uncompressed.
     points: Vec<u8>,
-    /// Everything after the point data (EVLRs, waveform packets).
-    tail: Vec<u8>,
-    /// Where the records' fields are, and their count.
-    layout: RecordLayout,
     /// How the file's RGB values hold levels, decided from all of them.
     wide: WideLevels,
-    /// The point count of each chunk when the LAZ chunks are of variable
-    /// size (COPC's nodes): each is compressed again on its own.
-    chunk_points: Option<Vec<u64>>,
-    /// A COPC file's hierarchy, patched when its chunks move.
-    copc: Option<copc::Hierarchy>,
     cloud: PointCloud,
     origin: [f64; 3],
 }
@@ -218,118 +213,56 @@ impl LasFile {
     /// Parses a whole LAS or LAZ file held in memory.
     pub fn parse(bytes: &[u8]) -> Result<Self> {
         let layout = RecordLayout::of_header(bytes, bytes.len())?;
-        let RecordLayout {
-            count,
-            header_size,
-            data_start,
-            compressed,
-            record_length,
-            ..
-        } = layout;
-        let minor = bytes[25];
-        let points_len = count * record_length;
-        let mut chunks = None;
-        let (points, tail_start) = if compressed {
-            let vlr = laszip_vlr(bytes, header_size, data_start)?;
-            // LAZ compresses at best a few hundred-fold: refuse a count the file cannot hold.
-            if points_len / 1024 > bytes.len() {
-                return Err(bad(format!(
-                    "the header declares {count} points of {record_length} bytes, more than {} compressed bytes can hold",
-                    bytes.len()
-                )));
-            }
-            if vlr.items_size() != record_length as u64 {
-                return Err(bad(format!(
-                    "the header's records are {record_length} bytes but the laszip VLR's items make {}",
-                    vlr.items_size()
-                )));
-            }
-            // Refused before the chunk table and the points are read: with a
-            // fixed chunk size they would not even decode.
-            if !vlr.uses_variable_size_chunks()
-                && copc::info_vlr(&bytes[..data_start], header_size).is_some()
-            {
-                return Err(fixed_size_copc());
-            }
-            check_chunk_table(bytes, data_start, count as u64, &vlr)?;
-            check_layer_sizes(bytes, data_start, count as u64, &vlr)?;
-            if vlr.uses_variable_size_chunks() {
-                // Old LASzip (1.2r0) wrote variable-size chunks without a
-                // table; the points still decode in order, and are written
-                // back as one chunk with a table. A COPC must have one.
-                chunks = Some(chunk_layout(bytes, data_start, count as u64, &vlr));
-            }
-            let mut points = Vec::new();
-            super::reserve(&mut points, points_len)?;
-            points.resize(points_len, 0);
-            let mut source = Cursor::new(bytes);
-            source.set_position(data_start as u64);
-            guarded(|| {
-                LasZipDecompressor::new(source, vlr)
-                    .and_then(|mut d| Ok(d.decompress_many(&mut points)?))
-            })
-            .map_err(|e| bad(format!("LAZ point data: {e}")))?;
-            let evlrs = if minor >= 4 && header_size >= 375 {
-                le_u64(bytes, EVLR_START) as usize
-            } else {
-                0
-            };
-            (
-                points,
-                if evlrs > 0 && evlrs <= bytes.len() {
-                    evlrs
-                } else {
-                    bytes.len()
-                },
-            )
-        } else {
-            let end = data_start
-                .checked_add(points_len)
-                .filter(|end| *end <= bytes.len())
-                .ok_or_else(|| {
-                    bad(format!(
-                        "the points are truncated at byte offset {}: the header declares {count} of {record_length} bytes from offset {data_start}",
-                        bytes.len()
-                    ))
-                })?;
-            (bytes[data_start..end].to_vec(), end)
-        };
-        let mut file = LasFile {
-            head: bytes[..data_start].to_vec(),
-            points,
-            tail: bytes[tail_start..].to_vec(),
+        let (count, data_start) = (layout.count as u64, layout.data_start);
+        let frame = Frame::read(
+            &bytes[..data_start],
             layout,
-            wide: WideLevels::EightBit,
-            chunk_points: (chunks.as_ref().and_then(|c| c.as_ref().ok()))
-                .map(|c| c.iter().map(|c| c.2).collect()),
-            copc: None,
-            cloud: PointCloud::new(Vec::new(), Vec::new())?,
-            origin: [0.0; 3],
+            bytes.len() as u64,
+            &mut Cursor::new(bytes),
+            |vlr| {
+                check_chunk_table(bytes, data_start, count, vlr)?;
+                check_layer_sizes(bytes, data_start, count, vlr)
+            },
+        )?;
+        let points_len = layout.count * layout.record_length;
+        let points = match &frame.vlr {
+            Some(vlr) => {
+                let mut points = Vec::new();
+                super::reserve(&mut points, points_len)?;
+                points.resize(points_len, 0);
+                let mut source = Cursor::new(bytes);
+                source.set_position(data_start as u64);
+                guarded(|| {
+                    LasZipDecompressor::new(source, vlr.clone())
+                        .and_then(|mut d| Ok(d.decompress_many(&mut points)?))
+                })
+                .map_err(|e| bad(format!("LAZ point data: {e}")))?;
+                points
+            }
+            None => bytes[data_start..data_start + points_len].to_vec(),
         };
-        if let Some(info_at) = copc::info_vlr(&file.head, header_size).filter(|_| compressed) {
-            let layout = chunks.as_ref().ok_or_else(fixed_size_copc)?;
-            let chunks = layout.as_ref().map_err(Clone::clone)?;
-            let hierarchy =
-                copc::Hierarchy::read(&file.head, info_at, &file.tail, tail_start as u64, chunks)?;
-            file.copc = Some(hierarchy);
-        }
         let mut origin = LocalOrigin::default();
         let mut wide = WideLevelsScan::default();
-        for record in file.points.chunks_exact(record_length) {
+        for record in points.chunks_exact(layout.record_length) {
             origin.add(layout.coordinates(record));
             wide.add(layout.rgb(record));
         }
-        (file.origin, file.wide) = (origin.origin(), wide.decide());
+        let (origin, wide) = (origin.origin(), wide.decide());
         let mut positions = Vec::new();
         let mut colors = Vec::new();
-        super::reserve(&mut positions, count)?;
-        super::reserve(&mut colors, count)?;
-        for record in file.points.chunks_exact(record_length) {
-            positions.push(layout.position(record, file.origin));
-            colors.push(layout.rgb(record).map(|v| file.wide.level(v)));
+        super::reserve(&mut positions, layout.count)?;
+        super::reserve(&mut colors, layout.count)?;
+        for record in points.chunks_exact(layout.record_length) {
+            positions.push(layout.position(record, origin));
+            colors.push(layout.rgb(record).map(|v| wide.level(v)));
         }
-        file.cloud = PointCloud::new(positions, colors)?;
-        Ok(file)
+        Ok(LasFile {
+            frame,
+            points,
+            wide,
+            cloud: PointCloud::new(positions, colors)?,
+            origin,
+        })
     }
 
     /// The cloud: positions relative to [`origin`](Self::origin), 8-bit colors.
@@ -344,12 +277,12 @@ impl LasFile {
 
     /// True for LAZ.
     pub fn is_compressed(&self) -> bool {
-        self.layout.compressed
+        self.frame.layout.compressed
     }
 
     /// The LAS version, e.g. (1, 4).
     pub fn version(&self) -> (u8, u8) {
-        (self.head[24], self.head[25])
+        (self.frame.head[24], self.frame.head[25])
     }
 
     /// The point records, uncompressed, in file order.
@@ -359,12 +292,12 @@ impl LasFile {
 
     /// Bytes per point record (extra bytes included).
     pub fn record_length(&self) -> usize {
-        self.layout.record_length
+        self.frame.layout.record_length
     }
 
     /// The point data format (2, 3, 5, 7, 8 or 10).
     pub fn point_format(&self) -> u8 {
-        self.head[104] & 0x3f
+        self.frame.head[104] & 0x3f
     }
 
     /// How the file's RGB values hold levels (SPEC §9): 8-bit as they are,
@@ -380,8 +313,8 @@ impl LasFile {
         super::check_color_update(self.cloud.len(), colors, rewrite)?;
         for (i, c) in colors.iter().enumerate().filter(|(i, _)| rewrite[*i]) {
             let record = &mut self.points
-                [i * self.layout.record_length..(i + 1) * self.layout.record_length];
-            self.layout.set_rgb(record, *c, self.wide);
+                [i * self.frame.layout.record_length..(i + 1) * self.frame.layout.record_length];
+            self.frame.layout.set_rgb(record, *c, self.wide);
             self.cloud.colors[i] = *c;
         }
         Ok(())
@@ -389,86 +322,22 @@ impl LasFile {
 
     /// True for a COPC file (its hierarchy is rewritten with its chunks).
     pub fn is_copc(&self) -> bool {
-        self.copc.is_some()
+        self.frame.copc.is_some()
     }
 
     /// The file: LAS as read with its colors patched, LAZ compressed again
     /// in the same chunks (a COPC's hierarchy and info VLR updated for them).
     pub fn to_bytes(&self) -> Result<Vec<u8>> {
-        if !self.layout.compressed {
-            return Ok([&self.head[..], &self.points, &self.tail].concat());
-        }
-        let vlr = laszip_vlr(&self.head, le_u16(&self.head, 94) as usize, self.head.len())?;
-        let mut out = Cursor::new(self.head.clone());
-        out.set_position(self.head.len() as u64);
-        // Variable-size chunks keep their point counts: every chunk but the
-        // last is finished by hand, the last by `done` (which would add an
-        // empty chunk after a finished one).
-        let mut chunks: Vec<&[u8]> = (self.chunk_points.iter().flatten())
-            .scan(0usize, |start, &n| {
-                let range = *start..*start + n as usize * self.layout.record_length;
-                *start = range.end;
-                Some(&self.points[range])
-            })
-            .collect();
-        let last = match self.chunk_points {
-            Some(_) => chunks.pop().unwrap_or_default(),
-            None => &self.points[..],
-        };
-        guarded(|| {
-            LasZipCompressor::new(&mut out, vlr.clone()).and_then(|mut c| {
-                c.compress_chunks(chunks)?;
-                c.compress_many(last)?;
-                Ok(c.done()?)
-            })
-        })
-        .map_err(|e| bad(format!("LAZ compression: {e}")))?;
-        let mut out = out.into_inner();
-        let mut tail = self.tail.clone();
-        if let Some(copc) = &self.copc {
-            let count = self.points.len() / self.layout.record_length;
-            let chunks = chunk_layout(&out, self.head.len(), count as u64, &vlr)?;
-            let tail_start = out.len() as u64;
-            copc.rewrite(&mut out, &mut tail, tail_start, &chunks)?;
-        }
-        if !self.tail.is_empty() && self.head.len() >= EVLR_START + 8 && self.version().1 >= 4 {
-            let evlrs = out.len() as u64;
-            out[EVLR_START..EVLR_START + 8].copy_from_slice(&evlrs.to_le_bytes());
-        }
-        out.extend_from_slice(&tail);
-        Ok(out)
+        let mut out = Cursor::new(Vec::new());
+        let mut records = self.points.as_slice();
+        self.frame.write(&mut out, &mut |batch| {
+            let (now, rest) = records.split_at(batch.len());
+            batch.copy_from_slice(now);
+            records = rest;
+            Ok(())
+        })?;
+        Ok(out.into_inner())
     }
-}
-
-/// Each LAZ chunk's file offset, byte size and point count, from the chunk
-/// table of a file with variable-size chunks (whose counts must add up to
-/// the header's).
-fn chunk_layout(
-    bytes: &[u8],
-    data_start: usize,
-    count: u64,
-    vlr: &LazVlr,
-) -> Result<Vec<(u64, u64, u64)>> {
-    let mut source = Cursor::new(bytes);
-    source.set_position(data_start as u64);
-    let table = guarded(|| ChunkTable::read_from(&mut source, vlr))
-        .map_err(|e| bad(format!("LAZ chunk table: {e}")))?;
-    let mut offset = data_start as u64 + 8;
-    let chunks: Vec<(u64, u64, u64)> = (table.as_ref().iter())
-        .map(|c| {
-            let chunk = (offset, c.byte_count, c.point_count);
-            offset += c.byte_count;
-            chunk
-        })
-        .collect();
-    let listed: u64 = chunks.iter().map(|c| c.2).sum();
-    if listed != count {
-        return Err(bad(format!(
-            "the LAZ chunk table lists {listed} points in {} chunks, the header {count}",
-            chunks.len()
-        )));
-    }
-    Ok(chunks)
 }
 
 /// The chunk table's entry count against the points it can describe, read

@@ -1,0 +1,176 @@
+//! LAS, LAZ and COPC streamed: the frame (head, tail, chunks, hierarchy)
+//! held, the point records read and written a batch at a time, so a run
+//! within a memory budget (SPEC §10) never holds the file. The whole-file
+//! decisions of SPEC §9 (the local origin, the color convention) are made
+//! by a first pass over every record when the file is opened.
+
+use std::fs::File;
+use std::io::{BufReader, Read, Seek, SeekFrom};
+use std::path::{Path, PathBuf};
+
+use laz::LasZipDecompressor;
+
+use super::frame::{BATCH_RECORDS, Frame};
+use super::{RecordLayout, bad, guarded};
+use crate::color_space::{WideLevels, WideLevelsScan};
+use crate::error::{Error, Result};
+use crate::io::LocalOrigin;
+
+/// A LAS, LAZ or COPC file on disk, read and written in batches of records.
+#[derive(Debug)]
+pub struct LasStream {
+    path: PathBuf,
+    frame: Frame,
+    origin: [f64; 3],
+    wide: WideLevels,
+}
+
+fn io_error(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+    move |e| Error::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// The point records of a file, in order.
+enum Records {
+    Plain(BufReader<File>),
+    Laz(Box<LasZipDecompressor<'static, BufReader<File>>>),
+}
+
+impl Records {
+    /// Fills `batch` with the next whole records.
+    fn read(&mut self, batch: &mut [u8]) -> Result<()> {
+        match self {
+            Records::Plain(r) => r
+                .read_exact(batch)
+                .map_err(|e| bad(format!("LAS point data: {e}"))),
+            Records::Laz(d) => guarded(|| Ok(d.decompress_many(batch)?))
+                .map_err(|e| bad(format!("LAZ point data: {e}"))),
+        }
+    }
+}
+
+impl LasStream {
+    /// Opens `path`, reads its frame, and makes the whole-file decisions in
+    /// one pass over its records; `each` sees every record's scaled
+    /// coordinates in that pass (what a caller plans tiles from).
+    pub fn open(path: impl AsRef<Path>, each: &mut dyn FnMut([f64; 3])) -> Result<Self> {
+        let path = path.as_ref();
+        let mut file = File::open(path).map_err(io_error(path))?;
+        let file_len = file.metadata().map_err(io_error(path))?.len();
+        let mut header = Vec::new();
+        (&mut file)
+            .take(375)
+            .read_to_end(&mut header)
+            .map_err(io_error(path))?;
+        let layout = RecordLayout::of_header(&header, file_len as usize)?;
+        let mut head = vec![0; layout.data_start];
+        (file.seek(SeekFrom::Start(0)))
+            .and_then(|_| file.read_exact(&mut head))
+            .map_err(io_error(path))?;
+        let frame = Frame::read(&head, layout, file_len, &mut file, |_| Ok(()))?;
+        let mut stream = LasStream {
+            path: path.to_path_buf(),
+            frame,
+            origin: [0.0; 3],
+            wide: WideLevels::EightBit,
+        };
+        let (mut origin, mut wide) = (LocalOrigin::default(), WideLevelsScan::default());
+        stream.for_each_batch(&mut |_, records| {
+            for record in records.chunks_exact(layout.record_length) {
+                let c = layout.coordinates(record);
+                origin.add(c);
+                wide.add(layout.rgb(record));
+                each(c);
+            }
+            Ok(())
+        })?;
+        (stream.origin, stream.wide) = (origin.origin(), wide.decide());
+        Ok(stream)
+    }
+
+    /// The number of points.
+    pub fn points(&self) -> u64 {
+        self.frame.layout.count as u64
+    }
+
+    /// Bytes per record.
+    pub fn record_length(&self) -> usize {
+        self.frame.layout.record_length
+    }
+
+    /// ⌊minimum⌋ of each scaled coordinate (SPEC §9), decided from every point.
+    pub fn origin(&self) -> [f64; 3] {
+        self.origin
+    }
+
+    /// The file's color convention, decided from every R, G, B value.
+    pub fn color_levels(&self) -> WideLevels {
+        self.wide
+    }
+
+    fn records(&self) -> Result<Records> {
+        let mut file = File::open(&self.path).map_err(io_error(&self.path))?;
+        let start = self.frame.layout.data_start as u64;
+        file.seek(SeekFrom::Start(start))
+            .map_err(io_error(&self.path))?;
+        let source = BufReader::with_capacity(1 << 20, file);
+        Ok(match &self.frame.vlr {
+            None => Records::Plain(source),
+            Some(vlr) => Records::Laz(Box::new(
+                guarded(|| LasZipDecompressor::new(source, vlr.clone()))
+                    .map_err(|e| bad(format!("LAZ point data: {e}")))?,
+            )),
+        })
+    }
+
+    /// Calls `visit` with each batch of records in file order and the index
+    /// of its first point.
+    pub fn for_each_batch(&self, visit: &mut dyn FnMut(u64, &[u8]) -> Result<()>) -> Result<()> {
+        let (count, length) = (self.frame.layout.count, self.record_length());
+        let mut records = self.records()?;
+        let mut batch = vec![0u8; BATCH_RECORDS.min(count.max(1)) * length];
+        for start in (0..count).step_by(BATCH_RECORDS) {
+            let n = (count - start).min(BATCH_RECORDS);
+            records.read(&mut batch[..n * length])?;
+            visit(start as u64, &batch[..n * length])?;
+        }
+        Ok(())
+    }
+
+    /// A record's position in the cloud the whole-file reader gives.
+    pub fn position(&self, record: &[u8]) -> [f32; 3] {
+        self.frame.layout.position(record, self.origin)
+    }
+
+    /// A record's color as the whole-file reader gives it.
+    pub fn color(&self, record: &[u8]) -> [u8; 3] {
+        self.frame.layout.rgb(record).map(|v| self.wide.level(v))
+    }
+
+    /// Writes a record's new color, as [`LasFile::set_colors`](super::LasFile::set_colors) does.
+    pub fn set_color(&self, record: &mut [u8], color: [u8; 3]) {
+        self.frame.layout.set_rgb(record, color, self.wide);
+    }
+
+    /// Writes the file to `out`, reading the records again: `patch` gets
+    /// each batch (with its first point's index) to change before it is
+    /// written. The bytes are those [`LasFile::to_bytes`](super::LasFile::to_bytes)
+    /// gives for the same changes.
+    pub fn write(
+        &self,
+        out: &mut File,
+        patch: &mut dyn FnMut(u64, &mut [u8]) -> Result<()>,
+    ) -> Result<()> {
+        let mut records = self.records()?;
+        let mut first = 0u64;
+        let length = self.record_length();
+        self.frame.write(out, &mut |batch| {
+            records.read(batch)?;
+            patch(first, batch)?;
+            first += (batch.len() / length) as u64;
+            Ok(())
+        })
+    }
+}
