@@ -7,9 +7,9 @@ scale measurements of docs/scale.md.
 The ground is a square of N/density m² (20 points a square metre, an
 aerial survey's density) with rolling terrain, boxes for buildings and a
 colored texture (fields, roads, roofs) plus Gaussian color noise (σ = 10
-levels): what the smoothing is for. Points are written in flight strips
-of 200 m across, each strip in random order within itself (a scanner's
-lines are coherent at that scale), in LAS 1.2 point format 3 with 8-bit
+levels): what the smoothing is for. Points are written as a scanner
+gives them: flight strips 200 m across, each in scan lines 25 cm apart
+across the strip (alternating direction), in LAS 1.2 point format 3 with 8-bit
 colors scaled by 257 and a 1 cm scale, through laspy and lazrs — the
 field's own writer, so the file is not one colorsmooth wrote.
 """
@@ -66,10 +66,14 @@ def main():
         for s, n in enumerate(per_strip):
             x0 = s * side / strips
             width = side / strips
-            for start in range(0, n, 2_000_000):
-                m = min(2_000_000, n - start)
+            pieces = max(1, int(np.ceil(n / 2_000_000)))
+            for piece in range(pieces):
+                m = n // pieces + (1 if piece < n % pieces else 0)
                 x = x0 + rng.random(m) * width
-                y = rng.random(m) * side
+                y = (piece + rng.random(m)) * side / pieces
+                line = np.floor(y / 0.25)
+                order = np.lexsort((np.where(line % 2 == 0, x, -x), line))
+                x, y = x[order], y[order]
                 roof_z, roof, h = buildings(x, y)
                 z = terrain(x, y) + roof_z + rng.normal(0, 0.03, m)
                 pts = laspy.ScaleAwarePointRecord.zeros(m, header=header)

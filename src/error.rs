@@ -184,6 +184,22 @@ pub enum Error {
         /// What was being allocated.
         what: String,
     },
+    /// A run within a memory budget (SPEC §10) that the budget cannot hold.
+    #[error("memory budget: {message}")]
+    OverBudget {
+        /// What does not fit, with the figures.
+        message: String,
+    },
+    /// A file a run within a memory budget cannot stream.
+    #[error(
+        "{container} files are not streamed within a memory budget (LAS, LAZ and COPC are): {reason}"
+    )]
+    NotStreamable {
+        /// "PLY" or "PCD".
+        container: &'static str,
+        /// What to do instead.
+        reason: &'static str,
+    },
     /// A run whose estimated work exceeds the budget (SPEC §9).
     #[error(
         "this run would visit about {estimate:.2e} neighbour pairs (radius {radius} m over {points} valid points), above the work budget max_pairs = {max_pairs:.2e}: use a smaller radius, or raise the budget (--max-pairs on the command line, maxPairs in JS, \"max pairs\" on the page)"

@@ -22,6 +22,7 @@ mod queries;
 mod rng;
 mod scene;
 mod slab;
+mod streamed;
 mod tiles;
 
 pub use cloud::{GridSize, PointCloud, check_same_length, is_valid_position};
@@ -51,4 +52,9 @@ pub use queries::{NeighborhoodQueries, QueryCursor};
 pub use rng::{SplitMix64, visiting_order};
 pub use scene::{Camera, SCENES, make_scene};
 pub use slab::{Slab, lattice_halo, slabs_for_workers};
-pub use tiles::{BatchOrder, Tile, plan_tiles, smooth_in_tiles, smooth_tile, tile_halo, tile_of};
+pub use streamed::{
+    BYTES_PER_TILE_POINT, BudgetReport, MemoryBudget, OPEN_BUCKETS, Pass, smooth_within_budget,
+};
+pub use tiles::{
+    BatchOrder, Tile, TileGrid, plan_tiles, smooth_in_tiles, smooth_tile, tile_halo, tile_of,
+};

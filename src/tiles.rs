@@ -65,32 +65,82 @@ pub struct Tile {
 /// 101² tiles' halos.
 const MOST_TILES_ACROSS_A_HALO: f64 = 50.0;
 
+/// The grid of a tile plan: the side, and the halo grown by a millionth
+/// (and a micrometre) so that a point's tile, found by a division, and its
+/// neighbours, found by distances, never disagree by a rounding (any larger
+/// halo gives the same answer). One rule for the plan held in memory and
+/// the buckets of a streamed run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TileGrid {
+    side: f64,
+    halo: f64,
+    /// How many tiles away a halo reaches.
+    reach: i64,
+}
+
+impl TileGrid {
+    /// Tiles of side `side` with halo `halo` ([`tile_halo`]).
+    pub fn new(side: f64, halo: f64) -> Result<Self> {
+        if !(side.is_finite() && side > 0.0) {
+            return Err(Error::invalid(
+                "tile_size",
+                side,
+                "must be a finite number > 0",
+            ));
+        }
+        let halo = halo * (1.0 + 1e-6) + 1e-6;
+        // A point lies in the halos of up to (2·⌈h/T⌉ + 1)² tiles: far below
+        // the halo, the plan would hold each point that many times.
+        let reach = (halo / side).ceil();
+        if reach > MOST_TILES_ACROSS_A_HALO {
+            return Err(Error::invalid(
+                "tile_size",
+                side,
+                "is too small for the halo: a point would be held by thousands of tiles (use at least a fiftieth of the radius)",
+            ));
+        }
+        Ok(TileGrid {
+            side,
+            halo,
+            reach: reach as i64,
+        })
+    }
+
+    /// The side of the tiles.
+    pub fn side(&self) -> f64 {
+        self.side
+    }
+
+    /// The halo, grown.
+    pub fn halo(&self) -> f64 {
+        self.halo
+    }
+
+    /// Calls `join(key, own)` for the tile a valid point belongs to and
+    /// every tile whose grown square holds it, in a fixed order (the plan's
+    /// members come out in point order when points are visited in order).
+    pub fn holders(&self, p: &[f32; 3], mut join: impl FnMut([i64; 2], bool)) {
+        let (side, halo) = (self.side, self.halo);
+        let near = |v: f64, low: f64| v >= low - halo && v <= low + side + halo;
+        let home = tile_of(p, side);
+        for dx in -self.reach..=self.reach {
+            for dy in -self.reach..=self.reach {
+                let key = [home[0] + dx, home[1] + dy];
+                let (x0, y0) = (key[0] as f64 * side, key[1] as f64 * side);
+                let own = key == home;
+                if own || (near(p[0] as f64, x0) && near(p[1] as f64, y0)) {
+                    join(key, own);
+                }
+            }
+        }
+    }
+}
+
 /// The tiles of side `side` over `positions` with halo `halo`, in key
 /// order; tiles without own points are left out, invalid points belong to
-/// none. The halo is grown by a millionth (and a micrometre) so that a
-/// point's tile, found by a division, and its neighbours, found by
-/// distances, never disagree by a rounding: any larger halo gives the same
-/// answer.
+/// none (the grid's rule, [`TileGrid`]).
 pub fn plan_tiles(positions: &[[f32; 3]], side: f64, halo: f64) -> Result<Vec<Tile>> {
-    if !(side.is_finite() && side > 0.0) {
-        return Err(Error::invalid(
-            "tile_size",
-            side,
-            "must be a finite number > 0",
-        ));
-    }
-    let halo = halo * (1.0 + 1e-6) + 1e-6;
-    // A point lies in the halos of up to (2·⌈h/T⌉ + 1)² tiles: far below
-    // the halo, the plan would hold each point that many times.
-    let reach = (halo / side).ceil();
-    if reach > MOST_TILES_ACROSS_A_HALO {
-        return Err(Error::invalid(
-            "tile_size",
-            side,
-            "is too small for the halo: a point would be held by thousands of tiles (use at least a fiftieth of the radius)",
-        ));
-    }
-    let reach = reach as i64;
+    let grid = TileGrid::new(side, halo)?;
     let valid = || (positions.iter().enumerate()).filter(|(_, p)| is_valid_position(p));
     // The tiles with own points; then each point, in order, joins its own
     // tile and every neighbour whose grown square holds it, so members come
@@ -108,23 +158,13 @@ pub fn plan_tiles(positions: &[[f32; 3]], side: f64, halo: f64) -> Result<Vec<Ti
             )
         })
         .collect();
-    let near = |v: f64, low: f64| v >= low - halo && v <= low + side + halo;
     for (i, p) in valid() {
-        let home = tile_of(p, side);
-        for dx in -reach..=reach {
-            for dy in -reach..=reach {
-                let key = [home[0] + dx, home[1] + dy];
-                let Some(tile) = tiles.get_mut(&key) else {
-                    continue;
-                };
-                let (x0, y0) = (key[0] as f64 * side, key[1] as f64 * side);
-                let own = key == home;
-                if own || (near(p[0] as f64, x0) && near(p[1] as f64, y0)) {
-                    tile.members.push(i as u32);
-                    tile.own.push(own);
-                }
+        grid.holders(p, |key, own| {
+            if let Some(tile) = tiles.get_mut(&key) {
+                tile.members.push(i as u32);
+                tile.own.push(own);
             }
-        }
+        });
     }
     Ok(tiles.into_values().collect())
 }
@@ -168,12 +208,7 @@ pub fn smooth_in_tiles(
             out.entropy[m] = part.entropy[k];
         }
         progress(tile.own.iter().filter(|&&o| o).count());
-        let s = &part.stats;
-        seeds += s.seeds.unwrap_or(0);
-        out.stats.neighbors_visited += s.neighbors_visited;
-        out.stats.estimated_pairs += s.estimated_pairs;
-        out.stats.index_ms += s.index_ms;
-        out.stats.filter_ms += s.filter_ms;
+        add_tile_work(&mut out.stats, &mut seeds, &part.stats);
     }
     out.stats.smoothed = out.smoothed.iter().filter(|&&s| s).count();
     out.stats.seeds = order.map(|_| seeds);
@@ -188,8 +223,18 @@ pub struct BatchOrder(Vec<u32>);
 impl BatchOrder {
     /// The order of a batch run over `cloud`; `None` for the other methods.
     pub fn of(cloud: &PointCloud, options: &SmoothOptions) -> Option<Self> {
+        Self::for_points(cloud.len(), options)
+    }
+
+    /// The order of a batch run over `points` points.
+    pub fn for_points(points: usize, options: &SmoothOptions) -> Option<Self> {
         (options.method == Method::Batch)
-            .then(|| BatchOrder(rank_in(&visiting_order(cloud.len(), options.seed))))
+            .then(|| BatchOrder(rank_in(&visiting_order(points, options.seed))))
+    }
+
+    /// Point `i`'s place in the walk.
+    pub(crate) fn rank(&self, i: usize) -> u32 {
+        self.0[i]
     }
 }
 
@@ -214,18 +259,40 @@ pub fn smooth_tile(
     }
     let positions = members.clone().map(|m| cloud.positions[m]).collect();
     let colors = members.map(|m| cloud.colors[m]).collect();
-    let walk = order.map(|BatchOrder(rank)| {
-        let mut own: Vec<u32> = (0..tile.members.len() as u32)
-            .filter(|&k| tile.own[k as usize])
-            .collect();
-        own.sort_by_key(|&k| rank[tile.members[k as usize] as usize]);
+    let ranks =
+        order.map(|BatchOrder(rank)| tile.members.iter().map(|&m| rank[m as usize]).collect());
+    smooth_members(positions, colors, &tile.own, ranks, options)
+}
+
+/// One tile's run over its members' positions and colors, given which it
+/// owns and (batch only) each member's place in the global visiting order.
+pub(crate) fn smooth_members(
+    positions: Vec<[f32; 3]>,
+    colors: Vec<[u8; 3]>,
+    own: &[bool],
+    ranks: Option<Vec<u32>>,
+    options: &SmoothOptions,
+) -> Result<SmoothOutput> {
+    let walk = ranks.map(|rank| {
+        let mut order: Vec<u32> = (0..own.len() as u32).filter(|&k| own[k as usize]).collect();
+        order.sort_by_key(|&k| rank[k as usize]);
         BatchWalk {
-            order: own,
-            joins: Some(tile.own.clone()),
+            order,
+            joins: Some(own.to_vec()),
         }
     });
     let smoother = Smoother::for_tile(positions, colors, options.clone(), walk)?;
     Ok(smoother.run(0..smoother.len(), &|_| {}))
+}
+
+/// Adds a tile's work to a tiled run's: the neighbours visited, the
+/// estimated pairs, the times and (batch) the seeds, halos included.
+pub(crate) fn add_tile_work(total: &mut SmoothStats, seeds: &mut usize, part: &SmoothStats) {
+    *seeds += part.seeds.unwrap_or(0);
+    total.neighbors_visited += part.neighbors_visited;
+    total.estimated_pairs += part.estimated_pairs;
+    total.index_ms += part.index_ms;
+    total.filter_ms += part.filter_ms;
 }
 
 /// For each point, its place in `order`.

@@ -41,7 +41,7 @@ named_enum!(
 
 /// The containers colorsmooth reads, told apart by their first bytes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Container {
+pub(crate) enum Container {
     Ply,
     Las,
     Pcd,
@@ -50,7 +50,7 @@ enum Container {
 impl Container {
     /// The container whose signature `bytes` start with (SPEC §9), or an
     /// error that shows the first line.
-    fn sniff(bytes: &[u8]) -> Result<Self> {
+    pub(crate) fn sniff(bytes: &[u8]) -> Result<Self> {
         if bytes.starts_with(b"ply") {
             Ok(Container::Ply)
         } else if LasFile::sniff(bytes) {

@@ -62,19 +62,19 @@ struct RenderArgs {
 
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
-struct SmoothArgs {
+pub(crate) struct SmoothArgs {
     /// Input cloud: PLY, LAS/LAZ or PCD (recognised from its first bytes).
-    input: PathBuf,
+    pub(crate) input: PathBuf,
     /// Output cloud, in the input's format with everything else it held.
-    output: PathBuf,
+    pub(crate) output: PathBuf,
     #[command(flatten)]
-    options: OptionArgs,
+    pub(crate) options: OptionArgs,
     #[command(flatten)]
-    run: RunArgs,
+    pub(crate) run: RunArgs,
     /// Output encoding within the input's format [default: the input's]: PLY ascii |
     /// binary_little_endian | binary_big_endian; PCD ascii | binary | binary_compressed; LAS las; LAZ laz.
     #[arg(long, value_parser = parse_name::<Encoding>)]
-    format: Option<Encoding>,
+    pub(crate) format: Option<Encoding>,
     /// Neighbourhood index: grid | kdtree.
     #[arg(long, default_value = "grid", value_parser = parse_index)]
     index: IndexKind,
@@ -82,7 +82,43 @@ struct SmoothArgs {
     /// unit) with a halo (SPEC §10): the same output for every method but
     /// batch, whose answer depends on the side.
     #[arg(long)]
-    tile_size: Option<f64>,
+    pub(crate) tile_size: Option<f64>,
+    /// Stream a LAS/LAZ/COPC file in tiles within this much memory (e.g. 2GiB,
+    /// 512MB): four passes over the input, never holding it (SPEC §10).
+    /// With --tile-size, tiles of that side.
+    #[arg(long, value_parser = parse_bytes, conflicts_with = "format")]
+    pub(crate) memory: Option<u64>,
+    /// Where a run within --memory keeps its tile buckets [default: the output's folder].
+    #[arg(long, requires = "memory")]
+    pub(crate) temp_dir: Option<PathBuf>,
+}
+
+/// A size in bytes: a number with an optional unit, B, KB/MB/GB/TB
+/// (powers of 1000) or KiB/MiB/GiB/TiB (powers of 1024).
+fn parse_bytes(s: &str) -> std::result::Result<u64, String> {
+    let t = s.trim();
+    let split = t.find(|c: char| c.is_ascii_alphabetic()).unwrap_or(t.len());
+    let (number, unit) = t.split_at(split);
+    let scale: f64 = match unit.trim().to_ascii_lowercase().as_str() {
+        "" | "b" => 1.0,
+        "k" | "kb" => 1e3,
+        "m" | "mb" => 1e6,
+        "g" | "gb" => 1e9,
+        "t" | "tb" => 1e12,
+        "kib" => 1024.0,
+        "mib" => 1024f64.powi(2),
+        "gib" => 1024f64.powi(3),
+        "tib" => 1024f64.powi(4),
+        _ => {
+            return Err(format!(
+                "{s:?}: unknown unit {unit:?} (B, KB, MB, GB, TB, KiB, MiB, GiB, TiB)"
+            ));
+        }
+    };
+    match number.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok((v * scale) as u64),
+        _ => Err(format!("{s:?} is not a positive size (e.g. 2GiB)")),
+    }
 }
 
 /// The smoothing options (SPEC §1), shared by `smooth` and `tiles plan`.
@@ -135,13 +171,13 @@ impl OptionArgs {
 }
 
 #[derive(clap::Args)]
-struct RunArgs {
+pub(crate) struct RunArgs {
     /// Worker threads [default: all cores].
     #[arg(long)]
     threads: Option<usize>,
     /// Print one JSON object on stdout.
     #[arg(long)]
-    json: bool,
+    pub(crate) json: bool,
 }
 
 #[derive(clap::Args)]
@@ -250,6 +286,22 @@ fn parse_index(s: &str) -> std::result::Result<IndexKind, String> {
 
 /// The temporary file being written, removed if Ctrl-C stops the tool.
 static PARTIAL: std::sync::Mutex<Option<PathBuf>> = std::sync::Mutex::new(None);
+/// A run's temporary folder (the buckets of `smooth --memory`), removed on Ctrl-C.
+static SCRATCH: std::sync::Mutex<Option<PathBuf>> = std::sync::Mutex::new(None);
+
+/// The output file being written, removed if the run is interrupted.
+pub(crate) fn set_partial(path: Option<PathBuf>) {
+    if let Ok(mut slot) = PARTIAL.lock() {
+        *slot = path;
+    }
+}
+
+/// The temporary folder in use, removed if the run is interrupted.
+pub(crate) fn set_scratch(path: Option<PathBuf>) {
+    if let Ok(mut slot) = SCRATCH.lock() {
+        *slot = path;
+    }
+}
 
 pub fn main() -> ExitCode {
     // Ctrl-C stops at once and leaves no partial output: the run itself
@@ -257,6 +309,9 @@ pub fn main() -> ExitCode {
     let _ = ctrlc::set_handler(|| {
         if let Some(path) = PARTIAL.lock().ok().and_then(|mut p| p.take()) {
             let _ = std::fs::remove_file(path);
+        }
+        if let Some(path) = SCRATCH.lock().ok().and_then(|mut p| p.take()) {
+            let _ = std::fs::remove_dir_all(path);
         }
         eprintln!("colorsmooth: interrupted; no output written");
         std::process::exit(130);
@@ -283,7 +338,7 @@ pub fn main() -> ExitCode {
     }
 }
 
-fn ms(since: Instant) -> f64 {
+pub(crate) fn ms(since: Instant) -> f64 {
     since.elapsed().as_secs_f64() * 1e3
 }
 
@@ -301,17 +356,12 @@ pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
         name.to_string_lossy(),
         std::process::id()
     ));
-    let partial = |p: Option<PathBuf>| {
-        if let Ok(mut slot) = PARTIAL.lock() {
-            *slot = p;
-        }
-    };
-    partial(Some(tmp.clone()));
+    set_partial(Some(tmp.clone()));
     let written = std::fs::write(&tmp, bytes).and_then(|()| {
         hold_before_rename();
         std::fs::rename(&tmp, path)
     });
-    partial(None);
+    set_partial(None);
     written.map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         io(e)
@@ -321,14 +371,14 @@ pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
 /// With `COLORSMOOTH_HOLD_OUTPUT_MS` set, waits that long between writing
 /// the temporary file and renaming it: how the tests interrupt a write under
 /// way, which is otherwise over in milliseconds.
-fn hold_before_rename() {
+pub(crate) fn hold_before_rename() {
     let hold = std::env::var("COLORSMOOTH_HOLD_OUTPUT_MS").ok();
     if let Some(ms) = hold.and_then(|v| v.parse().ok()) {
         std::thread::sleep(std::time::Duration::from_millis(ms));
     }
 }
 
-fn progress_bar(total: usize, message: &'static str) -> ProgressBar {
+pub(crate) fn progress_bar(total: usize, message: &'static str) -> ProgressBar {
     if !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }
@@ -356,6 +406,9 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
     let started = Instant::now();
     let options = a.options.options();
     options.validate()?; // before reading: bad parameters never wait on I/O
+    if let Some(budget) = a.memory {
+        return crate::budget::smooth_within(a, &options, budget, started);
+    }
     let mut file = CloudFile::read(&a.input)?;
     let read_ms = ms(started);
     let cloud = file.cloud();
@@ -374,8 +427,6 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
     file.set_colors(&out.colors, &out.smoothed)?;
     let format = a.format.unwrap_or(file.encoding());
     write_atomically(&a.output, &file.to_bytes(Some(format))?)?;
-    let write_ms = ms(write_started);
-    let s = &out.stats;
     let used: Vec<f64> = (0..out.smoothed.len())
         .filter(|&i| out.smoothed[i])
         .map(|i| out.radius[i])
@@ -386,8 +437,43 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
         .copied()
         .filter(|h| h.is_finite())
         .collect();
+    report_smoothing(
+        a,
+        &options,
+        &Finished {
+            stats: &out.stats,
+            mean_radius: mean(&used),
+            mean_entropy: mean(&entropies),
+            read_ms: Some(read_ms),
+            write_ms: Some(ms(write_started)),
+            format,
+            started,
+            budget: None,
+        },
+    );
+    Ok(())
+}
+
+/// What a smoothing run reports, whichever way it ran.
+pub(crate) struct Finished<'a> {
+    pub(crate) stats: &'a colorsmooth::SmoothStats,
+    pub(crate) mean_radius: Option<f64>,
+    pub(crate) mean_entropy: Option<f64>,
+    /// Reading and writing, when they are passes of their own (not within
+    /// a run within a memory budget, which streams them with the tiles).
+    pub(crate) read_ms: Option<f64>,
+    pub(crate) write_ms: Option<f64>,
+    pub(crate) format: Encoding,
+    pub(crate) started: Instant,
+    /// A run within a memory budget: its tiles, memory and disk.
+    pub(crate) budget: Option<Value>,
+}
+
+/// Prints the run's line, or with --json its JSON object.
+pub(crate) fn report_smoothing(a: &SmoothArgs, options: &SmoothOptions, f: &Finished) {
+    let s = f.stats;
     if a.run.json {
-        let report = json!({
+        let mut report = json!({
             "command": "smooth",
             "input": a.input.display().to_string(),
             "output": a.output.display().to_string(),
@@ -396,7 +482,7 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
                 "sigma_s": options.sigma_s,
                 "sigma_s_default_per_radius": colorsmooth::default_sigma_s(options.filter, 1.0),
                 "sigma_c": options.sigma_c, "range": options.range.name(), "tile_size": a.tile_size, "threshold": options.threshold, "seed": options.seed, "max_pairs": options.max_pairs,
-                "threads": rayon::current_num_threads(), "format": format.name(),
+                "threads": rayon::current_num_threads(), "format": f.format.name(),
                 "index": match a.index { IndexKind::Grid => "grid", IndexKind::KdTree => "kdtree" },
             },
             "counts": {
@@ -404,16 +490,19 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
                 "not_smoothed": s.valid - s.smoothed, "invalid": s.points - s.valid, "seeds": s.seeds,
             },
             "timings_ms": {
-                "read": read_ms, "index": s.index_ms, "filter": s.filter_ms, "write": write_ms, "total": ms(started),
+                "read": f.read_ms, "index": s.index_ms, "filter": s.filter_ms, "write": f.write_ms, "total": ms(f.started),
             },
             "metrics": {
                 "fraction_smoothed": s.smoothed as f64 / s.valid.max(1) as f64,
-                "mean_radius": mean(&used),
-                "mean_entropy": mean(&entropies),
+                "mean_radius": f.mean_radius,
+                "mean_entropy": f.mean_entropy,
                 "neighbors_visited": s.neighbors_visited, "estimated_pairs": s.estimated_pairs,
                 "mean_neighbors": s.neighbors_visited as f64 / s.valid.max(1) as f64,
             },
         });
+        if let Some(budget) = &f.budget {
+            report["memory"] = budget.clone();
+        }
         println!("{report}");
     } else {
         println!(
@@ -430,7 +519,6 @@ fn smooth(a: &SmoothArgs) -> Result<()> {
             a.output.display()
         );
     }
-    Ok(())
 }
 
 fn noise(a: &NoiseArgs) -> Result<()> {

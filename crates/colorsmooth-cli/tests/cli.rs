@@ -778,3 +778,173 @@ fn tiles_plan_run_and_merge_give_the_single_run_s_file() {
         );
     }
 }
+
+/// The LAS/LAZ/COPC fixtures with colors: the field's own test files and ours.
+fn las_fixtures() -> Vec<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures");
+    let mut files: Vec<PathBuf> = ["lidar", "las", "potree"]
+        .iter()
+        .flat_map(|d| std::fs::read_dir(root.join(d)).unwrap())
+        .map(|e| e.unwrap().path())
+        .filter(|p| matches!(p.extension().and_then(|e| e.to_str()), Some("las" | "laz")))
+        .filter(|p| !p.ends_with("las-rs-autzen.las")) // point format 1: no colors
+        .collect();
+    files.sort();
+    files
+}
+
+/// The larger side of a LAS header's x-y bounds.
+fn las_extent(path: &Path) -> f64 {
+    let head = std::fs::read(path).unwrap();
+    let f = |at: usize| f64::from_le_bytes(head[at..at + 8].try_into().unwrap());
+    (f(179) - f(187)).max(f(195) - f(203))
+}
+
+#[test]
+fn a_run_within_a_memory_budget_writes_the_whole_run_s_file_for_every_las_fixture() {
+    let files = las_fixtures();
+    assert!(files.len() >= 14, "{files:?}");
+    for input in &files {
+        let extent = las_extent(input);
+        let (radius, side) = (format!("{}", extent / 15.0), format!("{}", extent / 4.0));
+        for method in [
+            vec!["--filter", "bilateral"],
+            vec![
+                "--filter",
+                "gaussian",
+                "--method",
+                "variation",
+                "--threshold",
+                "5",
+            ],
+            vec!["--filter", "lattice"],
+            vec!["--method", "batch", "--tile-size", side.as_str()],
+        ] {
+            let (whole, budget) = (tmp("budget-whole"), tmp("budget-run"));
+            let smooth = |out: &Path, extra: &[&str]| {
+                let mut all = vec!["smooth", s(input), s(out), "--radius", &radius, "--json"];
+                all.extend(&method);
+                all.extend(extra);
+                json(&run(&all))
+            };
+            let expected = smooth(&whole, &[]);
+            // Batch's side is among its options (its whole run is in tiles).
+            let tiled = match method.contains(&"--tile-size") {
+                true => smooth(&budget, &["--memory", "64MiB"]),
+                false => smooth(&budget, &["--memory", "64MiB", "--tile-size", &side]),
+            };
+            assert!(
+                std::fs::read(&whole).unwrap() == std::fs::read(&budget).unwrap(),
+                "{input:?} {method:?}"
+            );
+            assert_eq!(expected["counts"], tiled["counts"], "{input:?} {method:?}");
+            assert!(tiled["memory"]["tiles"].as_u64().unwrap() > 1, "{input:?}");
+        }
+    }
+}
+
+#[test]
+fn a_memory_budget_chooses_tiles_that_fit_it_and_refuses_one_too_small() {
+    let input = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/fixtures/lidar/pdal-sample_c_thin.las");
+    let dir = tmp("choose");
+    std::fs::create_dir_all(&dir).unwrap();
+    let (whole, budget) = (dir.join("whole.las"), dir.join("budget.las"));
+    let common = ["--radius", "2", "--filter", "gaussian"];
+    let smooth = |out: &Path, extra: &[&str]| {
+        let mut all = vec!["smooth", s(&input), s(out)];
+        all.extend(common);
+        all.extend(extra);
+        run(&all)
+    };
+    json(&smooth(&whole, &["--json"]));
+    let roomy = json(&smooth(&budget, &["--memory", "1GiB", "--json"]));
+    assert_eq!(roomy["memory"]["tiles"], 1, "a roomy budget takes one tile");
+    // A budget just above the fixed parts leaves room for a few hundred
+    // points a tile: the side halves until the tiles fit.
+    let tight = json(&smooth(&budget, &["--memory", "39MB", "--json"]));
+    let m = &tight["memory"];
+    assert!(m["tiles"].as_u64().unwrap() > 2, "{m}");
+    assert!(
+        m["planned_peak_bytes"].as_u64().unwrap() <= 39_000_000,
+        "{m}"
+    );
+    assert!(std::fs::read(&whole).unwrap() == std::fs::read(&budget).unwrap());
+    let scratch_left = std::fs::read_dir(&dir).unwrap().any(|e| {
+        e.unwrap()
+            .file_name()
+            .to_string_lossy()
+            .starts_with(".colorsmooth-tiles")
+    });
+    assert!(!scratch_left, "the buckets' folder is removed");
+    for (args, message) in [
+        (
+            vec!["--memory", "1MB"],
+            "memory budget: 1000000 bytes cannot hold the run's fixed parts",
+        ),
+        (vec!["--memory", "2XB"], "unknown unit \"XB\""),
+        (vec!["--memory", "0GiB"], "is not a positive size"),
+    ] {
+        let refused = smooth(&tmp("choose-refused.las"), &args);
+        assert_eq!(refused.status.code(), Some(2));
+        let stderr = String::from_utf8_lossy(&refused.stderr);
+        assert!(stderr.contains(message), "{stderr}");
+    }
+    let frame = small_frame("budget-frame.ply");
+    let ply = run(&[
+        "smooth",
+        s(&frame),
+        s(&tmp("budget-frame-out.ply")),
+        "--memory",
+        "1GiB",
+    ]);
+    assert_eq!(ply.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&ply.stderr)
+            .contains("PLY files are not streamed within a memory budget (LAS, LAZ and COPC are)")
+    );
+}
+
+#[test]
+fn ctrl_c_during_a_run_within_a_budget_leaves_no_output_and_no_buckets() {
+    let input = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/fixtures/lidar/pdal-sample_c_thin.las");
+    let dir = tmp("interrupt-budget");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("out.las");
+    let child = bin()
+        .args([
+            "smooth",
+            s(&input),
+            s(&out),
+            "--radius",
+            "2",
+            "--memory",
+            "1GiB",
+        ])
+        .env("COLORSMOOTH_HOLD_OUTPUT_MS", "30000")
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let scratch = || {
+        std::fs::read_dir(&dir).unwrap().any(|e| {
+            e.unwrap()
+                .file_name()
+                .to_string_lossy()
+                .starts_with(".colorsmooth-tiles")
+        })
+    };
+    let started = std::time::Instant::now();
+    while partial_files(&out).is_empty() || !scratch() {
+        assert!(started.elapsed().as_secs() < 60, "no partial file appeared");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let (code, stderr) = interrupt(child);
+    assert_eq!(code, Some(130), "{stderr}");
+    assert!(!out.exists(), "no output");
+    assert!(
+        partial_files(&out).is_empty(),
+        "the partial file is removed"
+    );
+    assert!(!scratch(), "the buckets' folder is removed");
+}

@@ -95,6 +95,11 @@ impl LasStream {
         self.frame.layout.count as u64
     }
 
+    /// True for LAZ (and COPC).
+    pub fn is_compressed(&self) -> bool {
+        self.frame.vlr.is_some()
+    }
+
     /// Bytes per record.
     pub fn record_length(&self) -> usize {
         self.frame.layout.record_length

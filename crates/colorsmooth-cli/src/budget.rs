@@ -1,0 +1,121 @@
+//! `smooth --memory SIZE`: a run within a memory budget
+//! ([`colorsmooth::smooth_within_budget`]) with its temporary folder and
+//! output kept safe — both removed on an error or Ctrl-C, the output
+//! renamed into place only once it is complete.
+
+use std::fs::File;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use colorsmooth::{Error, MemoryBudget, Pass, Result, SmoothOptions, smooth_within_budget};
+use serde_json::json;
+
+use crate::cli::{
+    Finished, SmoothArgs, hold_before_rename, ms, progress_bar, report_smoothing, set_partial,
+    set_scratch,
+};
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+    move |e| Error::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+pub(crate) fn smooth_within(
+    a: &SmoothArgs,
+    options: &SmoothOptions,
+    bytes: u64,
+    started: Instant,
+) -> Result<()> {
+    let folder = |p: &Path| match p.parent() {
+        Some(parent) if !parent.as_os_str().is_empty() => parent.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let pid = std::process::id();
+    let scratch = (a.temp_dir.clone())
+        .unwrap_or_else(|| folder(&a.output))
+        .join(format!(".colorsmooth-tiles-{pid}"));
+    let name = a.output.file_name().unwrap_or_default().to_string_lossy();
+    let partial = a.output.with_file_name(format!(".{name}.partial-{pid}"));
+    set_scratch(Some(scratch.clone()));
+    set_partial(Some(partial.clone()));
+    let bar = progress_bar(0, "scanning");
+    let progress = |pass: Pass, done: u64, total: u64| {
+        bar.set_message(match pass {
+            Pass::Scanning => "scanning",
+            Pass::Bucketing => "bucketing",
+            Pass::Smoothing => "smoothing tiles",
+            Pass::Writing => "writing",
+        });
+        bar.set_length(total.max(done));
+        bar.set_position(done);
+    };
+    let run = std::fs::create_dir_all(&scratch)
+        .map_err(io(&scratch))
+        .and_then(|()| {
+            // Read back too: a COPC's hierarchy is fixed from the chunk
+            // table just written.
+            let options = File::options()
+                .read(true)
+                .write(true)
+                .create(true)
+                .truncate(true)
+                .clone();
+            options.open(&partial).map_err(io(&partial))
+        })
+        .and_then(|mut out| {
+            let budget = MemoryBudget {
+                bytes,
+                tile_size: a.tile_size,
+                temp_dir: scratch.clone(),
+            };
+            let report = smooth_within_budget(&a.input, &mut out, options, &budget, &progress)?;
+            out.sync_all().map_err(io(&partial))?;
+            Ok(report)
+        });
+    bar.finish_and_clear();
+    if run.is_ok() {
+        hold_before_rename();
+    }
+    let _ = std::fs::remove_dir_all(&scratch);
+    set_scratch(None);
+    let report = match run {
+        Ok(report) => report,
+        Err(e) => {
+            let _ = std::fs::remove_file(&partial);
+            set_partial(None);
+            return Err(e);
+        }
+    };
+    let renamed = std::fs::rename(&partial, &a.output).map_err(io(&a.output));
+    set_partial(None);
+    if renamed.is_err() {
+        let _ = std::fs::remove_file(&partial);
+    }
+    renamed?;
+    report_smoothing(
+        a,
+        options,
+        &Finished {
+            stats: &report.stats,
+            mean_radius: report.mean_radius,
+            mean_entropy: report.mean_entropy,
+            read_ms: None,
+            write_ms: None,
+            format: report.encoding,
+            started,
+            budget: Some(json!({
+                "budget_bytes": bytes,
+                "tile_size": report.tile_size,
+                "tiles": report.tiles,
+                "bucketing_passes": report.groups,
+                "largest_tile_points": report.largest_tile,
+                "planned_peak_bytes": report.planned_bytes,
+                "temp_disk_bytes": report.temp_bytes,
+                "total_ms": ms(started),
+            })),
+        },
+    );
+    Ok(())
+}

@@ -1,0 +1,567 @@
+//! Runs within a memory budget (SPEC §10 on one machine): a file larger
+//! than memory is smoothed in tiles without ever being held whole.
+//!
+//! Four passes over the input, none holding it: the first makes the
+//! whole-file decisions (the local origin, the color convention) and counts
+//! the points on a coarse grid, from which the largest tile side whose
+//! tiles fit the budget is chosen; the second copies each valid point, as
+//! the whole-file reader would give it, into a bucket file per tile (own
+//! and halo; at most [`OPEN_BUCKETS`] at a time, else one pass per group of
+//! tiles); then each tile is smoothed from its bucket alone and its own
+//! points' colors written at their place in a results file; the last pass
+//! reads the input again and writes the output with those colors — the
+//! bytes the whole run writes. Peak memory is one tile's run plus a few
+//! batches; the temporary disk is one group's buckets plus four bytes a
+//! point.
+
+use std::collections::{BTreeSet, HashMap};
+use std::fs::File;
+use std::io::{BufReader, BufWriter, Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+
+use crate::cloud::is_valid_position;
+use crate::error::{Error, Result};
+use crate::io::las::LasStream;
+use crate::io::{Container, Encoding};
+use crate::method::SmoothStats;
+use crate::options::SmoothOptions;
+use crate::tiles::{BatchOrder, TileGrid, add_tile_work, smooth_members, tile_halo};
+
+/// What one point in a tile's run costs at its peak, in bytes: its position
+/// and color, its index, the neighbourhood index, the method's per-point
+/// results and the filter's scratch (measured: docs/scale.md).
+pub const BYTES_PER_TILE_POINT: u64 = 160;
+
+/// How many bucket files are open at once; more tiles take more passes.
+pub const OPEN_BUCKETS: usize = 200;
+
+/// Cells the density grid of the first pass may hold before it coarsens.
+const MOST_DENSITY_CELLS: usize = 1 << 20;
+
+/// A bucket record: the point's index (the top bit set for an own point),
+/// its position and its color.
+const BUCKET_RECORD: usize = 8 + 12 + 3;
+const OWN_BIT: u64 = 1 << 63;
+
+/// What a run within a budget needs beyond the smoothing options.
+#[derive(Debug, Clone)]
+pub struct MemoryBudget {
+    /// Bytes the run may hold at once.
+    pub bytes: u64,
+    /// The tile side; `None` chooses the largest whose tiles fit.
+    pub tile_size: Option<f64>,
+    /// A folder for the buckets and the results (created and emptied by
+    /// the caller).
+    pub temp_dir: PathBuf,
+}
+
+/// The passes of a run within a budget, for progress.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pass {
+    /// Reading every point for the whole-file decisions.
+    Scanning,
+    /// Copying points into the tiles' buckets.
+    Bucketing,
+    /// Smoothing tile by tile.
+    Smoothing,
+    /// Writing the output.
+    Writing,
+}
+
+/// What a run within a budget did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BudgetReport {
+    /// The whole cloud's counts and the tiles' work added up.
+    pub stats: SmoothStats,
+    /// The tile side used.
+    pub tile_size: f64,
+    /// Tiles smoothed.
+    pub tiles: usize,
+    /// Bucketing passes (groups of at most [`OPEN_BUCKETS`] tiles).
+    pub groups: usize,
+    /// The most points (own and halo) one tile held.
+    pub largest_tile: u64,
+    /// The memory planned for the largest tile and the fixed parts, bytes.
+    pub planned_bytes: u64,
+    /// The most temporary disk held at once, bytes.
+    pub temp_bytes: u64,
+    /// The mean radius the smoothed points were smoothed with.
+    pub mean_radius: Option<f64>,
+    /// The mean of the finite entropies of the points.
+    pub mean_entropy: Option<f64>,
+    /// The output's encoding: the input's.
+    pub encoding: Encoding,
+}
+
+/// Points counted on a square grid of absolute coordinates that coarsens
+/// (doubling its cell) whenever it would hold too many cells.
+struct Density {
+    cell: f64,
+    counts: HashMap<[i64; 2], u64>,
+}
+
+impl Density {
+    fn new(cell: f64) -> Self {
+        Density {
+            cell,
+            counts: HashMap::new(),
+        }
+    }
+
+    fn add(&mut self, c: [f64; 3]) {
+        if !(c[0].is_finite() && c[1].is_finite()) {
+            return;
+        }
+        let key = [
+            (c[0] / self.cell).floor() as i64,
+            (c[1] / self.cell).floor() as i64,
+        ];
+        *self.counts.entry(key).or_insert(0) += 1;
+        if self.counts.len() > MOST_DENSITY_CELLS {
+            self.cell *= 2.0;
+            let mut coarse = HashMap::new();
+            for (k, n) in self.counts.drain() {
+                *coarse.entry(k.map(|v| v.div_euclid(2))).or_insert(0) += n;
+            }
+            self.counts = coarse;
+        }
+    }
+
+    /// For each tile of `grid` that may hold points, at most how many
+    /// points (own and halo) it holds: each cell's count goes to every tile
+    /// whose grown square its square meets. `origin` is the local origin.
+    fn tiles(&self, grid: &TileGrid, origin: [f64; 3]) -> HashMap<[i64; 2], u64> {
+        let (side, halo, cell) = (grid.side(), grid.halo(), self.cell);
+        let mut tiles = HashMap::new();
+        for (key, &n) in &self.counts {
+            // The cell's square relative to the origin, a rounding wider.
+            let low = [0, 1].map(|k| key[k] as f64 * cell - origin[k] - 1e-6 * cell);
+            let high = [0, 1].map(|k| (key[k] + 1) as f64 * cell - origin[k] + 1e-6 * cell);
+            let first = low.map(|v| ((v - halo) / side).floor() as i64);
+            let last = high.map(|v| ((v + halo) / side).floor() as i64);
+            for tx in first[0]..=last[0] {
+                for ty in first[1]..=last[1] {
+                    *tiles.entry([tx, ty]).or_insert(0) += n;
+                }
+            }
+        }
+        tiles
+    }
+
+    /// The tiles whose own squares may hold points.
+    fn own_tiles(&self, side: f64, origin: [f64; 3]) -> BTreeSet<[i64; 2]> {
+        let cell = self.cell;
+        let mut tiles = BTreeSet::new();
+        for key in self.counts.keys() {
+            let low = [0, 1].map(|k| key[k] as f64 * cell - origin[k] - 1e-6 * cell);
+            let high = [0, 1].map(|k| (key[k] + 1) as f64 * cell - origin[k] + 1e-6 * cell);
+            let first = low.map(|v| (v / side).floor() as i64);
+            let last = high.map(|v| (v / side).floor() as i64);
+            for tx in first[0]..=last[0] {
+                for ty in first[1]..=last[1] {
+                    tiles.insert([tx, ty]);
+                }
+            }
+        }
+        tiles
+    }
+
+    /// The side of the square that holds every point.
+    fn extent(&self) -> f64 {
+        let span = |k: usize| {
+            let (lo, hi) = (self.counts.keys()).fold((i64::MAX, i64::MIN), |(lo, hi), c| {
+                (lo.min(c[k]), hi.max(c[k]))
+            });
+            (hi - lo + 1).max(1) as f64 * self.cell
+        };
+        span(0).max(span(1))
+    }
+}
+
+fn io_error(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+    move |e| Error::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// The budget is too small for the run, and by how much.
+fn over_budget(message: String) -> Error {
+    Error::OverBudget { message }
+}
+
+/// Smooths the LAS, LAZ or COPC file `input` into `output` (opened for
+/// reading too: a COPC's hierarchy is fixed from what was written) within
+/// `budget`: the bytes the whole run (`smooth` and `CloudFile::to_bytes`)
+/// gives, for batch those of the run in tiles of the same side (SPEC §10).
+/// `progress` is told each pass's points done out of its total.
+pub fn smooth_within_budget(
+    input: &Path,
+    output: &mut File,
+    options: &SmoothOptions,
+    budget: &MemoryBudget,
+    progress: &(dyn Fn(Pass, u64, u64) + Sync),
+) -> Result<BudgetReport> {
+    options.validate()?;
+    refuse_unstreamable(input)?;
+    let halo = tile_halo(options);
+    let mut density = Density::new(budget.tile_size.unwrap_or(halo).min(halo).max(1e-3));
+    let mut scanned = 0u64;
+    let stream = LasStream::open(input, &mut |c| {
+        density.add(c);
+        scanned += 1;
+        if scanned.is_multiple_of(1 << 20) {
+            progress(Pass::Scanning, scanned, 0);
+        }
+    })?;
+    let n = stream.points();
+    let points = usize::try_from(n).map_err(|_| over_budget(format!("{n} points")))?;
+    let order = BatchOrder::for_points(points, options);
+    // Held for the whole run: the batch walk's ranks, the density grid,
+    // the open buckets' buffers and a few batches of records.
+    let fixed = order.as_ref().map_or(0, |_| 4 * n)
+        + (density.counts.len() as u64) * 48
+        + OPEN_BUCKETS as u64 * BUCKET_BUFFER as u64
+        + 4 * (1 << 16) * stream.record_length() as u64
+        + (16 << 20);
+    let members_allowed = budget.bytes.saturating_sub(fixed) / BYTES_PER_TILE_POINT;
+    if members_allowed == 0 {
+        return Err(over_budget(format!(
+            "{} bytes cannot hold the run's fixed parts ({fixed} bytes{})",
+            budget.bytes,
+            if order.is_some() {
+                ", batch's walk order among them"
+            } else {
+                ""
+            }
+        )));
+    }
+    let origin = stream.origin();
+    let grid = match budget.tile_size {
+        Some(side) => TileGrid::new(side, halo)?,
+        None => choose_grid(&density, origin, halo, members_allowed)?,
+    };
+    let largest_estimate = density
+        .tiles(&grid, origin)
+        .into_values()
+        .max()
+        .unwrap_or(0);
+    let candidates: Vec<[i64; 2]> = density.own_tiles(grid.side(), origin).into_iter().collect();
+    drop(density);
+
+    let results_path = budget.temp_dir.join("colors.bin");
+    let mut results = Results::create(&results_path, n)?;
+    let mut report = BudgetReport {
+        stats: SmoothStats {
+            points,
+            ..SmoothStats::default()
+        },
+        tile_size: grid.side(),
+        tiles: 0,
+        groups: 0,
+        largest_tile: 0,
+        planned_bytes: fixed + largest_estimate * BYTES_PER_TILE_POINT,
+        temp_bytes: 4 * n,
+        mean_radius: None,
+        mean_entropy: None,
+        encoding: match stream.is_compressed() {
+            true => Encoding::Laz,
+            false => Encoding::Las,
+        },
+    };
+    let (mut radius_sum, mut entropy_sum, mut entropies) = (0.0, 0.0, 0usize);
+    let mut seeds = 0;
+    let mut valid = 0u64;
+    let mut own_done = 0u64;
+    for (g, group) in candidates.chunks(OPEN_BUCKETS).enumerate() {
+        report.groups += 1;
+        let buckets = Buckets::fill(&stream, &grid, group, &budget.temp_dir, &mut |done| {
+            progress(Pass::Bucketing, done, n)
+        })?;
+        if g == 0 {
+            valid = buckets.valid;
+        }
+        report.temp_bytes = report.temp_bytes.max(4 * n + buckets.bytes());
+        for (key, path) in group.iter().zip(&buckets.paths) {
+            let members = buckets.members(path)?;
+            if members == 0 {
+                continue;
+            }
+            if members > members_allowed {
+                return Err(over_budget(format!(
+                    "tile {key:?} of side {} holds {members} points with its halo, more than the {} bytes left after the fixed parts can smooth ({members_allowed} points); raise --memory or give a smaller --tile-size",
+                    grid.side(),
+                    budget.bytes.saturating_sub(fixed)
+                )));
+            }
+            let tile = read_bucket(path, members)?;
+            std::fs::remove_file(path).map_err(io_error(path))?;
+            if !tile.own.iter().any(|&o| o) {
+                continue;
+            }
+            report.tiles += 1;
+            report.largest_tile = report.largest_tile.max(members);
+            let ranks = order
+                .as_ref()
+                .map(|o| tile.indices.iter().map(|&i| o.rank(i as usize)).collect());
+            let part = smooth_members(tile.positions, tile.colors, &tile.own, ranks, options)?;
+            let own = (0..tile.own.len()).filter(|&k| tile.own[k]);
+            results.write(own.clone().map(|k| {
+                let c = part.colors[k];
+                (tile.indices[k], [c[0], c[1], c[2], part.smoothed[k] as u8])
+            }))?;
+            for k in own.clone() {
+                if part.smoothed[k] {
+                    report.stats.smoothed += 1;
+                    radius_sum += part.radius[k];
+                }
+                if part.entropy[k].is_finite() {
+                    entropy_sum += part.entropy[k];
+                    entropies += 1;
+                }
+            }
+            own_done += own.count() as u64;
+            add_tile_work(&mut report.stats, &mut seeds, &part.stats);
+            progress(Pass::Smoothing, own_done, valid);
+        }
+    }
+    report.stats.valid = valid as usize;
+    let mean = |sum: f64, n: usize| (n > 0).then(|| sum / n as f64);
+    report.mean_radius = mean(radius_sum, report.stats.smoothed);
+    report.mean_entropy = mean(entropy_sum, entropies);
+    report.stats.seeds = order.map(|_| seeds);
+    let mut colors = results.reader()?;
+    let length = stream.record_length();
+    let mut patch = vec![0u8; 4 << 16];
+    stream.write(output, &mut |first, records| {
+        let count = records.len() / length;
+        let patch = &mut patch[..4 * count];
+        colors.read_exact(patch).map_err(io_error(&results_path))?;
+        for (record, c) in records.chunks_exact_mut(length).zip(patch.chunks_exact(4)) {
+            if c[3] == 1 {
+                stream.set_color(record, [c[0], c[1], c[2]]);
+            }
+        }
+        progress(Pass::Writing, first + count as u64, n);
+        Ok(())
+    })?;
+    drop(colors);
+    std::fs::remove_file(&results_path).map_err(io_error(&results_path))?;
+    Ok(report)
+}
+
+/// PLY and PCD are read whole (their binary bodies could stream; not built yet).
+fn refuse_unstreamable(input: &Path) -> Result<()> {
+    let mut start = Vec::new();
+    (File::open(input).and_then(|f| f.take(16).read_to_end(&mut start)))
+        .map_err(io_error(input))?;
+    let reason =
+        "run without --memory (the whole run holds about 130 bytes a point), or convert to LAS/LAZ";
+    match Container::sniff(&start)? {
+        Container::Las => Ok(()),
+        Container::Ply => Err(Error::NotStreamable {
+            container: "PLY",
+            reason,
+        }),
+        Container::Pcd => Err(Error::NotStreamable {
+            container: "PCD",
+            reason,
+        }),
+    }
+}
+
+/// The largest side (halving from one tile over the whole cloud) whose
+/// tiles each hold at most `members_allowed` points with their halos, as
+/// the density grid bounds them.
+fn choose_grid(
+    density: &Density,
+    origin: [f64; 3],
+    halo: f64,
+    members_allowed: u64,
+) -> Result<TileGrid> {
+    let mut side = density.extent() + 2.0 * density.cell;
+    loop {
+        let grid = TileGrid::new(side, halo)?;
+        let largest = density
+            .tiles(&grid, origin)
+            .into_values()
+            .max()
+            .unwrap_or(0);
+        if largest <= members_allowed {
+            return Ok(grid);
+        }
+        // Below a few halos (or the grid's cell) tiles are mostly halo.
+        if side / 2.0 < 2.0 * halo.max(density.cell) {
+            return Err(over_budget(format!(
+                "the densest tile of side {side} holds about {largest} points with its halo, more than the budget can smooth ({members_allowed}); smaller tiles would be mostly halo: raise --memory"
+            )));
+        }
+        side /= 2.0;
+    }
+}
+
+/// Each bucket's write buffer.
+const BUCKET_BUFFER: usize = 64 << 10;
+
+/// One group's bucket files, filled in one pass over the input.
+struct Buckets {
+    paths: Vec<PathBuf>,
+    /// Valid points in the file.
+    valid: u64,
+}
+
+impl Buckets {
+    fn fill(
+        stream: &LasStream,
+        grid: &TileGrid,
+        group: &[[i64; 2]],
+        dir: &Path,
+        progress: &mut dyn FnMut(u64),
+    ) -> Result<Self> {
+        let paths: Vec<PathBuf> = (group.iter())
+            .map(|k| dir.join(format!("tile_{}_{}.bin", k[0], k[1])))
+            .collect();
+        let mut writers: HashMap<[i64; 2], (BufWriter<File>, &Path)> = HashMap::new();
+        for (key, path) in group.iter().zip(&paths) {
+            let file = File::create(path).map_err(io_error(path))?;
+            writers.insert(*key, (BufWriter::with_capacity(BUCKET_BUFFER, file), path));
+        }
+        let length = stream.record_length();
+        let mut valid = 0u64;
+        let mut failed = None;
+        stream.for_each_batch(&mut |first, records| {
+            for (i, record) in records.chunks_exact(length).enumerate() {
+                let p = stream.position(record);
+                if !is_valid_position(&p) {
+                    continue;
+                }
+                valid += 1;
+                let color = stream.color(record);
+                let index = first + i as u64;
+                grid.holders(&p, |key, own| {
+                    let Some((writer, path)) = writers.get_mut(&key) else {
+                        return;
+                    };
+                    let mut entry = [0u8; BUCKET_RECORD];
+                    let tagged = index | if own { OWN_BIT } else { 0 };
+                    entry[..8].copy_from_slice(&tagged.to_le_bytes());
+                    for k in 0..3 {
+                        entry[8 + 4 * k..12 + 4 * k].copy_from_slice(&p[k].to_le_bytes());
+                    }
+                    entry[20..].copy_from_slice(&color);
+                    if let Err(e) = writer.write_all(&entry) {
+                        failed.get_or_insert_with(|| io_error(path)(e));
+                    }
+                });
+            }
+            progress(first + (records.len() / length) as u64);
+            failed.take().map_or(Ok(()), Err)
+        })?;
+        for (_, (writer, path)) in writers {
+            writer
+                .into_inner()
+                .map_err(|e| io_error(path)(e.into_error()))?;
+        }
+        Ok(Buckets { paths, valid })
+    }
+
+    fn members(&self, path: &Path) -> Result<u64> {
+        let len = std::fs::metadata(path).map_err(io_error(path))?.len();
+        Ok(len / BUCKET_RECORD as u64)
+    }
+
+    fn bytes(&self) -> u64 {
+        (self.paths.iter())
+            .filter_map(|p| std::fs::metadata(p).ok())
+            .map(|m| m.len())
+            .sum()
+    }
+}
+
+/// A tile read back from its bucket.
+struct BucketTile {
+    indices: Vec<u64>,
+    positions: Vec<[f32; 3]>,
+    colors: Vec<[u8; 3]>,
+    own: Vec<bool>,
+}
+
+fn read_bucket(path: &Path, members: u64) -> Result<BucketTile> {
+    let members = members as usize;
+    let mut tile = BucketTile {
+        indices: Vec::new(),
+        positions: Vec::new(),
+        colors: Vec::new(),
+        own: Vec::new(),
+    };
+    crate::io::reserve(&mut tile.indices, members)?;
+    crate::io::reserve(&mut tile.positions, members)?;
+    crate::io::reserve(&mut tile.colors, members)?;
+    crate::io::reserve(&mut tile.own, members)?;
+    let file = File::open(path).map_err(io_error(path))?;
+    let mut reader = BufReader::with_capacity(1 << 20, file);
+    let mut entry = [0u8; BUCKET_RECORD];
+    for _ in 0..members {
+        reader.read_exact(&mut entry).map_err(io_error(path))?;
+        let tagged = u64::from_le_bytes(crate::io::array(&entry));
+        tile.indices.push(tagged & !OWN_BIT);
+        tile.own.push(tagged & OWN_BIT != 0);
+        tile.positions
+            .push([0, 1, 2].map(|k| f32::from_le_bytes(crate::io::array(&entry[8 + 4 * k..]))));
+        tile.colors.push([entry[20], entry[21], entry[22]]);
+    }
+    Ok(tile)
+}
+
+/// Four bytes a point (r, g, b, smoothed) at the point's place, on disk.
+struct Results {
+    path: PathBuf,
+    file: File,
+}
+
+impl Results {
+    fn create(path: &Path, points: u64) -> Result<Self> {
+        let file = (File::options()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(true))
+        .open(path)
+        .map_err(io_error(path))?;
+        file.set_len(4 * points).map_err(io_error(path))?;
+        Ok(Results {
+            path: path.to_path_buf(),
+            file,
+        })
+    }
+
+    /// Writes entries given in ascending point order, a run of consecutive
+    /// points at a time.
+    fn write(&mut self, entries: impl Iterator<Item = (u64, [u8; 4])>) -> Result<()> {
+        let io = io_error(&self.path);
+        let mut run: Vec<u8> = Vec::new();
+        let mut run_start = 0u64;
+        let flush = |file: &mut File, start: u64, run: &mut Vec<u8>| -> Result<()> {
+            if !run.is_empty() {
+                file.seek(SeekFrom::Start(4 * start))
+                    .and_then(|_| file.write_all(run))
+                    .map_err(&io)?;
+                run.clear();
+            }
+            Ok(())
+        };
+        for (index, entry) in entries {
+            if index != run_start + (run.len() / 4) as u64 {
+                flush(&mut self.file, run_start, &mut run)?;
+                run_start = index;
+            }
+            run.extend_from_slice(&entry);
+        }
+        flush(&mut self.file, run_start, &mut run)
+    }
+
+    fn reader(&self) -> Result<BufReader<File>> {
+        let file = File::open(&self.path).map_err(io_error(&self.path))?;
+        Ok(BufReader::with_capacity(1 << 20, file))
+    }
+}
