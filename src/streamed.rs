@@ -190,6 +190,255 @@ fn over_budget(message: String) -> Error {
     Error::OverBudget { message }
 }
 
+/// A LAS, LAZ or COPC file opened for tiles: its whole-file decisions made
+/// and its points counted on a density grid, in one pass.
+pub struct TiledInput {
+    stream: LasStream,
+    density: Density,
+    halo: f64,
+}
+
+impl TiledInput {
+    /// Opens `input` for tiles of a run with `options` (of side `side`, if
+    /// known: the density grid starts no coarser). PLY and PCD are refused.
+    pub fn open(
+        input: &Path,
+        options: &SmoothOptions,
+        side: Option<f64>,
+        progress: &(dyn Fn(Pass, u64, u64) + Sync),
+    ) -> Result<Self> {
+        options.validate()?;
+        refuse_unstreamable(input)?;
+        let halo = tile_halo(options);
+        let mut density = Density::new(side.unwrap_or(halo).min(halo).max(1e-3));
+        let mut scanned = 0u64;
+        let stream = LasStream::open(input, &mut |c| {
+            density.add(c);
+            scanned += 1;
+            if scanned.is_multiple_of(1 << 20) {
+                progress(Pass::Scanning, scanned, 0);
+            }
+        })?;
+        Ok(TiledInput {
+            stream,
+            density,
+            halo,
+        })
+    }
+
+    /// The number of points.
+    pub fn points(&self) -> u64 {
+        self.stream.points()
+    }
+
+    /// The local origin (SPEC §9) the tiles are aligned at.
+    pub fn origin(&self) -> [f64; 3] {
+        self.stream.origin()
+    }
+
+    /// The halo of the run's tiles.
+    pub fn halo(&self) -> f64 {
+        self.halo
+    }
+
+    /// The input's encoding (the output's).
+    pub fn encoding(&self) -> Encoding {
+        match self.stream.is_compressed() {
+            true => Encoding::Laz,
+            false => Encoding::Las,
+        }
+    }
+
+    /// Bytes the density grid and a few batches of records hold.
+    fn held_bytes(&self) -> u64 {
+        (self.density.counts.len() as u64) * 48 + 4 * (1 << 16) * self.stream.record_length() as u64
+    }
+
+    /// The largest side (halving from one tile over the whole cloud) whose
+    /// tiles each hold at most `members_allowed` points with their halos, as
+    /// the density grid bounds them.
+    pub fn grid_within(&self, members_allowed: u64) -> Result<TileGrid> {
+        let density = &self.density;
+        let mut side = density.extent() + 2.0 * density.cell;
+        loop {
+            let grid = TileGrid::new(side, self.halo)?;
+            let largest = self.largest_tile(&grid);
+            if largest <= members_allowed {
+                return Ok(grid);
+            }
+            // Below a few halos (or the grid's cell) tiles are mostly halo.
+            if side / 2.0 < 2.0 * self.halo.max(density.cell) {
+                return Err(over_budget(format!(
+                    "the densest tile of side {side} holds about {largest} points with its halo, more than the budget can smooth ({members_allowed}); smaller tiles would be mostly halo: raise --memory"
+                )));
+            }
+            side /= 2.0;
+        }
+    }
+
+    /// At most how many points (own and halo) a tile of `grid` holds.
+    pub fn largest_tile(&self, grid: &TileGrid) -> u64 {
+        (self.density.tiles(grid, self.origin()).into_values())
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// The tiles of `grid` that may own points, in key order.
+    pub fn tiles(&self, grid: &TileGrid) -> Vec<[i64; 2]> {
+        (self.density.own_tiles(grid.side(), self.origin()))
+            .into_iter()
+            .collect()
+    }
+
+    /// Copies every valid point into the bucket of each of the tiles
+    /// `keys` that holds it (own or halo), bucket k at `paths[k]`, in one
+    /// pass over the input: what [`smooth_bucket`] reads.
+    pub fn fill_buckets(
+        &self,
+        grid: &TileGrid,
+        keys: &[[i64; 2]],
+        paths: &[PathBuf],
+        progress: &(dyn Fn(Pass, u64, u64) + Sync),
+    ) -> Result<BucketCounts> {
+        let stream = &self.stream;
+        let mut writers: HashMap<[i64; 2], (usize, BufWriter<File>)> = HashMap::new();
+        for (k, (key, path)) in keys.iter().zip(paths).enumerate() {
+            let file = File::create(path).map_err(io_error(path))?;
+            writers.insert(*key, (k, BufWriter::with_capacity(BUCKET_BUFFER, file)));
+        }
+        let mut counts = BucketCounts {
+            members: vec![0; keys.len()],
+            own: vec![0; keys.len()],
+            valid: 0,
+        };
+        let length = stream.record_length();
+        let mut failed = None;
+        stream.for_each_batch(&mut |first, records| {
+            for (i, record) in records.chunks_exact(length).enumerate() {
+                let p = stream.position(record);
+                if !is_valid_position(&p) {
+                    continue;
+                }
+                counts.valid += 1;
+                let color = stream.color(record);
+                let index = first + i as u64;
+                grid.holders(&p, |key, own| {
+                    let Some((k, writer)) = writers.get_mut(&key) else {
+                        return;
+                    };
+                    let mut entry = [0u8; BUCKET_RECORD];
+                    let tagged = index | if own { OWN_BIT } else { 0 };
+                    entry[..8].copy_from_slice(&tagged.to_le_bytes());
+                    for (axis, v) in p.iter().enumerate() {
+                        entry[8 + 4 * axis..12 + 4 * axis].copy_from_slice(&v.to_le_bytes());
+                    }
+                    entry[20..].copy_from_slice(&color);
+                    counts.members[*k] += 1;
+                    counts.own[*k] += own as u64;
+                    if let Err(e) = writer.write_all(&entry) {
+                        failed.get_or_insert_with(|| io_error(&paths[*k])(e));
+                    }
+                });
+            }
+            progress(
+                Pass::Bucketing,
+                first + (records.len() / length) as u64,
+                self.points(),
+            );
+            failed.take().map_or(Ok(()), Err)
+        })?;
+        for (_, (k, writer)) in writers {
+            (writer.into_inner()).map_err(|e| io_error(&paths[k])(e.into_error()))?;
+        }
+        Ok(counts)
+    }
+
+    /// Writes the output to `out` (opened for reading too: a COPC's
+    /// hierarchy is fixed from what was written), reading the input again
+    /// and the new colors from `results`: the whole run's bytes.
+    pub fn write(
+        &self,
+        out: &mut File,
+        results: &Results,
+        progress: &(dyn Fn(Pass, u64, u64) + Sync),
+    ) -> Result<()> {
+        let (stream, n) = (&self.stream, self.points());
+        let mut colors = results.reader()?;
+        let length = stream.record_length();
+        let mut patch = vec![0u8; 4 << 16];
+        stream.write(out, &mut |first, records| {
+            let count = records.len() / length;
+            let patch = &mut patch[..4 * count];
+            (colors.read_exact(patch)).map_err(io_error(&results.path))?;
+            for (record, c) in records.chunks_exact_mut(length).zip(patch.chunks_exact(4)) {
+                if c[3] == 1 {
+                    stream.set_color(record, [c[0], c[1], c[2]]);
+                }
+            }
+            progress(Pass::Writing, first + count as u64, n);
+            Ok(())
+        })
+    }
+}
+
+/// What one bucketing pass wrote, per tile of the group, and the valid
+/// points of the whole file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BucketCounts {
+    /// Points (own and halo) in each tile's bucket.
+    pub members: Vec<u64>,
+    /// Own points in each tile's bucket.
+    pub own: Vec<u64>,
+    /// Valid points in the file.
+    pub valid: u64,
+}
+
+/// Points (own and halo) in the bucket at `path`.
+pub fn bucket_members(path: &Path) -> Result<u64> {
+    let len = std::fs::metadata(path).map_err(io_error(path))?.len();
+    Ok(len / BUCKET_RECORD as u64)
+}
+
+/// A tile's own points after its run: their indices (ascending), new
+/// colors and what the method did, and the tile's work.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TileColors {
+    /// The own points' indices in the file, ascending.
+    pub indices: Vec<u64>,
+    /// Their new colors.
+    pub colors: Vec<[u8; 3]>,
+    /// Smoothed or not.
+    pub smoothed: Vec<bool>,
+    /// The radius each was smoothed with.
+    pub radius: Vec<f64>,
+    /// Each one's entropy (NaN where the method computes none).
+    pub entropy: Vec<f64>,
+    /// The tile's work, its halo included.
+    pub stats: SmoothStats,
+}
+
+/// Smooths the tile whose bucket is at `path` (SPEC §10): its own points'
+/// results are the whole run's. `order` is batch's walk over the file's
+/// points ([`BatchOrder::for_points`]).
+pub fn smooth_bucket(
+    path: &Path,
+    options: &SmoothOptions,
+    order: Option<&BatchOrder>,
+) -> Result<TileColors> {
+    let tile = read_bucket(path, bucket_members(path)?)?;
+    let ranks = order.map(|o| tile.indices.iter().map(|&i| o.rank(i as usize)).collect());
+    let part = smooth_members(tile.positions, tile.colors, &tile.own, ranks, options)?;
+    let own: Vec<usize> = (0..tile.own.len()).filter(|&k| tile.own[k]).collect();
+    Ok(TileColors {
+        indices: own.iter().map(|&k| tile.indices[k]).collect(),
+        colors: own.iter().map(|&k| part.colors[k]).collect(),
+        smoothed: own.iter().map(|&k| part.smoothed[k]).collect(),
+        radius: own.iter().map(|&k| part.radius[k]).collect(),
+        entropy: own.iter().map(|&k| part.entropy[k]).collect(),
+        stats: part.stats,
+    })
+}
+
 /// Smooths the LAS, LAZ or COPC file `input` into `output` (opened for
 /// reading too: a COPC's hierarchy is fixed from what was written) within
 /// `budget`: the bytes the whole run (`smooth` and `CloudFile::to_bytes`)
@@ -202,27 +451,15 @@ pub fn smooth_within_budget(
     budget: &MemoryBudget,
     progress: &(dyn Fn(Pass, u64, u64) + Sync),
 ) -> Result<BudgetReport> {
-    options.validate()?;
-    refuse_unstreamable(input)?;
-    let halo = tile_halo(options);
-    let mut density = Density::new(budget.tile_size.unwrap_or(halo).min(halo).max(1e-3));
-    let mut scanned = 0u64;
-    let stream = LasStream::open(input, &mut |c| {
-        density.add(c);
-        scanned += 1;
-        if scanned.is_multiple_of(1 << 20) {
-            progress(Pass::Scanning, scanned, 0);
-        }
-    })?;
-    let n = stream.points();
+    let tiled = TiledInput::open(input, options, budget.tile_size, progress)?;
+    let n = tiled.points();
     let points = usize::try_from(n).map_err(|_| over_budget(format!("{n} points")))?;
     let order = BatchOrder::for_points(points, options);
     // Held for the whole run: the batch walk's ranks, the density grid,
     // the open buckets' buffers and a few batches of records.
     let fixed = order.as_ref().map_or(0, |_| 4 * n)
-        + (density.counts.len() as u64) * 48
+        + tiled.held_bytes()
         + OPEN_BUCKETS as u64 * BUCKET_BUFFER as u64
-        + 4 * (1 << 16) * stream.record_length() as u64
         + (16 << 20);
     let members_allowed = budget.bytes.saturating_sub(fixed) / BYTES_PER_TILE_POINT;
     if members_allowed == 0 {
@@ -236,21 +473,11 @@ pub fn smooth_within_budget(
             }
         )));
     }
-    let origin = stream.origin();
     let grid = match budget.tile_size {
-        Some(side) => TileGrid::new(side, halo)?,
-        None => choose_grid(&density, origin, halo, members_allowed)?,
+        Some(side) => TileGrid::new(side, tiled.halo())?,
+        None => tiled.grid_within(members_allowed)?,
     };
-    let largest_estimate = density
-        .tiles(&grid, origin)
-        .into_values()
-        .max()
-        .unwrap_or(0);
-    let candidates: Vec<[i64; 2]> = density.own_tiles(grid.side(), origin).into_iter().collect();
-    drop(density);
-
-    let results_path = budget.temp_dir.join("colors.bin");
-    let mut results = Results::create(&results_path, n)?;
+    let mut results = Results::create(&budget.temp_dir.join("colors.bin"), n)?;
     let mut report = BudgetReport {
         stats: SmoothStats {
             points,
@@ -260,93 +487,65 @@ pub fn smooth_within_budget(
         tiles: 0,
         groups: 0,
         largest_tile: 0,
-        planned_bytes: fixed + largest_estimate * BYTES_PER_TILE_POINT,
+        planned_bytes: fixed + tiled.largest_tile(&grid) * BYTES_PER_TILE_POINT,
         temp_bytes: 4 * n,
         mean_radius: None,
         mean_entropy: None,
-        encoding: match stream.is_compressed() {
-            true => Encoding::Laz,
-            false => Encoding::Las,
-        },
+        encoding: tiled.encoding(),
     };
     let (mut radius_sum, mut entropy_sum, mut entropies) = (0.0, 0.0, 0usize);
     let mut seeds = 0;
-    let mut valid = 0u64;
     let mut own_done = 0u64;
-    for (g, group) in candidates.chunks(OPEN_BUCKETS).enumerate() {
+    for group in tiled.tiles(&grid).chunks(OPEN_BUCKETS) {
         report.groups += 1;
-        let buckets = Buckets::fill(&stream, &grid, group, &budget.temp_dir, &mut |done| {
-            progress(Pass::Bucketing, done, n)
-        })?;
-        if g == 0 {
-            valid = buckets.valid;
-        }
-        report.temp_bytes = report.temp_bytes.max(4 * n + buckets.bytes());
-        for (key, path) in group.iter().zip(&buckets.paths) {
-            let members = buckets.members(path)?;
-            if members == 0 {
+        let paths: Vec<PathBuf> = (group.iter())
+            .map(|k| budget.temp_dir.join(format!("tile_{}_{}.bin", k[0], k[1])))
+            .collect();
+        let counts = tiled.fill_buckets(&grid, group, &paths, progress)?;
+        report.stats.valid = counts.valid as usize;
+        report.temp_bytes = report
+            .temp_bytes
+            .max(4 * n + counts.members.iter().sum::<u64>() * BUCKET_RECORD as u64);
+        for (k, path) in paths.iter().enumerate() {
+            let members = counts.members[k];
+            if counts.own[k] == 0 {
+                std::fs::remove_file(path).map_err(io_error(path))?;
                 continue;
             }
             if members > members_allowed {
                 return Err(over_budget(format!(
-                    "tile {key:?} of side {} holds {members} points with its halo, more than the {} bytes left after the fixed parts can smooth ({members_allowed} points); raise --memory or give a smaller --tile-size",
+                    "tile {:?} of side {} holds {members} points with its halo, more than the {} bytes left after the fixed parts can smooth ({members_allowed} points); raise --memory or give a smaller --tile-size",
+                    group[k],
                     grid.side(),
                     budget.bytes.saturating_sub(fixed)
                 )));
             }
-            let tile = read_bucket(path, members)?;
+            let tile = smooth_bucket(path, options, order.as_ref())?;
             std::fs::remove_file(path).map_err(io_error(path))?;
-            if !tile.own.iter().any(|&o| o) {
-                continue;
-            }
             report.tiles += 1;
             report.largest_tile = report.largest_tile.max(members);
-            let ranks = order
-                .as_ref()
-                .map(|o| tile.indices.iter().map(|&i| o.rank(i as usize)).collect());
-            let part = smooth_members(tile.positions, tile.colors, &tile.own, ranks, options)?;
-            let own = (0..tile.own.len()).filter(|&k| tile.own[k]);
-            results.write(own.clone().map(|k| {
-                let c = part.colors[k];
-                (tile.indices[k], [c[0], c[1], c[2], part.smoothed[k] as u8])
-            }))?;
-            for k in own.clone() {
-                if part.smoothed[k] {
+            results.write(&tile)?;
+            for k in 0..tile.indices.len() {
+                if tile.smoothed[k] {
                     report.stats.smoothed += 1;
-                    radius_sum += part.radius[k];
+                    radius_sum += tile.radius[k];
                 }
-                if part.entropy[k].is_finite() {
-                    entropy_sum += part.entropy[k];
+                if tile.entropy[k].is_finite() {
+                    entropy_sum += tile.entropy[k];
                     entropies += 1;
                 }
             }
-            own_done += own.count() as u64;
-            add_tile_work(&mut report.stats, &mut seeds, &part.stats);
-            progress(Pass::Smoothing, own_done, valid);
+            own_done += tile.indices.len() as u64;
+            add_tile_work(&mut report.stats, &mut seeds, &tile.stats);
+            progress(Pass::Smoothing, own_done, counts.valid);
         }
     }
-    report.stats.valid = valid as usize;
     let mean = |sum: f64, n: usize| (n > 0).then(|| sum / n as f64);
     report.mean_radius = mean(radius_sum, report.stats.smoothed);
     report.mean_entropy = mean(entropy_sum, entropies);
     report.stats.seeds = order.map(|_| seeds);
-    let mut colors = results.reader()?;
-    let length = stream.record_length();
-    let mut patch = vec![0u8; 4 << 16];
-    stream.write(output, &mut |first, records| {
-        let count = records.len() / length;
-        let patch = &mut patch[..4 * count];
-        colors.read_exact(patch).map_err(io_error(&results_path))?;
-        for (record, c) in records.chunks_exact_mut(length).zip(patch.chunks_exact(4)) {
-            if c[3] == 1 {
-                stream.set_color(record, [c[0], c[1], c[2]]);
-            }
-        }
-        progress(Pass::Writing, first + count as u64, n);
-        Ok(())
-    })?;
-    drop(colors);
-    std::fs::remove_file(&results_path).map_err(io_error(&results_path))?;
+    tiled.write(output, &results, progress)?;
+    results.remove()?;
     Ok(report)
 }
 
@@ -370,113 +569,8 @@ fn refuse_unstreamable(input: &Path) -> Result<()> {
     }
 }
 
-/// The largest side (halving from one tile over the whole cloud) whose
-/// tiles each hold at most `members_allowed` points with their halos, as
-/// the density grid bounds them.
-fn choose_grid(
-    density: &Density,
-    origin: [f64; 3],
-    halo: f64,
-    members_allowed: u64,
-) -> Result<TileGrid> {
-    let mut side = density.extent() + 2.0 * density.cell;
-    loop {
-        let grid = TileGrid::new(side, halo)?;
-        let largest = density
-            .tiles(&grid, origin)
-            .into_values()
-            .max()
-            .unwrap_or(0);
-        if largest <= members_allowed {
-            return Ok(grid);
-        }
-        // Below a few halos (or the grid's cell) tiles are mostly halo.
-        if side / 2.0 < 2.0 * halo.max(density.cell) {
-            return Err(over_budget(format!(
-                "the densest tile of side {side} holds about {largest} points with its halo, more than the budget can smooth ({members_allowed}); smaller tiles would be mostly halo: raise --memory"
-            )));
-        }
-        side /= 2.0;
-    }
-}
-
 /// Each bucket's write buffer.
 const BUCKET_BUFFER: usize = 64 << 10;
-
-/// One group's bucket files, filled in one pass over the input.
-struct Buckets {
-    paths: Vec<PathBuf>,
-    /// Valid points in the file.
-    valid: u64,
-}
-
-impl Buckets {
-    fn fill(
-        stream: &LasStream,
-        grid: &TileGrid,
-        group: &[[i64; 2]],
-        dir: &Path,
-        progress: &mut dyn FnMut(u64),
-    ) -> Result<Self> {
-        let paths: Vec<PathBuf> = (group.iter())
-            .map(|k| dir.join(format!("tile_{}_{}.bin", k[0], k[1])))
-            .collect();
-        let mut writers: HashMap<[i64; 2], (BufWriter<File>, &Path)> = HashMap::new();
-        for (key, path) in group.iter().zip(&paths) {
-            let file = File::create(path).map_err(io_error(path))?;
-            writers.insert(*key, (BufWriter::with_capacity(BUCKET_BUFFER, file), path));
-        }
-        let length = stream.record_length();
-        let mut valid = 0u64;
-        let mut failed = None;
-        stream.for_each_batch(&mut |first, records| {
-            for (i, record) in records.chunks_exact(length).enumerate() {
-                let p = stream.position(record);
-                if !is_valid_position(&p) {
-                    continue;
-                }
-                valid += 1;
-                let color = stream.color(record);
-                let index = first + i as u64;
-                grid.holders(&p, |key, own| {
-                    let Some((writer, path)) = writers.get_mut(&key) else {
-                        return;
-                    };
-                    let mut entry = [0u8; BUCKET_RECORD];
-                    let tagged = index | if own { OWN_BIT } else { 0 };
-                    entry[..8].copy_from_slice(&tagged.to_le_bytes());
-                    for k in 0..3 {
-                        entry[8 + 4 * k..12 + 4 * k].copy_from_slice(&p[k].to_le_bytes());
-                    }
-                    entry[20..].copy_from_slice(&color);
-                    if let Err(e) = writer.write_all(&entry) {
-                        failed.get_or_insert_with(|| io_error(path)(e));
-                    }
-                });
-            }
-            progress(first + (records.len() / length) as u64);
-            failed.take().map_or(Ok(()), Err)
-        })?;
-        for (_, (writer, path)) in writers {
-            writer
-                .into_inner()
-                .map_err(|e| io_error(path)(e.into_error()))?;
-        }
-        Ok(Buckets { paths, valid })
-    }
-
-    fn members(&self, path: &Path) -> Result<u64> {
-        let len = std::fs::metadata(path).map_err(io_error(path))?.len();
-        Ok(len / BUCKET_RECORD as u64)
-    }
-
-    fn bytes(&self) -> u64 {
-        (self.paths.iter())
-            .filter_map(|p| std::fs::metadata(p).ok())
-            .map(|m| m.len())
-            .sum()
-    }
-}
 
 /// A tile read back from its bucket.
 struct BucketTile {
@@ -513,14 +607,16 @@ fn read_bucket(path: &Path, members: u64) -> Result<BucketTile> {
     Ok(tile)
 }
 
-/// Four bytes a point (r, g, b, smoothed) at the point's place, on disk.
-struct Results {
+/// The new colors of a tiled run on disk: four bytes a point (r, g, b,
+/// smoothed) at the point's place; zero (not smoothed) until a tile writes.
+pub struct Results {
     path: PathBuf,
     file: File,
 }
 
 impl Results {
-    fn create(path: &Path, points: u64) -> Result<Self> {
+    /// An empty results file at `path` for `points` points.
+    pub fn create(path: &Path, points: u64) -> Result<Self> {
         let file = (File::options()
             .read(true)
             .write(true)
@@ -535,9 +631,17 @@ impl Results {
         })
     }
 
+    /// Writes a tile's own points' colors.
+    pub fn write(&mut self, tile: &TileColors) -> Result<()> {
+        self.write_entries((0..tile.indices.len()).map(|k| {
+            let c = tile.colors[k];
+            (tile.indices[k], [c[0], c[1], c[2], tile.smoothed[k] as u8])
+        }))
+    }
+
     /// Writes entries given in ascending point order, a run of consecutive
     /// points at a time.
-    fn write(&mut self, entries: impl Iterator<Item = (u64, [u8; 4])>) -> Result<()> {
+    fn write_entries(&mut self, entries: impl Iterator<Item = (u64, [u8; 4])>) -> Result<()> {
         let io = io_error(&self.path);
         let mut run: Vec<u8> = Vec::new();
         let mut run_start = 0u64;
@@ -563,5 +667,10 @@ impl Results {
     fn reader(&self) -> Result<BufReader<File>> {
         let file = File::open(&self.path).map_err(io_error(&self.path))?;
         Ok(BufReader::with_capacity(1 << 20, file))
+    }
+
+    /// Deletes the file.
+    pub fn remove(self) -> Result<()> {
+        std::fs::remove_file(&self.path).map_err(io_error(&self.path))
     }
 }

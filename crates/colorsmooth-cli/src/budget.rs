@@ -3,7 +3,6 @@
 //! output kept safe — both removed on an error or Ctrl-C, the output
 //! renamed into place only once it is complete.
 
-use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -11,8 +10,7 @@ use colorsmooth::{Error, MemoryBudget, Pass, Result, SmoothOptions, smooth_withi
 use serde_json::json;
 
 use crate::cli::{
-    Finished, SmoothArgs, hold_before_rename, ms, progress_bar, report_smoothing, set_partial,
-    set_scratch,
+    Finished, SmoothArgs, ms, progress_bar, report_smoothing, set_scratch, write_file_atomically,
 };
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
@@ -36,10 +34,7 @@ pub(crate) fn smooth_within(
     let scratch = (a.temp_dir.clone())
         .unwrap_or_else(|| folder(&a.output))
         .join(format!(".colorsmooth-tiles-{pid}"));
-    let name = a.output.file_name().unwrap_or_default().to_string_lossy();
-    let partial = a.output.with_file_name(format!(".{name}.partial-{pid}"));
     set_scratch(Some(scratch.clone()));
-    set_partial(Some(partial.clone()));
     let bar = progress_bar(0, "scanning");
     let progress = |pass: Pass, done: u64, total: u64| {
         bar.set_message(match pass {
@@ -51,49 +46,29 @@ pub(crate) fn smooth_within(
         bar.set_length(total.max(done));
         bar.set_position(done);
     };
-    let run = std::fs::create_dir_all(&scratch)
+    let mut report = None;
+    let written = std::fs::create_dir_all(&scratch)
         .map_err(io(&scratch))
         .and_then(|()| {
-            // Read back too: a COPC's hierarchy is fixed from the chunk
-            // table just written.
-            let options = File::options()
-                .read(true)
-                .write(true)
-                .create(true)
-                .truncate(true)
-                .clone();
-            options.open(&partial).map_err(io(&partial))
-        })
-        .and_then(|mut out| {
-            let budget = MemoryBudget {
-                bytes,
-                tile_size: a.tile_size,
-                temp_dir: scratch.clone(),
-            };
-            let report = smooth_within_budget(&a.input, &mut out, options, &budget, &progress)?;
-            out.sync_all().map_err(io(&partial))?;
-            Ok(report)
+            write_file_atomically(&a.output, |out| {
+                let budget = MemoryBudget {
+                    bytes,
+                    tile_size: a.tile_size,
+                    temp_dir: scratch.clone(),
+                };
+                report = Some(smooth_within_budget(
+                    &a.input, out, options, &budget, &progress,
+                )?);
+                Ok(())
+            })
         });
     bar.finish_and_clear();
-    if run.is_ok() {
-        hold_before_rename();
-    }
     let _ = std::fs::remove_dir_all(&scratch);
     set_scratch(None);
-    let report = match run {
-        Ok(report) => report,
-        Err(e) => {
-            let _ = std::fs::remove_file(&partial);
-            set_partial(None);
-            return Err(e);
-        }
+    written?;
+    let Some(report) = report else {
+        return Ok(());
     };
-    let renamed = std::fs::rename(&partial, &a.output).map_err(io(&a.output));
-    set_partial(None);
-    if renamed.is_err() {
-        let _ = std::fs::remove_file(&partial);
-    }
-    renamed?;
     report_smoothing(
         a,
         options,

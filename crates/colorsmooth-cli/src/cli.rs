@@ -344,6 +344,21 @@ pub(crate) fn ms(since: Instant) -> f64 {
 
 /// Writes `bytes` to a temporary file beside `path`, then renames it over `path`.
 pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_file_atomically(path, |file| {
+        std::io::Write::write_all(file, bytes).map_err(|e| Error::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })
+    })
+}
+
+/// Has `write` fill a temporary file beside `path` (open for reading too),
+/// then renames it over `path`; on an error or Ctrl-C the temporary file
+/// is removed.
+pub(crate) fn write_file_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut std::fs::File) -> Result<()>,
+) -> Result<()> {
     let io = |e: std::io::Error| Error::Io {
         path: path.display().to_string(),
         message: e.to_string(),
@@ -357,15 +372,22 @@ pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
         std::process::id()
     ));
     set_partial(Some(tmp.clone()));
-    let written = std::fs::write(&tmp, bytes).and_then(|()| {
+    let options = std::fs::File::options()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(true)
+        .clone();
+    let written = options.open(&tmp).map_err(io).and_then(|mut file| {
+        write(&mut file)?;
         hold_before_rename();
-        std::fs::rename(&tmp, path)
+        std::fs::rename(&tmp, path).map_err(io)
     });
     set_partial(None);
-    written.map_err(|e| {
+    if written.is_err() {
         let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })
+    }
+    written
 }
 
 /// With `COLORSMOOTH_HOLD_OUTPUT_MS` set, waits that long between writing

@@ -3,20 +3,26 @@
 //! `scripts/dask_smooth.py`, Slurm arrays, Spark, a shell loop).
 //!
 //! `plan` writes the plan as JSON: the input, the options, the tile side and
-//! halo, and every job with its tile key, bounds and point counts. `run K`
-//! smooths job K and writes its own points' new colors to `DIR/tile-K.bin`
-//! (`CSTILE1`, then per own point its index as u32, r g b and a smoothed
-//! flag). `merge` writes the output from every job's file: the bytes the
-//! single run (`smooth`, with `--tile-size` for batch) writes.
+//! halo, and every job with its tile key, bounds and point counts. For a
+//! LAS, LAZ or COPC input it also streams the input once into a bucket per
+//! job (its own and halo points, `PLAN.buckets/` unless `--buckets DIR`),
+//! so a job reads only its bucket and the merge streams the input: no step
+//! holds the cloud. PLY and PCD jobs read the input whole. `run K` smooths
+//! job K and writes its own points' new colors to `DIR/tile-K.bin`
+//! (`CSTILE2`, the count, then per own point its index as u64, r g b and a
+//! smoothed flag). `merge` writes the output from every job's file: the
+//! bytes the single run (`smooth`, with `--tile-size` for batch) writes.
 
 use std::path::{Path, PathBuf};
 
+use colorsmooth::io::las::LasFile;
 use colorsmooth::{
-    BatchOrder, CloudFile, Error, Result, SmoothOptions, Tile, plan_tiles, smooth_tile, tile_halo,
+    BatchOrder, CloudFile, Error, OPEN_BUCKETS, Result, Results, SmoothOptions, Tile, TileColors,
+    TileGrid, TiledInput, plan_tiles, smooth_bucket, smooth_tile, tile_halo,
 };
 use serde_json::{Value, json};
 
-use crate::cli::{OptionArgs, parse_name, write_atomically};
+use crate::cli::{OptionArgs, parse_name, write_atomically, write_file_atomically};
 
 #[derive(clap::Subcommand)]
 pub(crate) enum TilesCommand {
@@ -38,6 +44,11 @@ pub(crate) struct PlanArgs {
     /// Side of the square tiles in x and y, in the file's unit.
     #[arg(long)]
     tile_size: f64,
+    /// Where a LAS/LAZ/COPC input's buckets go (one per job, read by
+    /// `run`) [default: PLAN.buckets beside the plan]; every machine must
+    /// see it at the same path.
+    #[arg(long)]
+    buckets: Option<PathBuf>,
     #[command(flatten)]
     options: OptionArgs,
 }
@@ -66,7 +77,9 @@ pub(crate) struct MergeArgs {
 }
 
 const PLAN_FORMAT: &str = "colorsmooth tile plan 1";
-const TILE_MAGIC: &[u8; 8] = b"CSTILE1\0";
+const TILE_MAGIC: &[u8; 8] = b"CSTILE2\0";
+/// A tile file's record: the index (u64), r, g, b and the smoothed flag.
+const TILE_RECORD: usize = 12;
 
 pub(crate) fn tiles(command: &TilesCommand) -> Result<()> {
     match command {
@@ -115,9 +128,12 @@ fn options_of(path: &Path, v: &Value) -> Result<SmoothOptions> {
 /// A plan read back: the input, its options and side, the jobs' tiles.
 struct Plan {
     input: PathBuf,
+    points: u64,
     options: SmoothOptions,
     side: f64,
     jobs: Vec<Value>,
+    /// A LAS input's jobs read buckets, and its merge streams the input.
+    bucketed: bool,
 }
 
 fn read_plan(path: &Path) -> Result<Plan> {
@@ -136,6 +152,10 @@ fn read_plan(path: &Path) -> Result<Plan> {
                 .as_str()
                 .ok_or_else(|| bad_plan(path, "no `input`"))?,
         ),
+        points: v["points"]
+            .as_u64()
+            .ok_or_else(|| bad_plan(path, "no `points`"))?,
+        bucketed: v["buckets"].is_string(),
         options: options_of(path, &v["options"])?,
         side: v["tile_size"]
             .as_f64()
@@ -170,6 +190,9 @@ fn plan(a: &PlanArgs) -> Result<()> {
     let options = a.options.options();
     options.validate()?;
     let input = std::path::absolute(&a.input).map_err(|e| bad_plan(&a.input, e.to_string()))?;
+    if is_las(&input)? {
+        return plan_buckets(a, &options, &input);
+    }
     let file = CloudFile::read(&input)?;
     let halo = tile_halo(&options);
     let tiles = plan_tiles(&file.cloud().positions, a.tile_size, halo)?;
@@ -204,6 +227,72 @@ fn plan(a: &PlanArgs) -> Result<()> {
     Ok(())
 }
 
+/// True when `path` is a LAS, LAZ or COPC file (by its signature).
+fn is_las(path: &Path) -> Result<bool> {
+    let mut start = [0u8; 4];
+    let read = std::fs::File::open(path)
+        .and_then(|mut f| std::io::Read::read(&mut f, &mut start))
+        .map_err(|e| bad_plan(path, e.to_string()))?;
+    Ok(LasFile::sniff(&start[..read]))
+}
+
+/// A plan whose jobs read buckets: the input streamed once into a bucket
+/// per tile that owns points.
+fn plan_buckets(a: &PlanArgs, options: &SmoothOptions, input: &Path) -> Result<()> {
+    let quiet = |_: colorsmooth::Pass, _: u64, _: u64| {};
+    let tiled = TiledInput::open(input, options, Some(a.tile_size), &quiet)?;
+    let grid = TileGrid::new(a.tile_size, tiled.halo())?;
+    let folder = match &a.buckets {
+        Some(dir) => dir.clone(),
+        None => a.plan.with_extension("buckets"),
+    };
+    std::fs::create_dir_all(&folder).map_err(|e| bad_plan(&folder, e.to_string()))?;
+    let folder = std::path::absolute(&folder).map_err(|e| bad_plan(&folder, e.to_string()))?;
+    let side = a.tile_size;
+    let mut jobs = Vec::new();
+    for group in tiled.tiles(&grid).chunks(OPEN_BUCKETS) {
+        let paths: Vec<PathBuf> = (group.iter())
+            .map(|k| folder.join(format!("bucket_{}_{}.bin", k[0], k[1])))
+            .collect();
+        let counts = tiled.fill_buckets(&grid, group, &paths, &quiet)?;
+        for (k, path) in paths.iter().enumerate() {
+            if counts.own[k] == 0 {
+                std::fs::remove_file(path).map_err(|e| bad_plan(path, e.to_string()))?;
+                continue;
+            }
+            let key = group[k];
+            let (x0, y0) = (key[0] as f64 * side, key[1] as f64 * side);
+            jobs.push(json!({
+                "job": jobs.len(), "key": key, "bounds": [x0, y0, x0 + side, y0 + side],
+                "own": counts.own[k], "members": counts.members[k],
+                "bucket": path.display().to_string(),
+            }));
+        }
+    }
+    let plan = json!({
+        "format": PLAN_FORMAT,
+        "input": input.display().to_string(),
+        "points": tiled.points(),
+        "origin": tiled.origin(),
+        "options": options_json(options),
+        "tile_size": side,
+        "halo": tiled.halo(),
+        "bounds_are": "relative to origin, in the file's unit; z unbounded",
+        "buckets": folder.display().to_string(),
+        "jobs": jobs,
+    });
+    write_atomically(&a.plan, format!("{plan:#}\n").as_bytes())?;
+    println!(
+        "{}: {} jobs of side {side} (halo {}), buckets in {} -> {}",
+        a.input.display(),
+        jobs.len(),
+        tiled.halo(),
+        folder.display(),
+        a.plan.display()
+    );
+    Ok(())
+}
+
 fn tile_file(dir: &Path, job: usize) -> PathBuf {
     dir.join(format!("tile-{job}.bin"))
 }
@@ -216,53 +305,95 @@ fn run(a: &RunArgs) -> Result<()> {
             format!("job {} is not one of its {} jobs", a.job, plan.jobs.len()),
         ));
     }
-    let (file, tiles) = replan(&a.plan, &plan)?;
-    let tile = &tiles[a.job];
-    let order = BatchOrder::of(file.cloud(), &plan.options);
-    let out = smooth_tile(file.cloud(), &plan.options, tile, order.as_ref())?;
+    let job = &plan.jobs[a.job];
+    let tile = if plan.bucketed {
+        let bucket = (job["bucket"].as_str())
+            .ok_or_else(|| bad_plan(&a.plan, format!("job {} has no bucket", a.job)))?;
+        let points = usize::try_from(plan.points)
+            .map_err(|_| bad_plan(&a.plan, "more points than this machine addresses"))?;
+        let order = BatchOrder::for_points(points, &plan.options);
+        smooth_bucket(Path::new(bucket), &plan.options, order.as_ref())?
+    } else {
+        let (file, tiles) = replan(&a.plan, &plan)?;
+        let tile = &tiles[a.job];
+        let order = BatchOrder::of(file.cloud(), &plan.options);
+        let out = smooth_tile(file.cloud(), &plan.options, tile, order.as_ref())?;
+        let own: Vec<usize> = (0..tile.members.len()).filter(|&k| tile.own[k]).collect();
+        TileColors {
+            indices: own.iter().map(|&k| tile.members[k] as u64).collect(),
+            colors: own.iter().map(|&k| out.colors[k]).collect(),
+            smoothed: own.iter().map(|&k| out.smoothed[k]).collect(),
+            radius: own.iter().map(|&k| out.radius[k]).collect(),
+            entropy: own.iter().map(|&k| out.entropy[k]).collect(),
+            stats: out.stats,
+        }
+    };
     let mut bytes = TILE_MAGIC.to_vec();
-    let own: Vec<usize> = (0..tile.members.len()).filter(|&k| tile.own[k]).collect();
-    bytes.extend_from_slice(&(own.len() as u64).to_le_bytes());
-    for k in own {
-        bytes.extend_from_slice(&tile.members[k].to_le_bytes());
-        bytes.extend_from_slice(&out.colors[k]);
-        bytes.push(u8::from(out.smoothed[k]));
+    bytes.extend_from_slice(&(tile.indices.len() as u64).to_le_bytes());
+    for k in 0..tile.indices.len() {
+        bytes.extend_from_slice(&tile.indices[k].to_le_bytes());
+        bytes.extend_from_slice(&tile.colors[k]);
+        bytes.push(u8::from(tile.smoothed[k]));
     }
     std::fs::create_dir_all(&a.dir).map_err(|e| bad_plan(&a.dir, e.to_string()))?;
     write_atomically(&tile_file(&a.dir, a.job), &bytes)?;
     println!(
-        "job {} of {}: tile {:?}, {} points ({} with the halo), {} smoothed",
+        "job {} of {}: tile {}, {} points ({} with the halo), {} smoothed",
         a.job,
-        tiles.len(),
-        tile.key,
-        tile.own.iter().filter(|&&o| o).count(),
-        tile.members.len(),
-        out.stats.smoothed
+        plan.jobs.len(),
+        job["key"],
+        tile.indices.len(),
+        job["members"],
+        tile.smoothed.iter().filter(|&&s| s).count()
     );
     Ok(())
 }
 
+/// Job `job`'s own points' colors, read back from its tile file.
+fn read_tile_file(dir: &Path, job: usize, own: u64, points: u64) -> Result<TileColors> {
+    let path = tile_file(dir, job);
+    let bytes =
+        std::fs::read(&path).map_err(|e| bad_plan(&path, format!("job {job}'s colors: {e}")))?;
+    let wrong = |why: &str| bad_plan(&path, format!("job {job}'s colors: {why}"));
+    if bytes.len() as u64 != 16 + TILE_RECORD as u64 * own || &bytes[..8] != TILE_MAGIC {
+        return Err(wrong(&format!("not {own} points of a tile file")));
+    }
+    let mut tile = TileColors {
+        indices: Vec::new(),
+        colors: Vec::new(),
+        smoothed: Vec::new(),
+        radius: Vec::new(),
+        entropy: Vec::new(),
+        stats: Default::default(),
+    };
+    for record in bytes[16..].chunks_exact(TILE_RECORD) {
+        let i = u64::from_le_bytes(record[..8].try_into().unwrap_or_default());
+        if i >= points || tile.indices.last().is_some_and(|&last| last >= i) {
+            return Err(wrong(&format!(
+                "point {i} of {points}, out of order or of range"
+            )));
+        }
+        tile.indices.push(i);
+        tile.colors.push([record[8], record[9], record[10]]);
+        tile.smoothed.push(record[11] != 0);
+    }
+    Ok(tile)
+}
+
 fn merge(a: &MergeArgs) -> Result<()> {
     let plan = read_plan(&a.plan)?;
+    if plan.bucketed {
+        return merge_streamed(a, &plan);
+    }
     let (mut file, tiles) = replan(&a.plan, &plan)?;
     let n = file.cloud().len();
     let (mut colors, mut smoothed) = (file.cloud().colors.clone(), vec![false; n]);
     for (job, tile) in tiles.iter().enumerate() {
-        let path = tile_file(&a.dir, job);
-        let bytes = std::fs::read(&path)
-            .map_err(|e| bad_plan(&path, format!("job {job}'s colors: {e}")))?;
-        let own = tile.own.iter().filter(|&&o| o).count();
-        let wrong = |why: &str| bad_plan(&path, format!("job {job}'s colors: {why}"));
-        if bytes.len() != 16 + 8 * own || &bytes[..8] != TILE_MAGIC {
-            return Err(wrong(&format!("not {own} points of a tile file")));
-        }
-        for record in bytes[16..].chunks_exact(8) {
-            let i = u32::from_le_bytes([record[0], record[1], record[2], record[3]]) as usize;
-            if i >= n {
-                return Err(wrong(&format!("point {i} of {n}")));
-            }
-            colors[i] = [record[4], record[5], record[6]];
-            smoothed[i] = record[7] != 0;
+        let own = tile.own.iter().filter(|&&o| o).count() as u64;
+        let part = read_tile_file(&a.dir, job, own, n as u64)?;
+        for (k, &i) in part.indices.iter().enumerate() {
+            colors[i as usize] = part.colors[k];
+            smoothed[i as usize] = part.smoothed[k];
         }
     }
     file.set_colors(&colors, &smoothed)?;
@@ -272,6 +403,54 @@ fn merge(a: &MergeArgs) -> Result<()> {
         "{} jobs merged: {} of {n} points smoothed -> {}",
         tiles.len(),
         smoothed.iter().filter(|&&s| s).count(),
+        a.output.display()
+    );
+    Ok(())
+}
+
+/// The merge of a bucketed plan: the jobs' colors into a results file,
+/// then the input streamed into the output with them.
+fn merge_streamed(a: &MergeArgs, plan: &Plan) -> Result<()> {
+    let quiet = |_: colorsmooth::Pass, _: u64, _: u64| {};
+    let tiled = TiledInput::open(&plan.input, &plan.options, Some(plan.side), &quiet)?;
+    if tiled.points() != plan.points {
+        return Err(bad_plan(
+            &a.plan,
+            format!(
+                "{} has {} points, the plan {}: plan it again",
+                plan.input.display(),
+                tiled.points(),
+                plan.points
+            ),
+        ));
+    }
+    if a.format.is_some_and(|f| f != tiled.encoding()) {
+        return Err(bad_plan(
+            &a.plan,
+            "a LAS/LAZ plan's output is in the input's encoding",
+        ));
+    }
+    let scratch = a.output.with_file_name(format!(
+        ".{}.colors-{}",
+        a.output.file_name().unwrap_or_default().to_string_lossy(),
+        std::process::id()
+    ));
+    let mut results = Results::create(&scratch, plan.points)?;
+    let mut smoothed = 0;
+    let merged = plan.jobs.iter().enumerate().try_for_each(|(job, j)| {
+        let own = j["own"].as_u64().unwrap_or(0);
+        let part = read_tile_file(&a.dir, job, own, plan.points)?;
+        smoothed += part.smoothed.iter().filter(|&&s| s).count();
+        results.write(&part)
+    });
+    let written = merged
+        .and_then(|()| write_file_atomically(&a.output, |out| tiled.write(out, &results, &quiet)));
+    results.remove()?;
+    written?;
+    println!(
+        "{} jobs merged: {smoothed} of {} points smoothed -> {}",
+        plan.jobs.len(),
+        plan.points,
         a.output.display()
     );
     Ok(())

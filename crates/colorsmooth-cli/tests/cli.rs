@@ -948,3 +948,72 @@ fn ctrl_c_during_a_run_within_a_budget_leaves_no_output_and_no_buckets() {
     );
     assert!(!scratch(), "the buckets' folder is removed");
 }
+
+#[test]
+fn a_las_plan_s_jobs_read_only_their_buckets_and_the_merge_gives_the_single_run_s_file() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/lidar");
+    for (name, method) in [
+        ("pdal-1.2-with-color.copc.laz", "variation"),
+        ("pdal-sample_c_thin.las", "batch"),
+    ] {
+        let dir = tmp(&format!("las-jobs-{method}"));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        // A copy that the jobs cannot see: they read their buckets only.
+        let input = dir.join(name);
+        std::fs::copy(root.join(name), &input).unwrap();
+        let extent = las_extent(&input);
+        let (radius, side) = (format!("{}", extent / 15.0), format!("{}", extent / 4.0));
+        let options = ["--method", method, "--radius", &radius, "--threshold", "5"];
+        let plan = dir.join("plan.json");
+        let mut args = vec!["tiles", "plan", s(&input), s(&plan), "--tile-size", &side];
+        args.extend(options);
+        assert_ok(&run(&args));
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+        let jobs = v["jobs"].as_array().unwrap();
+        assert!(jobs.len() > 3, "{} jobs", jobs.len());
+        let own: u64 = jobs.iter().map(|j| j["own"].as_u64().unwrap()).sum();
+        assert_eq!(own, v["points"].as_u64().unwrap(), "every point owned once");
+        let hidden = dir.join("hidden");
+        std::fs::rename(&input, &hidden).unwrap();
+        let colors = dir.join("colors");
+        for k in 0..jobs.len() {
+            assert_ok(&run(&[
+                "tiles",
+                "run",
+                s(&plan),
+                &k.to_string(),
+                s(&colors),
+            ]));
+        }
+        std::fs::rename(&hidden, &input).unwrap();
+        let (merged, single) = (dir.join("merged"), dir.join("single"));
+        assert_ok(&run(&["tiles", "merge", s(&plan), s(&colors), s(&merged)]));
+        let mut args = vec!["smooth", s(&input), s(&single)];
+        args.extend(options);
+        if method == "batch" {
+            args.extend(["--tile-size", &side]);
+        }
+        assert_ok(&run(&args));
+        assert!(
+            std::fs::read(&merged).unwrap() == std::fs::read(&single).unwrap(),
+            "{name} {method}"
+        );
+        let leftovers: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with('.'))
+            .collect();
+        assert!(leftovers.is_empty(), "{leftovers:?}");
+    }
+}
+
+/// Asserts a command succeeded, showing its stderr if not.
+fn assert_ok(out: &Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
