@@ -60,19 +60,19 @@ pub(crate) fn u16_of_level(level: u8) -> u16 {
     level as u16 * 257
 }
 
-/// How a file's 16-bit color values hold 8-bit levels, decided once from
-/// every R, G and B value of the file (SPEC §9, revision 3, for LAS RGB and
-/// PCD's U2 color fields).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum WideLevels {
+named_enum!(
+    /// How a file's 16-bit color values hold 8-bit levels, decided once from
+    /// every R, G and B value of the file (SPEC §9, revision 3, for LAS RGB and
+    /// PCD's U2 color fields).
+    WideLevels, "color convention", {
     /// No value exceeds 255: the values are the levels (PDAL's and libLAS's
     /// test data, many converters).
-    EightBit,
+    EightBit => "8-bit",
     /// Every nonzero value is a multiple of 256: v = L·256 (`L << 8`).
-    Times256,
+    Times256 => "x256",
     /// Anything else: full scale, v = L·257 (read as v >> 8).
-    Times257,
-}
+    Times257 => "x257",
+});
 
 /// [`WideLevels::of`] a file's values seen a record at a time, for readers
 /// that stream the file instead of holding it.

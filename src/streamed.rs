@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 
 use crate::cloud::is_valid_position;
 use crate::error::{Error, Result};
-use crate::io::las::LasStream;
+use crate::io::las::{FileDecisions, LasStream};
 use crate::io::{Container, Encoding};
 use crate::method::SmoothStats;
 use crate::options::SmoothOptions;
@@ -231,9 +231,31 @@ impl TiledInput {
         self.stream.points()
     }
 
+    /// Opens `input` with the whole-file decisions a plan made when it
+    /// opened it: no scan, for the merge (no tiles to plan).
+    pub fn open_decided(
+        input: &Path,
+        options: &SmoothOptions,
+        decisions: FileDecisions,
+    ) -> Result<Self> {
+        options.validate()?;
+        refuse_unstreamable(input)?;
+        Ok(TiledInput {
+            stream: LasStream::open_decided(input, decisions)?,
+            density: Density::new(1.0),
+            halo: tile_halo(options),
+        })
+    }
+
+    /// The whole-file decisions (SPEC §10): the local origin the tiles
+    /// are aligned at, and the color convention.
+    pub fn decisions(&self) -> FileDecisions {
+        self.stream.decisions()
+    }
+
     /// The local origin (SPEC §9) the tiles are aligned at.
     pub fn origin(&self) -> [f64; 3] {
-        self.stream.origin()
+        self.decisions().origin
     }
 
     /// The halo of the run's tiles.

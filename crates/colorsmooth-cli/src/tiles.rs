@@ -15,7 +15,7 @@
 
 use std::path::{Path, PathBuf};
 
-use colorsmooth::io::las::LasFile;
+use colorsmooth::io::las::{FileDecisions, LasFile};
 use colorsmooth::{
     BatchOrder, CloudFile, Error, OPEN_BUCKETS, Result, Results, SmoothOptions, Tile, TileColors,
     TileGrid, TiledInput, plan_tiles, smooth_bucket, smooth_tile, tile_halo,
@@ -134,6 +134,8 @@ struct Plan {
     jobs: Vec<Value>,
     /// A LAS input's jobs read buckets, and its merge streams the input.
     bucketed: bool,
+    /// The plan as read.
+    json: Value,
 }
 
 fn read_plan(path: &Path) -> Result<Plan> {
@@ -164,6 +166,7 @@ fn read_plan(path: &Path) -> Result<Plan> {
             .as_array()
             .cloned()
             .ok_or_else(|| bad_plan(path, "no `jobs`"))?,
+        json: v,
     })
 }
 
@@ -236,6 +239,16 @@ fn is_las(path: &Path) -> Result<bool> {
     Ok(LasFile::sniff(&start[..read]))
 }
 
+/// The input's size and modification time, which the merge checks: a
+/// bucketed plan's merge trusts the plan's whole-file decisions.
+fn fingerprint(path: &Path) -> Result<Value> {
+    let meta = std::fs::metadata(path).map_err(|e| bad_plan(path, e.to_string()))?;
+    let modified = (meta.modified().ok())
+        .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+        .map(|d| d.as_nanos().to_string());
+    Ok(json!({ "bytes": meta.len(), "modified_ns": modified }))
+}
+
 /// A plan whose jobs read buckets: the input streamed once into a bucket
 /// per tile that owns points.
 fn plan_buckets(a: &PlanArgs, options: &SmoothOptions, input: &Path) -> Result<()> {
@@ -279,6 +292,8 @@ fn plan_buckets(a: &PlanArgs, options: &SmoothOptions, input: &Path) -> Result<(
         "halo": tiled.halo(),
         "bounds_are": "relative to origin, in the file's unit; z unbounded",
         "buckets": folder.display().to_string(),
+        "color_levels": tiled.decisions().color_levels.name(),
+        "input_file": fingerprint(input)?,
         "jobs": jobs,
     });
     write_atomically(&a.plan, format!("{plan:#}\n").as_bytes())?;
@@ -412,7 +427,28 @@ fn merge(a: &MergeArgs) -> Result<()> {
 /// then the input streamed into the output with them.
 fn merge_streamed(a: &MergeArgs, plan: &Plan) -> Result<()> {
     let quiet = |_: colorsmooth::Pass, _: u64, _: u64| {};
-    let tiled = TiledInput::open(&plan.input, &plan.options, Some(plan.side), &quiet)?;
+    let planned = &plan.json;
+    if fingerprint(&plan.input)? != planned["input_file"] {
+        return Err(bad_plan(
+            &a.plan,
+            format!(
+                "{} changed since it was planned: plan it again",
+                plan.input.display()
+            ),
+        ));
+    }
+    let origin = (planned["origin"].as_array())
+        .and_then(|o| o.iter().map(Value::as_f64).collect::<Option<Vec<f64>>>())
+        .and_then(|o| <[f64; 3]>::try_from(o).ok())
+        .ok_or_else(|| bad_plan(&a.plan, "no `origin`"))?;
+    let color_levels = (planned["color_levels"].as_str())
+        .ok_or_else(|| bad_plan(&a.plan, "no `color_levels`"))?
+        .parse()?;
+    let decisions = FileDecisions {
+        origin,
+        color_levels,
+    };
+    let tiled = TiledInput::open_decided(&plan.input, &plan.options, decisions)?;
     if tiled.points() != plan.points {
         return Err(bad_plan(
             &a.plan,

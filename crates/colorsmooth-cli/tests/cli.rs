@@ -1006,6 +1006,18 @@ fn a_las_plan_s_jobs_read_only_their_buckets_and_the_merge_gives_the_single_run_
             .filter(|n| n.starts_with('.'))
             .collect();
         assert!(leftovers.is_empty(), "{leftovers:?}");
+        // An input changed after planning is refused by the merge.
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        let mut bytes = std::fs::read(&input).unwrap();
+        bytes.push(0);
+        std::fs::write(&input, bytes).unwrap();
+        let stale = run(&["tiles", "merge", s(&plan), s(&colors), s(&merged)]);
+        assert_eq!(stale.status.code(), Some(2));
+        assert!(
+            String::from_utf8_lossy(&stale.stderr).contains("changed since it was planned"),
+            "{}",
+            String::from_utf8_lossy(&stale.stderr)
+        );
     }
 }
 

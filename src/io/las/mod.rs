@@ -20,7 +20,7 @@ mod frame;
 mod stream;
 
 use frame::Frame;
-pub use stream::LasStream;
+pub use stream::{FileDecisions, LasStream};
 
 use super::LocalOrigin;
 use crate::cloud::PointCloud;

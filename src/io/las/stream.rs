@@ -21,8 +21,17 @@ use crate::io::LocalOrigin;
 pub struct LasStream {
     path: PathBuf,
     frame: Frame,
-    origin: [f64; 3],
-    wide: WideLevels,
+    decisions: FileDecisions,
+}
+
+/// What SPEC §9 decides from a whole LAS file and §10 keeps for every tile:
+/// the local origin and the color convention.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FileDecisions {
+    /// ⌊minimum⌋ of each scaled coordinate.
+    pub origin: [f64; 3],
+    /// How the RGB values hold levels.
+    pub color_levels: WideLevels,
 }
 
 fn io_error(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
@@ -56,7 +65,35 @@ impl LasStream {
     /// one pass over its records; `each` sees every record's scaled
     /// coordinates in that pass (what a caller plans tiles from).
     pub fn open(path: impl AsRef<Path>, each: &mut dyn FnMut([f64; 3])) -> Result<Self> {
-        let path = path.as_ref();
+        let mut stream = Self::framed(path.as_ref())?;
+        let layout = stream.frame.layout;
+        let (mut origin, mut wide) = (LocalOrigin::default(), WideLevelsScan::default());
+        stream.for_each_batch(&mut |_, records| {
+            for record in records.chunks_exact(layout.record_length) {
+                let c = layout.coordinates(record);
+                origin.add(c);
+                wide.add(layout.rgb(record));
+                each(c);
+            }
+            Ok(())
+        })?;
+        stream.decisions = FileDecisions {
+            origin: origin.origin(),
+            color_levels: wide.decide(),
+        };
+        Ok(stream)
+    }
+
+    /// Opens `path` with the whole-file decisions already made (by a plan
+    /// that opened it before): no pass over the records.
+    pub fn open_decided(path: impl AsRef<Path>, decisions: FileDecisions) -> Result<Self> {
+        let mut stream = Self::framed(path.as_ref())?;
+        stream.decisions = decisions;
+        Ok(stream)
+    }
+
+    /// The file with its frame read, before any decision.
+    fn framed(path: &Path) -> Result<Self> {
         let mut file = File::open(path).map_err(io_error(path))?;
         let file_len = file.metadata().map_err(io_error(path))?.len();
         let mut header = Vec::new();
@@ -70,24 +107,14 @@ impl LasStream {
             .and_then(|_| file.read_exact(&mut head))
             .map_err(io_error(path))?;
         let frame = Frame::read(&head, layout, file_len, &mut file, |_| Ok(()))?;
-        let mut stream = LasStream {
+        Ok(LasStream {
             path: path.to_path_buf(),
             frame,
-            origin: [0.0; 3],
-            wide: WideLevels::EightBit,
-        };
-        let (mut origin, mut wide) = (LocalOrigin::default(), WideLevelsScan::default());
-        stream.for_each_batch(&mut |_, records| {
-            for record in records.chunks_exact(layout.record_length) {
-                let c = layout.coordinates(record);
-                origin.add(c);
-                wide.add(layout.rgb(record));
-                each(c);
-            }
-            Ok(())
-        })?;
-        (stream.origin, stream.wide) = (origin.origin(), wide.decide());
-        Ok(stream)
+            decisions: FileDecisions {
+                origin: [0.0; 3],
+                color_levels: WideLevels::EightBit,
+            },
+        })
     }
 
     /// The number of points.
@@ -105,14 +132,9 @@ impl LasStream {
         self.frame.layout.record_length
     }
 
-    /// ⌊minimum⌋ of each scaled coordinate (SPEC §9), decided from every point.
-    pub fn origin(&self) -> [f64; 3] {
-        self.origin
-    }
-
-    /// The file's color convention, decided from every R, G, B value.
-    pub fn color_levels(&self) -> WideLevels {
-        self.wide
+    /// The whole-file decisions: the origin and the color convention.
+    pub fn decisions(&self) -> FileDecisions {
+        self.decisions
     }
 
     fn records(&self) -> Result<Records> {
@@ -146,17 +168,22 @@ impl LasStream {
 
     /// A record's position in the cloud the whole-file reader gives.
     pub fn position(&self, record: &[u8]) -> [f32; 3] {
-        self.frame.layout.position(record, self.origin)
+        self.frame.layout.position(record, self.decisions.origin)
     }
 
     /// A record's color as the whole-file reader gives it.
     pub fn color(&self, record: &[u8]) -> [u8; 3] {
-        self.frame.layout.rgb(record).map(|v| self.wide.level(v))
+        self.frame
+            .layout
+            .rgb(record)
+            .map(|v| self.decisions.color_levels.level(v))
     }
 
     /// Writes a record's new color, as [`LasFile::set_colors`](super::LasFile::set_colors) does.
     pub fn set_color(&self, record: &mut [u8], color: [u8; 3]) {
-        self.frame.layout.set_rgb(record, color, self.wide);
+        self.frame
+            .layout
+            .set_rgb(record, color, self.decisions.color_levels);
     }
 
     /// Writes the file to `out`, reading the records again: `patch` gets
