@@ -273,7 +273,9 @@ impl TiledInput {
 
     /// Bytes the density grid and a few batches of records hold.
     fn held_bytes(&self) -> u64 {
-        (self.density.counts.len() as u64) * 48 + 4 * (1 << 16) * self.stream.record_length() as u64
+        (self.density.counts.len() as u64) * 48
+            + 3 * (self.stream.batch_records() as u64).min(self.points())
+                * self.stream.record_length() as u64
     }
 
     /// The largest side (halving from one tile over the whole cloud) whose

@@ -423,3 +423,38 @@ fn a_las_file_without_colors_is_refused_by_name() {
         "LAS file has no colors: expected a point format with RGB (2, 3, 5, 7, 8 or 10)"
     );
 }
+
+/// What natively compressing LAZ a chunk per thread relies on: fixed-size
+/// chunks compressed in parallel are the bytes of the sequential
+/// compressor (each chunk starts afresh), fed in batches that cut chunks.
+#[cfg(not(target_arch = "wasm32"))]
+#[test]
+fn laz_chunks_compressed_in_parallel_are_the_sequential_bytes() {
+    use std::io::Cursor;
+    let las = LasFile::parse(&fixture("pdal-laszip-generated.laz")).unwrap();
+    let records = las.records();
+    for chunk in [100, 257, 5000] {
+        let vlr = laz::LazVlrBuilder::default()
+            .with_point_format(las.point_format(), 0)
+            .unwrap()
+            .with_fixed_chunk_size(chunk)
+            .build();
+        let mut sequential = Cursor::new(Vec::new());
+        let mut c = laz::LasZipCompressor::new(&mut sequential, vlr.clone()).unwrap();
+        c.compress_many(records).unwrap();
+        c.done().unwrap();
+        drop(c);
+        let mut parallel = Cursor::new(Vec::new());
+        let mut p = laz::ParLasZipCompressor::new(&mut parallel, vlr).unwrap();
+        for batch in records.chunks(300 * las.record_length()) {
+            p.compress_many(batch).unwrap();
+        }
+        p.done().unwrap();
+        drop(p);
+        assert!(sequential.get_ref().len() > 1000);
+        assert!(
+            sequential.into_inner() == parallel.into_inner(),
+            "chunks of {chunk}"
+        );
+    }
+}

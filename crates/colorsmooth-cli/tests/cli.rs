@@ -862,11 +862,20 @@ fn a_memory_budget_chooses_tiles_that_fit_it_and_refuses_one_too_small() {
     assert_eq!(roomy["memory"]["tiles"], 1, "a roomy budget takes one tile");
     // A budget just above the fixed parts leaves room for a few hundred
     // points a tile: the side halves until the tiles fit.
-    let tight = json(&smooth(&budget, &["--memory", "39MB", "--json"]));
+    let per_point = colorsmooth::BYTES_PER_TILE_POINT;
+    let r = &roomy["memory"];
+    let fixed = r["planned_peak_bytes"].as_u64().unwrap()
+        - r["largest_tile_points"].as_u64().unwrap() * per_point;
+    let tight_bytes = fixed + 400 * per_point;
+    let tight = json(&smooth(
+        &budget,
+        &["--memory", &tight_bytes.to_string(), "--json"],
+    ));
     let m = &tight["memory"];
     assert!(m["tiles"].as_u64().unwrap() > 2, "{m}");
+    assert!(m["largest_tile_points"].as_u64().unwrap() <= 400, "{m}");
     assert!(
-        m["planned_peak_bytes"].as_u64().unwrap() <= 39_000_000,
+        m["planned_peak_bytes"].as_u64().unwrap() <= tight_bytes,
         "{m}"
     );
     assert!(std::fs::read(&whole).unwrap() == std::fs::read(&budget).unwrap());
@@ -890,11 +899,11 @@ fn a_memory_budget_chooses_tiles_that_fit_it_and_refuses_one_too_small() {
         let stderr = String::from_utf8_lossy(&refused.stderr);
         assert!(stderr.contains(message), "{stderr}");
     }
-    let frame = small_frame("budget-frame.ply");
+    let frame = small_frame("memory-frame.ply");
     let ply = run(&[
         "smooth",
         s(&frame),
-        s(&tmp("budget-frame-out.ply")),
+        s(&tmp("memory-frame-out.ply")),
         "--memory",
         "1GiB",
     ]);

@@ -13,7 +13,7 @@ use super::{EVLR_START, RecordLayout, bad, copc, fixed_size_copc, guarded, laszi
 use crate::error::{Error, Result};
 
 /// How many records a batch of a streamed read or write holds.
-pub(crate) const BATCH_RECORDS: usize = 1 << 16;
+const BATCH_RECORDS: usize = 1 << 16;
 
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Frame {
@@ -32,6 +32,15 @@ pub(crate) struct Frame {
 }
 
 impl Frame {
+    /// Records a batch of a read or a write holds: for LAZ, enough chunks
+    /// for every thread to take some.
+    pub(crate) fn batch_records(&self) -> usize {
+        match &self.vlr {
+            Some(_) => BATCH_RECORDS * 8,
+            None => BATCH_RECORDS,
+        }
+    }
+
     /// Frames a file of `file_len` bytes whose head is `head`, reading its
     /// chunk table and tail from `source`. `check_laz` runs on a LAZ's
     /// laszip VLR before its chunk table is read (the whole-file reader's
@@ -131,15 +140,16 @@ impl Frame {
     pub(crate) fn write<W: Read + Write + Seek + Send + Sync>(
         &self,
         out: &mut W,
+        per_batch: usize,
         next: &mut dyn FnMut(&mut [u8]) -> Result<()>,
     ) -> Result<()> {
         let io = |e: std::io::Error| bad(format!("writing: {e}"));
         let (count, record_length) = (self.layout.count, self.layout.record_length);
-        let mut batch = vec![0u8; BATCH_RECORDS.min(count.max(1)) * record_length];
+        let mut batch = vec![0u8; per_batch.min(count.max(1)) * record_length];
         let Some(vlr) = &self.vlr else {
             out.write_all(&self.head).map_err(io)?;
-            for start in (0..count).step_by(BATCH_RECORDS) {
-                let records = &mut batch[..(count - start).min(BATCH_RECORDS) * record_length];
+            for start in (0..count).step_by(per_batch) {
+                let records = &mut batch[..(count - start).min(per_batch) * record_length];
                 next(records)?;
                 out.write_all(records).map_err(io)?;
             }
@@ -154,23 +164,47 @@ impl Frame {
             None => vec![count],
         };
         let mut failed: Option<Error> = None;
-        let compressed = guarded(|| {
-            let mut c = LasZipCompressor::new(BufWriter::new(&mut *out), vlr.clone())?;
+        // Feeds every chunk's records, a batch at a time, to `compress`,
+        // calling `finish` between chunks.
+        let mut feed = |compress: &mut dyn FnMut(&[u8]) -> std::io::Result<()>,
+                        finish: &mut dyn FnMut() -> std::io::Result<()>|
+         -> std::result::Result<(), laz::LasZipError> {
             for (k, &points) in chunks.iter().enumerate() {
-                for start in (0..points).step_by(BATCH_RECORDS) {
-                    let records = &mut batch[..(points - start).min(BATCH_RECORDS) * record_length];
+                for start in (0..points).step_by(per_batch) {
+                    let records = &mut batch[..(points - start).min(per_batch) * record_length];
                     if let Err(e) = next(records) {
                         failed = Some(e);
                         return Err(laz::LasZipError::IoError(std::io::Error::other("stopped")));
                     }
-                    c.compress_many(records)?;
+                    compress(records)?;
                 }
                 if k + 1 < chunks.len() {
-                    c.finish_current_chunk()?;
+                    finish()?;
                 }
             }
+            Ok(())
+        };
+        let compressed = guarded(|| {
+            let writer = BufWriter::new(&mut *out);
+            // Natively, fixed-size chunks are compressed a chunk per thread:
+            // each chunk starts afresh, so the bytes are the same.
+            #[cfg(not(target_arch = "wasm32"))]
+            if !vlr.uses_variable_size_chunks() {
+                let mut c = laz::ParLasZipCompressor::new(writer, vlr.clone())?;
+                feed(&mut |records| c.compress_many(records), &mut || Ok(()))?;
+                c.done()?;
+                c.into_inner().flush()?;
+                return Ok(());
+            }
+            let mut c = LasZipCompressor::new(writer, vlr.clone())?;
+            let c = std::cell::RefCell::new(&mut c);
+            feed(
+                &mut |records| c.borrow_mut().compress_many(records),
+                &mut || c.borrow_mut().finish_current_chunk(),
+            )?;
+            let c = c.into_inner();
             c.done()?;
-            c.into_inner().flush()?;
+            c.get_mut().flush()?;
             Ok(())
         });
         if let Some(e) = failed {

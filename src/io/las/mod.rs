@@ -230,13 +230,27 @@ impl LasFile {
                 let mut points = Vec::new();
                 super::reserve(&mut points, points_len)?;
                 points.resize(points_len, 0);
-                let mut source = Cursor::new(bytes);
-                source.set_position(data_start as u64);
-                guarded(|| {
-                    LasZipDecompressor::new(source, vlr.clone())
-                        .and_then(|mut d| Ok(d.decompress_many(&mut points)?))
-                })
-                .map_err(|e| bad(format!("LAZ point data: {e}")))?;
+                let source = || {
+                    let mut source = Cursor::new(bytes);
+                    source.set_position(data_start as u64);
+                    source
+                };
+                // Natively the chunks decode in parallel through the chunk
+                // table; a LAZ without one is decoded in order.
+                #[cfg(not(target_arch = "wasm32"))]
+                let decoded = guarded(|| {
+                    laz::ParLasZipDecompressor::new(source(), vlr.clone())
+                        .and_then(|mut d| d.decompress_many(&mut points))
+                });
+                #[cfg(target_arch = "wasm32")]
+                let decoded: std::result::Result<(), String> = Err(String::new());
+                if decoded.is_err() {
+                    guarded(|| {
+                        LasZipDecompressor::new(source(), vlr.clone())
+                            .and_then(|mut d| Ok(d.decompress_many(&mut points)?))
+                    })
+                    .map_err(|e| bad(format!("LAZ point data: {e}")))?;
+                }
                 points
             }
             None => bytes[data_start..data_start + points_len].to_vec(),
@@ -330,12 +344,13 @@ impl LasFile {
     pub fn to_bytes(&self) -> Result<Vec<u8>> {
         let mut out = Cursor::new(Vec::new());
         let mut records = self.points.as_slice();
-        self.frame.write(&mut out, &mut |batch| {
-            let (now, rest) = records.split_at(batch.len());
-            batch.copy_from_slice(now);
-            records = rest;
-            Ok(())
-        })?;
+        self.frame
+            .write(&mut out, self.frame.batch_records(), &mut |batch| {
+                let (now, rest) = records.split_at(batch.len());
+                batch.copy_from_slice(now);
+                records = rest;
+                Ok(())
+            })?;
         Ok(out.into_inner())
     }
 }

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use laz::LasZipDecompressor;
 
-use super::frame::{BATCH_RECORDS, Frame};
+use super::frame::Frame;
 use super::{RecordLayout, bad, guarded};
 use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::{Error, Result};
@@ -45,6 +45,10 @@ fn io_error(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
 enum Records {
     Plain(BufReader<File>),
     Laz(Box<LasZipDecompressor<'static, BufReader<File>>>),
+    /// Natively, a LAZ with a chunk table decodes its chunks in parallel
+    /// (the same records; a batch spans many chunks).
+    #[cfg(not(target_arch = "wasm32"))]
+    ParallelLaz(Box<laz::ParLasZipDecompressor<BufReader<File>>>),
 }
 
 impl Records {
@@ -55,6 +59,9 @@ impl Records {
                 .read_exact(batch)
                 .map_err(|e| bad(format!("LAS point data: {e}"))),
             Records::Laz(d) => guarded(|| Ok(d.decompress_many(batch)?))
+                .map_err(|e| bad(format!("LAZ point data: {e}"))),
+            #[cfg(not(target_arch = "wasm32"))]
+            Records::ParallelLaz(d) => guarded(|| d.decompress_many(batch))
                 .map_err(|e| bad(format!("LAZ point data: {e}"))),
         }
     }
@@ -127,6 +134,11 @@ impl LasStream {
         self.frame.vlr.is_some()
     }
 
+    /// Records a batch of a read or a write holds.
+    pub fn batch_records(&self) -> usize {
+        self.frame.batch_records()
+    }
+
     /// Bytes per record.
     pub fn record_length(&self) -> usize {
         self.frame.layout.record_length
@@ -143,13 +155,26 @@ impl LasStream {
         file.seek(SeekFrom::Start(start))
             .map_err(io_error(&self.path))?;
         let source = BufReader::with_capacity(1 << 20, file);
-        Ok(match &self.frame.vlr {
-            None => Records::Plain(source),
-            Some(vlr) => Records::Laz(Box::new(
-                guarded(|| LasZipDecompressor::new(source, vlr.clone()))
-                    .map_err(|e| bad(format!("LAZ point data: {e}")))?,
-            )),
-        })
+        let Some(vlr) = &self.frame.vlr else {
+            return Ok(Records::Plain(source));
+        };
+        // Chunks decode apart through the chunk table; a LAZ without one
+        // (old LASzip's variable chunks) is decoded in order.
+        #[cfg(not(target_arch = "wasm32"))]
+        let source = {
+            let parallel = guarded(|| laz::ParLasZipDecompressor::new(source, vlr.clone()));
+            if let Ok(decompressor) = parallel {
+                return Ok(Records::ParallelLaz(Box::new(decompressor)));
+            }
+            let mut file = File::open(&self.path).map_err(io_error(&self.path))?;
+            file.seek(SeekFrom::Start(start))
+                .map_err(io_error(&self.path))?;
+            BufReader::with_capacity(1 << 20, file)
+        };
+        Ok(Records::Laz(Box::new(
+            guarded(|| LasZipDecompressor::new(source, vlr.clone()))
+                .map_err(|e| bad(format!("LAZ point data: {e}")))?,
+        )))
     }
 
     /// Calls `visit` with each batch of records in file order and the index
@@ -157,9 +182,10 @@ impl LasStream {
     pub fn for_each_batch(&self, visit: &mut dyn FnMut(u64, &[u8]) -> Result<()>) -> Result<()> {
         let (count, length) = (self.frame.layout.count, self.record_length());
         let mut records = self.records()?;
-        let mut batch = vec![0u8; BATCH_RECORDS.min(count.max(1)) * length];
-        for start in (0..count).step_by(BATCH_RECORDS) {
-            let n = (count - start).min(BATCH_RECORDS);
+        let per_batch = self.batch_records();
+        let mut batch = vec![0u8; per_batch.min(count.max(1)) * length];
+        for start in (0..count).step_by(per_batch) {
+            let n = (count - start).min(per_batch);
             records.read(&mut batch[..n * length])?;
             visit(start as u64, &batch[..n * length])?;
         }
@@ -198,7 +224,7 @@ impl LasStream {
         let mut records = self.records()?;
         let mut first = 0u64;
         let length = self.record_length();
-        self.frame.write(out, &mut |batch| {
+        self.frame.write(out, self.batch_records(), &mut |batch| {
             records.read(batch)?;
             patch(first, batch)?;
             first += (batch.len() / length) as u64;
