@@ -2,7 +2,8 @@
 """Smooths a cloud on a Dask cluster: colorsmooth's tiles (SPEC §10) as jobs.
 
     python3 scripts/dask_smooth.py IN OUT --scheduler local:N|tcp://HOST:PORT
-        [--bin PATH] [--work DIR] [--tile-size T] [every `colorsmooth smooth` option]
+        [--bin PATH] [--work DIR] [--job-threads K] --tile-size T
+        [every `colorsmooth smooth` option]
 
 The job unit is the colorsmooth CLI itself: the driver runs
 `colorsmooth tiles plan`, maps `colorsmooth tiles run PLAN K DIR` over the
@@ -31,13 +32,16 @@ from dask.distributed import Client, LocalCluster, wait
 FAIL_ONCE = "COLORSMOOTH_DASK_FAIL_ONCE"
 
 
-def run_job(binary, plan, job, work):
+def run_job(binary, plan, job, work, job_threads):
     """One tile on a worker: the CLI's `tiles run`; raises on its failure."""
     marker = os.path.join(work, f"failed-once-{job}")
     if os.environ.get(FAIL_ONCE) == str(job) and not os.path.exists(marker):
         open(marker, "w").close()
         raise RuntimeError(f"job {job}: failing once, as {FAIL_ONCE} asks")
-    done = subprocess.run([binary, "tiles", "run", plan, str(job), work], capture_output=True, text=True)
+    env = dict(os.environ)
+    if job_threads:
+        env["RAYON_NUM_THREADS"] = str(job_threads)
+    done = subprocess.run([binary, "tiles", "run", plan, str(job), work], capture_output=True, text=True, env=env)
     if done.returncode != 0:
         raise RuntimeError(f"job {job}: {done.stderr.strip()}")
     return job
@@ -52,6 +56,8 @@ def main():
     parser.add_argument("--work", help="folder for the plan and the jobs' colors (default: a temporary one)")
     parser.add_argument("--tile-size", type=float, required=True)
     parser.add_argument("--retries", type=int, default=2)
+    parser.add_argument("--job-threads", type=int,
+                        help="threads of each job (default: the worker machine's cores); plan and merge use the driver's")
     args, smooth_options = parser.parse_known_args()
 
     binary = args.bin or shutil.which("colorsmooth")
@@ -75,7 +81,7 @@ def main():
         cluster, client = None, Client(args.scheduler)
     try:
         futures = client.map(run_job, [binary] * jobs, [plan] * jobs, range(jobs), [work] * jobs,
-                             retries=args.retries, pure=False)
+                             [args.job_threads] * jobs, retries=args.retries, pure=False)
         wait(futures)
         failed = [f for f in futures if f.status != "finished"]
         if failed:

@@ -389,10 +389,11 @@ impl TiledInput {
         let (stream, n) = (&self.stream, self.points());
         let mut colors = results.reader()?;
         let length = stream.record_length();
-        let mut patch = vec![0u8; 4 << 16];
+        let mut patch = Vec::new();
         stream.write(out, &mut |first, records| {
             let count = records.len() / length;
-            let patch = &mut patch[..4 * count];
+            patch.resize(4 * count, 0);
+            let patch = &mut patch[..];
             (colors.read_exact(patch)).map_err(io_error(&results.path))?;
             for (record, c) in records.chunks_exact_mut(length).zip(patch.chunks_exact(4)) {
                 if c[3] == 1 {

@@ -11,5 +11,6 @@ mod nothing_lost;
 mod ply;
 mod properties;
 mod real_lidar;
+mod streamed;
 mod support;
 mod tiles;

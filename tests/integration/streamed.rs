@@ -1,0 +1,144 @@
+//! The run within a memory budget (SPEC §10 on one machine) on a LAZ large
+//! enough that every streamed pass spans many batches and chunks (and an
+//! uncompressed LAS): the whole run's bytes, in tiles, for the exact
+//! filters, a method and the lattice.
+
+use std::io::Cursor;
+
+use colorsmooth::{
+    CloudFile, Filter, MemoryBudget, Method, Pass, SmoothOptions, smooth, smooth_within_budget,
+};
+
+/// A LAS 1.2 file, or a LAZ one (chunks of 50,000), of point format 3 with
+/// `n` points on a jittered 5 cm grid, striped noisy colors in the ×257
+/// convention.
+fn large_las(n: u32, compressed: bool) -> Vec<u8> {
+    let mut rng = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        rng
+    };
+    let side = (n as f64).sqrt().ceil() as u32;
+    let mut records = Vec::with_capacity(n as usize * 34);
+    for i in 0..n {
+        let (gx, gy) = (i % side, i / side);
+        let mut record = [0u8; 34];
+        let x = gx as i32 * 50 + (next() % 20) as i32 - 10;
+        let y = gy as i32 * 50 + (next() % 20) as i32 - 10;
+        let z = ((gx as f64 / 7.0).sin() * 300.0) as i32;
+        for (k, v) in [x, y, z].iter().enumerate() {
+            record[4 * k..4 * k + 4].copy_from_slice(&v.to_le_bytes());
+        }
+        let stripe = if (gx / 20) % 2 == 0 { 60 } else { 170 };
+        for (b, base) in [stripe, 120, 200 - stripe / 2].iter().enumerate() {
+            let level = (base + (next() % 40) as u32).min(255) as u16 * 257;
+            record[28 + 2 * b..30 + 2 * b].copy_from_slice(&level.to_le_bytes());
+        }
+        records.extend_from_slice(&record);
+    }
+    let vlr = laz::LazVlrBuilder::default()
+        .with_point_format(3, 0)
+        .unwrap()
+        .with_fixed_chunk_size(50_000)
+        .build();
+    let mut payload = Vec::new();
+    vlr.write_to(&mut payload).unwrap();
+    let data_start = if compressed {
+        227 + 54 + payload.len()
+    } else {
+        227
+    };
+    let mut head = vec![0u8; 227];
+    head[..4].copy_from_slice(b"LASF");
+    (head[24], head[25]) = (1, 2);
+    head[94..96].copy_from_slice(&227u16.to_le_bytes());
+    head[96..100].copy_from_slice(&(data_start as u32).to_le_bytes());
+    head[100..104].copy_from_slice(&(compressed as u32).to_le_bytes());
+    head[104] = if compressed { 3 | 0x80 } else { 3 };
+    head[105..107].copy_from_slice(&34u16.to_le_bytes());
+    head[107..111].copy_from_slice(&n.to_le_bytes());
+    for k in 0..3 {
+        head[131 + 8 * k..139 + 8 * k].copy_from_slice(&0.001f64.to_le_bytes());
+    }
+    if !compressed {
+        return [head, records].concat();
+    }
+    let mut vlr_header = vec![0u8; 54];
+    vlr_header[2..16].copy_from_slice(b"laszip encoded");
+    vlr_header[18..20].copy_from_slice(&22204u16.to_le_bytes());
+    vlr_header[20..22].copy_from_slice(&(payload.len() as u16).to_le_bytes());
+    let mut out = Cursor::new([head, vlr_header, payload].concat());
+    out.set_position(data_start as u64);
+    let mut c = laz::LasZipCompressor::new(&mut out, vlr).unwrap();
+    c.compress_many(&records).unwrap();
+    c.done().unwrap();
+    drop(c);
+    out.into_inner()
+}
+
+#[test]
+fn a_budget_run_over_many_batches_and_chunks_writes_the_whole_run_s_file() {
+    let dir = std::env::temp_dir().join(format!("colorsmooth-streamed-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let input = dir.join("large.laz");
+    for (compressed, options) in [
+        (
+            true,
+            SmoothOptions::new(Filter::Bilateral, Method::Original).with_radius(0.08),
+        ),
+        (
+            true,
+            SmoothOptions::new(Filter::Lattice, Method::Original).with_radius(0.12),
+        ),
+        (
+            false,
+            SmoothOptions::new(Filter::Gaussian, Method::Variation).with_radius(0.1),
+        ),
+    ] {
+        let bytes = large_las(600_000, compressed);
+        std::fs::write(&input, &bytes).unwrap();
+        let mut whole = CloudFile::parse(&bytes).unwrap();
+        let out = smooth(whole.cloud(), &options).unwrap();
+        assert!(out.stats.smoothed > 100_000);
+        whole.set_colors(&out.colors, &out.smoothed).unwrap();
+        let expected = whole.to_bytes(None).unwrap();
+        let path = dir.join("budget.laz");
+        let mut file = std::fs::File::options()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(true)
+            .open(&path)
+            .unwrap();
+        let budget = MemoryBudget {
+            bytes: 160 << 20,
+            tile_size: None,
+            temp_dir: dir.clone(),
+        };
+        let passes = std::sync::Mutex::new(Vec::new());
+        let progress = |pass: Pass, _: u64, _: u64| passes.lock().unwrap().push(pass);
+        let report = smooth_within_budget(&input, &mut file, &options, &budget, &progress).unwrap();
+        drop(file);
+        assert!(report.tiles > 1, "{report:?}");
+        assert!(report.planned_bytes <= 160 << 20, "{report:?}");
+        assert_eq!(report.stats.smoothed, out.stats.smoothed);
+        assert!(
+            std::fs::read(&path).unwrap() == expected,
+            "{:?}",
+            options.filter
+        );
+        let passes = passes.into_inner().unwrap();
+        for pass in [Pass::Bucketing, Pass::Smoothing, Pass::Writing] {
+            assert!(passes.contains(&pass), "{pass:?} reported");
+        }
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .filter(|n| n != "large.laz" && n != "budget.laz")
+            .collect();
+        assert!(left.is_empty(), "temporary files left: {left:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
