@@ -6,11 +6,12 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use colorsmooth::{Error, MemoryBudget, Pass, Result, SmoothOptions, smooth_within_budget};
+use colorsmooth::{Error, MemoryBudget, Result, SmoothOptions, smooth_within_budget};
 use serde_json::json;
 
 use crate::cli::{
-    Finished, SmoothArgs, ms, progress_bar, report_smoothing, set_scratch, write_file_atomically,
+    Finished, SmoothArgs, ms, pass_progress, progress_bar, report_smoothing, set_scratch,
+    write_file_atomically,
 };
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
@@ -36,16 +37,7 @@ pub(crate) fn smooth_within(
         .join(format!(".colorsmooth-tiles-{pid}"));
     set_scratch(Some(scratch.clone()));
     let bar = progress_bar(0, "scanning");
-    let progress = |pass: Pass, done: u64, total: u64| {
-        bar.set_message(match pass {
-            Pass::Scanning => "scanning",
-            Pass::Bucketing => "bucketing",
-            Pass::Smoothing => "smoothing tiles",
-            Pass::Writing => "writing",
-        });
-        bar.set_length(total.max(done));
-        bar.set_position(done);
-    };
+    let progress = pass_progress(&bar);
     let mut report = None;
     let written = std::fs::create_dir_all(&scratch)
         .map_err(io(&scratch))

@@ -415,6 +415,21 @@ pub(crate) fn progress_bar(total: usize, message: &'static str) -> ProgressBar {
     bar
 }
 
+/// A streamed run's progress on `bar`: the pass as its message, its
+/// points done out of its total.
+pub(crate) fn pass_progress(bar: &ProgressBar) -> impl Fn(colorsmooth::Pass, u64, u64) + Sync + '_ {
+    move |pass, done, total| {
+        bar.set_message(match pass {
+            colorsmooth::Pass::Scanning => "scanning",
+            colorsmooth::Pass::Bucketing => "bucketing",
+            colorsmooth::Pass::Smoothing => "smoothing tiles",
+            colorsmooth::Pass::Writing => "writing",
+        });
+        bar.set_length(total.max(done));
+        bar.set_position(done);
+    }
+}
+
 /// The mean, or None for no values.
 fn mean(values: &[f64]) -> Option<f64> {
     (!values.is_empty()).then(|| values.iter().fold(0.0, |a, b| a + b) / values.len() as f64)

@@ -22,7 +22,9 @@ use colorsmooth::{
 };
 use serde_json::{Value, json};
 
-use crate::cli::{OptionArgs, parse_name, write_atomically, write_file_atomically};
+use crate::cli::{
+    OptionArgs, parse_name, pass_progress, progress_bar, write_atomically, write_file_atomically,
+};
 
 #[derive(clap::Subcommand)]
 pub(crate) enum TilesCommand {
@@ -252,8 +254,9 @@ fn fingerprint(path: &Path) -> Result<Value> {
 /// A plan whose jobs read buckets: the input streamed once into a bucket
 /// per tile that owns points.
 fn plan_buckets(a: &PlanArgs, options: &SmoothOptions, input: &Path) -> Result<()> {
-    let quiet = |_: colorsmooth::Pass, _: u64, _: u64| {};
-    let tiled = TiledInput::open(input, options, Some(a.tile_size), &quiet)?;
+    let bar = progress_bar(0, "scanning");
+    let progress = pass_progress(&bar);
+    let tiled = TiledInput::open(input, options, Some(a.tile_size), &progress)?;
     let grid = TileGrid::new(a.tile_size, tiled.halo())?;
     let folder = match &a.buckets {
         Some(dir) => dir.clone(),
@@ -267,7 +270,7 @@ fn plan_buckets(a: &PlanArgs, options: &SmoothOptions, input: &Path) -> Result<(
         let paths: Vec<PathBuf> = (group.iter())
             .map(|k| folder.join(format!("bucket_{}_{}.bin", k[0], k[1])))
             .collect();
-        let counts = tiled.fill_buckets(&grid, group, &paths, &quiet)?;
+        let counts = tiled.fill_buckets(&grid, group, &paths, &progress)?;
         for (k, path) in paths.iter().enumerate() {
             if counts.own[k] == 0 {
                 std::fs::remove_file(path).map_err(|e| bad_plan(path, e.to_string()))?;
@@ -296,6 +299,7 @@ fn plan_buckets(a: &PlanArgs, options: &SmoothOptions, input: &Path) -> Result<(
         "input_file": fingerprint(input)?,
         "jobs": jobs,
     });
+    bar.finish_and_clear();
     write_atomically(&a.plan, format!("{plan:#}\n").as_bytes())?;
     println!(
         "{}: {} jobs of side {side} (halo {}), buckets in {} -> {}",
@@ -426,7 +430,8 @@ fn merge(a: &MergeArgs) -> Result<()> {
 /// The merge of a bucketed plan: the jobs' colors into a results file,
 /// then the input streamed into the output with them.
 fn merge_streamed(a: &MergeArgs, plan: &Plan) -> Result<()> {
-    let quiet = |_: colorsmooth::Pass, _: u64, _: u64| {};
+    let bar = progress_bar(0, "writing");
+    let progress = pass_progress(&bar);
     let planned = &plan.json;
     if fingerprint(&plan.input)? != planned["input_file"] {
         return Err(bad_plan(
@@ -479,8 +484,10 @@ fn merge_streamed(a: &MergeArgs, plan: &Plan) -> Result<()> {
         smoothed += part.smoothed.iter().filter(|&&s| s).count();
         results.write(&part)
     });
-    let written = merged
-        .and_then(|()| write_file_atomically(&a.output, |out| tiled.write(out, &results, &quiet)));
+    let written = merged.and_then(|()| {
+        write_file_atomically(&a.output, |out| tiled.write(out, &results, &progress))
+    });
+    bar.finish_and_clear();
     results.remove()?;
     written?;
     println!(
