@@ -97,13 +97,20 @@ pub struct BudgetReport {
 /// (doubling its cell) whenever it would hold too many cells.
 struct Density {
     cell: f64,
+    /// The most cells before the grid coarsens.
+    most_cells: usize,
     counts: HashMap<[i64; 2], u64>,
 }
 
 impl Density {
     fn new(cell: f64) -> Self {
+        Self::with_most_cells(cell, MOST_DENSITY_CELLS)
+    }
+
+    fn with_most_cells(cell: f64, most_cells: usize) -> Self {
         Density {
             cell,
+            most_cells,
             counts: HashMap::new(),
         }
     }
@@ -117,7 +124,7 @@ impl Density {
             (c[1] / self.cell).floor() as i64,
         ];
         *self.counts.entry(key).or_insert(0) += 1;
-        if self.counts.len() > MOST_DENSITY_CELLS {
+        if self.counts.len() > self.most_cells {
             self.cell *= 2.0;
             let mut coarse = HashMap::new();
             for (k, n) in self.counts.drain() {
@@ -697,5 +704,63 @@ impl Results {
     /// Deletes the file.
     pub fn remove(self) -> Result<()> {
         std::fs::remove_file(&self.path).map_err(io_error(&self.path))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+    use crate::tiles::plan_tiles;
+
+    /// What the budget rests on: for every tile, the density grid's bound
+    /// is at least the points (own and halo) the plan gives it, whether the
+    /// grid stayed fine or coarsened, and however the cells and tiles align.
+    #[test]
+    fn the_density_bound_holds_every_tile_s_points() {
+        let mut rng = SplitMix64::new(7);
+        for case in 0..24 {
+            let origin_hint = [512_345.6 + case as f64, 4_100_000.2, 10.0];
+            let clusters: Vec<[f64; 2]> = (0..4)
+                .map(|_| [rng.next_f64() * 40.0, rng.next_f64() * 40.0])
+                .collect();
+            let points: Vec<[f64; 3]> = (0..3000)
+                .map(|i| {
+                    let c = clusters[i % 4];
+                    let spread = 1.0 + 9.0 * rng.next_f64();
+                    [0, 1, 2].map(|k| match k {
+                        2 => origin_hint[2] + rng.next_f64(),
+                        _ => origin_hint[k] + c[k] + spread * (rng.next_f64() - 0.5),
+                    })
+                })
+                .collect();
+            let (halo, side) = (0.3 + rng.next_f64(), 2.0 + 20.0 * rng.next_f64());
+            let most_cells = if case % 2 == 0 { 64 } else { 1 << 20 };
+            let mut density = Density::with_most_cells(0.5, most_cells);
+            let mut origin = crate::io::LocalOrigin::default();
+            for &p in &points {
+                density.add(p);
+                origin.add(p);
+            }
+            let origin = origin.origin();
+            assert_eq!(density.counts.values().sum::<u64>(), 3000);
+            assert!(most_cells > 64 || density.counts.len() <= 64, "coarsened");
+            let positions: Vec<[f32; 3]> = (points.iter())
+                .map(|p| [0, 1, 2].map(|k| (p[k] - origin[k]) as f32))
+                .collect();
+            let grid = TileGrid::new(side, halo).unwrap();
+            let bound = density.tiles(&grid, origin);
+            let owners = density.own_tiles(side, origin);
+            for tile in plan_tiles(&positions, side, halo).unwrap() {
+                let held = tile.members.len() as u64;
+                assert!(
+                    bound.get(&tile.key).copied().unwrap_or(0) >= held,
+                    "case {case}: tile {:?} holds {held}, bound {:?}",
+                    tile.key,
+                    bound.get(&tile.key)
+                );
+                assert!(owners.contains(&tile.key), "case {case}: {:?}", tile.key);
+            }
+        }
     }
 }
