@@ -46,6 +46,8 @@ enum Command {
     Experiment(colorsmooth_lab::ExperimentArgs),
     /// The paper's §8 on real scans: methods against the original, times, pictures.
     Real(colorsmooth_lab::RealArgs),
+    /// The lattice against the exact, uncut joint Gaussian at sampled points (JSON).
+    LatticeAccuracy(colorsmooth_lab::LatticeAccuracyArgs),
     /// SPEC §10's tiles as independent jobs: plan, run one, merge (for Dask, Slurm, …).
     #[command(subcommand)]
     Tiles(crate::tiles::TilesCommand),
@@ -327,6 +329,7 @@ pub fn main() -> ExitCode {
         Command::Bench(a) => colorsmooth_lab::bench(&a),
         Command::Experiment(a) => colorsmooth_lab::experiment(&a),
         Command::Real(a) => colorsmooth_lab::real(&a),
+        Command::LatticeAccuracy(a) => colorsmooth_lab::lattice_accuracy_command(&a),
         Command::Tiles(a) => crate::tiles::tiles(&a),
     };
     match result {

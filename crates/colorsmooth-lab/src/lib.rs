@@ -8,6 +8,7 @@
 pub mod bench;
 pub mod experiment;
 pub mod image;
+pub mod lattice_accuracy;
 mod lattice_quality;
 mod plot;
 pub mod real_scans;
@@ -17,4 +18,5 @@ mod results;
 pub use bench::{BenchArgs, bench};
 pub use experiment::{ExperimentArgs, experiment, naive_variation};
 pub use image::{Image, picture};
+pub use lattice_accuracy::{LatticeAccuracyArgs, lattice_accuracy_command};
 pub use real_scans::{RealArgs, real};
