@@ -94,10 +94,12 @@ impl Default for WideLevelsScan {
 impl WideLevelsScan {
     /// Takes one record's R, G, B values into account.
     pub fn add(&mut self, rgb: [u16; 3]) {
-        for v in rgb {
-            self.max = self.max.max(v);
-            self.multiples_of_256 &= v.is_multiple_of(256);
-        }
+        rgb.into_iter().for_each(|v| self.take(v));
+    }
+
+    fn take(&mut self, v: u16) {
+        self.max = self.max.max(v);
+        self.multiples_of_256 &= v.is_multiple_of(256);
     }
 
     /// The convention of every value seen.
@@ -114,7 +116,7 @@ impl WideLevels {
     /// The convention of a file whose color values are `values`.
     pub fn of(values: impl IntoIterator<Item = u16>) -> Self {
         let mut scan = WideLevelsScan::default();
-        values.into_iter().for_each(|v| scan.add([v, v, v]));
+        values.into_iter().for_each(|v| scan.take(v));
         scan.decide()
     }
 

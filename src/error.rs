@@ -300,6 +300,14 @@ pub enum Error {
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
+    /// The error of an I/O call on `path`: `.map_err(Error::io(&path))`.
+    pub fn io(path: &std::path::Path) -> impl Fn(std::io::Error) -> Error + '_ {
+        move |e| Error::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        }
+    }
+
     pub(crate) fn invalid(
         name: &'static str,
         value: impl std::fmt::Display,

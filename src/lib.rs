@@ -53,7 +53,7 @@ pub use rng::{SplitMix64, visiting_order};
 pub use scene::{Camera, SCENES, make_scene};
 pub use slab::{Slab, lattice_halo, slabs_for_workers};
 pub use streamed::{
-    BYTES_PER_TILE_POINT, BucketCounts, BudgetReport, MemoryBudget, OPEN_BUCKETS, Pass, Results,
+    BYTES_PER_TILE_POINT, Bucket, BudgetReport, MemoryBudget, OPEN_BUCKETS, Pass, Results,
     TileColors, TiledInput, bucket_members, smooth_bucket, smooth_within_budget,
 };
 pub use tiles::{

@@ -23,7 +23,7 @@ use crate::cloud::is_valid_position;
 use crate::error::{Error, Result};
 use crate::io::las::{FileDecisions, LasStream};
 use crate::io::{Container, Encoding};
-use crate::method::SmoothStats;
+use crate::method::{SmoothOutput, SmoothStats};
 use crate::options::SmoothOptions;
 use crate::tiles::{BatchOrder, TileGrid, add_tile_work, smooth_members, tile_halo};
 
@@ -138,39 +138,44 @@ impl Density {
     /// points (own and halo) it holds: each cell's count goes to every tile
     /// whose grown square its square meets. `origin` is the local origin.
     fn tiles(&self, grid: &TileGrid, origin: [f64; 3]) -> HashMap<[i64; 2], u64> {
-        let (side, halo, cell) = (grid.side(), grid.halo(), self.cell);
         let mut tiles = HashMap::new();
-        for (key, &n) in &self.counts {
-            // The cell's square relative to the origin, a rounding wider.
-            let low = [0, 1].map(|k| key[k] as f64 * cell - origin[k] - 1e-6 * cell);
-            let high = [0, 1].map(|k| (key[k] + 1) as f64 * cell - origin[k] + 1e-6 * cell);
-            let first = low.map(|v| ((v - halo) / side).floor() as i64);
-            let last = high.map(|v| ((v + halo) / side).floor() as i64);
-            for tx in first[0]..=last[0] {
-                for ty in first[1]..=last[1] {
-                    *tiles.entry([tx, ty]).or_insert(0) += n;
-                }
-            }
-        }
+        self.cells_in_tiles(grid.side(), grid.halo(), origin, |tile, n| {
+            *tiles.entry(tile).or_insert(0) += n
+        });
         tiles
     }
 
     /// The tiles whose own squares may hold points.
     fn own_tiles(&self, side: f64, origin: [f64; 3]) -> BTreeSet<[i64; 2]> {
-        let cell = self.cell;
         let mut tiles = BTreeSet::new();
-        for key in self.counts.keys() {
+        self.cells_in_tiles(side, 0.0, origin, |tile, _| {
+            tiles.insert(tile);
+        });
+        tiles
+    }
+
+    /// Calls `meet(tile, count)` for each cell and every tile of side
+    /// `side` whose square grown by `margin` meets the cell's square
+    /// (relative to `origin`, a rounding wider).
+    fn cells_in_tiles(
+        &self,
+        side: f64,
+        margin: f64,
+        origin: [f64; 3],
+        mut meet: impl FnMut([i64; 2], u64),
+    ) {
+        let cell = self.cell;
+        for (key, &n) in &self.counts {
             let low = [0, 1].map(|k| key[k] as f64 * cell - origin[k] - 1e-6 * cell);
             let high = [0, 1].map(|k| (key[k] + 1) as f64 * cell - origin[k] + 1e-6 * cell);
-            let first = low.map(|v| (v / side).floor() as i64);
-            let last = high.map(|v| (v / side).floor() as i64);
+            let first = low.map(|v| ((v - margin) / side).floor() as i64);
+            let last = high.map(|v| ((v + margin) / side).floor() as i64);
             for tx in first[0]..=last[0] {
                 for ty in first[1]..=last[1] {
-                    tiles.insert([tx, ty]);
+                    meet([tx, ty], n);
                 }
             }
         }
-        tiles
     }
 
     /// The side of the square that holds every point.
@@ -182,13 +187,6 @@ impl Density {
             (hi - lo + 1).max(1) as f64 * self.cell
         };
         span(0).max(span(1))
-    }
-}
-
-fn io_error(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
-    move |e| Error::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
     }
 }
 
@@ -321,23 +319,60 @@ impl TiledInput {
             .collect()
     }
 
+    /// Buckets every tile of `grid` that owns points into `dir`
+    /// (`bucket_X_Y.bin`, what [`smooth_bucket`] reads): one pass over the
+    /// input per group of at most [`OPEN_BUCKETS`] tiles. `each_group` gets
+    /// a group's buckets (a tile holding only halo points has none) and the
+    /// file's valid points before the next group's pass, so a caller can
+    /// smooth and delete them first. Returns the number of passes.
+    pub fn bucket_groups(
+        &self,
+        grid: &TileGrid,
+        dir: &Path,
+        progress: &(dyn Fn(Pass, u64, u64) + Sync),
+        mut each_group: impl FnMut(Vec<Bucket>, u64) -> Result<()>,
+    ) -> Result<usize> {
+        let tiles = self.tiles(grid);
+        for group in tiles.chunks(OPEN_BUCKETS) {
+            let paths: Vec<PathBuf> = (group.iter())
+                .map(|k| dir.join(format!("bucket_{}_{}.bin", k[0], k[1])))
+                .collect();
+            let counts = self.fill_group(grid, group, &paths, progress)?;
+            let mut buckets = Vec::new();
+            for (k, path) in paths.into_iter().enumerate() {
+                if counts.own[k] == 0 {
+                    std::fs::remove_file(&path).map_err(Error::io(&path))?;
+                    continue;
+                }
+                buckets.push(Bucket {
+                    key: group[k],
+                    path,
+                    members: counts.members[k],
+                    own: counts.own[k],
+                });
+            }
+            each_group(buckets, counts.valid)?;
+        }
+        Ok(tiles.len().div_ceil(OPEN_BUCKETS))
+    }
+
     /// Copies every valid point into the bucket of each of the tiles
     /// `keys` that holds it (own or halo), bucket k at `paths[k]`, in one
-    /// pass over the input: what [`smooth_bucket`] reads.
-    pub fn fill_buckets(
+    /// pass over the input.
+    fn fill_group(
         &self,
         grid: &TileGrid,
         keys: &[[i64; 2]],
         paths: &[PathBuf],
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
-    ) -> Result<BucketCounts> {
+    ) -> Result<GroupCounts> {
         let stream = &self.stream;
         let mut writers: HashMap<[i64; 2], (usize, BufWriter<File>)> = HashMap::new();
         for (k, (key, path)) in keys.iter().zip(paths).enumerate() {
-            let file = File::create(path).map_err(io_error(path))?;
+            let file = File::create(path).map_err(Error::io(path))?;
             writers.insert(*key, (k, BufWriter::with_capacity(BUCKET_BUFFER, file)));
         }
-        let mut counts = BucketCounts {
+        let mut counts = GroupCounts {
             members: vec![0; keys.len()],
             own: vec![0; keys.len()],
             valid: 0,
@@ -367,7 +402,7 @@ impl TiledInput {
                     counts.members[*k] += 1;
                     counts.own[*k] += own as u64;
                     if let Err(e) = writer.write_all(&entry) {
-                        failed.get_or_insert_with(|| io_error(&paths[*k])(e));
+                        failed.get_or_insert_with(|| Error::io(&paths[*k])(e));
                     }
                 });
             }
@@ -379,7 +414,7 @@ impl TiledInput {
             failed.take().map_or(Ok(()), Err)
         })?;
         for (_, (k, writer)) in writers {
-            (writer.into_inner()).map_err(|e| io_error(&paths[k])(e.into_error()))?;
+            (writer.into_inner()).map_err(|e| Error::io(&paths[k])(e.into_error()))?;
         }
         Ok(counts)
     }
@@ -401,7 +436,7 @@ impl TiledInput {
             let count = records.len() / length;
             patch.resize(4 * count, 0);
             let patch = &mut patch[..];
-            (colors.read_exact(patch)).map_err(io_error(&results.path))?;
+            (colors.read_exact(patch)).map_err(Error::io(&results.path))?;
             for (record, c) in records.chunks_exact_mut(length).zip(patch.chunks_exact(4)) {
                 if c[3] == 1 {
                     stream.set_color(record, [c[0], c[1], c[2]]);
@@ -415,25 +450,34 @@ impl TiledInput {
 
 /// What one bucketing pass wrote, per tile of the group, and the valid
 /// points of the whole file.
+struct GroupCounts {
+    members: Vec<u64>,
+    own: Vec<u64>,
+    valid: u64,
+}
+
+/// A tile's bucket on disk.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct BucketCounts {
-    /// Points (own and halo) in each tile's bucket.
-    pub members: Vec<u64>,
-    /// Own points in each tile's bucket.
-    pub own: Vec<u64>,
-    /// Valid points in the file.
-    pub valid: u64,
+pub struct Bucket {
+    /// The tile, (⌊x/T⌋, ⌊y/T⌋).
+    pub key: [i64; 2],
+    /// Where the bucket is.
+    pub path: PathBuf,
+    /// Points (own and halo) in it.
+    pub members: u64,
+    /// Own points in it.
+    pub own: u64,
 }
 
 /// Points (own and halo) in the bucket at `path`.
 pub fn bucket_members(path: &Path) -> Result<u64> {
-    let len = std::fs::metadata(path).map_err(io_error(path))?.len();
+    let len = std::fs::metadata(path).map_err(Error::io(path))?.len();
     Ok(len / BUCKET_RECORD as u64)
 }
 
 /// A tile's own points after its run: their indices (ascending), new
 /// colors and what the method did, and the tile's work.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct TileColors {
     /// The own points' indices in the file, ascending.
     pub indices: Vec<u64>,
@@ -460,15 +504,23 @@ pub fn smooth_bucket(
     let tile = read_bucket(path, bucket_members(path)?)?;
     let ranks = order.map(|o| tile.indices.iter().map(|&i| o.rank(i as usize)).collect());
     let part = smooth_members(tile.positions, tile.colors, &tile.own, ranks, options)?;
-    let own: Vec<usize> = (0..tile.own.len()).filter(|&k| tile.own[k]).collect();
-    Ok(TileColors {
-        indices: own.iter().map(|&k| tile.indices[k]).collect(),
-        colors: own.iter().map(|&k| part.colors[k]).collect(),
-        smoothed: own.iter().map(|&k| part.smoothed[k]).collect(),
-        radius: own.iter().map(|&k| part.radius[k]).collect(),
-        entropy: own.iter().map(|&k| part.entropy[k]).collect(),
-        stats: part.stats,
-    })
+    Ok(TileColors::of_own(part, &tile.own, |k| tile.indices[k]))
+}
+
+impl TileColors {
+    /// The own members' part of a tile's run: member k is own when
+    /// `own[k]`, and point `index(k)` of the file.
+    pub fn of_own(part: SmoothOutput, own: &[bool], index: impl Fn(usize) -> u64) -> Self {
+        let own: Vec<usize> = (0..own.len()).filter(|&k| own[k]).collect();
+        TileColors {
+            indices: own.iter().map(|&k| index(k)).collect(),
+            colors: own.iter().map(|&k| part.colors[k]).collect(),
+            smoothed: own.iter().map(|&k| part.smoothed[k]).collect(),
+            radius: own.iter().map(|&k| part.radius[k]).collect(),
+            entropy: own.iter().map(|&k| part.entropy[k]).collect(),
+            stats: part.stats,
+        }
+    }
 }
 
 /// Smooths the LAS, LAZ or COPC file `input` into `output` (opened for
@@ -528,34 +580,25 @@ pub fn smooth_within_budget(
     let (mut radius_sum, mut entropy_sum, mut entropies) = (0.0, 0.0, 0usize);
     let mut seeds = 0;
     let mut own_done = 0u64;
-    for group in tiled.tiles(&grid).chunks(OPEN_BUCKETS) {
-        report.groups += 1;
-        let paths: Vec<PathBuf> = (group.iter())
-            .map(|k| budget.temp_dir.join(format!("tile_{}_{}.bin", k[0], k[1])))
-            .collect();
-        let counts = tiled.fill_buckets(&grid, group, &paths, progress)?;
-        report.stats.valid = counts.valid as usize;
-        report.temp_bytes = report
-            .temp_bytes
-            .max(4 * n + counts.members.iter().sum::<u64>() * BUCKET_RECORD as u64);
-        for (k, path) in paths.iter().enumerate() {
-            let members = counts.members[k];
-            if counts.own[k] == 0 {
-                std::fs::remove_file(path).map_err(io_error(path))?;
-                continue;
-            }
-            if members > members_allowed {
+    report.groups = tiled.bucket_groups(&grid, &budget.temp_dir, progress, |buckets, valid| {
+        report.stats.valid = valid as usize;
+        let held: u64 = buckets.iter().map(|b| b.members).sum();
+        report.temp_bytes = report.temp_bytes.max(4 * n + held * BUCKET_RECORD as u64);
+        for bucket in buckets {
+            let path = &bucket.path;
+            if bucket.members > members_allowed {
                 return Err(over_budget(format!(
-                    "tile {:?} of side {} holds {members} points with its halo, more than the {} bytes left after the fixed parts can smooth ({members_allowed} points); raise --memory or give a smaller --tile-size",
-                    group[k],
+                    "tile {:?} of side {} holds {} points with its halo, more than the {} bytes left after the fixed parts can smooth ({members_allowed} points); raise --memory or give a smaller --tile-size",
+                    bucket.key,
                     grid.side(),
+                    bucket.members,
                     budget.bytes.saturating_sub(fixed)
                 )));
             }
             let tile = smooth_bucket(path, options, order.as_ref())?;
-            std::fs::remove_file(path).map_err(io_error(path))?;
+            std::fs::remove_file(path).map_err(Error::io(path))?;
             report.tiles += 1;
-            report.largest_tile = report.largest_tile.max(members);
+            report.largest_tile = report.largest_tile.max(bucket.members);
             results.write(&tile)?;
             for k in 0..tile.indices.len() {
                 if tile.smoothed[k] {
@@ -569,9 +612,10 @@ pub fn smooth_within_budget(
             }
             own_done += tile.indices.len() as u64;
             add_tile_work(&mut report.stats, &mut seeds, &tile.stats);
-            progress(Pass::Smoothing, own_done, counts.valid);
+            progress(Pass::Smoothing, own_done, valid);
         }
-    }
+        Ok(())
+    })?;
     let mean = |sum: f64, n: usize| (n > 0).then(|| sum / n as f64);
     report.mean_radius = mean(radius_sum, report.stats.smoothed);
     report.mean_entropy = mean(entropy_sum, entropies);
@@ -585,7 +629,7 @@ pub fn smooth_within_budget(
 fn refuse_unstreamable(input: &Path) -> Result<()> {
     let mut start = Vec::new();
     (File::open(input).and_then(|f| f.take(16).read_to_end(&mut start)))
-        .map_err(io_error(input))?;
+        .map_err(Error::io(input))?;
     let reason =
         "run without --memory (the whole run holds about 130 bytes a point), or convert to LAS/LAZ";
     match Container::sniff(&start)? {
@@ -624,11 +668,11 @@ fn read_bucket(path: &Path, members: u64) -> Result<BucketTile> {
     crate::io::reserve(&mut tile.positions, members)?;
     crate::io::reserve(&mut tile.colors, members)?;
     crate::io::reserve(&mut tile.own, members)?;
-    let file = File::open(path).map_err(io_error(path))?;
+    let file = File::open(path).map_err(Error::io(path))?;
     let mut reader = BufReader::with_capacity(1 << 20, file);
     let mut entry = [0u8; BUCKET_RECORD];
     for _ in 0..members {
-        reader.read_exact(&mut entry).map_err(io_error(path))?;
+        reader.read_exact(&mut entry).map_err(Error::io(path))?;
         let tagged = u64::from_le_bytes(crate::io::array(&entry));
         tile.indices.push(tagged & !OWN_BIT);
         tile.own.push(tagged & OWN_BIT != 0);
@@ -655,8 +699,8 @@ impl Results {
             .create(true)
             .truncate(true))
         .open(path)
-        .map_err(io_error(path))?;
-        file.set_len(4 * points).map_err(io_error(path))?;
+        .map_err(Error::io(path))?;
+        file.set_len(4 * points).map_err(Error::io(path))?;
         Ok(Results {
             path: path.to_path_buf(),
             file,
@@ -674,7 +718,7 @@ impl Results {
     /// Writes entries given in ascending point order, a run of consecutive
     /// points at a time.
     fn write_entries(&mut self, entries: impl Iterator<Item = (u64, [u8; 4])>) -> Result<()> {
-        let io = io_error(&self.path);
+        let io = Error::io(&self.path);
         let mut run: Vec<u8> = Vec::new();
         let mut run_start = 0u64;
         let flush = |file: &mut File, start: u64, run: &mut Vec<u8>| -> Result<()> {
@@ -697,13 +741,13 @@ impl Results {
     }
 
     fn reader(&self) -> Result<BufReader<File>> {
-        let file = File::open(&self.path).map_err(io_error(&self.path))?;
+        let file = File::open(&self.path).map_err(Error::io(&self.path))?;
         Ok(BufReader::with_capacity(1 << 20, file))
     }
 
     /// Deletes the file.
     pub fn remove(self) -> Result<()> {
-        std::fs::remove_file(&self.path).map_err(io_error(&self.path))
+        std::fs::remove_file(&self.path).map_err(Error::io(&self.path))
     }
 }
 

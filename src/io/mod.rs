@@ -238,10 +238,7 @@ impl LocalOrigin {
 
 /// A file's bytes, or an error naming the file.
 pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>> {
-    std::fs::read(path).map_err(|e| Error::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })
+    std::fs::read(path).map_err(Error::io(path))
 }
 
 /// The start of a file for an error message: its first line within 16 bytes.

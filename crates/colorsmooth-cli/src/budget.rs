@@ -14,13 +14,6 @@ use crate::cli::{
     write_file_atomically,
 };
 
-fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
-    move |e| Error::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
-
 pub(crate) fn smooth_within(
     a: &SmoothArgs,
     options: &SmoothOptions,
@@ -40,7 +33,7 @@ pub(crate) fn smooth_within(
     let progress = pass_progress(&bar);
     let mut report = None;
     let written = std::fs::create_dir_all(&scratch)
-        .map_err(io(&scratch))
+        .map_err(Error::io(&scratch))
         .and_then(|()| {
             write_file_atomically(&a.output, |out| {
                 let budget = MemoryBudget {

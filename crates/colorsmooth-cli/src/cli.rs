@@ -348,10 +348,7 @@ pub(crate) fn ms(since: Instant) -> f64 {
 /// Writes `bytes` to a temporary file beside `path`, then renames it over `path`.
 pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
     write_file_atomically(path, |file| {
-        std::io::Write::write_all(file, bytes).map_err(|e| Error::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })
+        std::io::Write::write_all(file, bytes).map_err(Error::io(path))
     })
 }
 
@@ -362,10 +359,7 @@ pub(crate) fn write_file_atomically(
     path: &Path,
     write: impl FnOnce(&mut std::fs::File) -> Result<()>,
 ) -> Result<()> {
-    let io = |e: std::io::Error| Error::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    };
+    let io = Error::io(path);
     let name = path
         .file_name()
         .ok_or_else(|| io(std::io::Error::other("not a file name")))?;
@@ -381,10 +375,10 @@ pub(crate) fn write_file_atomically(
         .create(true)
         .truncate(true)
         .clone();
-    let written = options.open(&tmp).map_err(io).and_then(|mut file| {
+    let written = options.open(&tmp).map_err(&io).and_then(|mut file| {
         write(&mut file)?;
         hold_before_rename();
-        std::fs::rename(&tmp, path).map_err(io)
+        std::fs::rename(&tmp, path).map_err(&io)
     });
     set_partial(None);
     if written.is_err() {

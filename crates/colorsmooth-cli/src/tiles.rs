@@ -17,8 +17,8 @@ use std::path::{Path, PathBuf};
 
 use colorsmooth::io::las::{FileDecisions, LasFile};
 use colorsmooth::{
-    BatchOrder, CloudFile, Error, OPEN_BUCKETS, Result, Results, SmoothOptions, Tile, TileColors,
-    TileGrid, TiledInput, plan_tiles, smooth_bucket, smooth_tile, tile_halo,
+    BatchOrder, CloudFile, Error, Result, Results, SmoothOptions, Tile, TileColors, TileGrid,
+    TiledInput, plan_tiles, smooth_bucket, smooth_tile, tile_halo,
 };
 use serde_json::{Value, json};
 
@@ -266,25 +266,16 @@ fn plan_buckets(a: &PlanArgs, options: &SmoothOptions, input: &Path) -> Result<(
     let folder = std::path::absolute(&folder).map_err(|e| bad_plan(&folder, e.to_string()))?;
     let side = a.tile_size;
     let mut jobs = Vec::new();
-    for group in tiled.tiles(&grid).chunks(OPEN_BUCKETS) {
-        let paths: Vec<PathBuf> = (group.iter())
-            .map(|k| folder.join(format!("bucket_{}_{}.bin", k[0], k[1])))
-            .collect();
-        let counts = tiled.fill_buckets(&grid, group, &paths, &progress)?;
-        for (k, path) in paths.iter().enumerate() {
-            if counts.own[k] == 0 {
-                std::fs::remove_file(path).map_err(|e| bad_plan(path, e.to_string()))?;
-                continue;
-            }
-            let key = group[k];
-            let (x0, y0) = (key[0] as f64 * side, key[1] as f64 * side);
+    tiled.bucket_groups(&grid, &folder, &progress, |buckets, _| {
+        for b in buckets {
+            let (x0, y0) = (b.key[0] as f64 * side, b.key[1] as f64 * side);
             jobs.push(json!({
-                "job": jobs.len(), "key": key, "bounds": [x0, y0, x0 + side, y0 + side],
-                "own": counts.own[k], "members": counts.members[k],
-                "bucket": path.display().to_string(),
+                "job": jobs.len(), "key": b.key, "bounds": [x0, y0, x0 + side, y0 + side],
+                "own": b.own, "members": b.members, "bucket": b.path.display().to_string(),
             }));
         }
-    }
+        Ok(())
+    })?;
     let plan = json!({
         "format": PLAN_FORMAT,
         "input": input.display().to_string(),
@@ -337,15 +328,7 @@ fn run(a: &RunArgs) -> Result<()> {
         let tile = &tiles[a.job];
         let order = BatchOrder::of(file.cloud(), &plan.options);
         let out = smooth_tile(file.cloud(), &plan.options, tile, order.as_ref())?;
-        let own: Vec<usize> = (0..tile.members.len()).filter(|&k| tile.own[k]).collect();
-        TileColors {
-            indices: own.iter().map(|&k| tile.members[k] as u64).collect(),
-            colors: own.iter().map(|&k| out.colors[k]).collect(),
-            smoothed: own.iter().map(|&k| out.smoothed[k]).collect(),
-            radius: own.iter().map(|&k| out.radius[k]).collect(),
-            entropy: own.iter().map(|&k| out.entropy[k]).collect(),
-            stats: out.stats,
-        }
+        TileColors::of_own(out, &tile.own, |k| tile.members[k] as u64)
     };
     let mut bytes = TILE_MAGIC.to_vec();
     bytes.extend_from_slice(&(tile.indices.len() as u64).to_le_bytes());
@@ -377,14 +360,8 @@ fn read_tile_file(dir: &Path, job: usize, own: u64, points: u64) -> Result<TileC
     if bytes.len() as u64 != 16 + TILE_RECORD as u64 * own || &bytes[..8] != TILE_MAGIC {
         return Err(wrong(&format!("not {own} points of a tile file")));
     }
-    let mut tile = TileColors {
-        indices: Vec::new(),
-        colors: Vec::new(),
-        smoothed: Vec::new(),
-        radius: Vec::new(),
-        entropy: Vec::new(),
-        stats: Default::default(),
-    };
+    // A tile file holds colors and flags; the radii and entropies stay empty.
+    let mut tile = TileColors::default();
     for record in bytes[16..].chunks_exact(TILE_RECORD) {
         let i = u64::from_le_bytes(record[..8].try_into().unwrap_or_default());
         if i >= points || tile.indices.last().is_some_and(|&last| last >= i) {

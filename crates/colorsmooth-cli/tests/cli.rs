@@ -709,10 +709,7 @@ fn tiles_give_the_whole_run_s_file_byte_for_byte() {
         "--tile-size",
         "0",
     ]);
-    assert_eq!(bad.status.code(), Some(2));
-    assert!(
-        String::from_utf8_lossy(&bad.stderr).contains("tile_size = 0: must be a finite number > 0")
-    );
+    assert_refused(&bad, "tile_size = 0: must be a finite number > 0");
 }
 
 #[test]
@@ -894,10 +891,7 @@ fn a_memory_budget_chooses_tiles_that_fit_it_and_refuses_one_too_small() {
         (vec!["--memory", "2XB"], "unknown unit \"XB\""),
         (vec!["--memory", "0GiB"], "is not a positive size"),
     ] {
-        let refused = smooth(&tmp("choose-refused.las"), &args);
-        assert_eq!(refused.status.code(), Some(2));
-        let stderr = String::from_utf8_lossy(&refused.stderr);
-        assert!(stderr.contains(message), "{stderr}");
+        assert_refused(&smooth(&tmp("choose-refused.las"), &args), message);
     }
     let frame = small_frame("memory-frame.ply");
     let ply = run(&[
@@ -907,10 +901,9 @@ fn a_memory_budget_chooses_tiles_that_fit_it_and_refuses_one_too_small() {
         "--memory",
         "1GiB",
     ]);
-    assert_eq!(ply.status.code(), Some(2));
-    assert!(
-        String::from_utf8_lossy(&ply.stderr)
-            .contains("PLY files are not streamed within a memory budget (LAS, LAZ and COPC are)")
+    assert_refused(
+        &ply,
+        "PLY files are not streamed within a memory budget (LAS, LAZ and COPC are)",
     );
 }
 
@@ -1021,13 +1014,15 @@ fn a_las_plan_s_jobs_read_only_their_buckets_and_the_merge_gives_the_single_run_
         bytes.push(0);
         std::fs::write(&input, bytes).unwrap();
         let stale = run(&["tiles", "merge", s(&plan), s(&colors), s(&merged)]);
-        assert_eq!(stale.status.code(), Some(2));
-        assert!(
-            String::from_utf8_lossy(&stale.stderr).contains("changed since it was planned"),
-            "{}",
-            String::from_utf8_lossy(&stale.stderr)
-        );
+        assert_refused(&stale, "changed since it was planned");
     }
+}
+
+/// Asserts a command exited 2 with `message` in its stderr.
+fn assert_refused(out: &Output, message: &str) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains(message), "{stderr}");
 }
 
 /// Asserts a command succeeded, showing its stderr if not.

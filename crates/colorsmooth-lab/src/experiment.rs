@@ -26,7 +26,7 @@ use rayon::prelude::*;
 use crate::report::{self, Selection};
 use crate::results::{
     Appender, Axes, Config, PAPER_SIGMA_C, ROW_HEADER, Row, SWEEP_SEED, Setting, TIMING_HEADER,
-    Timing, Variant, group_key, io, read_rows, read_timings, timing_key,
+    Timing, Variant, group_key, read_rows, read_timings, timing_key,
 };
 
 #[derive(clap::Args)]
@@ -311,7 +311,7 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
             &args.real,
         );
     }
-    std::fs::create_dir_all(args.out.join("plots")).map_err(io(&args.out))?;
+    std::fs::create_dir_all(args.out.join("plots")).map_err(Error::io(&args.out))?;
     let results = args.out.join("results.csv");
     let timings = args.out.join("timings.csv");
     let resumed = sweep(&plan, &results)?;

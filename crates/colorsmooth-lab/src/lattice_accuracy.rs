@@ -30,7 +30,7 @@ pub struct LatticeAccuracyArgs {
     sigma_c: f64,
     /// rgb (the joint Gaussian) or none (positions only).
     #[arg(long, default_value = "rgb")]
-    range: String,
+    range: ColorRange,
     /// Points sampled (uniformly among the valid ones).
     #[arg(long, default_value_t = 1000)]
     samples: usize,
@@ -123,7 +123,7 @@ pub fn lattice_accuracy_command(a: &LatticeAccuracyArgs) -> Result<()> {
     let cloud = read_cloud(&a.input)?;
     let options = SmoothOptions {
         sigma_s: a.sigma_s,
-        range: a.range.parse()?,
+        range: a.range,
         ..SmoothOptions::new(Filter::Lattice, Method::Original)
             .with_radius(a.radius)
             .with_sigma_c(a.sigma_c)

@@ -8,9 +8,9 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
-use colorsmooth::{ColorRange, Filter, Method, PointCloud, Result, SmoothOptions, smooth};
+use colorsmooth::{ColorRange, Error, Filter, Method, PointCloud, Result, SmoothOptions, smooth};
 
-use crate::results::{fmt, io, uqi};
+use crate::results::{fmt, uqi};
 
 /// Radii and range sigmas of the comparison.
 const RADII: [f64; 2] = [0.05, 0.11];
@@ -61,7 +61,7 @@ pub fn lattice_quality(
     real: &[std::path::PathBuf],
 ) -> Result<()> {
     let started = Instant::now();
-    std::fs::create_dir_all(out).map_err(io(out))?;
+    std::fs::create_dir_all(out).map_err(Error::io(out))?;
     let mut md = String::new();
     let _ = writeln!(
         md,
@@ -159,7 +159,7 @@ pub fn lattice_quality(
         ]);
         let file = format!("lattice_{k}.png");
         let target = out.join(&file);
-        std::fs::write(&target, image.to_png()?).map_err(io(&target))?;
+        std::fs::write(&target, image.to_png()?).map_err(Error::io(&target))?;
         let _ = writeln!(
             md,
             "![{label}: input, exact rgb bilateral, lattice, difference]({file})\n\
@@ -169,7 +169,7 @@ pub fn lattice_quality(
     }
     let _ = writeln!(md, "Run time {:.0} s.", started.elapsed().as_secs_f64());
     let target = out.join("lattice.md");
-    std::fs::write(&target, md).map_err(io(&target))?;
+    std::fs::write(&target, md).map_err(Error::io(&target))?;
     println!("{} written", target.display());
     Ok(())
 }

@@ -8,10 +8,10 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use colorsmooth::{Filter, Method, PointCloud, Result, SmoothOptions, SmoothOutput, smooth};
+use colorsmooth::{Error, Filter, Method, PointCloud, Result, SmoothOptions, SmoothOutput, smooth};
 use plotters::prelude::*;
 
-use crate::results::{Case, fmt, io, median, uqi, write_claim};
+use crate::results::{Case, fmt, median, uqi, write_claim};
 
 #[derive(clap::Args)]
 pub struct RealArgs {
@@ -65,9 +65,9 @@ fn timed(cloud: &PointCloud, options: &SmoothOptions, runs: usize) -> Result<(Sm
 }
 
 pub fn real(args: &RealArgs) -> Result<()> {
-    std::fs::create_dir_all(&args.out).map_err(io(&args.out))?;
+    std::fs::create_dir_all(&args.out).map_err(Error::io(&args.out))?;
     let bar = args.out.join("entropy_colorbar.svg");
-    std::fs::write(&bar, colour_bar()).map_err(io(&bar))?;
+    std::fs::write(&bar, colour_bar()).map_err(Error::io(&bar))?;
     let mut md = String::new();
     let _ = writeln!(
         md,
@@ -130,7 +130,7 @@ pub fn real(args: &RealArgs) -> Result<()> {
             let file = format!("{name}_{k}.png");
             let png = crate::image::picture(&cloud, colors).to_png()?;
             let target = args.out.join(&file);
-            std::fs::write(&target, png).map_err(io(&target))?;
+            std::fs::write(&target, png).map_err(Error::io(&target))?;
             let _ = writeln!(md, "![{name}: {label}]({file})\n*{label}*\n");
             if label.starts_with("entropy") {
                 let _ = writeln!(
@@ -143,7 +143,7 @@ pub fn real(args: &RealArgs) -> Result<()> {
     }
     verdicts(&mut md, &all);
     let target = args.out.join("real.md");
-    std::fs::write(&target, md).map_err(io(&target))?;
+    std::fs::write(&target, md).map_err(Error::io(&target))?;
     println!("{} written", target.display());
     Ok(())
 }

@@ -275,19 +275,12 @@ fn parse_opt(s: &str) -> Option<Option<f64>> {
     }
 }
 
-pub fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
-    move |e| Error::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
-
 /// The parsed lines of a CSV file (none when it does not exist yet).
 fn read_lines<T>(path: &Path, parse: impl Fn(&str) -> Option<T>) -> Result<Vec<T>> {
     match std::fs::read_to_string(path) {
         Ok(text) => Ok(text.lines().skip(1).filter_map(parse).collect()),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Vec::new()),
-        Err(e) => Err(io(path)(e)),
+        Err(e) => Err(Error::io(path)(e)),
     }
 }
 
@@ -312,9 +305,9 @@ impl<'a> Appender<'a> {
             .create(true)
             .append(true)
             .open(path)
-            .map_err(io(path))?;
+            .map_err(Error::io(path))?;
         if fresh {
-            writeln!(file, "{header}").map_err(io(path))?;
+            writeln!(file, "{header}").map_err(Error::io(path))?;
         }
         Ok(Appender { path, file })
     }
@@ -322,9 +315,9 @@ impl<'a> Appender<'a> {
     /// Appends lines and flushes them, so an interrupted run keeps them.
     pub fn append(&mut self, lines: impl IntoIterator<Item = String>) -> Result<()> {
         for line in lines {
-            writeln!(self.file, "{line}").map_err(io(self.path))?;
+            writeln!(self.file, "{line}").map_err(Error::io(self.path))?;
         }
-        self.file.flush().map_err(io(self.path))
+        self.file.flush().map_err(Error::io(self.path))
     }
 }
 
@@ -384,7 +377,7 @@ pub fn write_claim(md: &mut String, claim: &str, condition: &str, cases: &[Case]
 /// Writes a line chart of `series` to `path`.
 pub fn chart(path: &Path, title: &str, x: &str, y: &str, series: Vec<Series>) -> Result<()> {
     let svg = line_chart(title, x, y, &series);
-    std::fs::write(path, svg).map_err(io(path))
+    std::fs::write(path, svg).map_err(Error::io(path))
 }
 
 /// The UQI of `other` against `reference` over the cloud's valid points.

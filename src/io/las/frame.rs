@@ -146,8 +146,8 @@ impl Frame {
         let io = |e: std::io::Error| bad(format!("writing: {e}"));
         let (count, record_length) = (self.layout.count, self.layout.record_length);
         let mut batch = vec![0u8; per_batch.min(count.max(1)) * record_length];
+        out.write_all(&self.head).map_err(io)?;
         let Some(vlr) = &self.vlr else {
-            out.write_all(&self.head).map_err(io)?;
             for start in (0..count).step_by(per_batch) {
                 let records = &mut batch[..(count - start).min(per_batch) * record_length];
                 next(records)?;
@@ -155,7 +155,6 @@ impl Frame {
             }
             return out.write_all(&self.tail).map_err(io);
         };
-        out.write_all(&self.head).map_err(io)?;
         // Variable-size chunks keep their point counts: every chunk but the
         // last is finished by hand, the last by `done` (which would add an
         // empty chunk after a finished one).
@@ -164,11 +163,9 @@ impl Frame {
             None => vec![count],
         };
         let mut failed: Option<Error> = None;
-        // Feeds every chunk's records, a batch at a time, to `compress`,
-        // calling `finish` between chunks.
-        let mut feed = |compress: &mut dyn FnMut(&[u8]) -> std::io::Result<()>,
-                        finish: &mut dyn FnMut() -> std::io::Result<()>|
-         -> std::result::Result<(), laz::LasZipError> {
+        // Feeds every chunk's records, a batch at a time, to `compress`
+        // (`Some(records)`), with `None` between chunks.
+        let mut feed = |compress: &mut dyn FnMut(Option<&[u8]>) -> std::io::Result<()>| {
             for (k, &points) in chunks.iter().enumerate() {
                 for start in (0..points).step_by(per_batch) {
                     let records = &mut batch[..(points - start).min(per_batch) * record_length];
@@ -176,36 +173,32 @@ impl Frame {
                         failed = Some(e);
                         return Err(laz::LasZipError::IoError(std::io::Error::other("stopped")));
                     }
-                    compress(records)?;
+                    compress(Some(records))?;
                 }
                 if k + 1 < chunks.len() {
-                    finish()?;
+                    compress(None)?;
                 }
             }
             Ok(())
         };
         let compressed = guarded(|| {
             let writer = BufWriter::new(&mut *out);
-            // Natively, fixed-size chunks are compressed a chunk per thread:
-            // each chunk starts afresh, so the bytes are the same.
+            // Natively, fixed-size chunks (one run, no `None`) are compressed
+            // a chunk per thread: each chunk starts afresh, the same bytes.
             #[cfg(not(target_arch = "wasm32"))]
             if !vlr.uses_variable_size_chunks() {
                 let mut c = laz::ParLasZipCompressor::new(writer, vlr.clone())?;
-                feed(&mut |records| c.compress_many(records), &mut || Ok(()))?;
+                feed(&mut |records| records.map_or(Ok(()), |r| c.compress_many(r)))?;
                 c.done()?;
-                c.into_inner().flush()?;
-                return Ok(());
+                return Ok(c.into_inner().flush()?);
             }
             let mut c = LasZipCompressor::new(writer, vlr.clone())?;
-            let c = std::cell::RefCell::new(&mut c);
-            feed(
-                &mut |records| c.borrow_mut().compress_many(records),
-                &mut || c.borrow_mut().finish_current_chunk(),
-            )?;
-            let c = c.into_inner();
+            feed(&mut |records| match records {
+                Some(r) => c.compress_many(r),
+                None => c.finish_current_chunk(),
+            })?;
             c.done()?;
-            c.get_mut().flush()?;
-            Ok(())
+            Ok(c.get_mut().flush()?)
         });
         if let Some(e) = failed {
             return Err(e);

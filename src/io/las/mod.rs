@@ -13,7 +13,7 @@
 
 use std::io::Cursor;
 
-use laz::{LasZipDecompressor, LazItemType, LazVlr};
+use laz::{LazItemType, LazVlr};
 
 mod copc;
 mod frame;
@@ -233,23 +233,15 @@ impl LasFile {
                 let source = || {
                     let mut source = Cursor::new(bytes);
                     source.set_position(data_start as u64);
-                    source
+                    Ok(source)
                 };
-                // Natively the chunks decode in parallel through the chunk
-                // table; a LAZ without one is decoded in order.
-                #[cfg(not(target_arch = "wasm32"))]
-                let decoded = guarded(|| {
-                    laz::ParLasZipDecompressor::new(source(), vlr.clone())
-                        .and_then(|mut d| d.decompress_many(&mut points))
-                });
-                #[cfg(target_arch = "wasm32")]
-                let decoded: std::result::Result<(), String> = Err(String::new());
-                if decoded.is_err() {
-                    guarded(|| {
-                        LasZipDecompressor::new(source(), vlr.clone())
-                            .and_then(|mut d| Ok(d.decompress_many(&mut points)?))
-                    })
-                    .map_err(|e| bad(format!("LAZ point data: {e}")))?;
+                // A failed parallel decode is decoded again in order, which
+                // names what is corrupt.
+                if stream::Records::open(Some(vlr), source)?
+                    .read(&mut points)
+                    .is_err()
+                {
+                    stream::Records::in_order(vlr, source()?)?.read(&mut points)?;
                 }
                 points
             }

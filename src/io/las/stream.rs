@@ -8,7 +8,7 @@ use std::fs::File;
 use std::io::{BufReader, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
-use laz::LasZipDecompressor;
+use laz::{LasZipDecompressor, LazVlr};
 
 use super::frame::Frame;
 use super::{RecordLayout, bad, guarded};
@@ -34,26 +34,47 @@ pub struct FileDecisions {
     pub color_levels: WideLevels,
 }
 
-fn io_error(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
-    move |e| Error::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
-
-/// The point records of a file, in order.
-enum Records {
-    Plain(BufReader<File>),
-    Laz(Box<LasZipDecompressor<'static, BufReader<File>>>),
+/// The point records of a file, in order, from a source at the start of
+/// its point data.
+pub(super) enum Records<'a, R: Read + Seek + Send + Sync + 'a> {
+    Plain(R),
+    Laz(Box<LasZipDecompressor<'a, R>>),
     /// Natively, a LAZ with a chunk table decodes its chunks in parallel
     /// (the same records; a batch spans many chunks).
     #[cfg(not(target_arch = "wasm32"))]
-    ParallelLaz(Box<laz::ParLasZipDecompressor<BufReader<File>>>),
+    ParallelLaz(Box<laz::ParLasZipDecompressor<R>>),
 }
 
-impl Records {
+impl<'a, R: Read + Seek + Send + Sync + 'a> Records<'a, R> {
+    /// The records of a file with laszip VLR `vlr` (none: uncompressed)
+    /// from `open()`: a LAZ natively decoded a chunk per thread through its
+    /// chunk table, else (no table: old LASzip's variable chunks) in order.
+    pub(super) fn open(vlr: Option<&LazVlr>, open: impl Fn() -> Result<R>) -> Result<Self> {
+        let Some(vlr) = vlr else {
+            return Ok(Records::Plain(open()?));
+        };
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let source = open()?;
+            if let Ok(d) = guarded(|| laz::ParLasZipDecompressor::new(source, vlr.clone())) {
+                return Ok(Records::ParallelLaz(Box::new(d)));
+            }
+        }
+        Self::in_order(vlr, open()?)
+    }
+
+    /// A LAZ's records decoded in order, chunk after chunk: what names a
+    /// corrupt stream best (the parallel decoder may only see a chunk table
+    /// that does not fit).
+    pub(super) fn in_order(vlr: &LazVlr, source: R) -> Result<Self> {
+        Ok(Records::Laz(Box::new(
+            guarded(|| LasZipDecompressor::new(source, vlr.clone()))
+                .map_err(|e| bad(format!("LAZ point data: {e}")))?,
+        )))
+    }
+
     /// Fills `batch` with the next whole records.
-    fn read(&mut self, batch: &mut [u8]) -> Result<()> {
+    pub(super) fn read(&mut self, batch: &mut [u8]) -> Result<()> {
         match self {
             Records::Plain(r) => r
                 .read_exact(batch)
@@ -101,18 +122,18 @@ impl LasStream {
 
     /// The file with its frame read, before any decision.
     fn framed(path: &Path) -> Result<Self> {
-        let mut file = File::open(path).map_err(io_error(path))?;
-        let file_len = file.metadata().map_err(io_error(path))?.len();
+        let mut file = File::open(path).map_err(Error::io(path))?;
+        let file_len = file.metadata().map_err(Error::io(path))?.len();
         let mut header = Vec::new();
         (&mut file)
             .take(375)
             .read_to_end(&mut header)
-            .map_err(io_error(path))?;
+            .map_err(Error::io(path))?;
         let layout = RecordLayout::of_header(&header, file_len as usize)?;
         let mut head = vec![0; layout.data_start];
         (file.seek(SeekFrom::Start(0)))
             .and_then(|_| file.read_exact(&mut head))
-            .map_err(io_error(path))?;
+            .map_err(Error::io(path))?;
         let frame = Frame::read(&head, layout, file_len, &mut file, |_| Ok(()))?;
         Ok(LasStream {
             path: path.to_path_buf(),
@@ -149,32 +170,14 @@ impl LasStream {
         self.decisions
     }
 
-    fn records(&self) -> Result<Records> {
-        let mut file = File::open(&self.path).map_err(io_error(&self.path))?;
+    fn records(&self) -> Result<Records<'static, BufReader<File>>> {
         let start = self.frame.layout.data_start as u64;
-        file.seek(SeekFrom::Start(start))
-            .map_err(io_error(&self.path))?;
-        let source = BufReader::with_capacity(1 << 20, file);
-        let Some(vlr) = &self.frame.vlr else {
-            return Ok(Records::Plain(source));
-        };
-        // Chunks decode apart through the chunk table; a LAZ without one
-        // (old LASzip's variable chunks) is decoded in order.
-        #[cfg(not(target_arch = "wasm32"))]
-        let source = {
-            let parallel = guarded(|| laz::ParLasZipDecompressor::new(source, vlr.clone()));
-            if let Ok(decompressor) = parallel {
-                return Ok(Records::ParallelLaz(Box::new(decompressor)));
-            }
-            let mut file = File::open(&self.path).map_err(io_error(&self.path))?;
+        Records::open(self.frame.vlr.as_ref(), || {
+            let mut file = File::open(&self.path).map_err(Error::io(&self.path))?;
             file.seek(SeekFrom::Start(start))
-                .map_err(io_error(&self.path))?;
-            BufReader::with_capacity(1 << 20, file)
-        };
-        Ok(Records::Laz(Box::new(
-            guarded(|| LasZipDecompressor::new(source, vlr.clone()))
-                .map_err(|e| bad(format!("LAZ point data: {e}")))?,
-        )))
+                .map_err(Error::io(&self.path))?;
+            Ok(BufReader::with_capacity(1 << 20, file))
+        })
     }
 
     /// Calls `visit` with each batch of records in file order and the index

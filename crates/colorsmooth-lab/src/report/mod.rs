@@ -7,11 +7,11 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::Path;
 
-use colorsmooth::{Filter, Method, Result};
+use colorsmooth::{Error, Filter, Method, Result};
 
 use crate::plot::Series;
 use crate::results::{
-    Axes, Config, PAPER_SIGMA_C, Row, SWEEP_SEED, Timing, Variant, chart, fmt, io, mean_sd, median,
+    Axes, Config, PAPER_SIGMA_C, Row, SWEEP_SEED, Timing, Variant, chart, fmt, mean_sd, median,
     write_claim,
 };
 
@@ -169,5 +169,5 @@ pub fn write_report(
     let _ = writeln!(md, "## Figures\n");
     plots(out, &mut md, &data, &selection)?;
     let path = out.join("report.md");
-    std::fs::write(&path, md).map_err(io(&path))
+    std::fs::write(&path, md).map_err(Error::io(&path))
 }
