@@ -192,10 +192,10 @@ pub enum Error {
     },
     /// A file a run within a memory budget cannot stream.
     #[error(
-        "{container} files are not streamed within a memory budget (LAS, LAZ and COPC are): {reason}"
+        "{container} files are read whole, not streamed within a memory budget (LAS, LAZ, COPC, binary PLY and binary PCD are): {reason}"
     )]
     NotStreamable {
-        /// "PLY" or "PCD".
+        /// "ascii PLY", "ascii PCD" or "binary_compressed PCD".
         container: &'static str,
         /// What to do instead.
         reason: &'static str,

@@ -21,8 +21,9 @@ use std::path::{Path, PathBuf};
 
 use crate::cloud::is_valid_position;
 use crate::error::{Error, Result};
-use crate::io::las::{FileDecisions, LasStream};
-use crate::io::{Container, Encoding};
+use crate::io::Encoding;
+use crate::io::las::FileDecisions;
+use crate::io::stream::PointStream;
 use crate::method::{SmoothOutput, SmoothStats};
 use crate::options::SmoothOptions;
 use crate::tiles::{BatchOrder, TileGrid, add_tile_work, smooth_members, tile_halo};
@@ -195,17 +196,19 @@ fn over_budget(message: String) -> Error {
     Error::OverBudget { message }
 }
 
-/// A LAS, LAZ or COPC file opened for tiles: its whole-file decisions made
-/// and its points counted on a density grid, in one pass.
+/// A cloud file opened for tiles (any [`PointStream`] reads): its
+/// whole-file decisions made and its points counted on a density grid, in
+/// one pass.
 pub struct TiledInput {
-    stream: LasStream,
+    stream: PointStream,
     density: Density,
     halo: f64,
 }
 
 impl TiledInput {
     /// Opens `input` for tiles of a run with `options` (of side `side`, if
-    /// known: the density grid starts no coarser). PLY and PCD are refused.
+    /// known: the density grid starts no coarser). Ascii bodies and PCD's
+    /// binary_compressed are refused ([`Error::NotStreamable`]).
     pub fn open(
         input: &Path,
         options: &SmoothOptions,
@@ -213,11 +216,10 @@ impl TiledInput {
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<Self> {
         options.validate()?;
-        refuse_unstreamable(input)?;
         let halo = tile_halo(options);
         let mut density = Density::new(side.unwrap_or(halo).min(halo).max(1e-3));
         let mut scanned = 0u64;
-        let stream = LasStream::open(input, &mut |c| {
+        let stream = PointStream::open(input, &mut |c| {
             density.add(c);
             scanned += 1;
             if scanned.is_multiple_of(1 << 20) {
@@ -244,9 +246,8 @@ impl TiledInput {
         decisions: FileDecisions,
     ) -> Result<Self> {
         options.validate()?;
-        refuse_unstreamable(input)?;
         Ok(TiledInput {
-            stream: LasStream::open_decided(input, decisions)?,
+            stream: PointStream::open_decided(input, decisions)?,
             density: Density::new(1.0),
             halo: tile_halo(options),
         })
@@ -270,10 +271,7 @@ impl TiledInput {
 
     /// The input's encoding (the output's).
     pub fn encoding(&self) -> Encoding {
-        match self.stream.is_compressed() {
-            true => Encoding::Laz,
-            false => Encoding::Las,
-        }
+        self.stream.encoding()
     }
 
     /// Bytes the density grid and a few batches of records hold.
@@ -386,8 +384,8 @@ impl TiledInput {
                     continue;
                 }
                 counts.valid += 1;
-                let color = stream.color(record);
                 let index = first + i as u64;
+                let color = stream.color(record, index)?;
                 grid.holders(&p, |key, own| {
                     let Some((k, writer)) = writers.get_mut(&key) else {
                         return;
@@ -523,7 +521,8 @@ impl TileColors {
     }
 }
 
-/// Smooths the LAS, LAZ or COPC file `input` into `output` (opened for
+/// Smooths the cloud file `input` (LAS, LAZ, COPC, binary PLY or binary
+/// PCD) into `output` (opened for
 /// reading too: a COPC's hierarchy is fixed from what was written) within
 /// `budget`: the bytes the whole run (`smooth` and `CloudFile::to_bytes`)
 /// gives, for batch those of the run in tiles of the same side (SPEC §10).
@@ -623,26 +622,6 @@ pub fn smooth_within_budget(
     tiled.write(output, &results, progress)?;
     results.remove()?;
     Ok(report)
-}
-
-/// PLY and PCD are read whole (their binary bodies could stream; not built yet).
-fn refuse_unstreamable(input: &Path) -> Result<()> {
-    let mut start = Vec::new();
-    (File::open(input).and_then(|f| f.take(16).read_to_end(&mut start)))
-        .map_err(Error::io(input))?;
-    let reason =
-        "run without --memory (the whole run holds about 130 bytes a point), or convert to LAS/LAZ";
-    match Container::sniff(&start)? {
-        Container::Las => Ok(()),
-        Container::Ply => Err(Error::NotStreamable {
-            container: "PLY",
-            reason,
-        }),
-        Container::Pcd => Err(Error::NotStreamable {
-            container: "PCD",
-            reason,
-        }),
-    }
 }
 
 /// Each bucket's write buffer.

@@ -21,8 +21,8 @@ files.onRestart = () => {
  * 2 workers and downloaded in headless chromium at a peak of 6.1 GB in the
  * tab (about 300 bytes a point over the page, its file worker and two
  * smoothing workers; docs/reliability.md). Bigger clouds are refused from
- * their header; the CLI takes any size (`--memory` streams LAS/LAZ/COPC
- * in tiles within a budget: docs/scale.md).
+ * their header; the CLI takes any size (`--memory` streams LAS/LAZ/COPC,
+ * binary PLY and binary PCD in tiles within a budget: docs/scale.md).
  */
 const MAX_POINTS = 20_000_000;
 /** Files over 2 GiB are refused before reading: a browser's ArrayBuffer is no bigger. */
@@ -85,7 +85,7 @@ function extensionOf(file) {
 
 async function openFile(file, asReference) {
   if (file.size > MAX_FILE_BYTES) {
-    return showMessage(`${file.name} is ${(file.size / 2 ** 30).toFixed(1)} GiB; this page reads files up to 2 GiB (the colorsmooth CLI takes any size: a LAS/LAZ/COPC file within a memory budget with \`colorsmooth smooth IN OUT --memory 2GiB\`).`);
+    return showMessage(`${file.name} is ${(file.size / 2 ** 30).toFixed(1)} GiB; this page reads files up to 2 GiB (the colorsmooth CLI takes any size: a LAS/LAZ/COPC, binary PLY or binary PCD file within a memory budget with \`colorsmooth smooth IN OUT --memory 2GiB\`).`);
   }
   if (asReference && !state.cloud) return showMessage('Open a cloud before its reference.');
   showMessage(`Reading ${file.name} (${(file.size / 1e6).toFixed(1)} MB)…`, 'ok');

@@ -33,7 +33,7 @@ async function open({ file, maxPoints, reference }) {
   } catch {
     // A header longer than HEAD_BYTES (or a broken one): the full parse below says what is wrong.
   }
-  const tooMany = (n) => new Error(`${file.name} has ${n.toLocaleString('en')} points; this page takes at most ${maxPoints.toLocaleString('en')} (the colorsmooth CLI takes any size: a LAS/LAZ/COPC file within a memory budget with \`colorsmooth smooth IN OUT --memory 2GiB\`)`);
+  const tooMany = (n) => new Error(`${file.name} has ${n.toLocaleString('en')} points; this page takes at most ${maxPoints.toLocaleString('en')} (the colorsmooth CLI takes any size: a LAS/LAZ/COPC, binary PLY or binary PCD file within a memory budget with \`colorsmooth smooth IN OUT --memory 2GiB\`)`);
   if (declared !== null && declared > maxPoints) throw tooMany(declared);
   let cloud;
   try {

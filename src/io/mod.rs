@@ -10,6 +10,8 @@ pub mod las;
 mod lzf;
 pub mod pcd;
 pub mod ply;
+pub mod records;
+pub mod stream;
 
 use std::path::Path;
 

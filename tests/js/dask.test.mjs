@@ -1,7 +1,8 @@
 // Many machines through Dask (scripts/dask_smooth.py, SPEC §10): the tiles
 // as jobs of the CLI on a LocalCluster of two worker processes, one job
 // failing once and retried, give the single process's file byte for byte —
-// for a frame (variation, batch), a real LAZ and a real COPC.
+// for a frame (variation, batch; binary and ascii), a real LAZ and a real
+// COPC.
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
@@ -20,13 +21,16 @@ test('the Dask driver gives the single-process bytes, retrying a job that fails'
   const frame = join(dir, 'frame.ply');
   execFileSync(cli, ['scene', frame, '--width', '160', '--height', '120', '--depth-noise']);
   execFileSync(cli, ['noise', frame, frame, '--kind', 'gaussian']);
+  const ascii = join(dir, 'frame-ascii.ply');
+  execFileSync(cli, ['noise', frame, ascii, '--kind', 'salt-pepper', '--format', 'ascii']);
   const laz = fileURLToPath(new URL('tests/fixtures/lidar/pdal-laszip-generated.laz', root));
   const copc = fileURLToPath(new URL('tests/fixtures/lidar/pdal-1.2-with-color.copc.laz', root));
-  // The PLY frame's jobs read it whole; the LAZ and the COPC are bucketed
-  // by the plan, each job reading only its bucket.
+  // The binary frame, the LAZ and the COPC are bucketed by the plan, each
+  // job reading only its bucket; the ascii frame's jobs read it whole.
   const cases = [
     [frame, '0.5', ['--method', 'variation', '--radius', '0.05']],
     [frame, '0.5', ['--method', 'batch', '--radius', '0.05', '--seed', '3']],
+    [ascii, '0.5', ['--filter', 'gaussian', '--radius', '0.05']],
     [laz, '400', ['--filter', 'gaussian', '--radius', '150']],
     [copc, '1000', ['--method', 'discrimination', '--radius', '300', '--threshold', '3']],
   ];
@@ -45,6 +49,6 @@ test('the Dask driver gives the single-process bytes, retrying a job that fails'
     assert.ok(readFileSync(out).equals(readFileSync(single)), `case ${k}: Dask's file is the single run's`);
     assert.ok(readFileSync(join(work, 'failed-once-1')), 'job 1 failed once and was retried');
     const plan = JSON.parse(readFileSync(join(work, 'plan.json'), 'utf8'));
-    assert.equal(typeof plan.buckets === 'string', input !== frame, `case ${k}: bucketed for LAS only`);
+    assert.equal(typeof plan.buckets === 'string', input !== ascii, `case ${k}: bucketed unless ascii`);
   }
 });

@@ -85,8 +85,9 @@ pub(crate) struct SmoothArgs {
     /// batch, whose answer depends on the side.
     #[arg(long)]
     pub(crate) tile_size: Option<f64>,
-    /// Stream a LAS/LAZ/COPC file in tiles within this much memory (e.g. 2GiB,
-    /// 512MB): four passes over the input, never holding it (SPEC §10).
+    /// Stream a LAS/LAZ/COPC, binary PLY or binary PCD file in tiles within
+    /// this much memory (e.g. 2GiB, 512MB): four passes over the input,
+    /// never holding it (SPEC §10).
     /// With --tile-size, tiles of that side.
     #[arg(long, value_parser = parse_bytes, conflicts_with = "format")]
     pub(crate) memory: Option<u64>,

@@ -3,11 +3,12 @@
 //! `scripts/dask_smooth.py`, Slurm arrays, Spark, a shell loop).
 //!
 //! `plan` writes the plan as JSON: the input, the options, the tile side and
-//! halo, and every job with its tile key, bounds and point counts. For a
-//! LAS, LAZ or COPC input it also streams the input once into a bucket per
-//! job (its own and halo points, `PLAN.buckets/` unless `--buckets DIR`),
-//! so a job reads only its bucket and the merge streams the input: no step
-//! holds the cloud. PLY and PCD jobs read the input whole. `run K` smooths
+//! halo, and every job with its tile key, bounds and point counts. For an
+//! input that streams (LAS, LAZ, COPC, binary PLY, binary PCD) it also
+//! streams the input once into a bucket per job (its own and halo points,
+//! `PLAN.buckets/` unless `--buckets DIR`), so a job reads only its bucket
+//! and the merge streams the input: no step holds the cloud. Jobs of an
+//! ascii or binary_compressed input read the input whole. `run K` smooths
 //! job K and writes its own points' new colors to `DIR/tile-K.bin`
 //! (`CSTILE2`, the count, then per own point its index as u64, r g b and a
 //! smoothed flag). `merge` writes the output from every job's file: the
@@ -15,11 +16,12 @@
 
 use std::path::{Path, PathBuf};
 
-use colorsmooth::io::las::{FileDecisions, LasFile};
+use colorsmooth::io::las::FileDecisions;
 use colorsmooth::{
     BatchOrder, CloudFile, Error, Result, Results, SmoothOptions, Tile, TileColors, TileGrid,
     TiledInput, plan_tiles, smooth_bucket, smooth_tile, tile_halo,
 };
+use indicatif::ProgressBar;
 use serde_json::{Value, json};
 
 use crate::cli::{
@@ -46,7 +48,7 @@ pub(crate) struct PlanArgs {
     /// Side of the square tiles in x and y, in the file's unit.
     #[arg(long)]
     tile_size: f64,
-    /// Where a LAS/LAZ/COPC input's buckets go (one per job, read by
+    /// Where a streamable input's buckets go (LAS/LAZ/COPC, binary PLY or PCD; one per job, read by
     /// `run`) [default: PLAN.buckets beside the plan]; every machine must
     /// see it at the same path.
     #[arg(long)]
@@ -195,8 +197,12 @@ fn plan(a: &PlanArgs) -> Result<()> {
     let options = a.options.options();
     options.validate()?;
     let input = std::path::absolute(&a.input).map_err(|e| bad_plan(&a.input, e.to_string()))?;
-    if is_las(&input)? {
-        return plan_buckets(a, &options, &input);
+    let bar = progress_bar(0, "scanning");
+    let progress = pass_progress(&bar);
+    match TiledInput::open(&input, &options, Some(a.tile_size), &progress) {
+        Ok(tiled) => return plan_buckets(a, &options, &input, tiled, &bar),
+        Err(Error::NotStreamable { .. }) => bar.finish_and_clear(),
+        Err(e) => return Err(e),
     }
     let file = CloudFile::read(&input)?;
     let halo = tile_halo(&options);
@@ -232,15 +238,6 @@ fn plan(a: &PlanArgs) -> Result<()> {
     Ok(())
 }
 
-/// True when `path` is a LAS, LAZ or COPC file (by its signature).
-fn is_las(path: &Path) -> Result<bool> {
-    let mut start = [0u8; 4];
-    let read = std::fs::File::open(path)
-        .and_then(|mut f| std::io::Read::read(&mut f, &mut start))
-        .map_err(|e| bad_plan(path, e.to_string()))?;
-    Ok(LasFile::sniff(&start[..read]))
-}
-
 /// The input's size and modification time, which the merge checks: a
 /// bucketed plan's merge trusts the plan's whole-file decisions.
 fn fingerprint(path: &Path) -> Result<Value> {
@@ -253,10 +250,14 @@ fn fingerprint(path: &Path) -> Result<Value> {
 
 /// A plan whose jobs read buckets: the input streamed once into a bucket
 /// per tile that owns points.
-fn plan_buckets(a: &PlanArgs, options: &SmoothOptions, input: &Path) -> Result<()> {
-    let bar = progress_bar(0, "scanning");
-    let progress = pass_progress(&bar);
-    let tiled = TiledInput::open(input, options, Some(a.tile_size), &progress)?;
+fn plan_buckets(
+    a: &PlanArgs,
+    options: &SmoothOptions,
+    input: &Path,
+    tiled: TiledInput,
+    bar: &ProgressBar,
+) -> Result<()> {
+    let progress = pass_progress(bar);
     let grid = TileGrid::new(a.tile_size, tiled.halo())?;
     let folder = match &a.buckets {
         Some(dir) => dir.clone(),

@@ -790,11 +790,70 @@ fn las_fixtures() -> Vec<PathBuf> {
     files
 }
 
-/// The larger side of a LAS header's x-y bounds.
-fn las_extent(path: &Path) -> f64 {
-    let head = std::fs::read(path).unwrap();
-    let f = |at: usize| f64::from_le_bytes(head[at..at + 8].try_into().unwrap());
-    (f(179) - f(187)).max(f(195) - f(203))
+/// The larger side of a cloud's x-y bounds (its valid points).
+fn cloud_extent(path: &Path) -> f64 {
+    let cloud = colorsmooth::io::read_cloud(path).unwrap();
+    let valid = || {
+        cloud
+            .positions
+            .iter()
+            .filter(|p| p.iter().all(|v| v.is_finite()))
+    };
+    let side = |k: usize| {
+        let (lo, hi) = valid().fold((f32::MAX, f32::MIN), |(lo, hi), p| {
+            (lo.min(p[k]), hi.max(p[k]))
+        });
+        (hi - lo) as f64
+    };
+    side(0).max(side(1))
+}
+
+/// Smooths `input` whole and within a budget in several tiles, for four
+/// methods (the lattice and batch among them): the same bytes.
+fn assert_budget_run_is_the_whole_run(input: &Path) {
+    let extent = cloud_extent(input);
+    let (radius, side) = (format!("{}", extent / 15.0), format!("{}", extent / 4.0));
+    let name = input.file_name().unwrap().to_string_lossy().into_owned();
+    for method in [
+        vec!["--filter", "bilateral"],
+        vec![
+            "--filter",
+            "gaussian",
+            "--method",
+            "variation",
+            "--threshold",
+            "5",
+        ],
+        vec!["--filter", "lattice"],
+        vec!["--method", "batch", "--tile-size", side.as_str()],
+    ] {
+        let (whole, budget) = (
+            tmp(&format!("whole-{name}")),
+            tmp(&format!("budget-{name}")),
+        );
+        let smooth = |out: &Path, extra: &[&str]| {
+            let mut all = vec!["smooth", s(input), s(out), "--radius", &radius, "--json"];
+            all.extend(&method);
+            all.extend(extra);
+            json(&run(&all))
+        };
+        let expected = smooth(&whole, &[]);
+        // Batch's side is among its options (its whole run is in tiles).
+        let tiled = match method.contains(&"--tile-size") {
+            true => smooth(&budget, &["--memory", "64MiB"]),
+            false => smooth(&budget, &["--memory", "64MiB", "--tile-size", &side]),
+        };
+        assert!(
+            std::fs::read(&whole).unwrap() == std::fs::read(&budget).unwrap(),
+            "{input:?} {method:?}"
+        );
+        assert_eq!(expected["counts"], tiled["counts"], "{input:?} {method:?}");
+        assert!(
+            tiled["counts"]["smoothed"].as_u64().unwrap() > 0,
+            "{input:?} {method:?}"
+        );
+        assert!(tiled["memory"]["tiles"].as_u64().unwrap() > 1, "{input:?}");
+    }
 }
 
 #[test]
@@ -802,40 +861,131 @@ fn a_run_within_a_memory_budget_writes_the_whole_run_s_file_for_every_las_fixtur
     let files = las_fixtures();
     assert!(files.len() >= 14, "{files:?}");
     for input in &files {
-        let extent = las_extent(input);
-        let (radius, side) = (format!("{}", extent / 15.0), format!("{}", extent / 4.0));
-        for method in [
-            vec!["--filter", "bilateral"],
-            vec![
-                "--filter",
-                "gaussian",
-                "--method",
-                "variation",
-                "--threshold",
-                "5",
-            ],
-            vec!["--filter", "lattice"],
-            vec!["--method", "batch", "--tile-size", side.as_str()],
-        ] {
-            let (whole, budget) = (tmp("budget-whole"), tmp("budget-run"));
-            let smooth = |out: &Path, extra: &[&str]| {
-                let mut all = vec!["smooth", s(input), s(out), "--radius", &radius, "--json"];
-                all.extend(&method);
-                all.extend(extra);
-                json(&run(&all))
-            };
-            let expected = smooth(&whole, &[]);
-            // Batch's side is among its options (its whole run is in tiles).
-            let tiled = match method.contains(&"--tile-size") {
-                true => smooth(&budget, &["--memory", "64MiB"]),
-                false => smooth(&budget, &["--memory", "64MiB", "--tile-size", &side]),
-            };
-            assert!(
-                std::fs::read(&whole).unwrap() == std::fs::read(&budget).unwrap(),
-                "{input:?} {method:?}"
-            );
-            assert_eq!(expected["counts"], tiled["counts"], "{input:?} {method:?}");
-            assert!(tiled["memory"]["tiles"].as_u64().unwrap() > 1, "{input:?}");
+        assert_budget_run_is_the_whole_run(input);
+    }
+}
+
+/// A PLY mesh around the points of `source`, as mesh writers lay it out:
+/// an element of lists before the vertices (materials), vertices with a
+/// normal, an alpha and colors of `color_type` (`uchar`, `ushort` or
+/// `float`), and faces of lists after them, in either endianness.
+fn write_mesh_ply(path: &Path, source: &Path, big_endian: bool, color_type: &str) {
+    let cloud = colorsmooth::io::read_cloud(source).unwrap();
+    let n = cloud.len();
+    let format = if big_endian {
+        "binary_big_endian"
+    } else {
+        "binary_little_endian"
+    };
+    let mut out = format!(
+        "ply\nformat {format} 1.0\ncomment a mesh writer's layout\nelement material 2\nproperty list uchar uchar name\nproperty float shininess\nelement vertex {n}\nproperty float x\nproperty float y\nproperty float z\nproperty float nz\nproperty {color_type} red\nproperty {color_type} green\nproperty {color_type} blue\nproperty uchar alpha\nelement face {}\nproperty list uchar int vertex_indices\nproperty uchar flags\nend_header\n",
+        n / 3
+    )
+    .into_bytes();
+    let put = |out: &mut Vec<u8>, mut bytes: Vec<u8>| {
+        if big_endian {
+            bytes.reverse();
+        }
+        out.extend(bytes);
+    };
+    for (k, name) in ["wood", "stone"].iter().enumerate() {
+        out.push(name.len() as u8);
+        out.extend(name.as_bytes());
+        put(&mut out, (0.25 * k as f32).to_le_bytes().to_vec());
+    }
+    for (p, c) in cloud.positions.iter().zip(&cloud.colors) {
+        for v in p.iter().chain([&0.5]) {
+            put(&mut out, v.to_le_bytes().to_vec());
+        }
+        for &v in c {
+            match color_type {
+                "uchar" => out.push(v),
+                "ushort" => put(&mut out, (v as u16 * 257).to_le_bytes().to_vec()),
+                _ => put(&mut out, (v as f32 / 255.0).to_le_bytes().to_vec()),
+            }
+        }
+        out.push(200);
+    }
+    for f in 0..n / 3 {
+        out.push(3);
+        for v in 0..3 {
+            put(&mut out, ((3 * f + v) as i32).to_le_bytes().to_vec());
+        }
+        out.push(f as u8);
+    }
+    std::fs::write(path, out).unwrap();
+}
+
+#[test]
+fn a_run_within_a_memory_budget_writes_the_whole_run_s_file_for_binary_ply_and_pcd() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures");
+    let dir = tmp("budget-ply-pcd");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut files = vec![
+        root.join("pcl/source.ply"),
+        root.join("pcl/frame_binary.pcd"),
+        root.join("lidar/pdal-autzen-utm.pcd"),
+    ];
+    // The LAS fixtures' points as an ascii PLY of doubles and 16-bit
+    // colors, written back as binary of both endiannesses.
+    let scan = colorsmooth::CloudFile::read(root.join("las/scan.ply")).unwrap();
+    for encoding in [
+        colorsmooth::Encoding::BinaryBigEndian,
+        colorsmooth::Encoding::BinaryLittleEndian,
+    ] {
+        let path = dir.join(format!("scan-{}.ply", encoding.name()));
+        std::fs::write(&path, scan.to_bytes(Some(encoding)).unwrap()).unwrap();
+        files.push(path);
+    }
+    for (big_endian, color_type) in [(true, "uchar"), (false, "float"), (true, "ushort")] {
+        let path = dir.join(format!("mesh-{big_endian}-{color_type}.ply"));
+        write_mesh_ply(&path, &root.join("las/scan.ply"), big_endian, color_type);
+        files.push(path);
+    }
+    for input in &files {
+        assert_budget_run_is_the_whole_run(input);
+    }
+}
+
+#[test]
+fn a_broken_binary_ply_or_pcd_is_refused_under_a_budget_naming_what_is_wrong() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures");
+    let ply = std::fs::read(root.join("pcl/source.ply")).unwrap();
+    let pcd = std::fs::read(root.join("pcl/frame_binary.pcd")).unwrap();
+    let mut nan = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nproperty float red\nproperty float green\nproperty float blue\nend_header\n".to_vec();
+    for i in 0..3 {
+        let green = if i == 2 { f32::NAN } else { 0.5 };
+        for v in [i as f32, i as f32, 0.0, 0.5, green, 0.5] {
+            nan.extend(v.to_le_bytes());
+        }
+    }
+    let cases: [(&str, Vec<u8>, &str); 4] = [
+        (
+            "truncated.ply",
+            ply[..ply.len() - 7].to_vec(),
+            "PLY body truncated at byte offset 11827",
+        ),
+        (
+            "trailing.ply",
+            [&ply[..], b"xx"].concat(),
+            "PLY file has trailing data at byte offset 11834",
+        ),
+        ("nan.ply", nan, "PLY vertex 2: color `green` is NaN"),
+        (
+            "trailing.pcd",
+            [&pcd[..], &[0, 0, 1]].concat(),
+            "PCD byte offset 16386: trailing data after the last point",
+        ),
+    ];
+    for (name, bytes, message) in cases {
+        let input = tmp(&format!("broken-{name}"));
+        std::fs::write(&input, bytes).unwrap();
+        let out = tmp(&format!("broken-out-{name}"));
+        for extra in [&[][..], &["--memory", "1GiB"]] {
+            let mut args = vec!["smooth", s(&input), s(&out), "--radius", "0.05"];
+            args.extend(extra);
+            assert_refused(&run(&args), message);
+            assert!(!out.exists(), "{name}: no output");
         }
     }
 }
@@ -893,18 +1043,30 @@ fn a_memory_budget_chooses_tiles_that_fit_it_and_refuses_one_too_small() {
     ] {
         assert_refused(&smooth(&tmp("choose-refused.las"), &args), message);
     }
-    let frame = small_frame("memory-frame.ply");
-    let ply = run(&[
-        "smooth",
-        s(&frame),
-        s(&tmp("memory-frame-out.ply")),
-        "--memory",
-        "1GiB",
-    ]);
-    assert_refused(
-        &ply,
-        "PLY files are not streamed within a memory budget (LAS, LAZ and COPC are)",
-    );
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures");
+    for (name, container, format) in [
+        ("las/scan.ply", "ascii PLY", "binary_little_endian"),
+        ("pcl/frame_ascii.pcd", "ascii PCD", "binary"),
+        (
+            "pcl/frame_binary_compressed.pcd",
+            "binary_compressed PCD",
+            "binary",
+        ),
+    ] {
+        let out = tmp(&format!("refused-{}", name.replace('/', "-")));
+        let refused = run(&[
+            "smooth",
+            s(&fixtures.join(name)),
+            s(&out),
+            "--memory",
+            "1GiB",
+        ]);
+        assert_refused(
+            &refused,
+            &format!("{container} files are read whole, not streamed within a memory budget"),
+        );
+        assert_refused(&refused, &format!("--format {format}"));
+    }
 }
 
 #[test]
@@ -964,7 +1126,7 @@ fn a_las_plan_s_jobs_read_only_their_buckets_and_the_merge_gives_the_single_run_
         // A copy that the jobs cannot see: they read their buckets only.
         let input = dir.join(name);
         std::fs::copy(root.join(name), &input).unwrap();
-        let extent = las_extent(&input);
+        let extent = cloud_extent(&input);
         let (radius, side) = (format!("{}", extent / 15.0), format!("{}", extent / 4.0));
         let options = ["--method", method, "--radius", &radius, "--threshold", "5"];
         let plan = dir.join("plan.json");

@@ -13,9 +13,10 @@
 use std::io::Write;
 
 use super::lzf;
+use super::records::{self, RecordCodec};
 use super::{repack, unpack};
 use crate::cloud::PointCloud;
-use crate::color_space::WideLevels;
+use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::{Error, Result};
 use crate::options::named_enum;
 
@@ -112,8 +113,7 @@ fn find_colors(fields: &[PcdField], find: impl Fn(&str) -> Option<usize>) -> Res
 #[derive(Debug, Clone, PartialEq)]
 pub struct PcdFile {
     lines: Vec<Line>,
-    fields: Vec<PcdField>,
-    stride: usize,
+    layout: PcdLayout,
     points: usize,
     kind: DataKind,
     /// The points as little-endian records.
@@ -121,8 +121,6 @@ pub struct PcdFile {
     /// Zero bytes after the data (PCL pads binary files to whole pages),
     /// written back when the kind is kept.
     padding: usize,
-    position: [usize; 3],
-    color: PcdColors,
     cloud: PointCloud,
     origin: [f64; 3],
 }
@@ -158,8 +156,199 @@ impl PcdFile {
             kind,
             body_start,
         } = parse_header(bytes)?;
+        let mut layout = PcdLayout::of(fields)?;
+        let (fields, stride) = (&layout.fields, layout.stride);
+        let body = &bytes[body_start..];
+        let (data, used) = match kind {
+            DataKind::Ascii => (
+                read_ascii(bytes, body_start, fields, points, stride)?,
+                body.len(),
+            ),
+            DataKind::Binary => read_binary(body, body_start, points, stride)?,
+            DataKind::BinaryCompressed => {
+                read_compressed(body, body_start, fields, points, stride)?
+            }
+        };
+        if let Some(k) = body[used..].iter().position(|&b| b != 0) {
+            return Err(trailing_data((body_start + used + k) as u64));
+        }
+        let records = || data.chunks_exact(stride).take(points);
+        let mut wide = WideLevelsScan::default();
+        records()
+            .filter_map(|r| layout.wide_rgb(r))
+            .for_each(|v| wide.add(v));
+        layout.decide_levels(wide.decide());
+        let origin = records::local_origin(&layout, records());
+        let mut file = PcdFile {
+            lines,
+            layout,
+            points,
+            kind,
+            data,
+            padding: body.len() - used,
+            cloud: PointCloud::new(Vec::new(), Vec::new())?,
+            origin,
+        };
+        file.cloud = file.decode_cloud()?;
+        if height > 1 {
+            file.cloud = file.cloud.with_grid(width, height)?;
+        }
+        Ok(file)
+    }
+
+    /// The frame and record codec of the binary PCD at `path`, for a run
+    /// that streams its points (ascii and binary_compressed are read whole).
+    pub(crate) fn open_records(
+        path: &std::path::Path,
+    ) -> Result<(records::RecordFrame, Box<dyn RecordCodec>)> {
+        let (header, file_len) = records::parse_head(path, parse_header)?;
+        let layout = PcdLayout::of(header.fields)?;
+        let refuse = |container| Error::NotStreamable {
+            container,
+            reason: "run without --memory, or write it as binary first (colorsmooth smooth --format binary)",
+        };
+        match header.kind {
+            DataKind::Binary => {}
+            DataKind::Ascii => return Err(refuse("ascii PCD")),
+            DataKind::BinaryCompressed => return Err(refuse("binary_compressed PCD")),
+        }
+        let start = header.body_start as u64;
+        let available = (file_len - start) as usize;
+        let end = start
+            + declared_bytes(header.points, layout.stride, available, header.body_start)? as u64;
+        check_zero_padding(path, end, file_len)?;
+        let mut head = Vec::new();
+        write_header(
+            &header.lines,
+            &layout.fields,
+            header.kind,
+            header.kind,
+            &mut head,
+        );
+        let frame = records::RecordFrame {
+            header: head,
+            before: start..start,
+            records_start: start,
+            count: header.points as u64,
+            after: end..file_len,
+            big_endian: None,
+            encoding: super::Encoding::Binary,
+        };
+        Ok((frame, Box::new(layout)))
+    }
+
+    /// The cloud: f32 positions (NaN points invalid), 8-bit colors, organized size.
+    pub fn cloud(&self) -> &PointCloud {
+        &self.cloud
+    }
+
+    /// What was subtracted from each double (F 8) axis before narrowing (SPEC §9).
+    pub fn origin(&self) -> [f64; 3] {
+        self.origin
+    }
+
+    /// The data kind the file was read in.
+    pub fn kind(&self) -> DataKind {
+        self.kind
+    }
+
+    /// The field names, in order.
+    pub fn field_names(&self) -> Vec<&str> {
+        self.layout.fields.iter().map(|f| f.name.as_str()).collect()
+    }
+
+    /// Replaces the colors of the points where `rewrite` is true, in their
+    /// own fields' type (a packed field's alpha byte kept; a 16-bit value
+    /// whose level did not change kept); the other points keep their bytes.
+    pub fn set_colors(&mut self, colors: &[[u8; 3]], rewrite: &[bool]) -> Result<()> {
+        super::check_color_update(self.points, colors, rewrite)?;
+        let stride = self.layout.stride;
+        for (i, c) in colors.iter().enumerate().filter(|(i, _)| rewrite[*i]) {
+            (self.layout).set_color(&mut self.data[i * stride..(i + 1) * stride], *c);
+            self.cloud.colors[i] = *c;
+        }
+        Ok(())
+    }
+
+    /// The file with its data in `kind`.
+    pub fn to_bytes(&self, kind: DataKind) -> Vec<u8> {
+        let mut out = Vec::with_capacity(
+            512 + self.data.len() * (1 + 2 * (kind == DataKind::Ascii) as usize),
+        );
+        let as_uint = |f: &PcdField| as_uint(f, kind);
+        write_header(&self.lines, &self.layout.fields, self.kind, kind, &mut out);
+        match kind {
+            DataKind::Binary => out.extend_from_slice(&self.data),
+            DataKind::BinaryCompressed => {
+                let columns = self.columns();
+                let packed = lzf::compress(&columns);
+                out.extend_from_slice(&(packed.len() as u32).to_le_bytes());
+                out.extend_from_slice(&(columns.len() as u32).to_le_bytes());
+                out.extend_from_slice(&packed);
+            }
+            DataKind::Ascii => {
+                for record in (self.data.chunks_exact(self.layout.stride.max(1))).take(self.points)
+                {
+                    let mut first = true;
+                    for f in &self.layout.fields {
+                        for c in 0..f.count {
+                            if !first {
+                                out.push(b' ');
+                            }
+                            first = false;
+                            let at = &record[f.offset + c * f.size..];
+                            write_value(&mut out, f, at, as_uint(f));
+                        }
+                    }
+                    out.push(b'\n');
+                }
+            }
+        }
+        if kind == self.kind {
+            out.resize(out.len() + self.padding, 0);
+        }
+        out
+    }
+
+    /// The records rearranged field by field, as `binary_compressed` stores them.
+    fn columns(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(self.data.len());
+        for f in &self.layout.fields {
+            for record in (self.data.chunks_exact(self.layout.stride.max(1))).take(self.points) {
+                out.extend_from_slice(&record[f.offset..f.offset + f.bytes()]);
+            }
+        }
+        out
+    }
+
+    fn decode_cloud(&self) -> Result<PointCloud> {
+        let mut positions = Vec::new();
+        let mut colors = Vec::new();
+        super::reserve(&mut positions, self.points)?;
+        super::reserve(&mut colors, self.points)?;
+        let records = self.data.chunks_exact(self.layout.stride).take(self.points);
+        for (i, record) in records.enumerate() {
+            positions.push(self.layout.position(record, self.origin));
+            colors.push(self.layout.color(record, i as u64)?);
+        }
+        PointCloud::new(positions, colors)
+    }
+}
+
+/// Where a PCD record keeps each field, its position and its color.
+#[derive(Debug, Clone, PartialEq)]
+struct PcdLayout {
+    fields: Vec<PcdField>,
+    stride: usize,
+    position: [usize; 3],
+    color: PcdColors,
+}
+
+impl PcdLayout {
+    /// The layout of records of `fields`: x, y and z floats (any case, as
+    /// PDAL writes `X Y Z`) and a color (SPEC §9).
+    fn of(fields: Vec<PcdField>) -> Result<Self> {
         let stride: usize = fields.iter().map(PcdField::bytes).sum();
-        // PDAL writes `X Y Z … Red Green Blue`: names match whatever their case.
         let find = |name: &str| {
             fields
                 .iter()
@@ -186,219 +375,155 @@ impl PcdFile {
             position[k] = i;
         }
         let color = find_colors(&fields, find)?;
-        let body = &bytes[body_start..];
-        let (data, used) = match kind {
-            DataKind::Ascii => (
-                read_ascii(bytes, body_start, &fields, points, stride)?,
-                body.len(),
-            ),
-            DataKind::Binary => read_binary(body, body_start, points, stride)?,
-            DataKind::BinaryCompressed => {
-                read_compressed(body, body_start, &fields, points, stride)?
-            }
-        };
-        if let Some(k) = body[used..].iter().position(|&b| b != 0) {
-            return Err(bad(
-                format!("byte offset {}", body_start + used + k),
-                "trailing data after the last point",
-            ));
-        }
-        let mut file = PcdFile {
-            lines,
+        Ok(PcdLayout {
             fields,
             stride,
-            points,
-            kind,
-            data,
-            padding: body.len() - used,
             position,
             color,
-            cloud: PointCloud::new(Vec::new(), Vec::new())?,
-            origin: [0.0; 3],
-        };
-        file.origin = file.local_origin();
-        if let (PcdColors::Separate(bands, _), Some(wide)) = (file.color, file.wide_levels()) {
-            file.color = PcdColors::Separate(bands, Some(wide));
-        }
-        file.cloud = file.decode_cloud()?;
-        if height > 1 {
-            file.cloud = file.cloud.with_grid(width, height)?;
-        }
-        Ok(file)
-    }
-
-    /// The cloud: f32 positions (NaN points invalid), 8-bit colors, organized size.
-    pub fn cloud(&self) -> &PointCloud {
-        &self.cloud
-    }
-
-    /// What was subtracted from each double (F 8) axis before narrowing (SPEC §9).
-    pub fn origin(&self) -> [f64; 3] {
-        self.origin
-    }
-
-    /// The data kind the file was read in.
-    pub fn kind(&self) -> DataKind {
-        self.kind
-    }
-
-    /// The field names, in order.
-    pub fn field_names(&self) -> Vec<&str> {
-        self.fields.iter().map(|f| f.name.as_str()).collect()
-    }
-
-    /// Replaces the colors of the points where `rewrite` is true, in their
-    /// own fields' type (a packed field's alpha byte kept; a 16-bit value
-    /// whose level did not change kept); the other points keep their bytes.
-    pub fn set_colors(&mut self, colors: &[[u8; 3]], rewrite: &[bool]) -> Result<()> {
-        super::check_color_update(self.points, colors, rewrite)?;
-        for (i, c) in colors.iter().enumerate().filter(|(i, _)| rewrite[*i]) {
-            let record = &mut self.data[i * self.stride..(i + 1) * self.stride];
-            match self.color {
-                PcdColors::Packed(field) => {
-                    let at = self.fields[field].offset;
-                    let bytes = &mut record[at..at + 4];
-                    let packed = repack(u32::from_le_bytes(super::array(bytes)), *c);
-                    bytes.copy_from_slice(&packed.to_le_bytes());
-                }
-                PcdColors::Separate(bands, None) => {
-                    for (b, &field) in bands.iter().enumerate() {
-                        record[self.fields[field].offset] = c[b];
-                    }
-                }
-                PcdColors::Separate(bands, Some(wide)) => {
-                    for (b, &field) in bands.iter().enumerate() {
-                        let at = self.fields[field].offset;
-                        let old = u16::from_le_bytes(super::array(&record[at..]));
-                        record[at..at + 2].copy_from_slice(&wide.rewrite(old, c[b]).to_le_bytes());
-                    }
-                }
-            }
-            self.cloud.colors[i] = *c;
-        }
-        Ok(())
-    }
-
-    /// The file with its data in `kind`.
-    pub fn to_bytes(&self, kind: DataKind) -> Vec<u8> {
-        let mut out = Vec::with_capacity(
-            512 + self.data.len() * (1 + 2 * (kind == DataKind::Ascii) as usize),
-        );
-        // PCL writes a float `rgb` in ascii as the integer of its bits, and says so in TYPE.
-        let as_uint = |f: &PcdField| {
-            kind == DataKind::Ascii && f.name.eq_ignore_ascii_case("rgb") && f.kind == b'F'
-        };
-        for line in &self.lines {
-            let text = match line {
-                Line::Text(t) => t.clone(),
-                Line::Type(t) if !self.fields.iter().any(as_uint) => t.clone(),
-                Line::Type(_) => {
-                    let types: Vec<String> = self
-                        .fields
-                        .iter()
-                        .map(|f| (if as_uint(f) { 'U' } else { f.kind as char }).to_string())
-                        .collect();
-                    format!("TYPE {}", types.join(" "))
-                }
-                Line::Data(t) if kind == self.kind => t.clone(),
-                Line::Data(_) => format!("DATA {kind}"),
-            };
-            out.extend_from_slice(text.as_bytes());
-            out.push(b'\n');
-        }
-        match kind {
-            DataKind::Binary => out.extend_from_slice(&self.data),
-            DataKind::BinaryCompressed => {
-                let columns = self.columns();
-                let packed = lzf::compress(&columns);
-                out.extend_from_slice(&(packed.len() as u32).to_le_bytes());
-                out.extend_from_slice(&(columns.len() as u32).to_le_bytes());
-                out.extend_from_slice(&packed);
-            }
-            DataKind::Ascii => {
-                for record in self.data.chunks_exact(self.stride.max(1)).take(self.points) {
-                    let mut first = true;
-                    for f in &self.fields {
-                        for c in 0..f.count {
-                            if !first {
-                                out.push(b' ');
-                            }
-                            first = false;
-                            let at = &record[f.offset + c * f.size..];
-                            write_value(&mut out, f, at, as_uint(f));
-                        }
-                    }
-                    out.push(b'\n');
-                }
-            }
-        }
-        if kind == self.kind {
-            out.resize(out.len() + self.padding, 0);
-        }
-        out
-    }
-
-    /// The records rearranged field by field, as `binary_compressed` stores them.
-    fn columns(&self) -> Vec<u8> {
-        let mut out = Vec::with_capacity(self.data.len());
-        for f in &self.fields {
-            for record in self.data.chunks_exact(self.stride.max(1)).take(self.points) {
-                out.extend_from_slice(&record[f.offset..f.offset + f.bytes()]);
-            }
-        }
-        out
-    }
-
-    fn axis_value(&self, record: &[u8], axis: usize) -> f64 {
-        let f = &self.fields[self.position[axis]];
-        let at = &record[f.offset..];
-        match f.size {
-            8 => f64::from_le_bytes(super::array(at)),
-            _ => f32::from_le_bytes(super::array(at)) as f64,
-        }
-    }
-
-    fn local_origin(&self) -> [f64; 3] {
-        let mut origin = super::LocalOrigin::default();
-        for r in self.data.chunks_exact(self.stride) {
-            origin.add([0, 1, 2].map(|axis| self.axis_value(r, axis)));
-        }
-        let double = |axis: usize| self.fields[self.position[axis]].size == 8;
-        let o = origin.origin();
-        [0, 1, 2].map(|axis| if double(axis) { o[axis] } else { 0.0 })
-    }
-
-    /// The 16-bit convention of separate U 2 color fields, from every value.
-    fn wide_levels(&self) -> Option<WideLevels> {
-        let PcdColors::Separate(bands, _) = self.color else {
-            return None;
-        };
-        let offsets = bands.map(|f| self.fields[f].offset);
-        (self.fields[bands[0]].size == 2).then(|| {
-            WideLevels::of(
-                (self.data.chunks_exact(self.stride).take(self.points))
-                    .flat_map(|r| offsets.map(|at| u16::from_le_bytes(super::array(&r[at..])))),
-            )
         })
     }
 
-    fn decode_cloud(&self) -> Result<PointCloud> {
-        let mut positions = Vec::new();
-        let mut colors = Vec::new();
-        super::reserve(&mut positions, self.points)?;
-        super::reserve(&mut colors, self.points)?;
-        let at = |field: usize| self.fields[field].offset;
-        for record in self.data.chunks_exact(self.stride).take(self.points) {
-            positions.push([0, 1, 2].map(|k| (self.axis_value(record, k) - self.origin[k]) as f32));
-            colors.push(match self.color {
-                PcdColors::Packed(f) => unpack(u32::from_le_bytes(super::array(&record[at(f)..]))),
-                PcdColors::Separate(bands, None) => bands.map(|f| record[at(f)]),
-                PcdColors::Separate(bands, Some(wide)) => {
-                    bands.map(|f| wide.level(u16::from_le_bytes(super::array(&record[at(f)..]))))
-                }
-            });
+    fn offset(&self, field: usize) -> usize {
+        self.fields[field].offset
+    }
+}
+
+impl RecordCodec for PcdLayout {
+    fn stride(&self) -> usize {
+        self.stride
+    }
+
+    fn coordinates(&self, record: &[u8]) -> [f64; 3] {
+        self.position.map(|field| {
+            let at = &record[self.offset(field)..];
+            match self.fields[field].size {
+                8 => f64::from_le_bytes(super::array(at)),
+                _ => f32::from_le_bytes(super::array(at)) as f64,
+            }
+        })
+    }
+
+    fn double_axes(&self) -> [bool; 3] {
+        self.position.map(|field| self.fields[field].size == 8)
+    }
+
+    fn wide_rgb(&self, record: &[u8]) -> Option<[u16; 3]> {
+        let PcdColors::Separate(bands, _) = self.color else {
+            return None;
+        };
+        (self.fields[bands[0]].size == 2)
+            .then(|| bands.map(|f| u16::from_le_bytes(super::array(&record[self.offset(f)..]))))
+    }
+
+    fn decide_levels(&mut self, levels: WideLevels) {
+        if let PcdColors::Separate(bands, _) = self.color
+            && self.fields[bands[0]].size == 2
+        {
+            self.color = PcdColors::Separate(bands, Some(levels));
         }
-        PointCloud::new(positions, colors)
+    }
+
+    fn color(&self, record: &[u8], _index: u64) -> Result<[u8; 3]> {
+        let at = |field: usize| &record[self.offset(field)..];
+        Ok(match self.color {
+            PcdColors::Packed(f) => unpack(u32::from_le_bytes(super::array(at(f)))),
+            PcdColors::Separate(bands, None) => bands.map(|f| at(f)[0]),
+            PcdColors::Separate(bands, Some(wide)) => {
+                bands.map(|f| wide.level(u16::from_le_bytes(super::array(at(f)))))
+            }
+        })
+    }
+
+    fn set_color(&self, record: &mut [u8], c: [u8; 3]) {
+        match self.color {
+            PcdColors::Packed(field) => {
+                let at = self.offset(field);
+                let bytes = &mut record[at..at + 4];
+                let packed = repack(u32::from_le_bytes(super::array(bytes)), c);
+                bytes.copy_from_slice(&packed.to_le_bytes());
+            }
+            PcdColors::Separate(bands, None) => {
+                for (b, &field) in bands.iter().enumerate() {
+                    record[self.offset(field)] = c[b];
+                }
+            }
+            PcdColors::Separate(bands, Some(wide)) => {
+                for (b, &field) in bands.iter().enumerate() {
+                    let at = self.offset(field);
+                    let old = u16::from_le_bytes(super::array(&record[at..]));
+                    record[at..at + 2].copy_from_slice(&wide.rewrite(old, c[b]).to_le_bytes());
+                }
+            }
+        }
+    }
+}
+
+/// The bytes of the file at `path` from `start` to `end` must be zeros
+/// (PCL pads binary files to whole pages), as the whole-file reader asks.
+fn check_zero_padding(path: &std::path::Path, start: u64, end: u64) -> Result<()> {
+    use std::io::{Read, Seek};
+    let mut file = std::fs::File::open(path).map_err(Error::io(path))?;
+    file.seek(std::io::SeekFrom::Start(start))
+        .map_err(Error::io(path))?;
+    let mut reader = std::io::BufReader::new(file).take(end - start);
+    let mut chunk = vec![0u8; 1 << 16];
+    let mut at = start;
+    loop {
+        let n = reader.read(&mut chunk).map_err(Error::io(path))?;
+        if n == 0 {
+            return Ok(());
+        }
+        if let Some(k) = chunk[..n].iter().position(|&b| b != 0) {
+            return Err(trailing_data(at + k as u64));
+        }
+        at += n as u64;
+    }
+}
+
+fn trailing_data(offset: u64) -> Error {
+    bad(
+        format!("byte offset {offset}"),
+        "trailing data after the last point",
+    )
+}
+
+/// PCL writes a float `rgb` in ascii as the integer of its bits, and says
+/// so in TYPE.
+fn as_uint(f: &PcdField, kind: DataKind) -> bool {
+    kind == DataKind::Ascii && f.name.eq_ignore_ascii_case("rgb") && f.kind == b'F'
+}
+
+/// Writes the header lines of a file read as `read` and written as `kind`.
+fn write_header(
+    lines: &[Line],
+    fields: &[PcdField],
+    read: DataKind,
+    kind: DataKind,
+    out: &mut Vec<u8>,
+) {
+    for line in lines {
+        let text = match line {
+            Line::Text(t) => t.clone(),
+            Line::Type(t) if !fields.iter().any(|f| as_uint(f, kind)) => t.clone(),
+            Line::Type(_) => {
+                let types: Vec<String> = fields
+                    .iter()
+                    .map(|f| {
+                        (if as_uint(f, kind) {
+                            'U'
+                        } else {
+                            f.kind as char
+                        })
+                        .to_string()
+                    })
+                    .collect();
+                format!("TYPE {}", types.join(" "))
+            }
+            Line::Data(t) if kind == read => t.clone(),
+            Line::Data(_) => format!("DATA {kind}"),
+        };
+        out.extend_from_slice(text.as_bytes());
+        out.push(b'\n');
     }
 }
 

@@ -69,21 +69,8 @@ pub(crate) fn read_body(
 /// Reverses the bytes of every scalar of a store of fixed-size big-endian
 /// records (variable-size records are converted as they are read).
 pub(crate) fn to_little_endian(el: &mut Element, stride: usize) {
-    let sizes: Vec<usize> = el
-        .properties
-        .iter()
-        .map(|p| match p.ty {
-            PropertyType::Scalar(t) => t.size(),
-            PropertyType::List { .. } => 0,
-        })
-        .collect();
-    for record in el.data.chunks_exact_mut(stride) {
-        let mut at = 0;
-        for &size in &sizes {
-            record[at..at + size].reverse();
-            at += size;
-        }
-    }
+    let sizes = el.scalar_sizes();
+    crate::io::records::swap_scalars(&mut el.data, stride, &sizes);
 }
 
 fn read_binary(
@@ -401,4 +388,57 @@ fn write_ascii_value(out: &mut Vec<u8>, t: ScalarType, bytes: &[u8]) {
             Ok(())
         }
     };
+}
+
+/// The bytes element `el` takes in a binary body, its records read from
+/// `reader` (at `start` in the file) only when they hold lists; checked
+/// as the whole-file reader checks them.
+pub(crate) fn binary_element_len(
+    el: &Element,
+    reader: &mut std::io::BufReader<std::fs::File>,
+    start: u64,
+    big_endian: bool,
+) -> Result<u64> {
+    if let Some(stride) = el.fixed_stride() {
+        return (el.count as u64)
+            .checked_mul(stride as u64)
+            .ok_or_else(|| truncated(el, start));
+    }
+    std::io::Seek::seek(reader, std::io::SeekFrom::Start(start))
+        .map_err(|_| truncated(el, start))?;
+    let mut pos = start;
+    let mut count_bytes = [0u8; 8];
+    for _ in 0..el.count {
+        for p in &el.properties {
+            let skip = match p.ty {
+                PropertyType::Scalar(t) => t.size() as u64,
+                PropertyType::List { count, item } => {
+                    let bytes = &mut count_bytes[..count.size()];
+                    std::io::Read::read_exact(reader, bytes).map_err(|_| truncated(el, pos))?;
+                    if big_endian {
+                        bytes.reverse();
+                    }
+                    pos += count.size() as u64;
+                    let n = list_len(count, bytes).ok_or_else(|| Error::BadListCount {
+                        element: el.name.clone(),
+                        property: p.name.clone(),
+                        location: format!("byte offset {}", pos - count.size() as u64),
+                    })?;
+                    (n * item.size()) as u64
+                }
+            };
+            reader
+                .seek_relative(skip as i64)
+                .map_err(|_| truncated(el, pos))?;
+            pos += skip;
+        }
+    }
+    Ok(pos - start)
+}
+
+fn truncated(el: &Element, offset: u64) -> Error {
+    Error::Truncated {
+        offset: offset as usize,
+        element: el.name.clone(),
+    }
 }

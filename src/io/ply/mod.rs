@@ -16,7 +16,8 @@ use std::path::Path;
 
 pub use types::{Element, Format, Property, PropertyType, ScalarType};
 
-use super::{array, check_color_update, repack, unpack};
+use super::records::{self, RecordCodec, RecordFrame};
+use super::{Encoding, array, check_color_update, repack, unpack};
 use crate::cloud::PointCloud;
 use crate::color_space::{ColorSpace, level_of_u16, level_of_unit, u16_of_level};
 use crate::error::{Error, Result};
@@ -140,6 +141,67 @@ impl PlyFile {
         Self::parse_owned(super::read_bytes(path.as_ref())?)
     }
 
+    /// The frame and vertex codec of the binary PLY at `path`, for a run
+    /// that streams its vertices (ascii bodies are read whole).
+    pub(crate) fn open_records(path: &Path) -> Result<(RecordFrame, Box<dyn RecordCodec>)> {
+        let (header, file_len) = records::parse_head(path, parse_header)?;
+        let layout = vertex_layout(&header.elements)?;
+        let big_endian = match header.format {
+            Format::Ascii => {
+                return Err(Error::NotStreamable {
+                    container: "ascii PLY",
+                    reason: "run without --memory, or write it as binary first (colorsmooth smooth --format binary_little_endian)",
+                });
+            }
+            Format::BinaryLittleEndian => false,
+            Format::BinaryBigEndian => true,
+        };
+        let file = std::fs::File::open(path).map_err(Error::io(path))?;
+        let mut reader = std::io::BufReader::with_capacity(1 << 16, file);
+        let mut at = header.body_start as u64;
+        let mut records_start = at;
+        for (k, el) in header.elements.iter().enumerate() {
+            if k == layout.element {
+                records_start = at;
+            }
+            at += body::binary_element_len(el, &mut reader, at, big_endian)?;
+            if at > file_len {
+                return Err(Error::Truncated {
+                    offset: file_len as usize,
+                    element: el.name.clone(),
+                });
+            }
+        }
+        if at < file_len {
+            return Err(Error::TrailingData {
+                offset: at as usize,
+            });
+        }
+        let vertex = &header.elements[layout.element];
+        let records_end = records_start + (vertex.count * layout.stride) as u64;
+        let mut head = Vec::new();
+        write_header(
+            header.format,
+            &header.lines,
+            &header.text,
+            &header.elements,
+            &mut head,
+        );
+        let frame = RecordFrame {
+            header: head,
+            before: header.body_start as u64..records_start,
+            records_start,
+            count: vertex.count as u64,
+            after: records_end..file_len,
+            big_endian: big_endian.then(|| vertex.scalar_sizes()),
+            encoding: match big_endian {
+                true => Encoding::BinaryBigEndian,
+                false => Encoding::BinaryLittleEndian,
+            },
+        };
+        Ok((frame, Box::new(layout)))
+    }
+
     /// A new binary little-endian file holding `cloud` (float x y z, uchar
     /// red green blue; `obj_info num_cols/num_rows` when organized).
     pub fn from_cloud(cloud: &PointCloud, comment: &str) -> Self {
@@ -232,37 +294,10 @@ impl PlyFile {
     /// its own property type (SPEC §9); the other points keep their bytes.
     pub fn set_colors(&mut self, colors: &[[u8; 3]], rewrite: &[bool]) -> Result<()> {
         check_color_update(self.cloud.len(), colors, rewrite)?;
-        let layout = self.layout.clone();
+        let layout = &self.layout;
         let data = &mut self.elements[layout.element].data;
-        for (i, (c, _)) in colors
-            .iter()
-            .zip(rewrite)
-            .enumerate()
-            .filter(|(_, (_, r))| **r)
-        {
-            let record = &mut data[i * layout.stride..(i + 1) * layout.stride];
-            match layout.color {
-                ColorFields::Bands(fields) => {
-                    for (field, &v) in fields.iter().zip(c) {
-                        let at = &mut record[field.offset..field.offset + field.ty.size()];
-                        match field.ty {
-                            ScalarType::UChar => at[0] = v,
-                            ScalarType::UShort => {
-                                at.copy_from_slice(&u16_of_level(v).to_le_bytes())
-                            }
-                            ScalarType::Float => {
-                                at.copy_from_slice(&(v as f32 / 255.0).to_le_bytes())
-                            }
-                            _ => at.copy_from_slice(&(v as f64 / 255.0).to_le_bytes()),
-                        }
-                    }
-                }
-                ColorFields::Packed(field) => {
-                    let at = &mut record[field.offset..field.offset + 4];
-                    let packed = repack(u32::from_le_bytes(array(at)), *c);
-                    at.copy_from_slice(&packed.to_le_bytes());
-                }
-            }
+        for (i, (c, _)) in (colors.iter().zip(rewrite).enumerate()).filter(|(_, (_, r))| **r) {
+            layout.set_color(&mut data[i * layout.stride..(i + 1) * layout.stride], *c);
             self.cloud.colors[i] = *c;
         }
         Ok(())
@@ -291,28 +326,7 @@ impl PlyFile {
                     body
                 },
         );
-        out.extend_from_slice(b"ply\n");
-        for line in &self.lines {
-            match line {
-                HeaderLine::Format => {
-                    out.extend_from_slice(format!("format {format} 1.0\n").as_bytes())
-                }
-                HeaderLine::Text(range) => {
-                    out.extend_from_slice(&self.text[range.clone()]);
-                    out.push(b'\n');
-                }
-                HeaderLine::Element(e) => {
-                    let el = &elements[*e];
-                    out.extend_from_slice(el.declaration.as_bytes());
-                    out.push(b'\n');
-                    for p in &el.properties {
-                        out.extend_from_slice(p.declaration.as_bytes());
-                        out.push(b'\n');
-                    }
-                }
-            }
-        }
-        out.extend_from_slice(b"end_header\n");
+        write_header(format, &self.lines, &self.text, elements, &mut out);
         body::write_body(elements, format, &mut out);
         out
     }
@@ -334,22 +348,9 @@ impl PlyFile {
         let el = &self.elements[l.element];
         let mut positions = Vec::with_capacity(el.count);
         let mut colors = Vec::with_capacity(el.count);
-        let origin = self.origin;
         for (i, record) in el.data.chunks_exact(l.stride).enumerate() {
-            let mut p = [0f32; 3];
-            for (k, f) in l.position.iter().enumerate() {
-                p[k] = match f.ty {
-                    ScalarType::Float => f32::from_le_bytes(array(&record[f.offset..])),
-                    _ => (f64::from_le_bytes(array(&record[f.offset..])) - origin[k]) as f32,
-                };
-            }
-            positions.push(p);
-            colors.push(match l.color {
-                ColorFields::Bands(fields) => band_color(record, &fields, i)?,
-                ColorFields::Packed(f) => {
-                    unpack(u32::from_le_bytes(array(&record[f.offset..f.offset + 4])))
-                }
-            });
+            positions.push(l.position(record, self.origin));
+            colors.push(l.color(record, i as u64)?);
         }
         let cloud = PointCloud::new(positions, colors)?;
         let info = |key: &str| {
@@ -374,16 +375,84 @@ impl PlyFile {
     /// SPEC §9: ⌊min⌋ over the finite values of each double axis, in f64.
     fn local_origin(&self) -> [f64; 3] {
         let l = &self.layout;
-        let double = l.position.map(|f| f.ty == ScalarType::Double);
-        let mut origin = super::LocalOrigin::default();
-        for r in self.elements[l.element].data.chunks_exact(l.stride) {
-            origin.add([0, 1, 2].map(|k| match double[k] {
-                true => f64::from_le_bytes(array(&r[l.position[k].offset..])),
-                false => 0.0,
-            }));
+        super::records::local_origin(l, self.elements[l.element].data.chunks_exact(l.stride))
+    }
+}
+
+/// Writes the header: the `format` line for `format`, the text lines as
+/// they were read, each element's declaration and properties.
+fn write_header(
+    format: Format,
+    lines: &[HeaderLine],
+    text: &[u8],
+    elements: &[Element],
+    out: &mut Vec<u8>,
+) {
+    out.extend_from_slice(b"ply\n");
+    for line in lines {
+        match line {
+            HeaderLine::Format => {
+                out.extend_from_slice(format!("format {format} 1.0\n").as_bytes())
+            }
+            HeaderLine::Text(range) => {
+                out.extend_from_slice(&text[range.clone()]);
+                out.push(b'\n');
+            }
+            HeaderLine::Element(e) => {
+                let el = &elements[*e];
+                out.extend_from_slice(el.declaration.as_bytes());
+                out.push(b'\n');
+                for p in &el.properties {
+                    out.extend_from_slice(p.declaration.as_bytes());
+                    out.push(b'\n');
+                }
+            }
         }
-        let o = origin.origin();
-        [0, 1, 2].map(|k| if double[k] { o[k] } else { 0.0 })
+    }
+    out.extend_from_slice(b"end_header\n");
+}
+
+impl RecordCodec for VertexLayout {
+    fn stride(&self) -> usize {
+        self.stride
+    }
+
+    fn coordinates(&self, record: &[u8]) -> [f64; 3] {
+        self.position.map(|f| f.ty.read_f64(&record[f.offset..]))
+    }
+
+    fn double_axes(&self) -> [bool; 3] {
+        self.position.map(|f| f.ty == ScalarType::Double)
+    }
+
+    fn color(&self, record: &[u8], vertex: u64) -> Result<[u8; 3]> {
+        Ok(match self.color {
+            ColorFields::Bands(fields) => band_color(record, &fields, vertex as usize)?,
+            ColorFields::Packed(f) => {
+                unpack(u32::from_le_bytes(array(&record[f.offset..f.offset + 4])))
+            }
+        })
+    }
+
+    fn set_color(&self, record: &mut [u8], c: [u8; 3]) {
+        match self.color {
+            ColorFields::Bands(fields) => {
+                for (field, v) in fields.iter().zip(c) {
+                    let at = &mut record[field.offset..field.offset + field.ty.size()];
+                    match field.ty {
+                        ScalarType::UChar => at[0] = v,
+                        ScalarType::UShort => at.copy_from_slice(&u16_of_level(v).to_le_bytes()),
+                        ScalarType::Float => at.copy_from_slice(&(v as f32 / 255.0).to_le_bytes()),
+                        _ => at.copy_from_slice(&(v as f64 / 255.0).to_le_bytes()),
+                    }
+                }
+            }
+            ColorFields::Packed(field) => {
+                let at = &mut record[field.offset..field.offset + 4];
+                let packed = repack(u32::from_le_bytes(array(at)), c);
+                at.copy_from_slice(&packed.to_le_bytes());
+            }
+        }
     }
 }
 

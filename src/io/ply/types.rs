@@ -147,6 +147,17 @@ impl Element {
             .sum()
     }
 
+    /// The size of each property's scalar, in order (0 for a list): what
+    /// a fixed-size record's bytes are reversed by between endiannesses.
+    pub(crate) fn scalar_sizes(&self) -> Vec<usize> {
+        (self.properties.iter())
+            .map(|p| match p.ty {
+                PropertyType::Scalar(t) => t.size(),
+                PropertyType::List { .. } => 0,
+            })
+            .collect()
+    }
+
     /// The fewest bytes one record can take in binary (lists empty).
     pub(crate) fn min_record_bytes(&self) -> usize {
         self.properties

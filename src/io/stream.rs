@@ -1,0 +1,152 @@
+//! Any cloud file a run within a memory budget streams (SPEC §10): LAS,
+//! LAZ and COPC through their frame, binary PLY and binary PCD as fixed
+//! records; one face for the tiles. Ascii bodies and PCD's
+//! binary_compressed (one LZF block of whole columns) are refused with
+//! what to do instead.
+
+use std::fs::File;
+use std::io::Read;
+use std::path::Path;
+
+use super::las::{FileDecisions, LasStream};
+use super::pcd::PcdFile;
+use super::ply::PlyFile;
+use super::records::RecordStream;
+use super::{Container, Encoding};
+use crate::error::{Error, Result};
+
+/// A cloud file on disk, read and written in batches of records.
+#[derive(Debug)]
+pub enum PointStream {
+    /// LAS, LAZ or COPC.
+    Las(LasStream),
+    /// Binary PLY or binary PCD.
+    Records(RecordStream),
+}
+
+impl PointStream {
+    /// Opens `path` and makes the whole-file decisions (SPEC §9) in one
+    /// pass over its records; `each` sees every record's coordinates in
+    /// that pass (what a caller plans tiles from).
+    pub fn open(path: &Path, each: &mut dyn FnMut([f64; 3])) -> Result<Self> {
+        Ok(match container(path)? {
+            Container::Las => PointStream::Las(LasStream::open(path, each)?),
+            Container::Ply => {
+                let (frame, codec) = PlyFile::open_records(path)?;
+                PointStream::Records(RecordStream::open(path, frame, codec, each)?)
+            }
+            Container::Pcd => {
+                let (frame, codec) = PcdFile::open_records(path)?;
+                PointStream::Records(RecordStream::open(path, frame, codec, each)?)
+            }
+        })
+    }
+
+    /// Opens `path` with the whole-file decisions already made (by a plan
+    /// that opened it before): no pass over the records.
+    pub fn open_decided(path: &Path, decisions: FileDecisions) -> Result<Self> {
+        let records = |(frame, codec)| RecordStream::open_decided(path, frame, codec, decisions);
+        Ok(match container(path)? {
+            Container::Las => PointStream::Las(LasStream::open_decided(path, decisions)?),
+            Container::Ply => PointStream::Records(records(PlyFile::open_records(path)?)),
+            Container::Pcd => PointStream::Records(records(PcdFile::open_records(path)?)),
+        })
+    }
+
+    /// The number of points.
+    pub fn points(&self) -> u64 {
+        match self {
+            PointStream::Las(s) => s.points(),
+            PointStream::Records(s) => s.points(),
+        }
+    }
+
+    /// Records a batch of a read or a write holds.
+    pub fn batch_records(&self) -> usize {
+        match self {
+            PointStream::Las(s) => s.batch_records(),
+            PointStream::Records(s) => s.batch_records(),
+        }
+    }
+
+    /// Bytes per record.
+    pub fn record_length(&self) -> usize {
+        match self {
+            PointStream::Las(s) => s.record_length(),
+            PointStream::Records(s) => s.record_length(),
+        }
+    }
+
+    /// The whole-file decisions: the origin and the color convention.
+    pub fn decisions(&self) -> FileDecisions {
+        match self {
+            PointStream::Las(s) => s.decisions(),
+            PointStream::Records(s) => s.decisions(),
+        }
+    }
+
+    /// The file's encoding (the output's).
+    pub fn encoding(&self) -> Encoding {
+        match self {
+            PointStream::Las(s) if s.is_compressed() => Encoding::Laz,
+            PointStream::Las(_) => Encoding::Las,
+            PointStream::Records(s) => s.encoding(),
+        }
+    }
+
+    /// Calls `visit` with each batch of records in file order and the
+    /// index of its first point.
+    pub fn for_each_batch(&self, visit: &mut dyn FnMut(u64, &[u8]) -> Result<()>) -> Result<()> {
+        match self {
+            PointStream::Las(s) => s.for_each_batch(visit),
+            PointStream::Records(s) => s.for_each_batch(&mut |first, batch| visit(first, batch)),
+        }
+    }
+
+    /// A record's position in the cloud the whole-file reader gives.
+    pub fn position(&self, record: &[u8]) -> [f32; 3] {
+        match self {
+            PointStream::Las(s) => s.position(record),
+            PointStream::Records(s) => s.position(record),
+        }
+    }
+
+    /// Point `index`'s color as the whole-file reader gives it.
+    pub fn color(&self, record: &[u8], index: u64) -> Result<[u8; 3]> {
+        match self {
+            PointStream::Las(s) => Ok(s.color(record)),
+            PointStream::Records(s) => s.color(record, index),
+        }
+    }
+
+    /// Writes a record's new color, as the whole-file codec does.
+    pub fn set_color(&self, record: &mut [u8], color: [u8; 3]) {
+        match self {
+            PointStream::Las(s) => s.set_color(record, color),
+            PointStream::Records(s) => s.set_color(record, color),
+        }
+    }
+
+    /// Writes the file to `out` (opened for reading too: a COPC's
+    /// hierarchy is fixed from what was written), reading the records
+    /// again: `patch` gets each batch (with its first point's index) to
+    /// change before it is written. The bytes are those the whole-file
+    /// codec writes for the same changes.
+    pub fn write(
+        &self,
+        out: &mut File,
+        patch: &mut dyn FnMut(u64, &mut [u8]) -> Result<()>,
+    ) -> Result<()> {
+        match self {
+            PointStream::Las(s) => s.write(out, patch),
+            PointStream::Records(s) => s.write(out, patch),
+        }
+    }
+}
+
+/// The container of the file at `path`, from its first bytes.
+fn container(path: &Path) -> Result<Container> {
+    let mut start = Vec::new();
+    (File::open(path).and_then(|f| f.take(16).read_to_end(&mut start))).map_err(Error::io(path))?;
+    Container::sniff(&start)
+}
