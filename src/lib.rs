@@ -57,5 +57,6 @@ pub use streamed::{
     TileColors, TiledInput, bucket_members, smooth_bucket, smooth_within_budget,
 };
 pub use tiles::{
-    BatchOrder, Tile, TileGrid, plan_tiles, smooth_in_tiles, smooth_tile, tile_halo, tile_of,
+    BatchOrder, Tile, TileGrid, halo_along, plan_tiles, smooth_in_tiles, smooth_tile, tile_halo,
+    tile_of,
 };

@@ -17,6 +17,7 @@ use std::ops::Range;
 
 use crate::cloud::is_valid_position;
 use crate::options::{Filter, Method, SmoothOptions};
+use crate::tiles::halo_along;
 
 /// One slab: the points it needs, ascending (its own and its halo's), and
 /// where among them its own points are.
@@ -47,17 +48,16 @@ impl Slab {
 }
 
 /// The halo a slab needs along each position axis so that `options`
-/// smooth its own points exactly as over the whole cloud, in metres: the
-/// lattice's reach for σs (the radius / 3 unless given). `None` unless the
-/// run is the lattice over every point (the original method): the entropy
-/// methods' decisions, work budget and batch walk span the cloud, so a
-/// caller would have to split them too.
+/// smooth its own points exactly as over the whole cloud: the tiles' rule,
+/// [`halo_along`] (for the lattice, its reach for σs, at least R). `None`
+/// unless the run is the lattice over every point (the original method):
+/// the other runs ask neighbours, whose work budget (SPEC §9) is the whole
+/// cloud's, so a caller splitting them would also have to split the budget.
 pub fn lattice_halo(options: &SmoothOptions) -> Option<[f64; 3]> {
     if options.filter != Filter::Lattice || options.method != Method::Original {
         return None;
     }
-    let sigma_s = options.sigma_s_at(options.radius);
-    Some(lattice_reach(sigma_s))
+    Some(halo_along(options))
 }
 
 /// The slabs a lattice run over `count` threads or workers uses: the cloud
@@ -228,7 +228,7 @@ mod tests {
     }
 
     #[test]
-    fn the_halo_is_the_lattice_reach_of_sigma_s() {
+    fn the_halo_is_the_lattice_reach_of_sigma_s_and_at_least_r() {
         let options = |method, sigma_s, range| SmoothOptions {
             filter: Filter::Lattice,
             method,
@@ -243,8 +243,11 @@ mod tests {
         let reach = [3.49874, 4.04, 4.28507];
         let rgb = halo(options(Method::Original, None, ColorRange::Rgb)).unwrap();
         assert!(close(rgb, reach.map(|x| x * 0.1)), "{rgb:?}");
-        let none = halo(options(Method::Original, Some(0.01), ColorRange::None)).unwrap();
-        assert!(close(none, reach.map(|x| x * 0.01)), "{none:?}");
+        let none = halo(options(Method::Original, Some(0.2), ColorRange::None)).unwrap();
+        assert!(close(none, reach.map(|x| x * 0.2)), "{none:?}");
+        // A σs far below R/3: R reaches further than the lattice.
+        let narrow = halo(options(Method::Original, Some(0.01), ColorRange::Rgb)).unwrap();
+        assert_eq!(narrow, [0.3; 3]);
         assert_eq!(
             halo(options(Method::Variation, None, ColorRange::Rgb)),
             None

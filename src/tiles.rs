@@ -36,17 +36,23 @@ pub fn tile_of(position: &[f32; 3], side: f64) -> [i64; 2] {
     [0, 1].map(|k| (position[k] as f64 / side).floor() as i64)
 }
 
-/// The halo a tile of a run with `options` needs (SPEC §10): R, or for the
-/// lattice the larger of R and its reach along x and y.
-pub fn tile_halo(options: &SmoothOptions) -> f64 {
+/// How far from a point, along x, y and z, the points its result depends
+/// on may lie (SPEC §10's halo): R for the exact filters (the sphere), and
+/// for the lattice the larger of R and its reach along that axis for σs at
+/// R. The one rule for the tiles' halo and the workers' slabs.
+pub fn halo_along(options: &SmoothOptions) -> [f64; 3] {
     let big_r = options.radius;
     match options.filter {
-        Filter::Lattice => {
-            let reach = lattice_reach(options.sigma_s_at(big_r));
-            big_r.max(reach[0]).max(reach[1])
-        }
-        _ => big_r,
+        Filter::Lattice => lattice_reach(options.sigma_s_at(big_r)).map(|reach| reach.max(big_r)),
+        _ => [big_r; 3],
     }
+}
+
+/// The halo a tile of a run with `options` needs (SPEC §10): the larger of
+/// [`halo_along`] x and y (tiles are columns in z).
+pub fn tile_halo(options: &SmoothOptions) -> f64 {
+    let [x, y, _] = halo_along(options);
+    x.max(y)
 }
 
 /// One tile: its grid key, the points it needs (own and halo, ascending)

@@ -7,7 +7,7 @@
 // larger neighbourhoods) are shared too. The lattice over every point (its
 // original method) is global instead: each worker gets a spatial slab of
 // the cloud with a halo as wide as the lattice reaches (latticeSlabs, from
-// the core) and smooths its own points of it, bit for bit the one-lattice
+// the core, whose halo is the tiles' rule) and smooths its own points of it, bit for bit the one-lattice
 // result, holding only its slab. Environment-agnostic: the browser and Node
 // entries pass in how to spawn a worker.
 
