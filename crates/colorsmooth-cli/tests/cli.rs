@@ -651,11 +651,13 @@ fn small_frame(name: &str) -> PathBuf {
 #[test]
 fn tiles_give_the_whole_run_s_file_byte_for_byte() {
     let frame = small_frame("tiles-frame.ply");
-    let laz = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests/fixtures/lidar/pdal-laszip-generated.laz");
-    for (input, args) in [
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures");
+    let laz = fixtures.join("lidar/pdal-laszip-generated.laz");
+    let real_ply = fixtures.join("real/motorcycle_crop.ply");
+    for (input, side, args) in [
         (
             frame.clone(),
+            "0.2",
             vec![
                 "--filter",
                 "bilateral",
@@ -667,12 +669,24 @@ fn tiles_give_the_whole_run_s_file_byte_for_byte() {
         ),
         (
             frame.clone(),
+            "0.2",
             vec!["--filter", "lattice", "--radius", "0.08"],
         ),
-        (laz, vec!["--filter", "gaussian", "--radius", "150"]),
+        (laz, "400", vec!["--filter", "gaussian", "--radius", "150"]),
+        (
+            real_ply,
+            "0.04",
+            vec![
+                "--method",
+                "discrimination",
+                "--radius",
+                "0.01",
+                "--threshold",
+                "4",
+            ],
+        ),
     ] {
         let (whole, tiled) = (tmp("tiles-whole"), tmp("tiles-tiled"));
-        let side = if args.contains(&"150") { "400" } else { "0.2" };
         let smooth = |out: &Path, extra: &[&str]| {
             let mut all = vec!["smooth", s(&input), s(out)];
             all.extend(&args);
@@ -686,10 +700,9 @@ fn tiles_give_the_whole_run_s_file_byte_for_byte() {
         };
         smooth(&whole, &[]);
         smooth(&tiled, &["--tile-size", side]);
-        assert!(
-            std::fs::read(&whole).unwrap() == std::fs::read(&tiled).unwrap(),
-            "{args:?}"
-        );
+        let whole = std::fs::read(&whole).unwrap();
+        assert!(whole == std::fs::read(&tiled).unwrap(), "{args:?}");
+        assert!(whole != std::fs::read(&input).unwrap(), "{args:?}: colors changed");
     }
     let batch = run(&[
         "smooth",
@@ -922,6 +935,7 @@ fn a_run_within_a_memory_budget_writes_the_whole_run_s_file_for_binary_ply_and_p
     let dir = tmp("budget-ply-pcd");
     std::fs::create_dir_all(&dir).unwrap();
     let mut files = vec![
+        root.join("real/motorcycle_crop.ply"),
         root.join("pcl/source.ply"),
         root.join("pcl/frame_binary.pcd"),
         root.join("lidar/pdal-autzen-utm.pcd"),
