@@ -651,6 +651,7 @@ fn small_frame(name: &str) -> PathBuf {
 #[test]
 fn tiles_give_the_whole_run_s_file_byte_for_byte() {
     let frame = small_frame("tiles-frame.ply");
+    assert_ok(&run(&["noise", s(&frame), s(&frame), "--kind", "gaussian"]));
     let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures");
     let laz = fixtures.join("lidar/pdal-laszip-generated.laz");
     let real_ply = fixtures.join("real/motorcycle_crop.ply");
