@@ -34,8 +34,10 @@ pub use colormap::viridis;
 pub use entropy::is_below;
 pub use error::{Error, Result};
 pub use io::{CloudFile, Encoding, ply, read_cloud};
+pub use lattice::LatticeScale;
 pub use method::{
-    PointOutcome, SmoothOutput, SmoothStats, Smoother, entropy_map, smooth, sweep_thresholds,
+    LatticeColors, PointOutcome, SmoothOutput, SmoothStats, Smoother, entropy_map,
+    lattice_with_scale, smooth, sweep_thresholds,
 };
 pub use metric::{
     Quality, UQI_WINDOW, WindowedQuality, quality, quality_of_colors, windowed_quality,

@@ -3,7 +3,7 @@
 //! header, the bytes before and after the points, and the points' records
 //! in between, of which only the colors of smoothed points change.
 //!
-//! One [`RecordCodec`] per format says where a record keeps its position
+//! One `RecordCodec` per format says where a record keeps its position
 //! and color; the whole-file readers decode with the same one, so a
 //! streamed run gives the bytes the whole run writes.
 

@@ -8,7 +8,8 @@ pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
     steps: &[K::Step; D1],
     weights: &[[f32; D1]],
     points: &impl Points<D>,
-) -> Vec<[f32; 3]> {
+    side: f32,
+) -> Filtered {
     let (n, vertices) = (weights.len(), sorted.keys.len());
 
     // Splat: homogeneous values (r, g, b, 1) with the barycentric weights,
@@ -35,7 +36,9 @@ pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
     } = sorted;
     drop((starts, pairs));
 
-    // Blur: [1 2 1] / 4 along each lattice direction; a missing neighbour is 0.
+    // Blur: [a, 1 − 2a, a] along each lattice direction; a missing
+    // neighbour is 0.
+    let centre = 1.0 - 2.0 * side;
     let mut blurred = vec![[0.0f32; 4]; vertices];
     for &step in steps {
         let previous = &grid;
@@ -43,10 +46,10 @@ pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
             let mut ahead = Walk::new(&keys, |key: K| key.plus(&step));
             let mut behind = Walk::new(&keys, |key: K| key.minus(&step));
             for (v, o) in (first..).zip(out.iter_mut()) {
-                *o = previous[v].map(|x| 0.5 * x);
+                *o = previous[v].map(|x| centre * x);
                 for u in [ahead.find(v), behind.find(v)].into_iter().flatten() {
                     for (o, x) in o.iter_mut().zip(previous[u]) {
-                        *o += 0.25 * x;
+                        *o += side * x;
                     }
                 }
             }
@@ -55,7 +58,7 @@ pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
     }
 
     // Slice with the splat's weights, normalized by the homogeneous weight.
-    map_blocks(
+    let values = map_blocks(
         0..n,
         || (),
         |_, block| {
@@ -72,7 +75,8 @@ pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
                 })
                 .collect()
         },
-    )
+    );
+    Filtered { values, vertices }
 }
 
 /// The neighbours of consecutive vertices along one step, found by walking

@@ -5,8 +5,11 @@
 //! Each point's feature vector (position / σs, and color / σc for `range =
 //! "rgb"`) is lifted onto the hyperplane of the d+1-dimensional lattice,
 //! splatted onto the d+1 vertices of the simplex around it with barycentric
-//! weights, blurred with [1 2 1] along each of the d+1 lattice directions,
-//! and sliced back with the same weights. Deterministic by construction:
+//! weights, blurred with [a, 1 − 2a, a] along each of the d+1 lattice
+//! directions, and sliced back with the same weights. The features' scale α
+//! and the stencil's a are [`LatticeScale`]: the paper's α = 1 and [1 2 1]/4,
+//! or the coarser lattice with a narrower stencil this implementation uses,
+//! chosen by measured accuracy (SPEC §3.1, revision 3). Deterministic by construction:
 //! vertices are numbered in key order (a sort of every point's vertex keys,
 //! each one distinct), splats are summed in point order, and the blur and
 //! the slice read only the previous pass — so the thread count never
@@ -24,9 +27,47 @@ mod sort;
 
 use blur::*;
 use keys::*;
-pub(crate) use simplex::reach_along_in_sigmas;
+use simplex::reach_along_in_sigmas;
 use simplex::*;
 use sort::*;
+
+/// The lattice's scale and stencil (SPEC §3.1, revision 3): the features,
+/// in sigmas, are multiplied by `features` (α) before they are lifted —
+/// below 1 a coarser lattice, with fewer vertices — and each blur pass is
+/// [`side`, 1 − 2·`side`, `side`] (a). The blur of the d + 1 passes is a
+/// Gaussian of about √(2a)/α times the paper's width, and the linear splat
+/// and slice widen it a little more, which a narrower stencil gives back.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LatticeScale {
+    /// α: the factor on the features.
+    pub features: f64,
+    /// a: the weight of each neighbour in a blur pass.
+    pub side: f32,
+}
+
+impl LatticeScale {
+    /// Adams, Baek and Davis's lattice: α = 1, [1 2 1] / 4.
+    pub const PAPER: LatticeScale = LatticeScale {
+        features: 1.0,
+        side: 0.25,
+    };
+
+    /// This implementation's, chosen by measured accuracy (docs/results.md).
+    pub const CHOSEN: LatticeScale = LatticeScale::PAPER;
+
+    /// How far apart along position axis `axis`, in metres, two points can
+    /// be and still affect each other's output, for spatial deviation
+    /// `sigma_s`: the reach in sigmas grows as 1/α.
+    pub fn reach(&self, axis: usize, sigma_s: f64) -> f64 {
+        reach_along_in_sigmas(axis) * sigma_s / self.features
+    }
+}
+
+/// What one lattice gave: each point's value and how many vertices it had.
+pub(crate) struct Filtered {
+    pub(crate) values: Vec<[f32; 3]>,
+    pub(crate) vertices: usize,
+}
 
 /// The points a lattice filters: each one's features (already divided by
 /// their sigmas) and its value (r, g, b), read where they are.
@@ -49,7 +90,13 @@ pub(crate) trait Points<const D: usize>: Sync {
 /// with the point's number below them in one integer, and sorted in place;
 /// a cloud too wide for that packing sorts the keys themselves, to the same
 /// result.
-pub(crate) fn filter<const D: usize, const D1: usize>(points: &impl Points<D>) -> Vec<[f32; 3]> {
+///
+/// `side` is the stencil's a ([`LatticeScale::side`]); the features' scale
+/// is the points' (they give their features already scaled).
+pub(crate) fn filter<const D: usize, const D1: usize>(
+    points: &impl Points<D>,
+    side: f32,
+) -> Filtered {
     const { assert!(D1 == D + 1 && D <= 6, "d ≤ 6 features, a lattice of d + 1") };
     let steps: [[i32; D]; D1] = std::array::from_fn(|direction| {
         std::array::from_fn(|k| if k == direction { -(D as i32) } else { 1 })
@@ -63,11 +110,11 @@ pub(crate) fn filter<const D: usize, const D1: usize>(points: &impl Points<D>) -
             } else {
                 packing.embed_and_sort::<u128, D1>(points, &steps)
             };
-            blur_and_slice(sorted, &steps, &weights, points)
+            blur_and_slice(sorted, &steps, &weights, points, side)
         }
         None => {
             let (weights, sorted) = embed_and_sort::<D, D1>(points);
-            blur_and_slice(sorted, &steps, &weights, points)
+            blur_and_slice(sorted, &steps, &weights, points, side)
         }
     }
 }
@@ -137,10 +184,10 @@ mod tests {
             let scaled: Vec<[f32; 6]> = features.iter().map(|f| f.map(|x| x * scale)).collect();
             let points = Arrays(&scaled, &values);
             let (weights, sorted) = embed_and_sort::<6, 7>(&points);
-            let unpacked = blur_and_slice(sorted, &steps, &weights, &points);
+            let unpacked = blur_and_slice(sorted, &steps, &weights, &points, 0.25).values;
             let (low, high) = key_bounds::<6, 7>(&points);
             records.push(Packing::new(&low, &high).map(|p| p.key_bits + point_bits(3000) <= 64));
-            let packed = filter::<6, 7>(&points);
+            let packed = filter::<6, 7>(&points, 0.25).values;
             let same = |(a, b): (&[f32; 3], &[f32; 3])| a.map(f32::to_bits) == b.map(f32::to_bits);
             assert!(packed.iter().zip(&unpacked).all(same), "scale {scale}");
         }
@@ -151,15 +198,19 @@ mod tests {
         );
         // 10⁶ sigmas across, each point alone: it keeps its own value.
         let wide: Vec<[f32; 6]> = features.iter().map(|f| f.map(|x| x * 25_000.0)).collect();
-        for (o, v) in filter::<6, 7>(&Arrays(&wide, &values)).iter().zip(&values) {
+        for (o, v) in filter::<6, 7>(&Arrays(&wide, &values), 0.25)
+            .values
+            .iter()
+            .zip(&values)
+        {
             assert!((0..3).all(|b| (o[b] - v[b]).abs() < 1e-3), "{o:?} vs {v:?}");
         }
     }
 
     #[test]
     fn no_points_make_no_lattice() {
-        assert!(filter::<6, 7>(&Arrays(&[], &[])).is_empty());
-        assert!(filter::<3, 4>(&Arrays(&[], &[])).is_empty());
+        assert!(filter::<6, 7>(&Arrays(&[], &[]), 0.25).values.is_empty());
+        assert!(filter::<3, 4>(&Arrays(&[], &[]), 0.25).values.is_empty());
     }
 
     #[test]
@@ -190,7 +241,7 @@ mod tests {
         let values: Vec<[f32; 3]> = (0..n)
             .map(|_| std::array::from_fn(|_| uniform(255.0)))
             .collect();
-        let out = filter::<3, 4>(&Arrays(&features, &values));
+        let out = filter::<3, 4>(&Arrays(&features, &values), 0.25).values;
         let mut error = 0.0f64;
         for i in 0..n {
             let (mut num, mut den) = ([0.0f64; 3], 0.0f64);
@@ -224,7 +275,7 @@ mod tests {
             features.push([t + 100.0, 0.0, 0.0]);
             values.push([200.0, 100.0, 0.0]);
         }
-        let out = filter::<3, 4>(&Arrays(&features, &values));
+        let out = filter::<3, 4>(&Arrays(&features, &values), 0.25).values;
         for (o, v) in out.iter().zip(&values) {
             for b in 0..3 {
                 assert!((o[b] - v[b]).abs() < 1e-3, "{o:?} vs {v:?}");

@@ -3,6 +3,7 @@
 //! halo when threads can share it.
 
 use super::*;
+use crate::lattice::LatticeScale;
 
 impl Smoother {
     /// SPEC §3.1 under each threshold (`plans[t]`: the batch walk of
@@ -73,47 +74,95 @@ impl Smoother {
     /// lattices are built side by side: the same bits as one lattice, with
     /// none of its serial phases.
     pub(super) fn lattice_at(&self, k: usize) -> Vec<[u8; 3]> {
-        let (positions, colors) = (self.index.positions(), self.index.colors());
         let sigma_s = self.options.sigma_s_at(self.radius_of(k));
-        let halo = crate::slab::lattice_reach(sigma_s);
-        let slabs = crate::slab::slabs_for_workers(positions, threads(), halo);
-        let sliced = map_blocks_of(
-            1,
-            0..slabs.len(),
-            || (),
-            |_, one| {
-                let slab = &slabs[one.start];
-                let (valid, own): (Vec<usize>, Vec<bool>) = (slab.members.iter())
-                    .map(|&i| i as usize)
-                    .zip(slab.owned_mask())
-                    .filter(|&(i, _)| is_valid_position(&positions[i]))
-                    .unzip();
-                let points = LatticePoints {
-                    positions,
-                    colors,
-                    valid: &valid,
-                    inv_s: (1.0 / sigma_s) as f32,
-                    inv_c: (1.0 / self.options.sigma_c) as f32,
-                };
-                let filtered = match self.options.range {
-                    ColorRange::None => crate::lattice::filter::<3, 4>(&points),
-                    _ => crate::lattice::filter::<6, 7>(&points),
-                };
-                let owned = valid.into_iter().zip(own).zip(filtered);
-                vec![
-                    owned
-                        .filter(|&((_, own), _)| own)
-                        .map(|((i, _), v)| (i, v))
-                        .collect::<Vec<_>>(),
-                ]
-            },
-        );
-        let mut out = colors.to_vec();
-        for (i, v) in sliced.into_iter().flatten() {
-            out[i] = v.map(|x| round_to_level(x as f64));
-        }
-        out
+        lattice_over(
+            (self.index.positions(), self.index.colors()),
+            [sigma_s, self.options.sigma_c],
+            self.options.range,
+            LatticeScale::CHOSEN,
+            threads(),
+        )
+        .colors
     }
+}
+
+/// What one lattice run gives: each point's new color (invalid points keep
+/// theirs) and the vertices of its lattices (summed over slabs).
+pub struct LatticeColors {
+    /// The new colors.
+    pub colors: Vec<[u8; 3]>,
+    /// The lattices' vertices.
+    pub vertices: usize,
+}
+
+/// The lattice filter (SPEC §3.1) of `cloud` at σs, σc with the scale and
+/// stencil `scale`, as one lattice: for measuring scales against the exact
+/// Gaussian (`colorsmooth lattice-accuracy`); smoothing runs use
+/// [`LatticeScale::CHOSEN`].
+pub fn lattice_with_scale(
+    cloud: &PointCloud,
+    sigma_s: f64,
+    sigma_c: f64,
+    range: ColorRange,
+    scale: LatticeScale,
+) -> LatticeColors {
+    let arrays = (&cloud.positions[..], &cloud.colors[..]);
+    lattice_over(arrays, [sigma_s, sigma_c], range, scale, 1)
+}
+
+/// The lattice over every valid point of (positions, colors) at `sigmas`
+/// (σs, σc) with `scale`, cut into up to `count` slabs with the halo its
+/// reach needs (`crate::slab`), the slabs' lattices built side by side:
+/// the same bits as one lattice, with none of its serial phases.
+fn lattice_over(
+    (positions, colors): (&[[f32; 3]], &[[u8; 3]]),
+    [sigma_s, sigma_c]: [f64; 2],
+    range: ColorRange,
+    scale: LatticeScale,
+    count: usize,
+) -> LatticeColors {
+    let halo = [0, 1, 2].map(|axis| scale.reach(axis, sigma_s));
+    let slabs = crate::slab::slabs_for_workers(positions, count, halo);
+    let sliced = map_blocks_of(
+        1,
+        0..slabs.len(),
+        || (),
+        |_, one| {
+            let slab = &slabs[one.start];
+            let (valid, own): (Vec<usize>, Vec<bool>) = (slab.members.iter())
+                .map(|&i| i as usize)
+                .zip(slab.owned_mask())
+                .filter(|&(i, _)| is_valid_position(&positions[i]))
+                .unzip();
+            let points = LatticePoints {
+                positions,
+                colors,
+                valid: &valid,
+                inv_s: (scale.features / sigma_s) as f32,
+                inv_c: (scale.features / sigma_c) as f32,
+            };
+            let filtered = match range {
+                ColorRange::None => crate::lattice::filter::<3, 4>(&points, scale.side),
+                _ => crate::lattice::filter::<6, 7>(&points, scale.side),
+            };
+            let owned = valid.into_iter().zip(own).zip(filtered.values);
+            let owned: Vec<_> = (owned.filter(|&((_, own), _)| own))
+                .map(|((i, _), v)| (i, v))
+                .collect();
+            vec![(owned, filtered.vertices)]
+        },
+    );
+    let mut out = LatticeColors {
+        colors: colors.to_vec(),
+        vertices: 0,
+    };
+    for (owned, vertices) in sliced {
+        out.vertices += vertices;
+        for (i, v) in owned {
+            out.colors[i] = v.map(|x| round_to_level(x as f64));
+        }
+    }
+    out
 }
 
 /// The valid points as a lattice reads them: positions / σs, and colors /

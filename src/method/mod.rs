@@ -32,6 +32,7 @@ mod sweep;
 pub(crate) use batch::BatchWalk;
 use batch::*;
 use decide::*;
+pub use lattice_run::{LatticeColors, lattice_with_scale};
 pub use sweep::sweep_thresholds;
 
 /// SPEC §5.2: radii r_k = R·(20 − k)/20, k = 0..=19.

@@ -703,7 +703,10 @@ fn tiles_give_the_whole_run_s_file_byte_for_byte() {
         smooth(&tiled, &["--tile-size", side]);
         let whole = std::fs::read(&whole).unwrap();
         assert!(whole == std::fs::read(&tiled).unwrap(), "{args:?}");
-        assert!(whole != std::fs::read(&input).unwrap(), "{args:?}: colors changed");
+        assert!(
+            whole != std::fs::read(&input).unwrap(),
+            "{args:?}: colors changed"
+        );
     }
     let batch = run(&[
         "smooth",

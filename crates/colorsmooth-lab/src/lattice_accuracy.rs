@@ -2,14 +2,16 @@
 //! approximates — the exact joint Gaussian over every valid point, uncut by
 //! any radius, computed in f64 — for a sample of points: the mean, 99th
 //! percentile and largest absolute error in levels (each band of each
-//! sampled point one value). The measure by which a lattice's scale and
-//! stencil are chosen (issue 24); the exact filters need no such measure.
+//! sampled point one value), and the lattice's vertices. The measure by
+//! which the lattice's scale α and stencil a are chosen (SPEC §3.1,
+//! revision 3): `--features` and `--sides` give a grid of them, scored
+//! against one exact computation.
 
 use std::path::PathBuf;
 
 use colorsmooth::{
-    ColorRange, Filter, Method, PointCloud, Result, SmoothOptions, SplitMix64, is_valid_position,
-    read_cloud, smooth,
+    ColorRange, LatticeScale, PointCloud, Result, SplitMix64, is_valid_position,
+    lattice_with_scale, read_cloud,
 };
 use rayon::prelude::*;
 use serde_json::json;
@@ -37,6 +39,14 @@ pub struct LatticeAccuracyArgs {
     /// Seed of the sample.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Scales α of the features to try, comma-separated [default: the
+    /// lattice's own].
+    #[arg(long, value_delimiter = ',')]
+    features: Vec<f64>,
+    /// Stencil weights a to try ([a, 1 − 2a, a]), comma-separated
+    /// [default: the lattice's own].
+    #[arg(long, value_delimiter = ',')]
+    sides: Vec<f32>,
 }
 
 /// The lattice's error against the exact joint Gaussian, in levels.
@@ -82,62 +92,111 @@ pub fn exact_joint_gaussian(
     sum.map(|s| s / weight)
 }
 
-/// The lattice run `options` gives, scored at `samples` valid points drawn
-/// with `seed` against [`exact_joint_gaussian`].
-pub fn lattice_accuracy(
-    cloud: &PointCloud,
-    options: &SmoothOptions,
-    samples: usize,
-    seed: u64,
-) -> Result<Accuracy> {
-    let lattice = smooth(cloud, options)?;
-    let valid: Vec<usize> = (0..cloud.len())
-        .filter(|&i| is_valid_position(&cloud.positions[i]))
-        .collect();
-    let mut rng = SplitMix64::new(seed);
-    let picked: Vec<usize> = (0..samples.min(valid.len()))
-        .map(|_| valid[(rng.next_f64() * valid.len() as f64) as usize % valid.len()])
-        .collect();
-    let sigma_s = options.sigma_s_at(options.radius);
-    let colors = &lattice.colors;
-    let mut errors: Vec<f64> = picked
-        .par_iter()
-        .flat_map_iter(|&i| {
-            let exact = exact_joint_gaussian(cloud, i, sigma_s, options.sigma_c, options.range);
-            (0..3).map(move |k| (colors[i][k] as f64 - exact[k]).abs())
-        })
-        .collect();
-    errors.sort_by(f64::total_cmp);
-    let n = errors.len();
-    let rank = |q: f64| errors[((q * n as f64).ceil() as usize).clamp(1, n) - 1];
-    Ok(Accuracy {
-        samples: picked.len(),
-        mean: errors.iter().sum::<f64>() / n.max(1) as f64,
-        p99: if n > 0 { rank(0.99) } else { 0.0 },
-        max: errors.last().copied().unwrap_or(0.0),
-    })
+/// The exact joint Gaussian at a sample of valid points: what every
+/// lattice of a grid is scored against.
+pub struct ExactSample {
+    /// The sampled points (uniformly among the valid ones, with repeats).
+    pub points: Vec<usize>,
+    /// The exact value at each.
+    pub exact: Vec<[f64; 3]>,
 }
 
-/// The subcommand: one JSON object on stdout.
+impl ExactSample {
+    /// [`exact_joint_gaussian`] at `samples` valid points of `cloud` drawn
+    /// with `seed`.
+    pub fn draw(
+        cloud: &PointCloud,
+        [sigma_s, sigma_c]: [f64; 2],
+        range: ColorRange,
+        samples: usize,
+        seed: u64,
+    ) -> Self {
+        let valid: Vec<usize> = (0..cloud.len())
+            .filter(|&i| is_valid_position(&cloud.positions[i]))
+            .collect();
+        let mut rng = SplitMix64::new(seed);
+        let points: Vec<usize> = (0..samples.min(valid.len()))
+            .map(|_| valid[(rng.next_f64() * valid.len() as f64) as usize % valid.len()])
+            .collect();
+        let exact = (points.par_iter())
+            .map(|&i| exact_joint_gaussian(cloud, i, sigma_s, sigma_c, range))
+            .collect();
+        ExactSample { points, exact }
+    }
+
+    /// The errors of `colors` (a whole cloud's) at the sample.
+    pub fn score(&self, colors: &[[u8; 3]]) -> Accuracy {
+        let mut errors: Vec<f64> = (self.points.iter().zip(&self.exact))
+            .flat_map(|(&i, exact)| (0..3).map(move |k| (colors[i][k] as f64 - exact[k]).abs()))
+            .collect();
+        errors.sort_by(f64::total_cmp);
+        let n = errors.len();
+        let rank = |q: f64| errors[((q * n as f64).ceil() as usize).clamp(1, n) - 1];
+        Accuracy {
+            samples: self.points.len(),
+            mean: errors.iter().sum::<f64>() / n.max(1) as f64,
+            p99: if n > 0 { rank(0.99) } else { 0.0 },
+            max: errors.last().copied().unwrap_or(0.0),
+        }
+    }
+}
+
+/// The subcommand: a JSON line per (α, a) of the grid.
 pub fn lattice_accuracy_command(a: &LatticeAccuracyArgs) -> Result<()> {
     let cloud = read_cloud(&a.input)?;
-    let options = SmoothOptions {
-        sigma_s: a.sigma_s,
-        range: a.range,
-        ..SmoothOptions::new(Filter::Lattice, Method::Original)
-            .with_radius(a.radius)
-            .with_sigma_c(a.sigma_c)
+    let sigma_s = a.sigma_s.unwrap_or(a.radius / 3.0);
+    let chosen = LatticeScale::CHOSEN;
+    let features = if a.features.is_empty() {
+        vec![chosen.features]
+    } else {
+        a.features.clone()
     };
-    let accuracy = lattice_accuracy(&cloud, &options, a.samples, a.seed)?;
-    println!(
-        "{}",
-        json!({
-            "input": a.input.display().to_string(), "radius": a.radius,
-            "sigma_s": options.sigma_s_at(a.radius), "sigma_c": a.sigma_c, "range": options.range.name(),
-            "samples": accuracy.samples, "seed": a.seed,
-            "mean_abs_error": accuracy.mean, "p99_abs_error": accuracy.p99, "max_abs_error": accuracy.max,
-        })
-    );
+    let sides = if a.sides.is_empty() {
+        vec![chosen.side]
+    } else {
+        a.sides.clone()
+    };
+    for (name, value) in [
+        ("radius", a.radius),
+        ("sigma_s", sigma_s),
+        ("sigma_c", a.sigma_c),
+    ] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(colorsmooth::Error::InvalidParameter {
+                name,
+                value: value.to_string(),
+                reason: "must be a finite number > 0",
+            });
+        }
+    }
+    let sample = ExactSample::draw(&cloud, [sigma_s, a.sigma_c], a.range, a.samples, a.seed);
+    for &alpha in &features {
+        for &side in &sides {
+            if !(alpha > 0.0 && alpha.is_finite() && side > 0.0 && side < 0.5) {
+                return Err(colorsmooth::Error::InvalidParameter {
+                    name: "features/sides",
+                    value: format!("α = {alpha}, a = {side}"),
+                    reason: "α must be > 0 and a within (0, 0.5)",
+                });
+            }
+            let scale = LatticeScale {
+                features: alpha,
+                side,
+            };
+            let lattice = lattice_with_scale(&cloud, sigma_s, a.sigma_c, a.range, scale);
+            let accuracy = sample.score(&lattice.colors);
+            println!(
+                "{}",
+                json!({
+                    "input": a.input.display().to_string(), "radius": a.radius,
+                    "sigma_s": sigma_s, "sigma_c": a.sigma_c, "range": a.range.name(),
+                    "features": alpha, "side": side, "vertices": lattice.vertices,
+                    "samples": accuracy.samples, "seed": a.seed,
+                    "mean_abs_error": accuracy.mean, "p99_abs_error": accuracy.p99, "max_abs_error": accuracy.max,
+                })
+            );
+        }
+    }
     Ok(())
 }
 
@@ -174,10 +233,15 @@ mod tests {
         cloud.colors =
             colorsmooth::add_noise(&cloud, colorsmooth::Noise::Gaussian { sigma: 10.0 }, 1)
                 .unwrap();
-        let options = SmoothOptions::new(Filter::Lattice, Method::Original)
-            .with_radius(0.08)
-            .with_sigma_c(10.0);
-        let a = lattice_accuracy(&cloud, &options, 300, 2).unwrap();
+        let sample = ExactSample::draw(&cloud, [0.08 / 3.0, 10.0], ColorRange::Rgb, 300, 2);
+        let lattice = lattice_with_scale(
+            &cloud,
+            0.08 / 3.0,
+            10.0,
+            ColorRange::Rgb,
+            LatticeScale::CHOSEN,
+        );
+        let a = sample.score(&lattice.colors);
         assert_eq!(a.samples, 300);
         assert!(a.mean > 0.0 && a.mean < 1.5, "{a:?}");
         assert!(a.mean <= a.p99 && a.p99 <= a.max, "{a:?}");
