@@ -239,8 +239,9 @@ mod tests {
         };
         let halo = |o: SmoothOptions| lattice_halo(&o);
         let close = |a: [f64; 3], b: [f64; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 1e-4);
-        // 3.4641, 4.0 and 4.2426 σs (+1 %), for either range.
-        let reach = [3.49874, 4.04, 4.28507];
+        // 3.4641, 4.0 and 4.2426 σs (+1 %) in the paper's lattice, for
+        // either range; ÷ α = 0.8 in the coarser one.
+        let reach = [3.49874, 4.04, 4.28507].map(|x| x / 0.8);
         let rgb = halo(options(Method::Original, None, ColorRange::Rgb)).unwrap();
         assert!(close(rgb, reach.map(|x| x * 0.1)), "{rgb:?}");
         let none = halo(options(Method::Original, Some(0.2), ColorRange::None)).unwrap();

@@ -52,8 +52,15 @@ impl LatticeScale {
         side: 0.25,
     };
 
-    /// This implementation's, chosen by measured accuracy (docs/results.md).
-    pub const CHOSEN: LatticeScale = LatticeScale::PAPER;
+    /// This implementation's, chosen by measured accuracy against the exact
+    /// joint Gaussian (SPEC §3.1; docs/results.md): α = 0.8 and
+    /// [0.175, 0.65, 0.175], with 0.59–0.78× the paper's vertices and a
+    /// smaller mean error on the benchmark frame and two real scans at
+    /// r = 0.05 and 0.11.
+    pub const CHOSEN: LatticeScale = LatticeScale {
+        features: 0.8,
+        side: 0.175,
+    };
 
     /// How far apart along position axis `axis`, in metres, two points can
     /// be and still affect each other's output, for spatial deviation

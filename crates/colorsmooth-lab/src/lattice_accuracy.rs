@@ -246,4 +246,36 @@ mod tests {
         assert!(a.mean > 0.0 && a.mean < 1.5, "{a:?}");
         assert!(a.mean <= a.p99 && a.p99 <= a.max, "{a:?}");
     }
+
+    /// SPEC §3.1 (revision 3): the chosen scale and stencil are no less
+    /// accurate than the paper's lattice, with fewer vertices, on clouds
+    /// they were not chosen on — a noisy 160×120 frame and a real scan
+    /// (the Potree lion's LAZ tile) — at r = 0.05 and 0.11.
+    #[test]
+    fn the_chosen_lattice_is_as_accurate_as_the_paper_s_with_fewer_vertices() {
+        let mut frame = colorsmooth::make_scene("kinect", 160, 120, true, 0).unwrap();
+        frame.colors =
+            colorsmooth::add_noise(&frame, colorsmooth::Noise::Gaussian { sigma: 10.0 }, 1)
+                .unwrap();
+        let lion = colorsmooth::read_cloud(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../../tests/fixtures/potree/lion_r25.laz"),
+        )
+        .unwrap();
+        for (name, cloud) in [("frame", &frame), ("lion", &lion)] {
+            for r in [0.05, 0.11] {
+                let sigmas = [r / 3.0, 10.0];
+                let sample = ExactSample::draw(cloud, sigmas, ColorRange::Rgb, 1000, 1);
+                let run = |scale| lattice_with_scale(cloud, r / 3.0, 10.0, ColorRange::Rgb, scale);
+                let (paper, chosen) = (run(LatticeScale::PAPER), run(LatticeScale::CHOSEN));
+                let (e_paper, e_chosen) =
+                    (sample.score(&paper.colors), sample.score(&chosen.colors));
+                assert!(
+                    e_chosen.mean <= e_paper.mean,
+                    "{name} r = {r}: {e_chosen:?} against the paper's {e_paper:?}"
+                );
+                assert!(chosen.vertices < paper.vertices, "{name} r = {r}");
+            }
+        }
+    }
 }
