@@ -12,22 +12,6 @@ pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
 ) -> Filtered {
     let (n, vertices) = (weights.len(), sorted.keys.len());
 
-    // Splat: homogeneous values (r, g, b, 1) with the barycentric weights,
-    // each vertex's in point order.
-    let mut grid = vec![[0.0f32; 4]; vertices];
-    fill_blocks(&mut grid, |v| {
-        let mut sum = [0.0f32; 4];
-        for &p in sorted.of(v) {
-            let (i, r) = (p as usize / D1, p as usize % D1);
-            let w = weights[i][r];
-            let [red, green, blue] = points.value(i);
-            sum[0] += w * red;
-            sum[1] += w * green;
-            sum[2] += w * blue;
-            sum[3] += w;
-        }
-        sum
-    });
     let vertex_of = sorted.vertex_of();
     let SortedPairs {
         keys,
@@ -35,6 +19,21 @@ pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
         pairs,
     } = sorted;
     drop((starts, pairs));
+
+    // Splat: homogeneous values (r, g, b, 1) with the barycentric weights,
+    // point after point onto its d + 1 vertices — each vertex's sum in
+    // point order, the points' weights and values read in order.
+    let mut grid = vec![[0.0f32; 4]; vertices];
+    for (i, point_weights) in weights.iter().enumerate() {
+        let [red, green, blue] = points.value(i);
+        for (r, &w) in point_weights.iter().enumerate() {
+            let sum = &mut grid[vertex_of[i * D1 + r].load(Relaxed) as usize];
+            sum[0] += w * red;
+            sum[1] += w * green;
+            sum[2] += w * blue;
+            sum[3] += w;
+        }
+    }
 
     // Blur: [a, 1 − 2a, a] along each lattice direction; a missing
     // neighbour is 0.

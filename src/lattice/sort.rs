@@ -48,15 +48,6 @@ impl<K: Copy + PartialEq + Send + Sync> SortedPairs<K> {
         }
     }
 
-    /// The numbers of vertex v's pairs.
-    pub(super) fn of(&self, v: usize) -> &[u32] {
-        let end = self
-            .starts
-            .get(v + 1)
-            .map_or(self.pairs.len(), |&e| e as usize);
-        &self.pairs[self.starts[v] as usize..end]
-    }
-
     /// The vertex of each pair number (made after the sorted records are
     /// gone, to lower the peak). Each pair number has exactly one vertex,
     /// so the numbers are stored through atomics, block by block in
