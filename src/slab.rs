@@ -3,8 +3,9 @@
 //!
 //! The lattice is global, but a point's output depends only on the points
 //! within a fixed distance of it along each position axis
-//! (`lattice::reach_along_in_sigmas`: 3.46 σs along x, 4.00 along y, 4.24
-//! along z, for either range). So a cloud cut into slabs along its widest
+//! (`LatticeScale::reach`: 3.46 σs along x, 4.00 along y, 4.24 along z in
+//! the paper's lattice, ÷ α in a coarser one — 4.33, 5.00 and 5.30 σs in
+//! ours — for either range). So a cloud cut into slabs along its widest
 //! axis, each slab holding its own points and a halo of every point within
 //! that reach, gives each own point exactly the global lattice's value: the
 //! halo's points splat the same vertices in the same order, and every

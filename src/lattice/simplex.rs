@@ -53,7 +53,8 @@ impl<const D1: usize> Simplex<D1> {
 /// d + 1 blur passes move a value at most one step ±((d + 1) e_j − 1) along
 /// each direction j: at most (d + 1) ‖w‖₁ along w. In all 2 (d + 1) ‖w‖₁,
 /// and deviation = (d + 1) √(2/3): 2 ‖w‖₁ / √(2/3), whatever d is — 3.46 σ
-/// for x, 4.00 for y, 4.24 for z. (The vertices a blur path passes through
+/// for x, 4.00 for y, 4.24 for z; features scaled by α reach 1/α as far
+/// ([`LatticeScale::reach`](super::LatticeScale::reach)). (The vertices a blur path passes through
 /// exist, in the whole lattice, through points within the same bound.)
 pub(crate) fn reach_along_in_sigmas(feature: usize) -> f64 {
     let i = (feature + 1) as f64;
@@ -65,7 +66,8 @@ pub(crate) fn reach_along_in_sigmas(feature: usize) -> f64 {
 /// coordinates summing to 0).
 pub(super) fn elevate<const D: usize, const D1: usize>(feature: &[f32; D]) -> [f32; D1] {
     // The blur's [1 2 1] passes make a Gaussian of deviation √(2/3)(d+1) in
-    // lattice units: features in sigmas are scaled to it.
+    // lattice units: features in sigmas (times α, `LatticeScale`) are
+    // scaled to it.
     let deviation = D1 as f32 * (2.0f32 / 3.0).sqrt();
     let mut elevated = [0.0f32; D1];
     let mut sum = 0.0f32;
