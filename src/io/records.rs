@@ -111,8 +111,8 @@ pub(crate) fn swap_scalars(records: &mut [u8], stride: usize, sizes: &[usize]) {
 
 impl RecordStream {
     /// The file at `path` with its frame and codec, its whole-file
-    /// decisions made in one pass over its records; `each` sees every
-    /// record's coordinates in that pass.
+    /// decisions made and its colors checked in one pass over its records;
+    /// `each` sees every record's coordinates in that pass.
     pub(crate) fn open(
         path: &Path,
         frame: RecordFrame,
@@ -130,8 +130,11 @@ impl RecordStream {
         };
         let (mut origin, mut wide) = (LocalOrigin::default(), WideLevelsScan::default());
         let stride = stream.codec.stride();
-        stream.for_each_batch(&mut |_, records| {
-            for record in records.chunks_exact(stride) {
+        // Every color must decode, as the whole-file reader checks (only a
+        // float color can fail, whatever the 16-bit convention).
+        stream.for_each_batch(&mut |first, records| {
+            for (i, record) in records.chunks_exact(stride).enumerate() {
+                stream.codec.color(record, first + i as u64)?;
                 let c = stream.codec.coordinates(record);
                 origin.add(c);
                 if let Some(rgb) = stream.codec.wide_rgb(record) {
@@ -148,13 +151,6 @@ impl RecordStream {
             color_levels: wide.decide(),
         };
         stream.codec.decide_levels(stream.decisions.color_levels);
-        // Every color must decode, as the whole-file reader checks.
-        stream.for_each_batch(&mut |first, records| {
-            for (i, record) in records.chunks_exact(stride).enumerate() {
-                stream.codec.color(record, first + i as u64)?;
-            }
-            Ok(())
-        })?;
         Ok(stream)
     }
 
