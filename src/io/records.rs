@@ -59,6 +59,11 @@ pub(crate) fn local_origin<'a>(
 ) -> [f64; 3] {
     let mut origin = LocalOrigin::default();
     records.for_each(|r| origin.add(codec.coordinates(r)));
+    on_double_axes(&origin, codec)
+}
+
+/// The origin of the values seen, on the axes `codec` stores as doubles.
+fn on_double_axes(origin: &LocalOrigin, codec: &dyn RecordCodec) -> [f64; 3] {
     let (o, double) = (origin.origin(), codec.double_axes());
     [0, 1, 2].map(|k| if double[k] { o[k] } else { 0.0 })
 }
@@ -144,10 +149,8 @@ impl RecordStream {
             }
             Ok(())
         })?;
-        let double = stream.codec.double_axes();
-        let o = origin.origin();
         stream.decisions = FileDecisions {
-            origin: [0, 1, 2].map(|k| if double[k] { o[k] } else { 0.0 }),
+            origin: on_double_axes(&origin, stream.codec.as_ref()),
             color_levels: wide.decide(),
         };
         stream.codec.decide_levels(stream.decisions.color_levels);
