@@ -77,11 +77,6 @@ pub fn slabs_for_workers(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -
     slabs
 }
 
-/// The lattice's reach along x, y and z for spatial deviation `sigma_s`.
-pub(crate) fn lattice_reach(sigma_s: f64) -> [f64; 3] {
-    [0, 1, 2].map(|axis| crate::lattice::LatticeScale::CHOSEN.reach(axis, sigma_s))
-}
-
 /// Cuts the cloud into `count` slabs of about equal numbers of valid points
 /// along the axis on which they spread widest, each with the points within
 /// that axis's `halo` of it. Invalid points belong to the first slab (they

@@ -25,10 +25,10 @@ use std::collections::BTreeMap;
 
 use crate::cloud::{PointCloud, is_valid_position};
 use crate::error::{Error, Result};
+use crate::lattice::LatticeScale;
 use crate::method::{BatchWalk, SmoothOutput, SmoothStats, Smoother};
 use crate::options::{Filter, Method, SmoothOptions};
 use crate::rng::visiting_order;
-use crate::slab::lattice_reach;
 
 /// The tile of a valid point: (⌊x/T⌋, ⌊y/T⌋) in the cloud's coordinates
 /// (those relative to the file's local origin, SPEC §9), in f64.
@@ -43,7 +43,9 @@ pub fn tile_of(position: &[f32; 3], side: f64) -> [i64; 2] {
 pub fn halo_along(options: &SmoothOptions) -> [f64; 3] {
     let big_r = options.radius;
     match options.filter {
-        Filter::Lattice => lattice_reach(options.sigma_s_at(big_r)).map(|reach| reach.max(big_r)),
+        Filter::Lattice => {
+            (LatticeScale::CHOSEN.reach(options.sigma_s_at(big_r))).map(|reach| reach.max(big_r))
+        }
         _ => [big_r; 3],
     }
 }

@@ -62,11 +62,11 @@ impl LatticeScale {
         side: 0.175,
     };
 
-    /// How far apart along position axis `axis`, in metres, two points can
-    /// be and still affect each other's output, for spatial deviation
-    /// `sigma_s`: the reach in sigmas grows as 1/α.
-    pub fn reach(&self, axis: usize, sigma_s: f64) -> f64 {
-        reach_along_in_sigmas(axis) * sigma_s / self.features
+    /// How far apart along x, y and z, in metres, two points can be and
+    /// still affect each other's output, for spatial deviation `sigma_s`:
+    /// the reach in sigmas grows as 1/α.
+    pub fn reach(&self, sigma_s: f64) -> [f64; 3] {
+        [0, 1, 2].map(|axis| reach_along_in_sigmas(axis) * sigma_s / self.features)
     }
 }
 

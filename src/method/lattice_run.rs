@@ -121,8 +121,7 @@ fn lattice_over(
     scale: LatticeScale,
     count: usize,
 ) -> LatticeColors {
-    let halo = [0, 1, 2].map(|axis| scale.reach(axis, sigma_s));
-    let slabs = crate::slab::slabs_for_workers(positions, count, halo);
+    let slabs = crate::slab::slabs_for_workers(positions, count, scale.reach(sigma_s));
     let sliced = map_blocks_of(
         1,
         0..slabs.len(),

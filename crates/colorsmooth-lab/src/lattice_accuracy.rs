@@ -10,8 +10,8 @@
 use std::path::PathBuf;
 
 use colorsmooth::{
-    ColorRange, LatticeScale, PointCloud, Result, SplitMix64, is_valid_position,
-    lattice_with_scale, read_cloud,
+    ColorRange, Filter, LatticeScale, Method, PointCloud, Result, SmoothOptions, SplitMix64,
+    is_valid_position, lattice_with_scale, read_cloud,
 };
 use rayon::prelude::*;
 use serde_json::json;
@@ -143,8 +143,16 @@ impl ExactSample {
 
 /// The subcommand: a JSON line per (α, a) of the grid.
 pub fn lattice_accuracy_command(a: &LatticeAccuracyArgs) -> Result<()> {
+    let options = SmoothOptions {
+        sigma_s: a.sigma_s,
+        range: a.range,
+        ..SmoothOptions::new(Filter::Lattice, Method::Original)
+            .with_radius(a.radius)
+            .with_sigma_c(a.sigma_c)
+    };
+    options.validate()?;
+    let sigma_s = options.sigma_s_at(a.radius);
     let cloud = read_cloud(&a.input)?;
-    let sigma_s = a.sigma_s.unwrap_or(a.radius / 3.0);
     let chosen = LatticeScale::CHOSEN;
     let features = if a.features.is_empty() {
         vec![chosen.features]
@@ -156,19 +164,6 @@ pub fn lattice_accuracy_command(a: &LatticeAccuracyArgs) -> Result<()> {
     } else {
         a.sides.clone()
     };
-    for (name, value) in [
-        ("radius", a.radius),
-        ("sigma_s", sigma_s),
-        ("sigma_c", a.sigma_c),
-    ] {
-        if !(value.is_finite() && value > 0.0) {
-            return Err(colorsmooth::Error::InvalidParameter {
-                name,
-                value: value.to_string(),
-                reason: "must be a finite number > 0",
-            });
-        }
-    }
     let sample = ExactSample::draw(&cloud, [sigma_s, a.sigma_c], a.range, a.samples, a.seed);
     for &alpha in &features {
         for &side in &sides {
