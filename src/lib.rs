@@ -52,7 +52,7 @@ pub use options::{
 pub use parallel::with_threads;
 pub use queries::{NeighborhoodQueries, QueryCursor};
 pub use rng::{SplitMix64, visiting_order};
-pub use scene::{Camera, SCENES, make_scene};
+pub use scene::{Camera, SCENES, make_scene, make_scene_drawn};
 pub use slab::{Slab, lattice_halo, slabs_for_workers};
 pub use streamed::{
     BYTES_PER_TILE_POINT, Bucket, BudgetReport, MemoryBudget, OPEN_BUCKETS, Pass, Results,

@@ -193,19 +193,21 @@ impl Shape {
 /// Where the natural scenes' point light hangs: above the camera, to its right.
 const LIGHT: DVec3 = DVec3::new(0.8, -1.6, 0.4);
 
-/// A lattice value in [0, 1) for integer cell corner `c` of octave `octave`.
-fn lattice_value(c: [i64; 3], octave: u64) -> f64 {
+/// A lattice value in [0, 1) for integer cell corner `c` of octave `octave`
+/// in texture draw `texture` (draw 0 is the scenes' texture before draws existed).
+fn lattice_value(c: [i64; 3], octave: u64, texture: u64) -> f64 {
     let mut rng = SplitMix64::new(
         (c[0] as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
             ^ (c[1] as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
             ^ (c[2] as u64).wrapping_mul(0x1656_67B1_9E37_79F9)
-            ^ octave.wrapping_mul(0x27D4_EB2F_1656_67C5),
+            ^ octave.wrapping_mul(0x27D4_EB2F_1656_67C5)
+            ^ texture.wrapping_mul(0x9E6C_63D0_676A_9A99),
     );
     rng.next_f64()
 }
 
 /// Smoothly interpolated value noise in [0, 1) at `p` (cells of size 1).
-fn value_noise(p: DVec3, octave: u64) -> f64 {
+fn value_noise(p: DVec3, octave: u64, texture: u64) -> f64 {
     let cell = p.floor();
     let t = (p - cell).to_array().map(|t| t * t * (3.0 - 2.0 * t));
     let base = cell.to_array().map(|c| c as i64);
@@ -221,18 +223,19 @@ fn value_noise(p: DVec3, octave: u64) -> f64 {
                 weight *= 1.0 - t[k];
             }
         }
-        sum += weight * lattice_value(c, octave);
+        sum += weight * lattice_value(c, octave, texture);
     }
     sum
 }
 
 /// Fractal noise in about [−1, 1]: octaves from 60 cm down to 1 cm, each of
 /// half the amplitude of the one before (an amplitude spectrum ∝ 1/f).
-fn fractal(p: DVec3, channel: u64) -> f64 {
+fn fractal(p: DVec3, channel: u64, texture: u64) -> f64 {
     const OCTAVES: u64 = 6;
     let (mut sum, mut amplitude, mut scale, mut total) = (0.0, 1.0, 1.0 / 0.6, 0.0);
     for octave in 0..OCTAVES {
-        sum += amplitude * (2.0 * value_noise(p * scale, channel * OCTAVES + octave) - 1.0);
+        sum +=
+            amplitude * (2.0 * value_noise(p * scale, channel * OCTAVES + octave, texture) - 1.0);
         total += amplitude;
         amplitude *= 0.5;
         scale *= 2.0;
@@ -242,13 +245,13 @@ fn fractal(p: DVec3, channel: u64) -> f64 {
 
 /// A flat color made natural: 1/f texture in brightness (±35 %) and a little
 /// in hue (±12 levels), then Lambertian shading from [`LIGHT`] with ambient light.
-fn naturalize(flat: Rgb, p: DVec3, normal: DVec3) -> Rgb {
+fn naturalize(flat: Rgb, p: DVec3, normal: DVec3, texture: u64) -> Rgb {
     let to_light = LIGHT - p;
     let falloff = 4.0 / (4.0 + to_light.length_squared());
     let shade = 0.35 + 1.1 * falloff * normal.dot(to_light.normalize()).max(0.0);
-    let brightness = 1.0 + 0.35 * fractal(p, 0);
+    let brightness = 1.0 + 0.35 * fractal(p, 0, texture);
     std::array::from_fn(|k| {
-        let hue = 12.0 * fractal(p, 1 + k as u64);
+        let hue = 12.0 * fractal(p, 1 + k as u64, texture);
         ((flat[k] as f64 * brightness + hue) * shade)
             .round()
             .clamp(0.0, 255.0) as u8
@@ -489,6 +492,20 @@ pub fn make_scene(
     depth_noise: bool,
     seed: u64,
 ) -> Result<PointCloud> {
+    make_scene_drawn(name, width, height, depth_noise, seed, 0)
+}
+
+/// [`make_scene`] with the `-natural` scenes' fractal texture drawn anew:
+/// `texture` 0 is [`make_scene`]'s; every other value an independent draw
+/// of the same statistics on the same geometry (flat scenes ignore it).
+pub fn make_scene_drawn(
+    name: &str,
+    width: usize,
+    height: usize,
+    depth_noise: bool,
+    seed: u64,
+    texture: u64,
+) -> Result<PointCloud> {
     let (base, natural) = match name.strip_suffix(NATURAL) {
         Some(base) if base != "depths" => (base, true),
         _ => (name, false),
@@ -535,7 +552,7 @@ pub fn make_scene(
                 let p = d * t;
                 colors[i] = (s.texture)(p, face);
                 if natural {
-                    colors[i] = naturalize(colors[i], p, s.shape.normal(p, face));
+                    colors[i] = naturalize(colors[i], p, s.shape.normal(p, face), texture);
                 }
                 caster[i] = s.casts_shadow;
             }
@@ -610,6 +627,30 @@ mod tests {
             make_scene("kinect-natural", 160, 120, false, 9)
                 .unwrap()
                 .colors
+        );
+    }
+
+    #[test]
+    fn texture_draws_change_the_texture_not_its_statistics_or_the_geometry() {
+        let first = make_scene("office-natural", 160, 120, true, 4).unwrap();
+        let same = make_scene_drawn("office-natural", 160, 120, true, 4, 0).unwrap();
+        assert_eq!(first.colors, same.colors);
+        let other = make_scene_drawn("office-natural", 160, 120, true, 4, 7).unwrap();
+        assert_eq!(
+            format!("{:?}", first.positions),
+            format!("{:?}", other.positions)
+        );
+        let differ = (first.colors.iter().zip(&other.colors))
+            .filter(|(a, b)| a != b)
+            .count();
+        assert!(differ > first.len() / 2, "{differ} of {}", first.len());
+        let (a, b) = (mean_step(&first, 1, 0..120), mean_step(&other, 1, 0..120));
+        assert!((a - b).abs() < 0.2 * a, "{a} {b}");
+        // Flat scenes have no texture to draw.
+        let flat = make_scene_drawn("office", 160, 120, true, 4, 7).unwrap();
+        assert_eq!(
+            flat.colors,
+            make_scene("office", 160, 120, true, 4).unwrap().colors
         );
     }
 

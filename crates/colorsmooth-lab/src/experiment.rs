@@ -26,7 +26,7 @@ use rayon::prelude::*;
 use crate::report::{self, Selection};
 use crate::results::{
     Appender, Axes, Config, PAPER_SIGMA_C, ROW_HEADER, Row, SWEEP_SEED, Setting, TIMING_HEADER,
-    Timing, Variant, group_key, read_rows, read_timings, timing_key,
+    Timing, Variant, read_rows, read_timings, run_key, timing_key,
 };
 
 #[derive(clap::Args)]
@@ -170,8 +170,8 @@ impl Plan {
             (vec![0.01, 0.03, 0.05], vec![0.0, 2.0, 4.0, 5.0, 6.0, 8.0])
         } else {
             (
-                vec![0.01, 0.03, 0.05, 0.07, 0.09, 0.11],
-                (0..=16).map(|k| k as f64 * 0.5).collect(),
+                vec![0.005, 0.01, 0.02, 0.03, 0.05, 0.07, 0.09, 0.11],
+                (0..=32).map(|k| k as f64 * 0.25).collect(),
             )
         };
         let radii = if args.radii.is_empty() {
@@ -342,9 +342,14 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
     Ok(())
 }
 
-/// Phase 1: every configuration at the sweep seed. Returns the groups resumed.
+/// Phase 1: every configuration at the sweep seed. Resumes run by run, so a
+/// finer threshold grid computes only the thresholds not yet in the file.
+/// Returns the groups resumed whole.
 fn sweep(plan: &Plan, path: &Path) -> Result<usize> {
-    let done: BTreeSet<String> = read_rows(path)?.iter().map(Row::group).collect();
+    let done: BTreeSet<String> = read_rows(path)?
+        .iter()
+        .map(|r| run_key(&r.setting, &r.config))
+        .collect();
     let mut csv = Appender::open(path, ROW_HEADER)?;
     let groups = plan.scenes.len()
         * plan.noises.len()
@@ -368,7 +373,20 @@ fn sweep(plan: &Plan, path: &Path) -> Result<usize> {
                         };
                         bar.inc(1);
                         let setting = plan.setting(scene, SWEEP_SEED, noise.0);
-                        if done.contains(&group_key(&setting, &config)) {
+                        let missing = |t: Option<f64>| {
+                            let c = Config {
+                                threshold: t,
+                                ..config.clone()
+                            };
+                            !done.contains(&run_key(&setting, &c))
+                        };
+                        let thresholds: Vec<f64> = if method == Method::Original {
+                            Vec::new()
+                        } else {
+                            let t = plan.thresholds.iter().copied();
+                            t.filter(|&t| missing(Some(t))).collect()
+                        };
+                        if thresholds.is_empty() && (method != Method::Original || !missing(None)) {
                             resumed += 1;
                             continue;
                         }
@@ -377,11 +395,7 @@ fn sweep(plan: &Plan, path: &Path) -> Result<usize> {
                         }
                         let input = input.as_ref().expect("made just above");
                         bar.set_message(format!("{} {}", scene.name(), noise.0));
-                        csv.append(
-                            run_group(input, config, &plan.thresholds)?
-                                .iter()
-                                .map(Row::csv),
-                        )?;
+                        csv.append(run_group(input, config, &thresholds)?.iter().map(Row::csv))?;
                     }
                 }
             }
@@ -414,11 +428,6 @@ fn run_group(input: &Input, config: Config, thresholds: &[f64]) -> Result<Vec<Ro
             input.row(config, out.colors, out.stats.smoothed)
         })
         .collect()
-}
-
-/// One run: its sweep group and its threshold.
-fn run_key(setting: &Setting, config: &Config) -> String {
-    format!("{}|{}", group_key(setting, config), config.describe())
 }
 
 /// Phase 2: the reported configurations at the other seeds.

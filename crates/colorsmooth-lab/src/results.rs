@@ -142,11 +142,6 @@ pub struct Row {
 pub const ROW_HEADER: &str = "scene,size,seed,noise,filter,sigma_c,method,radius,threshold,uqi,uqi_windowed,psnr,fraction_smoothed,uqi_noisy,uqi_windowed_noisy";
 
 impl Row {
-    /// The runs one sweep group makes together (every threshold at once).
-    pub fn group(&self) -> String {
-        group_key(&self.setting, &self.config)
-    }
-
     pub fn csv(&self) -> String {
         format!(
             "{},{},{},{},{},{},{},{}",
@@ -179,16 +174,10 @@ impl Row {
     }
 }
 
-/// A sweep group: a setting and a configuration without its threshold.
-pub fn group_key(setting: &Setting, config: &Config) -> String {
-    format!(
-        "{}|{}|{}|{}|{}",
-        setting.fields(),
-        config.filter,
-        config.sigma_c,
-        config.method,
-        config.radius
-    )
+/// One run: its setting and configuration as the CSV writes them (what a
+/// resumed phase skips).
+pub fn run_key(setting: &Setting, config: &Config) -> String {
+    format!("{}|{}", setting.fields(), config.fields())
 }
 
 /// Which implementation a timing is of: ours, or the variation method as
