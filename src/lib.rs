@@ -37,7 +37,7 @@ pub use io::{CloudFile, Encoding, ply, read_cloud};
 pub use lattice::LatticeScale;
 pub use method::{
     LatticeColors, PointOutcome, SmoothOutput, SmoothStats, Smoother, entropy_map,
-    lattice_with_scale, smooth, sweep_thresholds,
+    lattice_with_scale, smooth, sweep_filters, sweep_thresholds,
 };
 pub use metric::{
     Quality, UQI_WINDOW, WindowedQuality, quality, quality_of_colors, windowed_quality,

@@ -41,6 +41,7 @@ impl Smoother {
             Method::Original | Method::Batch => (Evidence::None, 0),
             method => {
                 self.index.within(i, self.options.radius, &mut s.neighbors);
+                s.queried_at = None;
                 let evidence = match method {
                     Method::Discrimination => Evidence::Entropy(neighborhood_entropy(
                         &s.neighbors,

@@ -33,7 +33,7 @@ pub(crate) use batch::BatchWalk;
 use batch::*;
 use decide::*;
 pub use lattice_run::{LatticeColors, lattice_with_scale};
-pub use sweep::sweep_thresholds;
+pub use sweep::{sweep_filters, sweep_thresholds};
 
 /// SPEC §5.2: radii r_k = R·(20 − k)/20, k = 0..=19.
 const STEPS: usize = 20;
@@ -130,6 +130,9 @@ struct Scratch {
     /// The filter's results at the steps already applied to this point:
     /// (step, color, members).
     applied: Vec<(usize, [u8; 3], u32)>,
+    /// The point and radius whose ball `neighbors` holds when a filter
+    /// queried it (`None` after an evidence query, which shells it).
+    queried_at: Option<(usize, u64)>,
 }
 
 /// Smooths a whole cloud: the one-call form of [`Smoother`].
@@ -297,7 +300,7 @@ impl Smoother {
         let (evidence, queried) = self.evidence(i, s);
         let decision = self.decide(i, &evidence, self.options.threshold, self.batch.as_ref());
         let (color, members) = match decision.step {
-            Some(k) => self.filter_at(i, k, queried > 0, s),
+            Some(k) => self.filter_at(&self.kernel, i, k, queried > 0, s),
             None => (input, 0),
         };
         self.outcome(input, decision, queried, color, members)
@@ -337,7 +340,14 @@ impl Smoother {
     /// it at step 0, the members of shells ≥ k otherwise), else from the
     /// index at the step's radius (folded straight from it when the filter
     /// can be).
-    fn filter_at(&self, i: usize, k: usize, queried: bool, s: &mut Scratch) -> ([u8; 3], u32) {
+    fn filter_at(
+        &self,
+        kernel: &Kernel,
+        i: usize,
+        k: usize,
+        queried: bool,
+        s: &mut Scratch,
+    ) -> ([u8; 3], u32) {
         let (input, colors, radius) = (
             self.index.colors()[i],
             self.index.colors(),
@@ -358,15 +368,18 @@ impl Smoother {
                 &s.neighbors
             }
         } else {
-            if let Some(folded) = self.kernel.fold(&self.index, i, radius, &mut s.filter) {
+            if let Some(folded) = kernel.fold(&self.index, i, radius, &mut s.filter) {
                 return folded;
             }
-            self.index.within(i, radius, &mut s.neighbors);
+            // Another kernel of a sweep may have asked the same already.
+            let asked = Some((i, radius.to_bits()));
+            if s.queried_at != asked {
+                self.index.within(i, radius, &mut s.neighbors);
+                s.queried_at = asked;
+            }
             &s.neighbors
         };
-        let color = self
-            .kernel
-            .apply(input, members, colors, radius, &mut s.filter);
+        let color = kernel.apply(input, members, colors, radius, &mut s.filter);
         (color, members.len() as u32)
     }
 }

@@ -1,42 +1,47 @@
-//! Threshold sweeps: the results of many thresholds from one query per
-//! point, each equal to a separate run.
+//! Threshold sweeps: the results of many thresholds, and of several filters,
+//! from one query per point, each equal to a separate run.
 
 use super::*;
 
 impl Smoother {
-    /// Point i under each threshold (`plans[t]`: the batch walk of
-    /// `thresholds[t]`): one evidence, a decision per threshold, the filter
-    /// once per distinct step they ask for.
+    /// Point i under each kernel and threshold (`plans[t]`: the batch walk
+    /// of `thresholds[t]`), kernel-major: one evidence, a decision per
+    /// threshold, each kernel once per distinct step they ask for.
     pub(super) fn sweep_point(
         &self,
         i: usize,
+        kernels: &[Kernel],
         thresholds: &[f64],
         plans: &[BatchPlan],
         s: &mut Scratch,
     ) -> Vec<PointOutcome> {
         let input = self.index.colors()[i];
         if !is_valid_position(&self.index.positions()[i]) {
-            return vec![PointOutcome::untouched(input); thresholds.len()];
+            return vec![PointOutcome::untouched(input); kernels.len() * thresholds.len()];
         }
         let (evidence, queried) = self.evidence(i, s);
-        s.applied.clear();
-        (0..thresholds.len())
-            .map(|t| {
-                let decision = self.decide(i, &evidence, thresholds[t], plans.get(t));
+        let decisions: Vec<Decision> = (0..thresholds.len())
+            .map(|t| self.decide(i, &evidence, thresholds[t], plans.get(t)))
+            .collect();
+        let mut outcomes = Vec::with_capacity(kernels.len() * thresholds.len());
+        for kernel in kernels {
+            s.applied.clear();
+            for &decision in &decisions {
                 let (color, members) = match decision.step {
                     None => (input, 0),
                     Some(k) => match s.applied.iter().find(|a| a.0 == k) {
                         Some(&(_, color, members)) => (color, members),
                         None => {
-                            let (color, members) = self.filter_at(i, k, queried > 0, s);
+                            let (color, members) = self.filter_at(kernel, i, k, queried > 0, s);
                             s.applied.push((k, color, members));
                             (color, members)
                         }
                     },
                 };
-                self.outcome(input, decision, queried, color, members)
-            })
-            .collect()
+                outcomes.push(self.outcome(input, decision, queried, color, members));
+            }
+        }
+        outcomes
     }
 }
 
@@ -51,8 +56,36 @@ pub fn sweep_thresholds(
     options: &SmoothOptions,
     thresholds: &[f64],
 ) -> Result<Vec<SmoothOutput>> {
-    for &t in thresholds {
-        options.clone().with_threshold(t).validate()?;
+    let mut per_filter = sweep_filters(positions, colors, std::slice::from_ref(options), thresholds)?;
+    Ok(per_filter.swap_remove(0))
+}
+
+/// [`sweep_thresholds`] for several filters at once (`[filter][threshold]`):
+/// options that differ only in their filter and its parameters (σs, σc, the
+/// bilateral's range) share every point's query, evidence and decisions, and
+/// each filter is evaluated once per distinct radius; each result equals a
+/// separate run. The lattice sweeps alone.
+pub fn sweep_filters(
+    positions: &[[f32; 3]],
+    colors: &[[u8; 3]],
+    filters: &[SmoothOptions],
+    thresholds: &[f64],
+) -> Result<Vec<Vec<SmoothOutput>>> {
+    let Some(options) = filters.first() else {
+        return Ok(Vec::new());
+    };
+    for o in filters {
+        for &t in thresholds {
+            o.clone().with_threshold(t).validate()?;
+        }
+        let shared = |o: &SmoothOptions| (o.method, o.radius.to_bits(), o.seed, o.max_pairs);
+        if shared(o) != shared(options) || (filters.len() > 1 && o.filter == Filter::Lattice) {
+            return Err(Error::invalid(
+                "filters",
+                format!("{} with {}, r = {}", o.filter, o.method, o.radius),
+                "a sweep over filters needs one method, radius, seed and work budget, and no lattice",
+            ));
+        }
     }
     let started = web_time::Instant::now();
     // Batch walks once per threshold below.
@@ -67,34 +100,37 @@ pub fn sweep_thresholds(
         _ => Vec::new(),
     };
     let n = colors.len();
-    let per_threshold: Vec<Vec<PointOutcome>> = match options.filter {
+    let (runs, k) = (filters.len() * thresholds.len(), thresholds.len());
+    let per_run: Vec<Vec<PointOutcome>> = match options.filter {
         Filter::Lattice => smoother.lattice_outcomes(0..n, thresholds, &plans),
         _ => {
+            let kernels: Vec<Kernel> = filters.iter().map(Kernel::new).collect();
             let per_point: Vec<Vec<PointOutcome>> =
                 map_blocks(0..n, Scratch::default, |s, block| {
                     block
-                        .map(|i| smoother.sweep_point(i, thresholds, &plans, s))
+                        .map(|i| smoother.sweep_point(i, &kernels, thresholds, &plans, s))
                         .collect()
                 });
-            (0..thresholds.len())
-                .map(|t| per_point.iter().map(|p| p[t]).collect())
+            (0..runs)
+                .map(|run| per_point.iter().map(|p| p[run]).collect())
                 .collect()
         }
     };
     let filter_ms = started.elapsed().as_secs_f64() * 1e3;
     let valid = positions.iter().filter(|p| is_valid_position(p)).count();
-    Ok((0..thresholds.len())
-        .map(|t| {
-            let stats = SmoothStats {
-                points: n,
-                valid,
-                seeds: plans.get(t).map(|p| p.seeds),
-                index_ms: smoother.index_ms,
-                estimated_pairs: smoother.estimated_pairs,
-                filter_ms,
-                ..SmoothStats::default()
-            };
-            assemble(per_threshold[t].iter(), stats)
-        })
+    let mut runs = per_run.iter().enumerate().map(|(run, outcomes)| {
+        let stats = SmoothStats {
+            points: n,
+            valid,
+            seeds: plans.get(run % k).map(|p| p.seeds),
+            index_ms: smoother.index_ms,
+            estimated_pairs: smoother.estimated_pairs,
+            filter_ms,
+            ..SmoothStats::default()
+        };
+        assemble(outcomes.iter(), stats)
+    });
+    Ok((0..filters.len())
+        .map(|_| runs.by_ref().take(k).collect())
         .collect())
 }

@@ -213,6 +213,65 @@ fn a_threshold_sweep_equals_separate_runs() {
 }
 
 #[test]
+fn a_sweep_over_filters_equals_separate_runs() {
+    let thresholds = [0.0, 3.0, 4.5, 8.0];
+    runner(40)
+        .run(&(clouds(), options()), |(cloud, o)| {
+            let with = |filter, sigma_c| SmoothOptions {
+                filter,
+                sigma_c,
+                ..o.clone()
+            };
+            let filters = [
+                with(Filter::Mean, o.sigma_c),
+                with(Filter::Gaussian, o.sigma_c),
+                with(Filter::Bilateral, o.sigma_c),
+                with(Filter::Bilateral, 20.0),
+                with(Filter::Median, o.sigma_c),
+            ];
+            let sweep = colorsmooth::sweep_filters(
+                &cloud.positions,
+                &cloud.colors,
+                &filters,
+                &thresholds,
+            )
+            .unwrap();
+            prop_assert_eq!(sweep.len(), filters.len());
+            for (f, runs) in filters.iter().zip(&sweep) {
+                for (&t, got) in thresholds.iter().zip(runs) {
+                    let want = smooth(&cloud, &f.clone().with_threshold(t)).unwrap();
+                    prop_assert_eq!(&got.colors, &want.colors, "{} t = {}", f.filter, t);
+                    prop_assert_eq!(&got.smoothed, &want.smoothed);
+                    prop_assert_eq!(&got.radius, &want.radius);
+                    prop_assert_eq!(got.stats.seeds, want.stats.seeds);
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+}
+
+#[test]
+fn a_sweep_over_filters_refuses_options_that_cannot_share_a_query() {
+    let cloud = colorsmooth::make_scene("kinect", 16, 12, false, 0).unwrap();
+    let base = SmoothOptions::new(Filter::Mean, Method::Variation).with_radius(0.05);
+    for other in [
+        base.clone().with_radius(0.07),
+        SmoothOptions::new(Filter::Mean, Method::Batch).with_radius(0.05),
+        SmoothOptions::new(Filter::Lattice, Method::Variation).with_radius(0.05),
+    ] {
+        let err = colorsmooth::sweep_filters(
+            &cloud.positions,
+            &cloud.colors,
+            &[base.clone(), other],
+            &[4.0],
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("one method, radius"), "{err}");
+    }
+}
+
+#[test]
 fn the_parallel_batch_walk_equals_the_serial_one() {
     // Enough seeds for many windows, some of them wasted: on one thread the
     // walk goes seed by seed, on two it works windows out ahead.

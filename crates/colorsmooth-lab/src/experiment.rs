@@ -18,7 +18,7 @@ use std::time::Instant;
 
 use colorsmooth::{
     Error, Filter, Method, NeighborhoodQueries, Noise, PointCloud, Result, SmoothOptions, is_below,
-    is_valid_position, quality, smooth, sweep_thresholds, windowed_quality,
+    is_valid_position, quality, smooth, sweep_filters, windowed_quality,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -343,61 +343,58 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
 }
 
 /// Phase 1: every configuration at the sweep seed. Resumes run by run, so a
-/// finer threshold grid computes only the thresholds not yet in the file.
-/// Returns the groups resumed whole.
+/// finer grid computes only the runs not yet in the file. Returns the
+/// (filter, method, radius) groups resumed whole.
 fn sweep(plan: &Plan, path: &Path) -> Result<usize> {
     let done: BTreeSet<String> = read_rows(path)?
         .iter()
         .map(|r| run_key(&r.setting, &r.config))
         .collect();
     let mut csv = Appender::open(path, ROW_HEADER)?;
-    let groups = plan.scenes.len()
-        * plan.noises.len()
-        * plan.filters.len()
-        * plan.radii.len()
-        * Method::ALL.len();
-    let bar = progress(groups, "sweep groups");
+    let bar = progress(plan.scenes.len() * plan.noises.len(), "noisy inputs");
     let mut resumed = 0;
     for scene in &plan.scenes {
         for &noise in &plan.noises {
-            let mut input: Option<Input> = None;
+            let setting = plan.setting(scene, SWEEP_SEED, noise.0);
+            let mut todo = Vec::new();
             for &(filter, sigma_c) in &plan.filters {
                 for &radius in &plan.radii {
                     for &method in Method::ALL {
-                        let config = Config {
-                            filter,
-                            sigma_c,
-                            method,
-                            radius,
-                            threshold: None,
+                        let thresholds: Vec<Option<f64>> = match method {
+                            Method::Original => vec![None],
+                            _ => plan.thresholds.iter().map(|&t| Some(t)).collect(),
                         };
-                        bar.inc(1);
-                        let setting = plan.setting(scene, SWEEP_SEED, noise.0);
-                        let missing = |t: Option<f64>| {
-                            let c = Config {
-                                threshold: t,
-                                ..config.clone()
-                            };
-                            !done.contains(&run_key(&setting, &c))
-                        };
-                        let thresholds: Vec<f64> = if method == Method::Original {
-                            Vec::new()
-                        } else {
-                            let t = plan.thresholds.iter().copied();
-                            t.filter(|&t| missing(Some(t))).collect()
-                        };
-                        if thresholds.is_empty() && (method != Method::Original || !missing(None)) {
-                            resumed += 1;
-                            continue;
-                        }
-                        if input.is_none() {
-                            input = Some(self::input(plan, scene, SWEEP_SEED, noise)?);
-                        }
-                        let input = input.as_ref().expect("made just above");
-                        bar.set_message(format!("{} {}", scene.name(), noise.0));
-                        csv.append(run_group(input, config, &thresholds)?.iter().map(Row::csv))?;
+                        let missing: Vec<Config> = thresholds
+                            .into_iter()
+                            .map(|threshold| Config {
+                                filter,
+                                sigma_c,
+                                method,
+                                radius,
+                                threshold,
+                            })
+                            .filter(|c| !done.contains(&run_key(&setting, c)))
+                            .collect();
+                        resumed += missing.is_empty() as usize;
+                        todo.extend(missing);
                     }
                 }
+            }
+            bar.inc(1);
+            if todo.is_empty() {
+                continue;
+            }
+            let input = self::input(plan, scene, SWEEP_SEED, noise)?;
+            for group in shared_groups(&todo) {
+                let c = &group[0];
+                bar.set_message(format!(
+                    "{} {}, {} r = {}",
+                    scene.name(),
+                    noise.0,
+                    c.method,
+                    c.radius
+                ));
+                csv.append(run_group(&input, &group)?.iter().map(Row::csv))?;
             }
         }
     }
@@ -405,27 +402,62 @@ fn sweep(plan: &Plan, path: &Path) -> Result<usize> {
     Ok(resumed)
 }
 
-/// One (filter, σc, method, radius): every threshold at once for the entropy methods.
-fn run_group(input: &Input, config: Config, thresholds: &[f64]) -> Result<Vec<Row>> {
-    if config.method == Method::Original {
-        let out = smooth(&input.noisy, &options(&config))?;
-        return Ok(vec![input.row(config, out.colors, out.stats.smoothed)?]);
+/// Configurations that can share one sweep: the same method and radius
+/// (every filter and threshold of them in one pass over the points).
+fn shared_groups(configs: &[Config]) -> Vec<Vec<Config>> {
+    let mut groups: Vec<Vec<Config>> = Vec::new();
+    for c in configs {
+        match groups
+            .iter_mut()
+            .find(|g| g[0].method == c.method && g[0].radius == c.radius)
+        {
+            Some(g) => g.push(c.clone()),
+            None => groups.push(vec![c.clone()]),
+        }
     }
-    let outs = sweep_thresholds(
+    groups
+}
+
+/// The rows of `configs` (one method and radius): one sweep over their
+/// filters and thresholds, each row scored against the clean colors.
+fn run_group(input: &Input, configs: &[Config]) -> Result<Vec<Row>> {
+    let Some(first) = configs.first() else {
+        return Ok(Vec::new());
+    };
+    let mut filters: Vec<(Filter, f64)> = Vec::new();
+    let mut thresholds: Vec<f64> = Vec::new();
+    for c in configs {
+        if !filters.contains(&(c.filter, c.sigma_c)) {
+            filters.push((c.filter, c.sigma_c));
+        }
+        let t = c.threshold.unwrap_or(colorsmooth::DEFAULT_THRESHOLD);
+        if !thresholds.contains(&t) {
+            thresholds.push(t);
+        }
+    }
+    let options: Vec<SmoothOptions> = (filters.iter())
+        .map(|&(filter, sigma_c)| {
+            options(&Config {
+                filter,
+                sigma_c,
+                ..first.clone()
+            })
+        })
+        .collect();
+    let outs = sweep_filters(
         &input.noisy.positions,
         &input.noisy.colors,
-        &options(&config),
-        thresholds,
+        &options,
+        &thresholds,
     )?;
-    thresholds
-        .iter()
-        .zip(outs)
-        .map(|(&t, out)| {
-            let config = Config {
-                threshold: Some(t),
-                ..config.clone()
-            };
-            input.row(config, out.colors, out.stats.smoothed)
+    configs
+        .par_iter()
+        .map(|c| {
+            let f = filters.iter().position(|&f| f == (c.filter, c.sigma_c));
+            let t = (thresholds.iter())
+                .position(|&t| t == c.threshold.unwrap_or(colorsmooth::DEFAULT_THRESHOLD));
+            let out = &outs[f.expect("listed above")][t.expect("listed above")];
+            input.row(c.clone(), out.colors.clone(), out.stats.smoothed)
         })
         .collect()
 }
@@ -567,6 +599,47 @@ pub fn naive_variation(cloud: &PointCloud, options: &SmoothOptions) -> Result<Ve
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_shared_group_scores_each_configuration_as_its_own_run() {
+        #[derive(clap::Parser)]
+        struct Cli {
+            #[command(flatten)]
+            args: ExperimentArgs,
+        }
+        let args = <Cli as clap::Parser>::parse_from(["experiment", "--out", "unused", "--quick"]);
+        let plan = Plan::new(&args.args).unwrap();
+        let scene = Scene::Synthetic("kinect-natural".into());
+        let noise = ("gaussian σ=10", Noise::Gaussian { sigma: 10.0 });
+        let input = input(&plan, &scene, 2, noise).unwrap();
+        let config = |filter, sigma_c, method, threshold| Config {
+            filter,
+            sigma_c,
+            method,
+            radius: 0.03,
+            threshold,
+        };
+        for configs in [
+            vec![
+                config(Filter::Mean, 5.0, Method::Variation, Some(4.0)),
+                config(Filter::Bilateral, 20.0, Method::Variation, Some(0.25)),
+                config(Filter::Gaussian, 5.0, Method::Variation, Some(8.0)),
+                config(Filter::Mean, 5.0, Method::Variation, Some(0.25)),
+            ],
+            vec![
+                config(Filter::Median, 5.0, Method::Original, None),
+                config(Filter::Gaussian, 5.0, Method::Original, None),
+            ],
+        ] {
+            let rows = run_group(&input, &configs).unwrap();
+            assert_eq!(rows.len(), configs.len());
+            for (row, c) in rows.iter().zip(&configs) {
+                let out = smooth(&input.noisy, &options(c)).unwrap();
+                let want = input.row(c.clone(), out.colors, out.stats.smoothed).unwrap();
+                assert_eq!(row.csv(), want.csv());
+            }
+        }
+    }
 
     #[test]
     fn the_naive_variation_gives_the_library_s_colors() {
