@@ -56,7 +56,8 @@ pub fn sweep_thresholds(
     options: &SmoothOptions,
     thresholds: &[f64],
 ) -> Result<Vec<SmoothOutput>> {
-    let mut per_filter = sweep_filters(positions, colors, std::slice::from_ref(options), thresholds)?;
+    let mut per_filter =
+        sweep_filters(positions, colors, std::slice::from_ref(options), thresholds)?;
     Ok(per_filter.swap_remove(0))
 }
 

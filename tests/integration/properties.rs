@@ -229,13 +229,9 @@ fn a_sweep_over_filters_equals_separate_runs() {
                 with(Filter::Bilateral, 20.0),
                 with(Filter::Median, o.sigma_c),
             ];
-            let sweep = colorsmooth::sweep_filters(
-                &cloud.positions,
-                &cloud.colors,
-                &filters,
-                &thresholds,
-            )
-            .unwrap();
+            let sweep =
+                colorsmooth::sweep_filters(&cloud.positions, &cloud.colors, &filters, &thresholds)
+                    .unwrap();
             prop_assert_eq!(sweep.len(), filters.len());
             for (f, runs) in filters.iter().zip(&sweep) {
                 for (&t, got) in thresholds.iter().zip(runs) {

@@ -273,7 +273,7 @@ fn the_quick_experiment_writes_a_report_and_resumes() {
     // × 3 radii × (original + 3 methods × 6 thresholds).
     let sweep = lines.iter().filter(|l| seed(l) == "1").count();
     assert_eq!(sweep, 4 * 7 * 3 * (1 + 3 * 6));
-    // Seeds 2 and 3 re-run the same reported configurations, at least the
+    // Draws 2 and 3 re-run the same reported configurations, at least the
     // original with each paper filter at each radius per noise.
     let (two, three) = (
         lines.iter().filter(|l| seed(l) == "2").count(),
@@ -308,10 +308,10 @@ fn the_quick_experiment_writes_a_report_and_resumes() {
             _ => {}
         }
     }
-    // Timings: three runs of each, the naive variation among them, each beside its original.
+    // Timings: five runs of each, the naive variation among them, each beside its original.
     let timings = std::fs::read_to_string(out.join("timings.csv")).unwrap();
     let timed: Vec<&str> = timings.lines().skip(1).collect();
-    assert!(timed.iter().any(|l| l.contains(",naive,2,")), "{timings}");
+    assert!(timed.iter().any(|l| l.contains(",naive,4,")), "{timings}");
     assert!(
         timed
             .iter()
@@ -327,10 +327,15 @@ fn the_quick_experiment_writes_a_report_and_resumes() {
                 .any(|p| l.starts_with(p))
         })
         .count();
-    // Table 1 and the per-scene table: 4 noises × 4 methods each; beyond the
-    // paper as many; the windowed UQI against the paper's, one row per noise.
-    assert_eq!(table_rows, 3 * 16 + 4, "{report}");
-    assert!(report.contains(" ± "), "seeds give a spread");
+    // Table 1 and the per-scene table: 4 noises × 4 methods × 2 metrics
+    // each; beyond the paper as many; the windowed UQI against the paper's,
+    // one row per noise.
+    assert_eq!(table_rows, 3 * 32 + 4, "{report}");
+    assert!(report.contains(" ± "), "draws give a spread");
+    assert!(
+        report.contains("| UQI_w |"),
+        "selected by the windowed UQI too"
+    );
     assert!(report.contains("## Beyond the paper"));
     assert!(report.contains("UQI_w"));
     let verdicts = report
@@ -342,7 +347,8 @@ fn the_quick_experiment_writes_a_report_and_resumes() {
                     .any(|v| l.contains(v))
         })
         .count();
-    assert_eq!(verdicts, 9, "one verdict per claim:\n{report}");
+    // One verdict per claim and metric (the time of discrimination at t = 5 once).
+    assert_eq!(verdicts, 10 + 9, "one verdict per claim:\n{report}");
     let plots: Vec<_> = std::fs::read_dir(out.join("plots"))
         .unwrap()
         .map(|e| e.unwrap().path())

@@ -3,9 +3,11 @@
 //! Four phases, each resumable (what is already in the CSV files is skipped):
 //! 1. the sweep — noise × filter × method × radius × threshold on scenes with
 //!    ground truth (natural-textured synthetic scenes with depth noise, and
-//!    real scans whose colors are taken as clean), seed 1, into results.csv;
-//! 2. seeds — the configurations the tables report, re-run with more noise
-//!    seeds for the spread;
+//!    real scans whose colors are taken as clean) on draw 1, the selection
+//!    draw, into results.csv;
+//! 2. draws — the original method at every radius, then the configurations
+//!    chosen on draw 1, re-run on draws 2..N (a draw: the scene's texture and
+//!    its depth and color noise together), which the tables report;
 //! 3. timings — those configurations timed on one thread, each run beside the
 //!    original method at the same filter and radius, and the variation method
 //!    also as the paper describes it (a query per radius), into timings.csv;
@@ -50,11 +52,12 @@ pub struct ExperimentArgs {
     /// paper's; --quick: 0.01, 0.03, 0.05].
     #[arg(long, value_delimiter = ',')]
     radii: Vec<f64>,
-    /// Noise seeds for the reported configurations (the sweep uses seed 1).
-    #[arg(long, default_value_t = 3)]
-    seeds: u64,
+    /// Scene draws (texture, depth and color noise drawn together): draw 1
+    /// chooses the configurations, draws 2..N report them [default: 5; --quick: 3].
+    #[arg(long)]
+    draws: Option<u64>,
     /// Timed runs per configuration (the tables show the median; 0: no timings).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 5)]
     runs: usize,
     /// Beyond the paper: the median filter and σc = 1, 10, 20 too.
     #[arg(long)]
@@ -84,9 +87,13 @@ impl Scene {
         }
     }
 
-    fn clean(&self, (width, height): (usize, usize), seed: u64) -> Result<PointCloud> {
+    /// The clean cloud of `draw`: its texture draw `draw − 1` (draw 1 has
+    /// `make_scene`'s texture), its depth noise seeded by `draw`.
+    fn clean(&self, (width, height): (usize, usize), draw: u64) -> Result<PointCloud> {
         match self {
-            Scene::Synthetic(name) => colorsmooth::make_scene(name, width, height, true, seed),
+            Scene::Synthetic(name) => {
+                colorsmooth::make_scene_drawn(name, width, height, true, draw, draw - 1)
+            }
             Scene::Truth { cloud, .. } => Ok(cloud.clone()),
         }
     }
@@ -108,7 +115,7 @@ struct Plan {
     thresholds: Vec<f64>,
     /// (filter, σc): σc matters to the bilateral only.
     filters: Vec<(Filter, f64)>,
-    seeds: u64,
+    draws: u64,
     runs: usize,
     quick: bool,
 }
@@ -193,7 +200,7 @@ impl Plan {
             radii,
             thresholds,
             filters,
-            seeds: args.seeds.max(1),
+            draws: args.draws.unwrap_or(if args.quick { 3 } else { 5 }).max(1),
             runs: args.runs,
             quick: args.quick,
         })
@@ -316,8 +323,13 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
     let timings = args.out.join("timings.csv");
     let resumed = sweep(&plan, &results)?;
     let axes = plan.axes();
+    // The originals first: their spread over the draws is the selection's tolerance.
+    let originals = Selection::of(&read_rows(&results)?, &axes).originals();
+    reseed(&plan, &results, &|_, _| originals.clone())?;
     let selection = Selection::of(&read_rows(&results)?, &axes);
-    reseed(&plan, &results, &selection)?;
+    reseed(&plan, &results, &|scene, noise| {
+        selection.configs(scene, noise)
+    })?;
     time(&plan, &timings, &selection)?;
     let rows: Vec<Row> = read_rows(&results)?
         .into_iter()
@@ -462,37 +474,34 @@ fn run_group(input: &Input, configs: &[Config]) -> Result<Vec<Row>> {
         .collect()
 }
 
-/// Phase 2: the reported configurations at the other seeds.
-fn reseed(plan: &Plan, path: &Path, selection: &Selection) -> Result<()> {
+/// Phase 2: `configs` of each scene and noise on the reported draws.
+fn reseed(plan: &Plan, path: &Path, configs: &dyn Fn(&str, &str) -> Vec<Config>) -> Result<()> {
     let done: BTreeSet<String> = read_rows(path)?
         .iter()
         .map(|r| run_key(&r.setting, &r.config))
         .collect();
     let mut csv = Appender::open(path, ROW_HEADER)?;
-    let seeds = SWEEP_SEED + 1..=plan.seeds;
+    let draws = SWEEP_SEED + 1..=plan.draws;
     let bar = progress(
-        plan.scenes.len() * plan.noises.len() * seeds.clone().count(),
-        "seeded inputs",
+        plan.scenes.len() * plan.noises.len() * draws.clone().count(),
+        "drawn inputs",
     );
     for scene in &plan.scenes {
         for &noise in &plan.noises {
-            for seed in seeds.clone() {
+            for draw in draws.clone() {
                 bar.inc(1);
-                let configs = selection.configs(scene.name(), noise.0);
-                let setting = plan.setting(scene, seed, noise.0);
-                let todo: Vec<&Config> = configs
-                    .iter()
+                let setting = plan.setting(scene, draw, noise.0);
+                let todo: Vec<Config> = configs(scene.name(), noise.0)
+                    .into_iter()
                     .filter(|c| !done.contains(&run_key(&setting, c)))
                     .collect();
                 if todo.is_empty() {
                     continue;
                 }
-                bar.set_message(format!("{} {} seed {seed}", scene.name(), noise.0));
-                let input = input(plan, scene, seed, noise)?;
-                for config in todo {
-                    let out = smooth(&input.noisy, &options(config))?;
-                    let row = input.row(config.clone(), out.colors, out.stats.smoothed)?;
-                    csv.append([row.csv()])?;
+                bar.set_message(format!("{} {} draw {draw}", scene.name(), noise.0));
+                let input = input(plan, scene, draw, noise)?;
+                for group in shared_groups(&todo) {
+                    csv.append(run_group(&input, &group)?.iter().map(Row::csv))?;
                 }
             }
         }
@@ -635,7 +644,9 @@ mod tests {
             assert_eq!(rows.len(), configs.len());
             for (row, c) in rows.iter().zip(&configs) {
                 let out = smooth(&input.noisy, &options(c)).unwrap();
-                let want = input.row(c.clone(), out.colors, out.stats.smoothed).unwrap();
+                let want = input
+                    .row(c.clone(), out.colors, out.stats.smoothed)
+                    .unwrap();
                 assert_eq!(row.csv(), want.csv());
             }
         }

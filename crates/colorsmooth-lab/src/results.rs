@@ -41,8 +41,7 @@ pub struct Config {
 }
 
 impl Config {
-    /// "bilateral σc = 5, r = 0.03, t = 4"; a threshold of 8 (every
-    /// entropy is below it, so the method is the original) is flagged.
+    /// "bilateral σc = 5, r = 0.03, t = 4".
     pub fn describe(&self) -> String {
         let mut s = self.filter.to_string();
         if self.filter == Filter::Bilateral {
@@ -51,9 +50,6 @@ impl Config {
         let _ = write!(s, ", r = {}", self.radius);
         if let Some(t) = self.threshold {
             let _ = write!(s, ", t = {t}");
-            if t >= 8.0 && self.method != Method::Batch {
-                s.push_str(" (= original)");
-            }
         }
         s
     }
@@ -78,7 +74,8 @@ impl Config {
         }
     }
 
-    fn fields(&self) -> String {
+    /// The CSV fields, also a key that tells configurations apart.
+    pub fn fields(&self) -> String {
         format!(
             "{},{},{},{},{}",
             self.filter,
@@ -122,6 +119,41 @@ impl Setting {
             seed: f[2].parse().ok()?,
             noise: f[3].into(),
         })
+    }
+}
+
+/// The index a selection maximises and a table reports: SPEC §8's global
+/// UQI, or the windowed UQI_w (organized clouds only).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Metric {
+    Global,
+    Windowed,
+}
+
+impl Metric {
+    pub const ALL: [Metric; 2] = [Metric::Global, Metric::Windowed];
+
+    /// The run's score (`None`: no windowed UQI for an unorganized cloud).
+    pub fn of(self, row: &Row) -> Option<f64> {
+        match self {
+            Metric::Global => Some(row.uqi),
+            Metric::Windowed => row.uqi_windowed,
+        }
+    }
+
+    /// The noisy input's score.
+    pub fn of_input(self, row: &Row) -> Option<f64> {
+        match self {
+            Metric::Global => Some(row.uqi_noisy),
+            Metric::Windowed => row.uqi_windowed_noisy,
+        }
+    }
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Metric::Global => "UQI",
+            Metric::Windowed => "UQI_w",
+        }
     }
 }
 
@@ -323,14 +355,19 @@ pub fn mean_sd(values: &[f64]) -> (f64, f64) {
 
 /// The median (the mean of the middle two for an even count).
 pub fn median(values: &[f64]) -> f64 {
+    quantile(values, 0.5)
+}
+
+/// The q-quantile, interpolated linearly between order statistics (NaN when empty).
+pub fn quantile(values: &[f64], q: f64) -> f64 {
     let mut v = values.to_vec();
     v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    if v.len() % 2 == 1 {
-        v[m]
-    } else {
-        (v[m - 1] + v[m]) / 2.0
+    if v.is_empty() {
+        return f64::NAN;
     }
+    let at = q * (v.len() - 1) as f64;
+    let (lo, hi) = (at.floor() as usize, at.ceil() as usize);
+    v[lo] + (v[hi] - v[lo]) * (at - lo as f64)
 }
 
 /// One case of a claim: whether it holds there, and what was measured.
@@ -430,6 +467,9 @@ mod tests {
     fn statistics() {
         assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
         assert_eq!(median(&[4.0, 1.0, 2.0, 3.0]), 2.5);
+        let v = [5.0, 1.0, 4.0, 2.0, 3.0];
+        assert_eq!((quantile(&v, 0.25), quantile(&v, 0.75)), (2.0, 4.0));
+        assert_eq!(quantile(&[1.0, 2.0], 0.25), 1.25);
         let (m, sd) = mean_sd(&[1.0, 2.0, 3.0]);
         assert_eq!((m, sd), (2.0, 1.0));
     }

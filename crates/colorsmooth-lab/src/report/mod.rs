@@ -11,8 +11,8 @@ use colorsmooth::{Error, Filter, Method, Result};
 
 use crate::plot::Series;
 use crate::results::{
-    Axes, Config, PAPER_SIGMA_C, Row, SWEEP_SEED, Timing, Variant, chart, fmt, mean_sd, median,
-    write_claim,
+    Axes, Config, Metric, PAPER_SIGMA_C, Row, SWEEP_SEED, Timing, Variant, chart, fmt, mean_sd,
+    median, quantile, run_key, write_claim,
 };
 
 mod claims;
@@ -24,7 +24,7 @@ mod tables;
 use claims::*;
 use paper::*;
 use plots::*;
-pub use selection::Selection;
+pub use selection::{Choice, Degenerate, Selection, reported_draw};
 use tables::*;
 
 /// The rows' view the tables read.
@@ -34,14 +34,69 @@ pub(super) struct Data<'a> {
     pub(super) axes: &'a Axes,
 }
 
-/// UQI of a configuration: mean and sd over seeds, of the mean over `scenes`.
+/// A configuration's scores over the reported draws (the selection draw
+/// only when no other ran: `selection_only`).
 pub(super) struct Score {
-    pub(super) uqi: (f64, f64),
-    pub(super) windowed: Option<f64>,
-    pub(super) noisy: f64,
-    pub(super) noisy_windowed: Option<f64>,
+    /// Per metric: mean and sd over the draws of the mean over the scenes.
+    values: [Option<(f64, f64)>; 2],
+    /// Per metric: the lowest and highest scene (each its mean over the draws).
+    scene_range: [Option<(f64, f64)>; 2],
+    noisy: [Option<f64>; 2],
     pub(super) smoothed: f64,
-    pub(super) seeds: usize,
+    pub(super) draws: usize,
+    pub(super) selection_only: bool,
+}
+
+impl Score {
+    pub(super) fn get(&self, metric: Metric) -> Option<(f64, f64)> {
+        self.values[metric as usize]
+    }
+
+    pub(super) fn mean(&self, metric: Metric) -> Option<f64> {
+        self.get(metric).map(|v| v.0)
+    }
+
+    pub(super) fn noisy(&self, metric: Metric) -> Option<f64> {
+        self.noisy[metric as usize]
+    }
+
+    /// "0.9884 ± 0.0001" (sd over the draws), "†" when only the selection draw ran.
+    pub(super) fn show(&self, metric: Metric) -> String {
+        match self.get(metric) {
+            None => "–".into(),
+            Some(v) => {
+                let mark = if self.selection_only { " †" } else { "" };
+                format!("{}{mark}", pm(v, self.draws))
+            }
+        }
+    }
+
+    /// The scenes' range, "0.9805–0.9941", when several scenes are pooled.
+    pub(super) fn scenes(&self, metric: Metric) -> String {
+        self.scene_range[metric as usize].map_or("–".into(), |(lo, hi)| {
+            format!("{}–{}", fmt(lo, 4), fmt(hi, 4))
+        })
+    }
+}
+
+/// A timed configuration: the median time, and the median and quartiles of
+/// its runs' ratios to the original run beside each.
+pub(super) struct Timed {
+    pub(super) ms: f64,
+    pub(super) ratio: f64,
+    pub(super) ratio_iqr: (f64, f64),
+}
+
+impl Timed {
+    /// "2.06 (1.98–2.11)": the median of the paired ratios and its IQR.
+    pub(super) fn show_ratio(&self) -> String {
+        format!(
+            "{} ({}–{})",
+            fmt(self.ratio, 2),
+            fmt(self.ratio_iqr.0, 2),
+            fmt(self.ratio_iqr.1, 2)
+        )
+    }
 }
 
 impl Data<'_> {
@@ -53,44 +108,78 @@ impl Data<'_> {
                 r.setting.noise == noise && scenes.contains(&r.setting.scene) && &r.config == config
             })
             .collect();
-        let mut per_seed: BTreeMap<u64, Vec<&Row>> = BTreeMap::new();
+        let mut per_draw: BTreeMap<u64, Vec<&Row>> = BTreeMap::new();
         for r in &rows {
-            per_seed.entry(r.setting.seed).or_default().push(r);
+            per_draw.entry(r.setting.seed).or_default().push(r);
         }
-        // A seed counts when every scene has it.
-        let complete: Vec<Vec<&Row>> = per_seed
-            .into_values()
-            .filter(|v| v.len() == scenes.len())
+        // A draw counts when every scene has it; the selection draw only
+        // when no other does.
+        let complete: Vec<(u64, Vec<&Row>)> = per_draw
+            .into_iter()
+            .filter(|(_, v)| v.len() == scenes.len())
             .collect();
-        if complete.is_empty() {
+        let reported: Vec<&Vec<&Row>> = complete
+            .iter()
+            .filter(|(d, _)| reported_draw(*d))
+            .map(|(_, v)| v)
+            .collect();
+        let selection_only = reported.is_empty();
+        let used: Vec<&Vec<&Row>> = if selection_only {
+            complete.iter().map(|(_, v)| v).collect()
+        } else {
+            reported
+        };
+        if used.is_empty() {
             return None;
         }
-        let mean = |v: &Vec<&Row>, f: &dyn Fn(&Row) -> f64| {
-            v.iter().map(|r| f(r)).sum::<f64>() / v.len() as f64
+        let all: Vec<&Row> = used.iter().flat_map(|v| v.iter().copied()).collect();
+        let over = |f: &dyn Fn(&Row) -> Option<f64>| -> Option<Vec<f64>> {
+            used.iter()
+                .map(|v| {
+                    let x: Option<Vec<f64>> = v.iter().map(|r| f(r)).collect();
+                    x.map(|x| x.iter().sum::<f64>() / x.len() as f64)
+                })
+                .collect()
         };
-        let uqis: Vec<f64> = complete.iter().map(|v| mean(v, &|r| r.uqi)).collect();
-        let all: Vec<&Row> = complete.iter().flatten().copied().collect();
-        let optional = |f: &dyn Fn(&Row) -> Option<f64>| {
-            let v: Vec<f64> = all.iter().filter_map(|r| f(r)).collect();
-            (v.len() == all.len()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+        let range = |m: Metric| -> Option<(f64, f64)> {
+            if scenes.len() < 2 {
+                return None;
+            }
+            let per_scene: Option<Vec<f64>> = scenes
+                .iter()
+                .map(|scene| {
+                    let v: Option<Vec<f64>> = all
+                        .iter()
+                        .filter(|r| &r.setting.scene == scene)
+                        .map(|r| m.of(r))
+                        .collect();
+                    v.map(|v| v.iter().sum::<f64>() / v.len() as f64)
+                })
+                .collect();
+            let v = per_scene?;
+            Some((
+                v.iter().copied().fold(f64::INFINITY, f64::min),
+                v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            ))
         };
+        let values = Metric::ALL.map(|m| over(&|r| m.of(r)).map(|v| mean_sd(&v)));
+        let noisy = Metric::ALL.map(|m| {
+            let v: Option<Vec<f64>> = all.iter().map(|r| m.of_input(r)).collect();
+            v.map(|v| v.iter().sum::<f64>() / v.len() as f64)
+        });
         Some(Score {
-            uqi: mean_sd(&uqis),
-            windowed: optional(&|r| r.uqi_windowed),
-            noisy: all.iter().map(|r| r.uqi_noisy).sum::<f64>() / all.len() as f64,
-            noisy_windowed: optional(&|r| r.uqi_windowed_noisy),
+            values,
+            scene_range: Metric::ALL.map(range),
+            noisy,
             smoothed: all.iter().map(|r| r.smoothed).sum::<f64>() / all.len() as f64,
-            seeds: uqis.len(),
+            draws: used.len(),
+            selection_only,
         })
     }
 
-    /// Median time, median original time at the same filter and radius, runs.
-    pub(super) fn time(
-        &self,
-        noise: &str,
-        config: &Config,
-        variant: Variant,
-    ) -> Option<(f64, f64, usize)> {
+    /// The timing of a configuration: median time, and the median and IQR
+    /// of the ratios of each run to the original run beside it.
+    pub(super) fn time(&self, noise: &str, config: &Config, variant: Variant) -> Option<Timed> {
         let t: Vec<&Timing> = self
             .timings
             .iter()
@@ -100,8 +189,12 @@ impl Data<'_> {
             return None;
         }
         let times: Vec<f64> = t.iter().map(|t| t.time_ms).collect();
-        let originals: Vec<f64> = t.iter().map(|t| t.original_ms).collect();
-        Some((median(&times), median(&originals), t.len()))
+        let ratios: Vec<f64> = t.iter().map(|t| t.time_ms / t.original_ms).collect();
+        Some(Timed {
+            ms: median(&times),
+            ratio: median(&ratios),
+            ratio_iqr: (quantile(&ratios, 0.25), quantile(&ratios, 0.75)),
+        })
     }
 }
 
@@ -137,29 +230,39 @@ pub fn write_report(
         "# colorsmooth experiment{}\n",
         if axes.quick { " (quick)" } else { "" }
     );
-    let seeds: BTreeSet<u64> = rows.iter().map(|r| r.setting.seed).collect();
+    let draws: BTreeSet<u64> = rows.iter().map(|r| r.setting.seed).collect();
     let _ = writeln!(
         md,
-        "Scenes {} (synthetic ones at {}, with depth noise), {} runs in `results.csv` (the sweep at noise seed {SWEEP_SEED}; the reported configurations also at seeds {:?}), {} timed runs in `timings.csv`. This invocation took {elapsed_s:.0} s ({resumed} sweep groups resumed from an earlier run).\n",
+        "Scenes {} (synthetic ones at {}, with depth noise), {} runs in `results.csv`, {} timed runs in `timings.csv`. This invocation took {elapsed_s:.0} s ({resumed} sweep groups resumed from an earlier run).\n",
         axes.scenes.join(", "),
         axes.size,
         rows.len(),
-        seeds,
         timings.len(),
+    );
+    let _ = writeln!(
+        md,
+        "**Draws.** A draw is one scene: its texture and its depth and color noise drawn together (the `seed` column; real scans keep their own colors and draw the noise only). The sweep runs on draw {SWEEP_SEED}, which **chooses** every configuration; the tables **report** the chosen configurations over the other draws ({:?}): mean ± sd over those draws, so the choice does not flatter what is reported (a † marks a value from the selection draw alone). Beside the draws' spread, \"scenes\" gives the range between the scenes.\n",
+        draws
+            .iter()
+            .filter(|&&d| reported_draw(d))
+            .collect::<Vec<_>>(),
+    );
+    let _ = writeln!(
+        md,
+        "**Selection.** Every table and verdict is given twice: selected and scored by the global UQI (SPEC §8, the paper's eq. 3–6) and by the windowed UQI_w (8×8 windows, Wang & Bovik 2002; organized clouds only). A setting whose output is the noisy input (nothing smoothed or nothing changed) or the original method's output is never chosen; settings within the tolerance of the best (the spread of a difference over the reported draws: the sd of the original method's difference between neighbouring radii, the median over the paper's filters and radii) are **ties**, broken by less work: the smaller radius, then fewer points smoothed. ⚠ marks a choice at the edge of the grid (radii {}–{}, thresholds 0–8 by 0.25).\n",
+        axes.radii.first().copied().unwrap_or(0.0),
+        axes.radii.last().copied().unwrap_or(0.0),
     );
     let timing = if axes.runs == 0 {
         "No timings in this run (`--runs 0`).".to_string()
     } else {
         format!(
-            "Times are medians of {} runs on one thread on the {} scene; each run of a method is followed by a run of the original method at the same filter and radius, and **every ratio is method time / original time**.",
+            "**Times** are medians of {} runs on one thread on the {} scene; each run of a method is followed by a run of the original method at the same filter and radius, and every ratio is the **median of the paired ratios** (method time / original time of the run beside it), with its interquartile range.",
             axes.runs,
             axes.scenes.first().map_or("", String::as_str)
         )
     };
-    let _ = writeln!(
-        md,
-        "UQI is the global index of SPEC §8 (the paper's eq. 3–6), UQI_w the windowed one (8×8 windows, Wang & Bovik 2002; organized clouds only). ± is the sample standard deviation over the noise seeds. {timing}\n"
-    );
+    let _ = writeln!(md, "{timing}\n");
     table_1(&mut md, &data, &selection);
     per_scene(&mut md, &data, &selection);
     beyond(&mut md, &data, &selection);

@@ -1,33 +1,253 @@
-//! Which configurations the report shows: the best per scene, noise,
-//! filter and method, which the runner then re-seeds and times.
+//! Which configurations the report shows: per noise, method and metric (and
+//! per scene) the best of the selection draw, which the runner then re-runs
+//! on the other draws (the reported ones, so selection does not flatter)
+//! and times. A setting whose output is the noisy input itself (nothing
+//! smoothed, or nothing changed) or the original method's output is flagged
+//! and never chosen; settings within the draws' spread of the best are ties,
+//! broken by less work: the smaller radius (every method's work grows with
+//! the ball it queries), then fewer points smoothed.
 
 use super::*;
 
-/// The configuration with the best UQI among `rows` (seed 1), the mean over
-/// the scenes they cover.
-pub(super) fn best<'a>(rows: impl Iterator<Item = &'a Row>) -> Option<Config> {
-    let mut by: BTreeMap<String, (Config, f64, usize)> = BTreeMap::new();
-    for r in rows.filter(|r| r.setting.seed == SWEEP_SEED) {
-        let e = by
-            .entry(r.config.describe())
-            .or_insert((r.config.clone(), 0.0, 0));
-        e.1 += r.uqi;
-        e.2 += 1;
-    }
-    by.into_values()
-        .max_by(|a, b| (a.1 / a.2 as f64).total_cmp(&(b.1 / b.2 as f64)))
-        .map(|e| e.0)
+/// Why a setting cannot be "best": what its output equals.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Degenerate {
+    /// The noisy input: nothing was smoothed, or nothing changed.
+    Identity,
+    /// The original method's output at the same filter and radius.
+    Original,
 }
 
-/// The configurations the report shows, chosen from the sweep.
+/// A configuration chosen on the selection draw, with how it won.
+#[derive(Clone, Debug)]
+pub struct Choice {
+    pub config: Config,
+    /// The other settings within `tolerance` of the best (0: a clear winner).
+    pub tied: usize,
+    pub tolerance: f64,
+    /// The grid's edges it sits at ("r = 0.005, the grid's smallest").
+    pub edges: Vec<String>,
+    /// The best flagged setting, when it scored above the choice.
+    pub degenerate_above: Option<(Degenerate, f64)>,
+}
+
+impl Choice {
+    /// The configuration with its flags, for a table cell.
+    pub fn describe(&self) -> String {
+        let mut s = self.config.describe();
+        if self.tied > 0 {
+            let _ = write!(
+                s,
+                " (tie: {} more within {})",
+                self.tied,
+                fmt(self.tolerance, 4)
+            );
+        }
+        for e in &self.edges {
+            let _ = write!(s, " ⚠ {e}");
+        }
+        s
+    }
+}
+
+/// The original method's scores per setting, filter and radius, to tell
+/// the settings that equal it.
+struct Originals(BTreeMap<String, (u64, Option<u64>)>);
+
+impl Originals {
+    fn of(rows: &[&Row]) -> Originals {
+        Originals(
+            rows.iter()
+                .filter(|r| r.config.method == Method::Original)
+                .map(|r| (Originals::key(r), bits(r)))
+                .collect(),
+        )
+    }
+
+    fn key(r: &Row) -> String {
+        run_key(&r.setting, &r.config.original())
+    }
+
+    fn degenerate(&self, r: &Row) -> Option<Degenerate> {
+        let same_as_input = r.uqi.to_bits() == r.uqi_noisy.to_bits()
+            && r.uqi_windowed.map(f64::to_bits) == r.uqi_windowed_noisy.map(f64::to_bits);
+        if r.smoothed == 0.0 || same_as_input {
+            return Some(Degenerate::Identity);
+        }
+        let original = self.0.get(&Originals::key(r));
+        (r.config.method != Method::Original && original == Some(&bits(r)))
+            .then_some(Degenerate::Original)
+    }
+}
+
+fn bits(r: &Row) -> (u64, Option<u64>) {
+    (r.uqi.to_bits(), r.uqi_windowed.map(f64::to_bits))
+}
+
+/// The draws a table reports: every draw but the selection draw, when
+/// there are others.
+pub fn reported_draw(seed: u64) -> bool {
+    seed != SWEEP_SEED
+}
+
+/// The spread a difference between two settings must exceed to count:
+/// over the reported draws, the sd of the difference between the original
+/// method at neighbouring radii (of the mean over `scenes`), the median over
+/// the paper's filters and the radius pairs. A paired spread: the scenes'
+/// own level varies from draw to draw far more than a difference does.
+/// 0 without two reported draws.
+fn tolerance(rows: &[&Row], scenes: &[String], noise: &str, metric: Metric) -> f64 {
+    // filter → draw → radius → the scenes' scores.
+    type Runs = BTreeMap<String, BTreeMap<u64, BTreeMap<u64, Vec<f64>>>>;
+    let mut runs: Runs = BTreeMap::new();
+    for r in rows.iter().filter(|r| {
+        r.setting.noise == noise
+            && reported_draw(r.setting.seed)
+            && scenes.contains(&r.setting.scene)
+            && r.config.method == Method::Original
+            && at_paper_settings(&r.config)
+    }) {
+        if let Some(v) = metric.of(r) {
+            let by_draw = runs.entry(r.config.filter.to_string()).or_default();
+            let by_radius = by_draw.entry(r.setting.seed).or_default();
+            by_radius
+                .entry(r.config.radius.to_bits())
+                .or_default()
+                .push(v);
+        }
+    }
+    // (filter, radius pair) → the difference on each draw.
+    let mut differences: BTreeMap<(String, u64), Vec<f64>> = BTreeMap::new();
+    for (filter, draws) in runs {
+        for by_radius in draws.into_values() {
+            let means: Vec<(u64, f64)> = by_radius
+                .into_iter()
+                .filter(|(_, v)| v.len() == scenes.len())
+                .map(|(r, v)| (r, v.iter().sum::<f64>() / v.len() as f64))
+                .collect();
+            for pair in means.windows(2) {
+                let key = (filter.clone(), pair[0].0);
+                differences
+                    .entry(key)
+                    .or_default()
+                    .push(pair[1].1 - pair[0].1);
+            }
+        }
+    }
+    let sds: Vec<f64> = differences
+        .into_values()
+        .filter(|d| d.len() >= 2)
+        .map(|d| mean_sd(&d).1)
+        .collect();
+    if sds.is_empty() { 0.0 } else { median(&sds) }
+}
+
+/// What the selection needs to know of the grid.
+struct Grid {
+    radii: (f64, f64),
+    thresholds: (f64, f64),
+}
+
+impl Grid {
+    fn edges(&self, c: &Config) -> Vec<String> {
+        let mut edges = Vec::new();
+        if self.radii.0 < self.radii.1 {
+            if c.radius == self.radii.0 {
+                edges.push(format!("r = {}, the grid's smallest", c.radius));
+            } else if c.radius == self.radii.1 {
+                edges.push(format!("r = {}, the grid's largest", c.radius));
+            }
+        }
+        if let Some(t) = c.threshold {
+            if t == self.thresholds.0 {
+                edges.push(format!("t = {t}, the grid's lowest"));
+            } else if t == self.thresholds.1 {
+                edges.push(format!("t = {t}, the grid's highest"));
+            }
+        }
+        edges
+    }
+}
+
+/// The best configuration among `rows` on the selection draw, pooled over
+/// `scenes` (a configuration counts when every scene has it), by `metric`.
+fn best<'a>(
+    rows: impl Iterator<Item = &'a Row>,
+    scenes: usize,
+    metric: Metric,
+    tolerance: f64,
+    originals: &Originals,
+    grid: &Grid,
+) -> Option<Choice> {
+    struct Pool {
+        config: Config,
+        sum: f64,
+        smoothed: f64,
+        count: usize,
+        degenerate: Vec<Option<Degenerate>>,
+    }
+    let mut by: BTreeMap<String, Pool> = BTreeMap::new();
+    for r in rows.filter(|r| r.setting.seed == SWEEP_SEED) {
+        let Some(v) = metric.of(r) else { continue };
+        let e = by.entry(r.config.fields()).or_insert(Pool {
+            config: r.config.clone(),
+            sum: 0.0,
+            smoothed: 0.0,
+            count: 0,
+            degenerate: Vec::new(),
+        });
+        e.sum += v;
+        e.smoothed += r.smoothed;
+        e.count += 1;
+        e.degenerate.push(originals.degenerate(r));
+    }
+    let pools: Vec<(Pool, f64, Option<Degenerate>)> = by
+        .into_values()
+        .filter(|p| p.count == scenes)
+        .map(|p| {
+            let score = p.sum / p.count as f64;
+            // Flagged when it is degenerate in every scene.
+            let degenerate = match p.degenerate.iter().all(Option::is_some) {
+                true => p.degenerate[0],
+                false => None,
+            };
+            (p, score, degenerate)
+        })
+        .collect();
+    let (valid, flagged): (Vec<_>, Vec<_>) = pools.iter().partition(|p| p.2.is_none());
+    let top = valid.iter().map(|p| p.1).max_by(f64::total_cmp)?;
+    let tied: Vec<&&(Pool, f64, Option<Degenerate>)> =
+        valid.iter().filter(|p| p.1 >= top - tolerance).collect();
+    let chosen = tied.iter().min_by(|a, b| {
+        (a.0.config.radius.total_cmp(&b.0.config.radius))
+            .then(a.0.smoothed.total_cmp(&b.0.smoothed))
+            .then(b.1.total_cmp(&a.1))
+    })?;
+    let degenerate_above = flagged
+        .iter()
+        .filter(|p| p.1 > chosen.1)
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .and_then(|p| Some((p.2?, p.1)));
+    Some(Choice {
+        config: chosen.0.config.clone(),
+        tied: tied.len() - 1,
+        tolerance,
+        edges: grid.edges(&chosen.0.config),
+        degenerate_above,
+    })
+}
+
+/// The configurations the report shows, chosen on the selection draw.
 pub struct Selection {
-    /// Table 1: (noise, method) → best at the paper's settings, pooled over scenes.
-    pub(super) paper: BTreeMap<(String, Method), Config>,
-    /// (scene, noise, method) → best at the paper's settings on that scene.
-    pub(super) per_scene: BTreeMap<(String, String, Method), Config>,
-    /// (noise, method) → best over everything swept.
-    pub(super) beyond: BTreeMap<(String, Method), Config>,
+    /// Table 1: (noise, method, metric) → best at the paper's settings, pooled over scenes.
+    pub(super) paper: BTreeMap<(String, Method, Metric), Choice>,
+    /// (scene, noise, method, metric) → best at the paper's settings on that scene.
+    pub(super) per_scene: BTreeMap<(String, String, Method, Metric), Choice>,
+    /// (noise, method, metric) → best over everything swept.
+    pub(super) beyond: BTreeMap<(String, Method, Metric), Choice>,
     pub(super) radii: Vec<f64>,
+    /// The thresholds swept.
+    thresholds: Vec<f64>,
     pub(super) first_noise: String,
 }
 
@@ -38,33 +258,61 @@ impl Selection {
             .iter()
             .filter(|r| axes.scenes.contains(&r.setting.scene))
             .collect();
+        let originals = Originals::of(&rows);
+        let mut thresholds: Vec<f64> = Vec::new();
+        for t in rows.iter().filter_map(|r| r.config.threshold) {
+            if !thresholds.contains(&t) {
+                thresholds.push(t);
+            }
+        }
+        thresholds.sort_by(f64::total_cmp);
+        let grid = Grid {
+            radii: (
+                axes.radii.iter().copied().fold(f64::INFINITY, f64::min),
+                axes.radii.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            ),
+            thresholds: (
+                thresholds.first().copied().unwrap_or(0.0),
+                thresholds.last().copied().unwrap_or(0.0),
+            ),
+        };
         let mut s = Selection {
             paper: BTreeMap::new(),
             per_scene: BTreeMap::new(),
             beyond: BTreeMap::new(),
             radii: axes.radii.clone(),
+            thresholds,
             first_noise: axes.noises.first().cloned().unwrap_or_default(),
         };
         for noise in &axes.noises {
-            for &method in Method::ALL {
-                let of = |r: &&Row| &r.setting.noise == noise && r.config.method == method;
-                let paper = |r: &&Row| {
-                    of(r) && at_paper_settings(&r.config) && r.config.filter == paper_filter(noise)
-                };
-                if let Some(c) = best(rows.iter().copied().filter(paper)) {
-                    s.paper.insert((noise.clone(), method), c);
-                }
-                if let Some(c) = best(rows.iter().copied().filter(of)) {
-                    s.beyond.insert((noise.clone(), method), c);
-                }
-                for scene in &axes.scenes {
-                    if let Some(c) = best(
-                        rows.iter()
-                            .copied()
-                            .filter(|r| paper(r) && &r.setting.scene == scene),
-                    ) {
-                        s.per_scene
-                            .insert((scene.clone(), noise.clone(), method), c);
+            for metric in Metric::ALL {
+                let pooled = tolerance(&rows, &axes.scenes, noise, metric);
+                for &method in Method::ALL {
+                    let of = |r: &&Row| &r.setting.noise == noise && r.config.method == method;
+                    let paper = |r: &&Row| {
+                        of(r)
+                            && at_paper_settings(&r.config)
+                            && r.config.filter == paper_filter(noise)
+                    };
+                    let n = axes.scenes.len();
+                    let choose = |keep: &dyn Fn(&&Row) -> bool, n, tolerance| {
+                        let rows = rows.iter().copied().filter(|r| keep(r));
+                        best(rows, n, metric, tolerance, &originals, &grid)
+                    };
+                    let key = (noise.clone(), method, metric);
+                    if let Some(c) = choose(&paper, n, pooled) {
+                        s.paper.insert(key.clone(), c);
+                    }
+                    if let Some(c) = choose(&of, n, pooled) {
+                        s.beyond.insert(key, c);
+                    }
+                    for scene in &axes.scenes {
+                        let own = tolerance(&rows, std::slice::from_ref(scene), noise, metric);
+                        let keep = |r: &&Row| paper(r) && &r.setting.scene == scene;
+                        if let Some(c) = choose(&keep, 1, own) {
+                            s.per_scene
+                                .insert((scene.clone(), noise.clone(), method, metric), c);
+                        }
                     }
                 }
             }
@@ -72,42 +320,75 @@ impl Selection {
         s
     }
 
-    /// Every configuration reported for a scene and noise (re-run with each seed):
-    /// Table 1's, the scene's own best, the best beyond the paper, and the
-    /// original method at every radius with each of the paper's filters.
+    /// The original method at every radius with each of the paper's
+    /// filters: re-run on every draw before the selection, whose tolerance
+    /// they give, and for the filter-and-radius claims.
+    pub fn originals(&self) -> Vec<Config> {
+        PAPER_FILTERS
+            .iter()
+            .flat_map(|&f| {
+                self.radii
+                    .iter()
+                    .map(move |&r| Config::paper_original(f, r))
+            })
+            .collect()
+    }
+
+    /// Every configuration reported for a scene and noise (re-run on each
+    /// draw): Table 1's (at every threshold of its filter and radius, for
+    /// the threshold figures), the scene's own best and the best beyond the
+    /// paper by both metrics, and [`Selection::originals`].
     pub fn configs(&self, scene: &str, noise: &str) -> Vec<Config> {
         let mut all: BTreeMap<String, Config> = BTreeMap::new();
         for &method in Method::ALL {
-            let key = (noise.to_string(), method);
-            let own = (scene.to_string(), noise.to_string(), method);
-            for c in [
-                self.paper.get(&key),
-                self.beyond.get(&key),
-                self.per_scene.get(&own),
-            ]
-            .into_iter()
-            .flatten()
-            {
-                all.insert(format!("{} {}", c.method, c.describe()), c.clone());
+            for metric in Metric::ALL {
+                let key = (noise.to_string(), method, metric);
+                let own = (scene.to_string(), noise.to_string(), method, metric);
+                if let Some(c) = self
+                    .paper
+                    .get(&key)
+                    .filter(|c| c.config.threshold.is_some())
+                {
+                    for &t in &self.thresholds {
+                        let c = Config {
+                            threshold: Some(t),
+                            ..c.config.clone()
+                        };
+                        all.insert(c.fields(), c);
+                    }
+                }
+                for c in [
+                    self.paper.get(&key),
+                    self.beyond.get(&key),
+                    self.per_scene.get(&own),
+                ]
+                .into_iter()
+                .flatten()
+                {
+                    all.insert(c.config.fields(), c.config.clone());
+                }
             }
         }
-        for filter in PAPER_FILTERS {
-            for &radius in &self.radii {
-                let c = Config::paper_original(filter, radius);
-                all.insert(format!("{} {}", c.method, c.describe()), c);
-            }
+        for c in self.originals() {
+            all.insert(c.fields(), c);
         }
         all.into_values().collect()
     }
 
-    /// The configurations timed for a noise: Table 1's, and for the first
-    /// noise the discrimination at t = 5 with the Gaussian filter at r ≥ 0.05
-    /// (the paper's "2× faster" claim).
+    /// The configurations timed for a noise: Table 1's by both metrics, and
+    /// for the first noise the discrimination at t = 5 with the Gaussian
+    /// filter at r ≥ 0.05 (the paper's "2× faster" claim).
     pub fn timed(&self, noise: &str) -> Vec<Config> {
-        let mut all: Vec<Config> = Method::ALL
-            .iter()
-            .filter_map(|&m| self.paper.get(&(noise.to_string(), m)).cloned())
-            .collect();
+        let mut all: Vec<Config> = Vec::new();
+        for &m in Method::ALL {
+            for metric in Metric::ALL {
+                if let Some(c) = self.paper.get(&(noise.to_string(), m, metric)) {
+                    if !all.contains(&c.config) {
+                        all.push(c.config.clone());
+                    }
+                }
+            }
+        }
         if noise == self.first_noise {
             for &radius in self.radii.iter().filter(|&&r| r >= 0.05) {
                 let c = Config {
@@ -123,5 +404,116 @@ impl Selection {
             }
         }
         all
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::results::Setting;
+
+    fn row(scene: &str, seed: u64, config: Config, uqi: f64, smoothed: f64) -> Row {
+        Row {
+            setting: Setting {
+                scene: scene.into(),
+                size: "64x48".into(),
+                seed,
+                noise: "gaussian σ=10".into(),
+            },
+            config,
+            uqi,
+            uqi_windowed: Some(uqi - 0.5),
+            psnr: 30.0,
+            smoothed,
+            uqi_noisy: 0.9,
+            uqi_windowed_noisy: Some(0.4),
+        }
+    }
+
+    fn config(method: Method, radius: f64, threshold: Option<f64>) -> Config {
+        Config {
+            filter: Filter::Gaussian,
+            sigma_c: PAPER_SIGMA_C,
+            method,
+            radius,
+            threshold,
+        }
+    }
+
+    fn choose(rows: &[Row], tolerance: f64) -> Option<Choice> {
+        let refs: Vec<&Row> = rows.iter().collect();
+        let grid = Grid {
+            radii: (0.01, 0.05),
+            thresholds: (0.0, 8.0),
+        };
+        let method = |m| rows.iter().filter(move |r: &&Row| r.config.method == m);
+        best(
+            method(Method::Discrimination),
+            1,
+            Metric::Global,
+            tolerance,
+            &Originals::of(&refs),
+            &grid,
+        )
+    }
+
+    #[test]
+    fn the_identity_and_the_original_are_never_best() {
+        let d = |r, t| config(Method::Discrimination, r, Some(t));
+        let rows = vec![
+            row("a", 1, config(Method::Original, 0.03, None), 0.97, 1.0),
+            // Nothing smoothed: the input, whatever its score.
+            row("a", 1, d(0.03, 0.0), 0.99, 0.0),
+            // Everything smoothed: the original's very score.
+            row("a", 1, d(0.03, 8.0), 0.97, 1.0),
+            row("a", 1, d(0.03, 4.0), 0.95, 0.5),
+            row("a", 1, d(0.03, 5.0), 0.96, 0.7),
+        ];
+        let c = choose(&rows, 0.0).unwrap();
+        assert_eq!(c.config, d(0.03, 5.0));
+        assert_eq!(c.tied, 0);
+        assert_eq!(c.degenerate_above, Some((Degenerate::Identity, 0.99)));
+        assert!(c.edges.is_empty());
+    }
+
+    #[test]
+    fn ties_go_to_less_work_and_edges_are_flagged() {
+        let d = |r, t| config(Method::Discrimination, r, Some(t));
+        let rows = vec![
+            row("a", 1, d(0.05, 4.0), 0.9600, 0.5),
+            row("a", 1, d(0.03, 4.0), 0.9597, 0.6),
+            row("a", 1, d(0.03, 3.0), 0.9596, 0.4),
+            row("a", 1, d(0.01, 2.0), 0.9500, 0.1),
+            // Another draw does not choose.
+            row("a", 2, d(0.01, 2.0), 0.9900, 0.1),
+        ];
+        let clear = choose(&rows, 0.0).unwrap();
+        assert_eq!(clear.config, d(0.05, 4.0));
+        assert_eq!(
+            clear.edges,
+            vec!["r = 0.05, the grid's largest".to_string()]
+        );
+        // Within 0.0005: three settings tie; the smaller radius, then fewer smoothed.
+        let tie = choose(&rows, 0.0005).unwrap();
+        assert_eq!((tie.config, tie.tied), (d(0.03, 3.0), 2));
+    }
+
+    #[test]
+    fn the_tolerance_is_the_spread_of_a_difference_over_the_reported_draws() {
+        let o = |r| config(Method::Original, r, None);
+        let mut rows = Vec::new();
+        // The level moves a lot from draw to draw, the difference little.
+        for (draw, level, step) in [
+            (1, 0.5, 0.0),
+            (2, 0.90, 0.010),
+            (3, 0.80, 0.012),
+            (4, 0.95, 0.014),
+        ] {
+            rows.push(row("a", draw, o(0.01), level, 1.0));
+            rows.push(row("a", draw, o(0.03), level + step, 1.0));
+        }
+        let refs: Vec<&Row> = rows.iter().collect();
+        let t = tolerance(&refs, &["a".into()], "gaussian σ=10", Metric::Global);
+        assert!((t - 0.002).abs() < 1e-9, "{t}");
     }
 }
