@@ -382,10 +382,10 @@ impl Selection {
         let mut all: Vec<Config> = Vec::new();
         for &m in Method::ALL {
             for metric in Metric::ALL {
-                if let Some(c) = self.paper.get(&(noise.to_string(), m, metric)) {
-                    if !all.contains(&c.config) {
-                        all.push(c.config.clone());
-                    }
+                if let Some(c) = self.paper.get(&(noise.to_string(), m, metric))
+                    && !all.contains(&c.config)
+                {
+                    all.push(c.config.clone());
                 }
             }
         }
