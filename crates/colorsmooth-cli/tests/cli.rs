@@ -625,14 +625,26 @@ fn real_scores_each_method_against_the_input_with_verdicts_and_a_colour_bar() {
         .filter(|l| l.starts_with("| ") && !l.starts_with("| filter"))
         .collect();
     assert_eq!(rows.len(), 16, "{md}");
+    // The scene is organized, so it has a windowed UQI too; each original
+    // run is its own pair.
     assert!(
         rows.iter()
             .filter(|l| l.contains("| original |"))
-            .all(|l| l.ends_with("| 1.0000 |")),
+            .all(|l| l.ends_with("| 1.0000 | 1.0000 |") && l.contains("| 1.00 (1.00–1.00) |")),
         "{md}"
     );
     let verdicts = md.lines().filter(|l| l.starts_with("- *")).count();
-    assert_eq!(verdicts, 6, "{md}");
+    assert_eq!(verdicts, 8, "{md}");
+    // Every run in the CSV: 16 configurations × 2 runs, the windowed columns filled.
+    let csv = std::fs::read_to_string(out.join("real.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(lines.len(), 32, "{csv}");
+    assert!(
+        lines
+            .iter()
+            .all(|l| l.split(',').count() == 16 && !l.contains(",,")),
+        "{csv}"
+    );
     let bar = std::fs::read_to_string(out.join("entropy_colorbar.svg")).unwrap();
     assert!(bar.contains("<rect") && bar.contains("entropy (bits)"));
     assert!(md.contains("](entropy_colorbar.svg)"));

@@ -1,8 +1,11 @@
-//! `colorsmooth real`: the paper's §8 on real scans, which have no ground
-//! truth. As the paper's Figure 21 does it, each method is scored by UQI
-//! against the input scan; also against the original method's output with
-//! the same filter. Times are medians; the pictures carry a colour bar for
-//! the entropy; §8's claims get a verdict each.
+//! `colorsmooth real`: the paper's §8 on real scans and Kinect frames, which
+//! have no ground truth. As the paper's Figure 21 does it, each method is
+//! scored by UQI against the input (and by the windowed UQI_w where the
+//! cloud is organized); also against the original method's output with the
+//! same filter. Each run of the four methods starts with the original, so
+//! every time ratio is the median of paired ratios; the raw runs go to
+//! real.csv. The pictures carry a colour bar for the entropy; §8's claims
+//! get a verdict each, over the paper's three filters.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -11,14 +14,14 @@ use std::time::Instant;
 use colorsmooth::{Error, Filter, Method, PointCloud, Result, SmoothOptions, SmoothOutput, smooth};
 use plotters::prelude::*;
 
-use crate::results::{Case, fmt, median, uqi, write_claim};
+use crate::results::{Appender, Case, fmt, median, quantile, uqi, write_claim};
 
 #[derive(clap::Args)]
 pub struct RealArgs {
     /// Output folder (real.md, PNG pictures and the entropy colour bar).
     #[arg(long)]
     out: PathBuf,
-    /// Real colored scans (any format colorsmooth reads).
+    /// Real colored scans or frames (any format colorsmooth reads).
     #[arg(required = true)]
     inputs: Vec<PathBuf>,
     /// Radius in metres (the paper's §8 uses 4 cm).
@@ -28,7 +31,7 @@ pub struct RealArgs {
     #[arg(long, default_value_t = colorsmooth::DEFAULT_THRESHOLD)]
     threshold: f64,
     /// Timed runs per configuration (the table shows the median).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 5)]
     runs: usize,
 }
 
@@ -42,39 +45,81 @@ const FILTERS: [Filter; 4] = [
 /// The entropy pictures' scale, in bits.
 const ENTROPY_MAX: f64 = 8.0;
 
+/// The filters §8's verdicts judge: the paper's three (the median is ours).
+const PAPER_FILTERS: [Filter; 3] = [Filter::Gaussian, Filter::Mean, Filter::Bilateral];
+
 /// One method's result on one scan.
 struct Outcome {
     filter: Filter,
     method: Method,
+    /// The median time, and the median and quartiles of the paired ratios.
     ms: f64,
+    ratio: (f64, f64, f64),
     vs_input: f64,
     vs_original: f64,
+    windowed: Option<(f64, f64)>,
     smoothed: f64,
 }
 
-/// Runs `options` `runs` times; the output and the median time in ms.
-fn timed(cloud: &PointCloud, options: &SmoothOptions, runs: usize) -> Result<(SmoothOutput, f64)> {
-    let mut times = Vec::new();
-    let mut out = None;
-    for _ in 0..runs.max(1) {
-        let t = Instant::now();
-        out = Some(smooth(cloud, options)?);
-        times.push(t.elapsed().as_secs_f64() * 1e3);
+const CSV_HEADER: &str = "scan,points,valid,organized,radius,threshold,filter,method,run,time_ms,original_ms,smoothed,uqi_vs_input,uqi_windowed_vs_input,uqi_vs_original,uqi_windowed_vs_original";
+
+/// The four methods with `filter`, `runs` times each, every run of them
+/// starting with the original: the outputs and each method's times.
+fn timed(
+    cloud: &PointCloud,
+    filter: Filter,
+    args: &RealArgs,
+) -> Result<Vec<(Method, SmoothOutput, Vec<f64>)>> {
+    let mut runs: Vec<(Method, Option<SmoothOutput>, Vec<f64>)> =
+        Method::ALL.iter().map(|&m| (m, None, Vec::new())).collect();
+    for _ in 0..args.runs.max(1) {
+        for (method, out, times) in &mut runs {
+            let options = SmoothOptions::new(filter, *method)
+                .with_radius(args.radius)
+                .with_threshold(args.threshold);
+            let t = Instant::now();
+            *out = Some(smooth(cloud, &options)?);
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
     }
-    Ok((out.expect("at least one run"), median(&times)))
+    Ok(runs
+        .into_iter()
+        .map(|(m, out, times)| (m, out.expect("at least one run"), times))
+        .collect())
+}
+
+/// The windowed UQI of `other` against `reference` colors, for organized clouds.
+fn windowed_uqi(
+    cloud: &PointCloud,
+    reference: &[[u8; 3]],
+    other: &[[u8; 3]],
+) -> Result<Option<f64>> {
+    if cloud.grid.is_none() {
+        return Ok(None);
+    }
+    let with = |colors: &[[u8; 3]]| PointCloud {
+        colors: colors.to_vec(),
+        ..cloud.clone()
+    };
+    Ok(Some(
+        colorsmooth::windowed_quality(&with(reference), &with(other))?.uqi,
+    ))
 }
 
 pub fn real(args: &RealArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out).map_err(Error::io(&args.out))?;
     let bar = args.out.join("entropy_colorbar.svg");
     std::fs::write(&bar, colour_bar()).map_err(Error::io(&bar))?;
+    let csv_path = args.out.join("real.csv");
+    let _ = std::fs::remove_file(&csv_path);
+    let mut csv = Appender::open(&csv_path, CSV_HEADER)?;
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "# Real scans (the paper's §8)\n\nNo ground truth. As in the paper's Figure 21, each method is scored by UQI against the **input** scan (1 = unchanged); also against the original method's output with the same filter. r = {} m, t = {}, σs = r, σc = 5; times are medians of {} runs on {} thread(s), and ratios are method time / original time.\n",
+        "# Real scans and frames (the paper's §8)\n\nNo ground truth. As in the paper's Figure 21, each method is scored by UQI against the **input** (1 = unchanged), and by the windowed UQI_w (8×8 windows) where the cloud is organized; also against the original method's output with the same filter. r = {} m, t = {}, σs = r, σc = 5. Each of {} runs times the four methods in turn, the original first, on {} thread(s): the table gives the median time and the **median of the paired ratios** (method time / the original's in the same run) with its interquartile range. Every run is in [real.csv](real.csv).\n",
         args.radius,
         args.threshold,
-        args.runs,
+        args.runs.max(1),
         rayon::current_num_threads()
     );
     let mut all: Vec<(String, Vec<Outcome>)> = Vec::new();
@@ -83,45 +128,75 @@ pub fn real(args: &RealArgs) -> Result<()> {
         let name = path
             .file_stem()
             .map_or("scan".into(), |s| s.to_string_lossy().into_owned());
+        let organized = cloud.grid.map(|g| format!("{}×{}", g.width, g.height));
         let _ = writeln!(
             md,
-            "## {name}\n\n{} points ({} valid).\n\n| filter | method | time ms | × original time | smoothed | UQI vs input | UQI vs original |\n|---|---|---|---|---|---|---|",
+            "## {name}\n\n{} points ({} valid){}.\n\n| filter | method | time ms | × original time (IQR) | smoothed | UQI vs input | UQI_w vs input | UQI vs original | UQI_w vs original |\n|---|---|---|---|---|---|---|---|---|",
             cloud.len(),
-            cloud.valid_count()
+            cloud.valid_count(),
+            organized
+                .as_ref()
+                .map_or(String::new(), |g| format!(", organized {g}"))
         );
         let mut pictures: Vec<(String, Vec<[u8; 3]>)> =
             vec![("input".into(), cloud.colors.clone())];
         let mut outcomes = Vec::new();
         for filter in FILTERS {
-            let mut original: Option<(Vec<[u8; 3]>, f64)> = None;
-            for &method in Method::ALL {
-                let options = SmoothOptions::new(filter, method)
-                    .with_radius(args.radius)
-                    .with_threshold(args.threshold);
-                let (out, ms) = timed(&cloud, &options, args.runs)?;
-                let (reference, base_ms) = original
-                    .get_or_insert_with(|| (out.colors.clone(), ms))
-                    .clone();
+            let runs = timed(&cloud, filter, args)?;
+            let (original, base) = (&runs[0].1.colors, runs[0].2.clone());
+            for (method, out, times) in &runs {
+                let ratios: Vec<f64> = times.iter().zip(&base).map(|(t, o)| t / o).collect();
+                let vs_input = uqi(&cloud, &cloud.colors, &out.colors)?;
+                let vs_original = uqi(&cloud, original, &out.colors)?;
+                let windowed = windowed_uqi(&cloud, &cloud.colors, &out.colors)?.zip(windowed_uqi(
+                    &cloud,
+                    original,
+                    &out.colors,
+                )?);
+                let smoothed = out.stats.smoothed as f64 / cloud.valid_count().max(1) as f64;
+                for (run, (t, o)) in times.iter().zip(&base).enumerate() {
+                    csv.append([format!(
+                        "{name},{},{},{},{},{},{filter},{method},{run},{t},{o},{smoothed},{vs_input},{},{vs_original},{}",
+                        cloud.len(),
+                        cloud.valid_count(),
+                        organized.is_some(),
+                        args.radius,
+                        args.threshold,
+                        windowed.map_or(String::new(), |w| w.0.to_string()),
+                        windowed.map_or(String::new(), |w| w.1.to_string()),
+                    )])?;
+                }
                 let outcome = Outcome {
                     filter,
-                    method,
-                    ms,
-                    vs_input: uqi(&cloud, &cloud.colors, &out.colors)?,
-                    vs_original: uqi(&cloud, &reference, &out.colors)?,
-                    smoothed: out.stats.smoothed as f64 / cloud.valid_count().max(1) as f64,
+                    method: *method,
+                    ms: median(times),
+                    ratio: (
+                        median(&ratios),
+                        quantile(&ratios, 0.25),
+                        quantile(&ratios, 0.75),
+                    ),
+                    vs_input,
+                    vs_original,
+                    windowed,
+                    smoothed,
                 };
+                let w = |v: Option<f64>| v.map_or("–".into(), |v| fmt(v, 4));
                 let _ = writeln!(
                     md,
-                    "| {filter} | {method} | {} | {} | {:.1} % | {} | {} |",
-                    fmt(ms, 0),
-                    fmt(ms / base_ms, 2),
+                    "| {filter} | {method} | {} | {} ({}–{}) | {:.1} % | {} | {} | {} | {} |",
+                    fmt(outcome.ms, 0),
+                    fmt(outcome.ratio.0, 2),
+                    fmt(outcome.ratio.1, 2),
+                    fmt(outcome.ratio.2, 2),
                     100.0 * outcome.smoothed,
                     fmt(outcome.vs_input, 4),
-                    fmt(outcome.vs_original, 4)
+                    w(windowed.map(|w| w.0)),
+                    fmt(outcome.vs_original, 4),
+                    w(windowed.map(|w| w.1)),
                 );
                 outcomes.push(outcome);
                 if filter == Filter::Bilateral {
-                    pictures.extend(bilateral_pictures(&cloud, method, &out));
+                    pictures.extend(bilateral_pictures(&cloud, *method, out));
                 }
             }
         }
@@ -144,7 +219,7 @@ pub fn real(args: &RealArgs) -> Result<()> {
     verdicts(&mut md, &all);
     let target = args.out.join("real.md");
     std::fs::write(&target, md).map_err(Error::io(&target))?;
-    println!("{} written", target.display());
+    println!("{} and {} written", target.display(), csv_path.display());
     Ok(())
 }
 
@@ -224,17 +299,19 @@ fn colour_bar() -> String {
     }
 }
 
-/// §8's claims against every scan and filter.
+/// §8's claims against every scan and each of the paper's filters.
 fn verdicts(md: &mut String, all: &[(String, Vec<Outcome>)]) {
-    let _ = writeln!(md, "## §8's claims, one verdict each\n");
-    let find = |o: &[Outcome], f: Filter, m: Method| {
-        o.iter()
-            .find(|x| x.filter == f && x.method == m)
-            .map(|x| (x.ms, x.vs_input, x.vs_original))
-    };
+    let _ = writeln!(
+        md,
+        "## §8's claims, one verdict each\n\nOver every scan and frame and the paper's three filters (the median is in the tables, not in the verdicts); times are the medians of the paired ratios to the original.\n"
+    );
     let mut claims: Vec<(&str, Vec<Case>)> = vec![
         (
             "Discrimination stays closest to the input (highest UQI against it), because it leaves many points alone",
+            Vec::new(),
+        ),
+        (
+            "Discrimination stays closest to the input by UQI_w too (organized frames)",
             Vec::new(),
         ),
         (
@@ -246,16 +323,20 @@ fn verdicts(md: &mut String, all: &[(String, Vec<Outcome>)]) {
             Vec::new(),
         ),
         ("Discrimination is the fastest method", Vec::new()),
+        (
+            "Discrimination is the fastest of the three proposed methods",
+            Vec::new(),
+        ),
         ("Variation is the most expensive method", Vec::new()),
         ("Batch is faster than the original", Vec::new()),
     ];
     for (scan, outcomes) in all {
-        for filter in FILTERS {
-            let m: Vec<(Method, (f64, f64, f64))> = Method::ALL
-                .iter()
-                .filter_map(|&m| Some((m, find(outcomes, filter, m)?)))
-                .collect();
-            let get = |method: Method| m.iter().find(|x| x.0 == method).map(|x| x.1);
+        for filter in PAPER_FILTERS {
+            let get = |method: Method| {
+                outcomes
+                    .iter()
+                    .find(|x| x.filter == filter && x.method == method)
+            };
             let (Some(o), Some(d), Some(v), Some(b)) = (
                 get(Method::Original),
                 get(Method::Discrimination),
@@ -266,46 +347,64 @@ fn verdicts(md: &mut String, all: &[(String, Vec<Outcome>)]) {
             };
             let at = format!("{scan}, {filter}");
             claims[0].1.push((
-                d.1 >= o.1.max(v.1).max(b.1),
+                d.vs_input >= o.vs_input.max(v.vs_input).max(b.vs_input),
                 format!(
                     "{at}: {} vs original {}, variation {}, batch {}",
-                    fmt(d.1, 4),
-                    fmt(o.1, 4),
-                    fmt(v.1, 4),
-                    fmt(b.1, 4)
+                    fmt(d.vs_input, 4),
+                    fmt(o.vs_input, 4),
+                    fmt(v.vs_input, 4),
+                    fmt(b.vs_input, 4)
                 ),
             ));
-            let closer = |x: (f64, f64, f64)| {
-                format!("variation {:+.4}, batch {:+.4}", v.1 - x.1, b.1 - x.1)
-            };
-            if filter == Filter::Bilateral {
+            if let (Some(dw), Some(ow), Some(vw), Some(bw)) =
+                (d.windowed, o.windowed, v.windowed, b.windowed)
+            {
                 claims[1].1.push((
-                    (v.1 - o.1).abs() <= 0.01 && (b.1 - o.1).abs() <= 0.01,
-                    format!("{at}: {}", closer(o)),
+                    dw.0 >= ow.0.max(vw.0).max(bw.0),
+                    format!(
+                        "{at}: {} vs original {}, variation {}, batch {}",
+                        fmt(dw.0, 4),
+                        fmt(ow.0, 4),
+                        fmt(vw.0, 4),
+                        fmt(bw.0, 4)
+                    ),
                 ));
             }
-            if matches!(filter, Filter::Mean | Filter::Gaussian) {
-                claims[2]
+            let closer = format!(
+                "{at}: variation {:+.4}, batch {:+.4}",
+                v.vs_input - o.vs_input,
+                b.vs_input - o.vs_input
+            );
+            if filter == Filter::Bilateral {
+                claims[2].1.push((
+                    (v.vs_input - o.vs_input).abs() <= 0.01
+                        && (b.vs_input - o.vs_input).abs() <= 0.01,
+                    closer,
+                ));
+            } else {
+                claims[3]
                     .1
-                    .push((v.1 > o.1 && b.1 > o.1, format!("{at}: {}", closer(o))));
+                    .push((v.vs_input > o.vs_input && b.vs_input > o.vs_input, closer));
             }
+            let (rd, rv, rb) = (d.ratio.0, v.ratio.0, b.ratio.0);
             let times = format!(
                 "{at}: × {} / {} / {} of the original's time (discrimination / variation / batch)",
-                fmt(d.0 / o.0, 2),
-                fmt(v.0 / o.0, 2),
-                fmt(b.0 / o.0, 2)
+                fmt(rd, 2),
+                fmt(rv, 2),
+                fmt(rb, 2)
             );
-            claims[3]
-                .1
-                .push((d.0 <= o.0.min(v.0).min(b.0), times.clone()));
             claims[4]
                 .1
-                .push((v.0 >= o.0.max(d.0).max(b.0), times.clone()));
-            claims[5].1.push((b.0 < o.0, times));
+                .push((rd <= 1f64.min(rv).min(rb), times.clone()));
+            claims[5].1.push((rd <= rv.min(rb), times.clone()));
+            claims[6]
+                .1
+                .push((rv >= 1f64.max(rd).max(rb), times.clone()));
+            claims[7].1.push((b.ratio.2 < 1.0, times));
         }
     }
     for (claim, cases) in claims {
-        write_claim(md, claim, "every scan and filter", &cases);
+        write_claim(md, claim, "every scan and paper filter", &cases);
     }
     let _ = writeln!(md);
 }
