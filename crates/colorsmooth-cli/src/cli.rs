@@ -44,8 +44,10 @@ enum Command {
     Bench(colorsmooth_lab::BenchArgs),
     /// The paper's experiments: the sweep, results.csv, report.md with Table 1, SVG plots.
     Experiment(colorsmooth_lab::ExperimentArgs),
-    /// The paper's §8 on real scans: methods against the original, times, pictures.
+    /// The paper's §8 on real scans and frames: methods against the input and the original, times, pictures.
     Real(colorsmooth_lab::RealArgs),
+    /// The paper's Fig. 16: time against the radius, every filter and method, paired with the original.
+    SpeedFigure(colorsmooth_lab::SpeedArgs),
     /// The lattice against the exact, uncut joint Gaussian at sampled points (JSON).
     LatticeAccuracy(colorsmooth_lab::LatticeAccuracyArgs),
     /// SPEC §10's tiles as independent jobs: plan, run one, merge (for Dask, Slurm, …).
@@ -330,6 +332,7 @@ pub fn main() -> ExitCode {
         Command::Bench(a) => colorsmooth_lab::bench(&a),
         Command::Experiment(a) => colorsmooth_lab::experiment(&a),
         Command::Real(a) => colorsmooth_lab::real(&a),
+        Command::SpeedFigure(a) => colorsmooth_lab::speed_figure(&a),
         Command::LatticeAccuracy(a) => colorsmooth_lab::lattice_accuracy_command(&a),
         Command::Tiles(a) => crate::tiles::tiles(&a),
     };

@@ -650,6 +650,68 @@ fn real_scores_each_method_against_the_input_with_verdicts_and_a_colour_bar() {
     assert!(md.contains("](entropy_colorbar.svg)"));
 }
 
+#[test]
+fn the_speed_figure_pairs_every_run_with_its_repeat_s_original_and_resumes() {
+    let out = tmp("speed");
+    let _ = std::fs::remove_dir_all(&out);
+    let args = [
+        "speed-figure",
+        "--out",
+        s(&out),
+        "--size",
+        "96x72",
+        "--radii",
+        "0.07,0.11",
+        "--filters",
+        "mean,bilateral",
+        "--runs",
+        "2",
+    ];
+    let o = run(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("speed.csv")).unwrap();
+    let rows: Vec<Vec<String>> = (csv.lines().skip(1))
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    // 2 radii × 2 filters × 2 repeats × (the original + 4 runs per threshold × 2 + half).
+    assert_eq!(rows.len(), 2 * 2 * 2 * (1 + 4 * 2 + 1), "{csv}");
+    // Within a repeat every run has the same original time, the original's own among them.
+    let mut repeats = std::collections::BTreeMap::<String, Vec<&Vec<String>>>::new();
+    for r in &rows {
+        repeats
+            .entry(format!("{}|{}|{}", r[2], r[3], r[8]))
+            .or_default()
+            .push(r);
+    }
+    assert_eq!(repeats.len(), 8);
+    for runs in repeats.values() {
+        assert!(runs.iter().all(|r| r[10] == runs[0][10]));
+        assert_eq!(runs.iter().filter(|r| r[4] == "original").count(), 1);
+        assert_eq!(runs.iter().filter(|r| r[5] == "naive").count(), 2);
+        // The half threshold smooths about half of the points.
+        let half = runs.iter().find(|r| r[7] == "half").unwrap();
+        let smoothed: f64 = half[11].parse().unwrap();
+        assert!((0.3..=0.9).contains(&smoothed), "{half:?}");
+    }
+    let md = std::fs::read_to_string(out.join("speed.md")).unwrap();
+    assert_eq!(
+        md.lines().filter(|l| l.starts_with("- *")).count(),
+        5,
+        "{md}"
+    );
+    assert!(md.contains("median of those paired ratios"), "{md}");
+    for f in ["time_mean.svg", "ratio_bilateral.svg"] {
+        let svg = std::fs::read_to_string(out.join(f)).unwrap();
+        assert!(
+            svg.contains("<polyline") && !svg.contains("plot failed"),
+            "{f}"
+        );
+    }
+    // Resumed: complete repeats are not run again.
+    assert!(run(&args).status.success());
+    assert_eq!(std::fs::read_to_string(out.join("speed.csv")).unwrap(), csv);
+}
+
 /// A 96×72 scene with depth noise, written by the CLI.
 fn small_frame(name: &str) -> PathBuf {
     let frame = tmp(name);

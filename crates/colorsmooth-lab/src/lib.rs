@@ -14,9 +14,11 @@ mod plot;
 pub mod real_scans;
 mod report;
 mod results;
+pub mod speed;
 
 pub use bench::{BenchArgs, bench};
 pub use experiment::{ExperimentArgs, experiment, naive_variation};
 pub use image::{Image, picture};
 pub use lattice_accuracy::{LatticeAccuracyArgs, lattice_accuracy_command};
 pub use real_scans::{RealArgs, real};
+pub use speed::{SpeedArgs, speed_figure};

@@ -2,12 +2,12 @@
 
 use plotters::prelude::*;
 
-/// One line: a name, its (x, y) points and, optionally, a ± error per point
-/// (drawn as a vertical bar).
+/// One line: a name, its (x, y) points and, optionally, an error bar per
+/// point: how far it reaches below and above (± an sd, or a quartile range).
 pub struct Series {
     pub name: String,
     pub points: Vec<(f64, f64)>,
-    pub errors: Vec<f64>,
+    pub errors: Vec<(f64, f64)>,
 }
 
 impl Series {
@@ -27,8 +27,8 @@ pub fn line_chart(title: &str, x_label: &str, y_label: &str, series: &[Series]) 
     let points = || {
         series.iter().flat_map(|s| {
             s.points.iter().enumerate().flat_map(|(k, &(x, y))| {
-                let e = s.errors.get(k).copied().unwrap_or(0.0);
-                [(x, y - e), (x, y + e)]
+                let (below, above) = s.errors.get(k).copied().unwrap_or((0.0, 0.0));
+                [(x, y - below), (x, y + above)]
             })
         })
     };
@@ -99,9 +99,9 @@ fn draw(
             s.points
                 .iter()
                 .zip(&s.errors)
-                .filter(|(_, e)| **e > 0.0)
-                .map(|(&(x, y), &e)| {
-                    ErrorBar::new_vertical(x, y - e, y, y + e, color.stroke_width(1), 6)
+                .filter(|(_, e)| e.0 > 0.0 || e.1 > 0.0)
+                .map(|(&(x, y), &(below, above))| {
+                    ErrorBar::new_vertical(x, y - below, y, y + above, color.stroke_width(1), 6)
                 }),
         )?;
     }

@@ -26,7 +26,7 @@ fn scored(
             .and_then(|s| s.get(metric))
         {
             s.points.push((x, v.0));
-            s.errors.push(v.1);
+            s.errors.push((v.1, v.1));
         }
     }
     s
