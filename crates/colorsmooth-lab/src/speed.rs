@@ -267,8 +267,19 @@ pub fn speed_figure(args: &SpeedArgs) -> Result<()> {
     report(args, &filters, &runs)
 }
 
-/// Per (filter, line, radius): the median time, and the median and quartiles of the paired ratios.
-type Summary = BTreeMap<(String, String, u64), (f64, f64, f64, f64, f64)>;
+/// One line at one radius: the median time, the median and quartiles of
+/// the paired ratios, the median share smoothed.
+#[derive(Clone, Copy)]
+struct Point {
+    ms: f64,
+    ratio: f64,
+    q1: f64,
+    q3: f64,
+    smoothed: f64,
+}
+
+/// Per (filter, line, radius).
+type Summary = BTreeMap<(String, String, u64), Point>;
 
 fn summarize(runs: &[Run]) -> Summary {
     let mut groups: BTreeMap<(String, String, u64), Vec<&Run>> = BTreeMap::new();
@@ -282,13 +293,13 @@ fn summarize(runs: &[Run]) -> Summary {
             let times: Vec<f64> = v.iter().map(|r| r.time_ms).collect();
             let ratios: Vec<f64> = v.iter().map(|r| r.time_ms / r.original_ms).collect();
             let smoothed: Vec<f64> = v.iter().map(|r| r.smoothed).collect();
-            let stats = (
-                median(&times),
-                median(&ratios),
-                quantile(&ratios, 0.25),
-                quantile(&ratios, 0.75),
-                median(&smoothed),
-            );
+            let stats = Point {
+                ms: median(&times),
+                ratio: median(&ratios),
+                q1: quantile(&ratios, 0.25),
+                q3: quantile(&ratios, 0.75),
+                smoothed: median(&smoothed),
+            };
             (key, stats)
         })
         .collect()
@@ -312,7 +323,7 @@ fn report(args: &SpeedArgs, filters: &[Filter], runs: &[Run]) -> Result<()> {
         "# Time against the radius (the paper's Fig. 16)\n\n`{}` at {}, draw 1, Gaussian noise σ = 10; one thread; {} repeats. Each repeat times the original method first and last and every other run between them: a run's ratio is its time over the mean of its repeat's two originals, and the tables give the **median of those paired ratios** with the interquartile range. \"as the paper describes it\": the variation method with a query per radius (`naive_variation`); \"half\": discrimination at the threshold that smooths about half of the points at that radius (on a 0.01-bit grid, the share smoothed closest to half; the threshold and the share smoothed in brackets).\n",
         args.scene, args.size, repeats
     );
-    let radii = |f: &str, line: &str| -> Vec<(f64, (f64, f64, f64, f64, f64))> {
+    let radii = |f: &str, line: &str| -> Vec<(f64, Point)> {
         args.radii
             .iter()
             .filter_map(|&r| {
@@ -342,16 +353,16 @@ fn report(args: &SpeedArgs, filters: &[Filter], runs: &[Run]) -> Result<()> {
                         .get(&(f.clone(), line.clone(), r.to_bits()))
                         .map_or("–".into(), |s| {
                             let mut cell = if line == "original" {
-                                format!("{} ms", fmt(s.0, 0))
+                                format!("{} ms", fmt(s.ms, 0))
                             } else {
-                                format!("× {} ({}–{})", fmt(s.1, 2), fmt(s.2, 2), fmt(s.3, 2))
+                                format!("× {} ({}–{})", fmt(s.ratio, 2), fmt(s.q1, 2), fmt(s.q3, 2))
                             };
                             if line.ends_with("half") {
                                 let t = runs
                                     .iter()
                                     .find(|x| x.radius == r && x.label == "half")
                                     .map_or(f64::NAN, |x| x.threshold);
-                                let _ = write!(cell, " [t = {t}, {:.0} %]", 100.0 * s.4);
+                                let _ = write!(cell, " [t = {t}, {:.0} %]", 100.0 * s.smoothed);
                             }
                             cell
                         })
@@ -366,7 +377,7 @@ fn report(args: &SpeedArgs, filters: &[Filter], runs: &[Run]) -> Result<()> {
                 let points = radii(&f, line);
                 Series::new(
                     line.clone(),
-                    points.iter().map(|(r, s)| (*r, s.0 / 1e3)).collect(),
+                    points.iter().map(|(r, s)| (*r, s.ms / 1e3)).collect(),
                 )
             })
             .collect();
@@ -386,8 +397,11 @@ fn report(args: &SpeedArgs, filters: &[Filter], runs: &[Run]) -> Result<()> {
                 let points = radii(&f, line);
                 Series {
                     name: line.clone(),
-                    points: points.iter().map(|(r, s)| (*r, s.1)).collect(),
-                    errors: points.iter().map(|(_, s)| (s.1 - s.2, s.3 - s.1)).collect(),
+                    points: points.iter().map(|(r, s)| (*r, s.ratio)).collect(),
+                    errors: points
+                        .iter()
+                        .map(|(_, s)| (s.ratio - s.q1, s.q3 - s.ratio))
+                        .collect(),
                 }
             })
             .collect();
@@ -440,39 +454,44 @@ fn verdicts(
                 );
                 if let Some(n) = naive {
                     slow.push((
-                        (2.5..=5.0).contains(&n.1),
-                        format!("{at}: × {}", fmt(n.1, 2)),
+                        (2.5..=5.0).contains(&n.ratio),
+                        format!("{at}: × {}", fmt(n.ratio, 2)),
                     ));
                 }
                 if let Some(v) = var {
                     ours_slow.push((
-                        (2.5..=5.0).contains(&v.1),
-                        format!("{at}: × {}", fmt(v.1, 2)),
+                        (2.5..=5.0).contains(&v.ratio),
+                        format!("{at}: × {}", fmt(v.ratio, 2)),
                     ));
                 }
                 if let (Some(b), Some(v), Some(d)) = (batch, var, disc) {
                     batch_fast.push((
-                        b.1 < v.1.min(d.1),
+                        b.ratio < v.ratio.min(d.ratio),
                         format!(
                             "{at}: batch × {}, discrimination × {}, variation × {}",
-                            fmt(b.1, 2),
-                            fmt(d.1, 2),
-                            fmt(v.1, 2)
+                            fmt(b.ratio, 2),
+                            fmt(d.ratio, 2),
+                            fmt(v.ratio, 2)
                         ),
                     ));
                     batch_below.push((
-                        b.3 < 1.0,
-                        format!("{at}: × {} ({}–{})", fmt(b.1, 2), fmt(b.2, 2), fmt(b.3, 2)),
+                        b.q3 < 1.0,
+                        format!(
+                            "{at}: × {} ({}–{})",
+                            fmt(b.ratio, 2),
+                            fmt(b.q1, 2),
+                            fmt(b.q3, 2)
+                        ),
                     ));
                 }
             }
             if let Some(h) = get(f, "discrimination, half", r) {
                 half.push((
-                    (0.33..=0.67).contains(&h.1),
+                    (0.33..=0.67).contains(&h.ratio),
                     format!(
                         "{f}, r = {r}: × {} with {:.0} % smoothed",
-                        fmt(h.1, 2),
-                        100.0 * h.4
+                        fmt(h.ratio, 2),
+                        100.0 * h.smoothed
                     ),
                 ));
             }
