@@ -56,14 +56,25 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
                         .iter()
                         .map(|(f, r, u)| format!("{f} {} (r = {r}{})", fmt(*u, 4), edge(*r)))
                         .collect();
-                    // A filter that lowers the score below the input's helps nothing.
+                    // A filter that lowers the score below the input's helps
+                    // nothing; a lead within the tolerance is a tie.
                     let helps = input.is_none_or(|i| top.2 > i);
+                    let tolerance = selection
+                        .paper
+                        .get(&(noise.clone(), Method::Original, metric))
+                        .map_or(0.0, |c| c.tolerance);
+                    let runner_up = (peaks.iter())
+                        .filter(|p| p.0 != top.0)
+                        .map(|p| p.2)
+                        .max_by(f64::total_cmp);
+                    let clear = runner_up.is_none_or(|r| top.2 - r > tolerance);
                     cases.push((
-                        top.0 == want && helps,
+                        top.0 == want && helps && clear,
                         format!(
-                            "{scene}, {noise}: {}; the noisy input {}",
+                            "{scene}, {noise}: {}; the noisy input {}{}",
                             list.join(", "),
-                            opt4(input)
+                            opt4(input),
+                            if clear { "" } else { " (a tie within the tolerance)" }
                         ),
                     ));
                 }
@@ -73,7 +84,7 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
             md,
             claim,
             &format!(
-                "original method, σc = {PAPER_SIGMA_C}, each filter at its best radius, mean over the reported draws; holds when that filter is best and scores above the noisy input"
+                "original method, σc = {PAPER_SIGMA_C}, each filter at its best radius, mean over the reported draws; holds when that filter is best by more than the tolerance and scores above the noisy input"
             ),
             &cases,
         );
