@@ -74,7 +74,11 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
                             "{scene}, {noise}: {}; the noisy input {}{}",
                             list.join(", "),
                             opt4(input),
-                            if clear { "" } else { " (a tie within the tolerance)" }
+                            if clear {
+                                ""
+                            } else {
+                                " (a tie within the tolerance)"
+                            }
                         ),
                     ));
                 }
