@@ -28,7 +28,7 @@ use rayon::prelude::*;
 use crate::report::{self, Selection};
 use crate::results::{
     Appender, Axes, Config, PAPER_SIGMA_C, ROW_HEADER, Row, SWEEP_SEED, Setting, TIMING_HEADER,
-    Timing, Variant, read_rows, read_timings, run_key, timing_key,
+    Timing, Variant, parse_size, read_rows, read_timings, run_key, timing_key,
 };
 
 #[derive(clap::Args)]
@@ -141,14 +141,7 @@ impl Plan {
             ("640x480", vec!["kinect-natural", "office-natural"])
         };
         let size = args.size.as_deref().unwrap_or(default_size);
-        let parsed = size
-            .split_once('x')
-            .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
-            .ok_or_else(|| Error::InvalidParameter {
-                name: "size",
-                value: size.into(),
-                reason: "expected WxH, e.g. 640x480",
-            })?;
+        let parsed = parse_size(size)?;
         let names: Vec<String> = if args.scenes.is_empty() && args.truths.is_empty() {
             default_scenes.into_iter().map(String::from).collect()
         } else {

@@ -14,7 +14,7 @@ use std::time::Instant;
 use colorsmooth::{Error, Filter, Method, PointCloud, Result, SmoothOptions, SmoothOutput, smooth};
 use plotters::prelude::*;
 
-use crate::results::{Appender, Case, fmt, median, quantile, uqi, write_claim};
+use crate::results::{Appender, Case, PAPER_FILTERS, fmt, median, quantile, uqi, write_claim};
 
 #[derive(clap::Args)]
 pub struct RealArgs {
@@ -44,9 +44,6 @@ const FILTERS: [Filter; 4] = [
 
 /// The entropy pictures' scale, in bits.
 const ENTROPY_MAX: f64 = 8.0;
-
-/// The filters §8's verdicts judge: the paper's three (the median is ours).
-const PAPER_FILTERS: [Filter; 3] = [Filter::Gaussian, Filter::Mean, Filter::Bilateral];
 
 /// One method's result on one scan.
 struct Outcome {
@@ -88,22 +85,19 @@ fn timed(
         .collect())
 }
 
-/// The windowed UQI of `other` against `reference` colors, for organized clouds.
+/// The windowed UQI of `other` against `reference` colors, for organized
+/// clouds (`valid`: the points with a position).
 fn windowed_uqi(
     cloud: &PointCloud,
+    valid: &[bool],
     reference: &[[u8; 3]],
     other: &[[u8; 3]],
 ) -> Result<Option<f64>> {
-    if cloud.grid.is_none() {
+    let Some(grid) = cloud.grid else {
         return Ok(None);
-    }
-    let with = |colors: &[[u8; 3]]| PointCloud {
-        colors: colors.to_vec(),
-        ..cloud.clone()
     };
-    Ok(Some(
-        colorsmooth::windowed_quality(&with(reference), &with(other))?.uqi,
-    ))
+    let q = colorsmooth::windowed_quality_of_colors(reference, other, valid, grid)?;
+    Ok(Some(q.uqi))
 }
 
 pub fn real(args: &RealArgs) -> Result<()> {
@@ -129,6 +123,9 @@ pub fn real(args: &RealArgs) -> Result<()> {
             .file_stem()
             .map_or("scan".into(), |s| s.to_string_lossy().into_owned());
         let organized = cloud.grid.map(|g| format!("{}×{}", g.width, g.height));
+        let valid: Vec<bool> = (cloud.positions.iter())
+            .map(colorsmooth::is_valid_position)
+            .collect();
         let _ = writeln!(
             md,
             "## {name}\n\n{} points ({} valid){}.\n\n| filter | method | time ms | × original time (IQR) | smoothed | UQI vs input | UQI_w vs input | UQI vs original | UQI_w vs original |\n|---|---|---|---|---|---|---|---|---|",
@@ -148,11 +145,8 @@ pub fn real(args: &RealArgs) -> Result<()> {
                 let ratios: Vec<f64> = times.iter().zip(&base).map(|(t, o)| t / o).collect();
                 let vs_input = uqi(&cloud, &cloud.colors, &out.colors)?;
                 let vs_original = uqi(&cloud, original, &out.colors)?;
-                let windowed = windowed_uqi(&cloud, &cloud.colors, &out.colors)?.zip(windowed_uqi(
-                    &cloud,
-                    original,
-                    &out.colors,
-                )?);
+                let windowed = windowed_uqi(&cloud, &valid, &cloud.colors, &out.colors)?
+                    .zip(windowed_uqi(&cloud, &valid, original, &out.colors)?);
                 let smoothed = out.stats.smoothed as f64 / cloud.valid_count().max(1) as f64;
                 for (run, (t, o)) in times.iter().zip(&base).enumerate() {
                     csv.append([format!(

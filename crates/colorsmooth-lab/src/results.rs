@@ -13,6 +13,8 @@ use crate::plot::{Series, line_chart};
 
 /// The paper's σc, the one its Table 1 fixes for the entropy methods.
 pub const PAPER_SIGMA_C: f64 = 5.0;
+/// The three filters the paper compared; the median is ours.
+pub const PAPER_FILTERS: [Filter; 3] = [Filter::Mean, Filter::Gaussian, Filter::Bilateral];
 /// The seed of the sweep; other seeds re-run only the reported configurations.
 pub const SWEEP_SEED: u64 = 1;
 
@@ -297,7 +299,7 @@ fn parse_opt(s: &str) -> Option<Option<f64>> {
 }
 
 /// The parsed lines of a CSV file (none when it does not exist yet).
-fn read_lines<T>(path: &Path, parse: impl Fn(&str) -> Option<T>) -> Result<Vec<T>> {
+pub fn read_lines<T>(path: &Path, parse: impl Fn(&str) -> Option<T>) -> Result<Vec<T>> {
     match std::fs::read_to_string(path) {
         Ok(text) => Ok(text.lines().skip(1).filter_map(parse).collect()),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Vec::new()),
@@ -410,6 +412,17 @@ pub fn chart(path: &Path, title: &str, x: &str, y: &str, series: Vec<Series>) ->
 pub fn uqi(cloud: &PointCloud, reference: &[[u8; 3]], other: &[[u8; 3]]) -> Result<f64> {
     let valid = |i| colorsmooth::is_valid_position(&cloud.positions[i]);
     Ok(colorsmooth::quality_of_colors(reference, other, valid)?.uqi)
+}
+
+/// A synthetic scene's size, "WxH".
+pub fn parse_size(size: &str) -> Result<(usize, usize)> {
+    size.split_once('x')
+        .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
+        .ok_or_else(|| Error::InvalidParameter {
+            name: "size",
+            value: size.into(),
+            reason: "expected WxH, e.g. 640x480",
+        })
 }
 
 /// Formats an f64 compactly for tables.

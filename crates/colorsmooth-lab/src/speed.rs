@@ -17,7 +17,9 @@ use colorsmooth::{Error, Filter, Method, Noise, PointCloud, Result, SmoothOption
 
 use crate::experiment::naive_variation;
 use crate::plot::Series;
-use crate::results::{Appender, Case, chart, fmt, median, quantile, write_claim};
+use crate::results::{
+    Appender, Case, chart, fmt, median, parse_size, quantile, read_lines, write_claim,
+};
 
 #[derive(clap::Args)]
 pub struct SpeedArgs {
@@ -183,15 +185,7 @@ fn time_one(cloud: &PointCloud, options: &SmoothOptions, naive: bool) -> Result<
 }
 
 pub fn speed_figure(args: &SpeedArgs) -> Result<()> {
-    let (width, height) = args
-        .size
-        .split_once('x')
-        .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
-        .ok_or_else(|| Error::InvalidParameter {
-            name: "size",
-            value: args.size.clone(),
-            reason: "expected WxH, e.g. 640x480",
-        })?;
+    let (width, height) = parse_size(&args.size)?;
     let filters: Vec<Filter> = (args.filters.iter())
         .map(|f| f.parse())
         .collect::<Result<_>>()?;
@@ -199,13 +193,8 @@ pub fn speed_figure(args: &SpeedArgs) -> Result<()> {
     let mut cloud = colorsmooth::make_scene_drawn(&args.scene, width, height, true, 1, 0)?;
     cloud.colors = colorsmooth::add_noise(&cloud, Noise::Gaussian { sigma: 10.0 }, 1)?;
     let path = args.out.join("speed.csv");
-    let existing: Vec<Run> = match std::fs::read_to_string(&path) {
-        Ok(text) => text.lines().skip(1).filter_map(Run::parse).collect(),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
-        Err(e) => return Err(Error::io(&path)(e)),
-    };
+    let mut runs = read_lines(&path, Run::parse)?;
     let mut csv = Appender::open(&path, HEADER)?;
-    let mut runs = existing;
     let started = Instant::now();
     for &radius in &args.radii {
         let half = half_threshold(&cloud, radius)?;

@@ -115,9 +115,6 @@ pub(super) const PAPER_TABLE_1: &[PaperRow] = &[
     ),
 ];
 
-/// The three filters the paper compared; the median is ours.
-pub(super) const PAPER_FILTERS: [Filter; 3] = [Filter::Mean, Filter::Gaussian, Filter::Bilateral];
-
 pub(super) fn family(noise: &str) -> &str {
     noise.split_whitespace().next().unwrap_or("")
 }

@@ -287,6 +287,9 @@ impl Selection {
         for noise in &axes.noises {
             for metric in Metric::ALL {
                 let pooled = tolerance(&rows, &axes.scenes, noise, metric);
+                let own: Vec<f64> = (axes.scenes.iter())
+                    .map(|scene| tolerance(&rows, std::slice::from_ref(scene), noise, metric))
+                    .collect();
                 for &method in Method::ALL {
                     let of = |r: &&Row| &r.setting.noise == noise && r.config.method == method;
                     let paper = |r: &&Row| {
@@ -306,8 +309,7 @@ impl Selection {
                     if let Some(c) = choose(&of, n, pooled) {
                         s.beyond.insert(key, c);
                     }
-                    for scene in &axes.scenes {
-                        let own = tolerance(&rows, std::slice::from_ref(scene), noise, metric);
+                    for (scene, &own) in axes.scenes.iter().zip(&own) {
                         let keep = |r: &&Row| paper(r) && &r.setting.scene == scene;
                         if let Some(c) = choose(&keep, 1, own) {
                             s.per_scene
