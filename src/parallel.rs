@@ -51,20 +51,6 @@ where
     all
 }
 
-/// Fills `out[i] = f(i)` in fixed blocks: on rayon's pool natively, in
-/// order on wasm; each item depends only on its index.
-pub fn fill_blocks<T, F>(out: &mut [T], f: F)
-where
-    T: Send,
-    F: Fn(usize) -> T + Sync + Send,
-{
-    fill_runs(BLOCK, out, |first, block| {
-        for (i, o) in (first..).zip(block) {
-            *o = f(i);
-        }
-    });
-}
-
 /// Fills `out` in fixed blocks of `size` items: `f(first, block)` writes the
 /// items from index `first` on (for work that walks forward through a
 /// block, or makes several items at once), on rayon's pool natively, in

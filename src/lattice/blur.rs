@@ -1,33 +1,45 @@
 //! Splat, blur and slice over the sorted vertices.
+//!
+//! The vertices are numbered by remainder class, each class a block. A
+//! lattice step takes a vertex of class c to class c + 1 (mod d + 1), so a
+//! blur pass reads, for class c, only classes c − 1, c and c + 1: the
+//! classes are blurred one after another into spare blocks, each copied
+//! into place once no class still to blur reads its old values. That needs
+//! three spare blocks, not a second grid (measured: the peak at r = 0.05 on
+//! the 640×480 frame 100 → 82 MB, the time unchanged).
+
+use std::ops::Range;
 
 use super::*;
 
+/// Homogeneous values (r, g, b, weight) at one vertex.
+type Homogeneous = [f32; 4];
+
 /// Splat, blur and slice over the sorted vertices.
 pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
-    sorted: SortedPairs<K>,
+    vertices: Vertices<K>,
     steps: &[K::Step; D1],
     weights: &[[f32; D1]],
     points: &impl Points<D>,
     side: f32,
 ) -> Filtered {
-    let (n, vertices) = (weights.len(), sorted.keys.len());
-
-    let vertex_of = sorted.vertex_of();
-    let SortedPairs {
+    let n = weights.len();
+    let Vertices {
         keys,
-        starts,
-        pairs,
-    } = sorted;
-    drop((starts, pairs));
+        class_starts,
+        vertex_of,
+    } = vertices;
+    let class_range = |c: usize| class_starts[c]..class_starts[c + 1];
+    let longest = (0..D1).map(|c| class_range(c).len()).max().unwrap_or(0);
+    let mut grid = vec![[0.0f32; 4]; keys.len()];
 
     // Splat: homogeneous values (r, g, b, 1) with the barycentric weights,
     // point after point onto its d + 1 vertices — each vertex's sum in
     // point order, the points' weights and values read in order.
-    let mut grid = vec![[0.0f32; 4]; vertices];
     for (i, point_weights) in weights.iter().enumerate() {
         let [red, green, blue] = points.value(i);
         for (r, &w) in point_weights.iter().enumerate() {
-            let sum = &mut grid[vertex_of[i * D1 + r].load(Relaxed) as usize];
+            let sum = &mut grid[vertex_of[i * D1 + r] as usize];
             sum[0] += w * red;
             sum[1] += w * green;
             sum[2] += w * blue;
@@ -35,26 +47,39 @@ pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
         }
     }
 
-    // Blur: [a, 1 − 2a, a] along each lattice direction; a missing
-    // neighbour is 0.
-    let centre = 1.0 - 2.0 * side;
-    let mut blurred = vec![[0.0f32; 4]; vertices];
-    for &step in steps {
-        let previous = &grid;
-        fill_runs(BLOCK, &mut blurred, |first, out| {
-            let mut ahead = Walk::new(&keys, |key: K| key.plus(&step));
-            let mut behind = Walk::new(&keys, |key: K| key.minus(&step));
-            for (v, o) in (first..).zip(out.iter_mut()) {
-                *o = previous[v].map(|x| centre * x);
-                for u in [ahead.find(v), behind.find(v)].into_iter().flatten() {
-                    for (o, x) in o.iter_mut().zip(previous[u]) {
-                        *o += side * x;
-                    }
-                }
+    // Blur: class 0 is held until class d has read it, class c − 1 until
+    // class c has.
+    let mut spare: Vec<Vec<Homogeneous>> = Vec::with_capacity(3);
+    for step in steps {
+        let blur = |grid: &[Homogeneous], class: usize, spare: &mut Vec<Vec<Homogeneous>>| {
+            let mut block = spare.pop().unwrap_or_else(|| vec![[0.0; 4]; longest]);
+            let range = class_range(class);
+            let neighbours = [
+                class_range((class + 1) % D1),
+                class_range((class + D1 - 1) % D1),
+            ];
+            let out = &mut block[..range.len()];
+            blur_class(grid, &keys, (range, neighbours), step, side, out);
+            block
+        };
+        let first = blur(&grid, 0, &mut spare);
+        let mut pending: Option<Vec<Homogeneous>> = None;
+        for class in 1..D1 {
+            let blurred = blur(&grid, class, &mut spare);
+            if let Some(done) = pending.replace(blurred) {
+                let range = class_range(class - 1);
+                grid[range.clone()].copy_from_slice(&done[..range.len()]);
+                spare.push(done);
             }
-        });
-        std::mem::swap(&mut grid, &mut blurred);
+        }
+        for (class, done) in [(D1 - 1, pending.expect("d + 1 > 1 classes")), (0, first)] {
+            let range = class_range(class);
+            grid[range.clone()].copy_from_slice(&done[..range.len()]);
+            spare.push(done);
+        }
     }
+    let count = keys.len();
+    drop((spare, keys));
 
     // Slice with the splat's weights, normalized by the homogeneous weight.
     let values = map_blocks(
@@ -65,7 +90,7 @@ pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
                 .map(|i| {
                     let mut acc = [0.0f32; 4];
                     for (r, &w) in weights[i].iter().enumerate() {
-                        let v = grid[vertex_of[i * D1 + r].load(Relaxed) as usize];
+                        let v = grid[vertex_of[i * D1 + r] as usize];
                         for (a, x) in acc.iter_mut().zip(v) {
                             *a += w * x;
                         }
@@ -75,22 +100,54 @@ pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
                 .collect()
         },
     );
-    Filtered { values, vertices }
+    Filtered {
+        values,
+        vertices: count,
+    }
 }
 
-/// The neighbours of consecutive vertices along one step, found by walking
-/// the sorted keys: the stepped key grows with the key (within a remainder
-/// class, for packed keys), so the walk moves forward, and seeks again
-/// where the stepped keys start over (at a class boundary).
-pub(super) struct Walk<'a, K, F> {
-    pub(super) keys: &'a [K],
-    pub(super) to: F,
-    pub(super) at: usize,
-    pub(super) last: Option<K>,
+/// The vertices `own` (one class) blurred along `step` into `out`:
+/// [a, 1 − 2a, a] over each vertex and its neighbours a step ahead (in the
+/// class `ahead`) and a step behind (in `behind`); a missing neighbour is 0.
+fn blur_class<K: Key>(
+    grid: &[Homogeneous],
+    keys: &[K],
+    (own, [ahead, behind]): (Range<usize>, [Range<usize>; 2]),
+    step: &K::Step,
+    side: f32,
+    out: &mut [Homogeneous],
+) {
+    let centre = 1.0 - 2.0 * side;
+    fill_runs(BLOCK, out, |first, out| {
+        let mut forward = Walk::new(&keys[ahead.clone()], |key: K| key.plus(step));
+        let mut backward = Walk::new(&keys[behind.clone()], |key: K| key.minus(step));
+        for (v, o) in (own.start + first..).zip(out.iter_mut()) {
+            *o = grid[v].map(|x| centre * x);
+            let found = [
+                forward.find(keys[v]).map(|u| ahead.start + u),
+                backward.find(keys[v]).map(|u| behind.start + u),
+            ];
+            for u in found.into_iter().flatten() {
+                for (o, x) in o.iter_mut().zip(grid[u]) {
+                    *o += side * x;
+                }
+            }
+        }
+    });
+}
+
+/// The neighbours, among one class's sorted keys, of consecutive keys of
+/// the class before or after it along one step, found by walking: the
+/// stepped key grows with the key, so the walk moves forward.
+struct Walk<'a, K, F> {
+    keys: &'a [K],
+    to: F,
+    at: usize,
+    last: Option<K>,
 }
 
 impl<'a, K: Key, F: Fn(K) -> K> Walk<'a, K, F> {
-    pub(super) fn new(keys: &'a [K], to: F) -> Self {
+    fn new(keys: &'a [K], to: F) -> Self {
         Walk {
             keys,
             to,
@@ -99,9 +156,9 @@ impl<'a, K: Key, F: Fn(K) -> K> Walk<'a, K, F> {
         }
     }
 
-    /// The neighbour of vertex v (vertices asked in increasing order).
-    pub(super) fn find(&mut self, v: usize) -> Option<usize> {
-        let target = (self.to)(self.keys[v]);
+    /// Where `key`'s neighbour is, if it is (keys asked in increasing order).
+    fn find(&mut self, key: K) -> Option<usize> {
+        let target = (self.to)(key);
         if self.last.is_none_or(|last| target < last) {
             self.at = self.keys.partition_point(|&k| k < target);
         }

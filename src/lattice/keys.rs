@@ -119,7 +119,7 @@ impl<const D: usize> Packing<D> {
         &self,
         points: &impl Points<D>,
         steps: &[PackedStep; D1],
-    ) -> (Vec<[f32; D1]>, SortedPairs<u64>) {
+    ) -> (Vec<[f32; D1]>, Vertices<u64>) {
         let n = points.len();
         let point_bits = point_bits(n);
         let mut weights = vec![[0.0f32; D1]; n];
@@ -144,15 +144,15 @@ impl<const D: usize> Packing<D> {
         );
         sort_pairs(&mut records, point_bits + self.key_bits);
         let class_shift = self.class_shift;
-        let sorted = SortedPairs::from_sorted(
+        let class = |key: u64| (key >> class_shift) as usize;
+        let vertices = Vertices::from_sorted(
             n * D1,
+            D1,
             |j| records[j].key(point_bits),
-            |j| {
-                let class = (records[j].key(point_bits) >> class_shift) as usize;
-                (records[j].point(point_bits) * D1 + class) as u32
-            },
+            |j| (records[j].point(point_bits) * D1 + class(records[j].key(point_bits))) as u32,
+            class,
         );
-        (weights, sorted)
+        (weights, vertices)
     }
 }
 

@@ -18,7 +18,7 @@
 
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
-use crate::parallel::{BLOCK, fill_blocks, fill_runs, fill_runs_zip, map_blocks};
+use crate::parallel::{BLOCK, fill_runs, fill_runs_zip, map_blocks};
 
 mod blur;
 mod keys;
@@ -89,12 +89,13 @@ pub(crate) trait Points<const D: usize>: Sync {
 /// values, as f32 r, g, b.
 ///
 /// The vertices are found by sorting, not hashing: every (key, point
-/// vertex) pair is sorted by key, equal keys make one vertex, and the
-/// vertices stay in key order. Adding a lattice direction to every key keeps
-/// that order, so each blur pass finds all neighbours in one merge walk over
-/// the sorted keys — streaming memory where a hash table's probes miss the
-/// cache. Keys are packed into 64 bits by remainder class (`Packing`),
-/// with the point's number below them in one integer, and sorted in place;
+/// vertex) pair is sorted by remainder class and key, equal keys make one
+/// vertex, and the vertices stay in that order. Adding a lattice direction
+/// to every key of a class keeps their order, so each blur pass finds all
+/// neighbours in one merge walk over the sorted keys — streaming memory
+/// where a hash table's probes miss the cache. Keys are packed into 64 bits
+/// by remainder class (`Packing`), with the point's number below them in
+/// one integer, and sorted in place;
 /// a cloud too wide for that packing sorts the keys themselves, to the same
 /// result.
 ///
@@ -112,16 +113,16 @@ pub(crate) fn filter<const D: usize, const D1: usize>(
     match Packing::new(&low, &high) {
         Some(packing) => {
             let steps: [PackedStep; D1] = std::array::from_fn(|j| packing.step(j));
-            let (weights, sorted) = if packing.key_bits + point_bits(points.len()) <= u64::BITS {
+            let (weights, vertices) = if packing.key_bits + point_bits(points.len()) <= u64::BITS {
                 packing.embed_and_sort::<u64, D1>(points, &steps)
             } else {
                 packing.embed_and_sort::<u128, D1>(points, &steps)
             };
-            blur_and_slice(sorted, &steps, &weights, points, side)
+            blur_and_slice(vertices, &steps, &weights, points, side)
         }
         None => {
-            let (weights, sorted) = embed_and_sort::<D, D1>(points);
-            blur_and_slice(sorted, &steps, &weights, points, side)
+            let (weights, vertices) = embed_and_sort::<D, D1>(points);
+            blur_and_slice(vertices, &steps, &weights, points, side)
         }
     }
 }
@@ -190,8 +191,8 @@ mod tests {
         for scale in [1.0f32, 16.0, 25_000.0] {
             let scaled: Vec<[f32; 6]> = features.iter().map(|f| f.map(|x| x * scale)).collect();
             let points = Arrays(&scaled, &values);
-            let (weights, sorted) = embed_and_sort::<6, 7>(&points);
-            let unpacked = blur_and_slice(sorted, &steps, &weights, &points, 0.25).values;
+            let (weights, vertices) = embed_and_sort::<6, 7>(&points);
+            let unpacked = blur_and_slice(vertices, &steps, &weights, &points, 0.25).values;
             let (low, high) = key_bounds::<6, 7>(&points);
             records.push(Packing::new(&low, &high).map(|p| p.key_bits + point_bits(3000) <= 64));
             let packed = filter::<6, 7>(&points, 0.25).values;

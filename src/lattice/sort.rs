@@ -1,81 +1,80 @@
-//! The (point, vertex) pairs sorted by vertex key: a radix sort of packed
-//! records, or, for a cloud too wide to pack, of the keys themselves.
+//! The (point, vertex) pairs sorted by vertex key — a radix sort of packed
+//! records, or, for a cloud too wide to pack, of the keys themselves — and
+//! the vertices they make.
 
 use super::*;
 
-/// The pairs sorted by key: the distinct keys in order, where each one's
-/// pairs start, and each pair's number (point i's vertex r is i·D1 + r), the
-/// pairs of one key in point order.
-pub(super) struct SortedPairs<K> {
+/// The lattice's vertices: the distinct keys sorted by remainder class and
+/// then by key (the classes' blocks one after another), where each class's
+/// block starts (d + 2 bounds), and each pair's vertex (point i's vertex
+/// r, of class r, is pair i·D1 + r).
+pub(super) struct Vertices<K> {
     pub(super) keys: Vec<K>,
-    pub(super) starts: Vec<u32>,
-    pub(super) pairs: Vec<u32>,
+    pub(super) class_starts: Vec<usize>,
+    pub(super) vertex_of: Vec<u32>,
 }
 
-impl<K: Copy + PartialEq + Send + Sync> SortedPairs<K> {
-    /// From the sorted sequence of each pair's key and number, block by
-    /// block in parallel.
+impl<K: Copy + PartialEq + Send + Sync> Vertices<K> {
+    /// From the sorted sequence of each pair's key and number (sorted by
+    /// class first: `class` gives a key's), in one pass over it: each
+    /// block counts its new keys, then each block writes its keys and its
+    /// pairs' vertex numbers, the blocks in parallel. Each pair number has
+    /// exactly one vertex, so the numbers are stored through atomics, in
+    /// any order to the same result.
     pub(super) fn from_sorted(
         len: usize,
+        classes: usize,
         key: impl Fn(usize) -> K + Sync,
         pair: impl Fn(usize) -> u32 + Sync,
+        class: impl Fn(K) -> usize,
     ) -> Self {
-        if len == 0 {
-            let (keys, starts, pairs) = Default::default();
-            return SortedPairs {
-                keys,
-                starts,
-                pairs,
-            };
-        }
-        let starts: Vec<u32> = map_blocks(
+        let new_key = |j: usize| j == 0 || key(j) != key(j - 1);
+        let counts: Vec<usize> = map_blocks(
             0..len,
             || (),
-            |_, block| {
-                block
-                    .filter(|&j| j == 0 || key(j) != key(j - 1))
-                    .map(|j| j as u32)
-                    .collect()
-            },
+            |_, block| vec![block.filter(|&j| new_key(j)).count()],
         );
-        let (mut keys, mut pairs) = (vec![key(0); starts.len()], vec![0u32; len]);
-        fill_blocks(&mut keys, |v| key(starts[v] as usize));
-        fill_blocks(&mut pairs, &pair);
-        SortedPairs {
-            keys,
-            starts,
-            pairs,
-        }
-    }
-
-    /// The vertex of each pair number (made after the sorted records are
-    /// gone, to lower the peak). Each pair number has exactly one vertex,
-    /// so the numbers are stored through atomics, block by block in
-    /// parallel, in any order to the same result.
-    pub(super) fn vertex_of(&self) -> Vec<AtomicU32> {
-        let len = self.pairs.len();
         let vertex_of: Vec<AtomicU32> = (0..len).map(|_| AtomicU32::new(0)).collect();
-        let blocks = (0..len)
-            .step_by(BLOCK)
-            .map(|first| first..(first + BLOCK).min(len));
-        crate::parallel::each(blocks.collect(), |block| {
-            let mut v = self.starts.partition_point(|&s| s as usize <= block.start) - 1;
+        let mut keys = match len {
+            0 => Vec::new(),
+            _ => vec![key(0); counts.iter().sum()],
+        };
+        let mut blocks = Vec::with_capacity(counts.len());
+        let (mut rest, mut first_vertex) = (&mut keys[..], 0);
+        for (b, &count) in counts.iter().enumerate() {
+            let (own, tail) = rest.split_at_mut(count);
+            blocks.push((b * BLOCK..((b + 1) * BLOCK).min(len), first_vertex, own));
+            (rest, first_vertex) = (tail, first_vertex + count);
+        }
+        crate::parallel::each(blocks, |(block, first_vertex, own)| {
+            // A block that starts inside a key's run continues the vertex
+            // before it.
+            let mut next = first_vertex;
             for j in block {
-                if self.starts.get(v + 1) == Some(&(j as u32)) {
-                    v += 1;
+                if new_key(j) {
+                    own[next - first_vertex] = key(j);
+                    next += 1;
                 }
-                vertex_of[self.pairs[j] as usize].store(v as u32, Relaxed);
+                vertex_of[pair(j) as usize].store((next - 1) as u32, Relaxed);
             }
         });
-        vertex_of
+        let class_starts: Vec<usize> = (0..=classes)
+            .map(|c| keys.partition_point(|&k| class(k) < c))
+            .collect();
+        let vertex_of = vertex_of.into_iter().map(AtomicU32::into_inner).collect();
+        Vertices {
+            keys,
+            class_starts,
+            vertex_of,
+        }
     }
 }
 
 /// The fallback for clouds too wide to pack: the weights, and the keys
-/// themselves sorted.
+/// themselves sorted by class, then key.
 pub(super) fn embed_and_sort<const D: usize, const D1: usize>(
     points: &impl Points<D>,
-) -> (Vec<[f32; D1]>, SortedPairs<[i32; D]>) {
+) -> (Vec<[f32; D1]>, Vertices<[i32; D]>) {
     let weights = map_blocks(
         0..points.len(),
         || (),
@@ -85,23 +84,27 @@ pub(super) fn embed_and_sort<const D: usize, const D1: usize>(
                 .collect()
         },
     );
-    let mut pairs: Vec<([i32; D], u32)> = map_blocks(
+    let mut pairs: Vec<(usize, [i32; D], u32)> = map_blocks(
         0..points.len(),
         || (),
         |_, block| {
             block
                 .flat_map(|i| {
                     let keys = embed::<D, D1>(&points.feature(i)).keys::<D>();
-                    (0..D1).map(move |r| (keys[r], (i * D1 + r) as u32))
+                    (0..D1).map(move |r| (r, keys[r], (i * D1 + r) as u32))
                 })
                 .collect()
         },
     );
     crate::parallel::sort_unstable(&mut pairs);
-    (
-        weights,
-        SortedPairs::from_sorted(pairs.len(), |j| pairs[j].0, |j| pairs[j].1),
-    )
+    let vertices = Vertices::from_sorted(
+        pairs.len(),
+        D1,
+        |j| pairs[j].1,
+        |j| pairs[j].2,
+        |key| key[0].rem_euclid(D1 as i32) as usize,
+    );
+    (weights, vertices)
 }
 
 /// A sortable (key, point number) integer: the key above the number, so
