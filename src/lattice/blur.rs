@@ -62,19 +62,20 @@ pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
             blur_class(grid, &keys, (range, neighbours), step, side, out);
             block
         };
-        let first = blur(&grid, 0, &mut spare);
-        let mut pending: Option<Vec<Homogeneous>> = None;
-        for class in 1..D1 {
-            let blurred = blur(&grid, class, &mut spare);
-            if let Some(done) = pending.replace(blurred) {
-                let range = class_range(class - 1);
-                grid[range.clone()].copy_from_slice(&done[..range.len()]);
-                spare.push(done);
-            }
-        }
-        for (class, done) in [(D1 - 1, pending.expect("d + 1 > 1 classes")), (0, first)] {
+        let put_back = |grid: &mut [Homogeneous], class: usize, block: &[Homogeneous]| {
             let range = class_range(class);
-            grid[range.clone()].copy_from_slice(&done[..range.len()]);
+            grid[range.clone()].copy_from_slice(&block[..range.len()]);
+        };
+        let first = blur(&grid, 0, &mut spare);
+        let mut pending = blur(&grid, 1, &mut spare);
+        for class in 2..D1 {
+            let blurred = blur(&grid, class, &mut spare);
+            let done = std::mem::replace(&mut pending, blurred);
+            put_back(&mut grid, class - 1, &done);
+            spare.push(done);
+        }
+        for (class, done) in [(D1 - 1, pending), (0, first)] {
+            put_back(&mut grid, class, &done);
             spare.push(done);
         }
     }
