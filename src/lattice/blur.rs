@@ -5,8 +5,9 @@
 //! blur pass reads, for class c, only classes c − 1, c and c + 1: the
 //! classes are blurred one after another into spare blocks, each copied
 //! into place once no class still to blur reads its old values. That needs
-//! three spare blocks, not a second grid (measured: the peak at r = 0.05 on
-//! the 640×480 frame 100 → 82 MB, the time unchanged).
+//! three spare blocks, not a second grid (measured on the 640×480 frame:
+//! the peak at r = 0.05 100 → 82 MB, for 0.95–0.99× the speed, the copies
+//! back costing most where the lattice is smallest).
 
 use std::ops::Range;
 
