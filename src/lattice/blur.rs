@@ -32,7 +32,8 @@ pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
     } = vertices;
     let class_range = |c: usize| class_starts[c]..class_starts[c + 1];
     let longest = (0..D1).map(|c| class_range(c).len()).max().unwrap_or(0);
-    let mut grid = vec![[0.0f32; 4]; keys.len()];
+    // One row more than the vertices: a missing neighbour's, always zero.
+    let mut grid = vec![[0.0f32; 4]; keys.len() + 1];
 
     // Splat: homogeneous values (r, g, b, 1) with the barycentric weights,
     // point after point onto its d + 1 vertices — each vertex's sum in
@@ -110,7 +111,8 @@ pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
 
 /// The vertices `own` (one class) blurred along `step` into `out`:
 /// [a, 1 − 2a, a] over each vertex and its neighbours a step ahead (in the
-/// class `ahead`) and a step behind (in `behind`); a missing neighbour is 0.
+/// class `ahead`) and a step behind (in `behind`); a missing neighbour reads
+/// the grid's last row, which is zero.
 fn blur_class<K: Key>(
     grid: &[Homogeneous],
     keys: &[K],
@@ -120,54 +122,79 @@ fn blur_class<K: Key>(
     out: &mut [Homogeneous],
 ) {
     let centre = 1.0 - 2.0 * side;
+    let zero_row = (grid.len() - 1) as u32;
     fill_runs(BLOCK, out, |first, out| {
-        let mut forward = Walk::new(&keys[ahead.clone()], |key: K| key.plus(step));
-        let mut backward = Walk::new(&keys[behind.clone()], |key: K| key.minus(step));
-        for (v, o) in (own.start + first..).zip(out.iter_mut()) {
-            *o = grid[v].map(|x| centre * x);
-            let found = [
-                forward.find(keys[v]).map(|u| ahead.start + u),
-                backward.find(keys[v]).map(|u| behind.start + u),
-            ];
-            for u in found.into_iter().flatten() {
-                for (o, x) in o.iter_mut().zip(grid[u]) {
-                    *o += side * x;
-                }
-            }
+        let run = own.start + first..own.start + first + out.len();
+        let own_keys = &keys[run.clone()];
+        let mut found = [[0u32; BLOCK]; 2];
+        let [forward, backward] = found.each_mut().map(|f| &mut f[..own_keys.len()]);
+        let class = keys[own.start];
+        let ahead_of = class.mover(step, false);
+        merge_neighbours(own_keys, keys, ahead.clone(), ahead_of, zero_row, forward);
+        let behind_of = class.mover(step, true);
+        merge_neighbours(
+            own_keys,
+            keys,
+            behind.clone(),
+            behind_of,
+            zero_row,
+            backward,
+        );
+        for ((v, o), (&a, &b)) in run.zip(out).zip(forward.iter().zip(backward.iter())) {
+            let (x, y, z) = (grid[v], grid[a as usize], grid[b as usize]);
+            *o = std::array::from_fn(|k| centre * x[k] + side * y[k] + side * z[k]);
         }
     });
 }
 
-/// The neighbours, among one class's sorted keys, of consecutive keys of
-/// the class before or after it along one step, found by walking: the
-/// stepped key grows with the key, so the walk moves forward.
-struct Walk<'a, K, F> {
-    keys: &'a [K],
-    to: F,
-    at: usize,
-    last: Option<K>,
-}
-
-impl<'a, K: Key, F: Fn(K) -> K> Walk<'a, K, F> {
-    fn new(keys: &'a [K], to: F) -> Self {
-        Walk {
-            keys,
-            to,
-            at: 0,
-            last: None,
+/// Where each of `own`'s keys, moved by `to`, is among the sorted keys of
+/// the class `other` (as an index into `keys`), or `missing`. `to` keeps
+/// the keys' order, so this is a merge of two sorted sequences, in which
+/// the comparisons only choose which side moves on: no branch to
+/// mispredict. Two halves of `own` are merged in step, so that the two
+/// chains of loads overlap. (On the 640×480 frame, one thread, four
+/// interleaved runs: the blur at r = 0.05 took 164–167 ms with a walk that
+/// branched on each comparison and on the step's class, 101–111 ms
+/// branchless, 79–90 ms in two halves and 95–100 ms in four; at r = 0.11,
+/// 62–64, 41–42, 30–35 and 33–35 ms.)
+fn merge_neighbours<K: Key>(
+    own: &[K],
+    keys: &[K],
+    other: Range<usize>,
+    to: impl Fn(K) -> K + Copy,
+    missing: u32,
+    found: &mut [u32],
+) {
+    const LANES: usize = 2;
+    let (offset, other) = (other.start, &keys[other]);
+    let n = own.len();
+    let found = &mut found[..n];
+    found.fill(missing);
+    let ends: [usize; LANES] = std::array::from_fn(|l| (l + 1) * n / LANES);
+    let mut i: [usize; LANES] = std::array::from_fn(|l| l * n / LANES);
+    let mut j: [usize; LANES] = std::array::from_fn(|l| match own.get(i[l]) {
+        Some(&first) => other.partition_point(|&k| k < to(first)),
+        None => other.len(),
+    });
+    let mut step = |i: &mut usize, j: &mut usize| {
+        let (target, key) = (to(own[*i]), other[*j]);
+        // Written at every step, and last at the one that moves past i.
+        found[*i] = if key == target {
+            (offset + *j) as u32
+        } else {
+            missing
+        };
+        *i += usize::from(target <= key);
+        *j += usize::from(key <= target);
+    };
+    while (0..LANES).all(|l| i[l] < ends[l] && j[l] < other.len()) {
+        for l in 0..LANES {
+            step(&mut i[l], &mut j[l]);
         }
     }
-
-    /// Where `key`'s neighbour is, if it is (keys asked in increasing order).
-    fn find(&mut self, key: K) -> Option<usize> {
-        let target = (self.to)(key);
-        if self.last.is_none_or(|last| target < last) {
-            self.at = self.keys.partition_point(|&k| k < target);
+    for l in 0..LANES {
+        while i[l] < ends[l] && j[l] < other.len() {
+            step(&mut i[l], &mut j[l]);
         }
-        self.last = Some(target);
-        while self.at < self.keys.len() && self.keys[self.at] < target {
-            self.at += 1;
-        }
-        (self.keys.get(self.at) == Some(&target)).then_some(self.at)
     }
 }

@@ -161,38 +161,37 @@ pub(super) fn point_bits(points: usize) -> u32 {
     usize::BITS - points.max(1).leading_zeros()
 }
 
-/// A vertex key that the blur steps from: a step added to keys keeps
-/// their order (for packed keys, within one remainder class).
+/// A vertex key that the blur steps from: a step moves every key of one
+/// remainder class by the same amount, so it keeps their order, and the
+/// move is found once per class.
 pub(super) trait Key: Ord + Copy + Send + Sync {
     type Step: Copy + Send + Sync;
-    fn plus(self, step: &Self::Step) -> Self;
-    fn minus(self, step: &Self::Step) -> Self;
+    /// The move of one step forward along `step` (`back`: one step back)
+    /// for the keys of this key's class.
+    fn mover(self, step: &Self::Step, back: bool) -> impl Fn(Self) -> Self + Copy;
 }
 
 impl<const D: usize> Key for [i32; D] {
     type Step = [i32; D];
-    fn plus(self, step: &Self::Step) -> Self {
-        std::array::from_fn(|k| self[k].wrapping_add(step[k]))
-    }
-    fn minus(self, step: &Self::Step) -> Self {
-        std::array::from_fn(|k| self[k].wrapping_sub(step[k]))
+    fn mover(self, step: &Self::Step, back: bool) -> impl Fn(Self) -> Self + Copy {
+        let by = match back {
+            false => *step,
+            true => step.map(i32::wrapping_neg),
+        };
+        move |key: Self| std::array::from_fn(|k| key[k].wrapping_add(by[k]))
     }
 }
 
 impl Key for u64 {
     type Step = PackedStep;
-    fn plus(self, step: &PackedStep) -> Self {
-        if self >> step.class_shift < step.top_class {
-            self.wrapping_add(step.regular)
-        } else {
-            self.wrapping_add(step.wrap)
-        }
-    }
-    fn minus(self, step: &PackedStep) -> Self {
-        if self >> step.class_shift > 0 {
-            self.wrapping_sub(step.regular)
-        } else {
-            self.wrapping_sub(step.wrap)
-        }
+    fn mover(self, step: &PackedStep, back: bool) -> impl Fn(Self) -> Self + Copy {
+        let class = self >> step.class_shift;
+        let by = match (back, class) {
+            (false, c) if c < step.top_class => step.regular,
+            (false, _) => step.wrap,
+            (true, 0) => step.wrap.wrapping_neg(),
+            (true, _) => step.regular.wrapping_neg(),
+        };
+        move |key: u64| key.wrapping_add(by)
     }
 }
