@@ -14,6 +14,12 @@ pub(super) enum Evidence {
     Profile([f64; STEPS]),
 }
 
+/// Whether the method's evidence comes from a neighbourhood query
+/// (discrimination, variation); original and batch need none.
+pub(super) fn asks_neighbours(method: Method) -> bool {
+    matches!(method, Method::Discrimination | Method::Variation)
+}
+
 /// SPEC §5 for one point under one threshold: the radius step it is
 /// smoothed with (`None`: left as it is) and the entropy the method computed.
 #[derive(Debug, Clone, Copy)]
@@ -38,7 +44,7 @@ impl Smoother {
     /// it needs no query).
     pub(super) fn evidence(&self, i: usize, s: &mut Scratch) -> (Evidence, u32) {
         match self.options.method {
-            Method::Original | Method::Batch => (Evidence::None, 0),
+            method if !asks_neighbours(method) => (Evidence::None, 0),
             method => {
                 self.index.within(i, self.options.radius, &mut s.neighbors);
                 s.queried_at = None;

@@ -19,28 +19,45 @@ impl Smoother {
         plans: &[BatchPlan],
     ) -> Vec<Vec<PointOutcome>> {
         // Each valid point's decision under each threshold, with the members
-        // its query examined: point i's under threshold t at (i − start)·T + t.
+        // its query examined. Those that asked neighbours are held (point
+        // i's under threshold t at (i − start)·T + t); the others cost less
+        // to make again than to hold (on a 640×480 frame, 18 ms a run).
         let per_point = thresholds.len();
-        let decided: Vec<Option<(Decision, u32)>> =
-            map_blocks(range.clone(), Scratch::default, |s, block| {
+        let valid = |i: usize| is_valid_position(&self.index.positions()[i]);
+        let decision = |i: usize, t: usize, (evidence, queried): &(Evidence, u32)| {
+            (
+                self.decide(i, evidence, thresholds[t], plans.get(t)),
+                *queried,
+            )
+        };
+        let asks = asks_neighbours(self.options.method);
+        let held: Vec<Option<(Decision, u32)>> = match asks {
+            true => map_blocks(range.clone(), Scratch::default, |s, block| {
                 let mut decided = Vec::with_capacity(block.len() * per_point);
                 for i in block {
-                    if is_valid_position(&self.index.positions()[i]) {
-                        let (evidence, queried) = self.evidence(i, s);
-                        decided.extend(thresholds.iter().zip(0..).map(|(&threshold, t)| {
-                            Some((self.decide(i, &evidence, threshold, plans.get(t)), queried))
-                        }));
-                    } else {
-                        decided.extend(std::iter::repeat_n(None, per_point));
+                    match valid(i) {
+                        true => {
+                            let evidence = self.evidence(i, s);
+                            decided.extend((0..per_point).map(|t| Some(decision(i, t, &evidence))));
+                        }
+                        false => decided.extend(std::iter::repeat_n(None, per_point)),
                     }
                 }
                 decided
-            });
+            }),
+            false => Vec::new(),
+        };
+        let decided = |i: usize, t: usize| match asks {
+            true => held[(i - range.start) * per_point + t],
+            false => valid(i).then(|| decision(i, t, &(Evidence::None, 0))),
+        };
         // The lattices first, before the outcomes take their room.
         let mut used = [false; STEPS];
-        for (d, _) in decided.iter().flatten() {
-            if let Some(k) = d.step {
-                used[k] = true;
+        for i in range.clone() {
+            for (d, _) in (0..per_point).filter_map(|t| decided(i, t)) {
+                if let Some(k) = d.step {
+                    used[k] = true;
+                }
             }
         }
         for k in (0..STEPS).filter(|&k| used[k]) {
@@ -49,14 +66,12 @@ impl Smoother {
         let colors = self.index.colors();
         (0..per_point)
             .map(|t| {
-                let decisions = decided.iter().skip(t).step_by(per_point.max(1));
-                decisions
-                    .zip(range.clone())
-                    .map(|(d, i)| match d {
+                (range.clone())
+                    .map(|i| match decided(i, t) {
                         Some((decision, queried)) => {
                             let color = decision.step.and_then(|k| self.lattices[k].get());
                             let color = color.map_or(colors[i], |sliced| sliced[i]);
-                            self.outcome(colors[i], *decision, *queried, color, 0)
+                            self.outcome(colors[i], decision, queried, color, 0)
                         }
                         None => PointOutcome::untouched(colors[i]),
                     })
@@ -144,21 +159,19 @@ fn lattice_over(
                 ColorRange::None => crate::lattice::filter::<3, 4>(&points, scale.side),
                 _ => crate::lattice::filter::<6, 7>(&points, scale.side),
             };
-            let owned = valid.into_iter().zip(own).zip(filtered.values);
-            let owned: Vec<_> = (owned.filter(|&((_, own), _)| own))
-                .map(|((i, _), v)| (i, v))
-                .collect();
-            vec![(owned, filtered.vertices)]
+            vec![(valid, own, filtered)]
         },
     );
     let mut out = LatticeColors {
         colors: colors.to_vec(),
         vertices: 0,
     };
-    for (owned, vertices) in sliced {
-        out.vertices += vertices;
-        for (i, v) in owned {
-            out.colors[i] = v.map(|x| round_to_level(x as f64));
+    for (valid, own, filtered) in sliced {
+        out.vertices += filtered.vertices;
+        for ((i, own), v) in valid.into_iter().zip(own).zip(filtered.values) {
+            if own {
+                out.colors[i] = v.map(|x| round_to_level(x as f64));
+            }
         }
     }
     out
