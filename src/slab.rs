@@ -113,8 +113,13 @@ pub fn split(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -> Vec<Slab> 
             cuts[j]
         }
     };
-    (0..slabs)
-        .map(|j| {
+    // Each slab's members in one pass over the cloud, the slabs side by side.
+    crate::parallel::map_blocks_of(
+        1,
+        0..slabs,
+        || (),
+        |_, one| {
+            let j = one.start;
             let mut slab = Slab {
                 members: Vec::new(),
                 owned: Vec::new(),
@@ -141,9 +146,9 @@ pub fn split(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -> Vec<Slab> 
                     }
                 }
             }
-            slab
-        })
-        .collect()
+            vec![slab]
+        },
+    )
 }
 
 /// The axis (0, 1, 2) with the widest spread of the valid points.
