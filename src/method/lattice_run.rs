@@ -159,18 +159,22 @@ fn lattice_over(
                 ColorRange::None => crate::lattice::filter::<3, 4>(&points, scale.side),
                 _ => crate::lattice::filter::<6, 7>(&points, scale.side),
             };
-            vec![(valid, own, filtered)]
+            // Rounded here, the slabs side by side, not in the merge.
+            let levels: Vec<[u8; 3]> = (filtered.values.iter())
+                .map(|v| v.map(|x| round_to_level(x as f64)))
+                .collect();
+            vec![(valid, own, levels, filtered.vertices)]
         },
     );
     let mut out = LatticeColors {
         colors: colors.to_vec(),
         vertices: 0,
     };
-    for (valid, own, filtered) in sliced {
-        out.vertices += filtered.vertices;
-        for ((i, own), v) in valid.into_iter().zip(own).zip(filtered.values) {
+    for (valid, own, levels, vertices) in sliced {
+        out.vertices += vertices;
+        for ((i, own), level) in valid.into_iter().zip(own).zip(levels) {
             if own {
-                out.colors[i] = v.map(|x| round_to_level(x as f64));
+                out.colors[i] = level;
             }
         }
     }
