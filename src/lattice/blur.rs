@@ -16,13 +16,15 @@ use super::*;
 /// Homogeneous values (r, g, b, weight) at one vertex.
 type Homogeneous = [f32; 4];
 
-/// Splat, blur and slice over the sorted vertices.
+/// Splat, blur and slice over the sorted vertices, in `grid` (zeroed, one
+/// row per vertex and one more).
 pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
     vertices: Vertices<K>,
     steps: &[K::Step; D1],
     weights: &[[f32; D1]],
     points: &impl Points<D>,
     side: f32,
+    grid: &mut [Homogeneous],
 ) -> Filtered {
     let n = weights.len();
     let Vertices {
@@ -33,7 +35,7 @@ pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
     let class_range = |c: usize| class_starts[c]..class_starts[c + 1];
     let longest = (0..D1).map(|c| class_range(c).len()).max().unwrap_or(0);
     // One row more than the vertices: a missing neighbour's, always zero.
-    let mut grid = vec![[0.0f32; 4]; keys.len() + 1];
+    debug_assert_eq!(grid.len(), keys.len() + 1);
 
     // Splat: homogeneous values (r, g, b, 1) with the barycentric weights,
     // point after point onto its d + 1 vertices — each vertex's sum in
@@ -68,16 +70,16 @@ pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
             let range = class_range(class);
             grid[range.clone()].copy_from_slice(&block[..range.len()]);
         };
-        let first = blur(&grid, 0, &mut spare);
-        let mut pending = blur(&grid, 1, &mut spare);
+        let first = blur(grid, 0, &mut spare);
+        let mut pending = blur(grid, 1, &mut spare);
         for class in 2..D1 {
-            let blurred = blur(&grid, class, &mut spare);
+            let blurred = blur(grid, class, &mut spare);
             let done = std::mem::replace(&mut pending, blurred);
-            put_back(&mut grid, class - 1, &done);
+            put_back(grid, class - 1, &done);
             spare.push(done);
         }
         for (class, done) in [(D1 - 1, pending), (0, first)] {
-            put_back(&mut grid, class, &done);
+            put_back(grid, class, &done);
             spare.push(done);
         }
     }

@@ -111,15 +111,15 @@ impl<const D: usize> Packing<D> {
         }
     }
 
-    /// Every point's weights, and its vertices' packed keys sorted (with
-    /// the point's number below each key, in records of type R). Vertex
-    /// r + 1's key is vertex r's plus one regular step, so a point packs
-    /// one key and adds six steps.
+    /// Every point's weights, its vertices' packed keys sorted (with the
+    /// point's number below each key, in records of type R), and the
+    /// records, read. Vertex r + 1's key is vertex r's plus one regular
+    /// step, so a point packs one key and adds six steps.
     pub(super) fn embed_and_sort<R: Record, const D1: usize>(
         &self,
         points: &impl Points<D>,
         steps: &[PackedStep; D1],
-    ) -> (Vec<[f32; D1]>, Vertices<u64>) {
+    ) -> (Vec<[f32; D1]>, Vertices<u64>, Vec<R>) {
         let n = points.len();
         let point_bits = point_bits(n);
         let mut weights = vec![[0.0f32; D1]; n];
@@ -152,7 +152,7 @@ impl<const D: usize> Packing<D> {
             |j| (records[j].point(point_bits) * D1 + class(records[j].key(point_bits))) as u32,
             class,
         );
-        (weights, vertices)
+        (weights, vertices, records)
     }
 }
 

@@ -113,18 +113,30 @@ pub(crate) fn filter<const D: usize, const D1: usize>(
     match Packing::new(&low, &high) {
         Some(packing) => {
             let steps: [PackedStep; D1] = std::array::from_fn(|j| packing.step(j));
-            let (weights, vertices) = if packing.key_bits + point_bits(points.len()) <= u64::BITS {
-                packing.embed_and_sort::<u64, D1>(points, &steps)
-            } else {
-                packing.embed_and_sort::<u128, D1>(points, &steps)
-            };
-            blur_and_slice(vertices, &steps, &weights, points, side)
+            match packing.key_bits + point_bits(points.len()) <= u64::BITS {
+                true => packed::<u64, D, D1>(&packing, &steps, points, side),
+                false => packed::<u128, D, D1>(&packing, &steps, points, side),
+            }
         }
         None => {
             let (weights, vertices) = embed_and_sort::<D, D1>(points);
-            blur_and_slice(vertices, &steps, &weights, points, side)
+            let mut grid = vec![[0.0; 4]; vertices.keys.len() + 1];
+            blur_and_slice(vertices, &steps, &weights, points, side, &mut grid)
         }
     }
+}
+
+/// The lattice with packed keys in records of type R, whose memory then
+/// holds the grid.
+fn packed<R: Record, const D: usize, const D1: usize>(
+    packing: &Packing<D>,
+    steps: &[PackedStep; D1],
+    points: &impl Points<D>,
+    side: f32,
+) -> Filtered {
+    let (weights, vertices, mut records) = packing.embed_and_sort::<R, D1>(points, steps);
+    let grid = R::into_grid(&mut records, vertices.keys.len() + 1);
+    blur_and_slice(vertices, steps, &weights, points, side, grid)
 }
 
 #[cfg(test)]
@@ -192,7 +204,9 @@ mod tests {
             let scaled: Vec<[f32; 6]> = features.iter().map(|f| f.map(|x| x * scale)).collect();
             let points = Arrays(&scaled, &values);
             let (weights, vertices) = embed_and_sort::<6, 7>(&points);
-            let unpacked = blur_and_slice(vertices, &steps, &weights, &points, 0.25).values;
+            let mut grid = vec![[0.0; 4]; vertices.keys.len() + 1];
+            let unpacked = blur_and_slice(vertices, &steps, &weights, &points, 0.25, &mut grid);
+            let unpacked = unpacked.values;
             let (low, high) = key_bounds::<6, 7>(&points);
             records.push(Packing::new(&low, &high).map(|p| p.key_bits + point_bits(3000) <= 64));
             let packed = filter::<6, 7>(&points, 0.25).values;
