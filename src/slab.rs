@@ -85,9 +85,15 @@ pub fn slabs_for_workers(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -
 pub fn split(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -> Vec<Slab> {
     let valid: Vec<usize> = match count {
         0 | 1 => Vec::new(),
-        _ => (0..positions.len())
-            .filter(|&i| is_valid_position(&positions[i]))
-            .collect(),
+        _ => crate::parallel::map_blocks(
+            0..positions.len(),
+            || (),
+            |_, block| {
+                block
+                    .filter(|&i| is_valid_position(&positions[i]))
+                    .collect()
+            },
+        ),
     };
     let bounds =
         widest_axis(positions, &valid).map(|axis| (axis, cuts(positions, &valid, axis, count)));
@@ -153,9 +159,30 @@ pub fn split(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -> Vec<Slab> 
 
 /// The axis (0, 1, 2) with the widest spread of the valid points.
 fn widest_axis(positions: &[[f32; 3]], valid: &[usize]) -> Option<usize> {
+    // Each block's least and greatest along the three axes, in one pass.
+    let extents = crate::parallel::map_blocks(
+        0..valid.len(),
+        || (),
+        |_, block| {
+            let mut extent = [[f32::INFINITY, f32::NEG_INFINITY]; 3];
+            for p in block.map(|j| positions[valid[j]]) {
+                for (e, x) in extent.iter_mut().zip(p) {
+                    *e = [e[0].min(x), e[1].max(x)];
+                }
+            }
+            vec![extent]
+        },
+    );
     let spread = |axis: usize| {
-        let values = valid.iter().map(|&i| positions[i][axis]);
-        values.clone().fold(f32::NEG_INFINITY, f32::max) - values.fold(f32::INFINITY, f32::min)
+        let least = extents
+            .iter()
+            .map(|e| e[axis][0])
+            .fold(f32::INFINITY, f32::min);
+        extents
+            .iter()
+            .map(|e| e[axis][1])
+            .fold(f32::NEG_INFINITY, f32::max)
+            - least
     };
     (!valid.is_empty()).then(|| {
         (0..3)

@@ -64,20 +64,22 @@ impl Smoother {
             self.lattices[k].get_or_init(|| self.lattice_at(k));
         }
         let colors = self.index.colors();
-        (0..per_point)
-            .map(|t| {
-                (range.clone())
-                    .map(|i| match decided(i, t) {
-                        Some((decision, queried)) => {
-                            let color = decision.step.and_then(|k| self.lattices[k].get());
-                            let color = color.map_or(colors[i], |sliced| sliced[i]);
-                            self.outcome(colors[i], decision, queried, color, 0)
-                        }
-                        None => PointOutcome::untouched(colors[i]),
-                    })
-                    .collect()
-            })
-            .collect()
+        let outcome = |i: usize, t: usize| match decided(i, t) {
+            Some((decision, queried)) => {
+                let color = decision.step.and_then(|k| self.lattices[k].get());
+                let color = color.map_or(colors[i], |sliced| sliced[i]);
+                self.outcome(colors[i], decision, queried, color, 0)
+            }
+            None => PointOutcome::untouched(colors[i]),
+        };
+        let outcomes = |t: usize| {
+            map_blocks(
+                range.clone(),
+                || (),
+                |_, block| block.map(|i| outcome(i, t)).collect(),
+            )
+        };
+        (0..per_point).map(outcomes).collect()
     }
 
     /// The lattice of step k's radius over every valid point (σs = r/3
