@@ -83,20 +83,10 @@ pub fn slabs_for_workers(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -
 /// are never smoothed). Fewer slabs come back when there are fewer distinct
 /// coordinates than slabs; one when `count` ≤ 1.
 pub fn split(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -> Vec<Slab> {
-    let valid: Vec<usize> = match count {
-        0 | 1 => Vec::new(),
-        _ => crate::parallel::map_blocks(
-            0..positions.len(),
-            || (),
-            |_, block| {
-                block
-                    .filter(|&i| is_valid_position(&positions[i]))
-                    .collect()
-            },
-        ),
+    let bounds = match count {
+        0 | 1 => None,
+        _ => widest_axis(positions).map(|axis| (axis, cuts(positions, axis, count))),
     };
-    let bounds =
-        widest_axis(positions, &valid).map(|axis| (axis, cuts(positions, &valid, axis, count)));
     let Some((axis, cuts)) = bounds.filter(|(_, cuts)| !cuts.is_empty()) else {
         let members: Vec<u32> = (0..positions.len() as u32).collect();
         let owned = std::iter::once(0..members.len()).collect();
@@ -157,15 +147,17 @@ pub fn split(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -> Vec<Slab> 
     )
 }
 
-/// The axis (0, 1, 2) with the widest spread of the valid points.
-fn widest_axis(positions: &[[f32; 3]], valid: &[usize]) -> Option<usize> {
+/// The axis (0, 1, 2) with the widest spread of the valid points (None
+/// when there are none).
+fn widest_axis(positions: &[[f32; 3]]) -> Option<usize> {
     // Each block's least and greatest along the three axes, in one pass.
     let extents = crate::parallel::map_blocks(
-        0..valid.len(),
+        0..positions.len(),
         || (),
         |_, block| {
             let mut extent = [[f32::INFINITY, f32::NEG_INFINITY]; 3];
-            for p in block.map(|j| positions[valid[j]]) {
+            let valid = block.map(|i| positions[i]).filter(is_valid_position);
+            for p in valid {
                 for (e, x) in extent.iter_mut().zip(p) {
                     *e = [e[0].min(x), e[1].max(x)];
                 }
@@ -184,7 +176,8 @@ fn widest_axis(positions: &[[f32; 3]], valid: &[usize]) -> Option<usize> {
             .fold(f32::NEG_INFINITY, f32::max)
             - least
     };
-    (!valid.is_empty()).then(|| {
+    let any = extents.iter().any(|e| e[0][0] <= e[0][1]);
+    any.then(|| {
         (0..3)
             .max_by(|&a, &b| spread(a).total_cmp(&spread(b)))
             .unwrap_or(0)
@@ -193,14 +186,18 @@ fn widest_axis(positions: &[[f32; 3]], valid: &[usize]) -> Option<usize> {
 
 /// Up to `count − 1` distinct cut coordinates at the quantiles of the valid
 /// points along `axis`, ascending (each a selection, not a sort).
-fn cuts(positions: &[[f32; 3]], valid: &[usize], axis: usize, count: usize) -> Vec<f64> {
-    let mut along: Vec<f32> = valid.iter().map(|&i| positions[i][axis]).collect();
+fn cuts(positions: &[[f32; 3]], axis: usize, count: usize) -> Vec<f64> {
+    let mut along: Vec<f32> = (positions.iter())
+        .filter(|p| is_valid_position(p))
+        .map(|p| p[axis])
+        .collect();
     let least = along.iter().copied().fold(f32::INFINITY, f32::min);
+    let valid = along.len();
     let mut cuts: Vec<f64> = (1..count)
         .map(|j| {
             f64::from(
                 *along
-                    .select_nth_unstable_by(j * valid.len() / count, f32::total_cmp)
+                    .select_nth_unstable_by(j * valid / count, f32::total_cmp)
                     .1,
             )
         })

@@ -72,13 +72,7 @@ impl Smoother {
             }
             None => PointOutcome::untouched(colors[i]),
         };
-        let outcomes = |t: usize| {
-            map_blocks(
-                range.clone(),
-                || (),
-                |_, block| block.map(|i| outcome(i, t)).collect(),
-            )
-        };
+        let outcomes = |t: usize| range.clone().map(|i| outcome(i, t)).collect();
         (0..per_point).map(outcomes).collect()
     }
 
