@@ -125,7 +125,9 @@ pub(super) trait Record: Copy + Ord + Send + Sync + Default {
     fn into_grid(records: &mut Vec<Self>, rows: usize) -> &mut [[f32; 4]];
 }
 
-/// `items`, grown or cut to `len` and given back beyond it, as zeroed rows.
+/// `items`, grown or cut to `len` and given back beyond it, as zeroed rows
+/// (the cast cannot fail: u64 and u128 are at least 4-aligned, and `len`
+/// items make whole rows).
 fn reused_as_rows<T: bytemuck::Pod>(items: &mut Vec<T>, len: usize) -> &mut [[f32; 4]] {
     items.resize(len, T::zeroed());
     items.shrink_to_fit();
