@@ -150,12 +150,13 @@ pub fn split(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -> Vec<Slab> 
 /// The axis (0, 1, 2) with the widest spread of the valid points (None
 /// when there are none).
 fn widest_axis(positions: &[[f32; 3]]) -> Option<usize> {
+    const EMPTY: [[f32; 2]; 3] = [[f32::INFINITY, f32::NEG_INFINITY]; 3];
     // Each block's least and greatest along the three axes, in one pass.
     let extents = crate::parallel::map_blocks(
         0..positions.len(),
         || (),
         |_, block| {
-            let mut extent = [[f32::INFINITY, f32::NEG_INFINITY]; 3];
+            let mut extent = EMPTY;
             let valid = block.map(|i| positions[i]).filter(is_valid_position);
             for p in valid {
                 for (e, x) in extent.iter_mut().zip(p) {
@@ -165,18 +166,11 @@ fn widest_axis(positions: &[[f32; 3]]) -> Option<usize> {
             vec![extent]
         },
     );
-    let spread = |axis: usize| {
-        let least = extents
-            .iter()
-            .map(|e| e[axis][0])
-            .fold(f32::INFINITY, f32::min);
-        extents
-            .iter()
-            .map(|e| e[axis][1])
-            .fold(f32::NEG_INFINITY, f32::max)
-            - least
-    };
-    let any = extents.iter().any(|e| e[0][0] <= e[0][1]);
+    let extent = extents.into_iter().fold(EMPTY, |all, e| {
+        std::array::from_fn(|k| [all[k][0].min(e[k][0]), all[k][1].max(e[k][1])])
+    });
+    let spread = |axis: usize| extent[axis][1] - extent[axis][0];
+    let any = extent[0][0] <= extent[0][1];
     any.then(|| {
         (0..3)
             .max_by(|&a, &b| spread(a).total_cmp(&spread(b)))

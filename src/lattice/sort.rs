@@ -109,7 +109,7 @@ pub(super) fn embed_and_sort<const D: usize, const D1: usize>(
 
 /// A sortable (key, point number) integer: the key above the number, so
 /// records order by key, then by point.
-pub(super) trait Record: Copy + Ord + Send + Sync + Default {
+pub(super) trait Record: bytemuck::Pod + Ord + Send + Sync + Default {
     fn new(key: u64, point: usize, point_bits: u32) -> Self;
     fn key(self, point_bits: u32) -> u64;
     fn point(self, point_bits: u32) -> usize;
@@ -122,18 +122,16 @@ pub(super) trait Record: Copy + Ord + Send + Sync + Default {
     /// and 18–19 ms at r = 0.11 into a fresh grid, 16 and 8 ms into this
     /// one; on two threads, whose faults contend, 33–39 and 16–19 ms a slab
     /// against 6–8 and 4–8 ms.
-    fn into_grid(records: &mut Vec<Self>, rows: usize) -> &mut [[f32; 4]];
-}
-
-/// `items`, grown or cut to `len` and given back beyond it, as zeroed rows
-/// (the cast cannot fail: u64 and u128 are at least 4-aligned, and `len`
-/// items make whole rows).
-fn reused_as_rows<T: bytemuck::Pod>(items: &mut Vec<T>, len: usize) -> &mut [[f32; 4]] {
-    items.resize(len, T::zeroed());
-    items.shrink_to_fit();
-    let rows: &mut [[f32; 4]] = bytemuck::cast_slice_mut(&mut items[..]);
-    rows.fill([0.0; 4]);
-    rows
+    /// (The cast cannot fail: u64 and u128 are at least 4-aligned and
+    /// divide a row's 16 bytes.)
+    fn into_grid(records: &mut Vec<Self>, rows: usize) -> &mut [[f32; 4]] {
+        let per_row = size_of::<[f32; 4]>() / size_of::<Self>();
+        records.resize(rows * per_row, Self::zeroed());
+        records.shrink_to_fit();
+        let grid: &mut [[f32; 4]] = bytemuck::cast_slice_mut(&mut records[..]);
+        grid.fill([0.0; 4]);
+        grid
+    }
 }
 
 impl Record for u64 {
@@ -149,9 +147,6 @@ impl Record for u64 {
     fn above(self, shift: u32) -> usize {
         (self >> shift) as usize
     }
-    fn into_grid(records: &mut Vec<Self>, rows: usize) -> &mut [[f32; 4]] {
-        reused_as_rows(records, 2 * rows)
-    }
 }
 
 impl Record for u128 {
@@ -166,9 +161,6 @@ impl Record for u128 {
     }
     fn above(self, shift: u32) -> usize {
         (self >> shift) as usize
-    }
-    fn into_grid(records: &mut Vec<Self>, rows: usize) -> &mut [[f32; 4]] {
-        reused_as_rows(records, rows)
     }
 }
 
