@@ -27,6 +27,20 @@ export function dealRanges(n, count) {
   return shares;
 }
 
+/**
+ * The runs of consecutive point numbers in `members[start..end)` (ascending):
+ * `[j, i, len]` for members[j + k] = i + k, k < len — a slab along an axis of
+ * a scan is mostly such runs, copied whole.
+ */
+function* runsOf(members, start, end) {
+  for (let j = start; j < end; ) {
+    let len = 1;
+    while (j + len < end && members[j + len] === members[j] + len) len++;
+    yield [j, members[j], len];
+    j += len;
+  }
+}
+
 function abortError() {
   return new DOMException('colorsmooth: smoothing was cancelled', 'AbortError');
 }
@@ -164,22 +178,15 @@ export class ColorSmootherCore {
               // (of its slab's members, when it has a slab).
               let at = 0;
               for (const [start, end] of ranges) {
-                if (members) {
-                  for (let j = start; j < end; j++, at++) {
-                    const i = members[j];
-                    for (let b = 0; b < 3; b++) out.colors[3 * i + b] = msg.colors[3 * at + b];
-                    out.smoothed[i] = msg.smoothed[at];
-                    out.radius[i] = msg.radius[at];
-                    out.entropy[i] = msg.entropy[at];
-                  }
-                  continue;
+                // A slab's members come in runs of consecutive points.
+                for (const [j, i, len] of members ? runsOf(members, start, end) : [[start, start, end - start]]) {
+                  const from = at + j - start;
+                  out.colors.set(msg.colors.subarray(3 * from, 3 * (from + len)), 3 * i);
+                  out.smoothed.set(msg.smoothed.subarray(from, from + len), i);
+                  out.radius.set(msg.radius.subarray(from, from + len), i);
+                  out.entropy.set(msg.entropy.subarray(from, from + len), i);
                 }
-                const len = end - start;
-                out.colors.set(msg.colors.subarray(3 * at, 3 * (at + len)), 3 * start);
-                out.smoothed.set(msg.smoothed.subarray(at, at + len), start);
-                out.radius.set(msg.radius.subarray(at, at + len), start);
-                out.entropy.set(msg.entropy.subarray(at, at + len), start);
-                at += len;
+                at += end - start;
               }
               stats.push(msg.stats);
               if (--pending === 0) finish();
@@ -208,11 +215,9 @@ export class ColorSmootherCore {
     return slabs.map(({ members, owned }) => {
       const p = new Float32Array(3 * members.length);
       const c = new Uint8Array(3 * members.length);
-      for (let j = 0; j < members.length; j++) {
-        for (let b = 0; b < 3; b++) {
-          p[3 * j + b] = positions[3 * members[j] + b];
-          c[3 * j + b] = rgb[3 * members[j] + b];
-        }
+      for (const [j, i, len] of runsOf(members, 0, members.length)) {
+        p.set(positions.subarray(3 * i, 3 * (i + len)), 3 * j);
+        c.set(rgb.subarray(3 * i, 3 * (i + len)), 3 * j);
       }
       const ranges = [];
       for (let r = 0; r < owned.length; r += 2) ranges.push([owned[r], owned[r + 1]]);
