@@ -199,7 +199,14 @@ impl NeighborIndex {
         positions: impl Into<Cow<'a, [[f32; 3]]>>,
         colors: impl Into<Cow<'a, [[u8; 3]]>>,
     ) -> Result<Self> {
-        let (positions, colors) = (positions.into().into_owned(), colors.into().into_owned());
+        // Taken when given, copied side by side when lent.
+        fn owned<T: Copy + Default + Send + Sync>(items: Cow<'_, [T]>) -> Vec<T> {
+            match items {
+                Cow::Owned(items) => items,
+                Cow::Borrowed(items) => crate::parallel::copied(items),
+            }
+        }
+        let (positions, colors) = (owned(positions.into()), owned(colors.into()));
         check_same_length(positions.len(), colors.len())?;
         Ok(NeighborIndex {
             positions,

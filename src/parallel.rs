@@ -74,6 +74,17 @@ where
     }
 }
 
+/// A copy of `items`, made in blocks side by side natively (the first
+/// touch of a large copy's pages is most of its cost, and the threads share
+/// it), in order on wasm.
+pub fn copied<T: Copy + Default + Send + Sync>(items: &[T]) -> Vec<T> {
+    let mut out = vec![T::default(); items.len()];
+    fill_runs(1 << 16, &mut out, |first, part| {
+        part.copy_from_slice(&items[first..first + part.len()])
+    });
+    out
+}
+
 /// [`fill_runs`] over two outputs at once: block b holds `size` items of
 /// `a` and `size · per` items of `b`, from item b · `size` of `a` on.
 pub fn fill_runs_zip<A, B, F>(size: usize, per: usize, a: &mut [A], b: &mut [B], f: F)
@@ -98,6 +109,29 @@ where
         .enumerate()
     {
         f(k * size, x, y);
+    }
+}
+
+/// Maps `f` over `parts` (disjoint pieces of one job's outputs, such as the
+/// same block of several arrays) and returns the results in part order;
+/// `init` makes one scratch per worker. On rayon's pool natively, in order
+/// on wasm.
+pub fn map_parts<P, T, S, I, F>(parts: Vec<P>, init: I, f: F) -> Vec<T>
+where
+    P: Send,
+    T: Send,
+    I: Fn() -> S + Sync + Send,
+    F: Fn(&mut S, P) -> T + Sync + Send,
+{
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        use rayon::prelude::*;
+        parts.into_par_iter().map_init(&init, &f).collect()
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        let mut s = init();
+        parts.into_iter().map(|p| f(&mut s, p)).collect()
     }
 }
 

@@ -178,10 +178,17 @@ fn widest_axis(positions: &[[f32; 3]]) -> Option<usize> {
     })
 }
 
+/// Points whose coordinates place the cuts: evenly strided through a larger
+/// cloud, they put its quantiles within a fraction of a percent (the output
+/// is the same wherever the cuts fall; only the balance moves).
+const CUT_SAMPLE: usize = 1 << 16;
+
 /// Up to `count − 1` distinct cut coordinates at the quantiles of the valid
-/// points along `axis`, ascending (each a selection, not a sort).
+/// points along `axis` (of every k-th point, for about [`CUT_SAMPLE`] of
+/// them), ascending (each a selection, not a sort).
 fn cuts(positions: &[[f32; 3]], axis: usize, count: usize) -> Vec<f64> {
-    let mut along: Vec<f32> = (positions.iter())
+    let stride = (positions.len() / CUT_SAMPLE).max(1);
+    let mut along: Vec<f32> = (positions.iter().step_by(stride))
         .filter(|p| is_valid_position(p))
         .map(|p| p[axis])
         .collect();

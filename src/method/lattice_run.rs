@@ -7,17 +7,17 @@ use crate::lattice::LatticeScale;
 
 impl Smoother {
     /// SPEC §3.1 under each threshold (`plans[t]`: the batch walk of
-    /// `thresholds[t]`), per threshold the outcomes of `range`: every
-    /// point's decisions as for the other filters, then one lattice per
-    /// distinct step decided, built over all the cloud's valid points (so a
-    /// range is exactly a slice of the whole run), each point sliced from
-    /// its step's lattice.
-    pub(super) fn lattice_outcomes(
-        &self,
+    /// `thresholds[t]`): every point's decisions in `range` as for the other
+    /// filters, then one lattice per distinct step decided, built over all
+    /// the cloud's valid points (so a range is exactly a slice of the whole
+    /// run). Gives point i's outcome under threshold t, sliced from its
+    /// step's lattice, for i in `range`.
+    pub(super) fn lattice_outcomes<'s>(
+        &'s self,
         range: Range<usize>,
-        thresholds: &[f64],
-        plans: &[BatchPlan],
-    ) -> Vec<Vec<PointOutcome>> {
+        thresholds: &'s [f64],
+        plans: &'s [BatchPlan],
+    ) -> impl Fn(usize, usize) -> PointOutcome + Sync + Send + 's {
         // Each valid point's decision under each threshold, with the members
         // its query examined. Those that asked neighbours are held (point
         // i's under threshold t at (i − start)·T + t); the others cost less
@@ -47,8 +47,9 @@ impl Smoother {
             }),
             false => Vec::new(),
         };
-        let decided = |i: usize, t: usize| match asks {
-            true => held[(i - range.start) * per_point + t],
+        let start = range.start;
+        let decided = move |i: usize, t: usize| match asks {
+            true => held[(i - start) * per_point + t],
             false => valid(i).then(|| decision(i, t, &(Evidence::None, 0))),
         };
         // The lattices first, before the outcomes take their room.
@@ -64,16 +65,14 @@ impl Smoother {
             self.lattices[k].get_or_init(|| self.lattice_at(k));
         }
         let colors = self.index.colors();
-        let outcome = |i: usize, t: usize| match decided(i, t) {
+        move |i: usize, t: usize| match decided(i, t) {
             Some((decision, queried)) => {
                 let color = decision.step.and_then(|k| self.lattices[k].get());
                 let color = color.map_or(colors[i], |sliced| sliced[i]);
                 self.outcome(colors[i], decision, queried, color, 0)
             }
             None => PointOutcome::untouched(colors[i]),
-        };
-        let outcomes = |t: usize| range.clone().map(|i| outcome(i, t)).collect();
-        (0..per_point).map(outcomes).collect()
+        }
     }
 
     /// The lattice of step k's radius over every valid point (σs = r/3

@@ -21,7 +21,7 @@ use crate::filter::round_to_level;
 use crate::filter::{Kernel, Scratch as FilterScratch};
 use crate::neighbors::{IndexKind, NeighborIndex, Neighborhood, squared_bound};
 use crate::options::{ColorRange, Filter, Method, SmoothOptions};
-use crate::parallel::{map_blocks, map_blocks_of, threads};
+use crate::parallel::{BLOCK, map_blocks, map_blocks_of, map_parts, threads};
 use crate::rng::visiting_order;
 
 mod batch;
@@ -262,21 +262,7 @@ impl Smoother {
     pub fn run(&self, range: Range<usize>, progress: &(dyn Fn(usize) + Sync)) -> SmoothOutput {
         let started = web_time::Instant::now();
         let range = range.start.min(self.len())..range.end.min(self.len());
-        let outcomes = match self.options.filter {
-            Filter::Lattice => {
-                let threshold = [self.options.threshold];
-                let mut per_threshold =
-                    self.lattice_outcomes(range.clone(), &threshold, self.batch.as_slice());
-                progress(range.len());
-                per_threshold.swap_remove(0)
-            }
-            _ => map_blocks(range.clone(), Scratch::default, |s, block| {
-                let done: Vec<PointOutcome> = block.clone().map(|i| self.point(i, s)).collect();
-                progress(block.len());
-                done
-            }),
-        };
-        let stats = SmoothStats {
+        let stats = |filter_ms: f64| SmoothStats {
             points: range.len(),
             valid: (range.clone())
                 .filter(|&i| is_valid_position(&self.index.positions()[i]))
@@ -284,10 +270,32 @@ impl Smoother {
             seeds: self.batch.as_ref().map(|b| b.seeds),
             index_ms: self.index_ms,
             estimated_pairs: self.estimated_pairs,
-            filter_ms: started.elapsed().as_secs_f64() * 1e3,
+            filter_ms,
             ..SmoothStats::default()
         };
-        assemble(outcomes.iter(), stats)
+        let mut out = match self.options.filter {
+            Filter::Lattice => {
+                let threshold = [self.options.threshold];
+                let outcome =
+                    self.lattice_outcomes(range.clone(), &threshold, self.batch.as_slice());
+                assemble(
+                    range.clone(),
+                    || (),
+                    |_, i| outcome(i, 0),
+                    progress,
+                    stats(0.0),
+                )
+            }
+            _ => assemble(
+                range.clone(),
+                Scratch::default,
+                |s, i| self.point(i, s),
+                progress,
+                stats(0.0),
+            ),
+        };
+        out.stats.filter_ms = started.elapsed().as_secs_f64() * 1e3;
+        out
     }
 
     /// Point i of a run: its evidence, its decision under the run's
@@ -405,27 +413,52 @@ pub fn entropy_map(positions: &[[f32; 3]], colors: &[[u8; 3]], radius: f64) -> R
     ))
 }
 
-/// The outcomes of a range as the output, counting the smoothed points and
-/// the neighbours visited into `stats`.
-fn assemble<'a>(
-    outcomes: impl ExactSizeIterator<Item = &'a PointOutcome>,
+/// The outcomes of `range`, `outcome(scratch, i)` each, as the output:
+/// made block by block side by side (`init` makes a worker's scratch),
+/// each block written straight into the output's arrays and reported to
+/// `progress`, with the smoothed points and the neighbours visited counted
+/// into `stats`.
+fn assemble<S>(
+    range: Range<usize>,
+    init: impl Fn() -> S + Sync + Send,
+    outcome: impl Fn(&mut S, usize) -> PointOutcome + Sync + Send,
+    progress: &(dyn Fn(usize) + Sync),
     mut stats: SmoothStats,
 ) -> SmoothOutput {
-    let n = outcomes.len();
+    let n = range.len();
     let mut out = SmoothOutput {
-        colors: Vec::with_capacity(n),
-        smoothed: Vec::with_capacity(n),
-        radius: Vec::with_capacity(n),
-        entropy: Vec::with_capacity(n),
+        colors: vec![[0; 3]; n],
+        smoothed: vec![false; n],
+        radius: vec![0.0; n],
+        entropy: vec![0.0; n],
         stats: SmoothStats::default(),
     };
-    for o in outcomes {
-        stats.smoothed += o.smoothed as usize;
-        stats.neighbors_visited += o.neighbors as u64;
-        out.colors.push(o.color);
-        out.smoothed.push(o.smoothed);
-        out.radius.push(o.radius);
-        out.entropy.push(o.entropy);
+    let blocks: Vec<_> = (out.colors.chunks_mut(BLOCK))
+        .zip(out.smoothed.chunks_mut(BLOCK))
+        .zip(out.radius.chunks_mut(BLOCK))
+        .zip(out.entropy.chunks_mut(BLOCK))
+        .enumerate()
+        .collect();
+    let counts = map_parts(
+        blocks,
+        init,
+        |s, (b, (((colors, smoothed), radius), entropy))| {
+            let first = range.start + b * BLOCK;
+            let (mut smoothed_points, mut visited) = (0, 0);
+            for k in 0..colors.len() {
+                let o = outcome(s, first + k);
+                smoothed_points += o.smoothed as usize;
+                visited += o.neighbors as u64;
+                (colors[k], smoothed[k], radius[k], entropy[k]) =
+                    (o.color, o.smoothed, o.radius, o.entropy);
+            }
+            progress(colors.len());
+            (smoothed_points, visited)
+        },
+    );
+    for (smoothed_points, visited) in counts {
+        stats.smoothed += smoothed_points;
+        stats.neighbors_visited += visited;
     }
     out.stats = stats;
     out

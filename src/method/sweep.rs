@@ -102,8 +102,23 @@ pub fn sweep_filters(
     };
     let n = colors.len();
     let (runs, k) = (filters.len() * thresholds.len(), thresholds.len());
-    let per_run: Vec<Vec<PointOutcome>> = match options.filter {
-        Filter::Lattice => smoother.lattice_outcomes(0..n, thresholds, &plans),
+    let valid = positions.iter().filter(|p| is_valid_position(p)).count();
+    let stats = |run: usize| SmoothStats {
+        points: n,
+        valid,
+        seeds: plans.get(run % k).map(|p| p.seeds),
+        index_ms: smoother.index_ms,
+        estimated_pairs: smoother.estimated_pairs,
+        ..SmoothStats::default()
+    };
+    let none = &|_: usize| {};
+    let mut outputs: Vec<SmoothOutput> = match options.filter {
+        Filter::Lattice => {
+            let outcome = smoother.lattice_outcomes(0..n, thresholds, &plans);
+            (0..runs)
+                .map(|t| assemble(0..n, || (), |_, i| outcome(i, t), none, stats(t)))
+                .collect()
+        }
         _ => {
             let kernels: Vec<Kernel> = filters.iter().map(Kernel::new).collect();
             let per_point: Vec<Vec<PointOutcome>> =
@@ -113,24 +128,15 @@ pub fn sweep_filters(
                         .collect()
                 });
             (0..runs)
-                .map(|run| per_point.iter().map(|p| p[run]).collect())
+                .map(|run| assemble(0..n, || (), |_, i| per_point[i][run], none, stats(run)))
                 .collect()
         }
     };
     let filter_ms = started.elapsed().as_secs_f64() * 1e3;
-    let valid = positions.iter().filter(|p| is_valid_position(p)).count();
-    let mut runs = per_run.iter().enumerate().map(|(run, outcomes)| {
-        let stats = SmoothStats {
-            points: n,
-            valid,
-            seeds: plans.get(run % k).map(|p| p.seeds),
-            index_ms: smoother.index_ms,
-            estimated_pairs: smoother.estimated_pairs,
-            filter_ms,
-            ..SmoothStats::default()
-        };
-        assemble(outcomes.iter(), stats)
-    });
+    for out in &mut outputs {
+        out.stats.filter_ms = filter_ms;
+    }
+    let mut runs = outputs.into_iter();
     Ok((0..filters.len())
         .map(|_| runs.by_ref().take(k).collect())
         .collect())
