@@ -132,17 +132,25 @@ fn lattice_over(
     count: usize,
 ) -> LatticeColors {
     let slabs = crate::slab::slabs_for_workers(positions, count, scale.reach(sigma_s));
-    let sliced = map_blocks_of(
-        1,
-        0..slabs.len(),
+    // Each slab's valid members, which the lattice reads, and which of them
+    // it owns; the slabs' lists of all their members are gone before the
+    // first lattice takes its room.
+    let slabs = map_parts(
+        slabs,
         || (),
-        |_, one| {
-            let slab = &slabs[one.start];
-            let (valid, own): (Vec<usize>, Vec<bool>) = (slab.members.iter())
-                .map(|&i| i as usize)
+        |_, slab| {
+            let valid = |&(&i, _): &(&u32, bool)| is_valid_position(&positions[i as usize]);
+            let (valid, own): (Vec<u32>, Vec<bool>) = (slab.members.iter())
                 .zip(slab.owned_mask())
-                .filter(|&(i, _)| is_valid_position(&positions[i]))
+                .filter(valid)
                 .unzip();
+            (valid, own)
+        },
+    );
+    let sliced = map_parts(
+        slabs,
+        || (),
+        |_, (valid, own)| {
             let points = LatticePoints {
                 positions,
                 colors,
@@ -158,7 +166,7 @@ fn lattice_over(
             let levels: Vec<[u8; 3]> = (filtered.values.iter())
                 .map(|v| v.map(|x| round_to_level(x as f64)))
                 .collect();
-            vec![(valid, own, levels, filtered.vertices)]
+            (valid, own, levels, filtered.vertices)
         },
     );
     let mut out = LatticeColors {
@@ -169,7 +177,7 @@ fn lattice_over(
         out.vertices += vertices;
         for ((i, own), level) in valid.into_iter().zip(own).zip(levels) {
             if own {
-                out.colors[i] = level;
+                out.colors[i as usize] = level;
             }
         }
     }
@@ -181,7 +189,7 @@ fn lattice_over(
 pub(super) struct LatticePoints<'a> {
     pub(super) positions: &'a [[f32; 3]],
     pub(super) colors: &'a [[u8; 3]],
-    pub(super) valid: &'a [usize],
+    pub(super) valid: &'a [u32],
     pub(super) inv_s: f32,
     pub(super) inv_c: f32,
 }
@@ -191,10 +199,10 @@ impl crate::lattice::Points<3> for LatticePoints<'_> {
         self.valid.len()
     }
     fn feature(&self, i: usize) -> [f32; 3] {
-        self.positions[self.valid[i]].map(|x| x * self.inv_s)
+        self.positions[self.valid[i] as usize].map(|x| x * self.inv_s)
     }
     fn value(&self, i: usize) -> [f32; 3] {
-        self.colors[self.valid[i]].map(f32::from)
+        self.colors[self.valid[i] as usize].map(f32::from)
     }
 }
 
@@ -203,7 +211,8 @@ impl crate::lattice::Points<6> for LatticePoints<'_> {
         self.valid.len()
     }
     fn feature(&self, i: usize) -> [f32; 6] {
-        let (p, c) = (self.positions[self.valid[i]], self.colors[self.valid[i]]);
+        let at = self.valid[i] as usize;
+        let (p, c) = (self.positions[at], self.colors[at]);
         [
             p[0] * self.inv_s,
             p[1] * self.inv_s,
@@ -214,6 +223,6 @@ impl crate::lattice::Points<6> for LatticePoints<'_> {
         ]
     }
     fn value(&self, i: usize) -> [f32; 3] {
-        self.colors[self.valid[i]].map(f32::from)
+        self.colors[self.valid[i] as usize].map(f32::from)
     }
 }
