@@ -12,7 +12,9 @@
 //! vertex a blur pass reads exists in the slab as it does globally. Each
 //! slab's lattice is then built on its own (a thread each natively, a
 //! worker each in the page), where one global lattice has serial phases and
-//! a worker would hold the whole cloud.
+//! a worker would hold the whole cloud. Where the halo is thin, a large
+//! cloud is cut into more slabs than threads, even on one: a smaller
+//! lattice is faster per point and its memory is bounded.
 
 use std::ops::Range;
 
@@ -77,6 +79,46 @@ pub fn slabs_for_workers(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -
     slabs
 }
 
+/// Valid points a lattice's slab holds at most, on any number of threads,
+/// when its halo is thin: a lattice over fewer points keeps more of its
+/// vertices in cache and its memory bounded (on the 640×480 frame at
+/// r = 0.05, one thread, interleaved runs: three slabs took 262 ms and
+/// 40 MB at the peak, one lattice 280 ms and 71 MB).
+const SLAB_POINTS: usize = 1 << 17;
+
+/// The share of the cloud a cut's halo may hold for the extra slabs to pay
+/// (on the same frame at r = 0.11, where a cut's halo holds 9.8 %, two
+/// slabs on one thread took 211 ms, one lattice 195).
+const THIN_HALO: f64 = 1.0 / 16.0;
+
+/// The slabs one lattice over `threads` threads uses: as many slabs for
+/// each thread as keep them within [`SLAB_POINTS`], when every cut's halo
+/// holds at most [`THIN_HALO`] of the cloud; otherwise
+/// [`slabs_for_workers`] over the threads.
+pub(crate) fn slabs_for_lattice(
+    positions: &[[f32; 3]],
+    threads: usize,
+    halo: [f64; 3],
+) -> Vec<Slab> {
+    let threads = threads.max(1);
+    let count = threads * positions.len().div_ceil(threads * SLAB_POINTS);
+    if count > threads
+        && let Some(axis) = widest_axis(positions)
+    {
+        let mut along = sample_along(positions, axis);
+        let cuts = cuts(&mut along, count);
+        let within = |c: f64, x: f32| (f64::from(x) - c).abs() < halo[axis];
+        let thin = |&c: &f64| {
+            let band = along.iter().filter(|&&x| within(c, x)).count();
+            band as f64 <= THIN_HALO * along.len() as f64
+        };
+        if !cuts.is_empty() && cuts.iter().all(thin) {
+            return slabs_at(positions, axis, &cuts, halo[axis]);
+        }
+    }
+    slabs_for_workers(positions, threads, halo)
+}
+
 /// Cuts the cloud into `count` slabs of about equal numbers of valid points
 /// along the axis on which they spread widest, each with the points within
 /// that axis's `halo` of it. Invalid points belong to the first slab (they
@@ -85,16 +127,25 @@ pub fn slabs_for_workers(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -
 pub fn split(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -> Vec<Slab> {
     let bounds = match count {
         0 | 1 => None,
-        _ => widest_axis(positions).map(|axis| (axis, cuts(positions, axis, count))),
+        _ => widest_axis(positions)
+            .map(|axis| (axis, cuts(&mut sample_along(positions, axis), count))),
     };
-    let Some((axis, cuts)) = bounds.filter(|(_, cuts)| !cuts.is_empty()) else {
-        let members: Vec<u32> = (0..positions.len() as u32).collect();
-        let owned = std::iter::once(0..members.len()).collect();
-        return vec![Slab { members, owned }];
-    };
+    match bounds.filter(|(_, cuts)| !cuts.is_empty()) {
+        Some((axis, cuts)) => slabs_at(positions, axis, &cuts, halo[axis]),
+        None => {
+            let members: Vec<u32> = (0..positions.len() as u32).collect();
+            let owned = std::iter::once(0..members.len()).collect();
+            vec![Slab { members, owned }]
+        }
+    }
+}
+
+/// The slabs between `cuts` (ascending) along `axis`, each with the points
+/// within `halo` of it along that axis.
+fn slabs_at(positions: &[[f32; 3]], axis: usize, cuts: &[f64], halo: f64) -> Vec<Slab> {
     // Slab j owns [cuts[j − 1], cuts[j]) along the axis (open at the ends)
     // and needs [cuts[j − 1] − halo, cuts[j] + halo).
-    let (slabs, halo) = (cuts.len() + 1, halo[axis]);
+    let slabs = cuts.len() + 1;
     let low = |j: usize| {
         if j == 0 {
             f64::NEG_INFINITY
@@ -183,15 +234,19 @@ fn widest_axis(positions: &[[f32; 3]]) -> Option<usize> {
 /// is the same wherever the cuts fall; only the balance moves).
 const CUT_SAMPLE: usize = 1 << 16;
 
-/// Up to `count − 1` distinct cut coordinates at the quantiles of the valid
-/// points along `axis` (of every k-th point, for about [`CUT_SAMPLE`] of
-/// them), ascending (each a selection, not a sort).
-fn cuts(positions: &[[f32; 3]], axis: usize, count: usize) -> Vec<f64> {
+/// The coordinates along `axis` of the valid points among every k-th point,
+/// for about [`CUT_SAMPLE`] of them.
+fn sample_along(positions: &[[f32; 3]], axis: usize) -> Vec<f32> {
     let stride = (positions.len() / CUT_SAMPLE).max(1);
-    let mut along: Vec<f32> = (positions.iter().step_by(stride))
+    (positions.iter().step_by(stride))
         .filter(|p| is_valid_position(p))
         .map(|p| p[axis])
-        .collect();
+        .collect()
+}
+
+/// Up to `count − 1` distinct cut coordinates at the quantiles of `along`
+/// (reordered), ascending (each a selection, not a sort).
+fn cuts(along: &mut [f32], count: usize) -> Vec<f64> {
     let least = along.iter().copied().fold(f32::INFINITY, f32::min);
     let valid = along.len();
     let mut cuts: Vec<f64> = (1..count)
@@ -244,6 +299,30 @@ mod tests {
         assert_eq!(slabs[0].members, (0..53).collect::<Vec<_>>());
         assert_eq!(slabs[1].members, (48..100).collect::<Vec<_>>());
         assert_eq!(slabs[1].owned, vec![2..52]);
+    }
+
+    #[test]
+    fn a_lattice_takes_more_slabs_than_threads_only_where_their_halo_is_thin() {
+        // 2^19 points along 0..2^19 m: 4 slabs of 2^17, whatever the halo
+        // of a thin one; with a halo of 1/16 of the line a cut, the threads'.
+        let positions = line(1 << 19);
+        let owned = |slabs: &[Slab]| {
+            slabs
+                .iter()
+                .map(|s| s.owned_points().count())
+                .collect::<Vec<_>>()
+        };
+        let thin = slabs_for_lattice(&positions, 1, [1000.0; 3]);
+        assert_eq!(owned(&thin), vec![1 << 17; 4]);
+        assert_eq!(
+            owned(&slabs_for_lattice(&positions, 2, [1000.0; 3])),
+            vec![1 << 17; 4]
+        );
+        assert_eq!(slabs_for_lattice(&positions, 1, [20_000.0; 3]).len(), 1);
+        assert_eq!(
+            owned(&slabs_for_lattice(&positions, 2, [20_000.0; 3])),
+            vec![1 << 18; 2]
+        );
     }
 
     #[test]

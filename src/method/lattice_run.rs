@@ -79,18 +79,20 @@ impl Smoother {
     /// unless given, SPEC §3.1): the new color of each point (invalid points
     /// keep theirs).
     ///
-    /// On more than one thread the cloud is cut into a slab per thread, each
-    /// with the halo the lattice reaches (`crate::slab`), and the slabs'
-    /// lattices are built side by side: the same bits as one lattice, with
-    /// none of its serial phases.
+    /// The cloud is cut into slabs, each with the halo the lattice reaches
+    /// (`crate::slab`): one for each thread, and more where the halo is
+    /// thin and the cloud large. Their lattices are built side by side: the
+    /// same bits as one lattice, with none of its serial phases.
     pub(super) fn lattice_at(&self, k: usize) -> Vec<[u8; 3]> {
         let sigma_s = self.options.sigma_s_at(self.radius_of(k));
+        let (positions, scale) = (self.index.positions(), LatticeScale::CHOSEN);
+        let slabs = crate::slab::slabs_for_lattice(positions, threads(), scale.reach(sigma_s));
         lattice_over(
-            (self.index.positions(), self.index.colors()),
+            (positions, self.index.colors()),
             [sigma_s, self.options.sigma_c],
             self.options.range,
-            LatticeScale::CHOSEN,
-            threads(),
+            scale,
+            slabs,
         )
         .colors
     }
@@ -117,21 +119,21 @@ pub fn lattice_with_scale(
     scale: LatticeScale,
 ) -> LatticeColors {
     let arrays = (&cloud.positions[..], &cloud.colors[..]);
-    lattice_over(arrays, [sigma_s, sigma_c], range, scale, 1)
+    let whole = crate::slab::split(&cloud.positions, 1, [0.0; 3]);
+    lattice_over(arrays, [sigma_s, sigma_c], range, scale, whole)
 }
 
 /// The lattice over every valid point of (positions, colors) at `sigmas`
-/// (σs, σc) with `scale`, cut into up to `count` slabs with the halo its
-/// reach needs (`crate::slab`), the slabs' lattices built side by side:
-/// the same bits as one lattice, with none of its serial phases.
+/// (σs, σc) with `scale`, cut into `slabs` with the halo its reach needs
+/// (`crate::slab`), the slabs' lattices built side by side: the same bits
+/// as one lattice.
 fn lattice_over(
     (positions, colors): (&[[f32; 3]], &[[u8; 3]]),
     [sigma_s, sigma_c]: [f64; 2],
     range: ColorRange,
     scale: LatticeScale,
-    count: usize,
+    slabs: Vec<crate::slab::Slab>,
 ) -> LatticeColors {
-    let slabs = crate::slab::slabs_for_workers(positions, count, scale.reach(sigma_s));
     // Each slab's valid members, which the lattice reads, and which of them
     // it owns; the slabs' lists of all their members are gone before the
     // first lattice takes its room.
@@ -224,5 +226,45 @@ impl crate::lattice::Points<6> for LatticePoints<'_> {
     }
     fn value(&self, i: usize) -> [f32; 3] {
         self.colors[self.valid[i] as usize].map(f32::from)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slabs_on_one_thread_give_the_one_lattice_s_bits() {
+        // A 800 × 200 sheet 1 mm apart (160,000 points, more than a slab
+        // holds) with a halo of 4.3 % of it a cut: two slabs on one thread.
+        let mut rng = crate::rng::SplitMix64::new(5);
+        let (positions, colors): (Vec<[f32; 3]>, Vec<[u8; 3]>) = (0..160_000)
+            .map(|i| {
+                let (x, y) = ((i % 800) as f32 * 1e-3, (i / 800) as f32 * 1e-3);
+                let p = [x, y, 1.0 + 0.02 * (x * 40.0).sin()];
+                (p, std::array::from_fn(|_| (rng.next_u64() % 256) as u8))
+            })
+            .unzip();
+        let (sigmas, scale) = ([0.004, 10.0], LatticeScale::CHOSEN);
+        let slabs = crate::slab::slabs_for_lattice(&positions, 1, scale.reach(sigmas[0]));
+        assert_eq!(slabs.len(), 2);
+        let sliced = lattice_over((&positions, &colors), sigmas, ColorRange::Rgb, scale, slabs);
+        let every: Vec<u32> = (0..positions.len() as u32).collect();
+        let points = LatticePoints {
+            positions: &positions,
+            colors: &colors,
+            valid: &every,
+            inv_s: (scale.features / sigmas[0]) as f32,
+            inv_c: (scale.features / sigmas[1]) as f32,
+        };
+        let one = crate::lattice::filter::<6, 7>(&points, scale.side);
+        let levels: Vec<[u8; 3]> = (one.values.iter())
+            .map(|v| v.map(|x| round_to_level(x as f64)))
+            .collect();
+        assert_eq!(sliced.colors, levels);
+        assert!(
+            sliced.vertices > one.vertices,
+            "the halo's vertices count twice"
+        );
     }
 }
