@@ -8,12 +8,13 @@
 // that differ, and by how much). Markdown on stdout, everything in --json.
 //
 // With `--lattice [--clean PLY] [--sigma-c 10]` (radii 0.05,0.11 unless
-// given): issue 13's table instead. For each radius, σs = r/3: PCL's
+// given): issue 24's table instead. For each radius, σs = r/3: PCL's
 // bilateral per band and `rgb`, colorsmooth's exact bilateral per band and
 // `rgb` and the lattice, each `smooth --threads 1` timed as index + filtering
-// (median of --reps), the lattice also on all threads; the speed-ups against
-// the targets (20× the faster exact filter, 50× the faster PCL bilateral,
-// 1.7× for two threads); UQI(lattice, exact rgb); with --clean, each one's
+// (median of --reps, the four runs' repetitions interleaved), the lattice
+// also on all threads; the speed-ups against the targets (the faster exact
+// filter 4× at r = 0.05 and 30× at 0.11, the faster PCL bilateral 10× and
+// 50×, 1.7× for two threads); UQI(lattice, exact rgb); with --clean, each one's
 // UQI against the clean frame; peak RSS of each run (`/usr/bin/time`).
 import { execFileSync, spawnSync } from 'node:child_process';
 import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
@@ -137,24 +138,33 @@ function timePcl(flags, out) {
   return times;
 }
 
-/** colorsmooth `smooth` timed as index + filtering (median of --reps) and its peak RSS in MB; its output in `out`. */
-function timeOurs(flags, threads, out) {
-  const times = [];
-  let peakMb = null;
+/**
+ * colorsmooth `smooth` timed as index + filtering (median of --reps) and its
+ * peak RSS in MB, for each of `runs` ({ flags, threads, out }, its output in
+ * `out`): the k-th repetition of every run before the (k + 1)-th of any, so
+ * that a slow spell of the machine falls on all of them alike.
+ */
+function timeOursInterleaved(runs) {
+  const times = runs.map(() => []);
+  const peakMb = runs.map(() => null);
   for (let k = 0; k < reps; k++) {
-    const command = [colorsmooth, 'smooth', input, out, ...flags, '--threads', String(threads), '--json'];
-    const run = timeTool ? spawnSync(timeTool, ['-f', 'peak_kb=%M', ...command], { encoding: 'utf8' }) : spawnSync(command[0], command.slice(1), { encoding: 'utf8' });
-    if (run.status !== 0) throw new Error(`colorsmooth ${flags.join(' ')} failed: ${run.stderr}`);
-    const { timings_ms: t } = JSON.parse(run.stdout);
-    times.push(t.index + t.filter);
-    const kb = /peak_kb=(\d+)/.exec(run.stderr);
-    if (kb) peakMb = Math.max(peakMb ?? 0, Number(kb[1]) / 1024);
+    runs.forEach(({ flags, threads, out }, j) => {
+      const command = [colorsmooth, 'smooth', input, out, ...flags, '--threads', String(threads), '--json'];
+      const run = timeTool ? spawnSync(timeTool, ['-f', 'peak_kb=%M', ...command], { encoding: 'utf8' }) : spawnSync(command[0], command.slice(1), { encoding: 'utf8' });
+      if (run.status !== 0) throw new Error(`colorsmooth ${flags.join(' ')} failed: ${run.stderr}`);
+      const { timings_ms: t } = JSON.parse(run.stdout);
+      times[j].push(t.index + t.filter);
+      const kb = /peak_kb=(\d+)/.exec(run.stderr);
+      if (kb) peakMb[j] = Math.max(peakMb[j] ?? 0, Number(kb[1]) / 1024);
+    });
   }
-  return { ms: median(times), peakMb };
+  return runs.map((_, j) => ({ ms: median(times[j]), peakMb: peakMb[j] }));
 }
 
-/** Issue 13's comparison: the lattice against the exact bilateral and PCL's, at σs = r/3. */
+/** Issue 24's comparison: the lattice against the exact bilateral and PCL's, at σs = r/3. */
 function compareLattice() {
+  // Issue 24's targets against the faster exact bilateral and PCL's, where it sets them.
+  const latticeTargets = { 0.05: { exact: 4, pcl: 10 }, 0.11: { exact: 30, pcl: 50 } };
   const sigmaC = option('sigma-c', '10');
   const clean = option('clean');
   const allThreads = Number(execFileSync('nproc', { encoding: 'utf8' }).trim());
@@ -165,10 +175,12 @@ function compareLattice() {
     const pclBand = median(timePcl(['--filter', 'bilateral', '--method', 'original', '--range', 'band', ...common], out('pcl-band')));
     const pclRgb = median(timePcl(['--filter', 'bilateral', '--method', 'original', '--range', 'rgb', ...common], out('pcl-rgb')));
     process.stderr.write(`pcl r = ${radius}: band ${pclBand.toFixed(0)} ms, rgb ${pclRgb.toFixed(0)} ms\n`);
-    const band = timeOurs(['--filter', 'bilateral', '--range', 'band', ...common], 1, out('band'));
-    const rgb = timeOurs(['--filter', 'bilateral', '--range', 'rgb', ...common], 1, out('rgb'));
-    const all = timeOurs(['--filter', 'lattice', ...common], allThreads, out('lattice'));
-    const one = timeOurs(['--filter', 'lattice', ...common], 1, out('lattice'));
+    const [band, rgb, all, one] = timeOursInterleaved([
+      { flags: ['--filter', 'bilateral', '--range', 'band', ...common], threads: 1, out: out('band') },
+      { flags: ['--filter', 'bilateral', '--range', 'rgb', ...common], threads: 1, out: out('rgb') },
+      { flags: ['--filter', 'lattice', ...common], threads: allThreads, out: out('lattice') },
+      { flags: ['--filter', 'lattice', ...common], threads: 1, out: out('lattice') },
+    ]);
     const row = {
       radius, sigmaS: radius / 3, sigmaC: Number(sigmaC), pclBandMs: pclBand, pclRgbMs: pclRgb,
       bandMs: band.ms, rgbMs: rgb.ms, latticeMs: one.ms, latticeAllMs: all.ms, threads: allThreads,
@@ -182,15 +194,15 @@ function compareLattice() {
     results.push(row);
     process.stderr.write(`colorsmooth r = ${radius}: band ${band.ms.toFixed(0)}, rgb ${rgb.ms.toFixed(0)}, lattice ${one.ms.toFixed(0)} (${allThreads} threads ${all.ms.toFixed(0)}) ms\n`);
   }
-  const x = (v, target) => `${v.toFixed(1)}×${v >= target ? '' : ' (not met)'}`;
+  const x = (v, target) => `${v.toFixed(1)}×${target === undefined || v >= target ? '' : ' (not met)'}`;
   const mb = (v) => (v === null ? '—' : v.toFixed(0));
   console.log(`input: ${input}; σs = r/3, σc = ${sigmaC}; PCL median of ${pclReps}, colorsmooth median of ${reps} (index + filtering); 1 thread unless stated\n`);
-  console.log('| r | PCL band / rgb ms | exact band / rgb ms | lattice ms | vs faster exact (≥ 20×) | vs faster PCL (≥ 50×) | lattice, ' + `${results[0]?.threads} threads ms | thread speed-up (≥ 1.7×) | peak MB band / rgb / lattice | UQI(lattice, exact rgb) (≥ 0.98) |` + (clean ? ' UQI vs clean: lattice / rgb / band (lattice ≥ rgb − 0.005) |' : ''));
+  console.log('| r | PCL band / rgb ms | exact band / rgb ms | lattice ms | vs faster exact (≥ 4× at 0.05, 30× at 0.11) | vs faster PCL (≥ 10×, 50×) | lattice, ' + `${results[0]?.threads} threads ms | thread speed-up (≥ 1.7×) | peak MB band / rgb / lattice | UQI(lattice, exact rgb) (≥ 0.98) |` + (clean ? ' UQI vs clean: lattice / rgb / band (lattice ≥ rgb − 0.005) |' : ''));
   console.log('|---|---|---|---|---|---|---|---|---|---|' + (clean ? '---|' : ''));
   for (const r of results) {
     const q = r.uqiVsClean;
     const cleanCell = q ? ` ${q.lattice.toFixed(5)} / ${q.rgb.toFixed(5)} / ${q.band.toFixed(5)}${q.lattice >= q.rgb - 0.005 ? '' : ' (not met)'} |` : '';
-    console.log(`| ${r.radius} | ${r.pclBandMs.toFixed(0)} / ${r.pclRgbMs.toFixed(0)} | ${r.bandMs.toFixed(0)} / ${r.rgbMs.toFixed(0)} | ${r.latticeMs.toFixed(0)} | ${x(r.vsExact, 20)} | ${x(r.vsPcl, 50)} | ${r.latticeAllMs.toFixed(0)} | ${x(r.threadSpeedUp, 1.7)} | ${mb(r.peakMb.band)} / ${mb(r.peakMb.rgb)} / ${mb(r.peakMb.lattice)} | ${r.uqiLatticeVsRgb.toFixed(5)}${r.uqiLatticeVsRgb >= 0.98 ? '' : ' (not met)'} |${cleanCell}`);
+    console.log(`| ${r.radius} | ${r.pclBandMs.toFixed(0)} / ${r.pclRgbMs.toFixed(0)} | ${r.bandMs.toFixed(0)} / ${r.rgbMs.toFixed(0)} | ${r.latticeMs.toFixed(0)} | ${x(r.vsExact, latticeTargets[r.radius]?.exact)} | ${x(r.vsPcl, latticeTargets[r.radius]?.pcl)} | ${r.latticeAllMs.toFixed(0)} | ${x(r.threadSpeedUp, 1.7)} | ${mb(r.peakMb.band)} / ${mb(r.peakMb.rgb)} / ${mb(r.peakMb.lattice)} | ${r.uqiLatticeVsRgb.toFixed(5)}${r.uqiLatticeVsRgb >= 0.98 ? '' : ' (not met)'} |${cleanCell}`);
   }
   if (jsonPath) writeFileSync(jsonPath, JSON.stringify({ input, clean, pclReps, reps, rows: results }, null, 2));
 }
