@@ -65,18 +65,12 @@ pub fn lattice_halo(options: &SmoothOptions) -> Option<[f64; 3]> {
 
 /// The slabs a lattice run over `count` threads or workers uses: the cloud
 /// cut along its widest axis into `count` slabs with `halo` (from
-/// [`lattice_halo`]), or one slab when some slab's halo would take in most of the cloud (then
-/// one lattice, its phases in parallel, beats slabs that each rebuild most
-/// of it). The native run and the page's workers both split this way.
+/// [`lattice_halo`]), or one slab when some slab's halo would take in most
+/// of the cloud (then one lattice, its phases in parallel, beats slabs that
+/// each rebuild most of it). The native run and the page's workers both
+/// split this way.
 pub fn slabs_for_workers(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -> Vec<Slab> {
-    let slabs = split(positions, count, halo);
-    if slabs
-        .iter()
-        .any(|s| s.members.len() * 10 > positions.len() * 9)
-    {
-        return split(positions, 1, halo);
-    }
-    slabs
+    slabs_among(positions, count, count, halo)
 }
 
 /// Valid points a lattice's slab holds at most, on any number of threads,
@@ -101,43 +95,64 @@ pub(crate) fn slabs_for_lattice(
     halo: [f64; 3],
 ) -> Vec<Slab> {
     let threads = threads.max(1);
-    let count = threads * positions.len().div_ceil(threads * SLAB_POINTS);
-    if count > threads
-        && let Some(axis) = widest_axis(positions)
-    {
-        let mut along = sample_along(positions, axis);
-        let cuts = cuts(&mut along, count);
-        let within = |c: f64, x: f32| (f64::from(x) - c).abs() < halo[axis];
-        let thin = |&c: &f64| {
-            let band = along.iter().filter(|&&x| within(c, x)).count();
-            band as f64 <= THIN_HALO * along.len() as f64
-        };
-        if !cuts.is_empty() && cuts.iter().all(thin) {
-            return slabs_at(positions, axis, &cuts, halo[axis]);
-        }
-    }
-    slabs_for_workers(positions, threads, halo)
+    let more = threads * positions.len().div_ceil(threads * SLAB_POINTS);
+    slabs_among(positions, threads, more, halo)
 }
 
-/// Cuts the cloud into `count` slabs of about equal numbers of valid points
-/// along the axis on which they spread widest, each with the points within
-/// that axis's `halo` of it. Invalid points belong to the first slab (they
-/// are never smoothed). Fewer slabs come back when there are fewer distinct
-/// coordinates than slabs; one when `count` ≤ 1.
-pub fn split(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -> Vec<Slab> {
-    let bounds = match count {
+/// `more` slabs where each cut's halo is thin, else `workers` slabs where
+/// no slab's halo takes in most of the cloud, else one: judged on the
+/// sample that places the cuts, before any slab is made. The slabs hold
+/// about equal numbers of valid points along the axis on which they spread
+/// widest; invalid points belong to the first (they are never smoothed).
+/// Fewer come back when there are fewer distinct coordinates than slabs.
+fn slabs_among(positions: &[[f32; 3]], workers: usize, more: usize, halo: [f64; 3]) -> Vec<Slab> {
+    let axis = match workers.max(more) {
         0 | 1 => None,
-        _ => widest_axis(positions)
-            .map(|axis| (axis, cuts(&mut sample_along(positions, axis), count))),
+        _ => widest_axis(positions),
     };
-    match bounds.filter(|(_, cuts)| !cuts.is_empty()) {
-        Some((axis, cuts)) => slabs_at(positions, axis, &cuts, halo[axis]),
-        None => {
-            let members: Vec<u32> = (0..positions.len() as u32).collect();
-            let owned = std::iter::once(0..members.len()).collect();
-            vec![Slab { members, owned }]
+    let Some(axis) = axis else {
+        return vec![whole(positions)];
+    };
+    let (mut along, halo) = (sample_along(positions, axis), halo[axis]);
+    if along.is_empty() {
+        // Valid points only between the sampled ones: too few to cut.
+        return vec![whole(positions)];
+    }
+    let share = |along: &[f32], low: f64, high: f64| {
+        let within = along
+            .iter()
+            .filter(|&&x| (low..high).contains(&f64::from(x)));
+        within.count() as f64 / along.len() as f64
+    };
+    if more > workers {
+        let cuts = cuts(&mut along, more);
+        let thin = |&c: &f64| share(&along, c - halo, c + halo) <= THIN_HALO;
+        if !cuts.is_empty() && cuts.iter().all(thin) {
+            return slabs_at(positions, axis, &cuts, halo);
         }
     }
+    let cuts = cuts(&mut along, workers);
+    let bounds = |j: usize| {
+        let low = if j == 0 {
+            f64::NEG_INFINITY
+        } else {
+            cuts[j - 1]
+        };
+        let high = cuts.get(j).copied().unwrap_or(f64::INFINITY);
+        (low - halo, high + halo)
+    };
+    let most = |j: usize| share(&along, bounds(j).0, bounds(j).1) > 0.9;
+    if cuts.is_empty() || (0..=cuts.len()).any(most) {
+        return vec![whole(positions)];
+    }
+    slabs_at(positions, axis, &cuts, halo)
+}
+
+/// The whole cloud as one slab.
+pub(crate) fn whole(positions: &[[f32; 3]]) -> Slab {
+    let members: Vec<u32> = (0..positions.len() as u32).collect();
+    let owned = std::iter::once(0..members.len()).collect();
+    Slab { members, owned }
 }
 
 /// The slabs between `cuts` (ascending) along `axis`, each with the points
@@ -279,7 +294,7 @@ mod tests {
         let mut positions = line(100);
         positions[7] = [f32::NAN; 3];
         for count in 1..5 {
-            let slabs = split(&positions, count, [2.5; 3]);
+            let slabs = slabs_for_workers(&positions, count, [2.5; 3]);
             assert_eq!(slabs.len(), count);
             let mut owned: Vec<u32> = slabs.iter().flat_map(Slab::owned_points).collect();
             owned.sort_unstable();
@@ -294,7 +309,7 @@ mod tests {
     #[test]
     fn slabs_split_the_widest_axis_evenly_and_hold_their_halo() {
         // x runs 0..99; two slabs own x < 50 and x ≥ 50, each with 2.5 m more.
-        let slabs = split(&line(100), 2, [2.5, 0.0, 0.0]);
+        let slabs = slabs_for_workers(&line(100), 2, [2.5, 0.0, 0.0]);
         assert_eq!(slabs[0].owned, vec![0..50]);
         assert_eq!(slabs[0].members, (0..53).collect::<Vec<_>>());
         assert_eq!(slabs[1].members, (48..100).collect::<Vec<_>>());
@@ -327,9 +342,14 @@ mod tests {
 
     #[test]
     fn a_cloud_with_too_few_distinct_coordinates_gives_fewer_slabs() {
+        // Valid points only between the sampled ones: one slab.
+        let mut sparse = vec![[f32::NAN; 3]; 1 << 18];
+        sparse[1] = [1.0, 2.0, 3.0];
+        sparse[3] = [2.0, 2.0, 3.0];
+        assert_eq!(slabs_for_workers(&sparse, 2, [0.1; 3]).len(), 1);
         let positions = vec![[1.0f32, 2.0, 3.0]; 10];
-        assert_eq!(split(&positions, 4, [0.1; 3]).len(), 1);
-        assert_eq!(split(&[], 4, [0.1; 3]).len(), 1);
+        assert_eq!(slabs_for_workers(&positions, 4, [0.1; 3]).len(), 1);
+        assert_eq!(slabs_for_workers(&[], 4, [0.1; 3]).len(), 1);
     }
 
     #[test]

@@ -119,7 +119,7 @@ pub fn lattice_with_scale(
     scale: LatticeScale,
 ) -> LatticeColors {
     let arrays = (&cloud.positions[..], &cloud.colors[..]);
-    let whole = crate::slab::split(&cloud.positions, 1, [0.0; 3]);
+    let whole = vec![crate::slab::whole(&cloud.positions)];
     lattice_over(arrays, [sigma_s, sigma_c], range, scale, whole)
 }
 
