@@ -11,7 +11,8 @@
 // given): issue 24's table instead. For each radius, σs = r/3: PCL's
 // bilateral per band and `rgb`, colorsmooth's exact bilateral per band and
 // `rgb` and the lattice, each `smooth --threads 1` timed as index + filtering
-// (median of --reps, the four runs' repetitions interleaved), the lattice
+// (median of --reps after an untimed run, the exact pair's and the
+// lattice pair's repetitions interleaved), the lattice
 // also on all threads; the speed-ups against the targets (the faster exact
 // filter 4× at r = 0.05 and 30× at 0.11, the faster PCL bilateral 10× and
 // 50×, 1.7× for two threads); UQI(lattice, exact rgb); with --clean, each one's
@@ -141,19 +142,20 @@ function timePcl(flags, out) {
 /**
  * colorsmooth `smooth` timed as index + filtering (median of --reps) and its
  * peak RSS in MB, for each of `runs` ({ flags, threads, out }, its output in
- * `out`): the k-th repetition of every run before the (k + 1)-th of any, so
- * that a slow spell of the machine falls on all of them alike.
+ * `out`), after one untimed run of each: the k-th repetition of every run
+ * before the (k + 1)-th of any, so that a slow spell of the machine falls on
+ * all of them alike.
  */
 function timeOursInterleaved(runs) {
   const times = runs.map(() => []);
   const peakMb = runs.map(() => null);
-  for (let k = 0; k < reps; k++) {
+  for (let k = -1; k < reps; k++) {
     runs.forEach(({ flags, threads, out }, j) => {
       const command = [colorsmooth, 'smooth', input, out, ...flags, '--threads', String(threads), '--json'];
       const run = timeTool ? spawnSync(timeTool, ['-f', 'peak_kb=%M', ...command], { encoding: 'utf8' }) : spawnSync(command[0], command.slice(1), { encoding: 'utf8' });
       if (run.status !== 0) throw new Error(`colorsmooth ${flags.join(' ')} failed: ${run.stderr}`);
       const { timings_ms: t } = JSON.parse(run.stdout);
-      times[j].push(t.index + t.filter);
+      if (k >= 0) times[j].push(t.index + t.filter);
       const kb = /peak_kb=(\d+)/.exec(run.stderr);
       if (kb) peakMb[j] = Math.max(peakMb[j] ?? 0, Number(kb[1]) / 1024);
     });
@@ -175,9 +177,14 @@ function compareLattice() {
     const pclBand = median(timePcl(['--filter', 'bilateral', '--method', 'original', '--range', 'band', ...common], out('pcl-band')));
     const pclRgb = median(timePcl(['--filter', 'bilateral', '--method', 'original', '--range', 'rgb', ...common], out('pcl-rgb')));
     process.stderr.write(`pcl r = ${radius}: band ${pclBand.toFixed(0)} ms, rgb ${pclRgb.toFixed(0)} ms\n`);
-    const [band, rgb, all, one] = timeOursInterleaved([
+    // The exact filters' runs, then the lattice's, each pair interleaved:
+    // this VM hands freed memory back to its host during a long run, and a
+    // lattice run right after one pays about 1.3× for its fresh pages.
+    const [band, rgb] = timeOursInterleaved([
       { flags: ['--filter', 'bilateral', '--range', 'band', ...common], threads: 1, out: out('band') },
       { flags: ['--filter', 'bilateral', '--range', 'rgb', ...common], threads: 1, out: out('rgb') },
+    ]);
+    const [all, one] = timeOursInterleaved([
       { flags: ['--filter', 'lattice', ...common], threads: allThreads, out: out('lattice') },
       { flags: ['--filter', 'lattice', ...common], threads: 1, out: out('lattice') },
     ]);
