@@ -132,16 +132,10 @@ fn slabs_among(positions: &[[f32; 3]], workers: usize, more: usize, halo: [f64; 
         }
     }
     let cuts = cuts(&mut along, workers);
-    let bounds = |j: usize| {
-        let low = if j == 0 {
-            f64::NEG_INFINITY
-        } else {
-            cuts[j - 1]
-        };
-        let high = cuts.get(j).copied().unwrap_or(f64::INFINITY);
-        (low - halo, high + halo)
+    let most = |j: usize| {
+        let (low, high) = owned_span(&cuts, j);
+        share(&along, low - halo, high + halo) > 0.9
     };
-    let most = |j: usize| share(&along, bounds(j).0, bounds(j).1) > 0.9;
     if cuts.is_empty() || (0..=cuts.len()).any(most) {
         return vec![whole(positions)];
     }
@@ -161,27 +155,13 @@ fn slabs_at(positions: &[[f32; 3]], axis: usize, cuts: &[f64], halo: f64) -> Vec
     // Slab j owns [cuts[j − 1], cuts[j]) along the axis (open at the ends)
     // and needs [cuts[j − 1] − halo, cuts[j] + halo).
     let slabs = cuts.len() + 1;
-    let low = |j: usize| {
-        if j == 0 {
-            f64::NEG_INFINITY
-        } else {
-            cuts[j - 1]
-        }
-    };
-    let high = |j: usize| {
-        if j + 1 == slabs {
-            f64::INFINITY
-        } else {
-            cuts[j]
-        }
-    };
     // Each slab's members in one pass over the cloud, the slabs side by side.
     crate::parallel::map_blocks_of(
         1,
         0..slabs,
         || (),
         |_, one| {
-            let j = one.start;
+            let (j, (low, high)) = (one.start, owned_span(cuts, one.start));
             let mut slab = Slab {
                 members: Vec::new(),
                 owned: Vec::new(),
@@ -189,10 +169,7 @@ fn slabs_at(positions: &[[f32; 3]], axis: usize, cuts: &[f64], halo: f64) -> Vec
             for (i, p) in positions.iter().enumerate() {
                 let (needed, own) = if is_valid_position(p) {
                     let x = f64::from(p[axis]);
-                    (
-                        x >= low(j) - halo && x < high(j) + halo,
-                        x >= low(j) && x < high(j),
-                    )
+                    (x >= low - halo && x < high + halo, x >= low && x < high)
                 } else {
                     (j == 0, j == 0)
                 };
@@ -211,6 +188,16 @@ fn slabs_at(positions: &[[f32; 3]], axis: usize, cuts: &[f64], halo: f64) -> Vec
             vec![slab]
         },
     )
+}
+
+/// Where slab j's own points lie along the cut axis: [cuts[j − 1],
+/// cuts[j]), open at the ends.
+fn owned_span(cuts: &[f64], j: usize) -> (f64, f64) {
+    let low = match j {
+        0 => f64::NEG_INFINITY,
+        _ => cuts[j - 1],
+    };
+    (low, cuts.get(j).copied().unwrap_or(f64::INFINITY))
 }
 
 /// The axis (0, 1, 2) with the widest spread of the valid points (None

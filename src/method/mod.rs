@@ -262,7 +262,7 @@ impl Smoother {
     pub fn run(&self, range: Range<usize>, progress: &(dyn Fn(usize) + Sync)) -> SmoothOutput {
         let started = web_time::Instant::now();
         let range = range.start.min(self.len())..range.end.min(self.len());
-        let stats = |filter_ms: f64| SmoothStats {
+        let stats = SmoothStats {
             points: range.len(),
             valid: (range.clone())
                 .filter(|&i| is_valid_position(&self.index.positions()[i]))
@@ -270,7 +270,6 @@ impl Smoother {
             seeds: self.batch.as_ref().map(|b| b.seeds),
             index_ms: self.index_ms,
             estimated_pairs: self.estimated_pairs,
-            filter_ms,
             ..SmoothStats::default()
         };
         let mut out = match self.options.filter {
@@ -278,20 +277,14 @@ impl Smoother {
                 let threshold = [self.options.threshold];
                 let outcome =
                     self.lattice_outcomes(range.clone(), &threshold, self.batch.as_slice());
-                assemble(
-                    range.clone(),
-                    || (),
-                    |_, i| outcome(i, 0),
-                    progress,
-                    stats(0.0),
-                )
+                assemble(range.clone(), || (), |_, i| outcome(i, 0), progress, stats)
             }
             _ => assemble(
                 range.clone(),
                 Scratch::default,
                 |s, i| self.point(i, s),
                 progress,
-                stats(0.0),
+                stats,
             ),
         };
         out.stats.filter_ms = started.elapsed().as_secs_f64() * 1e3;
