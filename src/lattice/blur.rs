@@ -13,20 +13,17 @@ use std::ops::Range;
 
 use super::*;
 
-/// Homogeneous values (r, g, b, weight) at one vertex.
-type Homogeneous = [f32; 4];
-
-/// Splat, blur and slice over the sorted vertices, in `grid` (zeroed, one
-/// row per vertex and one more).
-pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
+/// Splat, blur and slice over the sorted vertices, the grid in `arena`:
+/// point i's value, made by `emit` from its (r, g, b), into `out[i]`.
+/// Gives the number of vertices.
+pub(super) fn blur_and_slice<K: Key, T: Send, const D: usize, const D1: usize>(
     vertices: Vertices<K>,
     steps: &[K::Step; D1],
-    weights: &[[f32; D1]],
-    points: &impl Points<D>,
+    (weights, points): (&[[f32; D1]], &impl Points<D>),
     side: f32,
-    grid: &mut [Homogeneous],
-) -> Filtered {
-    let n = weights.len();
+    arena: &mut Vec<u128>,
+    (out, emit): (&mut [T], impl Fn([f32; 3]) -> T + Sync),
+) -> usize {
     let Vertices {
         keys,
         class_starts,
@@ -35,7 +32,8 @@ pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
     let class_range = |c: usize| class_starts[c]..class_starts[c + 1];
     let longest = (0..D1).map(|c| class_range(c).len()).max().unwrap_or(0);
     // One row more than the vertices: a missing neighbour's, always zero.
-    debug_assert_eq!(grid.len(), keys.len() + 1);
+    let (grid, spare) = grid_and_spares(arena, keys.len() + 1, longest);
+    let vertex = |pair: usize| vertex_of[pair].load(Relaxed) as usize;
 
     // Splat: homogeneous values (r, g, b, 1) with the barycentric weights,
     // point after point onto its d + 1 vertices — each vertex's sum in
@@ -43,7 +41,7 @@ pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
     for (i, point_weights) in weights.iter().enumerate() {
         let [red, green, blue] = points.value(i);
         for (r, &w) in point_weights.iter().enumerate() {
-            let sum = &mut grid[vertex_of[i * D1 + r] as usize];
+            let sum = &mut grid[vertex(i * D1 + r)];
             sum[0] += w * red;
             sum[1] += w * green;
             sum[2] += w * blue;
@@ -53,62 +51,47 @@ pub(super) fn blur_and_slice<K: Key, const D: usize, const D1: usize>(
 
     // Blur: class 0 is held until class d has read it, class c − 1 until
     // class c has.
-    let mut spare: Vec<Vec<Homogeneous>> = Vec::with_capacity(3);
+    let [first, mut pending, mut free] = spare;
     for step in steps {
-        let blur = |grid: &[Homogeneous], class: usize, spare: &mut Vec<Vec<Homogeneous>>| {
-            let mut block = spare.pop().unwrap_or_else(|| vec![[0.0; 4]; longest]);
+        let blur = |grid: &[Homogeneous], class: usize, block: &mut [Homogeneous]| {
             let range = class_range(class);
             let neighbours = [
                 class_range((class + 1) % D1),
                 class_range((class + D1 - 1) % D1),
             ];
             let out = &mut block[..range.len()];
-            blur_class(grid, &keys, (range, neighbours), step, side, out);
-            block
+            blur_class(grid, keys, (range, neighbours), step, side, out);
         };
         let put_back = |grid: &mut [Homogeneous], class: usize, block: &[Homogeneous]| {
             let range = class_range(class);
             grid[range.clone()].copy_from_slice(&block[..range.len()]);
         };
-        let first = blur(grid, 0, &mut spare);
-        let mut pending = blur(grid, 1, &mut spare);
+        blur(grid, 0, first);
+        blur(grid, 1, pending);
         for class in 2..D1 {
-            let blurred = blur(grid, class, &mut spare);
-            let done = std::mem::replace(&mut pending, blurred);
-            put_back(grid, class - 1, &done);
-            spare.push(done);
+            blur(grid, class, free);
+            put_back(grid, class - 1, pending);
+            std::mem::swap(&mut pending, &mut free);
         }
-        for (class, done) in [(D1 - 1, pending), (0, first)] {
-            put_back(grid, class, &done);
-            spare.push(done);
-        }
+        put_back(grid, D1 - 1, pending);
+        put_back(grid, 0, first);
     }
-    let count = keys.len();
-    drop((spare, keys));
 
     // Slice with the splat's weights, normalized by the homogeneous weight.
-    let values = map_blocks(
-        0..n,
-        || (),
-        |_, block| {
-            block
-                .map(|i| {
-                    let mut acc = [0.0f32; 4];
-                    for (r, &w) in weights[i].iter().enumerate() {
-                        let v = grid[vertex_of[i * D1 + r] as usize];
-                        for (a, x) in acc.iter_mut().zip(v) {
-                            *a += w * x;
-                        }
-                    }
-                    [acc[0] / acc[3], acc[1] / acc[3], acc[2] / acc[3]]
-                })
-                .collect()
-        },
-    );
-    Filtered {
-        values,
-        vertices: count,
-    }
+    let grid = &*grid;
+    fill_runs(BLOCK, out, |start, out| {
+        for (i, o) in (start..).zip(out) {
+            let mut acc = [0.0f32; 4];
+            for (r, &w) in weights[i].iter().enumerate() {
+                let v = grid[vertex(i * D1 + r)];
+                for (a, x) in acc.iter_mut().zip(v) {
+                    *a += w * x;
+                }
+            }
+            *o = emit([acc[0] / acc[3], acc[1] / acc[3], acc[2] / acc[3]]);
+        }
+    });
+    keys.len()
 }
 
 /// The vertices `own` (one class) blurred along `step` into `out`:

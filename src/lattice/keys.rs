@@ -111,48 +111,50 @@ impl<const D: usize> Packing<D> {
         }
     }
 
-    /// Every point's weights, its vertices' packed keys sorted (with the
-    /// point's number below each key, in records of type R), and the
-    /// records, read. Vertex r + 1's key is vertex r's plus one regular
-    /// step, so a point packs one key and adds six steps.
-    pub(super) fn embed_and_sort<R: Record, const D1: usize>(
+    /// Every point's weights and its vertices' packed keys sorted (with
+    /// the point's number below each key, in records of type R, in the
+    /// arena), in `buffers`. Vertex r + 1's key is vertex r's plus one
+    /// regular step, so a point packs one key and adds six steps.
+    pub(super) fn embed_and_sort<'b, R: Record, const D1: usize>(
         &self,
         points: &impl Points<D>,
         steps: &[PackedStep; D1],
-    ) -> (Vec<[f32; D1]>, Vertices<u64>, Vec<R>) {
+        buffers: &'b mut Buffers,
+    ) -> (&'b [[f32; D1]], Vertices<'b, u64>, &'b mut Vec<u128>) {
         let n = points.len();
         let point_bits = point_bits(n);
-        let mut weights = vec![[0.0f32; D1]; n];
-        let mut records = vec![R::default(); n * D1];
-        fill_runs_zip(
-            BLOCK,
-            D1,
-            &mut weights,
-            &mut records,
-            |first, weights, records| {
-                for ((i, w), records) in (first..).zip(weights).zip(records.chunks_mut(D1)) {
-                    let simplex = embed::<D, D1>(&points.feature(i));
-                    *w = simplex.weights;
-                    let directions = simplex.directions();
-                    let mut key = self.pack(&std::array::from_fn(|k| simplex.origin[k]));
-                    for (r, record) in records.iter_mut().enumerate() {
-                        *record = R::new(key, i, point_bits);
-                        key = key.wrapping_add(steps[directions[r]].regular);
-                    }
+        let Buffers {
+            weights,
+            arena,
+            vertex_of,
+            keys,
+        } = buffers;
+        let weights = weights_of::<D1>(weights, n);
+        let records = records::<R>(arena, n * D1);
+        fill_runs_zip(BLOCK, D1, weights, records, |first, weights, records| {
+            for ((i, w), records) in (first..).zip(weights).zip(records.chunks_mut(D1)) {
+                let simplex = embed::<D, D1>(&points.feature(i));
+                *w = simplex.weights;
+                let directions = simplex.directions();
+                let mut key = self.pack(&std::array::from_fn(|k| simplex.origin[k]));
+                for (r, record) in records.iter_mut().enumerate() {
+                    *record = R::new(key, i, point_bits);
+                    key = key.wrapping_add(steps[directions[r]].regular);
                 }
-            },
-        );
-        sort_pairs(&mut records, point_bits + self.key_bits);
+            }
+        });
+        sort_pairs(records, point_bits + self.key_bits);
         let class_shift = self.class_shift;
         let class = |key: u64| (key >> class_shift) as usize;
+        let records = &*records;
         let vertices = Vertices::from_sorted(
-            n * D1,
-            D1,
+            (n * D1, D1),
             |j| records[j].key(point_bits),
             |j| (records[j].point(point_bits) * D1 + class(records[j].key(point_bits))) as u32,
             class,
+            (keys, vertex_of),
         );
-        (weights, vertices, records)
+        (weights, vertices, arena)
     }
 }
 

@@ -21,11 +21,14 @@ use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 use crate::parallel::{BLOCK, fill_runs, fill_runs_zip, map_blocks};
 
 mod blur;
+mod buffers;
 mod keys;
 mod simplex;
 mod sort;
 
 use blur::*;
+use buffers::*;
+pub(crate) use buffers::{BufferPool, Buffers};
 use keys::*;
 use simplex::reach_along_in_sigmas;
 use simplex::*;
@@ -70,12 +73,6 @@ impl LatticeScale {
     }
 }
 
-/// What one lattice gave: each point's value and how many vertices it had.
-pub(crate) struct Filtered {
-    pub(crate) values: Vec<[f32; 3]>,
-    pub(crate) vertices: usize,
-}
-
 /// The points a lattice filters: each one's features (already divided by
 /// their sigmas) and its value (r, g, b), read where they are.
 pub(crate) trait Points<const D: usize>: Sync {
@@ -100,11 +97,15 @@ pub(crate) trait Points<const D: usize>: Sync {
 /// result.
 ///
 /// `side` is the stencil's a ([`LatticeScale::side`]); the features' scale
-/// is the points' (they give their features already scaled).
-pub(crate) fn filter<const D: usize, const D1: usize>(
+/// is the points' (they give their features already scaled). Point i's
+/// value, made by `emit` from its (r, g, b), goes into `out[i]`, the arrays
+/// on the way in `buffers`. Gives the number of vertices.
+pub(crate) fn filter<const D: usize, const D1: usize, T: Send>(
     points: &impl Points<D>,
     side: f32,
-) -> Filtered {
+    buffers: &mut Buffers,
+    out: (&mut [T], impl Fn([f32; 3]) -> T + Sync),
+) -> usize {
     const { assert!(D1 == D + 1 && D <= 6, "d ≤ 6 features, a lattice of d + 1") };
     let steps: [[i32; D]; D1] = std::array::from_fn(|direction| {
         std::array::from_fn(|k| if k == direction { -(D as i32) } else { 1 })
@@ -114,29 +115,37 @@ pub(crate) fn filter<const D: usize, const D1: usize>(
         Some(packing) => {
             let steps: [PackedStep; D1] = std::array::from_fn(|j| packing.step(j));
             match packing.key_bits + point_bits(points.len()) <= u64::BITS {
-                true => packed::<u64, D, D1>(&packing, &steps, points, side),
-                false => packed::<u128, D, D1>(&packing, &steps, points, side),
+                true => packed::<u64, D, D1, T>(&packing, &steps, points, side, buffers, out),
+                false => packed::<u128, D, D1, T>(&packing, &steps, points, side, buffers, out),
             }
         }
         None => {
-            let (weights, vertices) = embed_and_sort::<D, D1>(points);
-            let mut grid = vec![[0.0; 4]; vertices.keys.len() + 1];
-            blur_and_slice(vertices, &steps, &weights, points, side, &mut grid)
+            let Buffers {
+                weights,
+                arena,
+                vertex_of,
+                ..
+            } = buffers;
+            let mut keys = Vec::new();
+            let (weights, vertices) =
+                embed_and_sort::<D, D1>(points, (weights, vertex_of), &mut keys);
+            blur_and_slice(vertices, &steps, (weights, points), side, arena, out)
         }
     }
 }
 
 /// The lattice with packed keys in records of type R, whose memory then
 /// holds the grid.
-fn packed<R: Record, const D: usize, const D1: usize>(
+fn packed<R: Record, const D: usize, const D1: usize, T: Send>(
     packing: &Packing<D>,
     steps: &[PackedStep; D1],
     points: &impl Points<D>,
     side: f32,
-) -> Filtered {
-    let (weights, vertices, mut records) = packing.embed_and_sort::<R, D1>(points, steps);
-    let grid = R::into_grid(&mut records, vertices.keys.len() + 1);
-    blur_and_slice(vertices, steps, &weights, points, side, grid)
+    buffers: &mut Buffers,
+    out: (&mut [T], impl Fn([f32; 3]) -> T + Sync),
+) -> usize {
+    let (weights, vertices, arena) = packing.embed_and_sort::<R, D1>(points, steps, buffers);
+    blur_and_slice(vertices, steps, (weights, points), side, arena, out)
 }
 
 #[cfg(test)]
@@ -156,6 +165,16 @@ mod tests {
         fn value(&self, i: usize) -> [f32; 3] {
             self.1[i]
         }
+    }
+
+    /// The lattice's values, in buffers of their own.
+    fn filtered<const D: usize, const D1: usize>(
+        points: &impl Points<D>,
+        side: f32,
+    ) -> Vec<[f32; 3]> {
+        let mut out = vec![[0.0; 3]; points.len()];
+        filter::<D, D1, _>(points, side, &mut Buffers::default(), (&mut out, |v| v));
+        out
     }
 
     #[test]
@@ -203,13 +222,22 @@ mod tests {
         for scale in [1.0f32, 16.0, 25_000.0] {
             let scaled: Vec<[f32; 6]> = features.iter().map(|f| f.map(|x| x * scale)).collect();
             let points = Arrays(&scaled, &values);
-            let (weights, vertices) = embed_and_sort::<6, 7>(&points);
-            let mut grid = vec![[0.0; 4]; vertices.keys.len() + 1];
-            let unpacked = blur_and_slice(vertices, &steps, &weights, &points, 0.25, &mut grid);
-            let unpacked = unpacked.values;
+            let mut buffers = Buffers::default();
+            let Buffers {
+                weights,
+                arena,
+                vertex_of,
+                ..
+            } = &mut buffers;
+            let mut keys = Vec::new();
+            let (weights, vertices) =
+                embed_and_sort::<6, 7>(&points, (weights, vertex_of), &mut keys);
+            let mut unpacked = vec![[0.0; 3]; points.len()];
+            let out = (&mut unpacked[..], |v| v);
+            blur_and_slice(vertices, &steps, (weights, &points), 0.25, arena, out);
             let (low, high) = key_bounds::<6, 7>(&points);
             records.push(Packing::new(&low, &high).map(|p| p.key_bits + point_bits(3000) <= 64));
-            let packed = filter::<6, 7>(&points, 0.25).values;
+            let packed = filtered::<6, 7>(&points, 0.25);
             let same = |(a, b): (&[f32; 3], &[f32; 3])| a.map(f32::to_bits) == b.map(f32::to_bits);
             assert!(packed.iter().zip(&unpacked).all(same), "scale {scale}");
         }
@@ -220,8 +248,7 @@ mod tests {
         );
         // 10⁶ sigmas across, each point alone: it keeps its own value.
         let wide: Vec<[f32; 6]> = features.iter().map(|f| f.map(|x| x * 25_000.0)).collect();
-        for (o, v) in filter::<6, 7>(&Arrays(&wide, &values), 0.25)
-            .values
+        for (o, v) in filtered::<6, 7>(&Arrays(&wide, &values), 0.25)
             .iter()
             .zip(&values)
         {
@@ -230,9 +257,54 @@ mod tests {
     }
 
     #[test]
+    fn buffers_kept_from_other_lattices_change_no_bit() {
+        // Lattices of different sizes and kinds (6-D and 3-D; keys in
+        // 64-bit records, 128-bit records and unpacked) one after another
+        // in the same buffers: each gives the bits of fresh buffers,
+        // whatever the one before left in them.
+        let mut rng = crate::rng::SplitMix64::new(17);
+        let mut kept = Buffers::default();
+        let same = |a: &[[f32; 3]], b: &[[f32; 3]]| {
+            a.len() == b.len()
+                && a.iter()
+                    .zip(b)
+                    .all(|(x, y)| x.map(f32::to_bits) == y.map(f32::to_bits))
+        };
+        for (n, scale) in [
+            (3000, 1.0f32),
+            (500, 1.0),
+            (3000, 16.0),
+            (800, 25_000.0),
+            (3000, 1.0),
+        ] {
+            let mut uniform = |scale: f64| (rng.next_f64() * scale) as f32;
+            let features: Vec<[f32; 6]> = (0..n)
+                .map(|_| std::array::from_fn(|k| uniform(if k < 3 { 40.0 } else { 8.0 }) * scale))
+                .collect();
+            let values: Vec<[f32; 3]> = (0..n)
+                .map(|_| std::array::from_fn(|_| uniform(255.0)))
+                .collect();
+            let positions: Vec<[f32; 3]> = features.iter().map(|f| [f[0], f[1], f[2]]).collect();
+            let mut out = vec![[0.0; 3]; n];
+            let full = Arrays(&features, &values);
+            filter::<6, 7, _>(&full, 0.175, &mut kept, (&mut out, |v| v));
+            assert!(
+                same(&out, &filtered::<6, 7>(&full, 0.175)),
+                "6-D, {n} at {scale}"
+            );
+            let spatial = Arrays(&positions, &values);
+            filter::<3, 4, _>(&spatial, 0.175, &mut kept, (&mut out, |v| v));
+            assert!(
+                same(&out, &filtered::<3, 4>(&spatial, 0.175)),
+                "3-D, {n} at {scale}"
+            );
+        }
+    }
+
+    #[test]
     fn no_points_make_no_lattice() {
-        assert!(filter::<6, 7>(&Arrays(&[], &[]), 0.25).values.is_empty());
-        assert!(filter::<3, 4>(&Arrays(&[], &[]), 0.25).values.is_empty());
+        assert!(filtered::<6, 7>(&Arrays(&[], &[]), 0.25).is_empty());
+        assert!(filtered::<3, 4>(&Arrays(&[], &[]), 0.25).is_empty());
     }
 
     #[test]
@@ -263,7 +335,7 @@ mod tests {
         let values: Vec<[f32; 3]> = (0..n)
             .map(|_| std::array::from_fn(|_| uniform(255.0)))
             .collect();
-        let out = filter::<3, 4>(&Arrays(&features, &values), 0.25).values;
+        let out = filtered::<3, 4>(&Arrays(&features, &values), 0.25);
         let mut error = 0.0f64;
         for i in 0..n {
             let (mut num, mut den) = ([0.0f64; 3], 0.0f64);
@@ -297,7 +369,7 @@ mod tests {
             features.push([t + 100.0, 0.0, 0.0]);
             values.push([200.0, 100.0, 0.0]);
         }
-        let out = filter::<3, 4>(&Arrays(&features, &values), 0.25).values;
+        let out = filtered::<3, 4>(&Arrays(&features, &values), 0.25);
         for (o, v) in out.iter().zip(&values) {
             for b in 0..3 {
                 assert!((o[b] - v[b]).abs() < 1e-3, "{o:?} vs {v:?}");

@@ -7,26 +7,26 @@ use super::*;
 /// The lattice's vertices: the distinct keys sorted by remainder class and
 /// then by key (the classes' blocks one after another), where each class's
 /// block starts (d + 2 bounds), and each pair's vertex (point i's vertex
-/// r, of class r, is pair i·D1 + r).
-pub(super) struct Vertices<K> {
-    pub(super) keys: Vec<K>,
+/// r, of class r, is pair i·D1 + r), in a lattice's buffers.
+pub(super) struct Vertices<'b, K> {
+    pub(super) keys: &'b [K],
     pub(super) class_starts: Vec<usize>,
-    pub(super) vertex_of: Vec<u32>,
+    pub(super) vertex_of: &'b [AtomicU32],
 }
 
-impl<K: Copy + PartialEq + Send + Sync> Vertices<K> {
+impl<'b, K: Copy + PartialEq + Send + Sync> Vertices<'b, K> {
     /// From the sorted sequence of each pair's key and number (sorted by
-    /// class first: `class` gives a key's), in one pass over it: each
-    /// block counts its new keys, then each block writes its keys and its
-    /// pairs' vertex numbers, the blocks in parallel. Each pair number has
-    /// exactly one vertex, so the numbers are stored through atomics, in
-    /// any order to the same result.
+    /// class first: `class` gives a key's), in one pass over it, into
+    /// `keys` and `vertex_of`: each block counts its new keys, then each
+    /// block writes its keys and its pairs' vertex numbers, the blocks in
+    /// parallel. Each pair number has exactly one vertex, so the numbers
+    /// are stored through atomics, in any order to the same result.
     pub(super) fn from_sorted(
-        len: usize,
-        classes: usize,
+        (len, classes): (usize, usize),
         key: impl Fn(usize) -> K + Sync,
         pair: impl Fn(usize) -> u32 + Sync,
         class: impl Fn(K) -> usize,
+        (keys, vertex_of): (&'b mut Vec<K>, &'b mut Vec<AtomicU32>),
     ) -> Self {
         let new_key = |j: usize| j == 0 || key(j) != key(j - 1);
         let counts: Vec<usize> = map_blocks(
@@ -34,10 +34,10 @@ impl<K: Copy + PartialEq + Send + Sync> Vertices<K> {
             || (),
             |_, block| vec![block.filter(|&j| new_key(j)).count()],
         );
-        let vertex_of: Vec<AtomicU32> = (0..len).map(|_| AtomicU32::new(0)).collect();
-        let mut keys = match len {
-            0 => Vec::new(),
-            _ => vec![key(0); counts.iter().sum()],
+        let vertex_of = &*first_items(vertex_of, len, || AtomicU32::new(0));
+        let keys: &mut [K] = match len {
+            0 => &mut [],
+            _ => first_items(keys, counts.iter().sum(), || key(0)),
         };
         let mut blocks = Vec::with_capacity(counts.len());
         let (mut rest, mut first_vertex) = (&mut keys[..], 0);
@@ -58,10 +58,10 @@ impl<K: Copy + PartialEq + Send + Sync> Vertices<K> {
                 vertex_of[pair(j) as usize].store((next - 1) as u32, Relaxed);
             }
         });
+        let keys = &*keys;
         let class_starts: Vec<usize> = (0..=classes)
             .map(|c| keys.partition_point(|&k| class(k) < c))
             .collect();
-        let vertex_of = vertex_of.into_iter().map(AtomicU32::into_inner).collect();
         Vertices {
             keys,
             class_starts,
@@ -71,19 +71,18 @@ impl<K: Copy + PartialEq + Send + Sync> Vertices<K> {
 }
 
 /// The fallback for clouds too wide to pack: the weights, and the keys
-/// themselves sorted by class, then key.
-pub(super) fn embed_and_sort<const D: usize, const D1: usize>(
+/// themselves sorted by class, then key (into `keys`).
+pub(super) fn embed_and_sort<'b, const D: usize, const D1: usize>(
     points: &impl Points<D>,
-) -> (Vec<[f32; D1]>, Vertices<[i32; D]>) {
-    let weights = map_blocks(
-        0..points.len(),
-        || (),
-        |_, block| {
-            block
-                .map(|i| embed::<D, D1>(&points.feature(i)).weights)
-                .collect()
-        },
-    );
+    (weights, vertex_of): (&'b mut Vec<f32>, &'b mut Vec<AtomicU32>),
+    keys: &'b mut Vec<[i32; D]>,
+) -> (&'b [[f32; D1]], Vertices<'b, [i32; D]>) {
+    let weights = weights_of::<D1>(weights, points.len());
+    fill_runs(BLOCK, weights, |first, weights| {
+        for (i, w) in (first..).zip(weights) {
+            *w = embed::<D, D1>(&points.feature(i)).weights;
+        }
+    });
     let mut pairs: Vec<(usize, [i32; D], u32)> = map_blocks(
         0..points.len(),
         || (),
@@ -98,40 +97,23 @@ pub(super) fn embed_and_sort<const D: usize, const D1: usize>(
     );
     crate::parallel::sort_unstable(&mut pairs);
     let vertices = Vertices::from_sorted(
-        pairs.len(),
-        D1,
+        (pairs.len(), D1),
         |j| pairs[j].1,
         |j| pairs[j].2,
         |key| key[0].rem_euclid(D1 as i32) as usize,
+        (keys, vertex_of),
     );
     (weights, vertices)
 }
 
 /// A sortable (key, point number) integer: the key above the number, so
 /// records order by key, then by point.
-pub(super) trait Record: bytemuck::Pod + Ord + Send + Sync + Default {
+pub(super) trait Record: bytemuck::Pod + Ord + Send + Sync {
     fn new(key: u64, point: usize, point_bits: u32) -> Self;
     fn key(self, point_bits: u32) -> u64;
     fn point(self, point_bits: u32) -> usize;
     /// The bits from `shift` up.
     fn above(self, shift: u32) -> usize;
-    /// The records' memory, once they are sorted and read, as the blur's
-    /// grid of `rows` zeroed rows (grown if it must be, the rest given
-    /// back). A fresh grid's page faults were most of the splat's time: on
-    /// the 640×480 frame, one thread, the splat took 36–37 ms at r = 0.05
-    /// and 18–19 ms at r = 0.11 into a fresh grid, 16 and 8 ms into this
-    /// one; on two threads, whose faults contend, 33–39 and 16–19 ms a slab
-    /// against 6–8 and 4–8 ms.
-    /// (The cast cannot fail: u64 and u128 are at least 4-aligned and
-    /// divide a row's 16 bytes.)
-    fn into_grid(records: &mut Vec<Self>, rows: usize) -> &mut [[f32; 4]] {
-        let per_row = size_of::<[f32; 4]>() / size_of::<Self>();
-        records.resize(rows * per_row, Self::zeroed());
-        records.shrink_to_fit();
-        let grid: &mut [[f32; 4]] = bytemuck::cast_slice_mut(&mut records[..]);
-        grid.fill([0.0; 4]);
-        grid
-    }
 }
 
 impl Record for u64 {

@@ -3,7 +3,7 @@
 //! halo when threads can share it.
 
 use super::*;
-use crate::lattice::LatticeScale;
+use crate::lattice::{BufferPool, LatticeScale};
 
 impl Smoother {
     /// SPEC §3.1 under each threshold (`plans[t]`: the batch walk of
@@ -61,8 +61,10 @@ impl Smoother {
                 }
             }
         }
+        // The lattices one after another, in the same buffers.
+        let buffers = BufferPool::default();
         for k in (0..STEPS).filter(|&k| used[k]) {
-            self.lattices[k].get_or_init(|| self.lattice_at(k));
+            self.lattices[k].get_or_init(|| self.lattice_at(k, &buffers));
         }
         let colors = self.index.colors();
         move |i: usize, t: usize| match decided(i, t) {
@@ -82,8 +84,9 @@ impl Smoother {
     /// The cloud is cut into slabs, each with the halo the lattice reaches
     /// (`crate::slab`): one for each thread, and more where the halo is
     /// thin and the cloud large. Their lattices are built side by side: the
-    /// same bits as one lattice, with none of its serial phases.
-    pub(super) fn lattice_at(&self, k: usize) -> Vec<[u8; 3]> {
+    /// same bits as one lattice, with none of its serial phases. Their
+    /// arrays come from `buffers`.
+    pub(super) fn lattice_at(&self, k: usize, buffers: &BufferPool) -> Vec<[u8; 3]> {
         let sigma_s = self.options.sigma_s_at(self.radius_of(k));
         let (positions, scale) = (self.index.positions(), LatticeScale::CHOSEN);
         let slabs = crate::slab::slabs_for_lattice(positions, threads(), scale.reach(sigma_s));
@@ -92,7 +95,7 @@ impl Smoother {
             [sigma_s, self.options.sigma_c],
             self.options.range,
             scale,
-            slabs,
+            (slabs, buffers),
         )
         .colors
     }
@@ -120,19 +123,20 @@ pub fn lattice_with_scale(
 ) -> LatticeColors {
     let arrays = (&cloud.positions[..], &cloud.colors[..]);
     let whole = vec![crate::slab::whole(&cloud.positions)];
-    lattice_over(arrays, [sigma_s, sigma_c], range, scale, whole)
+    let buffers = BufferPool::default();
+    lattice_over(arrays, [sigma_s, sigma_c], range, scale, (whole, &buffers))
 }
 
 /// The lattice over every valid point of (positions, colors) at `sigmas`
 /// (σs, σc) with `scale`, cut into `slabs` with the halo its reach needs
-/// (`crate::slab`), the slabs' lattices built side by side: the same bits
-/// as one lattice.
+/// (`crate::slab`), the slabs' lattices built side by side in `buffers`:
+/// the same bits as one lattice.
 fn lattice_over(
     (positions, colors): (&[[f32; 3]], &[[u8; 3]]),
     [sigma_s, sigma_c]: [f64; 2],
     range: ColorRange,
     scale: LatticeScale,
-    slabs: Vec<crate::slab::Slab>,
+    (slabs, buffers): (Vec<crate::slab::Slab>, &BufferPool),
 ) -> LatticeColors {
     // Each slab's valid members, which the lattice reads, and which of them
     // it owns; the slabs' lists of all their members are gone before the
@@ -160,15 +164,18 @@ fn lattice_over(
                 inv_s: (scale.features / sigma_s) as f32,
                 inv_c: (scale.features / sigma_c) as f32,
             };
-            let filtered = match range {
-                ColorRange::None => crate::lattice::filter::<3, 4>(&points, scale.side),
-                _ => crate::lattice::filter::<6, 7>(&points, scale.side),
-            };
             // Rounded here, the slabs side by side, not in the merge.
-            let levels: Vec<[u8; 3]> = (filtered.values.iter())
-                .map(|v| v.map(|x| round_to_level(x as f64)))
-                .collect();
-            (valid, own, levels, filtered.vertices)
+            let mut levels = vec![[0u8; 3]; valid.len()];
+            let out = (&mut levels[..], |v: [f32; 3]| {
+                v.map(|x| round_to_level(x as f64))
+            });
+            let vertices = buffers.with(|buffers| match range {
+                ColorRange::None => {
+                    crate::lattice::filter::<3, 4, _>(&points, scale.side, buffers, out)
+                }
+                _ => crate::lattice::filter::<6, 7, _>(&points, scale.side, buffers, out),
+            });
+            (valid, own, levels, vertices)
         },
     );
     let mut out = LatticeColors {
@@ -248,7 +255,9 @@ mod tests {
         let (sigmas, scale) = ([0.004, 10.0], LatticeScale::CHOSEN);
         let slabs = crate::slab::slabs_for_lattice(&positions, 1, scale.reach(sigmas[0]));
         assert_eq!(slabs.len(), 2);
-        let sliced = lattice_over((&positions, &colors), sigmas, ColorRange::Rgb, scale, slabs);
+        let buffers = BufferPool::default();
+        let arrays = (&positions[..], &colors[..]);
+        let sliced = lattice_over(arrays, sigmas, ColorRange::Rgb, scale, (slabs, &buffers));
         let every: Vec<u32> = (0..positions.len() as u32).collect();
         let points = LatticePoints {
             positions: &positions,
@@ -257,14 +266,13 @@ mod tests {
             inv_s: (scale.features / sigmas[0]) as f32,
             inv_c: (scale.features / sigmas[1]) as f32,
         };
-        let one = crate::lattice::filter::<6, 7>(&points, scale.side);
-        let levels: Vec<[u8; 3]> = (one.values.iter())
-            .map(|v| v.map(|x| round_to_level(x as f64)))
-            .collect();
+        let mut levels = vec![[0u8; 3]; positions.len()];
+        let out = (&mut levels[..], |v: [f32; 3]| {
+            v.map(|x| round_to_level(x as f64))
+        });
+        let one = buffers
+            .with(|buffers| crate::lattice::filter::<6, 7, _>(&points, scale.side, buffers, out));
         assert_eq!(sliced.colors, levels);
-        assert!(
-            sliced.vertices > one.vertices,
-            "the halo's vertices count twice"
-        );
+        assert!(sliced.vertices > one, "the halo's vertices count twice");
     }
 }

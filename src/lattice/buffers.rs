@@ -1,0 +1,101 @@
+//! The lattice's large arrays, kept from one lattice to the next. A cloud
+//! cut into slabs builds a lattice per slab, and a method one per radius
+//! step (up to 20): each would otherwise fault in tens of megabytes of
+//! fresh pages, and a page fault costs this machine 3–5 µs.
+
+use std::sync::Mutex;
+
+use super::*;
+
+/// One lattice's arrays: the points' barycentric weights, the (key, point)
+/// records (whose memory then holds the grid and the blur's spare blocks),
+/// each pair's vertex, and the vertices' keys. Only their lengths carry
+/// over from one lattice to the next; every element a lattice reads, it
+/// has written first.
+#[derive(Default)]
+pub(crate) struct Buffers {
+    pub(super) weights: Vec<f32>,
+    pub(super) arena: Vec<u128>,
+    pub(super) vertex_of: Vec<AtomicU32>,
+    pub(super) keys: Vec<u64>,
+}
+
+/// Buffers for lattices built one after another or side by side: each
+/// lattice takes a set and gives it back, so there are as many sets as
+/// lattices ever ran at once.
+#[derive(Default)]
+pub(crate) struct BufferPool(Mutex<Vec<Buffers>>);
+
+impl BufferPool {
+    /// `f` with a set of buffers, given back afterwards.
+    pub(crate) fn with<T>(&self, f: impl FnOnce(&mut Buffers) -> T) -> T {
+        let taken = self.lock().pop();
+        let mut buffers = taken.unwrap_or_default();
+        let result = f(&mut buffers);
+        self.lock().push(buffers);
+        result
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, Vec<Buffers>> {
+        // A set is whole whenever it is in the pool, so a panic elsewhere
+        // leaves nothing half-done in it.
+        self.0
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+}
+
+/// The first `len` items of `buffer`, which grows to them if it must (made
+/// anew, so nothing is copied): their values are whatever they were.
+pub(super) fn first_items<T>(
+    buffer: &mut Vec<T>,
+    len: usize,
+    fresh: impl FnMut() -> T,
+) -> &mut [T] {
+    if buffer.len() < len {
+        // The old one goes before the new one is made.
+        *buffer = Vec::new();
+        buffer.resize_with(len, fresh);
+    }
+    &mut buffer[..len]
+}
+
+/// The weights of `points` points, D1 each.
+pub(super) fn weights_of<const D1: usize>(
+    weights: &mut Vec<f32>,
+    points: usize,
+) -> &mut [[f32; D1]] {
+    first_items(weights, points * D1, || 0.0)
+        .as_chunks_mut::<D1>()
+        .0
+}
+
+/// `count` records of type R in the arena.
+pub(super) fn records<R: Record>(arena: &mut Vec<u128>, count: usize) -> &mut [R] {
+    let per_item = size_of::<u128>() / size_of::<R>();
+    let items = first_items(arena, count.div_ceil(per_item), || 0);
+    &mut bytemuck::cast_slice_mut(items)[..count]
+}
+
+/// Homogeneous values (r, g, b, weight) at one vertex.
+pub(super) type Homogeneous = [f32; 4];
+
+/// The grid of `rows` zeroed rows and three spare blocks of `spare_rows`
+/// rows each, in the arena, once its records are read. A fresh grid's page
+/// faults were most of the splat's time: on the 640×480 frame, one thread,
+/// the splat took 36–37 ms at r = 0.05 and 18–19 ms at r = 0.11 into a
+/// fresh grid, 16 and 8 ms into the records' memory; on two threads, whose
+/// faults contend, 33–39 and 16–19 ms a slab against 6–8 and 4–8 ms.
+pub(super) fn grid_and_spares(
+    arena: &mut Vec<u128>,
+    rows: usize,
+    spare_rows: usize,
+) -> (&mut [Homogeneous], [&mut [Homogeneous]; 3]) {
+    let all: &mut [Homogeneous] =
+        bytemuck::cast_slice_mut(first_items(arena, rows + 3 * spare_rows, || 0));
+    let (grid, spare) = all.split_at_mut(rows);
+    grid.fill([0.0; 4]);
+    let (a, rest) = spare.split_at_mut(spare_rows);
+    let (b, c) = rest.split_at_mut(spare_rows);
+    (grid, [a, b, c])
+}
