@@ -191,3 +191,53 @@ pub(super) fn sort_pairs<R: Record>(items: &mut [R], high: u32) {
     }
     crate::parallel::each(parts, |part| part.sort_unstable());
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_radix_sort_gives_the_standard_order() {
+        // Distinct records below 2^high, spread over every bit or crowded
+        // into a few buckets (the top bits all equal, or a bucket far
+        // larger than the cache-sized split), in 64 and 128 bits.
+        let mut rng = crate::rng::SplitMix64::new(23);
+        for (count, high, crowd) in [
+            (0, 20, 0),
+            (1, 20, 0),
+            (5_000, 6, 0),
+            (5_000, 13, 0),
+            (100_000, 40, 0),
+            (100_000, 40, 30),
+            (100_000, 59, 55),
+            (100_000, 64, 0),
+        ] {
+            // Random records below 2^high, those from bit `crowd` up
+            // cleared but for bit 0 of them, then made distinct.
+            let below = |x: u64, bits: u32| x.checked_shr(64 - bits).unwrap_or(0);
+            let mut items: Vec<u64> = (0..count)
+                .map(|_| {
+                    let x = below(rng.next_u64(), high);
+                    match crowd {
+                        0 => x,
+                        c => below(x, c) | 1 << (high - 1),
+                    }
+                })
+                .collect();
+            items.sort_unstable();
+            items.dedup();
+            let mut shuffled = items.clone();
+            for i in (1..shuffled.len()).rev() {
+                shuffled.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
+            }
+            let mut wide: Vec<u128> = shuffled.iter().map(|&x| x as u128).collect();
+            sort_pairs(&mut shuffled, high);
+            assert_eq!(
+                shuffled, items,
+                "{count} below 2^{high}, crowded at {crowd}"
+            );
+            sort_pairs(&mut wide, high);
+            assert!(wide.iter().zip(&items).all(|(&a, &b)| a == b as u128));
+        }
+    }
+}
