@@ -21,7 +21,7 @@ pub(super) fn blur_and_slice<K: Key, T: Send, const D: usize, const D1: usize>(
     steps: &[K::Step; D1],
     (weights, points): (&[[f32; D1]], &impl Points<D>),
     side: f32,
-    arena: &mut Vec<u128>,
+    arena: &mut Arena,
     (out, emit): (&mut [T], impl Fn([f32; 3]) -> T + Sync),
 ) -> usize {
     let Vertices {

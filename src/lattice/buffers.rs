@@ -1,7 +1,9 @@
 //! The lattice's large arrays, kept from one lattice to the next. A cloud
 //! cut into slabs builds a lattice per slab, and a method one per radius
 //! step (up to 20): each would otherwise fault in tens of megabytes of
-//! fresh pages, and a page fault costs this machine 3–5 µs.
+//! fresh pages, and a page fault costs this machine 3–5 µs. The largest,
+//! read and written at random, natively sits where the kernel may back it
+//! with 2 MiB pages ([`Arena`]).
 
 use std::sync::Mutex;
 
@@ -15,7 +17,7 @@ use super::*;
 #[derive(Default)]
 pub(crate) struct Buffers {
     pub(super) weights: Vec<f32>,
-    pub(super) arena: Vec<u128>,
+    pub(super) arena: Arena,
     pub(super) vertex_of: Vec<AtomicU32>,
     pub(super) keys: Vec<u64>,
 }
@@ -70,10 +72,52 @@ pub(super) fn weights_of<const D1: usize>(
         .0
 }
 
+/// The records' memory, and then the grid's. The splat, the blur and the
+/// slice read and write the grid at random, and the sort moves the records
+/// about: with 4 KiB pages most of those accesses miss the TLB, and under
+/// this machine's hypervisor each miss walks two sets of page tables.
+/// Natively the arena is an anonymous mapping that the kernel is asked
+/// (`madvise`) to back with transparent huge pages where it can; where the
+/// mapping fails, and on wasm, it is a vector.
+#[derive(Default)]
+pub(crate) struct Arena {
+    #[cfg(not(target_arch = "wasm32"))]
+    mapped: Option<memmap2::MmapMut>,
+    heap: Vec<u128>,
+}
+
+impl Arena {
+    /// The first `len` items, the arena grown to them if it must be (made
+    /// anew, so nothing is copied): their values are whatever they were.
+    fn first(&mut self, len: usize) -> &mut [u128] {
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            // One item more, for a mapping that would not start aligned.
+            let bytes = (len + 1) * size_of::<u128>();
+            if self.mapped.as_ref().is_none_or(|m| m.len() < bytes) {
+                (self.mapped, self.heap) = (None, Vec::new());
+                self.mapped = memmap2::MmapMut::map_anon(bytes).ok();
+                #[cfg(target_os = "linux")]
+                if let Some(mapped) = &self.mapped {
+                    // Only advice: without huge pages the arena still works.
+                    let _ = mapped.advise(memmap2::Advice::HugePage);
+                }
+            }
+            if let Some(mapped) = self.mapped.as_mut() {
+                let (_, items, _) = bytemuck::pod_align_to_mut::<u8, u128>(mapped);
+                if items.len() >= len {
+                    return &mut items[..len];
+                }
+            }
+        }
+        first_items(&mut self.heap, len, || 0)
+    }
+}
+
 /// `count` records of type R in the arena.
-pub(super) fn records<R: Record>(arena: &mut Vec<u128>, count: usize) -> &mut [R] {
+pub(super) fn records<R: Record>(arena: &mut Arena, count: usize) -> &mut [R] {
     let per_item = size_of::<u128>() / size_of::<R>();
-    let items = first_items(arena, count.div_ceil(per_item), || 0);
+    let items = arena.first(count.div_ceil(per_item));
     &mut bytemuck::cast_slice_mut(items)[..count]
 }
 
@@ -87,12 +131,11 @@ pub(super) type Homogeneous = [f32; 4];
 /// fresh grid, 16 and 8 ms into the records' memory; on two threads, whose
 /// faults contend, 33–39 and 16–19 ms a slab against 6–8 and 4–8 ms.
 pub(super) fn grid_and_spares(
-    arena: &mut Vec<u128>,
+    arena: &mut Arena,
     rows: usize,
     spare_rows: usize,
 ) -> (&mut [Homogeneous], [&mut [Homogeneous]; 3]) {
-    let all: &mut [Homogeneous] =
-        bytemuck::cast_slice_mut(first_items(arena, rows + 3 * spare_rows, || 0));
+    let all: &mut [Homogeneous] = bytemuck::cast_slice_mut(arena.first(rows + 3 * spare_rows));
     let (grid, spare) = all.split_at_mut(rows);
     grid.fill([0.0; 4]);
     let (a, rest) = spare.split_at_mut(spare_rows);

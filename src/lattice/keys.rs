@@ -120,7 +120,7 @@ impl<const D: usize> Packing<D> {
         points: &impl Points<D>,
         steps: &[PackedStep; D1],
         buffers: &'b mut Buffers,
-    ) -> (&'b [[f32; D1]], Vertices<'b, u64>, &'b mut Vec<u128>) {
+    ) -> (&'b [[f32; D1]], Vertices<'b, u64>, &'b mut Arena) {
         let n = points.len();
         let point_bits = point_bits(n);
         let Buffers {
