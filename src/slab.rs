@@ -142,6 +142,138 @@ fn slabs_among(positions: &[[f32; 3]], workers: usize, more: usize, halo: [f64; 
     slabs_at(positions, axis, &cuts, halo)
 }
 
+/// The slab that owns `users` (ascending, valid) and holds every valid
+/// point within `halo` of one of them along each axis, and a few more:
+/// those in the grid cells next to a user's, the cells at least the halo
+/// wide and at most [`AROUND_CELLS`] a side. So the lattice over it gives
+/// each user the whole cloud's value. None when that takes in most of the
+/// cloud (then slabs over all of it serve better). An entropy method gives
+/// each radius step only some of the points, and each step's lattice is
+/// then over those and their reach.
+pub(crate) fn around(positions: &[[f32; 3]], users: &[u32], halo: [f64; 3]) -> Option<Slab> {
+    let most = |count: usize| count * 10 > positions.len() * 9;
+    if most(users.len()) || !halo.iter().all(|&h| h.is_finite() && h > 0.0) {
+        return None;
+    }
+    let [low, high] = valid_bounds(positions)?;
+    let side = AROUND_CELLS;
+    let width: [f64; 3] = std::array::from_fn(|a| halo[a].max((high[a] - low[a]) / side as f64));
+    // A point within the halo of a user is in its cell or the next one
+    // along each axis (the top's cell folded into the last).
+    let cell = |p: &[f32; 3]| -> [usize; 3] {
+        std::array::from_fn(|a| (((f64::from(p[a]) - low[a]) / width[a]) as usize).min(side - 1))
+    };
+    let at = |c: [usize; 3]| (c[0] * side + c[1]) * side + c[2];
+    let mut occupied = vec![false; side * side * side];
+    for &i in users {
+        occupied[at(cell(&positions[i as usize]))] = true;
+    }
+    let mut near = vec![false; side * side * side];
+    for c in (0..occupied.len()).filter(|&c| occupied[c]) {
+        let c = [c / (side * side), c / side % side, c % side];
+        let span = |a: usize| c[a].saturating_sub(1)..=(c[a] + 1).min(side - 1);
+        for x in span(0) {
+            for y in span(1) {
+                for z in span(2) {
+                    near[at([x, y, z])] = true;
+                }
+            }
+        }
+    }
+    let members: Vec<u32> = crate::parallel::map_blocks(
+        0..positions.len(),
+        || (),
+        |_, block| {
+            block
+                .filter(|&i| is_valid_position(&positions[i]) && near[at(cell(&positions[i]))])
+                .map(|i| i as u32)
+                .collect()
+        },
+    );
+    if most(members.len()) {
+        return None;
+    }
+    let mut next = users.iter().peekable();
+    let owned = runs((members.iter()).map(|member| next.next_if_eq(&member).is_some()));
+    Some(Slab { members, owned })
+}
+
+/// [`around`]'s slab cut as [`slabs_for_lattice`] cuts a cloud: each part
+/// owns the users within its span and holds the points of `around` within
+/// the halo of it.
+pub(crate) fn within(
+    positions: &[[f32; 3]],
+    around: Slab,
+    threads: usize,
+    halo: [f64; 3],
+) -> Vec<Slab> {
+    let held: Vec<[f32; 3]> = around
+        .members
+        .iter()
+        .map(|&i| positions[i as usize])
+        .collect();
+    let users = around.owned_mask();
+    let parts = slabs_for_lattice(&held, threads, halo);
+    parts
+        .into_iter()
+        .map(|part| {
+            let span = part.owned_mask();
+            let ours = |(at, &m): (usize, &u32)| span[at] && users[m as usize];
+            let owned = runs(part.members.iter().enumerate().map(ours));
+            let members = part
+                .members
+                .iter()
+                .map(|&m| around.members[m as usize])
+                .collect();
+            Slab { members, owned }
+        })
+        .collect()
+}
+
+/// The runs of consecutive positions where `flags` is true.
+fn runs(flags: impl Iterator<Item = bool>) -> Vec<Range<usize>> {
+    let mut runs: Vec<Range<usize>> = Vec::new();
+    for (at, _) in flags.enumerate().filter(|&(_, flag)| flag) {
+        match runs.last_mut() {
+            Some(run) if run.end == at => run.end += 1,
+            _ => runs.push(at..at + 1),
+        }
+    }
+    runs
+}
+
+/// Grid cells a side in [`around`] at most: 128³ flags, 2 MiB.
+const AROUND_CELLS: usize = 128;
+
+/// The lowest and highest coordinates of the valid points along each axis.
+fn valid_bounds(positions: &[[f32; 3]]) -> Option<[[f64; 3]; 2]> {
+    let per_block = crate::parallel::map_blocks(
+        0..positions.len(),
+        || (),
+        |_, block| {
+            let mut bounds: Option<[[f64; 3]; 2]> = None;
+            for p in block
+                .map(|i| &positions[i])
+                .filter(|p| is_valid_position(p))
+            {
+                let p = p.map(f64::from);
+                let [low, high] = bounds.get_or_insert([p, p]);
+                for a in 0..3 {
+                    low[a] = low[a].min(p[a]);
+                    high[a] = high[a].max(p[a]);
+                }
+            }
+            Vec::from_iter(bounds)
+        },
+    );
+    per_block.into_iter().reduce(|[l, h], [bl, bh]| {
+        [
+            std::array::from_fn(|a| l[a].min(bl[a])),
+            std::array::from_fn(|a| h[a].max(bh[a])),
+        ]
+    })
+}
+
 /// The whole cloud as one slab.
 pub(crate) fn whole(positions: &[[f32; 3]]) -> Slab {
     let members: Vec<u32> = (0..positions.len() as u32).collect();
@@ -274,6 +406,59 @@ mod tests {
         (0..n)
             .map(|i| [i as f32, 0.5, (i % 3) as f32 * 0.1])
             .collect()
+    }
+
+    #[test]
+    fn a_step_s_users_are_owned_with_every_point_in_their_reach() {
+        // A 300 × 300 sheet, 1 cm apart with a ripple in z, an invalid
+        // point among it; users in two patches, and along the top row.
+        let mut rng = crate::rng::SplitMix64::new(9);
+        let mut positions: Vec<[f32; 3]> = (0..90_000)
+            .map(|i| {
+                let (x, y) = ((i % 300) as f32 * 0.01, (i / 300) as f32 * 0.01);
+                [x, y, 0.05 * (rng.next_f64() as f32)]
+            })
+            .collect();
+        positions[40_000] = [f32::NAN; 3];
+        let users: Vec<u32> = (0..90_000u32)
+            .filter(|&i| {
+                let (x, y) = (i % 300, i / 300);
+                (x < 20 && y < 30) || (x + 40 > 300 && (200..230).contains(&y)) || y == 299
+            })
+            .collect();
+        let halo = [0.031, 0.052, 0.04];
+        let around = around(&positions, &users, halo).unwrap();
+        assert_eq!(around.owned_points().collect::<Vec<_>>(), users);
+        assert!(around.members.is_sorted() && around.members.len() < 40_000);
+        let within =
+            |p: &[f32; 3], q: &[f32; 3]| (0..3).all(|a| f64::from((p[a] - q[a]).abs()) <= halo[a]);
+        let held: std::collections::HashSet<u32> = around.members.iter().copied().collect();
+        for (j, p) in positions.iter().enumerate() {
+            let near = users.iter().any(|&u| within(p, &positions[u as usize]));
+            if near && is_valid_position(p) {
+                assert!(held.contains(&(j as u32)), "point {j} is within reach");
+            }
+        }
+        assert!(!held.contains(&40_000), "the invalid point is left out");
+        // Cut further on two threads: every user owned once, each part
+        // holding the points of the slab within its halo.
+        let parts = super::within(&positions, around.clone(), 2, halo);
+        let mut owned: Vec<u32> = parts.iter().flat_map(Slab::owned_points).collect();
+        owned.sort_unstable();
+        assert_eq!(owned, users);
+        for part in &parts {
+            let held: std::collections::HashSet<u32> = part.members.iter().copied().collect();
+            for u in part.owned_points() {
+                for &m in &around.members {
+                    if within(&positions[m as usize], &positions[u as usize]) {
+                        assert!(held.contains(&m), "{m} is within reach of {u}");
+                    }
+                }
+            }
+        }
+        // Users that are most of the cloud: no slab around them.
+        let most: Vec<u32> = (0..85_000).collect();
+        assert_eq!(super::around(&positions, &most, halo), None);
     }
 
     #[test]

@@ -52,44 +52,79 @@ impl Smoother {
             true => held[(i - start) * per_point + t],
             false => valid(i).then(|| decision(i, t, &(Evidence::None, 0))),
         };
-        // The lattices first, before the outcomes take their room.
-        let mut used = [false; STEPS];
+        // The lattices first, before the outcomes take their room: for each
+        // step, the points that take it.
+        let mut users: Vec<Vec<u32>> = vec![Vec::new(); STEPS];
         for i in range.clone() {
             for (d, _) in (0..per_point).filter_map(|t| decided(i, t)) {
-                if let Some(k) = d.step {
-                    used[k] = true;
+                if let Some(k) = d.step
+                    && users[k].last() != Some(&(i as u32))
+                {
+                    users[k].push(i as u32);
                 }
             }
         }
-        // The lattices one after another, in the same buffers.
+        // A run over the whole cloud builds each step's lattice over the
+        // points that take it and their reach. A run over part of it, which
+        // a worker makes in many ranges, builds each step's lattice over
+        // the whole cloud once and keeps it for the others.
+        let whole_run = range == (0..self.len());
         let buffers = BufferPool::default();
-        for k in (0..STEPS).filter(|&k| used[k]) {
-            self.lattices[k].get_or_init(|| self.lattice_at(k, &buffers));
-        }
+        // (Each step keeps its users' colors only.)
+        let own: Vec<Option<UsersColors>> = (users.into_iter().enumerate())
+            .map(|(k, users)| match (whole_run, users.is_empty()) {
+                (_, true) => None,
+                (true, false) => {
+                    let sliced = self.lattice_at(k, Some(&users), &buffers);
+                    let colors = users.iter().map(|&i| sliced[i as usize]).collect();
+                    Some((users, colors))
+                }
+                (false, false) => {
+                    self.lattices[k].get_or_init(|| self.lattice_at(k, None, &buffers));
+                    None
+                }
+            })
+            .collect();
         let colors = self.index.colors();
         move |i: usize, t: usize| match decided(i, t) {
             Some((decision, queried)) => {
-                let color = decision.step.and_then(|k| self.lattices[k].get());
-                let color = color.map_or(colors[i], |sliced| sliced[i]);
+                let sliced = |k: usize| match &own[k] {
+                    Some((users, colors)) => {
+                        users.binary_search(&(i as u32)).ok().map(|at| colors[at])
+                    }
+                    None => self.lattices[k].get().map(|sliced| sliced[i]),
+                };
+                let color = decision.step.and_then(sliced).unwrap_or(colors[i]);
                 self.outcome(colors[i], decision, queried, color, 0)
             }
             None => PointOutcome::untouched(colors[i]),
         }
     }
 
-    /// The lattice of step k's radius over every valid point (σs = r/3
-    /// unless given, SPEC §3.1): the new color of each point (invalid points
-    /// keep theirs).
+    /// The lattice of step k's radius (σs = r/3 unless given, SPEC §3.1):
+    /// the new color of each of `users` (ascending; None: every valid
+    /// point), the others' as they are.
     ///
-    /// The cloud is cut into slabs, each with the halo the lattice reaches
+    /// The lattice is over the users and every point within its reach of
+    /// them (`crate::slab::around`), or the whole cloud where that is most
+    /// of it, cut into slabs, each with the halo the lattice reaches
     /// (`crate::slab`): one for each thread, and more where the halo is
     /// thin and the cloud large. Their lattices are built side by side: the
     /// same bits as one lattice, with none of its serial phases. Their
     /// arrays come from `buffers`.
-    pub(super) fn lattice_at(&self, k: usize, buffers: &BufferPool) -> Vec<[u8; 3]> {
+    pub(super) fn lattice_at(
+        &self,
+        k: usize,
+        users: Option<&[u32]>,
+        buffers: &BufferPool,
+    ) -> Vec<[u8; 3]> {
         let sigma_s = self.options.sigma_s_at(self.radius_of(k));
         let (positions, scale) = (self.index.positions(), LatticeScale::CHOSEN);
-        let slabs = crate::slab::slabs_for_lattice(positions, threads(), scale.reach(sigma_s));
+        let reach = scale.reach(sigma_s);
+        let slabs = match users.and_then(|users| crate::slab::around(positions, users, reach)) {
+            Some(around) => crate::slab::within(positions, around, threads(), reach),
+            None => crate::slab::slabs_for_lattice(positions, threads(), reach),
+        };
         lattice_over(
             (positions, self.index.colors()),
             [sigma_s, self.options.sigma_c],
@@ -100,6 +135,9 @@ impl Smoother {
         .colors
     }
 }
+
+/// A radius step's users (ascending) and their new colors.
+type UsersColors = (Vec<u32>, Vec<[u8; 3]>);
 
 /// What one lattice run gives: each point's new color (invalid points keep
 /// theirs) and the vertices of its lattices (summed over slabs).
