@@ -70,14 +70,12 @@ impl Smoother {
         // the whole cloud once and keeps it for the others.
         let whole_run = range == (0..self.len());
         let buffers = BufferPool::default();
-        // (Each step keeps its users' colors only.)
-        let own: Vec<Option<UsersColors>> = (users.into_iter().enumerate())
+        let own: Vec<Option<StepColors>> = (users.into_iter().enumerate())
             .map(|(k, users)| match (whole_run, users.is_empty()) {
                 (_, true) => None,
                 (true, false) => {
                     let sliced = self.lattice_at(k, Some(&users), &buffers);
-                    let colors = users.iter().map(|&i| sliced[i as usize]).collect();
-                    Some((users, colors))
+                    Some(StepColors::of(users, sliced))
                 }
                 (false, false) => {
                     self.lattices[k].get_or_init(|| self.lattice_at(k, None, &buffers));
@@ -89,9 +87,7 @@ impl Smoother {
         move |i: usize, t: usize| match decided(i, t) {
             Some((decision, queried)) => {
                 let sliced = |k: usize| match &own[k] {
-                    Some((users, colors)) => {
-                        users.binary_search(&(i as u32)).ok().map(|at| colors[at])
-                    }
+                    Some(own) => own.at(i),
                     None => self.lattices[k].get().map(|sliced| sliced[i]),
                 };
                 let color = decision.step.and_then(sliced).unwrap_or(colors[i]);
@@ -136,8 +132,35 @@ impl Smoother {
     }
 }
 
-/// A radius step's users (ascending) and their new colors.
-type UsersColors = (Vec<u32>, Vec<[u8; 3]>);
+/// A radius step's new colors: for every point, or for its users only
+/// (ascending) where they are few.
+enum StepColors {
+    Every(Vec<[u8; 3]>),
+    Users(Vec<u32>, Vec<[u8; 3]>),
+}
+
+impl StepColors {
+    fn of(users: Vec<u32>, sliced: Vec<[u8; 3]>) -> Self {
+        match users.len() * 2 < sliced.len() {
+            true => {
+                let colors = users.iter().map(|&i| sliced[i as usize]).collect();
+                StepColors::Users(users, colors)
+            }
+            false => StepColors::Every(sliced),
+        }
+    }
+
+    /// Point i's new color, if the step has it.
+    fn at(&self, i: usize) -> Option<[u8; 3]> {
+        match self {
+            StepColors::Every(colors) => colors.get(i).copied(),
+            StepColors::Users(users, colors) => {
+                let at = users.binary_search(&(i as u32)).ok()?;
+                colors.get(at).copied()
+            }
+        }
+    }
+}
 
 /// What one lattice run gives: each point's new color (invalid points keep
 /// theirs) and the vertices of its lattices (summed over slabs).

@@ -111,8 +111,9 @@ pub struct Smoother {
     radii: [f64; STEPS],
     bounds: [f64; STEPS],
     batch: Option<BatchPlan>,
-    /// The lattice filter's colors per step, each made once when first
-    /// asked (a worker runs its share in many ranges).
+    /// The lattice filter's colors per step over the whole cloud, each
+    /// made once when first asked by a run over part of the cloud (a
+    /// worker runs its share in many ranges).
     lattices: [OnceLock<Vec<[u8; 3]>>; STEPS],
     index_ms: f64,
     estimated_pairs: u64,
