@@ -232,14 +232,20 @@ pub(crate) fn within(
 
 /// The runs of consecutive positions where `flags` is true.
 fn runs(flags: impl Iterator<Item = bool>) -> Vec<Range<usize>> {
-    let mut runs: Vec<Range<usize>> = Vec::new();
+    let mut runs = Vec::new();
     for (at, _) in flags.enumerate().filter(|&(_, flag)| flag) {
-        match runs.last_mut() {
-            Some(run) if run.end == at => run.end += 1,
-            _ => runs.push(at..at + 1),
-        }
+        extend_runs(&mut runs, at);
     }
     runs
+}
+
+/// Position `at` (past every run so far) added to `runs`: the last run
+/// grown when `at` follows it, else a new run.
+fn extend_runs(runs: &mut Vec<Range<usize>>, at: usize) {
+    match runs.last_mut() {
+        Some(run) if run.end == at => run.end = at + 1,
+        _ => runs.push(at..at + 1),
+    }
 }
 
 /// Grid cells a side in [`around`] at most: 128³ flags, 2 MiB.
@@ -311,10 +317,7 @@ fn slabs_at(positions: &[[f32; 3]], axis: usize, cuts: &[f64], halo: f64) -> Vec
                 let at = slab.members.len();
                 slab.members.push(i as u32);
                 if own {
-                    match slab.owned.last_mut() {
-                        Some(run) if run.end == at => run.end = at + 1,
-                        _ => slab.owned.push(at..at + 1),
-                    }
+                    extend_runs(&mut slab.owned, at);
                 }
             }
             vec![slab]
@@ -335,32 +338,9 @@ fn owned_span(cuts: &[f64], j: usize) -> (f64, f64) {
 /// The axis (0, 1, 2) with the widest spread of the valid points (None
 /// when there are none).
 fn widest_axis(positions: &[[f32; 3]]) -> Option<usize> {
-    const EMPTY: [[f32; 2]; 3] = [[f32::INFINITY, f32::NEG_INFINITY]; 3];
-    // Each block's least and greatest along the three axes, in one pass.
-    let extents = crate::parallel::map_blocks(
-        0..positions.len(),
-        || (),
-        |_, block| {
-            let mut extent = EMPTY;
-            let valid = block.map(|i| positions[i]).filter(is_valid_position);
-            for p in valid {
-                for (e, x) in extent.iter_mut().zip(p) {
-                    *e = [e[0].min(x), e[1].max(x)];
-                }
-            }
-            vec![extent]
-        },
-    );
-    let extent = extents.into_iter().fold(EMPTY, |all, e| {
-        std::array::from_fn(|k| [all[k][0].min(e[k][0]), all[k][1].max(e[k][1])])
-    });
-    let spread = |axis: usize| extent[axis][1] - extent[axis][0];
-    let any = extent[0][0] <= extent[0][1];
-    any.then(|| {
-        (0..3)
-            .max_by(|&a, &b| spread(a).total_cmp(&spread(b)))
-            .unwrap_or(0)
-    })
+    let [low, high] = valid_bounds(positions)?;
+    let spread = |axis: usize| high[axis] - low[axis];
+    (0..3).max_by(|&a, &b| spread(a).total_cmp(&spread(b)))
 }
 
 /// Points whose coordinates place the cuts: evenly strided through a larger
