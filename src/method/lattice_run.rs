@@ -19,9 +19,10 @@ impl Smoother {
         plans: &'s [BatchPlan],
     ) -> impl Fn(usize, usize) -> PointOutcome + Sync + Send + 's {
         // Each valid point's decision under each threshold, with the members
-        // its query examined. Those that asked neighbours are held (point
-        // i's under threshold t at (i − start)·T + t); the others cost less
-        // to make again than to hold (on a 640×480 frame, 18 ms a run).
+        // its query examined. Those that asked neighbours are held, 16 bytes
+        // each, written in place (point i's under threshold t at
+        // (i − start)·T + t); the others cost less to make again than to
+        // hold (on a 640×480 frame, 18 ms a run).
         let per_point = thresholds.len();
         let valid = |i: usize| is_valid_position(&self.index.positions()[i]);
         let decision = |i: usize, t: usize, (evidence, queried): &(Evidence, u32)| {
@@ -31,25 +32,26 @@ impl Smoother {
             )
         };
         let asks = asks_neighbours(self.options.method);
-        let held: Vec<Option<(Decision, u32)>> = match asks {
-            true => map_blocks(range.clone(), Scratch::default, |s, block| {
-                let mut decided = Vec::with_capacity(block.len() * per_point);
-                for i in block {
-                    match valid(i) {
-                        true => {
-                            let evidence = self.evidence(i, s);
-                            decided.extend((0..per_point).map(|t| Some(decision(i, t, &evidence))));
+        let mut held: Vec<Option<HeldDecision>> = Vec::new();
+        if asks {
+            held.resize(range.len() * per_point, None);
+            let blocks: Vec<_> = held.chunks_mut(BLOCK * per_point).enumerate().collect();
+            map_parts(blocks, Scratch::default, |s, (b, block)| {
+                let first = range.start + b * BLOCK;
+                for (at, decided) in block.chunks_mut(per_point).enumerate() {
+                    let i = first + at;
+                    if valid(i) {
+                        let evidence = self.evidence(i, s);
+                        for (t, d) in decided.iter_mut().enumerate() {
+                            *d = Some(HeldDecision::of(decision(i, t, &evidence)));
                         }
-                        false => decided.extend(std::iter::repeat_n(None, per_point)),
                     }
                 }
-                decided
-            }),
-            false => Vec::new(),
-        };
+            });
+        }
         let start = range.start;
         let decided = move |i: usize, t: usize| match asks {
-            true => held[(i - start) * per_point + t],
+            true => held[(i - start) * per_point + t].map(HeldDecision::get),
             false => valid(i).then(|| decision(i, t, &(Evidence::None, 0))),
         };
         // The lattices first, before the outcomes take their room: for each
@@ -129,6 +131,39 @@ impl Smoother {
             (slabs, buffers),
         )
         .colors
+    }
+}
+
+/// A decision as [`Smoother::lattice_outcomes`] holds it between the
+/// lattices: its step in a byte, with the members its query examined.
+#[derive(Clone, Copy)]
+struct HeldDecision {
+    entropy: f64,
+    queried: u32,
+    step: Option<u8>,
+}
+
+// Every step fits the byte, and a held decision its 16 bytes.
+const _: () = assert!(STEPS <= 256 && std::mem::size_of::<Option<HeldDecision>>() == 16);
+
+impl HeldDecision {
+    fn of((decision, queried): (Decision, u32)) -> Self {
+        HeldDecision {
+            entropy: decision.entropy,
+            queried,
+            step: decision.step.map(|k| k as u8),
+        }
+    }
+
+    fn get(self) -> (Decision, u32) {
+        let step = self.step.map(usize::from);
+        (
+            Decision {
+                step,
+                entropy: self.entropy,
+            },
+            self.queried,
+        )
     }
 }
 
