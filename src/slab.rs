@@ -73,12 +73,12 @@ pub fn slabs_for_workers(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -
     slabs_among(positions, count, count, halo)
 }
 
-/// Valid points a lattice's slab holds at most, on any number of threads,
-/// when its halo is thin: a lattice over fewer points keeps more of its
+/// Valid points a slab of the original method's lattice holds at most, on
+/// any number of threads, when its halo is thin: a lattice over fewer points keeps more of its
 /// vertices in cache and its memory bounded (on the 640×480 frame at
 /// r = 0.05, one thread, interleaved runs: three slabs took 262 ms and
 /// 40 MB at the peak, one lattice 280 ms and 71 MB).
-const SLAB_POINTS: usize = 1 << 17;
+pub(crate) const SLAB_POINTS: usize = 1 << 17;
 
 /// The share of the cloud a cut's halo may hold for the extra slabs to pay
 /// (on the same frame at r = 0.11, where a cut's halo holds 9.8 %, two
@@ -86,16 +86,18 @@ const SLAB_POINTS: usize = 1 << 17;
 const THIN_HALO: f64 = 1.0 / 16.0;
 
 /// The slabs one lattice over `threads` threads uses: as many slabs for
-/// each thread as keep them within [`SLAB_POINTS`], when every cut's halo
+/// each thread as keep them within `slab_points` (such as [`SLAB_POINTS`])
+/// valid points, when every cut's halo
 /// holds at most [`THIN_HALO`] of the cloud; otherwise
 /// [`slabs_for_workers`] over the threads.
 pub(crate) fn slabs_for_lattice(
     positions: &[[f32; 3]],
     threads: usize,
     halo: [f64; 3],
+    slab_points: usize,
 ) -> Vec<Slab> {
     let threads = threads.max(1);
-    let more = threads * positions.len().div_ceil(threads * SLAB_POINTS);
+    let more = threads * positions.len().div_ceil(threads * slab_points.max(1));
     slabs_among(positions, threads, more, halo)
 }
 
@@ -206,6 +208,7 @@ pub(crate) fn within(
     around: Slab,
     threads: usize,
     halo: [f64; 3],
+    slab_points: usize,
 ) -> Vec<Slab> {
     let held: Vec<[f32; 3]> = around
         .members
@@ -213,7 +216,7 @@ pub(crate) fn within(
         .map(|&i| positions[i as usize])
         .collect();
     let users = around.owned_mask();
-    let parts = slabs_for_lattice(&held, threads, halo);
+    let parts = slabs_for_lattice(&held, threads, halo, slab_points);
     parts
         .into_iter()
         .map(|part| {
@@ -422,7 +425,7 @@ mod tests {
         assert!(!held.contains(&40_000), "the invalid point is left out");
         // Cut further on two threads: every user owned once, each part
         // holding the points of the slab within its halo.
-        let parts = super::within(&positions, around.clone(), 2, halo);
+        let parts = super::within(&positions, around.clone(), 2, halo, SLAB_POINTS);
         let mut owned: Vec<u32> = parts.iter().flat_map(Slab::owned_points).collect();
         owned.sort_unstable();
         assert_eq!(owned, users);
@@ -479,15 +482,23 @@ mod tests {
                 .map(|s| s.owned_points().count())
                 .collect::<Vec<_>>()
         };
-        let thin = slabs_for_lattice(&positions, 1, [1000.0; 3]);
+        let thin = slabs_for_lattice(&positions, 1, [1000.0; 3], SLAB_POINTS);
         assert_eq!(owned(&thin), vec![1 << 17; 4]);
         assert_eq!(
-            owned(&slabs_for_lattice(&positions, 2, [1000.0; 3])),
+            owned(&slabs_for_lattice(&positions, 2, [1000.0; 3], SLAB_POINTS)),
             vec![1 << 17; 4]
         );
-        assert_eq!(slabs_for_lattice(&positions, 1, [20_000.0; 3]).len(), 1);
         assert_eq!(
-            owned(&slabs_for_lattice(&positions, 2, [20_000.0; 3])),
+            slabs_for_lattice(&positions, 1, [20_000.0; 3], SLAB_POINTS).len(),
+            1
+        );
+        assert_eq!(
+            owned(&slabs_for_lattice(
+                &positions,
+                2,
+                [20_000.0; 3],
+                SLAB_POINTS
+            )),
             vec![1 << 18; 2]
         );
     }

@@ -119,9 +119,13 @@ impl Smoother {
         let sigma_s = self.options.sigma_s_at(self.radius_of(k));
         let (positions, scale) = (self.index.positions(), LatticeScale::CHOSEN);
         let reach = scale.reach(sigma_s);
+        let most = match self.options.method {
+            Method::Original => crate::slab::SLAB_POINTS,
+            _ => STEP_SLAB_POINTS,
+        };
         let slabs = match users.and_then(|users| crate::slab::around(positions, users, reach)) {
-            Some(around) => crate::slab::within(positions, around, threads(), reach),
-            None => crate::slab::slabs_for_lattice(positions, threads(), reach),
+            Some(around) => crate::slab::within(positions, around, threads(), reach, most),
+            None => crate::slab::slabs_for_lattice(positions, threads(), reach, most),
         };
         lattice_over(
             (positions, self.index.colors()),
@@ -166,6 +170,18 @@ impl HeldDecision {
         )
     }
 }
+
+/// Valid points a slab of an entropy method's step lattice holds at most
+/// where its halo is thin (`crate::slab::slabs_for_lattice`). Its lattices
+/// sit on top of the decisions the method holds, and its small radius
+/// steps make nearly d + 1 vertices per point (step 15 of variation at
+/// R = 0.05 on the 640×480 frame: 6.7), so their arrays are larger for the
+/// points than the original method's. With this and not
+/// [`crate::slab::SLAB_POINTS`], that frame's peak went from 76 to 52 MB
+/// for variation and from 74 to 50 MB for batch on one thread (115 → 66 and
+/// 114 → 63 on two; the exact bilateral's: 35 and 37), in no more time
+/// (medians of 5 interleaved runs: 4.49 → 4.23 s and 1.25 → 0.99 s).
+const STEP_SLAB_POINTS: usize = 1 << 15;
 
 /// A radius step's new colors: for every point, or for its users only
 /// (ascending) where they are few.
@@ -349,7 +365,12 @@ mod tests {
             })
             .unzip();
         let (sigmas, scale) = ([0.004, 10.0], LatticeScale::CHOSEN);
-        let slabs = crate::slab::slabs_for_lattice(&positions, 1, scale.reach(sigmas[0]));
+        let slabs = crate::slab::slabs_for_lattice(
+            &positions,
+            1,
+            scale.reach(sigmas[0]),
+            crate::slab::SLAB_POINTS,
+        );
         assert_eq!(slabs.len(), 2);
         let buffers = BufferPool::default();
         let arrays = (&positions[..], &colors[..]);
