@@ -15,8 +15,10 @@
 // lattice pair's repetitions interleaved), the lattice
 // also on all threads; the speed-ups against the targets (the faster exact
 // filter 4× at r = 0.05 and 30× at 0.11, the faster PCL bilateral 10× and
-// 50×, 1.7× for two threads); UQI(lattice, exact rgb); with --clean, each one's
-// UQI against the clean frame; peak RSS of each run (`/usr/bin/time`).
+// 50×, 1.7× for two threads); the machine's own speed-up for that many
+// one-thread lattice runs at once, which bounds the thread speed-up;
+// UQI(lattice, exact rgb); with --clean, each one's UQI against the clean
+// frame; peak RSS of each run (`/usr/bin/time`).
 import { execFileSync, spawnSync } from 'node:child_process';
 import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -141,26 +143,48 @@ function timePcl(flags, out) {
 
 /**
  * colorsmooth `smooth` timed as index + filtering (median of --reps) and its
- * peak RSS in MB, for each of `runs` ({ flags, threads, out }, its output in
- * `out`), after one untimed run of each: the k-th repetition of every run
- * before the (k + 1)-th of any, so that a slow spell of the machine falls on
- * all of them alike.
+ * peak RSS in MB, for each of `runs` ({ flags, threads, out, copies }, its
+ * output in `out`), after one untimed run of each: the k-th repetition of
+ * every run before the (k + 1)-th of any, so that a slow spell of the
+ * machine falls on all of them alike. A run with `copies` > 1 starts that
+ * many at once (each writing its own output) and takes the slowest: what
+ * the machine gives independent jobs side by side.
  */
 function timeOursInterleaved(runs) {
   const times = runs.map(() => []);
   const peakMb = runs.map(() => null);
   for (let k = -1; k < reps; k++) {
-    runs.forEach(({ flags, threads, out }, j) => {
-      const command = [colorsmooth, 'smooth', input, out, ...flags, '--threads', String(threads), '--json'];
-      const run = timeTool ? spawnSync(timeTool, ['-f', 'peak_kb=%M', ...command], { encoding: 'utf8' }) : spawnSync(command[0], command.slice(1), { encoding: 'utf8' });
-      if (run.status !== 0) throw new Error(`colorsmooth ${flags.join(' ')} failed: ${run.stderr}`);
-      const { timings_ms: t } = JSON.parse(run.stdout);
-      if (k >= 0) times[j].push(t.index + t.filter);
-      const kb = /peak_kb=(\d+)/.exec(run.stderr);
-      if (kb) peakMb[j] = Math.max(peakMb[j] ?? 0, Number(kb[1]) / 1024);
+    runs.forEach(({ flags, threads, out, copies = 1 }, j) => {
+      const jobs = Array.from({ length: copies }, (_, c) => {
+        const command = [colorsmooth, 'smooth', input, copies > 1 ? join(scratch, `copy-${c}.ply`) : out, ...flags, '--threads', String(threads), '--json'];
+        return timeTool ? [timeTool, '-f', 'peak_kb=%M', ...command] : command;
+      });
+      const outputs = copies > 1 ? sideBySide(jobs) : [spawnSync(jobs[0][0], jobs[0].slice(1), { encoding: 'utf8' })];
+      for (const run of outputs) {
+        if (run.status !== 0) throw new Error(`colorsmooth ${flags.join(' ')} failed: ${run.stderr}`);
+      }
+      const ms = outputs.map(({ stdout }) => {
+        const { timings_ms: t } = JSON.parse(stdout);
+        return t.index + t.filter;
+      });
+      if (k >= 0) times[j].push(Math.max(...ms));
+      for (const { stderr } of outputs) {
+        const kb = /peak_kb=(\d+)/.exec(stderr);
+        if (kb) peakMb[j] = Math.max(peakMb[j] ?? 0, Number(kb[1]) / 1024);
+      }
     });
   }
   return runs.map((_, j) => ({ ms: median(times[j]), peakMb: peakMb[j] }));
+}
+
+/** `jobs` (argv each) started at once through the shell, each one's streams and status in files of its own. */
+function sideBySide(jobs) {
+  const quote = (a) => `'${String(a).replaceAll("'", "'\\''")}'`;
+  const files = jobs.map((_, c) => ['out', 'err', 'status'].map((kind) => join(scratch, `job-${c}.${kind}`)));
+  const line = jobs.map((argv, c) => `(${argv.map(quote).join(' ')} > ${quote(files[c][0])} 2> ${quote(files[c][1])}; echo $? > ${quote(files[c][2])}) &`);
+  const shell = spawnSync('sh', ['-c', `${line.join(' ')} wait`], { encoding: 'utf8' });
+  if (shell.status !== 0) throw new Error(`sh failed: ${shell.stderr}`);
+  return files.map(([out, err, status]) => ({ stdout: readFileSync(out, 'utf8'), stderr: readFileSync(err, 'utf8'), status: Number(readFileSync(status, 'utf8')) }));
 }
 
 /** Issue 24's comparison: the lattice against the exact bilateral and PCL's, at σs = r/3. */
@@ -184,9 +208,13 @@ function compareLattice() {
       { flags: ['--filter', 'bilateral', '--range', 'band', ...common], threads: 1, out: out('band') },
       { flags: ['--filter', 'bilateral', '--range', 'rgb', ...common], threads: 1, out: out('rgb') },
     ]);
-    const [all, one] = timeOursInterleaved([
+    // With them, as many one-thread lattice runs at once as there are
+    // threads: how much the machine itself gives that many threads, as the
+    // ceiling of the thread speed-up.
+    const [all, one, copies] = timeOursInterleaved([
       { flags: ['--filter', 'lattice', ...common], threads: allThreads, out: out('lattice') },
       { flags: ['--filter', 'lattice', ...common], threads: 1, out: out('lattice') },
+      { flags: ['--filter', 'lattice', ...common], threads: 1, out: out('lattice'), copies: allThreads },
     ]);
     const row = {
       radius, sigmaS: radius / 3, sigmaC: Number(sigmaC), pclBandMs: pclBand, pclRgbMs: pclRgb,
@@ -198,18 +226,20 @@ function compareLattice() {
     row.vsExact = Math.min(row.bandMs, row.rgbMs) / row.latticeMs;
     row.vsPcl = Math.min(row.pclBandMs, row.pclRgbMs) / row.latticeMs;
     row.threadSpeedUp = row.latticeMs / row.latticeAllMs;
+    row.latticeCopiesMs = copies.ms;
+    row.machineSpeedUp = (allThreads * row.latticeMs) / copies.ms;
     results.push(row);
     process.stderr.write(`colorsmooth r = ${radius}: band ${band.ms.toFixed(0)}, rgb ${rgb.ms.toFixed(0)}, lattice ${one.ms.toFixed(0)} (${allThreads} threads ${all.ms.toFixed(0)}) ms\n`);
   }
   const x = (v, target) => `${v.toFixed(1)}×${target === undefined || v >= target ? '' : ' (not met)'}`;
   const mb = (v) => (v === null ? '—' : v.toFixed(0));
   console.log(`input: ${input}; σs = r/3, σc = ${sigmaC}; PCL median of ${pclReps}, colorsmooth median of ${reps} (index + filtering); 1 thread unless stated\n`);
-  console.log('| r | PCL band / rgb ms | exact band / rgb ms | lattice ms | vs faster exact (≥ 4× at 0.05, 30× at 0.11) | vs faster PCL (≥ 10×, 50×) | lattice, ' + `${results[0]?.threads} threads ms | thread speed-up (≥ 1.7×) | peak MB band / rgb / lattice | UQI(lattice, exact rgb) (≥ 0.98) |` + (clean ? ' UQI vs clean: lattice / rgb / band (lattice ≥ rgb − 0.005) |' : ''));
-  console.log('|---|---|---|---|---|---|---|---|---|---|' + (clean ? '---|' : ''));
+  console.log('| r | PCL band / rgb ms | exact band / rgb ms | lattice ms | vs faster exact (≥ 4× at 0.05, 30× at 0.11) | vs faster PCL (≥ 10×, 50×) | lattice, ' + `${results[0]?.threads} threads ms | thread speed-up (≥ 1.7×) | ${results[0]?.threads} one-thread runs at once: slowest ms, the machine's speed-up | peak MB band / rgb / lattice | UQI(lattice, exact rgb) (≥ 0.98) |` + (clean ? ' UQI vs clean: lattice / rgb / band (lattice ≥ rgb − 0.005) |' : ''));
+  console.log('|---|---|---|---|---|---|---|---|---|---|---|' + (clean ? '---|' : ''));
   for (const r of results) {
     const q = r.uqiVsClean;
     const cleanCell = q ? ` ${q.lattice.toFixed(5)} / ${q.rgb.toFixed(5)} / ${q.band.toFixed(5)}${q.lattice >= q.rgb - 0.005 ? '' : ' (not met)'} |` : '';
-    console.log(`| ${r.radius} | ${r.pclBandMs.toFixed(0)} / ${r.pclRgbMs.toFixed(0)} | ${r.bandMs.toFixed(0)} / ${r.rgbMs.toFixed(0)} | ${r.latticeMs.toFixed(0)} | ${x(r.vsExact, latticeTargets[r.radius]?.exact)} | ${x(r.vsPcl, latticeTargets[r.radius]?.pcl)} | ${r.latticeAllMs.toFixed(0)} | ${x(r.threadSpeedUp, 1.7)} | ${mb(r.peakMb.band)} / ${mb(r.peakMb.rgb)} / ${mb(r.peakMb.lattice)} | ${r.uqiLatticeVsRgb.toFixed(5)}${r.uqiLatticeVsRgb >= 0.98 ? '' : ' (not met)'} |${cleanCell}`);
+    console.log(`| ${r.radius} | ${r.pclBandMs.toFixed(0)} / ${r.pclRgbMs.toFixed(0)} | ${r.bandMs.toFixed(0)} / ${r.rgbMs.toFixed(0)} | ${r.latticeMs.toFixed(0)} | ${x(r.vsExact, latticeTargets[r.radius]?.exact)} | ${x(r.vsPcl, latticeTargets[r.radius]?.pcl)} | ${r.latticeAllMs.toFixed(0)} | ${x(r.threadSpeedUp, 1.7)} | ${r.latticeCopiesMs.toFixed(0)}, ${r.machineSpeedUp.toFixed(2)}× | ${mb(r.peakMb.band)} / ${mb(r.peakMb.rgb)} / ${mb(r.peakMb.lattice)} | ${r.uqiLatticeVsRgb.toFixed(5)}${r.uqiLatticeVsRgb >= 0.98 ? '' : ' (not met)'} |${cleanCell}`);
   }
   if (jsonPath) writeFileSync(jsonPath, JSON.stringify({ input, clean, pclReps, reps, rows: results }, null, 2));
 }
