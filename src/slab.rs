@@ -462,6 +462,41 @@ mod tests {
     }
 
     #[test]
+    fn each_slab_holds_exactly_the_points_within_its_halo() {
+        // Scattered points over more than one block of the pass, invalid
+        // ones among them, and cuts both farther apart than the halo and
+        // closer (a point then needed by three slabs).
+        let mut rng = crate::rng::SplitMix64::new(5);
+        let mut positions: Vec<[f32; 3]> = (0..150_000)
+            .map(|_| [(rng.next_f64() * 10.0) as f32, rng.next_f64() as f32, 0.0])
+            .collect();
+        for i in (0..positions.len()).step_by(997) {
+            positions[i] = [f32::NAN; 3];
+        }
+        let (cuts, halo) = ([2.0, 5.0, 5.5, 5.7, 9.0], 0.4);
+        let slabs = slabs_at(&positions, 0, &cuts, halo);
+        assert_eq!(slabs.len(), cuts.len() + 1);
+        for (j, slab) in slabs.iter().enumerate() {
+            let (low, high) = owned_span(&cuts, j);
+            let (mut members, mut owned) = (Vec::new(), Vec::new());
+            for (i, p) in positions.iter().enumerate() {
+                let x = f64::from(p[0]);
+                let (needed, own) = match is_valid_position(p) {
+                    true => (x >= low - halo && x < high + halo, x >= low && x < high),
+                    false => (j == 0, j == 0),
+                };
+                if needed {
+                    members.push(i as u32);
+                    owned.push(own);
+                }
+            }
+            assert_eq!(slab.members, members, "slab {j}'s members");
+            assert_eq!(slab.owned_mask(), owned, "slab {j}'s own points");
+            assert_eq!(slab.owned, runs(owned.into_iter()), "slab {j}'s runs");
+        }
+    }
+
+    #[test]
     fn slabs_split_the_widest_axis_evenly_and_hold_their_halo() {
         // x runs 0..99; two slabs own x < 50 and x ≥ 50, each with 2.5 m more.
         let slabs = slabs_for_workers(&line(100), 2, [2.5, 0.0, 0.0]);
