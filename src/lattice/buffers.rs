@@ -9,14 +9,15 @@ use std::sync::Mutex;
 
 use super::*;
 
-/// One lattice's arrays: the points' barycentric weights, the (key, point)
-/// records (whose memory then holds the grid and the blur's spare blocks),
-/// each pair's vertex, and the vertices' keys. Only their lengths carry
+/// One lattice's arrays: the points' barycentric weights (in an arena of
+/// their own), the (key, point) records (whose memory then holds the grid
+/// and the blur's spare blocks), each pair's vertex, and the vertices'
+/// keys. Only their lengths carry
 /// over from one lattice to the next; every element a lattice reads, it
 /// has written first.
 #[derive(Default)]
 pub(crate) struct Buffers {
-    pub(super) weights: Vec<f32>,
+    pub(super) weights: Arena,
     pub(super) arena: Arena,
     pub(super) vertex_of: Vec<AtomicU32>,
     pub(super) keys: Vec<u64>,
@@ -62,12 +63,11 @@ pub(super) fn first_items<T>(
     &mut buffer[..len]
 }
 
-/// The weights of `points` points, D1 each.
-pub(super) fn weights_of<const D1: usize>(
-    weights: &mut Vec<f32>,
-    points: usize,
-) -> &mut [[f32; D1]] {
-    first_items(weights, points * D1, || 0.0)
+/// The weights of `points` points, D1 each, in their arena.
+pub(super) fn weights_of<const D1: usize>(weights: &mut Arena, points: usize) -> &mut [[f32; D1]] {
+    let len = points * D1;
+    let items = weights.first(len.div_ceil(size_of::<u128>() / size_of::<f32>()));
+    bytemuck::cast_slice_mut::<u128, f32>(items)[..len]
         .as_chunks_mut::<D1>()
         .0
 }

@@ -74,7 +74,7 @@ impl<'b, K: Copy + PartialEq + Send + Sync> Vertices<'b, K> {
 /// themselves sorted by class, then key (into `keys`).
 pub(super) fn embed_and_sort<'b, const D: usize, const D1: usize>(
     points: &impl Points<D>,
-    (weights, vertex_of): (&'b mut Vec<f32>, &'b mut Vec<AtomicU32>),
+    (weights, vertex_of): (&'b mut Arena, &'b mut Vec<AtomicU32>),
     keys: &'b mut Vec<[i32; D]>,
 ) -> (&'b [[f32; D1]], Vertices<'b, [i32; D]>) {
     let weights = weights_of::<D1>(weights, points.len());
