@@ -1,20 +1,19 @@
 //! The lattice's large arrays, kept from one lattice to the next. A cloud
 //! cut into slabs builds a lattice per slab, and a method one per radius
 //! step (up to 20): each would otherwise fault in tens of megabytes of
-//! fresh pages, and a page fault costs this machine 3–5 µs. The largest,
-//! read and written at random, natively sits where the kernel may back it
-//! with 2 MiB pages ([`Arena`]).
+//! fresh pages, and a page fault costs this machine 3–5 µs. The records
+//! (then the grid) and the weights natively sit where the kernel may back
+//! them with 2 MiB pages ([`Arena`]).
 
 use std::sync::Mutex;
 
 use super::*;
 
-/// One lattice's arrays: the points' barycentric weights (in an arena of
-/// their own), the (key, point) records (whose memory then holds the grid
-/// and the blur's spare blocks), each pair's vertex, and the vertices'
-/// keys. Only their lengths carry
-/// over from one lattice to the next; every element a lattice reads, it
-/// has written first.
+/// One lattice's arrays: the points' barycentric weights, the (key, point)
+/// records (whose memory then holds the grid and the blur's spare blocks),
+/// each pair's vertex, and the vertices' keys; the first two in arenas.
+/// Only their lengths carry over from one lattice to the next; every
+/// element a lattice reads, it has written first.
 #[derive(Default)]
 pub(crate) struct Buffers {
     pub(super) weights: Arena,
@@ -65,17 +64,26 @@ pub(super) fn first_items<T>(
 
 /// The weights of `points` points, D1 each, in their arena.
 pub(super) fn weights_of<const D1: usize>(weights: &mut Arena, points: usize) -> &mut [[f32; D1]] {
-    let len = points * D1;
-    let items = weights.first(len.div_ceil(size_of::<u128>() / size_of::<f32>()));
-    bytemuck::cast_slice_mut::<u128, f32>(items)[..len]
+    items_of::<f32>(weights, points * D1)
         .as_chunks_mut::<D1>()
         .0
 }
 
-/// The records' memory, and then the grid's. The splat, the blur and the
-/// slice read and write the grid at random, and the sort moves the records
-/// about: with 4 KiB pages most of those accesses miss the TLB, and under
-/// this machine's hypervisor each miss walks two sets of page tables.
+/// The first `len` items of type T in `arena`: their values are whatever
+/// they were.
+fn items_of<T: bytemuck::Pod>(arena: &mut Arena, len: usize) -> &mut [T] {
+    let items = arena.first(len.div_ceil(size_of::<u128>() / size_of::<T>()));
+    &mut bytemuck::cast_slice_mut(items)[..len]
+}
+
+/// Memory for a lattice's large plain arrays: the records', then the
+/// grid's; the weights'. The splat, the blur and the slice read and write
+/// the grid at random, and the sort moves the records about: with 4 KiB
+/// pages most of those accesses miss the TLB, and under this
+/// machine's hypervisor each miss walks two sets of page tables; the
+/// weights, written once a lattice, fault their pages in fewer and larger
+/// (embed's faults at r = 0.11: 2.2–2.7 k → 0.1–0.6 k). The keys in one
+/// too saved 0.5 k faults and no time that showed (7 interleaved runs).
 /// Natively the arena is an anonymous mapping that the kernel is asked
 /// (`madvise`) to back with transparent huge pages where it can; where the
 /// mapping fails, and on wasm, it is a vector.
@@ -116,9 +124,7 @@ impl Arena {
 
 /// `count` records of type R in the arena.
 pub(super) fn records<R: Record>(arena: &mut Arena, count: usize) -> &mut [R] {
-    let per_item = size_of::<u128>() / size_of::<R>();
-    let items = arena.first(count.div_ceil(per_item));
-    &mut bytemuck::cast_slice_mut(items)[..count]
+    items_of(arena, count)
 }
 
 /// Homogeneous values (r, g, b, weight) at one vertex.
