@@ -73,9 +73,10 @@ pub fn slabs_for_workers(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -
     slabs_among(positions, count, count, halo)
 }
 
-/// Valid points a slab of the original method's lattice holds at most, on
-/// any number of threads, when its halo is thin: a lattice over fewer points keeps more of its
-/// vertices in cache and its memory bounded (on the 640×480 frame at
+/// Points a slab of the original method's lattice holds at most, on any
+/// number of threads, when its halo is thin: a lattice over fewer points
+/// keeps more of its vertices in cache and its memory bounded (on the
+/// 640×480 frame at
 /// r = 0.05, one thread, interleaved runs: three slabs took 262 ms and
 /// 40 MB at the peak, one lattice 280 ms and 71 MB).
 pub(crate) const SLAB_POINTS: usize = 1 << 17;
@@ -86,10 +87,9 @@ pub(crate) const SLAB_POINTS: usize = 1 << 17;
 const THIN_HALO: f64 = 1.0 / 16.0;
 
 /// The slabs one lattice over `threads` threads uses: as many slabs for
-/// each thread as keep them within `slab_points` (such as [`SLAB_POINTS`])
-/// valid points, when every cut's halo
-/// holds at most [`THIN_HALO`] of the cloud; otherwise
-/// [`slabs_for_workers`] over the threads.
+/// each thread as keep them within `slab_points` points (such as
+/// [`SLAB_POINTS`]), when every cut's halo holds at most [`THIN_HALO`] of
+/// the cloud; otherwise [`slabs_for_workers`] over the threads.
 pub(crate) fn slabs_for_lattice(
     positions: &[[f32; 3]],
     threads: usize,

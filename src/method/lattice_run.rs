@@ -171,7 +171,7 @@ impl HeldDecision {
     }
 }
 
-/// Valid points a slab of an entropy method's step lattice holds at most
+/// Points a slab of an entropy method's step lattice holds at most
 /// where its halo is thin (`crate::slab::slabs_for_lattice`). Its lattices
 /// sit on top of the decisions the method holds, and its small radius
 /// steps make nearly d + 1 vertices per point (step 15 of variation at
