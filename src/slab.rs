@@ -76,9 +76,8 @@ pub fn slabs_for_workers(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -
 /// Points a slab of the original method's lattice holds at most, on any
 /// number of threads, when its halo is thin: a lattice over fewer points
 /// keeps more of its vertices in cache and its memory bounded (on the
-/// 640×480 frame at
-/// r = 0.05, one thread, interleaved runs: three slabs took 262 ms and
-/// 40 MB at the peak, one lattice 280 ms and 71 MB).
+/// 640×480 frame at r = 0.05, one thread, interleaved runs: three slabs
+/// took 262 ms and 40 MB at the peak, one lattice 280 ms and 71 MB).
 pub(crate) const SLAB_POINTS: usize = 1 << 17;
 
 /// The share of the cloud a cut's halo may hold for the extra slabs to pay
