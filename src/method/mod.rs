@@ -292,6 +292,45 @@ impl Smoother {
         out
     }
 
+    /// Smooths the points of each of `ranges` in turn, their outputs one
+    /// after another and their counts and times added: a lattice slab's own
+    /// points come as hundreds of short runs (one per scan line), which one
+    /// call then serves, where a call each cost a worker more than the
+    /// reading out.
+    pub fn run_ranges(
+        &self,
+        ranges: &[Range<usize>],
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> SmoothOutput {
+        let total = ranges.iter().map(ExactSizeIterator::len).sum();
+        let mut all = SmoothOutput {
+            colors: Vec::with_capacity(total),
+            smoothed: Vec::with_capacity(total),
+            radius: Vec::with_capacity(total),
+            entropy: Vec::with_capacity(total),
+            stats: SmoothStats {
+                seeds: self.batch.as_ref().map(|b| b.seeds),
+                index_ms: self.index_ms,
+                estimated_pairs: self.estimated_pairs,
+                ..SmoothStats::default()
+            },
+        };
+        for range in ranges {
+            let out = self.run(range.clone(), progress);
+            all.colors.extend(out.colors);
+            all.smoothed.extend(out.smoothed);
+            all.radius.extend(out.radius);
+            all.entropy.extend(out.entropy);
+            let (stats, part) = (&mut all.stats, out.stats);
+            stats.points += part.points;
+            stats.valid += part.valid;
+            stats.smoothed += part.smoothed;
+            stats.neighbors_visited += part.neighbors_visited;
+            stats.filter_ms += part.filter_ms;
+        }
+        all
+    }
+
     /// Point i of a run: its evidence, its decision under the run's
     /// threshold, the filter at the step decided.
     fn point(&self, i: usize, s: &mut Scratch) -> PointOutcome {

@@ -1,6 +1,8 @@
 //! Invariants over random clouds (proptest with a fixed seed).
 
-use colorsmooth::{Filter, IndexKind, Method, PointCloud, SmoothOptions, Smoother, smooth};
+use colorsmooth::{
+    Filter, IndexKind, Method, PointCloud, SmoothOptions, Smoother, is_valid_position, smooth,
+};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
@@ -185,6 +187,50 @@ fn ranges_are_slices_of_the_whole_run() {
             prop_assert_eq!([a.radius, b.radius].concat(), whole.radius);
             Ok(())
         })
+        .unwrap();
+}
+
+/// The items of `ranges` of `items`, one range after another.
+fn in_turn<T: Clone>(items: &[T], ranges: &[std::ops::Range<usize>]) -> Vec<T> {
+    ranges
+        .iter()
+        .flat_map(|r| items[r.clone()].to_vec())
+        .collect()
+}
+
+#[test]
+fn a_run_of_several_ranges_is_their_slices_of_the_whole_run_in_turn() {
+    // Ranges out of order, empty, overlapping: each is read where it lies.
+    runner(30)
+        .run(
+            &(clouds(), options(), 0usize..60, 0usize..60),
+            |(cloud, o, a, b)| {
+                let s = Smoother::new(&cloud.positions, &cloud.colors, o).unwrap();
+                let whole = s.run(0..cloud.len(), &|_| {});
+                let n = cloud.len();
+                let (a, b) = (a.min(n), b.min(n));
+                let (low, high) = (a.min(b), a.max(b));
+                let ranges = [high..n, 0..high, low..low, low..high];
+                let done = std::sync::atomic::AtomicUsize::new(0);
+                let count = |k: usize| {
+                    done.fetch_add(k, std::sync::atomic::Ordering::Relaxed);
+                };
+                let got = s.run_ranges(&ranges, &count);
+                let smoothed = got.smoothed.iter().filter(|&&f| f).count();
+                prop_assert_eq!(got.stats.smoothed, smoothed);
+                prop_assert_eq!(got.colors, in_turn(&whole.colors, &ranges));
+                prop_assert_eq!(got.smoothed, in_turn(&whole.smoothed, &ranges));
+                prop_assert_eq!(got.radius, in_turn(&whole.radius, &ranges));
+                let points: Vec<usize> = ranges.iter().flat_map(|r| r.clone()).collect();
+                prop_assert_eq!(got.stats.points, points.len());
+                prop_assert_eq!(done.into_inner(), points.len());
+                let valid = points
+                    .iter()
+                    .filter(|&&i| is_valid_position(&cloud.positions[i]));
+                prop_assert_eq!(got.stats.valid, valid.count());
+                Ok(())
+            },
+        )
         .unwrap();
 }
 

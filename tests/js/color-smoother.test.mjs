@@ -4,6 +4,7 @@ import assert from 'node:assert/strict';
 import { createRequire } from 'node:module';
 import { test } from 'node:test';
 import { ColorSmoother, latticeSlabs, makeScene, smooth } from '../../www/lib/node.mjs';
+import { chunksOf } from '../../www/lib/worker-core.js';
 
 const frame = makeScene('office', 320, 240, 0, { noise: { kind: 'gaussian', sigma: 10, seed: 4 } });
 
@@ -192,4 +193,16 @@ test('a worker that crashes rejects the run; the next run starts new workers; ov
   assert.deepEqual(b.colors, smooth(frame.positions, frame.colors, { ...options, radius: 0.02 }).colors);
   assert.equal(spawned, 4, 'the failed pool was replaced by two new workers');
   pool.terminate();
+});
+
+test('a worker smooths its ranges in chunks of at most 8192 points, in order, many short ranges to a chunk', () => {
+  const ranges = [[0, 5], [7, 7], [10, 8200], [9000, 30000], [30001, 30002]];
+  const chunks = chunksOf(ranges);
+  const size = (c) => c.reduce((a, x, k) => a + (k % 2 ? x - c[k - 1] : 0), 0);
+  assert.deepEqual(chunks.map(size), [8192, 8192, 8192, 4620]);
+  assert.deepEqual(chunks[0], [0, 5, 10, 8197]);
+  assert.deepEqual(chunks[1], [8197, 8200, 9000, 17189]);
+  // Together the chunks are the ranges, cut where a chunk fills.
+  const points = (pairs) => pairs.flatMap((_, k) => (k % 2 ? Array.from({ length: pairs[k] - pairs[k - 1] }, (_, j) => pairs[k - 1] + j) : []));
+  assert.deepEqual(points(chunks.flat()), points(ranges.flat()));
 });

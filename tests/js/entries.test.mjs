@@ -56,7 +56,7 @@ test('the rules every front end takes from the core', () => {
   assert.deepEqual([...ramp.subarray(12, 15)], [253, 231, 37]);
 });
 
-test('Smoother ranges are slices of the whole run', () => {
+test('Smoother ranges, one or several a call, are slices of the whole run', () => {
   const { positions, noisy } = parityInput(esm);
   for (const method of ['original', 'variation', 'batch']) {
     const options = { filter: 'gaussian', method, radius: 0.1 };
@@ -67,6 +67,12 @@ test('Smoother ranges are slices of the whole run', () => {
     const b = s.run(cut, s.length);
     assert.deepEqual(Buffer.concat([a.colors, b.colors]), Buffer.from(whole.colors), method);
     assert.throws(() => s.run(5, s.length + 1), /outside the cloud/);
+    // Several ranges in one call: their slices one after another.
+    const both = s.runRanges(Uint32Array.of(cut, s.length, 0, cut));
+    assert.deepEqual(Buffer.from(both.colors), Buffer.concat([b.colors, a.colors]), method);
+    assert.equal(both.stats.points, s.length, method);
+    assert.throws(() => s.runRanges(Uint32Array.of(0, 5, 9)), /ranges has 3 values, not start, end pairs/);
+    assert.throws(() => s.runRanges(Uint32Array.of(0, 5, 9, 4)), /range 9\.\.4 is outside the cloud/);
     s.free();
   }
 });

@@ -1,9 +1,32 @@
 // The worker side of ColorSmoother: build the index once, smooth the given
-// ranges in chunks (reporting progress after each), post the slices back,
-// concatenated in range order, with their buffers transferred, and the size
-// of the worker's wasm memory (what holding the cloud costs it).
+// ranges in chunks of about CHUNK points (reporting progress after each),
+// post the slices back, concatenated in range order, with their buffers
+// transferred, and the size of the worker's wasm memory (what holding the
+// cloud costs it). A chunk may hold many short ranges — a lattice slab owns
+// hundreds, one per scan line — in one call.
 
 const CHUNK = 8192;
+
+/** `ranges` in chunks of at most CHUNK points, each a flat start, end, … list. */
+export function chunksOf(ranges) {
+  const chunks = [];
+  let chunk = [];
+  let size = 0;
+  for (const [start, end] of ranges) {
+    for (let s = start; s < end; ) {
+      const e = Math.min(end, s + CHUNK - size);
+      chunk.push(s, e);
+      size += e - s;
+      s = e;
+      if (size === CHUNK) {
+        chunks.push(chunk);
+        [chunk, size] = [[], 0];
+      }
+    }
+  }
+  if (size > 0) chunks.push(chunk);
+  return chunks;
+}
 
 export function serveSmoothing(msg, { Smoother, memoryBytes }, post) {
   const { job, positions, colors, options, ranges } = msg;
@@ -19,24 +42,21 @@ export function serveSmoothing(msg, { Smoother, memoryBytes }, post) {
     };
     const stats = { valid: 0, smoothed: 0, seeds: null, neighborsVisited: 0, estimatedPairs: 0, indexMs: 0, filterMs: 0 };
     let at = 0;
-    for (const [start, end] of ranges) {
-      for (let s = start; s < end; s += CHUNK) {
-        const e = Math.min(s + CHUNK, end);
-        const r = smoother.run(s, e);
-        out.colors.set(r.colors, 3 * at);
-        out.smoothed.set(r.smoothed, at);
-        out.radius.set(r.radius, at);
-        out.entropy.set(r.entropy, at);
-        at += e - s;
-        stats.valid += r.stats.valid;
-        stats.smoothed += r.stats.smoothed;
-        stats.seeds = r.stats.seeds;
-        stats.neighborsVisited += r.stats.neighborsVisited;
-        stats.estimatedPairs = r.stats.estimatedPairs;
-        stats.indexMs = r.stats.indexMs;
-        stats.filterMs += r.stats.filterMs;
-        post({ type: 'progress', job, done: at });
-      }
+    for (const chunk of chunksOf(ranges)) {
+      const r = smoother.runRanges(Uint32Array.from(chunk));
+      out.colors.set(r.colors, 3 * at);
+      out.smoothed.set(r.smoothed, at);
+      out.radius.set(r.radius, at);
+      out.entropy.set(r.entropy, at);
+      at += r.smoothed.length;
+      stats.valid += r.stats.valid;
+      stats.smoothed += r.stats.smoothed;
+      stats.seeds = r.stats.seeds;
+      stats.neighborsVisited += r.stats.neighborsVisited;
+      stats.estimatedPairs = r.stats.estimatedPairs;
+      stats.indexMs = r.stats.indexMs;
+      stats.filterMs += r.stats.filterMs;
+      post({ type: 'progress', job, done: at });
     }
     stats.memoryBytes = memoryBytes();
     post({ type: 'result', job, ...out, stats }, [out.colors.buffer, out.smoothed.buffer, out.radius.buffer, out.entropy.buffer]);

@@ -2,6 +2,8 @@
 //! ranges of points (the workers' unit), the lattice's slabs for workers,
 //! the entropy map, and the core's defaults and rules for every front end.
 
+use std::ops::Range;
+
 use colorsmooth::{ColorRange, Filter, SmoothOptions, SmoothOutput, Smoother};
 use js_sys::{Array, Float32Array, Object, Uint8Array};
 use serde::Serialize;
@@ -91,13 +93,32 @@ impl JsSmoother {
 
     /// Smooths points `start..end` (end exclusive).
     pub fn run(&self, start: u32, end: u32) -> JsResult<Object> {
-        if start > end || end as usize > self.inner.len() {
+        self.run_ranges(&[start, end])
+    }
+
+    /// `runRanges(ranges: Uint32Array)`: smooths the points of each
+    /// `start, end` pair (end exclusive) in turn, their outputs one after
+    /// another in one object, as `run` gives one range's.
+    #[wasm_bindgen(js_name = runRanges)]
+    pub fn run_ranges(&self, ranges: &[u32]) -> JsResult<Object> {
+        if !ranges.len().is_multiple_of(2) {
             return fail(format!(
-                "range {start}..{end} is outside the cloud of {} points",
+                "ranges has {} values, not start, end pairs",
+                ranges.len()
+            ));
+        }
+        let ranges: Vec<Range<usize>> = (ranges.chunks_exact(2))
+            .map(|pair| pair[0] as usize..pair[1] as usize)
+            .collect();
+        if let Some(bad) = (ranges.iter()).find(|r| r.start > r.end || r.end > self.inner.len()) {
+            return fail(format!(
+                "range {}..{} is outside the cloud of {} points",
+                bad.start,
+                bad.end,
                 self.inner.len()
             ));
         }
-        let out = self.inner.run(start as usize..end as usize, &|_| {});
+        let out = self.inner.run_ranges(&ranges, &|_| {});
         Ok(output_object(&out, flat_colors(&out.colors).into()))
     }
 }
