@@ -1,8 +1,9 @@
 // `npm run bench`: the wasm build timed in Node (1 thread, and ColorSmoother
 // with 1 and 2 worker threads) and in headless chromium through the demo
-// page's Web Workers (1 and 2), on the 640×480 kinect frame with Gaussian
-// noise σ = 10. Medians of N runs; Markdown on stdout, JSON with --json FILE;
-// --filter NAME times only that filter's rows.
+// page's Web Workers (1 and 2, a tab each), on the 640×480 kinect frame with
+// Gaussian noise σ = 10. Medians of N runs, the ways compared taking turns
+// (the machine's speed drifts over minutes); Markdown on stdout, JSON with
+// --json FILE; --filter NAME times only that filter's rows.
 import { writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { ColorSmoother, addNoise, makeScene, smooth } from '../www/lib/node.mjs';
@@ -27,54 +28,64 @@ const scene = makeScene('kinect', 640, 480, 0);
 const colors = addNoise(scene.positions, scene.cleanColors, { kind: 'gaussian', sigma: 10, seed: 1, width: 640, height: 480 });
 const rows = [];
 
-async function time(fn) {
-  const ts = [];
+async function took(fn) {
+  const t = performance.now();
+  await fn();
+  return performance.now() - t;
+}
+
+/** Each of `ways` (name → async run) timed `reps` times, taking turns: medians by name. */
+async function inTurn(ways) {
+  const ts = Object.fromEntries(Object.keys(ways).map((name) => [name, []]));
   for (let k = 0; k < reps; k++) {
-    const t = performance.now();
-    await fn();
-    ts.push(performance.now() - t);
+    for (const [name, run] of Object.entries(ways)) ts[name].push(await run());
   }
-  return median(ts);
+  return Object.fromEntries(Object.entries(ts).map(([name, xs]) => [name, median(xs)]));
 }
 
 for (const o of configs) {
-  const direct = await time(() => smooth(scene.positions, colors, o));
-  const row = { ...o, nodeDirectMs: direct };
-  for (const workers of [1, 2]) {
-    const pool = new ColorSmoother({ workers });
-    await pool.smooth(scene.positions, colors, o); // warm the workers
-    row[`nodeWorkers${workers}Ms`] = await time(() => pool.smooth(scene.positions, colors, o));
-    pool.terminate();
-  }
-  rows.push(row);
+  const pools = [1, 2].map((workers) => new ColorSmoother({ workers }));
+  for (const pool of pools) await pool.smooth(scene.positions, colors, o); // warm the workers
+  const [one, two] = pools.map((pool) => () => took(() => pool.smooth(scene.positions, colors, o)));
+  const direct = () => took(() => smooth(scene.positions, colors, o));
+  const m = await inTurn({ direct, one, two });
+  rows.push({ ...o, nodeDirectMs: m.direct, nodeWorkers1Ms: m.one, nodeWorkers2Ms: m.two });
+  for (const pool of pools) pool.terminate();
 }
 
-// The page: load the 640×480 sample, add noise, run with 1 and 2 workers.
+// The page: a tab with 1 worker and one with 2, each with the 640×480 sample
+// and its noise; a run is timed by the page's own elapsed time.
 const server = await serve(fileURLToPath(new URL('../www/', import.meta.url)));
 const browser = await launch();
 try {
-  const page = await browser.newPage();
-  await page.goto(server.url);
-  await page.waitForSelector('body[data-ready=true]');
-  await page.selectOption('#sample-name', 'kinect');
-  await page.selectOption('#sample-size', '640x480');
-  await page.click('#load-sample');
-  await page.click('#add-noise');
+  const tabs = [];
+  for (const workers of [1, 2]) {
+    const page = await browser.newPage();
+    await page.goto(server.url);
+    await page.waitForSelector('body[data-ready=true]');
+    await page.selectOption('#sample-name', 'kinect');
+    await page.selectOption('#sample-size', '640x480');
+    await page.click('#load-sample');
+    await page.click('#add-noise');
+    await page.fill('#workers', String(workers));
+    tabs.push(page);
+  }
+  const runIn = async (page) => {
+    await page.bringToFront();
+    const before = await page.getAttribute('#run-info', 'data-runs');
+    await page.click('#run');
+    await page.waitForFunction((b) => document.getElementById('run-info').dataset.runs !== (b ?? undefined), before, { timeout: 120000 });
+    return Number(await page.getAttribute('#run-info', 'data-elapsed-ms'));
+  };
   for (const [k, o] of configs.entries()) {
-    for (const workers of [1, 2]) {
-      await page.fill('#workers', String(workers));
+    for (const page of tabs) {
       await page.selectOption('#filter', o.filter);
       await page.selectOption('#method', o.method);
       await page.fill('#radius', String(o.radius));
-      const ts = [];
-      for (let r = 0; r < reps + 1; r++) {
-        const before = await page.getAttribute('#run-info', 'data-runs');
-        await page.click('#run');
-        await page.waitForFunction((b) => document.getElementById('run-info').dataset.runs !== (b ?? undefined), before, { timeout: 120000 });
-        if (r > 0) ts.push(Number(await page.getAttribute('#run-info', 'data-elapsed-ms')));
-      }
-      rows[k][`page${workers}Ms`] = median(ts);
+      await runIn(page); // warm the workers
     }
+    const m = await inTurn({ one: () => runIn(tabs[0]), two: () => runIn(tabs[1]) });
+    Object.assign(rows[k], { page1Ms: m.one, page2Ms: m.two });
   }
 } finally {
   await browser.close();
