@@ -96,6 +96,8 @@ export class ColorSmootherCore {
       if (positions.length % 3 !== 0) throw new Error(`positions has ${positions.length} values, not a multiple of 3`);
       if (options === null || typeof options !== 'object') throw new Error(`options must be a plain object, got ${options === null ? 'null' : typeof options}`);
       const n = positions.length / 3;
+      // The run's time counts from here: the colors' levels and the slabs are its work too.
+      const started = performance.now();
       const input = new this._ColorInput(colors, control);
       const rgb = input.levels;
       if (rgb.length !== 3 * n) {
@@ -106,7 +108,6 @@ export class ColorSmootherCore {
       const job = ++this._job;
       const parts = this._parts(positions, rgb, options, Math.max(1, Math.min(this.workers, Math.ceil(n / MIN_POINTS_PER_WORKER))));
       const count = parts.length;
-      const started = performance.now();
       const out = {
         colors: new Uint8Array(3 * n),
         smoothed: new Uint8Array(n),
