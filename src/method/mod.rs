@@ -102,6 +102,22 @@ pub struct SmoothOutput {
     pub stats: SmoothStats,
 }
 
+impl SmoothOutput {
+    /// `part`'s points after these, its counts and filtering time added.
+    fn append(&mut self, part: SmoothOutput) {
+        self.colors.extend(part.colors);
+        self.smoothed.extend(part.smoothed);
+        self.radius.extend(part.radius);
+        self.entropy.extend(part.entropy);
+        let (stats, part) = (&mut self.stats, part.stats);
+        stats.points += part.points;
+        stats.valid += part.valid;
+        stats.smoothed += part.smoothed;
+        stats.neighbors_visited += part.neighbors_visited;
+        stats.filter_ms += part.filter_ms;
+    }
+}
+
 /// A cloud prepared for smoothing with one set of options.
 pub struct Smoother {
     /// The index, which also keeps the input colors.
@@ -302,31 +318,11 @@ impl Smoother {
         ranges: &[Range<usize>],
         progress: &(dyn Fn(usize) + Sync),
     ) -> SmoothOutput {
-        let total = ranges.iter().map(ExactSizeIterator::len).sum();
-        let mut all = SmoothOutput {
-            colors: Vec::with_capacity(total),
-            smoothed: Vec::with_capacity(total),
-            radius: Vec::with_capacity(total),
-            entropy: Vec::with_capacity(total),
-            stats: SmoothStats {
-                seeds: self.batch.as_ref().map(|b| b.seeds),
-                index_ms: self.index_ms,
-                estimated_pairs: self.estimated_pairs,
-                ..SmoothStats::default()
-            },
-        };
+        // An empty run carries the whole run's counts (seeds, index time,
+        // estimate); each range's output follows it.
+        let mut all = self.run(0..0, progress);
         for range in ranges {
-            let out = self.run(range.clone(), progress);
-            all.colors.extend(out.colors);
-            all.smoothed.extend(out.smoothed);
-            all.radius.extend(out.radius);
-            all.entropy.extend(out.entropy);
-            let (stats, part) = (&mut all.stats, out.stats);
-            stats.points += part.points;
-            stats.valid += part.valid;
-            stats.smoothed += part.smoothed;
-            stats.neighbors_visited += part.neighbors_visited;
-            stats.filter_ms += part.filter_ms;
+            all.append(self.run(range.clone(), progress));
         }
         all
     }
