@@ -274,72 +274,76 @@ impl ClientColors {
     /// value — of a point not flagged, or whose level did not change — is
     /// kept exactly, so nothing is lost to the round trip through levels.
     pub fn with_levels(&self, levels: &[[u8; 3]], rewrite: &[bool]) -> Result<ColorValues> {
-        let changed = self.changed_values(levels, rewrite)?;
-        let changed = |i: usize| changed[i];
         let space = self.space;
-        let level = |i: usize| levels[i / 3][i % 3];
-        Ok(match &self.values {
-            ColorValues::U8(v) => ColorValues::U8(
-                (0..v.len())
-                    .map(|i| match (changed(i), space) {
-                        (false, _) => v[i],
-                        (true, ColorSpace::Srgb) => level(i),
-                        (true, ColorSpace::SrgbLinear) => {
-                            (unit_of_level(level(i), space) * 255.0).round() as u8
-                        }
-                    })
-                    .collect(),
-            ),
-            ColorValues::U16(v) => ColorValues::U16(
-                (0..v.len())
-                    .map(|i| match (changed(i), space) {
-                        (false, _) => v[i],
-                        (true, ColorSpace::Srgb) => u16_of_level(level(i)),
-                        (true, ColorSpace::SrgbLinear) => {
-                            (unit_of_level(level(i), space) * 65535.0).round() as u16
-                        }
-                    })
-                    .collect(),
-            ),
-            ColorValues::F32(_) => ColorValues::F32(self.floats_with_levels(levels, rewrite)?),
-        })
+        let mut values = self.values.clone();
+        match &mut values {
+            ColorValues::U8(v) => match space {
+                ColorSpace::Srgb => {
+                    self.for_each_changed(levels, rewrite, |i, level| v[i] = level)?
+                }
+                ColorSpace::SrgbLinear => self.for_each_changed(levels, rewrite, |i, level| {
+                    v[i] = (unit_of_level(level, space) * 255.0).round() as u8;
+                })?,
+            },
+            ColorValues::U16(v) => self.for_each_changed(levels, rewrite, |i, level| {
+                v[i] = match space {
+                    ColorSpace::Srgb => u16_of_level(level),
+                    ColorSpace::SrgbLinear => {
+                        (unit_of_level(level, space) * 65535.0).round() as u16
+                    }
+                };
+            })?,
+            ColorValues::F32(v) => *v = self.floats_with_levels(levels, rewrite)?,
+        }
+        Ok(values)
     }
 
     /// Float values on the unit scale of this color space: `levels` where a
     /// flagged point's level changed, the originals (converted exactly) elsewhere.
     pub fn floats_with_levels(&self, levels: &[[u8; 3]], rewrite: &[bool]) -> Result<Vec<f32>> {
-        let changed = self.changed_values(levels, rewrite)?;
+        let mut floats: Vec<f32> = match &self.values {
+            ColorValues::U8(v) => v.iter().map(|&u| u as f32 / 255.0).collect(),
+            ColorValues::U16(v) => v.iter().map(|&u| u as f32 / 65535.0).collect(),
+            ColorValues::F32(v) => v.clone(),
+        };
         let space = self.space;
-        Ok((0..self.values.len())
-            .map(|i| {
-                if changed[i] {
-                    return unit_float(levels[i / 3][i % 3], space);
-                }
-                match &self.values {
-                    ColorValues::U8(v) => v[i] as f32 / 255.0,
-                    ColorValues::U16(v) => v[i] as f32 / 65535.0,
-                    ColorValues::F32(v) => v[i],
-                }
-            })
-            .collect())
+        self.for_each_changed(levels, rewrite, |i, level| {
+            floats[i] = unit_float(level, space)
+        })?;
+        Ok(floats)
     }
 
-    /// Per value: is the point flagged and its level different from the input's?
-    fn changed_values(&self, levels: &[[u8; 3]], rewrite: &[bool]) -> Result<Vec<bool>> {
+    /// `rewrite(value index, new level)` for each value of a point flagged in
+    /// `rewrite` whose level differs from the input's: the originals stay
+    /// and only these change. A plain walk over the points, so that the main
+    /// thread's last step (the page's workers' levels back in the client's
+    /// representation) stays short.
+    fn for_each_changed(
+        &self,
+        levels: &[[u8; 3]],
+        flagged: &[bool],
+        mut rewrite: impl FnMut(usize, u8),
+    ) -> Result<()> {
         let n = self.points();
-        if levels.len() != n || rewrite.len() != n {
+        if levels.len() != n || flagged.len() != n {
             return Err(Error::LengthMismatch {
                 what: format!(
                     "{} levels and {} flags for {n} colors",
                     levels.len(),
-                    rewrite.len()
+                    flagged.len()
                 ),
             });
         }
-        let before = &self.levels;
-        Ok((0..3 * n)
-            .map(|i| rewrite[i / 3] && levels[i / 3][i % 3] != before[i / 3][i % 3])
-            .collect())
+        for (p, ((new, old), &flag)) in levels.iter().zip(&self.levels).zip(flagged).enumerate() {
+            if flag && new != old {
+                for c in 0..3 {
+                    if new[c] != old[c] {
+                        rewrite(3 * p + c, new[c]);
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 }
 

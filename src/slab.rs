@@ -42,6 +42,22 @@ impl Slab {
         mask
     }
 
+    /// The members as runs of consecutive point indices, `(j, i, len)` for
+    /// `members[j + k] = i + k`, k < len: a slab across a scan's lines is a
+    /// few hundred such runs, which a caller copies whole.
+    pub fn member_runs(&self) -> Vec<(usize, u32, usize)> {
+        let mut runs: Vec<(usize, u32, usize)> = Vec::new();
+        for (j, &i) in self.members.iter().enumerate() {
+            match runs.last_mut() {
+                Some((start, first, len)) if j == *start + *len && i == *first + *len as u32 => {
+                    *len += 1
+                }
+                _ => runs.push((j, i, 1)),
+            }
+        }
+        runs
+    }
+
     /// The point indices the slab owns, ascending.
     pub fn owned_points(&self) -> impl Iterator<Item = u32> + '_ {
         self.owned
@@ -107,40 +123,39 @@ pub(crate) fn slabs_for_lattice(
 /// widest; invalid points belong to the first (they are never smoothed).
 /// Fewer come back when there are fewer distinct coordinates than slabs.
 fn slabs_among(positions: &[[f32; 3]], workers: usize, more: usize, halo: [f64; 3]) -> Vec<Slab> {
-    let axis = match workers.max(more) {
-        0 | 1 => None,
-        _ => widest_axis(positions),
-    };
-    let Some(axis) = axis else {
-        return vec![whole(positions)];
-    };
-    let (mut along, halo) = (sample_along(positions, axis), halo[axis]);
-    if along.is_empty() {
-        // Valid points only between the sampled ones: too few to cut.
+    if workers.max(more) < 2 {
         return vec![whole(positions)];
     }
-    let share = |along: &[f32], low: f64, high: f64| {
-        let within = along
-            .iter()
-            .filter(|&&x| (low..high).contains(&f64::from(x)));
-        within.count() as f64 / along.len() as f64
+    let sample = cut_sample(positions);
+    let Some(axis) = widest_axis(&sample) else {
+        // No valid point sampled (none, or only between the sampled ones): too few to cut.
+        return vec![whole(positions)];
     };
+    let (mut along, halo): (Vec<f32>, _) = (sample.iter().map(|p| p[axis]).collect(), halo[axis]);
     if more > workers {
         let cuts = cuts(&mut along, more);
-        let thin = |&c: &f64| share(&along, c - halo, c + halo) <= THIN_HALO;
+        let thin = |&c: &f64| share_within(&along, c - halo, c + halo) <= THIN_HALO;
         if !cuts.is_empty() && cuts.iter().all(thin) {
-            return slabs_at(positions, axis, &cuts, halo);
+            return slabs_at(positions, axis, &cuts, halo, &along);
         }
     }
     let cuts = cuts(&mut along, workers);
     let most = |j: usize| {
         let (low, high) = owned_span(&cuts, j);
-        share(&along, low - halo, high + halo) > 0.9
+        share_within(&along, low - halo, high + halo) > 0.9
     };
     if cuts.is_empty() || (0..=cuts.len()).any(most) {
         return vec![whole(positions)];
     }
-    slabs_at(positions, axis, &cuts, halo)
+    slabs_at(positions, axis, &cuts, halo, &along)
+}
+
+/// The share of the sampled coordinates `along` within [low, high).
+fn share_within(along: &[f32], low: f64, high: f64) -> f64 {
+    let within = along
+        .iter()
+        .filter(|&&x| (low..high).contains(&f64::from(x)));
+    within.count() as f64 / along.len() as f64
 }
 
 /// The slab that owns `users` (ascending, valid) and holds every valid
@@ -254,35 +269,39 @@ fn extend_runs(runs: &mut Vec<Range<usize>>, at: usize) {
 const AROUND_CELLS: usize = 128;
 
 /// The lowest and highest coordinates of the valid points along each axis.
+/// Kept in f32 (the coordinates' own type, so the same extremes) with no
+/// per-point branch but validity: in wasm, where it runs on the page's main
+/// thread before any worker starts, an f64 `min`/`max` per point cost 4.5 ms
+/// on the 640×480 frame.
 fn valid_bounds(positions: &[[f32; 3]]) -> Option<[[f64; 3]; 2]> {
     let per_block = crate::parallel::map_blocks(
         0..positions.len(),
         || (),
         |_, block| {
-            let mut bounds: Option<[[f64; 3]; 2]> = None;
-            for p in block
-                .map(|i| &positions[i])
-                .filter(|p| is_valid_position(p))
-            {
-                let p = p.map(f64::from);
-                let [low, high] = bounds.get_or_insert([p, p]);
+            let (mut low, mut high) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+            for p in positions[block].iter().filter(|p| is_valid_position(p)) {
                 for a in 0..3 {
-                    low[a] = low[a].min(p[a]);
-                    high[a] = high[a].max(p[a]);
+                    low[a] = if p[a] < low[a] { p[a] } else { low[a] };
+                    high[a] = if p[a] > high[a] { p[a] } else { high[a] };
                 }
             }
-            Vec::from_iter(bounds)
+            // A block without a valid point leaves low above high.
+            if low[0] <= high[0] {
+                vec![[low, high]]
+            } else {
+                Vec::new()
+            }
         },
     );
-    per_block.into_iter().reduce(|[l, h], [bl, bh]| {
+    let [low, high] = per_block.into_iter().reduce(|[l, h], [bl, bh]| {
         [
-            std::array::from_fn(|a| l[a].min(bl[a])),
-            std::array::from_fn(|a| h[a].max(bh[a])),
+            std::array::from_fn(|a| if bl[a] < l[a] { bl[a] } else { l[a] }),
+            std::array::from_fn(|a| if bh[a] > h[a] { bh[a] } else { h[a] }),
         ]
-    })
+    })?;
+    Some([low.map(f64::from), high.map(f64::from)])
 }
 
-/// The whole cloud as one slab.
 pub(crate) fn whole(positions: &[[f32; 3]]) -> Slab {
     let members: Vec<u32> = (0..positions.len() as u32).collect();
     let owned = std::iter::once(0..members.len()).collect();
@@ -290,8 +309,16 @@ pub(crate) fn whole(positions: &[[f32; 3]]) -> Slab {
 }
 
 /// The slabs between `cuts` (ascending) along `axis`, each with the points
-/// within `halo` of it along that axis.
-fn slabs_at(positions: &[[f32; 3]], axis: usize, cuts: &[f64], halo: f64) -> Vec<Slab> {
+/// within `halo` of it along that axis; `along`, the sampled coordinates,
+/// tells each slab's size ahead (in wasm a member list grown push by push
+/// cost as much as the pass that fills it).
+fn slabs_at(
+    positions: &[[f32; 3]],
+    axis: usize,
+    cuts: &[f64],
+    halo: f64,
+    along: &[f32],
+) -> Vec<Slab> {
     // Slab j owns [cuts[j − 1], cuts[j]) along the axis (open at the ends)
     // and needs [cuts[j − 1] − halo, cuts[j] + halo).
     let slabs = cuts.len() + 1;
@@ -302,14 +329,18 @@ fn slabs_at(positions: &[[f32; 3]], axis: usize, cuts: &[f64], halo: f64) -> Vec
         || (),
         |_, one| {
             let (j, (low, high)) = (one.start, owned_span(cuts, one.start));
+            let (need_low, need_high) = (low - halo, high + halo);
+            // The sample's share and a margin; the first slab also holds the invalid points.
+            let share = share_within(along, need_low, need_high) + if j == 0 { 0.02 } else { 0.01 };
+            let expected = (share * positions.len() as f64) as usize + 1024;
             let mut slab = Slab {
-                members: Vec::new(),
+                members: Vec::with_capacity(expected.min(positions.len())),
                 owned: Vec::new(),
             };
             for (i, p) in positions.iter().enumerate() {
                 let (needed, own) = if is_valid_position(p) {
                     let x = f64::from(p[axis]);
-                    (x >= low - halo && x < high + halo, x >= low && x < high)
+                    (x >= need_low && x < need_high, x >= low && x < high)
                 } else {
                     (j == 0, j == 0)
                 };
@@ -337,26 +368,25 @@ fn owned_span(cuts: &[f64], j: usize) -> (f64, f64) {
     (low, cuts.get(j).copied().unwrap_or(f64::INFINITY))
 }
 
-/// The axis (0, 1, 2) with the widest spread of the valid points (None
-/// when there are none).
-fn widest_axis(positions: &[[f32; 3]]) -> Option<usize> {
-    let [low, high] = valid_bounds(positions)?;
+/// The axis (0, 1, 2) along which the `sample` (valid points) spreads
+/// widest (None when it is empty).
+fn widest_axis(sample: &[[f32; 3]]) -> Option<usize> {
+    let [low, high] = valid_bounds(sample)?;
     let spread = |axis: usize| high[axis] - low[axis];
     (0..3).max_by(|&a, &b| spread(a).total_cmp(&spread(b)))
 }
 
-/// Points whose coordinates place the cuts: evenly strided through a larger
-/// cloud, they put its quantiles within a fraction of a percent (the output
-/// is the same wherever the cuts fall; only the balance moves).
+/// Points that choose the axis and place the cuts: evenly strided through a
+/// larger cloud, they put its quantiles within a fraction of a percent (the
+/// output is the same wherever the cuts fall; only the balance moves).
 const CUT_SAMPLE: usize = 1 << 16;
 
-/// The coordinates along `axis` of the valid points among every k-th point,
-/// for about [`CUT_SAMPLE`] of them.
-fn sample_along(positions: &[[f32; 3]], axis: usize) -> Vec<f32> {
+/// The valid points among every k-th point, for about [`CUT_SAMPLE`] of them.
+fn cut_sample(positions: &[[f32; 3]]) -> Vec<[f32; 3]> {
     let stride = (positions.len() / CUT_SAMPLE).max(1);
     (positions.iter().step_by(stride))
         .filter(|p| is_valid_position(p))
-        .map(|p| p[axis])
+        .copied()
         .collect()
 }
 
@@ -473,7 +503,9 @@ mod tests {
             positions[i] = [f32::NAN; 3];
         }
         let (cuts, halo) = ([2.0, 5.0, 5.5, 5.7, 9.0], 0.4);
-        let slabs = slabs_at(&positions, 0, &cuts, halo);
+        // A sample that sizes the first slab far too large and the others too
+        // small: it only sizes them.
+        let slabs = slabs_at(&positions, 0, &cuts, halo, &[0.0]);
         assert_eq!(slabs.len(), cuts.len() + 1);
         for (j, slab) in slabs.iter().enumerate() {
             let (low, high) = owned_span(&cuts, j);
@@ -503,6 +535,17 @@ mod tests {
         assert_eq!(slabs[0].members, (0..53).collect::<Vec<_>>());
         assert_eq!(slabs[1].members, (48..100).collect::<Vec<_>>());
         assert_eq!(slabs[1].owned, vec![2..52]);
+    }
+
+    #[test]
+    fn a_slab_s_members_come_as_runs_of_consecutive_points() {
+        let slab = Slab {
+            members: vec![3, 4, 5, 9, 10, 12],
+            owned: vec![1..2, 2..4],
+        };
+        assert_eq!(slab.member_runs(), vec![(0, 3, 3), (3, 9, 2), (5, 12, 1)]);
+        assert_eq!(whole(&line(4)).member_runs(), vec![(0, 0, 4)]);
+        assert_eq!(whole(&[]).member_runs(), vec![]);
     }
 
     #[test]

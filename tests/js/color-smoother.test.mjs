@@ -5,6 +5,7 @@ import { createRequire } from 'node:module';
 import { test } from 'node:test';
 import { ColorSmoother, latticeSlabs, makeScene, smooth } from '../../www/lib/node.mjs';
 import { chunksOf } from '../../www/lib/worker-core.js';
+import { piecesOf } from '../../www/lib/color-smoother.js';
 
 const frame = makeScene('office', 320, 240, 0, { noise: { kind: 'gaussian', sigma: 10, seed: 4 } });
 
@@ -39,6 +40,11 @@ test('the lattice over 2 and 3 workers, a spatial slab each, gives the one-latti
     assert.equal(slabs.length, 3);
     const owned = slabs.flatMap(({ members, owned: o }) => Array.from({ length: o.length / 2 }, (_, r) => Array.from(members.subarray(o[2 * r], o[2 * r + 1])))).flat();
     assert.deepEqual(owned.sort((a, b) => a - b), Array.from({ length: frame.positions.length / 3 }, (_, i) => i), 'every point owned once');
+    for (const { members, runs } of slabs) {
+      const expanded = [];
+      for (let r = 0; r < runs.length; r += 3) for (let k = 0; k < runs[r + 2]; k++) expanded[runs[r] + k] = runs[r + 1] + k;
+      assert.deepEqual(expanded, Array.from(members), 'the runs are the members');
+    }
     let oneWorker;
     for (const workers of [1, 2, 3]) {
       const pool = new ColorSmoother({ workers });
@@ -205,4 +211,17 @@ test('a worker smooths its ranges in chunks of at most 8192 points, in order, ma
   // Together the chunks are the ranges, cut where a chunk fills.
   const points = (pairs) => pairs.flatMap((_, k) => (k % 2 ? Array.from({ length: pairs[k] - pairs[k - 1] }, (_, j) => pairs[k - 1] + j) : []));
   assert.deepEqual(points(chunks.flat()), points(ranges.flat()));
+});
+
+test("a slab's runs clipped to its owned ranges give each owned member's point, in order", () => {
+  // members 3 4 5 | 9 10 | 12 13 14 15, as (j, i, len) runs.
+  const runs = Uint32Array.from([0, 3, 3, 3, 9, 2, 5, 12, 4]);
+  const members = [3, 4, 5, 9, 10, 12, 13, 14, 15];
+  const ranges = [[1, 4], [4, 4], [5, 6], [7, 9]];
+  const pieces = [...piecesOf(runs, ranges)];
+  assert.deepEqual(pieces, [[1, 4, 2], [3, 9, 1], [5, 12, 1], [7, 14, 2]]);
+  const points = pieces.flatMap(([j, i, len]) => Array.from({ length: len }, (_, k) => [members[j + k], i + k]));
+  assert.deepEqual(points.map(([m]) => m), points.map(([, i]) => i), 'each piece maps members to their points');
+  assert.deepEqual(points.map(([m]) => m), [4, 5, 9, 12, 14, 15]);
+  assert.deepEqual([...piecesOf(runs, [[0, 9]])], [[0, 3, 3], [3, 9, 2], [5, 12, 4]]);
 });

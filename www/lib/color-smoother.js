@@ -28,16 +28,19 @@ export function dealRanges(n, count) {
 }
 
 /**
- * The runs of consecutive point numbers in `members[start..end)` (ascending):
- * `[j, i, len]` for members[j + k] = i + k, k < len — a slab along an axis of
- * a scan is mostly such runs, copied whole.
+ * The pieces of a slab's member runs (`runs`: j, i, len triples for
+ * members[j + k] = i + k, ascending) within `ranges` of its members
+ * (ascending [start, end) pairs), as `[j, i, len]`: a slab along an axis of a
+ * scan is a few hundred runs, each copied whole.
  */
-function* runsOf(members, start, end) {
-  for (let j = start; j < end; ) {
-    let len = 1;
-    while (j + len < end && members[j + len] === members[j] + len) len++;
-    yield [j, members[j], len];
-    j += len;
+export function* piecesOf(runs, ranges) {
+  let r = 0;
+  for (const [start, end] of ranges.filter(([start, end]) => end > start)) {
+    while (r < runs.length && runs[r] + runs[r + 2] <= start) r += 3;
+    for (let q = r; q < runs.length && runs[q] < end; q += 3) {
+      const from = Math.max(start, runs[q]);
+      yield [from, runs[q + 1] + from - runs[q], Math.min(end, runs[q] + runs[q + 2]) - from];
+    }
   }
 }
 
@@ -163,7 +166,7 @@ export class ColorSmootherCore {
       signal?.addEventListener('abort', onAbort);
 
       for (let k = 0; k < count; k++) {
-        const { ranges, members } = parts[k];
+        const { ranges, runs } = parts[k];
         const worker = this._worker(k);
         worker.listen(
           (msg) => {
@@ -178,16 +181,12 @@ export class ColorSmootherCore {
               // The worker's slices, concatenated in the order of its ranges
               // (of its slab's members, when it has a slab).
               let at = 0;
-              for (const [start, end] of ranges) {
-                // A slab's members come in runs of consecutive points.
-                for (const [j, i, len] of members ? runsOf(members, start, end) : [[start, start, end - start]]) {
-                  const from = at + j - start;
-                  out.colors.set(msg.colors.subarray(3 * from, 3 * (from + len)), 3 * i);
-                  out.smoothed.set(msg.smoothed.subarray(from, from + len), i);
-                  out.radius.set(msg.radius.subarray(from, from + len), i);
-                  out.entropy.set(msg.entropy.subarray(from, from + len), i);
-                }
-                at += end - start;
+              for (const [j, i, len] of runs ? piecesOf(runs, ranges) : ranges.map(([start, end]) => [start, start, end - start])) {
+                out.colors.set(msg.colors.subarray(3 * at, 3 * (at + len)), 3 * i);
+                out.smoothed.set(msg.smoothed.subarray(at, at + len), i);
+                out.radius.set(msg.radius.subarray(at, at + len), i);
+                out.entropy.set(msg.entropy.subarray(at, at + len), i);
+                at += len;
               }
               stats.push(msg.stats);
               if (--pending === 0) finish();
@@ -203,26 +202,27 @@ export class ColorSmootherCore {
 
   /**
    * What each of up to `count` workers gets: its cloud (copies, to be
-   * transferred), the ranges of it to smooth, and for a slab the cloud's
-   * point behind each of its points (`members`; none when it holds the
-   * whole cloud).
+   * transferred), the ranges of it to smooth, and for a slab the runs of the
+   * cloud's points behind its points (`runs`, see piecesOf; none when it
+   * holds the whole cloud).
    */
   _parts(positions, rgb, options, count) {
     const slabs = count > 1 ? this._latticeSlabs?.(positions, options, count) : null;
     if (!slabs || slabs.length < 2) {
       // Every worker needs the whole cloud: each gets its own copy.
-      return dealRanges(positions.length / 3, count).map((ranges) => ({ positions: positions.slice(), colors: rgb.slice(), ranges, members: null }));
+      return dealRanges(positions.length / 3, count).map((ranges) => ({ positions: positions.slice(), colors: rgb.slice(), ranges, runs: null }));
     }
-    return slabs.map(({ members, owned }) => {
+    return slabs.map(({ members, owned, runs }) => {
       const p = new Float32Array(3 * members.length);
       const c = new Uint8Array(3 * members.length);
-      for (const [j, i, len] of runsOf(members, 0, members.length)) {
+      for (let r = 0; r < runs.length; r += 3) {
+        const [j, i, len] = [runs[r], runs[r + 1], runs[r + 2]];
         p.set(positions.subarray(3 * i, 3 * (i + len)), 3 * j);
         c.set(rgb.subarray(3 * i, 3 * (i + len)), 3 * j);
       }
       const ranges = [];
       for (let r = 0; r < owned.length; r += 2) ranges.push([owned[r], owned[r + 1]]);
-      return { positions: p, colors: c, ranges, members };
+      return { positions: p, colors: c, ranges, runs };
     });
   }
 }

@@ -135,10 +135,14 @@ export function smooth(positions: Float32Array, colors: ColorInputValues, option
 export function uqi(reference: Uint8Array, other: Uint8Array, positions?: Float32Array): Quality;
 /** The windowed UQI (Wang & Bovik): mean Q over every 8×8 window of an organized width×height cloud whose 64 points have finite positions (all points count without positions). */
 export function windowedUqi(reference: Uint8Array, other: Uint8Array, positions: Float32Array | null | undefined, width: number, height: number): WindowedQuality;
-/** One worker's part of a lattice run: the points it needs (ascending) and the start, end pairs of its own among them. */
+/**
+ * One worker's part of a lattice run: the points it needs (ascending), the start, end pairs of its own among them,
+ * and its members as j, i, len triples (members[j + k] = i + k), to copy them run by run.
+ */
 export interface LatticeSlab {
   members: Uint32Array;
   owned: Uint32Array;
+  runs: Uint32Array;
 }
 /**
  * How a lattice run (filter 'lattice', method 'original') splits over `count` workers: spatial slabs along the

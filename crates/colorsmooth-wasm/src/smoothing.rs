@@ -125,10 +125,11 @@ impl JsSmoother {
 
 /// `latticeSlabs(positions, options, count)`: how a lattice run splits over
 /// `count` workers so that each gives its points' colors bit for bit
-/// (`crate::slab`): an array of `{ members: Uint32Array, owned: Uint32Array }`
-/// (the points a worker needs, ascending, and the start, end pairs of its own
-/// among them), or null when `options` cannot be split (another filter, or
-/// the batch method).
+/// (`crate::slab`): an array of `{ members: Uint32Array, owned: Uint32Array,
+/// runs: Uint32Array }` (the points a worker needs, ascending; the start, end
+/// pairs of its own among them; the members as j, i, len triples for
+/// members[j + k] = i + k, which the caller copies whole), or null when
+/// `options` cannot be split (another filter, or the batch method).
 #[wasm_bindgen(js_name = latticeSlabs)]
 pub fn lattice_slabs(positions: JsValue, options: JsValue, count: u32) -> JsResult<JsValue> {
     let options = smooth_options(&options)?;
@@ -141,6 +142,10 @@ pub fn lattice_slabs(positions: JsValue, options: JsValue, count: u32) -> JsResu
     for slab in &slabs {
         let o = Object::new();
         set(&o, "members", js_sys::Uint32Array::from(&slab.members[..]));
+        let runs: Vec<u32> = (slab.member_runs().into_iter())
+            .flat_map(|(j, i, len)| [j as u32, i, len as u32])
+            .collect();
+        set(&o, "runs", js_sys::Uint32Array::from(&runs[..]));
         let owned: Vec<u32> = (slab.owned.iter())
             .flat_map(|run| [run.start as u32, run.end as u32])
             .collect();
