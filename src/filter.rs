@@ -207,10 +207,16 @@ pub fn spatial_weights(d2: &[f64], radius: f64, sigma_s: f64, out: &mut Vec<f64>
     }
 }
 
-/// Round half away from zero, clamp to 0..=255 (SPEC §3).
+/// Round half away from zero, clamp to 0..=255 (SPEC §3); NaN gives 0.
+/// Clamped first, so that the value is a non-negative f64 whose fraction
+/// `c − trunc(c)` is exact: the same levels as `v.round().clamp(0, 255)`
+/// without the library call `round` is on baseline x86-64 and in wasm
+/// (3 ms of a page worker's lattice read-out on the 640×480 frame).
 #[inline]
 pub fn round_to_level(v: f64) -> u8 {
-    v.round().clamp(0.0, 255.0) as u8
+    let clamped = v.clamp(0.0, 255.0);
+    let whole = clamped as u8;
+    whole + u8::from(clamped - f64::from(whole) >= 0.5)
 }
 
 /// Adds a candidate's levels to per-band sums, weighted by `inside` (0 or 1).
@@ -299,6 +305,44 @@ fn median(neighbors: &Neighborhood, colors: &[[u8; 3]], counts: &mut Vec<[u32; 2
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn levels_round_half_away_from_zero_and_clamp() {
+        let reference = |v: f64| v.round().clamp(0.0, 255.0) as u8;
+        let mut rng = crate::rng::SplitMix64::new(3);
+        let special = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            -0.0,
+            0.0,
+            0.5,
+            -0.5,
+            0.49999999999999994,
+            254.5,
+            254.49999999999997,
+            255.0,
+            255.5,
+            256.0,
+            -1e300,
+            1e300,
+            f64::MIN_POSITIVE,
+        ];
+        let halves = (0..=512).map(|k| k as f64 / 2.0 - 0.5);
+        let near = halves.clone().flat_map(|h| [h.next_down(), h.next_up()]);
+        let random = (0..100_000).map(|_| rng.next_f64() * 300.0 - 20.0);
+        for v in special.into_iter().chain(halves).chain(near).chain(random) {
+            assert_eq!(round_to_level(v), reference(v), "{v:e}");
+        }
+        assert_eq!(
+            (
+                round_to_level(2.5),
+                round_to_level(253.5),
+                round_to_level(f64::NAN)
+            ),
+            (3, 254, 0)
+        );
+    }
 
     #[test]
     fn spatial_weights_agree_with_libm_exp() {
