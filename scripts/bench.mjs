@@ -1,7 +1,8 @@
 // `npm run bench`: the wasm build timed in Node (1 thread, and ColorSmoother
 // with 1 and 2 worker threads) and in headless chromium through the demo
 // page's Web Workers (1 and 2, a tab each), on the 640×480 kinect frame with
-// Gaussian noise σ = 10. Medians of N runs, the ways compared taking turns
+// Gaussian noise σ = 10, and two 1-worker runs at once for what the machine
+// gives two jobs. Medians of N runs, the ways compared taking turns
 // (the machine's speed drifts over minutes); Markdown on stdout, JSON with
 // --json FILE; --filter NAME times only that filter's rows.
 import { writeFileSync } from 'node:fs';
@@ -44,12 +45,15 @@ async function inTurn(ways) {
 }
 
 for (const o of configs) {
-  const pools = [1, 2].map((workers) => new ColorSmoother({ workers }));
+  // A second one-worker pool runs beside the first: what the machine gives
+  // two wasm runs at once, the bound of the second worker's speed-up.
+  const pools = [1, 2, 1].map((workers) => new ColorSmoother({ workers }));
   for (const pool of pools) await pool.smooth(scene.positions, colors, o); // warm the workers
   const [one, two] = pools.map((pool) => () => took(() => pool.smooth(scene.positions, colors, o)));
   const direct = () => took(() => smooth(scene.positions, colors, o));
-  const m = await inTurn({ direct, one, two });
-  rows.push({ ...o, nodeDirectMs: m.direct, nodeWorkers1Ms: m.one, nodeWorkers2Ms: m.two });
+  const both = () => took(() => Promise.all([pools[0], pools[2]].map((pool) => pool.smooth(scene.positions, colors, o))));
+  const m = await inTurn({ direct, one, two, both });
+  rows.push({ ...o, nodeDirectMs: m.direct, nodeWorkers1Ms: m.one, nodeWorkers2Ms: m.two, nodeTwoAtOnceMs: m.both });
   for (const pool of pools) pool.terminate();
 }
 
@@ -93,9 +97,10 @@ try {
 }
 
 console.log(`wasm timings, 640×480 kinect + Gaussian noise σ = 10, median of ${reps} runs (ms)\n`);
-console.log('| filter | method | r | Node, 1 thread | Node, 1 worker | Node, 2 workers | page, 1 worker | page, 2 workers | page 1→2 speed-up |');
-console.log('|---|---|---|---|---|---|---|---|---|');
+console.log('| filter | method | r | Node, 1 thread | Node, 1 worker | Node, 2 workers | Node, two 1-worker runs at once (the machine) | page, 1 worker | page, 2 workers | page 1→2 speed-up |');
+console.log('|---|---|---|---|---|---|---|---|---|---|');
 for (const r of rows) {
-  console.log(`| ${r.filter} | ${r.method} | ${r.radius} | ${r.nodeDirectMs.toFixed(0)} | ${r.nodeWorkers1Ms.toFixed(0)} | ${r.nodeWorkers2Ms.toFixed(0)} | ${r.page1Ms.toFixed(0)} | ${r.page2Ms.toFixed(0)} | ${(r.page1Ms / r.page2Ms).toFixed(2)}× |`);
+  const machine = `${r.nodeTwoAtOnceMs.toFixed(0)} (${((2 * r.nodeWorkers1Ms) / r.nodeTwoAtOnceMs).toFixed(2)}×)`;
+  console.log(`| ${r.filter} | ${r.method} | ${r.radius} | ${r.nodeDirectMs.toFixed(0)} | ${r.nodeWorkers1Ms.toFixed(0)} | ${r.nodeWorkers2Ms.toFixed(0)} | ${machine} | ${r.page1Ms.toFixed(0)} | ${r.page2Ms.toFixed(0)} | ${(r.page1Ms / r.page2Ms).toFixed(2)}× |`);
 }
 if (jsonPath) writeFileSync(jsonPath, JSON.stringify({ reps, rows }, null, 2));
