@@ -279,7 +279,16 @@ impl ClientColors {
         match &mut values {
             ColorValues::U8(v) => match space {
                 ColorSpace::Srgb => {
-                    self.for_each_changed(levels, rewrite, |i, level| v[i] = level)?
+                    // Each value is its level: a flagged point takes its new
+                    // levels whole, with no comparison a value at a time
+                    // (which, half the levels changing, mispredicted).
+                    self.check_levels(levels, rewrite)?;
+                    for ((value, level), _) in (v.as_chunks_mut::<3>().0.iter_mut().zip(levels))
+                        .zip(rewrite)
+                        .filter(|&(_, &flag)| flag)
+                    {
+                        *value = *level;
+                    }
                 }
                 ColorSpace::SrgbLinear => self.for_each_changed(levels, rewrite, |i, level| {
                     v[i] = (unit_of_level(level, space) * 255.0).round() as u8;
@@ -324,6 +333,21 @@ impl ClientColors {
         flagged: &[bool],
         mut rewrite: impl FnMut(usize, u8),
     ) -> Result<()> {
+        self.check_levels(levels, flagged)?;
+        for (p, ((new, old), &flag)) in levels.iter().zip(&self.levels).zip(flagged).enumerate() {
+            if flag && new != old {
+                for c in 0..3 {
+                    if new[c] != old[c] {
+                        rewrite(3 * p + c, new[c]);
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// A level and a flag for each of the colors, or the error naming the counts.
+    fn check_levels(&self, levels: &[[u8; 3]], flagged: &[bool]) -> Result<()> {
         let n = self.points();
         if levels.len() != n || flagged.len() != n {
             return Err(Error::LengthMismatch {
@@ -333,15 +357,6 @@ impl ClientColors {
                     flagged.len()
                 ),
             });
-        }
-        for (p, ((new, old), &flag)) in levels.iter().zip(&self.levels).zip(flagged).enumerate() {
-            if flag && new != old {
-                for c in 0..3 {
-                    if new[c] != old[c] {
-                        rewrite(3 * p + c, new[c]);
-                    }
-                }
-            }
         }
         Ok(())
     }
