@@ -268,11 +268,10 @@ fn extend_runs(runs: &mut Vec<Range<usize>>, at: usize) {
 /// Grid cells a side in [`around`] at most: 128³ flags, 2 MiB.
 const AROUND_CELLS: usize = 128;
 
-/// The lowest and highest coordinates of the valid points along each axis.
-/// Kept in f32 (the coordinates' own type, so the same extremes) with no
-/// per-point branch but validity: in wasm, where it runs on the page's main
-/// thread before any worker starts, an f64 `min`/`max` per point cost 4.5 ms
-/// on the 640×480 frame.
+/// The lowest and highest coordinates of the valid points along each axis,
+/// kept in f32 (the coordinates' own type, so the same extremes) with a
+/// compare and a select: over the 640×480 frame in wasm an f64 `min`/`max`
+/// per coordinate took 4.5 ms, 2.2 this way.
 fn valid_bounds(positions: &[[f32; 3]]) -> Option<[[f64; 3]; 2]> {
     let per_block = crate::parallel::map_blocks(
         0..positions.len(),
@@ -310,8 +309,7 @@ pub(crate) fn whole(positions: &[[f32; 3]]) -> Slab {
 
 /// The slabs between `cuts` (ascending) along `axis`, each with the points
 /// within `halo` of it along that axis; `along`, the sampled coordinates,
-/// tells each slab's size ahead (in wasm a member list grown push by push
-/// cost as much as the pass that fills it).
+/// tells each slab's size ahead, so that its member list is allocated once.
 fn slabs_at(
     positions: &[[f32; 3]],
     axis: usize,
