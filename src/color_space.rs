@@ -322,8 +322,8 @@ impl ClientColors {
         Ok(floats)
     }
 
-    /// `rewrite(value index, new level)` for each value of a point flagged in
-    /// `rewrite` whose level differs from the input's: the originals stay
+    /// `rewrite(value index, new level)` for each value of a point set in
+    /// `flagged` whose level differs from the input's: the originals stay
     /// and only these change. A plain walk over the points, so that the main
     /// thread's last step (the page's workers' levels back in the client's
     /// representation) stays short.
