@@ -136,7 +136,7 @@ fn slabs_among(positions: &[[f32; 3]], workers: usize, more: usize, halo: [f64; 
         let cuts = cuts(&mut along, more);
         let thin = |&c: &f64| share_within(&along, c - halo, c + halo) <= THIN_HALO;
         if !cuts.is_empty() && cuts.iter().all(thin) {
-            return slabs_at(positions, axis, &cuts, halo, &along);
+            return slabs_at(positions, axis, &cuts, halo);
         }
     }
     let cuts = cuts(&mut along, workers);
@@ -147,7 +147,7 @@ fn slabs_among(positions: &[[f32; 3]], workers: usize, more: usize, halo: [f64; 
     if cuts.is_empty() || (0..=cuts.len()).any(most) {
         return vec![whole(positions)];
     }
-    slabs_at(positions, axis, &cuts, halo, &along)
+    slabs_at(positions, axis, &cuts, halo)
 }
 
 /// The share of the sampled coordinates `along` within [low, high).
@@ -301,6 +301,7 @@ fn valid_bounds(positions: &[[f32; 3]]) -> Option<[[f64; 3]; 2]> {
     Some([low.map(f64::from), high.map(f64::from)])
 }
 
+/// The whole cloud as one slab.
 pub(crate) fn whole(positions: &[[f32; 3]]) -> Slab {
     let members: Vec<u32> = (0..positions.len() as u32).collect();
     let owned = std::iter::once(0..members.len()).collect();
@@ -308,15 +309,8 @@ pub(crate) fn whole(positions: &[[f32; 3]]) -> Slab {
 }
 
 /// The slabs between `cuts` (ascending) along `axis`, each with the points
-/// within `halo` of it along that axis; `along`, the sampled coordinates,
-/// tells each slab's size ahead, so that its member list is allocated once.
-fn slabs_at(
-    positions: &[[f32; 3]],
-    axis: usize,
-    cuts: &[f64],
-    halo: f64,
-    along: &[f32],
-) -> Vec<Slab> {
+/// within `halo` of it along that axis.
+fn slabs_at(positions: &[[f32; 3]], axis: usize, cuts: &[f64], halo: f64) -> Vec<Slab> {
     // Slab j owns [cuts[j − 1], cuts[j]) along the axis (open at the ends)
     // and needs [cuts[j − 1] − halo, cuts[j] + halo).
     let slabs = cuts.len() + 1;
@@ -328,11 +322,8 @@ fn slabs_at(
         |_, one| {
             let (j, (low, high)) = (one.start, owned_span(cuts, one.start));
             let (need_low, need_high) = (low - halo, high + halo);
-            // The sample's share and a margin; the first slab also holds the invalid points.
-            let share = share_within(along, need_low, need_high) + if j == 0 { 0.02 } else { 0.01 };
-            let expected = (share * positions.len() as f64) as usize + 1024;
             let mut slab = Slab {
-                members: Vec::with_capacity(expected.min(positions.len())),
+                members: Vec::new(),
                 owned: Vec::new(),
             };
             for (i, p) in positions.iter().enumerate() {
@@ -501,9 +492,7 @@ mod tests {
             positions[i] = [f32::NAN; 3];
         }
         let (cuts, halo) = ([2.0, 5.0, 5.5, 5.7, 9.0], 0.4);
-        // A sample that sizes the first slab far too large and the others too
-        // small: it only sizes them.
-        let slabs = slabs_at(&positions, 0, &cuts, halo, &[0.0]);
+        let slabs = slabs_at(&positions, 0, &cuts, halo);
         assert_eq!(slabs.len(), cuts.len() + 1);
         for (j, slab) in slabs.iter().enumerate() {
             let (low, high) = owned_span(&cuts, j);
