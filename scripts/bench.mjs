@@ -2,12 +2,18 @@
 // with 1 and 2 worker threads) and in headless chromium through the demo
 // page's Web Workers (1 and 2, a tab each), on the 640×480 kinect frame with
 // Gaussian noise σ = 10, and two 1-worker runs at once for what the machine
-// gives two jobs. Medians of N runs, the ways compared taking turns
-// (the machine's speed drifts over minutes); Markdown on stdout, JSON with
-// --json FILE; --filter NAME times only that filter's rows.
-import { writeFileSync } from 'node:fs';
+// gives two jobs; with the native CLI built (target/release/colorsmooth),
+// the CLI on one thread over the same cloud (index + filtering, as its
+// --json reports them), for the wasm / native ratio. Medians of N runs,
+// the ways compared taking turns (the machine's speed drifts over
+// minutes); Markdown on stdout, JSON with --json FILE; --filter NAME times
+// only that filter's rows.
+import { spawnSync } from 'node:child_process';
+import { existsSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { ColorSmoother, addNoise, makeScene, smooth } from '../www/lib/node.mjs';
+import { ColorSmoother, addNoise, makeScene, plyFromCloud, smooth, writePly } from '../www/lib/node.mjs';
 import { serve } from './serve.mjs';
 import { launch } from '../tests/js/browser.mjs';
 
@@ -28,6 +34,21 @@ const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
 const scene = makeScene('kinect', 640, 480, 0);
 const colors = addNoise(scene.positions, scene.cleanColors, { kind: 'gaussian', sigma: 10, seed: 1, width: 640, height: 480 });
 const rows = [];
+
+// The same cloud for the CLI, in a scratch folder.
+const cli = fileURLToPath(new URL('../target/release/colorsmooth', import.meta.url));
+const scratch = mkdtempSync(join(tmpdir(), 'bench-'));
+const cloudPath = join(scratch, 'kinect-noisy.ply');
+if (existsSync(cli)) writeFileSync(cloudPath, writePly(plyFromCloud(scene.positions, colors, 640, 480), colors));
+
+/** The CLI's index + filtering time for `o` on one thread, in ms. */
+function nativeMs(o) {
+  const flags = ['--filter', o.filter, '--method', o.method, '--radius', String(o.radius), '--threads', '1', '--json'];
+  const run = spawnSync(cli, ['smooth', cloudPath, join(scratch, 'out.ply'), ...flags], { encoding: 'utf8' });
+  if (run.status !== 0) throw new Error(`colorsmooth smooth ${flags.join(' ')} failed: ${run.stderr}`);
+  const { timings_ms: t } = JSON.parse(run.stdout);
+  return t.index + t.filter;
+}
 
 async function took(fn) {
   const t = performance.now();
@@ -52,10 +73,13 @@ for (const o of configs) {
   const [one, two] = pools.map((pool) => () => took(() => pool.smooth(scene.positions, colors, o)));
   const direct = () => took(() => smooth(scene.positions, colors, o));
   const both = () => took(() => Promise.all([pools[0], pools[2]].map((pool) => pool.smooth(scene.positions, colors, o))));
-  const m = await inTurn({ direct, one, two, both });
-  rows.push({ ...o, nodeDirectMs: m.direct, nodeWorkers1Ms: m.one, nodeWorkers2Ms: m.two, nodeTwoAtOnceMs: m.both });
+  const native = existsSync(cli) ? { native: async () => nativeMs(o) } : {};
+  const m = await inTurn({ direct, one, two, both, ...native });
+  rows.push({ ...o, nodeDirectMs: m.direct, nodeWorkers1Ms: m.one, nodeWorkers2Ms: m.two, nodeTwoAtOnceMs: m.both, nativeMs: m.native ?? null });
   for (const pool of pools) pool.terminate();
 }
+
+rmSync(scratch, { recursive: true, force: true });
 
 // The page: a tab with 1 worker and one with 2, each with the 640×480 sample
 // and its noise; a run is timed by the page's own elapsed time.
@@ -97,10 +121,11 @@ try {
 }
 
 console.log(`wasm timings, 640×480 kinect + Gaussian noise σ = 10, median of ${reps} runs (ms)\n`);
-console.log('| filter | method | r | Node, 1 thread | Node, 1 worker | Node, 2 workers | Node, two 1-worker runs at once (the machine) | page, 1 worker | page, 2 workers | page 1→2 speed-up |');
-console.log('|---|---|---|---|---|---|---|---|---|---|');
+console.log('| filter | method | r | Node, 1 thread | native CLI, 1 thread (wasm / native) | Node, 1 worker | Node, 2 workers | Node, two 1-worker runs at once (the machine) | page, 1 worker | page, 2 workers | page 1→2 speed-up |');
+console.log('|---|---|---|---|---|---|---|---|---|---|---|');
 for (const r of rows) {
   const machine = `${r.nodeTwoAtOnceMs.toFixed(0)} (${((2 * r.nodeWorkers1Ms) / r.nodeTwoAtOnceMs).toFixed(2)}×)`;
-  console.log(`| ${r.filter} | ${r.method} | ${r.radius} | ${r.nodeDirectMs.toFixed(0)} | ${r.nodeWorkers1Ms.toFixed(0)} | ${r.nodeWorkers2Ms.toFixed(0)} | ${machine} | ${r.page1Ms.toFixed(0)} | ${r.page2Ms.toFixed(0)} | ${(r.page1Ms / r.page2Ms).toFixed(2)}× |`);
+  const native = r.nativeMs === null ? '—' : `${r.nativeMs.toFixed(0)} (${(r.nodeDirectMs / r.nativeMs).toFixed(2)}×)`;
+  console.log(`| ${r.filter} | ${r.method} | ${r.radius} | ${r.nodeDirectMs.toFixed(0)} | ${native} | ${r.nodeWorkers1Ms.toFixed(0)} | ${r.nodeWorkers2Ms.toFixed(0)} | ${machine} | ${r.page1Ms.toFixed(0)} | ${r.page2Ms.toFixed(0)} | ${(r.page1Ms / r.page2Ms).toFixed(2)}× |`);
 }
 if (jsonPath) writeFileSync(jsonPath, JSON.stringify({ reps, rows }, null, 2));
