@@ -35,11 +35,11 @@ const scene = makeScene('kinect', 640, 480, 0);
 const colors = addNoise(scene.positions, scene.cleanColors, { kind: 'gaussian', sigma: 10, seed: 1, width: 640, height: 480 });
 const rows = [];
 
-// The same cloud for the CLI, in a scratch folder.
+// The same cloud for the CLI, when it is built, in a scratch folder.
 const cli = fileURLToPath(new URL('../target/release/colorsmooth', import.meta.url));
-const scratch = mkdtempSync(join(tmpdir(), 'bench-'));
-const cloudPath = join(scratch, 'kinect-noisy.ply');
-if (existsSync(cli)) writeFileSync(cloudPath, writePly(plyFromCloud(scene.positions, colors, 640, 480), colors));
+const scratch = existsSync(cli) ? mkdtempSync(join(tmpdir(), 'bench-')) : null;
+const cloudPath = scratch && join(scratch, 'kinect-noisy.ply');
+if (scratch) writeFileSync(cloudPath, writePly(plyFromCloud(scene.positions, colors, 640, 480), colors));
 
 /** The CLI's index + filtering time for `o` on one thread, in ms. */
 function nativeMs(o) {
@@ -73,13 +73,13 @@ for (const o of configs) {
   const [one, two] = pools.map((pool) => () => took(() => pool.smooth(scene.positions, colors, o)));
   const direct = () => took(() => smooth(scene.positions, colors, o));
   const both = () => took(() => Promise.all([pools[0], pools[2]].map((pool) => pool.smooth(scene.positions, colors, o))));
-  const native = existsSync(cli) ? { native: async () => nativeMs(o) } : {};
+  const native = scratch ? { native: async () => nativeMs(o) } : {};
   const m = await inTurn({ direct, one, two, both, ...native });
   rows.push({ ...o, nodeDirectMs: m.direct, nodeWorkers1Ms: m.one, nodeWorkers2Ms: m.two, nodeTwoAtOnceMs: m.both, nativeMs: m.native ?? null });
   for (const pool of pools) pool.terminate();
 }
 
-rmSync(scratch, { recursive: true, force: true });
+if (scratch) rmSync(scratch, { recursive: true, force: true });
 
 // The page: a tab with 1 worker and one with 2, each with the 640×480 sample
 // and its noise; a run is timed by the page's own elapsed time.
