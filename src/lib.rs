@@ -11,6 +11,7 @@ mod entropy;
 mod error;
 mod filter;
 pub mod fuzzing;
+mod halo;
 pub mod io;
 mod lattice;
 mod method;
@@ -22,7 +23,6 @@ mod queries;
 mod rng;
 mod scene;
 mod slab;
-mod streamed;
 mod tiles;
 
 pub use cloud::{GridSize, PointCloud, check_same_length, is_valid_position};
@@ -33,10 +33,11 @@ pub use color_space::{
 pub use colormap::viridis;
 pub use entropy::is_below;
 pub use error::{Error, Result};
+pub use halo::halo_along;
 pub use io::{CloudFile, Encoding, ply, read_cloud};
 pub use lattice::LatticeScale;
 pub use method::{
-    LatticeColors, PointOutcome, SmoothOutput, SmoothStats, Smoother, entropy_map,
+    LatticeColors, Means, PointOutcome, SmoothOutput, SmoothStats, Smoother, StatsSum, entropy_map,
     lattice_with_scale, smooth, sweep_filters, sweep_thresholds,
 };
 pub use metric::{
@@ -54,11 +55,10 @@ pub use queries::{NeighborhoodQueries, QueryCursor};
 pub use rng::{SplitMix64, visiting_order};
 pub use scene::{Camera, SCENES, make_scene, make_scene_drawn};
 pub use slab::{Slab, lattice_halo, slabs_for_workers};
-pub use streamed::{
-    BYTES_PER_TILE_POINT, Bucket, BudgetReport, MemoryBudget, OPEN_BUCKETS, Pass, Results,
-    TileColors, TiledInput, bucket_members, smooth_bucket, smooth_within_budget,
-};
 pub use tiles::{
-    BatchOrder, Tile, TileGrid, halo_along, plan_tiles, smooth_in_tiles, smooth_tile, tile_halo,
-    tile_of,
+    BYTES_PER_TILE_POINT, BatchOrder, Bucket, BudgetReport, Fingerprint, Folder, Job, MemoryBudget,
+    Merged, OPEN_BUCKETS, PLAN_FORMAT, Pass, Plan, PlanOptions, Results, Scratch, ScratchFile,
+    Tile, TileColors, TileGrid, TiledInput, bucket_members, job_file_bytes, job_file_name,
+    merge_jobs, plan_jobs, plan_tiles, run_job, smooth_bucket, smooth_in_tiles, smooth_tile,
+    smooth_within_budget, tile_halo, tile_of,
 };

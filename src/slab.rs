@@ -19,8 +19,8 @@
 use std::ops::Range;
 
 use crate::cloud::is_valid_position;
+use crate::halo::halo_along;
 use crate::options::{Filter, Method, SmoothOptions};
-use crate::tiles::halo_along;
 
 /// One slab: the points it needs, ascending (its own and its halo's), and
 /// where among them its own points are.

@@ -14,8 +14,7 @@ use std::path::{Path, PathBuf};
 
 use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::{Error, Result};
-use crate::io::las::FileDecisions;
-use crate::io::{Encoding, LocalOrigin};
+use crate::io::{Encoding, FileDecisions, LocalOrigin};
 
 /// Where a format's point record (little-endian) keeps its position and
 /// color.

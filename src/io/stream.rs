@@ -8,7 +8,8 @@ use std::fs::File;
 use std::io::Read;
 use std::path::Path;
 
-use super::las::{FileDecisions, LasStream};
+use super::FileDecisions;
+use super::las::LasStream;
 use super::pcd::PcdFile;
 use super::ply::PlyFile;
 use super::records::RecordStream;

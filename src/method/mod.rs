@@ -102,19 +102,98 @@ pub struct SmoothOutput {
     pub stats: SmoothStats,
 }
 
+/// How the statistics of a run's parts add up to the run's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StatsSum {
+    /// Disjoint ranges of one run, one after the other: the counts, the
+    /// neighbours visited and the filtering time add; the index's time,
+    /// the pair estimate and the seeds are the run's (each part carries
+    /// them).
+    Ranges,
+    /// Disjoint ranges of one run at once (workers): as `Ranges`, but the
+    /// times are the longest part's.
+    Workers,
+    /// Tiles of one cloud, halos included: their work adds (neighbours,
+    /// estimated pairs, times, seeds); the counts are the whole cloud's,
+    /// which the caller keeps.
+    Tiles,
+}
+
+impl SmoothStats {
+    /// Adds `part`'s statistics to these, the way `how` says.
+    pub fn add(&mut self, part: &SmoothStats, how: StatsSum) {
+        self.neighbors_visited += part.neighbors_visited;
+        match how {
+            StatsSum::Ranges | StatsSum::Workers => {
+                self.points += part.points;
+                self.valid += part.valid;
+                self.smoothed += part.smoothed;
+                self.seeds = part.seeds;
+                self.estimated_pairs = part.estimated_pairs;
+                self.index_ms = part.index_ms;
+                if how == StatsSum::Ranges {
+                    self.filter_ms += part.filter_ms;
+                } else {
+                    self.index_ms = self.index_ms.max(part.index_ms);
+                    self.filter_ms = self.filter_ms.max(part.filter_ms);
+                }
+            }
+            StatsSum::Tiles => {
+                if let Some(seeds) = part.seeds {
+                    self.seeds = Some(self.seeds.unwrap_or(0) + seeds);
+                }
+                self.estimated_pairs += part.estimated_pairs;
+                self.index_ms += part.index_ms;
+                self.filter_ms += part.filter_ms;
+            }
+        }
+    }
+}
+
+/// The means a run reports, gathered part by part: of the radii its
+/// smoothed points were smoothed with, and of the finite entropies.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Means {
+    radius_sum: f64,
+    smoothed: usize,
+    entropy_sum: f64,
+    entropies: usize,
+}
+
+impl Means {
+    /// Adds points' outcomes (a run's, a range's or a tile's own points').
+    pub fn add(&mut self, smoothed: &[bool], radius: &[f64], entropy: &[f64]) {
+        for (k, &s) in smoothed.iter().enumerate() {
+            if s {
+                self.radius_sum += radius[k];
+                self.smoothed += 1;
+            }
+        }
+        for &h in entropy.iter().filter(|h| h.is_finite()) {
+            self.entropy_sum += h;
+            self.entropies += 1;
+        }
+    }
+
+    /// The mean radius of the smoothed points (none smoothed: `None`).
+    pub fn radius(&self) -> Option<f64> {
+        (self.smoothed > 0).then(|| self.radius_sum / self.smoothed as f64)
+    }
+
+    /// The mean of the finite entropies (none: `None`).
+    pub fn entropy(&self) -> Option<f64> {
+        (self.entropies > 0).then(|| self.entropy_sum / self.entropies as f64)
+    }
+}
+
 impl SmoothOutput {
-    /// `part`'s points after these, its counts and filtering time added.
+    /// `part`'s points after these, its statistics added as a range's.
     fn append(&mut self, part: SmoothOutput) {
         self.colors.extend(part.colors);
         self.smoothed.extend(part.smoothed);
         self.radius.extend(part.radius);
         self.entropy.extend(part.entropy);
-        let (stats, part) = (&mut self.stats, part.stats);
-        stats.points += part.points;
-        stats.valid += part.valid;
-        stats.smoothed += part.smoothed;
-        stats.neighbors_visited += part.neighbors_visited;
-        stats.filter_ms += part.filter_ms;
+        self.stats.add(&part.stats, StatsSum::Ranges);
     }
 }
 

@@ -6,7 +6,8 @@
 use std::io::Cursor;
 
 use colorsmooth::{
-    CloudFile, Filter, MemoryBudget, Method, Pass, SmoothOptions, smooth, smooth_within_budget,
+    CloudFile, Filter, Folder, MemoryBudget, Method, Pass, SmoothOptions, smooth,
+    smooth_within_budget,
 };
 
 /// A LAS 1.2 file, or a LAZ one (chunks of 50,000), of point format 3 with
@@ -115,11 +116,18 @@ fn a_budget_run_over_many_batches_and_chunks_writes_the_whole_run_s_file() {
         let budget = MemoryBudget {
             bytes: 160 << 20,
             tile_size: None,
-            temp_dir: dir.clone(),
         };
         let passes = std::sync::Mutex::new(Vec::new());
         let progress = |pass: Pass, _: u64, _: u64| passes.lock().unwrap().push(pass);
-        let report = smooth_within_budget(&input, &mut file, &options, &budget, &progress).unwrap();
+        let report = smooth_within_budget(
+            &input,
+            &mut file,
+            &options,
+            &budget,
+            &Folder(dir.clone()),
+            &progress,
+        )
+        .unwrap();
         drop(file);
         assert!(report.tiles > 1, "{report:?}");
         assert!(report.planned_bytes <= 160 << 20, "{report:?}");

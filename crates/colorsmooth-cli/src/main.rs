@@ -1,8 +1,5 @@
 //! The colorsmooth command-line tool: a thin shell over the core for batch
-//! work, and over the lab for the paper's studies and benchmarks. Every
-//! error exits with status 2 and a message on stderr; a file this tool
-//! writes goes to a temporary file renamed over the output, so an output is
-//! never half-written (the lab writes its reports itself).
+//! work, and over the lab for the paper's studies and benchmarks.
 #![cfg_attr(target_arch = "wasm32", allow(unused))]
 
 #[cfg(target_arch = "wasm32")]
@@ -11,13 +8,23 @@ fn main() {
 }
 
 #[cfg(not(target_arch = "wasm32"))]
-mod budget;
+mod args;
 #[cfg(not(target_arch = "wasm32"))]
-mod cli;
+mod commands;
+#[cfg(not(target_arch = "wasm32"))]
+mod dispatch;
+#[cfg(not(target_arch = "wasm32"))]
+mod files;
+#[cfg(not(target_arch = "wasm32"))]
+mod progress;
+#[cfg(not(target_arch = "wasm32"))]
+mod report;
+#[cfg(not(target_arch = "wasm32"))]
+mod smooth;
 #[cfg(not(target_arch = "wasm32"))]
 mod tiles;
 
 #[cfg(not(target_arch = "wasm32"))]
 fn main() -> std::process::ExitCode {
-    cli::main()
+    dispatch::main()
 }

@@ -20,9 +20,9 @@ mod frame;
 mod stream;
 
 use frame::Frame;
-pub use stream::{FileDecisions, LasStream};
+pub use stream::LasStream;
 
-use super::LocalOrigin;
+use super::decisions::LocalOrigin;
 use crate::cloud::PointCloud;
 use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::{Error, Result};
@@ -77,19 +77,19 @@ fn minimum_record(format: u8) -> usize {
 }
 
 fn le_u16(b: &[u8], at: usize) -> u16 {
-    u16::from_le_bytes(super::array(&b[at..]))
+    u16::from_le_bytes(super::bytes::array(&b[at..]))
 }
 fn le_u32(b: &[u8], at: usize) -> u32 {
-    u32::from_le_bytes(super::array(&b[at..]))
+    u32::from_le_bytes(super::bytes::array(&b[at..]))
 }
 fn le_i32(b: &[u8], at: usize) -> i32 {
-    i32::from_le_bytes(super::array(&b[at..]))
+    i32::from_le_bytes(super::bytes::array(&b[at..]))
 }
 fn le_u64(b: &[u8], at: usize) -> u64 {
-    u64::from_le_bytes(super::array(&b[at..]))
+    u64::from_le_bytes(super::bytes::array(&b[at..]))
 }
 fn le_f64(b: &[u8], at: usize) -> f64 {
-    f64::from_le_bytes(super::array(&b[at..]))
+    f64::from_le_bytes(super::bytes::array(&b[at..]))
 }
 
 /// Offset of the 1.4 header's "start of first EVLR".
@@ -228,7 +228,7 @@ impl LasFile {
         let points = match &frame.vlr {
             Some(vlr) => {
                 let mut points = Vec::new();
-                super::reserve(&mut points, points_len)?;
+                super::bytes::reserve(&mut points, points_len)?;
                 points.resize(points_len, 0);
                 let source = || {
                     let mut source = Cursor::new(bytes);
@@ -256,8 +256,8 @@ impl LasFile {
         let (origin, wide) = (origin.origin(), wide.decide());
         let mut positions = Vec::new();
         let mut colors = Vec::new();
-        super::reserve(&mut positions, layout.count)?;
-        super::reserve(&mut colors, layout.count)?;
+        super::bytes::reserve(&mut positions, layout.count)?;
+        super::bytes::reserve(&mut colors, layout.count)?;
         for record in points.chunks_exact(layout.record_length) {
             positions.push(layout.position(record, origin));
             colors.push(layout.rgb(record).map(|v| wide.level(v)));
@@ -316,7 +316,7 @@ impl LasFile {
     /// the file's own convention ([`color_levels`](Self::color_levels)); a
     /// band whose level did not change, and every other byte, stays.
     pub fn set_colors(&mut self, colors: &[[u8; 3]], rewrite: &[bool]) -> Result<()> {
-        super::check_color_update(self.cloud.len(), colors, rewrite)?;
+        super::bytes::check_color_update(self.cloud.len(), colors, rewrite)?;
         for (i, c) in colors.iter().enumerate().filter(|(i, _)| rewrite[*i]) {
             let record = &mut self.points
                 [i * self.frame.layout.record_length..(i + 1) * self.frame.layout.record_length];
@@ -355,7 +355,7 @@ fn check_chunk_table(bytes: &[u8], data_start: usize, count: u64, vlr: &LazVlr) 
     let offset_at = |at: usize| {
         bytes
             .get(at..at + 8)
-            .map(|b| i64::from_le_bytes(super::array(b)))
+            .map(|b| i64::from_le_bytes(super::bytes::array(b)))
     };
     let after_start = |o: i64| (o > data_start as i64).then_some(o as u64);
     let table = offset_at(data_start).and_then(after_start).or_else(|| {
@@ -371,7 +371,7 @@ fn check_chunk_table(bytes: &[u8], data_start: usize, count: u64, vlr: &LazVlr) 
     let Some(entries) = usize::try_from(table)
         .ok()
         .and_then(|t| bytes.get(t + 4..t + 8))
-        .map(|b| u32::from_le_bytes(super::array(b)) as u64)
+        .map(|b| u32::from_le_bytes(super::bytes::array(b)) as u64)
     else {
         return Ok(()); // out of the file: the crate reports it
     };
@@ -426,7 +426,7 @@ fn check_layer_sizes(bytes: &[u8], data_start: usize, count: u64, vlr: &LazVlr) 
     let u32_at = |at: usize| {
         bytes
             .get(at..at + 4)
-            .map(|b| u32::from_le_bytes(super::array(b)) as u64)
+            .map(|b| u32::from_le_bytes(super::bytes::array(b)) as u64)
     };
     let first_point = vlr.items_size() as usize;
     let (mut chunk, mut points) = (data_start + 8, 0u64);

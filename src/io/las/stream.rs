@@ -14,7 +14,7 @@ use super::frame::Frame;
 use super::{RecordLayout, bad, guarded};
 use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::{Error, Result};
-use crate::io::LocalOrigin;
+use crate::io::{FileDecisions, LocalOrigin};
 
 /// A LAS, LAZ or COPC file on disk, read and written in batches of records.
 #[derive(Debug)]
@@ -22,16 +22,6 @@ pub struct LasStream {
     path: PathBuf,
     frame: Frame,
     decisions: FileDecisions,
-}
-
-/// What SPEC §9 decides from a whole LAS file and §10 keeps for every tile:
-/// the local origin and the color convention.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FileDecisions {
-    /// ⌊minimum⌋ of each scaled coordinate.
-    pub origin: [f64; 3],
-    /// How the RGB values hold levels.
-    pub color_levels: WideLevels,
 }
 
 /// The point records of a file, in order, from a source at the start of

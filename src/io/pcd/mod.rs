@@ -12,9 +12,9 @@
 
 use std::io::Write;
 
+use super::bytes::{repack, unpack};
 use super::lzf;
 use super::records::{self, RecordCodec};
-use super::{repack, unpack};
 use crate::cloud::PointCloud;
 use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::{Error, Result};
@@ -261,7 +261,7 @@ impl PcdFile {
     /// own fields' type (a packed field's alpha byte kept; a 16-bit value
     /// whose level did not change kept); the other points keep their bytes.
     pub fn set_colors(&mut self, colors: &[[u8; 3]], rewrite: &[bool]) -> Result<()> {
-        super::check_color_update(self.points, colors, rewrite)?;
+        super::bytes::check_color_update(self.points, colors, rewrite)?;
         let stride = self.layout.stride;
         for (i, c) in colors.iter().enumerate().filter(|(i, _)| rewrite[*i]) {
             (self.layout).set_color(&mut self.data[i * stride..(i + 1) * stride], *c);
@@ -324,8 +324,8 @@ impl PcdFile {
     fn decode_cloud(&self) -> Result<PointCloud> {
         let mut positions = Vec::new();
         let mut colors = Vec::new();
-        super::reserve(&mut positions, self.points)?;
-        super::reserve(&mut colors, self.points)?;
+        super::bytes::reserve(&mut positions, self.points)?;
+        super::bytes::reserve(&mut colors, self.points)?;
         let records = self.data.chunks_exact(self.layout.stride).take(self.points);
         for (i, record) in records.enumerate() {
             positions.push(self.layout.position(record, self.origin));
@@ -397,8 +397,8 @@ impl RecordCodec for PcdLayout {
         self.position.map(|field| {
             let at = &record[self.offset(field)..];
             match self.fields[field].size {
-                8 => f64::from_le_bytes(super::array(at)),
-                _ => f32::from_le_bytes(super::array(at)) as f64,
+                8 => f64::from_le_bytes(super::bytes::array(at)),
+                _ => f32::from_le_bytes(super::bytes::array(at)) as f64,
             }
         })
     }
@@ -411,8 +411,9 @@ impl RecordCodec for PcdLayout {
         let PcdColors::Separate(bands, _) = self.color else {
             return None;
         };
-        (self.fields[bands[0]].size == 2)
-            .then(|| bands.map(|f| u16::from_le_bytes(super::array(&record[self.offset(f)..]))))
+        (self.fields[bands[0]].size == 2).then(|| {
+            bands.map(|f| u16::from_le_bytes(super::bytes::array(&record[self.offset(f)..])))
+        })
     }
 
     fn decide_levels(&mut self, levels: WideLevels) {
@@ -426,10 +427,10 @@ impl RecordCodec for PcdLayout {
     fn color(&self, record: &[u8], _index: u64) -> Result<[u8; 3]> {
         let at = |field: usize| &record[self.offset(field)..];
         Ok(match self.color {
-            PcdColors::Packed(f) => unpack(u32::from_le_bytes(super::array(at(f)))),
+            PcdColors::Packed(f) => unpack(u32::from_le_bytes(super::bytes::array(at(f)))),
             PcdColors::Separate(bands, None) => bands.map(|f| at(f)[0]),
             PcdColors::Separate(bands, Some(wide)) => {
-                bands.map(|f| wide.level(u16::from_le_bytes(super::array(at(f)))))
+                bands.map(|f| wide.level(u16::from_le_bytes(super::bytes::array(at(f)))))
             }
         })
     }
@@ -439,7 +440,7 @@ impl RecordCodec for PcdLayout {
             PcdColors::Packed(field) => {
                 let at = self.offset(field);
                 let bytes = &mut record[at..at + 4];
-                let packed = repack(u32::from_le_bytes(super::array(bytes)), c);
+                let packed = repack(u32::from_le_bytes(super::bytes::array(bytes)), c);
                 bytes.copy_from_slice(&packed.to_le_bytes());
             }
             PcdColors::Separate(bands, None) => {
@@ -450,7 +451,7 @@ impl RecordCodec for PcdLayout {
             PcdColors::Separate(bands, Some(wide)) => {
                 for (b, &field) in bands.iter().enumerate() {
                     let at = self.offset(field);
-                    let old = u16::from_le_bytes(super::array(&record[at..]));
+                    let old = u16::from_le_bytes(super::bytes::array(&record[at..]));
                     record[at..at + 2].copy_from_slice(&wide.rewrite(old, c[b]).to_le_bytes());
                 }
             }
@@ -563,7 +564,7 @@ fn parse_header(bytes: &[u8]) -> Result<Header> {
             continue;
         }
         let values = &words[1..];
-        let number = |v: &str| crate::io::parse_count(v).map_err(|what| bad(&here, what));
+        let number = |v: &str| crate::io::bytes::parse_count(v).map_err(|what| bad(&here, what));
         let numbers = || values.iter().map(|v| number(v)).collect::<Result<Vec<_>>>();
         match keyword {
             "VERSION" | "VIEWPOINT" => {}
@@ -735,8 +736,8 @@ fn read_compressed(
             "binary_compressed data ends before its two sizes",
         ));
     };
-    let compressed = u32::from_le_bytes(super::array(a)) as usize;
-    let size = u32::from_le_bytes(super::array(b)) as usize;
+    let compressed = u32::from_le_bytes(super::bytes::array(a)) as usize;
+    let size = u32::from_le_bytes(super::bytes::array(b)) as usize;
     let at = format!("byte offset {body_start}");
     let expected = points
         .checked_mul(stride)
@@ -795,7 +796,7 @@ fn read_ascii(
     let values: usize = fields.iter().map(|f| f.count).sum();
     declared_bytes(points, 2 * values, bytes.len() - body_start + 1, body_start)?;
     let mut data = Vec::new();
-    super::reserve(&mut data, points * stride)?;
+    super::bytes::reserve(&mut data, points * stride)?;
     let mut pos = body_start;
     let mut line = bytes[..body_start].iter().filter(|&&b| b == b'\n').count() + 1;
     let next = |pos: &mut usize, line: &mut usize| -> Option<(usize, usize)> {
@@ -875,24 +876,24 @@ fn write_value(out: &mut Vec<u8>, f: &PcdField, at: &[u8], as_uint: bool) {
         }
     };
     let _ = match (f.kind, f.size) {
-        _ if as_uint => write!(out, "{}", u32::from_le_bytes(super::array(at))),
+        _ if as_uint => write!(out, "{}", u32::from_le_bytes(super::bytes::array(at))),
         (b'F', 4) => {
-            let v = f32::from_le_bytes(super::array(at));
+            let v = f32::from_le_bytes(super::bytes::array(at));
             float(out, v as f64, format_args!("{v}"));
             Ok(())
         }
         (b'F', _) => {
-            let v = f64::from_le_bytes(super::array(at));
+            let v = f64::from_le_bytes(super::bytes::array(at));
             float(out, v, format_args!("{v}"));
             Ok(())
         }
         (b'U', 1) => write!(out, "{}", at[0]),
-        (b'U', 2) => write!(out, "{}", u16::from_le_bytes(super::array(at))),
-        (b'U', 4) => write!(out, "{}", u32::from_le_bytes(super::array(at))),
-        (b'U', _) => write!(out, "{}", u64::from_le_bytes(super::array(at))),
+        (b'U', 2) => write!(out, "{}", u16::from_le_bytes(super::bytes::array(at))),
+        (b'U', 4) => write!(out, "{}", u32::from_le_bytes(super::bytes::array(at))),
+        (b'U', _) => write!(out, "{}", u64::from_le_bytes(super::bytes::array(at))),
         (b'I', 1) => write!(out, "{}", at[0] as i8),
-        (b'I', 2) => write!(out, "{}", i16::from_le_bytes(super::array(at))),
-        (b'I', 4) => write!(out, "{}", i32::from_le_bytes(super::array(at))),
-        _ => write!(out, "{}", i64::from_le_bytes(super::array(at))),
+        (b'I', 2) => write!(out, "{}", i16::from_le_bytes(super::bytes::array(at))),
+        (b'I', 4) => write!(out, "{}", i32::from_le_bytes(super::bytes::array(at))),
+        _ => write!(out, "{}", i64::from_le_bytes(super::bytes::array(at))),
     };
 }

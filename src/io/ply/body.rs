@@ -5,7 +5,7 @@ use std::io::Write;
 
 use super::types::{Element, Format, PropertyType, ScalarType};
 use crate::error::{Error, Result};
-use crate::io::array;
+use crate::io::bytes::array;
 
 /// SPEC §9: refuse a declaration the body cannot hold, before allocating.
 fn check_declared(

@@ -121,7 +121,7 @@ pub(crate) fn parse_header(bytes: &[u8]) -> Result<Header> {
                 let (Some(name), Some(count), 3) = (words.get(1), words.get(2), words.len()) else {
                     return Err(bad("expected `element NAME COUNT`".into()));
                 };
-                let count = crate::io::parse_count(count)
+                let count = crate::io::bytes::parse_count(count)
                     .map_err(|what| bad(format!("element count {what}")))?;
                 lines.push(HeaderLine::Element(elements.len()));
                 elements.push(Element {
@@ -186,6 +186,6 @@ pub(crate) fn parse_header(bytes: &[u8]) -> Result<Header> {
 
 fn bad_magic(bytes: &[u8]) -> Error {
     Error::BadMagic {
-        found: crate::io::first_line(bytes),
+        found: crate::io::bytes::first_line(bytes),
     }
 }

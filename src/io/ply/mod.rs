@@ -16,8 +16,9 @@ use std::path::Path;
 
 pub use types::{Element, Format, Property, PropertyType, ScalarType};
 
+use super::Encoding;
+use super::bytes::{array, check_color_update, repack, unpack};
 use super::records::{self, RecordCodec, RecordFrame};
-use super::{Encoding, array, check_color_update, repack, unpack};
 use crate::cloud::PointCloud;
 use crate::color_space::{ColorSpace, level_of_u16, level_of_unit, u16_of_level};
 use crate::error::{Error, Result};
@@ -138,7 +139,7 @@ impl PlyFile {
 
     /// Reads and parses a file.
     pub fn read(path: impl AsRef<Path>) -> Result<Self> {
-        Self::parse_owned(super::read_bytes(path.as_ref())?)
+        Self::parse_owned(super::bytes::read_bytes(path.as_ref())?)
     }
 
     /// The frame and vertex codec of the binary PLY at `path`, for a run

@@ -1,6 +1,6 @@
 //! PLY's scalar types and property declarations.
 
-use crate::io::array;
+use crate::io::bytes::array;
 use crate::options::named_enum;
 
 named_enum!(

@@ -1,0 +1,85 @@
+//! What a smoothing run prints: a line, or with --json one object.
+
+use std::time::Instant;
+
+use colorsmooth::{Encoding, IndexKind, SmoothOptions};
+use serde_json::{Value, json};
+
+use std::path::Path;
+
+pub(crate) fn ms(since: Instant) -> f64 {
+    since.elapsed().as_secs_f64() * 1e3
+}
+
+/// What a smoothing run reports, whichever way it ran.
+pub(crate) struct Finished<'a> {
+    pub(crate) input: &'a Path,
+    pub(crate) output: &'a Path,
+    /// Print one JSON object instead of a line.
+    pub(crate) json: bool,
+    pub(crate) tile_size: Option<f64>,
+    pub(crate) index: IndexKind,
+    pub(crate) stats: &'a colorsmooth::SmoothStats,
+    pub(crate) mean_radius: Option<f64>,
+    pub(crate) mean_entropy: Option<f64>,
+    /// Reading and writing, when they are passes of their own (not within
+    /// a run within a memory budget, which streams them with the tiles).
+    pub(crate) read_ms: Option<f64>,
+    pub(crate) write_ms: Option<f64>,
+    pub(crate) format: Encoding,
+    pub(crate) started: Instant,
+    /// A run within a memory budget: its tiles, memory and disk.
+    pub(crate) budget: Option<Value>,
+}
+
+/// Prints the run's line, or with --json its JSON object.
+pub(crate) fn report_smoothing(options: &SmoothOptions, f: &Finished) {
+    let s = f.stats;
+    if f.json {
+        let mut report = json!({
+            "command": "smooth",
+            "input": f.input.display().to_string(),
+            "output": f.output.display().to_string(),
+            "parameters": {
+                "filter": options.filter.name(), "method": options.method.name(), "radius": options.radius,
+                "sigma_s": options.sigma_s,
+                "sigma_s_default_per_radius": colorsmooth::default_sigma_s(options.filter, 1.0),
+                "sigma_c": options.sigma_c, "range": options.range.name(), "tile_size": f.tile_size, "threshold": options.threshold, "seed": options.seed, "max_pairs": options.max_pairs,
+                "threads": rayon::current_num_threads(), "format": f.format.name(),
+                "index": match f.index { IndexKind::Grid => "grid", IndexKind::KdTree => "kdtree" },
+            },
+            "counts": {
+                "points": s.points, "valid": s.valid, "smoothed": s.smoothed,
+                "not_smoothed": s.valid - s.smoothed, "invalid": s.points - s.valid, "seeds": s.seeds,
+            },
+            "timings_ms": {
+                "read": f.read_ms, "index": s.index_ms, "filter": s.filter_ms, "write": f.write_ms, "total": ms(f.started),
+            },
+            "metrics": {
+                "fraction_smoothed": s.smoothed as f64 / s.valid.max(1) as f64,
+                "mean_radius": f.mean_radius,
+                "mean_entropy": f.mean_entropy,
+                "neighbors_visited": s.neighbors_visited, "estimated_pairs": s.estimated_pairs,
+                "mean_neighbors": s.neighbors_visited as f64 / s.valid.max(1) as f64,
+            },
+        });
+        if let Some(budget) = &f.budget {
+            report["memory"] = budget.clone();
+        }
+        println!("{report}");
+    } else {
+        println!(
+            "{}: {} {} r={}: smoothed {} of {} valid points ({} in all) in {:.1} ms (index {:.1} ms) -> {}",
+            f.input.display(),
+            options.filter,
+            options.method,
+            options.radius,
+            s.smoothed,
+            s.valid,
+            s.points,
+            s.filter_ms,
+            s.index_ms,
+            f.output.display()
+        );
+    }
+}

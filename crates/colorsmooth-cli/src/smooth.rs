@@ -1,0 +1,166 @@
+//! `colorsmooth smooth`: the whole run, in tiles, or within a memory
+//! budget (streamed, never holding the file).
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use colorsmooth::{
+    CloudFile, Encoding, Error, Folder, IndexKind, Means, MemoryBudget, Result, SmoothOptions,
+    Smoother,
+};
+use serde_json::json;
+
+use crate::args::{OptionArgs, RunArgs, parse_bytes, parse_index, parse_name};
+use crate::files::{folder_of, set_scratch, write_atomically, write_file_atomically};
+use crate::progress::{pass_progress, progress_bar};
+use crate::report::{Finished, ms, report_smoothing};
+
+#[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub(crate) struct SmoothArgs {
+    /// Input cloud: PLY, LAS/LAZ or PCD (recognised from its first bytes).
+    pub(crate) input: PathBuf,
+    /// Output cloud, in the input's format with everything else it held.
+    pub(crate) output: PathBuf,
+    #[command(flatten)]
+    pub(crate) options: OptionArgs,
+    #[command(flatten)]
+    pub(crate) run: RunArgs,
+    /// Output encoding within the input's format [default: the input's]: PLY ascii |
+    /// binary_little_endian | binary_big_endian; PCD ascii | binary | binary_compressed; LAS las; LAZ laz.
+    #[arg(long, value_parser = parse_name::<Encoding>)]
+    pub(crate) format: Option<Encoding>,
+    /// Neighbourhood index: grid | kdtree.
+    #[arg(long, default_value = "grid", value_parser = parse_index)]
+    pub(crate) index: IndexKind,
+    /// Smooth tile by tile, square tiles of this side in x and y (the file's
+    /// unit) with a halo (SPEC §10): the same output for every method but
+    /// batch, whose answer depends on the side.
+    #[arg(long)]
+    pub(crate) tile_size: Option<f64>,
+    /// Stream a LAS/LAZ/COPC, binary PLY or binary PCD file in tiles within
+    /// this much memory (e.g. 2GiB, 512MB): four passes over the input,
+    /// never holding it (SPEC §10).
+    /// With --tile-size, tiles of that side.
+    #[arg(long, value_parser = parse_bytes, conflicts_with = "format")]
+    pub(crate) memory: Option<u64>,
+    /// Where a run within --memory keeps its tile buckets [default: the output's folder].
+    #[arg(long, requires = "memory")]
+    pub(crate) temp_dir: Option<PathBuf>,
+}
+
+pub(crate) fn smooth(a: &SmoothArgs) -> Result<()> {
+    let started = Instant::now();
+    let options = a.options.options();
+    options.validate()?; // before reading: bad parameters never wait on I/O
+    if let Some(budget) = a.memory {
+        return smooth_within(a, &options, budget, started);
+    }
+    let mut file = CloudFile::read(&a.input)?;
+    let read_ms = ms(started);
+    let cloud = file.cloud();
+    let bar = progress_bar(cloud.len(), "smoothing");
+    let done = |n: usize| bar.inc(n as u64);
+    let out = match a.tile_size {
+        Some(side) => colorsmooth::smooth_in_tiles(cloud, &options, side, &done)?,
+        None => {
+            let smoother =
+                Smoother::with_index(&cloud.positions, &cloud.colors, options.clone(), a.index)?;
+            smoother.run(0..cloud.len(), &done)
+        }
+    };
+    bar.finish_and_clear();
+    let write_started = Instant::now();
+    file.set_colors(&out.colors, &out.smoothed)?;
+    let format = a.format.unwrap_or(file.encoding());
+    write_atomically(&a.output, &file.to_bytes(Some(format))?)?;
+    let mut means = Means::default();
+    means.add(&out.smoothed, &out.radius, &out.entropy);
+    report_smoothing(
+        &options,
+        &Finished {
+            input: &a.input,
+            output: &a.output,
+            json: a.run.json,
+            tile_size: a.tile_size,
+            index: a.index,
+            stats: &out.stats,
+            mean_radius: means.radius(),
+            mean_entropy: means.entropy(),
+            read_ms: Some(read_ms),
+            write_ms: Some(ms(write_started)),
+            format,
+            started,
+            budget: None,
+        },
+    );
+    Ok(())
+}
+
+/// `smooth --memory SIZE`: the run within a budget, its temporary folder
+/// and output kept safe — both removed on an error or Ctrl-C, the output
+/// renamed into place only once it is complete.
+fn smooth_within(
+    a: &SmoothArgs,
+    options: &SmoothOptions,
+    bytes: u64,
+    started: Instant,
+) -> Result<()> {
+    let scratch = (a.temp_dir.clone())
+        .unwrap_or_else(|| folder_of(&a.output))
+        .join(format!(".colorsmooth-tiles-{}", std::process::id()));
+    set_scratch(Some(scratch.clone()));
+    let bar = progress_bar(0, "scanning");
+    let progress = pass_progress(&bar);
+    let mut report = None;
+    let budget = MemoryBudget {
+        bytes,
+        tile_size: a.tile_size,
+    };
+    let written = std::fs::create_dir_all(&scratch)
+        .map_err(Error::io(&scratch))
+        .and_then(|()| {
+            write_file_atomically(&a.output, |out| {
+                let folder = Folder(scratch.clone());
+                report = Some(colorsmooth::smooth_within_budget(
+                    &a.input, out, options, &budget, &folder, &progress,
+                )?);
+                Ok(())
+            })
+        });
+    bar.finish_and_clear();
+    let _ = std::fs::remove_dir_all(&scratch);
+    set_scratch(None);
+    written?;
+    let Some(report) = report else {
+        return Ok(());
+    };
+    report_smoothing(
+        options,
+        &Finished {
+            input: &a.input,
+            output: &a.output,
+            json: a.run.json,
+            tile_size: a.tile_size,
+            index: a.index,
+            stats: &report.stats,
+            mean_radius: report.mean_radius,
+            mean_entropy: report.mean_entropy,
+            read_ms: None,
+            write_ms: None,
+            format: report.encoding,
+            started,
+            budget: Some(json!({
+                "budget_bytes": bytes,
+                "tile_size": report.tile_size,
+                "tiles": report.tiles,
+                "bucketing_passes": report.groups,
+                "largest_tile_points": report.largest_tile,
+                "planned_peak_bytes": report.planned_bytes,
+                "temp_disk_bytes": report.temp_bytes,
+                "total_ms": ms(started),
+            })),
+        },
+    );
+    Ok(())
+}

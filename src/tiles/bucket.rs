@@ -1,0 +1,140 @@
+//! A tile's bucket: its own and halo points copied out of the input, as
+//! the whole-file reader gives them, so that the tile is smoothed from the
+//! bucket alone. A record is the point's index (the top bit set for an
+//! own point), its position (three f32) and its color, little-endian.
+
+use std::io::{BufReader, Read};
+
+use super::in_memory::{BatchOrder, smooth_members};
+use super::storage::Scratch;
+use crate::error::Result;
+use crate::method::{SmoothOutput, SmoothStats};
+use crate::options::SmoothOptions;
+
+/// Bytes of a bucket record.
+pub(crate) const BUCKET_RECORD: usize = 8 + 12 + 3;
+const OWN_BIT: u64 = 1 << 63;
+
+/// A bucket record of point `index` (own to the tile or in its halo).
+pub(crate) fn bucket_record(
+    index: u64,
+    own: bool,
+    position: &[f32; 3],
+    color: [u8; 3],
+) -> [u8; BUCKET_RECORD] {
+    let mut entry = [0u8; BUCKET_RECORD];
+    let tagged = index | if own { OWN_BIT } else { 0 };
+    entry[..8].copy_from_slice(&tagged.to_le_bytes());
+    for (axis, v) in position.iter().enumerate() {
+        entry[8 + 4 * axis..12 + 4 * axis].copy_from_slice(&v.to_le_bytes());
+    }
+    entry[20..].copy_from_slice(&color);
+    entry
+}
+
+/// The name of tile `key`'s bucket in a run's scratch space.
+pub(crate) fn bucket_name(key: [i64; 2]) -> String {
+    format!("bucket_{}_{}.bin", key[0], key[1])
+}
+
+/// A tile's bucket in a run's scratch space.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Bucket {
+    /// The tile, (⌊x/T⌋, ⌊y/T⌋).
+    pub key: [i64; 2],
+    /// The bucket's name in the scratch space.
+    pub name: String,
+    /// Points (own and halo) in it.
+    pub members: u64,
+    /// Own points in it.
+    pub own: u64,
+}
+
+/// Points (own and halo) in bucket `name`.
+pub fn bucket_members(scratch: &dyn Scratch, name: &str) -> Result<u64> {
+    Ok(scratch.len(name)? / BUCKET_RECORD as u64)
+}
+
+/// A tile's own points after its run: their indices (ascending), new
+/// colors and what the method did, and the tile's work.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TileColors {
+    /// The own points' indices in the file, ascending.
+    pub indices: Vec<u64>,
+    /// Their new colors.
+    pub colors: Vec<[u8; 3]>,
+    /// Smoothed or not.
+    pub smoothed: Vec<bool>,
+    /// The radius each was smoothed with.
+    pub radius: Vec<f64>,
+    /// Each one's entropy (NaN where the method computes none).
+    pub entropy: Vec<f64>,
+    /// The tile's work, its halo included.
+    pub stats: SmoothStats,
+}
+
+impl TileColors {
+    /// The own members' part of a tile's run: member k is own when
+    /// `own[k]`, and point `index(k)` of the file.
+    pub fn of_own(part: SmoothOutput, own: &[bool], index: impl Fn(usize) -> u64) -> Self {
+        let own: Vec<usize> = (0..own.len()).filter(|&k| own[k]).collect();
+        TileColors {
+            indices: own.iter().map(|&k| index(k)).collect(),
+            colors: own.iter().map(|&k| part.colors[k]).collect(),
+            smoothed: own.iter().map(|&k| part.smoothed[k]).collect(),
+            radius: own.iter().map(|&k| part.radius[k]).collect(),
+            entropy: own.iter().map(|&k| part.entropy[k]).collect(),
+            stats: part.stats,
+        }
+    }
+}
+
+/// Smooths the tile whose bucket is `name` in `scratch` (SPEC §10): its
+/// own points' results are the whole run's. `order` is batch's walk over
+/// the file's points ([`BatchOrder::for_points`]).
+pub fn smooth_bucket(
+    scratch: &dyn Scratch,
+    name: &str,
+    options: &SmoothOptions,
+    order: Option<&BatchOrder>,
+) -> Result<TileColors> {
+    let tile = read_bucket(scratch, name)?;
+    let ranks = order.map(|o| tile.indices.iter().map(|&i| o.rank(i as usize)).collect());
+    let part = smooth_members(tile.positions, tile.colors, &tile.own, ranks, options)?;
+    Ok(TileColors::of_own(part, &tile.own, |k| tile.indices[k]))
+}
+
+/// A tile read back from its bucket.
+struct BucketTile {
+    indices: Vec<u64>,
+    positions: Vec<[f32; 3]>,
+    colors: Vec<[u8; 3]>,
+    own: Vec<bool>,
+}
+
+fn read_bucket(scratch: &dyn Scratch, name: &str) -> Result<BucketTile> {
+    let members = usize::try_from(bucket_members(scratch, name)?).unwrap_or(usize::MAX);
+    let mut tile = BucketTile {
+        indices: Vec::new(),
+        positions: Vec::new(),
+        colors: Vec::new(),
+        own: Vec::new(),
+    };
+    crate::io::reserve(&mut tile.indices, members)?;
+    crate::io::reserve(&mut tile.positions, members)?;
+    crate::io::reserve(&mut tile.colors, members)?;
+    crate::io::reserve(&mut tile.own, members)?;
+    let mut reader = BufReader::with_capacity(1 << 20, scratch.open(name)?);
+    let mut entry = [0u8; BUCKET_RECORD];
+    for _ in 0..members {
+        (reader.read_exact(&mut entry)).map_err(|e| scratch.error(name, e))?;
+        let tagged = u64::from_le_bytes(crate::io::bytes::array(&entry));
+        tile.indices.push(tagged & !OWN_BIT);
+        tile.own.push(tagged & OWN_BIT != 0);
+        tile.positions.push(
+            [0, 1, 2].map(|k| f32::from_le_bytes(crate::io::bytes::array(&entry[8 + 4 * k..]))),
+        );
+        tile.colors.push([entry[20], entry[21], entry[22]]);
+    }
+    Ok(tile)
+}

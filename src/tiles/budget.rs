@@ -1,0 +1,449 @@
+//! Runs within a memory budget (SPEC §10 on one machine): a file larger
+//! than memory is smoothed in tiles without ever being held whole.
+//!
+//! Four passes over the input, none holding it: the first makes the
+//! whole-file decisions (the local origin, the color convention) and counts
+//! the points on a coarse grid, from which the largest tile side whose
+//! tiles fit the budget is chosen; the second copies each valid point, as
+//! the whole-file reader would give it, into a bucket file per tile (own
+//! and halo; at most [`OPEN_BUCKETS`] at a time, else one pass per group of
+//! tiles); then each tile is smoothed from its bucket alone and its own
+//! points' colors written at their place in a results file; the last pass
+//! reads the input again and writes the output with those colors — the
+//! bytes the whole run writes. Peak memory is one tile's run plus a few
+//! batches; the temporary disk is one group's buckets plus four bytes a
+//! point.
+
+use std::collections::HashMap;
+use std::fs::File;
+use std::io::{BufWriter, Read, Write};
+
+use super::bucket::{BUCKET_RECORD, Bucket, bucket_name, bucket_record, smooth_bucket};
+use super::density::Density;
+use super::grid::{TileGrid, tile_halo};
+use super::in_memory::BatchOrder;
+use super::results::{RESULT_BYTES, Results};
+use super::storage::{Scratch, ScratchFile};
+use crate::cloud::is_valid_position;
+use crate::error::{Error, Result};
+use crate::io::Encoding;
+use crate::io::FileDecisions;
+use crate::io::stream::PointStream;
+use crate::method::{Means, SmoothStats, StatsSum};
+use crate::options::SmoothOptions;
+use std::path::Path;
+
+/// What one point in a tile's run costs at its peak, in bytes: its position
+/// and color, its index, the neighbourhood index, the method's per-point
+/// results and the filter's scratch (measured: docs/scale.md).
+pub const BYTES_PER_TILE_POINT: u64 = 160;
+
+/// How many bucket files are open at once; more tiles take more passes.
+pub const OPEN_BUCKETS: usize = 200;
+
+/// What a run within a budget needs beyond the smoothing options.
+#[derive(Debug, Clone)]
+pub struct MemoryBudget {
+    /// Bytes the run may hold at once.
+    pub bytes: u64,
+    /// The tile side; `None` chooses the largest whose tiles fit.
+    pub tile_size: Option<f64>,
+}
+
+/// The passes of a run within a budget, for progress.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pass {
+    /// Reading every point for the whole-file decisions.
+    Scanning,
+    /// Copying points into the tiles' buckets.
+    Bucketing,
+    /// Smoothing tile by tile.
+    Smoothing,
+    /// Writing the output.
+    Writing,
+}
+
+/// What a run within a budget did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BudgetReport {
+    /// The whole cloud's counts and the tiles' work added up.
+    pub stats: SmoothStats,
+    /// The tile side used.
+    pub tile_size: f64,
+    /// Tiles smoothed.
+    pub tiles: usize,
+    /// Bucketing passes (groups of at most [`OPEN_BUCKETS`] tiles).
+    pub groups: usize,
+    /// The most points (own and halo) one tile held.
+    pub largest_tile: u64,
+    /// The memory planned for the largest tile and the fixed parts, bytes.
+    pub planned_bytes: u64,
+    /// The most temporary disk held at once, bytes.
+    pub temp_bytes: u64,
+    /// The mean radius the smoothed points were smoothed with.
+    pub mean_radius: Option<f64>,
+    /// The mean of the finite entropies of the points.
+    pub mean_entropy: Option<f64>,
+    /// The output's encoding: the input's.
+    pub encoding: Encoding,
+}
+
+/// The budget is too small for the run, and by how much.
+fn over_budget(message: String) -> Error {
+    Error::OverBudget { message }
+}
+
+/// A cloud file opened for tiles (any [`PointStream`] reads): its
+/// whole-file decisions made and its points counted on a density grid, in
+/// one pass.
+pub struct TiledInput {
+    stream: PointStream,
+    density: Density,
+    halo: f64,
+}
+
+impl TiledInput {
+    /// Opens `input` for tiles of a run with `options` (of side `side`, if
+    /// known: the density grid starts no coarser). Ascii bodies and PCD's
+    /// binary_compressed are refused ([`Error::NotStreamable`]).
+    pub fn open(
+        input: &Path,
+        options: &SmoothOptions,
+        side: Option<f64>,
+        progress: &(dyn Fn(Pass, u64, u64) + Sync),
+    ) -> Result<Self> {
+        options.validate()?;
+        let halo = tile_halo(options);
+        let mut density = Density::new(side.unwrap_or(halo).min(halo).max(1e-3));
+        let mut scanned = 0u64;
+        let stream = PointStream::open(input, &mut |c| {
+            density.add(c);
+            scanned += 1;
+            if scanned.is_multiple_of(1 << 20) {
+                progress(Pass::Scanning, scanned, 0);
+            }
+        })?;
+        Ok(TiledInput {
+            stream,
+            density,
+            halo,
+        })
+    }
+
+    /// The number of points.
+    pub fn points(&self) -> u64 {
+        self.stream.points()
+    }
+
+    /// Opens `input` with the whole-file decisions a plan made when it
+    /// opened it: no scan, for the merge (no tiles to plan).
+    pub fn open_decided(
+        input: &Path,
+        options: &SmoothOptions,
+        decisions: FileDecisions,
+    ) -> Result<Self> {
+        options.validate()?;
+        Ok(TiledInput {
+            stream: PointStream::open_decided(input, decisions)?,
+            density: Density::new(1.0),
+            halo: tile_halo(options),
+        })
+    }
+
+    /// The whole-file decisions (SPEC §10): the local origin the tiles
+    /// are aligned at, and the color convention.
+    pub fn decisions(&self) -> FileDecisions {
+        self.stream.decisions()
+    }
+
+    /// The local origin (SPEC §9) the tiles are aligned at.
+    pub fn origin(&self) -> [f64; 3] {
+        self.decisions().origin
+    }
+
+    /// The halo of the run's tiles.
+    pub fn halo(&self) -> f64 {
+        self.halo
+    }
+
+    /// The input's encoding (the output's).
+    pub fn encoding(&self) -> Encoding {
+        self.stream.encoding()
+    }
+
+    /// Bytes the density grid and a few batches of records hold.
+    fn held_bytes(&self) -> u64 {
+        (self.density.counts.len() as u64) * 48
+            + 3 * (self.stream.batch_records() as u64).min(self.points())
+                * self.stream.record_length() as u64
+    }
+
+    /// The largest side (halving from one tile over the whole cloud) whose
+    /// tiles each hold at most `members_allowed` points with their halos, as
+    /// the density grid bounds them.
+    pub fn grid_within(&self, members_allowed: u64) -> Result<TileGrid> {
+        let density = &self.density;
+        let mut side = density.extent() + 2.0 * density.cell;
+        loop {
+            let grid = TileGrid::new(side, self.halo)?;
+            let largest = self.largest_tile(&grid);
+            if largest <= members_allowed {
+                return Ok(grid);
+            }
+            // Below a few halos (or the grid's cell) tiles are mostly halo.
+            if side / 2.0 < 2.0 * self.halo.max(density.cell) {
+                return Err(over_budget(format!(
+                    "the densest tile of side {side} holds about {largest} points with its halo, more than the budget can smooth ({members_allowed}); smaller tiles would be mostly halo: raise --memory"
+                )));
+            }
+            side /= 2.0;
+        }
+    }
+
+    /// At most how many points (own and halo) a tile of `grid` holds.
+    pub fn largest_tile(&self, grid: &TileGrid) -> u64 {
+        (self.density.tiles(grid, self.origin()).into_values())
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// The tiles of `grid` that may own points, in key order.
+    pub fn tiles(&self, grid: &TileGrid) -> Vec<[i64; 2]> {
+        (self.density.own_tiles(grid.side(), self.origin()))
+            .into_iter()
+            .collect()
+    }
+
+    /// Buckets every tile of `grid` that owns points into `scratch`
+    /// (what [`smooth_bucket`] reads): one pass over the input per group of
+    /// at most [`OPEN_BUCKETS`] tiles. `each_group` gets a group's buckets
+    /// (a tile holding only halo points has none) and the file's valid
+    /// points before the next group's pass, so a caller can smooth and
+    /// delete them first. Returns the number of passes.
+    pub fn bucket_groups(
+        &self,
+        grid: &TileGrid,
+        scratch: &dyn Scratch,
+        progress: &(dyn Fn(Pass, u64, u64) + Sync),
+        mut each_group: impl FnMut(Vec<Bucket>, u64) -> Result<()>,
+    ) -> Result<usize> {
+        let tiles = self.tiles(grid);
+        for group in tiles.chunks(OPEN_BUCKETS) {
+            let names: Vec<String> = group.iter().map(|&k| bucket_name(k)).collect();
+            let counts = self.fill_group(grid, group, &names, scratch, progress)?;
+            let mut buckets = Vec::new();
+            for (k, name) in names.into_iter().enumerate() {
+                if counts.own[k] == 0 {
+                    scratch.remove(&name)?;
+                    continue;
+                }
+                buckets.push(Bucket {
+                    key: group[k],
+                    name,
+                    members: counts.members[k],
+                    own: counts.own[k],
+                });
+            }
+            each_group(buckets, counts.valid)?;
+        }
+        Ok(tiles.len().div_ceil(OPEN_BUCKETS))
+    }
+
+    /// Copies every valid point into the bucket of each of the tiles
+    /// `keys` that holds it (own or halo), bucket k named `names[k]`, in one
+    /// pass over the input.
+    fn fill_group(
+        &self,
+        grid: &TileGrid,
+        keys: &[[i64; 2]],
+        names: &[String],
+        scratch: &dyn Scratch,
+        progress: &(dyn Fn(Pass, u64, u64) + Sync),
+    ) -> Result<GroupCounts> {
+        let stream = &self.stream;
+        let mut writers: HashMap<[i64; 2], (usize, BucketWriter)> = HashMap::new();
+        for (k, (key, name)) in keys.iter().zip(names).enumerate() {
+            let file = scratch.create(name)?;
+            writers.insert(*key, (k, BufWriter::with_capacity(BUCKET_BUFFER, file)));
+        }
+        let mut counts = GroupCounts {
+            members: vec![0; keys.len()],
+            own: vec![0; keys.len()],
+            valid: 0,
+        };
+        let length = stream.record_length();
+        let mut failed = None;
+        stream.for_each_batch(&mut |first, records| {
+            for (i, record) in records.chunks_exact(length).enumerate() {
+                let p = stream.position(record);
+                if !is_valid_position(&p) {
+                    continue;
+                }
+                counts.valid += 1;
+                let index = first + i as u64;
+                let color = stream.color(record, index)?;
+                grid.holders(&p, |key, own| {
+                    let Some((k, writer)) = writers.get_mut(&key) else {
+                        return;
+                    };
+                    counts.members[*k] += 1;
+                    counts.own[*k] += own as u64;
+                    if let Err(e) = writer.write_all(&bucket_record(index, own, &p, color)) {
+                        failed.get_or_insert_with(|| scratch.error(&names[*k], e));
+                    }
+                });
+            }
+            progress(
+                Pass::Bucketing,
+                first + (records.len() / length) as u64,
+                self.points(),
+            );
+            failed.take().map_or(Ok(()), Err)
+        })?;
+        for (_, (k, writer)) in writers {
+            (writer.into_inner()).map_err(|e| scratch.error(&names[k], e.into_error()))?;
+        }
+        Ok(counts)
+    }
+
+    /// Writes the output to `out` (opened for reading too: a COPC's
+    /// hierarchy is fixed from what was written), reading the input again
+    /// and the new colors from `results`: the whole run's bytes.
+    pub fn write(
+        &self,
+        out: &mut File,
+        results: &mut Results,
+        progress: &(dyn Fn(Pass, u64, u64) + Sync),
+    ) -> Result<()> {
+        let (stream, n) = (&self.stream, self.points());
+        let place = results.locate();
+        let mut colors = results.reader()?;
+        let length = stream.record_length();
+        let mut patch = Vec::new();
+        stream.write(out, &mut |first, records| {
+            let count = records.len() / length;
+            patch.resize(RESULT_BYTES as usize * count, 0);
+            let patch = &mut patch[..];
+            (colors.read_exact(patch)).map_err(|e| Error::Io {
+                path: place.clone(),
+                message: e.to_string(),
+            })?;
+            let entries = patch.chunks_exact(RESULT_BYTES as usize);
+            for (record, c) in records.chunks_exact_mut(length).zip(entries) {
+                if c[3] == 1 {
+                    stream.set_color(record, [c[0], c[1], c[2]]);
+                }
+            }
+            progress(Pass::Writing, first + count as u64, n);
+            Ok(())
+        })
+    }
+}
+
+/// What one bucketing pass wrote, per tile of the group, and the valid
+/// points of the whole file.
+struct GroupCounts {
+    members: Vec<u64>,
+    own: Vec<u64>,
+    valid: u64,
+}
+
+/// A bucket being filled, buffered.
+type BucketWriter = BufWriter<Box<dyn ScratchFile>>;
+
+/// Each bucket's write buffer.
+const BUCKET_BUFFER: usize = 64 << 10;
+
+/// Smooths the cloud file `input` (LAS, LAZ, COPC, binary PLY or binary
+/// PCD) into `output` (opened for
+/// reading too: a COPC's hierarchy is fixed from what was written) within
+/// `budget`, keeping its buckets and results in `scratch`: the bytes the whole run (`smooth` and `CloudFile::to_bytes`)
+/// gives, for batch those of the run in tiles of the same side (SPEC §10).
+/// `progress` is told each pass's points done out of its total.
+pub fn smooth_within_budget(
+    input: &Path,
+    output: &mut File,
+    options: &SmoothOptions,
+    budget: &MemoryBudget,
+    scratch: &dyn Scratch,
+    progress: &(dyn Fn(Pass, u64, u64) + Sync),
+) -> Result<BudgetReport> {
+    let tiled = TiledInput::open(input, options, budget.tile_size, progress)?;
+    let n = tiled.points();
+    let points = usize::try_from(n).map_err(|_| over_budget(format!("{n} points")))?;
+    let order = BatchOrder::for_points(points, options);
+    // Held for the whole run: the batch walk's ranks, the density grid,
+    // the open buckets' buffers and a few batches of records.
+    let fixed = order.as_ref().map_or(0, |_| 4 * n)
+        + tiled.held_bytes()
+        + OPEN_BUCKETS as u64 * BUCKET_BUFFER as u64
+        + (16 << 20);
+    let members_allowed = budget.bytes.saturating_sub(fixed) / BYTES_PER_TILE_POINT;
+    if members_allowed == 0 {
+        return Err(over_budget(format!(
+            "{} bytes cannot hold the run's fixed parts ({fixed} bytes{})",
+            budget.bytes,
+            if order.is_some() {
+                ", batch's walk order among them"
+            } else {
+                ""
+            }
+        )));
+    }
+    let grid = match budget.tile_size {
+        Some(side) => TileGrid::new(side, tiled.halo())?,
+        None => tiled.grid_within(members_allowed)?,
+    };
+    let mut results = Results::create(scratch, "colors.bin", n)?;
+    let mut report = BudgetReport {
+        stats: SmoothStats {
+            points,
+            seeds: order.as_ref().map(|_| 0),
+            ..SmoothStats::default()
+        },
+        tile_size: grid.side(),
+        tiles: 0,
+        groups: 0,
+        largest_tile: 0,
+        planned_bytes: fixed + tiled.largest_tile(&grid) * BYTES_PER_TILE_POINT,
+        temp_bytes: RESULT_BYTES * n,
+        mean_radius: None,
+        mean_entropy: None,
+        encoding: tiled.encoding(),
+    };
+    let mut means = Means::default();
+    let mut own_done = 0u64;
+    report.groups = tiled.bucket_groups(&grid, scratch, progress, |buckets, valid| {
+        report.stats.valid = valid as usize;
+        let held: u64 = buckets.iter().map(|b| b.members).sum();
+        let disk = RESULT_BYTES * n + held * BUCKET_RECORD as u64;
+        report.temp_bytes = report.temp_bytes.max(disk);
+        for bucket in buckets {
+            if bucket.members > members_allowed {
+                return Err(over_budget(format!(
+                    "tile {:?} of side {} holds {} points with its halo, more than the {} bytes left after the fixed parts can smooth ({members_allowed} points); raise --memory or give a smaller --tile-size",
+                    bucket.key,
+                    grid.side(),
+                    bucket.members,
+                    budget.bytes.saturating_sub(fixed)
+                )));
+            }
+            let tile = smooth_bucket(scratch, &bucket.name, options, order.as_ref())?;
+            scratch.remove(&bucket.name)?;
+            report.tiles += 1;
+            report.largest_tile = report.largest_tile.max(bucket.members);
+            results.write(&tile)?;
+            means.add(&tile.smoothed, &tile.radius, &tile.entropy);
+            report.stats.smoothed += tile.smoothed.iter().filter(|&&s| s).count();
+            report.stats.add(&tile.stats, StatsSum::Tiles);
+            own_done += tile.indices.len() as u64;
+            progress(Pass::Smoothing, own_done, valid);
+        }
+        Ok(())
+    })?;
+    report.mean_radius = means.radius();
+    report.mean_entropy = means.entropy();
+    tiled.write(output, &mut results, progress)?;
+    results.remove()?;
+    Ok(report)
+}

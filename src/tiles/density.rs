@@ -1,0 +1,166 @@
+//! The density scan of a run within a budget: points counted on a square
+//! grid of absolute coordinates that coarsens (doubling its cell) whenever
+//! it would hold too many cells — from which the tile side is chosen and
+//! every tile's points (own and halo) are bounded before any is bucketed.
+
+use std::collections::{BTreeSet, HashMap};
+
+use super::grid::TileGrid;
+
+/// Cells the grid may hold before it coarsens.
+const MOST_DENSITY_CELLS: usize = 1 << 20;
+
+/// Points counted on a square grid of absolute coordinates that coarsens
+/// (doubling its cell) whenever it would hold too many cells.
+pub(crate) struct Density {
+    pub(crate) cell: f64,
+    /// The most cells before the grid coarsens.
+    most_cells: usize,
+    pub(crate) counts: HashMap<[i64; 2], u64>,
+}
+
+impl Density {
+    pub(crate) fn new(cell: f64) -> Self {
+        Self::with_most_cells(cell, MOST_DENSITY_CELLS)
+    }
+
+    fn with_most_cells(cell: f64, most_cells: usize) -> Self {
+        Density {
+            cell,
+            most_cells,
+            counts: HashMap::new(),
+        }
+    }
+
+    pub(crate) fn add(&mut self, c: [f64; 3]) {
+        if !(c[0].is_finite() && c[1].is_finite()) {
+            return;
+        }
+        let key = [
+            (c[0] / self.cell).floor() as i64,
+            (c[1] / self.cell).floor() as i64,
+        ];
+        *self.counts.entry(key).or_insert(0) += 1;
+        if self.counts.len() > self.most_cells {
+            self.cell *= 2.0;
+            let mut coarse = HashMap::new();
+            for (k, n) in self.counts.drain() {
+                *coarse.entry(k.map(|v| v.div_euclid(2))).or_insert(0) += n;
+            }
+            self.counts = coarse;
+        }
+    }
+
+    /// For each tile of `grid` that may hold points, at most how many
+    /// points (own and halo) it holds: each cell's count goes to every tile
+    /// whose grown square its square meets. `origin` is the local origin.
+    pub(crate) fn tiles(&self, grid: &TileGrid, origin: [f64; 3]) -> HashMap<[i64; 2], u64> {
+        let mut tiles = HashMap::new();
+        self.cells_in_tiles(grid.side(), grid.halo(), origin, |tile, n| {
+            *tiles.entry(tile).or_insert(0) += n
+        });
+        tiles
+    }
+
+    /// The tiles whose own squares may hold points.
+    pub(crate) fn own_tiles(&self, side: f64, origin: [f64; 3]) -> BTreeSet<[i64; 2]> {
+        let mut tiles = BTreeSet::new();
+        self.cells_in_tiles(side, 0.0, origin, |tile, _| {
+            tiles.insert(tile);
+        });
+        tiles
+    }
+
+    /// Calls `meet(tile, count)` for each cell and every tile of side
+    /// `side` whose square grown by `margin` meets the cell's square
+    /// (relative to `origin`, a rounding wider).
+    fn cells_in_tiles(
+        &self,
+        side: f64,
+        margin: f64,
+        origin: [f64; 3],
+        mut meet: impl FnMut([i64; 2], u64),
+    ) {
+        let cell = self.cell;
+        for (key, &n) in &self.counts {
+            let low = [0, 1].map(|k| key[k] as f64 * cell - origin[k] - 1e-6 * cell);
+            let high = [0, 1].map(|k| (key[k] + 1) as f64 * cell - origin[k] + 1e-6 * cell);
+            let first = low.map(|v| ((v - margin) / side).floor() as i64);
+            let last = high.map(|v| ((v + margin) / side).floor() as i64);
+            for tx in first[0]..=last[0] {
+                for ty in first[1]..=last[1] {
+                    meet([tx, ty], n);
+                }
+            }
+        }
+    }
+
+    /// The side of the square that holds every point.
+    pub(crate) fn extent(&self) -> f64 {
+        let span = |k: usize| {
+            let (lo, hi) = (self.counts.keys()).fold((i64::MAX, i64::MIN), |(lo, hi), c| {
+                (lo.min(c[k]), hi.max(c[k]))
+            });
+            (hi - lo + 1).max(1) as f64 * self.cell
+        };
+        span(0).max(span(1))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+    use crate::tiles::grid::plan_tiles;
+
+    /// What the budget rests on: for every tile, the density grid's bound
+    /// is at least the points (own and halo) the plan gives it, whether the
+    /// grid stayed fine or coarsened, and however the cells and tiles align.
+    #[test]
+    fn the_density_bound_holds_every_tile_s_points() {
+        let mut rng = SplitMix64::new(7);
+        for case in 0..24 {
+            let origin_hint = [512_345.6 + case as f64, 4_100_000.2, 10.0];
+            let clusters: Vec<[f64; 2]> = (0..4)
+                .map(|_| [rng.next_f64() * 40.0, rng.next_f64() * 40.0])
+                .collect();
+            let points: Vec<[f64; 3]> = (0..3000)
+                .map(|i| {
+                    let c = clusters[i % 4];
+                    let spread = 1.0 + 9.0 * rng.next_f64();
+                    [0, 1, 2].map(|k| match k {
+                        2 => origin_hint[2] + rng.next_f64(),
+                        _ => origin_hint[k] + c[k] + spread * (rng.next_f64() - 0.5),
+                    })
+                })
+                .collect();
+            let (halo, side) = (0.3 + rng.next_f64(), 2.0 + 20.0 * rng.next_f64());
+            let most_cells = if case % 2 == 0 { 64 } else { 1 << 20 };
+            let mut density = Density::with_most_cells(0.5, most_cells);
+            let mut origin = crate::io::LocalOrigin::default();
+            for &p in &points {
+                density.add(p);
+                origin.add(p);
+            }
+            let origin = origin.origin();
+            assert_eq!(density.counts.values().sum::<u64>(), 3000);
+            assert!(most_cells > 64 || density.counts.len() <= 64, "coarsened");
+            let positions: Vec<[f32; 3]> = (points.iter())
+                .map(|p| [0, 1, 2].map(|k| (p[k] - origin[k]) as f32))
+                .collect();
+            let grid = TileGrid::new(side, halo).unwrap();
+            let bound = density.tiles(&grid, origin);
+            let owners = density.own_tiles(side, origin);
+            for tile in plan_tiles(&positions, side, halo).unwrap() {
+                let held = tile.members.len() as u64;
+                assert!(
+                    bound.get(&tile.key).copied().unwrap_or(0) >= held,
+                    "case {case}: tile {:?} holds {held}, bound {:?}",
+                    tile.key,
+                    bound.get(&tile.key)
+                );
+                assert!(owners.contains(&tile.key), "case {case}: {:?}", tile.key);
+            }
+        }
+    }
+}

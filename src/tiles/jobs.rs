@@ -1,0 +1,495 @@
+//! SPEC §10's tiles as independent jobs, for any engine that can run a
+//! command per job (Dask through `scripts/dask_smooth.py`, Slurm arrays, a
+//! shell loop): a plan, a job's run and the merge, which the CLI's
+//! `tiles plan | run | merge` and the other front-ends call.
+//!
+//! The plan is JSON: the input, the options, the tile side and halo, and
+//! every job with its tile key, bounds and point counts. An input that
+//! streams (LAS, LAZ, COPC, binary PLY, binary PCD) is streamed once into a
+//! bucket per job (its own and halo points), so a job reads only its
+//! bucket and the merge streams the input: no step holds the cloud. Jobs
+//! of an ascii or binary_compressed input read the input whole. A job's
+//! result (`tile-K.bin`) is `CSTILE2`, the count, then per own point its
+//! index as u64, r g b and a smoothed flag. The merge writes the bytes the
+//! single run (`smooth`, with `--tile-size` for batch) writes.
+
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::bucket::{TileColors, smooth_bucket};
+use super::budget::{Pass, TiledInput};
+use super::grid::{Tile, TileGrid, plan_tiles, tile_halo};
+use super::in_memory::{BatchOrder, smooth_tile};
+use super::results::Results;
+use super::storage::{Folder, Scratch};
+use crate::color_space::WideLevels;
+use crate::error::{Error, Result};
+use crate::io::{CloudFile, Encoding, FileDecisions};
+use crate::options::{ColorRange, Filter, Method, SmoothOptions};
+
+/// The `format` of a plan this build reads and writes.
+pub const PLAN_FORMAT: &str = "colorsmooth tile plan 1";
+const TILE_MAGIC: &[u8; 8] = b"CSTILE2\0";
+/// A job file's record: the index (u64), r, g, b and the smoothed flag.
+const TILE_RECORD: usize = 12;
+
+/// A plan: what every job and the merge need, as JSON.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Plan {
+    /// [`PLAN_FORMAT`].
+    pub format: String,
+    /// The input, an absolute path.
+    pub input: PathBuf,
+    /// The input's points.
+    pub points: u64,
+    /// The local origin the tiles are aligned at (SPEC §9).
+    pub origin: [f64; 3],
+    /// The smoothing options.
+    pub options: PlanOptions,
+    /// The tile side, in the file's unit.
+    pub tile_size: f64,
+    /// The tiles' halo.
+    pub halo: f64,
+    /// What the jobs' bounds are relative to.
+    pub bounds_are: String,
+    /// The buckets' folder, for an input that streams.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub buckets: Option<PathBuf>,
+    /// The input's color convention (a bucketed plan's merge keeps it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub color_levels: Option<String>,
+    /// The input's size and time, which a bucketed plan's merge checks.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub input_file: Option<Fingerprint>,
+    /// The jobs, a tile each, in key order.
+    pub jobs: Vec<Job>,
+    /// Where the plan was read from, for messages.
+    #[serde(skip)]
+    pub at: String,
+}
+
+/// The options as a plan stores them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[allow(missing_docs)]
+pub struct PlanOptions {
+    pub filter: String,
+    pub method: String,
+    pub radius: f64,
+    pub sigma_s: Option<f64>,
+    pub sigma_c: f64,
+    pub range: String,
+    pub threshold: f64,
+    pub seed: u64,
+    pub max_pairs: u64,
+}
+
+impl From<&SmoothOptions> for PlanOptions {
+    fn from(o: &SmoothOptions) -> Self {
+        PlanOptions {
+            filter: o.filter.name().into(),
+            method: o.method.name().into(),
+            radius: o.radius,
+            sigma_s: o.sigma_s,
+            sigma_c: o.sigma_c,
+            range: o.range.name().into(),
+            threshold: o.threshold,
+            seed: o.seed,
+            max_pairs: o.max_pairs,
+        }
+    }
+}
+
+impl PlanOptions {
+    /// The options, checked.
+    pub fn options(&self) -> Result<SmoothOptions> {
+        let options = SmoothOptions {
+            filter: self.filter.parse::<Filter>()?,
+            method: self.method.parse::<Method>()?,
+            radius: self.radius,
+            sigma_s: self.sigma_s,
+            sigma_c: self.sigma_c,
+            range: self.range.parse::<ColorRange>()?,
+            threshold: self.threshold,
+            seed: self.seed,
+            max_pairs: self.max_pairs,
+        };
+        options.validate()?;
+        Ok(options)
+    }
+}
+
+/// One job: a tile.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Job {
+    /// Its place in the plan.
+    pub job: usize,
+    /// The tile, (⌊x/T⌋, ⌊y/T⌋).
+    pub key: [i64; 2],
+    /// x0, y0, x1, y1 of its square, relative to the origin.
+    pub bounds: [f64; 4],
+    /// Points it owns.
+    pub own: u64,
+    /// Points it holds, its halo's included.
+    pub members: u64,
+    /// Its bucket, for an input that streams.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bucket: Option<PathBuf>,
+}
+
+/// A file's size and modification time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Fingerprint {
+    /// Bytes.
+    pub bytes: u64,
+    /// Nanoseconds since the epoch, as text.
+    pub modified_ns: Option<String>,
+}
+
+impl Fingerprint {
+    /// The fingerprint of the file at `path`.
+    pub fn of(path: &Path) -> Result<Self> {
+        let meta = std::fs::metadata(path).map_err(Error::io(path))?;
+        let modified = (meta.modified().ok())
+            .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+            .map(|d| d.as_nanos().to_string());
+        Ok(Fingerprint {
+            bytes: meta.len(),
+            modified_ns: modified,
+        })
+    }
+}
+
+impl Plan {
+    /// A plan wrong in what `message` says.
+    fn wrong(&self, message: impl Into<String>) -> Error {
+        Error::Io {
+            path: self.at.clone(),
+            message: message.into(),
+        }
+    }
+
+    /// Reads the plan at `path`.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(Error::io(path))?;
+        Self::parse(&text, &path.display().to_string())
+    }
+
+    /// Parses a plan read from `at` (for messages); its options are checked.
+    pub fn parse(text: &str, at: &str) -> Result<Self> {
+        let wrong = |message: String| Error::Io {
+            path: at.to_string(),
+            message,
+        };
+        let format: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| wrong(format!("not a plan: {e}")))?;
+        if format["format"] != PLAN_FORMAT {
+            return Err(wrong(format!(
+                "not a plan: `format` is not {PLAN_FORMAT:?}"
+            )));
+        }
+        let mut plan: Plan =
+            serde_json::from_value(format).map_err(|e| wrong(format!("not a plan: {e}")))?;
+        plan.at = at.to_string();
+        plan.options.options()?;
+        Ok(plan)
+    }
+
+    /// The plan as JSON text.
+    pub fn to_json(&self) -> String {
+        let mut text = serde_json::to_string_pretty(self).unwrap_or_default();
+        text.push('\n');
+        text
+    }
+
+    /// True when the jobs read buckets (the input streams).
+    pub fn is_bucketed(&self) -> bool {
+        self.buckets.is_some()
+    }
+
+    /// The options, checked.
+    pub fn smooth_options(&self) -> Result<SmoothOptions> {
+        self.options.options()
+    }
+
+    fn new(
+        input: &Path,
+        points: u64,
+        origin: [f64; 3],
+        options: &SmoothOptions,
+        side: f64,
+        jobs: Vec<Job>,
+    ) -> Self {
+        Plan {
+            format: PLAN_FORMAT.into(),
+            input: input.to_path_buf(),
+            points,
+            origin,
+            options: options.into(),
+            tile_size: side,
+            halo: tile_halo(options),
+            bounds_are: "relative to origin, in the file's unit; z unbounded".into(),
+            buckets: None,
+            color_levels: None,
+            input_file: None,
+            jobs,
+            at: String::new(),
+        }
+    }
+}
+
+/// The job of tile `key` of side `side`.
+fn job_of(job: usize, key: [i64; 2], side: f64, own: u64, members: u64) -> Job {
+    let (x0, y0) = (key[0] as f64 * side, key[1] as f64 * side);
+    Job {
+        job,
+        key,
+        bounds: [x0, y0, x0 + side, y0 + side],
+        own,
+        members,
+        bucket: None,
+    }
+}
+
+/// Plans the jobs of tiles of side `side` over the file `input` (an
+/// absolute path) for `options`. An input that streams is streamed once
+/// into a bucket per job in the folder `buckets` (created if missing);
+/// another input is read whole and its jobs read it whole too.
+pub fn plan_jobs(
+    input: &Path,
+    options: &SmoothOptions,
+    side: f64,
+    buckets: &Path,
+    progress: &(dyn Fn(Pass, u64, u64) + Sync),
+) -> Result<Plan> {
+    options.validate()?;
+    let tiled = match TiledInput::open(input, options, Some(side), progress) {
+        Ok(tiled) => tiled,
+        Err(Error::NotStreamable { .. }) => return plan_in_memory(input, options, side),
+        Err(e) => return Err(e),
+    };
+    let grid = TileGrid::new(side, tiled.halo())?;
+    std::fs::create_dir_all(buckets).map_err(Error::io(buckets))?;
+    let folder = Folder(std::path::absolute(buckets).map_err(Error::io(buckets))?);
+    let mut jobs = Vec::new();
+    tiled.bucket_groups(&grid, &folder, progress, |group, _| {
+        for b in group {
+            let mut job = job_of(jobs.len(), b.key, side, b.own, b.members);
+            job.bucket = Some(folder.path(&b.name));
+            jobs.push(job);
+        }
+        Ok(())
+    })?;
+    let mut plan = Plan::new(input, tiled.points(), tiled.origin(), options, side, jobs);
+    plan.buckets = Some(folder.0.clone());
+    plan.color_levels = Some(tiled.decisions().color_levels.name().into());
+    plan.input_file = Some(Fingerprint::of(input)?);
+    Ok(plan)
+}
+
+fn plan_in_memory(input: &Path, options: &SmoothOptions, side: f64) -> Result<Plan> {
+    let file = CloudFile::read(input)?;
+    let tiles = plan_tiles(&file.cloud().positions, side, tile_halo(options))?;
+    let jobs = (tiles.iter().enumerate())
+        .map(|(k, t)| {
+            let own = t.own.iter().filter(|&&o| o).count() as u64;
+            job_of(k, t.key, side, own, t.members.len() as u64)
+        })
+        .collect();
+    let points = file.cloud().len() as u64;
+    Ok(Plan::new(input, points, file.origin(), options, side, jobs))
+}
+
+/// The input and its tiles, planned again (the plan is a function of both)
+/// and checked against the plan's jobs: a changed input is refused.
+fn replan(plan: &Plan, options: &SmoothOptions) -> Result<(CloudFile, Vec<Tile>)> {
+    let file = CloudFile::read(&plan.input)?;
+    let tiles = plan_tiles(&file.cloud().positions, plan.tile_size, tile_halo(options))?;
+    if tiles
+        .iter()
+        .map(|t| t.key)
+        .ne(plan.jobs.iter().map(|j| j.key))
+    {
+        return Err(plan.wrong(format!(
+            "{} no longer has the plan's tiles: plan it again",
+            plan.input.display()
+        )));
+    }
+    Ok((file, tiles))
+}
+
+/// Smooths job `job` of `plan`: its own points' new colors.
+pub fn run_job(plan: &Plan, job: usize) -> Result<TileColors> {
+    let options = plan.smooth_options()?;
+    let Some(planned) = plan.jobs.get(job) else {
+        return Err(plan.wrong(format!(
+            "job {job} is not one of its {} jobs",
+            plan.jobs.len()
+        )));
+    };
+    if plan.is_bucketed() {
+        let bucket = (planned.bucket.as_ref())
+            .ok_or_else(|| plan.wrong(format!("job {job} has no bucket")))?;
+        let points = usize::try_from(plan.points)
+            .map_err(|_| plan.wrong("more points than this machine addresses"))?;
+        let order = BatchOrder::for_points(points, &options);
+        let folder = Folder(bucket.parent().unwrap_or(Path::new(".")).to_path_buf());
+        let name = bucket.file_name().unwrap_or_default().to_string_lossy();
+        smooth_bucket(&folder, &name, &options, order.as_ref())
+    } else {
+        let (file, tiles) = replan(plan, &options)?;
+        let tile = &tiles[job];
+        let order = BatchOrder::of(file.cloud(), &options);
+        let out = smooth_tile(file.cloud(), &options, tile, order.as_ref())?;
+        Ok(TileColors::of_own(out, &tile.own, |k| {
+            tile.members[k] as u64
+        }))
+    }
+}
+
+/// The name of job `job`'s result file in the jobs' folder.
+pub fn job_file_name(job: usize) -> String {
+    format!("tile-{job}.bin")
+}
+
+/// A job's result as its file holds it (`CSTILE2`).
+pub fn job_file_bytes(tile: &TileColors) -> Vec<u8> {
+    let mut bytes = TILE_MAGIC.to_vec();
+    bytes.extend_from_slice(&(tile.indices.len() as u64).to_le_bytes());
+    for k in 0..tile.indices.len() {
+        bytes.extend_from_slice(&tile.indices[k].to_le_bytes());
+        bytes.extend_from_slice(&tile.colors[k]);
+        bytes.push(u8::from(tile.smoothed[k]));
+    }
+    bytes
+}
+
+/// Job `job`'s own points' colors, read back from its file in `dir`.
+fn read_job_file(dir: &Path, job: usize, own: u64, points: u64) -> Result<TileColors> {
+    let path = dir.join(job_file_name(job));
+    let wrong = |why: String| Error::Io {
+        path: path.display().to_string(),
+        message: format!("job {job}'s colors: {why}"),
+    };
+    let bytes = std::fs::read(&path).map_err(|e| wrong(e.to_string()))?;
+    if bytes.len() as u64 != 16 + TILE_RECORD as u64 * own || &bytes[..8] != TILE_MAGIC {
+        return Err(wrong(format!("not {own} points of a tile file")));
+    }
+    // A job file holds colors and flags; the radii and entropies stay empty.
+    let mut tile = TileColors::default();
+    for record in bytes[16..].chunks_exact(TILE_RECORD) {
+        let i = u64::from_le_bytes(crate::io::bytes::array(record));
+        if i >= points || tile.indices.last().is_some_and(|&last| last >= i) {
+            return Err(wrong(format!(
+                "point {i} of {points}, out of order or of range"
+            )));
+        }
+        tile.indices.push(i);
+        tile.colors.push([record[8], record[9], record[10]]);
+        tile.smoothed.push(record[11] != 0);
+    }
+    Ok(tile)
+}
+
+/// What a merge did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Merged {
+    /// Points smoothed.
+    pub smoothed: usize,
+    /// The output's encoding.
+    pub encoding: Encoding,
+}
+
+/// Writes `plan`'s output to `out` (opened for reading too: a COPC's
+/// hierarchy is fixed from what was written) from every job's file in
+/// `dir`, in `format` (default: the input's): the single run's bytes. A
+/// bucketed plan's merge streams the input, its colors gathered in
+/// `scratch` first.
+pub fn merge_jobs(
+    plan: &Plan,
+    dir: &Path,
+    out: &mut File,
+    format: Option<Encoding>,
+    scratch: &dyn Scratch,
+    progress: &(dyn Fn(Pass, u64, u64) + Sync),
+) -> Result<Merged> {
+    let options = plan.smooth_options()?;
+    if plan.is_bucketed() {
+        return merge_streamed(plan, &options, dir, out, format, scratch, progress);
+    }
+    let (mut file, tiles) = replan(plan, &options)?;
+    let n = file.cloud().len();
+    let (mut colors, mut smoothed) = (file.cloud().colors.clone(), vec![false; n]);
+    for (job, tile) in tiles.iter().enumerate() {
+        let own = tile.own.iter().filter(|&&o| o).count() as u64;
+        let part = read_job_file(dir, job, own, n as u64)?;
+        for (k, &i) in part.indices.iter().enumerate() {
+            colors[i as usize] = part.colors[k];
+            smoothed[i as usize] = part.smoothed[k];
+        }
+    }
+    file.set_colors(&colors, &smoothed)?;
+    let encoding = format.unwrap_or(file.encoding());
+    let bytes = file.to_bytes(Some(encoding))?;
+    std::io::Write::write_all(out, &bytes).map_err(|e| Error::Io {
+        path: "the output".into(),
+        message: e.to_string(),
+    })?;
+    Ok(Merged {
+        smoothed: smoothed.iter().filter(|&&s| s).count(),
+        encoding,
+    })
+}
+
+/// The merge of a bucketed plan: the jobs' colors into a results file,
+/// then the input streamed into the output with them.
+fn merge_streamed(
+    plan: &Plan,
+    options: &SmoothOptions,
+    dir: &Path,
+    out: &mut File,
+    format: Option<Encoding>,
+    scratch: &dyn Scratch,
+    progress: &(dyn Fn(Pass, u64, u64) + Sync),
+) -> Result<Merged> {
+    if Some(Fingerprint::of(&plan.input)?) != plan.input_file {
+        return Err(plan.wrong(format!(
+            "{} changed since it was planned: plan it again",
+            plan.input.display()
+        )));
+    }
+    let color_levels: WideLevels = (plan.color_levels.as_deref())
+        .ok_or_else(|| plan.wrong("no `color_levels`"))?
+        .parse()?;
+    let decisions = FileDecisions {
+        origin: plan.origin,
+        color_levels,
+    };
+    let tiled = TiledInput::open_decided(&plan.input, options, decisions)?;
+    if tiled.points() != plan.points {
+        return Err(plan.wrong(format!(
+            "{} has {} points, the plan {}: plan it again",
+            plan.input.display(),
+            tiled.points(),
+            plan.points
+        )));
+    }
+    if format.is_some_and(|f| f != tiled.encoding()) {
+        return Err(plan.wrong("a streamed plan's output is in the input's encoding"));
+    }
+    let mut results = Results::create(scratch, "colors.bin", plan.points)?;
+    let mut smoothed = 0;
+    let merged = plan.jobs.iter().enumerate().try_for_each(|(job, j)| {
+        let part = read_job_file(dir, job, j.own, plan.points)?;
+        smoothed += part.smoothed.iter().filter(|&&s| s).count();
+        results.write(&part)
+    });
+    let written = merged.and_then(|()| tiled.write(out, &mut results, progress));
+    results.remove()?;
+    written?;
+    Ok(Merged {
+        smoothed,
+        encoding: tiled.encoding(),
+    })
+}
