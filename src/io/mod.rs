@@ -13,11 +13,13 @@ mod lzf;
 pub mod pcd;
 pub mod ply;
 pub mod records;
+pub mod source;
 pub mod stream;
 
 pub use bytes::reserve;
 pub use decisions::FileDecisions;
 pub(crate) use decisions::LocalOrigin;
+pub use source::{Input, Sink, Source};
 
 use std::path::Path;
 

@@ -7,13 +7,12 @@
 //! and color; the whole-file readers decode with the same one, so a
 //! streamed run gives the bytes the whole run writes.
 
-use std::fs::File;
-use std::io::{BufReader, BufWriter, Read, Seek, SeekFrom, Write};
+use std::io::{BufReader, BufWriter, Read, Write};
 use std::ops::Range;
-use std::path::{Path, PathBuf};
 
 use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::{Error, Result};
+use crate::io::source::{Input, Sink};
 use crate::io::{Encoding, FileDecisions, LocalOrigin};
 
 /// Where a format's point record (little-endian) keeps its position and
@@ -89,10 +88,10 @@ pub(crate) struct RecordFrame {
     pub encoding: Encoding,
 }
 
-/// A binary PLY or PCD on disk, read and written in batches of records.
+/// A binary PLY or PCD, read and written in batches of records.
 #[derive(Debug)]
 pub struct RecordStream {
-    path: PathBuf,
+    input: Input,
     frame: RecordFrame,
     codec: Box<dyn RecordCodec>,
     decisions: FileDecisions,
@@ -114,17 +113,17 @@ pub(crate) fn swap_scalars(records: &mut [u8], stride: usize, sizes: &[usize]) {
 }
 
 impl RecordStream {
-    /// The file at `path` with its frame and codec, its whole-file
-    /// decisions made and its colors checked in one pass over its records;
-    /// `each` sees every record's coordinates in that pass.
+    /// `input` with its frame and codec, its whole-file decisions made and
+    /// its colors checked in one pass over its records; `each` sees every
+    /// record's coordinates in that pass.
     pub(crate) fn open(
-        path: &Path,
+        input: Input,
         frame: RecordFrame,
         codec: Box<dyn RecordCodec>,
         each: &mut dyn FnMut([f64; 3]),
     ) -> Result<Self> {
         let mut stream = RecordStream {
-            path: path.to_path_buf(),
+            input,
             frame,
             codec,
             decisions: FileDecisions {
@@ -156,16 +155,16 @@ impl RecordStream {
         Ok(stream)
     }
 
-    /// The file with the decisions a plan made when it opened it.
+    /// `input` with the decisions a plan made when it opened it.
     pub(crate) fn open_decided(
-        path: &Path,
+        input: Input,
         frame: RecordFrame,
         mut codec: Box<dyn RecordCodec>,
         decisions: FileDecisions,
     ) -> Self {
         codec.decide_levels(decisions.color_levels);
         RecordStream {
-            path: path.to_path_buf(),
+            input,
             frame,
             codec,
             decisions,
@@ -197,13 +196,6 @@ impl RecordStream {
         self.decisions
     }
 
-    fn reader(&self, at: u64) -> Result<BufReader<File>> {
-        let mut file = File::open(&self.path).map_err(Error::io(&self.path))?;
-        file.seek(SeekFrom::Start(at))
-            .map_err(Error::io(&self.path))?;
-        Ok(BufReader::with_capacity(1 << 20, file))
-    }
-
     /// Calls `visit` with each batch of records (little-endian) in file
     /// order and the index of its first point.
     pub fn for_each_batch(
@@ -211,19 +203,22 @@ impl RecordStream {
         visit: &mut dyn FnMut(u64, &mut [u8]) -> Result<()>,
     ) -> Result<()> {
         let stride = self.record_length();
-        let mut reader = self.reader(self.frame.records_start)?;
         let count = self.frame.count;
         let mut batch = vec![0u8; (BATCH_RECORDS as u64).min(count.max(1)) as usize * stride];
-        for start in (0..count).step_by(BATCH_RECORDS) {
-            let n = (count - start).min(BATCH_RECORDS as u64) as usize;
-            let records = &mut batch[..n * stride];
-            reader.read_exact(records).map_err(Error::io(&self.path))?;
-            if let Some(sizes) = &self.frame.big_endian {
-                swap_scalars(records, stride, sizes);
+        self.input.at(self.frame.records_start, |source| {
+            let mut reader = BufReader::with_capacity(1 << 20, source);
+            for start in (0..count).step_by(BATCH_RECORDS) {
+                let n = (count - start).min(BATCH_RECORDS as u64) as usize;
+                let records = &mut batch[..n * stride];
+                let read = reader.read_exact(records);
+                read.map_err(|e| self.input.error(e))?;
+                if let Some(sizes) = &self.frame.big_endian {
+                    swap_scalars(records, stride, sizes);
+                }
+                visit(start, records)?;
             }
-            visit(start, records)?;
-        }
-        Ok(())
+            Ok(())
+        })
     }
 
     /// A record's position in the cloud the whole-file reader gives.
@@ -248,7 +243,7 @@ impl RecordStream {
     /// writes for the same changes.
     pub fn write(
         &self,
-        out: &mut File,
+        out: &mut dyn Sink,
         patch: &mut dyn FnMut(u64, &mut [u8]) -> Result<()>,
     ) -> Result<()> {
         let out_error = |e: std::io::Error| Error::Io {
@@ -272,28 +267,21 @@ impl RecordStream {
 
     /// Copies the input's bytes `range` to `out` unchanged.
     fn copy(&self, range: &Range<u64>, out: &mut impl Write) -> Result<()> {
-        let mut reader = self.reader(range.start)?.take(range.end - range.start);
-        std::io::copy(&mut reader, out).map_err(Error::io(&self.path))?;
-        Ok(())
+        self.input.at(range.start, |source| {
+            let mut bytes = BufReader::with_capacity(1 << 20, source).take(range.end - range.start);
+            std::io::copy(&mut bytes, out).map_err(|e| self.input.error(e))?;
+            Ok(())
+        })
     }
 }
 
-/// Parses the header at the start of the file at `path` with `parse`,
-/// reading a megabyte of it first and more (up to 64 MiB) only when the
-/// header runs past that. Returns what `parse` gave and the file's length.
-pub(crate) fn parse_head<T>(path: &Path, parse: impl Fn(&[u8]) -> Result<T>) -> Result<(T, u64)> {
-    let mut file = File::open(path).map_err(Error::io(path))?;
-    let len = file.metadata().map_err(Error::io(path))?.len();
-    let mut read = |most: u64| -> Result<Vec<u8>> {
-        let mut head = Vec::new();
-        (file.seek(SeekFrom::Start(0)))
-            .and_then(|_| (&mut file).take(most).read_to_end(&mut head))
-            .map_err(Error::io(path))?;
-        Ok(head)
-    };
-    let head = read(1 << 20)?;
+/// Parses the header at the start of `input` with `parse`, reading a
+/// megabyte of it first and more (up to 64 MiB) only when the header runs
+/// past that.
+pub(crate) fn parse_head<T>(input: &Input, parse: impl Fn(&[u8]) -> Result<T>) -> Result<T> {
+    let head = input.bytes_at(0, 1 << 20)?;
     match parse(&head) {
-        Err(_) if (head.len() as u64) < len => Ok((parse(&read(64 << 20)?)?, len)),
-        parsed => Ok((parsed?, len)),
+        Err(_) if (head.len() as u64) < input.len() => parse(&input.bytes_at(0, 64 << 20)?),
+        parsed => parsed,
     }
 }

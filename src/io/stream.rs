@@ -4,19 +4,16 @@
 //! binary_compressed (one LZF block of whole columns) are refused with
 //! what to do instead.
 
-use std::fs::File;
-use std::io::Read;
-use std::path::Path;
-
 use super::FileDecisions;
 use super::las::LasStream;
 use super::pcd::PcdFile;
 use super::ply::PlyFile;
 use super::records::RecordStream;
+use super::source::{Input, Sink};
 use super::{Container, Encoding};
-use crate::error::{Error, Result};
+use crate::error::Result;
 
-/// A cloud file on disk, read and written in batches of records.
+/// A cloud file read and written in batches of records.
 #[derive(Debug)]
 pub enum PointStream {
     /// LAS, LAZ or COPC.
@@ -26,32 +23,37 @@ pub enum PointStream {
 }
 
 impl PointStream {
-    /// Opens `path` and makes the whole-file decisions (SPEC §9) in one
+    /// Opens `input` and makes the whole-file decisions (SPEC §9) in one
     /// pass over its records; `each` sees every record's coordinates in
     /// that pass (what a caller plans tiles from).
-    pub fn open(path: &Path, each: &mut dyn FnMut([f64; 3])) -> Result<Self> {
-        Ok(match container(path)? {
-            Container::Las => PointStream::Las(LasStream::open(path, each)?),
+    pub fn open(input: Input, each: &mut dyn FnMut([f64; 3])) -> Result<Self> {
+        Ok(match container(&input)? {
+            Container::Las => PointStream::Las(LasStream::open(input, each)?),
             Container::Ply => {
-                let (frame, codec) = PlyFile::open_records(path)?;
-                PointStream::Records(RecordStream::open(path, frame, codec, each)?)
+                let (frame, codec) = PlyFile::open_records(&input)?;
+                PointStream::Records(RecordStream::open(input, frame, codec, each)?)
             }
             Container::Pcd => {
-                let (frame, codec) = PcdFile::open_records(path)?;
-                PointStream::Records(RecordStream::open(path, frame, codec, each)?)
+                let (frame, codec) = PcdFile::open_records(&input)?;
+                PointStream::Records(RecordStream::open(input, frame, codec, each)?)
             }
         })
     }
 
-    /// Opens `path` with the whole-file decisions already made (by a plan
+    /// Opens `input` with the whole-file decisions already made (by a plan
     /// that opened it before): no pass over the records.
-    pub fn open_decided(path: &Path, decisions: FileDecisions) -> Result<Self> {
-        let records = |(frame, codec)| RecordStream::open_decided(path, frame, codec, decisions);
-        Ok(match container(path)? {
-            Container::Las => PointStream::Las(LasStream::open_decided(path, decisions)?),
-            Container::Ply => PointStream::Records(records(PlyFile::open_records(path)?)),
-            Container::Pcd => PointStream::Records(records(PcdFile::open_records(path)?)),
-        })
+    pub fn open_decided(input: Input, decisions: FileDecisions) -> Result<Self> {
+        let frame_and_codec = match container(&input)? {
+            Container::Las => {
+                return Ok(PointStream::Las(LasStream::open_decided(input, decisions)?));
+            }
+            Container::Ply => PlyFile::open_records(&input)?,
+            Container::Pcd => PcdFile::open_records(&input)?,
+        };
+        let (frame, codec) = frame_and_codec;
+        Ok(PointStream::Records(RecordStream::open_decided(
+            input, frame, codec, decisions,
+        )))
     }
 
     /// The number of points.
@@ -135,7 +137,7 @@ impl PointStream {
     /// codec writes for the same changes.
     pub fn write(
         &self,
-        out: &mut File,
+        out: &mut dyn Sink,
         patch: &mut dyn FnMut(u64, &mut [u8]) -> Result<()>,
     ) -> Result<()> {
         match self {
@@ -145,9 +147,7 @@ impl PointStream {
     }
 }
 
-/// The container of the file at `path`, from its first bytes.
-fn container(path: &Path) -> Result<Container> {
-    let mut start = Vec::new();
-    (File::open(path).and_then(|f| f.take(16).read_to_end(&mut start))).map_err(Error::io(path))?;
-    Container::sniff(&start)
+/// The container of `input`, from its first bytes.
+fn container(input: &Input) -> Result<Container> {
+    Container::sniff(&input.bytes_at(0, 16)?)
 }

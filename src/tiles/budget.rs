@@ -15,7 +15,6 @@
 //! point.
 
 use std::collections::HashMap;
-use std::fs::File;
 use std::io::{BufWriter, Read, Write};
 
 use super::bucket::{BUCKET_RECORD, Bucket, bucket_name, bucket_record, smooth_bucket};
@@ -29,9 +28,9 @@ use crate::error::{Error, Result};
 use crate::io::Encoding;
 use crate::io::FileDecisions;
 use crate::io::stream::PointStream;
+use crate::io::{Input, Sink};
 use crate::method::{Means, SmoothStats, StatsSum};
 use crate::options::SmoothOptions;
-use std::path::Path;
 
 /// What one point in a tile's run costs at its peak, in bytes: its position
 /// and color, its index, the neighbourhood index, the method's per-point
@@ -107,7 +106,7 @@ impl TiledInput {
     /// known: the density grid starts no coarser). Ascii bodies and PCD's
     /// binary_compressed are refused ([`Error::NotStreamable`]).
     pub fn open(
-        input: &Path,
+        input: Input,
         options: &SmoothOptions,
         side: Option<f64>,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
@@ -138,7 +137,7 @@ impl TiledInput {
     /// Opens `input` with the whole-file decisions a plan made when it
     /// opened it: no scan, for the merge (no tiles to plan).
     pub fn open_decided(
-        input: &Path,
+        input: Input,
         options: &SmoothOptions,
         decisions: FileDecisions,
     ) -> Result<Self> {
@@ -311,7 +310,7 @@ impl TiledInput {
     /// and the new colors from `results`: the whole run's bytes.
     pub fn write(
         &self,
-        out: &mut File,
+        out: &mut dyn Sink,
         results: &mut Results,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<()> {
@@ -349,20 +348,19 @@ struct GroupCounts {
 }
 
 /// A bucket being filled, buffered.
-type BucketWriter = BufWriter<Box<dyn ScratchFile>>;
+type BucketWriter<'a> = BufWriter<Box<dyn ScratchFile + 'a>>;
 
 /// Each bucket's write buffer.
 const BUCKET_BUFFER: usize = 64 << 10;
 
 /// Smooths the cloud file `input` (LAS, LAZ, COPC, binary PLY or binary
-/// PCD) into `output` (opened for
-/// reading too: a COPC's hierarchy is fixed from what was written) within
+/// PCD) into `output` (read too: a COPC's hierarchy is fixed from what was written) within
 /// `budget`, keeping its buckets and results in `scratch`: the bytes the whole run (`smooth` and `CloudFile::to_bytes`)
 /// gives, for batch those of the run in tiles of the same side (SPEC §10).
 /// `progress` is told each pass's points done out of its total.
 pub fn smooth_within_budget(
-    input: &Path,
-    output: &mut File,
+    input: Input,
+    output: &mut dyn Sink,
     options: &SmoothOptions,
     budget: &MemoryBudget,
     scratch: &dyn Scratch,

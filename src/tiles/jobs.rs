@@ -13,7 +13,6 @@
 //! index as u64, r g b and a smoothed flag. The merge writes the bytes the
 //! single run (`smooth`, with `--tile-size` for batch) writes.
 
-use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -26,7 +25,7 @@ use super::results::Results;
 use super::storage::{Folder, Scratch};
 use crate::color_space::WideLevels;
 use crate::error::{Error, Result};
-use crate::io::{CloudFile, Encoding, FileDecisions};
+use crate::io::{CloudFile, Encoding, FileDecisions, Input, Sink};
 use crate::options::{ColorRange, Filter, Method, SmoothOptions};
 
 /// The `format` of a plan this build reads and writes.
@@ -264,7 +263,7 @@ pub fn plan_jobs(
     progress: &(dyn Fn(Pass, u64, u64) + Sync),
 ) -> Result<Plan> {
     options.validate()?;
-    let tiled = match TiledInput::open(input, options, Some(side), progress) {
+    let tiled = match TiledInput::open(Input::open(input)?, options, Some(side), progress) {
         Ok(tiled) => tiled,
         Err(Error::NotStreamable { .. }) => return plan_in_memory(input, options, side),
         Err(e) => return Err(e),
@@ -409,7 +408,7 @@ pub struct Merged {
 pub fn merge_jobs(
     plan: &Plan,
     dir: &Path,
-    out: &mut File,
+    out: &mut dyn Sink,
     format: Option<Encoding>,
     scratch: &dyn Scratch,
     progress: &(dyn Fn(Pass, u64, u64) + Sync),
@@ -448,7 +447,7 @@ fn merge_streamed(
     plan: &Plan,
     options: &SmoothOptions,
     dir: &Path,
-    out: &mut File,
+    out: &mut dyn Sink,
     format: Option<Encoding>,
     scratch: &dyn Scratch,
     progress: &(dyn Fn(Pass, u64, u64) + Sync),
@@ -466,7 +465,7 @@ fn merge_streamed(
         origin: plan.origin,
         color_levels,
     };
-    let tiled = TiledInput::open_decided(&plan.input, options, decisions)?;
+    let tiled = TiledInput::open_decided(Input::open(&plan.input)?, options, decisions)?;
     if tiled.points() != plan.points {
         return Err(plan.wrong(format!(
             "{} has {} points, the plan {}: plan it again",

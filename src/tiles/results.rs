@@ -15,7 +15,7 @@ pub const RESULT_BYTES: u64 = 4;
 pub struct Results<'a> {
     scratch: &'a dyn Scratch,
     name: String,
-    file: Box<dyn ScratchFile>,
+    file: Box<dyn ScratchFile + 'a>,
 }
 
 impl<'a> Results<'a> {
@@ -45,7 +45,7 @@ impl<'a> Results<'a> {
         let mut run: Vec<u8> = Vec::new();
         let mut run_start = 0u64;
         let flush =
-            |file: &mut Box<dyn ScratchFile>, start: u64, run: &mut Vec<u8>| -> Result<()> {
+            |file: &mut Box<dyn ScratchFile + 'a>, start: u64, run: &mut Vec<u8>| -> Result<()> {
                 if !run.is_empty() {
                     file.seek(SeekFrom::Start(RESULT_BYTES * start))
                         .and_then(|_| file.write_all(run))
@@ -79,8 +79,15 @@ impl<'a> Results<'a> {
         self.scratch.locate(&self.name)
     }
 
-    /// Deletes the file.
+    /// Closes and deletes the file (a storage may refuse to delete an open
+    /// file, as the browser's does).
     pub fn remove(self) -> Result<()> {
-        self.scratch.remove(&self.name)
+        let Results {
+            scratch,
+            name,
+            file,
+        } = self;
+        drop(file);
+        scratch.remove(&name)
     }
 }

@@ -24,9 +24,9 @@ impl ScratchFile for File {
 /// A place for a run's temporary files, by name.
 pub trait Scratch {
     /// A new, empty file `name` (an old one is truncated).
-    fn create(&self, name: &str) -> Result<Box<dyn ScratchFile>>;
+    fn create(&self, name: &str) -> Result<Box<dyn ScratchFile + '_>>;
     /// The file `name`, to read (and write).
-    fn open(&self, name: &str) -> Result<Box<dyn ScratchFile>>;
+    fn open(&self, name: &str) -> Result<Box<dyn ScratchFile + '_>>;
     /// The length of file `name`, bytes.
     fn len(&self, name: &str) -> Result<u64>;
     /// Removes file `name`.
@@ -55,7 +55,7 @@ impl Folder {
 }
 
 impl Scratch for Folder {
-    fn create(&self, name: &str) -> Result<Box<dyn ScratchFile>> {
+    fn create(&self, name: &str) -> Result<Box<dyn ScratchFile + '_>> {
         let path = self.path(name);
         let file = (File::options()
             .read(true)
@@ -67,7 +67,7 @@ impl Scratch for Folder {
         Ok(Box::new(file))
     }
 
-    fn open(&self, name: &str) -> Result<Box<dyn ScratchFile>> {
+    fn open(&self, name: &str) -> Result<Box<dyn ScratchFile + '_>> {
         let path = self.path(name);
         let file = (File::options().read(true).write(true))
             .open(&path)

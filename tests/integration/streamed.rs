@@ -120,7 +120,7 @@ fn a_budget_run_over_many_batches_and_chunks_writes_the_whole_run_s_file() {
         let passes = std::sync::Mutex::new(Vec::new());
         let progress = |pass: Pass, _: u64, _: u64| passes.lock().unwrap().push(pass);
         let report = smooth_within_budget(
-            &input,
+            colorsmooth::io::Input::open(&input).unwrap(),
             &mut file,
             &options,
             &budget,
@@ -149,4 +149,130 @@ fn a_budget_run_over_many_batches_and_chunks_writes_the_whole_run_s_file() {
         assert!(left.is_empty(), "temporary files left: {left:?}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A scratch space in memory: what a front-end without a folder (the
+/// browser's private file system, say) gives the run through the trait.
+#[derive(Default)]
+struct MemoryScratch {
+    files: std::sync::Mutex<std::collections::HashMap<String, Vec<u8>>>,
+}
+
+/// A file of a [`MemoryScratch`], written back when dropped.
+struct MemoryFile<'a> {
+    name: String,
+    bytes: Cursor<Vec<u8>>,
+    scratch: &'a MemoryScratch,
+}
+
+impl Drop for MemoryFile<'_> {
+    fn drop(&mut self) {
+        let bytes = std::mem::take(self.bytes.get_mut());
+        self.scratch
+            .files
+            .lock()
+            .unwrap()
+            .insert(self.name.clone(), bytes);
+    }
+}
+
+impl std::io::Read for MemoryFile<'_> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        self.bytes.read(buf)
+    }
+}
+
+impl std::io::Write for MemoryFile<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.bytes.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+impl std::io::Seek for MemoryFile<'_> {
+    fn seek(&mut self, to: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.bytes.seek(to)
+    }
+}
+
+impl colorsmooth::ScratchFile for MemoryFile<'_> {
+    fn set_len(&mut self, len: u64) -> std::io::Result<()> {
+        self.bytes.get_mut().resize(len as usize, 0);
+        Ok(())
+    }
+}
+
+impl colorsmooth::Scratch for MemoryScratch {
+    fn create(&self, name: &str) -> colorsmooth::Result<Box<dyn colorsmooth::ScratchFile + '_>> {
+        self.files.lock().unwrap().insert(name.into(), Vec::new());
+        self.open(name)
+    }
+    fn open(&self, name: &str) -> colorsmooth::Result<Box<dyn colorsmooth::ScratchFile + '_>> {
+        let bytes = self.files.lock().unwrap().remove(name);
+        let bytes = bytes.ok_or_else(|| colorsmooth::Error::Io {
+            path: name.into(),
+            message: "no such file".into(),
+        })?;
+        Ok(Box::new(MemoryFile {
+            name: name.into(),
+            bytes: Cursor::new(bytes),
+            scratch: self,
+        }))
+    }
+    fn len(&self, name: &str) -> colorsmooth::Result<u64> {
+        Ok(self
+            .files
+            .lock()
+            .unwrap()
+            .get(name)
+            .map_or(0, |b| b.len() as u64))
+    }
+    fn remove(&self, name: &str) -> colorsmooth::Result<()> {
+        self.files.lock().unwrap().remove(name);
+        Ok(())
+    }
+    fn locate(&self, name: &str) -> String {
+        format!("memory:{name}")
+    }
+}
+
+/// Readers over `Read + Seek` and storage behind the trait: a LAZ and a
+/// binary PLY streamed from buffers in memory, their buckets and results
+/// in memory, into a buffer — the whole run's bytes, and nothing left in
+/// the scratch space.
+#[test]
+fn a_budget_run_streams_from_and_to_buffers_with_its_buckets_in_memory() {
+    let cloud = colorsmooth::make_scene("kinect", 160, 120, false, 0).unwrap();
+    let noisy =
+        colorsmooth::add_noise(&cloud, colorsmooth::Noise::Gaussian { sigma: 12.0 }, 3).unwrap();
+    let mut ply = colorsmooth::ply::PlyFile::from_cloud(&cloud, "scene");
+    ply.set_colors(&noisy, &vec![true; noisy.len()]).unwrap();
+    let ply = ply.to_bytes(colorsmooth::ply::Format::BinaryBigEndian);
+    let options = SmoothOptions::new(Filter::Bilateral, Method::Variation).with_radius(0.06);
+    for input in [large_las(120_000, true), ply] {
+        let mut whole = CloudFile::parse(&input).unwrap();
+        let out = smooth(whole.cloud(), &options).unwrap();
+        whole.set_colors(&out.colors, &out.smoothed).unwrap();
+        let scratch = MemoryScratch::default();
+        let mut output = Cursor::new(Vec::new());
+        let source = colorsmooth::io::Input::new("buffer", Box::new(Cursor::new(input))).unwrap();
+        let budget = MemoryBudget {
+            bytes: 64 << 20,
+            tile_size: Some(0.5),
+        };
+        let report = smooth_within_budget(
+            source,
+            &mut output,
+            &options,
+            &budget,
+            &scratch,
+            &|_, _, _| {},
+        )
+        .unwrap();
+        assert!(report.tiles > 1, "{report:?}");
+        assert!(output.into_inner() == whole.to_bytes(None).unwrap());
+        assert!(scratch.files.lock().unwrap().is_empty());
+    }
 }

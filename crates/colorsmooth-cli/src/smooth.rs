@@ -123,7 +123,12 @@ fn smooth_within(
             write_file_atomically(&a.output, |out| {
                 let folder = Folder(scratch.clone());
                 report = Some(colorsmooth::smooth_within_budget(
-                    &a.input, out, options, &budget, &folder, &progress,
+                    colorsmooth::io::Input::open(&a.input)?,
+                    out,
+                    options,
+                    &budget,
+                    &folder,
+                    &progress,
                 )?);
                 Ok(())
             })

@@ -233,15 +233,15 @@ impl LasFile {
                 let source = || {
                     let mut source = Cursor::new(bytes);
                     source.set_position(data_start as u64);
-                    Ok(source)
+                    source
                 };
                 // A failed parallel decode is decoded again in order, which
                 // names what is corrupt.
-                if stream::Records::open(Some(vlr), source)?
+                if stream::Records::open(Some(vlr), source(), data_start as u64)?
                     .read(&mut points)
                     .is_err()
                 {
-                    stream::Records::in_order(vlr, source()?)?.read(&mut points)?;
+                    stream::Records::in_order(vlr, source())?.read(&mut points)?;
                 }
                 points
             }

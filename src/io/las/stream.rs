@@ -4,22 +4,21 @@
 //! decisions of SPEC §9 (the local origin, the color convention) are made
 //! by a first pass over every record when the file is opened.
 
-use std::fs::File;
-use std::io::{BufReader, Read, Seek, SeekFrom};
-use std::path::{Path, PathBuf};
+use std::io::{BufReader, Read, Seek};
 
 use laz::{LasZipDecompressor, LazVlr};
 
 use super::frame::Frame;
 use super::{RecordLayout, bad, guarded};
 use crate::color_space::{WideLevels, WideLevelsScan};
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::io::source::{Input, Sink, Source};
 use crate::io::{FileDecisions, LocalOrigin};
 
-/// A LAS, LAZ or COPC file on disk, read and written in batches of records.
+/// A LAS, LAZ or COPC file, read and written in batches of records.
 #[derive(Debug)]
 pub struct LasStream {
-    path: PathBuf,
+    input: Input,
     frame: Frame,
     decisions: FileDecisions,
 }
@@ -37,20 +36,24 @@ pub(super) enum Records<'a, R: Read + Seek + Send + Sync + 'a> {
 
 impl<'a, R: Read + Seek + Send + Sync + 'a> Records<'a, R> {
     /// The records of a file with laszip VLR `vlr` (none: uncompressed)
-    /// from `open()`: a LAZ natively decoded a chunk per thread through its
-    /// chunk table, else (no table: old LASzip's variable chunks) in order.
-    pub(super) fn open(vlr: Option<&LazVlr>, open: impl Fn() -> Result<R>) -> Result<Self> {
+    /// from `source`, at the start of its point data `data_start`: a LAZ
+    /// natively decoded a chunk per thread through its chunk table, else
+    /// (no table: old LASzip's variable chunks) in order.
+    pub(super) fn open(vlr: Option<&LazVlr>, mut source: R, data_start: u64) -> Result<Self> {
         let Some(vlr) = vlr else {
-            return Ok(Records::Plain(open()?));
+            return Ok(Records::Plain(source));
         };
         #[cfg(not(target_arch = "wasm32"))]
-        {
-            let source = open()?;
-            if let Ok(d) = guarded(|| laz::ParLasZipDecompressor::new(source, vlr.clone())) {
-                return Ok(Records::ParallelLaz(Box::new(d)));
-            }
+        let parallel = has_chunk_table(&mut source, data_start, vlr);
+        (source.seek(std::io::SeekFrom::Start(data_start)))
+            .map_err(|e| bad(format!("LAZ point data: {e}")))?;
+        #[cfg(not(target_arch = "wasm32"))]
+        if parallel {
+            let d = guarded(|| laz::ParLasZipDecompressor::new(source, vlr.clone()))
+                .map_err(|e| bad(format!("LAZ point data: {e}")))?;
+            return Ok(Records::ParallelLaz(Box::new(d)));
         }
-        Self::in_order(vlr, open()?)
+        Self::in_order(vlr, source)
     }
 
     /// A LAZ's records decoded in order, chunk after chunk: what names a
@@ -78,12 +81,24 @@ impl<'a, R: Read + Seek + Send + Sync + 'a> Records<'a, R> {
     }
 }
 
+/// True when the LAZ whose point data start at `data_start` has a chunk
+/// table that the parallel decoder can follow (the source is left
+/// anywhere).
+#[cfg(not(target_arch = "wasm32"))]
+fn has_chunk_table<R: Read + Seek>(source: &mut R, data_start: u64, vlr: &LazVlr) -> bool {
+    guarded(|| {
+        source.seek(std::io::SeekFrom::Start(data_start))?;
+        laz::laszip::ChunkTable::read_from(&mut *source, vlr)
+    })
+    .is_ok()
+}
+
 impl LasStream {
-    /// Opens `path`, reads its frame, and makes the whole-file decisions in
-    /// one pass over its records; `each` sees every record's scaled
-    /// coordinates in that pass (what a caller plans tiles from).
-    pub fn open(path: impl AsRef<Path>, each: &mut dyn FnMut([f64; 3])) -> Result<Self> {
-        let mut stream = Self::framed(path.as_ref())?;
+    /// Reads `input`'s frame and makes the whole-file decisions in one pass
+    /// over its records; `each` sees every record's scaled coordinates in
+    /// that pass (what a caller plans tiles from).
+    pub fn open(input: Input, each: &mut dyn FnMut([f64; 3])) -> Result<Self> {
+        let mut stream = Self::framed(input)?;
         let layout = stream.frame.layout;
         let (mut origin, mut wide) = (LocalOrigin::default(), WideLevelsScan::default());
         stream.for_each_batch(&mut |_, records| {
@@ -102,31 +117,31 @@ impl LasStream {
         Ok(stream)
     }
 
-    /// Opens `path` with the whole-file decisions already made (by a plan
-    /// that opened it before): no pass over the records.
-    pub fn open_decided(path: impl AsRef<Path>, decisions: FileDecisions) -> Result<Self> {
-        let mut stream = Self::framed(path.as_ref())?;
+    /// `input` with the whole-file decisions already made (by a plan that
+    /// opened it before): no pass over the records.
+    pub fn open_decided(input: Input, decisions: FileDecisions) -> Result<Self> {
+        let mut stream = Self::framed(input)?;
         stream.decisions = decisions;
         Ok(stream)
     }
 
     /// The file with its frame read, before any decision.
-    fn framed(path: &Path) -> Result<Self> {
-        let mut file = File::open(path).map_err(Error::io(path))?;
-        let file_len = file.metadata().map_err(Error::io(path))?.len();
-        let mut header = Vec::new();
-        (&mut file)
-            .take(375)
-            .read_to_end(&mut header)
-            .map_err(Error::io(path))?;
+    fn framed(input: Input) -> Result<Self> {
+        let file_len = input.len();
+        let header = input.bytes_at(0, 375)?;
         let layout = RecordLayout::of_header(&header, file_len as usize)?;
-        let mut head = vec![0; layout.data_start];
-        (file.seek(SeekFrom::Start(0)))
-            .and_then(|_| file.read_exact(&mut head))
-            .map_err(Error::io(path))?;
-        let frame = Frame::read(&head, layout, file_len, &mut file, |_| Ok(()))?;
+        let head = input.bytes_at(0, layout.data_start as u64)?;
+        if head.len() < layout.data_start {
+            return Err(bad(format!(
+                "the point data start at byte offset {}, past the end of the file ({file_len} bytes)",
+                layout.data_start
+            )));
+        }
+        let frame = input.at(0, |source| {
+            Frame::read(&head, layout, file_len, source, |_| Ok(()))
+        })?;
         Ok(LasStream {
-            path: path.to_path_buf(),
+            input,
             frame,
             decisions: FileDecisions {
                 origin: [0.0; 3],
@@ -160,13 +175,15 @@ impl LasStream {
         self.decisions
     }
 
-    fn records(&self) -> Result<Records<'static, BufReader<File>>> {
+    /// Calls `read` with the records from the first.
+    fn with_records<T>(
+        &self,
+        read: impl FnOnce(&mut Records<'_, BufReader<&mut Box<dyn Source>>>) -> Result<T>,
+    ) -> Result<T> {
         let start = self.frame.layout.data_start as u64;
-        Records::open(self.frame.vlr.as_ref(), || {
-            let mut file = File::open(&self.path).map_err(Error::io(&self.path))?;
-            file.seek(SeekFrom::Start(start))
-                .map_err(Error::io(&self.path))?;
-            Ok(BufReader::with_capacity(1 << 20, file))
+        self.input.at(start, |source| {
+            let source = BufReader::with_capacity(1 << 20, source);
+            read(&mut Records::open(self.frame.vlr.as_ref(), source, start)?)
         })
     }
 
@@ -174,15 +191,16 @@ impl LasStream {
     /// of its first point.
     pub fn for_each_batch(&self, visit: &mut dyn FnMut(u64, &[u8]) -> Result<()>) -> Result<()> {
         let (count, length) = (self.frame.layout.count, self.record_length());
-        let mut records = self.records()?;
         let per_batch = self.batch_records();
         let mut batch = vec![0u8; per_batch.min(count.max(1)) * length];
-        for start in (0..count).step_by(per_batch) {
-            let n = (count - start).min(per_batch);
-            records.read(&mut batch[..n * length])?;
-            visit(start as u64, &batch[..n * length])?;
-        }
-        Ok(())
+        self.with_records(|records| {
+            for start in (0..count).step_by(per_batch) {
+                let n = (count - start).min(per_batch);
+                records.read(&mut batch[..n * length])?;
+                visit(start as u64, &batch[..n * length])?;
+            }
+            Ok(())
+        })
     }
 
     /// A record's position in the cloud the whole-file reader gives.
@@ -211,17 +229,19 @@ impl LasStream {
     /// gives for the same changes.
     pub fn write(
         &self,
-        out: &mut File,
+        mut out: &mut dyn Sink,
         patch: &mut dyn FnMut(u64, &mut [u8]) -> Result<()>,
     ) -> Result<()> {
-        let mut records = self.records()?;
         let mut first = 0u64;
         let length = self.record_length();
-        self.frame.write(out, self.batch_records(), &mut |batch| {
-            records.read(batch)?;
-            patch(first, batch)?;
-            first += (batch.len() / length) as u64;
-            Ok(())
+        self.with_records(|records| {
+            self.frame
+                .write(&mut out, self.batch_records(), &mut |batch| {
+                    records.read(batch)?;
+                    patch(first, batch)?;
+                    first += (batch.len() / length) as u64;
+                    Ok(())
+                })
         })
     }
 }

@@ -15,6 +15,7 @@ use std::io::Write;
 use super::bytes::{repack, unpack};
 use super::lzf;
 use super::records::{self, RecordCodec};
+use super::source::Input;
 use crate::cloud::PointCloud;
 use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::{Error, Result};
@@ -199,9 +200,10 @@ impl PcdFile {
     /// The frame and record codec of the binary PCD at `path`, for a run
     /// that streams its points (ascii and binary_compressed are read whole).
     pub(crate) fn open_records(
-        path: &std::path::Path,
+        input: &Input,
     ) -> Result<(records::RecordFrame, Box<dyn RecordCodec>)> {
-        let (header, file_len) = records::parse_head(path, parse_header)?;
+        let header = records::parse_head(input, parse_header)?;
+        let file_len = input.len();
         let layout = PcdLayout::of(header.fields)?;
         let refuse = |container| Error::NotStreamable {
             container,
@@ -216,7 +218,7 @@ impl PcdFile {
         let available = (file_len - start) as usize;
         let end = start
             + declared_bytes(header.points, layout.stride, available, header.body_start)? as u64;
-        check_zero_padding(path, end, file_len)?;
+        check_zero_padding(input, end, file_len)?;
         let mut head = Vec::new();
         write_header(
             &header.lines,
@@ -461,24 +463,23 @@ impl RecordCodec for PcdLayout {
 
 /// The bytes of the file at `path` from `start` to `end` must be zeros
 /// (PCL pads binary files to whole pages), as the whole-file reader asks.
-fn check_zero_padding(path: &std::path::Path, start: u64, end: u64) -> Result<()> {
-    use std::io::{Read, Seek};
-    let mut file = std::fs::File::open(path).map_err(Error::io(path))?;
-    file.seek(std::io::SeekFrom::Start(start))
-        .map_err(Error::io(path))?;
-    let mut reader = std::io::BufReader::new(file).take(end - start);
-    let mut chunk = vec![0u8; 1 << 16];
-    let mut at = start;
-    loop {
-        let n = reader.read(&mut chunk).map_err(Error::io(path))?;
-        if n == 0 {
-            return Ok(());
+fn check_zero_padding(input: &Input, start: u64, end: u64) -> Result<()> {
+    use std::io::Read;
+    input.at(start, |source| {
+        let mut reader = source.take(end - start);
+        let mut chunk = vec![0u8; 1 << 16];
+        let mut at = start;
+        loop {
+            let n = reader.read(&mut chunk).map_err(|e| input.error(e))?;
+            if n == 0 {
+                return Ok(());
+            }
+            if let Some(k) = chunk[..n].iter().position(|&b| b != 0) {
+                return Err(trailing_data(at + k as u64));
+            }
+            at += n as u64;
         }
-        if let Some(k) = chunk[..n].iter().position(|&b| b != 0) {
-            return Err(trailing_data(at + k as u64));
-        }
-        at += n as u64;
-    }
+    })
 }
 
 fn trailing_data(offset: u64) -> Error {

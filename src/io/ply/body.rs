@@ -395,7 +395,7 @@ fn write_ascii_value(out: &mut Vec<u8>, t: ScalarType, bytes: &[u8]) {
 /// as the whole-file reader checks them.
 pub(crate) fn binary_element_len(
     el: &Element,
-    reader: &mut std::io::BufReader<std::fs::File>,
+    reader: &mut std::io::BufReader<impl std::io::Read + std::io::Seek>,
     start: u64,
     big_endian: bool,
 ) -> Result<u64> {

@@ -19,6 +19,7 @@ pub use types::{Element, Format, Property, PropertyType, ScalarType};
 use super::Encoding;
 use super::bytes::{array, check_color_update, repack, unpack};
 use super::records::{self, RecordCodec, RecordFrame};
+use super::source::Input;
 use crate::cloud::PointCloud;
 use crate::color_space::{ColorSpace, level_of_u16, level_of_unit, u16_of_level};
 use crate::error::{Error, Result};
@@ -144,8 +145,9 @@ impl PlyFile {
 
     /// The frame and vertex codec of the binary PLY at `path`, for a run
     /// that streams its vertices (ascii bodies are read whole).
-    pub(crate) fn open_records(path: &Path) -> Result<(RecordFrame, Box<dyn RecordCodec>)> {
-        let (header, file_len) = records::parse_head(path, parse_header)?;
+    pub(crate) fn open_records(input: &Input) -> Result<(RecordFrame, Box<dyn RecordCodec>)> {
+        let header = records::parse_head(input, parse_header)?;
+        let file_len = input.len();
         let layout = vertex_layout(&header.elements)?;
         let big_endian = match header.format {
             Format::Ascii => {
@@ -157,22 +159,24 @@ impl PlyFile {
             Format::BinaryLittleEndian => false,
             Format::BinaryBigEndian => true,
         };
-        let file = std::fs::File::open(path).map_err(Error::io(path))?;
-        let mut reader = std::io::BufReader::with_capacity(1 << 16, file);
         let mut at = header.body_start as u64;
         let mut records_start = at;
-        for (k, el) in header.elements.iter().enumerate() {
-            if k == layout.element {
-                records_start = at;
+        input.at(at, |source| {
+            let mut reader = std::io::BufReader::with_capacity(1 << 16, source);
+            for (k, el) in header.elements.iter().enumerate() {
+                if k == layout.element {
+                    records_start = at;
+                }
+                at += body::binary_element_len(el, &mut reader, at, big_endian)?;
+                if at > file_len {
+                    return Err(Error::Truncated {
+                        offset: file_len as usize,
+                        element: el.name.clone(),
+                    });
+                }
             }
-            at += body::binary_element_len(el, &mut reader, at, big_endian)?;
-            if at > file_len {
-                return Err(Error::Truncated {
-                    offset: file_len as usize,
-                    element: el.name.clone(),
-                });
-            }
-        }
+            Ok(())
+        })?;
         if at < file_len {
             return Err(Error::TrailingData {
                 offset: at as usize,
