@@ -7,7 +7,13 @@ use crate::error::{Error, Result};
 
 /// A file's bytes, or an error naming the file.
 pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>> {
-    std::fs::read(path).map_err(Error::io(path))
+    use std::io::Read;
+    let mut file = std::fs::File::open(path).map_err(Error::io(path))?;
+    let len = file.metadata().map_err(Error::io(path))?.len();
+    let mut bytes = Vec::new();
+    reserve(&mut bytes, usize::try_from(len).unwrap_or(usize::MAX))?;
+    file.read_to_end(&mut bytes).map_err(Error::io(path))?;
+    Ok(bytes)
 }
 
 /// The start of a file for an error message: its first line within 16 bytes.

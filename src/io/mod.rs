@@ -193,12 +193,12 @@ impl CloudFile {
             expected,
         };
         Ok(match (self, encoding) {
-            (CloudFile::Ply(f), Encoding::Ascii) => f.to_bytes(ply::Format::Ascii),
+            (CloudFile::Ply(f), Encoding::Ascii) => ply_bytes(f, ply::Format::Ascii)?,
             (CloudFile::Ply(f), Encoding::BinaryLittleEndian) => {
-                f.to_bytes(ply::Format::BinaryLittleEndian)
+                ply_bytes(f, ply::Format::BinaryLittleEndian)?
             }
             (CloudFile::Ply(f), Encoding::BinaryBigEndian) => {
-                f.to_bytes(ply::Format::BinaryBigEndian)
+                ply_bytes(f, ply::Format::BinaryBigEndian)?
             }
             (CloudFile::Ply(_), _) => {
                 return Err(wrong("ascii, binary_little_endian or binary_big_endian"));
@@ -219,4 +219,13 @@ impl CloudFile {
             }
         })
     }
+}
+
+/// A PLY file's bytes in `format`, their room reserved first: a failed
+/// allocation is an error (SPEC §9), not an abort.
+fn ply_bytes(file: &PlyFile, format: ply::Format) -> Result<Vec<u8>> {
+    let mut out = Vec::new();
+    bytes::reserve(&mut out, file.written_len(format))?;
+    file.write_into(format, &mut out);
+    Ok(out)
 }

@@ -1293,3 +1293,43 @@ fn assert_ok(out: &Output) {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// SPEC §9: a failed allocation is an error, not an abort — a PLY with a
+/// 20 MB header (comments) under a 200 MiB address-space limit, as batch
+/// schedulers set, ends in exit 0 or a named error, run after run.
+#[test]
+fn a_20_mb_header_under_an_address_space_limit_ends_in_success_or_a_named_error() {
+    let input = tmp("twenty-mb-header.ply");
+    let comment = format!("comment {}\n", "x".repeat(990));
+    let mut bytes = b"ply\nformat binary_little_endian 1.0\n".to_vec();
+    for _ in 0..20_000 {
+        bytes.extend_from_slice(comment.as_bytes());
+    }
+    bytes.extend_from_slice(b"element vertex 400\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n");
+    for i in 0..400u32 {
+        for v in [(i % 20) as f32 * 0.01, (i / 20) as f32 * 0.01, 1.0] {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        bytes.extend_from_slice(&[(i * 7) as u8, (i * 13) as u8, (i * 29) as u8]);
+    }
+    std::fs::write(&input, &bytes).unwrap();
+    let output = tmp("twenty-mb-header-out.ply");
+    for _ in 0..5 {
+        let run = Command::new("sh")
+            .arg("-c")
+            .arg(format!(
+                "ulimit -v 204800 && exec \"{}\" smooth \"{}\" \"{}\" --radius 0.03",
+                env!("CARGO_BIN_EXE_colorsmooth"),
+                s(&input),
+                s(&output)
+            ))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        match run.status.code() {
+            Some(0) => assert_eq!(std::fs::read(&output).unwrap().len(), bytes.len()),
+            Some(2) => assert!(stderr.contains("out of memory"), "{stderr}"),
+            other => panic!("exit {other:?}: {stderr}"),
+        }
+    }
+}

@@ -313,6 +313,34 @@ impl PlyFile {
     /// bits, as PCL does for PCD: an opaque color's bits are a NaN as a
     /// float, and "nan" would lose them.
     pub fn to_bytes(&self, format: Format) -> Vec<u8> {
+        let mut out = Vec::with_capacity(self.written_len(format));
+        self.write_into(format, &mut out);
+        out
+    }
+
+    /// At least the bytes [`PlyFile::to_bytes`] gives in `format` (a
+    /// caller reserves them first, so a failed allocation is an error).
+    pub(crate) fn written_len(&self, format: Format) -> usize {
+        let body: usize = self.elements.iter().map(|e| e.data.len()).sum();
+        let body = if format == Format::Ascii {
+            body * 3
+        } else {
+            body
+        };
+        let declarations: usize = (self.elements.iter())
+            .map(|e| {
+                2 + e.declaration.len()
+                    + e.properties
+                        .iter()
+                        .map(|p| 2 + p.declaration.len())
+                        .sum::<usize>()
+            })
+            .sum();
+        256 + self.text.len() + self.lines.len() + declarations + body
+    }
+
+    /// Appends the file in `format` to `out`.
+    pub(crate) fn write_into(&self, format: Format, out: &mut Vec<u8>) {
         let retyped;
         let elements = match self.layout.color {
             ColorFields::Packed(f) if f.ty == ScalarType::Float && format == Format::Ascii => {
@@ -321,19 +349,8 @@ impl PlyFile {
             }
             _ => &self.elements,
         };
-        let body: usize = elements.iter().map(|e| e.data.len()).sum();
-        let mut out = Vec::with_capacity(
-            256 + self.text.len()
-                + self.lines.len()
-                + if format == Format::Ascii {
-                    body * 3
-                } else {
-                    body
-                },
-        );
-        write_header(format, &self.lines, &self.text, elements, &mut out);
-        body::write_body(elements, format, &mut out);
-        out
+        write_header(format, &self.lines, &self.text, elements, out);
+        body::write_body(elements, format, out);
     }
 
     /// The elements with the vertex property `name` declared `uint`.
