@@ -2,13 +2,16 @@
 """Smooths a cloud on a Dask cluster: colorsmooth's tiles (SPEC §10) as jobs.
 
     python3 scripts/dask_smooth.py IN OUT --scheduler local:N|tcp://HOST:PORT
-        [--bin PATH] [--work DIR] [--job-threads K] --tile-size T
-        [every `colorsmooth smooth` option]
+        [--bin PATH] [--work DIR] [--job-threads K]
+        [--tile-size T | --job-memory SIZE] [every `colorsmooth smooth` option]
 
 The job unit is the colorsmooth CLI itself: the driver runs
 `colorsmooth tiles plan`, maps `colorsmooth tiles run PLAN K DIR` over the
 cluster's workers (one task per tile, retried when it fails), then runs
-`colorsmooth tiles merge`. OUT is the file a single process writes
+`colorsmooth tiles merge`. Without --tile-size the tiles are the largest
+whose job fits --job-memory (default 2GiB), as `smooth --memory` chooses
+them (inputs that stream; an ascii or binary_compressed input needs
+--tile-size). OUT is the file a single process writes
 (`colorsmooth smooth IN OUT`, byte for byte; with `--tile-size` for batch).
 
 `local:N` starts a LocalCluster of N worker processes on this machine;
@@ -54,7 +57,11 @@ def main():
     parser.add_argument("--scheduler", required=True, help="local:N or tcp://HOST:PORT")
     parser.add_argument("--bin", help="the colorsmooth CLI (default: colorsmooth on PATH)")
     parser.add_argument("--work", help="folder for the plan and the jobs' colors (default: a temporary one)")
-    parser.add_argument("--tile-size", type=float, required=True)
+    parser.add_argument("--tile-size", type=float,
+                        help="side of the square tiles in the file's unit (default: chosen from --job-memory)")
+    parser.add_argument("--job-memory", default="2GiB",
+                        help="memory one job may use, which chooses the tile side when --tile-size is not given "
+                             "(e.g. 512MiB, 4GB; default: 2GiB)")
     parser.add_argument("--retries", type=int, default=2)
     parser.add_argument("--job-threads", type=int,
                         help="threads of each job (default: the worker machine's cores); plan and merge use the driver's")
@@ -68,7 +75,8 @@ def main():
     os.makedirs(work, exist_ok=True)
     plan = os.path.join(work, "plan.json")
     started = time.monotonic()
-    subprocess.run([binary, "tiles", "plan", args.input, plan, "--tile-size", str(args.tile_size), *smooth_options],
+    size = ["--tile-size", str(args.tile_size)] if args.tile_size else ["--memory", args.job_memory]
+    subprocess.run([binary, "tiles", "plan", args.input, plan, *size, *smooth_options],
                    check=True, stdout=subprocess.DEVNULL)
     jobs = len(json.load(open(plan))["jobs"])
     planned = time.monotonic()

@@ -177,6 +177,33 @@ impl TiledInput {
                 * self.stream.record_length() as u64
     }
 
+    /// What a run over this input holds whatever its tiles, bytes: the
+    /// batch walk's ranks (`batch`), the density grid, the open buckets'
+    /// buffers and a few batches of records.
+    pub fn fixed_bytes(&self, batch: bool) -> u64 {
+        (if batch { 4 * self.points() } else { 0 })
+            + self.held_bytes()
+            + OPEN_BUCKETS as u64 * BUCKET_BUFFER as u64
+            + (16 << 20)
+    }
+
+    /// How many points (own and halo) a tile may hold within `bytes`
+    /// beside the fixed parts.
+    pub fn members_within(&self, bytes: u64, batch: bool) -> Result<u64> {
+        let fixed = self.fixed_bytes(batch);
+        match bytes.saturating_sub(fixed) / BYTES_PER_TILE_POINT {
+            0 => Err(over_budget(format!(
+                "{bytes} bytes cannot hold the run's fixed parts ({fixed} bytes{})",
+                if batch {
+                    ", batch's walk order among them"
+                } else {
+                    ""
+                }
+            ))),
+            members => Ok(members),
+        }
+    }
+
     /// The largest side (halving from one tile over the whole cloud) whose
     /// tiles each hold at most `members_allowed` points with their halos, as
     /// the density grid bounds them.
@@ -370,24 +397,8 @@ pub fn smooth_within_budget(
     let n = tiled.points();
     let points = usize::try_from(n).map_err(|_| over_budget(format!("{n} points")))?;
     let order = BatchOrder::for_points(points, options);
-    // Held for the whole run: the batch walk's ranks, the density grid,
-    // the open buckets' buffers and a few batches of records.
-    let fixed = order.as_ref().map_or(0, |_| 4 * n)
-        + tiled.held_bytes()
-        + OPEN_BUCKETS as u64 * BUCKET_BUFFER as u64
-        + (16 << 20);
-    let members_allowed = budget.bytes.saturating_sub(fixed) / BYTES_PER_TILE_POINT;
-    if members_allowed == 0 {
-        return Err(over_budget(format!(
-            "{} bytes cannot hold the run's fixed parts ({fixed} bytes{})",
-            budget.bytes,
-            if order.is_some() {
-                ", batch's walk order among them"
-            } else {
-                ""
-            }
-        )));
-    }
+    let fixed = tiled.fixed_bytes(order.is_some());
+    let members_allowed = tiled.members_within(budget.bytes, order.is_some())?;
     let grid = match budget.tile_size {
         Some(side) => TileGrid::new(side, tiled.halo())?,
         None => tiled.grid_within(members_allowed)?,

@@ -251,24 +251,53 @@ fn job_of(job: usize, key: [i64; 2], side: f64, own: u64, members: u64) -> Job {
     }
 }
 
-/// Plans the jobs of tiles of side `side` over the file `input` (an
-/// absolute path) for `options`. An input that streams is streamed once
-/// into a bucket per job in the folder `buckets` (created if missing);
-/// another input is read whole and its jobs read it whole too.
+/// How a plan's tiles are sized.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum JobSize {
+    /// Tiles of this side, in the file's unit.
+    Side(f64),
+    /// The largest side whose tiles a job smooths within this many bytes
+    /// (as a run within a memory budget chooses it).
+    Memory(u64),
+}
+
+/// Plans the jobs of tiles over the file `input` (an absolute path) for
+/// `options`, sized by `size`. An input that streams is streamed once into
+/// a bucket per job in the folder `buckets` (created if missing); another
+/// input is read whole and its jobs read it whole too (its tiles need a
+/// side).
 pub fn plan_jobs(
     input: &Path,
     options: &SmoothOptions,
-    side: f64,
+    size: JobSize,
     buckets: &Path,
     progress: &(dyn Fn(Pass, u64, u64) + Sync),
 ) -> Result<Plan> {
     options.validate()?;
-    let tiled = match TiledInput::open(Input::open(input)?, options, Some(side), progress) {
+    let side = match size {
+        JobSize::Side(side) => Some(side),
+        JobSize::Memory(_) => None,
+    };
+    let tiled = match TiledInput::open(Input::open(input)?, options, side, progress) {
         Ok(tiled) => tiled,
-        Err(Error::NotStreamable { .. }) => return plan_in_memory(input, options, side),
+        Err(Error::NotStreamable { container, .. }) => {
+            let side = side.ok_or_else(|| Error::OverBudget {
+                message: format!(
+                    "the input is {container}, which every job reads whole, so its tiles need a side: give a tile size"
+                ),
+            })?;
+            return plan_in_memory(input, options, side);
+        }
         Err(e) => return Err(e),
     };
-    let grid = TileGrid::new(side, tiled.halo())?;
+    let grid = match size {
+        JobSize::Side(side) => TileGrid::new(side, tiled.halo())?,
+        JobSize::Memory(bytes) => {
+            let batch = options.method == crate::options::Method::Batch;
+            tiled.grid_within(tiled.members_within(bytes, batch)?)?
+        }
+    };
+    let side = grid.side();
     std::fs::create_dir_all(buckets).map_err(Error::io(buckets))?;
     let folder = Folder(std::path::absolute(buckets).map_err(Error::io(buckets))?);
     let mut jobs = Vec::new();

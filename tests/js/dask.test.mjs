@@ -33,14 +33,18 @@ test('the Dask driver gives the single-process bytes, retrying a job that fails'
     [ascii, '0.5', ['--filter', 'gaussian', '--radius', '0.05']],
     [laz, '400', ['--filter', 'gaussian', '--radius', '150']],
     [copc, '1000', ['--method', 'discrimination', '--radius', '300', '--threshold', '3']],
+    // No side: the tiles are the largest a job smooths within --job-memory.
+    [frame, null, ['--method', 'variation', '--radius', '0.05', '--job-memory', '2GiB']],
   ];
   for (const [k, [input, side, options]] of cases.entries()) {
     const single = join(dir, `single-${k}`);
     const batch = options.includes('batch') ? ['--tile-size', side] : [];
-    execFileSync(cli, ['smooth', input, single, ...options, ...batch]);
     const out = join(dir, `dask-${k}`);
     const work = join(dir, `work-${k}`);
-    const said = execFileSync('python3', [driver, input, out, '--scheduler', 'local:2', '--bin', cli, '--work', work, '--tile-size', side, ...options], {
+    const size = side === null ? [] : ['--tile-size', side];
+    const smoothOptions = options.filter((o, i) => o !== '--job-memory' && options[i - 1] !== '--job-memory');
+    execFileSync(cli, ['smooth', input, single, ...smoothOptions, ...batch]);
+    const said = execFileSync('python3', [driver, input, out, '--scheduler', 'local:2', '--bin', cli, '--work', work, ...size, ...options], {
       encoding: 'utf8',
       env: { ...process.env, COLORSMOOTH_DASK_FAIL_ONCE: '1' },
     });

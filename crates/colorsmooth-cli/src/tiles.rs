@@ -4,9 +4,9 @@
 
 use std::path::PathBuf;
 
-use colorsmooth::{Folder, Plan, Result, job_file_bytes, job_file_name};
+use colorsmooth::{Folder, JobSize, Plan, Result, job_file_bytes, job_file_name};
 
-use crate::args::{OptionArgs, parse_name};
+use crate::args::{OptionArgs, parse_bytes, parse_name};
 use crate::files::{folder_of, set_scratch, write_atomically, write_file_atomically};
 use crate::progress::{pass_progress, progress_bar};
 
@@ -28,8 +28,13 @@ pub(crate) struct PlanArgs {
     /// The plan to write (JSON).
     plan: PathBuf,
     /// Side of the square tiles in x and y, in the file's unit.
-    #[arg(long)]
-    tile_size: f64,
+    #[arg(long, required_unless_present = "memory", conflicts_with = "memory")]
+    tile_size: Option<f64>,
+    /// Instead of a side: the largest tiles a job smooths within this much
+    /// memory (e.g. 2GiB), as `smooth --memory` chooses them (inputs that
+    /// stream).
+    #[arg(long, value_parser = parse_bytes)]
+    memory: Option<u64>,
     /// Where the buckets of an input that streams go (LAS/LAZ/COPC, binary
     /// PLY or PCD; one per job, read by `run`) [default: PLAN.buckets
     /// beside the plan]; every machine must see it at the same path.
@@ -76,13 +81,12 @@ fn plan(a: &PlanArgs) -> Result<()> {
     let input = std::path::absolute(&a.input).map_err(colorsmooth::Error::io(&a.input))?;
     let buckets = (a.buckets.clone()).unwrap_or_else(|| a.plan.with_extension("buckets"));
     let bar = progress_bar(0, "scanning");
-    let planned = colorsmooth::plan_jobs(
-        &input,
-        &options,
-        a.tile_size,
-        &buckets,
-        &pass_progress(&bar),
-    );
+    let size = (a.tile_size.map(JobSize::Side))
+        .or(a.memory.map(JobSize::Memory))
+        .ok_or_else(|| colorsmooth::Error::OverBudget {
+            message: "give --tile-size or --memory".into(),
+        })?;
+    let planned = colorsmooth::plan_jobs(&input, &options, size, &buckets, &pass_progress(&bar));
     bar.finish_and_clear();
     let plan = planned?;
     write_atomically(&a.plan, plan.to_json().as_bytes())?;
