@@ -4,6 +4,8 @@
 //! problem and, for files, where it is (line or byte offset). Nothing in the
 //! core panics on user input: in wasm a panic would kill the instance.
 
+use crate::option_table::OptionSpec;
+
 /// Everything that can go wrong in colorsmooth.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -201,9 +203,7 @@ pub enum Error {
         reason: &'static str,
     },
     /// A run whose estimated work exceeds the budget (SPEC §9).
-    #[error(
-        "this run would visit about {estimate:.2e} neighbour pairs (radius {radius} m over {points} valid points), above the work budget max_pairs = {max_pairs:.2e}: use a smaller radius, or raise the budget (--max-pairs on the command line, maxPairs in JS, \"max pairs\" on the page)"
-    )]
+    #[error("{}", too_much_work(*.estimate, *.max_pairs, *.radius, *.points, "max_pairs"))]
     TooMuchWork {
         /// The estimated pairs (as f64 for the message's notation).
         estimate: f64,
@@ -215,7 +215,7 @@ pub enum Error {
         points: usize,
     },
     /// A parameter out of its allowed range (SPEC §1, §6).
-    #[error("invalid parameter {name} = {value}: {reason}")]
+    #[error("{}", invalid_parameter(name, value, reason))]
     InvalidParameter {
         /// Parameter name as the user knows it.
         name: &'static str,
@@ -300,6 +300,32 @@ pub enum Error {
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
+    /// The message with each smoothing option named as `name` calls it
+    /// (a front-end's flag or JS name); `to_string` names them by key.
+    pub fn naming_options(&self, name: impl Fn(&OptionSpec) -> String) -> String {
+        let rename = |key: &str| OptionSpec::of(key).map_or_else(|| key.to_string(), &name);
+        match self {
+            Error::InvalidParameter {
+                name: key,
+                value,
+                reason,
+            } => invalid_parameter(&rename(key), value, reason),
+            Error::TooMuchWork {
+                estimate,
+                max_pairs,
+                radius,
+                points,
+            } => too_much_work(
+                *estimate,
+                *max_pairs,
+                *radius,
+                *points,
+                &rename("max_pairs"),
+            ),
+            other => other.to_string(),
+        }
+    }
+
     /// The error of an I/O call on `path`: `.map_err(Error::io(&path))`.
     pub fn io(path: &std::path::Path) -> impl Fn(std::io::Error) -> Error + '_ {
         move |e| Error::Io {
@@ -319,4 +345,20 @@ impl Error {
             reason,
         }
     }
+}
+
+fn invalid_parameter(name: &str, value: &str, reason: &str) -> String {
+    format!("invalid parameter {name} = {value}: {reason}")
+}
+
+fn too_much_work(
+    estimate: f64,
+    max_pairs: f64,
+    radius: f64,
+    points: usize,
+    budget: &str,
+) -> String {
+    format!(
+        "this run would visit about {estimate:.2e} neighbour pairs (radius {radius} m over {points} valid points), above the work budget {budget} = {max_pairs:.2e}: use a smaller radius, or raise {budget}"
+    )
 }

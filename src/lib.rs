@@ -2,6 +2,7 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+mod option_table;
 mod options;
 
 mod cloud;
@@ -46,6 +47,7 @@ pub use metric::{
 };
 pub use neighbors::IndexKind;
 pub use noise::{NOISE_DEFAULTS, Noise, NoiseDefaults, NoiseKind, add_noise};
+pub use option_table::{OptionKind, OptionSpec, SMOOTH_OPTIONS, Setting};
 pub use options::{
     ColorRange, DEFAULT_MAX_PAIRS, DEFAULT_RADIUS, DEFAULT_SIGMA_C, DEFAULT_THRESHOLD, Filter,
     Method, SmoothOptions, default_sigma_s,
@@ -57,8 +59,8 @@ pub use scene::{Camera, SCENES, make_scene, make_scene_drawn};
 pub use slab::{Slab, lattice_halo, slabs_for_workers};
 pub use tiles::{
     BYTES_PER_TILE_POINT, BatchOrder, Bucket, BudgetReport, Fingerprint, Folder, Job, JobSize,
-    MemoryBudget, Merged, OPEN_BUCKETS, PLAN_FORMAT, Pass, Plan, PlanOptions, Results, Scratch,
-    ScratchFile, Tile, TileColors, TileGrid, TiledInput, bucket_members, job_file_bytes,
-    job_file_name, merge_jobs, plan_jobs, plan_tiles, run_job, smooth_bucket, smooth_in_tiles,
-    smooth_tile, smooth_within_budget, tile_halo, tile_of,
+    MemoryBudget, Merged, OPEN_BUCKETS, PLAN_FORMAT, Pass, Plan, Results, Scratch, ScratchFile,
+    Tile, TileColors, TileGrid, TiledInput, bucket_members, job_file_bytes, job_file_name,
+    merge_jobs, plan_jobs, plan_tiles, run_job, smooth_bucket, smooth_in_tiles, smooth_tile,
+    smooth_within_budget, tile_halo, tile_of,
 };

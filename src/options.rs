@@ -16,6 +16,9 @@ macro_rules! named_enum {
             /// Every value, in declaration order.
             pub const ALL: &'static [$name] = &[$($name::$variant),+];
 
+            /// Every value's name, in declaration order.
+            pub const NAMES: &'static [&'static str] = &[$($text),+];
+
             /// The name used on the command line, in JS and in JSON.
             pub const fn name(self) -> &'static str {
                 match self { $($name::$variant => $text),+ }

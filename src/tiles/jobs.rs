@@ -26,7 +26,7 @@ use super::storage::{Folder, Scratch};
 use crate::color_space::WideLevels;
 use crate::error::{Error, Result};
 use crate::io::{CloudFile, Encoding, FileDecisions, Input, Sink};
-use crate::options::{ColorRange, Filter, Method, SmoothOptions};
+use crate::options::SmoothOptions;
 
 /// The `format` of a plan this build reads and writes.
 pub const PLAN_FORMAT: &str = "colorsmooth tile plan 1";
@@ -45,8 +45,8 @@ pub struct Plan {
     pub points: u64,
     /// The local origin the tiles are aligned at (SPEC §9).
     pub origin: [f64; 3],
-    /// The smoothing options.
-    pub options: PlanOptions,
+    /// The smoothing options by key ([`crate::SMOOTH_OPTIONS`]).
+    pub options: serde_json::Map<String, serde_json::Value>,
     /// The tile side, in the file's unit.
     pub tile_size: f64,
     /// The tiles' halo.
@@ -67,56 +67,6 @@ pub struct Plan {
     /// Where the plan was read from, for messages.
     #[serde(skip)]
     pub at: String,
-}
-
-/// The options as a plan stores them.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[allow(missing_docs)]
-pub struct PlanOptions {
-    pub filter: String,
-    pub method: String,
-    pub radius: f64,
-    pub sigma_s: Option<f64>,
-    pub sigma_c: f64,
-    pub range: String,
-    pub threshold: f64,
-    pub seed: u64,
-    pub max_pairs: u64,
-}
-
-impl From<&SmoothOptions> for PlanOptions {
-    fn from(o: &SmoothOptions) -> Self {
-        PlanOptions {
-            filter: o.filter.name().into(),
-            method: o.method.name().into(),
-            radius: o.radius,
-            sigma_s: o.sigma_s,
-            sigma_c: o.sigma_c,
-            range: o.range.name().into(),
-            threshold: o.threshold,
-            seed: o.seed,
-            max_pairs: o.max_pairs,
-        }
-    }
-}
-
-impl PlanOptions {
-    /// The options, checked.
-    pub fn options(&self) -> Result<SmoothOptions> {
-        let options = SmoothOptions {
-            filter: self.filter.parse::<Filter>()?,
-            method: self.method.parse::<Method>()?,
-            radius: self.radius,
-            sigma_s: self.sigma_s,
-            sigma_c: self.sigma_c,
-            range: self.range.parse::<ColorRange>()?,
-            threshold: self.threshold,
-            seed: self.seed,
-            max_pairs: self.max_pairs,
-        };
-        options.validate()?;
-        Ok(options)
-    }
 }
 
 /// One job: a tile.
@@ -191,7 +141,7 @@ impl Plan {
         let mut plan: Plan =
             serde_json::from_value(format).map_err(|e| wrong(format!("not a plan: {e}")))?;
         plan.at = at.to_string();
-        plan.options.options()?;
+        plan.smooth_options()?;
         Ok(plan)
     }
 
@@ -209,7 +159,7 @@ impl Plan {
 
     /// The options, checked.
     pub fn smooth_options(&self) -> Result<SmoothOptions> {
-        self.options.options()
+        SmoothOptions::from_json(&self.options)
     }
 
     fn new(
@@ -225,7 +175,7 @@ impl Plan {
             input: input.to_path_buf(),
             points,
             origin,
-            options: options.into(),
+            options: options.to_json(),
             tile_size: side,
             halo: tile_halo(options),
             bounds_are: "relative to origin, in the file's unit; z unbounded".into(),

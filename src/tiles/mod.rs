@@ -45,8 +45,8 @@ pub use budget::{
 pub use grid::{Tile, TileGrid, plan_tiles, tile_halo, tile_of};
 pub use in_memory::{BatchOrder, smooth_in_tiles, smooth_tile};
 pub use jobs::{
-    Fingerprint, Job, JobSize, Merged, PLAN_FORMAT, Plan, PlanOptions, job_file_bytes,
-    job_file_name, merge_jobs, plan_jobs, run_job,
+    Fingerprint, Job, JobSize, Merged, PLAN_FORMAT, Plan, job_file_bytes, job_file_name,
+    merge_jobs, plan_jobs, run_job,
 };
 pub use results::Results;
 pub use storage::{Folder, Scratch, ScratchFile};

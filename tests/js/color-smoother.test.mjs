@@ -152,12 +152,12 @@ test('a run above the work budget is refused up front, and maxPairs raises it', 
   const pool = new ColorSmoother({ workers: 2 });
   try {
     const huge = { filter: 'mean', radius: 3 };
-    assert.throws(() => smooth(frame.positions, frame.colors, huge), /neighbour pairs \(radius 3 m over \d+ valid points\), above the work budget max_pairs = 4\.00e9.*maxPairs in JS/);
+    assert.throws(() => smooth(frame.positions, frame.colors, huge), /neighbour pairs \(radius 3 m over \d+ valid points\), above the work budget maxPairs = 4\.00e9: use a smaller radius, or raise maxPairs/);
     await assert.rejects(pool.smooth(frame.positions, frame.colors, huge), /above the work budget/);
     // The pool still works after the refusal; a small budget refuses a small run.
     const ok = await pool.smooth(frame.positions, frame.colors, { filter: 'mean', radius: 0.02 });
     assert.ok(ok.stats.estimatedPairs > ok.stats.neighborsVisited);
-    assert.throws(() => smooth(frame.positions, frame.colors, { radius: 0.02, maxPairs: 1000 }), /max_pairs = 1\.00e3/);
+    assert.throws(() => smooth(frame.positions, frame.colors, { radius: 0.02, maxPairs: 1000 }), /maxPairs = 1\.00e3/);
     assert.throws(() => smooth(frame.positions, frame.colors, { maxPairs: -1 }), /option maxPairs must be a non-negative integer/);
   } finally {
     pool.terminate();

@@ -1,54 +1,66 @@
 //! Arguments several commands share: the smoothing options, the run's
 //! threads and report, and the parsers of names and sizes.
 
-use colorsmooth::{ColorRange, Error, Filter, IndexKind, Method, SmoothOptions};
+use colorsmooth::{Error, IndexKind, Result, SMOOTH_OPTIONS, Setting, SmoothOptions};
 
-/// The smoothing options (SPEC §1), shared by `smooth` and `tiles plan`.
-#[derive(clap::Args)]
+/// The smoothing options (SPEC §1), shared by `smooth` and `tiles plan`:
+/// a flag per row of the core's table (`colorsmooth::SMOOTH_OPTIONS`), its
+/// key in kebab-case, its help and default from there.
 pub(crate) struct OptionArgs {
-    /// mean | gaussian | bilateral | median | lattice (approximate, linear in the points: SPEC §3.1).
-    #[arg(long, default_value = "bilateral", value_parser = parse_name::<Filter>)]
-    filter: Filter,
-    /// original | discrimination | variation | batch.
-    #[arg(long, default_value = "original", value_parser = parse_name::<Method>)]
-    method: Method,
-    /// Neighbourhood radius in metres (R_max for variation and batch).
-    #[arg(long, default_value_t = colorsmooth::DEFAULT_RADIUS)]
-    radius: f64,
-    /// Spatial sigma in metres [default: the radius each point is smoothed with; a third of it for the lattice].
-    #[arg(long)]
-    sigma_s: Option<f64>,
-    /// Range sigma of the bilateral filter, in levels of 0..255.
-    #[arg(long, default_value_t = colorsmooth::DEFAULT_SIGMA_C)]
-    sigma_c: f64,
-    /// Color distance: band (per band) | rgb (one weight for all bands) | none (the lattice without colors: a Gaussian) [default: band for the bilateral, rgb for the lattice].
-    #[arg(long, value_parser = parse_name::<ColorRange>)]
-    range: Option<ColorRange>,
-    /// Entropy threshold in bits, 0..=8 (discrimination, variation, batch).
-    #[arg(long, default_value_t = colorsmooth::DEFAULT_THRESHOLD)]
-    threshold: f64,
-    /// Seed of the batch visiting order.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Work budget: refuse a run whose estimated neighbour pairs exceed it (SPEC §9).
-    #[arg(long, default_value_t = colorsmooth::DEFAULT_MAX_PAIRS)]
-    max_pairs: u64,
+    /// The options given, by key.
+    given: Vec<(String, Setting)>,
 }
 
 impl OptionArgs {
-    /// The options, with the filter's default range unless one is given.
-    pub(crate) fn options(&self) -> SmoothOptions {
-        SmoothOptions {
-            filter: self.filter,
-            method: self.method,
-            radius: self.radius,
-            sigma_s: self.sigma_s,
-            sigma_c: self.sigma_c,
-            range: self.range.unwrap_or(ColorRange::default_for(self.filter)),
-            threshold: self.threshold,
-            seed: self.seed,
-            max_pairs: self.max_pairs,
-        }
+    /// The options over the defaults (the filter's range unless one is
+    /// given), validated.
+    pub(crate) fn options(&self) -> Result<SmoothOptions> {
+        SmoothOptions::from_settings(self.given.iter().cloned())
+    }
+}
+
+impl clap::FromArgMatches for OptionArgs {
+    fn from_arg_matches(matches: &clap::ArgMatches) -> std::result::Result<Self, clap::Error> {
+        let given = (SMOOTH_OPTIONS.iter())
+            .filter_map(|o| {
+                Some((
+                    o.key.to_string(),
+                    matches.get_one::<Setting>(o.key)?.clone(),
+                ))
+            })
+            .collect();
+        Ok(OptionArgs { given })
+    }
+
+    fn update_from_arg_matches(
+        &mut self,
+        matches: &clap::ArgMatches,
+    ) -> std::result::Result<(), clap::Error> {
+        *self = Self::from_arg_matches(matches)?;
+        Ok(())
+    }
+}
+
+impl clap::Args for OptionArgs {
+    fn augment_args(command: clap::Command) -> clap::Command {
+        SMOOTH_OPTIONS.iter().fold(command, |command, option| {
+            let default = match option.default_setting() {
+                Setting::Unset => String::new(),
+                value => format!(" [default: {value}]"),
+            };
+            command.arg(
+                clap::Arg::new(option.key)
+                    .long(option.flag())
+                    .value_name(option.key.to_uppercase())
+                    .help(format!("{} Takes {}.{default}", option.help, option.range))
+                    .allow_negative_numbers(true)
+                    .value_parser(move |text: &str| option.parse(text).map_err(|e| e.to_string())),
+            )
+        })
+    }
+
+    fn augment_args_for_update(command: clap::Command) -> clap::Command {
+        Self::augment_args(command)
     }
 }
 

@@ -73,7 +73,8 @@ pub fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("colorsmooth: error: {e}");
+            let message = e.naming_options(|o| format!("--{}", o.flag()));
+            eprintln!("colorsmooth: error: {message}");
             ExitCode::from(2)
         }
     }

@@ -36,18 +36,29 @@ pub(crate) struct Finished<'a> {
 pub(crate) fn report_smoothing(options: &SmoothOptions, f: &Finished) {
     let s = f.stats;
     if f.json {
+        // The smoothing options by the core's table, and how the run ran.
+        let mut parameters = options.to_json();
+        parameters.extend([
+            (
+                "sigma_s_default_per_radius".into(),
+                json!(colorsmooth::default_sigma_s(options.filter, 1.0)),
+            ),
+            ("tile_size".into(), json!(f.tile_size)),
+            ("threads".into(), json!(rayon::current_num_threads())),
+            ("format".into(), json!(f.format.name())),
+            (
+                "index".into(),
+                json!(match f.index {
+                    IndexKind::Grid => "grid",
+                    IndexKind::KdTree => "kdtree",
+                }),
+            ),
+        ]);
         let mut report = json!({
             "command": "smooth",
             "input": f.input.display().to_string(),
             "output": f.output.display().to_string(),
-            "parameters": {
-                "filter": options.filter.name(), "method": options.method.name(), "radius": options.radius,
-                "sigma_s": options.sigma_s,
-                "sigma_s_default_per_radius": colorsmooth::default_sigma_s(options.filter, 1.0),
-                "sigma_c": options.sigma_c, "range": options.range.name(), "tile_size": f.tile_size, "threshold": options.threshold, "seed": options.seed, "max_pairs": options.max_pairs,
-                "threads": rayon::current_num_threads(), "format": f.format.name(),
-                "index": match f.index { IndexKind::Grid => "grid", IndexKind::KdTree => "kdtree" },
-            },
+            "parameters": Value::Object(parameters),
             "counts": {
                 "points": s.points, "valid": s.valid, "smoothed": s.smoothed,
                 "not_smoothed": s.valid - s.smoothed, "invalid": s.points - s.valid, "seeds": s.seeds,

@@ -51,8 +51,7 @@ pub(crate) struct SmoothArgs {
 
 pub(crate) fn smooth(a: &SmoothArgs) -> Result<()> {
     let started = Instant::now();
-    let options = a.options.options();
-    options.validate()?; // before reading: bad parameters never wait on I/O
+    let options = a.options.options()?; // before reading: bad parameters never wait on I/O
     if let Some(budget) = a.memory {
         return smooth_within(a, &options, budget, started);
     }

@@ -76,8 +76,7 @@ pub(crate) fn tiles(command: &TilesCommand) -> Result<()> {
 }
 
 fn plan(a: &PlanArgs) -> Result<()> {
-    let options = a.options.options();
-    options.validate()?;
+    let options = a.options.options()?;
     let input = std::path::absolute(&a.input).map_err(colorsmooth::Error::io(&a.input))?;
     let buckets = (a.buckets.clone()).unwrap_or_else(|| a.plan.with_extension("buckets"));
     let bar = progress_bar(0, "scanning");

@@ -162,9 +162,9 @@ fn bad_input_exits_2_naming_the_problem_and_writes_nothing() {
             .success()
     );
     let cases: &[(&[&str], &str)] = &[
-        (&["--radius", "-1"], "radius"),
-        (&["--sigma-c", "0"], "sigma_c"),
-        (&["--threshold", "9"], "threshold"),
+        (&["--radius", "-1"], "invalid parameter --radius = -1"),
+        (&["--sigma-c", "0"], "invalid parameter --sigma-c = 0"),
+        (&["--threshold", "9"], "invalid parameter --threshold = 9"),
         (&["--filter", "box"], "filter"),
         (&["--threads", "0"], "threads"),
     ];
@@ -476,7 +476,7 @@ fn a_huge_radius_is_refused_before_any_work_naming_the_estimate_and_the_option()
     let refused = run(&["smooth", s(&frame), s(&out), "--radius", "3"]);
     assert_eq!(refused.status.code(), Some(2));
     let message = String::from_utf8_lossy(&refused.stderr);
-    assert!(message.contains("neighbour pairs (radius 3 m over 305590 valid points), above the work budget max_pairs = 4.00e9"), "{message}");
+    assert!(message.contains("neighbour pairs (radius 3 m over 305590 valid points), above the work budget --max-pairs = 4.00e9: use a smaller radius, or raise --max-pairs"), "{message}");
     assert!(message.contains("--max-pairs"), "{message}");
     assert!(!out.exists(), "nothing written");
     // The paper's largest case fits the default budget, and its estimate is
@@ -510,7 +510,24 @@ fn a_huge_radius_is_refused_before_any_work_naming_the_estimate_and_the_option()
         "100000000",
     ]);
     assert_eq!(tight.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&tight.stderr).contains("max_pairs = 1.00e8"));
+    assert!(String::from_utf8_lossy(&tight.stderr).contains("--max-pairs = 1.00e8"));
+    // What the message prints as the budget, the flag takes back.
+    for budget in ["4.00e9", "1e10"] {
+        let taken = run(&[
+            "smooth",
+            s(&frame),
+            s(&out),
+            "--radius",
+            "0.02",
+            "--max-pairs",
+            budget,
+            "--json",
+        ]);
+        assert_eq!(
+            json(&taken)["parameters"]["max_pairs"],
+            budget.parse::<f64>().unwrap() as u64
+        );
+    }
 }
 
 /// Sends SIGINT to `child`; its exit code and stderr.

@@ -9,8 +9,9 @@ use crate::option_object::{OptionObject, OptionValue, SMOOTH_KEYS};
 
 pub(crate) type JsResult<T> = Result<T, JsError>;
 
+/// The error as JS sees it: its message naming options by their JS names.
 pub(crate) fn js_error(e: Error) -> JsError {
-    JsError::new(&e.to_string())
+    JsError::new(&e.naming_options(|o| o.js_name()))
 }
 
 pub(crate) fn fail<T>(message: String) -> JsResult<T> {
