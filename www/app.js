@@ -1,7 +1,7 @@
-// The demo page: load a cloud (a sample or a dropped PLY), add noise, smooth it
+// The demo page: load a cloud (a sample, or a dropped PLY, LAS/LAZ/COPC or PCD file), add noise, smooth it
 // in Web Workers through the package's ColorSmoother, look at it in 3D or as an
 // image, read UQI against the reference, download the result.
-import { ColorSmoother, DEFAULT_NOISE, DEFAULT_OPTIONS, addNoise, defaultSigmaS, makeScene, rangesFor, scenes, uqi, validPoints, windowedUqi } from './lib/index.js';
+import { ColorSmoother, DEFAULT_NOISE, addNoise, defaultSigmaS, makeScene, optionTable, rangesFor, scenes, uqi, validPoints, windowedUqi } from './lib/index.js';
 import { CloudFiles } from './cloud-files.js';
 import { Viewer } from './viewer.js';
 import { difference, drawLegend, maskColors, scalarColors } from './colormap.js';
@@ -135,13 +135,41 @@ function noise() {
   }
 }
 
+/** The core's smoothing options, a control each (id: the option's JS name). */
+const SMOOTH_OPTIONS = optionTable();
+
+/** A labelled control per smoothing option, before the workers' control. */
+function buildOptionControls() {
+  const workers = $('workers').closest('label');
+  for (const option of SMOOTH_OPTIONS) {
+    const label = document.createElement('label');
+    label.title = `${option.help} (${option.range}; ${option.flag} on the command line)`;
+    label.append(`${option.name} `);
+    let control;
+    if (option.kind === 'name') {
+      control = document.createElement('select');
+      for (const choice of option.choices) control.append(new Option(choice, choice));
+    } else {
+      control = document.createElement('input');
+      control.type = 'number';
+      control.min = '0';
+      control.step = option.kind === 'integer' ? '1' : 'any';
+    }
+    control.id = option.name;
+    if (option.default !== null) control.value = option.default;
+    label.append(control);
+    workers.before(label);
+  }
+}
+
+/** The options as the controls hold them; an empty number keeps its default. */
 function options() {
-  const number = (id) => Number($(id).value);
-  const o = {
-    filter: $('filter').value, method: $('method').value, radius: number('radius'), sigmaC: number('sigmaC'),
-    range: $('range').value, threshold: number('threshold'), seed: number('seed'), maxPairs: number('maxPairs'),
-  };
-  if ($('sigmaS').value.trim() !== '') o.sigmaS = number('sigmaS');
+  const o = {};
+  for (const option of SMOOTH_OPTIONS) {
+    const value = $(option.name).value;
+    if (option.kind === 'name') o[option.name] = value;
+    else if (value.trim() !== '') o[option.name] = Number(value);
+  }
   return o;
 }
 
@@ -367,9 +395,7 @@ function metrics() {
 
 function init() {
   for (const s of scenes()) $('sample-name').append(new Option(`${s.name} — ${s.description}`, s.name));
-  for (const [id, key] of [['radius', 'radius'], ['sigmaC', 'sigmaC'], ['threshold', 'threshold'], ['seed', 'seed'], ['maxPairs', 'maxPairs'], ['filter', 'filter'], ['method', 'method'], ['range', 'range']]) {
-    $(id).value = DEFAULT_OPTIONS[key];
-  }
+  buildOptionControls();
   $('workers').value = navigator.hardwareConcurrency || 2;
   try {
     viewer = new Viewer($('gl'));

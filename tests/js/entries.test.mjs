@@ -1,13 +1,14 @@
 // The Node entry points (ESM and CJS) and bit-for-bit parity of the shipped
 // wasm with the native golden vectors.
 import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { test } from 'node:test';
 import * as esm from '../../www/lib/node.mjs';
 import { golden, parityInput, positionBytes, sha256 } from './helpers.mjs';
 
 const cjs = createRequire(import.meta.url)('../../www/lib/node.cjs');
-const EXPORTS = ['smooth', 'uqi', 'windowedUqi', 'declaredPoints', 'parseCloud', 'parsePly', 'writeCloud', 'writePly', 'plyFromCloud', 'addNoise', 'makeScene', 'entropyMap', 'scenes', 'Smoother', 'CloudFile', 'PlyCloud', 'ColorInput', 'latticeSlabs', 'ColorSmoother', 'defaultNoise', 'defaultSigmaS', 'rangesFor', 'validPoints', 'viridis', 'memoryBytes'];
+const EXPORTS = ['smooth', 'uqi', 'windowedUqi', 'declaredPoints', 'parseCloud', 'parsePly', 'writeCloud', 'writePly', 'plyFromCloud', 'addNoise', 'makeScene', 'entropyMap', 'scenes', 'Smoother', 'CloudFile', 'PlyCloud', 'ColorInput', 'latticeSlabs', 'ColorSmoother', 'defaultNoise', 'defaultSigmaS', 'rangesFor', 'validPoints', 'viridis', 'memoryBytes', 'optionTable'];
 
 test('ESM and CJS expose the same API and SPEC defaults', () => {
   for (const name of EXPORTS) {
@@ -22,6 +23,21 @@ test('ESM and CJS expose the same API and SPEC defaults', () => {
   assert.deepEqual({ ...esm.DEFAULT_OPTIONS }, spec);
   assert.deepEqual({ ...cjs.DEFAULT_OPTIONS }, spec);
   assert.deepEqual(esm.scenes().map((s) => s.name), ['kinect', 'office', 'room', 'depths', 'kinect-natural', 'office-natural', 'room-natural']);
+});
+
+test('index.d.ts declares exactly the options of the core\'s table, with their defaults', () => {
+  const table = esm.optionTable();
+  assert.deepEqual(table.map((o) => o.name), Object.keys(esm.DEFAULT_OPTIONS), 'DEFAULT_OPTIONS is the table');
+  for (const o of table) assert.equal(esm.DEFAULT_OPTIONS[o.name], o.default, o.name);
+  const types = readFileSync(new URL('../../www/lib/index.d.ts', import.meta.url), 'utf8');
+  const declared = types.match(/export interface SmoothOptions \{([^}]*)\}/)[1];
+  const keys = [...declared.matchAll(/^\s*(\w+)\?:/gm)].map((m) => m[1]);
+  assert.deepEqual(keys, table.map((o) => o.name), 'SmoothOptions in index.d.ts, in the table\'s order');
+  for (const o of table.filter((o) => o.kind === 'name')) {
+    const union = types.match(new RegExp(`export type ${o.name === 'range' ? 'ColorRange' : o.name[0].toUpperCase() + o.name.slice(1)} = ([^;]*);`))[1];
+    assert.deepEqual([...union.matchAll(/'([^']*)'/g)].map((m) => m[1]), o.choices, `${o.name}'s names`);
+  }
+  assert.equal(table.find((o) => o.name === 'maxPairs').flag, '--max-pairs');
 });
 
 test('the package reproduces the native golden vectors bit for bit', () => {
@@ -85,7 +101,7 @@ test('bad inputs throw Errors that name the problem', () => {
     [() => esm.smooth(positions, noisy, { radious: 0.1 }), /unknown option key "radious"/],
     [() => esm.smooth(positions, noisy, { filter: 'box' }), /unknown filter "box"/],
     [() => esm.smooth(positions, noisy, { threshold: 9 }), /threshold/],
-    [() => esm.smooth(positions, noisy, { sigmaC: 0 }), /sigma_c/],
+    [() => esm.smooth(positions, noisy, { sigmaC: 0 }), /invalid parameter sigmaC = 0/],
     [() => esm.smooth(Array.from(positions), noisy, {}), /positions must be a Float32Array/],
     [() => esm.smooth(positions, noisy.subarray(0, 30), {}), /length mismatch/],
     [() => esm.smooth(positions.subarray(0, 4), noisy, {}), /not a multiple of 3/],

@@ -279,7 +279,7 @@ test('a huge radius on a 640×480 frame is refused up front, naming the budget f
   const started = Date.now();
   await runAndWait();
   const message = await page.textContent('#message');
-  assert.match(message, /above the work budget max_pairs = 4\.00e9.*"max pairs" on the page/);
+  assert.match(message, /above the work budget maxPairs = 4\.00e9: use a smaller radius, or raise maxPairs/);
   console.log(`# refused in ${Date.now() - started} ms`);
   // Raising the field is how to ask for it anyway; a small radius runs.
   await setOptions({ radius: 0.01, maxPairs: 4e9 });

@@ -176,6 +176,22 @@ export function makeScene(
 export function entropyMap(positions: Float32Array, colors: Uint8Array, radius: number): Float32Array;
 export function scenes(): { name: string; description: string }[];
 export function defaultOptions(): Required<SmoothOptions>;
+/** One row of the core's table of smoothing options (`name` is the SmoothOptions key). */
+export interface OptionSpec {
+  name: keyof SmoothOptions;
+  /** snake_case: the tile plan's JSON key. */
+  key: string;
+  /** The CLI's flag, e.g. --sigma-s. */
+  flag: string;
+  kind: 'name' | 'number' | 'optionalNumber' | 'integer';
+  /** The names a 'name' option takes; null otherwise. */
+  choices: string[] | null;
+  range: string;
+  help: string;
+  default: string | number | null;
+}
+/** The core's table of smoothing options, in the order a page shows them. */
+export function optionTable(): OptionSpec[];
 export function defaultNoise(): Required<Omit<NoiseOptions, 'kind' | 'width' | 'height'>>;
 /** σs when none is given for a point smoothed with `radius` (the radius; a third of it for the lattice). */
 export function defaultSigmaS(filter: Filter, radius: number): number;

@@ -5,7 +5,7 @@ use colorsmooth::{Error, SmoothOptions};
 use js_sys::{ArrayBuffer, Float32Array, Object, Reflect, Uint8Array};
 use wasm_bindgen::prelude::*;
 
-use crate::option_object::{OptionObject, OptionValue, SMOOTH_KEYS};
+use crate::option_object::{OptionObject, OptionValue, smooth_keys};
 
 pub(crate) type JsResult<T> = Result<T, JsError>;
 
@@ -119,7 +119,7 @@ pub(crate) fn option_value(value: JsValue) -> Option<OptionValue> {
 pub(crate) fn option_object(
     value: &JsValue,
     what: &'static str,
-    allowed: &[&str],
+    allowed: &[impl AsRef<str>],
 ) -> JsResult<OptionObject> {
     if value.is_undefined() || value.is_null() {
         return Ok(OptionObject::empty(what));
@@ -140,7 +140,7 @@ pub(crate) fn option_object(
 }
 
 pub(crate) fn smooth_options(value: &JsValue) -> JsResult<SmoothOptions> {
-    option_object(value, "option", SMOOTH_KEYS)?
+    option_object(value, "option", &smooth_keys())?
         .smooth_options()
         .map_err(js_error)
 }

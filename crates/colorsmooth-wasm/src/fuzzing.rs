@@ -5,7 +5,7 @@
 
 use colorsmooth::{ColorRange, Filter, Method, PointCloud};
 
-use crate::option_object::{OptionObject, OptionValue, SMOOTH_KEYS};
+use crate::option_object::{OptionObject, OptionValue, smooth_keys};
 
 /// Any bytes decoded into the options object a JS caller could pass to
 /// `smooth` (known and unknown keys, values of every JS type, the numbers
@@ -16,8 +16,9 @@ use crate::option_object::{OptionObject, OptionValue, SMOOTH_KEYS};
 pub fn smooth_options(data: &[u8]) {
     let mut bytes = data.iter().copied();
     let mut entries = Vec::new();
+    let keys = smooth_keys();
     while let (Some(key), Some(kind)) = (bytes.next(), bytes.next()) {
-        let key = match SMOOTH_KEYS.get(key as usize % (SMOOTH_KEYS.len() + 2)) {
+        let key = match keys.get(key as usize % (keys.len() + 2)) {
             Some(k) => k.to_string(),
             None if key % 2 == 0 => "radious".to_string(),
             None => String::new(),
@@ -39,7 +40,7 @@ pub fn smooth_options(data: &[u8]) {
         };
         entries.push((key, value));
     }
-    let options = match OptionObject::new("option", SMOOTH_KEYS, entries) {
+    let options = match OptionObject::new("option", &keys, entries) {
         Ok(object) => object.smooth_options(),
         Err(e) => return assert!(!e.to_string().is_empty()),
     };

@@ -4,7 +4,8 @@
 //! gets (the bindings only turn each `JsValue` into an [`OptionValue`]).
 
 use colorsmooth::{
-    ColorRange, Error, Filter, Method, NOISE_DEFAULTS, Noise, NoiseKind, Result, SmoothOptions,
+    Error, NOISE_DEFAULTS, Noise, NoiseKind, OptionKind, Result, SMOOTH_OPTIONS, Setting,
+    SmoothOptions,
 };
 
 /// One option's value, by its JavaScript type.
@@ -35,18 +36,10 @@ impl OptionValue {
     }
 }
 
-/// The keys `smooth` takes (SPEC §1, §9).
-pub const SMOOTH_KEYS: &[&str] = &[
-    "filter",
-    "method",
-    "radius",
-    "sigmaS",
-    "sigmaC",
-    "range",
-    "threshold",
-    "seed",
-    "maxPairs",
-];
+/// The keys `smooth` takes (SPEC §1, §9): the core's table's, in camelCase.
+pub fn smooth_keys() -> Vec<String> {
+    SMOOTH_OPTIONS.iter().map(|o| o.js_name()).collect()
+}
 
 /// The keys `addNoise` and a scene's `noise` take (SPEC §6).
 pub const NOISE_KEYS: &[&str] = &[
@@ -66,12 +59,13 @@ impl OptionObject {
     /// object in messages ("option", "noise option", …).
     pub fn new(
         what: &'static str,
-        allowed: &[&str],
+        allowed: &[impl AsRef<str>],
         entries: impl IntoIterator<Item = (String, Option<OptionValue>)>,
     ) -> Result<Self> {
         let mut present = Vec::new();
         for (key, value) in entries {
-            if !allowed.contains(&key.as_str()) {
+            if !allowed.iter().any(|a| a.as_ref() == key) {
+                let allowed: Vec<&str> = allowed.iter().map(AsRef::as_ref).collect();
                 return Err(Error::UnknownOptionKey {
                     what,
                     key,
@@ -145,6 +139,15 @@ impl OptionObject {
         }
     }
 
+    /// A string, if given.
+    pub fn text(&self, key: &str) -> Result<Option<String>> {
+        match self.get(key) {
+            None => Ok(None),
+            Some(OptionValue::Text(s)) => Ok(Some(s.clone())),
+            Some(v) => Err(self.wrong_type(key, "a string", v)),
+        }
+    }
+
     /// A name parsed as `T` (a filter, method, color space, …), if given.
     pub fn name<T: std::str::FromStr<Err = Error>>(&self, key: &str) -> Result<Option<T>> {
         match self.get(key) {
@@ -154,25 +157,22 @@ impl OptionObject {
         }
     }
 
-    /// `smooth`'s options over the defaults, validated (SPEC §1).
+    /// `smooth`'s options over the defaults, validated (SPEC §1): each
+    /// option of the core's table read by its JS name and kind.
     pub fn smooth_options(&self) -> Result<SmoothOptions> {
-        let d = SmoothOptions::default();
-        let filter = self.name::<Filter>("filter")?.unwrap_or(d.filter);
-        let options = SmoothOptions {
-            filter,
-            method: self.name::<Method>("method")?.unwrap_or(d.method),
-            radius: self.number("radius")?.unwrap_or(d.radius),
-            sigma_s: self.number("sigmaS")?,
-            sigma_c: self.number("sigmaC")?.unwrap_or(d.sigma_c),
-            range: self
-                .name::<ColorRange>("range")?
-                .unwrap_or(ColorRange::default_for(filter)),
-            threshold: self.number("threshold")?.unwrap_or(d.threshold),
-            seed: self.integer("seed")?.unwrap_or(d.seed),
-            max_pairs: self.integer("maxPairs")?.unwrap_or(d.max_pairs),
-        };
-        options.validate()?;
-        Ok(options)
+        let mut given = Vec::new();
+        for option in SMOOTH_OPTIONS {
+            let key = option.js_name();
+            let setting = match option.kind {
+                OptionKind::Name(_) => self.text(&key)?.map(|t| option.parse(&t)).transpose()?,
+                OptionKind::Number | OptionKind::OptionalNumber => {
+                    self.number(&key)?.map(Setting::Number)
+                }
+                OptionKind::Integer => self.integer(&key)?.map(Setting::Integer),
+            };
+            given.extend(setting.map(|s| (option.key.to_string(), s)));
+        }
+        SmoothOptions::from_settings(given)
     }
 
     /// The seed of the noise ([`NOISE_DEFAULTS`] unless given).
@@ -213,7 +213,7 @@ mod tests {
     fn object(entries: &[(&str, Option<OptionValue>)]) -> Result<OptionObject> {
         OptionObject::new(
             "option",
-            SMOOTH_KEYS,
+            &smooth_keys(),
             entries.iter().map(|(k, v)| (k.to_string(), v.clone())),
         )
     }

@@ -4,7 +4,9 @@
 
 use std::ops::Range;
 
-use colorsmooth::{ColorRange, Filter, SmoothOptions, SmoothOutput, Smoother};
+use colorsmooth::{
+    ColorRange, Filter, OptionKind, SMOOTH_OPTIONS, Setting, SmoothOutput, Smoother,
+};
 use js_sys::{Array, Float32Array, Object, Uint8Array};
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
@@ -180,21 +182,63 @@ pub fn smooth(
     Ok(output_object(&out, colors))
 }
 
-/// `defaultOptions()`: SPEC's defaults, the same object every front end shows.
+/// An option's value in JS: a string, a number, or null.
+fn setting_value(setting: &Setting) -> JsValue {
+    match setting {
+        Setting::Name(name) => name.into(),
+        Setting::Number(v) => (*v).into(),
+        Setting::Integer(v) => (*v as f64).into(),
+        Setting::Unset => JsValue::NULL,
+    }
+}
+
+/// `defaultOptions()`: SPEC's defaults by JS name, the same object every
+/// front end shows (the core's table).
 #[wasm_bindgen(js_name = defaultOptions)]
 pub fn default_options() -> Object {
-    let d = SmoothOptions::default();
     let o = Object::new();
-    set(&o, "filter", d.filter.name());
-    set(&o, "method", d.method.name());
-    set(&o, "radius", d.radius);
-    set(&o, "sigmaS", JsValue::NULL);
-    set(&o, "sigmaC", d.sigma_c);
-    set(&o, "range", d.range.name());
-    set(&o, "threshold", d.threshold);
-    set(&o, "seed", d.seed as f64);
-    set(&o, "maxPairs", d.max_pairs as f64);
+    for option in SMOOTH_OPTIONS {
+        set(
+            &o,
+            &option.js_name(),
+            setting_value(&option.default_setting()),
+        );
+    }
     o
+}
+
+/// `optionTable()`: the core's table of smoothing options, one object each
+/// — `{ name, key, flag, kind, choices, range, help, default }` — from
+/// which a page builds its controls.
+#[wasm_bindgen(js_name = optionTable)]
+pub fn option_table() -> Array {
+    (SMOOTH_OPTIONS.iter())
+        .map(|option| {
+            let o = Object::new();
+            set(&o, "name", option.js_name());
+            set(&o, "key", option.key);
+            set(&o, "flag", format!("--{}", option.flag()));
+            let (kind, choices) = match option.kind {
+                OptionKind::Name(names) => (
+                    "name",
+                    names
+                        .iter()
+                        .map(|&n| JsValue::from(n))
+                        .collect::<Array>()
+                        .into(),
+                ),
+                OptionKind::Number => ("number", JsValue::NULL),
+                OptionKind::OptionalNumber => ("optionalNumber", JsValue::NULL),
+                OptionKind::Integer => ("integer", JsValue::NULL),
+            };
+            set(&o, "kind", kind);
+            set(&o, "choices", choices);
+            set(&o, "range", option.range);
+            set(&o, "help", option.help);
+            set(&o, "default", setting_value(&option.default_setting()));
+            JsValue::from(o)
+        })
+        .collect()
 }
 
 /// `entropyMap(positions, colors, radius)`: H(S(i, r)) per point, NaN for invalid points.
