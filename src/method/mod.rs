@@ -130,8 +130,8 @@ impl SmoothStats {
                 self.smoothed += part.smoothed;
                 self.seeds = part.seeds;
                 self.estimated_pairs = part.estimated_pairs;
-                self.index_ms = part.index_ms;
                 if how == StatsSum::Ranges {
+                    self.index_ms = part.index_ms;
                     self.filter_ms += part.filter_ms;
                 } else {
                     self.index_ms = self.index_ms.max(part.index_ms);

@@ -167,7 +167,7 @@ test('a run above the work budget is refused up front, and maxPairs raises it', 
 test('a worker that crashes rejects the run; the next run starts new workers; overlapping runs are queued', async () => {
   const { Worker } = await import('node:worker_threads');
   const { ColorSmootherCore } = await import('../../www/lib/color-smoother.js');
-  const { ColorInput } = await import('../../www/lib/node.mjs');
+  const { ColorInput, addStats } = await import('../../www/lib/node.mjs');
   const port = (worker) => ({
     post: (message, transfer) => worker.postMessage(message, transfer),
     listen(onMessage, onError) {
@@ -180,6 +180,7 @@ test('a worker that crashes rejects the run; the next run starts new workers; ov
   const pool = new ColorSmootherCore({
     workers: 2,
     ColorInput,
+    addStats,
     spawn: () => {
       spawned += 1;
       // The first worker dies on its first message, as an out-of-memory worker would.

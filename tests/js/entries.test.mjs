@@ -8,7 +8,7 @@ import * as esm from '../../www/lib/node.mjs';
 import { golden, parityInput, positionBytes, sha256 } from './helpers.mjs';
 
 const cjs = createRequire(import.meta.url)('../../www/lib/node.cjs');
-const EXPORTS = ['smooth', 'uqi', 'windowedUqi', 'declaredPoints', 'parseCloud', 'parsePly', 'writeCloud', 'writePly', 'plyFromCloud', 'addNoise', 'makeScene', 'entropyMap', 'scenes', 'Smoother', 'CloudFile', 'PlyCloud', 'ColorInput', 'latticeSlabs', 'ColorSmoother', 'defaultNoise', 'defaultSigmaS', 'rangesFor', 'validPoints', 'viridis', 'memoryBytes', 'optionTable'];
+const EXPORTS = ['smooth', 'uqi', 'windowedUqi', 'declaredPoints', 'parseCloud', 'parsePly', 'writeCloud', 'writePly', 'plyFromCloud', 'addNoise', 'makeScene', 'entropyMap', 'scenes', 'Smoother', 'CloudFile', 'PlyCloud', 'ColorInput', 'latticeSlabs', 'ColorSmoother', 'defaultNoise', 'defaultSigmaS', 'rangesFor', 'validPoints', 'viridis', 'memoryBytes', 'optionTable', 'addStats'];
 
 test('ESM and CJS expose the same API and SPEC defaults', () => {
   for (const name of EXPORTS) {

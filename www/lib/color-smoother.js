@@ -50,18 +50,20 @@ function abortError() {
 
 export class ColorSmootherCore {
   /**
-   * @param {{workers: number, spawn: () => WorkerPort, ColorInput: Function, latticeSlabs: Function}} config —
+   * @param {{workers: number, spawn: () => WorkerPort, ColorInput: Function, latticeSlabs: Function, addStats: Function}} config —
    *   a WorkerPort has post(message, transfer), listen(onMessage, onError) and
    *   terminate(); ColorInput is the wasm class that turns a client's colors
    *   into sRGB levels and the results back (SPEC §9); latticeSlabs the wasm
-   *   function that cuts a lattice run into slabs.
+   *   function that cuts a lattice run into slabs; addStats the core's sum of
+   *   the workers' statistics.
    */
-  constructor({ workers, spawn, ColorInput, latticeSlabs }) {
+  constructor({ workers, spawn, ColorInput, latticeSlabs, addStats }) {
     if (!Number.isInteger(workers) || workers < 1) throw new Error(`workers must be a positive integer, got ${workers}`);
     this.workers = workers;
     this._spawn = spawn;
     this._ColorInput = ColorInput;
     this._latticeSlabs = latticeSlabs;
+    this._addStats = addStats;
     this._pool = [];
     this._queue = Promise.resolve();
     this._job = 0;
@@ -132,10 +134,11 @@ export class ColorSmootherCore {
           reject(error);
           return;
         }
-        const sum = (key) => stats.reduce((a, s) => a + s[key], 0);
         let colorsOut;
+        let summed;
         try {
           colorsOut = input.finish(out.colors, out.smoothed);
+          summed = stats.reduce((total, part) => this._addStats(total, part, 'workers'));
         } catch (e) {
           reject(e);
           return;
@@ -148,14 +151,7 @@ export class ColorSmootherCore {
           radius: out.radius,
           entropy: out.entropy,
           stats: {
-            points: n,
-            valid: sum('valid'),
-            smoothed: sum('smoothed'),
-            seeds: stats[0].seeds,
-            neighborsVisited: sum('neighborsVisited'),
-            estimatedPairs: stats[0].estimatedPairs,
-            indexMs: Math.max(...stats.map((s) => s.indexMs)),
-            filterMs: Math.max(...stats.map((s) => s.filterMs)),
+            ...summed,
             elapsedMs: performance.now() - started,
             workers: count,
             workerMemoryBytes: Math.max(...stats.map((s) => s.memoryBytes)),

@@ -176,6 +176,8 @@ export function makeScene(
 export function entropyMap(positions: Float32Array, colors: Uint8Array, radius: number): Float32Array;
 export function scenes(): { name: string; description: string }[];
 export function defaultOptions(): Required<SmoothOptions>;
+/** The core's one sum of a run's statistics: consecutive ranges of one run, ranges run at once (times the longest), or tiles of one cloud. */
+export function addStats(total: SmoothStats, part: SmoothStats, how: 'ranges' | 'workers' | 'tiles'): SmoothStats;
 /** One row of the core's table of smoothing options (`name` is the SmoothOptions key). */
 export interface OptionSpec {
   name: keyof SmoothOptions;

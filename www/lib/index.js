@@ -1,6 +1,6 @@
 // colorsmooth for browsers (ES module, no bundler needed): the wasm functions,
 // ready on import, and ColorSmoother over module Workers.
-import init, { ColorInput, defaultNoise, defaultOptions, latticeSlabs } from '../pkg/colorsmooth.js';
+import init, { ColorInput, addStats, defaultNoise, defaultOptions, latticeSlabs } from '../pkg/colorsmooth.js';
 import { ColorSmootherCore } from './color-smoother.js';
 
 await init();
@@ -32,6 +32,6 @@ function browserWorker() {
 /** Smooths in `workers` Web Workers (default: navigator.hardwareConcurrency). */
 export class ColorSmoother extends ColorSmootherCore {
   constructor({ workers = globalThis.navigator?.hardwareConcurrency || 2 } = {}) {
-    super({ workers, spawn: browserWorker, ColorInput, latticeSlabs });
+    super({ workers, spawn: browserWorker, ColorInput, latticeSlabs, addStats });
   }
 }

@@ -30,6 +30,6 @@ function nodeWorker() {
 /** Smooths in `workers` worker threads (default: os.availableParallelism()). */
 export class ColorSmoother extends ColorSmootherCore {
   constructor({ workers = os.availableParallelism() } = {}) {
-    super({ workers, spawn: nodeWorker, ColorInput: wasm.ColorInput, latticeSlabs: wasm.latticeSlabs });
+    super({ workers, spawn: nodeWorker, ColorInput: wasm.ColorInput, latticeSlabs: wasm.latticeSlabs, addStats: wasm.addStats });
   }
 }

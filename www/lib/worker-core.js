@@ -28,7 +28,7 @@ export function chunksOf(ranges) {
   return chunks;
 }
 
-export function serveSmoothing(msg, { Smoother, memoryBytes }, post) {
+export function serveSmoothing(msg, { Smoother, addStats, memoryBytes }, post) {
   const { job, positions, colors, options, ranges } = msg;
   let smoother;
   try {
@@ -40,7 +40,8 @@ export function serveSmoothing(msg, { Smoother, memoryBytes }, post) {
       radius: new Float32Array(n),
       entropy: new Float32Array(n),
     };
-    const stats = { valid: 0, smoothed: 0, seeds: null, neighborsVisited: 0, estimatedPairs: 0, indexMs: 0, filterMs: 0 };
+    // An empty run carries the run's own counts (seeds, index time, estimate).
+    let stats = smoother.runRanges(new Uint32Array(0)).stats;
     let at = 0;
     for (const chunk of chunksOf(ranges)) {
       const r = smoother.runRanges(Uint32Array.from(chunk));
@@ -49,13 +50,7 @@ export function serveSmoothing(msg, { Smoother, memoryBytes }, post) {
       out.radius.set(r.radius, at);
       out.entropy.set(r.entropy, at);
       at += r.smoothed.length;
-      stats.valid += r.stats.valid;
-      stats.smoothed += r.stats.smoothed;
-      stats.seeds = r.stats.seeds;
-      stats.neighborsVisited += r.stats.neighborsVisited;
-      stats.estimatedPairs = r.stats.estimatedPairs;
-      stats.indexMs = r.stats.indexMs;
-      stats.filterMs += r.stats.filterMs;
+      stats = addStats(stats, r.stats, 'ranges');
       post({ type: 'progress', job, done: at });
     }
     stats.memoryBytes = memoryBytes();

@@ -1,5 +1,5 @@
 // The browser module worker of ColorSmoother: owns one wasm instance.
-import init, { Smoother, memoryBytes } from '../pkg/colorsmooth.js';
+import init, { Smoother, addStats, memoryBytes } from '../pkg/colorsmooth.js';
 import { serveSmoothing } from './worker-core.js';
 
 const ready = init();
@@ -10,5 +10,5 @@ self.onmessage = async (event) => {
     self.postMessage({ type: 'error', job: event.data.job, message: `colorsmooth: the wasm module failed to load: ${error.message}` });
     return;
   }
-  serveSmoothing(event.data, { Smoother, memoryBytes }, (message, transfer) => self.postMessage(message, transfer));
+  serveSmoothing(event.data, { Smoother, addStats, memoryBytes }, (message, transfer) => self.postMessage(message, transfer));
 };

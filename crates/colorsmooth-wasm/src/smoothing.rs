@@ -5,7 +5,8 @@
 use std::ops::Range;
 
 use colorsmooth::{
-    ColorRange, Filter, OptionKind, SMOOTH_OPTIONS, Setting, SmoothOutput, Smoother,
+    ColorRange, Filter, OptionKind, SMOOTH_OPTIONS, Setting, SmoothOutput, SmoothStats, Smoother,
+    StatsSum,
 };
 use js_sys::{Array, Float32Array, Object, Uint8Array};
 use serde::Serialize;
@@ -17,7 +18,7 @@ use crate::convert::{
 use crate::three_colors::{JsColorInput, client_output};
 
 /// A run's counts and times as JS sees them (numbers; `seeds` null unless batch).
-#[derive(serde::Serialize)]
+#[derive(serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "camelCase")]
 struct JsStats {
     points: f64,
@@ -50,7 +51,11 @@ fn output_object(out: &SmoothOutput, colors: JsValue) -> Object {
         "entropy",
         Float32Array::from(&out.entropy.iter().map(|&h| h as f32).collect::<Vec<_>>()[..]),
     );
-    let s = &out.stats;
+    set(&o, "stats", stats_object(&out.stats));
+    o
+}
+
+fn stats_object(s: &SmoothStats) -> JsValue {
     let stats = JsStats {
         points: s.points as f64,
         valid: s.valid as f64,
@@ -61,11 +66,45 @@ fn output_object(out: &SmoothOutput, colors: JsValue) -> Object {
         index_ms: s.index_ms,
         filter_ms: s.filter_ms,
     };
-    let stats = stats
-        .serialize(&serde_wasm_bindgen::Serializer::new().serialize_missing_as_null(true))
-        .unwrap_or(JsValue::NULL);
-    set(&o, "stats", stats);
-    o
+    (stats.serialize(&serde_wasm_bindgen::Serializer::new().serialize_missing_as_null(true)))
+        .unwrap_or(JsValue::NULL)
+}
+
+fn stats_of(value: JsValue, what: &str) -> JsResult<SmoothStats> {
+    let s: JsStats = serde_wasm_bindgen::from_value(value)
+        .map_err(|e| JsError::new(&format!("{what} is not a run's stats: {e}")))?;
+    let count = |v: f64| v.max(0.0) as usize;
+    Ok(SmoothStats {
+        points: count(s.points),
+        valid: count(s.valid),
+        smoothed: count(s.smoothed),
+        seeds: s.seeds.map(count),
+        neighbors_visited: s.neighbors_visited.max(0.0) as u64,
+        estimated_pairs: s.estimated_pairs.max(0.0) as u64,
+        index_ms: s.index_ms,
+        filter_ms: s.filter_ms,
+    })
+}
+
+/// `addStats(total, part, how)`: the core's one sum of a run's statistics
+/// (`SmoothStats::add`): 'ranges' for consecutive ranges of one run,
+/// 'workers' for ranges run at once (times the longest), 'tiles' for tiles
+/// of one cloud.
+#[wasm_bindgen(js_name = addStats)]
+pub fn add_stats(total: JsValue, part: JsValue, how: &str) -> JsResult<JsValue> {
+    let how = match how {
+        "ranges" => StatsSum::Ranges,
+        "workers" => StatsSum::Workers,
+        "tiles" => StatsSum::Tiles,
+        _ => {
+            return fail(format!(
+                "unknown stats sum {how:?}; expected ranges, workers or tiles"
+            ));
+        }
+    };
+    let mut total = stats_of(total, "total")?;
+    total.add(&stats_of(part, "part")?, how);
+    Ok(stats_object(&total))
 }
 
 /// A cloud prepared for smoothing: the index is built once, then any index
