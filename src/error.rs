@@ -4,8 +4,6 @@
 //! problem and, for files, where it is (line or byte offset). Nothing in the
 //! core panics on user input: in wasm a panic would kill the instance.
 
-use crate::option_table::OptionSpec;
-
 /// Everything that can go wrong in colorsmooth.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -300,32 +298,6 @@ pub enum Error {
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
-    /// The message with each smoothing option named as `name` calls it
-    /// (a front-end's flag or JS name); `to_string` names them by key.
-    pub fn naming_options(&self, name: impl Fn(&OptionSpec) -> String) -> String {
-        let rename = |key: &str| OptionSpec::of(key).map_or_else(|| key.to_string(), &name);
-        match self {
-            Error::InvalidParameter {
-                name: key,
-                value,
-                reason,
-            } => invalid_parameter(&rename(key), value, reason),
-            Error::TooMuchWork {
-                estimate,
-                max_pairs,
-                radius,
-                points,
-            } => too_much_work(
-                *estimate,
-                *max_pairs,
-                *radius,
-                *points,
-                &rename("max_pairs"),
-            ),
-            other => other.to_string(),
-        }
-    }
-
     /// The error of an I/O call on `path`: `.map_err(Error::io(&path))`.
     pub fn io(path: &std::path::Path) -> impl Fn(std::io::Error) -> Error + '_ {
         move |e| Error::Io {
@@ -347,11 +319,11 @@ impl Error {
     }
 }
 
-fn invalid_parameter(name: &str, value: &str, reason: &str) -> String {
+pub(crate) fn invalid_parameter(name: &str, value: &str, reason: &str) -> String {
     format!("invalid parameter {name} = {value}: {reason}")
 }
 
-fn too_much_work(
+pub(crate) fn too_much_work(
     estimate: f64,
     max_pairs: f64,
     radius: f64,

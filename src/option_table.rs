@@ -327,6 +327,34 @@ impl SmoothOptions {
     }
 }
 
+impl Error {
+    /// The message with each smoothing option named as `name` calls it
+    /// (a front-end's flag or JS name); `to_string` names them by key.
+    pub fn naming_options(&self, name: impl Fn(&OptionSpec) -> String) -> String {
+        let rename = |key: &str| OptionSpec::of(key).map_or_else(|| key.to_string(), &name);
+        match self {
+            Error::InvalidParameter {
+                name: key,
+                value,
+                reason,
+            } => crate::error::invalid_parameter(&rename(key), value, reason),
+            Error::TooMuchWork {
+                estimate,
+                max_pairs,
+                radius,
+                points,
+            } => crate::error::too_much_work(
+                *estimate,
+                *max_pairs,
+                *radius,
+                *points,
+                &rename("max_pairs"),
+            ),
+            other => other.to_string(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

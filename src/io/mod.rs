@@ -7,7 +7,8 @@
 //! what only one format has (PLY elements, PCD fields, LAS versions).
 
 pub(crate) mod bytes;
-mod decisions;
+pub(crate) mod decisions;
+mod encoding;
 pub mod las;
 mod lzf;
 pub mod pcd;
@@ -18,63 +19,18 @@ pub mod stream;
 
 pub use bytes::reserve;
 pub use decisions::FileDecisions;
-pub(crate) use decisions::LocalOrigin;
+pub(crate) use encoding::Container;
+pub use encoding::Encoding;
 pub use source::{Input, Sink, Source};
 
 use std::path::Path;
 
 use crate::cloud::PointCloud;
 use crate::error::{Error, Result};
-use crate::options::named_enum;
-use bytes::{first_line, read_bytes};
+use bytes::read_bytes;
 use las::LasFile;
 use pcd::{DataKind, PcdFile};
 use ply::PlyFile;
-
-named_enum!(
-    /// How a file is written: the encodings of every container colorsmooth reads.
-    Encoding, "format", {
-    /// PLY or PCD text.
-    Ascii => "ascii",
-    /// PLY, little-endian binary.
-    BinaryLittleEndian => "binary_little_endian",
-    /// PLY, big-endian binary.
-    BinaryBigEndian => "binary_big_endian",
-    /// PCD binary records.
-    Binary => "binary",
-    /// PCD, LZF-compressed columns.
-    BinaryCompressed => "binary_compressed",
-    /// Uncompressed LAS.
-    Las => "las",
-    /// LASzip-compressed LAS.
-    Laz => "laz",
-});
-
-/// The containers colorsmooth reads, told apart by their first bytes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Container {
-    Ply,
-    Las,
-    Pcd,
-}
-
-impl Container {
-    /// The container whose signature `bytes` start with (SPEC §9), or an
-    /// error that shows the first line.
-    pub(crate) fn sniff(bytes: &[u8]) -> Result<Self> {
-        if bytes.starts_with(b"ply") {
-            Ok(Container::Ply)
-        } else if LasFile::sniff(bytes) {
-            Ok(Container::Las)
-        } else if PcdFile::sniff(bytes) {
-            Ok(Container::Pcd)
-        } else {
-            Err(Error::UnknownFileFormat {
-                found: first_line(bytes),
-            })
-        }
-    }
-}
 
 /// Reads a file of any format colorsmooth reads and keeps only its cloud
 /// (for tools that score or picture clouds and write nothing back).

@@ -12,8 +12,9 @@ use std::ops::Range;
 
 use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::{Error, Result};
+use crate::io::decisions::{FileDecisions, LocalOrigin};
+use crate::io::encoding::Encoding;
 use crate::io::source::{Input, Sink};
-use crate::io::{Encoding, FileDecisions, LocalOrigin};
 
 /// Where a format's point record (little-endian) keeps its position and
 /// color.

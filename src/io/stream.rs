@@ -4,13 +4,13 @@
 //! binary_compressed (one LZF block of whole columns) are refused with
 //! what to do instead.
 
-use super::FileDecisions;
+use super::decisions::FileDecisions;
+use super::encoding::{Container, Encoding};
 use super::las::LasStream;
 use super::pcd::PcdFile;
 use super::ply::PlyFile;
 use super::records::RecordStream;
 use super::source::{Input, Sink};
-use super::{Container, Encoding};
 use crate::error::Result;
 
 /// A cloud file read and written in batches of records.

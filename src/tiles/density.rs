@@ -137,7 +137,7 @@ mod tests {
             let (halo, side) = (0.3 + rng.next_f64(), 2.0 + 20.0 * rng.next_f64());
             let most_cells = if case % 2 == 0 { 64 } else { 1 << 20 };
             let mut density = Density::with_most_cells(0.5, most_cells);
-            let mut origin = crate::io::LocalOrigin::default();
+            let mut origin = crate::io::decisions::LocalOrigin::default();
             for &p in &points {
                 density.add(p);
                 origin.add(p);

@@ -12,8 +12,8 @@ use super::frame::Frame;
 use super::{RecordLayout, bad, guarded};
 use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::Result;
+use crate::io::decisions::{FileDecisions, LocalOrigin};
 use crate::io::source::{Input, Sink, Source};
-use crate::io::{FileDecisions, LocalOrigin};
 
 /// A LAS, LAZ or COPC file, read and written in batches of records.
 #[derive(Debug)]

@@ -16,8 +16,8 @@ use std::path::Path;
 
 pub use types::{Element, Format, Property, PropertyType, ScalarType};
 
-use super::Encoding;
 use super::bytes::{array, check_color_update, repack, unpack};
+use super::encoding::Encoding;
 use super::records::{self, RecordCodec, RecordFrame};
 use super::source::Input;
 use crate::cloud::PointCloud;

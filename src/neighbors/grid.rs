@@ -1,304 +1,9 @@
-//! Fixed-radius neighbourhoods S(i, r) of SPEC §2, built once per cloud.
-//!
-//! `S(i, r) = { j valid : d²(i, j) ≤ r²·(1 + 1e-9) }` with d² in f64 from the
-//! f32 coordinates. Two indexes answer the same query behind [`NeighborIndex`]:
-//! a uniform grid of sorted cells (the default: fixed-radius queries on
-//! surface-like clouds touch few cells, each row trimmed to the sphere's
-//! chord, and the neighbours come out in one fixed order, so sums are the
-//! same on every target) and kiddo's k-d tree.
-//! Both find candidates with a slightly enlarged bound and decide membership
-//! with the exact f64 test, so they return the same sets.
+//! The default index: a uniform grid of sorted cells, r/2 wide, whose
+//! rows are trimmed to the query sphere's chord, so that fixed-radius
+//! queries on surface-like clouds touch few candidates and return them in
+//! one fixed order.
 
-use std::borrow::Cow;
-use std::ops::Range;
-
-use crate::cloud::{check_same_length, is_valid_position};
-use crate::error::Result;
-
-/// One member of a neighbourhood: its point index and squared distance.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Neighbor {
-    /// Index of the point in the cloud.
-    pub index: u32,
-    /// Squared distance to the query point (f64 from the f32 coordinates).
-    pub d2: f64,
-}
-
-/// A neighbourhood as two columns, members in the index's order: the point
-/// indices and the squared distances (kept apart so the weight and sum loops
-/// read contiguous values, and the grid's scan can append branch-free).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Neighborhood {
-    index: Vec<u32>,
-    d2: Vec<f64>,
-}
-
-impl Neighborhood {
-    /// Number of members.
-    pub fn len(&self) -> usize {
-        self.index.len()
-    }
-
-    /// Removes every member.
-    pub fn clear(&mut self) {
-        self.index.clear();
-        self.d2.clear();
-    }
-
-    /// Appends a member.
-    pub fn push(&mut self, n: Neighbor) {
-        self.index.push(n.index);
-        self.d2.push(n.d2);
-    }
-
-    /// The members' point indices.
-    pub fn indices(&self) -> &[u32] {
-        &self.index
-    }
-
-    /// The members' squared distances.
-    pub fn squared_distances(&self) -> &[f64] {
-        &self.d2
-    }
-
-    /// The members in order.
-    pub fn iter(&self) -> impl Iterator<Item = Neighbor> + '_ {
-        self.index
-            .iter()
-            .zip(&self.d2)
-            .map(|(&index, &d2)| Neighbor { index, d2 })
-    }
-
-    /// Appends the points of the `runs` of sorted columns whose squared
-    /// distance from `q` is within `bound`, in order: every candidate is
-    /// written and only members advance the end, since membership along a
-    /// run is too irregular for the branch predictor.
-    fn extend_within(
-        &mut self,
-        q: [f64; 3],
-        (xs, ys, zs): (&[f64], &[f64], &[f64]),
-        order: &[u32],
-        runs: &[Range<u32>],
-        bound: f64,
-    ) {
-        let start = self.len();
-        let candidates: usize = runs.iter().map(|r| r.len()).sum();
-        self.index.resize(start + candidates, 0);
-        self.d2.resize(start + candidates, 0.0);
-        let (slots, distances) = (&mut self.index[start..], &mut self.d2[start..]);
-        let mut end = 0;
-        for run in runs {
-            let run = run.start as usize..run.end as usize;
-            let points = xs[run.clone()]
-                .iter()
-                .zip(&ys[run.clone()])
-                .zip(&zs[run.clone()]);
-            for (((x, y), z), &i) in points.zip(&order[run]) {
-                let (dx, dy, dz) = (x - q[0], y - q[1], z - q[2]);
-                let d2 = (dx * dx + dy * dy) + dz * dz;
-                slots[end] = i;
-                distances[end] = d2;
-                end += (d2 <= bound) as usize;
-            }
-        }
-        self.index.truncate(start + end);
-        self.d2.truncate(start + end);
-    }
-}
-
-impl Extend<Neighbor> for Neighborhood {
-    fn extend<T: IntoIterator<Item = Neighbor>>(&mut self, members: T) {
-        for n in members {
-            self.push(n);
-        }
-    }
-}
-
-/// The inclusive squared bound of SPEC §2 for radius `r`.
-#[inline]
-pub fn squared_bound(r: f64) -> f64 {
-    r * r * (1.0 + 1e-9)
-}
-
-/// Squared distance as SPEC §2 and the reference compute it.
-#[inline]
-pub fn squared_distance(a: &[f32; 3], b: &[f32; 3]) -> f64 {
-    let dx = a[0] as f64 - b[0] as f64;
-    let dy = a[1] as f64 - b[1] as f64;
-    let dz = a[2] as f64 - b[2] as f64;
-    (dx * dx + dy * dy) + dz * dz
-}
-
-/// Which spatial structure answers the queries.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum IndexKind {
-    /// Uniform grid of sorted cells (default; faster for fixed radii).
-    #[default]
-    Grid,
-    /// kiddo's immutable k-d tree.
-    KdTree,
-}
-
-/// A spatial index over the valid points of one cloud.
-pub struct NeighborIndex {
-    positions: Vec<[f32; 3]>,
-    colors: Vec<[u8; 3]>,
-    inner: Inner,
-}
-
-enum Inner {
-    Grid(Grid),
-    /// No structure: a query scans every point (for runs that ask none).
-    Scan,
-    KdTree {
-        tree: kiddo::ImmutableKdTree<f32, 3>,
-        valid: Vec<u32>,
-    },
-}
-
-impl NeighborIndex {
-    /// Builds the index over the points and their colors (as many colors
-    /// as positions, else an error); `radius_hint` is the largest radius
-    /// that will be asked (the grid's cells are half of it), ignored by the
-    /// k-d tree. Vectors given by value are kept without a copy.
-    pub fn build<'a>(
-        positions: impl Into<Cow<'a, [[f32; 3]]>>,
-        colors: impl Into<Cow<'a, [[u8; 3]]>>,
-        kind: IndexKind,
-        radius_hint: f64,
-    ) -> Result<Self> {
-        let (positions, colors) = (positions.into().into_owned(), colors.into().into_owned());
-        check_same_length(positions.len(), colors.len())?;
-        let inner = match kind {
-            IndexKind::Grid => Inner::Grid(Grid::build(&positions, &colors, radius_hint)),
-            IndexKind::KdTree => {
-                let valid: Vec<u32> = (0..positions.len() as u32)
-                    .filter(|&i| is_valid_position(&positions[i as usize]))
-                    .collect();
-                let points: Vec<[f32; 3]> = valid.iter().map(|&i| positions[i as usize]).collect();
-                // kiddo refuses only an empty slice; an empty cloud has no queries.
-                let tree = kiddo::ImmutableKdTree::new_from_slice(if points.is_empty() {
-                    &[[0.0; 3]]
-                } else {
-                    &points
-                })
-                .expect("a non-empty slice always builds");
-                Inner::KdTree { tree, valid }
-            }
-        };
-        Ok(NeighborIndex {
-            positions,
-            colors,
-            inner,
-        })
-    }
-
-    /// The points without a spatial structure, for runs that make no query
-    /// (the lattice's original method): a query would scan every point.
-    pub fn unindexed<'a>(
-        positions: impl Into<Cow<'a, [[f32; 3]]>>,
-        colors: impl Into<Cow<'a, [[u8; 3]]>>,
-    ) -> Result<Self> {
-        // Taken when given, copied side by side when lent.
-        fn owned<T: Copy + Default + Send + Sync>(items: Cow<'_, [T]>) -> Vec<T> {
-            match items {
-                Cow::Owned(items) => items,
-                Cow::Borrowed(items) => crate::parallel::copied(items),
-            }
-        }
-        let (positions, colors) = (owned(positions.into()), owned(colors.into()));
-        check_same_length(positions.len(), colors.len())?;
-        Ok(NeighborIndex {
-            positions,
-            colors,
-            inner: Inner::Scan,
-        })
-    }
-
-    /// The positions the index was built over.
-    pub fn positions(&self) -> &[[f32; 3]] {
-        &self.positions
-    }
-
-    /// The colors the index was built over.
-    pub fn colors(&self) -> &[[u8; 3]] {
-        &self.colors
-    }
-
-    /// Folds `step(acc, inside, levels)` over S(center, r) and returns its
-    /// size; `center` must be a valid point. The grid passes every candidate
-    /// of its runs straight from its sorted columns, `inside` 1 for the
-    /// members and 0 for the others (a branch-free loop that vectorizes, for
-    /// sums that do not care about order); the k-d tree passes its members.
-    #[inline]
-    pub fn fold_levels<A>(
-        &self,
-        center: usize,
-        r: f64,
-        acc: &mut A,
-        step: impl Fn(&mut A, u32, [u8; 3]),
-    ) -> u32 {
-        match &self.inner {
-            Inner::Grid(grid) => grid.fold_levels(&self.positions[center], r, acc, step),
-            Inner::KdTree { .. } | Inner::Scan => MEMBERS.with_borrow_mut(|members| {
-                self.within(center, r, members);
-                for &j in members.indices() {
-                    step(acc, 1, self.colors[j as usize]);
-                }
-                members.len() as u32
-            }),
-        }
-    }
-
-    /// The neighbour pairs a run at radius `r` will visit, estimated without
-    /// running it (SPEC §9's work budget): per occupied grid cell, its points
-    /// times the candidates a query from the cell's centre would test. The
-    /// candidates include the points just outside the sphere, so this is the
-    /// distance tests the grid will make (about 1.6 members on surfaces).
-    /// Cheap: a query from at most 4,096 occupied cells, scaled
-    /// to the cloud; the k-d tree is estimated through a grid built for the
-    /// purpose.
-    pub fn estimated_pairs(&self, r: f64) -> u64 {
-        match &self.inner {
-            Inner::Grid(grid) => grid.candidate_pairs(r),
-            Inner::KdTree { .. } | Inner::Scan => {
-                Grid::build(&self.positions, &self.colors, r).candidate_pairs(r)
-            }
-        }
-    }
-
-    /// Fills `out` with S(center, r); `center` must be a valid point.
-    pub fn within(&self, center: usize, r: f64, out: &mut Neighborhood) {
-        out.clear();
-        let p = self.positions[center];
-        let bound = squared_bound(r);
-        match &self.inner {
-            Inner::Grid(grid) => grid.within(&p, r, bound, out),
-            Inner::Scan => {
-                for n in brute_force_within(&self.positions, center, r) {
-                    out.push(n);
-                }
-            }
-            Inner::KdTree { tree, valid } => {
-                if valid.is_empty() {
-                    return;
-                }
-                // Enlarged f32 bound for candidates; the f64 test decides.
-                let coarse = (bound * (1.0 + 1e-5)) as f32;
-                tree.query(&p)
-                    .within::<kiddo::SquaredEuclidean<f32>>(coarse)
-                    .unsorted()
-                    .visit(|item| {
-                        let index = valid[item.item as usize];
-                        let d2 = squared_distance(&p, &self.positions[index as usize]);
-                        if d2 <= bound {
-                            out.push(Neighbor { index, d2 });
-                        }
-                    });
-            }
-        }
-    }
-}
+use super::*;
 
 /// Points sorted by cell (z, y, x); each cell a contiguous run in index order.
 ///
@@ -311,7 +16,7 @@ impl NeighborIndex {
 /// along x: a 10-million-point sheet had rows of thousands of cells with a
 /// few occupied), then it lists its occupied cells, found by binary search,
 /// so that the tables stay within a few entries per point.
-struct Grid {
+pub(super) struct Grid {
     origin: [f64; 3],
     cell: f64,
     /// 1 / cell.
@@ -340,7 +45,7 @@ struct Grid {
 /// The rows' tables: one slot per row while there are few rows, else the
 /// occupied rows only, found by binary search (a stray point far from the
 /// rest makes the rows of fine cells number in the billions).
-enum Rows {
+pub(super) enum Rows {
     Dense(Vec<RowTable>),
     Sparse {
         ids: Vec<u64>,
@@ -361,7 +66,7 @@ impl Rows {
 }
 
 #[derive(Clone, Copy, Default)]
-struct RowTable {
+pub(super) struct RowTable {
     offset: u32,
     /// The first cell of a dense table; for a listed row, the cells it lists.
     cx_min: u32,
@@ -403,24 +108,22 @@ impl RowTable {
 thread_local! {
     /// The row runs of one query, reused by the queries of a thread.
     static RUNS: std::cell::RefCell<Vec<Range<u32>>> = const { std::cell::RefCell::new(Vec::new()) };
-    /// The k-d tree's members of one fold.
-    static MEMBERS: std::cell::RefCell<Neighborhood> = std::cell::RefCell::new(Neighborhood::default());
 }
 
 /// Cells per query radius along an axis.
-const CELLS_PER_RADIUS: f64 = 2.0;
+pub(super) const CELLS_PER_RADIUS: f64 = 2.0;
 
 /// Occupied cells queried to estimate a run's work.
-const SAMPLED_CELLS: usize = 4096;
+pub(super) const SAMPLED_CELLS: usize = 4096;
 
 /// The distance from `q` to the interval [lo, hi] (0 inside it).
 #[inline]
-fn gap(q: f64, lo: f64, hi: f64) -> f64 {
+pub(super) fn gap(q: f64, lo: f64, hi: f64) -> f64 {
     (lo - q).max(q - hi).max(0.0)
 }
 
 impl Grid {
-    fn build(positions: &[[f32; 3]], colors: &[[u8; 3]], radius_hint: f64) -> Self {
+    pub(super) fn build(positions: &[[f32; 3]], colors: &[[u8; 3]], radius_hint: f64) -> Self {
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
         let valid: Vec<u32> = (0..positions.len() as u32)
@@ -584,7 +287,7 @@ impl Grid {
         (lo - pad, lo + self.cell + pad)
     }
 
-    fn within(&self, p: &[f32; 3], r: f64, bound: f64, out: &mut Neighborhood) {
+    pub(super) fn within(&self, p: &[f32; 3], r: f64, bound: f64, out: &mut Neighborhood) {
         let q = p.map(f64::from);
         RUNS.with_borrow_mut(|runs| {
             self.collect_runs(q, r, bound, runs);
@@ -595,7 +298,7 @@ impl Grid {
 
     /// [`NeighborIndex::fold_levels`] over the runs of the query's rows.
     #[inline]
-    fn fold_levels<A>(
+    pub(super) fn fold_levels<A>(
         &self,
         p: &[f32; 3],
         r: f64,
@@ -628,7 +331,7 @@ impl Grid {
 
     /// See [`NeighborIndex::estimated_pairs`]: every k-th occupied cell (a
     /// fixed choice) is queried, so the estimate costs about a millisecond.
-    fn candidate_pairs(&self, r: f64) -> u64 {
+    pub(super) fn candidate_pairs(&self, r: f64) -> u64 {
         let bound = squared_bound(r);
         let tables: Vec<(u64, RowTable)> = match &self.rows {
             Rows::Dense(tables) => (0..)
@@ -759,7 +462,7 @@ impl Grid {
 /// index: two stable counting passes (by cx, then by row) when both key
 /// ranges fit in `budget` — a few linear passes instead of a comparison
 /// sort — else a comparison sort.
-fn sort_by_cell(
+pub(super) fn sort_by_cell(
     mut keyed: Vec<(u64, u32, u32)>,
     rows: usize,
     columns: usize,
@@ -775,7 +478,7 @@ fn sort_by_cell(
 }
 
 /// `items` stably sorted by `key` (< `buckets`).
-fn counting_pass<T: Copy + Default>(
+pub(super) fn counting_pass<T: Copy + Default>(
     items: &[T],
     buckets: usize,
     key: impl Fn(&T) -> usize,
@@ -795,21 +498,3 @@ fn counting_pass<T: Copy + Default>(
     }
     out
 }
-
-/// S(center, r) by scanning every point: the reference the indexes are tested against.
-pub fn brute_force_within(positions: &[[f32; 3]], center: usize, r: f64) -> Vec<Neighbor> {
-    let p = positions[center];
-    let bound = squared_bound(r);
-    (0..positions.len())
-        .filter(|&j| is_valid_position(&positions[j]))
-        .map(|j| Neighbor {
-            index: j as u32,
-            d2: squared_distance(&p, &positions[j]),
-        })
-        .filter(|n| n.d2 <= bound)
-        .collect()
-}
-
-#[cfg(test)]
-#[path = "neighbors_tests.rs"]
-mod against_brute_force;
