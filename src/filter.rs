@@ -210,8 +210,8 @@ pub fn spatial_weights(d2: &[f64], radius: f64, sigma_s: f64, out: &mut Vec<f64>
 /// Round half away from zero, clamp to 0..=255 (SPEC §3); NaN gives 0.
 /// Clamped first, so that the value is a non-negative f64 whose fraction
 /// `c − trunc(c)` is exact: the same levels as `v.round().clamp(0, 255)`
-/// without the library call `round` is on baseline x86-64 and in wasm
-/// (3 ms of a page worker's lattice read-out on the 640×480 frame).
+/// without the library call `round` is on baseline x86-64 and in wasm, in
+/// the read-out of every smoothed point (docs/performance.md).
 #[inline]
 pub fn round_to_level(v: f64) -> u8 {
     let clamped = v.clamp(0.0, 255.0);

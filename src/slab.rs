@@ -91,14 +91,12 @@ pub fn slabs_for_workers(positions: &[[f32; 3]], count: usize, halo: [f64; 3]) -
 
 /// Points a slab of the original method's lattice holds at most, on any
 /// number of threads, when its halo is thin: a lattice over fewer points
-/// keeps more of its vertices in cache and its memory bounded (on the
-/// 640×480 frame at r = 0.05, one thread, interleaved runs: three slabs
-/// took 262 ms and 40 MB at the peak, one lattice 280 ms and 71 MB).
+/// keeps more of its vertices in cache and its memory bounded
+/// (docs/performance.md gives the measurement that chose it).
 pub(crate) const SLAB_POINTS: usize = 1 << 17;
 
-/// The share of the cloud a cut's halo may hold for the extra slabs to pay
-/// (on the same frame at r = 0.11, where a cut's halo holds 9.8 %, two
-/// slabs on one thread took 211 ms, one lattice 195).
+/// The share of the cloud a cut's halo may hold for the extra slabs to pay:
+/// a thicker halo is smoothed twice for less than the cache saves.
 const THIN_HALO: f64 = 1.0 / 16.0;
 
 /// The slabs one lattice over `threads` threads uses: as many slabs for
@@ -270,8 +268,8 @@ const AROUND_CELLS: usize = 128;
 
 /// The lowest and highest coordinates of the valid points along each axis,
 /// kept in f32 (the coordinates' own type, so the same extremes) with a
-/// compare and a select: over the 640×480 frame in wasm an f64 `min`/`max`
-/// per coordinate took 4.5 ms, 2.2 this way.
+/// compare and a select, which wasm does without the NaN rules of an f64
+/// `min`/`max`.
 fn valid_bounds(positions: &[[f32; 3]]) -> Option<[[f64; 3]; 2]> {
     let per_block = crate::parallel::map_blocks(
         0..positions.len(),

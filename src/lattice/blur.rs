@@ -5,9 +5,8 @@
 //! blur pass reads, for class c, only classes c − 1, c and c + 1: the
 //! classes are blurred one after another into spare blocks, each copied
 //! into place once no class still to blur reads its old values. That needs
-//! three spare blocks, not a second grid (measured on the 640×480 frame:
-//! the peak at r = 0.05 100 → 82 MB, for 0.95–0.99× the speed, the copies
-//! back costing most where the lattice is smallest).
+//! three spare blocks, not a second grid: a lower peak for a little time,
+//! the copies back costing most where the lattice is smallest.
 
 use std::ops::Range;
 
@@ -137,11 +136,7 @@ fn blur_class<K: Key>(
 /// the keys' order, so this is a merge of two sorted sequences, in which
 /// the comparisons only choose which side moves on: no branch to
 /// mispredict. Two halves of `own` are merged in step, so that the two
-/// chains of loads overlap. (On the 640×480 frame, one thread, four
-/// interleaved runs: the blur at r = 0.05 took 164–167 ms with a walk that
-/// branched on each comparison and on the step's class, 101–111 ms
-/// branchless, 79–90 ms in two halves and 95–100 ms in four; at r = 0.11,
-/// 62–64, 41–42, 30–35 and 33–35 ms.)
+/// chains of loads overlap (four halves gain nothing more).
 fn merge_neighbours<K: Key>(
     own: &[K],
     keys: &[K],

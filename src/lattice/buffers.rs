@@ -1,7 +1,7 @@
 //! The lattice's large arrays, kept from one lattice to the next. A cloud
 //! cut into slabs builds a lattice per slab, and a method one per radius
 //! step (up to 20): each would otherwise fault in tens of megabytes of
-//! fresh pages, and a page fault costs this machine 3–5 µs. The records
+//! fresh pages, whose faults cost more than the work on them. The records
 //! (then the grid) and the weights natively sit where the kernel may back
 //! them with 2 MiB pages ([`Arena`]).
 
@@ -131,11 +131,9 @@ pub(super) fn records<R: Record>(arena: &mut Arena, count: usize) -> &mut [R] {
 pub(super) type Homogeneous = [f32; 4];
 
 /// The grid of `rows` zeroed rows and three spare blocks of `spare_rows`
-/// rows each, in the arena, once its records are read. A fresh grid's page
-/// faults were most of the splat's time: on the 640×480 frame, one thread,
-/// the splat took 36–37 ms at r = 0.05 and 18–19 ms at r = 0.11 into a
-/// fresh grid, 16 and 8 ms into the records' memory; on two threads, whose
-/// faults contend, 33–39 and 16–19 ms a slab against 6–8 and 4–8 ms.
+/// rows each, in the arena, once its records are read: in the records'
+/// memory, already faulted in, since a fresh grid's page faults were most
+/// of the splat's time, and contend between threads.
 pub(super) fn grid_and_spares(
     arena: &mut Arena,
     rows: usize,

@@ -57,7 +57,7 @@ impl LatticeScale {
 
     /// This implementation's, chosen by measured accuracy against the exact
     /// joint Gaussian (SPEC §3.1; docs/results.md): α = 0.8 and
-    /// [0.175, 0.65, 0.175], with 0.59–0.78× the paper's vertices and a
+    /// [0.175, 0.65, 0.175]: fewer vertices than the paper's lattice and a
     /// smaller mean error on the benchmark frame and two real scans at
     /// r = 0.05 and 0.11.
     pub const CHOSEN: LatticeScale = LatticeScale {

@@ -134,9 +134,8 @@ pub(super) fn embed<const D: usize, const D1: usize>(feature: &[f32; D]) -> Simp
 
 /// `x.round() as i32` (halves away from zero, saturating) without the
 /// library call that `round` is on baseline x86-64 and wasm, nor a branch:
-/// the fraction x − trunc(x) is exact in f32. (With the wrap onto the
-/// hyperplane also branch-free, `embed` on the 640×480 frame went from
-/// 63–65 to 51–55 ms a lattice, one thread.)
+/// the fraction x − trunc(x) is exact in f32, and every point's embedding
+/// calls it d + 1 times.
 pub(super) fn round_half_away(x: f32) -> i32 {
     let whole = x as i32;
     let fraction = x - whole as f32;

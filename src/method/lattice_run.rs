@@ -22,7 +22,7 @@ impl Smoother {
         // its query examined. Those that asked neighbours are held, 16 bytes
         // each, written in place (point i's under threshold t at
         // (i − start)·T + t); the others cost less to make again than to
-        // hold (on a 640×480 frame, 18 ms a run).
+        // hold.
         let per_point = thresholds.len();
         let valid = |i: usize| is_valid_position(&self.index.positions()[i]);
         let decision = |i: usize, t: usize, (evidence, queried): &(Evidence, u32)| {
@@ -174,13 +174,9 @@ impl HeldDecision {
 /// Points a slab of an entropy method's step lattice holds at most
 /// where its halo is thin (`crate::slab::slabs_for_lattice`). Its lattices
 /// sit on top of the decisions the method holds, and its small radius
-/// steps make nearly d + 1 vertices per point (step 15 of variation at
-/// R = 0.05 on the 640×480 frame: 6.7), so their arrays are larger for the
-/// points than the original method's. With this and not
-/// [`crate::slab::SLAB_POINTS`], that frame's peak went from 76 to 52 MB
-/// for variation and from 74 to 50 MB for batch on one thread (115 → 66 and
-/// 114 → 63 on two; the exact bilateral's: 35 and 37), in no more time
-/// (medians of 5 interleaved runs: 4.49 → 4.23 s and 1.25 → 0.99 s).
+/// steps make nearly d + 1 vertices per point, so their arrays are larger
+/// for the points than the original method's: smaller slabs bound the
+/// peak near the exact filters' in no more time (docs/performance.md).
 const STEP_SLAB_POINTS: usize = 1 << 15;
 
 /// A radius step's new colors: for every point, or for its users only
