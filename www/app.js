@@ -368,7 +368,7 @@ function metrics() {
   if (!state.reference) {
     put('input', null, null);
     put('result', null, null);
-    $('metrics').title = 'No reference: load a sample, add noise, or open a reference PLY.';
+    $('metrics').title = 'No reference: load a sample, add noise, or open a reference cloud file.';
     return;
   }
   $('metrics').title = `against ${state.referenceName}`;

@@ -15,7 +15,7 @@ use crate::report::ms;
 pub(crate) struct RenderArgs {
     /// Output PNG.
     output: PathBuf,
-    /// One or more PLY clouds, drawn left to right.
+    /// One or more clouds (PLY, LAS/LAZ/COPC or PCD), drawn left to right.
     #[arg(required = true)]
     inputs: Vec<PathBuf>,
 }
@@ -101,7 +101,7 @@ pub(crate) struct UqiArgs {
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub(crate) struct EntropyArgs {
-    /// Input PLY.
+    /// Input cloud: PLY, LAS/LAZ/COPC or PCD.
     input: PathBuf,
     /// Neighbourhood radius in metres.
     #[arg(long, default_value_t = colorsmooth::DEFAULT_RADIUS)]

@@ -13,7 +13,7 @@ use crate::smooth::SmoothArgs;
 #[command(
     name = "colorsmooth",
     version,
-    about = "Color smoothing for RGB-D point clouds (PLY, LAS/LAZ and PCD in, the same format out)"
+    about = "Color smoothing for RGB-D point clouds (PLY, LAS/LAZ/COPC and PCD in, the same format out)"
 )]
 struct Cli {
     #[command(subcommand)]

@@ -91,7 +91,7 @@ pub(crate) fn bytes_arg(value: &JsValue) -> JsResult<Vec<u8>> {
         Ok(Uint8Array::new(b).to_vec())
     } else {
         fail(format!(
-            "PLY bytes must be a Uint8Array or an ArrayBuffer, got {}",
+            "cloud file bytes must be a Uint8Array or an ArrayBuffer, got {}",
             type_name(value)
         ))
     }
