@@ -3,7 +3,10 @@
 //! queries on surface-like clouds touch few candidates and return them in
 //! one fixed order.
 
-use super::*;
+use std::ops::Range;
+
+use super::neighborhood::{Neighborhood, squared_bound};
+use crate::cloud::is_valid_position;
 
 /// Points sorted by cell (z, y, x); each cell a contiguous run in index order.
 ///
@@ -296,7 +299,7 @@ impl Grid {
         });
     }
 
-    /// [`NeighborIndex::fold_levels`] over the runs of the query's rows.
+    /// [`super::NeighborIndex::fold_levels`] over the runs of the query's rows.
     #[inline]
     pub(super) fn fold_levels<A>(
         &self,
@@ -329,7 +332,7 @@ impl Grid {
         })
     }
 
-    /// See [`NeighborIndex::estimated_pairs`]: every k-th occupied cell (a
+    /// See [`super::NeighborIndex::estimated_pairs`]: every k-th occupied cell (a
     /// fixed choice) is queried, so the estimate costs about a millisecond.
     pub(super) fn candidate_pairs(&self, r: f64) -> u64 {
         let bound = squared_bound(r);

@@ -1,7 +1,12 @@
 //! PCD bodies: binary records, binary_compressed columns and ascii lines
 //! read into little-endian records, and the zero padding after them.
 
-use super::*;
+use std::io::Write;
+
+use super::types::{PcdField, bad};
+use crate::error::{Error, Result};
+use crate::io::lzf;
+use crate::io::source::Input;
 
 /// The bytes of the file at `path` from `start` to `end` must be zeros
 /// (PCL pads binary files to whole pages), as the whole-file reader asks.

@@ -1,7 +1,12 @@
 //! Where a PCD record keeps each field, its position and its color: the
 //! record codec the whole-file reader and the streamed one share.
 
-use super::*;
+use super::types::{PcdColors, PcdField, bad, find_colors};
+use crate::color_space::WideLevels;
+use crate::error::Result;
+use crate::io::bytes::repack;
+use crate::io::bytes::unpack;
+use crate::io::records::RecordCodec;
 
 /// Where a PCD record keeps each field, its position and its color.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,7 +1,8 @@
 //! The PCD header: its lines kept to be written back, its fields, size
 //! and data kind.
 
-use super::*;
+use super::types::{DataKind, Line, PcdField, bad};
+use crate::error::Result;
 
 /// PCL writes a float `rgb` in ascii as the integer of its bits, and says
 /// so in TYPE.
