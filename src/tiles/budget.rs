@@ -219,7 +219,7 @@ impl TiledInput {
             // Below a few halos (or the grid's cell) tiles are mostly halo.
             if side / 2.0 < 2.0 * self.halo.max(density.cell) {
                 return Err(over_budget(format!(
-                    "the densest tile of side {side} holds about {largest} points with its halo, more than the budget can smooth ({members_allowed}); smaller tiles would be mostly halo: raise --memory"
+                    "the densest tile of side {side} holds about {largest} points with its halo, more than the budget can smooth ({members_allowed}); smaller tiles would be mostly halo: raise the memory budget"
                 )));
             }
             side /= 2.0;
@@ -430,7 +430,7 @@ pub fn smooth_within_budget(
         for bucket in buckets {
             if bucket.members > members_allowed {
                 return Err(over_budget(format!(
-                    "tile {:?} of side {} holds {} points with its halo, more than the {} bytes left after the fixed parts can smooth ({members_allowed} points); raise --memory or give a smaller --tile-size",
+                    "tile {:?} of side {} holds {} points with its halo, more than the {} bytes left after the fixed parts can smooth ({members_allowed} points); raise the memory budget or give a smaller tile size",
                     bucket.key,
                     grid.side(),
                     bucket.members,

@@ -121,7 +121,7 @@ impl PcdFile {
         let layout = PcdLayout::of(header.fields)?;
         let refuse = |container| Error::NotStreamable {
             container,
-            reason: "run without --memory, or write it as binary first (colorsmooth smooth --format binary)",
+            reason: "read it whole, without a memory budget, or write it as binary first (format binary)",
         };
         match header.kind {
             DataKind::Binary => {}

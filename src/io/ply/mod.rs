@@ -153,7 +153,7 @@ impl PlyFile {
             Format::Ascii => {
                 return Err(Error::NotStreamable {
                     container: "ascii PLY",
-                    reason: "run without --memory, or write it as binary first (colorsmooth smooth --format binary_little_endian)",
+                    reason: "read it whole, without a memory budget, or write it as binary first (format binary_little_endian)",
                 });
             }
             Format::BinaryLittleEndian => false,
