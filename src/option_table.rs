@@ -174,6 +174,19 @@ impl OptionSpec {
     }
 }
 
+/// The error of a key that is not one of [`SMOOTH_OPTIONS`].
+fn unknown_option(key: &str) -> Error {
+    Error::UnknownOptionKey {
+        what: "option",
+        key: key.to_string(),
+        expected: SMOOTH_OPTIONS
+            .iter()
+            .map(|o| o.key)
+            .collect::<Vec<_>>()
+            .join(", "),
+    }
+}
+
 /// `v` as a u64 when it is a whole number that fits.
 fn whole(v: f64) -> Option<u64> {
     // 2^64 as f64 is exact; every whole f64 below it converts exactly.
@@ -243,15 +256,7 @@ impl SmoothOptions {
     /// them (a key left out takes its default), validated.
     pub fn from_json(map: &serde_json::Map<String, serde_json::Value>) -> Result<Self> {
         let settings = map.iter().map(|(key, value)| {
-            let spec = OptionSpec::of(key).ok_or_else(|| Error::UnknownOptionKey {
-                what: "option",
-                key: key.clone(),
-                expected: SMOOTH_OPTIONS
-                    .iter()
-                    .map(|o| o.key)
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })?;
+            let spec = OptionSpec::of(key).ok_or_else(|| unknown_option(key))?;
             Ok((key.clone(), Setting::from_json(spec, value)?))
         });
         Self::from_settings(settings.collect::<Result<Vec<_>>>()?)
@@ -292,15 +297,7 @@ impl SmoothOptions {
 
     /// Sets option `key` to `value` (not yet validated).
     fn set(&mut self, key: &str, value: Setting) -> Result<()> {
-        let spec = OptionSpec::of(key).ok_or_else(|| Error::UnknownOptionKey {
-            what: "option",
-            key: key.to_string(),
-            expected: SMOOTH_OPTIONS
-                .iter()
-                .map(|o| o.key)
-                .collect::<Vec<_>>()
-                .join(", "),
-        })?;
+        let spec = OptionSpec::of(key).ok_or_else(|| unknown_option(key))?;
         let mismatch = || Error::invalid(spec.key, &value, "is not of the option's kind");
         match (key, &value) {
             ("filter", Setting::Name(n)) => self.filter = n.parse()?,

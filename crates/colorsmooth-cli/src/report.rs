@@ -11,14 +11,19 @@ pub(crate) fn ms(since: Instant) -> f64 {
     since.elapsed().as_secs_f64() * 1e3
 }
 
-/// What a smoothing run reports, whichever way it ran.
-pub(crate) struct Finished<'a> {
+/// What was asked of a smoothing run besides its options.
+pub(crate) struct Invocation<'a> {
     pub(crate) input: &'a Path,
     pub(crate) output: &'a Path,
     /// Print one JSON object instead of a line.
     pub(crate) json: bool,
     pub(crate) tile_size: Option<f64>,
     pub(crate) index: IndexKind,
+}
+
+/// What a smoothing run reports, whichever way it ran.
+pub(crate) struct Finished<'a> {
+    pub(crate) asked: Invocation<'a>,
     pub(crate) stats: &'a colorsmooth::SmoothStats,
     pub(crate) mean_radius: Option<f64>,
     pub(crate) mean_entropy: Option<f64>,
@@ -35,7 +40,7 @@ pub(crate) struct Finished<'a> {
 /// Prints the run's line, or with --json its JSON object.
 pub(crate) fn report_smoothing(options: &SmoothOptions, f: &Finished) {
     let s = f.stats;
-    if f.json {
+    if f.asked.json {
         // The smoothing options by the core's table, and how the run ran.
         let mut parameters = options.to_json();
         parameters.extend([
@@ -43,12 +48,12 @@ pub(crate) fn report_smoothing(options: &SmoothOptions, f: &Finished) {
                 "sigma_s_default_per_radius".into(),
                 json!(colorsmooth::default_sigma_s(options.filter, 1.0)),
             ),
-            ("tile_size".into(), json!(f.tile_size)),
+            ("tile_size".into(), json!(f.asked.tile_size)),
             ("threads".into(), json!(rayon::current_num_threads())),
             ("format".into(), json!(f.format.name())),
             (
                 "index".into(),
-                json!(match f.index {
+                json!(match f.asked.index {
                     IndexKind::Grid => "grid",
                     IndexKind::KdTree => "kdtree",
                 }),
@@ -56,8 +61,8 @@ pub(crate) fn report_smoothing(options: &SmoothOptions, f: &Finished) {
         ]);
         let mut report = json!({
             "command": "smooth",
-            "input": f.input.display().to_string(),
-            "output": f.output.display().to_string(),
+            "input": f.asked.input.display().to_string(),
+            "output": f.asked.output.display().to_string(),
             "parameters": Value::Object(parameters),
             "counts": {
                 "points": s.points, "valid": s.valid, "smoothed": s.smoothed,
@@ -81,7 +86,7 @@ pub(crate) fn report_smoothing(options: &SmoothOptions, f: &Finished) {
     } else {
         println!(
             "{}: {} {} r={}: smoothed {} of {} valid points ({} in all) in {:.1} ms (index {:.1} ms) -> {}",
-            f.input.display(),
+            f.asked.input.display(),
             options.filter,
             options.method,
             options.radius,
@@ -90,7 +95,7 @@ pub(crate) fn report_smoothing(options: &SmoothOptions, f: &Finished) {
             s.points,
             s.filter_ms,
             s.index_ms,
-            f.output.display()
+            f.asked.output.display()
         );
     }
 }

@@ -13,7 +13,7 @@ use serde_json::json;
 use crate::args::{OptionArgs, RunArgs, parse_bytes, parse_index, parse_name};
 use crate::files::{folder_of, set_scratch, write_atomically, write_file_atomically};
 use crate::progress::{pass_progress, progress_bar};
-use crate::report::{Finished, ms, report_smoothing};
+use crate::report::{Finished, Invocation, ms, report_smoothing};
 
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
@@ -49,6 +49,18 @@ pub(crate) struct SmoothArgs {
     pub(crate) temp_dir: Option<PathBuf>,
 }
 
+impl SmoothArgs {
+    fn invocation(&self) -> Invocation<'_> {
+        Invocation {
+            input: &self.input,
+            output: &self.output,
+            json: self.run.json,
+            tile_size: self.tile_size,
+            index: self.index,
+        }
+    }
+}
+
 pub(crate) fn smooth(a: &SmoothArgs) -> Result<()> {
     let started = Instant::now();
     let options = a.options.options()?; // before reading: bad parameters never wait on I/O
@@ -78,11 +90,7 @@ pub(crate) fn smooth(a: &SmoothArgs) -> Result<()> {
     report_smoothing(
         &options,
         &Finished {
-            input: &a.input,
-            output: &a.output,
-            json: a.run.json,
-            tile_size: a.tile_size,
-            index: a.index,
+            asked: a.invocation(),
             stats: &out.stats,
             mean_radius: means.radius(),
             mean_entropy: means.entropy(),
@@ -142,11 +150,7 @@ fn smooth_within(
     report_smoothing(
         options,
         &Finished {
-            input: &a.input,
-            output: &a.output,
-            json: a.run.json,
-            tile_size: a.tile_size,
-            index: a.index,
+            asked: a.invocation(),
             stats: &report.stats,
             mean_radius: report.mean_radius,
             mean_entropy: report.mean_entropy,
