@@ -1,15 +1,13 @@
 //! The smaller commands: noise, scenes, scores, entropy and pictures.
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use colorsmooth::ply::{Format, PlyFile};
 use colorsmooth::{CloudFile, Encoding, NOISE_DEFAULTS, Noise, NoiseKind, Result, SCENES};
 use serde_json::{Value, json};
 
-use crate::args::{RunArgs, parse_name};
+use crate::args::parse_name;
 use crate::files::write_atomically;
-use crate::report::ms;
 
 #[derive(clap::Args)]
 pub(crate) struct RenderArgs {
@@ -96,23 +94,6 @@ pub(crate) struct UqiArgs {
     /// Print one JSON object on stdout.
     #[arg(long)]
     json: bool,
-}
-
-#[derive(clap::Args)]
-#[command(allow_negative_numbers = true)]
-pub(crate) struct EntropyArgs {
-    /// Input cloud: PLY, LAS/LAZ/COPC or PCD.
-    input: PathBuf,
-    /// Neighbourhood radius in metres.
-    #[arg(long, default_value_t = colorsmooth::DEFAULT_RADIUS)]
-    radius: f64,
-    #[command(flatten)]
-    pub(crate) run: RunArgs,
-}
-
-/// The mean, or None for no values.
-fn mean(values: &[f64]) -> Option<f64> {
-    (!values.is_empty()).then(|| values.iter().fold(0.0, |a, b| a + b) / values.len() as f64)
 }
 
 fn finite_or_null(v: f64) -> Value {
@@ -225,82 +206,6 @@ pub(crate) fn uqi(a: &UqiArgs) -> Result<()> {
                 w.windows,
                 colorsmooth::UQI_WINDOW,
                 colorsmooth::UQI_WINDOW
-            );
-        }
-    }
-    Ok(())
-}
-
-/// Thresholds reported by `entropy`: how many points each method would treat as uniform.
-const ENTROPY_THRESHOLDS: [f64; 8] = [1.0, 2.0, 3.0, 4.0, 4.5, 5.0, 5.5, 6.0];
-
-pub(crate) fn entropy(a: &EntropyArgs) -> Result<()> {
-    let cloud = colorsmooth::read_cloud(&a.input)?;
-    let started = Instant::now();
-    let map = colorsmooth::entropy_map(&cloud.positions, &cloud.colors, a.radius)?;
-    let elapsed = ms(started);
-    let mut h: Vec<f64> = map.into_iter().filter(|h| h.is_finite()).collect();
-    h.sort_by(f64::total_cmp);
-    let quantile = |q: f64| {
-        if h.is_empty() {
-            f64::NAN
-        } else {
-            h[((h.len() - 1) as f64 * q).round() as usize]
-        }
-    };
-    let mean = mean(&h);
-    let mut histogram = [0usize; 16];
-    for &v in &h {
-        histogram[((v * 2.0) as usize).min(15)] += 1;
-    }
-    let below: Vec<(f64, usize)> = ENTROPY_THRESHOLDS
-        .iter()
-        .map(|&t| {
-            (
-                t,
-                h.iter().filter(|&&v| colorsmooth::is_below(v, t)).count(),
-            )
-        })
-        .collect();
-    if a.run.json {
-        println!(
-            "{}",
-            json!({
-                "radius": a.radius, "points": cloud.len(), "valid": h.len(), "time_ms": elapsed,
-                "mean": mean, "min": finite_or_null(quantile(0.0)), "p10": finite_or_null(quantile(0.1)),
-                "median": finite_or_null(quantile(0.5)), "p90": finite_or_null(quantile(0.9)), "max": finite_or_null(quantile(1.0)),
-                "histogram": { "bin_width": 0.5, "counts": histogram },
-                "below": below.iter().map(|&(t, n)| json!({"threshold": t, "points": n, "fraction": n as f64 / h.len().max(1) as f64})).collect::<Vec<_>>(),
-            })
-        );
-    } else {
-        println!(
-            "entropy at r = {} over {} valid points ({:.1} ms)",
-            a.radius,
-            h.len(),
-            elapsed
-        );
-        println!(
-            "  mean {:.3}  min {:.3}  p10 {:.3}  median {:.3}  p90 {:.3}  max {:.3} bits",
-            mean.unwrap_or(f64::NAN),
-            quantile(0.0),
-            quantile(0.1),
-            quantile(0.5),
-            quantile(0.9),
-            quantile(1.0)
-        );
-        for (k, &n) in histogram.iter().enumerate() {
-            let bar = "#".repeat((n * 50).div_ceil(h.len().max(1)));
-            println!(
-                "  {:>4.1}–{:<4.1} {n:>8} {bar}",
-                k as f64 * 0.5,
-                k as f64 * 0.5 + 0.5
-            );
-        }
-        for (t, n) in below {
-            println!(
-                "  below {t}: {n} ({:.1} %)",
-                100.0 * n as f64 / h.len().max(1) as f64
             );
         }
     }

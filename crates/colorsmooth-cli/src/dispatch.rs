@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::commands::{EntropyArgs, NoiseArgs, RenderArgs, SceneArgs, UqiArgs};
+use crate::commands::{NoiseArgs, RenderArgs, SceneArgs, UqiArgs};
 use crate::smooth::SmoothArgs;
 
 #[derive(Parser)]
@@ -31,7 +31,7 @@ enum Command {
     /// Compare a cloud with a reference: UQI, per-band Q, MSE, PSNR.
     Uqi(UqiArgs),
     /// The distribution of the neighbourhood entropy of a cloud.
-    Entropy(EntropyArgs),
+    Entropy(colorsmooth_lab::EntropyArgs),
     /// Picture clouds side by side as a PNG (organized: as images; else projected).
     Render(RenderArgs),
     /// Time filter × method × radius at 1 thread and all threads (Markdown and JSON).
@@ -60,7 +60,7 @@ pub fn main() -> ExitCode {
         Command::Scene(a) => crate::commands::scene(&a),
         Command::Uqi(a) => crate::commands::uqi(&a),
         Command::Entropy(a) => {
-            colorsmooth::with_threads(a.run.threads, || crate::commands::entropy(&a))
+            colorsmooth::with_threads(a.threads, || colorsmooth_lab::entropy(&a))
         }
         Command::Render(a) => crate::commands::render(&a),
         Command::Bench(a) => colorsmooth_lab::bench(&a),

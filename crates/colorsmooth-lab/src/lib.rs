@@ -6,6 +6,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 pub mod bench;
+mod entropy_study;
 pub mod experiment;
 pub mod image;
 pub mod lattice_accuracy;
@@ -17,6 +18,7 @@ mod results;
 pub mod speed;
 
 pub use bench::{BenchArgs, bench};
+pub use entropy_study::{EntropyArgs, entropy};
 pub use experiment::{ExperimentArgs, experiment, naive_variation};
 pub use image::{Image, picture};
 pub use lattice_accuracy::{LatticeAccuracyArgs, lattice_accuracy_command};
