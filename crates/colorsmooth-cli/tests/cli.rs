@@ -1180,7 +1180,10 @@ fn a_memory_budget_chooses_tiles_that_fit_it_and_refuses_one_too_small() {
             &refused,
             &format!("{container} files are read whole, not streamed within a memory budget"),
         );
-        assert_refused(&refused, &format!("write it as binary first (format {format})"));
+        assert_refused(
+            &refused,
+            &format!("write it as binary first (format {format})"),
+        );
     }
 }
 

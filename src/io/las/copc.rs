@@ -13,7 +13,7 @@
 //! each page reference (and the info VLR's root page) moves with the EVLRs
 //! (a page held in a VLR before the points stays where it is).
 
-use super::{bad, le_i32, le_u16, le_u32, le_u64};
+use super::layout::{bad, le_i32, le_u16, le_u32, le_u64};
 use crate::error::Result;
 
 /// The info VLR: user `copc`, record 1, 160 bytes; the root hierarchy

@@ -9,7 +9,9 @@ use std::io::{BufWriter, Read, Seek, SeekFrom, Write};
 use laz::laszip::ChunkTable;
 use laz::{LasZipCompressor, LazVlr};
 
-use super::{EVLR_START, RecordLayout, bad, copc, fixed_size_copc, guarded, laszip_vlr, le_u64};
+use super::copc;
+use super::layout::{EVLR_START, RecordLayout, bad, fixed_size_copc, le_u64};
+use super::laz_checks::{guarded, laszip_vlr};
 use crate::error::{Error, Result};
 
 /// How many records a batch of a streamed read or write holds.

@@ -9,7 +9,8 @@ use std::io::{BufReader, Read, Seek};
 use laz::{LasZipDecompressor, LazVlr};
 
 use super::frame::Frame;
-use super::{RecordLayout, bad, guarded};
+use super::layout::{RecordLayout, bad};
+use super::laz_checks::guarded;
 use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::Result;
 use crate::io::decisions::{FileDecisions, LocalOrigin};
