@@ -41,7 +41,13 @@ impl SplitMix64 {
 
 /// The batch visiting order: Fisher–Yates over `0..n` driven by SplitMix64(seed).
 pub fn visiting_order(n: usize, seed: u64) -> Vec<u32> {
-    let mut perm: Vec<u32> = (0..n as u32).collect();
+    shuffled((0..n as u32).collect(), seed)
+}
+
+/// `perm` (`0..n`) in the batch visiting order of `seed`: Fisher–Yates
+/// driven by SplitMix64(seed), for a caller that allocated it itself.
+pub(crate) fn shuffled(mut perm: Vec<u32>, seed: u64) -> Vec<u32> {
+    let n = perm.len();
     let mut rng = SplitMix64::new(seed);
     for i in (1..n).rev() {
         let j = (rng.next_u64() % (i as u64 + 1)) as usize;

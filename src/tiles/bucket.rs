@@ -7,7 +7,7 @@ use std::io::{BufReader, Read};
 
 use super::in_memory::{BatchOrder, smooth_members};
 use super::storage::Scratch;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::method::{SmoothOutput, SmoothStats};
 use crate::options::SmoothOptions;
 
@@ -99,7 +99,18 @@ pub fn smooth_bucket(
     order: Option<&BatchOrder>,
 ) -> Result<TileColors> {
     let tile = read_bucket(scratch, name)?;
-    let ranks = order.map(|o| tile.indices.iter().map(|&i| o.rank(i as usize)).collect());
+    let ranks = order
+        .map(|o| {
+            (tile.indices.iter())
+                .map(|&i| {
+                    o.rank(i).ok_or_else(|| Error::Io {
+                        path: scratch.locate(name),
+                        message: format!("the bucket holds point {i}, beyond the run's points"),
+                    })
+                })
+                .collect::<Result<Vec<u32>>>()
+        })
+        .transpose()?;
     let part = smooth_members(tile.positions, tile.colors, &tile.own, ranks, options)?;
     Ok(TileColors::of_own(part, &tile.own, |k| tile.indices[k]))
 }

@@ -396,7 +396,7 @@ pub fn smooth_within_budget(
     let tiled = TiledInput::open(input, options, budget.tile_size, progress)?;
     let n = tiled.points();
     let points = usize::try_from(n).map_err(|_| over_budget(format!("{n} points")))?;
-    let order = BatchOrder::for_points(points, options);
+    let order = BatchOrder::for_points(n, options)?;
     let fixed = tiled.fixed_bytes(order.is_some());
     let members_allowed = tiled.members_within(budget.bytes, order.is_some())?;
     let grid = match budget.tile_size {

@@ -7,7 +7,7 @@ use crate::cloud::PointCloud;
 use crate::error::{Error, Result};
 use crate::method::{BatchWalk, SmoothOutput, SmoothStats, Smoother, StatsSum};
 use crate::options::{Method, SmoothOptions};
-use crate::rng::visiting_order;
+use crate::rng::{shuffled, visiting_order};
 
 use super::grid::{Tile, plan_tiles, tile_halo};
 
@@ -64,18 +64,41 @@ pub struct BatchOrder(Vec<u32>);
 impl BatchOrder {
     /// The order of a batch run over `cloud`; `None` for the other methods.
     pub fn of(cloud: &PointCloud, options: &SmoothOptions) -> Option<Self> {
-        Self::for_points(cloud.len(), options)
-    }
-
-    /// The order of a batch run over `points` points.
-    pub fn for_points(points: usize, options: &SmoothOptions) -> Option<Self> {
         (options.method == Method::Batch)
-            .then(|| BatchOrder(rank_in(&visiting_order(points, options.seed))))
+            .then(|| BatchOrder(rank_in(&visiting_order(cloud.len(), options.seed))))
     }
 
-    /// Point `i`'s place in the walk.
-    pub(crate) fn rank(&self, i: usize) -> u32 {
-        self.0[i]
+    /// The order of a batch run over `points` points, a count taken from a
+    /// file or a plan: more than the walk's u32 places hold, or more than
+    /// memory holds, is an error, not an abort.
+    pub fn for_points(points: u64, options: &SmoothOptions) -> Result<Option<Self>> {
+        if options.method != Method::Batch {
+            return Ok(None);
+        }
+        let n = usize::try_from(points)
+            .ok()
+            .filter(|&n| n as u64 <= 1 << 32)
+            .ok_or_else(|| Error::OverBudget {
+                message: format!(
+                    "batch's walk over {points} points: its order holds at most 2^32 points"
+                ),
+            })?;
+        let mut perm = Vec::new();
+        crate::io::reserve(&mut perm, n)?;
+        perm.extend((0..n).map(|i| i as u32));
+        let order = shuffled(perm, options.seed);
+        let mut rank = Vec::new();
+        crate::io::reserve(&mut rank, n)?;
+        rank.resize(n, 0);
+        for (place, &i) in order.iter().enumerate() {
+            rank[i as usize] = place as u32;
+        }
+        Ok(Some(BatchOrder(rank)))
+    }
+
+    /// Point `i`'s place in the walk, if the walk has point `i`.
+    pub(crate) fn rank(&self, i: u64) -> Option<u32> {
+        usize::try_from(i).ok().and_then(|i| self.0.get(i).copied())
     }
 }
 

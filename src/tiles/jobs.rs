@@ -309,9 +309,7 @@ pub fn run_job(plan: &Plan, job: usize) -> Result<TileColors> {
     if plan.is_bucketed() {
         let bucket = (planned.bucket.as_ref())
             .ok_or_else(|| plan.wrong(format!("job {job} has no bucket")))?;
-        let points = usize::try_from(plan.points)
-            .map_err(|_| plan.wrong("more points than this machine addresses"))?;
-        let order = BatchOrder::for_points(points, &options);
+        let order = BatchOrder::for_points(plan.points, &options)?;
         let folder = Folder(bucket.parent().unwrap_or(Path::new(".")).to_path_buf());
         let name = bucket.file_name().unwrap_or_default().to_string_lossy();
         smooth_bucket(&folder, &name, &options, order.as_ref())

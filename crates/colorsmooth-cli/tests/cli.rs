@@ -1353,3 +1353,48 @@ fn a_20_mb_header_under_an_address_space_limit_ends_in_success_or_a_named_error(
         }
     }
 }
+
+/// A batch plan whose point count was edited (fewer points than its
+/// buckets hold, or more than batch's walk can order) is refused by its
+/// jobs with a named error, never a panic or an abort.
+#[test]
+fn a_batch_job_refuses_a_plan_whose_point_count_was_edited() {
+    let input = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/fixtures/lidar/pdal-sample_c_thin.las");
+    let (plan, edited, jobs) = (tmp("edited.json"), tmp("edited-2.json"), tmp("edited-jobs"));
+    let planned = run(&[
+        "tiles",
+        "plan",
+        s(&input),
+        s(&plan),
+        "--tile-size",
+        "300",
+        "--method",
+        "batch",
+        "--radius",
+        "20",
+    ]);
+    assert!(
+        planned.status.success(),
+        "{}",
+        String::from_utf8_lossy(&planned.stderr)
+    );
+    for (points, named) in [
+        (10u64, "beyond the run's points"),
+        (10_000_000_000_000, "at most 2^32 points"),
+    ] {
+        let mut json: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&plan).unwrap()).unwrap();
+        json["points"] = points.into();
+        std::fs::write(&edited, json.to_string()).unwrap();
+        let job = run(&["tiles", "run", s(&edited), "0", s(&jobs)]);
+        let stderr = String::from_utf8_lossy(&job.stderr);
+        assert_eq!(job.status.code(), Some(2), "{points}: {stderr}");
+        assert!(stderr.contains(named), "{points}: {stderr}");
+    }
+    assert!(
+        run(&["tiles", "run", s(&plan), "0", s(&jobs)])
+            .status
+            .success()
+    );
+}
