@@ -1,6 +1,7 @@
-//! The whole-file decisions of SPEC §9 — the local origin and the color
-//! convention — that every reader makes over all of a file's points, and
-//! that a tiled run makes once and keeps for every tile (§10).
+//! The whole-file decisions — the local origin (SPEC §9; for LAS, LAZ and
+//! COPC ⌊the header's minimum⌋, §11) and the color convention (§9, over
+//! all of a file's points) — that a tiled run makes once and keeps for
+//! every tile (§10).
 
 use crate::color_space::WideLevels;
 

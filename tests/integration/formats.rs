@@ -418,3 +418,59 @@ fn files_colorsmooth_cannot_use_are_refused_by_name() {
         "LAS files are written as laz (LAZ in, LAZ out); `las` is not one of them"
     );
 }
+
+/// A LAS 1.2 file of point format 2 (scale 0.01, offset 0) with `points`
+/// (x, y, z in hundredths) and the header minima `minimum`.
+fn tiny_las(points: &[[i32; 3]], minimum: [f64; 3]) -> Vec<u8> {
+    let mut head = vec![0u8; 227];
+    head[..4].copy_from_slice(b"LASF");
+    (head[24], head[25]) = (1, 2);
+    head[94..96].copy_from_slice(&227u16.to_le_bytes());
+    head[96..100].copy_from_slice(&227u32.to_le_bytes());
+    head[104] = 2;
+    head[105..107].copy_from_slice(&26u16.to_le_bytes());
+    head[107..111].copy_from_slice(&(points.len() as u32).to_le_bytes());
+    for k in 0..3 {
+        head[131 + 8 * k..139 + 8 * k].copy_from_slice(&0.01f64.to_le_bytes());
+        head[187 + 16 * k..195 + 16 * k].copy_from_slice(&minimum[k].to_le_bytes());
+    }
+    for p in points {
+        let mut record = [0u8; 26];
+        for k in 0..3 {
+            record[4 * k..4 * k + 4].copy_from_slice(&p[k].to_le_bytes());
+        }
+        record[20..26].copy_from_slice(&[10, 0, 20, 0, 30, 0]);
+        head.extend_from_slice(&record);
+    }
+    head
+}
+
+/// SPEC §11: a LAS-family file's origin is ⌊the header's minimum⌋, not a
+/// scan of its points (the SPEC's case: a header z-minimum of −2.03 and
+/// points from −1.99 give o_z = −3, where revision 3 gave −2), the same for
+/// the whole reader and the streamed one; a non-finite minimum is refused
+/// naming the axis.
+#[test]
+fn a_las_origin_comes_from_its_header_minimum() {
+    let points = [[150, 250, -199], [160, 260, -150]];
+    let bytes = tiny_las(&points, [1.2, 2.5, -2.03]);
+    let file = CloudFile::parse(&bytes).unwrap();
+    assert_eq!(file.origin(), [1.0, 2.0, -3.0]);
+    assert_eq!(
+        file.cloud().positions[0],
+        [
+            (1.5f64 - 1.0) as f32,
+            (2.5f64 - 2.0) as f32,
+            (-1.99f64 + 3.0) as f32
+        ]
+    );
+    let streamed = colorsmooth::io::stream::PointStream::open(
+        colorsmooth::io::Input::new("tiny.las", Box::new(std::io::Cursor::new(bytes))).unwrap(),
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(streamed.decisions().origin, [1.0, 2.0, -3.0]);
+    let broken = tiny_las(&points, [1.2, f64::NAN, -2.03]);
+    let e = CloudFile::parse(&broken).unwrap_err().to_string();
+    assert!(e.contains("the header's minimum y is NaN"), "{e}");
+}

@@ -71,6 +71,8 @@ pub(crate) struct RecordLayout {
     pub(crate) compressed: bool,
     pub(crate) record_length: usize,
     pub(crate) color_offset: usize,
+    /// SPEC §11's local origin: ⌊the header's minimum⌋ on each axis.
+    pub(crate) origin: [f64; 3],
     scale: [f64; 3],
     offset: [f64; 3],
 }
@@ -112,6 +114,16 @@ impl RecordLayout {
         count
             .checked_mul(record_length)
             .ok_or_else(|| bad(format!("{count} points of {record_length} bytes overflow")))?;
+        let mut origin = [0.0; 3];
+        for (k, (axis, at)) in [("x", 187), ("y", 203), ("z", 219)].into_iter().enumerate() {
+            let minimum = le_f64(bytes, at);
+            if !minimum.is_finite() {
+                return Err(bad(format!(
+                    "the header's minimum {axis} is {minimum}, not a finite number (SPEC §11 takes the origin from it)"
+                )));
+            }
+            origin[k] = minimum.floor();
+        }
         Ok(RecordLayout {
             count,
             header_size,
@@ -119,6 +131,7 @@ impl RecordLayout {
             compressed,
             record_length,
             color_offset,
+            origin,
             scale: [131, 139, 147].map(|at| le_f64(bytes, at)),
             offset: [155, 163, 171].map(|at| le_f64(bytes, at)),
         })

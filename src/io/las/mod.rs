@@ -24,7 +24,6 @@ use layout::{RecordLayout, declared_points};
 use laz_checks::{check_chunk_table, check_layer_sizes};
 pub use stream::LasStream;
 
-use super::decisions::LocalOrigin;
 use crate::cloud::PointCloud;
 use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::Result;
@@ -92,13 +91,11 @@ impl LasFile {
             }
             None => bytes[data_start..data_start + points_len].to_vec(),
         };
-        let mut origin = LocalOrigin::default();
         let mut wide = WideLevelsScan::default();
         for record in points.chunks_exact(layout.record_length) {
-            origin.add(layout.coordinates(record));
             wide.add(layout.rgb(record));
         }
-        let (origin, wide) = (origin.origin(), wide.decide());
+        let (origin, wide) = (layout.origin, wide.decide());
         let mut positions = Vec::new();
         let mut colors = Vec::new();
         crate::io::bytes::reserve(&mut positions, layout.count)?;

@@ -1,8 +1,8 @@
 //! LAS, LAZ and COPC streamed: the frame (head, tail, chunks, hierarchy)
 //! held, the point records read and written a batch at a time, so a run
-//! within a memory budget (SPEC §10) never holds the file. The whole-file
-//! decisions of SPEC §9 (the local origin, the color convention) are made
-//! by a first pass over every record when the file is opened.
+//! within a memory budget (SPEC §10) never holds the file. The local origin
+//! comes from the header (SPEC §11); the color convention (§9) is decided by
+//! a first pass over every record when the file is opened.
 
 use std::io::{BufReader, Read, Seek};
 
@@ -13,7 +13,7 @@ use super::layout::{RecordLayout, bad};
 use super::laz_checks::guarded;
 use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::Result;
-use crate::io::decisions::{FileDecisions, LocalOrigin};
+use crate::io::decisions::FileDecisions;
 use crate::io::source::{Input, Sink, Source};
 
 /// A LAS, LAZ or COPC file, read and written in batches of records.
@@ -101,18 +101,16 @@ impl LasStream {
     pub fn open(input: Input, each: &mut dyn FnMut([f64; 3])) -> Result<Self> {
         let mut stream = Self::framed(input)?;
         let layout = stream.frame.layout;
-        let (mut origin, mut wide) = (LocalOrigin::default(), WideLevelsScan::default());
+        let mut wide = WideLevelsScan::default();
         stream.for_each_batch(&mut |_, records| {
             for record in records.chunks_exact(layout.record_length) {
-                let c = layout.coordinates(record);
-                origin.add(c);
                 wide.add(layout.rgb(record));
-                each(c);
+                each(layout.coordinates(record));
             }
             Ok(())
         })?;
         stream.decisions = FileDecisions {
-            origin: origin.origin(),
+            origin: layout.origin,
             color_levels: wide.decide(),
         };
         Ok(stream)
