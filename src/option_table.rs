@@ -310,14 +310,6 @@ impl SmoothOptions {
             ("threshold", Setting::Number(v)) => self.threshold = *v,
             ("seed", Setting::Integer(v)) => self.seed = *v,
             ("max_pairs", Setting::Integer(v)) => self.max_pairs = *v,
-            ("seed" | "max_pairs", Setting::Number(v)) => {
-                let v = whole(*v).ok_or_else(mismatch)?;
-                if key == "seed" {
-                    self.seed = v
-                } else {
-                    self.max_pairs = v
-                }
-            }
             _ => return Err(mismatch()),
         }
         Ok(())

@@ -532,8 +532,13 @@ fn a_huge_radius_is_refused_before_any_work_naming_the_estimate_and_the_option()
 
 /// Sends SIGINT to `child`; its exit code and stderr.
 fn interrupt(child: std::process::Child) -> (Option<i32>, String) {
+    signal(child, "INT")
+}
+
+/// Sends `child` the signal `name` (INT, TERM, …); its exit code and stderr.
+fn signal(child: std::process::Child, name: &str) -> (Option<i32>, String) {
     let sent = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([&format!("-{name}"), &child.id().to_string()])
         .status()
         .unwrap();
     assert!(sent.success());
@@ -1189,9 +1194,16 @@ fn a_memory_budget_chooses_tiles_that_fit_it_and_refuses_one_too_small() {
 
 #[test]
 fn ctrl_c_during_a_run_within_a_budget_leaves_no_output_and_no_buckets() {
+    // SIGINT from a terminal, SIGTERM from a scheduler or `kill`.
+    for name in ["INT", "TERM"] {
+        interrupted_budget_run_leaves_nothing(name);
+    }
+}
+
+fn interrupted_budget_run_leaves_nothing(name: &str) {
     let input = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../tests/fixtures/lidar/pdal-sample_c_thin.las");
-    let dir = tmp("interrupt-budget");
+    let dir = tmp(&format!("interrupt-budget-{name}"));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("out.las");
     let child = bin()
@@ -1221,8 +1233,8 @@ fn ctrl_c_during_a_run_within_a_budget_leaves_no_output_and_no_buckets() {
         assert!(started.elapsed().as_secs() < 60, "no partial file appeared");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    let (code, stderr) = interrupt(child);
-    assert_eq!(code, Some(130), "{stderr}");
+    let (code, stderr) = signal(child, name);
+    assert_eq!(code, Some(130), "{name}: {stderr}");
     assert!(!out.exists(), "no output");
     assert!(
         partial_files(&out).is_empty(),
