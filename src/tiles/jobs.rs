@@ -9,15 +9,24 @@
 //! bucket per job (its own and halo points), so a job reads only its
 //! bucket and the merge streams the input: no step holds the cloud. Jobs
 //! of an ascii or binary_compressed input read the input whole. A job's
-//! result (`tile-K.bin`) is `CSTILE2`, the count, then per own point its
-//! index as u64, r g b and a smoothed flag. The merge writes the bytes the
-//! single run (`smooth`, with `--tile-size` for batch) writes.
+//! result (`tile-K.bin`) is `CSTILE3`, its plan's seal, its job index and
+//! the count, then per own point its index as u64, r g b and a smoothed
+//! flag. The merge writes the bytes the single run (`smooth`, with
+//! `--tile-size` for batch) writes.
+//!
+//! Every step checks what it reads against what made it, since a job
+//! folder reused across runs is the common case on a cluster: the plan is
+//! sealed (a SHA-256 of everything in it but its paths, so it can move to
+//! a cluster but not change), its input fingerprinted (size, time and the
+//! first 64 KiB, for every kind of input), each job file bound to its
+//! plan's seal and its job, each bucket to its planned point count.
 
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
 
-use super::bucket::{TileColors, smooth_bucket};
+use super::bucket::{TileColors, bucket_members, smooth_bucket};
 use super::budget::{Pass, TiledInput};
 use super::grid::{Tile, TileGrid, plan_tiles, tile_halo};
 use super::in_memory::{BatchOrder, smooth_tile};
@@ -29,8 +38,12 @@ use crate::io::{CloudFile, Encoding, FileDecisions, Input, Sink};
 use crate::options::SmoothOptions;
 
 /// The `format` of a plan this build reads and writes.
-pub const PLAN_FORMAT: &str = "colorsmooth tile plan 1";
-const TILE_MAGIC: &[u8; 8] = b"CSTILE2\0";
+pub const PLAN_FORMAT: &str = "colorsmooth tile plan 2";
+const TILE_MAGIC: &[u8; 8] = b"CSTILE3\0";
+/// A job file's header: the magic, the plan's seal (hex), the job, the count.
+const TILE_HEADER: usize = 8 + 64 + 8 + 8;
+/// How much of the input its fingerprint digests.
+const FINGERPRINTED_BYTES: u64 = 64 << 10;
 /// A job file's record: the index (u64), r, g, b and the smoothed flag.
 const TILE_RECORD: usize = 12;
 
@@ -59,11 +72,14 @@ pub struct Plan {
     /// The input's color convention (a bucketed plan's merge keeps it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub color_levels: Option<String>,
-    /// The input's size and time, which a bucketed plan's merge checks.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub input_file: Option<Fingerprint>,
+    /// The input's fingerprint, which the jobs that read it and the merge
+    /// check.
+    pub input_file: Fingerprint,
     /// The jobs, a tile each, in key order.
     pub jobs: Vec<Job>,
+    /// The plan's seal: SHA-256 (hex) of the plan without its paths
+    /// ([`Plan::content_digest`]).
+    pub digest: String,
     /// Where the plan was read from, for messages.
     #[serde(skip)]
     pub at: String,
@@ -87,13 +103,17 @@ pub struct Job {
     pub bucket: Option<PathBuf>,
 }
 
-/// A file's size and modification time.
+/// A file's size, modification time and a digest of its first bytes (its
+/// header and more): what tells a changed input without a pass over its
+/// points.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Fingerprint {
     /// Bytes.
     pub bytes: u64,
     /// Nanoseconds since the epoch, as text.
     pub modified_ns: Option<String>,
+    /// SHA-256 (hex) of the first 64 KiB (the whole file when smaller).
+    pub head_sha256: String,
 }
 
 impl Fingerprint {
@@ -103,11 +123,27 @@ impl Fingerprint {
         let modified = (meta.modified().ok())
             .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
             .map(|d| d.as_nanos().to_string());
+        let mut head = Vec::new();
+        let file = std::fs::File::open(path).map_err(Error::io(path))?;
+        std::io::Read::read_to_end(
+            &mut std::io::Read::take(file, FINGERPRINTED_BYTES),
+            &mut head,
+        )
+        .map_err(Error::io(path))?;
         Ok(Fingerprint {
             bytes: meta.len(),
             modified_ns: modified,
+            head_sha256: sha256_hex(&head),
         })
     }
+}
+
+/// SHA-256 of `bytes`, as lower-case hex.
+fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 impl Plan {
@@ -125,7 +161,7 @@ impl Plan {
         Self::parse(&text, &path.display().to_string())
     }
 
-    /// Parses a plan read from `at` (for messages); its options are checked.
+    /// Parses a plan read from `at` (for messages), [checked](Self::check).
     pub fn parse(text: &str, at: &str) -> Result<Self> {
         let wrong = |message: String| Error::Io {
             path: at.to_string(),
@@ -141,8 +177,93 @@ impl Plan {
         let mut plan: Plan =
             serde_json::from_value(format).map_err(|e| wrong(format!("not a plan: {e}")))?;
         plan.at = at.to_string();
-        plan.smooth_options()?;
+        plan.check()?;
         Ok(plan)
+    }
+
+    /// SHA-256 (hex) of the plan without its paths (the input, the
+    /// buckets' folder and each bucket) and its seal: what may not change
+    /// between planning and the last job's merge.
+    pub fn content_digest(&self) -> String {
+        let mut value = serde_json::to_value(self).unwrap_or_default();
+        if let Some(plan) = value.as_object_mut() {
+            for path in ["input", "buckets", "digest"] {
+                plan.remove(path);
+            }
+            for job in (plan.get_mut("jobs").and_then(|j| j.as_array_mut()))
+                .into_iter()
+                .flatten()
+            {
+                job.as_object_mut().map(|j| j.remove("bucket"));
+            }
+        }
+        sha256_hex(value.to_string().as_bytes())
+    }
+
+    /// Checks every field of the plan: its seal first (a plan whose
+    /// options, tiles or fingerprint were edited is refused), then each
+    /// value it holds; gives the options.
+    pub fn check(&self) -> Result<SmoothOptions> {
+        if self.digest != self.content_digest() {
+            return Err(self.wrong(
+                "edited since it was planned: its options, tiles or input's fingerprint are not what was planned (only its paths may change); plan it again",
+            ));
+        }
+        let options = self.smooth_options()?;
+        let halo = tile_halo(&options);
+        if self.halo != halo {
+            return Err(self.wrong(format!(
+                "its halo is {}, its options need {halo}",
+                self.halo
+            )));
+        }
+        let grid = TileGrid::new(self.tile_size, halo).map_err(|e| self.wrong(e.to_string()))?;
+        if !self.origin.iter().all(|v| v.is_finite()) {
+            return Err(self.wrong(format!("its origin {:?} is not finite", self.origin)));
+        }
+        let bucketed = self.is_bucketed();
+        for (k, job) in self.jobs.iter().enumerate() {
+            let planned = job_of(k, job.key, grid.side(), job.own, job.members);
+            if job.job != k || job.bounds != planned.bounds || job.own > job.members {
+                return Err(self.wrong(format!(
+                    "job {k} is not the tile its key {:?} makes",
+                    job.key
+                )));
+            }
+            if job.bucket.is_some() != bucketed {
+                return Err(self.wrong(format!("job {k}'s bucket does not match the plan's")));
+            }
+        }
+        let owned = self
+            .jobs
+            .iter()
+            .try_fold(0u64, |sum, j| sum.checked_add(j.own));
+        if owned.is_none_or(|owned| owned > self.points) {
+            return Err(self.wrong(format!("its jobs own more than its {} points", self.points)));
+        }
+        if bucketed {
+            self.color_levels()?;
+        }
+        Ok(options)
+    }
+
+    /// The input's color convention a bucketed plan recorded.
+    fn color_levels(&self) -> Result<WideLevels> {
+        (self.color_levels.as_deref())
+            .ok_or_else(|| self.wrong("no `color_levels`"))?
+            .parse()
+            .map_err(|e: Error| self.wrong(e.to_string()))
+    }
+
+    /// Refuses an input that is not the one planned.
+    fn check_input(&self) -> Result<()> {
+        if Fingerprint::of(&self.input)? != self.input_file {
+            return Err(self.wrong(format!(
+                "{} changed since it was planned (its size, time or first bytes differ): plan it again",
+                self.input.display()
+            )));
+        }
+        Ok(())
     }
 
     /// The plan as JSON text.
@@ -162,6 +283,7 @@ impl Plan {
         SmoothOptions::from_json(&self.options)
     }
 
+    /// The plan of `jobs` over `input` (fingerprinted now), unsealed.
     fn new(
         input: &Path,
         points: u64,
@@ -169,8 +291,8 @@ impl Plan {
         options: &SmoothOptions,
         side: f64,
         jobs: Vec<Job>,
-    ) -> Self {
-        Plan {
+    ) -> Result<Self> {
+        Ok(Plan {
             format: PLAN_FORMAT.into(),
             input: input.to_path_buf(),
             points,
@@ -181,10 +303,17 @@ impl Plan {
             bounds_are: "relative to origin, in the file's unit; z unbounded".into(),
             buckets: None,
             color_levels: None,
-            input_file: None,
+            input_file: Fingerprint::of(input)?,
             jobs,
+            digest: String::new(),
             at: String::new(),
-        }
+        })
+    }
+
+    /// The plan with its seal.
+    fn sealed(mut self) -> Self {
+        self.digest = self.content_digest();
+        self
     }
 }
 
@@ -259,11 +388,10 @@ pub fn plan_jobs(
         }
         Ok(())
     })?;
-    let mut plan = Plan::new(input, tiled.points(), tiled.origin(), options, side, jobs);
+    let mut plan = Plan::new(input, tiled.points(), tiled.origin(), options, side, jobs)?;
     plan.buckets = Some(folder.0.clone());
     plan.color_levels = Some(tiled.decisions().color_levels.name().into());
-    plan.input_file = Some(Fingerprint::of(input)?);
-    Ok(plan)
+    Ok(plan.sealed())
 }
 
 fn plan_in_memory(input: &Path, options: &SmoothOptions, side: f64) -> Result<Plan> {
@@ -276,18 +404,26 @@ fn plan_in_memory(input: &Path, options: &SmoothOptions, side: f64) -> Result<Pl
         })
         .collect();
     let points = file.cloud().len() as u64;
-    Ok(Plan::new(input, points, file.origin(), options, side, jobs))
+    Ok(Plan::new(input, points, file.origin(), options, side, jobs)?.sealed())
 }
 
 /// The input and its tiles, planned again (the plan is a function of both)
 /// and checked against the plan's jobs: a changed input is refused.
 fn replan(plan: &Plan, options: &SmoothOptions) -> Result<(CloudFile, Vec<Tile>)> {
+    plan.check_input()?;
     let file = CloudFile::read(&plan.input)?;
     let tiles = plan_tiles(&file.cloud().positions, plan.tile_size, tile_halo(options))?;
+    let counts = |t: &Tile| {
+        (
+            t.key,
+            t.own.iter().filter(|&&o| o).count() as u64,
+            t.members.len() as u64,
+        )
+    };
     if tiles
         .iter()
-        .map(|t| t.key)
-        .ne(plan.jobs.iter().map(|j| j.key))
+        .map(counts)
+        .ne(plan.jobs.iter().map(|j| (j.key, j.own, j.members)))
     {
         return Err(plan.wrong(format!(
             "{} no longer has the plan's tiles: plan it again",
@@ -299,7 +435,7 @@ fn replan(plan: &Plan, options: &SmoothOptions) -> Result<(CloudFile, Vec<Tile>)
 
 /// Smooths job `job` of `plan`: its own points' new colors.
 pub fn run_job(plan: &Plan, job: usize) -> Result<TileColors> {
-    let options = plan.smooth_options()?;
+    let options = plan.check()?;
     let Some(planned) = plan.jobs.get(job) else {
         return Err(plan.wrong(format!(
             "job {job} is not one of its {} jobs",
@@ -312,6 +448,14 @@ pub fn run_job(plan: &Plan, job: usize) -> Result<TileColors> {
         let order = BatchOrder::for_points(plan.points, &options)?;
         let folder = Folder(bucket.parent().unwrap_or(Path::new(".")).to_path_buf());
         let name = bucket.file_name().unwrap_or_default().to_string_lossy();
+        let members = bucket_members(&folder, &name)?;
+        if members != planned.members {
+            return Err(plan.wrong(format!(
+                "job {job}'s bucket {} holds {members} points, the plan {}: another plan's buckets? plan it again",
+                bucket.display(),
+                planned.members
+            )));
+        }
         smooth_bucket(&folder, &name, &options, order.as_ref())
     } else {
         let (file, tiles) = replan(plan, &options)?;
@@ -329,9 +473,11 @@ pub fn job_file_name(job: usize) -> String {
     format!("tile-{job}.bin")
 }
 
-/// A job's result as its file holds it (`CSTILE2`).
-pub fn job_file_bytes(tile: &TileColors) -> Vec<u8> {
+/// Job `job` of `plan`'s result as its file holds it (`CSTILE3`).
+pub fn job_file_bytes(plan: &Plan, job: usize, tile: &TileColors) -> Vec<u8> {
     let mut bytes = TILE_MAGIC.to_vec();
+    bytes.extend_from_slice(plan.digest.as_bytes());
+    bytes.extend_from_slice(&(job as u64).to_le_bytes());
     bytes.extend_from_slice(&(tile.indices.len() as u64).to_le_bytes());
     for k in 0..tile.indices.len() {
         bytes.extend_from_slice(&tile.indices[k].to_le_bytes());
@@ -341,20 +487,38 @@ pub fn job_file_bytes(tile: &TileColors) -> Vec<u8> {
     bytes
 }
 
-/// Job `job`'s own points' colors, read back from its file in `dir`.
-fn read_job_file(dir: &Path, job: usize, own: u64, points: u64) -> Result<TileColors> {
+/// Job `job` of `plan`'s own points' colors, read back from its file in
+/// `dir`: a file of another plan (a reused folder) or of another job (a
+/// copy) is refused.
+fn read_job_file(plan: &Plan, dir: &Path, job: usize) -> Result<TileColors> {
+    let (own, points) = (plan.jobs[job].own, plan.points);
     let path = dir.join(job_file_name(job));
     let wrong = |why: String| Error::Io {
         path: path.display().to_string(),
         message: format!("job {job}'s colors: {why}"),
     };
     let bytes = std::fs::read(&path).map_err(|e| wrong(e.to_string()))?;
-    if bytes.len() as u64 != 16 + TILE_RECORD as u64 * own || &bytes[..8] != TILE_MAGIC {
-        return Err(wrong(format!("not {own} points of a tile file")));
+    if bytes.len() < TILE_HEADER || &bytes[..8] != TILE_MAGIC {
+        return Err(wrong("not a job file of this colorsmooth (CSTILE3)".into()));
+    }
+    if &bytes[8..72] != plan.digest.as_bytes() {
+        return Err(wrong(format!(
+            "written for another plan than {} (a folder reused across runs?): run the job again",
+            plan.at
+        )));
+    }
+    let written_for = u64::from_le_bytes(crate::io::bytes::array(&bytes[72..]));
+    if written_for != job as u64 {
+        return Err(wrong(format!(
+            "it holds job {written_for}'s colors (a copied file?)"
+        )));
+    }
+    if bytes.len() as u64 != TILE_HEADER as u64 + TILE_RECORD as u64 * own {
+        return Err(wrong(format!("not {own} points of a job file")));
     }
     // A job file holds colors and flags; the radii and entropies stay empty.
     let mut tile = TileColors::default();
-    for record in bytes[16..].chunks_exact(TILE_RECORD) {
+    for record in bytes[TILE_HEADER..].chunks_exact(TILE_RECORD) {
         let i = u64::from_le_bytes(crate::io::bytes::array(record));
         if i >= points || tile.indices.last().is_some_and(|&last| last >= i) {
             return Err(wrong(format!(
@@ -390,16 +554,15 @@ pub fn merge_jobs(
     scratch: &dyn Scratch,
     progress: &(dyn Fn(Pass, u64, u64) + Sync),
 ) -> Result<Merged> {
-    let options = plan.smooth_options()?;
+    let options = plan.check()?;
     if plan.is_bucketed() {
         return merge_streamed(plan, &options, dir, out, format, scratch, progress);
     }
-    let (mut file, tiles) = replan(plan, &options)?;
+    let (mut file, _) = replan(plan, &options)?;
     let n = file.cloud().len();
     let (mut colors, mut smoothed) = (file.cloud().colors.clone(), vec![false; n]);
-    for (job, tile) in tiles.iter().enumerate() {
-        let own = tile.own.iter().filter(|&&o| o).count() as u64;
-        let part = read_job_file(dir, job, own, n as u64)?;
+    for job in 0..plan.jobs.len() {
+        let part = read_job_file(plan, dir, job)?;
         for (k, &i) in part.indices.iter().enumerate() {
             colors[i as usize] = part.colors[k];
             smoothed[i as usize] = part.smoothed[k];
@@ -429,18 +592,10 @@ fn merge_streamed(
     scratch: &dyn Scratch,
     progress: &(dyn Fn(Pass, u64, u64) + Sync),
 ) -> Result<Merged> {
-    if Some(Fingerprint::of(&plan.input)?) != plan.input_file {
-        return Err(plan.wrong(format!(
-            "{} changed since it was planned: plan it again",
-            plan.input.display()
-        )));
-    }
-    let color_levels: WideLevels = (plan.color_levels.as_deref())
-        .ok_or_else(|| plan.wrong("no `color_levels`"))?
-        .parse()?;
+    plan.check_input()?;
     let decisions = FileDecisions {
         origin: plan.origin,
-        color_levels,
+        color_levels: plan.color_levels()?,
     };
     let tiled = TiledInput::open_decided(Input::open(&plan.input)?, options, decisions)?;
     if tiled.points() != plan.points {
@@ -456,8 +611,8 @@ fn merge_streamed(
     }
     let mut results = Results::create(scratch, "colors.bin", plan.points)?;
     let mut smoothed = 0;
-    let merged = plan.jobs.iter().enumerate().try_for_each(|(job, j)| {
-        let part = read_job_file(dir, job, j.own, plan.points)?;
+    let merged = (0..plan.jobs.len()).try_for_each(|job| {
+        let part = read_job_file(plan, dir, job)?;
         smoothed += part.smoothed.iter().filter(|&&s| s).count();
         results.write(&part)
     });

@@ -8,6 +8,7 @@ mod hand_computed;
 mod lattice;
 mod malformed;
 mod nothing_lost;
+mod plans;
 mod ply;
 mod properties;
 mod real_lidar;

@@ -107,7 +107,10 @@ fn run(a: &RunArgs) -> Result<()> {
     let plan = Plan::read(&a.plan)?;
     let tile = colorsmooth::run_job(&plan, a.job)?;
     std::fs::create_dir_all(&a.dir).map_err(colorsmooth::Error::io(&a.dir))?;
-    write_atomically(&a.dir.join(job_file_name(a.job)), &job_file_bytes(&tile))?;
+    write_atomically(
+        &a.dir.join(job_file_name(a.job)),
+        &job_file_bytes(&plan, a.job, &tile),
+    )?;
     let job = &plan.jobs[a.job];
     println!(
         "job {} of {}: tile {:?}, {} points ({} with the halo), {} smoothed",

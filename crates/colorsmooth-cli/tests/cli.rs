@@ -1366,47 +1366,131 @@ fn a_20_mb_header_under_an_address_space_limit_ends_in_success_or_a_named_error(
     }
 }
 
-/// A batch plan whose point count was edited (fewer points than its
-/// buckets hold, or more than batch's walk can order) is refused by its
-/// jobs with a named error, never a panic or an abort.
+/// A plan and its job files are bound to what made them (issue 40): an
+/// edited plan (its point count, its radius), job files of another plan in
+/// the folder, a job file copied over another's and an input changed
+/// between jobs are refused by name, never merged into a wrong output; a
+/// plan whose paths alone were edited (moved with its input) still runs.
 #[test]
-fn a_batch_job_refuses_a_plan_whose_point_count_was_edited() {
-    let input = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests/fixtures/lidar/pdal-sample_c_thin.las");
-    let (plan, edited, jobs) = (tmp("edited.json"), tmp("edited-2.json"), tmp("edited-jobs"));
-    let planned = run(&[
-        "tiles",
-        "plan",
-        s(&input),
-        s(&plan),
-        "--tile-size",
-        "300",
-        "--method",
-        "batch",
-        "--radius",
-        "20",
-    ]);
-    assert!(
-        planned.status.success(),
-        "{}",
-        String::from_utf8_lossy(&planned.stderr)
-    );
-    for (points, named) in [
-        (10u64, "beyond the run's points"),
-        (10_000_000_000_000, "at most 2^32 points"),
+fn plans_and_job_files_are_refused_when_they_are_not_what_was_planned() {
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures");
+    for (name, bucketed) in [
+        ("lidar/pdal-sample_c_thin.las", true),
+        ("pcl/frame_ascii.pcd", false),
     ] {
-        let mut json: serde_json::Value =
-            serde_json::from_slice(&std::fs::read(&plan).unwrap()).unwrap();
-        json["points"] = points.into();
+        let dir = tmp(&format!("bound-{bucketed}"));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let input = dir.join(Path::new(name).file_name().unwrap());
+        std::fs::copy(fixtures.join(name), &input).unwrap();
+        let extent = cloud_extent(&input);
+        let (radius, side) = (format!("{}", extent / 30.0), format!("{}", extent / 3.0));
+        let plan_with = |plan: &Path, sigma: &str| {
+            assert_ok(&run(&[
+                "tiles",
+                "plan",
+                s(&input),
+                s(plan),
+                "--tile-size",
+                &side,
+                "--method",
+                "variation",
+                "--filter",
+                "bilateral",
+                "--radius",
+                &radius,
+                "--sigma-c",
+                sigma,
+            ]));
+            serde_json::from_slice::<serde_json::Value>(&std::fs::read(plan).unwrap()).unwrap()
+        };
+        let (plan, other_plan) = (dir.join("plan.json"), dir.join("other.json"));
+        let planned = plan_with(&plan, "30");
+        plan_with(&other_plan, "12");
+        let jobs = planned["jobs"].as_array().unwrap().len();
+        assert!(jobs >= 3, "{jobs} jobs");
+        let (colors, other_colors) = (dir.join("colors"), dir.join("other-colors"));
+        for k in 0..jobs {
+            let k = k.to_string();
+            assert_ok(&run(&["tiles", "run", s(&plan), &k, s(&colors)]));
+            assert_ok(&run(&[
+                "tiles",
+                "run",
+                s(&other_plan),
+                &k,
+                s(&other_colors),
+            ]));
+        }
+        let merged = dir.join("merged");
+        let merge =
+            |plan: &Path, colors: &Path| run(&["tiles", "merge", s(plan), s(colors), s(&merged)]);
+        assert_ok(&merge(&plan, &colors));
+        let expected = std::fs::read(&merged).unwrap();
+
+        // Edited options and counts: refused by the jobs and the merge.
+        let edited = dir.join("edited.json");
+        for (field, value) in [
+            ("points", serde_json::json!(10)),
+            ("points", serde_json::json!(10_000_000_000_000u64)),
+            ("radius", serde_json::json!(extent / 15.0)),
+            ("radius", serde_json::json!(1e300)),
+            ("tile_size", serde_json::json!(extent)),
+        ] {
+            let mut json = planned.clone();
+            match json.get_mut(field) {
+                Some(v) => *v = value.clone(),
+                None => json["options"][field] = value.clone(),
+            }
+            std::fs::write(&edited, json.to_string()).unwrap();
+            for out in [
+                run(&["tiles", "run", s(&edited), "0", s(&dir.join("unused"))]),
+                merge(&edited, &colors),
+            ] {
+                assert_refused(&out, "edited since it was planned");
+            }
+        }
+        // Job files of another plan, and a job's file copied over another's.
+        assert_refused(&merge(&plan, &other_colors), "written for another plan");
+        let copied = dir.join("copied");
+        std::fs::create_dir_all(&copied).unwrap();
+        for k in 0..jobs {
+            let from = if k == 2 { 1 } else { k };
+            std::fs::copy(
+                colors.join(format!("tile-{from}.bin")),
+                copied.join(format!("tile-{k}.bin")),
+            )
+            .unwrap();
+        }
+        assert_refused(&merge(&plan, &copied), "it holds job 1's colors");
+
+        // Moved with its input, its paths edited: the same output.
+        let moved = dir.join("moved");
+        std::fs::create_dir_all(&moved).unwrap();
+        let moved_input = moved.join(input.file_name().unwrap());
+        std::fs::rename(&input, &moved_input).unwrap();
+        let mut json = planned.clone();
+        json["input"] = s(&moved_input).into();
         std::fs::write(&edited, json.to_string()).unwrap();
-        let job = run(&["tiles", "run", s(&edited), "0", s(&jobs)]);
-        let stderr = String::from_utf8_lossy(&job.stderr);
-        assert_eq!(job.status.code(), Some(2), "{points}: {stderr}");
-        assert!(stderr.contains(named), "{points}: {stderr}");
+        assert_ok(&run(&["tiles", "run", s(&edited), "0", s(&colors)]));
+        assert_ok(&merge(&edited, &colors));
+        assert!(
+            std::fs::read(&merged).unwrap() == expected,
+            "{name}: a moved plan's output"
+        );
+        std::fs::rename(&moved_input, &input).unwrap();
+
+        // An input changed between jobs (its bytes, same size).
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        let mut bytes = std::fs::read(&input).unwrap();
+        let last = bytes.len() - 1;
+        bytes[last] ^= 1;
+        std::fs::write(&input, &bytes).unwrap();
+        if !bucketed {
+            assert_refused(
+                &run(&["tiles", "run", s(&plan), "0", s(&colors)]),
+                "changed since it was planned",
+            );
+        }
+        assert_refused(&merge(&plan, &colors), "changed since it was planned");
     }
-    assert!(
-        run(&["tiles", "run", s(&plan), "0", s(&jobs)])
-            .status
-            .success()
-    );
 }
