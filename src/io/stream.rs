@@ -16,8 +16,8 @@ use crate::error::Result;
 /// A cloud file read and written in batches of records.
 #[derive(Debug)]
 pub enum PointStream {
-    /// LAS, LAZ or COPC.
-    Las(LasStream),
+    /// LAS, LAZ or COPC (its frame is large: boxed).
+    Las(Box<LasStream>),
     /// Binary PLY or binary PCD.
     Records(RecordStream),
 }
@@ -28,7 +28,7 @@ impl PointStream {
     /// that pass (what a caller plans tiles from).
     pub fn open(input: Input, each: &mut dyn FnMut([f64; 3])) -> Result<Self> {
         Ok(match container(&input)? {
-            Container::Las => PointStream::Las(LasStream::open(input, each)?),
+            Container::Las => PointStream::Las(Box::new(LasStream::open(input, each)?)),
             Container::Ply => {
                 let (frame, codec) = PlyFile::open_records(&input)?;
                 PointStream::Records(RecordStream::open(input, frame, codec, each)?)
@@ -45,7 +45,9 @@ impl PointStream {
     pub fn open_decided(input: Input, decisions: FileDecisions) -> Result<Self> {
         let frame_and_codec = match container(&input)? {
             Container::Las => {
-                return Ok(PointStream::Las(LasStream::open_decided(input, decisions)?));
+                return Ok(PointStream::Las(Box::new(LasStream::open_decided(
+                    input, decisions,
+                )?)));
             }
             Container::Ply => PlyFile::open_records(&input)?,
             Container::Pcd => PcdFile::open_records(&input)?,

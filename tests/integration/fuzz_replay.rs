@@ -81,7 +81,7 @@ fn laz_decoder_panics_on_corrupt_stream_become_an_error() {
     let err = finding("laz_decoder_panics_on_corrupt_stream");
     assert_eq!(
         err,
-        "LAS file: LAZ point data: IoError: corrupt arithmetic-coded stream: the value is past the model's table"
+        "LAS file: LAZ chunk 0 (points 0 to 575): IoError: corrupt arithmetic-coded stream: the value is past the model's table"
     );
 }
 
@@ -93,7 +93,7 @@ fn laz_gps_time_recursion_overflows_the_stack_no_more() {
     let err = finding("laz_gps_time_recursion_overflows_the_stack");
     assert_eq!(
         err,
-        "LAS file: LAZ point data: IoError: corrupt gps time: more sequence switches than sequences"
+        "LAS file: LAZ chunk 0 (points 0 to 575): IoError: corrupt gps time: more sequence switches than sequences"
     );
 }
 

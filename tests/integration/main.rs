@@ -5,6 +5,7 @@ mod color_space;
 mod formats;
 mod fuzz_replay;
 mod hand_computed;
+mod hostile;
 mod lattice;
 mod malformed;
 mod nothing_lost;

@@ -193,7 +193,7 @@ test('corrupt LAZ files fail with the reader\'s message; a file worker that trap
     ['laz_gps_time_recursion_overflows_the_stack', 'corrupt gps time'],
   ]) {
     await dropFile(`${name}.laz`, readFileSync(new URL(`fuzz/regressions/cloud_file/${name}`, root)));
-    await page.waitForFunction(([n, m]) => document.getElementById('message').textContent.startsWith(`${n}.laz: LAS file: LAZ point data: IoError: ${m}`), [name, message]);
+    await page.waitForFunction(([n, m]) => document.getElementById('message').textContent.startsWith(`${n}.laz: LAS file: LAZ chunk 0 (points 0 to 575): IoError: ${m}`), [name, message]);
   }
   const [kept] = await Promise.all([page.waitForEvent('download'), page.click('#download')]);
   assert.equal(kept.suggestedFilename(), 'rich-mean-original.ply', 'the open cloud is still held');

@@ -11,7 +11,7 @@ use laz::{LasZipCompressor, LazVlr};
 
 use super::copc;
 use super::layout::{EVLR_START, RecordLayout, bad, fixed_size_copc, le_u64};
-use super::laz_checks::{guarded, laszip_vlr};
+use super::laz_checks::{check_chunk_table, check_layer_sizes, guarded, laszip_vlr};
 use crate::error::{Error, Result};
 
 /// How many records a batch of a streamed read or write holds.
@@ -44,15 +44,13 @@ impl Frame {
     }
 
     /// Frames a file of `file_len` bytes whose head is `head`, reading its
-    /// chunk table and tail from `source`. `check_laz` runs on a LAZ's
-    /// laszip VLR before its chunk table is read (the whole-file reader's
-    /// checks against the compressed bytes).
+    /// chunk table and tail from `source`; a LAZ's compressed bytes are
+    /// checked against its laszip VLR and header first (`laz_checks`).
     pub(crate) fn read<S: Read + Seek + Send>(
         head: &[u8],
         layout: RecordLayout,
         file_len: u64,
         source: &mut S,
-        check_laz: impl FnOnce(&LazVlr) -> Result<()>,
     ) -> Result<Self> {
         let RecordLayout {
             count,
@@ -82,7 +80,8 @@ impl Frame {
             if !laszip.uses_variable_size_chunks() && copc::info_vlr(head, header_size).is_some() {
                 return Err(fixed_size_copc());
             }
-            check_laz(&laszip)?;
+            check_chunk_table(source, file_len, &layout, &laszip)?;
+            check_layer_sizes(source, file_len, &layout, &laszip)?;
             if laszip.uses_variable_size_chunks() {
                 // Old LASzip (1.2r0) wrote variable-size chunks without a
                 // table; the points still decode in order, and are written

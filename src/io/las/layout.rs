@@ -75,6 +75,8 @@ pub(crate) struct RecordLayout {
     pub(crate) origin: [f64; 3],
     scale: [f64; 3],
     offset: [f64; 3],
+    /// The header's minimum and maximum of each scaled coordinate.
+    bounds: [[f64; 2]; 3],
 }
 
 impl RecordLayout {
@@ -134,6 +136,23 @@ impl RecordLayout {
             origin,
             scale: [131, 139, 147].map(|at| le_f64(bytes, at)),
             offset: [155, 163, 171].map(|at| le_f64(bytes, at)),
+            bounds: [(187, 179), (203, 195), (219, 211)]
+                .map(|(low, high)| [le_f64(bytes, low), le_f64(bytes, high)]),
+        })
+    }
+
+    /// True when a record's scaled coordinates lie within the header's
+    /// bounds, give or take a hundredth of their extent and a hundred
+    /// units of the scale (writers round their bounds): what a LAZ chunk's
+    /// first point, stored raw, must satisfy where the chunk table says a
+    /// chunk starts.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub(crate) fn within_bounds(&self, record: &[u8]) -> bool {
+        let c = self.coordinates(record);
+        (0..3).all(|k| {
+            let [low, high] = self.bounds[k];
+            let slack = (high - low).abs() / 100.0 + 100.0 * self.scale[k].abs();
+            c[k] >= low - slack && c[k] <= high + slack
         })
     }
 

@@ -21,7 +21,6 @@ mod stream;
 
 use frame::Frame;
 use layout::{RecordLayout, declared_points};
-use laz_checks::{check_chunk_table, check_layer_sizes};
 pub use stream::LasStream;
 
 use crate::cloud::PointCloud;
@@ -57,16 +56,12 @@ impl LasFile {
     /// Parses a whole LAS or LAZ file held in memory.
     pub fn parse(bytes: &[u8]) -> Result<Self> {
         let layout = RecordLayout::of_header(bytes, bytes.len())?;
-        let (count, data_start) = (layout.count as u64, layout.data_start);
+        let data_start = layout.data_start;
         let frame = Frame::read(
             &bytes[..data_start],
             layout,
             bytes.len() as u64,
             &mut Cursor::new(bytes),
-            |vlr| {
-                check_chunk_table(bytes, data_start, count, vlr)?;
-                check_layer_sizes(bytes, data_start, count, vlr)
-            },
         )?;
         let points_len = layout.count * layout.record_length;
         let points = match &frame.vlr {
@@ -74,19 +69,7 @@ impl LasFile {
                 let mut points = Vec::new();
                 crate::io::bytes::reserve(&mut points, points_len)?;
                 points.resize(points_len, 0);
-                let source = || {
-                    let mut source = Cursor::new(bytes);
-                    source.set_position(data_start as u64);
-                    source
-                };
-                // A failed parallel decode is decoded again in order, which
-                // names what is corrupt.
-                if stream::Records::open(Some(vlr), source(), data_start as u64)?
-                    .read(&mut points)
-                    .is_err()
-                {
-                    stream::Records::in_order(vlr, source())?.read(&mut points)?;
-                }
+                stream::Records::open(Some(vlr), &layout, Cursor::new(bytes))?.read(&mut points)?;
                 points
             }
             None => bytes[data_start..data_start + points_len].to_vec(),

@@ -4,12 +4,14 @@
 //! comes from the header (SPEC §11); the color convention (§9) is decided by
 //! a first pass over every record when the file is opened.
 
-use std::io::{BufReader, Read, Seek};
+use std::io::{BufReader, Read, Seek, SeekFrom};
 
 use laz::{LasZipDecompressor, LazVlr};
 
 use super::frame::Frame;
 use super::layout::{RecordLayout, bad};
+#[cfg(not(target_arch = "wasm32"))]
+use super::laz_checks::chunk_table_fits;
 use super::laz_checks::guarded;
 use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::Result;
@@ -24,74 +26,148 @@ pub struct LasStream {
     decisions: FileDecisions,
 }
 
-/// The point records of a file, in order, from a source at the start of
-/// its point data.
-pub(super) enum Records<'a, R: Read + Seek + Send + Sync + 'a> {
+/// The point records of a file, in order, from its point data.
+pub(super) struct Records<'a, R: Read + Seek + Send + Sync + 'a> {
+    decoder: Decoder<'a, R>,
+    layout: RecordLayout,
+    vlr: Option<LazVlr>,
+    /// Records given so far.
+    given: u64,
+}
+
+enum Decoder<'a, R: Read + Seek + Send + Sync + 'a> {
     Plain(R),
     Laz(Box<LasZipDecompressor<'a, R>>),
-    /// Natively, a LAZ with a chunk table decodes its chunks in parallel
-    /// (the same records; a batch spans many chunks).
+    /// Natively, a LAZ whose chunk table fits its chunks decodes them in
+    /// parallel (the same records; a batch spans many chunks).
     #[cfg(not(target_arch = "wasm32"))]
     ParallelLaz(Box<laz::ParLasZipDecompressor<R>>),
+    /// Between a failed parallel decode and the decode in order.
+    #[cfg(not(target_arch = "wasm32"))]
+    Spent,
 }
 
 impl<'a, R: Read + Seek + Send + Sync + 'a> Records<'a, R> {
-    /// The records of a file with laszip VLR `vlr` (none: uncompressed)
-    /// from `source`, at the start of its point data `data_start`: a LAZ
-    /// natively decoded a chunk per thread through its chunk table, else
-    /// (no table: old LASzip's variable chunks) in order.
-    pub(super) fn open(vlr: Option<&LazVlr>, mut source: R, data_start: u64) -> Result<Self> {
-        let Some(vlr) = vlr else {
-            return Ok(Records::Plain(source));
+    /// The records of the file of header layout `layout` and laszip VLR
+    /// `vlr` (none: uncompressed) in `source`: a LAZ natively decoded a
+    /// chunk per thread when its chunk table fits its chunks
+    /// ([`chunk_table_fits`]), else in order, chunk after chunk.
+    pub(super) fn open(vlr: Option<&LazVlr>, layout: &RecordLayout, mut source: R) -> Result<Self> {
+        let data_start = layout.data_start as u64;
+        let seek = |source: &mut R| {
+            (source.seek(SeekFrom::Start(data_start)))
+                .map(|_| ())
+                .map_err(|e| bad(format!("point data: {e}")))
         };
-        #[cfg(not(target_arch = "wasm32"))]
-        let parallel = has_chunk_table(&mut source, data_start, vlr);
-        (source.seek(std::io::SeekFrom::Start(data_start)))
-            .map_err(|e| bad(format!("LAZ point data: {e}")))?;
-        #[cfg(not(target_arch = "wasm32"))]
-        if parallel {
-            let d = guarded(|| laz::ParLasZipDecompressor::new(source, vlr.clone()))
-                .map_err(|e| bad(format!("LAZ point data: {e}")))?;
-            return Ok(Records::ParallelLaz(Box::new(d)));
-        }
-        Self::in_order(vlr, source)
+        let decoder = match vlr {
+            None => {
+                seek(&mut source)?;
+                Decoder::Plain(source)
+            }
+            #[cfg(not(target_arch = "wasm32"))]
+            Some(vlr) if chunk_table_fits(&mut source, layout, vlr) => {
+                seek(&mut source)?;
+                let d = guarded(|| laz::ParLasZipDecompressor::new(source, vlr.clone()))
+                    .map_err(|e| bad(format!("LAZ point data: {e}")))?;
+                Decoder::ParallelLaz(Box::new(d))
+            }
+            Some(vlr) => {
+                seek(&mut source)?;
+                Decoder::Laz(in_order(vlr, source)?)
+            }
+        };
+        Ok(Records {
+            decoder,
+            layout: *layout,
+            vlr: vlr.cloned(),
+            given: 0,
+        })
     }
 
-    /// A LAZ's records decoded in order, chunk after chunk: what names a
-    /// corrupt stream best (the parallel decoder may only see a chunk table
-    /// that does not fit).
-    pub(super) fn in_order(vlr: &LazVlr, source: R) -> Result<Self> {
-        Ok(Records::Laz(Box::new(
-            guarded(|| LasZipDecompressor::new(source, vlr.clone()))
-                .map_err(|e| bad(format!("LAZ point data: {e}")))?,
-        )))
-    }
-
-    /// Fills `batch` with the next whole records.
+    /// Fills `batch` with the next whole records. A parallel decode that
+    /// fails goes on in order from the file's first chunk (past the records
+    /// given): a corrupt chunk is named as the decode in order names it.
     pub(super) fn read(&mut self, batch: &mut [u8]) -> Result<()> {
-        match self {
-            Records::Plain(r) => r
+        let read = match &mut self.decoder {
+            Decoder::Plain(r) => r
                 .read_exact(batch)
                 .map_err(|e| bad(format!("LAS point data: {e}"))),
-            Records::Laz(d) => guarded(|| Ok(d.decompress_many(batch)?))
-                .map_err(|e| bad(format!("LAZ point data: {e}"))),
+            Decoder::Laz(d) => {
+                // Fixed-size chunks are decoded a chunk at a time, so that
+                // an error names the chunk (and its points) it is in.
+                let length = self.layout.record_length;
+                let chunk = match &self.vlr {
+                    Some(vlr) if !vlr.uses_variable_size_chunks() => vlr.chunk_size().max(1) as u64,
+                    _ => u64::MAX,
+                };
+                let mut first = self.given;
+                let mut pieces = &mut batch[..];
+                while !pieces.is_empty() {
+                    let in_chunk = (chunk - first % chunk).min((pieces.len() / length) as u64);
+                    let (piece, rest) = pieces.split_at_mut(in_chunk as usize * length);
+                    guarded(|| Ok(d.decompress_many(piece)?)).map_err(|e| match chunk {
+                        u64::MAX => bad(format!("LAZ point data: {e}")),
+                        _ => bad(format!(
+                            "LAZ chunk {} (points {} to {}): {e}",
+                            first / chunk,
+                            first / chunk * chunk,
+                            ((first / chunk + 1) * chunk).min(self.layout.count as u64) - 1
+                        )),
+                    })?;
+                    (first, pieces) = (first + in_chunk, rest);
+                }
+                Ok(())
+            }
             #[cfg(not(target_arch = "wasm32"))]
-            Records::ParallelLaz(d) => guarded(|| d.decompress_many(batch))
-                .map_err(|e| bad(format!("LAZ point data: {e}"))),
+            Decoder::ParallelLaz(d) => match guarded(|| d.decompress_many(batch)) {
+                Ok(()) => Ok(()),
+                Err(_) => return self.in_order_from_here().and_then(|()| self.read(batch)),
+            },
+            #[cfg(not(target_arch = "wasm32"))]
+            Decoder::Spent => Err(bad("LAZ point data: the decoder failed")),
+        };
+        read?;
+        self.given += (batch.len() / self.layout.record_length) as u64;
+        Ok(())
+    }
+
+    /// Replaces the parallel decoder by one in order at the same record.
+    #[cfg(not(target_arch = "wasm32"))]
+    fn in_order_from_here(&mut self) -> Result<()> {
+        let (Decoder::ParallelLaz(parallel), Some(vlr)) = (
+            std::mem::replace(&mut self.decoder, Decoder::Spent),
+            &self.vlr,
+        ) else {
+            return Err(bad("LAZ point data: no parallel decode to go on from"));
+        };
+        let mut source = parallel.into_inner();
+        (source.seek(SeekFrom::Start(self.layout.data_start as u64)))
+            .map_err(|e| bad(format!("LAZ point data: {e}")))?;
+        let mut decoder = in_order(vlr, source)?;
+        let length = self.layout.record_length;
+        let mut skipped = vec![0u8; length * (self.given.min(1 << 16) as usize)];
+        let mut left = self.given;
+        while left > 0 {
+            let n = left.min(1 << 16) as usize;
+            guarded(|| Ok(decoder.decompress_many(&mut skipped[..n * length])?))
+                .map_err(|e| bad(format!("LAZ point data: {e}")))?;
+            left -= n as u64;
         }
+        self.decoder = Decoder::Laz(decoder);
+        Ok(())
     }
 }
 
-/// True when the LAZ whose point data start at `data_start` has a chunk
-/// table that the parallel decoder can follow (the source is left
-/// anywhere).
-#[cfg(not(target_arch = "wasm32"))]
-fn has_chunk_table<R: Read + Seek>(source: &mut R, data_start: u64, vlr: &LazVlr) -> bool {
-    guarded(|| {
-        source.seek(std::io::SeekFrom::Start(data_start))?;
-        laz::laszip::ChunkTable::read_from(&mut *source, vlr)
-    })
-    .is_ok()
+/// A LAZ's records decoded in order, chunk after chunk, from `source` at
+/// the start of its point data.
+fn in_order<'a, R: Read + Seek + Send + Sync + 'a>(
+    vlr: &LazVlr,
+    source: R,
+) -> Result<Box<LasZipDecompressor<'a, R>>> {
+    Ok(Box::new(
+        guarded(|| LasZipDecompressor::new(source, vlr.clone()))
+            .map_err(|e| bad(format!("LAZ point data: {e}")))?,
+    ))
 }
 
 impl LasStream {
@@ -136,9 +212,7 @@ impl LasStream {
                 layout.data_start
             )));
         }
-        let frame = input.at(0, |source| {
-            Frame::read(&head, layout, file_len, source, |_| Ok(()))
-        })?;
+        let frame = input.at(0, |source| Frame::read(&head, layout, file_len, source))?;
         Ok(LasStream {
             input,
             frame,
@@ -179,10 +253,10 @@ impl LasStream {
         &self,
         read: impl FnOnce(&mut Records<'_, BufReader<&mut Box<dyn Source>>>) -> Result<T>,
     ) -> Result<T> {
-        let start = self.frame.layout.data_start as u64;
-        self.input.at(start, |source| {
+        let layout = &self.frame.layout;
+        self.input.at(layout.data_start as u64, |source| {
             let source = BufReader::with_capacity(1 << 20, source);
-            read(&mut Records::open(self.frame.vlr.as_ref(), source, start)?)
+            read(&mut Records::open(self.frame.vlr.as_ref(), layout, source)?)
         })
     }
 

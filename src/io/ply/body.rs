@@ -7,8 +7,9 @@ use super::types::{Element, Format, PropertyType, ScalarType};
 use crate::error::{Error, Result};
 use crate::io::bytes::array;
 
-/// SPEC §9: refuse a declaration the body cannot hold, before allocating.
-fn check_declared(
+/// SPEC §9: refuse a declaration the body cannot hold, before allocating
+/// (the whole reader and the streamed one alike).
+pub(crate) fn check_declared(
     elements: &[Element],
     format: Format,
     body_start: usize,

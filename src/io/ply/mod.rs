@@ -159,6 +159,10 @@ impl PlyFile {
             Format::BinaryLittleEndian => false,
             Format::BinaryBigEndian => true,
         };
+        // (In wasm32 a body past 4 GiB is more than any count can refuse.)
+        let body_len = usize::try_from(file_len.saturating_sub(header.body_start as u64))
+            .unwrap_or(usize::MAX - header.body_start);
+        body::check_declared(&header.elements, header.format, header.body_start, body_len)?;
         let mut at = header.body_start as u64;
         let mut records_start = at;
         input.at(at, |source| {
