@@ -278,6 +278,20 @@ impl Plan {
         self.buckets.is_some()
     }
 
+    /// Moves the plan's buckets (paths only, which the seal leaves out) to
+    /// the folder `buckets`, each under its own name.
+    pub fn move_buckets(&mut self, buckets: &Path) {
+        if self.buckets.is_none() {
+            return;
+        }
+        self.buckets = Some(buckets.to_path_buf());
+        for job in &mut self.jobs {
+            if let Some(name) = job.bucket.as_ref().and_then(|b| b.file_name()) {
+                job.bucket = Some(buckets.join(name));
+            }
+        }
+    }
+
     /// The options, checked.
     pub fn smooth_options(&self) -> Result<SmoothOptions> {
         SmoothOptions::from_json(&self.options)
@@ -342,7 +356,8 @@ pub enum JobSize {
 
 /// Plans the jobs of tiles over the file `input` (an absolute path) for
 /// `options`, sized by `size`. An input that streams is streamed once into
-/// a bucket per job in the folder `buckets` (created if missing); another
+/// a bucket per job in the folder `buckets` (which the caller makes, and
+/// removes on failure: only it knows when a signal stops the run); another
 /// input is read whole and its jobs read it whole too (its tiles need a
 /// side).
 pub fn plan_jobs(
@@ -377,7 +392,6 @@ pub fn plan_jobs(
         }
     };
     let side = grid.side();
-    std::fs::create_dir_all(buckets).map_err(Error::io(buckets))?;
     let folder = Folder(std::path::absolute(buckets).map_err(Error::io(buckets))?);
     let mut jobs = Vec::new();
     tiled.bucket_groups(&grid, &folder, progress, |group, _| {

@@ -243,14 +243,10 @@ fn planned(
     let input = dir.join(name);
     std::fs::write(&input, bytes).unwrap();
     let e = |e: colorsmooth::Error| e.to_string();
-    let plan = plan_jobs(
-        &input,
-        options,
-        JobSize::Side(0.6),
-        &dir.join("buckets"),
-        &|_, _, _| {},
-    )
-    .map_err(e)?;
+    let buckets = dir.join("buckets");
+    std::fs::create_dir_all(&buckets).unwrap();
+    let plan =
+        plan_jobs(&input, options, JobSize::Side(0.6), &buckets, &|_, _, _| {}).map_err(e)?;
     let jobs = dir.join("jobs");
     std::fs::create_dir_all(&jobs).unwrap();
     for job in 0..plan.jobs.len() {

@@ -31,11 +31,13 @@ fn planned(dir: &Path, format: ply::Format, method: Method) -> serde_json::Value
     let input = dir.join("scene.ply");
     std::fs::write(&input, file.to_bytes(format)).unwrap();
     let options = SmoothOptions::new(Filter::Gaussian, method).with_radius(0.05);
+    let buckets = dir.join("buckets");
+    std::fs::create_dir_all(&buckets).unwrap();
     let plan = plan_jobs(
         &input,
         &options,
         JobSize::Side(0.3),
-        &dir.join("buckets"),
+        &buckets,
         &|_, _, _| {},
     )
     .unwrap();

@@ -5,13 +5,15 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use colorsmooth::{
-    CloudFile, Encoding, Error, Folder, IndexKind, Means, MemoryBudget, Result, SmoothOptions,
-    Smoother,
+    CloudFile, Encoding, Folder, IndexKind, Means, MemoryBudget, Result, SmoothOptions, Smoother,
 };
 use serde_json::json;
 
 use crate::args::{OptionArgs, RunArgs, parse_bytes, parse_index, parse_name};
-use crate::files::{folder_of, set_scratch, write_atomically, write_file_atomically};
+use crate::files::{
+    create_scratch, folder_of, remove_dead_leftovers, remove_scratch, run_tag, write_atomically,
+    write_file_atomically,
+};
 use crate::progress::{pass_progress, progress_bar};
 use crate::report::{Finished, Invocation, ms, report_smoothing};
 
@@ -113,10 +115,9 @@ fn smooth_within(
     bytes: u64,
     started: Instant,
 ) -> Result<()> {
-    let scratch = (a.temp_dir.clone())
-        .unwrap_or_else(|| folder_of(&a.output))
-        .join(format!(".colorsmooth-tiles-{}", std::process::id()));
-    set_scratch(Some(scratch.clone()));
+    let scratch_parent = (a.temp_dir.clone()).unwrap_or_else(|| folder_of(&a.output));
+    remove_dead_leftovers(&scratch_parent);
+    let scratch = scratch_parent.join(format!(".colorsmooth-tiles-{}", run_tag()));
     let bar = progress_bar(0, "scanning");
     let progress = pass_progress(&bar);
     let mut report = None;
@@ -124,25 +125,22 @@ fn smooth_within(
         bytes,
         tile_size: a.tile_size,
     };
-    let written = std::fs::create_dir_all(&scratch)
-        .map_err(Error::io(&scratch))
-        .and_then(|()| {
-            write_file_atomically(&a.output, |out| {
-                let folder = Folder(scratch.clone());
-                report = Some(colorsmooth::smooth_within_budget(
-                    colorsmooth::io::Input::open(&a.input)?,
-                    out,
-                    options,
-                    &budget,
-                    &folder,
-                    &progress,
-                )?);
-                Ok(())
-            })
-        });
+    // The output is opened first: a missing folder is refused as the
+    // whole run refuses it, not made by the scratch folder's creation.
+    let written = write_file_atomically(&a.output, |out| {
+        create_scratch(&scratch)?;
+        report = Some(colorsmooth::smooth_within_budget(
+            colorsmooth::io::Input::open(&a.input)?,
+            out,
+            options,
+            &budget,
+            &Folder(scratch.clone()),
+            &progress,
+        )?);
+        Ok(())
+    });
     bar.finish_and_clear();
-    let _ = std::fs::remove_dir_all(&scratch);
-    set_scratch(None);
+    remove_scratch();
     written?;
     let Some(report) = report else {
         return Ok(());

@@ -7,7 +7,10 @@ use std::path::PathBuf;
 use colorsmooth::{Folder, JobSize, Plan, Result, job_file_bytes, job_file_name};
 
 use crate::args::{OptionArgs, parse_bytes, parse_name};
-use crate::files::{folder_of, set_scratch, write_atomically, write_file_atomically};
+use crate::files::{
+    create_scratch, folder_of, keep_scratch, move_scratch, remove_dead_leftovers, remove_scratch,
+    run_tag, write_atomically, write_atomically_then, write_file_atomically,
+};
 use crate::progress::{pass_progress, progress_bar};
 
 #[derive(clap::Subcommand)]
@@ -75,20 +78,44 @@ pub(crate) fn tiles(command: &TilesCommand) -> Result<()> {
     }
 }
 
+/// `tiles plan`: the buckets are written into a temporary folder beside
+/// their folder, renamed into place (over an older plan's) once all are
+/// written; an error or a signal removes them.
 fn plan(a: &PlanArgs) -> Result<()> {
     let options = a.options.options()?;
-    let input = std::path::absolute(&a.input).map_err(colorsmooth::Error::io(&a.input))?;
+    let io = colorsmooth::Error::io;
+    let input = std::path::absolute(&a.input).map_err(io(&a.input))?;
     let buckets = (a.buckets.clone()).unwrap_or_else(|| a.plan.with_extension("buckets"));
-    let bar = progress_bar(0, "scanning");
+    let buckets = std::path::absolute(&buckets).map_err(io(&buckets))?;
     let size = (a.tile_size.map(JobSize::Side))
         .or(a.memory.map(JobSize::Memory))
         .ok_or_else(|| colorsmooth::Error::OverBudget {
             message: "give --tile-size or --memory".into(),
         })?;
-    let planned = colorsmooth::plan_jobs(&input, &options, size, &buckets, &pass_progress(&bar));
+    let parent = folder_of(&buckets);
+    remove_dead_leftovers(&parent);
+    let name = buckets.file_name().unwrap_or_default().to_string_lossy();
+    let staging = parent.join(format!(".{name}.partial-{}", run_tag()));
+    let bar = progress_bar(0, "scanning");
+    let planned = create_scratch(&staging)
+        .and_then(|()| {
+            colorsmooth::plan_jobs(&input, &options, size, &staging, &pass_progress(&bar))
+        })
+        .and_then(|mut plan| {
+            match plan.is_bucketed() {
+                true => {
+                    move_scratch(&buckets)?;
+                    plan.move_buckets(&buckets);
+                }
+                false => remove_scratch(),
+            }
+            // The buckets are the plan's once the plan is in place.
+            write_atomically_then(&a.plan, plan.to_json().as_bytes(), keep_scratch)?;
+            Ok(plan)
+        });
     bar.finish_and_clear();
+    remove_scratch();
     let plan = planned?;
-    write_atomically(&a.plan, plan.to_json().as_bytes())?;
     let where_buckets = (plan.buckets.as_ref())
         .map(|b| format!(", buckets in {}", b.display()))
         .unwrap_or_default();
@@ -129,21 +156,17 @@ fn merge(a: &MergeArgs) -> Result<()> {
     let bar = progress_bar(0, "writing");
     let progress = pass_progress(&bar);
     // A bucketed plan's colors are gathered in a folder beside the output.
-    let scratch = folder_of(&a.output).join(format!(".colorsmooth-merge-{}", std::process::id()));
-    set_scratch(Some(scratch.clone()));
+    let scratch = folder_of(&a.output).join(format!(".colorsmooth-merge-{}", run_tag()));
     let mut merged = None;
-    let written = (std::fs::create_dir_all(&scratch).map_err(colorsmooth::Error::io(&scratch)))
-        .and_then(|()| {
-            write_file_atomically(&a.output, |out| {
-                let folder = Folder(scratch.clone());
-                merged = Some(colorsmooth::merge_jobs(
-                    &plan, &a.dir, out, a.format, &folder, &progress,
-                )?);
-                Ok(())
-            })
-        });
-    let _ = std::fs::remove_dir_all(&scratch);
-    set_scratch(None);
+    let written = write_file_atomically(&a.output, |out| {
+        create_scratch(&scratch)?;
+        let folder = Folder(scratch.clone());
+        merged = Some(colorsmooth::merge_jobs(
+            &plan, &a.dir, out, a.format, &folder, &progress,
+        )?);
+        Ok(())
+    });
+    remove_scratch();
     bar.finish_and_clear();
     written?;
     if let Some(merged) = merged {

@@ -1494,3 +1494,277 @@ fn plans_and_job_files_are_refused_when_they_are_not_what_was_planned() {
         assert_refused(&merge(&plan, &colors), "changed since it was planned");
     }
 }
+
+/// This host's name as the tool writes it into temporary names.
+fn host_tag() -> String {
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
+    let host = host.trim();
+    let host = if host.is_empty() { "host" } else { host };
+    host.chars()
+        .map(
+            |c| match c.is_ascii_alphanumeric() || c == '.' || c == '_' {
+                true => c,
+                false => '_',
+            },
+        )
+        .collect()
+}
+
+/// A run removes the temporary files and folders that runs of its host
+/// left when they were killed, and keeps those of a live run and of
+/// another host (a shared job folder).
+#[test]
+fn a_run_removes_the_leftovers_of_dead_runs_of_its_host_only() {
+    let dir = tmp("leftovers");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut ended = Command::new("true").spawn().unwrap();
+    let dead = ended.id();
+    ended.wait().unwrap();
+    let host = host_tag();
+    let live = std::process::id();
+    let dead_file = dir.join(format!(".out.ply.partial-{host}-{dead}"));
+    let dead_folder = dir.join(format!(".colorsmooth-tiles-{host}-{dead}"));
+    let kept = [
+        dir.join(format!(".out.ply.partial-{host}-{live}")),
+        dir.join(format!(".colorsmooth-merge-{host}-{live}")),
+        dir.join(format!(".out.ply.partial-another_host-{dead}")),
+        dir.join(format!(".tile-3.bin.partial-another_host-{dead}")),
+    ];
+    let (scene, out) = (dir.join("scene.ply"), dir.join("out.ply"));
+    assert_ok(&run(&[
+        "scene",
+        s(&scene),
+        "--width",
+        "20",
+        "--height",
+        "15",
+    ]));
+    std::fs::write(&dead_file, b"half").unwrap();
+    std::fs::create_dir_all(&dead_folder).unwrap();
+    std::fs::write(dead_folder.join("bucket_0_0.bin"), b"points").unwrap();
+    for k in &kept {
+        std::fs::write(k, b"someone else's").unwrap();
+    }
+    let smoothed = run(&["smooth", s(&scene), s(&out), "--radius", "0.05"]);
+    assert_ok(&smoothed);
+    assert!(
+        !dead_file.exists() && !dead_folder.exists(),
+        "a dead run's leftovers are removed"
+    );
+    assert!(
+        kept.iter().all(|k| k.exists()),
+        "a live run's and another host's are kept"
+    );
+    assert!(String::from_utf8_lossy(&smoothed.stderr).contains(&format!("left by run {dead}")));
+}
+
+/// A small xorshift: the signal trials' delays, the same on every run.
+fn xorshift(state: &mut u64) -> u64 {
+    *state ^= *state << 13;
+    *state ^= *state >> 7;
+    *state ^= *state << 17;
+    *state
+}
+
+/// Every entry under `dir` (relative paths), sorted.
+fn tree(dir: &Path) -> Vec<String> {
+    let mut all = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            all.push(p.strip_prefix(dir).unwrap().display().to_string());
+            if p.is_dir() {
+                stack.push(p);
+            }
+        }
+    }
+    all.sort();
+    all
+}
+
+/// SIGINT and SIGTERM at random moments (a fixed seed) of each command —
+/// the whole run, the run within a budget, `tiles plan`, `tiles run` and
+/// `tiles merge` — leave either the finished output (the uninterrupted
+/// run's bytes) or nothing: no partial file, no bucket, no scratch folder,
+/// in 100 trials of each.
+#[test]
+fn signals_at_random_moments_leave_a_finished_output_or_nothing() {
+    let dir = tmp("signals");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // 76,800 points in binary PLY, which streams: every pass takes a while.
+    let input = dir.join("in.ply");
+    assert_ok(&run(&[
+        "scene",
+        s(&input),
+        "--width",
+        "320",
+        "--height",
+        "240",
+    ]));
+    let (plan, jobs) = (dir.join("plan.json"), dir.join("jobs"));
+    let tiling = ["--tile-size", "0.3", "--radius", "0.03"];
+    let mut args = vec!["tiles", "plan", s(&input), s(&plan)];
+    args.extend(tiling);
+    assert_ok(&run(&args));
+    let job_count = serde_json::from_slice::<serde_json::Value>(&std::fs::read(&plan).unwrap())
+        .unwrap()["jobs"]
+        .as_array()
+        .unwrap()
+        .len();
+    for k in 0..job_count {
+        assert_ok(&run(&["tiles", "run", s(&plan), &k.to_string(), s(&jobs)]));
+    }
+    let base = tree(&dir);
+    let trial_out = |name: &str| dir.join(name);
+    let commands: Vec<(Vec<String>, Vec<&str>)> = [
+        (
+            vec!["smooth", s(&input), "OUT/whole.ply", "--radius", "0.03"],
+            vec!["whole.ply"],
+        ),
+        (
+            vec![
+                "smooth",
+                s(&input),
+                "OUT/budget.ply",
+                "--radius",
+                "0.03",
+                "--memory",
+                "1GiB",
+                "--tile-size",
+                "0.3",
+            ],
+            vec!["budget.ply"],
+        ),
+        (
+            [
+                vec!["tiles", "plan", s(&input), "OUT/trial.json"],
+                tiling.to_vec(),
+            ]
+            .concat(),
+            vec!["trial.json", "trial.buckets"],
+        ),
+        (
+            vec!["tiles", "run", s(&plan), "0", "OUT/trial-jobs"],
+            vec!["trial-jobs"],
+        ),
+        (
+            vec!["tiles", "merge", s(&plan), s(&jobs), "OUT/merged.ply"],
+            vec!["merged.ply"],
+        ),
+    ]
+    .into_iter()
+    .map(|(args, outputs)| {
+        let args = args.iter().map(|a| a.replace("OUT", s(&dir))).collect();
+        (args, outputs)
+    })
+    .collect();
+    let mut seed = 0x40_4040_u64;
+    for (args, outputs) in commands {
+        let clear = || {
+            for o in &outputs {
+                let p = trial_out(o);
+                let _ = std::fs::remove_dir_all(&p);
+                let _ = std::fs::remove_file(&p);
+            }
+        };
+        // The uninterrupted run: its time and its outputs' bytes.
+        clear();
+        let started = std::time::Instant::now();
+        assert_ok(&bin().args(&args).output().unwrap());
+        let took = started.elapsed();
+        let finished: Vec<(String, Vec<u8>)> = tree(&dir)
+            .into_iter()
+            .filter(|p| !base.contains(p))
+            .map(|p| {
+                let bytes = std::fs::read(dir.join(&p)).unwrap_or_default();
+                (p, bytes)
+            })
+            .collect();
+        let (mut stopped, mut completed) = (0, 0);
+        for trial in 0..100 {
+            clear();
+            let delay = took.mul_f64((xorshift(&mut seed) % 1200) as f64 / 1000.0);
+            let child = bin()
+                .args(&args)
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap();
+            std::thread::sleep(delay);
+            let (code, stderr) = signal(child, if trial % 2 == 0 { "INT" } else { "TERM" });
+            let left: Vec<String> = tree(&dir)
+                .into_iter()
+                .filter(|p| !base.contains(p))
+                .collect();
+            let name = &args[..2].join(" ");
+            match code {
+                Some(0) => {
+                    completed += 1;
+                    let now: Vec<(String, Vec<u8>)> = (left.iter())
+                        .map(|p| (p.clone(), std::fs::read(dir.join(p)).unwrap_or_default()))
+                        .collect();
+                    assert!(
+                        now == finished,
+                        "{name}, trial {trial}: exit 0 but {left:?}"
+                    );
+                }
+                Some(130) | None => {
+                    stopped += 1;
+                    // Nothing, or (a signal after the last rename) the
+                    // finished output; `tiles run` may have made the shared
+                    // job folder, empty.
+                    let now: Vec<(String, Vec<u8>)> = (left.iter())
+                        .map(|p| (p.clone(), std::fs::read(dir.join(p)).unwrap_or_default()))
+                        .collect();
+                    assert!(
+                        left.iter().all(|p| p == "trial-jobs") || now == finished,
+                        "{name}, trial {trial} ({delay:?}): left {left:?}; {stderr}"
+                    );
+                }
+                other => panic!("{name}, trial {trial}: exit {other:?}: {stderr}"),
+            }
+        }
+        eprintln!(
+            "{}: {stopped} stopped, {completed} completed (a run takes {took:?})",
+            args[..2].join(" ")
+        );
+        clear();
+    }
+}
+
+/// An output in a folder that does not exist is refused by the run within
+/// a budget as by the whole run (the same message, naming the output), and
+/// the folder is not made.
+#[test]
+fn a_missing_output_folder_is_refused_with_and_without_a_budget() {
+    let dir = tmp("missing-folder");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("scene.ply");
+    assert_ok(&run(&[
+        "scene",
+        s(&scene),
+        "--width",
+        "20",
+        "--height",
+        "15",
+    ]));
+    let out = dir.join("nowhere/out.ply");
+    let whole = run(&["smooth", s(&scene), s(&out), "--radius", "0.05"]);
+    let budget = run(&[
+        "smooth",
+        s(&scene),
+        s(&out),
+        "--radius",
+        "0.05",
+        "--memory",
+        "1GiB",
+    ]);
+    let message = |o: &Output| String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_refused(&whole, s(&out));
+    assert_eq!(message(&whole), message(&budget));
+    assert!(!dir.join("nowhere").exists(), "the folder is not made");
+}
