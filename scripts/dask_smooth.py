@@ -2,7 +2,7 @@
 """Smooths a cloud on a Dask cluster: colorsmooth's tiles (SPEC §10) as jobs.
 
     python3 scripts/dask_smooth.py IN OUT --scheduler local:N|tcp://HOST:PORT
-        [--bin PATH] [--work DIR] [--job-threads K]
+        [--bin PATH] [--work DIR] [--keep-work] [--job-threads K] [--threads K]
         [--tile-size T | --job-memory SIZE] [every `colorsmooth smooth` option]
 
 The job unit is the colorsmooth CLI itself: the driver runs
@@ -18,11 +18,20 @@ them (inputs that stream; an ascii or binary_compressed input needs
 `tcp://HOST:PORT` uses a running scheduler, whose workers must see the
 input, the binary and the work folder at the same paths (shared storage;
 see docs/scale.md). The CLI comes from --bin, else `colorsmooth` on PATH.
+
+The work folder (the plan, its buckets, the jobs' colors) is removed on
+every outcome — success, a failed plan, a job failing past its retries —
+unless --keep-work is given: a folder the driver made goes whole, in a
+given --work folder only what the driver wrote there. A failure (or
+Ctrl-C, SIGTERM, SIGHUP) ends with a message naming the step, and exit
+status 1.
 """
 import argparse
+import glob
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -50,6 +59,31 @@ def run_job(binary, plan, job, work, job_threads):
     return job
 
 
+def remove_work(work, made):
+    """Removes the work folder if the driver made it, else what it wrote there."""
+    if made:
+        shutil.rmtree(work, ignore_errors=True)
+        return
+    shutil.rmtree(os.path.join(work, "plan.buckets"), ignore_errors=True)
+    for name in ["plan.json", *glob.glob(os.path.join(work, "tile-*.bin")),
+                 *glob.glob(os.path.join(work, "failed-once-*"))]:
+        try:
+            os.remove(os.path.join(work, name))
+        except FileNotFoundError:
+            pass
+
+
+def step(binary, name, argv, threads):
+    """Runs the CLI's `tiles NAME` on the driver; a failure ends the run with its message."""
+    env = dict(os.environ)
+    if threads:
+        env["RAYON_NUM_THREADS"] = str(threads)
+    done = subprocess.run([binary, "tiles", name, *argv], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                          text=True, env=env)
+    if done.returncode != 0:
+        raise SystemExit(f"dask_smooth: tiles {name} failed (exit {done.returncode}): {done.stderr.strip()}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("input")
@@ -57,6 +91,10 @@ def main():
     parser.add_argument("--scheduler", required=True, help="local:N or tcp://HOST:PORT")
     parser.add_argument("--bin", help="the colorsmooth CLI (default: colorsmooth on PATH)")
     parser.add_argument("--work", help="folder for the plan and the jobs' colors (default: a temporary one)")
+    parser.add_argument("--keep-work", action="store_true",
+                        help="keep the work folder (the plan, its buckets, the jobs' colors) after the run")
+    parser.add_argument("--threads", type=int,
+                        help="threads of the driver's plan and merge (default: the driver machine's cores)")
     parser.add_argument("--tile-size", type=float,
                         help="side of the square tiles in the file's unit (default: chosen from --job-memory)")
     parser.add_argument("--job-memory", default="2GiB",
@@ -71,13 +109,23 @@ def main():
     if binary is None:
         sys.exit("dask_smooth: no colorsmooth on PATH; give --bin")
     binary = os.path.abspath(binary)
+    made = args.work is None or not os.path.exists(args.work)
     work = os.path.abspath(args.work or tempfile.mkdtemp(prefix="colorsmooth-dask-"))
     os.makedirs(work, exist_ok=True)
+    try:
+        report = run(args, binary, work, smooth_options)
+    finally:
+        if not args.keep_work:
+            remove_work(work, made)
+    print(json.dumps(report))
+
+
+def run(args, binary, work, smooth_options):
+    """The plan, the jobs on the cluster and the merge: the timings."""
     plan = os.path.join(work, "plan.json")
     started = time.monotonic()
     size = ["--tile-size", str(args.tile_size)] if args.tile_size else ["--memory", args.job_memory]
-    subprocess.run([binary, "tiles", "plan", args.input, plan, *size, *smooth_options],
-                   check=True, stdout=subprocess.DEVNULL)
+    step(binary, "plan", [args.input, plan, *size, *smooth_options], args.threads)
     jobs = len(json.load(open(plan))["jobs"])
     planned = time.monotonic()
 
@@ -93,21 +141,30 @@ def main():
         wait(futures)
         failed = [f for f in futures if f.status != "finished"]
         if failed:
-            sys.exit(f"dask_smooth: {len(failed)} of {jobs} jobs failed: {failed[0].exception()}")
+            raise SystemExit(f"dask_smooth: {len(failed)} of {jobs} jobs failed past {args.retries} retries: "
+                             f"{failed[0].exception()}")
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
     ran = time.monotonic()
-    subprocess.run([binary, "tiles", "merge", plan, work, args.output], check=True, stdout=subprocess.DEVNULL)
+    step(binary, "merge", [plan, work, args.output], args.threads)
     merged = time.monotonic()
-    print(json.dumps({
+    return {
         "jobs": jobs, "scheduler": args.scheduler, "work": work,
         "seconds": {"plan": planned - started, "jobs": ran - planned, "merge": merged - ran, "total": merged - started},
-    }))
-    if args.work is None:
-        shutil.rmtree(work, ignore_errors=True)
+    }
+
+
+def stop(signum, _frame):
+    """SIGTERM (a scheduler's stop) and SIGHUP end the run as Ctrl-C does: the work folder removed."""
+    raise SystemExit(f"dask_smooth: stopped by signal {signum}")
 
 
 if __name__ == "__main__":
-    main()
+    signal.signal(signal.SIGTERM, stop)
+    signal.signal(signal.SIGHUP, stop)
+    try:
+        main()
+    except KeyboardInterrupt:
+        sys.exit("dask_smooth: interrupted")

@@ -4,8 +4,8 @@
 // for a frame (variation, batch; binary and ascii), a real LAZ and a real
 // COPC.
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
-import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { execFileSync, spawnSync } from 'node:child_process';
+import { existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -44,7 +44,7 @@ test('the Dask driver gives the single-process bytes, retrying a job that fails'
     const size = side === null ? [] : ['--tile-size', side];
     const smoothOptions = options.filter((o, i) => o !== '--job-memory' && options[i - 1] !== '--job-memory');
     execFileSync(cli, ['smooth', input, single, ...smoothOptions, ...batch]);
-    const said = execFileSync('python3', [driver, input, out, '--scheduler', 'local:2', '--bin', cli, '--work', work, ...size, ...options], {
+    const said = execFileSync('python3', [driver, input, out, '--scheduler', 'local:2', '--bin', cli, '--work', work, '--keep-work', '--threads', '2', ...size, ...options], {
       encoding: 'utf8',
       env: { ...process.env, COLORSMOOTH_DASK_FAIL_ONCE: '1' },
     });
@@ -55,4 +55,27 @@ test('the Dask driver gives the single-process bytes, retrying a job that fails'
     const plan = JSON.parse(readFileSync(join(work, 'plan.json'), 'utf8'));
     assert.equal(typeof plan.buckets === 'string', input !== ascii, `case ${k}: bucketed unless ascii`);
   }
+});
+
+test('the Dask driver removes its work folder on every outcome, with a message, not a traceback', { timeout: 300000 }, () => {
+  const frame = join(dir, 'outcomes.ply');
+  execFileSync(cli, ['scene', frame, '--width', '80', '--height', '60']);
+  const drive = (input, work, env, ...more) => spawnSync('python3', [driver, input, join(dir, 'outcome.ply'), '--scheduler', 'local:2', '--bin', cli,
+    '--work', work, '--tile-size', '0.5', '--radius', '0.05', ...more], { encoding: 'utf8', env: { ...process.env, ...env } });
+  // A plan that fails (no such input), a job failing past its retries, and a success.
+  for (const [name, input, env, more, ok] of [
+    ['plan fails', join(dir, 'no-such.ply'), {}, [], false],
+    ['job fails past its retries', frame, { COLORSMOOTH_DASK_FAIL_ONCE: '0' }, ['--retries', '0'], false],
+    ['success', frame, {}, [], true],
+  ]) {
+    const work = join(dir, `outcome-work-${name.replaceAll(' ', '-')}`);
+    const done = drive(input, work, env, ...more);
+    assert.equal(done.status === 0, ok, `${name}: ${done.stderr}`);
+    if (!ok) {
+      assert.match(done.stderr, /dask_smooth: /, name);
+      assert.doesNotMatch(done.stderr, /Traceback \(most recent call last\)/, `${name}: ${done.stderr}`);
+    }
+    assert.ok(!existsSync(work), `${name}: the work folder is removed`);
+  }
+  assert.match(drive(join(dir, 'no-such.ply'), join(dir, 'w'), {}).stderr, /tiles plan failed/);
 });
