@@ -275,6 +275,14 @@ impl TiledInput {
         Ok(tiles.len().div_ceil(OPEN_BUCKETS))
     }
 
+    /// Removes every bucket of `grid`'s tiles that `scratch` holds (what a
+    /// failed run leaves; a missing one is no error).
+    pub fn remove_buckets(&self, grid: &TileGrid, scratch: &dyn Scratch) {
+        for key in self.tiles(grid) {
+            let _ = scratch.remove(&bucket_name(key));
+        }
+    }
+
     /// Copies every valid point into the bucket of each of the tiles
     /// `keys` that holds it (own or halo), bucket k named `names[k]`, in one
     /// pass over the input.
@@ -403,56 +411,69 @@ pub fn smooth_within_budget(
         Some(side) => TileGrid::new(side, tiled.halo())?,
         None => tiled.grid_within(members_allowed)?,
     };
-    let mut results = Results::create(scratch, "colors.bin", n)?;
-    let mut report = BudgetReport {
-        stats: SmoothStats {
-            points,
-            seeds: order.as_ref().map(|_| 0),
-            ..SmoothStats::default()
-        },
-        tile_size: grid.side(),
-        tiles: 0,
-        groups: 0,
-        largest_tile: 0,
-        planned_bytes: fixed + tiled.largest_tile(&grid) * BYTES_PER_TILE_POINT,
-        temp_bytes: RESULT_BYTES * n,
-        mean_radius: None,
-        mean_entropy: None,
-        encoding: tiled.encoding(),
-    };
-    let mut means = Means::default();
-    let mut own_done = 0u64;
-    report.groups = tiled.bucket_groups(&grid, scratch, progress, |buckets, valid| {
-        report.stats.valid = valid as usize;
-        let held: u64 = buckets.iter().map(|b| b.members).sum();
-        let disk = RESULT_BYTES * n + held * BUCKET_RECORD as u64;
-        report.temp_bytes = report.temp_bytes.max(disk);
-        for bucket in buckets {
-            if bucket.members > members_allowed {
-                return Err(over_budget(format!(
-                    "tile {:?} of side {} holds {} points with its halo, more than the {} bytes left after the fixed parts can smooth ({members_allowed} points); raise the memory budget or give a smaller tile size",
-                    bucket.key,
-                    grid.side(),
-                    bucket.members,
-                    budget.bytes.saturating_sub(fixed)
-                )));
+    // The passes, whose failure (a full disk, a bad record) leaves nothing
+    // in `scratch`: every file is closed before the removal.
+    let mut passes = || -> Result<BudgetReport> {
+        let mut results = Results::create(scratch, RESULTS_NAME, n)?;
+        let mut report = BudgetReport {
+            stats: SmoothStats {
+                points,
+                seeds: order.as_ref().map(|_| 0),
+                ..SmoothStats::default()
+            },
+            tile_size: grid.side(),
+            tiles: 0,
+            groups: 0,
+            largest_tile: 0,
+            planned_bytes: fixed + tiled.largest_tile(&grid) * BYTES_PER_TILE_POINT,
+            temp_bytes: RESULT_BYTES * n,
+            mean_radius: None,
+            mean_entropy: None,
+            encoding: tiled.encoding(),
+        };
+        let mut means = Means::default();
+        let mut own_done = 0u64;
+        report.groups = tiled.bucket_groups(&grid, scratch, progress, |buckets, valid| {
+            report.stats.valid = valid as usize;
+            let held: u64 = buckets.iter().map(|b| b.members).sum();
+            let disk = RESULT_BYTES * n + held * BUCKET_RECORD as u64;
+            report.temp_bytes = report.temp_bytes.max(disk);
+            for bucket in buckets {
+                if bucket.members > members_allowed {
+                    return Err(over_budget(format!(
+                        "tile {:?} of side {} holds {} points with its halo, more than the {} bytes left after the fixed parts can smooth ({members_allowed} points); raise the memory budget or give a smaller tile size",
+                        bucket.key,
+                        grid.side(),
+                        bucket.members,
+                        budget.bytes.saturating_sub(fixed)
+                    )));
+                }
+                let tile = smooth_bucket(scratch, &bucket.name, options, order.as_ref())?;
+                scratch.remove(&bucket.name)?;
+                report.tiles += 1;
+                report.largest_tile = report.largest_tile.max(bucket.members);
+                results.write(&tile)?;
+                means.add(&tile.smoothed, &tile.radius, &tile.entropy);
+                report.stats.smoothed += tile.smoothed.iter().filter(|&&s| s).count();
+                report.stats.add(&tile.stats, StatsSum::Tiles);
+                own_done += tile.indices.len() as u64;
+                progress(Pass::Smoothing, own_done, valid);
             }
-            let tile = smooth_bucket(scratch, &bucket.name, options, order.as_ref())?;
-            scratch.remove(&bucket.name)?;
-            report.tiles += 1;
-            report.largest_tile = report.largest_tile.max(bucket.members);
-            results.write(&tile)?;
-            means.add(&tile.smoothed, &tile.radius, &tile.entropy);
-            report.stats.smoothed += tile.smoothed.iter().filter(|&&s| s).count();
-            report.stats.add(&tile.stats, StatsSum::Tiles);
-            own_done += tile.indices.len() as u64;
-            progress(Pass::Smoothing, own_done, valid);
-        }
-        Ok(())
-    })?;
-    report.mean_radius = means.radius();
-    report.mean_entropy = means.entropy();
-    tiled.write(output, &mut results, progress)?;
-    results.remove()?;
-    Ok(report)
+            Ok(())
+        })?;
+        report.mean_radius = means.radius();
+        report.mean_entropy = means.entropy();
+        tiled.write(output, &mut results, progress)?;
+        results.remove()?;
+        Ok(report)
+    };
+    let done = passes();
+    if done.is_err() {
+        tiled.remove_buckets(&grid, scratch);
+        let _ = scratch.remove(RESULTS_NAME);
+    }
+    done
 }
+
+/// The results file of a run within a budget, in its scratch space.
+const RESULTS_NAME: &str = "colors.bin";

@@ -394,14 +394,18 @@ pub fn plan_jobs(
     let side = grid.side();
     let folder = Folder(std::path::absolute(buckets).map_err(Error::io(buckets))?);
     let mut jobs = Vec::new();
-    tiled.bucket_groups(&grid, &folder, progress, |group, _| {
+    let bucketed = tiled.bucket_groups(&grid, &folder, progress, |group, _| {
         for b in group {
             let mut job = job_of(jobs.len(), b.key, side, b.own, b.members);
             job.bucket = Some(folder.path(&b.name));
             jobs.push(job);
         }
         Ok(())
-    })?;
+    });
+    if let Err(e) = bucketed {
+        tiled.remove_buckets(&grid, &folder);
+        return Err(e);
+    }
     let mut plan = Plan::new(input, tiled.points(), tiled.origin(), options, side, jobs)?;
     plan.buckets = Some(folder.0.clone());
     plan.color_levels = Some(tiled.decisions().color_levels.name().into());

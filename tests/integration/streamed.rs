@@ -151,93 +151,6 @@ fn a_budget_run_over_many_batches_and_chunks_writes_the_whole_run_s_file() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A scratch space in memory: what a front-end without a folder (the
-/// browser's private file system, say) gives the run through the trait.
-#[derive(Default)]
-struct MemoryScratch {
-    files: std::sync::Mutex<std::collections::HashMap<String, Vec<u8>>>,
-}
-
-/// A file of a [`MemoryScratch`], written back when dropped.
-struct MemoryFile<'a> {
-    name: String,
-    bytes: Cursor<Vec<u8>>,
-    scratch: &'a MemoryScratch,
-}
-
-impl Drop for MemoryFile<'_> {
-    fn drop(&mut self) {
-        let bytes = std::mem::take(self.bytes.get_mut());
-        self.scratch
-            .files
-            .lock()
-            .unwrap()
-            .insert(self.name.clone(), bytes);
-    }
-}
-
-impl std::io::Read for MemoryFile<'_> {
-    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
-        self.bytes.read(buf)
-    }
-}
-
-impl std::io::Write for MemoryFile<'_> {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.bytes.write(buf)
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        Ok(())
-    }
-}
-
-impl std::io::Seek for MemoryFile<'_> {
-    fn seek(&mut self, to: std::io::SeekFrom) -> std::io::Result<u64> {
-        self.bytes.seek(to)
-    }
-}
-
-impl colorsmooth::ScratchFile for MemoryFile<'_> {
-    fn set_len(&mut self, len: u64) -> std::io::Result<()> {
-        self.bytes.get_mut().resize(len as usize, 0);
-        Ok(())
-    }
-}
-
-impl colorsmooth::Scratch for MemoryScratch {
-    fn create(&self, name: &str) -> colorsmooth::Result<Box<dyn colorsmooth::ScratchFile + '_>> {
-        self.files.lock().unwrap().insert(name.into(), Vec::new());
-        self.open(name)
-    }
-    fn open(&self, name: &str) -> colorsmooth::Result<Box<dyn colorsmooth::ScratchFile + '_>> {
-        let bytes = self.files.lock().unwrap().remove(name);
-        let bytes = bytes.ok_or_else(|| colorsmooth::Error::Io {
-            path: name.into(),
-            message: "no such file".into(),
-        })?;
-        Ok(Box::new(MemoryFile {
-            name: name.into(),
-            bytes: Cursor::new(bytes),
-            scratch: self,
-        }))
-    }
-    fn len(&self, name: &str) -> colorsmooth::Result<u64> {
-        Ok(self
-            .files
-            .lock()
-            .unwrap()
-            .get(name)
-            .map_or(0, |b| b.len() as u64))
-    }
-    fn remove(&self, name: &str) -> colorsmooth::Result<()> {
-        self.files.lock().unwrap().remove(name);
-        Ok(())
-    }
-    fn locate(&self, name: &str) -> String {
-        format!("memory:{name}")
-    }
-}
-
 /// Readers over `Read + Seek` and storage behind the trait: a LAZ and a
 /// binary PLY streamed from buffers in memory, their buckets and results
 /// in memory, into a buffer — the whole run's bytes, and nothing left in
@@ -255,7 +168,7 @@ fn a_budget_run_streams_from_and_to_buffers_with_its_buckets_in_memory() {
         let mut whole = CloudFile::parse(&input).unwrap();
         let out = smooth(whole.cloud(), &options).unwrap();
         whole.set_colors(&out.colors, &out.smoothed).unwrap();
-        let scratch = MemoryScratch::default();
+        let scratch = crate::support::MemoryScratch::default();
         let mut output = Cursor::new(Vec::new());
         let source = colorsmooth::io::Input::new("buffer", Box::new(Cursor::new(input))).unwrap();
         let budget = MemoryBudget {
@@ -274,5 +187,44 @@ fn a_budget_run_streams_from_and_to_buffers_with_its_buckets_in_memory() {
         assert!(report.tiles > 1, "{report:?}");
         assert!(output.into_inner() == whole.to_bytes(None).unwrap());
         assert!(scratch.files.lock().unwrap().is_empty());
+    }
+}
+
+/// A full disk at any point of a run within a budget (the buckets, the
+/// results) is an error naming the file, and leaves nothing in the scratch
+/// space: fault injection through the storage trait.
+#[test]
+fn a_full_scratch_space_at_any_point_fails_the_run_and_leaves_nothing() {
+    let bytes = large_las(60_000, true);
+    let options = SmoothOptions::new(Filter::Gaussian, Method::Variation).with_radius(0.1);
+    let budget = MemoryBudget {
+        bytes: 64 << 20,
+        tile_size: Some(0.6),
+    };
+    let run = |scratch: &crate::support::MemoryScratch| {
+        let source = colorsmooth::io::Input::new("buffer", Box::new(Cursor::new(bytes.clone())))?;
+        smooth_within_budget(
+            source,
+            &mut Cursor::new(Vec::new()),
+            &options,
+            &budget,
+            scratch,
+            &|_, _, _| {},
+        )
+    };
+    let roomy = crate::support::MemoryScratch::default();
+    let report = run(&roomy).unwrap();
+    assert!(report.tiles > 4, "{report:?}");
+    let needed = report.temp_bytes as usize;
+    for capacity in [0, 100, 70_000, needed / 3, needed / 2, needed * 9 / 10] {
+        let full = crate::support::MemoryScratch::full_after(capacity);
+        let e = run(&full).expect_err("a full disk fails the run");
+        assert!(e.to_string().contains("no space left"), "{capacity}: {e}");
+        assert!(
+            e.to_string().contains("memory:"),
+            "{capacity}: the file is named: {e}"
+        );
+        let left: Vec<String> = full.files.lock().unwrap().keys().cloned().collect();
+        assert!(left.is_empty(), "{capacity}: left {left:?}");
     }
 }
