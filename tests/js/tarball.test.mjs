@@ -67,6 +67,21 @@ test('CJS require from the installed package', () => {
   assert.deepEqual(out, { direct: expected(), pool: expected(), radius: 0.03 });
 });
 
+test('the installed package smooths a file within a memory budget, ESM and CJS: the CLI\'s bytes', () => {
+  const laz = fileURLToPath(new URL('tests/fixtures/lidar/pdal-laszip-generated.laz', root));
+  const cli = fileURLToPath(new URL('target/release/colorsmooth', root));
+  const native = join(app, 'native.laz');
+  execFileSync(cli, ['smooth', laz, native, '--radius', '150', '--memory', '64MiB', '--tile-size', '400']);
+  const call = (out) => `smoothFileWithinBudget(${JSON.stringify(laz)}, ${JSON.stringify(join(app, out))}, { radius: 150 }, { memory: 64 << 20, tileSize: 400 })`;
+  writeFileSync(join(app, 'budget.mjs'), `import { smoothFileWithinBudget } from 'colorsmooth';\nconsole.log(${call('esm.laz')}.tiles);`);
+  writeFileSync(join(app, 'budget.cjs'), `const { smoothFileWithinBudget } = require('colorsmooth');\nconsole.log(${call('cjs.laz')}.tiles);`);
+  for (const [script, out] of [['budget.mjs', 'esm.laz'], ['budget.cjs', 'cjs.laz']]) {
+    const tiles = Number(execFileSync('node', [script], { cwd: app, encoding: 'utf8' }));
+    assert.ok(tiles > 1, `${script}: ${tiles} tiles`);
+    assert.ok(readFileSync(join(app, out)).equals(readFileSync(native)), `${script}: the CLI's bytes`);
+  }
+});
+
 test('a page with no bundler imports the installed package and smooths', async () => {
   writeFileSync(join(app, 'index.html'), `<!doctype html><meta charset="utf-8">
 <script type="importmap">{ "imports": { "colorsmooth": "./node_modules/colorsmooth/www/lib/index.js" } }</script>

@@ -178,6 +178,55 @@ export function scenes(): { name: string; description: string }[];
 export function defaultOptions(): Required<SmoothOptions>;
 /** The core's one sum of a run's statistics: consecutive ranges of one run, ranges run at once (times the longest), or tiles of one cloud. */
 export function addStats(total: SmoothStats, part: SmoothStats, how: 'ranges' | 'workers' | 'tiles'): SmoothStats;
+/** A file the budget run reads (and an output or scratch file it writes) by offset. */
+export interface FileHandle {
+  size(): number;
+  /** Up to `length` bytes at `offset` (fewer at the end). */
+  read(offset: number, length: number): Uint8Array;
+  write?(offset: number, bytes: Uint8Array): void;
+  truncate?(length: number): void;
+  flush?(): void;
+  /** Called on scratch files when the run is done with them. */
+  close?(): void;
+  /** For messages (an input's file name). */
+  name?: string;
+}
+/** Where a budget run keeps its buckets and results, by name (a folder, the origin-private file system). */
+export interface ScratchSpace {
+  create(name: string): FileHandle;
+  open(name: string): FileHandle;
+  size(name: string): number;
+  remove(name: string): void;
+  locate?(name: string): string;
+}
+export interface MemoryBudget {
+  /** Bytes the run may hold. */
+  memory: number;
+  /** The tiles' side in the file's unit (default: the largest that fits; batch needs one to match a run in tiles). */
+  tileSize?: number;
+}
+export type BudgetPass = 'scanning' | 'bucketing' | 'smoothing' | 'writing';
+/** What a run within a memory budget did. */
+export interface BudgetReport {
+  stats: SmoothStats;
+  tiles: number;
+  groups: number;
+  tileSize: number;
+  largestTile: number;
+  plannedBytes: number;
+  tempBytes: number;
+  meanRadius: number | null;
+  meanEntropy: number | null;
+  format: CloudFormat;
+}
+/**
+ * Smooths a LAS, LAZ, COPC, binary PLY or binary PCD file read through `input` into `output`
+ * within `budget`, its temporary files in `scratch`: the bytes `colorsmooth smooth IN OUT --memory`
+ * writes. Synchronous: call it in a worker (FileReaderSync, sync access handles) or in Node.
+ */
+export function smoothWithinBudget(input: FileHandle, output: FileHandle, scratch: ScratchSpace, options: SmoothOptions, budget: MemoryBudget, progress?: (pass: BudgetPass, done: number, total: number) => void): BudgetReport;
+/** Node: smoothWithinBudget over the files at `input` and `output` (written to a temporary file renamed into place; temporary files in `tempDir`, default the output's folder, removed on every outcome). */
+export function smoothFileWithinBudget(input: string, output: string, options?: SmoothOptions, budget?: MemoryBudget & { tempDir?: string; onProgress?: (pass: BudgetPass, done: number, total: number) => void }): BudgetReport;
 /** One row of the core's table of smoothing options (`name` is the SmoothOptions key). */
 export interface OptionSpec {
   name: keyof SmoothOptions;

@@ -2,6 +2,7 @@
 // whose implementation (an ES module) is loaded on first use.
 'use strict';
 const wasm = require('../pkg-node/colorsmooth.js');
+const { smoothFileWithinBudget } = require('./node-files.cjs');
 
 /** SPEC.md's smoothing and noise defaults, from the Rust core. */
 const DEFAULT_OPTIONS = Object.freeze(wasm.defaultOptions());
@@ -29,4 +30,6 @@ module.exports = {
   DEFAULT_OPTIONS,
   DEFAULT_NOISE,
   ColorSmoother,
+  /** Smooths the file `input` into `output` within `memory` bytes: `colorsmooth smooth --memory`'s bytes. */
+  smoothFileWithinBudget: (input, output, options, budget) => smoothFileWithinBudget(wasm, input, output, options, budget),
 };

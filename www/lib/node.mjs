@@ -13,6 +13,9 @@ export { writeCloud as writePly, CloudFile as PlyCloud } from '../pkg-node/color
 /** SPEC.md's smoothing and noise defaults, from the Rust core. */
 export const DEFAULT_OPTIONS = Object.freeze(wasm.defaultOptions());
 export const DEFAULT_NOISE = Object.freeze(wasm.defaultNoise());
+const { smoothFileWithinBudget: withinBudget } = createRequire(import.meta.url)('./node-files.cjs');
+/** Smooths the file `input` into `output` within `memory` bytes: `colorsmooth smooth --memory`'s bytes. */
+export const smoothFileWithinBudget = (input, output, options, budget) => withinBudget(wasm, input, output, options, budget);
 
 function nodeWorker() {
   const worker = new Worker(new URL('./node-worker.mjs', import.meta.url));

@@ -6,6 +6,7 @@
 //! By topic: `files` (parse and write cloud files), `smoothing` (the
 //! filters, the workers' slabs, the defaults), `metrics` (UQI),
 //! `three_colors` (client colors: typed arrays and three.js attributes),
+//! `streaming` (files larger than memory, over JS file handles),
 //! `scenes` (synthetic frames and noise). [`option_object`] reads an
 //! options object's entries natively too, so the fuzzer and the tests reach
 //! the same checks JavaScript gets.
@@ -23,6 +24,8 @@ pub mod metrics;
 pub mod scenes;
 #[cfg(target_arch = "wasm32")]
 pub mod smoothing;
+#[cfg(target_arch = "wasm32")]
+pub mod streaming;
 #[cfg(target_arch = "wasm32")]
 pub mod three_colors;
 

@@ -55,7 +55,7 @@ fn output_object(out: &SmoothOutput, colors: JsValue) -> Object {
     o
 }
 
-fn stats_object(s: &SmoothStats) -> JsValue {
+pub(crate) fn stats_object(s: &SmoothStats) -> JsValue {
     let stats = JsStats {
         points: s.points as f64,
         valid: s.valid as f64,
