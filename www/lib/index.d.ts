@@ -227,6 +227,16 @@ export interface BudgetReport {
 export function smoothWithinBudget(input: FileHandle, output: FileHandle, scratch: ScratchSpace, options: SmoothOptions, budget: MemoryBudget, progress?: (pass: BudgetPass, done: number, total: number) => void): BudgetReport;
 /** Node: smoothWithinBudget over the files at `input` and `output` (written to a temporary file renamed into place; temporary files in `tempDir`, default the output's folder, removed on every outcome). */
 export function smoothFileWithinBudget(input: string, output: string, options?: SmoothOptions, budget?: MemoryBudget & { tempDir?: string; onProgress?: (pass: BudgetPass, done: number, total: number) => void }): BudgetReport;
+/**
+ * Browser: smooths `blob` within `budget` in a worker, its temporary files and its output in the
+ * origin-private file system; `file` is the output (disk-backed), kept until `remove()`. Aborting
+ * `signal` stops the run and removes what it made.
+ */
+export function smoothBlobWithinBudget(blob: Blob, options: SmoothOptions, budget: MemoryBudget, control?: { onProgress?: (progress: { pass: BudgetPass; done: number; total: number }) => void; signal?: AbortSignal }): Promise<{ report: BudgetReport & { scratchBytes: number }; file: File; remove(): Promise<void> }>;
+/** Browser: removes the private file system folders of runs no live tab holds; their names. */
+export function removeLeftoverRuns(): Promise<string[]>;
+/** Browser: bytes the origin's storage holds, and its quota. */
+export function storageUse(): Promise<{ usage: number; quota: number }>;
 /** One row of the core's table of smoothing options (`name` is the SmoothOptions key). */
 export interface OptionSpec {
   name: keyof SmoothOptions;

@@ -9,6 +9,8 @@ await init();
 export * from '../pkg/colorsmooth.js';
 // The names of the PLY-only API, kept: writePly writes any container, PlyCloud is a CloudFile.
 export { writeCloud as writePly, CloudFile as PlyCloud } from '../pkg/colorsmooth.js';
+// Files of any size: a Blob smoothed within a memory budget, in the private file system.
+export { removeLeftoverRuns, smoothBlobWithinBudget, storageUse } from './budget.js';
 
 /** SPEC.md's smoothing and noise defaults, from the Rust core. */
 export const DEFAULT_OPTIONS = Object.freeze(defaultOptions());

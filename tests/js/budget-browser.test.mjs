@@ -1,0 +1,105 @@
+// Files of any size in the browser (SPEC §10): smoothBlobWithinBudget reads
+// a Blob by slices in a worker, keeps its buckets and results in one
+// private file system file and writes its output there — the native CLI's
+// `smooth --memory` bytes for a real LAZ, a real COPC, a binary PLY and a
+// Kinect PCD, each in many tiles; Cancel mid-run and remove() leave the
+// private file system empty; a closed tab's run folder is removed, a live
+// one's kept.
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { after, before, test } from 'node:test';
+import { serve } from '../../scripts/serve.mjs';
+import { launch } from './browser.mjs';
+import { root, sha256 } from './helpers.mjs';
+
+const cli = fileURLToPath(new URL('target/release/colorsmooth', root));
+const fixture = (name) => fileURLToPath(new URL(`tests/fixtures/${name}`, root));
+const dir = mkdtempSync(join(tmpdir(), 'colorsmooth-budget-browser-'));
+let server;
+let browser;
+let page;
+before(async () => {
+  server = await serve(fileURLToPath(new URL('../../www/', import.meta.url)));
+  browser = await launch();
+  page = await browser.newPage();
+  await page.goto(`${server.url}examples/three.html`.replace('examples/three.html', ''));
+});
+after(async () => {
+  await browser?.close();
+  await server?.close();
+  rmSync(dir, { recursive: true, force: true });
+});
+
+/** The CLI's flags for a JS options object. */
+const flags = (options) => Object.entries(options).flatMap(([k, v]) => [`--${k.replace(/[A-Z]/g, (c) => `-${c.toLowerCase()}`)}`, String(v)]);
+
+/** Runs smoothBlobWithinBudget in the page on `bytes`: the output's SHA-256, the report, what the private file system holds after remove(). */
+const inPage = (bytes, name, options, budget) => page.evaluate(async ([bytes, name, options, budget]) => {
+  const cs = await import('/lib/index.js');
+  const blob = new File([new Uint8Array(bytes)], name);
+  const passes = new Set();
+  const { report, file, remove } = await cs.smoothBlobWithinBudget(blob, options, budget, { onProgress: ({ pass }) => passes.add(pass) });
+  const digest = new Uint8Array(await crypto.subtle.digest('SHA-256', await file.arrayBuffer()));
+  await remove();
+  const runs = await (await navigator.storage.getDirectory()).getDirectoryHandle('colorsmooth', { create: true });
+  const left = [];
+  for await (const entry of runs.keys()) left.push(entry);
+  return { sha: Array.from(digest, (b) => b.toString(16).padStart(2, '0')).join(''), report, passes: [...passes], left };
+}, [Array.from(bytes), name, options, budget]);
+
+test('a Blob smoothed within a budget in the browser gives the CLI\'s --memory bytes', { timeout: 120000 }, async () => {
+  const ply = join(dir, 'scene.ply');
+  execFileSync(cli, ['scene', ply, '--width', '160', '--height', '120', '--depth-noise']);
+  execFileSync(cli, ['noise', ply, ply, '--kind', 'gaussian']);
+  const cases = [
+    [fixture('lidar/pdal-laszip-generated.laz'), 400, { filter: 'gaussian', radius: 150 }],
+    [fixture('lidar/pdal-1.2-with-color.copc.laz'), 1000, { method: 'discrimination', radius: 300, threshold: 3 }],
+    [ply, 0.5, { filter: 'bilateral', method: 'variation', radius: 0.05 }],
+    [fixture('pcl/frame_binary.pcd'), 0.4, { method: 'batch', radius: 0.03, seed: 5 }],
+  ];
+  for (const [k, [input, tileSize, options]] of cases.entries()) {
+    const native = join(dir, `native-${k}`);
+    execFileSync(cli, ['smooth', input, native, ...flags(options), '--memory', '64MiB', '--tile-size', String(tileSize)]);
+    const got = await inPage(readFileSync(input), input.split('/').at(-1), options, { memory: 64 << 20, tileSize });
+    assert.ok(got.report.tiles > 1, `case ${k}: ${got.report.tiles} tiles`);
+    assert.equal(got.sha, sha256(readFileSync(native)), `case ${k}: the CLI's bytes`);
+    assert.ok(got.passes.includes('writing'), `case ${k}: ${got.passes}`);
+    assert.deepEqual(got.left, [], `case ${k}: remove() leaves the private file system empty`);
+  }
+});
+
+test('Cancel mid-run leaves nothing; a closed tab\'s run folder is removed, a live one\'s kept', { timeout: 120000 }, async () => {
+  const frame = join(dir, 'frame.ply');
+  execFileSync(cli, ['scene', frame, '--width', '320', '--height', '240']);
+  const result = await page.evaluate(async (bytes) => {
+    const cs = await import('/lib/index.js');
+    const blob = new File([new Uint8Array(bytes)], 'frame.ply');
+    const stop = new AbortController();
+    let error;
+    try {
+      await cs.smoothBlobWithinBudget(blob, { method: 'variation', radius: 0.03 }, { memory: 64 << 20, tileSize: 0.2 },
+        { signal: stop.signal, onProgress: ({ pass }) => pass === 'smoothing' && stop.abort() });
+    } catch (e) {
+      error = e.name;
+    }
+    const runs = await (await navigator.storage.getDirectory()).getDirectoryHandle('colorsmooth', { create: true });
+    const list = async () => { const names = []; for await (const n of runs.keys()) names.push(n); return names.sort(); };
+    const afterCancel = await list();
+    // A folder no lock holds (a closed tab's) and one a live run holds.
+    await runs.getDirectoryHandle('run-closed-tab', { create: true });
+    await runs.getDirectoryHandle('run-live-tab', { create: true });
+    let release;
+    await new Promise((acquired) => navigator.locks.request('colorsmooth:run-live-tab', () => { acquired(); return new Promise((r) => { release = r; }); }));
+    const removed = await cs.removeLeftoverRuns();
+    const kept = await list();
+    release();
+    await navigator.locks.request('colorsmooth:run-live-tab', () => {}); // released: the tab "closed"
+    await cs.removeLeftoverRuns();
+    return { error, afterCancel, removed, kept, end: await list() };
+  }, Array.from(readFileSync(frame)));
+  assert.deepEqual(result, { error: 'AbortError', afterCancel: [], removed: ['run-closed-tab'], kept: ['run-live-tab'], end: [] });
+});

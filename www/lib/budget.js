@@ -1,0 +1,95 @@
+// Files of any size in the browser (SPEC §10): a Blob or File smoothed
+// within a memory budget in a worker (budget-worker.js), its temporary
+// files and its output in the origin-private file system — the bytes of
+// `colorsmooth smooth IN OUT --memory`. Each run has a folder
+// `colorsmooth/run-UUID` and holds a Web Lock of that name while the run
+// works and while its output is kept: `removeLeftoverRuns` removes only the
+// folders of closed tabs, never a live one's.
+
+const RUNS = 'colorsmooth';
+const lockName = (folder) => `colorsmooth:${folder}`;
+
+async function runsFolder() {
+  return (await navigator.storage.getDirectory()).getDirectoryHandle(RUNS, { create: true });
+}
+
+/** Removes run `folder`, retried for up to 10 s while a stopped worker's file handles close. */
+async function removeFolder(folder) {
+  const runs = await runsFolder();
+  const started = performance.now();
+  for (;;) {
+    try {
+      await runs.removeEntry(folder, { recursive: true });
+      return;
+    } catch (error) {
+      if (error.name === 'NotFoundError') return;
+      if (performance.now() - started > 10000) throw error;
+      await new Promise((r) => setTimeout(r, 25));
+    }
+  }
+}
+
+/**
+ * Smooths `blob` (LAS, LAZ, COPC, binary PLY or binary PCD) within
+ * `budget` (`{ memory: bytes, tileSize? }`). Resolves to `{ report, file,
+ * remove }`: `file` is the output, a disk-backed File in the private file
+ * system (download it, or write it where the user picks), kept until
+ * `remove()`. `onProgress({ pass, done, total })` follows the passes;
+ * aborting `signal` stops the worker and removes everything the run made.
+ */
+export async function smoothBlobWithinBudget(blob, options, budget, { onProgress, signal } = {}) {
+  const folder = `run-${crypto.randomUUID()}`;
+  let release;
+  const held = new Promise((r) => { release = r; });
+  await new Promise((acquired) => navigator.locks.request(lockName(folder), () => { acquired(); return held; }));
+  const worker = new Worker(new URL('./budget-worker.js', import.meta.url), { type: 'module' });
+  const remove = async () => {
+    try {
+      await removeFolder(folder);
+    } finally {
+      release();
+    }
+  };
+  try {
+    const report = await new Promise((resolve, reject) => {
+      worker.onmessage = ({ data }) => {
+        if (data.type === 'progress') onProgress?.(data);
+        else if (data.type === 'done') resolve(data.report);
+        else reject(new Error(data.message));
+      };
+      worker.onerror = (e) => reject(new Error(`colorsmooth: the budget worker failed: ${e.message ?? 'it did not load'}`));
+      if (signal?.aborted) reject(new DOMException('the run was cancelled', 'AbortError'));
+      signal?.addEventListener('abort', () => reject(new DOMException('the run was cancelled', 'AbortError')), { once: true });
+      worker.postMessage({ blob, options, budget, folder, output: 'output' });
+    });
+    worker.terminate();
+    const dir = await (await runsFolder()).getDirectoryHandle(folder);
+    const file = await (await dir.getFileHandle('output')).getFile();
+    return { report, file, remove };
+  } catch (error) {
+    worker.terminate();
+    // The run's error, not the removal's, is the one to tell.
+    await remove().catch(() => {});
+    throw error;
+  }
+}
+
+/** Removes the run folders that no live tab holds (a tab closed mid-run). */
+export async function removeLeftoverRuns() {
+  const held = new Set(((await navigator.locks.query()).held ?? []).map((lock) => lock.name));
+  const runs = await runsFolder();
+  const removed = [];
+  for await (const name of runs.keys()) {
+    if (!held.has(lockName(name))) {
+      await removeFolder(name);
+      removed.push(name);
+    }
+  }
+  return removed;
+}
+
+/** Bytes the private file system holds for this origin, and its quota. */
+export async function storageUse() {
+  const { usage, quota } = await navigator.storage.estimate();
+  return { usage, quota };
+}
