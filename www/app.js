@@ -1,13 +1,13 @@
 // The demo page: load a cloud (a sample, or a dropped PLY, LAS/LAZ/COPC or PCD file), add noise, smooth it
 // in Web Workers through the package's ColorSmoother, look at it in 3D or as an
 // image, read UQI against the reference, download the result.
-import { ColorSmoother, DEFAULT_NOISE, addNoise, defaultSigmaS, makeScene, optionTable, rangesFor, scenes, uqi, validPoints, windowedUqi } from './lib/index.js';
+import { ColorSmoother, DEFAULT_NOISE, addNoise, defaultSigmaS, makeScene, optionTable, rangesFor, removeLeftoverRuns, scenes, smoothBlobWithinBudget, storageUse, uqi, validPoints, windowedUqi } from './lib/index.js';
 import { CloudFiles } from './cloud-files.js';
 import { Viewer } from './viewer.js';
 import { difference, drawLegend, maskColors, scalarColors } from './colormap.js';
 
 const $ = (id) => document.getElementById(id);
-const state = { cloud: null, reference: null, referenceName: '', result: null, view: 'input', controller: null, smoother: null };
+const state = { cloud: null, reference: null, referenceName: '', result: null, view: 'input', controller: null, smoother: null, streamed: null, stored: null };
 let viewer = null;
 /** Reads and writes cloud files in a worker, and keeps the open one for the download. */
 const files = new CloudFiles();
@@ -24,9 +24,34 @@ files.onRestart = () => {
  * their header; the CLI takes any size (`--memory` streams LAS/LAZ/COPC,
  * binary PLY and binary PCD in tiles within a budget: docs/scale.md).
  */
-const MAX_POINTS = 20_000_000;
-/** Files over 2 GiB are refused before reading: a browser's ArrayBuffer is no bigger. */
+const MAX_POINTS = Number(new URLSearchParams(location.search).get('maxPoints')) || 20_000_000;
+/** Files over 2 GiB cannot be held: a browser's ArrayBuffer is no bigger. */
 const MAX_FILE_BYTES = 2 ** 31;
+/**
+ * A file above either limit is streamed instead (LAS, LAZ, COPC, binary PLY
+ * or binary PCD): smoothed in tiles within the memory budget (#memory) in a
+ * worker, its temporary files and output in the browser's private file
+ * system — the bytes of `colorsmooth smooth IN OUT --memory` (lib/budget.js).
+ * `?maxPoints=N` lowers the limit (how the tests reach this path).
+ */
+const MIB = 2 ** 20;
+
+/** The default memory budget: a quarter of the device's memory (navigator.deviceMemory, in GiB), 256 MiB to 4 GiB. */
+function defaultMemoryMiB() {
+  const device = navigator.deviceMemory;
+  return device ? Math.min(4096, Math.max(256, Math.round((device * 1024) / 4 / 64) * 64)) : 2048;
+}
+
+const bytesText = (n) => (n >= 2 ** 30 ? `${(n / 2 ** 30).toFixed(2)} GiB` : `${(n / MIB).toFixed(1)} MiB`);
+
+async function showStorage() {
+  try {
+    const { usage, quota } = await storageUse();
+    $('storage-info').textContent = `Browser storage: ${bytesText(usage)} used of ${bytesText(quota)}` + (state.stored ? ` (the stored output: ${bytesText(state.stored.file.size)})` : '') + '.';
+  } catch {
+    $('storage-info').textContent = '';
+  }
+}
 
 function showMessage(text, kind = 'error') {
   const box = $('message');
@@ -44,6 +69,7 @@ function fmt(v, digits = 6) {
 
 function setCloud(cloud, reference, referenceName) {
   state.cloud = cloud;
+  state.streamed = null;
   state.reference = reference;
   state.referenceName = referenceName;
   state.result = null;
@@ -83,13 +109,31 @@ function extensionOf(file) {
   return file.container === 'LAS' ? `.${file.format}` : `.${file.container.toLowerCase()}`;
 }
 
+/** A file too large to hold: Run streams it (no views; the page says so). */
+function openStreamed(file, declared) {
+  state.cloud = null;
+  state.result = null;
+  state.streamed = file;
+  $('gl').hidden = true;
+  $('flat-canvas').hidden = true;
+  $('download').disabled = true;
+  $('flat').disabled = true;
+  const points = declared === null ? '' : `${declared.toLocaleString()} points, `;
+  $('cloud-info').textContent = `${file.name}: ${points}${bytesText(file.size)} — more than this page holds (${MAX_POINTS.toLocaleString()} points, 2 GiB): ` +
+    'Run smooths it in tiles within the memory budget, streamed through the browser\'s private file system (not drawn).';
+  refresh();
+  showMessage(`Opened ${file.name} to stream it. Set the memory budget, then Run.`, 'ok');
+}
+
 async function openFile(file, asReference) {
-  if (file.size > MAX_FILE_BYTES) {
-    return showMessage(`${file.name} is ${(file.size / 2 ** 30).toFixed(1)} GiB; this page reads files up to 2 GiB (the colorsmooth CLI takes any size: a LAS/LAZ/COPC, binary PLY or binary PCD file within a memory budget with \`colorsmooth smooth IN OUT --memory 2GiB\`).`);
-  }
   if (asReference && !state.cloud) return showMessage('Open a cloud before its reference.');
   showMessage(`Reading ${file.name} (${(file.size / 1e6).toFixed(1)} MB)…`, 'ok');
   try {
+    const { declared } = await files.request('declared', { file });
+    if (file.size > MAX_FILE_BYTES || declared > MAX_POINTS) {
+      if (asReference) throw new Error(`${file.name} is larger than this page holds, so it cannot be a reference here.`);
+      return openStreamed(file, declared);
+    }
     const read = await files.request('open', { file, maxPoints: MAX_POINTS, reference: asReference });
     if (asReference) {
       if (read.length !== state.cloud.n) throw new Error(`${file.name} has ${read.length} points but the cloud has ${state.cloud.n}: a reference must match point for point.`);
@@ -176,7 +220,69 @@ function options() {
 /** Least time between two progress repaints during a run. */
 const PROGRESS_EVERY_MS = 250;
 
+/** Run on a file too large to hold: smoothBlobWithinBudget, its output kept in the private file system. */
+async function runStreamed() {
+  const file = state.streamed;
+  const memory = Math.floor(Number($('memory').value)) * MIB;
+  if (!(memory >= 64 * MIB)) return showMessage('The memory budget must be at least 64 MiB.');
+  // The output is about the input's size; the buckets and results about as much again.
+  const need = 2 * file.size;
+  const { usage, quota } = await storageUse();
+  const held = state.stored?.file.size ?? 0;
+  if (quota - usage + held < need) {
+    return showMessage(`${file.name} needs about ${bytesText(need)} of browser storage (its output and temporary files); ${bytesText(quota - usage + held)} of ${bytesText(quota)} is free.`);
+  }
+  await clearStored();
+  const controller = new AbortController();
+  state.controller = controller;
+  $('run').disabled = true;
+  $('cancel').disabled = false;
+  $('progress').value = 0;
+  const started = performance.now();
+  const o = options();
+  try {
+    const { report, file: out, remove } = await smoothBlobWithinBudget(file, o, { memory }, {
+      signal: controller.signal,
+      onProgress: ({ pass, done, total }) => {
+        $('progress').value = total ? done / total : 0;
+        $('progress-text').textContent = `${pass}: ${done.toLocaleString()} / ${total.toLocaleString()} points — ${((performance.now() - started) / 1000).toFixed(1)} s`;
+      },
+    });
+    const base = file.name.replace(/(\.copc)?\.(ply|las|laz|pcd)$/i, '');
+    const extension = file.name.slice(base.length);
+    state.stored = { file: out, remove, name: `${base}-${o.filter}-${o.method}${extension}` };
+    const s = report.stats;
+    $('progress-text').textContent = `Done: ${s.points.toLocaleString()} points in ${((performance.now() - started) / 1000).toFixed(1)} s.`;
+    $('run-info').textContent = `${o.filter} / ${o.method}, r = ${o.radius}: smoothed ${s.smoothed.toLocaleString()} of ${s.valid.toLocaleString()} valid points ` +
+      `in ${report.tiles.toLocaleString()} tiles of side ${+report.tileSize.toPrecision(4)} (largest ${report.largestTile.toLocaleString()} points), ` +
+      `planned peak ${bytesText(report.plannedBytes)} within ${bytesText(memory)}, temporary space ${bytesText(report.scratchBytes)}; the output is stored in the browser until the next run or Clear stored.`;
+    $('download').disabled = false;
+    $('clear-stored').disabled = false;
+    showMessage('');
+  } catch (e) {
+    $('progress-text').textContent = e.name === 'AbortError' ? 'Cancelled.' : 'Failed.';
+    showMessage(e.name === 'AbortError' ? 'Cancelled. Nothing is left in the browser\'s storage.' : e.message, e.name === 'AbortError' ? 'ok' : 'error');
+  } finally {
+    state.controller = null;
+    $('run').disabled = false;
+    $('cancel').disabled = true;
+    $('run-info').dataset.runs = String(Number($('run-info').dataset.runs ?? 0) + 1);
+    showStorage();
+  }
+}
+
+/** Removes the stored output of a streamed run, if any. */
+async function clearStored() {
+  const stored = state.stored;
+  state.stored = null;
+  $('clear-stored').disabled = true;
+  if (state.streamed) $('download').disabled = true;
+  await stored?.remove();
+  showStorage();
+}
+
 async function run() {
+  if (state.streamed) return runStreamed();
   const c = state.cloud;
   if (!c) return showMessage('Load a cloud first.');
   const workers = Math.max(1, Math.floor(Number($('workers').value)) || 1);
@@ -234,19 +340,25 @@ async function run() {
   }
 }
 
+/** Saves a Blob as `name` (a stored output: straight from the private file system). */
+function save(blob, name) {
+  const link = document.createElement('a');
+  link.href = URL.createObjectURL(blob);
+  link.download = name;
+  document.body.append(link);
+  link.click();
+  link.remove();
+  setTimeout(() => URL.revokeObjectURL(link.href), 10000);
+}
+
 async function download() {
+  if (state.streamed && state.stored) return save(state.stored.file, state.stored.name);
   const { cloud, result } = state;
   if (!cloud || !result) return;
   if (cloud.fileLost) return showMessage(`${cloud.name} is no longer held for the download (the file worker restarted): open it again.`);
   try {
     const { bytes } = await files.request('write', { colors: result.colors.slice(), smoothed: result.smoothed.slice() });
-    const link = document.createElement('a');
-    link.href = URL.createObjectURL(new Blob([bytes], { type: 'application/octet-stream' }));
-    link.download = `${cloud.fileName}-${result.options.filter}-${result.options.method}${extensionOf(cloud.file)}`;
-    document.body.append(link);
-    link.click();
-    link.remove();
-    setTimeout(() => URL.revokeObjectURL(link.href), 10000);
+    save(new Blob([bytes], { type: 'application/octet-stream' }), `${cloud.fileName}-${result.options.filter}-${result.options.method}${extensionOf(cloud.file)}`);
   } catch (e) {
     showMessage(e.message);
   }
@@ -397,6 +509,10 @@ function init() {
   for (const s of scenes()) $('sample-name').append(new Option(`${s.name} — ${s.description}`, s.name));
   buildOptionControls();
   $('workers').value = navigator.hardwareConcurrency || 2;
+  $('memory').value = defaultMemoryMiB();
+  $('clear-stored').onclick = clearStored;
+  // What a tab closed mid-run left in the private file system (never a live tab's).
+  removeLeftoverRuns().catch(() => []).then(showStorage);
   try {
     viewer = new Viewer($('gl'));
   } catch (e) {
@@ -448,7 +564,8 @@ function init() {
     const file = e.dataTransfer?.files?.[0];
     if (file) openFile(file, $('reference-drop').contains(e.target));
   });
-  $('page-limit').textContent = `Up to ${MAX_POINTS.toLocaleString()} points (files up to 2 GiB); the CLI takes any size.`;
+  $('page-limit').textContent = `Up to ${MAX_POINTS.toLocaleString()} points (files up to 2 GiB) are drawn; a larger LAS/LAZ/COPC, binary PLY or binary PCD file is streamed within the memory budget ` +
+    `(default ${defaultMemoryMiB()} MiB: a quarter of this device's memory${navigator.deviceMemory ? '' : ', which the browser does not say'}).`;
   loadSample().then(() => (document.body.dataset.ready = 'true'));
 }
 

@@ -25,14 +25,22 @@ function summary(cloud) {
   };
 }
 
-async function open({ file, maxPoints, reference }) {
-  const head = new Uint8Array(await file.slice(0, HEAD_BYTES).arrayBuffer());
-  let declared = null;
+/** The point count `file`'s header declares, from its first MiB; null when it does not say there. */
+async function declaredIn(file) {
   try {
-    declared = declaredPoints(head);
+    return declaredPoints(new Uint8Array(await file.slice(0, HEAD_BYTES).arrayBuffer()));
   } catch {
-    // A header longer than HEAD_BYTES (or a broken one): the full parse below says what is wrong.
+    // A header longer than HEAD_BYTES (or a broken one): the full parse says what is wrong.
+    return null;
   }
+}
+
+async function declared({ file }) {
+  return { reply: { declared: await declaredIn(file) }, transfer: [] };
+}
+
+async function open({ file, maxPoints, reference }) {
+  const declared = await declaredIn(file);
   const tooMany = (n) => new Error(`${file.name} has ${n.toLocaleString('en')} points; this page takes at most ${maxPoints.toLocaleString('en')} (the colorsmooth CLI takes any size: a LAS/LAZ/COPC, binary PLY or binary PCD file within a memory budget with \`colorsmooth smooth IN OUT --memory 2GiB\`)`);
   if (declared !== null && declared > maxPoints) throw tooMany(declared);
   let cloud;
@@ -71,7 +79,7 @@ function write({ colors, smoothed }) {
   return { reply: { bytes }, transfer: [bytes.buffer] };
 }
 
-const handlers = { open, adopt, write };
+const handlers = { declared, open, adopt, write };
 
 self.onmessage = async ({ data }) => {
   try {

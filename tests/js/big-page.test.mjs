@@ -129,7 +129,7 @@ test('a 10-million-point PLY opens, draws, smooths with 2 workers and downloads 
     `peak resident: renderer (page and its workers) ${mb(chromiumPeak('renderer'))}, GPU process ${mb(chromiumPeak('gpu-process'))}`);
 });
 
-test('a header declaring more points than the page takes is refused from its first bytes', async () => {
+test('a header declaring more points than the page draws opens to stream, from its first bytes, and the run names a short body', async () => {
   const path = join(dir, 'huge.ply');
   const fd = openSync(path, 'w');
   writeSync(fd, 'ply\nformat binary_little_endian 1.0\nelement vertex 30000000\nproperty float x\nproperty float y\nproperty float z\n' +
@@ -138,7 +138,11 @@ test('a header declaring more points than the page takes is refused from its fir
   writeSync(fd, Buffer.alloc(4 << 20));
   closeSync(fd);
   await page.setInputFiles('#file-input', path);
-  await page.waitForFunction(() => /huge\.ply has 30,000,000 points; this page takes at most 20,000,000/.test(document.getElementById('message').textContent));
-  assert.match(await page.textContent('#cloud-info'), /^big\.ply/);
+  await page.waitForFunction(() => /Opened huge\.ply to stream it/.test(document.getElementById('message').textContent));
+  assert.match(await page.textContent('#cloud-info'), /^huge\.ply: 30,000,000 points, 4\.0 MiB — more than this page holds/);
+  const runs = await page.getAttribute('#run-info', 'data-runs');
+  await page.click('#run');
+  await page.waitForFunction((b) => document.getElementById('run-info').dataset.runs !== (b ?? undefined), runs);
+  assert.match(await page.textContent('#message'), /declares 30000000 `vertex` records .* but the body holds only 4194304 bytes/);
   assert.equal(crashed, false);
 });

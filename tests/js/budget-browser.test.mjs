@@ -103,3 +103,39 @@ test('Cancel mid-run leaves nothing; a closed tab\'s run folder is removed, a li
   }, Array.from(readFileSync(frame)));
   assert.deepEqual(result, { error: 'AbortError', afterCancel: [], removed: ['run-closed-tab'], kept: ['run-live-tab'], end: [] });
 });
+
+test('the page streams a file above its limit within the memory budget: the CLI\'s --memory bytes, downloaded from browser storage, then cleared', { timeout: 120000 }, async () => {
+  const demo = await browser.newPage({ acceptDownloads: true });
+  const errors = [];
+  demo.on('pageerror', (e) => errors.push(e.message));
+  await demo.goto(`${server.url}?maxPoints=1000`);
+  await demo.waitForSelector('body[data-ready=true]');
+  const laz = fixture('lidar/pdal-laszip-generated.laz');
+  await demo.setInputFiles('#file-input', laz);
+  await demo.waitForFunction(() => /to stream it/.test(document.getElementById('message').textContent));
+  assert.match(await demo.textContent('#cloud-info'), /^pdal-laszip-generated\.laz: 1,065 points, .* streamed/);
+  await demo.selectOption('#filter', 'gaussian');
+  await demo.fill('#radius', '150');
+  await demo.fill('#memory', '64');
+  const runs = await demo.getAttribute('#run-info', 'data-runs');
+  await demo.click('#run');
+  await demo.waitForFunction((b) => document.getElementById('run-info').dataset.runs !== (b ?? undefined), runs, { timeout: 60000 });
+  assert.match(await demo.textContent('#run-info'), /smoothed [\d,]+ of 1,065 valid points in \d+ tiles .* planned peak .* within 64\.0 MiB/);
+  const [download] = await Promise.all([demo.waitForEvent('download'), demo.click('#download')]);
+  assert.equal(download.suggestedFilename(), 'pdal-laszip-generated-gaussian-original.laz');
+  const native = join(dir, 'page-native.laz');
+  execFileSync(cli, ['smooth', laz, native, '--filter', 'gaussian', '--radius', '150', '--memory', '64MiB']);
+  assert.equal(sha256(readFileSync(await download.path())), sha256(readFileSync(native)), 'the CLI\'s --memory bytes');
+  assert.match(await demo.textContent('#storage-info'), /the stored output: /);
+  await demo.click('#clear-stored');
+  await demo.waitForFunction(() => !/the stored output/.test(document.getElementById('storage-info').textContent));
+  const left = await demo.evaluate(async () => {
+    const runs = await (await navigator.storage.getDirectory()).getDirectoryHandle('colorsmooth', { create: true });
+    const names = [];
+    for await (const n of runs.keys()) names.push(n);
+    return names;
+  });
+  assert.deepEqual(left, [], 'Clear stored empties the private file system');
+  assert.deepEqual(errors, []);
+  await demo.close();
+});

@@ -1,7 +1,8 @@
 // The demo page end to end in headless chromium: the sample, noise, every
 // method (UQI equal to the native CLI's), a dropped PLY with extras smoothed
 // and downloaded byte for byte as the CLI writes it, a broken file, headers
-// with counts no page could hold, cancel and run again, and the README's
+// with counts no page could hold (streamed, and refused by the run), cancel
+// and run again, and the README's
 // screenshot.
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
@@ -175,8 +176,13 @@ test('headers whose counts no page could hold are refused with what is wrong', a
   view.setUint16(94, 227, true); view.setUint32(96, 227, true);
   view.setUint16(105, 26, true); view.setUint32(107, 0xffffffff, true);
   for (let k = 0; k < 3; k++) view.setFloat64(131 + 8 * k, 0.01, true);
+  // More points than the page draws: opened to stream, and the run refuses its body by name.
   await dropFile('billions.las', las);
-  await page.waitForFunction(() => /billions\.las has 4,294,967,295 points; this page takes at most 20,000,000/.test(document.getElementById('message').textContent));
+  await page.waitForFunction(() => /^billions\.las: 4,294,967,295 points, .* streamed/.test(document.getElementById('cloud-info').textContent));
+  await setOptions({ radius: 0.05 });
+  await runAndWait();
+  // (In wasm32 the record layout's sizes are 32-bit: its point data above 4 GiB is refused by name; issue 41.)
+  assert.match(await page.textContent('#message'), /LAS file: 4294967295 points of 26 bytes overflow/);
 });
 
 test('corrupt LAZ files fail with the reader\'s message; a file worker that traps is restarted; the page goes on', async () => {
