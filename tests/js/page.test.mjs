@@ -181,8 +181,7 @@ test('headers whose counts no page could hold are refused with what is wrong', a
   await page.waitForFunction(() => /^billions\.las: 4,294,967,295 points, .* streamed/.test(document.getElementById('cloud-info').textContent));
   await setOptions({ radius: 0.05 });
   await runAndWait();
-  // (In wasm32 the record layout's sizes are 32-bit: its point data above 4 GiB is refused by name; issue 41.)
-  assert.match(await page.textContent('#message'), /LAS file: 4294967295 points of 26 bytes overflow/);
+  assert.match(await page.textContent('#message'), /the points are truncated at byte offset 487: the header declares 4294967295 of 26 bytes from offset 227/);
 });
 
 test('corrupt LAZ files fail with the reader\'s message; a file worker that traps is restarted; the page goes on', async () => {

@@ -59,7 +59,7 @@ impl Frame {
             record_length,
             ..
         } = layout;
-        let points_len = (count * record_length) as u64;
+        let points_len = layout.points_len();
         let (mut vlr, mut chunks) = (None, None);
         let tail_start = if layout.compressed {
             let laszip = laszip_vlr(head, header_size, data_start)?;
@@ -86,7 +86,7 @@ impl Frame {
                 // Old LASzip (1.2r0) wrote variable-size chunks without a
                 // table; the points still decode in order, and are written
                 // back as one chunk with a table. A COPC must have one.
-                chunks = Some(chunk_layout(source, data_start, count as u64, &laszip));
+                chunks = Some(chunk_layout(source, data_start, count, &laszip));
             }
             vlr = Some(laszip);
             let evlrs = match head[25] >= 4 && header_size >= 375 {
@@ -146,11 +146,11 @@ impl Frame {
     ) -> Result<()> {
         let io = |e: std::io::Error| bad(format!("writing: {e}"));
         let (count, record_length) = (self.layout.count, self.layout.record_length);
-        let mut batch = vec![0u8; per_batch.min(count.max(1)) * record_length];
+        let mut batch = vec![0u8; batch_len(count, per_batch) * record_length];
         out.write_all(&self.head).map_err(io)?;
         let Some(vlr) = &self.vlr else {
             for start in (0..count).step_by(per_batch) {
-                let records = &mut batch[..(count - start).min(per_batch) * record_length];
+                let records = &mut batch[..batch_len(count - start, per_batch) * record_length];
                 next(records)?;
                 out.write_all(records).map_err(io)?;
             }
@@ -160,7 +160,7 @@ impl Frame {
         // last is finished by hand, the last by `done` (which would add an
         // empty chunk after a finished one).
         let chunks = match &self.chunk_points {
-            Some(points) => points.iter().map(|&n| n as usize).collect(),
+            Some(points) => points.clone(),
             None => vec![count],
         };
         let mut failed: Option<Error> = None;
@@ -169,7 +169,7 @@ impl Frame {
         let mut feed = |compress: &mut dyn FnMut(Option<&[u8]>) -> std::io::Result<()>| {
             for (k, &points) in chunks.iter().enumerate() {
                 for start in (0..points).step_by(per_batch) {
-                    let records = &mut batch[..(points - start).min(per_batch) * record_length];
+                    let records = &mut batch[..batch_len(points - start, per_batch) * record_length];
                     if let Err(e) = next(records) {
                         failed = Some(e);
                         return Err(laz::LasZipError::IoError(std::io::Error::other("stopped")));
@@ -208,7 +208,7 @@ impl Frame {
         let end = out.seek(SeekFrom::End(0)).map_err(io)?;
         let (mut head, mut tail) = (self.head.clone(), self.tail.clone());
         if let Some(copc) = &self.copc {
-            let chunks = chunk_layout(out, self.head.len(), count as u64, vlr)?;
+            let chunks = chunk_layout(out, self.head.len(), count, vlr)?;
             copc.rewrite(&mut head, &mut tail, end, &chunks)?;
         }
         if !self.tail.is_empty() && head.len() >= EVLR_START + 8 && head[25] >= 4 {
@@ -220,6 +220,11 @@ impl Frame {
         .and_then(|_| out.write_all(&tail))
         .map_err(io)
     }
+}
+
+/// Records in a batch of at most `per_batch` when `left` remain.
+pub(crate) fn batch_len(left: u64, per_batch: usize) -> usize {
+    usize::try_from(left).map_or(per_batch, |left| left.min(per_batch))
 }
 
 /// Each LAZ chunk's file offset, byte size and point count, from the chunk

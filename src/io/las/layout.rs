@@ -64,7 +64,9 @@ pub(super) const EVLR_START: usize = 235;
 /// the streamed reader.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct RecordLayout {
-    pub(crate) count: usize,
+    /// Points, as the header declares them (u64: a streamed file may hold
+    /// more bytes than a 32-bit build addresses).
+    pub(crate) count: u64,
     pub(crate) header_size: usize,
     /// Offset of the point data (the head is everything before it).
     pub(crate) data_start: usize,
@@ -112,9 +114,8 @@ impl RecordLayout {
                 minimum_record(format)
             )));
         }
-        let count = usize::try_from(count).map_err(|_| bad(format!("{count} points")))?;
         count
-            .checked_mul(record_length)
+            .checked_mul(record_length as u64)
             .ok_or_else(|| bad(format!("{count} points of {record_length} bytes overflow")))?;
         let mut origin = [0.0; 3];
         for (k, (axis, at)) in [("x", 187), ("y", 203), ("z", 219)].into_iter().enumerate() {
@@ -154,6 +155,11 @@ impl RecordLayout {
             let slack = (high - low).abs() / 100.0 + 100.0 * self.scale[k].abs();
             c[k] >= low - slack && c[k] <= high + slack
         })
+    }
+
+    /// The point records' bytes (checked against overflow by `of_header`).
+    pub(crate) fn points_len(&self) -> u64 {
+        self.count * self.record_length as u64
     }
 
     /// A record's scaled coordinates.

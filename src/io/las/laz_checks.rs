@@ -51,7 +51,7 @@ pub(super) fn check_chunk_table<S: Read + Seek>(
     layout: &RecordLayout,
     vlr: &LazVlr,
 ) -> Result<()> {
-    let (data_start, count) = (layout.data_start as u64, layout.count as u64);
+    let (data_start, count) = (layout.data_start as u64, layout.count);
     let Some(table) = chunk_table_offset(source, file_len, data_start) else {
         return Ok(()); // no table: the crate reports it
     };
@@ -119,7 +119,7 @@ pub(super) fn check_layer_sizes<S: Read + Seek>(
     };
     let (mut chunk, mut points) = (layout.data_start as u64 + 8, 0u64);
     let mut k = 0;
-    while points < layout.count as u64 {
+    while points < layout.count {
         let (in_chunk, end) = layered_chunk(source, chunk, vlr, layers)
             .ok_or_else(|| bad(format!("LAZ chunk {k} at byte offset {chunk} is cut short")))?;
         if end > file_len || in_chunk == 0 {
@@ -163,7 +163,7 @@ pub(super) fn chunk_table_fits<S: Read + Seek>(
     };
     let (layers, fixed) = (layers(vlr), !vlr.uses_variable_size_chunks());
     let mut first_point = vec![0u8; layout.record_length];
-    let (mut chunk, mut left) = (data_start + 8, layout.count as u64);
+    let (mut chunk, mut left) = (data_start + 8, layout.count);
     for entry in table.as_ref() {
         let points = if fixed {
             (vlr.chunk_size() as u64).min(left)

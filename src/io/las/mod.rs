@@ -63,7 +63,16 @@ impl LasFile {
             bytes.len() as u64,
             &mut Cursor::new(bytes),
         )?;
-        let points_len = layout.count * layout.record_length;
+        // Held whole: the records must fit this build's address space.
+        let (points_len, count) = usize::try_from(layout.points_len())
+            .ok()
+            .zip(usize::try_from(layout.count).ok())
+            .ok_or_else(|| {
+                layout::bad(format!(
+                    "{} points of {} bytes are more than this build can hold (read it within a memory budget)",
+                    layout.count, layout.record_length
+                ))
+            })?;
         let points = match &frame.vlr {
             Some(vlr) => {
                 let mut points = Vec::new();
@@ -81,8 +90,8 @@ impl LasFile {
         let (origin, wide) = (layout.origin, wide.decide());
         let mut positions = Vec::new();
         let mut colors = Vec::new();
-        crate::io::bytes::reserve(&mut positions, layout.count)?;
-        crate::io::bytes::reserve(&mut colors, layout.count)?;
+        crate::io::bytes::reserve(&mut positions, count)?;
+        crate::io::bytes::reserve(&mut colors, count)?;
         for record in points.chunks_exact(layout.record_length) {
             positions.push(layout.position(record, origin));
             colors.push(layout.rgb(record).map(|v| wide.level(v)));

@@ -8,7 +8,7 @@ use std::io::{BufReader, Read, Seek, SeekFrom};
 
 use laz::{LasZipDecompressor, LazVlr};
 
-use super::frame::Frame;
+use super::frame::{Frame, batch_len};
 use super::layout::{RecordLayout, bad};
 #[cfg(not(target_arch = "wasm32"))]
 use super::laz_checks::chunk_table_fits;
@@ -111,7 +111,7 @@ impl<'a, R: Read + Seek + Send + Sync + 'a> Records<'a, R> {
                             "LAZ chunk {} (points {} to {}): {e}",
                             first / chunk,
                             first / chunk * chunk,
-                            ((first / chunk + 1) * chunk).min(self.layout.count as u64) - 1
+                            ((first / chunk + 1) * chunk).min(self.layout.count) - 1
                         )),
                     })?;
                     (first, pieces) = (first + in_chunk, rest);
@@ -225,7 +225,7 @@ impl LasStream {
 
     /// The number of points.
     pub fn points(&self) -> u64 {
-        self.frame.layout.count as u64
+        self.frame.layout.count
     }
 
     /// True for LAZ (and COPC).
@@ -265,12 +265,12 @@ impl LasStream {
     pub fn for_each_batch(&self, visit: &mut dyn FnMut(u64, &[u8]) -> Result<()>) -> Result<()> {
         let (count, length) = (self.frame.layout.count, self.record_length());
         let per_batch = self.batch_records();
-        let mut batch = vec![0u8; per_batch.min(count.max(1)) * length];
+        let mut batch = vec![0u8; batch_len(count, per_batch) * length];
         self.with_records(|records| {
             for start in (0..count).step_by(per_batch) {
-                let n = (count - start).min(per_batch);
+                let n = batch_len(count - start, per_batch);
                 records.read(&mut batch[..n * length])?;
-                visit(start as u64, &batch[..n * length])?;
+                visit(start, &batch[..n * length])?;
             }
             Ok(())
         })
