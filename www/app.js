@@ -233,13 +233,7 @@ async function runStreamed() {
     return showMessage(`${file.name} needs about ${bytesText(need)} of browser storage (its output and temporary files); ${bytesText(quota - usage + held)} of ${bytesText(quota)} is free.`);
   }
   await clearStored();
-  const controller = new AbortController();
-  state.controller = controller;
-  $('run').disabled = true;
-  $('cancel').disabled = false;
-  $('progress').value = 0;
-  const started = performance.now();
-  const o = options();
+  const { controller, started, o } = beginRun();
   try {
     const { report, file: out, remove } = await smoothBlobWithinBudget(file, o, { memory }, {
       signal: controller.signal,
@@ -263,12 +257,28 @@ async function runStreamed() {
     $('progress-text').textContent = e.name === 'AbortError' ? 'Cancelled.' : 'Failed.';
     showMessage(e.name === 'AbortError' ? 'Cancelled. Nothing is left in the browser\'s storage.' : e.message, e.name === 'AbortError' ? 'ok' : 'error');
   } finally {
-    state.controller = null;
-    $('run').disabled = false;
-    $('cancel').disabled = true;
-    $('run-info').dataset.runs = String(Number($('run-info').dataset.runs ?? 0) + 1);
+    endRun();
     showStorage();
   }
+}
+
+/** Marks a run begun: the controls, its controller, its start and options. */
+function beginRun() {
+  const controller = new AbortController();
+  state.controller = controller;
+  $('run').disabled = true;
+  $('cancel').disabled = false;
+  $('progress').value = 0;
+  return { controller, started: performance.now(), o: options() };
+}
+
+/** Marks a run ended (done, failed or cancelled). */
+function endRun() {
+  state.controller = null;
+  $('run').disabled = false;
+  $('cancel').disabled = true;
+  // Counts finished runs, for scripts that wait on one.
+  $('run-info').dataset.runs = String(Number($('run-info').dataset.runs ?? 0) + 1);
 }
 
 /** Removes the stored output of a streamed run, if any. */
@@ -290,13 +300,7 @@ async function run() {
     state.smoother?.terminate();
     state.smoother = new ColorSmoother({ workers });
   }
-  const controller = new AbortController();
-  state.controller = controller;
-  $('run').disabled = true;
-  $('cancel').disabled = false;
-  $('progress').value = 0;
-  const started = performance.now();
-  const o = options();
+  const { controller, started, o } = beginRun();
   let shownAt = -Infinity;
   try {
     const result = await state.smoother.smooth(c.positions, c.colors, o, {
@@ -332,11 +336,7 @@ async function run() {
       showMessage(e.message);
     }
   } finally {
-    state.controller = null;
-    $('run').disabled = false;
-    $('cancel').disabled = true;
-    // Counts finished runs (done, failed or cancelled), for scripts that wait on one.
-    $('run-info').dataset.runs = String(Number($('run-info').dataset.runs ?? 0) + 1);
+    endRun();
   }
 }
 

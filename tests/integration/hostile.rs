@@ -36,53 +36,9 @@ fn laz(format: u8, n: u32, chunk: u32) -> Vec<u8> {
         }
         records.extend_from_slice(&record);
     }
-    let vlr = laz::LazVlrBuilder::default()
-        .with_point_format(format, 0)
-        .unwrap()
-        .with_fixed_chunk_size(chunk)
-        .build();
-    let mut payload = Vec::new();
-    vlr.write_to(&mut payload).unwrap();
-    let header_size: usize = if format == 3 { 227 } else { 375 };
-    let data_start = header_size + 54 + payload.len();
-    let mut head = vec![0u8; header_size];
-    head[..4].copy_from_slice(b"LASF");
-    (head[24], head[25]) = (1, if format == 3 { 2 } else { 4 });
-    head[94..96].copy_from_slice(&(header_size as u16).to_le_bytes());
-    head[96..100].copy_from_slice(&(data_start as u32).to_le_bytes());
-    head[100..104].copy_from_slice(&1u32.to_le_bytes());
-    head[104] = format | 0x80;
-    head[105..107].copy_from_slice(&length.to_le_bytes());
-    let legacy = if format == 3 { n } else { 0 };
-    head[107..111].copy_from_slice(&legacy.to_le_bytes());
-    for k in 0..3 {
-        head[131 + 8 * k..139 + 8 * k].copy_from_slice(&0.001f64.to_le_bytes());
-    }
     let extent = side as f64 * 0.02;
-    for (at, v) in [
-        (179, extent),
-        (187, 0.0),
-        (195, extent),
-        (203, 0.0),
-        (211, 0.02),
-        (219, 0.0),
-    ] {
-        head[at..at + 8].copy_from_slice(&f64::to_le_bytes(v));
-    }
-    if format == 7 {
-        head[247..255].copy_from_slice(&(n as u64).to_le_bytes());
-    }
-    let mut vlr_header = vec![0u8; 54];
-    vlr_header[2..16].copy_from_slice(b"laszip encoded");
-    vlr_header[18..20].copy_from_slice(&22204u16.to_le_bytes());
-    vlr_header[20..22].copy_from_slice(&(payload.len() as u16).to_le_bytes());
-    let mut out = Cursor::new([head, vlr_header, payload].concat());
-    out.set_position(data_start as u64);
-    let mut c = laz::LasZipCompressor::new(&mut out, vlr).unwrap();
-    c.compress_many(&records).unwrap();
-    c.done().unwrap();
-    drop(c);
-    out.into_inner()
+    let bounds = [[0.0, extent], [0.0, extent], [0.0, 0.02]];
+    crate::support::las_file(format, &records, Some(chunk), bounds)
 }
 
 /// Where a LAZ's chunk table is, and its entries' byte counts (fixed-size

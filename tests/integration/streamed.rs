@@ -39,44 +39,9 @@ fn large_las(n: u32, compressed: bool) -> Vec<u8> {
         }
         records.extend_from_slice(&record);
     }
-    let vlr = laz::LazVlrBuilder::default()
-        .with_point_format(3, 0)
-        .unwrap()
-        .with_fixed_chunk_size(50_000)
-        .build();
-    let mut payload = Vec::new();
-    vlr.write_to(&mut payload).unwrap();
-    let data_start = if compressed {
-        227 + 54 + payload.len()
-    } else {
-        227
-    };
-    let mut head = vec![0u8; 227];
-    head[..4].copy_from_slice(b"LASF");
-    (head[24], head[25]) = (1, 2);
-    head[94..96].copy_from_slice(&227u16.to_le_bytes());
-    head[96..100].copy_from_slice(&(data_start as u32).to_le_bytes());
-    head[100..104].copy_from_slice(&(compressed as u32).to_le_bytes());
-    head[104] = if compressed { 3 | 0x80 } else { 3 };
-    head[105..107].copy_from_slice(&34u16.to_le_bytes());
-    head[107..111].copy_from_slice(&n.to_le_bytes());
-    for k in 0..3 {
-        head[131 + 8 * k..139 + 8 * k].copy_from_slice(&0.001f64.to_le_bytes());
-    }
-    if !compressed {
-        return [head, records].concat();
-    }
-    let mut vlr_header = vec![0u8; 54];
-    vlr_header[2..16].copy_from_slice(b"laszip encoded");
-    vlr_header[18..20].copy_from_slice(&22204u16.to_le_bytes());
-    vlr_header[20..22].copy_from_slice(&(payload.len() as u16).to_le_bytes());
-    let mut out = Cursor::new([head, vlr_header, payload].concat());
-    out.set_position(data_start as u64);
-    let mut c = laz::LasZipCompressor::new(&mut out, vlr).unwrap();
-    c.compress_many(&records).unwrap();
-    c.done().unwrap();
-    drop(c);
-    out.into_inner()
+    let extent = side as f64 * 0.05;
+    let bounds = [[-0.01, extent], [-0.01, extent], [-0.3, 0.3]];
+    crate::support::las_file(3, &records, compressed.then_some(50_000), bounds)
 }
 
 #[test]

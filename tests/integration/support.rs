@@ -125,3 +125,56 @@ impl colorsmooth::Scratch for MemoryScratch {
         format!("memory:{name}")
     }
 }
+
+/// A LAS file of point format `format` (3, or 7: LAS 1.4) holding
+/// `records` (scale 0.001, the header's bounds `bounds` as [min, max] per
+/// axis): LAZ in chunks of `chunk` points when given, else uncompressed.
+pub fn las_file(format: u8, records: &[u8], chunk: Option<u32>, bounds: [[f64; 2]; 3]) -> Vec<u8> {
+    let length: u16 = if format == 3 { 34 } else { 36 };
+    let n = records.len() / length as usize;
+    let vlr = chunk.map(|chunk| {
+        let vlr = laz::LazVlrBuilder::default()
+            .with_point_format(format, 0)
+            .unwrap()
+            .with_fixed_chunk_size(chunk)
+            .build();
+        let mut payload = Vec::new();
+        vlr.write_to(&mut payload).unwrap();
+        (vlr, payload)
+    });
+    let header_size: usize = if format == 3 { 227 } else { 375 };
+    let payload_len = vlr.as_ref().map_or(0, |(_, p)| 54 + p.len());
+    let data_start = header_size + payload_len;
+    let mut head = vec![0u8; header_size];
+    head[..4].copy_from_slice(b"LASF");
+    (head[24], head[25]) = (1, if format == 3 { 2 } else { 4 });
+    head[94..96].copy_from_slice(&(header_size as u16).to_le_bytes());
+    head[96..100].copy_from_slice(&(data_start as u32).to_le_bytes());
+    head[100..104].copy_from_slice(&(vlr.is_some() as u32).to_le_bytes());
+    head[104] = format | if vlr.is_some() { 0x80 } else { 0 };
+    head[105..107].copy_from_slice(&length.to_le_bytes());
+    let legacy = if format == 3 { n as u32 } else { 0 };
+    head[107..111].copy_from_slice(&legacy.to_le_bytes());
+    for k in 0..3 {
+        head[131 + 8 * k..139 + 8 * k].copy_from_slice(&0.001f64.to_le_bytes());
+        head[179 + 16 * k..187 + 16 * k].copy_from_slice(&bounds[k][1].to_le_bytes());
+        head[187 + 16 * k..195 + 16 * k].copy_from_slice(&bounds[k][0].to_le_bytes());
+    }
+    if format == 7 {
+        head[247..255].copy_from_slice(&(n as u64).to_le_bytes());
+    }
+    let Some((vlr, payload)) = vlr else {
+        return [&head, records].concat();
+    };
+    let mut vlr_header = vec![0u8; 54];
+    vlr_header[2..16].copy_from_slice(b"laszip encoded");
+    vlr_header[18..20].copy_from_slice(&22204u16.to_le_bytes());
+    vlr_header[20..22].copy_from_slice(&(payload.len() as u16).to_le_bytes());
+    let mut out = Cursor::new([head, vlr_header, payload].concat());
+    out.set_position(data_start as u64);
+    let mut c = laz::LasZipCompressor::new(&mut out, vlr).unwrap();
+    c.compress_many(records).unwrap();
+    c.done().unwrap();
+    drop(c);
+    out.into_inner()
+}

@@ -14,7 +14,7 @@ import { fileURLToPath } from 'node:url';
 import { after, before, test } from 'node:test';
 import { serve } from '../../scripts/serve.mjs';
 import { launch } from './browser.mjs';
-import { root, sha256 } from './helpers.mjs';
+import { cliFlags, root, sha256, streamedCases } from './helpers.mjs';
 
 const cli = fileURLToPath(new URL('target/release/colorsmooth', root));
 const fixture = (name) => fileURLToPath(new URL(`tests/fixtures/${name}`, root));
@@ -34,8 +34,6 @@ after(async () => {
   rmSync(dir, { recursive: true, force: true });
 });
 
-/** The CLI's flags for a JS options object. */
-const flags = (options) => Object.entries(options).flatMap(([k, v]) => [`--${k.replace(/[A-Z]/g, (c) => `-${c.toLowerCase()}`)}`, String(v)]);
 
 /** Runs smoothBlobWithinBudget in the page on `bytes`: the output's SHA-256, the report, what the private file system holds after remove(). */
 const inPage = (bytes, name, options, budget) => page.evaluate(async ([bytes, name, options, budget]) => {
@@ -52,18 +50,10 @@ const inPage = (bytes, name, options, budget) => page.evaluate(async ([bytes, na
 }, [Array.from(bytes), name, options, budget]);
 
 test('a Blob smoothed within a budget in the browser gives the CLI\'s --memory bytes', { timeout: 120000 }, async () => {
-  const ply = join(dir, 'scene.ply');
-  execFileSync(cli, ['scene', ply, '--width', '160', '--height', '120', '--depth-noise']);
-  execFileSync(cli, ['noise', ply, ply, '--kind', 'gaussian']);
-  const cases = [
-    [fixture('lidar/pdal-laszip-generated.laz'), 400, { filter: 'gaussian', radius: 150 }],
-    [fixture('lidar/pdal-1.2-with-color.copc.laz'), 1000, { method: 'discrimination', radius: 300, threshold: 3 }],
-    [ply, 0.5, { filter: 'bilateral', method: 'variation', radius: 0.05 }],
-    [fixture('pcl/frame_binary.pcd'), 0.4, { method: 'batch', radius: 0.03, seed: 5 }],
-  ];
+  const cases = streamedCases(cli, dir);
   for (const [k, [input, tileSize, options]] of cases.entries()) {
     const native = join(dir, `native-${k}`);
-    execFileSync(cli, ['smooth', input, native, ...flags(options), '--memory', '64MiB', '--tile-size', String(tileSize)]);
+    execFileSync(cli, ['smooth', input, native, ...cliFlags(options), '--memory', '64MiB', '--tile-size', String(tileSize)]);
     const got = await inPage(readFileSync(input), input.split('/').at(-1), options, { memory: 64 << 20, tileSize });
     assert.ok(got.report.tiles > 1, `case ${k}: ${got.report.tiles} tiles`);
     assert.equal(got.sha, sha256(readFileSync(native)), `case ${k}: the CLI's bytes`);

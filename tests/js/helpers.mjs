@@ -1,6 +1,8 @@
 // Shared by the JS tests: the parity input of tests/parity.rs, rebuilt through the package.
+import { execFileSync } from 'node:child_process';
 import { createHash } from 'node:crypto';
 import { readFileSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
 
 export const root = new URL('../../', import.meta.url);
 export const golden = JSON.parse(readFileSync(new URL('tests/golden/parity.json', root), 'utf8'));
@@ -85,3 +87,24 @@ export function richPly(cs, format, colorType) {
   return bytes;
 }
 
+
+/** The CLI's flags for a JS options object. */
+export const cliFlags = (options) => Object.entries(options).flatMap(([k, v]) => [`--${k.replace(/[A-Z]/g, (c) => `-${c.toLowerCase()}`)}`, String(v)]);
+
+/**
+ * The files a run within a budget is checked on from JS, each with a tile
+ * side and options: a real LAZ, a real COPC, a noisy binary PLY frame made
+ * in `dir` by `cli`, and PCL's binary PCD.
+ */
+export function streamedCases(cli, dir) {
+  const fixture = (name) => fileURLToPath(new URL(`tests/fixtures/${name}`, root));
+  const ply = `${dir}/scene.ply`;
+  execFileSync(cli, ['scene', ply, '--width', '160', '--height', '120', '--depth-noise']);
+  execFileSync(cli, ['noise', ply, ply, '--kind', 'gaussian']);
+  return [
+    [fixture('lidar/pdal-laszip-generated.laz'), 400, { filter: 'gaussian', radius: 150 }],
+    [fixture('lidar/pdal-1.2-with-color.copc.laz'), 1000, { method: 'discrimination', radius: 300, threshold: 3 }],
+    [ply, 0.5, { filter: 'bilateral', method: 'variation', radius: 0.05 }],
+    [fixture('pcl/frame_binary.pcd'), 0.4, { method: 'batch', radius: 0.03, seed: 5 }],
+  ];
+}

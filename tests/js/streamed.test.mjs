@@ -10,31 +10,20 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { after, test } from 'node:test';
-import { root } from './helpers.mjs';
+import { cliFlags, root, streamedCases } from './helpers.mjs';
 import { smoothFileWithinBudget } from '../../www/lib/node.mjs';
 
 const cli = fileURLToPath(new URL('target/release/colorsmooth', root));
-const fixture = (name) => fileURLToPath(new URL(`tests/fixtures/${name}`, root));
 const dir = mkdtempSync(join(tmpdir(), 'colorsmooth-streamed-'));
 after(() => rmSync(dir, { recursive: true, force: true }));
 
-/** The CLI's flags for a JS options object. */
-const flags = (options) => Object.entries(options).flatMap(([k, v]) => [`--${k.replace(/[A-Z]/g, (c) => `-${c.toLowerCase()}`)}`, String(v)]);
 
 test('smoothFileWithinBudget writes the CLI\'s --memory bytes, in many tiles, leaving no temporary file', () => {
-  const ply = join(dir, 'scene.ply');
-  execFileSync(cli, ['scene', ply, '--width', '160', '--height', '120', '--depth-noise']);
-  execFileSync(cli, ['noise', ply, ply, '--kind', 'gaussian']);
-  const cases = [
-    [fixture('lidar/pdal-laszip-generated.laz'), 400, { filter: 'gaussian', radius: 150 }],
-    [fixture('lidar/pdal-1.2-with-color.copc.laz'), 1000, { method: 'discrimination', radius: 300, threshold: 3 }],
-    [ply, 0.5, { filter: 'bilateral', method: 'variation', radius: 0.05 }],
-    [fixture('pcl/frame_binary.pcd'), 0.4, { method: 'batch', radius: 0.03, seed: 5 }],
-  ];
+  const cases = streamedCases(cli, dir);
   for (const [k, [input, tileSize, options]] of cases.entries()) {
     const [native, wasm] = [join(dir, `native-${k}`), join(dir, `wasm-${k}`)];
     const memory = 64 << 20;
-    execFileSync(cli, ['smooth', input, native, ...flags(options), '--memory', '64MiB', '--tile-size', String(tileSize)]);
+    execFileSync(cli, ['smooth', input, native, ...cliFlags(options), '--memory', '64MiB', '--tile-size', String(tileSize)]);
     const steps = new Set();
     const report = smoothFileWithinBudget(input, wasm, options, { memory, tileSize, onProgress: (pass) => steps.add(pass) });
     assert.ok(report.tiles > 1, `case ${k}: ${report.tiles} tiles`);

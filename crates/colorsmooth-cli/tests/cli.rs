@@ -1532,14 +1532,7 @@ fn a_run_removes_the_leftovers_of_dead_runs_of_its_host_only() {
         dir.join(format!(".tile-3.bin.partial-another_host-{dead}")),
     ];
     let (scene, out) = (dir.join("scene.ply"), dir.join("out.ply"));
-    assert_ok(&run(&[
-        "scene",
-        s(&scene),
-        "--width",
-        "20",
-        "--height",
-        "15",
-    ]));
+    make_scene(&scene, 20, 15);
     std::fs::write(&dead_file, b"half").unwrap();
     std::fs::create_dir_all(&dead_folder).unwrap();
     std::fs::write(dead_folder.join("bucket_0_0.bin"), b"points").unwrap();
@@ -1596,14 +1589,7 @@ fn signals_at_random_moments_leave_a_finished_output_or_nothing() {
     std::fs::create_dir_all(&dir).unwrap();
     // 76,800 points in binary PLY, which streams: every pass takes a while.
     let input = dir.join("in.ply");
-    assert_ok(&run(&[
-        "scene",
-        s(&input),
-        "--width",
-        "320",
-        "--height",
-        "240",
-    ]));
+    make_scene(&input, 320, 240);
     let (plan, jobs) = (dir.join("plan.json"), dir.join("jobs"));
     let tiling = ["--tile-size", "0.3", "--radius", "0.03"];
     let mut args = vec!["tiles", "plan", s(&input), s(&plan)];
@@ -1744,14 +1730,7 @@ fn a_missing_output_folder_is_refused_with_and_without_a_budget() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let scene = dir.join("scene.ply");
-    assert_ok(&run(&[
-        "scene",
-        s(&scene),
-        "--width",
-        "20",
-        "--height",
-        "15",
-    ]));
+    make_scene(&scene, 20, 15);
     let out = dir.join("nowhere/out.ply");
     let whole = run(&["smooth", s(&scene), s(&out), "--radius", "0.05"]);
     let budget = run(&[
@@ -1767,4 +1746,10 @@ fn a_missing_output_folder_is_refused_with_and_without_a_budget() {
     assert_refused(&whole, s(&out));
     assert_eq!(message(&whole), message(&budget));
     assert!(!dir.join("nowhere").exists(), "the folder is not made");
+}
+
+/// Writes the kinect scene of `width`×`height` as a binary PLY at `path`.
+fn make_scene(path: &Path, width: u32, height: u32) {
+    let (w, h) = (width.to_string(), height.to_string());
+    assert_ok(&run(&["scene", s(path), "--width", &w, "--height", &h]));
 }

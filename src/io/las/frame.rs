@@ -169,7 +169,8 @@ impl Frame {
         let mut feed = |compress: &mut dyn FnMut(Option<&[u8]>) -> std::io::Result<()>| {
             for (k, &points) in chunks.iter().enumerate() {
                 for start in (0..points).step_by(per_batch) {
-                    let records = &mut batch[..batch_len(points - start, per_batch) * record_length];
+                    let records =
+                        &mut batch[..batch_len(points - start, per_batch) * record_length];
                     if let Err(e) = next(records) {
                         failed = Some(e);
                         return Err(laz::LasZipError::IoError(std::io::Error::other("stopped")));
