@@ -249,7 +249,8 @@ async function runStreamed() {
     $('progress-text').textContent = `Done: ${s.points.toLocaleString()} points in ${((performance.now() - started) / 1000).toFixed(1)} s.`;
     $('run-info').textContent = `${o.filter} / ${o.method}, r = ${o.radius}: smoothed ${s.smoothed.toLocaleString()} of ${s.valid.toLocaleString()} valid points ` +
       `in ${report.tiles.toLocaleString()} tiles of side ${+report.tileSize.toPrecision(4)} (largest ${report.largestTile.toLocaleString()} points), ` +
-      `planned peak ${bytesText(report.plannedBytes)} within ${bytesText(memory)}, temporary space ${bytesText(report.scratchBytes)}; the output is stored in the browser until the next run or Clear stored.`;
+      `planned peak ${bytesText(report.plannedBytes)} within ${bytesText(memory)}, temporary space ${bytesText(report.scratchBytes)}; the output is stored in the browser until the next run or Clear stored.` +
+      neighbourNote(s, o);
     $('download').disabled = false;
     $('clear-stored').disabled = false;
     showMessage('');
@@ -260,6 +261,17 @@ async function runStreamed() {
     endRun();
     showStorage();
   }
+}
+
+/**
+ * A note when the radius left the points next to no neighbours (fewer
+ * than 2 a neighbourhood on average, itself included: a lidar file at the
+ * default Kinect-scale radius), as the CLI notes it; else ''.
+ */
+function neighbourNote(stats, o) {
+  const mean = stats.neighborsVisited / Math.max(1, stats.valid);
+  if (o.filter === 'lattice' || stats.valid < 2 || mean >= 2) return '';
+  return ` At r = ${o.radius} a neighbourhood holds ${mean.toFixed(2)} points on average, itself included: there is next to nothing to average; raise the radius (in the file's unit).`;
 }
 
 /** Marks a run begun: the controls, its controller, its start and options. */
@@ -321,7 +333,7 @@ async function run() {
     $('progress-text').textContent = `Done: ${s.points.toLocaleString()} points in ${((performance.now() - started) / 1000).toFixed(2)} s.`;
     $('run-info').textContent = `${o.filter} / ${o.method}, r = ${o.radius}: smoothed ${s.smoothed.toLocaleString()} of ${s.valid.toLocaleString()} valid points ` +
       `(${((100 * s.smoothed) / Math.max(1, s.valid)).toFixed(1)} %) in ${s.elapsedMs.toFixed(0)} ms with ${s.workers} worker${s.workers > 1 ? 's' : ''}` +
-      (s.seeds !== null ? `, ${s.seeds.toLocaleString()} batch seeds` : '') + '.';
+      (s.seeds !== null ? `, ${s.seeds.toLocaleString()} batch seeds` : '') + '.' + neighbourNote(s, o);
     $('run-info').dataset.elapsedMs = s.elapsedMs;
     $('run-info').dataset.workerMemoryBytes = s.workerMemoryBytes;
     $('download').disabled = false;

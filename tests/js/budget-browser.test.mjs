@@ -111,12 +111,18 @@ test('the page streams a file above its limit within the memory budget: the CLI\
   await demo.click('#run');
   await demo.waitForFunction((b) => document.getElementById('run-info').dataset.runs !== (b ?? undefined), runs, { timeout: 60000 });
   assert.match(await demo.textContent('#run-info'), /smoothed [\d,]+ of 1,065 valid points in \d+ tiles .* planned peak .* within 64\.0 MiB/);
+  assert.doesNotMatch(await demo.textContent('#run-info'), /next to nothing to average/, 'r = 150 finds neighbours');
   const [download] = await Promise.all([demo.waitForEvent('download'), demo.click('#download')]);
   assert.equal(download.suggestedFilename(), 'pdal-laszip-generated-gaussian-original.laz');
   const native = join(dir, 'page-native.laz');
   execFileSync(cli, ['smooth', laz, native, '--filter', 'gaussian', '--radius', '150', '--memory', '64MiB']);
   assert.equal(sha256(readFileSync(await download.path())), sha256(readFileSync(native)), 'the CLI\'s --memory bytes');
   assert.match(await demo.textContent('#storage-info'), /the stored output: /);
+  // At the default Kinect-scale radius a lidar point is alone: the page says so.
+  await demo.fill('#radius', '0.03');
+  await demo.click('#run');
+  await demo.waitForFunction(() => document.getElementById('run-info').dataset.runs === '2', null, { timeout: 60000 });
+  assert.match(await demo.textContent('#run-info'), /At r = 0\.03 a neighbourhood holds 1\.00 points on average, itself included: there is next to nothing to average/);
   await demo.click('#clear-stored');
   await demo.waitForFunction(() => !/the stored output/.test(document.getElementById('storage-info').textContent));
   const left = await demo.evaluate(async () => {

@@ -37,9 +37,25 @@ pub(crate) struct Finished<'a> {
     pub(crate) budget: Option<Value>,
 }
 
-/// Prints the run's line, or with --json its JSON object.
+/// A neighbourhood holding fewer points than this on average (itself
+/// included) has next to nothing to average: the radius is below the
+/// cloud's spacing (a lidar file at the default Kinect-scale radius).
+const FEW_NEIGHBOURS: f64 = 2.0;
+
+/// Prints the run's line, or with --json its JSON object; on the error
+/// stream, a note when the radius left the points next to no neighbours.
 pub(crate) fn report_smoothing(options: &SmoothOptions, f: &Finished) {
     let s = f.stats;
+    let mean_neighbours = s.neighbors_visited as f64 / s.valid.max(1) as f64;
+    if options.filter != colorsmooth::Filter::Lattice
+        && s.valid > 1
+        && mean_neighbours < FEW_NEIGHBOURS
+    {
+        eprintln!(
+            "colorsmooth: at r = {} a point's neighbourhood holds {mean_neighbours:.2} points on average, itself included: there is next to nothing to average. The points are farther apart than the radius: raise --radius (in the file's unit).",
+            options.radius
+        );
+    }
     if f.asked.json {
         // The smoothing options by the core's table, and how the run ran.
         let mut parameters = options.to_json();
@@ -76,7 +92,7 @@ pub(crate) fn report_smoothing(options: &SmoothOptions, f: &Finished) {
                 "mean_radius": f.mean_radius,
                 "mean_entropy": f.mean_entropy,
                 "neighbors_visited": s.neighbors_visited, "estimated_pairs": s.estimated_pairs,
-                "mean_neighbors": s.neighbors_visited as f64 / s.valid.max(1) as f64,
+                "mean_neighbors": mean_neighbours,
             },
         });
         if let Some(budget) = &f.budget {

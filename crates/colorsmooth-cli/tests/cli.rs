@@ -1753,3 +1753,29 @@ fn make_scene(path: &Path, width: u32, height: u32) {
     let (w, h) = (width.to_string(), height.to_string());
     assert_ok(&run(&["scene", s(path), "--width", &w, "--height", &h]));
 }
+
+/// A radius below the cloud's spacing (PDAL's COPC at the default
+/// Kinect-scale 3 cm) leaves each point alone in its neighbourhood: the
+/// run says so on its error stream, whole or within a budget; a radius that
+/// finds neighbours, or a Kinect frame at the default, says nothing.
+#[test]
+fn a_radius_that_finds_no_neighbours_is_named() {
+    let copc = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/fixtures/lidar/pdal-1.2-with-color.copc.laz");
+    let (frame, out) = (tmp("neighbours-frame.ply"), tmp("neighbours-out"));
+    make_scene(&frame, 64, 48);
+    let note = "a point's neighbourhood holds 1.00 points on average, itself included";
+    for (input, extra, noted) in [
+        (copc.as_path(), vec![], true),
+        (copc.as_path(), vec!["--memory", "64MiB"], true),
+        (copc.as_path(), vec!["--radius", "300"], false),
+        (frame.as_path(), vec![], false),
+    ] {
+        let mut args = vec!["smooth", s(input), s(&out)];
+        args.extend(extra.iter().copied());
+        let done = run(&args);
+        assert_ok(&done);
+        let stderr = String::from_utf8_lossy(&done.stderr);
+        assert_eq!(stderr.contains(note), noted, "{args:?}: {stderr}");
+    }
+}
