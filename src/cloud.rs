@@ -31,6 +31,24 @@ pub fn is_valid_position(p: &[f32; 3]) -> bool {
     p[0].is_finite() && p[1].is_finite() && p[2].is_finite()
 }
 
+/// The radius that would give a point about `neighbours` others, were the
+/// valid points spread evenly over their x–y extent (a surface seen from
+/// above or in front, as lidar tiles and depth frames are): √(k·A / (π·n)).
+/// A hint for a radius that finds nothing, not a rule; `None` for fewer
+/// than two valid points or a flat extent.
+pub fn radius_for_neighbours(positions: &[[f32; 3]], neighbours: f64) -> Option<f64> {
+    let (mut lo, mut hi, mut n) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2], 0usize);
+    for p in positions.iter().filter(|p| is_valid_position(p)) {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k] as f64);
+            hi[k] = hi[k].max(p[k] as f64);
+        }
+        n += 1;
+    }
+    let area = (hi[0] - lo[0]) * (hi[1] - lo[1]);
+    (n >= 2 && area > 0.0).then(|| (neighbours * area / (std::f64::consts::PI * n as f64)).sqrt())
+}
+
 impl PointCloud {
     /// A cloud from positions and colors of the same length.
     pub fn new(positions: Vec<[f32; 3]>, colors: Vec<[u8; 3]>) -> Result<Self> {
@@ -94,4 +112,28 @@ pub fn check_same_length(positions: usize, colors: usize) -> Result<()> {
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod radius_hint_tests {
+    use super::*;
+
+    #[test]
+    fn a_grid_s_radius_for_ten_neighbours_is_its_spacing_times_sqrt_10_over_pi() {
+        // 100 × 100 points 2 apart: extent 198 × 198, so √(10 · 198² / (π · 10⁴)).
+        let grid: Vec<[f32; 3]> = (0..10_000)
+            .map(|i| [(i % 100) as f32 * 2.0, (i / 100) as f32 * 2.0, 0.0])
+            .collect();
+        let r = radius_for_neighbours(&grid, 10.0).unwrap();
+        assert!(
+            (r - (10.0 * 198.0f64.powi(2) / (std::f64::consts::PI * 1e4)).sqrt()).abs() < 1e-9,
+            "{r}"
+        );
+        assert!((r - 3.5328).abs() < 1e-3, "about 1.77 spacings: {r}");
+        assert_eq!(radius_for_neighbours(&grid[..1], 10.0), None);
+        assert_eq!(
+            radius_for_neighbours(&[[0.0, 0.0, 0.0], [0.0, 0.0, 1.0]], 10.0),
+            None
+        );
+    }
 }

@@ -26,7 +26,9 @@ mod scene;
 mod slab;
 mod tiles;
 
-pub use cloud::{GridSize, PointCloud, check_same_length, is_valid_position};
+pub use cloud::{
+    GridSize, PointCloud, check_same_length, is_valid_position, radius_for_neighbours,
+};
 pub use color_space::{
     AttributeLayout, ClientColors, ColorSpace, ColorValues, WideLevels, WideLevelsScan,
     level_of_unit, linear_to_srgb, srgb_to_linear, unit_of_level,

@@ -35,6 +35,9 @@ pub(crate) struct Finished<'a> {
     pub(crate) started: Instant,
     /// A run within a memory budget: its tiles, memory and disk.
     pub(crate) budget: Option<Value>,
+    /// The cloud's positions, when held (a whole run): what a radius that
+    /// finds no neighbours is compared with.
+    pub(crate) positions: Option<&'a [[f32; 3]]>,
 }
 
 /// A neighbourhood holding fewer points than this on average (itself
@@ -51,8 +54,12 @@ pub(crate) fn report_smoothing(options: &SmoothOptions, f: &Finished) {
         && s.valid > 1
         && mean_neighbours < FEW_NEIGHBOURS
     {
+        let hint = (f.positions)
+            .and_then(|p| colorsmooth::radius_for_neighbours(p, 10.0))
+            .map(|r| format!(" (about --radius {r:.2} gives a point ten neighbours, were they spread evenly over the cloud's x-y extent)"))
+            .unwrap_or_default();
         eprintln!(
-            "colorsmooth: at r = {} a point's neighbourhood holds {mean_neighbours:.2} points on average, itself included: there is next to nothing to average. The points are farther apart than the radius: raise --radius (in the file's unit).",
+            "colorsmooth: at r = {} a point's neighbourhood holds {mean_neighbours:.2} points on average, itself included: there is next to nothing to average. The points are farther apart than the radius: raise --radius, in the file's unit{hint}.",
             options.radius
         );
     }

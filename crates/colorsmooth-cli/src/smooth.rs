@@ -101,6 +101,7 @@ pub(crate) fn smooth(a: &SmoothArgs) -> Result<()> {
             format,
             started,
             budget: None,
+            positions: Some(&file.cloud().positions),
         },
     );
     Ok(())
@@ -166,6 +167,7 @@ fn smooth_within(
                 "temp_disk_bytes": report.temp_bytes,
                 "total_ms": ms(started),
             })),
+            positions: None,
         },
     );
     Ok(())

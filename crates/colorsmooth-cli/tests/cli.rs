@@ -1756,8 +1756,10 @@ fn make_scene(path: &Path, width: u32, height: u32) {
 
 /// A radius below the cloud's spacing (PDAL's COPC at the default
 /// Kinect-scale 3 cm) leaves each point alone in its neighbourhood: the
-/// run says so on its error stream, whole or within a budget; a radius that
-/// finds neighbours, or a Kinect frame at the default, says nothing.
+/// run says so on its error stream, whole or within a budget, and a whole
+/// run proposes a radius (at 215.85 the COPC's points have 11.2
+/// neighbourhood members on average, itself included); a radius that finds neighbours, or a
+/// Kinect frame at the default, says nothing.
 #[test]
 fn a_radius_that_finds_no_neighbours_is_named() {
     let copc = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -1777,5 +1779,12 @@ fn a_radius_that_finds_no_neighbours_is_named() {
         assert_ok(&done);
         let stderr = String::from_utf8_lossy(&done.stderr);
         assert_eq!(stderr.contains(note), noted, "{args:?}: {stderr}");
+        // A whole run proposes a radius from the cloud's extent.
+        let proposed = noted && extra.is_empty();
+        assert_eq!(
+            stderr.contains("about --radius 215.85 gives a point ten neighbours"),
+            proposed,
+            "{args:?}: {stderr}"
+        );
     }
 }
