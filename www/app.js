@@ -1,7 +1,7 @@
 // The demo page: load a cloud (a sample, or a dropped PLY, LAS/LAZ/COPC or PCD file), add noise, smooth it
 // in Web Workers through the package's ColorSmoother, look at it in 3D or as an
 // image, read UQI against the reference, download the result.
-import { ColorSmoother, DEFAULT_NOISE, addNoise, defaultSigmaS, makeScene, optionTable, rangesFor, removeLeftoverRuns, scenes, smoothBlobWithinBudget, storageUse, uqi, validPoints, windowedUqi } from './lib/index.js';
+import { ColorSmoother, DEFAULT_NOISE, addNoise, defaultSigmaS, makeScene, optionTable, radiusForNeighbours, rangesFor, removeLeftoverRuns, scenes, smoothBlobWithinBudget, storageUse, uqi, validPoints, windowedUqi } from './lib/index.js';
 import { CloudFiles } from './cloud-files.js';
 import { Viewer } from './viewer.js';
 import { difference, drawLegend, maskColors, scalarColors } from './colormap.js';
@@ -268,10 +268,12 @@ async function runStreamed() {
  * than 2 a neighbourhood on average, itself included: a lidar file at the
  * default Kinect-scale radius), as the CLI notes it; else ''.
  */
-function neighbourNote(stats, o) {
+function neighbourNote(stats, o, positions) {
   const mean = stats.neighborsVisited / Math.max(1, stats.valid);
   if (o.filter === 'lattice' || stats.valid < 2 || mean >= 2) return '';
-  return ` At r = ${o.radius} a neighbourhood holds ${mean.toFixed(2)} points on average, itself included: there is next to nothing to average; raise the radius (in the file's unit).`;
+  const proposed = positions ? radiusForNeighbours(positions, 10) : null;
+  const hint = proposed === null || proposed === undefined ? '' : ` (about r = ${proposed.toFixed(2)} gives a point ten neighbours, were they spread evenly over the cloud's x-y extent)`;
+  return ` At r = ${o.radius} a neighbourhood holds ${mean.toFixed(2)} points on average, itself included: there is next to nothing to average; raise the radius, in the file's unit${hint}.`;
 }
 
 /** Marks a run begun: the controls, its controller, its start and options. */
@@ -333,7 +335,7 @@ async function run() {
     $('progress-text').textContent = `Done: ${s.points.toLocaleString()} points in ${((performance.now() - started) / 1000).toFixed(2)} s.`;
     $('run-info').textContent = `${o.filter} / ${o.method}, r = ${o.radius}: smoothed ${s.smoothed.toLocaleString()} of ${s.valid.toLocaleString()} valid points ` +
       `(${((100 * s.smoothed) / Math.max(1, s.valid)).toFixed(1)} %) in ${s.elapsedMs.toFixed(0)} ms with ${s.workers} worker${s.workers > 1 ? 's' : ''}` +
-      (s.seeds !== null ? `, ${s.seeds.toLocaleString()} batch seeds` : '') + '.' + neighbourNote(s, o);
+      (s.seeds !== null ? `, ${s.seeds.toLocaleString()} batch seeds` : '') + '.' + neighbourNote(s, o, c.positions);
     $('run-info').dataset.elapsedMs = s.elapsedMs;
     $('run-info').dataset.workerMemoryBytes = s.workerMemoryBytes;
     $('download').disabled = false;

@@ -159,6 +159,15 @@ test('a broken file shows a clear message and the page stays usable', async () =
   await page.waitForFunction(() => /radius = -1/.test(document.getElementById('message').textContent));
 });
 
+test('a lidar file at the default radius is named as finding no neighbours, with a radius that would', async () => {
+  await page.setInputFiles('#file-input', fileURLToPath(new URL('tests/fixtures/lidar/pdal-1.2-with-color.copc.laz', root)));
+  await page.waitForFunction(() => document.getElementById('cloud-info').textContent.startsWith('pdal-1.2-with-color.copc.laz'));
+  await setOptions({ filter: 'bilateral', method: 'original', radius: 0.03 });
+  await runAndWait();
+  // The CLI proposes the same radius (crates/colorsmooth-cli/tests/cli.rs).
+  assert.match(await page.textContent('#run-info'), /a neighbourhood holds 1\.00 points on average, itself included: .* \(about r = 215\.85 gives a point ten neighbours/);
+});
+
 test('headers whose counts no page could hold are refused with what is wrong', async () => {
   const text = (t) => new TextEncoder().encode(t);
   // More vertices than a 32-bit wasm build addresses (the CLI then finds the body short).

@@ -256,6 +256,8 @@ export function optionTable(): OptionSpec[];
 export function defaultNoise(): Required<Omit<NoiseOptions, 'kind' | 'width' | 'height'>>;
 /** σs when none is given for a point smoothed with `radius` (the radius; a third of it for the lattice). */
 export function defaultSigmaS(filter: Filter, radius: number): number;
+/** The radius that would give a point about `neighbours` neighbours, were the valid points spread evenly over their x-y extent; null for fewer than two or a flat extent. */
+export function radiusForNeighbours(positions: Float32Array, neighbours: number): number | null;
 /** The ranges `filter` takes, its default first. */
 export function rangesFor(filter: Filter): ColorRange[];
 /** 1 for each point whose x, y and z are finite (SPEC §1), else 0. */

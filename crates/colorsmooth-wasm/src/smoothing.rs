@@ -316,6 +316,16 @@ pub fn default_sigma_s(filter: String, radius: f64) -> JsResult<f64> {
     Ok(colorsmooth::default_sigma_s(filter, radius))
 }
 
+/// `radiusForNeighbours(positions, neighbours)`: the radius that would give
+/// a point about that many neighbours, were the valid points spread evenly
+/// over their x–y extent; null for fewer than two or a flat extent (the
+/// hint for a radius that finds none).
+#[wasm_bindgen(js_name = radiusForNeighbours)]
+pub fn radius_for_neighbours(positions: JsValue, neighbours: f64) -> JsResult<Option<f64>> {
+    let positions = crate::convert::positions_arg(&positions)?;
+    Ok(colorsmooth::radius_for_neighbours(&positions, neighbours))
+}
+
 /// `rangesFor(filter)`: the ranges the filter takes, its default first.
 #[wasm_bindgen(js_name = rangesFor)]
 pub fn ranges_for(filter: String) -> JsResult<Array> {
