@@ -11,6 +11,8 @@ use laz::{LasZipCompressor, LazVlr};
 
 use super::copc;
 use super::layout::{EVLR_START, RecordLayout, bad, fixed_size_copc, le_u64};
+#[cfg(not(target_arch = "wasm32"))]
+use super::laz_checks::chunk_table_fits;
 use super::laz_checks::{check_chunk_table, check_layer_sizes, guarded, laszip_vlr};
 use crate::error::{Error, Result};
 
@@ -31,6 +33,9 @@ pub(crate) struct Frame {
     pub(crate) chunk_points: Option<Vec<u64>>,
     /// A COPC file's hierarchy, patched when its chunks move.
     pub(crate) copc: Option<copc::Hierarchy>,
+    /// A LAZ whose chunk table fits its chunks (`chunk_table_fits`),
+    /// decided once when framed: natively, its passes decode it in parallel.
+    pub(crate) parallel: bool,
 }
 
 impl Frame {
@@ -61,6 +66,8 @@ impl Frame {
         } = layout;
         let points_len = layout.points_len();
         let (mut vlr, mut chunks) = (None, None);
+        #[cfg_attr(target_arch = "wasm32", allow(unused_mut))]
+        let mut parallel = false;
         let tail_start = if layout.compressed {
             let laszip = laszip_vlr(head, header_size, data_start)?;
             // LAZ compresses at best a few hundred-fold: refuse a count the file cannot hold.
@@ -82,6 +89,10 @@ impl Frame {
             }
             check_chunk_table(source, file_len, &layout, &laszip)?;
             check_layer_sizes(source, file_len, &layout, &laszip)?;
+            #[cfg(not(target_arch = "wasm32"))]
+            {
+                parallel = chunk_table_fits(source, &layout, &laszip);
+            }
             if laszip.uses_variable_size_chunks() {
                 // Old LASzip (1.2r0) wrote variable-size chunks without a
                 // table; the points still decode in order, and are written
@@ -131,6 +142,7 @@ impl Frame {
             chunk_points: (chunks.as_ref().and_then(|c| c.as_ref().ok()))
                 .map(|c| c.iter().map(|c| c.2).collect()),
             copc,
+            parallel,
         })
     }
 

@@ -78,7 +78,8 @@ impl LasFile {
                 let mut points = Vec::new();
                 crate::io::bytes::reserve(&mut points, points_len)?;
                 points.resize(points_len, 0);
-                stream::Records::open(Some(vlr), &layout, Cursor::new(bytes))?.read(&mut points)?;
+                stream::Records::open(Some(vlr), &layout, frame.parallel, Cursor::new(bytes))?
+                    .read(&mut points)?;
                 points
             }
             None => bytes[data_start..data_start + points_len].to_vec(),

@@ -10,8 +10,6 @@ use laz::{LasZipDecompressor, LazVlr};
 
 use super::frame::{Frame, batch_len};
 use super::layout::{RecordLayout, bad};
-#[cfg(not(target_arch = "wasm32"))]
-use super::laz_checks::chunk_table_fits;
 use super::laz_checks::guarded;
 use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::Result;
@@ -50,9 +48,14 @@ enum Decoder<'a, R: Read + Seek + Send + Sync + 'a> {
 impl<'a, R: Read + Seek + Send + Sync + 'a> Records<'a, R> {
     /// The records of the file of header layout `layout` and laszip VLR
     /// `vlr` (none: uncompressed) in `source`: a LAZ natively decoded a
-    /// chunk per thread when its chunk table fits its chunks
-    /// ([`chunk_table_fits`]), else in order, chunk after chunk.
-    pub(super) fn open(vlr: Option<&LazVlr>, layout: &RecordLayout, mut source: R) -> Result<Self> {
+    /// chunk per thread when `parallel` (its chunk table fits its chunks,
+    /// as [`Frame`] decided), else in order, chunk after chunk.
+    pub(super) fn open(
+        vlr: Option<&LazVlr>,
+        layout: &RecordLayout,
+        #[cfg_attr(target_arch = "wasm32", allow(unused_variables))] parallel: bool,
+        mut source: R,
+    ) -> Result<Self> {
         let data_start = layout.data_start as u64;
         let seek = |source: &mut R| {
             (source.seek(SeekFrom::Start(data_start)))
@@ -65,7 +68,7 @@ impl<'a, R: Read + Seek + Send + Sync + 'a> Records<'a, R> {
                 Decoder::Plain(source)
             }
             #[cfg(not(target_arch = "wasm32"))]
-            Some(vlr) if chunk_table_fits(&mut source, layout, vlr) => {
+            Some(vlr) if parallel => {
                 seek(&mut source)?;
                 let d = guarded(|| laz::ParLasZipDecompressor::new(source, vlr.clone()))
                     .map_err(|e| bad(format!("LAZ point data: {e}")))?;
@@ -256,7 +259,12 @@ impl LasStream {
         let layout = &self.frame.layout;
         self.input.at(layout.data_start as u64, |source| {
             let source = BufReader::with_capacity(1 << 20, source);
-            read(&mut Records::open(self.frame.vlr.as_ref(), layout, source)?)
+            read(&mut Records::open(
+                self.frame.vlr.as_ref(),
+                layout,
+                self.frame.parallel,
+                source,
+            )?)
         })
     }
 
