@@ -233,10 +233,15 @@ async function runStreamed() {
     return showMessage(`${file.name} needs about ${bytesText(need)} of browser storage (its output and temporary files); ${bytesText(quota - usage + held)} of ${bytesText(quota)} is free.`);
   }
   await clearStored();
+  const workers = Math.max(1, Math.floor(Number($('workers').value)) || 1);
   const { controller, started, o } = beginRun();
   try {
-    const { report, file: out, remove } = await smoothBlobWithinBudget(file, o, { memory }, {
+    const { report, file: out, remove } = await smoothBlobWithinBudget(file, o, { memory, workers }, {
       signal: controller.signal,
+      onPlanned: (plan) => {
+        $('run-info').textContent = `Planned: ${plan.stats.points.toLocaleString()} points in tiles of side ${+plan.tileSize.toPrecision(4)}, ` +
+          `${workers} smoothed at once (a worker each), planned peak ${bytesText(plan.plannedBytes)} within ${bytesText(memory)}.`;
+      },
       onProgress: ({ pass, done, total }) => {
         $('progress').value = total ? done / total : 0;
         $('progress-text').textContent = `${pass}: ${done.toLocaleString()} / ${total.toLocaleString()} points — ${((performance.now() - started) / 1000).toFixed(1)} s`;
@@ -248,7 +253,7 @@ async function runStreamed() {
     const s = report.stats;
     $('progress-text').textContent = `Done: ${s.points.toLocaleString()} points in ${((performance.now() - started) / 1000).toFixed(1)} s.`;
     $('run-info').textContent = `${o.filter} / ${o.method}, r = ${o.radius}: smoothed ${s.smoothed.toLocaleString()} of ${s.valid.toLocaleString()} valid points ` +
-      `in ${report.tiles.toLocaleString()} tiles of side ${+report.tileSize.toPrecision(4)} (largest ${report.largestTile.toLocaleString()} points), ` +
+      `in ${report.tiles.toLocaleString()} tiles of side ${+report.tileSize.toPrecision(4)} (largest ${report.largestTile.toLocaleString()} points; ${workers} at once), ` +
       `planned peak ${bytesText(report.plannedBytes)} within ${bytesText(memory)}, temporary space ${bytesText(report.scratchBytes)}; the output is stored in the browser until the next run or Clear stored.` +
       neighbourNote(s, o);
     $('download').disabled = false;

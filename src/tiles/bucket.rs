@@ -89,6 +89,88 @@ impl TileColors {
     }
 }
 
+/// A tile's colors as bytes: the magic, the tile's work, then per own
+/// point its index, r g b, the smoothed flag, its radius and entropy.
+const TILE_COLORS_MAGIC: &[u8; 8] = b"CSCOLOR1";
+const TILE_COLORS_HEADER: usize = 8 + 8 + 8 * 8;
+const TILE_COLORS_RECORD: usize = 8 + 3 + 1 + 8 + 8;
+
+impl TileColors {
+    /// The tile as bytes, for a run whose tiles are smoothed in another
+    /// instance (a browser worker) and given back to
+    /// [`super::BudgetRun::add_tile`]: everything, bit for bit.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let n = self.indices.len();
+        let mut bytes = Vec::with_capacity(TILE_COLORS_HEADER + n * TILE_COLORS_RECORD);
+        bytes.extend_from_slice(TILE_COLORS_MAGIC);
+        bytes.extend_from_slice(&(n as u64).to_le_bytes());
+        let s = &self.stats;
+        let seeds = s.seeds.map_or(u64::MAX, |k| k as u64);
+        for v in [s.points as u64, s.valid as u64, s.smoothed as u64, seeds]
+            .into_iter()
+            .chain([s.neighbors_visited, s.estimated_pairs])
+        {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        bytes.extend_from_slice(&s.index_ms.to_le_bytes());
+        bytes.extend_from_slice(&s.filter_ms.to_le_bytes());
+        for k in 0..n {
+            bytes.extend_from_slice(&self.indices[k].to_le_bytes());
+            bytes.extend_from_slice(&self.colors[k]);
+            bytes.push(u8::from(self.smoothed[k]));
+            bytes.extend_from_slice(&self.radius[k].to_le_bytes());
+            bytes.extend_from_slice(&self.entropy[k].to_le_bytes());
+        }
+        bytes
+    }
+
+    /// A tile read back from [`TileColors::to_bytes`]; other bytes are
+    /// refused by name.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
+        let wrong = |why: String| Error::LengthMismatch {
+            what: format!("a tile's colors: {why}"),
+        };
+        if bytes.len() < TILE_COLORS_HEADER || &bytes[..8] != TILE_COLORS_MAGIC {
+            return Err(wrong(format!(
+                "{} bytes, not a tile's colors (CSCOLOR1)",
+                bytes.len()
+            )));
+        }
+        let word = |at: usize| u64::from_le_bytes(crate::io::bytes::array(&bytes[at..]));
+        let n = word(8);
+        let body = bytes.len() - TILE_COLORS_HEADER;
+        if n.checked_mul(TILE_COLORS_RECORD as u64) != Some(body as u64) {
+            return Err(wrong(format!(
+                "{body} bytes of records, not {n} records of {TILE_COLORS_RECORD}"
+            )));
+        }
+        let count = |at: usize| usize::try_from(word(at)).unwrap_or(usize::MAX);
+        let stats = SmoothStats {
+            points: count(16),
+            valid: count(24),
+            smoothed: count(32),
+            seeds: (word(40) != u64::MAX).then(|| count(40)),
+            neighbors_visited: word(48),
+            estimated_pairs: word(56),
+            index_ms: f64::from_bits(word(64)),
+            filter_ms: f64::from_bits(word(72)),
+        };
+        let mut tile = TileColors {
+            stats,
+            ..TileColors::default()
+        };
+        for r in bytes[TILE_COLORS_HEADER..].chunks_exact(TILE_COLORS_RECORD) {
+            let word = |at: usize| u64::from_le_bytes(crate::io::bytes::array(&r[at..]));
+            tile.indices.push(word(0));
+            tile.colors.push([r[8], r[9], r[10]]);
+            tile.smoothed.push(r[11] != 0);
+            tile.radius.push(f64::from_bits(word(12)));
+            tile.entropy.push(f64::from_bits(word(20)));
+        }
+        Ok(tile)
+    }
+}
+
 /// Smooths the tile whose bucket is `name` in `scratch` (SPEC §10): its
 /// own points' results are the whole run's. `order` is batch's walk over
 /// the file's points ([`BatchOrder::for_points`]).

@@ -17,7 +17,7 @@
 use std::collections::HashMap;
 use std::io::{BufWriter, Read, Write};
 
-use super::bucket::{BUCKET_RECORD, Bucket, bucket_name, bucket_record, smooth_bucket};
+use super::bucket::{BUCKET_RECORD, Bucket, TileColors, bucket_name, bucket_record, smooth_bucket};
 use super::density::Density;
 use super::grid::{TileGrid, tile_halo};
 use super::in_memory::BatchOrder;
@@ -47,6 +47,21 @@ pub struct MemoryBudget {
     pub bytes: u64,
     /// The tile side; `None` chooses the largest whose tiles fit.
     pub tile_size: Option<f64>,
+    /// How many tiles are smoothed at once, each in its own instance (the
+    /// browser's workers): the budget is shared among them. A native run
+    /// smooths one tile at a time over all its threads.
+    pub tiles_at_once: usize,
+}
+
+impl MemoryBudget {
+    /// `bytes`, one tile at a time, of side `tile_size` if given.
+    pub fn new(bytes: u64, tile_size: Option<f64>) -> Self {
+        MemoryBudget {
+            bytes,
+            tile_size,
+            tiles_at_once: 1,
+        }
+    }
 }
 
 /// The passes of a run within a budget, for progress.
@@ -178,26 +193,35 @@ impl TiledInput {
     }
 
     /// What a run over this input holds whatever its tiles, bytes: the
-    /// batch walk's ranks (`batch`), the density grid, the open buckets'
-    /// buffers and a few batches of records.
-    pub fn fixed_bytes(&self, batch: bool) -> u64 {
-        (if batch { 4 * self.points() } else { 0 })
-            + self.held_bytes()
+    /// batch walk's ranks (`batch`; one copy per tile smoothed at once),
+    /// the density grid, the open buckets' buffers and a few batches of
+    /// records.
+    pub fn fixed_bytes(&self, batch: bool, tiles_at_once: u64) -> u64 {
+        (if batch {
+            4 * self.points() * tiles_at_once
+        } else {
+            0
+        }) + self.held_bytes()
             + OPEN_BUCKETS as u64 * BUCKET_BUFFER as u64
             + (16 << 20)
     }
 
-    /// How many points (own and halo) a tile may hold within `bytes`
-    /// beside the fixed parts.
-    pub fn members_within(&self, bytes: u64, batch: bool) -> Result<u64> {
-        let fixed = self.fixed_bytes(batch);
-        match bytes.saturating_sub(fixed) / BYTES_PER_TILE_POINT {
+    /// How many points (own and halo) each of `tiles_at_once` tiles may
+    /// hold within `bytes` beside the fixed parts.
+    pub fn members_within(&self, bytes: u64, batch: bool, tiles_at_once: u64) -> Result<u64> {
+        let fixed = self.fixed_bytes(batch, tiles_at_once);
+        match bytes.saturating_sub(fixed) / BYTES_PER_TILE_POINT / tiles_at_once.max(1) {
             0 => Err(over_budget(format!(
-                "{bytes} bytes cannot hold the run's fixed parts ({fixed} bytes{})",
+                "{bytes} bytes cannot hold the run's fixed parts ({fixed} bytes{}){}",
                 if batch {
                     ", batch's walk order among them"
                 } else {
                     ""
+                },
+                if tiles_at_once > 1 {
+                    format!(" and {tiles_at_once} tiles at once")
+                } else {
+                    String::new()
                 }
             ))),
             members => Ok(members),
@@ -240,39 +264,41 @@ impl TiledInput {
             .collect()
     }
 
-    /// Buckets every tile of `grid` that owns points into `scratch`
-    /// (what [`smooth_bucket`] reads): one pass over the input per group of
-    /// at most [`OPEN_BUCKETS`] tiles. `each_group` gets a group's buckets
-    /// (a tile holding only halo points has none) and the file's valid
-    /// points before the next group's pass, so a caller can smooth and
-    /// delete them first. Returns the number of passes.
-    pub fn bucket_groups(
+    /// How many bucketing passes the tiles of `grid` take: one per group
+    /// of at most [`OPEN_BUCKETS`] tiles.
+    pub fn groups(&self, grid: &TileGrid) -> usize {
+        self.tiles(grid).len().div_ceil(OPEN_BUCKETS)
+    }
+
+    /// Buckets group `group` of the tiles of `grid` that own points into
+    /// `scratch` (what [`smooth_bucket`] reads), in one pass over the input:
+    /// the group's buckets (a tile holding only halo points has none) and
+    /// the file's valid points.
+    pub fn bucket_group(
         &self,
         grid: &TileGrid,
+        group: usize,
         scratch: &dyn Scratch,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
-        mut each_group: impl FnMut(Vec<Bucket>, u64) -> Result<()>,
-    ) -> Result<usize> {
+    ) -> Result<(Vec<Bucket>, u64)> {
         let tiles = self.tiles(grid);
-        for group in tiles.chunks(OPEN_BUCKETS) {
-            let names: Vec<String> = group.iter().map(|&k| bucket_name(k)).collect();
-            let counts = self.fill_group(grid, group, &names, scratch, progress)?;
-            let mut buckets = Vec::new();
-            for (k, name) in names.into_iter().enumerate() {
-                if counts.own[k] == 0 {
-                    scratch.remove(&name)?;
-                    continue;
-                }
-                buckets.push(Bucket {
-                    key: group[k],
-                    name,
-                    members: counts.members[k],
-                    own: counts.own[k],
-                });
+        let keys = tiles.chunks(OPEN_BUCKETS).nth(group).unwrap_or_default();
+        let names: Vec<String> = keys.iter().map(|&k| bucket_name(k)).collect();
+        let counts = self.fill_group(grid, keys, &names, scratch, progress)?;
+        let mut buckets = Vec::new();
+        for (k, name) in names.into_iter().enumerate() {
+            if counts.own[k] == 0 {
+                scratch.remove(&name)?;
+                continue;
             }
-            each_group(buckets, counts.valid)?;
+            buckets.push(Bucket {
+                key: keys[k],
+                name,
+                members: counts.members[k],
+                own: counts.own[k],
+            });
         }
-        Ok(tiles.len().div_ceil(OPEN_BUCKETS))
+        Ok((buckets, counts.valid))
     }
 
     /// Removes every bucket of `grid`'s tiles that `scratch` holds (what a
@@ -335,23 +361,28 @@ impl TiledInput {
             failed.take().map_or(Ok(()), Err)
         })?;
         for (_, (k, writer)) in writers {
-            (writer.into_inner()).map_err(|e| scratch.error(&names[k], e.into_error()))?;
+            // Flushed before it closes: a storage may hold writes until then.
+            let mut file =
+                (writer.into_inner()).map_err(|e| scratch.error(&names[k], e.into_error()))?;
+            file.flush().map_err(|e| scratch.error(&names[k], e))?;
         }
         Ok(counts)
     }
 
     /// Writes the output to `out` (opened for reading too: a COPC's
     /// hierarchy is fixed from what was written), reading the input again
-    /// and the new colors from `results`: the whole run's bytes.
+    /// and the new colors from `results` in `scratch`: the whole run's
+    /// bytes.
     pub fn write(
         &self,
         out: &mut dyn Sink,
-        results: &mut Results,
+        results: &Results,
+        scratch: &dyn Scratch,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<()> {
         let (stream, n) = (&self.stream, self.points());
-        let place = results.locate();
-        let mut colors = results.reader()?;
+        let place = results.locate(scratch);
+        let mut colors = results.reader(scratch)?;
         let length = stream.record_length();
         let mut patch = Vec::new();
         stream.write(out, &mut |first, records| {
@@ -388,10 +419,178 @@ type BucketWriter<'a> = BufWriter<Box<dyn ScratchFile + 'a>>;
 /// Each bucket's write buffer.
 const BUCKET_BUFFER: usize = 64 << 10;
 
+/// A run within a budget taken a step at a time, for a caller that
+/// smooths its tiles elsewhere (the browser's workers, several at once):
+/// [`BudgetRun::open`] scans the input and plans the tiles;
+/// [`BudgetRun::bucket_group`] buckets each group of tiles; each bucket is
+/// smoothed by [`smooth_bucket`] (here, or in another instance with the
+/// bucket's bytes) and given back, in the group's order, to
+/// [`BudgetRun::add_tile`]; [`BudgetRun::finish`] writes the output. The
+/// steps are [`smooth_within_budget`]'s, so the bytes are its.
+pub struct BudgetRun {
+    tiled: TiledInput,
+    grid: TileGrid,
+    members_allowed: u64,
+    /// The memory left for tiles beside the fixed parts, bytes.
+    tile_bytes: u64,
+    results: Results,
+    report: BudgetReport,
+    means: Means,
+    own_done: u64,
+}
+
+impl BudgetRun {
+    /// Scans `input` and plans its tiles for `options` within `budget`,
+    /// its results file created in `scratch`.
+    pub fn open(
+        input: Input,
+        options: &SmoothOptions,
+        budget: &MemoryBudget,
+        scratch: &dyn Scratch,
+        progress: &(dyn Fn(Pass, u64, u64) + Sync),
+    ) -> Result<Self> {
+        let tiled = TiledInput::open(input, options, budget.tile_size, progress)?;
+        let n = tiled.points();
+        let points = usize::try_from(n).map_err(|_| over_budget(format!("{n} points")))?;
+        let batch = options.method == crate::options::Method::Batch;
+        let at_once = budget.tiles_at_once.max(1) as u64;
+        let fixed = tiled.fixed_bytes(batch, at_once);
+        let members_allowed = tiled.members_within(budget.bytes, batch, at_once)?;
+        let grid = match budget.tile_size {
+            Some(side) => TileGrid::new(side, tiled.halo())?,
+            None => tiled.grid_within(members_allowed)?,
+        };
+        let results = Results::create(scratch, RESULTS_NAME, n)?;
+        let report = BudgetReport {
+            stats: SmoothStats {
+                points,
+                seeds: batch.then_some(0),
+                ..SmoothStats::default()
+            },
+            tile_size: grid.side(),
+            tiles: 0,
+            groups: tiled.groups(&grid),
+            largest_tile: 0,
+            planned_bytes: fixed + at_once * tiled.largest_tile(&grid) * BYTES_PER_TILE_POINT,
+            temp_bytes: RESULT_BYTES * n,
+            mean_radius: None,
+            mean_entropy: None,
+            encoding: tiled.encoding(),
+        };
+        Ok(BudgetRun {
+            tile_bytes: budget.bytes.saturating_sub(fixed),
+            tiled,
+            grid,
+            members_allowed,
+            results,
+            report,
+            means: Means::default(),
+            own_done: 0,
+        })
+    }
+
+    /// What the run has done so far; its memory plan, tiles and temporary
+    /// space are known once it is open.
+    pub fn report(&self) -> &BudgetReport {
+        &self.report
+    }
+
+    /// Buckets group `group` (of [`BudgetReport::groups`]) into `scratch`:
+    /// its tiles' buckets, in order, each checked against the budget.
+    pub fn bucket_group(
+        &mut self,
+        group: usize,
+        scratch: &dyn Scratch,
+        progress: &(dyn Fn(Pass, u64, u64) + Sync),
+    ) -> Result<Vec<Bucket>> {
+        let (buckets, valid) = self
+            .tiled
+            .bucket_group(&self.grid, group, scratch, progress)?;
+        self.report.stats.valid = valid as usize;
+        let held: u64 = buckets.iter().map(|b| b.members).sum();
+        let disk = RESULT_BYTES * self.tiled.points() + held * BUCKET_RECORD as u64;
+        self.report.temp_bytes = self.report.temp_bytes.max(disk);
+        if let Some(bucket) = buckets.iter().find(|b| b.members > self.members_allowed) {
+            return Err(over_budget(format!(
+                "tile {:?} of side {} holds {} points with its halo, more than the {} bytes left after the fixed parts can smooth ({} points); raise the memory budget or give a smaller tile size",
+                bucket.key,
+                self.grid.side(),
+                bucket.members,
+                self.tile_bytes,
+                self.members_allowed
+            )));
+        }
+        Ok(buckets)
+    }
+
+    /// Takes in the smoothed `tile` of `bucket` (its bucket already
+    /// removed from `scratch`): its colors into the results, its work into
+    /// the report. Tiles come in their groups' order.
+    pub fn add_tile(
+        &mut self,
+        bucket: &Bucket,
+        tile: &TileColors,
+        scratch: &dyn Scratch,
+        progress: &(dyn Fn(Pass, u64, u64) + Sync),
+    ) -> Result<()> {
+        if tile.indices.len() as u64 != bucket.own {
+            return Err(Error::LengthMismatch {
+                what: format!(
+                    "tile {:?} came back with {} points, not its {} own points",
+                    bucket.key,
+                    tile.indices.len(),
+                    bucket.own
+                ),
+            });
+        }
+        let report = &mut self.report;
+        report.tiles += 1;
+        report.largest_tile = report.largest_tile.max(bucket.members);
+        self.results.write(scratch, tile)?;
+        self.means.add(&tile.smoothed, &tile.radius, &tile.entropy);
+        report.stats.smoothed += tile.smoothed.iter().filter(|&&s| s).count();
+        report.stats.add(&tile.stats, StatsSum::Tiles);
+        self.own_done += tile.indices.len() as u64;
+        progress(Pass::Smoothing, self.own_done, report.stats.valid as u64);
+        Ok(())
+    }
+
+    /// Writes the output to `out` (read too: a COPC's hierarchy is fixed
+    /// from what was written) once every tile is in, and removes the
+    /// results: the run's report.
+    pub fn finish(
+        self,
+        out: &mut dyn Sink,
+        scratch: &dyn Scratch,
+        progress: &(dyn Fn(Pass, u64, u64) + Sync),
+    ) -> Result<BudgetReport> {
+        let BudgetRun {
+            tiled,
+            results,
+            mut report,
+            means,
+            ..
+        } = self;
+        tiled.write(out, &results, scratch, progress)?;
+        results.remove(scratch)?;
+        report.mean_radius = means.radius();
+        report.mean_entropy = means.entropy();
+        Ok(report)
+    }
+
+    /// Removes what the run keeps in `scratch` (after a failure; a file
+    /// already gone is no error).
+    pub fn abandon(&self, scratch: &dyn Scratch) {
+        self.tiled.remove_buckets(&self.grid, scratch);
+        let _ = scratch.remove(RESULTS_NAME);
+    }
+}
+
 /// Smooths the cloud file `input` (LAS, LAZ, COPC, binary PLY or binary
-/// PCD) into `output` (read too: a COPC's hierarchy is fixed from what was written) within
-/// `budget`, keeping its buckets and results in `scratch`: the bytes the whole run (`smooth` and `CloudFile::to_bytes`)
-/// gives, for batch those of the run in tiles of the same side (SPEC §10).
+/// PCD) into `output` (read too: a COPC's hierarchy is fixed from what was
+/// written) within `budget`, keeping its buckets and results in `scratch`:
+/// the bytes the whole run (`smooth` and `CloudFile::to_bytes`) gives, for
+/// batch those of the run in tiles of the same side (SPEC §10).
 /// `progress` is told each pass's points done out of its total.
 pub fn smooth_within_budget(
     input: Input,
@@ -401,78 +600,28 @@ pub fn smooth_within_budget(
     scratch: &dyn Scratch,
     progress: &(dyn Fn(Pass, u64, u64) + Sync),
 ) -> Result<BudgetReport> {
-    let tiled = TiledInput::open(input, options, budget.tile_size, progress)?;
-    let n = tiled.points();
-    let points = usize::try_from(n).map_err(|_| over_budget(format!("{n} points")))?;
-    let order = BatchOrder::for_points(n, options)?;
-    let fixed = tiled.fixed_bytes(order.is_some());
-    let members_allowed = tiled.members_within(budget.bytes, order.is_some())?;
-    let grid = match budget.tile_size {
-        Some(side) => TileGrid::new(side, tiled.halo())?,
-        None => tiled.grid_within(members_allowed)?,
-    };
+    let mut run = BudgetRun::open(input, options, budget, scratch, progress)?;
+    let order = BatchOrder::for_points(run.tiled.points(), options)?;
     // The passes, whose failure (a full disk, a bad record) leaves nothing
     // in `scratch`: every file is closed before the removal.
-    let mut passes = || -> Result<BudgetReport> {
-        let mut results = Results::create(scratch, RESULTS_NAME, n)?;
-        let mut report = BudgetReport {
-            stats: SmoothStats {
-                points,
-                seeds: order.as_ref().map(|_| 0),
-                ..SmoothStats::default()
-            },
-            tile_size: grid.side(),
-            tiles: 0,
-            groups: 0,
-            largest_tile: 0,
-            planned_bytes: fixed + tiled.largest_tile(&grid) * BYTES_PER_TILE_POINT,
-            temp_bytes: RESULT_BYTES * n,
-            mean_radius: None,
-            mean_entropy: None,
-            encoding: tiled.encoding(),
-        };
-        let mut means = Means::default();
-        let mut own_done = 0u64;
-        report.groups = tiled.bucket_groups(&grid, scratch, progress, |buckets, valid| {
-            report.stats.valid = valid as usize;
-            let held: u64 = buckets.iter().map(|b| b.members).sum();
-            let disk = RESULT_BYTES * n + held * BUCKET_RECORD as u64;
-            report.temp_bytes = report.temp_bytes.max(disk);
-            for bucket in buckets {
-                if bucket.members > members_allowed {
-                    return Err(over_budget(format!(
-                        "tile {:?} of side {} holds {} points with its halo, more than the {} bytes left after the fixed parts can smooth ({members_allowed} points); raise the memory budget or give a smaller tile size",
-                        bucket.key,
-                        grid.side(),
-                        bucket.members,
-                        budget.bytes.saturating_sub(fixed)
-                    )));
-                }
+    let mut tiles = || -> Result<()> {
+        for group in 0..run.report.groups {
+            for bucket in run.bucket_group(group, scratch, progress)? {
                 let tile = smooth_bucket(scratch, &bucket.name, options, order.as_ref())?;
                 scratch.remove(&bucket.name)?;
-                report.tiles += 1;
-                report.largest_tile = report.largest_tile.max(bucket.members);
-                results.write(&tile)?;
-                means.add(&tile.smoothed, &tile.radius, &tile.entropy);
-                report.stats.smoothed += tile.smoothed.iter().filter(|&&s| s).count();
-                report.stats.add(&tile.stats, StatsSum::Tiles);
-                own_done += tile.indices.len() as u64;
-                progress(Pass::Smoothing, own_done, valid);
+                run.add_tile(&bucket, &tile, scratch, progress)?;
             }
-            Ok(())
-        })?;
-        report.mean_radius = means.radius();
-        report.mean_entropy = means.entropy();
-        tiled.write(output, &mut results, progress)?;
-        results.remove()?;
-        Ok(report)
+        }
+        Ok(())
     };
-    let done = passes();
-    if done.is_err() {
-        tiled.remove_buckets(&grid, scratch);
-        let _ = scratch.remove(RESULTS_NAME);
+    if let Err(e) = tiles() {
+        run.abandon(scratch);
+        return Err(e);
     }
-    done
+    // A failed write leaves only the results file.
+    (run.finish(output, scratch, progress)).inspect_err(|_| {
+        let _ = scratch.remove(RESULTS_NAME);
+    })
 }
 
 /// The results file of a run within a budget, in its scratch space.

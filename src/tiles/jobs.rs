@@ -388,14 +388,15 @@ pub fn plan_jobs(
         JobSize::Side(side) => TileGrid::new(side, tiled.halo())?,
         JobSize::Memory(bytes) => {
             let batch = options.method == crate::options::Method::Batch;
-            tiled.grid_within(tiled.members_within(bytes, batch)?)?
+            tiled.grid_within(tiled.members_within(bytes, batch, 1)?)?
         }
     };
     let side = grid.side();
     let folder = Folder(std::path::absolute(buckets).map_err(Error::io(buckets))?);
     let mut jobs = Vec::new();
-    let bucketed = tiled.bucket_groups(&grid, &folder, progress, |group, _| {
-        for b in group {
+    let bucketed = (0..tiled.groups(&grid)).try_for_each(|group| {
+        let (buckets, _) = tiled.bucket_group(&grid, group, &folder, progress)?;
+        for b in buckets {
             let mut job = job_of(jobs.len(), b.key, side, b.own, b.members);
             job.bucket = Some(folder.path(&b.name));
             jobs.push(job);
@@ -627,15 +628,15 @@ fn merge_streamed(
     if format.is_some_and(|f| f != tiled.encoding()) {
         return Err(plan.wrong("a streamed plan's output is in the input's encoding"));
     }
-    let mut results = Results::create(scratch, "colors.bin", plan.points)?;
+    let results = Results::create(scratch, "colors.bin", plan.points)?;
     let mut smoothed = 0;
     let merged = (0..plan.jobs.len()).try_for_each(|job| {
         let part = read_job_file(plan, dir, job)?;
         smoothed += part.smoothed.iter().filter(|&&s| s).count();
-        results.write(&part)
+        results.write(scratch, &part)
     });
-    let written = merged.and_then(|()| tiled.write(out, &mut results, progress));
-    results.remove()?;
+    let written = merged.and_then(|()| tiled.write(out, &results, scratch, progress));
+    results.remove(scratch)?;
     written?;
     Ok(Merged {
         smoothed,

@@ -39,7 +39,7 @@ mod storage;
 
 pub use bucket::{Bucket, TileColors, bucket_members, smooth_bucket};
 pub use budget::{
-    BYTES_PER_TILE_POINT, BudgetReport, MemoryBudget, OPEN_BUCKETS, Pass, TiledInput,
+    BYTES_PER_TILE_POINT, BudgetReport, BudgetRun, MemoryBudget, OPEN_BUCKETS, Pass, TiledInput,
     smooth_within_budget,
 };
 pub use grid::{Tile, TileGrid, plan_tiles, tile_halo, tile_of};

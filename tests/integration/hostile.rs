@@ -174,10 +174,7 @@ fn within_budget(bytes: &[u8], options: &SmoothOptions, scratch: &Path) -> Resul
     let input = colorsmooth::io::Input::new("input", Box::new(Cursor::new(bytes.to_vec())))
         .map_err(|e| e.to_string())?;
     let mut out = Cursor::new(Vec::new());
-    let budget = MemoryBudget {
-        bytes: 64 << 20,
-        tile_size: Some(0.6),
-    };
+    let budget = MemoryBudget::new(64 << 20, Some(0.6));
     smooth_within_budget(
         input,
         &mut out,

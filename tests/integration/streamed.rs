@@ -78,10 +78,7 @@ fn a_budget_run_over_many_batches_and_chunks_writes_the_whole_run_s_file() {
             .truncate(true)
             .open(&path)
             .unwrap();
-        let budget = MemoryBudget {
-            bytes: 160 << 20,
-            tile_size: None,
-        };
+        let budget = MemoryBudget::new(160 << 20, None);
         let passes = std::sync::Mutex::new(Vec::new());
         let progress = |pass: Pass, _: u64, _: u64| passes.lock().unwrap().push(pass);
         let report = smooth_within_budget(
@@ -136,10 +133,7 @@ fn a_budget_run_streams_from_and_to_buffers_with_its_buckets_in_memory() {
         let scratch = crate::support::MemoryScratch::default();
         let mut output = Cursor::new(Vec::new());
         let source = colorsmooth::io::Input::new("buffer", Box::new(Cursor::new(input))).unwrap();
-        let budget = MemoryBudget {
-            bytes: 64 << 20,
-            tile_size: Some(0.5),
-        };
+        let budget = MemoryBudget::new(64 << 20, Some(0.5));
         let report = smooth_within_budget(
             source,
             &mut output,
@@ -162,10 +156,7 @@ fn a_budget_run_streams_from_and_to_buffers_with_its_buckets_in_memory() {
 fn a_full_scratch_space_at_any_point_fails_the_run_and_leaves_nothing() {
     let bytes = large_las(60_000, true);
     let options = SmoothOptions::new(Filter::Gaussian, Method::Variation).with_radius(0.1);
-    let budget = MemoryBudget {
-        bytes: 64 << 20,
-        tile_size: Some(0.6),
-    };
+    let budget = MemoryBudget::new(64 << 20, Some(0.6));
     let run = |scratch: &crate::support::MemoryScratch| {
         let source = colorsmooth::io::Input::new("buffer", Box::new(Cursor::new(bytes.clone())))?;
         smooth_within_budget(
@@ -192,4 +183,101 @@ fn a_full_scratch_space_at_any_point_fails_the_run_and_leaves_nothing() {
         let left: Vec<String> = full.files.lock().unwrap().keys().cloned().collect();
         assert!(left.is_empty(), "{capacity}: left {left:?}");
     }
+}
+
+/// The run a step at a time, as the browser's workers take it: each
+/// bucket's bytes moved to another scratch space (another instance),
+/// smoothed there, its colors sent back as bytes — the bytes and figures of
+/// `smooth_within_budget`; several tiles at once share the budget (smaller
+/// tiles, the same bytes); colors that are not a tile's are refused.
+#[test]
+fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
+    use colorsmooth::{BatchOrder, BudgetRun, Scratch, TileColors, smooth_bucket};
+    use std::io::Read;
+    let input = large_las(120_000, true);
+    let options = SmoothOptions::new(Filter::Bilateral, Method::Discrimination).with_radius(0.08);
+    let source =
+        || colorsmooth::io::Input::new("buffer", Box::new(Cursor::new(input.clone()))).unwrap();
+    let budget = MemoryBudget::new(64 << 20, None);
+    let (mut direct, scratch) = (
+        Cursor::new(Vec::new()),
+        crate::support::MemoryScratch::default(),
+    );
+    let whole = smooth_within_budget(
+        source(),
+        &mut direct,
+        &options,
+        &budget,
+        &scratch,
+        &|_, _, _| {},
+    )
+    .unwrap();
+    let stepwise = |at_once: usize| {
+        let budget = MemoryBudget {
+            tiles_at_once: at_once,
+            ..budget.clone()
+        };
+        let scratch = crate::support::MemoryScratch::default();
+        let mut run =
+            BudgetRun::open(source(), &options, &budget, &scratch, &|_, _, _| {}).unwrap();
+        let order = BatchOrder::for_points(run.report().stats.points as u64, &options).unwrap();
+        for group in 0..run.report().groups {
+            let buckets = run.bucket_group(group, &scratch, &|_, _, _| {}).unwrap();
+            for bucket in &buckets {
+                let mut bytes = Vec::new();
+                (scratch.open(&bucket.name).unwrap())
+                    .read_to_end(&mut bytes)
+                    .unwrap();
+                scratch.remove(&bucket.name).unwrap();
+                let elsewhere = crate::support::MemoryScratch::default();
+                elsewhere
+                    .files
+                    .lock()
+                    .unwrap()
+                    .insert(bucket.name.clone(), bytes);
+                let colors = smooth_bucket(&elsewhere, &bucket.name, &options, order.as_ref())
+                    .unwrap()
+                    .to_bytes();
+                let tile = TileColors::from_bytes(&colors).unwrap();
+                run.add_tile(bucket, &tile, &scratch, &|_, _, _| {})
+                    .unwrap();
+            }
+        }
+        let mut out = Cursor::new(Vec::new());
+        let report = run.finish(&mut out, &scratch, &|_, _, _| {}).unwrap();
+        assert!(scratch.files.lock().unwrap().is_empty());
+        (out.into_inner(), report)
+    };
+    let (one, report) = stepwise(1);
+    assert!(
+        one == direct.get_ref()[..],
+        "one tile at a time: smooth_within_budget's bytes"
+    );
+    let untimed = |mut r: colorsmooth::BudgetReport| {
+        (r.stats.index_ms, r.stats.filter_ms) = (0.0, 0.0);
+        r
+    };
+    assert_eq!(untimed(report), untimed(whole.clone()), "the same figures");
+    let (two, shared) = stepwise(2);
+    assert!(two == direct.get_ref()[..], "two at once: the same bytes");
+    assert!(
+        shared.tile_size < whole.tile_size && shared.tiles > whole.tiles,
+        "{shared:?} against {whole:?}"
+    );
+    assert!(shared.planned_bytes <= 64 << 20, "{shared:?}");
+
+    let e = TileColors::from_bytes(b"CSCOLOR1 not a tile").unwrap_err();
+    assert!(e.to_string().contains("not a tile's colors"), "{e}");
+    let mut cut = TileColors {
+        indices: vec![3],
+        colors: vec![[1, 2, 3]],
+        smoothed: vec![true],
+        radius: vec![0.1],
+        entropy: vec![f64::NAN],
+        ..TileColors::default()
+    }
+    .to_bytes();
+    cut.pop();
+    let e = TileColors::from_bytes(&cut).unwrap_err();
+    assert!(e.to_string().contains("not 1 records of 28"), "{e}");
 }

@@ -25,11 +25,26 @@ export async function openDemoPage(viewport, watch = () => {}) {
   return { page, close };
 }
 
-export async function launch() {
+const ARGS = ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+  '--disable-component-update', '--disable-sync'];
+
+function chromiumPath() {
   if (!existsSync(CHROMIUM)) throw new Error(`${CHROMIUM} is missing: scripts/setup.sh installs Debian's chromium`);
-  return chromium.launch({
-    executablePath: CHROMIUM,
-    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync'],
-  });
+  return CHROMIUM;
+}
+
+/** Headless chromium with a fresh incognito profile (its private file system held in memory). */
+export async function launch() {
+  return chromium.launch({ executablePath: chromiumPath(), args: ARGS });
+}
+
+/**
+ * Headless chromium with the profile folder `dir`, as a user's browser
+ * runs: its private file system on disk. (An incognito profile keeps it in
+ * memory, where each write costs about a millisecond and every stored byte
+ * counts in the tab's memory — not what a user's tab measures.) A context,
+ * closed with `close()`.
+ */
+export async function launchWithProfile(dir) {
+  return chromium.launchPersistentContext(dir, { executablePath: chromiumPath(), args: ARGS });
 }

@@ -75,6 +75,13 @@ export function blockScratch(backing, blockSize = 1 << 20) {
     open: (name) => handle(entryOf(name)),
     size: (name) => entryOf(name).size,
     remove,
+    /** File `name`'s bytes, the file removed (a bucket moved to another worker). */
+    take(name) {
+      const entry = entryOf(name);
+      const bytes = handle(entry).read(0, entry.size);
+      remove(name);
+      return bytes;
+    },
     locate: (name) => `the private file system's scratch file, ${name}`,
     /** Bytes the backing file holds (its peak use). */
     backingBytes: () => blocks * blockSize,

@@ -1,10 +1,13 @@
 // The browser module worker of a run within a memory budget: a Blob read
 // by slices (FileReaderSync), the scratch space in one private file system
 // file (block-scratch.js), the output written to another, all through the
-// wasm binding's smoothWithinBudget — the core code `colorsmooth smooth
-// --memory` runs, so the same bytes. The page holds the run's Web Lock
-// (budget.js).
-import init, { smoothWithinBudget } from '../pkg/colorsmooth.js';
+// wasm binding's BudgetRun — the core code `colorsmooth smooth --memory`
+// runs, so the same bytes. Its tiles are smoothed by a pool of tile workers
+// (tile-worker.js), several at once: each bucket's bytes move to a free
+// worker and its colors come back; they are taken in, in order, as they
+// arrive. The page holds the run's Web Lock (budget.js); stopping this
+// worker stops its tile workers.
+import init, { BudgetRun } from '../pkg/colorsmooth.js';
 import { blockScratch } from './block-scratch.js';
 
 /** A Blob as the binding's input handle. */
@@ -35,6 +38,43 @@ function accessHandle(handle) {
   };
 }
 
+/**
+ * Smooths `buckets` over the worker `pool`, a bucket per free worker, and
+ * gives each tile's colors to `run` in the buckets' order.
+ */
+function smoothGroup(run, buckets, scratch, pool, options, points) {
+  return new Promise((resolve, reject) => {
+    const arrived = new Map();
+    let [sent, added] = [0, 0];
+    const send = (worker) => {
+      if (sent === buckets.length) return;
+      const k = sent++;
+      const bytes = scratch.take(buckets[k].name);
+      worker.postMessage({ k, name: buckets[k].name, bytes, options, points }, [bytes.buffer]);
+    };
+    const received = (worker) => ({ data }) => {
+      try {
+        if (data.error) throw new Error(data.error);
+        arrived.set(data.k, data.colors);
+        while (arrived.has(added)) {
+          run.addTile(added, arrived.get(added));
+          arrived.delete(added++);
+        }
+        if (added === buckets.length) resolve();
+        else send(worker);
+      } catch (error) {
+        reject(error);
+      }
+    };
+    if (buckets.length === 0) resolve();
+    for (const worker of pool) {
+      worker.onmessage = received(worker);
+      worker.onerror = (e) => reject(new Error(`colorsmooth: a tile worker failed: ${e.message ?? 'it did not load'}`));
+      send(worker);
+    }
+  });
+}
+
 self.onmessage = async ({ data: { blob, options, budget, folder, output } }) => {
   let scratchHandle;
   let outputHandle;
@@ -55,8 +95,20 @@ self.onmessage = async ({ data: { blob, options, budget, folder, output } }) => 
         self.postMessage({ type: 'progress', pass, done, total });
       }
     };
-    const report = smoothWithinBudget(blobInput(blob), accessHandle(outputHandle), scratch, options, budget, progress);
-    outputHandle.flush();
+    const workers = budget.workers ?? 1;
+    const run = new BudgetRun(blobInput(blob), scratch, options, { ...budget, workers }, progress);
+    self.postMessage({ type: 'planned', report: run.report() });
+    const points = run.report().stats.points;
+    const pool = Array.from({ length: workers }, () => new Worker(new URL('./tile-worker.js', import.meta.url), { type: 'module' }));
+    try {
+      for (let group = 0; group < run.groups; group++) {
+        await smoothGroup(run, run.bucketGroup(group), scratch, pool, options, points);
+      }
+    } finally {
+      for (const worker of pool) worker.terminate();
+    }
+    const report = run.finish(accessHandle(outputHandle));
+    run.free();
     report.scratchBytes = scratch.backingBytes();
     outputHandle.close();
     scratchHandle.close();

@@ -31,13 +31,16 @@ async function removeFolder(folder) {
 
 /**
  * Smooths `blob` (LAS, LAZ, COPC, binary PLY or binary PCD) within
- * `budget` (`{ memory: bytes, tileSize? }`). Resolves to `{ report, file,
- * remove }`: `file` is the output, a disk-backed File in the private file
- * system (download it, or write it where the user picks), kept until
- * `remove()`. `onProgress({ pass, done, total })` follows the passes;
- * aborting `signal` stops the worker and removes everything the run made.
+ * `budget` (`{ memory: bytes, tileSize?, workers? }`: `workers` tiles are
+ * smoothed at once, each in its worker, sharing the budget; default 1).
+ * Resolves to `{ report, file, remove }`: `file` is the output, a
+ * disk-backed File in the private file system (download it, or write it
+ * where the user picks), kept until `remove()`. `onPlanned(report)` gets
+ * the plan once the input is scanned (tiles, planned peak, temporary
+ * space); `onProgress({ pass, done, total })` follows the passes; aborting
+ * `signal` stops the workers and removes everything the run made.
  */
-export async function smoothBlobWithinBudget(blob, options, budget, { onProgress, signal } = {}) {
+export async function smoothBlobWithinBudget(blob, options, budget, { onProgress, onPlanned, signal } = {}) {
   const folder = `run-${crypto.randomUUID()}`;
   let release;
   const held = new Promise((r) => { release = r; });
@@ -54,6 +57,7 @@ export async function smoothBlobWithinBudget(blob, options, budget, { onProgress
     const report = await new Promise((resolve, reject) => {
       worker.onmessage = ({ data }) => {
         if (data.type === 'progress') onProgress?.(data);
+        else if (data.type === 'planned') onPlanned?.(data.report);
         else if (data.type === 'done') resolve(data.report);
         else reject(new Error(data.message));
       };

@@ -14,7 +14,7 @@ use crate::files::{
     create_scratch, folder_of, remove_dead_leftovers, remove_scratch, run_tag, write_atomically,
     write_file_atomically,
 };
-use crate::progress::{pass_progress, progress_bar};
+use crate::progress::{PassClock, pass_progress, progress_bar};
 use crate::report::{Finished, Invocation, ms, report_smoothing};
 
 #[derive(clap::Args)]
@@ -120,12 +120,10 @@ fn smooth_within(
     remove_dead_leftovers(&scratch_parent);
     let scratch = scratch_parent.join(format!(".colorsmooth-tiles-{}", run_tag()));
     let bar = progress_bar(0, "scanning");
-    let progress = pass_progress(&bar);
+    let clock = PassClock::new();
+    let progress = pass_progress(&bar, Some(&clock));
     let mut report = None;
-    let budget = MemoryBudget {
-        bytes,
-        tile_size: a.tile_size,
-    };
+    let budget = MemoryBudget::new(bytes, a.tile_size);
     // The output is opened first: a missing folder is refused as the
     // whole run refuses it, not made by the scratch folder's creation.
     let written = write_file_atomically(&a.output, |out| {
@@ -165,6 +163,7 @@ fn smooth_within(
                 "largest_tile_points": report.largest_tile,
                 "planned_peak_bytes": report.planned_bytes,
                 "temp_disk_bytes": report.temp_bytes,
+                "passes_ms": clock.durations_ms(),
                 "total_ms": ms(started),
             })),
             positions: None,

@@ -99,7 +99,7 @@ fn plan(a: &PlanArgs) -> Result<()> {
     let bar = progress_bar(0, "scanning");
     let planned = create_scratch(&staging)
         .and_then(|()| {
-            colorsmooth::plan_jobs(&input, &options, size, &staging, &pass_progress(&bar))
+            colorsmooth::plan_jobs(&input, &options, size, &staging, &pass_progress(&bar, None))
         })
         .and_then(|mut plan| {
             match plan.is_bucketed() {
@@ -154,7 +154,7 @@ fn run(a: &RunArgs) -> Result<()> {
 fn merge(a: &MergeArgs) -> Result<()> {
     let plan = Plan::read(&a.plan)?;
     let bar = progress_bar(0, "writing");
-    let progress = pass_progress(&bar);
+    let progress = pass_progress(&bar, None);
     // A bucketed plan's colors are gathered in a folder beside the output.
     let scratch = folder_of(&a.output).join(format!(".colorsmooth-merge-{}", run_tag()));
     let mut merged = None;

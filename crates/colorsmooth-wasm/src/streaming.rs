@@ -4,6 +4,10 @@
 //! Node), the output and the scratch space's files read and written by
 //! offset (the origin-private file system's sync access handles, `fs`).
 //! The same core code as `colorsmooth smooth --memory`, so the same bytes.
+//! `smoothWithinBudget` runs it whole in this instance; `BudgetRun` takes
+//! it a step at a time so that its tiles can be smoothed by
+//! `smoothBucket` in other instances (the browser's workers), several at
+//! once.
 //!
 //! A handle is `{ size(), read(offset, length) → Uint8Array }`, and for the
 //! output and scratch files also `write(offset, bytes)`, `truncate(length)`
@@ -107,11 +111,18 @@ fn number(value: JsValue, what: &str) -> std::io::Result<u64> {
     }
 }
 
+/// Writes gathered before one call to the JS handle: each call crosses
+/// into JS, and a private file system write has a cost of its own (about
+/// a millisecond in an incognito profile, whatever its size).
+const WRITE_GATHER: usize = 1 << 20;
+
 /// A file the core reads and writes, standing for a JS handle.
 #[derive(Debug)]
 struct JsFile {
     id: usize,
     position: u64,
+    /// Bytes written at `position` onwards, not yet handed to JS.
+    pending: Vec<u8>,
     /// Closed when dropped: a scratch file (the caller closes its input
     /// and output).
     owned: bool,
@@ -122,17 +133,36 @@ impl JsFile {
         JsFile {
             id: register(handle),
             position: 0,
+            pending: Vec::new(),
             owned,
         }
     }
 
-    fn size(&self) -> std::io::Result<u64> {
+    fn size(&mut self) -> std::io::Result<u64> {
+        self.hand_over()?;
         number(call(&handle(self.id), "size", &[])?, "size()")
+    }
+
+    /// Hands the gathered writes to JS.
+    fn hand_over(&mut self) -> std::io::Result<()> {
+        if self.pending.is_empty() {
+            return Ok(());
+        }
+        let at = self.position as f64;
+        call(
+            &handle(self.id),
+            "write",
+            &[at.into(), Uint8Array::from(&self.pending[..]).into()],
+        )?;
+        self.position += self.pending.len() as u64;
+        self.pending.clear();
+        Ok(())
     }
 }
 
 impl Drop for JsFile {
     fn drop(&mut self) {
+        let _ = self.hand_over();
         // The private file system removes only closed files.
         if self.owned {
             let _ = call_if_any(&handle(self.id), "close", &[]);
@@ -143,6 +173,7 @@ impl Drop for JsFile {
 
 impl Read for JsFile {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        self.hand_over()?;
         let at = self.position as f64;
         let got = call(
             &handle(self.id),
@@ -164,23 +195,22 @@ impl Read for JsFile {
 
 impl Write for JsFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        let at = self.position as f64;
-        call(
-            &handle(self.id),
-            "write",
-            &[at.into(), Uint8Array::from(buf).into()],
-        )?;
-        self.position += buf.len() as u64;
+        self.pending.extend_from_slice(buf);
+        if self.pending.len() >= WRITE_GATHER {
+            self.hand_over()?;
+        }
         Ok(buf.len())
     }
 
     fn flush(&mut self) -> std::io::Result<()> {
+        self.hand_over()?;
         call_if_any(&handle(self.id), "flush", &[]).map_or(Ok(()), |r| r.map(|_| ()))
     }
 }
 
 impl Seek for JsFile {
     fn seek(&mut self, to: SeekFrom) -> std::io::Result<u64> {
+        self.hand_over()?;
         let (base, delta) = match to {
             SeekFrom::Start(at) => (at, 0),
             SeekFrom::End(delta) => (self.size()?, delta),
@@ -195,6 +225,7 @@ impl Seek for JsFile {
 
 impl ScratchFile for JsFile {
     fn set_len(&mut self, len: u64) -> std::io::Result<()> {
+        self.hand_over()?;
         call(&handle(self.id), "truncate", &[(len as f64).into()]).map(|_| ())
     }
 }
@@ -235,8 +266,9 @@ impl Scratch for JsScratch {
     }
 }
 
-/// The budget object `{ memory, tileSize? }`.
-fn budget_arg(value: &JsValue) -> JsResult<MemoryBudget> {
+/// The budget object `{ memory, tileSize?, workers? }` (`workers`: tiles
+/// smoothed at once, read where the caller smooths tiles elsewhere).
+fn budget_arg(value: &JsValue, read_workers: bool) -> JsResult<MemoryBudget> {
     let get = |key: &str| Reflect::get(value, &key.into()).unwrap_or(JsValue::UNDEFINED);
     let bytes = match get("memory").as_f64() {
         Some(v) if v.is_finite() && v >= 1.0 => v as u64,
@@ -258,7 +290,20 @@ fn budget_arg(value: &JsValue) -> JsResult<MemoryBudget> {
             ));
         }
     };
-    Ok(MemoryBudget { bytes, tile_size })
+    let mut budget = MemoryBudget::new(bytes, tile_size);
+    let workers = get("workers");
+    if read_workers && !workers.is_undefined() {
+        budget.tiles_at_once = match workers.as_f64() {
+            Some(w) if w >= 1.0 && w.fract() == 0.0 && w <= 1024.0 => w as usize,
+            _ => {
+                return fail(format!(
+                    "budget.workers must be a whole number of workers from 1 to 1024, got {}",
+                    type_name(&workers)
+                ));
+            }
+        };
+    }
+    Ok(budget)
 }
 
 fn pass_name(pass: Pass) -> &'static str {
@@ -309,16 +354,35 @@ pub fn smooth_within_budget(
     progress: Option<Function>,
 ) -> JsResult<Object> {
     let options = smooth_options(&options)?;
-    let budget = budget_arg(&budget)?;
+    let budget = budget_arg(&budget, false)?;
+    let mut sink = JsFile::new(output, false);
+    let report = colorsmooth::smooth_within_budget(
+        input_arg(input)?,
+        &mut sink,
+        &options,
+        &budget,
+        &JsScratch { space: scratch },
+        &told(&progress),
+    )
+    .map_err(js_error)?;
+    sink.flush()
+        .map_err(|e| JsError::new(&format!("the output: {e}")))?;
+    Ok(report_object(&report))
+}
+
+/// The input handle as the core's input, named by its `name` if it has one.
+fn input_arg(input: JsValue) -> JsResult<colorsmooth::io::Input> {
     let name = Reflect::get(&input, &"name".into())
         .ok()
         .and_then(|n| n.as_string())
         .unwrap_or_else(|| "input".into());
-    let source =
-        colorsmooth::io::Input::new(name, Box::new(JsFile::new(input, false))).map_err(js_error)?;
-    let mut sink = JsFile::new(output, false);
-    let told = |pass: Pass, done: u64, total: u64| {
-        if let Some(f) = &progress {
+    colorsmooth::io::Input::new(name, Box::new(JsFile::new(input, false))).map_err(js_error)
+}
+
+/// The core's progress as calls of `progress(pass, done, total)`.
+fn told(progress: &Option<Function>) -> impl Fn(Pass, u64, u64) + Sync + '_ {
+    move |pass: Pass, done: u64, total: u64| {
+        if let Some(f) = progress {
             let _ = f.call3(
                 &JsValue::NULL,
                 &pass_name(pass).into(),
@@ -326,15 +390,147 @@ pub fn smooth_within_budget(
                 &(total as f64).into(),
             );
         }
-    };
-    let report = colorsmooth::smooth_within_budget(
-        source,
-        &mut sink,
-        &options,
-        &budget,
-        &JsScratch { space: scratch },
-        &told,
-    )
-    .map_err(js_error)?;
-    Ok(report_object(&report))
+    }
+}
+
+/// A run within a memory budget a step at a time (the core's
+/// `BudgetRun`): `new BudgetRun(input, scratch, options, { memory,
+/// tileSize?, workers? }, progress?)` scans the input and plans tiles for
+/// `workers` smoothed at once; for each group `g < groups`,
+/// `bucketGroup(g)` gives its buckets (`{ name, members, own, key }`),
+/// each smoothed by `smoothBucket` (anywhere, from the bucket's bytes)
+/// and given back in order with `addTile(k, colors)`; `finish(output)`
+/// writes the output: `smoothWithinBudget`'s bytes.
+#[wasm_bindgen(js_name = BudgetRun)]
+pub struct StepwiseRun {
+    run: Option<colorsmooth::BudgetRun>,
+    scratch: JsScratch,
+    progress: Option<Function>,
+    buckets: Vec<colorsmooth::Bucket>,
+}
+
+#[wasm_bindgen(js_class = BudgetRun)]
+impl StepwiseRun {
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        input: JsValue,
+        scratch: JsValue,
+        options: JsValue,
+        budget: JsValue,
+        progress: Option<Function>,
+    ) -> JsResult<StepwiseRun> {
+        let options = smooth_options(&options)?;
+        let budget = budget_arg(&budget, true)?;
+        let scratch = JsScratch { space: scratch };
+        let run = colorsmooth::BudgetRun::open(
+            input_arg(input)?,
+            &options,
+            &budget,
+            &scratch,
+            &told(&progress),
+        )
+        .map_err(js_error)?;
+        Ok(StepwiseRun {
+            run: Some(run),
+            scratch,
+            progress,
+            buckets: Vec::new(),
+        })
+    }
+
+    fn run(&mut self) -> JsResult<&mut colorsmooth::BudgetRun> {
+        match self.run.as_mut() {
+            Some(run) => Ok(run),
+            None => fail("the run is finished".into()),
+        }
+    }
+
+    /// The report so far (the plan's figures once open).
+    pub fn report(&mut self) -> JsResult<Object> {
+        Ok(report_object(self.run()?.report()))
+    }
+
+    /// Bucketing passes (groups of tiles).
+    #[wasm_bindgen(getter)]
+    pub fn groups(&mut self) -> JsResult<usize> {
+        Ok(self.run()?.report().groups)
+    }
+
+    /// Buckets group `group`: its buckets, `{ name, members, own, key }`.
+    #[wasm_bindgen(js_name = bucketGroup)]
+    pub fn bucket_group(&mut self, group: usize) -> JsResult<Array> {
+        let (scratch, progress) = (&self.scratch, &self.progress);
+        let run = self
+            .run
+            .as_mut()
+            .ok_or_else(|| JsError::new("the run is finished"))?;
+        self.buckets = (run.bucket_group(group, scratch, &told(progress))).map_err(js_error)?;
+        Ok(self
+            .buckets
+            .iter()
+            .map(|b| {
+                let o = Object::new();
+                set(&o, "name", b.name.as_str());
+                set(&o, "members", b.members as f64);
+                set(&o, "own", b.own as f64);
+                let key: Array = b.key.iter().map(|&k| JsValue::from(k as f64)).collect();
+                set(&o, "key", key);
+                JsValue::from(o)
+            })
+            .collect())
+    }
+
+    /// Takes in bucket `k` of the current group's colors (`smoothBucket`'s
+    /// bytes); its bucket must be removed from the scratch space already.
+    #[wasm_bindgen(js_name = addTile)]
+    pub fn add_tile(&mut self, k: usize, colors: &[u8]) -> JsResult<()> {
+        let tile = colorsmooth::TileColors::from_bytes(colors).map_err(js_error)?;
+        let (scratch, progress) = (&self.scratch, &self.progress);
+        let Some(bucket) = self.buckets.get(k) else {
+            return fail(format!(
+                "bucket {k} is not one of the group's {}",
+                self.buckets.len()
+            ));
+        };
+        let run = self
+            .run
+            .as_mut()
+            .ok_or_else(|| JsError::new("the run is finished"))?;
+        (run.add_tile(bucket, &tile, scratch, &told(progress))).map_err(js_error)
+    }
+
+    /// Writes the output through the handle `output`: the run's report.
+    pub fn finish(&mut self, output: JsValue) -> JsResult<Object> {
+        let run = self
+            .run
+            .take()
+            .ok_or_else(|| JsError::new("the run is finished"))?;
+        let mut sink = JsFile::new(output, false);
+        let report =
+            (run.finish(&mut sink, &self.scratch, &told(&self.progress))).map_err(js_error)?;
+        sink.flush()
+            .map_err(|e| JsError::new(&format!("the output: {e}")))?;
+        Ok(report_object(&report))
+    }
+}
+
+/// Smooths the tile whose bucket is `name` in `scratch` (a `BudgetRun`'s
+/// bucket, its bytes anywhere) for a run over `points` points with
+/// `options`: its colors as bytes, for `BudgetRun.addTile`.
+#[wasm_bindgen(js_name = smoothBucket)]
+pub fn smooth_bucket(
+    scratch: JsValue,
+    name: &str,
+    options: JsValue,
+    points: f64,
+) -> JsResult<Uint8Array> {
+    let options = smooth_options(&options)?;
+    if !(points >= 0.0 && points.fract() == 0.0) {
+        return fail(format!("points must be a whole number, got {points}"));
+    }
+    let order = colorsmooth::BatchOrder::for_points(points as u64, &options).map_err(js_error)?;
+    let scratch = JsScratch { space: scratch };
+    let tile =
+        colorsmooth::smooth_bucket(&scratch, name, &options, order.as_ref()).map_err(js_error)?;
+    Ok(Uint8Array::from(&tile.to_bytes()[..]))
 }
