@@ -225,13 +225,6 @@ async function runStreamed() {
   const file = state.streamed;
   const memory = Math.floor(Number($('memory').value)) * MIB;
   if (!(memory >= 64 * MIB)) return showMessage('The memory budget must be at least 64 MiB.');
-  // The output is about the input's size; the buckets and results about as much again.
-  const need = 2 * file.size;
-  const { usage, quota } = await storageUse();
-  const held = state.stored?.file.size ?? 0;
-  if (quota - usage + held < need) {
-    return showMessage(`${file.name} needs about ${bytesText(need)} of browser storage (its output and temporary files); ${bytesText(quota - usage + held)} of ${bytesText(quota)} is free.`);
-  }
   await clearStored();
   const workers = Math.max(1, Math.floor(Number($('workers').value)) || 1);
   const { controller, started, o } = beginRun();

@@ -94,6 +94,10 @@ pub struct BudgetReport {
     pub planned_bytes: u64,
     /// The most temporary disk held at once, bytes.
     pub temp_bytes: u64,
+    /// The temporary disk planned before the buckets are written, bytes:
+    /// the results and the largest group's buckets as the density grid
+    /// bounds them (at least [`BudgetReport::temp_bytes`]).
+    pub planned_temp_bytes: u64,
     /// The mean radius the smoothed points were smoothed with.
     pub mean_radius: Option<f64>,
     /// The mean of the finite entropies of the points.
@@ -255,6 +259,22 @@ impl TiledInput {
         (self.density.tiles(grid, self.origin()).into_values())
             .max()
             .unwrap_or(0)
+    }
+
+    /// The most bucket bytes one group of `grid`'s tiles may hold, as the
+    /// density grid bounds their points.
+    pub fn planned_bucket_bytes(&self, grid: &TileGrid) -> u64 {
+        let bounds = self.density.tiles(grid, self.origin());
+        (self.tiles(grid).chunks(OPEN_BUCKETS))
+            .map(|group| {
+                group
+                    .iter()
+                    .map(|key| bounds.get(key).copied().unwrap_or(0))
+                    .sum::<u64>()
+            })
+            .max()
+            .unwrap_or(0)
+            * BUCKET_RECORD as u64
     }
 
     /// The tiles of `grid` that may own points, in key order.
@@ -473,6 +493,7 @@ impl BudgetRun {
             largest_tile: 0,
             planned_bytes: fixed + at_once * tiled.largest_tile(&grid) * BYTES_PER_TILE_POINT,
             temp_bytes: RESULT_BYTES * n,
+            planned_temp_bytes: RESULT_BYTES * n + tiled.planned_bucket_bytes(&grid),
             mean_radius: None,
             mean_entropy: None,
             encoding: tiled.encoding(),

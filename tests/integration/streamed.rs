@@ -265,6 +265,9 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
         "{shared:?} against {whole:?}"
     );
     assert!(shared.planned_bytes <= 64 << 20, "{shared:?}");
+    for r in [&whole, &shared] {
+        assert!(r.planned_temp_bytes >= r.temp_bytes, "the planned disk bounds the used: {r:?}");
+    }
 
     let e = TileColors::from_bytes(b"CSCOLOR1 not a tile").unwrap_err();
     assert!(e.to_string().contains("not a tile's colors"), "{e}");

@@ -49,13 +49,16 @@ const inPage = (bytes, name, options, budget) => page.evaluate(async ([bytes, na
   return { sha: Array.from(digest, (b) => b.toString(16).padStart(2, '0')).join(''), report, passes: [...passes], left };
 }, [Array.from(bytes), name, options, budget]);
 
-test('a Blob smoothed within a budget in the browser gives the CLI\'s --memory bytes', { timeout: 120000 }, async () => {
+test('a Blob smoothed within a budget in the browser gives the CLI\'s --memory bytes, with 1 to 3 tile workers', { timeout: 180000 }, async () => {
   const cases = streamedCases(cli, dir);
   for (const [k, [input, tileSize, options]] of cases.entries()) {
     const native = join(dir, `native-${k}`);
     execFileSync(cli, ['smooth', input, native, ...cliFlags(options), '--memory', '64MiB', '--tile-size', String(tileSize)]);
-    const got = await inPage(readFileSync(input), input.split('/').at(-1), options, { memory: 64 << 20, tileSize });
-    assert.ok(got.report.tiles > 1, `case ${k}: ${got.report.tiles} tiles`);
+    // Tiles smoothed at once finish out of order; they are taken in order.
+    const workers = 1 + (k % 3);
+    const got = await inPage(readFileSync(input), input.split('/').at(-1), options, { memory: 64 << 20, tileSize, workers });
+    assert.ok(got.report.tiles > workers, `case ${k}: ${got.report.tiles} tiles`);
+    assert.ok(got.report.plannedTempBytes >= got.report.tempBytes, `case ${k}: the planned storage bounds the used`);
     assert.equal(got.sha, sha256(readFileSync(native)), `case ${k}: the CLI's bytes`);
     assert.ok(got.passes.includes('writing'), `case ${k}: ${got.passes}`);
     assert.deepEqual(got.left, [], `case ${k}: remove() leaves the private file system empty`);
@@ -133,5 +136,30 @@ test('the page streams a file above its limit within the memory budget: the CLI\
   });
   assert.deepEqual(left, [], 'Clear stored empties the private file system');
   assert.deepEqual(errors, []);
+  await demo.close();
+});
+
+test('a run the browser storage cannot hold is refused before its buckets, with both figures, and leaves nothing', { timeout: 60000 }, async () => {
+  const demo = await browser.newPage();
+  // A quota of 1 MiB, all used: what a full disk leaves.
+  await demo.addInitScript(() => {
+    navigator.storage.estimate = async () => ({ usage: 2 ** 20, quota: 2 ** 20 });
+  });
+  await demo.goto(`${server.url}?maxPoints=1000`);
+  await demo.waitForSelector('body[data-ready=true]');
+  await demo.setInputFiles('#file-input', fixture('lidar/pdal-laszip-generated.laz'));
+  await demo.waitForFunction(() => /to stream it/.test(document.getElementById('message').textContent));
+  await demo.fill('#radius', '150');
+  await demo.click('#run');
+  await demo.waitForFunction(() => /browser storage/.test(document.getElementById('message').textContent), null, { timeout: 30000 });
+  assert.match(await demo.textContent('#message'),
+    /pdal-laszip-generated\.laz needs about [\d.]+ KiB of browser storage \(temporary files [\d.]+ KiB, the output about 17\.8 KiB\); 4\.2 KiB of the quota's 1\.0 MiB is free/);
+  const left = await demo.evaluate(async () => {
+    const runs = await (await navigator.storage.getDirectory()).getDirectoryHandle('colorsmooth', { create: true });
+    const names = [];
+    for await (const n of runs.keys()) names.push(n);
+    return names;
+  });
+  assert.deepEqual(left, [], 'nothing is left in the private file system');
   await demo.close();
 });

@@ -76,6 +76,7 @@ function smoothGroup(run, buckets, scratch, pool, options, points) {
 }
 
 self.onmessage = async ({ data: { blob, options, budget, folder, output } }) => {
+  self.onmessage = null;
   let scratchHandle;
   let outputHandle;
   try {
@@ -97,7 +98,10 @@ self.onmessage = async ({ data: { blob, options, budget, folder, output } }) => 
     };
     const workers = budget.workers ?? 1;
     const run = new BudgetRun(blobInput(blob), scratch, options, { ...budget, workers }, progress);
+    // The page checks the storage the plan needs before the passes that fill it.
+    const go = new Promise((resolve) => { self.onmessage = resolve; });
     self.postMessage({ type: 'planned', report: run.report() });
+    await go;
     const points = run.report().stats.points;
     const pool = Array.from({ length: workers }, () => new Worker(new URL('./tile-worker.js', import.meta.url), { type: 'module' }));
     try {

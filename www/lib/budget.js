@@ -57,7 +57,10 @@ export async function smoothBlobWithinBudget(blob, options, budget, { onProgress
     const report = await new Promise((resolve, reject) => {
       worker.onmessage = ({ data }) => {
         if (data.type === 'progress') onProgress?.(data);
-        else if (data.type === 'planned') onPlanned?.(data.report);
+        else if (data.type === 'planned') {
+          onPlanned?.(data.report);
+          roomFor(data.report, blob).then(() => worker.postMessage({ type: 'go' }), reject);
+        }
         else if (data.type === 'done') resolve(data.report);
         else reject(new Error(data.message));
       };
@@ -75,6 +78,30 @@ export async function smoothBlobWithinBudget(blob, options, budget, { onProgress
     // The run's error, not the removal's, is the one to tell.
     await remove().catch(() => {});
     throw error;
+  }
+}
+
+const MIB = 2 ** 20;
+const sizeText = (bytes) => {
+  if (bytes >= 1024 * MIB) return `${(bytes / 1024 / MIB).toFixed(2)} GiB`;
+  return bytes >= MIB ? `${(bytes / MIB).toFixed(1)} MiB` : `${(bytes / 1024).toFixed(1)} KiB`;
+};
+
+/**
+ * Resolves when the private file system has room for the planned run: its
+ * temporary files (`plannedTempBytes`: the results and the largest group's
+ * buckets) and an output about the input's size; else rejects with both
+ * figures.
+ */
+async function roomFor(plan, blob) {
+  const { usage, quota } = await navigator.storage.estimate();
+  const need = plan.plannedTempBytes + blob.size;
+  // The results file is made already: the usage counts it.
+  const free = quota - usage + 4 * plan.stats.points;
+  if (free < need) {
+    throw new Error(`colorsmooth: ${blob.name ?? 'the input'} needs about ${sizeText(need)} of browser storage `
+      + `(temporary files ${sizeText(plan.plannedTempBytes)}, the output about ${sizeText(blob.size)}); `
+      + `${sizeText(Math.max(0, free))} of the quota's ${sizeText(quota)} is free. Free some browser storage, or use the CLI.`);
   }
 }
 

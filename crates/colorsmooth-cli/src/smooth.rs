@@ -163,6 +163,7 @@ fn smooth_within(
                 "largest_tile_points": report.largest_tile,
                 "planned_peak_bytes": report.planned_bytes,
                 "temp_disk_bytes": report.temp_bytes,
+                "planned_temp_disk_bytes": report.planned_temp_bytes,
                 "passes_ms": clock.durations_ms(),
                 "total_ms": ms(started),
             })),

@@ -324,6 +324,7 @@ fn report_object(report: &BudgetReport) -> Object {
     set(&o, "largestTile", report.largest_tile as f64);
     set(&o, "plannedBytes", report.planned_bytes as f64);
     set(&o, "tempBytes", report.temp_bytes as f64);
+    set(&o, "plannedTempBytes", report.planned_temp_bytes as f64);
     set(
         &o,
         "meanRadius",
