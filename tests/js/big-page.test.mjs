@@ -1,8 +1,11 @@
 // A 10-million-point binary PLY (150 MB) in the demo page, headless chromium:
 // read in the file worker, drawn, smoothed with the mean filter by 2 workers,
 // downloaded byte for byte as the CLI writes it, with the memory each part
-// holds logged. A header declaring more points than the page takes is refused
-// from its first bytes.
+// holds logged. A 20-million-point one (300 MB, 15 bytes a point: the
+// smallest a PLY with colors holds), above the page's limit, opens to stream
+// and smooths within the memory budget, 2 tiles at once, downloaded as the
+// CLI's --memory run writes it. A header declaring more points than the
+// page takes is refused from its first bytes.
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { closeSync, mkdtempSync, openSync, readFileSync, readdirSync, rmSync, writeSync } from 'node:fs';
@@ -14,20 +17,19 @@ import { openDemoPage } from './browser.mjs';
 import { root, sha256 } from './helpers.mjs';
 
 const cli = fileURLToPath(new URL('target/release/colorsmooth', root));
-const WIDTH = 4000;
-const HEIGHT = 2500;
 let demo;
 let page;
 let dir;
 let crashed = false;
 
 /**
- * A 4000×2500 grid 1 mm apart on a gently curved sheet, colors a gradient
- * with deterministic speckle: x y z float, red green blue uchar (15 bytes).
+ * A WIDTH×HEIGHT grid 1 mm apart on a gently curved sheet, colors a
+ * gradient with deterministic speckle: x y z float, red green blue uchar
+ * (15 bytes).
  */
-function writeBigPly(path) {
+function writeBigPly(path, WIDTH = 4000, HEIGHT = 2500) {
   const n = WIDTH * HEIGHT;
-  const header = `ply\nformat binary_little_endian 1.0\ncomment 10 million points for the page test\nelement vertex ${n}\n` +
+  const header = `ply\nformat binary_little_endian 1.0\ncomment ${n} points for the page test\nelement vertex ${n}\n` +
     'property float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n';
   const fd = openSync(path, 'w');
   writeSync(fd, header);
@@ -35,7 +37,8 @@ function writeBigPly(path) {
   const chunk = Buffer.alloc(15 * WIDTH * rows);
   let seed = 12345;
   for (let y0 = 0; y0 < HEIGHT; y0 += rows) {
-    for (let y = y0; y < y0 + rows; y++) {
+    const end = Math.min(HEIGHT, y0 + rows);
+    for (let y = y0; y < end; y++) {
       for (let x = 0; x < WIDTH; x++) {
         const at = 15 * ((y - y0) * WIDTH + x);
         const px = x * 0.001;
@@ -50,7 +53,7 @@ function writeBigPly(path) {
         chunk[at + 14] = Math.max(0, Math.min(255, 128 + speckle / 2));
       }
     }
-    writeSync(fd, chunk);
+    writeSync(fd, chunk, 0, 15 * WIDTH * (end - y0));
   }
   closeSync(fd);
 }
@@ -127,6 +130,35 @@ test('a 10-million-point PLY opens, draws, smooths with 2 workers and downloads 
   assert.equal(crashed, false);
   console.log(`# 10,000,000 points: opened in ${openMs} ms, smoothed in ${runMs} ms; wasm memory: file worker ${mb(fileWorker)}, each smoothing worker ${mb(workerBytes)}; ` +
     `peak resident: renderer (page and its workers) ${mb(chromiumPeak('renderer'))}, GPU process ${mb(chromiumPeak('gpu-process'))}`);
+});
+
+test('a 20-million-point PLY, above the page\'s limit, opens to stream and smooths within the memory budget as the CLI\'s --memory run does', async () => {
+  const input = join(dir, 'twenty-million.ply');
+  writeBigPly(input, 5000, 4001);
+  await page.reload();
+  await page.waitForSelector('body[data-ready=true]');
+  await page.setInputFiles('#file-input', input);
+  await page.waitForFunction(() => /to stream it/.test(document.getElementById('message').textContent), null, { timeout: 60000 });
+  assert.match(await page.textContent('#cloud-info'), /^twenty-million\.ply: 20,005,000 points, .* streamed/);
+  for (const [id, value] of Object.entries({ radius: '0.0015', workers: '2', memory: '256' })) await page.fill(`#${id}`, value);
+  await page.selectOption('#filter', 'mean');
+  await page.selectOption('#method', 'original');
+  const started = Date.now();
+  await page.click('#run');
+  await page.waitForFunction(() => document.getElementById('run-info').dataset.runs === '1', null, { timeout: 600000 });
+  const runMs = Date.now() - started;
+  assert.equal(await page.textContent('#message'), '');
+  const info = await page.textContent('#run-info');
+  assert.match(info, /mean \/ original, r = 0\.0015: smoothed 20,005,000 of 20,005,000 valid points in [\d,]+ tiles .*; 2 at once\), planned peak [\d.]+ MiB within 256\.0 MiB/);
+  const [download] = await Promise.all([page.waitForEvent('download', { timeout: 120000 }), page.click('#download')]);
+  const got = join(dir, 'twenty-million-page.ply');
+  await download.saveAs(got);
+  const want = join(dir, 'twenty-million-cli.ply');
+  execFileSync(cli, ['smooth', input, want, '--filter', 'mean', '--radius', '0.0015', '--memory', '256MiB']);
+  assert.equal(sha256(readFileSync(got)), sha256(readFileSync(want)), 'the download equals the CLI\'s --memory output');
+  await page.click('#clear-stored');
+  assert.equal(crashed, false);
+  console.log(`# 20,005,000 points streamed in ${runMs} ms: ${info.match(/in [\d,]+ tiles[^)]*\)/)[0]}`);
 });
 
 test('a header declaring more points than the page draws opens to stream, from its first bytes, and the run names a short body', async () => {

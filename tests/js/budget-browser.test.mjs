@@ -7,7 +7,7 @@
 // one's kept.
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { copyFileSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -161,5 +161,22 @@ test('a run the browser storage cannot hold is refused before its buckets, with 
     return names;
   });
   assert.deepEqual(left, [], 'nothing is left in the private file system');
+  await demo.close();
+});
+
+test('a file that changes after it was picked is named, not a hang', { timeout: 60000 }, async () => {
+  const demo = await browser.newPage();
+  await demo.goto(`${server.url}?maxPoints=1000`);
+  await demo.waitForSelector('body[data-ready=true]');
+  const path = join(dir, 'changing.laz');
+  copyFileSync(fixture('lidar/pdal-laszip-generated.laz'), path);
+  await demo.setInputFiles('#file-input', path);
+  await demo.waitForFunction(() => /to stream it/.test(document.getElementById('message').textContent));
+  // The file is rewritten (a longer one) after it was picked.
+  writeFileSync(path, Buffer.concat([readFileSync(path), Buffer.alloc(1000)]));
+  await demo.fill('#radius', '150');
+  await demo.click('#run');
+  await demo.waitForFunction(() => /no longer be read/.test(document.getElementById('message').textContent), null, { timeout: 30000 });
+  assert.match(await demo.textContent('#message'), /^changing\.laz: it can no longer be read \(at byte \d+\): the file changed or went away since it was picked; pick it again$/);
   await demo.close();
 });

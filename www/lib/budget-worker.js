@@ -10,13 +10,21 @@
 import init, { BudgetRun } from '../pkg/colorsmooth.js';
 import { blockScratch } from './block-scratch.js';
 
-/** A Blob as the binding's input handle. */
+/** A Blob as the binding's input handle; a File that changed or went away since it was picked is named (the core prefixes its name). */
 function blobInput(blob) {
   const reader = new FileReaderSync();
+  const name = blob.name ?? 'input';
   return {
-    name: blob.name ?? 'input',
+    name,
     size: () => blob.size,
-    read: (offset, length) => new Uint8Array(reader.readAsArrayBuffer(blob.slice(offset, offset + length))),
+    read(offset, length) {
+      try {
+        return new Uint8Array(reader.readAsArrayBuffer(blob.slice(offset, offset + length)));
+      } catch (error) {
+        if (error.name !== 'NotReadableError') throw error;
+        throw new Error(`it can no longer be read (at byte ${offset}): the file changed or went away since it was picked; pick it again`);
+      }
+    },
   };
 }
 
