@@ -65,6 +65,24 @@ test('a Blob smoothed within a budget in the browser gives the CLI\'s --memory b
   }
 });
 
+test('ColorSmoother.smoothFile runs its workers\' count of tiles at once: the CLI\'s --memory bytes', { timeout: 60000 }, async () => {
+  const [input, tileSize, options] = streamedCases(cli, dir)[2];
+  const native = join(dir, 'native-smoother');
+  execFileSync(cli, ['smooth', input, native, ...cliFlags(options), '--memory', '64MiB', '--tile-size', String(tileSize)]);
+  const got = await page.evaluate(async ([bytes, options, tileSize]) => {
+    const cs = await import('/lib/index.js');
+    const smoother = new cs.ColorSmoother({ workers: 3 });
+    let planned;
+    const { report, file, remove } = await smoother.smoothFile(new File([new Uint8Array(bytes)], 'scene.ply'), options, { memory: 64 << 20, tileSize }, { onPlanned: (plan) => { planned = plan; } });
+    const digest = new Uint8Array(await crypto.subtle.digest('SHA-256', await file.arrayBuffer()));
+    await remove();
+    return { sha: Array.from(digest, (b) => b.toString(16).padStart(2, '0')).join(''), tiles: report.tiles, planned: planned.plannedBytes, reported: report.plannedBytes };
+  }, [Array.from(readFileSync(input)), options, tileSize]);
+  assert.equal(got.sha, sha256(readFileSync(native)));
+  assert.ok(got.tiles > 3, `${got.tiles} tiles`);
+  assert.equal(got.planned, got.reported, 'the plan shown before the passes is the run\'s');
+});
+
 test('Cancel mid-run leaves nothing; a closed tab\'s run folder is removed, a live one\'s kept', { timeout: 120000 }, async () => {
   const frame = join(dir, 'frame.ply');
   execFileSync(cli, ['scene', frame, '--width', '320', '--height', '240']);

@@ -11,7 +11,7 @@ import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { after, test } from 'node:test';
 import { cliFlags, root, streamedCases } from './helpers.mjs';
-import { smoothFileWithinBudget } from '../../www/lib/node.mjs';
+import { ColorSmoother, smoothFileWithinBudget } from '../../www/lib/node.mjs';
 
 const cli = fileURLToPath(new URL('target/release/colorsmooth', root));
 const dir = mkdtempSync(join(tmpdir(), 'colorsmooth-streamed-'));
@@ -32,6 +32,15 @@ test('smoothFileWithinBudget writes the CLI\'s --memory bytes, in many tiles, le
     for (const pass of ['bucketing', 'smoothing', 'writing']) assert.ok(steps.has(pass), `case ${k}: ${pass} reported (${[...steps]})`);
   }
   assert.deepEqual(readdirSync(dir).filter((n) => n.startsWith('.')), [], 'no temporary file or folder left');
+});
+
+test('ColorSmoother.smoothFile is smoothFileWithinBudget over paths', async () => {
+  const [input, tileSize, options] = streamedCases(cli, dir)[1];
+  const [native, wasm] = [join(dir, 'native-smoother'), join(dir, 'wasm-smoother')];
+  execFileSync(cli, ['smooth', input, native, ...cliFlags(options), '--memory', '64MiB', '--tile-size', String(tileSize)]);
+  const report = await new ColorSmoother({ workers: 1 }).smoothFile(input, wasm, options, { memory: 64 << 20, tileSize });
+  assert.ok(report.tiles > 1, `${report.tiles} tiles`);
+  assert.ok(readFileSync(wasm).equals(readFileSync(native)), 'the CLI\'s bytes');
 });
 
 test('smoothFileWithinBudget refuses an input that cannot stream, and leaves nothing', () => {

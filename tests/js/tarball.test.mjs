@@ -149,12 +149,14 @@ console.log(JSON.stringify({ type: r.colors.constructor.name, pool: hash(r.color
 });
 
 test('TypeScript finds the types through import and through require', () => {
-  writeFileSync(join(app, 'esm.mts'), `import { smooth, ColorSmoother, type SmoothResult } from 'colorsmooth';
+  writeFileSync(join(app, 'esm.mts'), `import { smooth, ColorSmoother, type SmoothResult, type StoredRun, type BudgetReport } from 'colorsmooth';
 const r: SmoothResult = smooth(new Float32Array(3), new Uint8Array(3), { filter: 'mean' }, { colorSpace: 'srgb-linear' });
 const pending: Promise<SmoothResult> = new ColorSmoother({ workers: 1 }).smooth(new Float32Array(3), new Float32Array(3), {}, { outputFloat: true });
+const stored: Promise<StoredRun> = new ColorSmoother().smoothFile(new Blob([]), { radius: 0.5 }, { memory: 2 ** 30 }, { onPlanned: (p) => p.plannedTempBytes });
+const report: Promise<BudgetReport> = new ColorSmoother().smoothFile('in.laz', 'out.laz', {}, { memory: 2 ** 30, tempDir: '/tmp' });
 // @ts-expect-error: not a filter
 smooth(new Float32Array(3), new Uint8Array(3), { filter: 'blur' });
-export { r, pending };
+export { r, pending, stored, report };
 `);
   writeFileSync(join(app, 'cjs.cts'), `import colorsmooth = require('colorsmooth');
 const r: colorsmooth.SmoothResult = colorsmooth.smooth(new Float32Array(3), new Uint8Array(3));

@@ -204,6 +204,8 @@ export interface MemoryBudget {
   memory: number;
   /** The tiles' side in the file's unit (default: the largest that fits; batch needs one to match a run in tiles). */
   tileSize?: number;
+  /** Browser: tiles smoothed at once, a tile worker each, sharing `memory` (default 1). */
+  workers?: number;
 }
 export type BudgetPass = 'scanning' | 'bucketing' | 'smoothing' | 'writing';
 /** What a run within a memory budget did. */
@@ -215,6 +217,8 @@ export interface BudgetReport {
   largestTile: number;
   plannedBytes: number;
   tempBytes: number;
+  /** The temporary storage planned after the scan (the results and the largest group's buckets, as the density grid bounds them). */
+  plannedTempBytes: number;
   meanRadius: number | null;
   meanEntropy: number | null;
   format: CloudFormat;
@@ -232,7 +236,19 @@ export function smoothFileWithinBudget(input: string, output: string, options?: 
  * origin-private file system; `file` is the output (disk-backed), kept until `remove()`. Aborting
  * `signal` stops the run and removes what it made.
  */
-export function smoothBlobWithinBudget(blob: Blob, options: SmoothOptions, budget: MemoryBudget, control?: { onProgress?: (progress: { pass: BudgetPass; done: number; total: number }) => void; signal?: AbortSignal }): Promise<{ report: BudgetReport & { scratchBytes: number }; file: File; remove(): Promise<void> }>;
+export function smoothBlobWithinBudget(blob: Blob, options: SmoothOptions, budget: MemoryBudget, control?: BlobRunControl): Promise<StoredRun>;
+/** How a browser run within a budget reports and stops: the plan once scanned (a shortfall of storage is refused after it), each pass's progress, an abort. */
+export interface BlobRunControl {
+  onPlanned?: (plan: BudgetReport) => void;
+  onProgress?: (progress: { pass: BudgetPass; done: number; total: number }) => void;
+  signal?: AbortSignal;
+}
+/** A browser run's output, in the private file system until `remove()`. */
+export interface StoredRun {
+  report: BudgetReport & { scratchBytes: number };
+  file: File;
+  remove(): Promise<void>;
+}
 /** Browser: removes the private file system folders of runs no live tab holds; their names. */
 export function removeLeftoverRuns(): Promise<string[]>;
 /** Browser: bytes the origin's storage holds, and its quota. */
@@ -337,4 +353,8 @@ export class ColorSmoother {
   ): Promise<SmoothResult & { stats: SmoothStats & { elapsedMs: number; workers: number; /** The largest worker's wasm memory, bytes. */ workerMemoryBytes: number } }>;
   /** Stops the workers; the next smooth() starts new ones. */
   terminate(): void | Promise<void>;
+  /** Browser: a file of any size smoothed within `budget`, this smoother's workers tiles at once (smoothBlobWithinBudget). */
+  smoothFile(blob: Blob, options: SmoothOptions, budget: MemoryBudget, control?: BlobRunControl): Promise<StoredRun>;
+  /** Node: smoothFileWithinBudget on the calling thread; resolves its report. */
+  smoothFile(input: string, output: string, options?: SmoothOptions, budget?: MemoryBudget & { tempDir?: string; onProgress?: (pass: BudgetPass, done: number, total: number) => void }): Promise<BudgetReport>;
 }

@@ -2,6 +2,7 @@
 // ready on import, and ColorSmoother over module Workers.
 import init, { ColorInput, addStats, defaultNoise, defaultOptions, latticeSlabs } from '../pkg/colorsmooth.js';
 import { ColorSmootherCore } from './color-smoother.js';
+import { smoothBlobWithinBudget } from './budget.js';
 
 await init();
 
@@ -35,5 +36,15 @@ function browserWorker() {
 export class ColorSmoother extends ColorSmootherCore {
   constructor({ workers = globalThis.navigator?.hardwareConcurrency || 2 } = {}) {
     super({ workers, spawn: browserWorker, ColorInput, latticeSlabs, addStats });
+  }
+
+  /**
+   * Smooths the file `blob` (LAS, LAZ, COPC, binary PLY or binary PCD, any
+   * size) within `budget` (`{ memory, tileSize? }`), this smoother's
+   * `workers` tiles at once: smoothBlobWithinBudget's `{ report, file,
+   * remove }`, the output stored in the private file system.
+   */
+  smoothFile(blob, options, budget, control) {
+    return smoothBlobWithinBudget(blob, options, { workers: this.workers, ...budget }, control);
   }
 }

@@ -19,6 +19,9 @@ class ColorSmoother {
   async terminate() {
     (await this._impl).terminate();
   }
+  async smoothFile(...args) {
+    return (await this._impl).smoothFile(...args);
+  }
 }
 
 // The wasm API: its one export list is the Rust binding's (crates/colorsmooth-wasm).

@@ -35,4 +35,13 @@ export class ColorSmoother extends ColorSmootherCore {
   constructor({ workers = os.availableParallelism() } = {}) {
     super({ workers, spawn: nodeWorker, ColorInput: wasm.ColorInput, latticeSlabs: wasm.latticeSlabs, addStats: wasm.addStats });
   }
+
+  /**
+   * Smooths the file at `input` into `output` within `budget` (`{ memory,
+   * tileSize?, tempDir?, onProgress? }`): smoothFileWithinBudget, on the
+   * calling thread, one tile at a time; resolves its report.
+   */
+  async smoothFile(input, output, options, budget) {
+    return smoothFileWithinBudget(input, output, options, budget);
+  }
 }
