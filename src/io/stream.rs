@@ -12,6 +12,7 @@ use super::ply::PlyFile;
 use super::records::RecordStream;
 use super::source::{Input, Sink};
 use crate::error::Result;
+use crate::tiles::Scratch;
 
 /// A cloud file read and written in batches of records.
 #[derive(Debug)]
@@ -25,10 +26,18 @@ pub enum PointStream {
 impl PointStream {
     /// Opens `input` and makes the whole-file decisions (SPEC §9) in one
     /// pass over its records; `each` sees every record's coordinates in
-    /// that pass (what a caller plans tiles from).
-    pub fn open(input: Input, each: &mut dyn FnMut([f64; 3])) -> Result<Self> {
+    /// that pass (what a caller plans tiles from). A compressed input
+    /// (LAZ, COPC) keeps its decoded records in `keep_decoded`, if given,
+    /// for the later passes to read instead of decoding again.
+    pub fn open(
+        input: Input,
+        each: &mut dyn FnMut([f64; 3]),
+        keep_decoded: Option<&dyn Scratch>,
+    ) -> Result<Self> {
         Ok(match container(&input)? {
-            Container::Las => PointStream::Las(Box::new(LasStream::open(input, each)?)),
+            Container::Las => {
+                PointStream::Las(Box::new(LasStream::open(input, each, keep_decoded)?))
+            }
             Container::Ply => {
                 let (frame, codec) = PlyFile::open_records(&input)?;
                 PointStream::Records(RecordStream::open(input, frame, codec, each)?)
@@ -56,6 +65,14 @@ impl PointStream {
         Ok(PointStream::Records(RecordStream::open_decided(
             input, frame, codec, decisions,
         )))
+    }
+
+    /// Bytes of decoded records kept in the scratch space.
+    pub fn decoded_bytes(&self) -> u64 {
+        match self {
+            PointStream::Las(s) => s.decoded_bytes(),
+            PointStream::Records(_) => 0,
+        }
     }
 
     /// The number of points.

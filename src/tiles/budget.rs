@@ -27,6 +27,7 @@ use crate::cloud::is_valid_position;
 use crate::error::{Error, Result};
 use crate::io::Encoding;
 use crate::io::FileDecisions;
+use crate::io::las::DECODED_RECORDS;
 use crate::io::stream::PointStream;
 use crate::io::{Input, Sink};
 use crate::method::{Means, SmoothStats, StatsSum};
@@ -51,6 +52,12 @@ pub struct MemoryBudget {
     /// browser's workers): the budget is shared among them. A native run
     /// smooths one tile at a time over all its threads.
     pub tiles_at_once: usize,
+    /// Keep a compressed input's records, decoded by the scan, in the
+    /// scratch space, so that the later passes read them instead of
+    /// decoding twice more: for a decoder with one thread (wasm), where
+    /// decoding is most of a pass; the temporary space grows by the
+    /// records' size. Natively a LAZ decodes a chunk per thread.
+    pub decode_once: bool,
 }
 
 impl MemoryBudget {
@@ -60,6 +67,7 @@ impl MemoryBudget {
             bytes,
             tile_size,
             tiles_at_once: 1,
+            decode_once: false,
         }
     }
 }
@@ -122,25 +130,31 @@ pub struct TiledInput {
 
 impl TiledInput {
     /// Opens `input` for tiles of a run with `options` (of side `side`, if
-    /// known: the density grid starts no coarser). Ascii bodies and PCD's
-    /// binary_compressed are refused ([`Error::NotStreamable`]).
+    /// known: the density grid starts no coarser), a compressed input's
+    /// decoded records kept in `keep_decoded` if given. Ascii bodies and
+    /// PCD's binary_compressed are refused ([`Error::NotStreamable`]).
     pub fn open(
         input: Input,
         options: &SmoothOptions,
         side: Option<f64>,
+        keep_decoded: Option<&dyn Scratch>,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<Self> {
         options.validate()?;
         let halo = tile_halo(options);
         let mut density = Density::new(side.unwrap_or(halo).min(halo).max(1e-3));
         let mut scanned = 0u64;
-        let stream = PointStream::open(input, &mut |c| {
-            density.add(c);
-            scanned += 1;
-            if scanned.is_multiple_of(1 << 20) {
-                progress(Pass::Scanning, scanned, 0);
-            }
-        })?;
+        let stream = PointStream::open(
+            input,
+            &mut |c| {
+                density.add(c);
+                scanned += 1;
+                if scanned.is_multiple_of(1 << 20) {
+                    progress(Pass::Scanning, scanned, 0);
+                }
+            },
+            keep_decoded,
+        )?;
         Ok(TiledInput {
             stream,
             density,
@@ -469,7 +483,8 @@ impl BudgetRun {
         scratch: &dyn Scratch,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<Self> {
-        let tiled = TiledInput::open(input, options, budget.tile_size, progress)?;
+        let keep_decoded = budget.decode_once.then_some(scratch);
+        let tiled = TiledInput::open(input, options, budget.tile_size, keep_decoded, progress)?;
         let n = tiled.points();
         let points = usize::try_from(n).map_err(|_| over_budget(format!("{n} points")))?;
         let batch = options.method == crate::options::Method::Batch;
@@ -492,8 +507,10 @@ impl BudgetRun {
             groups: tiled.groups(&grid),
             largest_tile: 0,
             planned_bytes: fixed + at_once * tiled.largest_tile(&grid) * BYTES_PER_TILE_POINT,
-            temp_bytes: RESULT_BYTES * n,
-            planned_temp_bytes: RESULT_BYTES * n + tiled.planned_bucket_bytes(&grid),
+            temp_bytes: RESULT_BYTES * n + tiled.stream.decoded_bytes(),
+            planned_temp_bytes: RESULT_BYTES * n
+                + tiled.stream.decoded_bytes()
+                + tiled.planned_bucket_bytes(&grid),
             mean_radius: None,
             mean_entropy: None,
             encoding: tiled.encoding(),
@@ -529,7 +546,9 @@ impl BudgetRun {
             .bucket_group(&self.grid, group, scratch, progress)?;
         self.report.stats.valid = valid as usize;
         let held: u64 = buckets.iter().map(|b| b.members).sum();
-        let disk = RESULT_BYTES * self.tiled.points() + held * BUCKET_RECORD as u64;
+        let disk = RESULT_BYTES * self.tiled.points()
+            + self.tiled.stream.decoded_bytes()
+            + held * BUCKET_RECORD as u64;
         self.report.temp_bytes = self.report.temp_bytes.max(disk);
         if let Some(bucket) = buckets.iter().find(|b| b.members > self.members_allowed) {
             return Err(over_budget(format!(
@@ -594,6 +613,12 @@ impl BudgetRun {
         } = self;
         tiled.write(out, &results, scratch, progress)?;
         results.remove(scratch)?;
+        // The decoded records are closed before they are removed.
+        let decoded = tiled.stream.decoded_bytes() > 0;
+        drop(tiled);
+        if decoded {
+            scratch.remove(DECODED_RECORDS)?;
+        }
         report.mean_radius = means.radius();
         report.mean_entropy = means.entropy();
         Ok(report)
@@ -601,9 +626,10 @@ impl BudgetRun {
 
     /// Removes what the run keeps in `scratch` (after a failure; a file
     /// already gone is no error).
-    pub fn abandon(&self, scratch: &dyn Scratch) {
+    pub fn abandon(self, scratch: &dyn Scratch) {
         self.tiled.remove_buckets(&self.grid, scratch);
-        let _ = scratch.remove(RESULTS_NAME);
+        drop(self);
+        remove_run_files(scratch);
     }
 }
 
@@ -639,10 +665,15 @@ pub fn smooth_within_budget(
         run.abandon(scratch);
         return Err(e);
     }
-    // A failed write leaves only the results file.
-    (run.finish(output, scratch, progress)).inspect_err(|_| {
-        let _ = scratch.remove(RESULTS_NAME);
-    })
+    // A failed write leaves only the results and decoded records.
+    (run.finish(output, scratch, progress)).inspect_err(|_| remove_run_files(scratch))
+}
+
+/// Removes the results and decoded records a run keeps in `scratch` (a
+/// file already gone is no error).
+fn remove_run_files(scratch: &dyn Scratch) {
+    let _ = scratch.remove(RESULTS_NAME);
+    let _ = scratch.remove(DECODED_RECORDS);
 }
 
 /// The results file of a run within a budget, in its scratch space.

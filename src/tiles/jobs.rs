@@ -372,7 +372,7 @@ pub fn plan_jobs(
         JobSize::Side(side) => Some(side),
         JobSize::Memory(_) => None,
     };
-    let tiled = match TiledInput::open(Input::open(input)?, options, side, progress) {
+    let tiled = match TiledInput::open(Input::open(input)?, options, side, None, progress) {
         Ok(tiled) => tiled,
         Err(Error::NotStreamable { container, .. }) => {
             let side = side.ok_or_else(|| Error::OverBudget {

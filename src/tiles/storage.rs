@@ -8,6 +8,7 @@ use std::io::{Read, Seek, Write};
 use std::path::PathBuf;
 
 use crate::error::{Error, Result};
+use crate::io::Source;
 
 /// A temporary file: read, written and sought, its length settable.
 pub trait ScratchFile: Read + Write + Seek {
@@ -27,6 +28,9 @@ pub trait Scratch {
     fn create(&self, name: &str) -> Result<Box<dyn ScratchFile + '_>>;
     /// The file `name`, to read (and write).
     fn open(&self, name: &str) -> Result<Box<dyn ScratchFile + '_>>;
+    /// The file `name` to read, as a source a stream can own (a compressed
+    /// input's decoded records, read on every later pass).
+    fn open_source(&self, name: &str) -> Result<Box<dyn Source>>;
     /// The length of file `name`, bytes.
     fn len(&self, name: &str) -> Result<u64>;
     /// Removes file `name`.
@@ -73,6 +77,11 @@ impl Scratch for Folder {
             .open(&path)
             .map_err(Error::io(&path))?;
         Ok(Box::new(file))
+    }
+
+    fn open_source(&self, name: &str) -> Result<Box<dyn Source>> {
+        let path = self.path(name);
+        Ok(Box::new(File::open(&path).map_err(Error::io(&path))?))
     }
 
     fn len(&self, name: &str) -> Result<u64> {

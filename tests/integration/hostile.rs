@@ -170,11 +170,21 @@ fn whole(bytes: &[u8], options: &SmoothOptions) -> Result<Vec<u8>, String> {
     file.to_bytes(None).map_err(|e| e.to_string())
 }
 
-fn within_budget(bytes: &[u8], options: &SmoothOptions, scratch: &Path) -> Result<Vec<u8>, String> {
+/// The run within a budget, a LAZ's records decoded once (as the binding
+/// runs it) or at every pass.
+fn within_budget(
+    bytes: &[u8],
+    options: &SmoothOptions,
+    scratch: &Path,
+    decode_once: bool,
+) -> Result<Vec<u8>, String> {
     let input = colorsmooth::io::Input::new("input", Box::new(Cursor::new(bytes.to_vec())))
         .map_err(|e| e.to_string())?;
     let mut out = Cursor::new(Vec::new());
-    let budget = MemoryBudget::new(64 << 20, Some(0.6));
+    let budget = MemoryBudget {
+        decode_once,
+        ..MemoryBudget::new(64 << 20, Some(0.6))
+    };
     smooth_within_budget(
         input,
         &mut out,
@@ -245,13 +255,23 @@ fn hostile_files_get_one_outcome_on_every_reader_path() {
         std::fs::create_dir_all(&dir).unwrap();
         let outcomes = [
             whole(&bytes, &options),
-            within_budget(&bytes, &options, &dir),
+            within_budget(&bytes, &options, &dir, false),
+            within_budget(&bytes, &options, &dir, true),
             planned(&bytes, file, &options, &dir),
         ];
         let shown = outcomes.each_ref().map(show);
         eprintln!(
-            "{name}:\n  whole:  {}\n  budget: {}\n  plan:   {}",
-            shown[0], shown[1], shown[2]
+            "{name}:\n  whole:  {}\n  budget: {}\n  decoded once: {}\n  plan:   {}",
+            shown[0], shown[1], shown[2], shown[3]
+        );
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name())
+            .collect();
+        assert!(
+            left.iter().all(|n| n != "records.bin" && n != "colors.bin"),
+            "{name}: left {left:?}"
         );
         if shown.iter().any(|s| s != &shown[0]) {
             differ.push(name);

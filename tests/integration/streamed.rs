@@ -156,32 +156,40 @@ fn a_budget_run_streams_from_and_to_buffers_with_its_buckets_in_memory() {
 fn a_full_scratch_space_at_any_point_fails_the_run_and_leaves_nothing() {
     let bytes = large_las(60_000, true);
     let options = SmoothOptions::new(Filter::Gaussian, Method::Variation).with_radius(0.1);
-    let budget = MemoryBudget::new(64 << 20, Some(0.6));
-    let run = |scratch: &crate::support::MemoryScratch| {
-        let source = colorsmooth::io::Input::new("buffer", Box::new(Cursor::new(bytes.clone())))?;
-        smooth_within_budget(
-            source,
-            &mut Cursor::new(Vec::new()),
-            &options,
-            &budget,
-            scratch,
-            &|_, _, _| {},
-        )
-    };
-    let roomy = crate::support::MemoryScratch::default();
-    let report = run(&roomy).unwrap();
-    assert!(report.tiles > 4, "{report:?}");
-    let needed = report.temp_bytes as usize;
-    for capacity in [0, 100, 70_000, needed / 3, needed / 2, needed * 9 / 10] {
-        let full = crate::support::MemoryScratch::full_after(capacity);
-        let e = run(&full).expect_err("a full disk fails the run");
-        assert!(e.to_string().contains("no space left"), "{capacity}: {e}");
-        assert!(
-            e.to_string().contains("memory:"),
-            "{capacity}: the file is named: {e}"
-        );
-        let left: Vec<String> = full.files.lock().unwrap().keys().cloned().collect();
-        assert!(left.is_empty(), "{capacity}: left {left:?}");
+    // Also with the scan's decoded records kept (a third file to fill).
+    for decode_once in [false, true] {
+        let budget = MemoryBudget {
+            decode_once,
+            ..MemoryBudget::new(64 << 20, Some(0.6))
+        };
+        let run = |scratch: &crate::support::MemoryScratch| {
+            let source =
+                colorsmooth::io::Input::new("buffer", Box::new(Cursor::new(bytes.clone())))?;
+            smooth_within_budget(
+                source,
+                &mut Cursor::new(Vec::new()),
+                &options,
+                &budget,
+                scratch,
+                &|_, _, _| {},
+            )
+        };
+        let roomy = crate::support::MemoryScratch::default();
+        let report = run(&roomy).unwrap();
+        assert!(report.tiles > 4, "{report:?}");
+        assert!(roomy.files.lock().unwrap().is_empty());
+        let needed = report.temp_bytes as usize;
+        for capacity in [0, 100, 70_000, needed / 3, needed / 2, needed * 9 / 10] {
+            let full = crate::support::MemoryScratch::full_after(capacity);
+            let e = run(&full).expect_err("a full disk fails the run");
+            assert!(e.to_string().contains("no space left"), "{capacity}: {e}");
+            assert!(
+                e.to_string().contains("memory:"),
+                "{capacity}: the file is named: {e}"
+            );
+            let left: Vec<String> = full.files.lock().unwrap().keys().cloned().collect();
+            assert!(left.is_empty(), "{decode_once} {capacity}: left {left:?}");
+        }
     }
 }
 
@@ -212,9 +220,10 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
         &|_, _, _| {},
     )
     .unwrap();
-    let stepwise = |at_once: usize| {
+    let stepwise = |at_once: usize, decode_once: bool| {
         let budget = MemoryBudget {
             tiles_at_once: at_once,
+            decode_once,
             ..budget.clone()
         };
         let scratch = crate::support::MemoryScratch::default();
@@ -248,7 +257,7 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
         assert!(scratch.files.lock().unwrap().is_empty());
         (out.into_inner(), report)
     };
-    let (one, report) = stepwise(1);
+    let (one, report) = stepwise(1, false);
     assert!(
         one == direct.get_ref()[..],
         "one tile at a time: smooth_within_budget's bytes"
@@ -258,15 +267,27 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
         r
     };
     assert_eq!(untimed(report), untimed(whole.clone()), "the same figures");
-    let (two, shared) = stepwise(2);
+    let (two, shared) = stepwise(2, false);
     assert!(two == direct.get_ref()[..], "two at once: the same bytes");
+    // The scan's decoded records kept for the later passes: the same
+    // bytes, the records' size more temporary space, none left after.
+    let (once, decoded) = stepwise(2, true);
+    assert!(once == direct.get_ref()[..], "decoded once: the same bytes");
+    assert_eq!(
+        decoded.temp_bytes,
+        shared.temp_bytes + 120_000 * 34,
+        "{decoded:?}"
+    );
     assert!(
         shared.tile_size < whole.tile_size && shared.tiles > whole.tiles,
         "{shared:?} against {whole:?}"
     );
     assert!(shared.planned_bytes <= 64 << 20, "{shared:?}");
     for r in [&whole, &shared] {
-        assert!(r.planned_temp_bytes >= r.temp_bytes, "the planned disk bounds the used: {r:?}");
+        assert!(
+            r.planned_temp_bytes >= r.temp_bytes,
+            "the planned disk bounds the used: {r:?}"
+        );
     }
 
     let e = TileColors::from_bytes(b"CSCOLOR1 not a tile").unwrap_err();

@@ -109,6 +109,14 @@ impl colorsmooth::Scratch for MemoryScratch {
             scratch: self,
         }))
     }
+    fn open_source(&self, name: &str) -> colorsmooth::Result<Box<dyn colorsmooth::io::Source>> {
+        let bytes = self.files.lock().unwrap().get(name).cloned();
+        let bytes = bytes.ok_or_else(|| colorsmooth::Error::Io {
+            path: name.into(),
+            message: "no such file".into(),
+        })?;
+        Ok(Box::new(Cursor::new(bytes)))
+    }
     fn len(&self, name: &str) -> colorsmooth::Result<u64> {
         Ok(self
             .files

@@ -249,6 +249,10 @@ impl Scratch for JsScratch {
     fn open(&self, name: &str) -> colorsmooth::Result<Box<dyn ScratchFile + '_>> {
         self.file("open", name)
     }
+    fn open_source(&self, name: &str) -> colorsmooth::Result<Box<dyn colorsmooth::io::Source>> {
+        let handle = call(&self.space, "open", &[name.into()]).map_err(|e| self.error(name, e))?;
+        Ok(Box::new(JsFile::new(handle, true)))
+    }
     fn len(&self, name: &str) -> colorsmooth::Result<u64> {
         call(&self.space, "size", &[name.into()])
             .and_then(|v| number(v, "size(name)"))
@@ -291,6 +295,9 @@ fn budget_arg(value: &JsValue, read_workers: bool) -> JsResult<MemoryBudget> {
         }
     };
     let mut budget = MemoryBudget::new(bytes, tile_size);
+    // An instance decodes with one thread: a LAZ is decoded once, its
+    // records kept for the later passes.
+    budget.decode_once = true;
     let workers = get("workers");
     if read_workers && !workers.is_undefined() {
         budget.tiles_at_once = match workers.as_f64() {

@@ -21,6 +21,7 @@ mod stream;
 
 use frame::Frame;
 use layout::{RecordLayout, declared_points};
+pub(crate) use stream::DECODED_RECORDS;
 pub use stream::LasStream;
 
 use crate::cloud::PointCloud;

@@ -2,9 +2,12 @@
 //! held, the point records read and written a batch at a time, so a run
 //! within a memory budget (SPEC §10) never holds the file. The local origin
 //! comes from the header (SPEC §11); the color convention (§9) is decided by
-//! a first pass over every record when the file is opened.
+//! a first pass over every record when the file is opened. A LAZ can keep
+//! its records, decoded in that pass, in a run's scratch space: the later
+//! passes then read them plainly instead of decoding again (for a decoder
+//! with one thread, wasm's, decoding is most of a pass).
 
-use std::io::{BufReader, Read, Seek, SeekFrom};
+use std::io::{BufReader, BufWriter, Read, Seek, SeekFrom, Write};
 
 use laz::{LasZipDecompressor, LazVlr};
 
@@ -15,6 +18,7 @@ use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::Result;
 use crate::io::decisions::FileDecisions;
 use crate::io::source::{Input, Sink, Source};
+use crate::tiles::Scratch;
 
 /// A LAS, LAZ or COPC file, read and written in batches of records.
 #[derive(Debug)]
@@ -22,7 +26,12 @@ pub struct LasStream {
     input: Input,
     frame: Frame,
     decisions: FileDecisions,
+    /// The records decoded by the first pass, when kept.
+    decoded: Option<Input>,
 }
+
+/// The name of a stream's decoded records in a run's scratch space.
+pub(crate) const DECODED_RECORDS: &str = "records.bin";
 
 /// The point records of a file, in order, from its point data.
 pub(super) struct Records<'a, R: Read + Seek + Send + Sync + 'a> {
@@ -177,22 +186,64 @@ impl LasStream {
     /// Reads `input`'s frame and makes the whole-file decisions in one pass
     /// over its records; `each` sees every record's scaled coordinates in
     /// that pass (what a caller plans tiles from).
-    pub fn open(input: Input, each: &mut dyn FnMut([f64; 3])) -> Result<Self> {
+    /// A LAZ keeps its decoded records in `keep_decoded` (as
+    /// [`DECODED_RECORDS`]) for the later passes.
+    pub fn open(
+        input: Input,
+        each: &mut dyn FnMut([f64; 3]),
+        keep_decoded: Option<&dyn Scratch>,
+    ) -> Result<Self> {
         let mut stream = Self::framed(input)?;
         let layout = stream.frame.layout;
         let mut wide = WideLevelsScan::default();
-        stream.for_each_batch(&mut |_, records| {
+        let keep = keep_decoded.filter(|_| stream.is_compressed());
+        let mut kept = match keep {
+            Some(scratch) => Some(BufWriter::with_capacity(
+                1 << 20,
+                scratch.create(DECODED_RECORDS)?,
+            )),
+            None => None,
+        };
+        let scanned = stream.for_each_batch(&mut |_, records| {
             for record in records.chunks_exact(layout.record_length) {
                 wide.add(layout.rgb(record));
                 each(layout.coordinates(record));
             }
-            Ok(())
-        })?;
+            match (&mut kept, keep) {
+                (Some(file), Some(scratch)) => {
+                    (file.write_all(records)).map_err(|e| scratch.error(DECODED_RECORDS, e))
+                }
+                _ => Ok(()),
+            }
+        });
+        if let (Some(file), Some(scratch)) = (kept, keep) {
+            let closed = scanned.and_then(|()| {
+                let mut file = (file.into_inner())
+                    .map_err(|e| scratch.error(DECODED_RECORDS, e.into_error()))?;
+                file.flush()
+                    .map_err(|e| scratch.error(DECODED_RECORDS, e))?;
+                drop(file);
+                let source = scratch.open_source(DECODED_RECORDS)?;
+                stream.decoded = Some(Input::new(scratch.locate(DECODED_RECORDS), source)?);
+                Ok(())
+            });
+            if closed.is_err() {
+                let _ = scratch.remove(DECODED_RECORDS);
+            }
+            closed?;
+        } else {
+            scanned?;
+        }
         stream.decisions = FileDecisions {
             origin: layout.origin,
             color_levels: wide.decide(),
         };
         Ok(stream)
+    }
+
+    /// Bytes of the decoded records kept in the scratch space (none kept: 0).
+    pub fn decoded_bytes(&self) -> u64 {
+        self.decoded.as_ref().map_or(0, Input::len)
     }
 
     /// `input` with the whole-file decisions already made (by a plan that
@@ -223,6 +274,7 @@ impl LasStream {
                 origin: [0.0; 3],
                 color_levels: WideLevels::EightBit,
             },
+            decoded: None,
         })
     }
 
@@ -257,6 +309,14 @@ impl LasStream {
         read: impl FnOnce(&mut Records<'_, BufReader<&mut Box<dyn Source>>>) -> Result<T>,
     ) -> Result<T> {
         let layout = &self.frame.layout;
+        if let Some(decoded) = &self.decoded {
+            let mut plain = *layout;
+            plain.data_start = 0;
+            return decoded.at(0, |source| {
+                let source = BufReader::with_capacity(1 << 20, source);
+                read(&mut Records::open(None, &plain, false, source)?)
+            });
+        }
         self.input.at(layout.data_start as u64, |source| {
             let source = BufReader::with_capacity(1 << 20, source);
             read(&mut Records::open(
