@@ -4,11 +4,13 @@
 // (smoothBlobWithinBudget in headless chromium, the file picked as a File)
 // and by the native CLI (`smooth --memory`, 2 threads and 1), taking turns;
 // the time of each, the seconds from each pass's start to the next (the
-// page's), whether the bytes agree, and the medians with their spread.
+// page's), the browser's peak resident memory above idle (all its
+// processes' VmRSS summed, sampled every 100 ms), whether the bytes agree,
+// and the medians with their spread.
 // The browser has a profile on disk, as a user's has: an incognito
 // profile's private file system lives in memory and is far slower.
 import { spawnSync } from 'node:child_process';
-import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { mkdtempSync, readFileSync, readdirSync, rmSync } from 'node:fs';
 import { createHash } from 'node:crypto';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
@@ -23,6 +25,8 @@ const memoryMiB = Number(flag('--memory', 256));
 const tileSize = flag('--tile-size', null);
 const workers = Number(flag('--workers', 2));
 const reps = Number(flag('--reps', 3));
+// --cli-threads 2 skips the CLI's 1-thread run (the long measurements).
+const cliThreads = flag('--cli-threads', '2,1').split(',').map(Number);
 const options = { filter: flag('--filter', 'bilateral'), method: flag('--method', 'original'), radius: Number(flag('--radius', 0.5)) };
 
 const cli = fileURLToPath(new URL('../target/release/colorsmooth', import.meta.url));
@@ -53,6 +57,33 @@ await page.evaluate(() => {
 });
 await page.setInputFiles('#bench-file', input);
 
+/** Resident bytes of this machine's chromium processes, summed. */
+function chromiumResident() {
+  let total = 0;
+  for (const pid of readdirSync('/proc').filter((p) => /^\d+$/.test(p))) {
+    try {
+      if (!readFileSync(`/proc/${pid}/cmdline`, 'utf8').includes('chromium')) continue;
+      const rss = /VmRSS:\s+(\d+) kB/.exec(readFileSync(`/proc/${pid}/status`, 'utf8'));
+      total += rss ? Number(rss[1]) * 1024 : 0;
+    } catch {
+      // The process ended while being read.
+    }
+  }
+  return total;
+}
+
+/** `run()` with the browser's peak resident memory above what it held before, sampled. */
+async function withPeak(run) {
+  const idle = chromiumResident();
+  let peak = idle;
+  const sampler = setInterval(() => { peak = Math.max(peak, chromiumResident()); }, 100);
+  try {
+    return { ...(await run()), peakAboveIdle: peak - idle };
+  } finally {
+    clearInterval(sampler);
+  }
+}
+
 const inPage = () => page.evaluate(async ([options, budget]) => {
   const cs = await import('/lib/index.js');
   const blob = document.querySelector('#bench-file').files[0];
@@ -75,17 +106,18 @@ const inPage = () => page.evaluate(async ([options, budget]) => {
 const times = { cli2: [], cli1: [], page: [] };
 for (let rep = 0; rep < reps; rep++) {
   const c2 = native(2);
-  const c1 = native(1);
-  const p = await inPage();
+  const c1 = cliThreads.includes(1) ? native(1) : c2;
+  const p = await withPeak(inPage);
   times.cli2.push(c2.s);
   times.cli1.push(c1.s);
   times.page.push(p.s);
-  console.log(`run ${rep + 1}: CLI 2 threads ${c2.s.toFixed(2)} s, 1 thread ${c1.s.toFixed(2)} s, page ${p.s.toFixed(2)} s`
-    + ` (${p.tiles} tiles of ${p.tileSize}; ${p.passes.map(([pass, s]) => `${pass} ${s.toFixed(2)} s`).join(', ')})`
+  console.log(`run ${rep + 1}: CLI 2 threads ${c2.s.toFixed(2)} s, 1 thread ${cliThreads.includes(1) ? `${c1.s.toFixed(2)} s` : '(not run)'}, page ${p.s.toFixed(2)} s`
+    + ` (${p.tiles} tiles of ${p.tileSize}; ${p.passes.map(([pass, s]) => `${pass} ${s.toFixed(2)} s`).join(', ')};`
+    + ` browser peak ${(p.peakAboveIdle / 2 ** 20).toFixed(0)} MiB above idle)`
     + `; bytes ${p.sha === c2.sha && c1.sha === c2.sha ? 'the same' : 'DIFFER'}`);
 }
 const spread = (xs) => `${median(xs).toFixed(2)} s (${Math.min(...xs).toFixed(2)}–${Math.max(...xs).toFixed(2)})`;
-console.log(`medians: CLI 2 threads ${spread(times.cli2)}, 1 thread ${spread(times.cli1)}, page ${workers} workers ${spread(times.page)};`
+console.log(`medians: CLI 2 threads ${spread(times.cli2)}, 1 thread ${cliThreads.includes(1) ? spread(times.cli1) : '(not run)'}, page ${workers} workers ${spread(times.page)};`
   + ` page / CLI 2 threads ${(median(times.page) / median(times.cli2)).toFixed(2)}×`);
 await browser.close();
 await server.close();

@@ -44,8 +44,8 @@ pub use method::{
     lattice_with_scale, smooth, sweep_filters, sweep_thresholds,
 };
 pub use metric::{
-    Quality, UQI_WINDOW, WindowedQuality, quality, quality_of_colors, windowed_quality,
-    windowed_quality_of_colors,
+    Quality, QualitySums, UQI_WINDOW, WindowedQuality, quality, quality_of_colors,
+    windowed_quality, windowed_quality_of_colors,
 };
 pub use neighbors::IndexKind;
 pub use noise::{NOISE_DEFAULTS, Noise, NoiseDefaults, NoiseKind, add_noise};

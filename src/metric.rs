@@ -111,6 +111,59 @@ pub fn quality_of_colors(
     })
 }
 
+/// The sums UQI, MSE and PSNR need, added a point at a time: a run that
+/// streams its points (one within a memory budget) scores every point
+/// without holding any. Exact integer sums, so the order of the points
+/// does not matter; Q per band is the windowed index's exact formula over
+/// them, which equals [`quality_of_colors`]' two-pass value up to its
+/// rounding, and MSE is the same.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct QualitySums {
+    n: u64,
+    /// Per band `[Σp, Σq, Σp², Σq², Σpq]`.
+    bands: [[u64; 5]; 3],
+    squared_error: u64,
+}
+
+impl QualitySums {
+    /// Adds a point whose reference color is `p` and other color `q`.
+    pub fn add(&mut self, p: [u8; 3], q: [u8; 3]) {
+        self.n += 1;
+        for b in 0..3 {
+            let (p, q) = (u64::from(p[b]), u64::from(q[b]));
+            let s = &mut self.bands[b];
+            s[0] += p;
+            s[1] += q;
+            s[2] += p * p;
+            s[3] += q * q;
+            s[4] += p * q;
+            self.squared_error += p.abs_diff(q) * p.abs_diff(q);
+        }
+    }
+
+    /// UQI, its bands, MSE and PSNR over the points added.
+    pub fn quality(&self) -> Result<Quality> {
+        let n = usize::try_from(self.n).unwrap_or(usize::MAX);
+        if self.n < 2 {
+            return Err(Error::TooFewPoints { valid: n });
+        }
+        let bands = self.bands.map(|sums| window_q(self.n, sums));
+        let mse = self.squared_error as f64 / (3.0 * self.n as f64);
+        let psnr = if mse == 0.0 {
+            f64::INFINITY
+        } else {
+            10.0 * libm::log10(255.0 * 255.0 / mse)
+        };
+        Ok(Quality {
+            uqi: (bands[0] + bands[1] + bands[2]) / 3.0,
+            bands,
+            mse,
+            psnr,
+            n,
+        })
+    }
+}
+
 /// Side of the windowed UQI's square window, in pixels.
 pub const UQI_WINDOW: usize = 8;
 
@@ -277,6 +330,47 @@ mod tests {
         let w = windowed_quality_of_colors(&p, &q, &[true; 90], grid(10, 9)).unwrap();
         assert_eq!(w.windows, 3 * 2);
         assert!((w.uqi - 0.8).abs() < 1e-15, "{w:?}");
+    }
+
+    #[test]
+    fn sums_added_a_point_at_a_time_score_as_the_two_pass_index() {
+        let n = 5000;
+        let p = random_colors(n, 7);
+        // A smoothed-like other: the reference moved a little, some points kept.
+        let q: Vec<[u8; 3]> = (p.iter().enumerate())
+            .map(|(i, c)| {
+                if i % 3 == 0 {
+                    *c
+                } else {
+                    c.map(|v| v / 2 + 60)
+                }
+            })
+            .collect();
+        let whole = quality_of_colors(&p, &q, |i| i % 10 != 0).unwrap();
+        let mut sums = QualitySums::default();
+        // In another order: the sums do not care.
+        for i in (0..n).rev().filter(|i| i % 10 != 0) {
+            sums.add(p[i], q[i]);
+        }
+        let streamed = sums.quality().unwrap();
+        assert_eq!(
+            (streamed.n, streamed.mse, streamed.psnr),
+            (whole.n, whole.mse, whole.psnr)
+        );
+        for b in 0..3 {
+            assert!(
+                (streamed.bands[b] - whole.bands[b]).abs() < 1e-12,
+                "{streamed:?} {whole:?}"
+            );
+        }
+        let mut one = QualitySums::default();
+        one.add([1, 2, 3], [1, 2, 3]);
+        assert!(matches!(
+            one.quality(),
+            Err(Error::TooFewPoints { valid: 1 })
+        ));
+        one.add([1, 2, 3], [1, 2, 3]);
+        assert_eq!(one.quality().unwrap().bands, [1.0; 3], "constant and equal");
     }
 
     #[test]

@@ -1,6 +1,7 @@
 // The demo page: load a cloud (a sample, or a dropped PLY, LAS/LAZ/COPC or PCD file), add noise, smooth it
 // in Web Workers through the package's ColorSmoother, look at it in 3D or as an
 // image, read UQI against the reference, download the result.
+import { bytesText } from './lib/budget.js';
 import { ColorSmoother, DEFAULT_NOISE, addNoise, defaultSigmaS, makeScene, optionTable, radiusForNeighbours, rangesFor, removeLeftoverRuns, scenes, smoothBlobWithinBudget, storageUse, uqi, validPoints, windowedUqi } from './lib/index.js';
 import { CloudFiles } from './cloud-files.js';
 import { Viewer } from './viewer.js';
@@ -42,7 +43,6 @@ function defaultMemoryMiB() {
   return device ? Math.min(4096, Math.max(256, Math.round((device * 1024) / 4 / 64) * 64)) : 2048;
 }
 
-const bytesText = (n) => (n >= 2 ** 30 ? `${(n / 2 ** 30).toFixed(2)} GiB` : `${(n / MIB).toFixed(1)} MiB`);
 
 async function showStorage() {
   try {
@@ -228,16 +228,29 @@ async function runStreamed() {
   await clearStored();
   const workers = Math.max(1, Math.floor(Number($('workers').value)) || 1);
   const { controller, started, o } = beginRun();
+  let plan;
   try {
     const { report, file: out, remove } = await smoothBlobWithinBudget(file, o, { memory, workers }, {
       signal: controller.signal,
-      onPlanned: (plan) => {
-        $('run-info').textContent = `Planned: ${plan.stats.points.toLocaleString()} points in tiles of side ${+plan.tileSize.toPrecision(4)}, ` +
-          `${workers} smoothed at once (a worker each), planned peak ${bytesText(plan.plannedBytes)} within ${bytesText(memory)}.`;
+      onPlanned: (p) => {
+        plan = p;
+        // Before the passes: a radius that finds about no neighbours is flagged while the run can still be cancelled.
+        const few = p.estimatedNeighbours !== null && p.estimatedNeighbours < 2
+          ? ` At r = ${o.radius} a point has about ${p.estimatedNeighbours.toFixed(2)} points within reach, itself included (the scan's estimate): there is next to nothing to average; Cancel and raise the radius${radiusHint(null, p)}.`
+          : '';
+        $('run-info').textContent = `Planned: ${p.stats.points.toLocaleString()} points in tiles of side ${+p.tileSize.toPrecision(4)}, ` +
+          `${workers} smoothed at once (a worker each), planned peak ${bytesText(p.plannedBytes)} within ${bytesText(memory)}, ` +
+          `temporary storage ${bytesText(p.plannedTempBytes)}.${few}`;
       },
-      onProgress: ({ pass, done, total }) => {
+      onProgress: ({ pass, done, total, bytesRead, bytesWritten, tilesDone, tilesBucketed }) => {
         $('progress').value = total ? done / total : 0;
-        $('progress-text').textContent = `${pass}: ${done.toLocaleString()} / ${total.toLocaleString()} points — ${((performance.now() - started) / 1000).toFixed(1)} s`;
+        const what = {
+          scanning: `${bytesText(bytesRead)} of ${bytesText(file.size)} read`,
+          bucketing: `${tilesBucketed.toLocaleString()} tiles bucketed so far`,
+          smoothing: `tile ${tilesDone.toLocaleString()} of ${tilesBucketed.toLocaleString()}`,
+          writing: `${bytesText(bytesWritten)} written`,
+        }[pass];
+        $('progress-text').textContent = `${pass}: ${done.toLocaleString()}${total ? ` / ${total.toLocaleString()}` : ''} points, ${what} — ${((performance.now() - started) / 1000).toFixed(1)} s`;
       },
     });
     const base = file.name.replace(/(\.copc)?\.(ply|las|laz|pcd)$/i, '');
@@ -248,7 +261,8 @@ async function runStreamed() {
     $('run-info').textContent = `${o.filter} / ${o.method}, r = ${o.radius}: smoothed ${s.smoothed.toLocaleString()} of ${s.valid.toLocaleString()} valid points ` +
       `in ${report.tiles.toLocaleString()} tiles of side ${+report.tileSize.toPrecision(4)} (largest ${report.largestTile.toLocaleString()} points; ${workers} at once), ` +
       `planned peak ${bytesText(report.plannedBytes)} within ${bytesText(memory)}, temporary space ${bytesText(report.scratchBytes)}; the output is stored in the browser until the next run or Clear stored.` +
-      neighbourNote(s, o);
+      (report.quality ? ` Against the input, over all ${report.quality.n.toLocaleString()} valid points: UQI ${report.quality.uqi.toFixed(4)}, MSE ${report.quality.mse.toFixed(2)}, PSNR ${report.quality.psnr.toFixed(2)} dB.` : '') +
+      neighbourNote(s, o, null, plan);
     $('download').disabled = false;
     $('clear-stored').disabled = false;
     showMessage('');
@@ -266,12 +280,20 @@ async function runStreamed() {
  * than 2 a neighbourhood on average, itself included: a lidar file at the
  * default Kinect-scale radius), as the CLI notes it; else ''.
  */
-function neighbourNote(stats, o, positions) {
+function neighbourNote(stats, o, positions, plan) {
   const mean = stats.neighborsVisited / Math.max(1, stats.valid);
   if (o.filter === 'lattice' || stats.valid < 2 || mean >= 2) return '';
-  const proposed = positions ? radiusForNeighbours(positions, 10) : null;
-  const hint = proposed === null || proposed === undefined ? '' : ` (about r = ${proposed.toFixed(2)} gives a point ten neighbours, were they spread evenly over the cloud's x-y extent)`;
-  return ` At r = ${o.radius} a neighbourhood holds ${mean.toFixed(2)} points on average, itself included: there is next to nothing to average; raise the radius, in the file's unit${hint}.`;
+  return ` At r = ${o.radius} a neighbourhood holds ${mean.toFixed(2)} points on average, itself included: there is next to nothing to average; raise the radius, in the file's unit${radiusHint(positions, plan)}.`;
+}
+
+/** The radius that would give a point about ten neighbours: from the cloud held, or a streamed run's plan (its scan's density grid). */
+function radiusHint(positions, plan) {
+  if (positions) {
+    const proposed = radiusForNeighbours(positions, 10);
+    return proposed === null || proposed === undefined ? '' : ` (about r = ${proposed.toFixed(2)} gives a point ten neighbours, were they spread evenly over the cloud's x-y extent)`;
+  }
+  const proposed = plan?.proposedRadius;
+  return proposed === null || proposed === undefined ? '' : ` (about r = ${proposed.toFixed(2)} gives a point ten neighbours, by the scan's density grid)`;
 }
 
 /** Marks a run begun: the controls, its controller, its start and options. */

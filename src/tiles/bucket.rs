@@ -93,7 +93,7 @@ impl TileColors {
 /// point its index, r g b, the smoothed flag, its radius and entropy.
 const TILE_COLORS_MAGIC: &[u8; 8] = b"CSCOLOR1";
 const TILE_COLORS_HEADER: usize = 8 + 8 + 8 * 8;
-const TILE_COLORS_RECORD: usize = 8 + 3 + 1 + 8 + 8;
+pub(crate) const TILE_COLORS_RECORD: usize = 8 + 3 + 1 + 8 + 8;
 
 impl TileColors {
     /// The tile as bytes, for a run whose tiles are smoothed in another

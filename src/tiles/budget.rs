@@ -17,7 +17,10 @@
 use std::collections::HashMap;
 use std::io::{BufWriter, Read, Write};
 
-use super::bucket::{BUCKET_RECORD, Bucket, TileColors, bucket_name, bucket_record, smooth_bucket};
+use super::bucket::{
+    BUCKET_RECORD, Bucket, TILE_COLORS_RECORD, TileColors, bucket_name, bucket_record,
+    smooth_bucket,
+};
 use super::density::Density;
 use super::grid::{TileGrid, tile_halo};
 use super::in_memory::BatchOrder;
@@ -31,12 +34,34 @@ use crate::io::las::DECODED_RECORDS;
 use crate::io::stream::PointStream;
 use crate::io::{Input, Sink};
 use crate::method::{Means, SmoothStats, StatsSum};
+use crate::metric::{Quality, QualitySums};
 use crate::options::SmoothOptions;
 
 /// What one point in a tile's run costs at its peak, in bytes: its position
 /// and color, its index, the neighbourhood index, the method's per-point
 /// results and the filter's scratch (measured: docs/scale.md).
 pub const BYTES_PER_TILE_POINT: u64 = 160;
+
+/// What a tile's point costs beyond [`BYTES_PER_TILE_POINT`] when tiles are
+/// smoothed by other instances (the browser's tile workers): its bucket
+/// record moved to the instance, and its colors moved back and read (two
+/// copies of a tile-colors record).
+pub const BYTES_PER_MOVED_POINT: u64 = BUCKET_RECORD as u64 + 2 * TILE_COLORS_RECORD as u64;
+
+/// What each instance that smooths tiles elsewhere holds whatever its
+/// tile: its worker, the wasm module and its heap's start.
+pub const BYTES_PER_TILE_WORKER: u64 = 16 << 20;
+
+/// What a point of a tile costs when tiles are smoothed here
+/// (`tile_workers` 0) or by `tile_workers` other instances.
+pub fn tile_point_bytes(tile_workers: u64) -> u64 {
+    BYTES_PER_TILE_POINT
+        + if tile_workers > 0 {
+            BYTES_PER_MOVED_POINT
+        } else {
+            0
+        }
+}
 
 /// How many bucket files are open at once; more tiles take more passes.
 pub const OPEN_BUCKETS: usize = 200;
@@ -48,10 +73,11 @@ pub struct MemoryBudget {
     pub bytes: u64,
     /// The tile side; `None` chooses the largest whose tiles fit.
     pub tile_size: Option<f64>,
-    /// How many tiles are smoothed at once, each in its own instance (the
-    /// browser's workers): the budget is shared among them. A native run
-    /// smooths one tile at a time over all its threads.
-    pub tiles_at_once: usize,
+    /// Tiles are smoothed here one at a time (0: natively over all the
+    /// threads), or by this many other instances at once (the browser's
+    /// tile workers), each tile's points moved to them and their colors
+    /// back: the budget is shared among them and counts what moves.
+    pub tile_workers: usize,
     /// Keep a compressed input's records, decoded by the scan, in the
     /// scratch space, so that the later passes read them instead of
     /// decoding twice more: for a decoder with one thread (wasm), where
@@ -66,7 +92,7 @@ impl MemoryBudget {
         MemoryBudget {
             bytes,
             tile_size,
-            tiles_at_once: 1,
+            tile_workers: 0,
             decode_once: false,
         }
     }
@@ -106,6 +132,15 @@ pub struct BudgetReport {
     /// the results and the largest group's buckets as the density grid
     /// bounds them (at least [`BudgetReport::temp_bytes`]).
     pub planned_temp_bytes: u64,
+    /// About how many points a point has within the run's radius (itself
+    /// included), estimated from the scan's density grid before any tile
+    /// is smoothed (none for the lattice, which has no neighbourhoods).
+    pub estimated_neighbours: Option<f64>,
+    /// A radius that would give about ten, by the same estimate.
+    pub proposed_radius: Option<f64>,
+    /// The output scored against the input over every valid point (UQI,
+    /// MSE, PSNR from sums taken in the write pass); none for fewer than 2.
+    pub quality: Option<Quality>,
     /// The mean radius the smoothed points were smoothed with.
     pub mean_radius: Option<f64>,
     /// The mean of the finite entropies of the points.
@@ -211,24 +246,28 @@ impl TiledInput {
     }
 
     /// What a run over this input holds whatever its tiles, bytes: the
-    /// batch walk's ranks (`batch`; one copy per tile smoothed at once),
-    /// the density grid, the open buckets' buffers and a few batches of
-    /// records.
-    pub fn fixed_bytes(&self, batch: bool, tiles_at_once: u64) -> u64 {
+    /// batch walk's ranks (`batch`; a copy in each instance that smooths
+    /// tiles), the tile workers' own (`tile_workers`: 0 when tiles are
+    /// smoothed here), the density grid, the open buckets' buffers and a
+    /// few batches of records.
+    pub fn fixed_bytes(&self, batch: bool, tile_workers: u64) -> u64 {
         (if batch {
-            4 * self.points() * tiles_at_once
+            4 * self.points() * tile_workers.max(1)
         } else {
             0
-        }) + self.held_bytes()
+        }) + tile_workers * BYTES_PER_TILE_WORKER
+            + self.held_bytes()
             + OPEN_BUCKETS as u64 * BUCKET_BUFFER as u64
             + (16 << 20)
     }
 
-    /// How many points (own and halo) each of `tiles_at_once` tiles may
-    /// hold within `bytes` beside the fixed parts.
-    pub fn members_within(&self, bytes: u64, batch: bool, tiles_at_once: u64) -> Result<u64> {
-        let fixed = self.fixed_bytes(batch, tiles_at_once);
-        match bytes.saturating_sub(fixed) / BYTES_PER_TILE_POINT / tiles_at_once.max(1) {
+    /// How many points (own and halo) a tile may hold within `bytes` beside
+    /// the fixed parts, smoothed here (`tile_workers` 0) or by
+    /// `tile_workers` instances at once.
+    pub fn members_within(&self, bytes: u64, batch: bool, tile_workers: u64) -> Result<u64> {
+        let fixed = self.fixed_bytes(batch, tile_workers);
+        let each = tile_point_bytes(tile_workers) * tile_workers.max(1);
+        match bytes.saturating_sub(fixed) / each {
             0 => Err(over_budget(format!(
                 "{bytes} bytes cannot hold the run's fixed parts ({fixed} bytes{}){}",
                 if batch {
@@ -236,8 +275,8 @@ impl TiledInput {
                 } else {
                     ""
                 },
-                if tiles_at_once > 1 {
-                    format!(" and {tiles_at_once} tiles at once")
+                if tile_workers > 0 {
+                    format!(" and a tile in each of {tile_workers} tile workers")
                 } else {
                     String::new()
                 }
@@ -406,19 +445,21 @@ impl TiledInput {
     /// Writes the output to `out` (opened for reading too: a COPC's
     /// hierarchy is fixed from what was written), reading the input again
     /// and the new colors from `results` in `scratch`: the whole run's
-    /// bytes.
+    /// bytes. Gives the sums that score the output against the input over
+    /// every valid point (UQI, MSE, PSNR).
     pub fn write(
         &self,
         out: &mut dyn Sink,
         results: &Results,
         scratch: &dyn Scratch,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
-    ) -> Result<()> {
+    ) -> Result<QualitySums> {
         let (stream, n) = (&self.stream, self.points());
         let place = results.locate(scratch);
         let mut colors = results.reader(scratch)?;
         let length = stream.record_length();
         let mut patch = Vec::new();
+        let mut sums = QualitySums::default();
         stream.write(out, &mut |first, records| {
             let count = records.len() / length;
             patch.resize(RESULT_BYTES as usize * count, 0);
@@ -428,14 +469,22 @@ impl TiledInput {
                 message: e.to_string(),
             })?;
             let entries = patch.chunks_exact(RESULT_BYTES as usize);
-            for (record, c) in records.chunks_exact_mut(length).zip(entries) {
+            for (i, (record, c)) in records.chunks_exact_mut(length).zip(entries).enumerate() {
+                if !is_valid_position(&stream.position(record)) {
+                    continue;
+                }
+                let before = stream.color(record, first + i as u64)?;
                 if c[3] == 1 {
                     stream.set_color(record, [c[0], c[1], c[2]]);
+                    sums.add(before, [c[0], c[1], c[2]]);
+                } else {
+                    sums.add(before, before);
                 }
             }
             progress(Pass::Writing, first + count as u64, n);
             Ok(())
-        })
+        })?;
+        Ok(sums)
     }
 }
 
@@ -488,9 +537,9 @@ impl BudgetRun {
         let n = tiled.points();
         let points = usize::try_from(n).map_err(|_| over_budget(format!("{n} points")))?;
         let batch = options.method == crate::options::Method::Batch;
-        let at_once = budget.tiles_at_once.max(1) as u64;
-        let fixed = tiled.fixed_bytes(batch, at_once);
-        let members_allowed = tiled.members_within(budget.bytes, batch, at_once)?;
+        let workers = budget.tile_workers as u64;
+        let fixed = tiled.fixed_bytes(batch, workers);
+        let members_allowed = tiled.members_within(budget.bytes, batch, workers)?;
         let grid = match budget.tile_size {
             Some(side) => TileGrid::new(side, tiled.halo())?,
             None => tiled.grid_within(members_allowed)?,
@@ -506,11 +555,17 @@ impl BudgetRun {
             tiles: 0,
             groups: tiled.groups(&grid),
             largest_tile: 0,
-            planned_bytes: fixed + at_once * tiled.largest_tile(&grid) * BYTES_PER_TILE_POINT,
+            planned_bytes: fixed
+                + workers.max(1) * tiled.largest_tile(&grid) * tile_point_bytes(workers),
             temp_bytes: RESULT_BYTES * n + tiled.stream.decoded_bytes(),
             planned_temp_bytes: RESULT_BYTES * n
                 + tiled.stream.decoded_bytes()
                 + tiled.planned_bucket_bytes(&grid),
+            estimated_neighbours: (options.filter != crate::options::Filter::Lattice)
+                .then(|| tiled.density.mean_neighbours(options.radius))
+                .flatten(),
+            proposed_radius: tiled.density.radius_for(10.0),
+            quality: None,
             mean_radius: None,
             mean_entropy: None,
             encoding: tiled.encoding(),
@@ -611,7 +666,8 @@ impl BudgetRun {
             means,
             ..
         } = self;
-        tiled.write(out, &results, scratch, progress)?;
+        let sums = tiled.write(out, &results, scratch, progress)?;
+        report.quality = sums.quality().ok();
         results.remove(scratch)?;
         // The decoded records are closed before they are removed.
         let decoded = tiled.stream.decoded_bytes() > 0;

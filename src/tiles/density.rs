@@ -51,6 +51,53 @@ impl Density {
         }
     }
 
+    /// About how many points a point has within `radius` (itself
+    /// included), were the points of each block of cells at least 4
+    /// radii across spread evenly over it: what a run can tell of its
+    /// neighbourhoods before it smooths (points on a surface seen from
+    /// above, as a lidar's or a camera's are). Blocks, not cells: a cell
+    /// smaller than the disk says little of the density around it.
+    pub(crate) fn mean_neighbours(&self, radius: f64) -> Option<f64> {
+        let (side, points, pairs) = self.blocks_for(radius);
+        (points > 0.0)
+            .then(|| 1.0 + pairs / points * std::f64::consts::PI * radius * radius / (side * side))
+    }
+
+    /// A radius at which [`Density::mean_neighbours`] gives about
+    /// `neighbours`; none when no radius within the cloud's extent would.
+    pub(crate) fn radius_for(&self, neighbours: f64) -> Option<f64> {
+        // The blocks depend on the radius: grown until blocks hold pairs,
+        // then a few rounds settle it.
+        let mut radius = self.cell;
+        let mut rounds = 0;
+        while rounds < 6 && radius <= self.extent() {
+            let (side, points, pairs) = self.blocks_for(radius);
+            if pairs == 0.0 {
+                radius *= 4.0;
+                continue;
+            }
+            radius =
+                side * ((neighbours - 1.0).max(0.0) * points / pairs / std::f64::consts::PI).sqrt();
+            rounds += 1;
+        }
+        (rounds == 6 && radius <= self.extent()).then_some(radius)
+    }
+
+    /// The side of square blocks of cells at least `4·radius` across, the
+    /// points counted and the ordered pairs of points sharing a block.
+    fn blocks_for(&self, radius: f64) -> (f64, f64, f64) {
+        let k = (4.0 * radius / self.cell).ceil().clamp(1.0, 1e6) as i64;
+        let mut blocks: HashMap<[i64; 2], u64> = HashMap::new();
+        for (key, &n) in &self.counts {
+            *blocks.entry(key.map(|v| v.div_euclid(k))).or_insert(0) += n;
+        }
+        let (points, pairs) = blocks.values().fold((0.0, 0.0), |(points, pairs), &c| {
+            let c = c as f64;
+            (points + c, pairs + c * (c - 1.0))
+        });
+        (k as f64 * self.cell, points, pairs)
+    }
+
     /// For each tile of `grid` that may hold points, at most how many
     /// points (own and halo) it holds: each cell's count goes to every tile
     /// whose grown square its square meets. `origin` is the local origin.
@@ -112,6 +159,51 @@ mod tests {
     use super::*;
     use crate::rng::SplitMix64;
     use crate::tiles::grid::plan_tiles;
+
+    /// On a 20 cm grid (25 points a square metre) counted in 10 cm cells
+    /// (each holds 1 point or none): about 1 + 25·π·0.3² ≈ 8 points within
+    /// 30 cm, itself included (the grid has 9 there; 5 cm cells alone
+    /// would say 1), and the proposal gives about what it is asked for.
+    #[test]
+    fn neighbours_are_estimated_from_blocks_of_cells_and_a_radius_proposed() {
+        let mut density = Density::new(0.1);
+        for i in 0..200 {
+            for j in 0..200 {
+                density.add([i as f64 * 0.2 + 0.01, j as f64 * 0.2 + 0.01, 0.0]);
+            }
+        }
+        let at = density.mean_neighbours(0.3).unwrap();
+        let even = 1.0 + 25.0 * std::f64::consts::PI * 0.09;
+        assert!((at / even - 1.0).abs() < 0.05, "{at} against {even}");
+        let r = density.radius_for(10.0).unwrap();
+        assert!(
+            (density.mean_neighbours(r).unwrap() - 10.0).abs() < 0.5,
+            "{r}"
+        );
+        // Points far apart: a proposal of their spacing's order, found
+        // from blocks too small to hold two of them at first.
+        let r = density.radius_for(10.0).unwrap();
+        let mut sparse = Density::new(0.03);
+        for i in 0..100 {
+            for j in 0..100 {
+                sparse.add([i as f64 * 5.0, j as f64 * 5.0, 0.0]);
+            }
+        }
+        assert_eq!(sparse.mean_neighbours(0.03), Some(1.0));
+        let far = sparse.radius_for(10.0).unwrap();
+        assert!(
+            (far / (r * 25.0) - 1.0).abs() < 0.2,
+            "{far} for points 25 times as far apart as those {r} suits"
+        );
+        // Two lone points: no radius within their extent gives ten.
+        let mut lone = Density::new(1.0);
+        lone.add([0.5, 0.5, 0.0]);
+        lone.add([50.5, 0.5, 0.0]);
+        assert_eq!(
+            (lone.mean_neighbours(0.3), lone.radius_for(10.0)),
+            (Some(1.0), None)
+        );
+    }
 
     /// What the budget rests on: for every tile, the density grid's bound
     /// is at least the points (own and halo) the plan gives it, whether the

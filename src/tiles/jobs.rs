@@ -388,7 +388,7 @@ pub fn plan_jobs(
         JobSize::Side(side) => TileGrid::new(side, tiled.halo())?,
         JobSize::Memory(bytes) => {
             let batch = options.method == crate::options::Method::Batch;
-            tiled.grid_within(tiled.members_within(bytes, batch, 1)?)?
+            tiled.grid_within(tiled.members_within(bytes, batch, 0)?)?
         }
     };
     let side = grid.side();
@@ -635,7 +635,7 @@ fn merge_streamed(
         smoothed += part.smoothed.iter().filter(|&&s| s).count();
         results.write(scratch, &part)
     });
-    let written = merged.and_then(|()| tiled.write(out, &results, scratch, progress));
+    let written = merged.and_then(|()| tiled.write(out, &results, scratch, progress).map(drop));
     results.remove(scratch)?;
     written?;
     Ok(Merged {

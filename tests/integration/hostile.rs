@@ -1,5 +1,6 @@
 //! Hostile files through every reader path (issue 40): the whole run, the
-//! run within a memory budget and a tile plan give each file the same
+//! run within a memory budget (a LAZ decoded at every pass, as natively,
+//! or once, as in wasm) and a tile plan give each file the same
 //! outcome — the same message for a file refused (chunk, byte offset and
 //! counts as the whole reader names them), the same bytes for one read —
 //! and none aborts on a count that would ask for gigabytes.

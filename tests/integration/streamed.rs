@@ -128,6 +128,7 @@ fn a_budget_run_streams_from_and_to_buffers_with_its_buckets_in_memory() {
     let options = SmoothOptions::new(Filter::Bilateral, Method::Variation).with_radius(0.06);
     for input in [large_las(120_000, true), ply] {
         let mut whole = CloudFile::parse(&input).unwrap();
+        let before = whole.cloud().clone();
         let out = smooth(whole.cloud(), &options).unwrap();
         whole.set_colors(&out.colors, &out.smoothed).unwrap();
         let scratch = crate::support::MemoryScratch::default();
@@ -146,6 +147,22 @@ fn a_budget_run_streams_from_and_to_buffers_with_its_buckets_in_memory() {
         assert!(report.tiles > 1, "{report:?}");
         assert!(output.into_inner() == whole.to_bytes(None).unwrap());
         assert!(scratch.files.lock().unwrap().is_empty());
+        // Scored over every point in the write pass: the whole run's score.
+        let (streamed, held) = (
+            report.quality.unwrap(),
+            colorsmooth::quality(&before, whole.cloud()).unwrap(),
+        );
+        assert_eq!(
+            (streamed.n, streamed.mse, streamed.psnr),
+            (held.n, held.mse, held.psnr)
+        );
+        assert!(
+            (streamed.uqi - held.uqi).abs() < 1e-12,
+            "{streamed:?} against {held:?}"
+        );
+        // The estimate before the run: a radius that finds neighbours, and a proposal.
+        assert!(report.estimated_neighbours.unwrap() > 2.0, "{report:?}");
+        assert!(report.proposed_radius.unwrap() > 0.0, "{report:?}");
     }
 }
 
@@ -206,7 +223,7 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
     let options = SmoothOptions::new(Filter::Bilateral, Method::Discrimination).with_radius(0.08);
     let source =
         || colorsmooth::io::Input::new("buffer", Box::new(Cursor::new(input.clone()))).unwrap();
-    let budget = MemoryBudget::new(64 << 20, None);
+    let budget = MemoryBudget::new(100 << 20, None);
     let (mut direct, scratch) = (
         Cursor::new(Vec::new()),
         crate::support::MemoryScratch::default(),
@@ -220,9 +237,9 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
         &|_, _, _| {},
     )
     .unwrap();
-    let stepwise = |at_once: usize, decode_once: bool| {
+    let stepwise = |tile_workers: usize, decode_once: bool| {
         let budget = MemoryBudget {
-            tiles_at_once: at_once,
+            tile_workers,
             decode_once,
             ..budget.clone()
         };
@@ -257,7 +274,7 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
         assert!(scratch.files.lock().unwrap().is_empty());
         (out.into_inner(), report)
     };
-    let (one, report) = stepwise(1, false);
+    let (one, report) = stepwise(0, false);
     assert!(
         one == direct.get_ref()[..],
         "one tile at a time: smooth_within_budget's bytes"
@@ -282,7 +299,7 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
         shared.tile_size < whole.tile_size && shared.tiles > whole.tiles,
         "{shared:?} against {whole:?}"
     );
-    assert!(shared.planned_bytes <= 64 << 20, "{shared:?}");
+    assert!(shared.planned_bytes <= 100 << 20, "{shared:?}");
     for r in [&whole, &shared] {
         assert!(
             r.planned_temp_bytes >= r.temp_bytes,

@@ -55,8 +55,10 @@ test('a Blob smoothed within a budget in the browser gives the CLI\'s --memory b
     const native = join(dir, `native-${k}`);
     execFileSync(cli, ['smooth', input, native, ...cliFlags(options), '--memory', '64MiB', '--tile-size', String(tileSize)]);
     // Tiles smoothed at once finish out of order; they are taken in order.
+    // (The budget holds the tile workers too; the tile size, not the
+    // budget, decides the bytes.)
     const workers = 1 + (k % 3);
-    const got = await inPage(readFileSync(input), input.split('/').at(-1), options, { memory: 64 << 20, tileSize, workers });
+    const got = await inPage(readFileSync(input), input.split('/').at(-1), options, { memory: 128 << 20, tileSize, workers });
     assert.ok(got.report.tiles > workers, `case ${k}: ${got.report.tiles} tiles`);
     assert.ok(got.report.plannedTempBytes >= got.report.tempBytes, `case ${k}: the planned storage bounds the used`);
     assert.equal(got.sha, sha256(readFileSync(native)), `case ${k}: the CLI's bytes`);
@@ -73,7 +75,7 @@ test('ColorSmoother.smoothFile runs its workers\' count of tiles at once: the CL
     const cs = await import('/lib/index.js');
     const smoother = new cs.ColorSmoother({ workers: 3 });
     let planned;
-    const { report, file, remove } = await smoother.smoothFile(new File([new Uint8Array(bytes)], 'scene.ply'), options, { memory: 64 << 20, tileSize }, { onPlanned: (plan) => { planned = plan; } });
+    const { report, file, remove } = await smoother.smoothFile(new File([new Uint8Array(bytes)], 'scene.ply'), options, { memory: 128 << 20, tileSize }, { onPlanned: (plan) => { planned = plan; } });
     const digest = new Uint8Array(await crypto.subtle.digest('SHA-256', await file.arrayBuffer()));
     await remove();
     return { sha: Array.from(digest, (b) => b.toString(16).padStart(2, '0')).join(''), tiles: report.tiles, planned: planned.plannedBytes, reported: report.plannedBytes };
@@ -128,6 +130,14 @@ test('the page streams a file above its limit within the memory budget: the CLI\
   await demo.selectOption('#filter', 'gaussian');
   await demo.fill('#radius', '150');
   await demo.fill('#memory', '64');
+  // Every text the progress line and the run info show during the runs.
+  await demo.evaluate(() => {
+    window.shown = [];
+    const observer = new MutationObserver(() => {
+      for (const id of ['progress-text', 'run-info']) window.shown.push(document.getElementById(id).textContent);
+    });
+    for (const id of ['progress-text', 'run-info']) observer.observe(document.getElementById(id), { childList: true, characterData: true, subtree: true });
+  });
   const runs = await demo.getAttribute('#run-info', 'data-runs');
   await demo.click('#run');
   await demo.waitForFunction((b) => document.getElementById('run-info').dataset.runs !== (b ?? undefined), runs, { timeout: 60000 });
@@ -144,6 +154,13 @@ test('the page streams a file above its limit within the memory budget: the CLI\
   await demo.click('#run');
   await demo.waitForFunction(() => document.getElementById('run-info').dataset.runs === '2', null, { timeout: 60000 });
   assert.match(await demo.textContent('#run-info'), /At r = 0\.03 a neighbourhood holds 1\.00 points on average, itself included: there is next to nothing to average/);
+  assert.match(await demo.textContent('#run-info'), /about r = [\d.]+ gives a point ten neighbours, by the scan's density grid/);
+  const shown = await demo.evaluate(() => window.shown);
+  const seen = (pattern) => assert.ok(shown.some((t) => pattern.test(t)), `${pattern} among ${JSON.stringify([...new Set(shown)])}`);
+  seen(/^Planned: 1,065 points in tiles of side [\d.]+, 2 smoothed at once \(a worker each\), planned peak [\d.]+ MiB within 64\.0 MiB, temporary storage [\d.]+ KiB\.$/);
+  seen(/^Planned: .* At r = 0\.03 a point has about [\d.]+ points within reach, itself included \(the scan's estimate\): there is next to nothing to average; Cancel and raise the radius \(about r = [\d.]+ gives/);
+  seen(/^smoothing: 1,065 \/ 1,065 points, tile \d+ of \d+ — /);
+  seen(/^writing: 1,065 \/ 1,065 points, [\d.]+ KiB written — /);
   await demo.click('#clear-stored');
   await demo.waitForFunction(() => !/the stored output/.test(document.getElementById('storage-info').textContent));
   const left = await demo.evaluate(async () => {

@@ -11,7 +11,7 @@ import init, { BudgetRun } from '../pkg/colorsmooth.js';
 import { blockScratch } from './block-scratch.js';
 
 /** A Blob as the binding's input handle; a File that changed or went away since it was picked is named (the core prefixes its name). */
-function blobInput(blob) {
+function blobInput(blob, counts) {
   const reader = new FileReaderSync();
   const name = blob.name ?? 'input';
   return {
@@ -19,7 +19,9 @@ function blobInput(blob) {
     size: () => blob.size,
     read(offset, length) {
       try {
-        return new Uint8Array(reader.readAsArrayBuffer(blob.slice(offset, offset + length)));
+        const bytes = new Uint8Array(reader.readAsArrayBuffer(blob.slice(offset, offset + length)));
+        counts.bytesRead += bytes.length;
+        return bytes;
       } catch (error) {
         if (error.name !== 'NotReadableError') throw error;
         throw new Error(`it can no longer be read (at byte ${offset}): the file changed or went away since it was picked; pick it again`);
@@ -28,8 +30,8 @@ function blobInput(blob) {
   };
 }
 
-/** A sync access handle as the binding's output handle. */
-function accessHandle(handle) {
+/** A sync access handle as the binding's output handle; `counts.bytesWritten` adds up its writes. */
+function accessHandle(handle, counts) {
   return {
     size: () => handle.getSize(),
     read(offset, length) {
@@ -39,6 +41,7 @@ function accessHandle(handle) {
     },
     write(offset, bytes) {
       const written = handle.write(bytes, { at: offset });
+      counts.bytesWritten += written;
       if (written !== bytes.length) throw new Error(`the private file system wrote ${written} of ${bytes.length} bytes (is it full?)`);
     },
     truncate: (length) => handle.truncate(length),
@@ -50,7 +53,7 @@ function accessHandle(handle) {
  * Smooths `buckets` over the worker `pool`, a bucket per free worker, and
  * gives each tile's colors to `run` in the buckets' order.
  */
-function smoothGroup(run, buckets, scratch, pool, options, points) {
+function smoothGroup(run, buckets, scratch, pool, options, points, counts) {
   return new Promise((resolve, reject) => {
     const arrived = new Map();
     let [sent, added] = [0, 0];
@@ -65,6 +68,7 @@ function smoothGroup(run, buckets, scratch, pool, options, points) {
         if (data.error) throw new Error(data.error);
         arrived.set(data.k, data.colors);
         while (arrived.has(added)) {
+          counts.tilesDone += 1;
           run.addTile(added, arrived.get(added));
           arrived.delete(added++);
         }
@@ -96,16 +100,19 @@ self.onmessage = async ({ data: { blob, options, budget, folder, output } }) => 
     outputHandle = await (await dir.getFileHandle(output, { create: true })).createSyncAccessHandle();
     outputHandle.truncate(0);
     const scratch = blockScratch(scratchHandle);
+    // What the progress tells besides each pass's points: the input's
+    // bytes read, the output's written, the tiles smoothed of those bucketed.
+    const counts = { bytesRead: 0, bytesWritten: 0, tilesDone: 0, tilesBucketed: 0 };
     let last = 0;
     const progress = (pass, done, total) => {
       const now = performance.now();
       if (now - last > 100 || done === total) {
         last = now;
-        self.postMessage({ type: 'progress', pass, done, total });
+        self.postMessage({ type: 'progress', pass, done, total, ...counts });
       }
     };
     const workers = budget.workers ?? 1;
-    const run = new BudgetRun(blobInput(blob), scratch, options, { ...budget, workers }, progress);
+    const run = new BudgetRun(blobInput(blob, counts), scratch, options, { ...budget, workers }, progress);
     // The page checks the storage the plan needs before the passes that fill it.
     const go = new Promise((resolve) => { self.onmessage = resolve; });
     self.postMessage({ type: 'planned', report: run.report() });
@@ -114,12 +121,14 @@ self.onmessage = async ({ data: { blob, options, budget, folder, output } }) => 
     const pool = Array.from({ length: workers }, () => new Worker(new URL('./tile-worker.js', import.meta.url), { type: 'module' }));
     try {
       for (let group = 0; group < run.groups; group++) {
-        await smoothGroup(run, run.bucketGroup(group), scratch, pool, options, points);
+        const buckets = run.bucketGroup(group);
+        counts.tilesBucketed += buckets.length;
+        await smoothGroup(run, buckets, scratch, pool, options, points, counts);
       }
     } finally {
       for (const worker of pool) worker.terminate();
     }
-    const report = run.finish(accessHandle(outputHandle));
+    const report = run.finish(accessHandle(outputHandle, counts));
     run.free();
     report.scratchBytes = scratch.backingBytes();
     outputHandle.close();

@@ -37,7 +37,10 @@ async function removeFolder(folder) {
  * disk-backed File in the private file system (download it, or write it
  * where the user picks), kept until `remove()`. `onPlanned(report)` gets
  * the plan once the input is scanned (tiles, planned peak, temporary
- * space); `onProgress({ pass, done, total })` follows the passes; aborting
+ * space, the neighbours a point has by the scan's estimate);
+ * `onProgress({ pass, done, total, bytesRead, bytesWritten, tilesDone,
+ * tilesBucketed })` follows the passes (points, the input's bytes read,
+ * the output's written, tiles smoothed of those bucketed so far); aborting
  * `signal` stops the workers and removes everything the run made.
  */
 export async function smoothBlobWithinBudget(blob, options, budget, { onProgress, onPlanned, signal } = {}) {
@@ -82,7 +85,8 @@ export async function smoothBlobWithinBudget(blob, options, budget, { onProgress
 }
 
 const MIB = 2 ** 20;
-const sizeText = (bytes) => {
+/** A size as people read it: GiB, MiB or KiB. */
+export const bytesText = (bytes) => {
   if (bytes >= 1024 * MIB) return `${(bytes / 1024 / MIB).toFixed(2)} GiB`;
   return bytes >= MIB ? `${(bytes / MIB).toFixed(1)} MiB` : `${(bytes / 1024).toFixed(1)} KiB`;
 };
@@ -99,9 +103,9 @@ async function roomFor(plan, blob) {
   // The results file is made already: the usage counts it.
   const free = quota - usage + 4 * plan.stats.points;
   if (free < need) {
-    throw new Error(`colorsmooth: ${blob.name ?? 'the input'} needs about ${sizeText(need)} of browser storage `
-      + `(temporary files ${sizeText(plan.plannedTempBytes)}, the output about ${sizeText(blob.size)}); `
-      + `${sizeText(Math.max(0, free))} of the quota's ${sizeText(quota)} is free. Free some browser storage, or use the CLI.`);
+    throw new Error(`colorsmooth: ${blob.name ?? 'the input'} needs about ${bytesText(need)} of browser storage `
+      + `(temporary files ${bytesText(plan.plannedTempBytes)}, the output about ${bytesText(blob.size)}); `
+      + `${bytesText(Math.max(0, free))} of the quota's ${bytesText(quota)} is free. Free some browser storage, or use the CLI.`);
   }
 }
 

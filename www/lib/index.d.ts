@@ -217,8 +217,14 @@ export interface BudgetReport {
   largestTile: number;
   plannedBytes: number;
   tempBytes: number;
-  /** The temporary storage planned after the scan (the results and the largest group's buckets, as the density grid bounds them). */
+  /** The temporary storage planned after the scan (the results, a LAZ's decoded records and the largest group's buckets, as the density grid bounds them). */
   plannedTempBytes: number;
+  /** About how many points a point has within the radius, itself included, by the scan's density grid (null for the lattice). */
+  estimatedNeighbours: number | null;
+  /** A radius that would give about ten, by the same estimate. */
+  proposedRadius: number | null;
+  /** The output against the input over every valid point (sums taken in the write pass); null until written, or under 2 points. */
+  quality: Quality | null;
   meanRadius: number | null;
   meanEntropy: number | null;
   format: CloudFormat;

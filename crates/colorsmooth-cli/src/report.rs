@@ -38,6 +38,9 @@ pub(crate) struct Finished<'a> {
     /// The cloud's positions, when held (a whole run): what a radius that
     /// finds no neighbours is compared with.
     pub(crate) positions: Option<&'a [[f32; 3]]>,
+    /// A run within a budget's proposal of a radius, from its scan's
+    /// density grid (no positions held).
+    pub(crate) proposed_radius: Option<f64>,
 }
 
 /// A neighbourhood holding fewer points than this on average (itself
@@ -54,9 +57,14 @@ pub(crate) fn report_smoothing(options: &SmoothOptions, f: &Finished) {
         && s.valid > 1
         && mean_neighbours < FEW_NEIGHBOURS
     {
-        let hint = (f.positions)
+        let extent = (f.positions)
             .and_then(|p| colorsmooth::radius_for_neighbours(p, 10.0))
-            .map(|r| format!(" (about --radius {r:.2} gives a point ten neighbours, were they spread evenly over the cloud's x-y extent)"))
+            .map(|r| (r, "were they spread evenly over the cloud's x-y extent"));
+        let density = (f.proposed_radius).map(|r| (r, "by the scan's density grid"));
+        let hint = (extent.or(density))
+            .map(|(r, basis)| {
+                format!(" (about --radius {r:.2} gives a point ten neighbours, {basis})")
+            })
             .unwrap_or_default();
         eprintln!(
             "colorsmooth: at r = {} a point's neighbourhood holds {mean_neighbours:.2} points on average, itself included: there is next to nothing to average. The points are farther apart than the radius: raise --radius, in the file's unit{hint}.",

@@ -102,6 +102,7 @@ pub(crate) fn smooth(a: &SmoothArgs) -> Result<()> {
             started,
             budget: None,
             positions: Some(&file.cloud().positions),
+            proposed_radius: None,
         },
     );
     Ok(())
@@ -164,10 +165,14 @@ fn smooth_within(
                 "planned_peak_bytes": report.planned_bytes,
                 "temp_disk_bytes": report.temp_bytes,
                 "planned_temp_disk_bytes": report.planned_temp_bytes,
+                "estimated_neighbours": report.estimated_neighbours,
+                "proposed_radius": report.proposed_radius,
+                "against_input": report.quality.map(|q| json!({"uqi": q.uqi, "bands": q.bands, "mse": q.mse, "psnr": q.psnr, "n": q.n})),
                 "passes_ms": clock.durations_ms(),
                 "total_ms": ms(started),
             })),
             positions: None,
+            proposed_radius: report.proposed_radius,
         },
     );
     Ok(())

@@ -13,11 +13,16 @@ use crate::convert::{JsResult, colors_arg, js_error, positions_arg, set};
 pub fn uqi(reference: JsValue, other: JsValue, positions: JsValue) -> JsResult<Object> {
     let (reference, other, valid) = scored_colors(&reference, &other, &positions)?;
     let q = colorsmooth::quality_of_colors(&reference, &other, |i| valid[i]).map_err(js_error)?;
+    Ok(quality_object(&q))
+}
+
+/// `{ uqi, bands, mse, psnr, n }`.
+pub(crate) fn quality_object(q: &colorsmooth::Quality) -> Object {
     let o = index_object(q.uqi, q.bands);
     set(&o, "mse", q.mse);
     set(&o, "psnr", q.psnr);
     set(&o, "n", q.n as f64);
-    Ok(o)
+    o
 }
 
 /// `windowedUqi(reference, other, positions?, width, height)`: `{ uqi, bands,

@@ -27,6 +27,7 @@ use js_sys::{Array, Function, Object, Reflect, Uint8Array};
 use wasm_bindgen::prelude::*;
 
 use crate::convert::{JsResult, fail, js_error, set, smooth_options, type_name};
+use crate::metrics::quality_object;
 use crate::smoothing::stats_object;
 
 thread_local! {
@@ -270,8 +271,9 @@ impl Scratch for JsScratch {
     }
 }
 
-/// The budget object `{ memory, tileSize?, workers? }` (`workers`: tiles
-/// smoothed at once, read where the caller smooths tiles elsewhere).
+/// The budget object `{ memory, tileSize?, workers? }` (`workers`: the
+/// tile workers that smooth tiles elsewhere, at once, default 1; read
+/// where the caller smooths them elsewhere).
 fn budget_arg(value: &JsValue, read_workers: bool) -> JsResult<MemoryBudget> {
     let get = |key: &str| Reflect::get(value, &key.into()).unwrap_or(JsValue::UNDEFINED);
     let bytes = match get("memory").as_f64() {
@@ -299,8 +301,9 @@ fn budget_arg(value: &JsValue, read_workers: bool) -> JsResult<MemoryBudget> {
     // records kept for the later passes.
     budget.decode_once = true;
     let workers = get("workers");
-    if read_workers && !workers.is_undefined() {
-        budget.tiles_at_once = match workers.as_f64() {
+    if read_workers {
+        budget.tile_workers = match workers.as_f64() {
+            _ if workers.is_undefined() => 1,
             Some(w) if w >= 1.0 && w.fract() == 0.0 && w <= 1024.0 => w as usize,
             _ => {
                 return fail(format!(
@@ -332,6 +335,18 @@ fn report_object(report: &BudgetReport) -> Object {
     set(&o, "plannedBytes", report.planned_bytes as f64);
     set(&o, "tempBytes", report.temp_bytes as f64);
     set(&o, "plannedTempBytes", report.planned_temp_bytes as f64);
+    let optional = |v: Option<f64>| v.map_or(JsValue::NULL, JsValue::from);
+    set(
+        &o,
+        "estimatedNeighbours",
+        optional(report.estimated_neighbours),
+    );
+    set(&o, "proposedRadius", optional(report.proposed_radius));
+    set(
+        &o,
+        "quality",
+        (report.quality.as_ref()).map_or(JsValue::NULL, |q| quality_object(q).into()),
+    );
     set(
         &o,
         "meanRadius",
