@@ -45,6 +45,12 @@ export function blockScratch(backing, blockSize = 1 << 20) {
       each(entry, offset, out.length, (at, done, n) => backing.read(out.subarray(done, done + n), { at }));
       return out;
     },
+    /** Fills `target` from `offset`: the bytes read (fewer past the end). */
+    readInto(offset, target) {
+      const n = Math.max(0, Math.min(entry.size, offset + target.length) - offset);
+      each(entry, offset, n, (at, done, k) => backing.read(target.subarray(done, done + k), { at }));
+      return n;
+    },
     write(offset, bytes) {
       zeroTo(entry, offset);
       write(entry, offset, bytes);

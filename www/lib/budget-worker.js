@@ -39,6 +39,7 @@ function accessHandle(handle, counts) {
       handle.read(out, { at: offset });
       return out;
     },
+    readInto: (offset, target) => handle.read(target, { at: offset }),
     write(offset, bytes) {
       const written = handle.write(bytes, { at: offset });
       counts.bytesWritten += written;

@@ -9,10 +9,14 @@
 //! `smoothBucket` in other instances (the browser's workers), several at
 //! once.
 //!
-//! A handle is `{ size(), read(offset, length) → Uint8Array }`, and for the
+//! A handle is `{ size(), read(offset, length) → Uint8Array }` (or
+//! `readInto(offset, target) → bytes read`, filling `target`), and for the
 //! output and scratch files also `write(offset, bytes)`, `truncate(length)`
 //! and optionally `flush()` and `close()` (called on scratch files when the
-//! core is done with them; the caller closes its input and output). A
+//! core is done with them; the caller closes its input and output). The
+//! `bytes` written and the `target` read into are views of one buffer a
+//! file reuses, valid during the call only (copy them to keep them): a
+//! pass over gigabytes makes no garbage of a megabyte a call. A
 //! scratch space is `{ create(name), open(name) → handle, size(name),
 //! remove(name), locate?(name) }`. The
 //! core's readers hand their source between threads (`Send + Sync`); a
@@ -114,8 +118,11 @@ fn number(value: JsValue, what: &str) -> std::io::Result<u64> {
 
 /// Writes gathered before one call to the JS handle: each call crosses
 /// into JS, and a private file system write has a cost of its own (about
-/// a millisecond in an incognito profile, whatever its size).
-const WRITE_GATHER: usize = 1 << 20;
+/// a millisecond in an incognito profile, whatever its size). The output
+/// gathers a megabyte; a scratch file, of which a bucketing pass holds up
+/// to 200 open, the core's own buffer's 64 KiB.
+const OUTPUT_GATHER: usize = 1 << 20;
+const SCRATCH_GATHER: usize = 64 << 10;
 
 /// A file the core reads and writes, standing for a JS handle.
 #[derive(Debug)]
@@ -124,6 +131,10 @@ struct JsFile {
     position: u64,
     /// Bytes written at `position` onwards, not yet handed to JS.
     pending: Vec<u8>,
+    /// The JS buffer writes and reads go through, reused.
+    exchange: Option<Uint8Array>,
+    /// How many bytes are gathered before a write is handed over.
+    gather: usize,
     /// Closed when dropped: a scratch file (the caller closes its input
     /// and output).
     owned: bool,
@@ -135,6 +146,8 @@ impl JsFile {
             id: register(handle),
             position: 0,
             pending: Vec::new(),
+            exchange: None,
+            gather: if owned { SCRATCH_GATHER } else { OUTPUT_GATHER },
             owned,
         }
     }
@@ -144,17 +157,27 @@ impl JsFile {
         number(call(&handle(self.id), "size", &[])?, "size()")
     }
 
+    /// The first `length` bytes of the JS buffer this file's calls reuse
+    /// (grown when too small).
+    fn exchange(&mut self, length: usize) -> Uint8Array {
+        let buffer = match self.exchange.take() {
+            Some(b) if b.length() as usize >= length => b,
+            _ => Uint8Array::new_with_length(length.max(self.gather) as u32),
+        };
+        let view = buffer.subarray(0, length as u32);
+        self.exchange = Some(buffer);
+        view
+    }
+
     /// Hands the gathered writes to JS.
     fn hand_over(&mut self) -> std::io::Result<()> {
         if self.pending.is_empty() {
             return Ok(());
         }
         let at = self.position as f64;
-        call(
-            &handle(self.id),
-            "write",
-            &[at.into(), Uint8Array::from(&self.pending[..]).into()],
-        )?;
+        let view = self.exchange(self.pending.len());
+        view.copy_from(&self.pending);
+        call(&handle(self.id), "write", &[at.into(), view.into()])?;
         self.position += self.pending.len() as u64;
         self.pending.clear();
         Ok(())
@@ -176,6 +199,13 @@ impl Read for JsFile {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
         self.hand_over()?;
         let at = self.position as f64;
+        let target = self.exchange(buf.len());
+        if let Some(filled) = call_if_any(&handle(self.id), "readInto", &[at.into(), target.clone().into()]) {
+            let n = (number(filled?, "readInto()")? as usize).min(buf.len());
+            target.subarray(0, n as u32).copy_to(&mut buf[..n]);
+            self.position += n as u64;
+            return Ok(n);
+        }
         let got = call(
             &handle(self.id),
             "read",
@@ -197,7 +227,7 @@ impl Read for JsFile {
 impl Write for JsFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
         self.pending.extend_from_slice(buf);
-        if self.pending.len() >= WRITE_GATHER {
+        if self.pending.len() >= self.gather {
             self.hand_over()?;
         }
         Ok(buf.len())
