@@ -25,7 +25,10 @@ const memoryMiB = Number(flag('--memory', 256));
 const tileSize = flag('--tile-size', null);
 const workers = Number(flag('--workers', 2));
 const reps = Number(flag('--reps', 3));
-// --cli-threads 2 skips the CLI's 1-thread run (the long measurements).
+// --cli-threads 2 skips the CLI's 1-thread run (the long measurements);
+// --cli-threads 0 times the page alone (its bytes then not compared).
+// (The page's passes are timed from their first progress, the scan's
+// after its first 2²⁰ points.)
 const cliThreads = flag('--cli-threads', '2,1').split(',').map(Number);
 const options = { filter: flag('--filter', 'bilateral'), method: flag('--method', 'original'), radius: Number(flag('--radius', 0.5)) };
 
@@ -75,10 +78,14 @@ function chromiumResident() {
 /** `run()` with the browser's peak resident memory above what it held before, sampled. */
 async function withPeak(run) {
   const idle = chromiumResident();
-  let peak = idle;
-  const sampler = setInterval(() => { peak = Math.max(peak, chromiumResident()); }, 100);
+  const started = performance.now();
+  let [peak, peakAt] = [idle, 0];
+  const sampler = setInterval(() => {
+    const now = chromiumResident();
+    if (now > peak) [peak, peakAt] = [now, (performance.now() - started) / 1000];
+  }, 100);
   try {
-    return { ...(await run()), peakAboveIdle: peak - idle };
+    return { ...(await run()), peakAboveIdle: peak - idle, peakAt };
   } finally {
     clearInterval(sampler);
   }
@@ -105,7 +112,7 @@ const inPage = () => page.evaluate(async ([options, budget]) => {
 
 const times = { cli2: [], cli1: [], page: [] };
 for (let rep = 0; rep < reps; rep++) {
-  const c2 = native(2);
+  const c2 = cliThreads.includes(2) ? native(2) : { s: NaN, sha: null };
   const c1 = cliThreads.includes(1) ? native(1) : c2;
   const p = await withPeak(inPage);
   times.cli2.push(c2.s);
@@ -113,8 +120,8 @@ for (let rep = 0; rep < reps; rep++) {
   times.page.push(p.s);
   console.log(`run ${rep + 1}: CLI 2 threads ${c2.s.toFixed(2)} s, 1 thread ${cliThreads.includes(1) ? `${c1.s.toFixed(2)} s` : '(not run)'}, page ${p.s.toFixed(2)} s`
     + ` (${p.tiles} tiles of ${p.tileSize}; ${p.passes.map(([pass, s]) => `${pass} ${s.toFixed(2)} s`).join(', ')};`
-    + ` browser peak ${(p.peakAboveIdle / 2 ** 20).toFixed(0)} MiB above idle)`
-    + `; bytes ${p.sha === c2.sha && c1.sha === c2.sha ? 'the same' : 'DIFFER'}`);
+    + ` browser peak ${(p.peakAboveIdle / 2 ** 20).toFixed(0)} MiB above idle, ${p.peakAt.toFixed(0)} s in)`
+    + `; bytes ${c2.sha === null ? 'not compared' : p.sha === c2.sha && c1.sha === c2.sha ? 'the same' : 'DIFFER'}`);
 }
 const spread = (xs) => `${median(xs).toFixed(2)} s (${Math.min(...xs).toFixed(2)}–${Math.max(...xs).toFixed(2)})`;
 console.log(`medians: CLI 2 threads ${spread(times.cli2)}, 1 thread ${cliThreads.includes(1) ? spread(times.cli1) : '(not run)'}, page ${workers} workers ${spread(times.page)};`

@@ -96,19 +96,27 @@ pub fn quality_of_colors(
             4.0 * cov * mp * mq / denominator
         };
     }
-    let mse = squared_error / (3.0 * nf);
-    let psnr = if mse == 0.0 {
-        f64::INFINITY
-    } else {
-        10.0 * libm::log10(255.0 * 255.0 / mse)
-    };
-    Ok(Quality {
-        uqi: (bands[0] + bands[1] + bands[2]) / 3.0,
-        bands,
-        mse,
-        psnr,
-        n,
-    })
+    Ok(Quality::of(bands, squared_error, n))
+}
+
+impl Quality {
+    /// The index of band values `bands`, with MSE and PSNR from the
+    /// squared error summed over the three bands of `n` points.
+    fn of(bands: [f64; 3], squared_error: f64, n: usize) -> Self {
+        let mse = squared_error / (3.0 * n as f64);
+        let psnr = if mse == 0.0 {
+            f64::INFINITY
+        } else {
+            10.0 * libm::log10(255.0 * 255.0 / mse)
+        };
+        Quality {
+            uqi: (bands[0] + bands[1] + bands[2]) / 3.0,
+            bands,
+            mse,
+            psnr,
+            n,
+        }
+    }
 }
 
 /// The sums UQI, MSE and PSNR need, added a point at a time: a run that
@@ -148,19 +156,7 @@ impl QualitySums {
             return Err(Error::TooFewPoints { valid: n });
         }
         let bands = self.bands.map(|sums| window_q(self.n, sums));
-        let mse = self.squared_error as f64 / (3.0 * self.n as f64);
-        let psnr = if mse == 0.0 {
-            f64::INFINITY
-        } else {
-            10.0 * libm::log10(255.0 * 255.0 / mse)
-        };
-        Ok(Quality {
-            uqi: (bands[0] + bands[1] + bands[2]) / 3.0,
-            bands,
-            mse,
-            psnr,
-            n,
-        })
+        Ok(Quality::of(bands, self.squared_error as f64, n))
     }
 }
 

@@ -35,6 +35,14 @@ after(async () => {
 });
 
 
+/** The run folders the private file system of `tab`'s origin holds. */
+const runFolders = (tab) => tab.evaluate(async () => {
+  const runs = await (await navigator.storage.getDirectory()).getDirectoryHandle('colorsmooth', { create: true });
+  const names = [];
+  for await (const n of runs.keys()) names.push(n);
+  return names;
+});
+
 /** Runs smoothBlobWithinBudget in the page on `bytes`: the output's SHA-256, the report, what the private file system holds after remove(). */
 const inPage = (bytes, name, options, budget) => page.evaluate(async ([bytes, name, options, budget]) => {
   const cs = await import('/lib/index.js');
@@ -163,12 +171,7 @@ test('the page streams a file above its limit within the memory budget: the CLI\
   seen(/^writing: 1,065 \/ 1,065 points, [\d.]+ KiB written — /);
   await demo.click('#clear-stored');
   await demo.waitForFunction(() => !/the stored output/.test(document.getElementById('storage-info').textContent));
-  const left = await demo.evaluate(async () => {
-    const runs = await (await navigator.storage.getDirectory()).getDirectoryHandle('colorsmooth', { create: true });
-    const names = [];
-    for await (const n of runs.keys()) names.push(n);
-    return names;
-  });
+  const left = await runFolders(demo);
   assert.deepEqual(left, [], 'Clear stored empties the private file system');
   assert.deepEqual(errors, []);
   await demo.close();
@@ -189,12 +192,7 @@ test('a run the browser storage cannot hold is refused before its buckets, with 
   await demo.waitForFunction(() => /browser storage/.test(document.getElementById('message').textContent), null, { timeout: 30000 });
   assert.match(await demo.textContent('#message'),
     /pdal-laszip-generated\.laz needs about [\d.]+ KiB of browser storage \(temporary files [\d.]+ KiB, the output about 17\.8 KiB\); 4\.2 KiB of the quota's 1\.0 MiB is free/);
-  const left = await demo.evaluate(async () => {
-    const runs = await (await navigator.storage.getDirectory()).getDirectoryHandle('colorsmooth', { create: true });
-    const names = [];
-    for await (const n of runs.keys()) names.push(n);
-    return names;
-  });
+  const left = await runFolders(demo);
   assert.deepEqual(left, [], 'nothing is left in the private file system');
   await demo.close();
 });

@@ -200,7 +200,11 @@ impl Read for JsFile {
         self.hand_over()?;
         let at = self.position as f64;
         let target = self.exchange(buf.len());
-        if let Some(filled) = call_if_any(&handle(self.id), "readInto", &[at.into(), target.clone().into()]) {
+        if let Some(filled) = call_if_any(
+            &handle(self.id),
+            "readInto",
+            &[at.into(), target.clone().into()],
+        ) {
             let n = (number(filled?, "readInto()")? as usize).min(buf.len());
             target.subarray(0, n as u32).copy_to(&mut buf[..n]);
             self.position += n as u64;
