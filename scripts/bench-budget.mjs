@@ -91,6 +91,7 @@ async function withPeak(run) {
   }
 }
 
+/** The run in the page, its output kept for `outputDigest` (the peak is the run's, not the hash's). */
 const inPage = () => page.evaluate(async ([options, budget]) => {
   const cs = await import('/lib/index.js');
   const blob = document.querySelector('#bench-file').files[0];
@@ -100,21 +101,25 @@ const inPage = () => page.evaluate(async ([options, budget]) => {
     onProgress: ({ pass }) => { starts[pass] ??= performance.now(); },
   });
   const done = performance.now();
+  window.benchOutput = { file, remove };
+  const passes = Object.entries(starts).map(([pass, at], k, all) => [pass, ((all[k + 1]?.[1] ?? done) - at) / 1000]);
+  return { s: (done - started) / 1000, passes, tiles: report.tiles, tileSize: report.tileSize, planned: report.plannedBytes };
+}, [options, { memory: memoryMiB * 2 ** 20, workers, ...(tileSize ? { tileSize: Number(tileSize) } : {}) }]);
+
+/** The SHA-256 of the page's last output, which is then removed. */
+const outputDigest = () => page.evaluate(async () => {
+  const { file, remove } = window.benchOutput;
   const digest = new Uint8Array(await crypto.subtle.digest('SHA-256', await file.arrayBuffer()));
   await remove();
-  const passes = Object.entries(starts).map(([pass, at], k, all) => [pass, ((all[k + 1]?.[1] ?? done) - at) / 1000]);
-  return {
-    s: (done - started) / 1000,
-    sha: Array.from(digest, (b) => b.toString(16).padStart(2, '0')).join(''),
-    passes, tiles: report.tiles, tileSize: report.tileSize, planned: report.plannedBytes,
-  };
-}, [options, { memory: memoryMiB * 2 ** 20, workers, ...(tileSize ? { tileSize: Number(tileSize) } : {}) }]);
+  return Array.from(digest, (b) => b.toString(16).padStart(2, '0')).join('');
+});
 
 const times = { cli2: [], cli1: [], page: [] };
 for (let rep = 0; rep < reps; rep++) {
   const c2 = cliThreads.includes(2) ? native(2) : { s: NaN, sha: null };
   const c1 = cliThreads.includes(1) ? native(1) : c2;
   const p = await withPeak(inPage);
+  p.sha = await outputDigest();
   times.cli2.push(c2.s);
   times.cli1.push(c1.s);
   times.page.push(p.s);
