@@ -187,7 +187,7 @@ impl LasStream {
     /// over its records; `each` sees every record's scaled coordinates in
     /// that pass (what a caller plans tiles from).
     /// A LAZ keeps its decoded records in `keep_decoded` (as
-    /// [`DECODED_RECORDS`]) for the later passes.
+    /// `records.bin`) for the later passes.
     pub fn open(
         input: Input,
         each: &mut dyn FnMut([f64; 3]),
