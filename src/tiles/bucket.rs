@@ -48,6 +48,9 @@ pub struct Bucket {
     pub members: u64,
     /// Own points in it.
     pub own: u64,
+    /// The wrapping sum of its own points' indices: what a tile's colors
+    /// given back are checked against.
+    pub own_sum: u64,
 }
 
 /// Points (own and halo) in bucket `name`.

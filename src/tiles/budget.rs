@@ -369,6 +369,7 @@ impl TiledInput {
                 name,
                 members: counts.members[k],
                 own: counts.own[k],
+                own_sum: counts.own_sum[k],
             });
         }
         Ok((buckets, counts.valid))
@@ -402,6 +403,7 @@ impl TiledInput {
         let mut counts = GroupCounts {
             members: vec![0; keys.len()],
             own: vec![0; keys.len()],
+            own_sum: vec![0; keys.len()],
             valid: 0,
         };
         let length = stream.record_length();
@@ -421,6 +423,9 @@ impl TiledInput {
                     };
                     counts.members[*k] += 1;
                     counts.own[*k] += own as u64;
+                    if own {
+                        counts.own_sum[*k] = counts.own_sum[*k].wrapping_add(index);
+                    }
                     if let Err(e) = writer.write_all(&bucket_record(index, own, &p, color)) {
                         failed.get_or_insert_with(|| scratch.error(&names[*k], e));
                     }
@@ -493,6 +498,8 @@ impl TiledInput {
 struct GroupCounts {
     members: Vec<u64>,
     own: Vec<u64>,
+    /// The wrapping sum of each tile's own points' indices.
+    own_sum: Vec<u64>,
     valid: u64,
 }
 
@@ -628,10 +635,20 @@ impl BudgetRun {
         scratch: &dyn Scratch,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<()> {
-        if tile.indices.len() as u64 != bucket.own {
+        // Colors from elsewhere are checked to be this tile's: its own
+        // points, ascending (another tile's, or a stale worker's, would
+        // write over points it does not own).
+        let n = self.tiled.points();
+        let ascending = tile.indices.windows(2).all(|w| w[0] < w[1]);
+        let sum = (tile.indices.iter()).fold(0u64, |s, &i| s.wrapping_add(i));
+        if tile.indices.len() as u64 != bucket.own
+            || !ascending
+            || tile.indices.last().is_some_and(|&i| i >= n)
+            || sum != bucket.own_sum
+        {
             return Err(Error::LengthMismatch {
                 what: format!(
-                    "tile {:?} came back with {} points, not its {} own points",
+                    "tile {:?} came back with {} points that are not its {} own points",
                     bucket.key,
                     tile.indices.len(),
                     bucket.own

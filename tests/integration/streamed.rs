@@ -307,6 +307,25 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
         );
     }
 
+    // Colors that are not the tile's — another tile's, a point moved — are
+    // refused before they are written.
+    let scratch = crate::support::MemoryScratch::default();
+    let mut run = BudgetRun::open(source(), &options, &budget, &scratch, &|_, _, _| {}).unwrap();
+    let buckets = run.bucket_group(0, &scratch, &|_, _, _| {}).unwrap();
+    let tile = smooth_bucket(&scratch, &buckets[0].name, &options, None).unwrap();
+    let mut moved = tile.clone();
+    *moved.indices.last_mut().unwrap() += 1;
+    for (bucket, colors) in [(&buckets[1], &tile), (&buckets[0], &moved)] {
+        let e = run
+            .add_tile(bucket, colors, &scratch, &|_, _, _| {})
+            .unwrap_err();
+        assert!(e.to_string().contains("that are not its"), "{e}");
+    }
+    run.add_tile(&buckets[0], &tile, &scratch, &|_, _, _| {})
+        .unwrap();
+    run.abandon(&scratch);
+    assert!(scratch.files.lock().unwrap().is_empty());
+
     let e = TileColors::from_bytes(b"CSCOLOR1 not a tile").unwrap_err();
     assert!(e.to_string().contains("not a tile's colors"), "{e}");
     let mut cut = TileColors {

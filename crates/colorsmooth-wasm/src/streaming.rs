@@ -422,9 +422,19 @@ pub fn smooth_within_budget(
         &told(&progress),
     )
     .map_err(js_error)?;
-    sink.flush()
-        .map_err(|e| JsError::new(&format!("the output: {e}")))?;
+    flushed(sink)?;
     Ok(report_object(&report))
+}
+
+/// The output's last gathered writes handed to its handle, and flushed.
+fn flushed(mut sink: JsFile) -> JsResult<()> {
+    (sink.flush()).map_err(|e| JsError::new(&format!("the output: {e}")))
+}
+
+/// The stepwise run, unless it is finished.
+fn unfinished(run: &mut Option<colorsmooth::BudgetRun>) -> JsResult<&mut colorsmooth::BudgetRun> {
+    run.as_mut()
+        .ok_or_else(|| JsError::new("the run is finished"))
 }
 
 /// The input handle as the core's input, named by its `name` if it has one.
@@ -495,32 +505,22 @@ impl StepwiseRun {
         })
     }
 
-    fn run(&mut self) -> JsResult<&mut colorsmooth::BudgetRun> {
-        match self.run.as_mut() {
-            Some(run) => Ok(run),
-            None => fail("the run is finished".into()),
-        }
-    }
-
     /// The report so far (the plan's figures once open).
     pub fn report(&mut self) -> JsResult<Object> {
-        Ok(report_object(self.run()?.report()))
+        Ok(report_object(unfinished(&mut self.run)?.report()))
     }
 
     /// Bucketing passes (groups of tiles).
     #[wasm_bindgen(getter)]
     pub fn groups(&mut self) -> JsResult<usize> {
-        Ok(self.run()?.report().groups)
+        Ok(unfinished(&mut self.run)?.report().groups)
     }
 
     /// Buckets group `group`: its buckets, `{ name, members, own, key }`.
     #[wasm_bindgen(js_name = bucketGroup)]
     pub fn bucket_group(&mut self, group: usize) -> JsResult<Array> {
         let (scratch, progress) = (&self.scratch, &self.progress);
-        let run = self
-            .run
-            .as_mut()
-            .ok_or_else(|| JsError::new("the run is finished"))?;
+        let run = unfinished(&mut self.run)?;
         self.buckets = (run.bucket_group(group, scratch, &told(progress))).map_err(js_error)?;
         Ok(self
             .buckets
@@ -549,24 +549,19 @@ impl StepwiseRun {
                 self.buckets.len()
             ));
         };
-        let run = self
-            .run
-            .as_mut()
-            .ok_or_else(|| JsError::new("the run is finished"))?;
+        let run = unfinished(&mut self.run)?;
         (run.add_tile(bucket, &tile, scratch, &told(progress))).map_err(js_error)
     }
 
     /// Writes the output through the handle `output`: the run's report.
     pub fn finish(&mut self, output: JsValue) -> JsResult<Object> {
-        let run = self
-            .run
-            .take()
-            .ok_or_else(|| JsError::new("the run is finished"))?;
+        let Some(run) = self.run.take() else {
+            return fail("the run is finished".into());
+        };
         let mut sink = JsFile::new(output, false);
         let report =
             (run.finish(&mut sink, &self.scratch, &told(&self.progress))).map_err(js_error)?;
-        sink.flush()
-            .map_err(|e| JsError::new(&format!("the output: {e}")))?;
+        flushed(sink)?;
         Ok(report_object(&report))
     }
 }
