@@ -109,10 +109,11 @@ function extensionOf(file) {
   return file.container === 'LAS' ? `.${file.format}` : `.${file.container.toLowerCase()}`;
 }
 
-/** A file too large to hold: Run streams it (no views; the page says so). */
+/** A file too large to hold: Run streams it, and its scan gives a sample to draw. */
 function openStreamed(file, declared) {
   state.cloud = null;
   state.result = null;
+  state.reference = null;
   state.streamed = file;
   $('gl').hidden = true;
   $('flat-canvas').hidden = true;
@@ -120,9 +121,25 @@ function openStreamed(file, declared) {
   $('flat').disabled = true;
   const points = declared === null ? '' : `${declared.toLocaleString()} points, `;
   $('cloud-info').textContent = `${file.name}: ${points}${bytesText(file.size)} — more than this page holds (${MAX_POINTS.toLocaleString()} points, 2 GiB): ` +
-    'Run smooths it in tiles within the memory budget, streamed through the browser\'s private file system (not drawn).';
+    'Run smooths it in tiles within the memory budget, streamed through the browser\'s private file system; its scan draws a sample of it.';
   refresh();
   showMessage(`Opened ${file.name} to stream it. Set the memory budget, then Run.`, 'ok');
+}
+
+/** The points a streamed run keeps to draw: at most a million, and at most 1/512 of the budget's bytes (about 60 bytes each while held). */
+const sampleFor = (memory) => Math.min(1_000_000, Math.floor(memory / 512));
+
+/** Draws a streamed file's sample (taken by its scan): the views hold it in place of the cloud. */
+function showStreamedSample(file, sample) {
+  const n = sample.before.length / 3;
+  state.cloud = { name: file.name, positions: sample.positions, colors: sample.before, width: 0, height: 0, n, sampledFrom: sample.points };
+  state.result = null;
+  state.view = 'input';
+  $('gl').hidden = false;
+  viewer?.setCloud(sample.positions);
+  $('cloud-info').textContent = `${file.name}: ${sample.points.toLocaleString()} points, ${bytesText(file.size)}, streamed; drawn: ${n.toLocaleString()} of them, ` +
+    'a uniform random sample of its valid points taken by the scan (scores are over every point).';
+  refresh();
 }
 
 async function openFile(file, asReference) {
@@ -161,6 +178,7 @@ const NOISE_AMOUNT = { gaussian: 'sigma', 'salt-pepper': 'rho', vignetting: 'a' 
 function noise() {
   const c = state.cloud;
   if (!c) return showMessage('Load a cloud first.');
+  if (state.streamed) return showMessage('Noise is added to a cloud the page holds; a streamed file is smoothed as it is.');
   const kind = $('noise-kind').value;
   const amount = Number($('noise-amount').value);
   const key = NOISE_AMOUNT[kind];
@@ -230,10 +248,11 @@ async function runStreamed() {
   const { controller, started, o } = beginRun();
   let plan;
   try {
-    const { report, file: out, remove } = await smoothBlobWithinBudget(file, o, { memory, workers }, {
+    const { report, file: out, remove } = await smoothBlobWithinBudget(file, o, { memory, workers, sample: sampleFor(memory) }, {
       signal: controller.signal,
       onPlanned: (p) => {
         plan = p;
+        if (p.sample) showStreamedSample(file, p.sample);
         // Before the passes: a radius that finds about no neighbours is flagged while the run can still be cancelled.
         const few = p.estimatedNeighbours !== null && p.estimatedNeighbours < 2
           ? ` At r = ${o.radius} a point has about ${p.estimatedNeighbours.toFixed(2)} points within reach, itself included (the scan's estimate): there is next to nothing to average; Cancel and raise the radius${radiusHint(null, p)}.`
@@ -265,6 +284,11 @@ async function runStreamed() {
       neighbourNote(s, o, null, plan);
     $('download').disabled = false;
     $('clear-stored').disabled = false;
+    if (report.sample && state.cloud) {
+      state.result = { colors: report.sample.after, options: o };
+      state.view = 'result';
+      refresh();
+    }
     showMessage('');
   } catch (e) {
     $('progress-text').textContent = e.name === 'AbortError' ? 'Cancelled.' : 'Failed.';
@@ -415,17 +439,17 @@ const VIEWS = {
   },
   entropy: {
     label: 'entropy',
-    ready: () => state.result && state.result.options.method !== 'original',
+    ready: () => state.result?.entropy && state.result.options.method !== 'original',
     colors: () => ({ colors: scalarColors(state.result.entropy, 0, 8, 'viridis'), legend: { ramp: 'viridis', min: '0', max: '8 bits', title: 'neighbourhood entropy H' } }),
   },
   mask: {
     label: 'smoothed mask',
-    ready: () => state.result,
+    ready: () => state.result?.smoothed,
     colors: () => ({ colors: maskColors(state.cloud.colors, state.result.smoothed), legend: null, note: 'red: not smoothed' }),
   },
   radius: {
     label: 'radius',
-    ready: () => state.result,
+    ready: () => state.result?.radius,
     colors: () => {
       const r = state.result.radius;
       const max = state.result.options.radius;

@@ -116,12 +116,12 @@ pub(crate) fn swap_scalars(records: &mut [u8], stride: usize, sizes: &[usize]) {
 impl RecordStream {
     /// `input` with its frame and codec, its whole-file decisions made and
     /// its colors checked in one pass over its records; `each` sees every
-    /// record's coordinates in that pass.
+    /// record's coordinates and its (little-endian) bytes in that pass.
     pub(crate) fn open(
         input: Input,
         frame: RecordFrame,
         codec: Box<dyn RecordCodec>,
-        each: &mut dyn FnMut([f64; 3]),
+        each: &mut dyn FnMut([f64; 3], &[u8]),
     ) -> Result<Self> {
         let mut stream = RecordStream {
             input,
@@ -144,7 +144,7 @@ impl RecordStream {
                 if let Some(rgb) = stream.codec.wide_rgb(record) {
                     wide.add(rgb);
                 }
-                each(c);
+                each(c, record);
             }
             Ok(())
         })?;

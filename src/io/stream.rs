@@ -25,13 +25,13 @@ pub enum PointStream {
 
 impl PointStream {
     /// Opens `input` and makes the whole-file decisions (SPEC §9) in one
-    /// pass over its records; `each` sees every record's coordinates in
-    /// that pass (what a caller plans tiles from). A compressed input
+    /// pass over its records; `each` sees every record's coordinates and
+    /// bytes in that pass (what a caller plans tiles from). A compressed input
     /// (LAZ, COPC) keeps its decoded records in `keep_decoded`, if given,
     /// for the later passes to read instead of decoding again.
     pub fn open(
         input: Input,
-        each: &mut dyn FnMut([f64; 3]),
+        each: &mut dyn FnMut([f64; 3], &[u8]),
         keep_decoded: Option<&dyn Scratch>,
     ) -> Result<Self> {
         Ok(match container(&input)? {

@@ -25,6 +25,7 @@ use super::density::Density;
 use super::grid::{TileGrid, tile_halo};
 use super::in_memory::BatchOrder;
 use super::results::{RESULT_BYTES, Results};
+use super::sample::{Reservoir, Sample};
 use super::storage::{Scratch, ScratchFile};
 use crate::cloud::is_valid_position;
 use crate::error::{Error, Result};
@@ -84,6 +85,9 @@ pub struct MemoryBudget {
     /// decoding is most of a pass; the temporary space grows by the
     /// records' size. Natively a LAZ decodes a chunk per thread.
     pub decode_once: bool,
+    /// Points to keep for a viewer: a uniform random sample of the valid
+    /// points, before and after ([`BudgetReport::sample`]); 0 keeps none.
+    pub sample: usize,
 }
 
 impl MemoryBudget {
@@ -94,6 +98,7 @@ impl MemoryBudget {
             tile_size,
             tile_workers: 0,
             decode_once: false,
+            sample: 0,
         }
     }
 }
@@ -147,6 +152,9 @@ pub struct BudgetReport {
     pub mean_entropy: Option<f64>,
     /// The output's encoding: the input's.
     pub encoding: Encoding,
+    /// The sample kept for a viewer ([`MemoryBudget::sample`]), its new
+    /// colors in once the output is written.
+    pub sample: Option<Sample>,
 }
 
 /// The budget is too small for the run, and by how much.
@@ -161,28 +169,33 @@ pub struct TiledInput {
     stream: PointStream,
     density: Density,
     halo: f64,
+    sample: Option<Sample>,
 }
 
 impl TiledInput {
     /// Opens `input` for tiles of a run with `options` (of side `side`, if
     /// known: the density grid starts no coarser), a compressed input's
-    /// decoded records kept in `keep_decoded` if given. Ascii bodies and
-    /// PCD's binary_compressed are refused ([`Error::NotStreamable`]).
+    /// decoded records kept in `keep_decoded` if given, and a uniform
+    /// sample of `sample` points kept for a viewer. Ascii bodies and PCD's
+    /// binary_compressed are refused ([`Error::NotStreamable`]).
     pub fn open(
         input: Input,
         options: &SmoothOptions,
         side: Option<f64>,
         keep_decoded: Option<&dyn Scratch>,
+        sample: usize,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<Self> {
         options.validate()?;
         let halo = tile_halo(options);
         let mut density = Density::new(side.unwrap_or(halo).min(halo).max(1e-3));
+        let mut reservoir = Reservoir::new(sample);
         let mut scanned = 0u64;
         let stream = PointStream::open(
             input,
-            &mut |c| {
+            &mut |c, record| {
                 density.add(c);
+                reservoir.offer(record);
                 scanned += 1;
                 if scanned.is_multiple_of(1 << 20) {
                     progress(Pass::Scanning, scanned, 0);
@@ -190,10 +203,14 @@ impl TiledInput {
             },
             keep_decoded,
         )?;
+        let sample = (sample > 0)
+            .then(|| reservoir.resolve(&stream))
+            .transpose()?;
         Ok(TiledInput {
             stream,
             density,
             halo,
+            sample,
         })
     }
 
@@ -214,6 +231,7 @@ impl TiledInput {
             stream: PointStream::open_decided(input, decisions)?,
             density: Density::new(1.0),
             halo: tile_halo(options),
+            sample: None,
         })
     }
 
@@ -238,9 +256,18 @@ impl TiledInput {
         self.stream.encoding()
     }
 
-    /// Bytes the density grid and a few batches of records hold.
+    /// The sample kept for a viewer, if one was asked for.
+    pub fn sample(&self) -> Option<&Sample> {
+        self.sample.as_ref()
+    }
+
+    /// Bytes the density grid, the sample and a few batches of records hold.
     fn held_bytes(&self) -> u64 {
+        let sample = (self.sample.as_ref()).map_or(0, |s| {
+            Sample::bytes_for(s.indices.len(), self.stream.record_length())
+        });
         (self.density.counts.len() as u64) * 48
+            + sample
             + 3 * (self.stream.batch_records() as u64).min(self.points())
                 * self.stream.record_length() as u64
     }
@@ -451,15 +478,18 @@ impl TiledInput {
     /// hierarchy is fixed from what was written), reading the input again
     /// and the new colors from `results` in `scratch`: the whole run's
     /// bytes. Gives the sums that score the output against the input over
-    /// every valid point (UQI, MSE, PSNR).
+    /// every valid point (UQI, MSE, PSNR), and adds the sample's new colors.
     pub fn write(
-        &self,
+        &mut self,
         out: &mut dyn Sink,
         results: &Results,
         scratch: &dyn Scratch,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<QualitySums> {
-        let (stream, n) = (&self.stream, self.points());
+        let n = self.points();
+        let stream = &self.stream;
+        let mut sample = self.sample.as_mut();
+        let mut next = 0;
         let place = results.locate(scratch);
         let mut colors = results.reader(scratch)?;
         let length = stream.record_length();
@@ -478,12 +508,20 @@ impl TiledInput {
                 if !is_valid_position(&stream.position(record)) {
                     continue;
                 }
-                let before = stream.color(record, first + i as u64)?;
-                if c[3] == 1 {
+                let index = first + i as u64;
+                let before = stream.color(record, index)?;
+                let after = if c[3] == 1 {
                     stream.set_color(record, [c[0], c[1], c[2]]);
-                    sums.add(before, [c[0], c[1], c[2]]);
+                    [c[0], c[1], c[2]]
                 } else {
-                    sums.add(before, before);
+                    before
+                };
+                sums.add(before, after);
+                if let Some(s) = sample.as_deref_mut()
+                    && s.indices.get(next) == Some(&index)
+                {
+                    s.after.push(after);
+                    next += 1;
                 }
             }
             progress(Pass::Writing, first + count as u64, n);
@@ -540,7 +578,14 @@ impl BudgetRun {
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<Self> {
         let keep_decoded = budget.decode_once.then_some(scratch);
-        let tiled = TiledInput::open(input, options, budget.tile_size, keep_decoded, progress)?;
+        let tiled = TiledInput::open(
+            input,
+            options,
+            budget.tile_size,
+            keep_decoded,
+            budget.sample,
+            progress,
+        )?;
         let n = tiled.points();
         let points = usize::try_from(n).map_err(|_| over_budget(format!("{n} points")))?;
         let batch = options.method == crate::options::Method::Batch;
@@ -576,6 +621,7 @@ impl BudgetRun {
             mean_radius: None,
             mean_entropy: None,
             encoding: tiled.encoding(),
+            sample: None,
         };
         Ok(BudgetRun {
             tile_bytes: budget.bytes.saturating_sub(fixed),
@@ -593,6 +639,12 @@ impl BudgetRun {
     /// space are known once it is open.
     pub fn report(&self) -> &BudgetReport {
         &self.report
+    }
+
+    /// The sample kept for a viewer (its colors before the run), if one
+    /// was asked for.
+    pub fn sample(&self) -> Option<&Sample> {
+        self.tiled.sample()
     }
 
     /// Buckets group `group` (of [`BudgetReport::groups`]) into `scratch`:
@@ -677,7 +729,7 @@ impl BudgetRun {
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<BudgetReport> {
         let BudgetRun {
-            tiled,
+            mut tiled,
             results,
             mut report,
             means,
@@ -685,6 +737,7 @@ impl BudgetRun {
         } = self;
         let sums = tiled.write(out, &results, scratch, progress)?;
         report.quality = sums.quality().ok();
+        report.sample = tiled.sample.take();
         results.remove(scratch)?;
         // The decoded records are closed before they are removed.
         let decoded = tiled.stream.decoded_bytes() > 0;

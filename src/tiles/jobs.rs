@@ -372,7 +372,7 @@ pub fn plan_jobs(
         JobSize::Side(side) => Some(side),
         JobSize::Memory(_) => None,
     };
-    let tiled = match TiledInput::open(Input::open(input)?, options, side, None, progress) {
+    let tiled = match TiledInput::open(Input::open(input)?, options, side, None, 0, progress) {
         Ok(tiled) => tiled,
         Err(Error::NotStreamable { container, .. }) => {
             let side = side.ok_or_else(|| Error::OverBudget {
@@ -616,7 +616,7 @@ fn merge_streamed(
         origin: plan.origin,
         color_levels: plan.color_levels()?,
     };
-    let tiled = TiledInput::open_decided(Input::open(&plan.input)?, options, decisions)?;
+    let mut tiled = TiledInput::open_decided(Input::open(&plan.input)?, options, decisions)?;
     if tiled.points() != plan.points {
         return Err(plan.wrong(format!(
             "{} has {} points, the plan {}: plan it again",

@@ -24,9 +24,10 @@
 //!
 //! Everything a tiled run needs lives here, from the grid to the jobs:
 //! `grid` (the tiles and their halo), `in_memory` (tiles of a cloud held
-//! whole), `density` (the first pass's count), `bucket` and `results` (the
-//! two on-disk formats), `storage` (where they live), `budget` (a file
-//! larger than memory on one machine) and `jobs` (a plan's jobs on many).
+//! whole), `density` (the first pass's count), `sample` (what a viewer
+//! draws of a streamed cloud), `bucket` and `results` (the two on-disk
+//! formats), `storage` (where they live), `budget` (a file larger than
+//! memory on one machine) and `jobs` (a plan's jobs on many).
 
 mod bucket;
 mod budget;
@@ -35,6 +36,7 @@ mod grid;
 mod in_memory;
 mod jobs;
 mod results;
+mod sample;
 mod storage;
 
 pub use bucket::{Bucket, TileColors, bucket_members, smooth_bucket};
@@ -49,4 +51,5 @@ pub use jobs::{
     merge_jobs, plan_jobs, run_job,
 };
 pub use results::Results;
+pub use sample::Sample;
 pub use storage::{Folder, Scratch, ScratchFile};

@@ -466,7 +466,7 @@ fn a_las_origin_comes_from_its_header_minimum() {
     );
     let streamed = colorsmooth::io::stream::PointStream::open(
         colorsmooth::io::Input::new("tiny.las", Box::new(std::io::Cursor::new(bytes))).unwrap(),
-        &mut |_| {},
+        &mut |_, _| {},
         None,
     )
     .unwrap();

@@ -134,7 +134,10 @@ fn a_budget_run_streams_from_and_to_buffers_with_its_buckets_in_memory() {
         let scratch = crate::support::MemoryScratch::default();
         let mut output = Cursor::new(Vec::new());
         let source = colorsmooth::io::Input::new("buffer", Box::new(Cursor::new(input))).unwrap();
-        let budget = MemoryBudget::new(64 << 20, Some(0.5));
+        let budget = MemoryBudget {
+            sample: 3000,
+            ..MemoryBudget::new(64 << 20, Some(0.5))
+        };
         let report = smooth_within_budget(
             source,
             &mut output,
@@ -146,6 +149,38 @@ fn a_budget_run_streams_from_and_to_buffers_with_its_buckets_in_memory() {
         .unwrap();
         assert!(report.tiles > 1, "{report:?}");
         assert!(output.into_inner() == whole.to_bytes(None).unwrap());
+        // The viewer's sample: valid points of the file, ascending, as the
+        // whole-file reader gives them, before and after.
+        let sample = report.sample.as_ref().unwrap();
+        let valid = before.valid_count();
+        assert_eq!(sample.points, before.len() as u64);
+        let kept = sample.indices.len();
+        let expected = 3000.0 * valid as f64 / before.len() as f64;
+        assert!(
+            (kept as f64 - expected).abs() < 0.1 * expected,
+            "{kept} of {valid}"
+        );
+        assert!(sample.indices.windows(2).all(|w| w[0] < w[1]));
+        assert_eq!((sample.before.len(), sample.after.len()), (kept, kept));
+        for (k, &i) in sample.indices.iter().enumerate() {
+            let i = i as usize;
+            assert_eq!(sample.positions[k], before.positions[i]);
+            assert_eq!(sample.before[k], before.colors[i]);
+            assert_eq!(sample.after[k], whole.cloud().colors[i]);
+        }
+        let changed = (sample.before.iter().zip(&sample.after)).filter(|(b, a)| b != a);
+        assert!(changed.count() > kept / 2);
+        // Uniform over the file: each tenth of it holds about a tenth.
+        let n = before.len() as u64;
+        for tenth in 0..10 {
+            let within = (sample.indices.iter())
+                .filter(|&&i| i * 10 / n == tenth)
+                .count() as f64;
+            assert!(
+                (within - kept as f64 / 10.0).abs() < 0.25 * kept as f64 / 10.0,
+                "{tenth}: {within} of {kept}"
+            );
+        }
         assert!(scratch.files.lock().unwrap().is_empty());
         // Scored over every point in the write pass: the whole run's score.
         let (streamed, held) = (

@@ -83,14 +83,37 @@ test('ColorSmoother.smoothFile runs its workers\' count of tiles at once: the CL
     const cs = await import('/lib/index.js');
     const smoother = new cs.ColorSmoother({ workers: 3 });
     let planned;
-    const { report, file, remove } = await smoother.smoothFile(new File([new Uint8Array(bytes)], 'scene.ply'), options, { memory: 128 << 20, tileSize }, { onPlanned: (plan) => { planned = plan; } });
-    const digest = new Uint8Array(await crypto.subtle.digest('SHA-256', await file.arrayBuffer()));
+    const { report, file, remove } = await smoother.smoothFile(new File([new Uint8Array(bytes)], 'scene.ply'), options, { memory: 128 << 20, tileSize, sample: 4000 }, { onPlanned: (plan) => { planned = plan; } });
+    const output = new Uint8Array(await file.arrayBuffer());
+    const digest = new Uint8Array(await crypto.subtle.digest('SHA-256', output));
     await remove();
-    return { sha: Array.from(digest, (b) => b.toString(16).padStart(2, '0')).join(''), tiles: report.tiles, planned: planned.plannedBytes, reported: report.plannedBytes };
+    // The viewer's sample, read back through the whole-file reader: the
+    // input's points and colors before, the output's after.
+    const [whole, smoothed] = [cs.parseCloud(new Uint8Array(bytes)), cs.parseCloud(output)];
+    const valid = cs.validPoints(whole.positions);
+    const { sample } = report;
+    const wrong = [];
+    sample.indices.forEach((index, k) => {
+      const same = (a, b, width) => Array.from({ length: width }, (_, j) => a[width * index + j] === b[width * k + j]).every(Boolean);
+      if (!valid[index] || !same(whole.positions, sample.positions, 3) || !same(whole.colors, sample.before, 3) || !same(smoothed.colors, sample.after, 3)) wrong.push(index);
+    });
+    const changed = sample.indices.filter((index, k) => [0, 1, 2].some((j) => sample.after[3 * k + j] !== sample.before[3 * k + j])).length;
+    return {
+      sha: Array.from(digest, (b) => b.toString(16).padStart(2, '0')).join(''), tiles: report.tiles, planned: planned.plannedBytes, reported: report.plannedBytes,
+      drawn: sample.indices.length, of: sample.points, valid: valid.reduce((n, v) => n + v, 0), wrong, changed,
+      plannedSample: [planned.sample.indices.length, planned.sample.after], samePlanned: planned.sample.before.every((v, k) => v === sample.before[k]),
+    };
   }, [Array.from(readFileSync(input)), options, tileSize]);
   assert.equal(got.sha, sha256(readFileSync(native)));
   assert.ok(got.tiles > 3, `${got.tiles} tiles`);
   assert.equal(got.planned, got.reported, 'the plan shown before the passes is the run\'s');
+  assert.equal(got.of, 160 * 120);
+  const expected = (4000 * got.valid) / got.of;
+  assert.ok(Math.abs(got.drawn - expected) < 0.1 * expected, `${got.drawn} drawn of ${got.valid} valid`);
+  assert.deepEqual(got.wrong, [], 'each drawn point is the file\'s, before and after');
+  assert.ok(got.changed > got.drawn / 2, `${got.changed} of ${got.drawn} changed`);
+  assert.deepEqual(got.plannedSample, [got.drawn, null], 'the plan carries the sample before the run');
+  assert.ok(got.samePlanned);
 });
 
 test('Cancel mid-run leaves nothing; a closed tab\'s run folder is removed, a live one\'s kept', { timeout: 120000 }, async () => {
@@ -150,6 +173,11 @@ test('the page streams a file above its limit within the memory budget: the CLI\
   await demo.click('#run');
   await demo.waitForFunction((b) => document.getElementById('run-info').dataset.runs !== (b ?? undefined), runs, { timeout: 60000 });
   assert.match(await demo.textContent('#run-info'), /smoothed [\d,]+ of 1,065 valid points in \d+ tiles .* planned peak .* within 64\.0 MiB/);
+  // The scan's sample is drawn, before and after (all 1,065 fit the budget's share).
+  assert.match(await demo.textContent('#cloud-info'), /^pdal-laszip-generated\.laz: 1,065 points, .* streamed; drawn: 1,065 of them, a uniform random sample/);
+  assert.equal(await demo.isHidden('#gl'), false);
+  assert.deepEqual(await demo.$$eval('#views button', (bs) => bs.map((b) => [b.dataset.view, b.getAttribute('aria-selected')])),
+    [['input', 'false'], ['result', 'true'], ['difference', 'false']]);
   assert.doesNotMatch(await demo.textContent('#run-info'), /next to nothing to average/, 'r = 150 finds neighbours');
   const [download] = await Promise.all([demo.waitForEvent('download'), demo.click('#download')]);
   assert.equal(download.suggestedFilename(), 'pdal-laszip-generated-gaussian-original.laz');

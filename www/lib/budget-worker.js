@@ -116,7 +116,9 @@ self.onmessage = async ({ data: { blob, options, budget, folder, output } }) => 
     const run = new BudgetRun(blobInput(blob, counts), scratch, options, { ...budget, workers }, progress);
     // The page checks the storage the plan needs before the passes that fill it.
     const go = new Promise((resolve) => { self.onmessage = resolve; });
-    self.postMessage({ type: 'planned', report: run.report() });
+    const plan = run.report();
+    plan.sample = run.sample();
+    self.postMessage({ type: 'planned', report: plan });
     await go;
     const points = run.report().stats.points;
     const pool = Array.from({ length: workers }, () => new Worker(new URL('./tile-worker.js', import.meta.url), { type: 'module' }));

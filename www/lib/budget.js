@@ -31,13 +31,15 @@ async function removeFolder(folder) {
 
 /**
  * Smooths `blob` (LAS, LAZ, COPC, binary PLY or binary PCD) within
- * `budget` (`{ memory: bytes, tileSize?, workers? }`: `workers` tiles are
- * smoothed at once, each in its worker, sharing the budget; default 1).
+ * `budget` (`{ memory: bytes, tileSize?, workers?, sample? }`: `workers`
+ * tiles are smoothed at once, each in its worker, sharing the budget,
+ * default 1; `sample` points are kept for a viewer, default none).
  * Resolves to `{ report, file, remove }`: `file` is the output, a
  * disk-backed File in the private file system (download it, or write it
- * where the user picks), kept until `remove()`. `onPlanned(report)` gets
- * the plan once the input is scanned (tiles, planned peak, temporary
- * space, the neighbours a point has by the scan's estimate);
+ * where the user picks), kept until `remove()`; `report.sample` is the
+ * sample before and after. `onPlanned(report)` gets the plan once the
+ * input is scanned (tiles, planned peak, temporary space, the neighbours
+ * a point has by the scan's estimate, the sample before the run);
  * `onProgress({ pass, done, total, bytesRead, bytesWritten, tilesDone,
  * tilesBucketed })` follows the passes (points, the input's bytes read,
  * the output's written, tiles smoothed of those bucketed so far); aborting

@@ -206,6 +206,21 @@ export interface MemoryBudget {
   tileSize?: number;
   /** Browser: tiles smoothed at once, a tile worker each, sharing `memory` (default 1). */
   workers?: number;
+  /** Points kept for a viewer: a uniform random sample of the valid points, before and after (default 0: none). */
+  sample?: number;
+}
+/** A uniform random sample of a streamed cloud's valid points, in file order. */
+export interface BudgetSample {
+  /** The cloud's points, of which these were drawn. */
+  points: number;
+  /** Each drawn point's index in the file, ascending. */
+  indices: Float64Array;
+  /** x y z per point, as the whole-file reader gives them (relative to the local origin). */
+  positions: Float32Array;
+  /** r g b per point in the input. */
+  before: Uint8Array;
+  /** r g b per point in the output; null until it is written. */
+  after: Uint8Array | null;
 }
 export type BudgetPass = 'scanning' | 'bucketing' | 'smoothing' | 'writing';
 /** What a run within a memory budget did. */
@@ -228,6 +243,8 @@ export interface BudgetReport {
   meanRadius: number | null;
   meanEntropy: number | null;
   format: CloudFormat;
+  /** The viewer's sample, if `budget.sample` asked for one (before and after once finished; before only in a plan). */
+  sample: BudgetSample | null;
 }
 /**
  * Smooths a LAS, LAZ, COPC, binary PLY or binary PCD file read through `input` into `output`

@@ -26,8 +26,8 @@
 use std::cell::RefCell;
 use std::io::{Read, Seek, SeekFrom, Write};
 
-use colorsmooth::{BudgetReport, MemoryBudget, Pass, Scratch, ScratchFile};
-use js_sys::{Array, Function, Object, Reflect, Uint8Array};
+use colorsmooth::{BudgetReport, MemoryBudget, Pass, Sample, Scratch, ScratchFile};
+use js_sys::{Array, Float32Array, Float64Array, Function, Object, Reflect, Uint8Array};
 use wasm_bindgen::prelude::*;
 
 use crate::convert::{JsResult, fail, js_error, set, smooth_options, type_name};
@@ -305,9 +305,10 @@ impl Scratch for JsScratch {
     }
 }
 
-/// The budget object `{ memory, tileSize?, workers? }` (`workers`: the
-/// tile workers that smooth tiles elsewhere, at once, default 1; read
-/// where the caller smooths them elsewhere).
+/// The budget object `{ memory, tileSize?, workers?, sample? }`
+/// (`workers`: the tile workers that smooth tiles elsewhere, at once,
+/// default 1, read where the caller smooths them elsewhere; `sample`: the
+/// points kept for a viewer, default none).
 fn budget_arg(value: &JsValue, read_workers: bool) -> JsResult<MemoryBudget> {
     let get = |key: &str| Reflect::get(value, &key.into()).unwrap_or(JsValue::UNDEFINED);
     let bytes = match get("memory").as_f64() {
@@ -334,6 +335,17 @@ fn budget_arg(value: &JsValue, read_workers: bool) -> JsResult<MemoryBudget> {
     // An instance decodes with one thread: a LAZ is decoded once, its
     // records kept for the later passes.
     budget.decode_once = true;
+    let sample = get("sample");
+    budget.sample = match sample.as_f64() {
+        _ if sample.is_undefined() => 0,
+        Some(k) if (0.0..=1e8).contains(&k) && k.fract() == 0.0 => k as usize,
+        _ => {
+            return fail(format!(
+                "budget.sample must be a whole number of points from 0 to 100,000,000, got {}",
+                type_name(&sample)
+            ));
+        }
+    };
     let workers = get("workers");
     if read_workers {
         budget.tile_workers = match workers.as_f64() {
@@ -392,6 +404,35 @@ fn report_object(report: &BudgetReport) -> Object {
         report.mean_entropy.map_or(JsValue::NULL, JsValue::from),
     );
     set(&o, "format", report.encoding.name());
+    set(
+        &o,
+        "sample",
+        (report.sample.as_ref()).map_or(JsValue::NULL, |s| sample_object(s).into()),
+    );
+    o
+}
+
+/// A viewer's sample as `{ points, indices, positions, before, after }`:
+/// of how many points, their indices in the file (`Float64Array`), their
+/// positions (`Float32Array` x y z …) and colors (`Uint8Array` r g b …;
+/// `after` null until the output is written).
+fn sample_object(sample: &Sample) -> Object {
+    let o = Object::new();
+    set(&o, "points", sample.points as f64);
+    let indices: Vec<f64> = sample.indices.iter().map(|&i| i as f64).collect();
+    set(&o, "indices", Float64Array::from(&indices[..]));
+    set(
+        &o,
+        "positions",
+        Float32Array::from(sample.positions.as_flattened()),
+    );
+    set(&o, "before", Uint8Array::from(sample.before.as_flattened()));
+    let after: JsValue = if sample.after.is_empty() && !sample.before.is_empty() {
+        JsValue::NULL
+    } else {
+        Uint8Array::from(sample.after.as_flattened()).into()
+    };
+    set(&o, "after", after);
     o
 }
 
@@ -508,6 +549,13 @@ impl StepwiseRun {
     /// The report so far (the plan's figures once open).
     pub fn report(&mut self) -> JsResult<Object> {
         Ok(report_object(unfinished(&mut self.run)?.report()))
+    }
+
+    /// The viewer's sample before the run (`{ points, positions, before,
+    /// after: null }`), or null if none was asked for.
+    pub fn sample(&mut self) -> JsResult<JsValue> {
+        let sample = unfinished(&mut self.run)?.sample();
+        Ok(sample.map_or(JsValue::NULL, |s| sample_object(s).into()))
     }
 
     /// Bucketing passes (groups of tiles).

@@ -184,13 +184,13 @@ fn in_order<'a, R: Read + Seek + Send + Sync + 'a>(
 
 impl LasStream {
     /// Reads `input`'s frame and makes the whole-file decisions in one pass
-    /// over its records; `each` sees every record's scaled coordinates in
-    /// that pass (what a caller plans tiles from).
+    /// over its records; `each` sees every record's scaled coordinates and
+    /// its bytes in that pass (what a caller plans tiles from).
     /// A LAZ keeps its decoded records in `keep_decoded` (as
     /// `records.bin`) for the later passes.
     pub fn open(
         input: Input,
-        each: &mut dyn FnMut([f64; 3]),
+        each: &mut dyn FnMut([f64; 3], &[u8]),
         keep_decoded: Option<&dyn Scratch>,
     ) -> Result<Self> {
         let mut stream = Self::framed(input)?;
@@ -207,7 +207,7 @@ impl LasStream {
         let scanned = stream.for_each_batch(&mut |_, records| {
             for record in records.chunks_exact(layout.record_length) {
                 wide.add(layout.rgb(record));
-                each(layout.coordinates(record));
+                each(layout.coordinates(record), record);
             }
             match (&mut kept, keep) {
                 (Some(file), Some(scratch)) => {
