@@ -8,7 +8,7 @@ import { Viewer } from './viewer.js';
 import { difference, drawLegend, maskColors, scalarColors } from './colormap.js';
 
 const $ = (id) => document.getElementById(id);
-const state = { cloud: null, reference: null, referenceName: '', result: null, view: 'input', controller: null, smoother: null, streamed: null, stored: null };
+const state = { cloud: null, reference: null, referenceName: '', result: null, view: 'input', controller: null, smoother: null, streamed: null, stored: null, streamedReference: null, scores: null };
 let viewer = null;
 /** Reads and writes cloud files in a worker, and keeps the open one for the download. */
 const files = new CloudFiles();
@@ -114,6 +114,8 @@ function openStreamed(file, declared) {
   state.cloud = null;
   state.result = null;
   state.reference = null;
+  state.streamedReference = null;
+  state.scores = null;
   state.streamed = file;
   $('gl').hidden = true;
   $('flat-canvas').hidden = true;
@@ -143,6 +145,14 @@ function showStreamedSample(file, sample) {
 }
 
 async function openFile(file, asReference) {
+  if (asReference && state.streamed) {
+    // Read beside the run, like the file it scores: any size.
+    state.streamedReference = file;
+    state.referenceName = file.name;
+    state.scores = null;
+    refresh();
+    return showMessage(`Reference: ${file.name}. Run scores the input and the result against it over every point.`, 'ok');
+  }
   if (asReference && !state.cloud) return showMessage('Open a cloud before its reference.');
   showMessage(`Reading ${file.name} (${(file.size / 1e6).toFixed(1)} MB)…`, 'ok');
   try {
@@ -248,8 +258,10 @@ async function runStreamed() {
   const { controller, started, o } = beginRun();
   let plan;
   try {
+    state.scores = null;
     const { report, file: out, remove } = await smoothBlobWithinBudget(file, o, { memory, workers, sample: sampleFor(memory) }, {
       signal: controller.signal,
+      reference: state.streamedReference ?? undefined,
       onPlanned: (p) => {
         plan = p;
         if (p.sample) showStreamedSample(file, p.sample);
@@ -268,6 +280,7 @@ async function runStreamed() {
           bucketing: `${tilesBucketed.toLocaleString()} tiles bucketed so far`,
           smoothing: `tile ${tilesDone.toLocaleString()} of ${tilesBucketed.toLocaleString()}`,
           writing: `${bytesText(bytesWritten)} written`,
+          reference: `the reference ${state.referenceName}`,
         }[pass];
         $('progress-text').textContent = `${pass}: ${done.toLocaleString()}${total ? ` / ${total.toLocaleString()}` : ''} points, ${what} — ${((performance.now() - started) / 1000).toFixed(1)} s`;
       },
@@ -284,11 +297,12 @@ async function runStreamed() {
       neighbourNote(s, o, null, plan);
     $('download').disabled = false;
     $('clear-stored').disabled = false;
+    state.scores = report.againstReference;
     if (report.sample && state.cloud) {
       state.result = { colors: report.sample.after, options: o };
       state.view = 'result';
-      refresh();
     }
+    refresh();
     showMessage('');
   } catch (e) {
     $('progress-text').textContent = e.name === 'AbortError' ? 'Cancelled.' : 'Failed.';
@@ -462,7 +476,7 @@ const VIEWS = {
 function refresh() {
   const bar = $('views');
   bar.replaceChildren();
-  if (!state.cloud) return;
+  if (!state.cloud) return metrics();
   if (!VIEWS[state.view].ready()) state.view = 'input';
   for (const [key, v] of Object.entries(VIEWS)) {
     if (!v.ready()) continue;
@@ -535,6 +549,15 @@ function metrics() {
     $(`mse-${which}`).textContent = q ? fmt(q.mse, 3) : '–';
     $(`psnr-${which}`).textContent = q ? fmt(q.psnr, 3) : '–';
   };
+  if (state.streamed) {
+    // Over every point, from the streamed passes: never the drawn sample.
+    const s = state.scores;
+    put('input', s?.input, null);
+    put('result', s?.output, null);
+    $('metrics').title = s ? `against ${state.referenceName}, over all ${s.output.n.toLocaleString()} points valid in both`
+      : 'No scores: open a reference file of the same points before Run (the input is scored against itself in the run info).';
+    return;
+  }
   if (!state.reference) {
     put('input', null, null);
     put('result', null, null);

@@ -24,6 +24,9 @@ use super::bucket::{
 use super::density::Density;
 use super::grid::{TileGrid, tile_halo};
 use super::in_memory::BatchOrder;
+use super::reference::{
+    AgainstReference, REFERENCE_COLORS, REFERENCE_ENTRY, ReferenceScore, keep_reference,
+};
 use super::results::{RESULT_BYTES, Results};
 use super::sample::{Reservoir, Sample};
 use super::storage::{Scratch, ScratchFile};
@@ -114,6 +117,8 @@ pub enum Pass {
     Smoothing,
     /// Writing the output.
     Writing,
+    /// Copying a reference file's colors, to score against it.
+    ReadingReference,
 }
 
 /// What a run within a budget did.
@@ -146,6 +151,10 @@ pub struct BudgetReport {
     /// The output scored against the input over every valid point (UQI,
     /// MSE, PSNR from sums taken in the write pass); none for fewer than 2.
     pub quality: Option<Quality>,
+    /// The input and the output scored against a reference file over
+    /// every point valid in both ([`BudgetRun::compare_with`]), if one was
+    /// given (and 2 points or more are valid in both).
+    pub against_reference: Option<AgainstReference>,
     /// The mean radius the smoothed points were smoothed with.
     pub mean_radius: Option<f64>,
     /// The mean of the finite entropies of the points.
@@ -478,12 +487,14 @@ impl TiledInput {
     /// hierarchy is fixed from what was written), reading the input again
     /// and the new colors from `results` in `scratch`: the whole run's
     /// bytes. Gives the sums that score the output against the input over
-    /// every valid point (UQI, MSE, PSNR), and adds the sample's new colors.
-    pub fn write(
+    /// every valid point (UQI, MSE, PSNR), adds the sample's new colors,
+    /// and scores against `reference` if given.
+    pub(crate) fn write(
         &mut self,
         out: &mut dyn Sink,
         results: &Results,
         scratch: &dyn Scratch,
+        mut reference: Option<&mut ReferenceScore>,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<QualitySums> {
         let n = self.points();
@@ -503,6 +514,9 @@ impl TiledInput {
                 path: place.clone(),
                 message: e.to_string(),
             })?;
+            if let Some(reference) = reference.as_deref_mut() {
+                reference.next_batch(count)?;
+            }
             let entries = patch.chunks_exact(RESULT_BYTES as usize);
             for (i, (record, c)) in records.chunks_exact_mut(length).zip(entries).enumerate() {
                 if !is_valid_position(&stream.position(record)) {
@@ -517,6 +531,9 @@ impl TiledInput {
                     before
                 };
                 sums.add(before, after);
+                if let Some(reference) = reference.as_deref_mut() {
+                    reference.add(i, before, after);
+                }
                 if let Some(s) = sample.as_deref_mut()
                     && s.indices.get(next) == Some(&index)
                 {
@@ -565,6 +582,8 @@ pub struct BudgetRun {
     report: BudgetReport,
     means: Means,
     own_done: u64,
+    /// A reference's colors are kept in the scratch space.
+    reference_kept: bool,
 }
 
 impl BudgetRun {
@@ -618,6 +637,7 @@ impl BudgetRun {
                 .flatten(),
             proposed_radius: tiled.density.radius_for(10.0),
             quality: None,
+            against_reference: None,
             mean_radius: None,
             mean_entropy: None,
             encoding: tiled.encoding(),
@@ -632,7 +652,44 @@ impl BudgetRun {
             report,
             means: Means::default(),
             own_done: 0,
+            reference_kept: false,
         })
+    }
+
+    /// Bytes the run keeps in the scratch space whatever its tiles: the
+    /// results, a LAZ's decoded records and a reference's colors.
+    fn kept_bytes(&self) -> u64 {
+        let n = self.tiled.points();
+        RESULT_BYTES * n
+            + self.tiled.stream.decoded_bytes()
+            + if self.reference_kept {
+                REFERENCE_ENTRY * n
+            } else {
+                0
+            }
+    }
+
+    /// Scores the input and the output against `reference`, a file of the
+    /// same points (in any format the run streams), over every point valid
+    /// in both ([`BudgetReport::against_reference`]): its colors are copied
+    /// into `scratch` now (four bytes a point) and read beside the write
+    /// pass. Call it before [`BudgetRun::finish`].
+    pub fn compare_with(
+        &mut self,
+        reference: Input,
+        scratch: &dyn Scratch,
+        progress: &(dyn Fn(Pass, u64, u64) + Sync),
+    ) -> Result<()> {
+        let points = self.tiled.points();
+        if let Err(e) = keep_reference(reference, points, scratch, progress) {
+            let _ = scratch.remove(REFERENCE_COLORS);
+            return Err(e);
+        }
+        self.reference_kept = true;
+        let added = REFERENCE_ENTRY * points;
+        self.report.temp_bytes += added;
+        self.report.planned_temp_bytes += added;
+        Ok(())
     }
 
     /// What the run has done so far; its memory plan, tiles and temporary
@@ -660,9 +717,7 @@ impl BudgetRun {
             .bucket_group(&self.grid, group, scratch, progress)?;
         self.report.stats.valid = valid as usize;
         let held: u64 = buckets.iter().map(|b| b.members).sum();
-        let disk = RESULT_BYTES * self.tiled.points()
-            + self.tiled.stream.decoded_bytes()
-            + held * BUCKET_RECORD as u64;
+        let disk = self.kept_bytes() + held * BUCKET_RECORD as u64;
         self.report.temp_bytes = self.report.temp_bytes.max(disk);
         if let Some(bucket) = buckets.iter().find(|b| b.members > self.members_allowed) {
             return Err(over_budget(format!(
@@ -733,10 +788,19 @@ impl BudgetRun {
             results,
             mut report,
             means,
+            reference_kept,
             ..
         } = self;
-        let sums = tiled.write(out, &results, scratch, progress)?;
+        let mut reference = reference_kept
+            .then(|| ReferenceScore::open(scratch))
+            .transpose()?;
+        let sums = tiled.write(out, &results, scratch, reference.as_mut(), progress)?;
         report.quality = sums.quality().ok();
+        if let Some(reference) = reference {
+            report.against_reference = reference.scores();
+            drop(reference);
+            scratch.remove(REFERENCE_COLORS)?;
+        }
         report.sample = tiled.sample.take();
         results.remove(scratch)?;
         // The decoded records are closed before they are removed.
@@ -763,17 +827,26 @@ impl BudgetRun {
 /// PCD) into `output` (read too: a COPC's hierarchy is fixed from what was
 /// written) within `budget`, keeping its buckets and results in `scratch`:
 /// the bytes the whole run (`smooth` and `CloudFile::to_bytes`) gives, for
-/// batch those of the run in tiles of the same side (SPEC §10).
-/// `progress` is told each pass's points done out of its total.
+/// batch those of the run in tiles of the same side (SPEC §10). The input
+/// and the output are scored against `reference` if given (a file of the
+/// same points). `progress` is told each pass's points done out of its
+/// total.
 pub fn smooth_within_budget(
     input: Input,
     output: &mut dyn Sink,
     options: &SmoothOptions,
     budget: &MemoryBudget,
     scratch: &dyn Scratch,
+    reference: Option<Input>,
     progress: &(dyn Fn(Pass, u64, u64) + Sync),
 ) -> Result<BudgetReport> {
     let mut run = BudgetRun::open(input, options, budget, scratch, progress)?;
+    if let Some(reference) = reference
+        && let Err(e) = run.compare_with(reference, scratch, progress)
+    {
+        run.abandon(scratch);
+        return Err(e);
+    }
     let order = BatchOrder::for_points(run.tiled.points(), options)?;
     // The passes, whose failure (a full disk, a bad record) leaves nothing
     // in `scratch`: every file is closed before the removal.
@@ -800,6 +873,7 @@ pub fn smooth_within_budget(
 fn remove_run_files(scratch: &dyn Scratch) {
     let _ = scratch.remove(RESULTS_NAME);
     let _ = scratch.remove(DECODED_RECORDS);
+    let _ = scratch.remove(REFERENCE_COLORS);
 }
 
 /// The results file of a run within a budget, in its scratch space.

@@ -635,7 +635,11 @@ fn merge_streamed(
         smoothed += part.smoothed.iter().filter(|&&s| s).count();
         results.write(scratch, &part)
     });
-    let written = merged.and_then(|()| tiled.write(out, &results, scratch, progress).map(drop));
+    let written = merged.and_then(|()| {
+        tiled
+            .write(out, &results, scratch, None, progress)
+            .map(drop)
+    });
     results.remove(scratch)?;
     written?;
     Ok(Merged {

@@ -25,7 +25,8 @@
 //! Everything a tiled run needs lives here, from the grid to the jobs:
 //! `grid` (the tiles and their halo), `in_memory` (tiles of a cloud held
 //! whole), `density` (the first pass's count), `sample` (what a viewer
-//! draws of a streamed cloud), `bucket` and `results` (the two on-disk
+//! draws of a streamed cloud), `reference` (a streamed run's score
+//! against a file of the same points), `bucket` and `results` (the two on-disk
 //! formats), `storage` (where they live), `budget` (a file larger than
 //! memory on one machine) and `jobs` (a plan's jobs on many).
 
@@ -35,6 +36,7 @@ mod density;
 mod grid;
 mod in_memory;
 mod jobs;
+mod reference;
 mod results;
 mod sample;
 mod storage;
@@ -50,6 +52,7 @@ pub use jobs::{
     Fingerprint, Job, JobSize, Merged, PLAN_FORMAT, Plan, job_file_bytes, job_file_name,
     merge_jobs, plan_jobs, run_job,
 };
+pub use reference::AgainstReference;
 pub use results::Results;
 pub use sample::Sample;
 pub use storage::{Folder, Scratch, ScratchFile};

@@ -192,6 +192,7 @@ fn within_budget(
         options,
         &budget,
         &Folder(scratch.into()),
+        None,
         &|_, _, _| {},
     )
     .map_err(|e| e.to_string())?;

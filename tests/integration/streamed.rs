@@ -87,6 +87,7 @@ fn a_budget_run_over_many_batches_and_chunks_writes_the_whole_run_s_file() {
             &options,
             &budget,
             &Folder(dir.clone()),
+            None,
             &progress,
         )
         .unwrap();
@@ -116,7 +117,8 @@ fn a_budget_run_over_many_batches_and_chunks_writes_the_whole_run_s_file() {
 /// Readers over `Read + Seek` and storage behind the trait: a LAZ and a
 /// binary PLY streamed from buffers in memory, their buckets and results
 /// in memory, into a buffer — the whole run's bytes, and nothing left in
-/// the scratch space.
+/// the scratch space; the scores, the estimate and the viewer's sample are
+/// the whole run's.
 #[test]
 fn a_budget_run_streams_from_and_to_buffers_with_its_buckets_in_memory() {
     let cloud = colorsmooth::make_scene("kinect", 160, 120, false, 0).unwrap();
@@ -125,15 +127,22 @@ fn a_budget_run_streams_from_and_to_buffers_with_its_buckets_in_memory() {
     let mut ply = colorsmooth::ply::PlyFile::from_cloud(&cloud, "scene");
     ply.set_colors(&noisy, &vec![true; noisy.len()]).unwrap();
     let ply = ply.to_bytes(colorsmooth::ply::Format::BinaryBigEndian);
+    // The noisy scene's reference is the clean one, in another encoding.
+    let clean = colorsmooth::ply::PlyFile::from_cloud(&cloud, "clean")
+        .to_bytes(colorsmooth::ply::Format::BinaryLittleEndian);
     let options = SmoothOptions::new(Filter::Bilateral, Method::Variation).with_radius(0.06);
-    for input in [large_las(120_000, true), ply] {
+    for (input, reference) in [(large_las(120_000, true), None), (ply, Some(clean))] {
         let mut whole = CloudFile::parse(&input).unwrap();
         let before = whole.cloud().clone();
         let out = smooth(whole.cloud(), &options).unwrap();
         whole.set_colors(&out.colors, &out.smoothed).unwrap();
+        // The LAS's reference is the whole run's output: the output scores 1.
+        let reference = reference.unwrap_or_else(|| whole.to_bytes(None).unwrap());
+        let held_reference = CloudFile::parse(&reference).unwrap().cloud().clone();
         let scratch = crate::support::MemoryScratch::default();
         let mut output = Cursor::new(Vec::new());
-        let source = colorsmooth::io::Input::new("buffer", Box::new(Cursor::new(input))).unwrap();
+        let source =
+            colorsmooth::io::Input::new("buffer", Box::new(Cursor::new(input.clone()))).unwrap();
         let budget = MemoryBudget {
             sample: 3000,
             ..MemoryBudget::new(64 << 20, Some(0.5))
@@ -144,6 +153,9 @@ fn a_budget_run_streams_from_and_to_buffers_with_its_buckets_in_memory() {
             &options,
             &budget,
             &scratch,
+            Some(
+                colorsmooth::io::Input::new("reference", Box::new(Cursor::new(reference))).unwrap(),
+            ),
             &|_, _, _| {},
         )
         .unwrap();
@@ -195,6 +207,40 @@ fn a_budget_run_streams_from_and_to_buffers_with_its_buckets_in_memory() {
             (streamed.uqi - held.uqi).abs() < 1e-12,
             "{streamed:?} against {held:?}"
         );
+        let scored = report.against_reference.unwrap();
+        for (streamed, cloud) in [(scored.input, &before), (scored.output, whole.cloud())] {
+            let held = colorsmooth::quality(&held_reference, cloud).unwrap();
+            assert_eq!((streamed.n, streamed.mse), (held.n, held.mse));
+            assert!(
+                (streamed.uqi - held.uqi).abs() < 1e-12,
+                "{streamed:?} against {held:?}"
+            );
+        }
+        assert!(scored.output.uqi > scored.input.uqi, "{scored:?}");
+        // A reference of other points is refused by name, and nothing is left.
+        let scratch = crate::support::MemoryScratch::default();
+        let e = smooth_within_budget(
+            colorsmooth::io::Input::new("buffer", Box::new(Cursor::new(input.clone()))).unwrap(),
+            &mut Cursor::new(Vec::new()),
+            &options,
+            &budget,
+            &scratch,
+            Some(
+                colorsmooth::io::Input::new(
+                    "other.laz",
+                    Box::new(Cursor::new(large_las(500, true))),
+                )
+                .unwrap(),
+            ),
+            &|_, _, _| {},
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("the reference other.laz has 500 points and the input"),
+            "{e}"
+        );
+        assert!(scratch.files.lock().unwrap().is_empty());
         // The estimate before the run: a radius that finds neighbours, and a proposal.
         assert!(report.estimated_neighbours.unwrap() > 2.0, "{report:?}");
         assert!(report.proposed_radius.unwrap() > 0.0, "{report:?}");
@@ -223,6 +269,7 @@ fn a_full_scratch_space_at_any_point_fails_the_run_and_leaves_nothing() {
                 &options,
                 &budget,
                 scratch,
+                None,
                 &|_, _, _| {},
             )
         };
@@ -269,6 +316,7 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
         &options,
         &budget,
         &scratch,
+        None,
         &|_, _, _| {},
     )
     .unwrap();

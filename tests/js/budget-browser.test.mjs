@@ -241,3 +241,36 @@ test('a file that changes after it was picked is named, not a hang', { timeout: 
   assert.match(await demo.textContent('#message'), /^changing\.laz: it can no longer be read \(at byte \d+\): the file changed or went away since it was picked; pick it again$/);
   await demo.close();
 });
+
+test('a streamed run scored against a reference file: the page\'s UQI and MSE are the CLI\'s uqi over every point', { timeout: 90000 }, async () => {
+  const [clean, noisy] = [join(dir, 'clean.ply'), join(dir, 'noisy.ply')];
+  execFileSync(cli, ['scene', clean, '--width', '120', '--height', '90', '--depth-noise']);
+  execFileSync(cli, ['noise', clean, noisy, '--kind', 'gaussian', '--sigma', '15']);
+  const demo = await browser.newPage({ acceptDownloads: true });
+  await demo.goto(`${server.url}?maxPoints=1000`);
+  await demo.waitForSelector('body[data-ready=true]');
+  await demo.setInputFiles('#file-input', noisy);
+  await demo.waitForFunction(() => /to stream it/.test(document.getElementById('message').textContent));
+  await demo.setInputFiles('#reference-input', clean);
+  await demo.waitForFunction(() => /^Reference: clean\.ply/.test(document.getElementById('message').textContent));
+  await demo.selectOption('#filter', 'bilateral');
+  await demo.fill('#radius', '0.05');
+  await demo.fill('#memory', '64');
+  await demo.click('#run');
+  await demo.waitForFunction(() => document.getElementById('run-info').dataset.runs === '1', null, { timeout: 60000 });
+  const shown = await demo.evaluate(() => Object.fromEntries(['uqi-input', 'uqi-result', 'mse-input', 'mse-result']
+    .map((id) => document.getElementById(id)).map((e) => [e.id, { value: e.dataset.value, text: e.textContent }])));
+  const [download] = await Promise.all([demo.waitForEvent('download'), demo.click('#download')]);
+  const out = join(dir, 'scored.ply');
+  copyFileSync(await download.path(), out);
+  // The whole-file metric of the CLI, on the files themselves.
+  const uqi = (other) => JSON.parse(execFileSync(cli, ['uqi', clean, other, '--json'], { encoding: 'utf8' }));
+  for (const [which, file] of [['input', noisy], ['result', out]]) {
+    const q = uqi(file);
+    assert.ok(Math.abs(Number(shown[`uqi-${which}`].value) - q.uqi) < 1e-9, `${which}: ${JSON.stringify(shown)} against ${q.uqi}`);
+    assert.equal(shown[`mse-${which}`].text, q.mse.toFixed(3), which);
+  }
+  assert.ok(Number(shown['uqi-result'].value) > Number(shown['uqi-input'].value));
+  assert.match(await demo.getAttribute('#metrics', 'title'), /^against clean\.ply, over all [\d,]+ points valid in both$/);
+  await demo.close();
+});

@@ -43,6 +43,24 @@ test('ColorSmoother.smoothFile is smoothFileWithinBudget over paths', async () =
   assert.ok(readFileSync(wasm).equals(readFileSync(native)), 'the CLI\'s bytes');
 });
 
+test('smoothFileWithinBudget scores against a reference file as the CLI\'s smooth --memory --reference does', () => {
+  const [clean, noisy] = [join(dir, 'ref-clean.ply'), join(dir, 'ref-noisy.ply')];
+  execFileSync(cli, ['scene', clean, '--width', '80', '--height', '60']);
+  execFileSync(cli, ['noise', clean, noisy, '--kind', 'salt-pepper']);
+  const other = join(dir, 'ref-other.ply');
+  execFileSync(cli, ['scene', other, '--width', '100', '--height', '60']);
+  const args = ['smooth', noisy, join(dir, 'ref-native.ply'), '--radius', '0.05', '--memory', '64MiB', '--reference', clean, '--json'];
+  const native = JSON.parse(execFileSync(cli, args, { encoding: 'utf8' })).memory.against_reference;
+  const report = smoothFileWithinBudget(noisy, join(dir, 'ref-wasm.ply'), { radius: 0.05 }, { memory: 64 << 20, reference: clean, sample: 100 });
+  for (const [ours, theirs] of [[report.againstReference.input, native.input], [report.againstReference.output, native.output]]) {
+    assert.deepEqual([ours.n, ours.mse, ours.uqi, ours.bands], [theirs.n, theirs.mse, theirs.uqi, theirs.bands], 'the same sums, the same figures on both targets');
+  }
+  assert.equal(report.sample.indices.length, report.sample.after.length / 3);
+  assert.throws(() => smoothFileWithinBudget(noisy, join(dir, 'ref-bad.ply'), { radius: 0.05 }, { memory: 64 << 20, reference: other }),
+    /the reference .*ref-other\.ply has 6000 points and the input 4800: a reference must match it point for point/);
+  assert.deepEqual(readdirSync(dir).filter((n) => n.startsWith('.')), [], 'no temporary file or folder left');
+});
+
 test('smoothFileWithinBudget refuses an input that cannot stream, and leaves nothing', () => {
   const ascii = join(dir, 'ascii.ply');
   execFileSync(cli, ['scene', ascii, '--width', '20', '--height', '15', '--format', 'ascii']);

@@ -88,7 +88,7 @@ function smoothGroup(run, buckets, scratch, pool, options, points, counts) {
   });
 }
 
-self.onmessage = async ({ data: { blob, options, budget, folder, output } }) => {
+self.onmessage = async ({ data: { blob, reference, options, budget, folder, output } }) => {
   self.onmessage = null;
   let scratchHandle;
   let outputHandle;
@@ -114,6 +114,8 @@ self.onmessage = async ({ data: { blob, options, budget, folder, output } }) => 
     };
     const workers = budget.workers ?? 1;
     const run = new BudgetRun(blobInput(blob, counts), scratch, options, { ...budget, workers }, progress);
+    // A reference's colors are copied once, before the plan (it counts their storage).
+    if (reference) run.compareWith(blobInput(reference, { bytesRead: 0 }));
     // The page checks the storage the plan needs before the passes that fill it.
     const go = new Promise((resolve) => { self.onmessage = resolve; });
     const plan = run.report();

@@ -43,9 +43,11 @@ async function removeFolder(folder) {
  * `onProgress({ pass, done, total, bytesRead, bytesWritten, tilesDone,
  * tilesBucketed })` follows the passes (points, the input's bytes read,
  * the output's written, tiles smoothed of those bucketed so far); aborting
- * `signal` stops the workers and removes everything the run made.
+ * `signal` stops the workers and removes everything the run made. With a
+ * `reference` Blob (a file of the same points) the input and the output
+ * are scored against it over every point: `report.againstReference`.
  */
-export async function smoothBlobWithinBudget(blob, options, budget, { onProgress, onPlanned, signal } = {}) {
+export async function smoothBlobWithinBudget(blob, options, budget, { onProgress, onPlanned, signal, reference } = {}) {
   const folder = `run-${crypto.randomUUID()}`;
   let release;
   const held = new Promise((r) => { release = r; });
@@ -72,7 +74,7 @@ export async function smoothBlobWithinBudget(blob, options, budget, { onProgress
       worker.onerror = (e) => reject(new Error(`colorsmooth: the budget worker failed: ${e.message ?? 'it did not load'}`));
       if (signal?.aborted) reject(new DOMException('the run was cancelled', 'AbortError'));
       signal?.addEventListener('abort', () => reject(new DOMException('the run was cancelled', 'AbortError')), { once: true });
-      worker.postMessage({ blob, options, budget, folder, output: 'output' });
+      worker.postMessage({ blob, reference, options, budget, folder, output: 'output' });
     });
     worker.terminate();
     const dir = await (await runsFolder()).getDirectoryHandle(folder);

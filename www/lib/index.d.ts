@@ -222,7 +222,7 @@ export interface BudgetSample {
   /** r g b per point in the output; null until it is written. */
   after: Uint8Array | null;
 }
-export type BudgetPass = 'scanning' | 'bucketing' | 'smoothing' | 'writing';
+export type BudgetPass = 'scanning' | 'bucketing' | 'smoothing' | 'writing' | 'reference';
 /** What a run within a memory budget did. */
 export interface BudgetReport {
   stats: SmoothStats;
@@ -240,6 +240,8 @@ export interface BudgetReport {
   proposedRadius: number | null;
   /** The output against the input over every valid point (sums taken in the write pass); null until written, or under 2 points. */
   quality: Quality | null;
+  /** The input and the output against a reference file, over every point valid in both; null without one. */
+  againstReference: { input: Quality; output: Quality } | null;
   meanRadius: number | null;
   meanEntropy: number | null;
   format: CloudFormat;
@@ -251,9 +253,16 @@ export interface BudgetReport {
  * within `budget`, its temporary files in `scratch`: the bytes `colorsmooth smooth IN OUT --memory`
  * writes. Synchronous: call it in a worker (FileReaderSync, sync access handles) or in Node.
  */
-export function smoothWithinBudget(input: FileHandle, output: FileHandle, scratch: ScratchSpace, options: SmoothOptions, budget: MemoryBudget, progress?: (pass: BudgetPass, done: number, total: number) => void): BudgetReport;
+export function smoothWithinBudget(input: FileHandle, output: FileHandle, scratch: ScratchSpace, options: SmoothOptions, budget: MemoryBudget, progress?: (pass: BudgetPass, done: number, total: number) => void, reference?: FileHandle): BudgetReport;
 /** Node: smoothWithinBudget over the files at `input` and `output` (written to a temporary file renamed into place; temporary files in `tempDir`, default the output's folder, removed on every outcome). */
-export function smoothFileWithinBudget(input: string, output: string, options?: SmoothOptions, budget?: MemoryBudget & { tempDir?: string; onProgress?: (pass: BudgetPass, done: number, total: number) => void }): BudgetReport;
+export function smoothFileWithinBudget(input: string, output: string, options?: SmoothOptions, budget?: NodeFileBudget): BudgetReport;
+/** Node: a file run's budget, where its temporary files go, its progress, and a reference file of the same points to score against. */
+export interface NodeFileBudget extends MemoryBudget {
+  tempDir?: string;
+  onProgress?: (pass: BudgetPass, done: number, total: number) => void;
+  /** A file of the same points: the report's `againstReference`. */
+  reference?: string;
+}
 /**
  * Browser: smooths `blob` within `budget` in a worker, its temporary files and its output in the
  * origin-private file system; `file` is the output (disk-backed), kept until `remove()`. Aborting
@@ -265,6 +274,8 @@ export interface BlobRunControl {
   onPlanned?: (plan: BudgetReport) => void;
   onProgress?: (progress: { pass: BudgetPass; done: number; total: number }) => void;
   signal?: AbortSignal;
+  /** A file of the same points: the report's `againstReference`. */
+  reference?: Blob;
 }
 /** A browser run's output, in the private file system until `remove()`. */
 export interface StoredRun {
@@ -379,5 +390,5 @@ export class ColorSmoother {
   /** Browser: a file of any size smoothed within `budget`, this smoother's workers tiles at once (smoothBlobWithinBudget). */
   smoothFile(blob: Blob, options: SmoothOptions, budget: MemoryBudget, control?: BlobRunControl): Promise<StoredRun>;
   /** Node: smoothFileWithinBudget on the calling thread; resolves its report. */
-  smoothFile(input: string, output: string, options?: SmoothOptions, budget?: MemoryBudget & { tempDir?: string; onProgress?: (pass: BudgetPass, done: number, total: number) => void }): Promise<BudgetReport>;
+  smoothFile(input: string, output: string, options?: SmoothOptions, budget?: NodeFileBudget): Promise<BudgetReport>;
 }

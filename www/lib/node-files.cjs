@@ -41,18 +41,22 @@ function folderScratch(dir) {
  * Smooths the cloud file at `input` (LAS, LAZ, COPC, binary PLY or binary
  * PCD) into `output` within `memory` bytes, as `colorsmooth smooth IN OUT
  * --memory` does (the same bytes); the temporary files go to `tempDir`
- * (default: the output's folder). Gives the run's report.
+ * (default: the output's folder); the input and the output are scored
+ * against the file at `reference` if given (the same points). Gives the
+ * run's report.
  */
-function smoothFileWithinBudget(wasm, input, output, options = {}, { memory, tileSize, tempDir, onProgress } = {}) {
+function smoothFileWithinBudget(wasm, input, output, options = {}, { memory, tileSize, sample, tempDir, onProgress, reference } = {}) {
   const scratchDir = fs.mkdtempSync(path.join(tempDir ?? path.dirname(path.resolve(output)), '.colorsmooth-tiles-'));
   const partial = path.join(path.dirname(path.resolve(output)), `.${path.basename(output)}.partial-${process.pid}`);
   const source = { ...fileHandle(fs.openSync(input, 'r')), name: String(input) };
+  let against;
   let finished = false;
   try {
     const sink = fileHandle(fs.openSync(partial, 'w+'));
     let report;
     try {
-      report = wasm.smoothWithinBudget(source, sink, folderScratch(scratchDir), options, { memory, tileSize }, onProgress);
+      if (reference !== undefined) against = { ...fileHandle(fs.openSync(reference, 'r')), name: String(reference) };
+      report = wasm.smoothWithinBudget(source, sink, folderScratch(scratchDir), options, { memory, tileSize, sample }, onProgress, against);
     } finally {
       sink.close();
     }
@@ -61,6 +65,7 @@ function smoothFileWithinBudget(wasm, input, output, options = {}, { memory, til
     return report;
   } finally {
     source.close();
+    against?.close();
     fs.rmSync(scratchDir, { recursive: true, force: true });
     if (!finished) fs.rmSync(partial, { force: true });
   }

@@ -38,7 +38,7 @@ export class ColorSmoother extends ColorSmootherCore {
 
   /**
    * Smooths the file at `input` into `output` within `budget` (`{ memory,
-   * tileSize?, tempDir?, onProgress? }`): smoothFileWithinBudget, on the
+   * tileSize?, sample?, tempDir?, onProgress?, reference? }`): smoothFileWithinBudget, on the
    * calling thread, one tile at a time; resolves its report.
    */
   async smoothFile(input, output, options, budget) {

@@ -96,7 +96,7 @@ pub(crate) struct UqiArgs {
     json: bool,
 }
 
-fn finite_or_null(v: f64) -> Value {
+pub(crate) fn finite_or_null(v: f64) -> Value {
     if v.is_finite() { json!(v) } else { Value::Null }
 }
 

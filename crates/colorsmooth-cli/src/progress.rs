@@ -29,6 +29,7 @@ fn pass_name(pass: colorsmooth::Pass) -> &'static str {
         colorsmooth::Pass::Bucketing => "bucketing",
         colorsmooth::Pass::Smoothing => "smoothing",
         colorsmooth::Pass::Writing => "writing",
+        colorsmooth::Pass::ReadingReference => "reading the reference",
     }
 }
 

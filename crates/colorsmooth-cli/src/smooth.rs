@@ -10,6 +10,7 @@ use colorsmooth::{
 use serde_json::json;
 
 use crate::args::{OptionArgs, RunArgs, parse_bytes, parse_index, parse_name};
+use crate::commands::finite_or_null;
 use crate::files::{
     create_scratch, folder_of, remove_dead_leftovers, remove_scratch, run_tag, write_atomically,
     write_file_atomically,
@@ -49,6 +50,10 @@ pub(crate) struct SmoothArgs {
     /// Where a run within --memory keeps its tile buckets [default: the output's folder].
     #[arg(long, requires = "memory")]
     pub(crate) temp_dir: Option<PathBuf>,
+    /// With --memory: score the input and the output against this file of
+    /// the same points (UQI, MSE, PSNR over every point valid in both).
+    #[arg(long, requires = "memory")]
+    pub(crate) reference: Option<PathBuf>,
 }
 
 impl SmoothArgs {
@@ -129,12 +134,16 @@ fn smooth_within(
     // whole run refuses it, not made by the scratch folder's creation.
     let written = write_file_atomically(&a.output, |out| {
         create_scratch(&scratch)?;
+        let reference = (a.reference.as_deref())
+            .map(colorsmooth::io::Input::open)
+            .transpose()?;
         report = Some(colorsmooth::smooth_within_budget(
             colorsmooth::io::Input::open(&a.input)?,
             out,
             options,
             &budget,
             &Folder(scratch.clone()),
+            reference,
             &progress,
         )?);
         Ok(())
@@ -145,6 +154,20 @@ fn smooth_within(
     let Some(report) = report else {
         return Ok(());
     };
+    let quality = |q: &colorsmooth::Quality| json!({"uqi": q.uqi, "bands": q.bands, "mse": q.mse, "psnr": finite_or_null(q.psnr), "n": q.n});
+    if let (Some(path), Some(scores), false) = (&a.reference, &report.against_reference, a.run.json)
+    {
+        for (what, q) in [("input", scores.input), ("output", scores.output)] {
+            println!(
+                "{what} against {}: UQI {:.6}  MSE {:.4}  PSNR {:.3} dB  over {} points",
+                path.display(),
+                q.uqi,
+                q.mse,
+                q.psnr,
+                q.n
+            );
+        }
+    }
     report_smoothing(
         options,
         &Finished {
@@ -167,7 +190,8 @@ fn smooth_within(
                 "planned_temp_disk_bytes": report.planned_temp_bytes,
                 "estimated_neighbours": report.estimated_neighbours,
                 "proposed_radius": report.proposed_radius,
-                "against_input": report.quality.map(|q| json!({"uqi": q.uqi, "bands": q.bands, "mse": q.mse, "psnr": q.psnr, "n": q.n})),
+                "against_input": report.quality.as_ref().map(quality),
+                "against_reference": report.against_reference.as_ref().map(|r| json!({"input": quality(&r.input), "output": quality(&r.output)})),
                 "passes_ms": clock.durations_ms(),
                 "total_ms": ms(started),
             })),

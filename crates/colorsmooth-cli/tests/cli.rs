@@ -89,6 +89,44 @@ fn scene_noise_smooth_uqi_pipeline() {
         (same["uqi"].as_f64(), same["psnr"].is_null()),
         (Some(1.0), true)
     );
+    // Streamed, scored against the clean file over every point: uqi's figures.
+    let streamed = tmp("streamed.ply");
+    let report = json(&run(&[
+        "smooth",
+        s(&noisy),
+        s(&streamed),
+        "--filter",
+        "gaussian",
+        "--radius",
+        "0.03",
+        "--memory",
+        "64MiB",
+        "--reference",
+        s(&clean),
+        "--json",
+    ]));
+    let scored = &report["memory"]["against_reference"];
+    for (which, file) in [("input", &noisy), ("output", &streamed)] {
+        let whole = json(&run(&["uqi", s(&clean), s(file), "--json"]));
+        assert_eq!(scored[which]["n"], whole["n"], "{which}");
+        assert_eq!(scored[which]["mse"], whole["mse"], "{which}");
+        let gap = scored[which]["uqi"].as_f64().unwrap() - whole["uqi"].as_f64().unwrap();
+        assert!(gap.abs() < 1e-12, "{which}: {scored} against {whole}");
+    }
+    let text = run(&[
+        "smooth",
+        s(&noisy),
+        s(&streamed),
+        "--memory",
+        "64MiB",
+        "--reference",
+        s(&clean),
+    ]);
+    let text = String::from_utf8_lossy(&text.stdout);
+    assert!(
+        text.contains(&format!("output against {}: UQI ", clean.display())),
+        "{text}"
+    );
     let windowed = |other: &Path| json(&run(&["uqi", s(&clean), s(other), "--windowed", "--json"]));
     let (before, after, same) = (windowed(&noisy), windowed(&smoothed), windowed(&clean));
     assert_eq!(same["uqi_windowed"].as_f64(), Some(1.0));

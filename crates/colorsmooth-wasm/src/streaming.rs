@@ -368,6 +368,7 @@ fn pass_name(pass: Pass) -> &'static str {
         Pass::Bucketing => "bucketing",
         Pass::Smoothing => "smoothing",
         Pass::Writing => "writing",
+        Pass::ReadingReference => "reference",
     }
 }
 
@@ -392,6 +393,16 @@ fn report_object(report: &BudgetReport) -> Object {
         &o,
         "quality",
         (report.quality.as_ref()).map_or(JsValue::NULL, |q| quality_object(q).into()),
+    );
+    set(
+        &o,
+        "againstReference",
+        (report.against_reference.as_ref()).map_or(JsValue::NULL, |r| {
+            let scores = Object::new();
+            set(&scores, "input", quality_object(&r.input));
+            set(&scores, "output", quality_object(&r.output));
+            scores.into()
+        }),
     );
     set(
         &o,
@@ -441,7 +452,9 @@ fn sample_object(sample: &Sample) -> Object {
 /// tileSize? }`), its buckets and results in `scratch`: the bytes
 /// `colorsmooth smooth IN OUT --memory` writes. `progress(pass, done,
 /// total)` is told each pass's points ("scanning", "bucketing",
-/// "smoothing", "writing"). Gives the run's report.
+/// "smoothing", "writing", "reference"). The input and the output are
+/// scored against the file read through `reference`, if given (the same
+/// points). Gives the run's report.
 #[wasm_bindgen(js_name = smoothWithinBudget)]
 pub fn smooth_within_budget(
     input: JsValue,
@@ -450,16 +463,21 @@ pub fn smooth_within_budget(
     options: JsValue,
     budget: JsValue,
     progress: Option<Function>,
+    reference: JsValue,
 ) -> JsResult<Object> {
     let options = smooth_options(&options)?;
     let budget = budget_arg(&budget, false)?;
+    let reference = (!reference.is_undefined() && !reference.is_null())
+        .then(|| input_arg(reference, "reference"))
+        .transpose()?;
     let mut sink = JsFile::new(output, false);
     let report = colorsmooth::smooth_within_budget(
-        input_arg(input)?,
+        input_arg(input, "input")?,
         &mut sink,
         &options,
         &budget,
         &JsScratch { space: scratch },
+        reference,
         &told(&progress),
     )
     .map_err(js_error)?;
@@ -478,12 +496,13 @@ fn unfinished(run: &mut Option<colorsmooth::BudgetRun>) -> JsResult<&mut colorsm
         .ok_or_else(|| JsError::new("the run is finished"))
 }
 
-/// The input handle as the core's input, named by its `name` if it has one.
-fn input_arg(input: JsValue) -> JsResult<colorsmooth::io::Input> {
+/// An input handle as the core's input, named by its `name` if it has
+/// one, else `unnamed`.
+fn input_arg(input: JsValue, unnamed: &str) -> JsResult<colorsmooth::io::Input> {
     let name = Reflect::get(&input, &"name".into())
         .ok()
         .and_then(|n| n.as_string())
-        .unwrap_or_else(|| "input".into());
+        .unwrap_or_else(|| unnamed.into());
     colorsmooth::io::Input::new(name, Box::new(JsFile::new(input, false))).map_err(js_error)
 }
 
@@ -531,7 +550,7 @@ impl StepwiseRun {
         let budget = budget_arg(&budget, true)?;
         let scratch = JsScratch { space: scratch };
         let run = colorsmooth::BudgetRun::open(
-            input_arg(input)?,
+            input_arg(input, "input")?,
             &options,
             &budget,
             &scratch,
@@ -556,6 +575,17 @@ impl StepwiseRun {
     pub fn sample(&mut self) -> JsResult<JsValue> {
         let sample = unfinished(&mut self.run)?.sample();
         Ok(sample.map_or(JsValue::NULL, |s| sample_object(s).into()))
+    }
+
+    /// Scores the input and the output against the file read through
+    /// `reference` (the same points): the report's `againstReference`.
+    /// Before `finish`.
+    #[wasm_bindgen(js_name = compareWith)]
+    pub fn compare_with(&mut self, reference: JsValue) -> JsResult<()> {
+        let reference = input_arg(reference, "reference")?;
+        let (scratch, progress) = (&self.scratch, &self.progress);
+        let run = unfinished(&mut self.run)?;
+        (run.compare_with(reference, scratch, &told(progress))).map_err(js_error)
     }
 
     /// Bucketing passes (groups of tiles).
