@@ -77,7 +77,7 @@ function setCloud(cloud, reference, referenceName) {
   viewer?.setCloud(cloud.positions);
   $('flat').disabled = !cloud.width;
   if (!cloud.width) $('flat').checked = false;
-  $('download').disabled = true;
+  setSavable(false);
   const valid = countValid(cloud.positions);
   $('cloud-info').textContent = `${cloud.name}: ${cloud.n.toLocaleString()} point${cloud.n === 1 ? '' : 's'} (${valid.toLocaleString()} valid)` +
     (cloud.width ? `, organized ${cloud.width}×${cloud.height}` : '') + `, ${cloud.file.container} ${cloud.file.format}${cloud.file.copc ? ' (COPC)' : ''}` +
@@ -119,7 +119,7 @@ function openStreamed(file, declared) {
   state.streamed = file;
   $('gl').hidden = true;
   $('flat-canvas').hidden = true;
-  $('download').disabled = true;
+  setSavable(false);
   $('flat').disabled = true;
   const points = declared === null ? '' : `${declared.toLocaleString()} points, `;
   $('cloud-info').textContent = `${file.name}: ${points}${bytesText(file.size)} — more than this page holds (${MAX_POINTS.toLocaleString()} points, 2 GiB): ` +
@@ -199,7 +199,7 @@ function noise() {
     c.colors = colors;
     state.result = null;
     state.view = 'input';
-    $('download').disabled = true;
+    setSavable(false);
     refresh();
     showMessage(`Added ${kind} noise (${key} = ${amount}).`, 'ok');
   } catch (e) {
@@ -295,7 +295,7 @@ async function runStreamed() {
       `planned peak ${bytesText(report.plannedBytes)} within ${bytesText(memory)}, temporary space ${bytesText(report.scratchBytes)}; the output is stored in the browser until the next run or Clear stored.` +
       (report.quality ? ` Against the input, over all ${report.quality.n.toLocaleString()} valid points: UQI ${report.quality.uqi.toFixed(4)}, MSE ${report.quality.mse.toFixed(2)}, PSNR ${report.quality.psnr.toFixed(2)} dB.` : '') +
       neighbourNote(s, o, null, plan);
-    $('download').disabled = false;
+    setSavable(true);
     $('clear-stored').disabled = false;
     state.scores = report.againstReference;
     if (report.sample && state.cloud) {
@@ -358,7 +358,7 @@ async function clearStored() {
   const stored = state.stored;
   state.stored = null;
   $('clear-stored').disabled = true;
-  if (state.streamed) $('download').disabled = true;
+  if (state.streamed) setSavable(false);
   await stored?.remove();
   showStorage();
 }
@@ -396,7 +396,7 @@ async function run() {
       (s.seeds !== null ? `, ${s.seeds.toLocaleString()} batch seeds` : '') + '.' + neighbourNote(s, o, c.positions);
     $('run-info').dataset.elapsedMs = s.elapsedMs;
     $('run-info').dataset.workerMemoryBytes = s.workerMemoryBytes;
-    $('download').disabled = false;
+    setSavable(true);
     showMessage('');
     refresh();
   } catch (e) {
@@ -423,17 +423,43 @@ function save(blob, name) {
   setTimeout(() => URL.revokeObjectURL(link.href), 10000);
 }
 
-async function download() {
-  if (state.streamed && state.stored) return save(state.stored.file, state.stored.name);
+/** The output to save: a streamed run's stored output, or the held cloud written with the result in its format; null if none. */
+async function outputToSave() {
+  if (state.streamed) return state.stored && { blob: state.stored.file, name: state.stored.name };
   const { cloud, result } = state;
-  if (!cloud || !result) return;
-  if (cloud.fileLost) return showMessage(`${cloud.name} is no longer held for the download (the file worker restarted): open it again.`);
+  if (!cloud || !result) return null;
+  if (cloud.fileLost) throw new Error(`${cloud.name} is no longer held for the download (the file worker restarted): open it again.`);
+  const { bytes } = await files.request('write', { colors: result.colors.slice(), smoothed: result.smoothed.slice() });
+  return { blob: new Blob([bytes], { type: 'application/octet-stream' }), name: `${cloud.fileName}-${result.options.filter}-${result.options.method}${extensionOf(cloud.file)}` };
+}
+
+async function download() {
   try {
-    const { bytes } = await files.request('write', { colors: result.colors.slice(), smoothed: result.smoothed.slice() });
-    save(new Blob([bytes], { type: 'application/octet-stream' }), `${cloud.fileName}-${result.options.filter}-${result.options.method}${extensionOf(cloud.file)}`);
+    const out = await outputToSave();
+    if (out) save(out.blob, out.name);
   } catch (e) {
     showMessage(e.message);
   }
+}
+
+/** Writes the output to a file the user picks (where the browser has the picker), streamed from the stored file: never whole in memory. */
+async function saveAs() {
+  try {
+    const out = await outputToSave();
+    if (!out) return;
+    const handle = await window.showSaveFilePicker({ suggestedName: out.name });
+    await out.blob.stream().pipeTo(await handle.createWritable());
+    showMessage(`Saved ${handle.name} (${bytesText(out.blob.size)}).`, 'ok');
+  } catch (e) {
+    // A picker the user closed is no error.
+    if (e.name !== 'AbortError') showMessage(e.message);
+  }
+}
+
+/** Enables or disables saving the output (Download, and Save as… where the browser has the picker). */
+function setSavable(ready) {
+  $('download').disabled = !ready;
+  $('save-as').disabled = !ready;
 }
 
 // ---------------------------------------------------------------- views and metrics
@@ -619,6 +645,8 @@ function init() {
   $('run').onclick = run;
   $('cancel').onclick = () => state.controller?.abort();
   $('download').onclick = download;
+  $('save-as').hidden = !window.showSaveFilePicker;
+  $('save-as').onclick = saveAs;
   $('compare').onchange = () => state.cloud && draw();
   $('flat').onchange = () => state.cloud && draw();
   $('point-size').oninput = (e) => viewer?.setPointSize(Number(e.target.value));

@@ -184,6 +184,22 @@ test('the page streams a file above its limit within the memory budget: the CLI\
   const native = join(dir, 'page-native.laz');
   execFileSync(cli, ['smooth', laz, native, '--filter', 'gaussian', '--radius', '150', '--memory', '64MiB']);
   assert.equal(sha256(readFileSync(await download.path())), sha256(readFileSync(native)), 'the CLI\'s --memory bytes');
+  // Save as…: the picker (here a private file system file stands in for the
+  // one a user picks; headless Chromium closes the real one) gets the bytes.
+  assert.equal(await demo.isVisible('#save-as'), true, 'Chromium has the save picker');
+  await demo.evaluate(() => {
+    window.showSaveFilePicker = async ({ suggestedName }) => (await navigator.storage.getDirectory()).getFileHandle(`picked-${suggestedName}`, { create: true });
+  });
+  await demo.click('#save-as');
+  await demo.waitForFunction(() => /^Saved picked-/.test(document.getElementById('message').textContent));
+  const saved = await demo.evaluate(async () => {
+    const root = await navigator.storage.getDirectory();
+    const name = 'picked-pdal-laszip-generated-gaussian-original.laz';
+    const bytes = new Uint8Array(await (await (await root.getFileHandle(name)).getFile()).arrayBuffer());
+    await root.removeEntry(name);
+    return Array.from(new Uint8Array(await crypto.subtle.digest('SHA-256', bytes)), (b) => b.toString(16).padStart(2, '0')).join('');
+  });
+  assert.equal(saved, sha256(readFileSync(native)), 'the picked file holds the CLI\'s bytes');
   assert.match(await demo.textContent('#storage-info'), /the stored output: /);
   // At the default Kinect-scale radius a lidar point is alone: the page says so.
   await demo.fill('#radius', '0.03');
