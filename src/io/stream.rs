@@ -14,6 +14,21 @@ use super::source::{Input, Sink};
 use crate::error::Result;
 use crate::tiles::Scratch;
 
+/// How a compressed input's (LAZ, COPC) records are decoded for a run's
+/// passes; an uncompressed input's are read as they are.
+pub enum Decoding<'a> {
+    /// Each pass decodes them (natively a chunk per thread).
+    EachPass,
+    /// The scan decodes them once and keeps them in the scratch space (as
+    /// `records.bin`), for the later passes to read plainly: for a decoder
+    /// with one thread (wasm), where decoding is most of a pass.
+    Once(&'a dyn Scratch),
+    /// Decoded already, elsewhere (other instances, a range of chunks each:
+    /// `LasStream::decode_range`), every record in order: every pass reads
+    /// them plainly.
+    Done(Input),
+}
+
 /// A cloud file read and written in batches of records.
 #[derive(Debug)]
 pub enum PointStream {
@@ -26,18 +41,25 @@ pub enum PointStream {
 impl PointStream {
     /// Opens `input` and makes the whole-file decisions (SPEC §9) in one
     /// pass over its records; `each` sees every record's coordinates and
-    /// bytes in that pass (what a caller plans tiles from). A compressed input
-    /// (LAZ, COPC) keeps its decoded records in `keep_decoded`, if given,
-    /// for the later passes to read instead of decoding again.
+    /// bytes in that pass (what a caller plans tiles from). A compressed
+    /// input's (LAZ, COPC) records are decoded as `decoding` says.
     pub fn open(
         input: Input,
         each: &mut dyn FnMut([f64; 3], &[u8]),
-        keep_decoded: Option<&dyn Scratch>,
+        decoding: Decoding,
     ) -> Result<Self> {
+        if let (Decoding::Done(_), Container::Ply | Container::Pcd) =
+            (&decoding, container(&input)?)
+        {
+            return Err(crate::Error::LengthMismatch {
+                what: format!(
+                    "records decoded elsewhere were given for {}, which is not compressed",
+                    input.name()
+                ),
+            });
+        }
         Ok(match container(&input)? {
-            Container::Las => {
-                PointStream::Las(Box::new(LasStream::open(input, each, keep_decoded)?))
-            }
+            Container::Las => PointStream::Las(Box::new(LasStream::open(input, each, decoding)?)),
             Container::Ply => {
                 let (frame, codec) = PlyFile::open_records(&input)?;
                 PointStream::Records(RecordStream::open(input, frame, codec, each)?)
@@ -67,7 +89,19 @@ impl PointStream {
         )))
     }
 
-    /// Bytes of decoded records kept in the scratch space.
+    /// A compressed `input`'s points split into at most `parts` ranges of
+    /// whole chunks (`(first point, points)`) for other instances to decode
+    /// ([`Decoding::Done`]); none if it is not compressed or its chunks
+    /// cannot be decoded apart.
+    pub fn decode_ranges(input: Input, parts: usize) -> Result<Option<Vec<(u64, u64)>>> {
+        Ok(match container(&input)? {
+            Container::Las => LasStream::framed(input)?.decode_ranges(parts),
+            Container::Ply | Container::Pcd => None,
+        })
+    }
+
+    /// Bytes of decoded records the passes read (kept in the scratch
+    /// space, or decoded elsewhere).
     pub fn decoded_bytes(&self) -> u64 {
         match self {
             PointStream::Las(s) => s.decoded_bytes(),

@@ -35,7 +35,7 @@ use crate::error::{Error, Result};
 use crate::io::Encoding;
 use crate::io::FileDecisions;
 use crate::io::las::DECODED_RECORDS;
-use crate::io::stream::PointStream;
+use crate::io::stream::{Decoding, PointStream};
 use crate::io::{Input, Sink};
 use crate::method::{Means, SmoothStats, StatsSum};
 use crate::metric::{Quality, QualitySums};
@@ -184,14 +184,14 @@ pub struct TiledInput {
 impl TiledInput {
     /// Opens `input` for tiles of a run with `options` (of side `side`, if
     /// known: the density grid starts no coarser), a compressed input's
-    /// decoded records kept in `keep_decoded` if given, and a uniform
-    /// sample of `sample` points kept for a viewer. Ascii bodies and PCD's
-    /// binary_compressed are refused ([`Error::NotStreamable`]).
+    /// records decoded as `decoding` says, and a uniform sample of `sample`
+    /// points kept for a viewer. Ascii bodies and PCD's binary_compressed
+    /// are refused ([`Error::NotStreamable`]).
     pub fn open(
         input: Input,
         options: &SmoothOptions,
         side: Option<f64>,
-        keep_decoded: Option<&dyn Scratch>,
+        decoding: Decoding,
         sample: usize,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<Self> {
@@ -210,7 +210,7 @@ impl TiledInput {
                     progress(Pass::Scanning, scanned, 0);
                 }
             },
-            keep_decoded,
+            decoding,
         )?;
         let sample = (sample > 0)
             .then(|| reservoir.resolve(&stream))
@@ -578,6 +578,8 @@ pub struct BudgetRun {
     members_allowed: u64,
     /// The memory left for tiles beside the fixed parts, bytes.
     tile_bytes: u64,
+    /// The scan keeps the decoded records in the scratch space.
+    keeps_decoded: bool,
     results: Results,
     report: BudgetReport,
     means: Means,
@@ -588,20 +590,28 @@ pub struct BudgetRun {
 
 impl BudgetRun {
     /// Scans `input` and plans its tiles for `options` within `budget`,
-    /// its results file created in `scratch`.
+    /// its results file created in `scratch`. A compressed input's records
+    /// come from `decoded` if given (all of them, in order, decoded
+    /// elsewhere: [`LasStream::decode_range`](crate::io::las::LasStream::decode_range)).
     pub fn open(
         input: Input,
+        decoded: Option<Input>,
         options: &SmoothOptions,
         budget: &MemoryBudget,
         scratch: &dyn Scratch,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<Self> {
-        let keep_decoded = budget.decode_once.then_some(scratch);
+        let decoding = match decoded {
+            Some(records) => Decoding::Done(records),
+            None if budget.decode_once => Decoding::Once(scratch),
+            None => Decoding::EachPass,
+        };
+        let keeps_decoded = matches!(decoding, Decoding::Once(_));
         let tiled = TiledInput::open(
             input,
             options,
             budget.tile_size,
-            keep_decoded,
+            decoding,
             budget.sample,
             progress,
         )?;
@@ -645,6 +655,7 @@ impl BudgetRun {
         };
         Ok(BudgetRun {
             tile_bytes: budget.bytes.saturating_sub(fixed),
+            keeps_decoded: keeps_decoded && tiled.stream.decoded_bytes() > 0,
             tiled,
             grid,
             members_allowed,
@@ -789,6 +800,7 @@ impl BudgetRun {
             mut report,
             means,
             reference_kept,
+            keeps_decoded,
             ..
         } = self;
         let mut reference = reference_kept
@@ -804,9 +816,8 @@ impl BudgetRun {
         report.sample = tiled.sample.take();
         results.remove(scratch)?;
         // The decoded records are closed before they are removed.
-        let decoded = tiled.stream.decoded_bytes() > 0;
         drop(tiled);
-        if decoded {
+        if keeps_decoded {
             scratch.remove(DECODED_RECORDS)?;
         }
         report.mean_radius = means.radius();
@@ -840,7 +851,7 @@ pub fn smooth_within_budget(
     reference: Option<Input>,
     progress: &(dyn Fn(Pass, u64, u64) + Sync),
 ) -> Result<BudgetReport> {
-    let mut run = BudgetRun::open(input, options, budget, scratch, progress)?;
+    let mut run = BudgetRun::open(input, None, options, budget, scratch, progress)?;
     if let Some(reference) = reference
         && let Err(e) = run.compare_with(reference, scratch, progress)
     {

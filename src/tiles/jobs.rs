@@ -34,6 +34,7 @@ use super::results::Results;
 use super::storage::{Folder, Scratch};
 use crate::color_space::WideLevels;
 use crate::error::{Error, Result};
+use crate::io::stream::Decoding;
 use crate::io::{CloudFile, Encoding, FileDecisions, Input, Sink};
 use crate::options::SmoothOptions;
 
@@ -372,7 +373,14 @@ pub fn plan_jobs(
         JobSize::Side(side) => Some(side),
         JobSize::Memory(_) => None,
     };
-    let tiled = match TiledInput::open(Input::open(input)?, options, side, None, 0, progress) {
+    let tiled = match TiledInput::open(
+        Input::open(input)?,
+        options,
+        side,
+        Decoding::EachPass,
+        0,
+        progress,
+    ) {
         Ok(tiled) => tiled,
         Err(Error::NotStreamable { container, .. }) => {
             let side = side.ok_or_else(|| Error::OverBudget {

@@ -13,7 +13,7 @@ use super::storage::{Scratch, ScratchFile};
 use crate::cloud::is_valid_position;
 use crate::error::{Error, Result};
 use crate::io::Input;
-use crate::io::stream::PointStream;
+use crate::io::stream::{Decoding, PointStream};
 use crate::metric::{Quality, QualitySums};
 
 /// The reference's colors in the scratch space.
@@ -42,7 +42,7 @@ pub(crate) fn keep_reference(
     progress: &(dyn Fn(Pass, u64, u64) + Sync),
 ) -> Result<()> {
     let name = reference.name().to_string();
-    let stream = PointStream::open(reference, &mut |_, _| {}, None)?;
+    let stream = PointStream::open(reference, &mut |_, _| {}, Decoding::EachPass)?;
     if stream.points() != points {
         return Err(Error::LengthMismatch {
             what: format!(

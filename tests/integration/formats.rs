@@ -467,7 +467,7 @@ fn a_las_origin_comes_from_its_header_minimum() {
     let streamed = colorsmooth::io::stream::PointStream::open(
         colorsmooth::io::Input::new("tiny.las", Box::new(std::io::Cursor::new(bytes))).unwrap(),
         &mut |_, _| {},
-        None,
+        colorsmooth::io::stream::Decoding::EachPass,
     )
     .unwrap();
     assert_eq!(streamed.decisions().origin, [1.0, 2.0, -3.0]);

@@ -299,6 +299,7 @@ fn a_full_scratch_space_at_any_point_fails_the_run_and_leaves_nothing() {
 /// tiles, the same bytes); colors that are not a tile's are refused.
 #[test]
 fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
+    use colorsmooth::io::{las::LasStream, stream::PointStream};
     use colorsmooth::{BatchOrder, BudgetRun, Scratch, TileColors, smooth_bucket};
     use std::io::Read;
     let input = large_las(120_000, true);
@@ -320,15 +321,42 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
         &|_, _, _| {},
     )
     .unwrap();
-    let stepwise = |tile_workers: usize, decode_once: bool| {
+    // A LAZ's records decoded elsewhere, a range of chunks by each of `parts`.
+    let decoded_in = |parts: usize| {
+        let ranges = PointStream::decode_ranges(source(), parts)
+            .unwrap()
+            .unwrap();
+        let mut records = Vec::new();
+        for &(first, points) in &ranges {
+            assert_eq!(
+                first as usize * 34,
+                records.len(),
+                "{ranges:?} follow one another"
+            );
+            (LasStream::framed(source()).unwrap())
+                .decode_range(first, points, &mut records, &mut |_| {})
+                .unwrap();
+        }
+        assert_eq!(ranges.len(), parts, "{ranges:?}");
+        colorsmooth::io::Input::new("decoded", Box::new(Cursor::new(records))).unwrap()
+    };
+    let stepwise = |tile_workers: usize, decode_once: bool, decoded: Option<usize>| {
         let budget = MemoryBudget {
             tile_workers,
             decode_once,
             ..budget.clone()
         };
         let scratch = crate::support::MemoryScratch::default();
-        let mut run =
-            BudgetRun::open(source(), &options, &budget, &scratch, &|_, _, _| {}).unwrap();
+        let decoded = decoded.map(decoded_in);
+        let mut run = BudgetRun::open(
+            source(),
+            decoded,
+            &options,
+            &budget,
+            &scratch,
+            &|_, _, _| {},
+        )
+        .unwrap();
         let order = BatchOrder::for_points(run.report().stats.points as u64, &options).unwrap();
         for group in 0..run.report().groups {
             let buckets = run.bucket_group(group, &scratch, &|_, _, _| {}).unwrap();
@@ -357,7 +385,7 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
         assert!(scratch.files.lock().unwrap().is_empty());
         (out.into_inner(), report)
     };
-    let (one, report) = stepwise(0, false);
+    let (one, report) = stepwise(0, false, None);
     assert!(
         one == direct.get_ref()[..],
         "one tile at a time: smooth_within_budget's bytes"
@@ -367,17 +395,25 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
         r
     };
     assert_eq!(untimed(report), untimed(whole.clone()), "the same figures");
-    let (two, shared) = stepwise(2, false);
+    let (two, shared) = stepwise(2, false, None);
     assert!(two == direct.get_ref()[..], "two at once: the same bytes");
     // The scan's decoded records kept for the later passes: the same
     // bytes, the records' size more temporary space, none left after.
-    let (once, decoded) = stepwise(2, true);
+    let (once, decoded) = stepwise(2, true, None);
     assert!(once == direct.get_ref()[..], "decoded once: the same bytes");
     assert_eq!(
         decoded.temp_bytes,
         shared.temp_bytes + 120_000 * 34,
         "{decoded:?}"
     );
+    // Decoded elsewhere, three ranges of chunks (the browser's workers):
+    // the same bytes, the records counted as temporary space.
+    let (apart, elsewhere) = stepwise(2, false, Some(3));
+    assert!(
+        apart == direct.get_ref()[..],
+        "decoded apart: the same bytes"
+    );
+    assert_eq!(elsewhere.temp_bytes, decoded.temp_bytes, "{elsewhere:?}");
     assert!(
         shared.tile_size < whole.tile_size && shared.tiles > whole.tiles,
         "{shared:?} against {whole:?}"
@@ -393,7 +429,8 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
     // Colors that are not the tile's — another tile's, a point moved — are
     // refused before they are written.
     let scratch = crate::support::MemoryScratch::default();
-    let mut run = BudgetRun::open(source(), &options, &budget, &scratch, &|_, _, _| {}).unwrap();
+    let mut run =
+        BudgetRun::open(source(), None, &options, &budget, &scratch, &|_, _, _| {}).unwrap();
     let buckets = run.bucket_group(0, &scratch, &|_, _, _| {}).unwrap();
     let tile = smooth_bucket(&scratch, &buckets[0].name, &options, None).unwrap();
     let mut moved = tile.clone();
@@ -423,4 +460,70 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
     cut.pop();
     let e = TileColors::from_bytes(&cut).unwrap_err();
     assert!(e.to_string().contains("not 1 records of 28"), "{e}");
+}
+
+/// A COPC's chunks (its octree's nodes, of variable size) decoded a range
+/// at a time from each range's first point are its records decoded in
+/// order; records of the wrong size are refused by name.
+#[test]
+fn a_copc_decoded_by_ranges_of_its_nodes_gives_its_records() {
+    use colorsmooth::io::{Input, las::LasStream, stream::PointStream};
+    let fixtures = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
+    let copc = std::fs::read(fixtures.join("lidar/pdal-1.2-with-color.copc.laz")).unwrap();
+    let source = || Input::new("a.copc.laz", Box::new(Cursor::new(copc.clone()))).unwrap();
+    let stream = LasStream::framed(source()).unwrap();
+    let mut in_order = Vec::new();
+    (stream.for_each_batch(&mut |_, records| {
+        in_order.extend_from_slice(records);
+        Ok(())
+    }))
+    .unwrap();
+    for parts in [1, 2, 3, 5] {
+        let ranges = PointStream::decode_ranges(source(), parts)
+            .unwrap()
+            .unwrap();
+        assert!(
+            ranges.len() <= parts && (parts == 1 || ranges.len() > 1),
+            "{parts}: {ranges:?}"
+        );
+        let mut apart = Vec::new();
+        for (first, points) in ranges {
+            stream
+                .decode_range(first, points, &mut apart, &mut |_| {})
+                .unwrap();
+        }
+        assert!(apart == in_order, "{parts} ranges");
+    }
+    let e = refused_records(source(), &in_order[..in_order.len() - 1]);
+    assert!(
+        e.contains("the records decoded elsewhere (short) hold"),
+        "{e}"
+    );
+    let e = stream
+        .decode_range(1000, 100, &mut Vec::new(), &mut |_| {})
+        .unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("points 1000 to 1100 are past its 1065 points"),
+        "{e}"
+    );
+}
+
+/// The error of a run over `input` given `records` as its decoded records;
+/// nothing is left in its scratch space.
+fn refused_records(input: colorsmooth::io::Input, records: &[u8]) -> String {
+    let records =
+        colorsmooth::io::Input::new("short", Box::new(Cursor::new(records.to_vec()))).unwrap();
+    let options = SmoothOptions::new(Filter::Gaussian, Method::Original).with_radius(100.0);
+    let scratch = crate::support::MemoryScratch::default();
+    let run = colorsmooth::BudgetRun::open(
+        input,
+        Some(records),
+        &options,
+        &MemoryBudget::new(64 << 20, None),
+        &scratch,
+        &|_, _, _| {},
+    );
+    assert!(scratch.files.lock().unwrap().is_empty());
+    run.err().expect("refused").to_string()
 }

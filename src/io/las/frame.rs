@@ -34,7 +34,9 @@ pub(crate) struct Frame {
     /// A COPC file's hierarchy, patched when its chunks move.
     pub(crate) copc: Option<copc::Hierarchy>,
     /// A LAZ whose chunk table fits its chunks (`chunk_table_fits`),
-    /// decided once when framed: natively, its passes decode it in parallel.
+    /// decided once when framed: its chunks decode apart — natively its
+    /// passes decode them in parallel, and in wasm other instances can
+    /// decode ranges of them (`LasStream::decode_ranges`).
     pub(crate) parallel: bool,
 }
 
@@ -66,7 +68,6 @@ impl Frame {
         } = layout;
         let points_len = layout.points_len();
         let (mut vlr, mut chunks) = (None, None);
-        #[cfg_attr(target_arch = "wasm32", allow(unused_mut))]
         let mut parallel = false;
         let tail_start = if layout.compressed {
             let laszip = laszip_vlr(head, header_size, data_start)?;
@@ -89,10 +90,7 @@ impl Frame {
             }
             check_chunk_table(source, file_len, &layout, &laszip)?;
             check_layer_sizes(source, file_len, &layout, &laszip)?;
-            #[cfg(not(target_arch = "wasm32"))]
-            {
-                parallel = chunk_table_fits(source, &layout, &laszip);
-            }
+            parallel = chunk_table_fits(source, &layout, &laszip);
             if laszip.uses_variable_size_chunks() {
                 // Old LASzip (1.2r0) wrote variable-size chunks without a
                 // table; the points still decode in order, and are written

@@ -141,7 +141,6 @@ pub(super) fn check_layer_sizes<S: Read + Seek>(
 /// header's bounds — for layered chunks also on the table's point count and
 /// layer sizes that add up to the table's byte count. A table that does not
 /// fit is not followed: the chunks are decoded in order, as written.
-#[cfg(not(target_arch = "wasm32"))]
 pub(super) fn chunk_table_fits<S: Read + Seek>(
     source: &mut S,
     layout: &RecordLayout,

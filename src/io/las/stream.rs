@@ -18,7 +18,7 @@ use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::Result;
 use crate::io::decisions::FileDecisions;
 use crate::io::source::{Input, Sink, Source};
-use crate::tiles::Scratch;
+use crate::io::stream::Decoding;
 
 /// A LAS, LAZ or COPC file, read and written in batches of records.
 #[derive(Debug)]
@@ -186,17 +186,23 @@ impl LasStream {
     /// Reads `input`'s frame and makes the whole-file decisions in one pass
     /// over its records; `each` sees every record's scaled coordinates and
     /// its bytes in that pass (what a caller plans tiles from).
-    /// A LAZ keeps its decoded records in `keep_decoded` (as
-    /// `records.bin`) for the later passes.
+    /// A LAZ's records are decoded as `decoding` says.
     pub fn open(
         input: Input,
         each: &mut dyn FnMut([f64; 3], &[u8]),
-        keep_decoded: Option<&dyn Scratch>,
+        decoding: Decoding,
     ) -> Result<Self> {
         let mut stream = Self::framed(input)?;
         let layout = stream.frame.layout;
         let mut wide = WideLevelsScan::default();
-        let keep = keep_decoded.filter(|_| stream.is_compressed());
+        let keep = match decoding {
+            Decoding::Once(scratch) if stream.is_compressed() => Some(scratch),
+            Decoding::Done(records) => {
+                stream.decoded_elsewhere(records)?;
+                None
+            }
+            _ => None,
+        };
         let mut kept = match keep {
             Some(scratch) => Some(BufWriter::with_capacity(
                 1 << 20,
@@ -241,7 +247,107 @@ impl LasStream {
         Ok(stream)
     }
 
-    /// Bytes of the decoded records kept in the scratch space (none kept: 0).
+    /// Takes `records`, decoded elsewhere, for every pass to read: all
+    /// the file's records, in order.
+    fn decoded_elsewhere(&mut self, records: Input) -> Result<()> {
+        let layout = &self.frame.layout;
+        let expected = layout.count * layout.record_length as u64;
+        if !self.is_compressed() || records.len() != expected {
+            return Err(bad(format!(
+                "the records decoded elsewhere ({}) hold {} bytes, not the {} points of {} bytes of {}{}",
+                records.name(),
+                records.len(),
+                layout.count,
+                layout.record_length,
+                self.input.name(),
+                if self.is_compressed() {
+                    ""
+                } else {
+                    ", which is not compressed"
+                }
+            )));
+        }
+        self.decoded = Some(records);
+        Ok(())
+    }
+
+    /// Splits the points into at most `parts` ranges of whole chunks of
+    /// about as many points, `(first point, points)`, for other instances
+    /// to decode ([`LasStream::decode_range`]); none for an uncompressed
+    /// file or a LAZ whose chunks cannot be decoded apart (its chunk table
+    /// does not fit them).
+    pub fn decode_ranges(&self, parts: usize) -> Option<Vec<(u64, u64)>> {
+        let vlr = self.frame.vlr.as_ref().filter(|_| self.frame.parallel)?;
+        let count = self.points();
+        let chunks = match &self.frame.chunk_points {
+            Some(points) => points.clone(),
+            None => {
+                let size = u64::from(vlr.chunk_size()).max(1);
+                (0..count.div_ceil(size))
+                    .map(|k| size.min(count - k * size))
+                    .collect()
+            }
+        };
+        let share = count.div_ceil(parts.max(1) as u64);
+        let (mut ranges, mut first, mut taken) = (Vec::new(), 0, 0);
+        for points in chunks {
+            taken += points;
+            if taken >= share {
+                ranges.push((first, taken));
+                (first, taken) = (first + taken, 0);
+            }
+        }
+        if taken > 0 {
+            ranges.push((first, taken));
+        }
+        Some(ranges)
+    }
+
+    /// Decodes the `points` records from point `first` (a range of
+    /// [`LasStream::decode_ranges`]) into `out`, plainly, a batch of a
+    /// chunk's size at a time; `progress` is told the points done.
+    pub fn decode_range(
+        &self,
+        first: u64,
+        points: u64,
+        out: &mut dyn Write,
+        progress: &mut dyn FnMut(u64),
+    ) -> Result<()> {
+        let (layout, count) = (&self.frame.layout, self.points());
+        let vlr = (self.frame.vlr.as_ref())
+            .filter(|_| self.frame.parallel)
+            .ok_or_else(|| bad("its chunks cannot be decoded apart (uncompressed, or a chunk table that does not fit its chunks)"))?;
+        if first.checked_add(points).is_none_or(|end| end > count) {
+            return Err(bad(format!(
+                "points {first} to {} are past its {count} points",
+                first.saturating_add(points)
+            )));
+        }
+        let length = layout.record_length;
+        self.input.at(layout.data_start as u64, |source| {
+            let source = BufReader::with_capacity(1 << 20, source);
+            let mut decoder = in_order(vlr, source)?;
+            guarded(|| Ok(decoder.seek(first)?))
+                .map_err(|e| bad(format!("LAZ point data at point {first}: {e}")))?;
+            let per_batch = u64::from(vlr.chunk_size()).clamp(1, 1 << 16);
+            let mut batch = vec![0u8; per_batch.min(points) as usize * length];
+            let mut done = 0;
+            while done < points {
+                let n = per_batch.min(points - done) as usize;
+                let records = &mut batch[..n * length];
+                guarded(|| Ok(decoder.decompress_many(records)?)).map_err(|e| {
+                    bad(format!("LAZ point data (points {} on): {e}", first + done))
+                })?;
+                (out.write_all(records)).map_err(|e| bad(format!("writing its records: {e}")))?;
+                done += n as u64;
+                progress(done);
+            }
+            Ok(())
+        })
+    }
+
+    /// Bytes of the decoded records the passes read, kept in the scratch
+    /// space or decoded elsewhere (none: 0).
     pub fn decoded_bytes(&self) -> u64 {
         self.decoded.as_ref().map_or(0, Input::len)
     }
@@ -254,8 +360,9 @@ impl LasStream {
         Ok(stream)
     }
 
-    /// The file with its frame read, before any decision.
-    fn framed(input: Input) -> Result<Self> {
+    /// The file with its frame read, before any decision: to split its
+    /// chunks ([`LasStream::decode_ranges`]) or decode a range of them.
+    pub fn framed(input: Input) -> Result<Self> {
         let file_len = input.len();
         let header = input.bytes_at(0, 375)?;
         let layout = RecordLayout::of_header(&header, file_len as usize)?;
