@@ -276,6 +276,7 @@ async function runStreamed() {
       onProgress: ({ pass, done, total, bytesRead, bytesWritten, tilesDone, tilesBucketed }) => {
         $('progress').value = total ? done / total : 0;
         const what = {
+          decoding: `${bytesText(bytesRead)} of ${bytesText(file.size)} read, decoded by ${workers} workers`,
           scanning: `${bytesText(bytesRead)} of ${bytesText(file.size)} read`,
           bucketing: `${tilesBucketed.toLocaleString()} tiles bucketed so far`,
           smoothing: `tile ${tilesDone.toLocaleString()} of ${tilesBucketed.toLocaleString()}`,

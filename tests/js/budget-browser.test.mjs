@@ -71,6 +71,8 @@ test('a Blob smoothed within a budget in the browser gives the CLI\'s --memory b
     assert.ok(got.report.plannedTempBytes >= got.report.tempBytes, `case ${k}: the planned storage bounds the used`);
     assert.equal(got.sha, sha256(readFileSync(native)), `case ${k}: the CLI's bytes`);
     assert.ok(got.passes.includes('writing'), `case ${k}: ${got.passes}`);
+    // A LAZ (and a COPC, by its nodes) is decoded over two workers or more first.
+    assert.equal(got.passes.includes('decoding'), input.endsWith('.laz') && workers > 1, `case ${k}: ${got.passes}`);
     assert.deepEqual(got.left, [], `case ${k}: remove() leaves the private file system empty`);
   }
 });

@@ -5,49 +5,39 @@
 // runs, so the same bytes. Its tiles are smoothed by a pool of tile workers
 // (tile-worker.js), several at once: each bucket's bytes move to a free
 // worker and its colors come back; they are taken in, in order, as they
-// arrive. The page holds the run's Web Lock (budget.js); stopping this
-// worker stops its tile workers.
-import init, { BudgetRun } from '../pkg/colorsmooth.js';
+// arrive. A LAZ is first decoded over the same workers, a range of chunks
+// each (as the CLI decodes a chunk per thread), into files of the run's
+// folder that the scan and the later passes read. The page holds the
+// run's Web Lock (budget.js); stopping this worker stops its tile workers.
+import init, { BudgetRun, decodeRanges } from '../pkg/colorsmooth.js';
 import { blockScratch } from './block-scratch.js';
+import { accessHandle, blobInput, concatenated } from './worker-handles.js';
 
-/** A Blob as the binding's input handle; a File that changed or went away since it was picked is named (the core prefixes its name). */
-function blobInput(blob, counts) {
-  const reader = new FileReaderSync();
-  const name = blob.name ?? 'input';
-  return {
-    name,
-    size: () => blob.size,
-    read(offset, length) {
-      try {
-        const bytes = new Uint8Array(reader.readAsArrayBuffer(blob.slice(offset, offset + length)));
-        counts.bytesRead += bytes.length;
-        return bytes;
-      } catch (error) {
-        if (error.name !== 'NotReadableError') throw error;
-        throw new Error(`it can no longer be read (at byte ${offset}): the file changed or went away since it was picked; pick it again`);
-      }
-    },
-  };
-}
-
-/** A sync access handle as the binding's output handle; `counts.bytesWritten` adds up its writes. */
-function accessHandle(handle, counts) {
-  return {
-    size: () => handle.getSize(),
-    read(offset, length) {
-      const out = new Uint8Array(Math.max(0, Math.min(length, handle.getSize() - offset)));
-      handle.read(out, { at: offset });
-      return out;
-    },
-    readInto: (offset, target) => handle.read(target, { at: offset }),
-    write(offset, bytes) {
-      const written = handle.write(bytes, { at: offset });
-      counts.bytesWritten += written;
-      if (written !== bytes.length) throw new Error(`the private file system wrote ${written} of ${bytes.length} bytes (is it full?)`);
-    },
-    truncate: (length) => handle.truncate(length),
-    flush: () => handle.flush(),
-  };
+/**
+ * Decodes `blob`'s records over the worker `pool`, range k of `ranges`
+ * (`[firstPoint, points]`) by worker k into file `decoded-k` of run
+ * `folder` (`dir`); resolves to the files' names, in order.
+ */
+function decodeApart(pool, blob, ranges, folder, counts, progress) {
+  const names = ranges.map((_, k) => `decoded-${k}`);
+  const total = ranges.reduce((n, [, points]) => n + points, 0);
+  const [done, read] = [ranges.map(() => 0), ranges.map(() => 0)];
+  const sum = (values) => values.reduce((a, b) => a + b, 0);
+  return new Promise((resolve, reject) => {
+    let finished = 0;
+    ranges.forEach(([first, points], k) => {
+      const worker = pool[k];
+      worker.onerror = (e) => reject(new Error(`colorsmooth: a decoding worker failed: ${e.message ?? 'it did not load'}`));
+      worker.onmessage = ({ data }) => {
+        if (data.error) return reject(new Error(data.error));
+        [done[k], read[k]] = [data.type === 'decoded' ? points : data.done, data.bytesRead];
+        counts.bytesRead = sum(read);
+        progress('decoding', sum(done), total);
+        if (data.type === 'decoded' && ++finished === ranges.length) resolve(names);
+      };
+      worker.postMessage({ decoding: { blob, first, points, folder, name: names[k] } });
+    });
+  });
 }
 
 /**
@@ -92,6 +82,9 @@ self.onmessage = async ({ data: { blob, reference, options, budget, folder, outp
   self.onmessage = null;
   let scratchHandle;
   let outputHandle;
+  let decodedHandles = [];
+  const workers = budget.workers ?? 1;
+  const pool = Array.from({ length: workers }, () => new Worker(new URL('./tile-worker.js', import.meta.url), { type: 'module' }));
   try {
     await init();
     const root = await navigator.storage.getDirectory();
@@ -112,8 +105,15 @@ self.onmessage = async ({ data: { blob, reference, options, budget, folder, outp
         self.postMessage({ type: 'progress', pass, done, total, ...counts });
       }
     };
-    const workers = budget.workers ?? 1;
-    const run = new BudgetRun(blobInput(blob, counts), scratch, options, { ...budget, workers }, progress);
+    // With two workers or more, a LAZ whose chunks decode apart is decoded
+    // over them first; else the scan decodes it and keeps its records.
+    const ranges = workers > 1 ? decodeRanges(blobInput(blob, counts), workers) : null;
+    if (ranges?.length > 1) {
+      const names = await decodeApart(pool, blob, ranges, folder, counts, progress);
+      decodedHandles = await Promise.all(names.map(async (name) => (await dir.getFileHandle(name)).createSyncAccessHandle()));
+    }
+    const decoded = decodedHandles.length ? concatenated(decodedHandles) : undefined;
+    const run = new BudgetRun(blobInput(blob, counts), scratch, options, { ...budget, workers }, progress, decoded);
     // A reference's colors are copied once, before the plan (it counts their storage).
     if (reference) run.compareWith(blobInput(reference, { bytesRead: 0 }));
     // The page checks the storage the plan needs before the passes that fill it.
@@ -123,27 +123,23 @@ self.onmessage = async ({ data: { blob, reference, options, budget, folder, outp
     self.postMessage({ type: 'planned', report: plan });
     await go;
     const points = run.report().stats.points;
-    const pool = Array.from({ length: workers }, () => new Worker(new URL('./tile-worker.js', import.meta.url), { type: 'module' }));
-    try {
-      for (let group = 0; group < run.groups; group++) {
-        const buckets = run.bucketGroup(group);
-        counts.tilesBucketed += buckets.length;
-        await smoothGroup(run, buckets, scratch, pool, options, points, counts);
-      }
-    } finally {
-      for (const worker of pool) worker.terminate();
+    for (let group = 0; group < run.groups; group++) {
+      const buckets = run.bucketGroup(group);
+      counts.tilesBucketed += buckets.length;
+      await smoothGroup(run, buckets, scratch, pool, options, points, counts);
     }
     const report = run.finish(accessHandle(outputHandle, counts));
     run.free();
-    report.scratchBytes = scratch.backingBytes();
-    outputHandle.close();
-    scratchHandle.close();
-    [outputHandle, scratchHandle] = [];
+    report.scratchBytes = scratch.backingBytes() + decodedHandles.reduce((n, h) => n + h.getSize(), 0);
+    for (const handle of [outputHandle, scratchHandle, ...decodedHandles]) handle.close();
+    [outputHandle, scratchHandle, decodedHandles] = [null, null, []];
     await dir.removeEntry('scratch');
+    for (const k of ranges?.length > 1 ? ranges.keys() : []) await dir.removeEntry(`decoded-${k}`);
     self.postMessage({ type: 'done', report });
   } catch (error) {
-    outputHandle?.close();
-    scratchHandle?.close();
+    for (const handle of [outputHandle, scratchHandle, ...decodedHandles]) handle?.close();
     self.postMessage({ type: 'error', message: error.message ?? String(error) });
+  } finally {
+    for (const worker of pool) worker.terminate();
   }
 };

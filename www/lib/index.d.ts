@@ -222,7 +222,8 @@ export interface BudgetSample {
   /** r g b per point in the output; null until it is written. */
   after: Uint8Array | null;
 }
-export type BudgetPass = 'scanning' | 'bucketing' | 'smoothing' | 'writing' | 'reference';
+/** A run's passes; 'decoding' is the browser's: a LAZ decoded over the workers before the scan. */
+export type BudgetPass = 'decoding' | 'scanning' | 'bucketing' | 'smoothing' | 'writing' | 'reference';
 /** What a run within a memory budget did. */
 export interface BudgetReport {
   stats: SmoothStats;

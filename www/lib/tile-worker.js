@@ -1,8 +1,11 @@
 // A worker of a run within a memory budget that smooths tiles: each message
 // is a tile's bucket (its bytes, moved here by the run's worker), smoothed
 // by the binding's smoothBucket — the core code every run within a budget
-// uses — and its colors sent back as bytes.
-import init, { smoothBucket } from '../pkg/colorsmooth.js';
+// uses — and its colors sent back as bytes. Before the tiles, a LAZ's
+// records are decoded over these workers, a range of chunks each, into a
+// file of the run's folder (decodeRange): the run's scan reads them.
+import init, { decodeRange, smoothBucket } from '../pkg/colorsmooth.js';
+import { accessHandle, blobInput } from './worker-handles.js';
 
 const ready = init();
 
@@ -27,7 +30,41 @@ function bucketScratch(name, bytes) {
   };
 }
 
-self.onmessage = async ({ data: { k, name, bytes, options, points } }) => {
+/** Least time between two progress messages, ms. */
+const PROGRESS_EVERY_MS = 100;
+
+/** Decodes `points` records from point `first` of `blob` into file `name` of run `folder`: the input's bytes read. */
+async function decode({ blob, first, points, folder, name }) {
+  const root = await navigator.storage.getDirectory();
+  const dir = await (await root.getDirectoryHandle('colorsmooth')).getDirectoryHandle(folder);
+  const handle = await (await dir.getFileHandle(name, { create: true })).createSyncAccessHandle();
+  try {
+    handle.truncate(0);
+    const counts = { bytesRead: 0, bytesWritten: 0 };
+    let last = 0;
+    decodeRange(blobInput(blob, counts), first, points, accessHandle(handle, counts), (done) => {
+      const now = performance.now();
+      if (now - last < PROGRESS_EVERY_MS) return;
+      last = now;
+      self.postMessage({ type: 'decoding', done, bytesRead: counts.bytesRead });
+    });
+    handle.flush();
+    return counts.bytesRead;
+  } finally {
+    handle.close();
+  }
+}
+
+self.onmessage = async ({ data: { decoding, k, name, bytes, options, points } }) => {
+  if (decoding) {
+    try {
+      await ready;
+      self.postMessage({ type: 'decoded', bytesRead: await decode(decoding) });
+    } catch (error) {
+      self.postMessage({ error: error.message ?? String(error) });
+    }
+    return;
+  }
   try {
     await ready;
     const colors = smoothBucket(bucketScratch(name, bytes), name, options, points);

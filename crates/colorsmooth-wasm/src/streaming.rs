@@ -485,6 +485,55 @@ pub fn smooth_within_budget(
     Ok(report_object(&report))
 }
 
+/// A LAZ or COPC read through `input` split into at most `parts` ranges
+/// of whole chunks, `[firstPoint, points]` each, for as many workers to
+/// decode with `decodeRange`; null if it is not compressed or its chunks
+/// cannot be decoded apart (then the run decodes it itself).
+#[wasm_bindgen(js_name = decodeRanges)]
+pub fn decode_ranges(input: JsValue, parts: usize) -> JsResult<JsValue> {
+    let ranges =
+        colorsmooth::io::stream::PointStream::decode_ranges(input_arg(input, "input")?, parts)
+            .map_err(js_error)?;
+    Ok(ranges.map_or(JsValue::NULL, |ranges| {
+        let pairs: Array = (ranges.iter())
+            .map(|&(first, points)| {
+                JsValue::from(Array::of2(&(first as f64).into(), &(points as f64).into()))
+            })
+            .collect();
+        pairs.into()
+    }))
+}
+
+/// Decodes `points` records from point `firstPoint` (a range of
+/// `decodeRanges`) of the LAZ read through `input` into `output`, plainly;
+/// `progress(done)` is told the points done. The ranges' outputs, in
+/// order, are the records a `BudgetRun` takes as decoded elsewhere.
+#[wasm_bindgen(js_name = decodeRange)]
+pub fn decode_range(
+    input: JsValue,
+    first_point: f64,
+    points: f64,
+    output: JsValue,
+    progress: Option<Function>,
+) -> JsResult<()> {
+    let whole = |v: f64, what: &str| match v >= 0.0 && v.fract() == 0.0 {
+        true => Ok(v as u64),
+        false => fail(format!("{what} must be a whole number, got {v}")),
+    };
+    let (first, points) = (whole(first_point, "firstPoint")?, whole(points, "points")?);
+    let stream =
+        colorsmooth::io::las::LasStream::framed(input_arg(input, "input")?).map_err(js_error)?;
+    let mut sink = JsFile::new(output, false);
+    stream
+        .decode_range(first, points, &mut sink, &mut |done| {
+            if let Some(f) = &progress {
+                let _ = f.call1(&JsValue::NULL, &(done as f64).into());
+            }
+        })
+        .map_err(js_error)?;
+    flushed(sink)
+}
+
 /// The output's last gathered writes handed to its handle, and flushed.
 fn flushed(mut sink: JsFile) -> JsResult<()> {
     (sink.flush()).map_err(|e| JsError::new(&format!("the output: {e}")))
@@ -522,8 +571,10 @@ fn told(progress: &Option<Function>) -> impl Fn(Pass, u64, u64) + Sync + '_ {
 
 /// A run within a memory budget a step at a time (the core's
 /// `BudgetRun`): `new BudgetRun(input, scratch, options, { memory,
-/// tileSize?, workers? }, progress?)` scans the input and plans tiles for
-/// `workers` smoothed at once; for each group `g < groups`,
+/// tileSize?, workers?, sample? }, progress?, decoded?)` scans the input
+/// (a LAZ's records read from `decoded` if given: the `decodeRange`
+/// outputs of its `decodeRanges`, in order) and plans tiles for `workers`
+/// smoothed at once; for each group `g < groups`,
 /// `bucketGroup(g)` gives its buckets (`{ name, members, own, key }`),
 /// each smoothed by `smoothBucket` (anywhere, from the bucket's bytes)
 /// and given back in order with `addTile(k, colors)`; `finish(output)`
@@ -545,12 +596,17 @@ impl StepwiseRun {
         options: JsValue,
         budget: JsValue,
         progress: Option<Function>,
+        decoded: JsValue,
     ) -> JsResult<StepwiseRun> {
         let options = smooth_options(&options)?;
         let budget = budget_arg(&budget, true)?;
         let scratch = JsScratch { space: scratch };
+        let decoded = (!decoded.is_undefined() && !decoded.is_null())
+            .then(|| input_arg(decoded, "the decoded records"))
+            .transpose()?;
         let run = colorsmooth::BudgetRun::open(
             input_arg(input, "input")?,
+            decoded,
             &options,
             &budget,
             &scratch,

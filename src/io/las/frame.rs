@@ -11,7 +11,6 @@ use laz::{LasZipCompressor, LazVlr};
 
 use super::copc;
 use super::layout::{EVLR_START, RecordLayout, bad, fixed_size_copc, le_u64};
-#[cfg(not(target_arch = "wasm32"))]
 use super::laz_checks::chunk_table_fits;
 use super::laz_checks::{check_chunk_table, check_layer_sizes, guarded, laszip_vlr};
 use crate::error::{Error, Result};

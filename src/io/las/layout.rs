@@ -147,7 +147,6 @@ impl RecordLayout {
     /// units of the scale (writers round their bounds): what a LAZ chunk's
     /// first point, stored raw, must satisfy where the chunk table says a
     /// chunk starts.
-    #[cfg(not(target_arch = "wasm32"))]
     pub(crate) fn within_bounds(&self, record: &[u8]) -> bool {
         let c = self.coordinates(record);
         (0..3).all(|k| {

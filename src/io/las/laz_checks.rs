@@ -8,7 +8,6 @@
 
 use std::io::{Read, Seek, SeekFrom};
 
-#[cfg(not(target_arch = "wasm32"))]
 use laz::laszip::ChunkTable;
 use laz::{LazItemType, LazVlr};
 

@@ -327,7 +327,7 @@ impl LasStream {
         self.input.at(layout.data_start as u64, |source| {
             let source = BufReader::with_capacity(1 << 20, source);
             let mut decoder = in_order(vlr, source)?;
-            guarded(|| Ok(decoder.seek(first)?))
+            guarded(|| decoder.seek(first))
                 .map_err(|e| bad(format!("LAZ point data at point {first}: {e}")))?;
             let per_batch = u64::from(vlr.chunk_size()).clamp(1, 1 << 16);
             let mut batch = vec![0u8; per_batch.min(points) as usize * length];
