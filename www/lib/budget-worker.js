@@ -16,7 +16,8 @@ import { accessHandle, blobInput, concatenated } from './worker-handles.js';
 /**
  * Decodes `blob`'s records over the worker `pool`, range k of `ranges`
  * (`[firstPoint, points]`) by worker k into file `decoded-k` of run
- * `folder` (`dir`); resolves to the files' names, in order.
+ * `folder`, telling `progress` the points decoded and `counts` the bytes
+ * read; resolves to the files' names, in order.
  */
 function decodeApart(pool, blob, ranges, folder, counts, progress) {
   const names = ranges.map((_, k) => `decoded-${k}`);
