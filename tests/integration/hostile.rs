@@ -1,6 +1,7 @@
 //! Hostile files through every reader path (issue 40): the whole run, the
 //! run within a memory budget (a LAZ decoded at every pass, as natively,
-//! or once, as in wasm) and a tile plan give each file the same
+//! once, as in wasm, or apart by ranges of chunks, as over the browser's
+//! workers) and a tile plan give each file the same
 //! outcome — the same message for a file refused (chunk, byte offset and
 //! counts as the whole reader names them), the same bytes for one read —
 //! and none aborts on a count that would ask for gigabytes.
@@ -199,6 +200,39 @@ fn within_budget(
     Ok(out.into_inner())
 }
 
+/// The run within a budget over records decoded apart, two ranges of
+/// chunks (as the browser's workers decode them; a LAZ whose chunks cannot
+/// be decoded apart is decoded once, as the browser falls back to).
+fn decoded_apart(bytes: &[u8], options: &SmoothOptions, dir: &Path) -> Result<Vec<u8>, String> {
+    use colorsmooth::io::{Input, las::LasStream, stream::PointStream};
+    let e = |e: colorsmooth::Error| e.to_string();
+    let source = || Input::new("input", Box::new(Cursor::new(bytes.to_vec())));
+    let Some(ranges) = PointStream::decode_ranges(source().map_err(e)?, 2).map_err(e)? else {
+        return within_budget(bytes, options, dir, true);
+    };
+    let mut records = Vec::new();
+    for (first, points) in ranges {
+        (LasStream::framed(source().map_err(e)?).map_err(e)?)
+            .decode_range(first, points, &mut records, &mut |_| {})
+            .map_err(e)?;
+    }
+    let decoded = Input::new("decoded", Box::new(Cursor::new(records))).map_err(e)?;
+    let budget = MemoryBudget::new(64 << 20, Some(0.6));
+    let scratch = Folder(dir.into());
+    let run = colorsmooth::BudgetRun::open(
+        source().map_err(e)?,
+        Some(decoded),
+        options,
+        &budget,
+        &scratch,
+        &|_, _, _| {},
+    )
+    .map_err(e)?;
+    let mut out = Cursor::new(Vec::new());
+    crate::support::smooth_here(run, &mut out, options, &scratch).map_err(e)?;
+    Ok(out.into_inner())
+}
+
 fn planned(
     bytes: &[u8],
     name: &str,
@@ -260,11 +294,12 @@ fn hostile_files_get_one_outcome_on_every_reader_path() {
             within_budget(&bytes, &options, &dir, false),
             within_budget(&bytes, &options, &dir, true),
             planned(&bytes, file, &options, &dir),
+            decoded_apart(&bytes, &options, &dir),
         ];
         let shown = outcomes.each_ref().map(show);
         eprintln!(
-            "{name}:\n  whole:  {}\n  budget: {}\n  decoded once: {}\n  plan:   {}",
-            shown[0], shown[1], shown[2], shown[3]
+            "{name}:\n  whole:  {}\n  budget: {}\n  decoded once: {}\n  plan:   {}\n  decoded apart: {}",
+            shown[0], shown[1], shown[2], shown[3], shown[4]
         );
         let left: Vec<_> = std::fs::read_dir(&dir)
             .unwrap()

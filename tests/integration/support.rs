@@ -186,3 +186,31 @@ pub fn las_file(format: u8, records: &[u8], chunk: Option<u32>, bounds: [[f64; 2
     drop(c);
     out.into_inner()
 }
+
+/// Smooths the tiles of an open `run` here, one at a time, and writes its
+/// output to `out`: `smooth_within_budget`'s loop, for a run opened
+/// otherwise (over records decoded elsewhere). A failure leaves nothing.
+pub fn smooth_here(
+    mut run: colorsmooth::BudgetRun,
+    out: &mut std::io::Cursor<Vec<u8>>,
+    options: &colorsmooth::SmoothOptions,
+    scratch: &dyn colorsmooth::Scratch,
+) -> colorsmooth::Result<colorsmooth::BudgetReport> {
+    let order = colorsmooth::BatchOrder::for_points(run.report().stats.points as u64, options)?;
+    let mut tiles = || -> colorsmooth::Result<()> {
+        for group in 0..run.report().groups {
+            for bucket in run.bucket_group(group, scratch, &|_, _, _| {})? {
+                let tile =
+                    colorsmooth::smooth_bucket(scratch, &bucket.name, options, order.as_ref())?;
+                scratch.remove(&bucket.name)?;
+                run.add_tile(&bucket, &tile, scratch, &|_, _, _| {})?;
+            }
+        }
+        Ok(())
+    };
+    if let Err(e) = tiles() {
+        run.abandon(scratch);
+        return Err(e);
+    }
+    run.finish(out, scratch, &|_, _, _| {})
+}

@@ -108,24 +108,14 @@ impl<'a, R: Read + Seek + Send + Sync + 'a> Records<'a, R> {
                 // Fixed-size chunks are decoded a chunk at a time, so that
                 // an error names the chunk (and its points) it is in.
                 let length = self.layout.record_length;
-                let chunk = match &self.vlr {
-                    Some(vlr) if !vlr.uses_variable_size_chunks() => vlr.chunk_size().max(1) as u64,
-                    _ => u64::MAX,
-                };
+                let chunk = self.vlr.as_ref().map_or(u64::MAX, fixed_chunk);
                 let mut first = self.given;
                 let mut pieces = &mut batch[..];
                 while !pieces.is_empty() {
                     let in_chunk = (chunk - first % chunk).min((pieces.len() / length) as u64);
                     let (piece, rest) = pieces.split_at_mut(in_chunk as usize * length);
-                    guarded(|| Ok(d.decompress_many(piece)?)).map_err(|e| match chunk {
-                        u64::MAX => bad(format!("LAZ point data: {e}")),
-                        _ => bad(format!(
-                            "LAZ chunk {} (points {} to {}): {e}",
-                            first / chunk,
-                            first / chunk * chunk,
-                            ((first / chunk + 1) * chunk).min(self.layout.count) - 1
-                        )),
-                    })?;
+                    guarded(|| Ok(d.decompress_many(piece)?))
+                        .map_err(|e| chunk_error(chunk, first, self.layout.count, e))?;
                     (first, pieces) = (first + in_chunk, rest);
                 }
                 Ok(())
@@ -167,6 +157,30 @@ impl<'a, R: Read + Seek + Send + Sync + 'a> Records<'a, R> {
         }
         self.decoder = Decoder::Laz(decoder);
         Ok(())
+    }
+}
+
+/// The points in each of a LAZ's chunks, for fixed-size chunks; else
+/// `u64::MAX` (one run of points, as far as naming goes).
+fn fixed_chunk(vlr: &LazVlr) -> u64 {
+    match vlr.uses_variable_size_chunks() {
+        false => vlr.chunk_size().max(1) as u64,
+        true => u64::MAX,
+    }
+}
+
+/// A decoding error at point `first` of a file of `count` points in
+/// chunks of `chunk` points: the chunk and its points named (for
+/// variable-size chunks, the point data).
+fn chunk_error(chunk: u64, first: u64, count: u64, e: impl std::fmt::Display) -> crate::Error {
+    match chunk {
+        u64::MAX => bad(format!("LAZ point data: {e}")),
+        _ => bad(format!(
+            "LAZ chunk {} (points {} to {}): {e}",
+            first / chunk,
+            first / chunk * chunk,
+            ((first / chunk + 1) * chunk).min(count) - 1
+        )),
     }
 }
 
@@ -304,8 +318,9 @@ impl LasStream {
     }
 
     /// Decodes the `points` records from point `first` (a range of
-    /// [`LasStream::decode_ranges`]) into `out`, plainly, a batch of a
-    /// chunk's size at a time; `progress` is told the points done.
+    /// [`LasStream::decode_ranges`]) into `out`, plainly, a chunk at a
+    /// time; `progress` is told the points done. A corrupt chunk is named
+    /// as the decode in order names it.
     pub fn decode_range(
         &self,
         first: u64,
@@ -326,18 +341,19 @@ impl LasStream {
         let length = layout.record_length;
         self.input.at(layout.data_start as u64, |source| {
             let source = BufReader::with_capacity(1 << 20, source);
+            let chunk = fixed_chunk(vlr);
             let mut decoder = in_order(vlr, source)?;
-            guarded(|| decoder.seek(first))
-                .map_err(|e| bad(format!("LAZ point data at point {first}: {e}")))?;
-            let per_batch = u64::from(vlr.chunk_size()).clamp(1, 1 << 16);
+            guarded(|| decoder.seek(first)).map_err(|e| chunk_error(chunk, first, count, e))?;
+            // A batch never spans two fixed-size chunks.
+            let per_batch = chunk.clamp(1, 1 << 16);
             let mut batch = vec![0u8; per_batch.min(points) as usize * length];
             let mut done = 0;
             while done < points {
-                let n = per_batch.min(points - done) as usize;
+                let at = first + done;
+                let n = (per_batch - at % per_batch).min(points - done) as usize;
                 let records = &mut batch[..n * length];
-                guarded(|| Ok(decoder.decompress_many(records)?)).map_err(|e| {
-                    bad(format!("LAZ point data (points {} on): {e}", first + done))
-                })?;
+                guarded(|| Ok(decoder.decompress_many(records)?))
+                    .map_err(|e| chunk_error(chunk, at, count, e))?;
                 (out.write_all(records)).map_err(|e| bad(format!("writing its records: {e}")))?;
                 done += n as u64;
                 progress(done);
