@@ -434,7 +434,8 @@ impl TiledInput {
         let mut writers: HashMap<[i64; 2], (usize, BucketWriter)> = HashMap::new();
         for (k, (key, name)) in keys.iter().zip(names).enumerate() {
             let file = scratch.create(name)?;
-            writers.insert(*key, (k, BufWriter::with_capacity(BUCKET_BUFFER, file)));
+            let buffer = bucket_buffer(keys.len());
+            writers.insert(*key, (k, BufWriter::with_capacity(buffer, file)));
         }
         let mut counts = GroupCounts {
             members: vec![0; keys.len()],
@@ -561,8 +562,16 @@ struct GroupCounts {
 /// A bucket being filled, buffered.
 type BucketWriter<'a> = BufWriter<Box<dyn ScratchFile + 'a>>;
 
-/// Each bucket's write buffer.
+/// Each bucket's write buffer when [`OPEN_BUCKETS`] are open.
 const BUCKET_BUFFER: usize = 64 << 10;
+
+/// Each bucket's write buffer when `open` are open: the memory of
+/// [`OPEN_BUCKETS`] buffers shared among them, up to a megabyte each
+/// (fewer, larger writes: a write to the browser's private file system
+/// costs a call into JS and one of its own).
+fn bucket_buffer(open: usize) -> usize {
+    (OPEN_BUCKETS * BUCKET_BUFFER / open.max(1)).clamp(BUCKET_BUFFER, 1 << 20)
+}
 
 /// A run within a budget taken a step at a time, for a caller that
 /// smooths its tiles elsewhere (the browser's workers, several at once):
