@@ -284,6 +284,32 @@ export interface StoredRun {
   file: File;
   remove(): Promise<void>;
 }
+/**
+ * The building blocks of smoothBlobWithinBudget's workers (budget-worker.js, tile-worker.js), for
+ * a caller that runs its own: the run a step at a time — scan and plan, bucket each group, smooth
+ * each bucket anywhere (`smoothBucket`), take the tiles' colors back in order, write.
+ */
+export class BudgetRun {
+  /** Scans `input` and plans its tiles; a LAZ's records are read from `decoded` if given (the `decodeRange` outputs of its `decodeRanges`, in order). */
+  constructor(input: FileHandle, scratch: ScratchSpace, options: SmoothOptions, budget: MemoryBudget, progress?: (pass: BudgetPass, done: number, total: number) => void, decoded?: FileHandle);
+  readonly groups: number;
+  report(): BudgetReport;
+  /** The viewer's sample before the run, if `budget.sample` asked for one. */
+  sample(): BudgetSample | null;
+  /** Scores the input and the output against a file of the same points (before `finish`). */
+  compareWith(reference: FileHandle): void;
+  bucketGroup(group: number): { name: string; members: number; own: number; key: [number, number] }[];
+  /** Takes in bucket `k` of the current group's colors (`smoothBucket`'s bytes), its bucket already removed. */
+  addTile(k: number, colors: Uint8Array): void;
+  finish(output: FileHandle): BudgetReport;
+  free(): void;
+}
+/** Smooths the bucket `name` of a BudgetRun over `points` points: its colors as bytes, for `addTile`. */
+export function smoothBucket(scratch: ScratchSpace, name: string, options: SmoothOptions, points: number): Uint8Array;
+/** A LAZ or COPC split into at most `parts` ranges of whole chunks, `[firstPoint, points]`; null if it cannot be decoded apart. */
+export function decodeRanges(input: FileHandle, parts: number): [number, number][] | null;
+/** Decodes a range of `decodeRanges` into `output`, plainly. */
+export function decodeRange(input: FileHandle, firstPoint: number, points: number, output: FileHandle, progress?: (done: number) => void): void;
 /** Browser: removes the private file system folders of runs no live tab holds; their names. */
 export function removeLeftoverRuns(): Promise<string[]>;
 /** Browser: bytes the origin's storage holds, and its quota. */
