@@ -4,9 +4,9 @@
 // binary PLY and a Kinect frame's binary PCD, each in many tiles — leaving
 // no temporary file; an input that cannot stream is refused by name.
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
-import { mkdtempSync, readFileSync, readdirSync, rmSync } from 'node:fs';
-import { tmpdir } from 'node:os';
+import { execFileSync, spawnSync } from 'node:child_process';
+import { mkdirSync, mkdtempSync, readFileSync, readdirSync, rmSync, writeFileSync } from 'node:fs';
+import { hostname, tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { after, test } from 'node:test';
@@ -59,6 +59,20 @@ test('smoothFileWithinBudget scores against a reference file as the CLI\'s smoot
   assert.throws(() => smoothFileWithinBudget(noisy, join(dir, 'ref-bad.ply'), { radius: 0.05 }, { memory: 64 << 20, reference: other }),
     /the reference .*ref-other\.ply has 6000 points and the input 4800: a reference must match it point for point/);
   assert.deepEqual(readdirSync(dir).filter((n) => n.startsWith('.')), [], 'no temporary file or folder left');
+});
+
+test('smoothFileWithinBudget removes what a killed run of this host left, never a live one\'s', () => {
+  const host = (hostname() || 'host').replace(/[^A-Za-z0-9._]/g, '_');
+  const ended = spawnSync('true').pid;
+  const [dead, deadPartial, live] = [`.t0.colorsmooth-tiles-${host}-${ended}`, `.t0.out.ply.partial-${host}-${ended}`, `.t0.colorsmooth-tiles-${host}-${process.ppid}`];
+  const folder = mkdtempSync(join(dir, 'leftovers-'));
+  for (const name of [dead, live]) mkdirSync(join(folder, name));
+  writeFileSync(join(folder, deadPartial), 'partial');
+  const input = join(folder, 'scene.ply');
+  execFileSync(cli, ['scene', input, '--width', '40', '--height', '30']);
+  smoothFileWithinBudget(input, join(folder, 'out.ply'), { radius: 0.05 }, { memory: 64 << 20 });
+  assert.deepEqual(readdirSync(folder).filter((n) => n.startsWith('.')), [live], 'the ended run\'s folder and partial output are gone');
+  rmSync(folder, { recursive: true });
 });
 
 test('smoothFileWithinBudget refuses an input that cannot stream, and leaves nothing', () => {
