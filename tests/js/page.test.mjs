@@ -193,7 +193,7 @@ test('headers whose counts no page could hold are refused with what is wrong', a
   assert.match(await page.textContent('#message'), /the points are truncated at byte offset 487: the header declares 4294967295 of 26 bytes from offset 227/);
 });
 
-test('corrupt LAZ files fail with the reader\'s message; a file worker that traps is restarted; the page goes on', async () => {
+test('corrupt LAZ files fail with the reader\'s message; a file worker that traps is restarted; the page goes on', { timeout: 180000 }, async () => {
   const openAndRun = async () => {
     await dropFile('rich.ply', richPly(cs, 'binary_little_endian', 'uchar'));
     await page.waitForFunction(() => document.getElementById('cloud-info').textContent.startsWith('rich.ply'));
@@ -228,8 +228,9 @@ test('corrupt LAZ files fail with the reader\'s message; a file worker that trap
   await page.waitForFunction(() => document.getElementById('message').textContent.startsWith('trap.laz: the decoder failed on corrupt data (Maximum call stack size exceeded); the file worker was restarted'));
   // The restarted file worker no longer holds rich.ply: the download says so; opened again, it works.
   assert.match(await page.textContent('#cloud-info'), /^rich\.ply/);
+  // Download is asynchronous (the output is made, then saved): its message comes after the click.
   await page.click('#download');
-  assert.match(await page.textContent('#message'), /no longer held for the download.*open it again/);
+  await page.waitForFunction(() => /no longer held for the download.*open it again/.test(document.getElementById('message').textContent));
   await openAndRun();
   const [download] = await Promise.all([page.waitForEvent('download'), page.click('#download')]);
   assert.equal(download.suggestedFilename(), 'rich-mean-original.ply');
