@@ -72,6 +72,10 @@ test('smoothFileWithinBudget removes what a killed run of this host left, never 
   execFileSync(cli, ['scene', input, '--width', '40', '--height', '30']);
   smoothFileWithinBudget(input, join(folder, 'out.ply'), { radius: 0.05 }, { memory: 64 << 20 });
   assert.deepEqual(readdirSync(folder).filter((n) => n.startsWith('.')), [live], 'the ended run\'s folder and partial output are gone');
+  // An ended run of this very pid (a restarted container's pid 1) left its folder: the next run goes on.
+  mkdirSync(join(folder, `.t0.colorsmooth-tiles-${host}-${process.pid}`));
+  smoothFileWithinBudget(input, join(folder, 'out.ply'), { radius: 0.05 }, { memory: 64 << 20 });
+  assert.deepEqual(readdirSync(folder).filter((n) => n.startsWith('.')), [live]);
   rmSync(folder, { recursive: true });
 });
 

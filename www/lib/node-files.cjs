@@ -91,6 +91,9 @@ function smoothFileWithinBudget(wasm, input, output, options = {}, { memory, til
   // Named by host and process as the CLI names its own (a thread of its own
   // before the marker: runs in worker threads of one process apart).
   const scratchDir = path.join(scratchParent, `.t${threadId}.colorsmooth-tiles-${runTag()}`);
+  // A folder of this name can only be an ended process's of the same pid
+  // (a container's pid 1 restarted): this thread runs one file at a time.
+  fs.rmSync(scratchDir, { recursive: true, force: true });
   fs.mkdirSync(scratchDir);
   const partial = path.join(outputDir, `.t${threadId}.${path.basename(output)}.partial-${runTag()}`);
   const source = { ...fileHandle(fs.openSync(input, 'r')), name: String(input) };
