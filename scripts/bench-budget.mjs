@@ -4,7 +4,7 @@
 // (smoothBlobWithinBudget in headless chromium, the file picked as a File)
 // and by the native CLI (`smooth --memory`, 2 threads and 1), taking turns;
 // the time of each, the seconds from each pass's start to the next (the
-// page's), the browser's peak resident memory above idle (all its
+// page's; the CLI's from its `--json` passes_ms), the browser's peak resident memory above idle (all its
 // processes' VmRSS summed, sampled every 100 ms), whether the bytes agree,
 // and the medians with their spread.
 // The browser has a profile on disk, as a user's has: an incognito
@@ -42,9 +42,11 @@ function native(threads) {
   const flags = ['--filter', options.filter, '--method', options.method, '--radius', String(options.radius),
     '--memory', `${memoryMiB}MiB`, '--threads', String(threads), ...(tileSize ? ['--tile-size', tileSize] : [])];
   const started = performance.now();
-  const run = spawnSync(cli, ['smooth', input, out, ...flags], { encoding: 'utf8' });
+  const run = spawnSync(cli, ['smooth', input, out, ...flags, '--json'], { encoding: 'utf8' });
   if (run.status !== 0) throw new Error(`colorsmooth smooth failed: ${run.stderr}`);
-  return { s: (performance.now() - started) / 1000, sha: sha(readFileSync(out)) };
+  const s = (performance.now() - started) / 1000;
+  const passes = Object.entries(JSON.parse(run.stdout).memory.passes_ms).map(([pass, ms]) => `${pass} ${(ms / 1000).toFixed(2)} s`);
+  return { s, sha: sha(readFileSync(out)), passes: passes.join(', ') };
 }
 
 const server = await serve(fileURLToPath(new URL('../www/', import.meta.url)));
@@ -123,7 +125,7 @@ for (let rep = 0; rep < reps; rep++) {
   times.cli2.push(c2.s);
   times.cli1.push(c1.s);
   times.page.push(p.s);
-  console.log(`run ${rep + 1}: CLI 2 threads ${c2.s.toFixed(2)} s, 1 thread ${cliThreads.includes(1) ? `${c1.s.toFixed(2)} s` : '(not run)'}, page ${p.s.toFixed(2)} s`
+  console.log(`run ${rep + 1}: CLI 2 threads ${c2.s.toFixed(2)} s${c2.passes ? ` (${c2.passes})` : ''}, 1 thread ${cliThreads.includes(1) ? `${c1.s.toFixed(2)} s` : '(not run)'}, page ${p.s.toFixed(2)} s`
     + ` (${p.tiles} tiles of ${p.tileSize}; ${p.passes.map(([pass, s]) => `${pass} ${s.toFixed(2)} s`).join(', ')};`
     + ` browser peak ${(p.peakAboveIdle / 2 ** 20).toFixed(0)} MiB above idle, ${p.peakAt.toFixed(0)} s in)`
     + `; bytes ${c2.sha === null ? 'not compared' : p.sha === c2.sha && c1.sha === c2.sha ? 'the same' : 'DIFFER'}`);

@@ -14,7 +14,6 @@
 //! batches; the temporary disk is one group's buckets plus four bytes a
 //! point.
 
-use std::collections::HashMap;
 use std::io::{BufWriter, Read, Write};
 
 use super::bucket::{
@@ -22,7 +21,7 @@ use super::bucket::{
     smooth_bucket,
 };
 use super::density::Density;
-use super::grid::{TileGrid, tile_halo};
+use super::grid::{KeyMap, TileGrid, tile_halo};
 use super::in_memory::BatchOrder;
 use super::reference::{
     AgainstReference, REFERENCE_COLORS, REFERENCE_ENTRY, ReferenceScore, keep_reference,
@@ -82,12 +81,10 @@ pub struct MemoryBudget {
     /// tile workers), each tile's points moved to them and their colors
     /// back: the budget is shared among them and counts what moves.
     pub tile_workers: usize,
-    /// Keep a compressed input's records, decoded by the scan, in the
-    /// scratch space, so that the later passes read them instead of
-    /// decoding twice more: for a decoder with one thread (wasm), where
-    /// decoding is most of a pass; the temporary space grows by the
-    /// records' size. Natively a LAZ decodes a chunk per thread.
-    pub decode_once: bool,
+    /// Which inputs' records the scan keeps in the scratch space for the
+    /// later passes to read instead of the input (the temporary space
+    /// grows by the records' size).
+    pub keep_records: KeepRecords,
     /// Points to keep for a viewer: a uniform random sample of the valid
     /// points, before and after ([`BudgetReport::sample`]); 0 keeps none.
     pub sample: usize,
@@ -100,10 +97,27 @@ impl MemoryBudget {
             bytes,
             tile_size,
             tile_workers: 0,
-            decode_once: false,
+            keep_records: KeepRecords::Never,
             sample: 0,
         }
     }
+}
+
+/// Which inputs' records a run's scan keeps for its later passes
+/// ([`MemoryBudget::keep_records`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KeepRecords {
+    /// None: every pass reads the input (natively a LAZ decodes a chunk
+    /// per thread, and a file reads fast).
+    Never,
+    /// A compressed input's (LAZ, COPC), decoded once instead of at each
+    /// pass: for a decoder with one thread (wasm), where decoding is most
+    /// of a pass.
+    Compressed,
+    /// Every input's: also for an input slower to read than the scratch
+    /// space (a browser's `Blob` reads at about 0.5 GB/s, its private file
+    /// system several times faster).
+    Always,
 }
 
 /// The passes of a run within a budget, for progress.
@@ -197,7 +211,7 @@ impl TiledInput {
     ) -> Result<Self> {
         options.validate()?;
         let halo = tile_halo(options);
-        let mut density = Density::new(side.unwrap_or(halo).min(halo).max(1e-3));
+        let mut density = Density::counting(side.unwrap_or(halo).min(halo).max(1e-3));
         let mut reservoir = Reservoir::new(sample);
         let mut scanned = 0u64;
         let stream = PointStream::open(
@@ -212,6 +226,7 @@ impl TiledInput {
             },
             decoding,
         )?;
+        let density = density.finish();
         let sample = (sample > 0)
             .then(|| reservoir.resolve(&stream))
             .transpose()?;
@@ -238,7 +253,7 @@ impl TiledInput {
         options.validate()?;
         Ok(TiledInput {
             stream: PointStream::open_decided(input, decisions)?,
-            density: Density::new(1.0),
+            density: Density::counting(1.0).finish(),
             halo: tile_halo(options),
             sample: None,
         })
@@ -431,7 +446,7 @@ impl TiledInput {
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<GroupCounts> {
         let stream = &self.stream;
-        let mut writers: HashMap<[i64; 2], (usize, BucketWriter)> = HashMap::new();
+        let mut writers: KeyMap<(usize, BucketWriter)> = KeyMap::default();
         for (k, (key, name)) in keys.iter().zip(names).enumerate() {
             let file = scratch.create(name)?;
             let buffer = bucket_buffer(keys.len());
@@ -612,10 +627,13 @@ impl BudgetRun {
     ) -> Result<Self> {
         let decoding = match decoded {
             Some(records) => Decoding::Done(records),
-            None if budget.decode_once => Decoding::Once(scratch),
-            None => Decoding::EachPass,
+            None => match budget.keep_records {
+                KeepRecords::Never => Decoding::EachPass,
+                KeepRecords::Compressed => Decoding::Once(scratch),
+                KeepRecords::Always => Decoding::Kept(scratch),
+            },
         };
-        let keeps_decoded = matches!(decoding, Decoding::Once(_));
+        let keeps_decoded = matches!(decoding, Decoding::Once(_) | Decoding::Kept(_));
         let tiled = TiledInput::open(
             input,
             options,
@@ -725,16 +743,20 @@ impl BudgetRun {
     }
 
     /// Buckets group `group` (of [`BudgetReport::groups`]) into `scratch`:
-    /// its tiles' buckets, in order, each checked against the budget.
+    /// its tiles' buckets, each checked against the budget, largest first
+    /// (ties in key order) — the order their tiles are smoothed and added
+    /// in, so that tiles smoothed by several instances at once end
+    /// together rather than one instance taking the largest last.
     pub fn bucket_group(
         &mut self,
         group: usize,
         scratch: &dyn Scratch,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<Vec<Bucket>> {
-        let (buckets, valid) = self
+        let (mut buckets, valid) = self
             .tiled
             .bucket_group(&self.grid, group, scratch, progress)?;
+        buckets.sort_by_key(|b| std::cmp::Reverse(b.members));
         self.report.stats.valid = valid as usize;
         let held: u64 = buckets.iter().map(|b| b.members).sum();
         let disk = self.kept_bytes() + held * BUCKET_RECORD as u64;

@@ -3,12 +3,58 @@
 //! it would hold too many cells — from which the tile side is chosen and
 //! every tile's points (own and halo) are bounded before any is bucketed.
 
-use std::collections::{BTreeSet, HashMap};
+use std::collections::BTreeSet;
 
-use super::grid::TileGrid;
+use super::grid::{KeyMap, TileGrid};
 
 /// Cells the grid may hold before it coarsens.
 const MOST_DENSITY_CELLS: usize = 1 << 20;
+
+/// A [`Density`] being counted: consecutive points of a file mostly share
+/// a cell (a scan line, an image row), so a run of them is counted with
+/// one lookup in the cells' map (a point each was most of the scan's time,
+/// the map far larger than a cache). The same counts as a point at a time:
+/// a cell's points coarsen with it whenever they are added.
+pub(crate) struct DensityCount {
+    density: Density,
+    /// The cell of the points counted since the last lookup.
+    run: [i64; 2],
+    in_run: u64,
+}
+
+impl DensityCount {
+    pub(crate) fn add(&mut self, c: [f64; 3]) {
+        if !(c[0].is_finite() && c[1].is_finite()) {
+            return;
+        }
+        let key = self.density.key_of(c);
+        if self.in_run > 0 && key == self.run {
+            self.in_run += 1;
+            return;
+        }
+        if self.in_run > 0 {
+            let cell = self.density.cell;
+            self.density.add_to(self.run, self.in_run);
+            if self.density.cell != cell {
+                // Coarsened: the point's cell on the new grid.
+                return self.restart(self.density.key_of(c));
+            }
+        }
+        self.restart(key);
+    }
+
+    fn restart(&mut self, key: [i64; 2]) {
+        (self.run, self.in_run) = (key, 1);
+    }
+
+    /// The counts, every point in.
+    pub(crate) fn finish(mut self) -> Density {
+        if self.in_run > 0 {
+            self.density.add_to(self.run, self.in_run);
+        }
+        self.density
+    }
+}
 
 /// Points counted on a square grid of absolute coordinates that coarsens
 /// (doubling its cell) whenever it would hold too many cells.
@@ -16,39 +62,46 @@ pub(crate) struct Density {
     pub(crate) cell: f64,
     /// The most cells before the grid coarsens.
     most_cells: usize,
-    pub(crate) counts: HashMap<[i64; 2], u64>,
+    pub(crate) counts: KeyMap<u64>,
 }
 
 impl Density {
-    pub(crate) fn new(cell: f64) -> Self {
-        Self::with_most_cells(cell, MOST_DENSITY_CELLS)
+    /// A count on cells of side `cell`, to which points are added.
+    pub(crate) fn counting(cell: f64) -> DensityCount {
+        Self::counting_with_most_cells(cell, MOST_DENSITY_CELLS)
     }
 
-    fn with_most_cells(cell: f64, most_cells: usize) -> Self {
-        Density {
-            cell,
-            most_cells,
-            counts: HashMap::new(),
+    fn counting_with_most_cells(cell: f64, most_cells: usize) -> DensityCount {
+        DensityCount {
+            density: Density {
+                cell,
+                most_cells,
+                counts: KeyMap::default(),
+            },
+            run: [0, 0],
+            in_run: 0,
         }
     }
 
-    pub(crate) fn add(&mut self, c: [f64; 3]) {
-        if !(c[0].is_finite() && c[1].is_finite()) {
-            return;
-        }
-        let key = [
-            (c[0] / self.cell).floor() as i64,
-            (c[1] / self.cell).floor() as i64,
-        ];
-        *self.counts.entry(key).or_insert(0) += 1;
+    /// Adds `n` points in cell `key`, coarsening the grid if it then
+    /// holds too many cells.
+    fn add_to(&mut self, key: [i64; 2], n: u64) {
+        *self.counts.entry(key).or_insert(0) += n;
         if self.counts.len() > self.most_cells {
             self.cell *= 2.0;
-            let mut coarse = HashMap::new();
+            let mut coarse = KeyMap::default();
             for (k, n) in self.counts.drain() {
                 *coarse.entry(k.map(|v| v.div_euclid(2))).or_insert(0) += n;
             }
             self.counts = coarse;
         }
+    }
+
+    fn key_of(&self, c: [f64; 3]) -> [i64; 2] {
+        [
+            (c[0] / self.cell).floor() as i64,
+            (c[1] / self.cell).floor() as i64,
+        ]
     }
 
     /// About how many points a point has within `radius` (itself
@@ -87,7 +140,7 @@ impl Density {
     /// points counted and the ordered pairs of points sharing a block.
     fn blocks_for(&self, radius: f64) -> (f64, f64, f64) {
         let k = (4.0 * radius / self.cell).ceil().clamp(1.0, 1e6) as i64;
-        let mut blocks: HashMap<[i64; 2], u64> = HashMap::new();
+        let mut blocks: KeyMap<u64> = KeyMap::default();
         for (key, &n) in &self.counts {
             *blocks.entry(key.map(|v| v.div_euclid(k))).or_insert(0) += n;
         }
@@ -101,8 +154,8 @@ impl Density {
     /// For each tile of `grid` that may hold points, at most how many
     /// points (own and halo) it holds: each cell's count goes to every tile
     /// whose grown square its square meets. `origin` is the local origin.
-    pub(crate) fn tiles(&self, grid: &TileGrid, origin: [f64; 3]) -> HashMap<[i64; 2], u64> {
-        let mut tiles = HashMap::new();
+    pub(crate) fn tiles(&self, grid: &TileGrid, origin: [f64; 3]) -> KeyMap<u64> {
+        let mut tiles = KeyMap::default();
         self.cells_in_tiles(grid.side(), grid.halo(), origin, |tile, n| {
             *tiles.entry(tile).or_insert(0) += n
         });
@@ -166,12 +219,13 @@ mod tests {
     /// would say 1), and the proposal gives about what it is asked for.
     #[test]
     fn neighbours_are_estimated_from_blocks_of_cells_and_a_radius_proposed() {
-        let mut density = Density::new(0.1);
+        let mut density = Density::counting(0.1);
         for i in 0..200 {
             for j in 0..200 {
                 density.add([i as f64 * 0.2 + 0.01, j as f64 * 0.2 + 0.01, 0.0]);
             }
         }
+        let density = density.finish();
         let at = density.mean_neighbours(0.3).unwrap();
         let even = 1.0 + 25.0 * std::f64::consts::PI * 0.09;
         assert!((at / even - 1.0).abs() < 0.05, "{at} against {even}");
@@ -183,12 +237,13 @@ mod tests {
         // Points far apart: a proposal of their spacing's order, found
         // from blocks too small to hold two of them at first.
         let r = density.radius_for(10.0).unwrap();
-        let mut sparse = Density::new(0.03);
+        let mut sparse = Density::counting(0.03);
         for i in 0..100 {
             for j in 0..100 {
                 sparse.add([i as f64 * 5.0, j as f64 * 5.0, 0.0]);
             }
         }
+        let sparse = sparse.finish();
         assert_eq!(sparse.mean_neighbours(0.03), Some(1.0));
         let far = sparse.radius_for(10.0).unwrap();
         assert!(
@@ -196,13 +251,40 @@ mod tests {
             "{far} for points 25 times as far apart as those {r} suits"
         );
         // Two lone points: no radius within their extent gives ten.
-        let mut lone = Density::new(1.0);
+        let mut lone = Density::counting(1.0);
         lone.add([0.5, 0.5, 0.0]);
         lone.add([50.5, 0.5, 0.0]);
+        let lone = lone.finish();
         assert_eq!(
             (lone.mean_neighbours(0.3), lone.radius_for(10.0)),
             (Some(1.0), None)
         );
+    }
+
+    /// Runs of points in one cell counted at once give the counts of a
+    /// point at a time, the grid coarsening mid-run included.
+    #[test]
+    fn counting_by_runs_gives_the_counts_of_a_point_at_a_time() {
+        let mut rng = SplitMix64::new(3);
+        for most_cells in [8, 64, 1 << 20] {
+            let mut runs = Density::counting_with_most_cells(0.25, most_cells);
+            let mut each = Density::counting_with_most_cells(0.25, most_cells).finish();
+            let mut at = [0.0, 0.0];
+            for _ in 0..5000 {
+                // Mostly small steps (runs in a cell), now and then a jump.
+                let step = if rng.next_f64() < 0.05 { 30.0 } else { 0.1 };
+                at = at.map(|v| (v + step * (rng.next_f64() - 0.5)).clamp(-40.0, 40.0));
+                let c = [at[0], at[1], 0.0];
+                runs.add(c);
+                each.add_to(each.key_of(c), 1);
+            }
+            let runs = runs.finish();
+            assert_eq!(
+                (runs.cell, runs.counts),
+                (each.cell, each.counts),
+                "{most_cells}"
+            );
+        }
     }
 
     /// What the budget rests on: for every tile, the density grid's bound
@@ -228,12 +310,13 @@ mod tests {
                 .collect();
             let (halo, side) = (0.3 + rng.next_f64(), 2.0 + 20.0 * rng.next_f64());
             let most_cells = if case % 2 == 0 { 64 } else { 1 << 20 };
-            let mut density = Density::with_most_cells(0.5, most_cells);
+            let mut density = Density::counting_with_most_cells(0.5, most_cells);
             let mut origin = crate::io::decisions::LocalOrigin::default();
             for &p in &points {
                 density.add(p);
                 origin.add(p);
             }
+            let density = density.finish();
             let origin = origin.origin();
             assert_eq!(density.counts.values().sum::<u64>(), 3000);
             assert!(most_cells > 64 || density.counts.len() <= 64, "coarsened");

@@ -4,7 +4,8 @@
 //! its neighbours never disagree. One rule for tiles planned in memory, the
 //! buckets of a streamed run and the jobs of a plan.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
+use std::hash::{BuildHasherDefault, Hasher};
 
 use crate::cloud::is_valid_position;
 use crate::error::{Error, Result};
@@ -15,6 +16,39 @@ use crate::options::SmoothOptions;
 /// (those relative to the file's local origin, SPEC §9), in f64.
 pub fn tile_of(position: &[f32; 3], side: f64) -> [i64; 2] {
     [0, 1].map(|k| (position[k] as f64 / side).floor() as i64)
+}
+
+/// A map keyed by grid cells or tiles, hashed by [`KeyHasher`]: the scan
+/// and the bucket pass look one up for every point, where the standard
+/// library's SipHash (built to resist chosen keys, which coordinates are
+/// not) was most of the scan's time in wasm.
+pub(crate) type KeyMap<V> = HashMap<[i64; 2], V, BuildHasherDefault<KeyHasher>>;
+
+/// A multiply-rotate hash of a key's two integers (the rustc compiler's
+/// "Fx" hash): a few instructions a word, and the same on every target.
+#[derive(Debug, Default, Clone, Copy)]
+pub(crate) struct KeyHasher(u64);
+
+impl Hasher for KeyHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(word));
+        }
+    }
+
+    fn write_u64(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+
+    fn write_i64(&mut self, word: i64) {
+        self.write_u64(word as u64);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
 }
 
 /// The halo a tile of a run with `options` needs (SPEC §10): the larger of

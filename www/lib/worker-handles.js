@@ -4,22 +4,38 @@
 // as one (the records that workers decoded, a range of chunks each).
 // Shared by the run's worker (budget-worker.js) and its tile workers.
 
-/** A Blob as the binding's input handle; a File that changed or went away since it was picked is named (the core prefixes its name). */
+/**
+ * Bytes a Blob input reads at once: each `FileReaderSync` read costs about
+ * as much as 2 MiB of bytes (measured in headless Chromium: 150 MB in
+ * 1 MiB slices 0.58 s, in 8 MiB slices 0.31 s), and the core asks for 1 MiB.
+ */
+const BLOB_READ_AHEAD = 8 << 20;
+
+/** A Blob as the binding's input handle, read ahead; a File that changed or went away since it was picked is named (the core prefixes its name). */
 export function blobInput(blob, counts) {
   const reader = new FileReaderSync();
   const name = blob.name ?? 'input';
+  let [ahead, aheadAt] = [new Uint8Array(0), 0];
+  const slice = (offset, length) => {
+    try {
+      const bytes = new Uint8Array(reader.readAsArrayBuffer(blob.slice(offset, offset + length)));
+      counts.bytesRead += bytes.length;
+      return bytes;
+    } catch (error) {
+      if (error.name !== 'NotReadableError') throw error;
+      throw new Error(`it can no longer be read (at byte ${offset}): the file changed or went away since it was picked; pick it again`);
+    }
+  };
   return {
     name,
     size: () => blob.size,
     read(offset, length) {
-      try {
-        const bytes = new Uint8Array(reader.readAsArrayBuffer(blob.slice(offset, offset + length)));
-        counts.bytesRead += bytes.length;
-        return bytes;
-      } catch (error) {
-        if (error.name !== 'NotReadableError') throw error;
-        throw new Error(`it can no longer be read (at byte ${offset}): the file changed or went away since it was picked; pick it again`);
+      const end = Math.min(offset + length, blob.size);
+      if (offset < aheadAt || end > aheadAt + ahead.length) {
+        if (length >= BLOB_READ_AHEAD) return slice(offset, length);
+        [ahead, aheadAt] = [slice(offset, BLOB_READ_AHEAD), offset];
       }
+      return ahead.subarray(offset - aheadAt, Math.max(offset, end) - aheadAt);
     },
   };
 }
