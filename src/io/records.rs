@@ -15,7 +15,6 @@ use crate::error::{Error, Result};
 use crate::io::decisions::{FileDecisions, LocalOrigin};
 use crate::io::encoding::Encoding;
 use crate::io::source::{Input, Sink};
-use crate::io::stream::{Decoding, KeptRecords};
 
 /// Where a format's point record (little-endian) keeps its position and
 /// color.
@@ -97,9 +96,6 @@ pub struct RecordStream {
     frame: RecordFrame,
     codec: Box<dyn RecordCodec>,
     decisions: FileDecisions,
-    /// The records as the scan read them (little-endian), when kept
-    /// ([`Decoding::Kept`]): the later passes read them instead.
-    kept: Option<Input>,
 }
 
 /// Records a batch holds.
@@ -121,13 +117,11 @@ impl RecordStream {
     /// `input` with its frame and codec, its whole-file decisions made and
     /// its colors checked in one pass over its records; `each` sees every
     /// record's coordinates and its (little-endian) bytes in that pass.
-    /// The records are kept for the later passes if `decoding` says so.
     pub(crate) fn open(
         input: Input,
         frame: RecordFrame,
         codec: Box<dyn RecordCodec>,
         each: &mut dyn FnMut([f64; 3], &[u8]),
-        decoding: Decoding,
     ) -> Result<Self> {
         let mut stream = RecordStream {
             input,
@@ -137,14 +131,12 @@ impl RecordStream {
                 origin: [0.0; 3],
                 color_levels: WideLevels::EightBit,
             },
-            kept: None,
         };
-        let mut kept = KeptRecords::for_decoding(&decoding, false)?;
         let (mut origin, mut wide) = (LocalOrigin::default(), WideLevelsScan::default());
         let stride = stream.codec.stride();
         // Every color must decode, as the whole-file reader checks (only a
         // float color can fail, whatever the 16-bit convention).
-        let scanned = stream.for_each_batch(&mut |first, records| {
+        stream.for_each_batch(&mut |first, records| {
             for (i, record) in records.chunks_exact(stride).enumerate() {
                 stream.codec.color(record, first + i as u64)?;
                 let c = stream.codec.coordinates(record);
@@ -154,12 +146,8 @@ impl RecordStream {
                 }
                 each(c, record);
             }
-            kept.as_mut().map_or(Ok(()), |k| k.write(records))
-        });
-        match kept {
-            Some(kept) => stream.kept = Some(kept.finish(scanned)?),
-            None => scanned?,
-        }
+            Ok(())
+        })?;
         stream.decisions = FileDecisions {
             origin: on_double_axes(&origin, stream.codec.as_ref()),
             color_levels: wide.decide(),
@@ -181,18 +169,12 @@ impl RecordStream {
             frame,
             codec,
             decisions,
-            kept: None,
         }
     }
 
     /// The number of points.
     pub fn points(&self) -> u64 {
         self.frame.count
-    }
-
-    /// Bytes of the records kept in the scratch space (none: 0).
-    pub fn kept_bytes(&self) -> u64 {
-        self.kept.as_ref().map_or(0, Input::len)
     }
 
     /// Records a batch of a read or a write holds.
@@ -224,23 +206,14 @@ impl RecordStream {
         let stride = self.record_length();
         let count = self.frame.count;
         let mut batch = vec![0u8; (BATCH_RECORDS as u64).min(count.max(1)) as usize * stride];
-        // The kept records are little-endian already.
-        let (input, start, big_endian) = match &self.kept {
-            Some(kept) => (kept, 0, None),
-            None => (
-                &self.input,
-                self.frame.records_start,
-                self.frame.big_endian.as_ref(),
-            ),
-        };
-        input.at(start, |source| {
+        self.input.at(self.frame.records_start, |source| {
             let mut reader = BufReader::with_capacity(1 << 20, source);
             for start in (0..count).step_by(BATCH_RECORDS) {
                 let n = (count - start).min(BATCH_RECORDS as u64) as usize;
                 let records = &mut batch[..n * stride];
                 let read = reader.read_exact(records);
-                read.map_err(|e| input.error(e))?;
-                if let Some(sizes) = big_endian {
+                read.map_err(|e| self.input.error(e))?;
+                if let Some(sizes) = &self.frame.big_endian {
                     swap_scalars(records, stride, sizes);
                 }
                 visit(start, records)?;

@@ -10,80 +10,23 @@ use super::las::LasStream;
 use super::pcd::PcdFile;
 use super::ply::PlyFile;
 use super::records::RecordStream;
-use std::io::{BufWriter, Write};
-
-use super::las::DECODED_RECORDS;
 use super::source::{Input, Sink};
 use crate::error::Result;
-use crate::tiles::{Scratch, ScratchFile};
+use crate::tiles::Scratch;
 
-/// How a run's passes get a file's records: a compressed input's (LAZ,
-/// COPC) decoded at each pass or once, an uncompressed input's read from
-/// the input or from a copy.
+/// How a compressed input's (LAZ, COPC) records are decoded for a run's
+/// passes; an uncompressed input's are read as they are.
 pub enum Decoding<'a> {
     /// Each pass decodes them (natively a chunk per thread).
     EachPass,
     /// The scan decodes them once and keeps them in the scratch space (as
     /// `records.bin`), for the later passes to read plainly: for a decoder
-    /// with one thread (wasm), where decoding is most of a pass. An
-    /// uncompressed input's are read from the input.
+    /// with one thread (wasm), where decoding is most of a pass.
     Once(&'a dyn Scratch),
-    /// As [`Decoding::Once`], and an uncompressed input's records are kept
-    /// too: for an input slower to read than the scratch space (a
-    /// browser's `Blob` reads at about 0.5 GB/s, its private file system
-    /// several times faster).
-    Kept(&'a dyn Scratch),
     /// Decoded already, elsewhere (other instances, a range of chunks each:
     /// `LasStream::decode_range`), every record in order: every pass reads
     /// them plainly.
     Done(Input),
-}
-
-/// The records a scan keeps in the scratch space ([`Decoding::Once`]) for
-/// the later passes, written as the scan reads them.
-pub(crate) struct KeptRecords<'a> {
-    scratch: &'a dyn Scratch,
-    file: BufWriter<Box<dyn ScratchFile + 'a>>,
-}
-
-impl<'a> KeptRecords<'a> {
-    /// Records kept in the scratch space if `decoding` says so for an
-    /// input that is `compressed` or not.
-    pub(crate) fn for_decoding(decoding: &Decoding<'a>, compressed: bool) -> Result<Option<Self>> {
-        let scratch = match *decoding {
-            Decoding::Once(scratch) if compressed => scratch,
-            Decoding::Kept(scratch) => scratch,
-            _ => return Ok(None),
-        };
-        Ok(Some(KeptRecords {
-            scratch,
-            file: BufWriter::with_capacity(1 << 20, scratch.create(DECODED_RECORDS)?),
-        }))
-    }
-
-    /// Keeps a batch of records (their bytes as the passes read them).
-    pub(crate) fn write(&mut self, records: &[u8]) -> Result<()> {
-        (self.file.write_all(records)).map_err(|e| self.scratch.error(DECODED_RECORDS, e))
-    }
-
-    /// The kept records for the later passes once the scan that kept
-    /// them has ended (`scanned`), or its error with them removed.
-    pub(crate) fn finish(self, scanned: Result<()>) -> Result<Input> {
-        let scratch = self.scratch;
-        let closed = scanned.and_then(|()| {
-            let mut file = (self.file.into_inner())
-                .map_err(|e| scratch.error(DECODED_RECORDS, e.into_error()))?;
-            file.flush()
-                .map_err(|e| scratch.error(DECODED_RECORDS, e))?;
-            drop(file);
-            let source = scratch.open_source(DECODED_RECORDS)?;
-            Input::new(scratch.locate(DECODED_RECORDS), source)
-        });
-        if closed.is_err() {
-            let _ = scratch.remove(DECODED_RECORDS);
-        }
-        closed
-    }
 }
 
 /// A cloud file read and written in batches of records.
@@ -91,8 +34,8 @@ impl<'a> KeptRecords<'a> {
 pub enum PointStream {
     /// LAS, LAZ or COPC (its frame is large: boxed).
     Las(Box<LasStream>),
-    /// Binary PLY or binary PCD (boxed too).
-    Records(Box<RecordStream>),
+    /// Binary PLY or binary PCD.
+    Records(RecordStream),
 }
 
 impl PointStream {
@@ -119,15 +62,11 @@ impl PointStream {
             Container::Las => PointStream::Las(Box::new(LasStream::open(input, each, decoding)?)),
             Container::Ply => {
                 let (frame, codec) = PlyFile::open_records(&input)?;
-                PointStream::Records(Box::new(RecordStream::open(
-                    input, frame, codec, each, decoding,
-                )?))
+                PointStream::Records(RecordStream::open(input, frame, codec, each)?)
             }
             Container::Pcd => {
                 let (frame, codec) = PcdFile::open_records(&input)?;
-                PointStream::Records(Box::new(RecordStream::open(
-                    input, frame, codec, each, decoding,
-                )?))
+                PointStream::Records(RecordStream::open(input, frame, codec, each)?)
             }
         })
     }
@@ -145,9 +84,9 @@ impl PointStream {
             Container::Pcd => PcdFile::open_records(&input)?,
         };
         let (frame, codec) = frame_and_codec;
-        Ok(PointStream::Records(Box::new(RecordStream::open_decided(
+        Ok(PointStream::Records(RecordStream::open_decided(
             input, frame, codec, decisions,
-        ))))
+        )))
     }
 
     /// A compressed `input`'s points split into at most `parts` ranges of
@@ -166,7 +105,7 @@ impl PointStream {
     pub fn decoded_bytes(&self) -> u64 {
         match self {
             PointStream::Las(s) => s.decoded_bytes(),
-            PointStream::Records(s) => s.kept_bytes(),
+            PointStream::Records(_) => 0,
         }
     }
 

@@ -81,10 +81,12 @@ pub struct MemoryBudget {
     /// tile workers), each tile's points moved to them and their colors
     /// back: the budget is shared among them and counts what moves.
     pub tile_workers: usize,
-    /// Which inputs' records the scan keeps in the scratch space for the
-    /// later passes to read instead of the input (the temporary space
-    /// grows by the records' size).
-    pub keep_records: KeepRecords,
+    /// Keep a compressed input's records, decoded by the scan, in the
+    /// scratch space, so that the later passes read them instead of
+    /// decoding twice more: for a decoder with one thread (wasm), where
+    /// decoding is most of a pass; the temporary space grows by the
+    /// records' size. Natively a LAZ decodes a chunk per thread.
+    pub decode_once: bool,
     /// Points to keep for a viewer: a uniform random sample of the valid
     /// points, before and after ([`BudgetReport::sample`]); 0 keeps none.
     pub sample: usize,
@@ -97,27 +99,10 @@ impl MemoryBudget {
             bytes,
             tile_size,
             tile_workers: 0,
-            keep_records: KeepRecords::Never,
+            decode_once: false,
             sample: 0,
         }
     }
-}
-
-/// Which inputs' records a run's scan keeps for its later passes
-/// ([`MemoryBudget::keep_records`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum KeepRecords {
-    /// None: every pass reads the input (natively a LAZ decodes a chunk
-    /// per thread, and a file reads fast).
-    Never,
-    /// A compressed input's (LAZ, COPC), decoded once instead of at each
-    /// pass: for a decoder with one thread (wasm), where decoding is most
-    /// of a pass.
-    Compressed,
-    /// Every input's: also for an input slower to read than the scratch
-    /// space (a browser's `Blob` reads at about 0.5 GB/s, its private file
-    /// system several times faster).
-    Always,
 }
 
 /// The passes of a run within a budget, for progress.
@@ -627,13 +612,10 @@ impl BudgetRun {
     ) -> Result<Self> {
         let decoding = match decoded {
             Some(records) => Decoding::Done(records),
-            None => match budget.keep_records {
-                KeepRecords::Never => Decoding::EachPass,
-                KeepRecords::Compressed => Decoding::Once(scratch),
-                KeepRecords::Always => Decoding::Kept(scratch),
-            },
+            None if budget.decode_once => Decoding::Once(scratch),
+            None => Decoding::EachPass,
         };
-        let keeps_decoded = matches!(decoding, Decoding::Once(_) | Decoding::Kept(_));
+        let keeps_decoded = matches!(decoding, Decoding::Once(_));
         let tiled = TiledInput::open(
             input,
             options,

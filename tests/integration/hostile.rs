@@ -10,8 +10,8 @@ use std::io::Cursor;
 use std::path::Path;
 
 use colorsmooth::{
-    CloudFile, Filter, Folder, JobSize, KeepRecords, MemoryBudget, Method, SmoothOptions,
-    merge_jobs, plan_jobs, run_job, smooth, smooth_within_budget,
+    CloudFile, Filter, Folder, JobSize, MemoryBudget, Method, SmoothOptions, merge_jobs, plan_jobs,
+    run_job, smooth, smooth_within_budget,
 };
 
 /// A LAZ of point format `format` (3, or 7: layered chunks) with `n`
@@ -172,19 +172,19 @@ fn whole(bytes: &[u8], options: &SmoothOptions) -> Result<Vec<u8>, String> {
     file.to_bytes(None).map_err(|e| e.to_string())
 }
 
-/// The run within a budget, every pass reading the input or the records
-/// the scan kept (a LAZ's decoded, as the binding runs it).
+/// The run within a budget, a LAZ's records decoded once (as the binding
+/// runs it) or at every pass.
 fn within_budget(
     bytes: &[u8],
     options: &SmoothOptions,
     scratch: &Path,
-    keep_records: KeepRecords,
+    decode_once: bool,
 ) -> Result<Vec<u8>, String> {
     let input = colorsmooth::io::Input::new("input", Box::new(Cursor::new(bytes.to_vec())))
         .map_err(|e| e.to_string())?;
     let mut out = Cursor::new(Vec::new());
     let budget = MemoryBudget {
-        keep_records,
+        decode_once,
         ..MemoryBudget::new(64 << 20, Some(0.6))
     };
     smooth_within_budget(
@@ -208,7 +208,7 @@ fn decoded_apart(bytes: &[u8], options: &SmoothOptions, dir: &Path) -> Result<Ve
     let e = |e: colorsmooth::Error| e.to_string();
     let source = || Input::new("input", Box::new(Cursor::new(bytes.to_vec())));
     let Some(ranges) = PointStream::decode_ranges(source().map_err(e)?, 2).map_err(e)? else {
-        return within_budget(bytes, options, dir, KeepRecords::Always);
+        return within_budget(bytes, options, dir, true);
     };
     let mut records = Vec::new();
     for (first, points) in ranges {
@@ -291,8 +291,8 @@ fn hostile_files_get_one_outcome_on_every_reader_path() {
         std::fs::create_dir_all(&dir).unwrap();
         let outcomes = [
             whole(&bytes, &options),
-            within_budget(&bytes, &options, &dir, KeepRecords::Never),
-            within_budget(&bytes, &options, &dir, KeepRecords::Always),
+            within_budget(&bytes, &options, &dir, false),
+            within_budget(&bytes, &options, &dir, true),
             planned(&bytes, file, &options, &dir),
             decoded_apart(&bytes, &options, &dir),
         ];

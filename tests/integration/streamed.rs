@@ -6,7 +6,7 @@
 use std::io::Cursor;
 
 use colorsmooth::{
-    CloudFile, Filter, Folder, KeepRecords, MemoryBudget, Method, Pass, SmoothOptions, smooth,
+    CloudFile, Filter, Folder, MemoryBudget, Method, Pass, SmoothOptions, smooth,
     smooth_within_budget,
 };
 
@@ -143,11 +143,8 @@ fn a_budget_run_streams_from_and_to_buffers_with_its_buckets_in_memory() {
         let mut output = Cursor::new(Vec::new());
         let source =
             colorsmooth::io::Input::new("buffer", Box::new(Cursor::new(input.clone()))).unwrap();
-        // As the browser runs it: the scan keeps the records (the LAZ's
-        // decoded, the big-endian PLY's little-endian) for the later passes.
         let budget = MemoryBudget {
             sample: 3000,
-            keep_records: KeepRecords::Always,
             ..MemoryBudget::new(64 << 20, Some(0.5))
         };
         let report = smooth_within_budget(
@@ -258,9 +255,9 @@ fn a_full_scratch_space_at_any_point_fails_the_run_and_leaves_nothing() {
     let bytes = large_las(60_000, true);
     let options = SmoothOptions::new(Filter::Gaussian, Method::Variation).with_radius(0.1);
     // Also with the scan's decoded records kept (a third file to fill).
-    for keep_records in [KeepRecords::Never, KeepRecords::Compressed] {
+    for decode_once in [false, true] {
         let budget = MemoryBudget {
-            keep_records,
+            decode_once,
             ..MemoryBudget::new(64 << 20, Some(0.6))
         };
         let run = |scratch: &crate::support::MemoryScratch| {
@@ -290,10 +287,7 @@ fn a_full_scratch_space_at_any_point_fails_the_run_and_leaves_nothing() {
                 "{capacity}: the file is named: {e}"
             );
             let left: Vec<String> = full.files.lock().unwrap().keys().cloned().collect();
-            assert!(
-                left.is_empty(),
-                "{keep_records:?} {capacity}: left {left:?}"
-            );
+            assert!(left.is_empty(), "{decode_once} {capacity}: left {left:?}");
         }
     }
 }
@@ -346,10 +340,10 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
         assert_eq!(ranges.len(), parts, "{ranges:?}");
         colorsmooth::io::Input::new("decoded", Box::new(Cursor::new(records))).unwrap()
     };
-    let stepwise = |tile_workers: usize, keep_records: KeepRecords, decoded: Option<usize>| {
+    let stepwise = |tile_workers: usize, decode_once: bool, decoded: Option<usize>| {
         let budget = MemoryBudget {
             tile_workers,
-            keep_records,
+            decode_once,
             ..budget.clone()
         };
         let scratch = crate::support::MemoryScratch::default();
@@ -391,7 +385,7 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
         assert!(scratch.files.lock().unwrap().is_empty());
         (out.into_inner(), report)
     };
-    let (one, report) = stepwise(0, KeepRecords::Never, None);
+    let (one, report) = stepwise(0, false, None);
     assert!(
         one == direct.get_ref()[..],
         "one tile at a time: smooth_within_budget's bytes"
@@ -401,11 +395,11 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
         r
     };
     assert_eq!(untimed(report), untimed(whole.clone()), "the same figures");
-    let (two, shared) = stepwise(2, KeepRecords::Never, None);
+    let (two, shared) = stepwise(2, false, None);
     assert!(two == direct.get_ref()[..], "two at once: the same bytes");
     // The scan's decoded records kept for the later passes: the same
     // bytes, the records' size more temporary space, none left after.
-    let (once, decoded) = stepwise(2, KeepRecords::Compressed, None);
+    let (once, decoded) = stepwise(2, true, None);
     assert!(once == direct.get_ref()[..], "decoded once: the same bytes");
     assert_eq!(
         decoded.temp_bytes,
@@ -414,7 +408,7 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
     );
     // Decoded elsewhere, three ranges of chunks (the browser's workers):
     // the same bytes, the records counted as temporary space.
-    let (apart, elsewhere) = stepwise(2, KeepRecords::Never, Some(3));
+    let (apart, elsewhere) = stepwise(2, false, Some(3));
     assert!(
         apart == direct.get_ref()[..],
         "decoded apart: the same bytes"

@@ -26,7 +26,7 @@
 use std::cell::RefCell;
 use std::io::{Read, Seek, SeekFrom, Write};
 
-use colorsmooth::{BudgetReport, KeepRecords, MemoryBudget, Pass, Sample, Scratch, ScratchFile};
+use colorsmooth::{BudgetReport, MemoryBudget, Pass, Sample, Scratch, ScratchFile};
 use js_sys::{Array, Float32Array, Float64Array, Function, Object, Reflect, Uint8Array};
 use wasm_bindgen::prelude::*;
 
@@ -307,9 +307,9 @@ impl Scratch for JsScratch {
 
 /// The budget object `{ memory, tileSize?, workers?, sample? }`
 /// (`workers`: the tile workers that smooth tiles elsewhere, at once,
-/// default 1, read for a `stepwise` run — `BudgetRun`, the browser's
-/// workers; `sample`: the points kept for a viewer, default none).
-fn budget_arg(value: &JsValue, stepwise: bool) -> JsResult<MemoryBudget> {
+/// default 1, read where the caller smooths them elsewhere; `sample`: the
+/// points kept for a viewer, default none).
+fn budget_arg(value: &JsValue, read_workers: bool) -> JsResult<MemoryBudget> {
     let get = |key: &str| Reflect::get(value, &key.into()).unwrap_or(JsValue::UNDEFINED);
     let bytes = match get("memory").as_f64() {
         Some(v) if v.is_finite() && v >= 1.0 => v as u64,
@@ -333,14 +333,8 @@ fn budget_arg(value: &JsValue, stepwise: bool) -> JsResult<MemoryBudget> {
     };
     let mut budget = MemoryBudget::new(bytes, tile_size);
     // An instance decodes with one thread: a LAZ is decoded once, its
-    // records kept for the later passes; in the browser's workers
-    // (`stepwise`) every input's are kept, a Blob reading slower than the
-    // private file system.
-    budget.keep_records = if stepwise {
-        KeepRecords::Always
-    } else {
-        KeepRecords::Compressed
-    };
+    // records kept for the later passes.
+    budget.decode_once = true;
     let sample = get("sample");
     budget.sample = match sample.as_f64() {
         _ if sample.is_undefined() => 0,
@@ -353,7 +347,7 @@ fn budget_arg(value: &JsValue, stepwise: bool) -> JsResult<MemoryBudget> {
         }
     };
     let workers = get("workers");
-    if stepwise {
+    if read_workers {
         budget.tile_workers = match workers.as_f64() {
             _ if workers.is_undefined() => 1,
             Some(w) if w >= 1.0 && w.fract() == 0.0 && w <= 1024.0 => w as usize,

@@ -7,7 +7,7 @@
 //! passes then read them plainly instead of decoding again (for a decoder
 //! with one thread, wasm's, decoding is most of a pass).
 
-use std::io::{BufReader, Read, Seek, SeekFrom, Write};
+use std::io::{BufReader, BufWriter, Read, Seek, SeekFrom, Write};
 
 use laz::{LasZipDecompressor, LazVlr};
 
@@ -18,7 +18,7 @@ use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::Result;
 use crate::io::decisions::FileDecisions;
 use crate::io::source::{Input, Sink, Source};
-use crate::io::stream::{Decoding, KeptRecords};
+use crate::io::stream::Decoding;
 
 /// A LAS, LAZ or COPC file, read and written in batches of records.
 #[derive(Debug)]
@@ -209,20 +209,50 @@ impl LasStream {
         let mut stream = Self::framed(input)?;
         let layout = stream.frame.layout;
         let mut wide = WideLevelsScan::default();
-        let mut kept = KeptRecords::for_decoding(&decoding, stream.is_compressed())?;
-        if let Decoding::Done(records) = decoding {
-            stream.decoded_elsewhere(records)?;
-        }
+        let keep = match decoding {
+            Decoding::Once(scratch) if stream.is_compressed() => Some(scratch),
+            Decoding::Done(records) => {
+                stream.decoded_elsewhere(records)?;
+                None
+            }
+            _ => None,
+        };
+        let mut kept = match keep {
+            Some(scratch) => Some(BufWriter::with_capacity(
+                1 << 20,
+                scratch.create(DECODED_RECORDS)?,
+            )),
+            None => None,
+        };
         let scanned = stream.for_each_batch(&mut |_, records| {
             for record in records.chunks_exact(layout.record_length) {
                 wide.add(layout.rgb(record));
                 each(layout.coordinates(record), record);
             }
-            kept.as_mut().map_or(Ok(()), |k| k.write(records))
+            match (&mut kept, keep) {
+                (Some(file), Some(scratch)) => {
+                    (file.write_all(records)).map_err(|e| scratch.error(DECODED_RECORDS, e))
+                }
+                _ => Ok(()),
+            }
         });
-        match kept {
-            Some(kept) => stream.decoded = Some(kept.finish(scanned)?),
-            None => scanned?,
+        if let (Some(file), Some(scratch)) = (kept, keep) {
+            let closed = scanned.and_then(|()| {
+                let mut file = (file.into_inner())
+                    .map_err(|e| scratch.error(DECODED_RECORDS, e.into_error()))?;
+                file.flush()
+                    .map_err(|e| scratch.error(DECODED_RECORDS, e))?;
+                drop(file);
+                let source = scratch.open_source(DECODED_RECORDS)?;
+                stream.decoded = Some(Input::new(scratch.locate(DECODED_RECORDS), source)?);
+                Ok(())
+            });
+            if closed.is_err() {
+                let _ = scratch.remove(DECODED_RECORDS);
+            }
+            closed?;
+        } else {
+            scanned?;
         }
         stream.decisions = FileDecisions {
             origin: layout.origin,
