@@ -458,3 +458,155 @@ fn laz_chunks_compressed_in_parallel_are_the_sequential_bytes() {
         );
     }
 }
+
+/// A source that counts the bytes read from it.
+struct Counted {
+    bytes: std::io::Cursor<Vec<u8>>,
+    read: std::sync::Arc<std::sync::atomic::AtomicU64>,
+}
+
+impl std::io::Read for Counted {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = std::io::Read::read(&mut self.bytes, buf)?;
+        (self.read).fetch_add(n as u64, std::sync::atomic::Ordering::Relaxed);
+        Ok(n)
+    }
+}
+
+impl std::io::Seek for Counted {
+    fn seek(&mut self, to: std::io::SeekFrom) -> std::io::Result<u64> {
+        std::io::Seek::seek(&mut self.bytes, to)
+    }
+}
+
+/// A LAS record's scaled coordinates, by the header's scales and offsets.
+fn coordinates_of(header: &[u8], record: &[u8]) -> [f64; 3] {
+    let f64_at = |at: usize| f64::from_le_bytes(header[at..at + 8].try_into().unwrap());
+    [0, 1, 2].map(|k| {
+        let raw = i32::from_le_bytes(record[4 * k..4 * k + 4].try_into().unwrap());
+        f64::from(raw) * f64_at(131 + 8 * k) + f64_at(155 + 8 * k)
+    })
+}
+
+/// SPEC §11's reads by bounds: a COPC's nodes (every depth, in hierarchy
+/// order) cover its points once; those whose cubes meet a box hold every
+/// point of the box, and reading them reads only their chunks besides the
+/// frame; a node whose points lie outside its cube is named.
+#[test]
+fn the_copc_nodes_that_meet_a_box_hold_its_points_and_only_they_are_read() {
+    use colorsmooth::io::{Input, las::LasStream};
+    for name in [
+        "pdal-1.2-with-color.copc.laz",
+        "pdal-autzen_clip_native.copc.laz",
+        "las-rs-autzen.copc.laz",
+    ] {
+        let bytes = fixture(name);
+        let counter = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+        let source = Counted {
+            bytes: std::io::Cursor::new(bytes.clone()),
+            read: counter.clone(),
+        };
+        let stream = LasStream::framed(Input::new(name, Box::new(source)).unwrap()).unwrap();
+        let framed = counter.load(std::sync::atomic::Ordering::Relaxed);
+        let nodes = stream.copc_nodes().expect("a COPC's nodes");
+        // Every point once: the nodes' ranges tile the file's points.
+        let mut ranges: Vec<(u64, u64)> = nodes.iter().map(|n| (n.first, n.points)).collect();
+        ranges.sort();
+        let mut next = 0;
+        for (first, points) in ranges {
+            assert_eq!(first, next, "{name}");
+            next += points;
+        }
+        assert_eq!(next, stream.points(), "{name}");
+        // The file's points, by index, from the whole-file order.
+        let mut every = Vec::new();
+        stream
+            .for_each_batch(&mut |_, records| {
+                every.extend(
+                    records
+                        .chunks_exact(stream.record_length())
+                        .map(|r| coordinates_of(&bytes, r)),
+                );
+                Ok(())
+            })
+            .unwrap();
+        // The header's bounds: max x, min x, max y, min y, max z, min z.
+        let header_f64 = |at: usize| f64::from_le_bytes(bytes[at..at + 8].try_into().unwrap());
+        let (max, min) = (
+            [179, 195, 211].map(header_f64),
+            [187, 203, 219].map(header_f64),
+        );
+        assert_eq!(
+            stream.copc_nodes_meeting(min, max).unwrap().len(),
+            nodes.len(),
+            "{name}"
+        );
+        // A box over a quarter of x and y, every z: its points are all in
+        // the nodes that meet it, whose reading reads their chunks only.
+        let span = |k: usize| max[k] - min[k];
+        let box_min = [min[0] + 0.3 * span(0), min[1] + 0.3 * span(1), min[2] - 1.0];
+        let box_max = [
+            min[0] + 0.55 * span(0),
+            min[1] + 0.55 * span(1),
+            max[2] + 1.0,
+        ];
+        let inside = |c: &[f64; 3]| (0..3).all(|k| box_min[k] <= c[k] && c[k] <= box_max[k]);
+        let expected: Vec<u64> = (0..every.len() as u64)
+            .filter(|&i| inside(&every[i as usize]))
+            .collect();
+        assert!(!expected.is_empty(), "{name}: the box holds points");
+        counter.store(0, std::sync::atomic::Ordering::Relaxed);
+        let meeting = stream.copc_nodes_meeting(box_min, box_max).unwrap();
+        let mut found = Vec::new();
+        for node in &meeting {
+            let mut records = Vec::new();
+            stream.read_copc_node(node, &mut records).unwrap();
+            assert_eq!(
+                records.len() as u64,
+                node.points * stream.record_length() as u64
+            );
+            for (i, record) in records.chunks_exact(stream.record_length()).enumerate() {
+                let c = coordinates_of(&bytes, record);
+                assert_eq!(
+                    c,
+                    every[(node.first + i as u64) as usize],
+                    "{name}: the file's point"
+                );
+                if inside(&c) {
+                    found.push(node.first + i as u64);
+                }
+            }
+        }
+        found.sort();
+        assert_eq!(found, expected, "{name}: the box's points");
+        let read = counter.load(std::sync::atomic::Ordering::Relaxed);
+        eprintln!(
+            "{name}: {} of {} nodes meet the box, {read} bytes read for them ({framed} to frame the file of {})",
+            meeting.len(),
+            nodes.len(),
+            bytes.len()
+        );
+        if meeting.len() < nodes.len() {
+            assert!(
+                read + framed < bytes.len() as u64,
+                "{name}: {read} + {framed} bytes read"
+            );
+        }
+    }
+    // The root cube moved away from the points (the info VLR's center x):
+    // the node read names the node and the point outside it.
+    let mut bytes = fixture("pdal-1.2-with-color.copc.laz");
+    let info = copc_info(&bytes).unwrap();
+    let center = f64::from_le_bytes(bytes[info..info + 8].try_into().unwrap());
+    bytes[info..info + 8].copy_from_slice(&(center + 1e6).to_le_bytes());
+    let stream =
+        LasStream::framed(Input::new("moved", Box::new(std::io::Cursor::new(bytes))).unwrap())
+            .unwrap();
+    let node = stream.copc_nodes().unwrap()[0];
+    let e = stream
+        .read_copc_node(&node, &mut Vec::new())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("COPC node 0-0-0-0 holds a point at ("), "{e}");
+    assert!(e.contains("outside its cube from ("), "{e}");
+}

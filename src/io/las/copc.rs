@@ -13,7 +13,7 @@
 //! each page reference (and the info VLR's root page) moves with the EVLRs
 //! (a page held in a VLR before the points stays where it is).
 
-use super::layout::{bad, le_i32, le_u16, le_u32, le_u64};
+use super::layout::{bad, le_f64, le_i32, le_u16, le_u32, le_u64};
 use crate::error::Result;
 
 /// The info VLR: user `copc`, record 1, 160 bytes; the root hierarchy
@@ -43,7 +43,8 @@ struct Site {
     at: usize,
 }
 
-/// A COPC file's hierarchy, as sites to patch when the chunks move.
+/// A COPC file's hierarchy, as sites to patch when the chunks move, and
+/// as the octree's nodes for reads by bounds.
 #[derive(Debug, Clone, PartialEq)]
 pub(super) struct Hierarchy {
     /// Where the info VLR's payload starts in the file's head.
@@ -52,6 +53,41 @@ pub(super) struct Hierarchy {
     entries: Vec<(Site, Target)>,
     /// The file offset the tail started at when read.
     tail_start: u64,
+    /// The root cube's center and half side (the info VLR's first four
+    /// doubles).
+    center: [f64; 3],
+    halfsize: f64,
+    /// The nodes that hold points, in hierarchy order (the root page's
+    /// entries in order, then each child page's, in the order the pages
+    /// are referred to).
+    nodes: Vec<NodeEntry>,
+}
+
+/// A hierarchy entry of a node that holds points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct NodeEntry {
+    /// (depth, x, y, z).
+    pub(super) key: [i32; 4],
+    /// Its chunk's index in the chunk table, file offset and byte size
+    /// (checked to agree with the chunk table).
+    pub(super) chunk: usize,
+    pub(super) offset: u64,
+    pub(super) bytes: u64,
+}
+
+impl Hierarchy {
+    /// The nodes that hold points, in hierarchy order.
+    pub(super) fn nodes(&self) -> &[NodeEntry] {
+        &self.nodes
+    }
+
+    /// The cube of the node `key`, `(min, max)` on each axis: the root
+    /// cube halved `depth` times, the node `(x, y, z)`-th along each axis.
+    pub(super) fn cube(&self, key: [i32; 4]) -> ([f64; 3], [f64; 3]) {
+        let side = 2.0 * self.halfsize / f64::powi(2.0, key[0]);
+        let low = [0, 1, 2].map(|k| self.center[k] - self.halfsize + f64::from(key[k + 1]) * side);
+        (low, low.map(|v| v + side))
+    }
 }
 
 /// The byte index of the info VLR's payload in the head, if the file is a
@@ -119,10 +155,10 @@ impl Hierarchy {
             le_u64(head, info_at + ROOT_OFFSET),
             le_u64(head, info_at + ROOT_OFFSET + 8),
         );
-        let mut pages = vec![page(root.0, root.1)?];
-        let (mut entries, mut seen_pages) = (Vec::new(), 0);
+        let mut pages = std::collections::VecDeque::from([page(root.0, root.1)?]);
+        let (mut entries, mut nodes, mut seen_pages) = (Vec::new(), Vec::new(), 0);
         let mut referenced = vec![false; chunks.len()];
-        while let Some((site, size)) = pages.pop() {
+        while let Some((site, size)) = pages.pop_front() {
             seen_pages += 1;
             if seen_pages > (head.len() + tail.len()) / ENTRY + 1 {
                 return Err(refuse("its pages refer to each other in a loop".into()));
@@ -136,7 +172,7 @@ impl Hierarchy {
                 let key = [0, 4, 8, 12].map(|k| le_i32(bytes, at + k));
                 match points {
                     -1 => {
-                        pages.push(page(offset, size.max(0) as u64)?);
+                        pages.push_back(page(offset, size.max(0) as u64)?);
                         entries.push((entry, Target::Page));
                     }
                     0 => {}
@@ -159,15 +195,25 @@ impl Hierarchy {
                         }
                         referenced[k] = true;
                         entries.push((entry, Target::Chunk(k)));
+                        nodes.push(NodeEntry {
+                            key,
+                            chunk: k,
+                            offset,
+                            bytes,
+                        });
                     }
                     n => return Err(refuse(format!("node {key:?} has {n} points"))),
                 }
             }
         }
+        let double = |k: usize| le_f64(head, info_at + 8 * k);
         Ok(Hierarchy {
             info_at,
             entries,
             tail_start,
+            center: [0, 1, 2].map(double),
+            halfsize: double(3),
+            nodes,
         })
     }
 

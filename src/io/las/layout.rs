@@ -75,7 +75,7 @@ pub(crate) struct RecordLayout {
     pub(crate) color_offset: usize,
     /// SPEC §11's local origin: ⌊the header's minimum⌋ on each axis.
     pub(crate) origin: [f64; 3],
-    scale: [f64; 3],
+    pub(crate) scale: [f64; 3],
     offset: [f64; 3],
     /// The header's minimum and maximum of each scaled coordinate.
     bounds: [[f64; 2]; 3],

@@ -22,7 +22,7 @@ mod stream;
 use frame::Frame;
 use layout::{RecordLayout, declared_points};
 pub(crate) use stream::DECODED_RECORDS;
-pub use stream::LasStream;
+pub use stream::{CopcNode, LasStream};
 
 use crate::cloud::PointCloud;
 use crate::color_space::{WideLevels, WideLevelsScan};

@@ -9,6 +9,7 @@
 
 use std::io::{BufReader, BufWriter, Read, Seek, SeekFrom, Write};
 
+use laz::laszip::{ChunkTable, ChunkTableEntry};
 use laz::{LasZipDecompressor, LazVlr};
 
 use super::frame::{Frame, batch_len};
@@ -196,6 +197,46 @@ fn in_order<'a, R: Read + Seek + Send + Sync + 'a>(
     ))
 }
 
+/// Decodes one LAZ chunk of variable size, `chunk` its bytes alone (as a
+/// COPC node's hierarchy entry locates them), holding `points` records,
+/// into `out`: framed as a LAZ point data block of one chunk (the chunk
+/// table's offset, the chunk, a chunk table of one entry) for the laszip
+/// decoder.
+fn decode_lone_chunk(vlr: &LazVlr, chunk: &[u8], points: u64, out: &mut [u8]) -> Result<()> {
+    let mut data = Vec::with_capacity(chunk.len() + 64);
+    data.extend_from_slice(&(8 + chunk.len() as i64).to_le_bytes());
+    data.extend_from_slice(chunk);
+    let mut table = ChunkTable::with_capacity(1);
+    table.push(ChunkTableEntry {
+        point_count: points,
+        byte_count: chunk.len() as u64,
+    });
+    (table.write_to(&mut data, vlr)).map_err(|e| bad(format!("its chunk table: {e}")))?;
+    let mut decoder = in_order(vlr, std::io::Cursor::new(data))?;
+    guarded(|| Ok(decoder.decompress_many(out)?)).map_err(|e| bad(e.to_string()))
+}
+
+/// A COPC node that holds points: its key, its points' place in the
+/// file's point order (its chunk's), where its chunk is, and its cube in
+/// the file's coordinates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CopcNode {
+    /// (depth, x, y, z).
+    pub key: [i32; 4],
+    /// The index of its first point in the file.
+    pub first: u64,
+    /// Its points.
+    pub points: u64,
+    /// Its chunk's file offset.
+    pub offset: u64,
+    /// Its chunk's byte size.
+    pub bytes: u64,
+    /// Its cube's lower corner.
+    pub min: [f64; 3],
+    /// Its cube's upper corner.
+    pub max: [f64; 3],
+}
+
 impl LasStream {
     /// Reads `input`'s frame and makes the whole-file decisions in one pass
     /// over its records; `each` sees every record's scaled coordinates and
@@ -360,6 +401,80 @@ impl LasStream {
             }
             Ok(())
         })
+    }
+
+    /// A COPC's nodes that hold points, in hierarchy order (SPEC §11);
+    /// none for any other file.
+    pub fn copc_nodes(&self) -> Option<Vec<CopcNode>> {
+        let hierarchy = self.frame.copc.as_ref()?;
+        let chunk_points = self.frame.chunk_points.as_ref()?;
+        let mut firsts = Vec::with_capacity(chunk_points.len());
+        let mut first = 0;
+        for &points in chunk_points {
+            firsts.push(first);
+            first += points;
+        }
+        Some(
+            (hierarchy.nodes().iter())
+                .map(|entry| {
+                    let (min, max) = hierarchy.cube(entry.key);
+                    CopcNode {
+                        key: entry.key,
+                        first: firsts[entry.chunk],
+                        points: chunk_points[entry.chunk],
+                        offset: entry.offset,
+                        bytes: entry.bytes,
+                        min,
+                        max,
+                    }
+                })
+                .collect(),
+        )
+    }
+
+    /// The COPC nodes, of every depth, whose cubes meet the closed box
+    /// `min..=max` (the file's coordinates), in hierarchy order: the only
+    /// nodes that can hold its points (SPEC §11); none for a file that is
+    /// not a COPC.
+    pub fn copc_nodes_meeting(&self, min: [f64; 3], max: [f64; 3]) -> Option<Vec<CopcNode>> {
+        let meets = |n: &CopcNode| (0..3).all(|k| n.min[k] <= max[k] && min[k] <= n.max[k]);
+        Some(self.copc_nodes()?.into_iter().filter(meets).collect())
+    }
+
+    /// Decodes `node`'s records (whole, plainly) onto the end of `out`,
+    /// reading only its chunk (besides what [`LasStream::framed`] read); a
+    /// point outside its node's cube is an error naming the node (COPC's
+    /// rule, which reads by bounds trust). `node` is one of
+    /// [`LasStream::copc_nodes`].
+    pub fn read_copc_node(&self, node: &CopcNode, out: &mut Vec<u8>) -> Result<()> {
+        let layout = &self.frame.layout;
+        let vlr = (self.frame.vlr.as_ref()).ok_or_else(|| bad("a COPC without a laszip VLR"))?;
+        let [d, x, y, z] = node.key;
+        let chunk = self.input.bytes_at(node.offset, node.bytes)?;
+        let start = out.len();
+        out.resize(start + node.points as usize * layout.record_length, 0);
+        decode_lone_chunk(vlr, &chunk, node.points, &mut out[start..])
+            .map_err(|e| bad(format!("COPC node {d}-{x}-{y}-{z}: {e}")))?;
+        // A rounding of the coordinates' scale is allowed past each face.
+        let slack = layout.scale.map(f64::abs);
+        for record in out[start..].chunks_exact(layout.record_length) {
+            let c = layout.coordinates(record);
+            if (0..3).any(|k| c[k] < node.min[k] - slack[k] || c[k] > node.max[k] + slack[k]) {
+                return Err(bad(format!(
+                    "COPC node {d}-{x}-{y}-{z} holds a point at ({}, {}, {}), outside its cube from ({}, {}, {}) to ({}, {}, {})",
+                    c[0],
+                    c[1],
+                    c[2],
+                    node.min[0],
+                    node.min[1],
+                    node.min[2],
+                    node.max[0],
+                    node.max[1],
+                    node.max[2]
+                )));
+            }
+        }
+        Ok(())
     }
 
     /// Bytes of the decoded records the passes read, kept in the scratch
