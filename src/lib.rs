@@ -60,9 +60,10 @@ pub use rng::{SplitMix64, visiting_order};
 pub use scene::{Camera, SCENES, make_scene, make_scene_drawn};
 pub use slab::{Slab, lattice_halo, slabs_for_workers};
 pub use tiles::{
-    AgainstReference, BYTES_PER_TILE_POINT, BatchOrder, Bucket, BudgetReport, BudgetRun,
-    Fingerprint, Folder, Job, JobSize, MemoryBudget, Merged, OPEN_BUCKETS, PLAN_FORMAT, Pass, Plan,
-    Results, Sample, Scratch, ScratchFile, Tile, TileColors, TileGrid, TiledInput, bucket_members,
-    job_file_bytes, job_file_name, merge_jobs, plan_jobs, plan_tiles, run_job, smooth_bucket,
-    smooth_in_tiles, smooth_tile, smooth_within_budget, tile_halo, tile_of,
+    AgainstReference, BYTES_PER_TILE_POINT, BatchOrder, Bucket, BucketingJob, BudgetReport,
+    BudgetRun, Fingerprint, Folder, GroupCounts, Job, JobSize, MemoryBudget, Merged, OPEN_BUCKETS,
+    PLAN_FORMAT, Pass, Plan, Results, Sample, Scratch, ScratchFile, Tile, TileColors, TileGrid,
+    TiledInput, bucket_members, bucket_part, job_file_bytes, job_file_name, merge_jobs, part_names,
+    plan_jobs, plan_tiles, run_job, smooth_bucket, smooth_in_tiles, smooth_tile,
+    smooth_within_budget, tile_halo, tile_of,
 };

@@ -203,13 +203,24 @@ impl RecordStream {
         &self,
         visit: &mut dyn FnMut(u64, &mut [u8]) -> Result<()>,
     ) -> Result<()> {
+        self.for_each_batch_in(0..self.frame.count, visit)
+    }
+
+    /// [`RecordStream::for_each_batch`] over the records `range` only.
+    pub fn for_each_batch_in(
+        &self,
+        range: Range<u64>,
+        visit: &mut dyn FnMut(u64, &mut [u8]) -> Result<()>,
+    ) -> Result<()> {
         let stride = self.record_length();
-        let count = self.frame.count;
+        let end = range.end.min(self.frame.count);
+        let count = end.saturating_sub(range.start);
         let mut batch = vec![0u8; (BATCH_RECORDS as u64).min(count.max(1)) as usize * stride];
-        self.input.at(self.frame.records_start, |source| {
+        let at = self.frame.records_start + range.start * stride as u64;
+        self.input.at(at, |source| {
             let mut reader = BufReader::with_capacity(1 << 20, source);
-            for start in (0..count).step_by(BATCH_RECORDS) {
-                let n = (count - start).min(BATCH_RECORDS as u64) as usize;
+            for start in (range.start..end).step_by(BATCH_RECORDS) {
+                let n = (end - start).min(BATCH_RECORDS as u64) as usize;
                 let records = &mut batch[..n * stride];
                 let read = reader.read_exact(records);
                 read.map_err(|e| self.input.error(e))?;

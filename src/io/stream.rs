@@ -153,10 +153,36 @@ impl PointStream {
     /// Calls `visit` with each batch of records in file order and the
     /// index of its first point.
     pub fn for_each_batch(&self, visit: &mut dyn FnMut(u64, &[u8]) -> Result<()>) -> Result<()> {
+        self.for_each_batch_in(0..self.points(), visit)
+    }
+
+    /// [`PointStream::for_each_batch`] over the records `range` only:
+    /// any range of fixed records ([`PointStream::reads_ranges`]), every
+    /// record of a LAS-family file.
+    pub fn for_each_batch_in(
+        &self,
+        range: std::ops::Range<u64>,
+        visit: &mut dyn FnMut(u64, &[u8]) -> Result<()>,
+    ) -> Result<()> {
         match self {
+            PointStream::Las(_) if range != (0..self.points()) => {
+                Err(crate::Error::LengthMismatch {
+                    what: format!(
+                        "a LAS-family file's records are read whole, not points {range:?}"
+                    ),
+                })
+            }
             PointStream::Las(s) => s.for_each_batch(visit),
-            PointStream::Records(s) => s.for_each_batch(&mut |first, batch| visit(first, batch)),
+            PointStream::Records(s) => {
+                s.for_each_batch_in(range, &mut |first, batch| visit(first, batch))
+            }
         }
+    }
+
+    /// True when any range of records reads on its own (binary PLY and
+    /// PCD: fixed records at known offsets).
+    pub fn reads_ranges(&self) -> bool {
+        matches!(self, PointStream::Records(_))
     }
 
     /// A record's position in the cloud the whole-file reader gives.

@@ -284,14 +284,21 @@ impl TiledInput {
     /// What a run over this input holds whatever its tiles, bytes: the
     /// batch walk's ranks (`batch`; a copy in each instance that smooths
     /// tiles), the tile workers' own (`tile_workers`: 0 when tiles are
-    /// smoothed here), the density grid, the open buckets' buffers and a
-    /// few batches of records.
+    /// smoothed here) and, where they bucket ranges of records
+    /// ([`BudgetRun::bucketing_jobs`]), their buckets' buffers, the density
+    /// grid, the open buckets' buffers and a few batches of records.
     pub fn fixed_bytes(&self, batch: bool, tile_workers: u64) -> u64 {
+        let bucketing_apart = tile_workers > 1 && self.stream.reads_ranges();
         (if batch {
             4 * self.points() * tile_workers.max(1)
         } else {
             0
         }) + tile_workers * BYTES_PER_TILE_WORKER
+            + if bucketing_apart {
+                tile_workers * (OPEN_BUCKETS * BUCKET_BUFFER) as u64
+            } else {
+                0
+            }
             + self.held_bytes()
             + OPEN_BUCKETS as u64 * BUCKET_BUFFER as u64
             + (16 << 20)
@@ -393,21 +400,8 @@ impl TiledInput {
         let tiles = self.tiles(grid);
         let keys = tiles.chunks(OPEN_BUCKETS).nth(group).unwrap_or_default();
         let names: Vec<String> = keys.iter().map(|&k| bucket_name(k)).collect();
-        let counts = self.fill_group(grid, keys, &names, scratch, progress)?;
-        let mut buckets = Vec::new();
-        for (k, name) in names.into_iter().enumerate() {
-            if counts.own[k] == 0 {
-                scratch.remove(&name)?;
-                continue;
-            }
-            buckets.push(Bucket {
-                key: keys[k],
-                name,
-                members: counts.members[k],
-                own: counts.own[k],
-                own_sum: counts.own_sum[k],
-            });
-        }
+        let counts = self.fill_group(grid, keys, &names, scratch, 0..self.points(), progress)?;
+        let buckets = held_buckets(keys, names, &counts, scratch, 1)?;
         Ok((buckets, counts.valid))
     }
 
@@ -428,6 +422,7 @@ impl TiledInput {
         keys: &[[i64; 2]],
         names: &[String],
         scratch: &dyn Scratch,
+        range: std::ops::Range<u64>,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<GroupCounts> {
         let stream = &self.stream;
@@ -445,7 +440,7 @@ impl TiledInput {
         };
         let length = stream.record_length();
         let mut failed = None;
-        stream.for_each_batch(&mut |first, records| {
+        stream.for_each_batch_in(range, &mut |first, records| {
             for (i, record) in records.chunks_exact(length).enumerate() {
                 let p = stream.position(record);
                 if !is_valid_position(&p) {
@@ -550,13 +545,142 @@ impl TiledInput {
 }
 
 /// What one bucketing pass wrote, per tile of the group, and the valid
-/// points of the whole file.
-struct GroupCounts {
+/// points it read (the whole file's, or a part's: [`bucket_part`]).
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct GroupCounts {
     members: Vec<u64>,
     own: Vec<u64>,
     /// The wrapping sum of each tile's own points' indices.
     own_sum: Vec<u64>,
     valid: u64,
+}
+
+impl GroupCounts {
+    /// The counts of parts of one pass added up.
+    fn added(parts: &[GroupCounts], tiles: usize) -> Result<GroupCounts> {
+        let mut sum = GroupCounts {
+            members: vec![0; tiles],
+            own: vec![0; tiles],
+            own_sum: vec![0; tiles],
+            valid: 0,
+        };
+        for part in parts {
+            if [&part.members, &part.own, &part.own_sum]
+                .iter()
+                .any(|v| v.len() != tiles)
+            {
+                return Err(Error::LengthMismatch {
+                    what: format!(
+                        "a bucketing part counted {} tiles, not the group's {tiles}",
+                        part.members.len()
+                    ),
+                });
+            }
+            for k in 0..tiles {
+                sum.members[k] += part.members[k];
+                sum.own[k] += part.own[k];
+                sum.own_sum[k] = sum.own_sum[k].wrapping_add(part.own_sum[k]);
+            }
+            sum.valid += part.valid;
+        }
+        Ok(sum)
+    }
+}
+
+/// The buckets of the group's tiles `keys` (files `names`, or their
+/// `parts` files each) that own points; the others' files removed.
+fn held_buckets(
+    keys: &[[i64; 2]],
+    names: Vec<String>,
+    counts: &GroupCounts,
+    scratch: &dyn Scratch,
+    parts: usize,
+) -> Result<Vec<Bucket>> {
+    let mut buckets = Vec::new();
+    for (k, name) in names.into_iter().enumerate() {
+        if counts.own[k] == 0 {
+            for file in part_names(&name, parts) {
+                scratch.remove(&file)?;
+            }
+            continue;
+        }
+        buckets.push(Bucket {
+            key: keys[k],
+            name,
+            members: counts.members[k],
+            own: counts.own[k],
+            own_sum: counts.own_sum[k],
+        });
+    }
+    Ok(buckets)
+}
+
+/// The files bucket `name` is in when `parts` instances bucketed apart
+/// ([`bucket_part`]): their bytes in this order are the bucket's; one part
+/// is the bucket's own file.
+pub fn part_names(name: &str, parts: usize) -> Vec<String> {
+    match parts {
+        1 => vec![name.to_string()],
+        _ => (0..parts).map(|k| format!("{name}#{k}")).collect(),
+    }
+}
+
+/// What another instance needs to bucket a range of a group's records
+/// ([`bucket_part`]): the whole-file decisions, the grid, the group's
+/// tiles and the range.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BucketingJob {
+    /// The local origin.
+    pub origin: [f64; 3],
+    /// The color convention's name.
+    pub color_levels: String,
+    /// The tile side.
+    pub side: f64,
+    /// The run's halo.
+    pub halo: f64,
+    /// The group's tiles, in order.
+    pub keys: Vec<[i64; 2]>,
+    /// This part, of `parts`.
+    pub part: usize,
+    /// The parts the group is bucketed in.
+    pub parts: usize,
+    /// Its first record.
+    pub first: u64,
+    /// Its records.
+    pub count: u64,
+}
+
+/// Buckets the records of `job` of `input` (binary PLY or PCD) into the
+/// part files of the group's buckets in `scratch` ([`part_names`]): what
+/// [`BudgetRun::add_bucketed`] takes, with the other parts' counts.
+pub fn bucket_part(
+    input: Input,
+    job: &BucketingJob,
+    scratch: &dyn Scratch,
+    progress: &(dyn Fn(Pass, u64, u64) + Sync),
+) -> Result<GroupCounts> {
+    let decisions = FileDecisions {
+        origin: job.origin,
+        color_levels: job.color_levels.parse()?,
+    };
+    let tiled = TiledInput {
+        stream: PointStream::open_decided(input, decisions)?,
+        density: Density::counting(1.0).finish(),
+        halo: job.halo,
+        sample: None,
+    };
+    let grid = TileGrid::new(job.side, job.halo)?;
+    let names: Vec<String> = (job.keys.iter())
+        .map(|&key| part_names(&bucket_name(key), job.parts).swap_remove(job.part))
+        .collect();
+    let range = job.first..job.first.saturating_add(job.count);
+    let filled = tiled.fill_group(&grid, &job.keys, &names, scratch, range, progress);
+    if filled.is_err() {
+        for name in &names {
+            let _ = scratch.remove(name);
+        }
+    }
+    filled
 }
 
 /// A bucket being filled, buffered.
@@ -735,9 +859,72 @@ impl BudgetRun {
         scratch: &dyn Scratch,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<Vec<Bucket>> {
-        let (mut buckets, valid) = self
+        let (buckets, valid) = self
             .tiled
             .bucket_group(&self.grid, group, scratch, progress)?;
+        self.checked(buckets, valid)
+    }
+
+    /// The jobs that bucket group `group` over `parts` other instances at
+    /// once, a range of records each ([`bucket_part`]); none when the
+    /// input's records do not read by ranges (a LAS-family file) or
+    /// `parts` is below 2.
+    pub fn bucketing_jobs(&self, group: usize, parts: usize) -> Option<Vec<BucketingJob>> {
+        let tiled = &self.tiled;
+        if parts < 2 || !tiled.stream.reads_ranges() {
+            return None;
+        }
+        let tiles = tiled.tiles(&self.grid);
+        let keys = tiles.chunks(OPEN_BUCKETS).nth(group)?.to_vec();
+        let (n, decisions) = (tiled.points(), tiled.decisions());
+        let share = n.div_ceil(parts as u64);
+        Some(
+            (0..parts)
+                .map(|part| BucketingJob {
+                    origin: decisions.origin,
+                    color_levels: decisions.color_levels.name().into(),
+                    side: self.grid.side(),
+                    halo: tiled.halo(),
+                    keys: keys.clone(),
+                    part,
+                    parts,
+                    first: (part as u64 * share).min(n),
+                    count: share.min(n - (part as u64 * share).min(n)),
+                })
+                .collect(),
+        )
+    }
+
+    /// Takes in group `group` bucketed apart: the counts of each of its
+    /// [`BudgetRun::bucketing_jobs`], in order, whose part files are in
+    /// `scratch`. The group's buckets, as [`BudgetRun::bucket_group`]
+    /// gives them; each one's bytes are its [`part_names`] files', in order.
+    pub fn add_bucketed(
+        &mut self,
+        group: usize,
+        parts: &[GroupCounts],
+        scratch: &dyn Scratch,
+    ) -> Result<Vec<Bucket>> {
+        let tiles = self.tiled.tiles(&self.grid);
+        let keys = tiles.chunks(OPEN_BUCKETS).nth(group).unwrap_or_default();
+        let names: Vec<String> = keys.iter().map(|&k| bucket_name(k)).collect();
+        let counts = GroupCounts::added(parts, keys.len())?;
+        if counts.valid > self.tiled.points() {
+            return Err(Error::LengthMismatch {
+                what: format!(
+                    "the bucketing parts counted {} valid points of {}",
+                    counts.valid,
+                    self.tiled.points()
+                ),
+            });
+        }
+        let buckets = held_buckets(keys, names, &counts, scratch, parts.len())?;
+        self.checked(buckets, counts.valid)
+    }
+
+    /// A group's `buckets` (of `valid` points read) checked against the
+    /// budget and put largest first.
+    fn checked(&mut self, mut buckets: Vec<Bucket>, valid: u64) -> Result<Vec<Bucket>> {
         buckets.sort_by_key(|b| std::cmp::Reverse(b.members));
         self.report.stats.valid = valid as usize;
         let held: u64 = buckets.iter().map(|b| b.members).sum();

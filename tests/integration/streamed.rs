@@ -527,3 +527,96 @@ fn refused_records(input: colorsmooth::io::Input, records: &[u8]) -> String {
     assert!(scratch.files.lock().unwrap().is_empty());
     run.err().expect("refused").to_string()
 }
+
+/// A binary PLY's group bucketed apart, a range of records per part (as
+/// the browser's tile workers bucket it): the parts' files in order are
+/// the single pass's buckets, and the run writes the same bytes.
+#[test]
+fn a_group_bucketed_apart_by_ranges_of_records_gives_the_single_pass_s_buckets() {
+    use colorsmooth::{
+        BatchOrder, BudgetRun, Scratch, TileColors, bucket_part, part_names, smooth_bucket,
+    };
+    use std::io::Read;
+    let cloud = colorsmooth::make_scene("kinect", 120, 90, false, 0).unwrap();
+    let noisy =
+        colorsmooth::add_noise(&cloud, colorsmooth::Noise::Gaussian { sigma: 12.0 }, 5).unwrap();
+    let mut ply = colorsmooth::ply::PlyFile::from_cloud(&cloud, "scene");
+    ply.set_colors(&noisy, &vec![true; noisy.len()]).unwrap();
+    let ply = ply.to_bytes(colorsmooth::ply::Format::BinaryBigEndian);
+    let options = SmoothOptions::new(Filter::Bilateral, Method::Variation).with_radius(0.06);
+    let source =
+        || colorsmooth::io::Input::new("scene.ply", Box::new(Cursor::new(ply.clone()))).unwrap();
+    let budget = MemoryBudget {
+        tile_workers: 3,
+        ..MemoryBudget::new(256 << 20, Some(0.4))
+    };
+    let single = crate::support::MemoryScratch::default();
+    let mut direct = Cursor::new(Vec::new());
+    smooth_within_budget(
+        source(),
+        &mut direct,
+        &options,
+        &budget,
+        &single,
+        None,
+        &|_, _, _| {},
+    )
+    .unwrap();
+    let scratch = crate::support::MemoryScratch::default();
+    let mut run =
+        BudgetRun::open(source(), None, &options, &budget, &scratch, &|_, _, _| {}).unwrap();
+    assert!(run.bucketing_jobs(0, 1).is_none(), "one part is no split");
+    let order = BatchOrder::for_points(run.report().stats.points as u64, &options).unwrap();
+    let read = |name: &str| {
+        let mut bytes = Vec::new();
+        scratch.open(name).unwrap().read_to_end(&mut bytes).unwrap();
+        bytes
+    };
+    let mut tiles = 0;
+    for group in 0..run.report().groups {
+        let jobs = run
+            .bucketing_jobs(group, 3)
+            .expect("a PLY buckets by ranges");
+        assert_eq!(
+            jobs.iter().map(|j| j.count).sum::<u64>(),
+            run.report().stats.points as u64
+        );
+        let counts: Vec<_> = (jobs.iter())
+            .map(|job| bucket_part(source(), job, &scratch, &|_, _, _| {}).unwrap())
+            .collect();
+        let buckets = run.add_bucketed(group, &counts, &scratch).unwrap();
+        assert!(buckets.len() > 1, "{buckets:?}");
+        for bucket in &buckets {
+            let bytes: Vec<u8> = part_names(&bucket.name, 3)
+                .iter()
+                .flat_map(|n| read(n))
+                .collect();
+            for name in part_names(&bucket.name, 3) {
+                scratch.remove(&name).unwrap();
+            }
+            let elsewhere = crate::support::MemoryScratch::default();
+            elsewhere
+                .files
+                .lock()
+                .unwrap()
+                .insert(bucket.name.clone(), bytes);
+            let colors = smooth_bucket(&elsewhere, &bucket.name, &options, order.as_ref()).unwrap();
+            let tile = TileColors::from_bytes(&colors.to_bytes()).unwrap();
+            run.add_tile(bucket, &tile, &scratch, &|_, _, _| {})
+                .unwrap();
+            tiles += 1;
+        }
+    }
+    let mut out = Cursor::new(Vec::new());
+    let report = run.finish(&mut out, &scratch, &|_, _, _| {}).unwrap();
+    assert!(
+        out.into_inner() == direct.into_inner(),
+        "the single pass's bytes"
+    );
+    assert_eq!(report.tiles, tiles);
+    assert!(
+        scratch.files.lock().unwrap().is_empty(),
+        "{:?}",
+        scratch.files.lock().unwrap().keys()
+    );
+}
