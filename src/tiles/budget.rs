@@ -284,21 +284,15 @@ impl TiledInput {
     /// What a run over this input holds whatever its tiles, bytes: the
     /// batch walk's ranks (`batch`; a copy in each instance that smooths
     /// tiles), the tile workers' own (`tile_workers`: 0 when tiles are
-    /// smoothed here) and, where they bucket ranges of records
-    /// ([`BudgetRun::bucketing_jobs`]), their buckets' buffers, the density
-    /// grid, the open buckets' buffers and a few batches of records.
+    /// smoothed here), the density grid, the open buckets' buffers (in one
+    /// instance, or shared among those that bucket ranges of records:
+    /// [`BudgetRun::bucketing_jobs`]) and a few batches of records.
     pub fn fixed_bytes(&self, batch: bool, tile_workers: u64) -> u64 {
-        let bucketing_apart = tile_workers > 1 && self.stream.reads_ranges();
         (if batch {
             4 * self.points() * tile_workers.max(1)
         } else {
             0
         }) + tile_workers * BYTES_PER_TILE_WORKER
-            + if bucketing_apart {
-                tile_workers * (OPEN_BUCKETS * BUCKET_BUFFER) as u64
-            } else {
-                0
-            }
             + self.held_bytes()
             + OPEN_BUCKETS as u64 * BUCKET_BUFFER as u64
             + (16 << 20)
@@ -400,7 +394,7 @@ impl TiledInput {
         let tiles = self.tiles(grid);
         let keys = tiles.chunks(OPEN_BUCKETS).nth(group).unwrap_or_default();
         let names: Vec<String> = keys.iter().map(|&k| bucket_name(k)).collect();
-        let counts = self.fill_group(grid, keys, &names, scratch, 0..self.points(), progress)?;
+        let counts = self.fill_group(grid, keys, &names, scratch, None, progress)?;
         let buckets = held_buckets(keys, names, &counts, scratch, 1)?;
         Ok((buckets, counts.valid))
     }
@@ -415,21 +409,26 @@ impl TiledInput {
 
     /// Copies every valid point into the bucket of each of the tiles
     /// `keys` that holds it (own or halo), bucket k named `names[k]`, in one
-    /// pass over the input.
+    /// pass over the input, or over the records of `part`, one of the
+    /// pass's parts.
     fn fill_group(
         &self,
         grid: &TileGrid,
         keys: &[[i64; 2]],
         names: &[String],
         scratch: &dyn Scratch,
-        range: std::ops::Range<u64>,
+        part: Option<&BucketingJob>,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<GroupCounts> {
+        let (range, parts) = part.map_or((0..self.points(), 1), |job| {
+            (job.first..job.first.saturating_add(job.count), job.parts)
+        });
         let stream = &self.stream;
         let mut writers: KeyMap<(usize, BucketWriter)> = KeyMap::default();
         for (k, (key, name)) in keys.iter().zip(names).enumerate() {
             let file = scratch.create(name)?;
-            let buffer = bucket_buffer(keys.len());
+            // The parts of one pass share one pass's buffers.
+            let buffer = (bucket_buffer(keys.len()) / parts.max(1)).max(4 << 10);
             writers.insert(*key, (k, BufWriter::with_capacity(buffer, file)));
         }
         let mut counts = GroupCounts {
@@ -673,8 +672,7 @@ pub fn bucket_part(
     let names: Vec<String> = (job.keys.iter())
         .map(|&key| part_names(&bucket_name(key), job.parts).swap_remove(job.part))
         .collect();
-    let range = job.first..job.first.saturating_add(job.count);
-    let filled = tiled.fill_group(&grid, &job.keys, &names, scratch, range, progress);
+    let filled = tiled.fill_group(&grid, &job.keys, &names, scratch, Some(job), progress);
     if filled.is_err() {
         for name in &names {
             let _ = scratch.remove(name);

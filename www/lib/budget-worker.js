@@ -42,6 +42,54 @@ function decodeApart(pool, blob, ranges, folder, counts, progress) {
 }
 
 /**
+ * Buckets a group over the worker `pool`, job k (of `run.bucketingJobs`,
+ * a range of records) by worker k, keeping the writes they post in
+ * `scratch`; resolves to the group's buckets (`run.addBucketed`).
+ */
+function bucketApart(run, group, jobs, pool, blob, scratch, counts, progress) {
+  const files = new Map();
+  const [done, read] = [jobs.map(() => 0), jobs.map(() => 0)];
+  const sum = (values) => values.reduce((a, b) => a + b, 0);
+  const total = sum(jobs.map((job) => job.count));
+  const parts = jobs.map(() => null);
+  return new Promise((resolve, reject) => {
+    jobs.forEach((job, k) => {
+      const worker = pool[k];
+      worker.onerror = (e) => reject(new Error(`colorsmooth: a bucketing worker failed: ${e.message ?? 'it did not load'}`));
+      worker.onmessage = ({ data }) => {
+        try {
+          if (data.error) throw new Error(data.error);
+          if (data.type === 'create') return files.set(data.name, scratch.create(data.name));
+          if (data.type === 'write') return files.get(data.name).write(data.offset, data.bytes);
+          if (data.type === 'remove') return scratch.remove(data.name);
+          [done[k], read[k]] = [data.type === 'bucketed' ? job.count : data.done, data.bytesRead ?? read[k]];
+          progress('bucketing', sum(done), total);
+          if (data.type !== 'bucketed') return;
+          parts[k] = data.counts;
+          if (parts.every(Boolean)) resolve(run.addBucketed(group, parts));
+        } catch (error) {
+          reject(error);
+        }
+      };
+      worker.postMessage({ bucketing: { blob, job } });
+    });
+  });
+}
+
+/** Bucket `bucket`'s bytes, its files removed: its parts' bytes, in order. */
+function takeBucket(scratch, bucket) {
+  const parts = bucket.parts.map((name) => scratch.take(name));
+  if (parts.length === 1) return parts[0];
+  const bytes = new Uint8Array(parts.reduce((n, p) => n + p.length, 0));
+  let at = 0;
+  for (const part of parts) {
+    bytes.set(part, at);
+    at += part.length;
+  }
+  return bytes;
+}
+
+/**
  * Smooths `buckets` over the worker `pool`, a bucket per free worker, and
  * gives each tile's colors to `run` in the buckets' order.
  */
@@ -52,7 +100,7 @@ function smoothGroup(run, buckets, scratch, pool, options, points, counts) {
     const send = (worker) => {
       if (sent === buckets.length) return;
       const k = sent++;
-      const bytes = scratch.take(buckets[k].name);
+      const bytes = takeBucket(scratch, buckets[k]);
       worker.postMessage({ k, name: buckets[k].name, bytes, options, points }, [bytes.buffer]);
     };
     const received = (worker) => ({ data }) => {
@@ -125,7 +173,9 @@ self.onmessage = async ({ data: { blob, reference, options, budget, folder, outp
     await go;
     const points = run.report().stats.points;
     for (let group = 0; group < run.groups; group++) {
-      const buckets = run.bucketGroup(group);
+      // A binary PLY's or PCD's records are bucketed over the workers.
+      const jobs = workers > 1 ? run.bucketingJobs(group, workers) : null;
+      const buckets = jobs ? await bucketApart(run, group, jobs, pool, blob, scratch, counts, progress) : run.bucketGroup(group);
       counts.tilesBucketed += buckets.length;
       await smoothGroup(run, buckets, scratch, pool, options, points, counts);
     }

@@ -298,13 +298,25 @@ export class BudgetRun {
   sample(): BudgetSample | null;
   /** Scores the input and the output against a file of the same points (before `finish`). */
   compareWith(reference: FileHandle): void;
-  bucketGroup(group: number): { name: string; members: number; own: number; key: [number, number] }[];
+  bucketGroup(group: number): BudgetBucket[];
+  /** The jobs that bucket group `group` over `parts` workers, a range of records each (`bucketPart`); null for a LAS-family file. */
+  bucketingJobs(group: number, parts: number): BucketingJob[] | null;
+  /** Takes in group `group` bucketed apart: each job's `bucketPart` counts, in order, their part files in the scratch space. */
+  addBucketed(group: number, counts: BucketingCounts[]): BudgetBucket[];
   /** Takes in bucket `k` of the current group's colors (`smoothBucket`'s bytes), its bucket already removed. */
   addTile(k: number, colors: Uint8Array): void;
   finish(output: FileHandle): BudgetReport;
   free(): void;
 }
 /** Smooths the bucket `name` of a BudgetRun over `points` points: its colors as bytes, for `addTile`. */
+/** A tile's bucket in a run's scratch space: its bytes are its `parts` files', in order. */
+export interface BudgetBucket { name: string; members: number; own: number; key: [number, number]; parts: string[] }
+/** A range of a group's records to bucket in another worker (`BudgetRun.bucketingJobs`). */
+export interface BucketingJob { origin: [number, number, number]; color_levels: string; side: number; halo: number; keys: [number, number][]; part: number; parts: number; first: number; count: number }
+/** What a bucketing part wrote, per tile of the group (for `BudgetRun.addBucketed`). */
+export interface BucketingCounts { members: number[]; own: number[]; own_sum: number[]; valid: number }
+/** Buckets `job`'s records of `input` into part files of `scratch`: its counts. */
+export function bucketPart(input: FileHandle, job: BucketingJob, scratch: ScratchSpace, progress?: (pass: string, done: number, total: number) => void): BucketingCounts;
 export function smoothBucket(scratch: ScratchSpace, name: string, options: SmoothOptions, points: number): Uint8Array;
 /** A LAZ or COPC split into at most `parts` ranges of whole chunks, `[firstPoint, points]`; null if it cannot be decoded apart. */
 export function decodeRanges(input: FileHandle, parts: number): [number, number][] | null;

@@ -3,8 +3,11 @@
 // by the binding's smoothBucket — the core code every run within a budget
 // uses — and its colors sent back as bytes. Before the tiles, a LAZ's
 // records are decoded over these workers, a range of chunks each, into a
-// file of the run's folder (decodeRange): the run's scan reads them.
-import init, { decodeRange, smoothBucket } from '../pkg/colorsmooth.js';
+// file of the run's folder (decodeRange): the run's scan reads them. A
+// binary PLY's or PCD's group is bucketed over them, a range of records
+// each (bucketPart): each bucket file's writes go back to the run's worker,
+// which keeps them in its scratch space.
+import init, { bucketPart, decodeRange, smoothBucket } from '../pkg/colorsmooth.js';
 import { accessHandle, blobInput } from './worker-handles.js';
 
 const ready = init();
@@ -55,7 +58,46 @@ async function decode({ blob, first, points, folder, name }) {
   }
 }
 
-self.onmessage = async ({ data: { decoding, k, name, bytes, options, points } }) => {
+/** A scratch space whose files are made and written in the run's worker: each call posted to it (`{ type: 'create' | 'write' | 'remove', name, … }`). */
+function postedScratch() {
+  const file = (name) => (self.postMessage({ type: 'create', name }), {
+    size: () => 0,
+    write(offset, bytes) {
+      const copy = bytes.slice();
+      self.postMessage({ type: 'write', name, offset, bytes: copy }, [copy.buffer]);
+    },
+    truncate() {},
+    close() {},
+  });
+  return {
+    create: file,
+    remove: (name) => self.postMessage({ type: 'remove', name }),
+    locate: (name) => `the private file system's scratch file, ${name}`,
+  };
+}
+
+/** Buckets `job`'s records of `blob`: its counts. */
+function bucket({ blob, job }) {
+  const counts = { bytesRead: 0 };
+  let last = 0;
+  return bucketPart(blobInput(blob, counts), job, postedScratch(), (pass, done) => {
+    const now = performance.now();
+    if (now - last < PROGRESS_EVERY_MS) return;
+    last = now;
+    self.postMessage({ type: 'bucketing', done: done - job.first, bytesRead: counts.bytesRead });
+  });
+}
+
+self.onmessage = async ({ data: { decoding, bucketing, k, name, bytes, options, points } }) => {
+  if (bucketing) {
+    try {
+      await ready;
+      self.postMessage({ type: 'bucketed', counts: bucket(bucketing) });
+    } catch (error) {
+      self.postMessage({ error: error.message ?? String(error) });
+    }
+    return;
+  }
   if (decoding) {
     try {
       await ready;

@@ -656,19 +656,37 @@ impl StepwiseRun {
         let (scratch, progress) = (&self.scratch, &self.progress);
         let run = unfinished(&mut self.run)?;
         self.buckets = (run.bucket_group(group, scratch, &told(progress))).map_err(js_error)?;
-        Ok(self
-            .buckets
-            .iter()
-            .map(|b| {
-                let o = Object::new();
-                set(&o, "name", b.name.as_str());
-                set(&o, "members", b.members as f64);
-                set(&o, "own", b.own as f64);
-                let key: Array = b.key.iter().map(|&k| JsValue::from(k as f64)).collect();
-                set(&o, "key", key);
-                JsValue::from(o)
-            })
-            .collect())
+        Ok(buckets_array(&self.buckets, 1))
+    }
+
+    /// The jobs that bucket group `group` over `parts` workers, a range of
+    /// records each (for `bucketPart`), or null where the input's records
+    /// do not read by ranges (a LAS-family file: `bucketGroup` then).
+    #[wasm_bindgen(js_name = bucketingJobs)]
+    pub fn bucketing_jobs(&mut self, group: usize, parts: usize) -> JsResult<JsValue> {
+        let run = unfinished(&mut self.run)?;
+        match run.bucketing_jobs(group, parts) {
+            None => Ok(JsValue::NULL),
+            Some(jobs) => {
+                serde_wasm_bindgen::to_value(&jobs).map_err(|e| JsError::new(&e.to_string()))
+            }
+        }
+    }
+
+    /// Takes in group `group` bucketed apart: the counts `bucketPart` gave
+    /// for each of its jobs, in order, their part files in the scratch
+    /// space. Its buckets, as `bucketGroup` gives them, each with `parts`:
+    /// the files whose bytes, in order, are its bucket's.
+    #[wasm_bindgen(js_name = addBucketed)]
+    pub fn add_bucketed(&mut self, group: usize, counts: Vec<JsValue>) -> JsResult<Array> {
+        let parts = (counts.into_iter())
+            .map(serde_wasm_bindgen::from_value::<colorsmooth::GroupCounts>)
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| JsError::new(&format!("bucketing counts: {e}")))?;
+        let scratch = &self.scratch;
+        let run = unfinished(&mut self.run)?;
+        self.buckets = (run.add_bucketed(group, &parts, scratch)).map_err(js_error)?;
+        Ok(buckets_array(&self.buckets, parts.len()))
     }
 
     /// Takes in bucket `k` of the current group's colors (`smoothBucket`'s
@@ -698,6 +716,47 @@ impl StepwiseRun {
         flushed(sink)?;
         Ok(report_object(&report))
     }
+}
+
+/// A group's buckets as `{ name, members, own, key, parts }` (`parts`: the
+/// files that hold each one's bytes, in order, when `parts` workers
+/// bucketed it).
+fn buckets_array(buckets: &[colorsmooth::Bucket], parts: usize) -> Array {
+    (buckets.iter())
+        .map(|b| {
+            let o = Object::new();
+            set(&o, "name", b.name.as_str());
+            set(&o, "members", b.members as f64);
+            set(&o, "own", b.own as f64);
+            let key: Array = b.key.iter().map(|&k| JsValue::from(k as f64)).collect();
+            set(&o, "key", key);
+            let files: Array = (colorsmooth::part_names(&b.name, parts).into_iter())
+                .map(JsValue::from)
+                .collect();
+            set(&o, "parts", files);
+            JsValue::from(o)
+        })
+        .collect()
+}
+
+/// Buckets the records of `job` (one of `BudgetRun.bucketingJobs`) of the
+/// input read through `input` into part files of `scratch` (their names
+/// in the job's buckets' `parts`); `progress(pass, done, total)` is told
+/// the records done. Its counts, for `BudgetRun.addBucketed`.
+#[wasm_bindgen(js_name = bucketPart)]
+pub fn bucket_part(
+    input: JsValue,
+    job: JsValue,
+    scratch: JsValue,
+    progress: Option<Function>,
+) -> JsResult<JsValue> {
+    let job: colorsmooth::BucketingJob = serde_wasm_bindgen::from_value(job)
+        .map_err(|e| JsError::new(&format!("a bucketing job: {e}")))?;
+    let scratch = JsScratch { space: scratch };
+    let counts =
+        colorsmooth::bucket_part(input_arg(input, "input")?, &job, &scratch, &told(&progress))
+            .map_err(js_error)?;
+    serde_wasm_bindgen::to_value(&counts).map_err(|e| JsError::new(&e.to_string()))
 }
 
 /// Smooths the tile whose bucket is `name` in `scratch` (a `BudgetRun`'s
