@@ -425,10 +425,10 @@ impl TiledInput {
         });
         let stream = &self.stream;
         let mut writers: KeyMap<(usize, BucketWriter)> = KeyMap::default();
+        // The parts of one pass share one pass's buffers.
+        let buffer = (bucket_buffer(keys.len()) / parts.max(1)).max(4 << 10);
         for (k, (key, name)) in keys.iter().zip(names).enumerate() {
             let file = scratch.create(name)?;
-            // The parts of one pass share one pass's buffers.
-            let buffer = (bucket_buffer(keys.len()) / parts.max(1)).max(4 << 10);
             writers.insert(*key, (k, BufWriter::with_capacity(buffer, file)));
         }
         let mut counts = GroupCounts {

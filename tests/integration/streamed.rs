@@ -114,6 +114,20 @@ fn a_budget_run_over_many_batches_and_chunks_writes_the_whole_run_s_file() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A `width` × `height` Kinect-like scene, clean, and as a big-endian
+/// binary PLY with Gaussian noise (σ 12, seed `seed`) on its colors.
+fn noisy_scene_ply(width: usize, height: usize, seed: u64) -> (colorsmooth::PointCloud, Vec<u8>) {
+    let cloud = colorsmooth::make_scene("kinect", width, height, false, 0).unwrap();
+    let noisy =
+        colorsmooth::add_noise(&cloud, colorsmooth::Noise::Gaussian { sigma: 12.0 }, seed).unwrap();
+    let mut ply = colorsmooth::ply::PlyFile::from_cloud(&cloud, "scene");
+    ply.set_colors(&noisy, &vec![true; noisy.len()]).unwrap();
+    (
+        cloud,
+        ply.to_bytes(colorsmooth::ply::Format::BinaryBigEndian),
+    )
+}
+
 /// Readers over `Read + Seek` and storage behind the trait: a LAZ and a
 /// binary PLY streamed from buffers in memory, their buckets and results
 /// in memory, into a buffer — the whole run's bytes, and nothing left in
@@ -121,12 +135,7 @@ fn a_budget_run_over_many_batches_and_chunks_writes_the_whole_run_s_file() {
 /// the whole run's.
 #[test]
 fn a_budget_run_streams_from_and_to_buffers_with_its_buckets_in_memory() {
-    let cloud = colorsmooth::make_scene("kinect", 160, 120, false, 0).unwrap();
-    let noisy =
-        colorsmooth::add_noise(&cloud, colorsmooth::Noise::Gaussian { sigma: 12.0 }, 3).unwrap();
-    let mut ply = colorsmooth::ply::PlyFile::from_cloud(&cloud, "scene");
-    ply.set_colors(&noisy, &vec![true; noisy.len()]).unwrap();
-    let ply = ply.to_bytes(colorsmooth::ply::Format::BinaryBigEndian);
+    let (cloud, ply) = noisy_scene_ply(160, 120, 3);
     // The noisy scene's reference is the clean one, in another encoding.
     let clean = colorsmooth::ply::PlyFile::from_cloud(&cloud, "clean")
         .to_bytes(colorsmooth::ply::Format::BinaryLittleEndian);
@@ -537,12 +546,7 @@ fn a_group_bucketed_apart_by_ranges_of_records_gives_the_single_pass_s_buckets()
         BatchOrder, BudgetRun, Scratch, TileColors, bucket_part, part_names, smooth_bucket,
     };
     use std::io::Read;
-    let cloud = colorsmooth::make_scene("kinect", 120, 90, false, 0).unwrap();
-    let noisy =
-        colorsmooth::add_noise(&cloud, colorsmooth::Noise::Gaussian { sigma: 12.0 }, 5).unwrap();
-    let mut ply = colorsmooth::ply::PlyFile::from_cloud(&cloud, "scene");
-    ply.set_colors(&noisy, &vec![true; noisy.len()]).unwrap();
-    let ply = ply.to_bytes(colorsmooth::ply::Format::BinaryBigEndian);
+    let (_, ply) = noisy_scene_ply(120, 90, 5);
     let options = SmoothOptions::new(Filter::Bilateral, Method::Variation).with_radius(0.06);
     let source =
         || colorsmooth::io::Input::new("scene.ply", Box::new(Cursor::new(ply.clone()))).unwrap();

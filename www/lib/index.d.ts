@@ -308,7 +308,6 @@ export class BudgetRun {
   finish(output: FileHandle): BudgetReport;
   free(): void;
 }
-/** Smooths the bucket `name` of a BudgetRun over `points` points: its colors as bytes, for `addTile`. */
 /** A tile's bucket in a run's scratch space: its bytes are its `parts` files', in order. */
 export interface BudgetBucket { name: string; members: number; own: number; key: [number, number]; parts: string[] }
 /** A range of a group's records to bucket in another worker (`BudgetRun.bucketingJobs`). */
@@ -317,6 +316,7 @@ export interface BucketingJob { origin: [number, number, number]; color_levels: 
 export interface BucketingCounts { members: number[]; own: number[]; own_sum: number[]; valid: number }
 /** Buckets `job`'s records of `input` into part files of `scratch`: its counts. */
 export function bucketPart(input: FileHandle, job: BucketingJob, scratch: ScratchSpace, progress?: (pass: string, done: number, total: number) => void): BucketingCounts;
+/** Smooths the bucket `name` of a BudgetRun over `points` points: its colors as bytes, for `addTile`. */
 export function smoothBucket(scratch: ScratchSpace, name: string, options: SmoothOptions, points: number): Uint8Array;
 /** A LAZ or COPC split into at most `parts` ranges of whole chunks, `[firstPoint, points]`; null if it cannot be decoded apart. */
 export function decodeRanges(input: FileHandle, parts: number): [number, number][] | null;
