@@ -28,7 +28,8 @@
 //! draws of a streamed cloud), `reference` (a streamed run's score
 //! against a file of the same points), `bucket` and `results` (the two on-disk
 //! formats), `storage` (where they live), `budget` (a file larger than
-//! memory on one machine) and `jobs` (a plan's jobs on many).
+//! memory on one machine), `jobs` (a plan's jobs on many) and `region`
+//! (one box of a file, SPEC §11: a tile whose square is the box).
 
 mod bucket;
 mod budget;
@@ -37,6 +38,7 @@ mod grid;
 mod in_memory;
 mod jobs;
 mod reference;
+mod region;
 mod results;
 mod sample;
 mod storage;
@@ -53,6 +55,7 @@ pub use jobs::{
     merge_jobs, plan_jobs, run_job,
 };
 pub use reference::AgainstReference;
+pub use region::{Region, RegionFile, RegionPoints};
 pub use results::Results;
 pub use sample::Sample;
 pub use storage::{Folder, Scratch, ScratchFile};

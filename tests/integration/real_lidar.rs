@@ -610,3 +610,83 @@ fn the_copc_nodes_that_meet_a_box_hold_its_points_and_only_they_are_read() {
     assert!(e.contains("COPC node 0-0-0-0 holds a point at ("), "{e}");
     assert!(e.contains("outside its cube from ("), "{e}");
 }
+
+/// SPEC §11's region of a file: the points in a closed box, each with the
+/// whole run's record (colors and every other byte), computed over the box
+/// and its halo only — a COPC by the nodes near the box — and written as a
+/// plain LAS or LAZ that holds just them.
+#[test]
+fn a_region_s_points_get_the_whole_run_s_records_and_are_written_as_a_file_of_their_own() {
+    use colorsmooth::{Region, RegionFile, io::Input};
+    for (name, convention, copc, radius) in LAS_FILES {
+        let bytes = las_bytes(name);
+        let las = las_of(&CloudFile::parse(&bytes).unwrap());
+        let length = las.record_length();
+        let region_file = RegionFile::open(
+            Input::new(name, Box::new(std::io::Cursor::new(bytes.clone()))).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(region_file.is_copc(), copc, "{name}");
+        assert_eq!(region_file.origin(), las.origin(), "{name}");
+        let bounds = region_file.bounds();
+        let at = |k: usize, f: f64| bounds.min[k] + f * (bounds.max[k] - bounds.min[k]);
+        // A box inside the cloud on every axis, and one around all of it.
+        let inner = Region::new(
+            [at(0, 0.3), at(1, 0.2), at(2, -0.01)],
+            [at(0, 0.65), at(1, 0.7), at(2, 0.97)],
+        )
+        .unwrap();
+        let around = Region::new(bounds.min.map(|v| v - 1.0), bounds.max.map(|v| v + 1.0)).unwrap();
+        let coordinates: Vec<[f64; 3]> = (las.records().chunks_exact(length))
+            .map(|r| coordinates_of(&bytes, r))
+            .collect();
+        for options in [
+            options(radius),
+            SmoothOptions::new(Filter::Lattice, Method::Original).with_radius(radius),
+            SmoothOptions::new(Filter::Gaussian, Method::Variation).with_radius(radius),
+        ] {
+            let out = colorsmooth::smooth(las.cloud(), &options).unwrap();
+            let mut whole = las.clone();
+            whole.set_colors(&out.colors, &out.smoothed).unwrap();
+            for region in [inner, around] {
+                let what = format!(
+                    "{name}, {:?} {:?}, {region:?}",
+                    options.filter, options.method
+                );
+                let points = region_file.smooth(&region, &options, None).unwrap();
+                assert_eq!(points.convention, convention, "{what}");
+                let mut indices = points.indices.clone();
+                indices.sort();
+                let expected: Vec<u64> = (0..coordinates.len() as u64)
+                    .filter(|&i| region.holds(coordinates[i as usize]))
+                    .collect();
+                assert!(!expected.is_empty(), "{what}: points in the box");
+                assert_eq!(indices, expected, "{what}: the box's points");
+                if !copc {
+                    assert_eq!(points.indices, expected, "{what}: in file order");
+                }
+                for (j, &i) in points.indices.iter().enumerate() {
+                    let i = i as usize;
+                    assert_eq!(
+                        &points.records[j * length..(j + 1) * length],
+                        &whole.records()[i * length..(i + 1) * length],
+                        "{what}: point {i}'s record"
+                    );
+                    assert_eq!(
+                        points.levels[j], out.colors[i],
+                        "{what}: point {i}'s levels"
+                    );
+                    assert_eq!(points.coordinates[j], coordinates[i], "{what}");
+                }
+                // Written as a file of its own: a plain LAS or LAZ of just
+                // those records, read back as they are.
+                let mut written = std::io::Cursor::new(Vec::new());
+                region_file.write(&points, &mut written).unwrap();
+                let back = las_of(&CloudFile::parse(written.get_ref()).unwrap());
+                assert!(!back.is_copc(), "{what}");
+                assert_eq!(back.is_compressed(), las.is_compressed(), "{what}");
+                assert_eq!(back.records(), &points.records[..], "{what}");
+            }
+        }
+    }
+}

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use colorsmooth::{
-    CloudFile, Encoding, Folder, IndexKind, Means, MemoryBudget, Result, SmoothOptions, Smoother,
+    CloudFile, Encoding, Folder, IndexKind, Means, MemoryBudget, Region, RegionFile, Result,
+    SmoothOptions, Smoother, WideLevels,
 };
 use serde_json::json;
 
@@ -54,6 +55,23 @@ pub(crate) struct SmoothArgs {
     /// the same points (UQI, MSE, PSNR over every point valid in both).
     #[arg(long, requires = "memory")]
     pub(crate) reference: Option<PathBuf>,
+    /// Smooth and write only the points in this box of the file's
+    /// coordinates, minx,miny,minz,maxx,maxy,maxz (its faces included;
+    /// SPEC §11), each with the whole run's colors: a LAS, LAZ or COPC input
+    /// (a COPC reads only the nodes near the box), written as a plain LAS
+    /// or LAZ with every other dimension and VLR. batch is refused.
+    #[arg(long, value_parser = parse_region, conflicts_with_all = ["memory", "tile_size", "format"])]
+    pub(crate) region: Option<Region>,
+    /// With --region: how the input's 16-bit colors hold levels (8-bit,
+    /// x256 or x257), e.g. as a run over the whole file decided it
+    /// [default: a COPC's from the points read, region and halo; any other
+    /// file's from all of its points, as the whole run decides].
+    #[arg(long, requires = "region", value_parser = parse_name::<WideLevels>)]
+    pub(crate) color_convention: Option<WideLevels>,
+}
+
+fn parse_region(text: &str) -> std::result::Result<Region, String> {
+    Region::parse(text).map_err(|e| e.to_string())
 }
 
 impl SmoothArgs {
@@ -73,6 +91,9 @@ pub(crate) fn smooth(a: &SmoothArgs) -> Result<()> {
     let options = a.options.options()?; // before reading: bad parameters never wait on I/O
     if let Some(budget) = a.memory {
         return smooth_within(a, &options, budget, started);
+    }
+    if let Some(region) = &a.region {
+        return smooth_region(a, &options, region, started);
     }
     let mut file = CloudFile::read(&a.input)?;
     let read_ms = ms(started);
@@ -199,5 +220,63 @@ fn smooth_within(
             proposed_radius: report.proposed_radius,
         },
     );
+    Ok(())
+}
+
+/// `smooth --region BOX`: the region's points with the whole run's colors
+/// (SPEC §11), written as a file of their own.
+fn smooth_region(
+    a: &SmoothArgs,
+    options: &SmoothOptions,
+    region: &Region,
+    started: Instant,
+) -> Result<()> {
+    let file = RegionFile::open(colorsmooth::io::Input::open(&a.input)?)?;
+    let points = file.smooth(region, options, a.color_convention)?;
+    if points.indices.is_empty() {
+        let bounds = file.bounds();
+        return Err(colorsmooth::Error::InvalidParameter {
+            name: "region",
+            value: format!(
+                "from {:?} to {:?} (the header's bounds are {:?} to {:?})",
+                region.min, region.max, bounds.min, bounds.max
+            ),
+            reason: "holds none of the file's points",
+        });
+    }
+    write_file_atomically(&a.output, |out| file.write(&points, out))?;
+    let smoothed = points.smoothed.iter().filter(|&&s| s).count();
+    let nodes = points.read.copc_nodes;
+    if a.run.json {
+        let report = json!({
+            "input": a.input.display().to_string(),
+            "output": a.output.display().to_string(),
+            "parameters": options.to_json(),
+            "region": {"min": region.min, "max": region.max},
+            "points": points.indices.len(),
+            "halo_points": points.halo_points,
+            "smoothed": smoothed,
+            "color_convention": points.convention.name(),
+            "copc_nodes_read": nodes.map(|n| n.0),
+            "copc_nodes": nodes.map(|n| n.1),
+            "point_bytes_read": points.read.point_bytes,
+            "total_ms": ms(started),
+        });
+        println!("{report}");
+    } else {
+        let read = match nodes {
+            Some((read, all)) => format!("{read} of {all} COPC nodes read"),
+            None => "the whole file read".to_string(),
+        };
+        println!(
+            "region: {} points smoothed with {} halo points ({smoothed} smoothed); {read} ({} bytes of point data); colors {}; wrote {} in {:.0} ms",
+            points.indices.len(),
+            points.halo_points,
+            points.read.point_bytes,
+            points.convention.name(),
+            a.output.display(),
+            ms(started)
+        );
+    }
     Ok(())
 }

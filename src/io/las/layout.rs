@@ -156,6 +156,11 @@ impl RecordLayout {
         })
     }
 
+    /// The header's minimum and maximum of each scaled coordinate.
+    pub(crate) fn bounds(&self) -> [[f64; 2]; 3] {
+        self.bounds
+    }
+
     /// The point records' bytes (checked against overflow by `of_header`).
     pub(crate) fn points_len(&self) -> u64 {
         self.count * self.record_length as u64

@@ -17,10 +17,12 @@ mod copc;
 mod frame;
 mod layout;
 mod laz_checks;
+mod region;
 mod stream;
 
 use frame::Frame;
 use layout::{RecordLayout, declared_points};
+pub use region::NearRead;
 pub(crate) use stream::DECODED_RECORDS;
 pub use stream::{CopcNode, LasStream};
 

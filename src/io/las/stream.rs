@@ -521,6 +521,21 @@ impl LasStream {
         self.frame.layout.count
     }
 
+    /// The header's layout of the records.
+    pub(crate) fn layout(&self) -> &RecordLayout {
+        &self.frame.layout
+    }
+
+    /// The file's length in bytes.
+    pub(super) fn file_len(&self) -> u64 {
+        self.input.len()
+    }
+
+    /// Everything but the point records.
+    pub(super) fn frame(&self) -> &Frame {
+        &self.frame
+    }
+
     /// True for LAZ (and COPC).
     pub fn is_compressed(&self) -> bool {
         self.frame.vlr.is_some()

@@ -1,0 +1,260 @@
+//! A region of a file (SPEC §11): the points inside a closed box, each
+//! with the whole run's result, computed over the box grown by the halo —
+//! one tile whose square is the box. A COPC is read by its nodes, so a
+//! viewer's region costs the bytes of the nodes near it; any other LAS or
+//! LAZ is read through once.
+//!
+//! The halo is taken in the run's own frame, as the tiles take theirs: a
+//! point joins when its f32 position (relative to the header's origin) is
+//! within the grown halo of the box's f32 image on each axis, so the region
+//! and the whole run see the same neighbours whatever the roundings.
+
+use crate::color_space::{WideLevels, WideLevelsScan};
+use crate::error::{Error, Result};
+use crate::halo::halo_along;
+use crate::io::Input;
+use crate::io::las::{LasStream, NearRead};
+use crate::options::{Method, SmoothOptions};
+
+use super::in_memory::smooth_members;
+
+/// A closed box, `min ≤ c ≤ max` on each axis, in a file's coordinates.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Region {
+    /// The lower corner.
+    pub min: [f64; 3],
+    /// The upper corner.
+    pub max: [f64; 3],
+}
+
+impl Region {
+    /// The box from `min` to `max`: finite corners, `min ≤ max` on each axis.
+    pub fn new(min: [f64; 3], max: [f64; 3]) -> Result<Self> {
+        for (k, axis) in ["x", "y", "z"].into_iter().enumerate() {
+            if !(min[k].is_finite() && max[k].is_finite()) {
+                return Err(Error::invalid(
+                    "region",
+                    format!("{axis} from {} to {}", min[k], max[k]),
+                    "needs finite corners",
+                ));
+            }
+            if min[k] > max[k] {
+                return Err(Error::invalid(
+                    "region",
+                    format!("{axis} from {} to {}", min[k], max[k]),
+                    "needs each minimum at most its maximum",
+                ));
+            }
+        }
+        Ok(Region { min, max })
+    }
+
+    /// The box written `minx,miny,minz,maxx,maxy,maxz`.
+    pub fn parse(text: &str) -> Result<Self> {
+        let values: Vec<f64> = (text.split(','))
+            .map(|v| v.trim().parse::<f64>())
+            .collect::<std::result::Result<_, _>>()
+            .ok()
+            .filter(|v: &Vec<f64>| v.len() == 6)
+            .ok_or_else(|| {
+                Error::invalid(
+                    "region",
+                    text,
+                    "must be six numbers minx,miny,minz,maxx,maxy,maxz",
+                )
+            })?;
+        Region::new(
+            [values[0], values[1], values[2]],
+            [values[3], values[4], values[5]],
+        )
+    }
+
+    /// True when `c` lies in the box (its faces included).
+    pub fn holds(&self, c: [f64; 3]) -> bool {
+        (0..3).all(|k| self.min[k] <= c[k] && c[k] <= self.max[k])
+    }
+}
+
+/// A LAS, LAZ or COPC file opened for regions: its frame (and a COPC's
+/// hierarchy) read, no point yet.
+#[derive(Debug)]
+pub struct RegionFile {
+    stream: LasStream,
+}
+
+/// A region's points, smoothed: in hierarchy order for a COPC (nodes as
+/// the hierarchy lists them, points in node order), else in file order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RegionPoints {
+    /// Each point's index in the file.
+    pub indices: Vec<u64>,
+    /// Each point's record as the file holds it, its new color written in
+    /// (as the whole run writes it), one after the other.
+    pub records: Vec<u8>,
+    /// Each point's coordinates as the file stores them (scaled).
+    pub coordinates: Vec<[f64; 3]>,
+    /// Each point's new R, G, B values as the file stores them.
+    pub values: Vec<[u16; 3]>,
+    /// Each point's new levels.
+    pub levels: Vec<[u8; 3]>,
+    /// Whether each point was smoothed.
+    pub smoothed: Vec<bool>,
+    /// The color convention the levels were read and written in.
+    pub convention: WideLevels,
+    /// The halo's points: those near the region, outside it.
+    pub halo_points: usize,
+    /// What was read for it.
+    pub read: NearRead,
+}
+
+impl RegionFile {
+    /// Opens `input`, which must be a LAS, LAZ or COPC file.
+    pub fn open(input: Input) -> Result<Self> {
+        let head = input.bytes_at(0, 4)?;
+        if !crate::io::las::LasFile::sniff(&head) {
+            return Err(Error::invalid(
+                "region",
+                input.name(),
+                "is read from a LAS, LAZ or COPC file (SPEC §11); this file is not one",
+            ));
+        }
+        Ok(RegionFile {
+            stream: LasStream::framed(input)?,
+        })
+    }
+
+    /// The stream read (its nodes, its points).
+    pub fn stream(&self) -> &LasStream {
+        &self.stream
+    }
+
+    /// The local origin every run of the file takes: ⌊the header's minimum⌋.
+    pub fn origin(&self) -> [f64; 3] {
+        self.stream.layout().origin
+    }
+
+    /// The header's bounds, as a box (they may be looser than the points,
+    /// or tighter: a point outside them is still read).
+    pub fn bounds(&self) -> Region {
+        let b = self.stream.layout().bounds();
+        Region {
+            min: b.map(|[low, _]| low),
+            max: b.map(|[_, high]| high),
+        }
+    }
+
+    /// True for a COPC: a region reads only the nodes near it.
+    pub fn is_copc(&self) -> bool {
+        self.stream.copc_nodes().is_some()
+    }
+
+    /// Smooths `region` with `options`: each of its points gets the whole
+    /// run's result when `convention` is the whole file's (a COPC's region
+    /// otherwise decides it from the points it reads, region and halo;
+    /// any other file from all of its points, as the whole run does).
+    /// `batch` is refused: its patches chain across the whole cloud.
+    pub fn smooth(
+        &self,
+        region: &Region,
+        options: &SmoothOptions,
+        convention: Option<WideLevels>,
+    ) -> Result<RegionPoints> {
+        if options.method == Method::Batch {
+            return Err(Error::invalid(
+                "method",
+                "batch",
+                "is refused for a region (SPEC §11): its patches chain across the whole cloud; smooth the whole file",
+            ));
+        }
+        let layout = *self.stream.layout();
+        let origin = layout.origin;
+        // The box's image in the run's f32 frame, grown by the halo as the
+        // tile grid grows it.
+        let halo = halo_along(options).map(|h| h * (1.0 + 1e-6) + 1e-6);
+        let image = |v: f64, o: f64| f64::from((v - o) as f32);
+        let low: [f64; 3] = std::array::from_fn(|k| image(region.min[k], origin[k]) - halo[k]);
+        let high: [f64; 3] = std::array::from_fn(|k| image(region.max[k], origin[k]) + halo[k]);
+        // The nodes to read: a margin past the f32 box for its roundings.
+        let margin = |v: f64| (v.abs() + 1.0) * 1e-6;
+        let read_min = std::array::from_fn(|k| origin[k] + low[k] - margin(low[k]));
+        let read_max = std::array::from_fn(|k| origin[k] + high[k] + margin(high[k]));
+        let near =
+            |p: [f32; 3]| (0..3).all(|k| low[k] <= f64::from(p[k]) && f64::from(p[k]) <= high[k]);
+        let length = layout.record_length;
+        let (mut indices, mut records) = (Vec::new(), Vec::new());
+        let mut whole_file = WideLevelsScan::default();
+        let read = self
+            .stream
+            .for_each_record_near(read_min, read_max, &mut |index, record| {
+                whole_file.add(layout.rgb(record));
+                if near(layout.position(record, origin)) {
+                    indices.push(index);
+                    records.extend_from_slice(record);
+                }
+                Ok(())
+            })?;
+        let convention = convention.unwrap_or_else(|| match read.copc_nodes {
+            Some(_) => {
+                let mut members = WideLevelsScan::default();
+                records
+                    .chunks_exact(length)
+                    .for_each(|r| members.add(layout.rgb(r)));
+                members.decide()
+            }
+            None => whole_file.decide(),
+        });
+        // Smoothed as the whole run visits them: in file order.
+        let mut order: Vec<usize> = (0..indices.len()).collect();
+        order.sort_by_key(|&m| indices[m]);
+        let record = |m: usize| &records[m * length..(m + 1) * length];
+        let positions = order
+            .iter()
+            .map(|&m| layout.position(record(m), origin))
+            .collect();
+        let colors = (order.iter())
+            .map(|&m| layout.rgb(record(m)).map(|v| convention.level(v)))
+            .collect();
+        let own: Vec<bool> = (order.iter())
+            .map(|&m| region.holds(layout.coordinates(record(m))))
+            .collect();
+        let out = smooth_members(positions, colors, &own, None, options)?;
+        let mut result_of = vec![usize::MAX; indices.len()];
+        for (place, &m) in order.iter().enumerate() {
+            result_of[m] = place;
+        }
+        let mut points = RegionPoints {
+            indices: Vec::new(),
+            records: Vec::new(),
+            coordinates: Vec::new(),
+            values: Vec::new(),
+            levels: Vec::new(),
+            smoothed: Vec::new(),
+            convention,
+            halo_points: 0,
+            read,
+        };
+        for (m, &place) in result_of.iter().enumerate() {
+            if !own[place] {
+                points.halo_points += 1;
+                continue;
+            }
+            let mut bytes = record(m).to_vec();
+            if out.smoothed[place] {
+                layout.set_rgb(&mut bytes, out.colors[place], convention);
+            }
+            points.indices.push(indices[m]);
+            points.coordinates.push(layout.coordinates(&bytes));
+            points.values.push(layout.rgb(&bytes));
+            points.levels.push(out.colors[place]);
+            points.smoothed.push(out.smoothed[place]);
+            points.records.extend_from_slice(&bytes);
+        }
+        Ok(points)
+    }
+
+    /// Writes `points` (of this file) as a plain LAS or LAZ of their own
+    /// ([`LasStream::write_records`]).
+    pub fn write(&self, points: &RegionPoints, out: &mut dyn crate::io::Sink) -> Result<()> {
+        self.stream.write_records(&points.records, out)
+    }
+}
