@@ -42,7 +42,7 @@ if ! python3 -c "import laspy, lazrs, numpy, dask.distributed" 2>/dev/null; then
   python3 -m pip install --quiet "laspy==2.7.0" "lazrs==0.8.2" numpy "dask[distributed]==2026.11.0"
 fi
 
-if [ ! -d node_modules/binaryen ] || [ ! -d node_modules/playwright-core ] || [ ! -d node_modules/three ] || [ package.json -nt node_modules/.package-lock.json ]; then
+if [ ! -d node_modules/binaryen ] || [ ! -d node_modules/playwright-core ] || [ ! -d node_modules/three ] || [ ! -d node_modules/copc ] || [ ! -d node_modules/@loaders.gl/las ] || [ package.json -nt node_modules/.package-lock.json ]; then
   say "installing npm packages"
   npm install --no-audit --no-fund
 fi

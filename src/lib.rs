@@ -64,6 +64,7 @@ pub use tiles::{
     BudgetRun, Fingerprint, Folder, GroupCounts, Job, JobSize, MemoryBudget, Merged, OPEN_BUCKETS,
     PLAN_FORMAT, Pass, Plan, Region, RegionFile, RegionPoints, Results, Sample, Scratch,
     ScratchFile, Tile, TileColors, TileGrid, TiledInput, bucket_members, bucket_part,
-    job_file_bytes, job_file_name, merge_jobs, part_names, plan_jobs, plan_tiles, run_job,
-    smooth_bucket, smooth_in_tiles, smooth_tile, smooth_within_budget, tile_halo, tile_of,
+    job_file_bytes, job_file_name, local_positions, merge_jobs, part_names, plan_jobs, plan_tiles,
+    run_job, smooth_bucket, smooth_in_tiles, smooth_own, smooth_tile, smooth_within_budget,
+    tile_halo, tile_of,
 };

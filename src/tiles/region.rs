@@ -14,6 +14,7 @@ use crate::error::{Error, Result};
 use crate::halo::halo_along;
 use crate::io::Input;
 use crate::io::las::{LasStream, NearRead};
+use crate::method::SmoothOutput;
 use crate::options::{Method, SmoothOptions};
 
 use super::in_memory::smooth_members;
@@ -73,6 +74,56 @@ impl Region {
     pub fn holds(&self, c: [f64; 3]) -> bool {
         (0..3).all(|k| self.min[k] <= c[k] && c[k] <= self.max[k])
     }
+}
+
+/// SPEC §11 refuses `batch` for a region and for given points: its
+/// patches chain across the whole cloud.
+fn refuse_batch(options: &SmoothOptions) -> Result<()> {
+    match options.method {
+        Method::Batch => Err(Error::invalid(
+            "method",
+            "batch",
+            "is refused for a region or given points (SPEC §11): its patches chain across the whole cloud; smooth the whole file",
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// SPEC §11's given points: the first `own` of `positions` and `colors`
+/// (levels) are the caller's own points, the rest their halo; each own
+/// point gets the result of the whole run over all of them, in the order
+/// given. That is the whole cloud's result when the positions are the
+/// whole run's (f32 of x − o, [`local_positions`]) and the halo holds every
+/// valid point within [`halo_along`] of the own points' box. The output
+/// holds the own points only.
+pub fn smooth_own(
+    positions: Vec<[f32; 3]>,
+    colors: Vec<[u8; 3]>,
+    own: usize,
+    options: &SmoothOptions,
+) -> Result<SmoothOutput> {
+    refuse_batch(options)?;
+    crate::cloud::check_same_length(positions.len(), colors.len())?;
+    if own > positions.len() {
+        return Err(Error::LengthMismatch {
+            what: format!("{own} own points of {} given", positions.len()),
+        });
+    }
+    let marks: Vec<bool> = (0..positions.len()).map(|k| k < own).collect();
+    let mut out = smooth_members(positions, colors, &marks, None, options)?;
+    out.colors.truncate(own);
+    out.smoothed.truncate(own);
+    out.radius.truncate(own);
+    out.entropy.truncate(own);
+    Ok(out)
+}
+
+/// Positions in a run's frame: each coordinate less `origin`, narrowed to
+/// f32 as the readers narrow it (the given points' positions, SPEC §11).
+pub fn local_positions(coordinates: &[[f64; 3]], origin: [f64; 3]) -> Vec<[f32; 3]> {
+    (coordinates.iter())
+        .map(|c| [0, 1, 2].map(|k| (c[k] - origin[k]) as f32))
+        .collect()
 }
 
 /// A LAS, LAZ or COPC file opened for regions: its frame (and a COPC's
@@ -159,13 +210,7 @@ impl RegionFile {
         options: &SmoothOptions,
         convention: Option<WideLevels>,
     ) -> Result<RegionPoints> {
-        if options.method == Method::Batch {
-            return Err(Error::invalid(
-                "method",
-                "batch",
-                "is refused for a region (SPEC §11): its patches chain across the whole cloud; smooth the whole file",
-            ));
-        }
+        refuse_batch(options)?;
         let layout = *self.stream.layout();
         let origin = layout.origin;
         // The box's image in the run's f32 frame, grown by the halo as the

@@ -690,3 +690,91 @@ fn a_region_s_points_get_the_whole_run_s_records_and_are_written_as_a_file_of_th
         }
     }
 }
+
+/// SPEC §11's given points, as a viewer holds them: a COPC node's points
+/// as its own, every point near its box from the other nodes as halo, in
+/// the run's frame (f32 of x − o) — each own point gets the whole run's
+/// colors.
+#[test]
+fn a_copc_node_given_with_its_neighbours_as_halo_gets_the_whole_run_s_colors() {
+    use colorsmooth::io::{Input, las::LasStream};
+    use colorsmooth::{halo_along, local_positions, smooth_own};
+    for (name, convention, copc, radius) in LAS_FILES {
+        if !copc {
+            continue;
+        }
+        let bytes = las_bytes(name);
+        let las = las_of(&CloudFile::parse(&bytes).unwrap());
+        let stream = LasStream::framed(
+            Input::new(name, Box::new(std::io::Cursor::new(bytes.clone()))).unwrap(),
+        )
+        .unwrap();
+        let length = las.record_length();
+        let origin = las.origin();
+        let every: Vec<([f64; 3], [u8; 3])> = (las.records().chunks_exact(length))
+            .zip(&las.cloud().colors)
+            .map(|(r, &c)| (coordinates_of(&bytes, r), c))
+            .collect();
+        for options in [
+            options(radius),
+            SmoothOptions::new(Filter::Lattice, Method::Original).with_radius(radius),
+        ] {
+            let whole = colorsmooth::smooth(las.cloud(), &options).unwrap();
+            let halo = halo_along(&options);
+            for node in stream.copc_nodes().unwrap() {
+                let mut records = Vec::new();
+                stream.read_copc_node(&node, &mut records).unwrap();
+                let own: Vec<u64> = (node.first..node.first + node.points).collect();
+                let own_positions = local_positions(
+                    &own.iter().map(|&i| every[i as usize].0).collect::<Vec<_>>(),
+                    origin,
+                );
+                let (mut low, mut high) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+                for p in &own_positions {
+                    for k in 0..3 {
+                        low[k] = low[k].min(f64::from(p[k]) - halo[k]);
+                        high[k] = high[k].max(f64::from(p[k]) + halo[k]);
+                    }
+                }
+                let all_positions =
+                    local_positions(&every.iter().map(|e| e.0).collect::<Vec<_>>(), origin);
+                let near = |i: usize| {
+                    (0..3).all(|k| {
+                        low[k] <= f64::from(all_positions[i][k])
+                            && f64::from(all_positions[i][k]) <= high[k]
+                    })
+                };
+                let halo_points: Vec<usize> = (0..every.len())
+                    .filter(|&i| {
+                        !(node.first..node.first + node.points).contains(&(i as u64)) && near(i)
+                    })
+                    .collect();
+                let members: Vec<usize> = (own.iter().map(|&i| i as usize))
+                    .chain(halo_points.iter().copied())
+                    .collect();
+                let positions = members.iter().map(|&i| all_positions[i]).collect();
+                let colors = members.iter().map(|&i| every[i].1).collect();
+                assert_eq!(las.color_levels(), convention);
+                let out = smooth_own(positions, colors, own.len(), &options).unwrap();
+                assert_eq!(out.colors.len(), own.len());
+                for (k, &i) in own.iter().enumerate() {
+                    assert_eq!(
+                        out.colors[k], whole.colors[i as usize],
+                        "{name}, {:?}: node {:?}'s point {i}",
+                        options.filter, node.key
+                    );
+                }
+            }
+        }
+    }
+    // batch is refused, and more own points than given.
+    let batch = SmoothOptions::new(Filter::Bilateral, Method::Batch);
+    let e = smooth_own(vec![[0.0; 3]], vec![[0; 3]], 1, &batch)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("batch") && e.contains("SPEC §11"), "{e}");
+    let e = smooth_own(vec![[0.0; 3]], vec![[0; 3]], 2, &options(1.0))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("2 own points of 1 given"), "{e}");
+}

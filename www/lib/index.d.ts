@@ -133,6 +133,22 @@ export const DEFAULT_NOISE: Readonly<Required<Omit<NoiseOptions, 'kind' | 'width
 
 export function smooth(positions: Float32Array, colors: ColorInputValues, options?: SmoothOptions, control?: ColorControl): SmoothResult;
 export function uqi(reference: Uint8Array, other: Uint8Array, positions?: Float32Array): Quality;
+/** SPEC §9's color conventions: how a file's 16-bit values hold 8-bit levels. */
+export type ColorConvention = '8-bit' | 'x256' | 'x257';
+/**
+ * SPEC §11's given points (a viewer's node with its neighbours): the first `ownCount` points are the caller's own,
+ * the rest their halo; each own point gets the whole run's result over all of them. Positions are f32 relative to
+ * an origin the caller names (givenPoints), colors levels. The result holds the own points only, colors as levels.
+ */
+export function smoothOwn(positions: Float32Array, colors: Uint8Array, ownCount: number, options?: SmoothOptions): SmoothResult<Uint8Array>;
+/** A file's points as smoothOwn takes them: each coordinate less `origin` narrowed to f32, the 16-bit values' levels in `convention`. */
+export function givenPoints(coordinates: Float64Array, origin: Float64Array, values: Uint16Array, convention: ColorConvention): { positions: Float32Array; colors: Uint8Array };
+/** The 16-bit values a file in `convention` stores for new `levels`, a band's old value kept where its level did not change. */
+export function storedValues(levels: Uint8Array, values: Uint16Array, convention: ColorConvention): Uint16Array;
+/** How `values` hold levels, decided over all of them (SPEC §9): only a whole file's values give the whole run's. */
+export function colorConvention(values: Uint16Array): ColorConvention;
+/** How far from a point, along x, y and z, the points its result depends on may lie: the halo to gather around own points. */
+export function haloAlong(options?: SmoothOptions): Float64Array;
 /** The windowed UQI (Wang & Bovik): mean Q over every 8×8 window of an organized width×height cloud whose 64 points have finite positions (all points count without positions). */
 export function windowedUqi(reference: Uint8Array, other: Uint8Array, positions: Float32Array | null | undefined, width: number, height: number): WindowedQuality;
 /**

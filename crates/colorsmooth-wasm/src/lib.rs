@@ -7,6 +7,7 @@
 //! filters, the workers' slabs, the defaults), `metrics` (UQI),
 //! `three_colors` (client colors: typed arrays and three.js attributes),
 //! `streaming` (files larger than memory, over JS file handles),
+//! `regions` (parts of a cloud for viewers that stream: given points),
 //! `scenes` (synthetic frames and noise). [`option_object`] reads an
 //! options object's entries natively too, so the fuzzer and the tests reach
 //! the same checks JavaScript gets.
@@ -20,6 +21,8 @@ mod convert;
 pub mod files;
 #[cfg(target_arch = "wasm32")]
 pub mod metrics;
+#[cfg(target_arch = "wasm32")]
+pub mod regions;
 #[cfg(target_arch = "wasm32")]
 pub mod scenes;
 #[cfg(target_arch = "wasm32")]

@@ -33,7 +33,7 @@ struct JsStats {
 
 /// A run's result as JS sees it, with its colors already in the caller's
 /// representation.
-fn output_object(out: &SmoothOutput, colors: JsValue) -> Object {
+pub(crate) fn output_object(out: &SmoothOutput, colors: JsValue) -> Object {
     let o = Object::new();
     set(&o, "colors", colors);
     set(
