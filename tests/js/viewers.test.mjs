@@ -1,15 +1,21 @@
-// Viewers that stream (docs/viewers.md, SPEC §11): a COPC node read by
-// copc.js with its neighbour nodes as halo gets, from `smoothOwn`, the
-// colors the CLI's whole run writes for its points; the CLI's --region
-// writes the whole run's points of a box as a plain LAZ that laspy reads.
+// Viewers that stream (docs/viewers.md, SPEC §11), each recipe on the
+// field's own client: a COPC node read by copc.js with its neighbour nodes
+// as halo, a LAS tile parsed by loaders.gl's LASLoader with its neighbour
+// tiles' points, and a three.js BufferGeometry chunk with its offset get,
+// from `smoothOwn`, the colors the CLI's whole run writes for their points;
+// the CLI's --region writes the whole run's points of a box as a plain LAZ
+// that laspy reads.
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { mkdtempSync, rmSync } from 'node:fs';
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { after, test } from 'node:test';
+import { parse } from '@loaders.gl/core';
+import { LASLoader } from '@loaders.gl/las';
 import { Copc } from 'copc';
+import * as THREE from 'three';
 import * as cs from '../../www/lib/node.mjs';
 import { cliFlags, root } from './helpers.mjs';
 
@@ -35,6 +41,32 @@ async function copcNodes(file, copc) {
     pages.push(...Object.values(page.pages));
   }
   return nodes;
+}
+
+/** The points of `candidates` (positions and colors, flat) within `halo` of the box of `own` positions. */
+function near(own, candidates, halo) {
+  const low = [0, 1, 2].map((k) => Math.min(...own.filter((_, i) => i % 3 === k)) - halo[k]);
+  const high = [0, 1, 2].map((k) => Math.max(...own.filter((_, i) => i % 3 === k)) + halo[k]);
+  const positions = [];
+  const colors = [];
+  for (const { positions: p, colors: c } of candidates) {
+    for (let i = 0; i < p.length / 3; i++) {
+      const at = p.subarray(3 * i, 3 * i + 3);
+      if ([0, 1, 2].every((k) => at[k] >= low[k] && at[k] <= high[k])) {
+        positions.push(...at);
+        colors.push(...c.subarray(3 * i, 3 * i + 3));
+      }
+    }
+  }
+  return { positions, colors };
+}
+
+/** `own` then `halo` points, as smoothOwn takes them. */
+function ownThenHalo(own, halo) {
+  return {
+    positions: Float32Array.from([...own.positions, ...halo.positions]),
+    colors: Uint8Array.from([...own.colors, ...halo.colors]),
+  };
 }
 
 /** A node's points as copc.js decodes them: f64 coordinates and 16-bit colors. */
@@ -76,32 +108,103 @@ test('a COPC node read by copc.js, its neighbour nodes as halo, gets the colors 
       const convention = cs.colorConvention(values);
       const halo = cs.haloAlong(options);
       const outputNodes = await copcNodes(output, smoothed);
+      const given = Object.fromEntries(
+        Object.entries(points).map(([key, p]) => [key, cs.givenPoints(p.coordinates, origin, p.values, convention)]),
+      );
       for (const [key, own] of Object.entries(points)) {
-        const mine = cs.givenPoints(own.coordinates, origin, own.values, convention);
         // The halo: every point of the other nodes within the halo of the
         // own points' box, in the run's frame.
-        const low = [0, 1, 2].map((k) => Math.min(...mine.positions.filter((_, i) => i % 3 === k)) - halo[k]);
-        const high = [0, 1, 2].map((k) => Math.max(...mine.positions.filter((_, i) => i % 3 === k)) + halo[k]);
-        const positions = [...mine.positions];
-        const colors = [...mine.colors];
-        for (const [other, p] of Object.entries(points)) {
-          if (other === key) continue;
-          const theirs = cs.givenPoints(p.coordinates, origin, p.values, convention);
-          for (let i = 0; i < p.count; i++) {
-            const at = theirs.positions.subarray(3 * i, 3 * i + 3);
-            if ([0, 1, 2].every((k) => at[k] >= low[k] && at[k] <= high[k])) {
-              positions.push(...at);
-              colors.push(...theirs.colors.subarray(3 * i, 3 * i + 3));
-            }
-          }
-        }
-        const out = cs.smoothOwn(new Float32Array(positions), new Uint8Array(colors), own.count, options);
+        const others = Object.entries(given).filter(([k]) => k !== key).map(([, g]) => g);
+        const members = ownThenHalo(given[key], near(given[key].positions, others, halo));
+        const out = cs.smoothOwn(members.positions, members.colors, own.count, options);
         assert.equal(out.colors.length, 3 * own.count);
         const written = await nodePoints(output, smoothed, outputNodes[key]);
         assert.deepEqual(cs.storedValues(out.colors, own.values, convention), written.values, `${name}, ${options.filter}: node ${key}`);
       }
     }
   }
+});
+
+/** laspy: a LAS cut into 2 × 2 tiles at its median x and y, as a survey comes; the tiles' point indices. */
+const CUT_TILES = `
+import sys, json, laspy, numpy as np
+f = laspy.read(sys.argv[1])
+mx, my = np.median(f.x), np.median(f.y)
+tiles = []
+for k, inside in enumerate([(f.x < mx) & (f.y < my), (f.x >= mx) & (f.y < my), (f.x < mx) & (f.y >= my), (f.x >= mx) & (f.y >= my)]):
+    tile = laspy.LasData(f.header)
+    tile.points = f.points[inside]
+    tile.write(f"{sys.argv[2]}-{k}.las")
+    tiles.append(np.flatnonzero(inside).tolist())
+print(json.dumps(tiles))
+`;
+
+test('a LAS tile parsed by loaders.gl\'s LASLoader (fp64), its neighbour tiles\' points as halo, gets the colors of the CLI\'s whole run', async () => {
+  for (const [name, radius] of [['pdal-1.2-with-color.las', 150], ['pdal-sample_c_thin.las', 3]]) {
+    const input = join(fixtures, name);
+    const options = { filter: 'bilateral', radius, sigmaC: 25 };
+    const output = join(dir, `tiles-whole-${name}`);
+    execFileSync(cli, ['smooth', input, output, ...cliFlags(options)]);
+    const whole = cs.parseCloud(readFileSync(output)).colors;
+    const base = join(dir, `tile-${name}`);
+    const indices = JSON.parse(execFileSync('python3', ['-c', CUT_TILES, input, base], { encoding: 'utf8' }));
+    // The convention decides how loaders.gl narrows the 16-bit colors:
+    // as they are (8-bit files) or v / 256, truncated (v >> 8).
+    const convention = cs.parseCloud(readFileSync(input)).container === 'LAS' && name.includes('sample_c') ? 'x256' : '8-bit';
+    const colorDepth = convention === '8-bit' ? 8 : 16;
+    const tiles = [];
+    for (let k = 0; k < 4; k++) {
+      const data = await parse(readFileSync(`${base}-${k}.las`).buffer, LASLoader, { las: { fp64: true, colorDepth }, worker: false });
+      tiles.push(data);
+    }
+    // One origin for the set: ⌊the least of the tiles' header minima⌋.
+    const origin = new Float64Array([0, 1, 2].map((k) => Math.floor(Math.min(...tiles.map((t) => t.loaderData.mins[k])))));
+    const given = tiles.map((t) => ({
+      positions: cs.localPositions(t.attributes.POSITION.value, origin),
+      colors: Uint8Array.from(t.attributes.COLOR_0.value.filter((_, i) => i % 4 !== 3)),
+    }));
+    const halo = cs.haloAlong(options);
+    given.forEach((own, k) => {
+      const members = ownThenHalo(own, near(own.positions, given.filter((_, j) => j !== k), halo));
+      const out = cs.smoothOwn(members.positions, members.colors, own.positions.length / 3, options);
+      const expected = indices[k].flatMap((i) => [...whole.subarray(3 * i, 3 * i + 3)]);
+      assert.deepEqual([...out.colors], expected, `${name}: tile ${k}`);
+    });
+  }
+});
+
+test('a three.js BufferGeometry chunk whose offset is the run\'s origin, its neighbour chunk as halo, gets the colors of the CLI\'s whole run', () => {
+  const input = fileURLToPath(new URL('tests/fixtures/real/motorcycle_crop.ply', root));
+  const options = { filter: 'lattice', radius: 0.0045 };
+  const output = join(dir, 'three-whole.ply');
+  execFileSync(cli, ['smooth', input, output, ...cliFlags(options)]);
+  const whole = cs.parseCloud(readFileSync(output)).colors;
+  // A viewer's two chunks of one scan (left and right of x = 0.16), each a
+  // Points object placed at the run's origin: its positions are the run's.
+  const cloud = cs.parseCloud(readFileSync(input));
+  const chunks = [(x) => x < 0.16, (x) => x >= 0.16].map((side) => {
+    const indices = [];
+    for (let i = 0; i < cloud.length; i++) {
+      const x = cloud.positions[3 * i] + cloud.origin[0];
+      if (Number.isFinite(x) && side(x)) indices.push(i);
+    }
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute('position', new THREE.BufferAttribute(Float32Array.from(indices.flatMap((i) => [...cloud.positions.subarray(3 * i, 3 * i + 3)])), 3));
+    geometry.setAttribute('color', new THREE.BufferAttribute(Uint8Array.from(indices.flatMap((i) => [...cloud.colors.subarray(3 * i, 3 * i + 3)])), 3, true));
+    const points = new THREE.Points(geometry);
+    points.position.set(...cloud.origin);
+    return { points, indices };
+  });
+  const halo = cs.haloAlong(options);
+  const given = chunks.map(({ points }) => ({ positions: points.geometry.attributes.position.array, colors: points.geometry.attributes.color.array }));
+  chunks.forEach(({ points, indices }, k) => {
+    const members = ownThenHalo(given[k], near(given[k].positions, given.filter((_, j) => j !== k), halo));
+    const out = cs.smoothOwn(members.positions, members.colors, indices.length, options);
+    const color = points.geometry.attributes.color;
+    color.array.set(out.colors);
+    color.needsUpdate = true;
+    assert.deepEqual([...color.array], indices.flatMap((i) => [...whole.subarray(3 * i, 3 * i + 3)]), `chunk ${k}`);
+  });
 });
 
 test('smoothOwn and its helpers name what is wrong with their arguments', () => {

@@ -143,6 +143,8 @@ export type ColorConvention = '8-bit' | 'x256' | 'x257';
 export function smoothOwn(positions: Float32Array, colors: Uint8Array, ownCount: number, options?: SmoothOptions): SmoothResult<Uint8Array>;
 /** A file's points as smoothOwn takes them: each coordinate less `origin` narrowed to f32, the 16-bit values' levels in `convention`. */
 export function givenPoints(coordinates: Float64Array, origin: Float64Array, values: Uint16Array, convention: ColorConvention): { positions: Float32Array; colors: Uint8Array };
+/** f64 coordinates (loaders.gl's fp64 positions, a file's scaled x y z) in a run's frame: each less `origin`, narrowed to f32 as the readers narrow it. */
+export function localPositions(coordinates: Float64Array, origin: Float64Array): Float32Array;
 /** The 16-bit values a file in `convention` stores for new `levels`, a band's old value kept where its level did not change. */
 export function storedValues(levels: Uint8Array, values: Uint16Array, convention: ColorConvention): Uint16Array;
 /** How `values` hold levels, decided over all of them (SPEC §9): only a whole file's values give the whole run's. */

@@ -65,6 +65,31 @@ pub fn given_points(
     convention: &str,
 ) -> JsResult<Object> {
     let wide = convention_arg(convention)?;
+    let positions = local_positions(coordinates, origin)?;
+    let values = values_arg(&values, "values")?;
+    if 3 * values.len() != positions.length() as usize {
+        return fail(format!(
+            "{} points of coordinates but {} of values",
+            positions.length() / 3,
+            values.len()
+        ));
+    }
+    let levels: Vec<[u8; 3]> = (values.iter()).map(|v| v.map(|v| wide.level(v))).collect();
+    let o = Object::new();
+    set(&o, "positions", positions);
+    set(&o, "colors", flat_colors(&levels));
+    Ok(o)
+}
+
+/// `localPositions(coordinates, origin)`: f64 coordinates in a run's frame,
+/// each less `origin` and narrowed to f32 as the readers narrow it — a
+/// viewer's Float64 positions (loaders.gl's `fp64`) as `smoothOwn` takes
+/// them.
+#[wasm_bindgen(js_name = localPositions)]
+pub fn local_positions(
+    coordinates: &Float64Array,
+    origin: &Float64Array,
+) -> JsResult<Float32Array> {
     if origin.length() != 3 {
         return fail(format!(
             "origin has {} values, not 3 (x, y, z)",
@@ -78,25 +103,9 @@ pub fn given_points(
         ));
     }
     let coordinates = triples(len, |flat| coordinates.copy_to(flat))?;
-    let values = values_arg(&values, "values")?;
-    if values.len() != coordinates.len() {
-        return fail(format!(
-            "{} points of coordinates but {} of values",
-            coordinates.len(),
-            values.len()
-        ));
-    }
     let origin = [0, 1, 2].map(|k| origin.get_index(k));
     let positions = colorsmooth::local_positions(&coordinates, origin);
-    let levels: Vec<[u8; 3]> = (values.iter()).map(|v| v.map(|v| wide.level(v))).collect();
-    let o = Object::new();
-    set(
-        &o,
-        "positions",
-        Float32Array::from(positions.as_flattened()),
-    );
-    set(&o, "colors", flat_colors(&levels));
-    Ok(o)
+    Ok(Float32Array::from(positions.as_flattened()))
 }
 
 /// `storedValues(levels, values, convention)`: the 16-bit values a file in
