@@ -197,11 +197,15 @@ test('a three.js BufferGeometry chunk whose offset is the run\'s origin, its nei
   });
   const halo = cs.haloAlong(options);
   const given = chunks.map(({ points }) => ({ positions: points.geometry.attributes.position.array, colors: points.geometry.attributes.color.array }));
-  chunks.forEach(({ points, indices }, k) => {
+  // Every chunk is smoothed before any is written back: a chunk's colors
+  // are its neighbour's halo, and must be the input's.
+  const smoothed = chunks.map(({ indices }, k) => {
     const members = ownThenHalo(given[k], near(given[k].positions, given.filter((_, j) => j !== k), halo));
-    const out = cs.smoothOwn(members.positions, members.colors, indices.length, options);
+    return cs.smoothOwn(members.positions, members.colors, indices.length, options).colors;
+  });
+  chunks.forEach(({ points, indices }, k) => {
     const color = points.geometry.attributes.color;
-    color.array.set(out.colors);
+    color.array.set(smoothed[k]);
     color.needsUpdate = true;
     assert.deepEqual([...color.array], indices.flatMap((i) => [...whole.subarray(3 * i, 3 * i + 3)]), `chunk ${k}`);
   });
