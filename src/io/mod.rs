@@ -21,7 +21,7 @@ pub use bytes::reserve;
 pub use decisions::FileDecisions;
 pub(crate) use encoding::Container;
 pub use encoding::Encoding;
-pub use source::{Input, Sink, Source};
+pub use source::{Input, Pieces, Sink, Source};
 
 use std::path::Path;
 

@@ -126,6 +126,34 @@ pub fn local_positions(coordinates: &[[f64; 3]], origin: [f64; 3]) -> Vec<[f32; 
         .collect()
 }
 
+/// How far a region's reads reach: the box's image in the run's f32
+/// frame, grown by the halo as the tile grid grows it.
+struct Reach {
+    low: [f64; 3],
+    high: [f64; 3],
+}
+
+impl Reach {
+    fn of(region: &Region, options: &SmoothOptions, origin: [f64; 3]) -> Self {
+        let halo = halo_along(options).map(|h| h * (1.0 + 1e-6) + 1e-6);
+        let image = |v: f64, o: f64| f64::from((v - o) as f32);
+        Reach {
+            low: std::array::from_fn(|k| image(region.min[k], origin[k]) - halo[k]),
+            high: std::array::from_fn(|k| image(region.max[k], origin[k]) + halo[k]),
+        }
+    }
+
+    /// The box of the file's coordinates to read: the reach, with a margin
+    /// for the f32 roundings.
+    fn read_box(&self, origin: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+        let margin = |v: f64| (v.abs() + 1.0) * 1e-6;
+        (
+            std::array::from_fn(|k| origin[k] + self.low[k] - margin(self.low[k])),
+            std::array::from_fn(|k| origin[k] + self.high[k] + margin(self.high[k])),
+        )
+    }
+}
+
 /// A LAS, LAZ or COPC file opened for regions: its frame (and a COPC's
 /// hierarchy) read, no point yet.
 #[derive(Debug)]
@@ -174,6 +202,44 @@ impl RegionFile {
         })
     }
 
+    /// Opens a COPC fetched in pieces ([`Pieces`](crate::io::Pieces)):
+    /// framed from [`RegionFile::frame_pieces`] alone; a region then reads
+    /// the pieces of [`RegionFile::pieces_for`].
+    pub fn open_by_nodes(input: Input) -> Result<Self> {
+        Ok(RegionFile {
+            stream: LasStream::framed_by_nodes(input)?,
+        })
+    }
+
+    /// The byte ranges `(offset, length)` a COPC read by its nodes is
+    /// framed from, given its first bytes `first` of a file of `len`
+    /// bytes: the head and the chunk table's offset, and once `first` holds
+    /// those, the chunk table and everything after it (the EVLRs, the
+    /// hierarchy). A range `first` does not hold is to be fetched, then
+    /// asked again.
+    pub fn frame_pieces(first: &[u8], len: u64) -> Result<Vec<(u64, u64)>> {
+        let bad = |message: String| Error::BadLas { message };
+        if first.len() < 100 || !crate::io::las::LasFile::sniff(first) {
+            return Err(bad(format!(
+                "its first {} bytes are not a LAS header",
+                first.len()
+            )));
+        }
+        let data_start = u64::from(u32::from_le_bytes(crate::io::bytes::array(&first[96..])));
+        let head = (0, data_start + 8);
+        if (first.len() as u64) < data_start + 8 {
+            return Ok(vec![head]);
+        }
+        let at = data_start as usize;
+        let table = i64::from_le_bytes(crate::io::bytes::array(&first[at..]));
+        match u64::try_from(table) {
+            Ok(table) if table > data_start && table < len => Ok(vec![head, (table, len - table)]),
+            _ => Err(bad(format!(
+                "the chunk table's offset {table} (at byte {data_start}) is not within the file of {len} bytes"
+            ))),
+        }
+    }
+
     /// The stream read (its nodes, its points).
     pub fn stream(&self) -> &LasStream {
         &self.stream
@@ -213,21 +279,14 @@ impl RegionFile {
         refuse_batch(options)?;
         let layout = *self.stream.layout();
         let origin = layout.origin;
-        // The box's image in the run's f32 frame, grown by the halo as the
-        // tile grid grows it.
-        let halo = halo_along(options).map(|h| h * (1.0 + 1e-6) + 1e-6);
-        let image = |v: f64, o: f64| f64::from((v - o) as f32);
-        let low: [f64; 3] = std::array::from_fn(|k| image(region.min[k], origin[k]) - halo[k]);
-        let high: [f64; 3] = std::array::from_fn(|k| image(region.max[k], origin[k]) + halo[k]);
-        // The nodes to read: a margin past the f32 box for its roundings.
-        let margin = |v: f64| (v.abs() + 1.0) * 1e-6;
-        let read_min = std::array::from_fn(|k| origin[k] + low[k] - margin(low[k]));
-        let read_max = std::array::from_fn(|k| origin[k] + high[k] + margin(high[k]));
-        let near =
-            |p: [f32; 3]| (0..3).all(|k| low[k] <= f64::from(p[k]) && f64::from(p[k]) <= high[k]);
+        let reach = Reach::of(region, options, origin);
+        let near = |p: [f32; 3]| {
+            (0..3).all(|k| reach.low[k] <= f64::from(p[k]) && f64::from(p[k]) <= reach.high[k])
+        };
         let length = layout.record_length;
         let (mut indices, mut records) = (Vec::new(), Vec::new());
         let mut whole_file = WideLevelsScan::default();
+        let (read_min, read_max) = reach.read_box(origin);
         let read = self
             .stream
             .for_each_record_near(read_min, read_max, &mut |index, record| {
@@ -295,6 +354,17 @@ impl RegionFile {
             points.records.extend_from_slice(&bytes);
         }
         Ok(points)
+    }
+
+    /// The byte ranges `(offset, length)` [`RegionFile::smooth`] reads for
+    /// `region` with `options` from a COPC: the chunks of the nodes whose
+    /// cubes meet the region grown by the halo, in hierarchy order. None
+    /// for any other file (it is read whole).
+    pub fn pieces_for(&self, region: &Region, options: &SmoothOptions) -> Option<Vec<(u64, u64)>> {
+        let origin = self.origin();
+        let (min, max) = Reach::of(region, options, origin).read_box(origin);
+        let nodes = self.stream.copc_nodes_meeting(min, max)?;
+        Some(nodes.iter().map(|n| (n.offset, n.bytes)).collect())
     }
 
     /// Writes `points` (of this file) as a plain LAS or LAZ of their own

@@ -778,3 +778,80 @@ fn a_copc_node_given_with_its_neighbours_as_halo_gets_the_whole_run_s_colors() {
         .to_string();
     assert!(e.contains("2 own points of 1 given"), "{e}");
 }
+
+/// A COPC fetched in pieces, as a browser fetches it by range requests:
+/// framed from its head, chunk table and hierarchy alone, then a region
+/// from the chunks of the nodes it needs — the same points as the region
+/// of the whole file, from a fraction of its bytes; a piece left out is
+/// named by its offset.
+#[test]
+fn a_copc_fetched_in_pieces_gives_the_region_of_the_whole_file() {
+    use colorsmooth::io::{Input, Pieces};
+    use colorsmooth::{Region, RegionFile};
+    for (name, _, copc, radius) in LAS_FILES {
+        if !copc {
+            continue;
+        }
+        let bytes = las_bytes(name);
+        let len = bytes.len() as u64;
+        let pieces = Pieces::new(len);
+        let fetch = |(offset, length): (u64, u64)| {
+            let piece = bytes[offset as usize..(offset + length) as usize].to_vec();
+            pieces.add(offset, piece).unwrap();
+            length
+        };
+        // The frame's pieces: the first kilobyte, then what it asks for.
+        let mut first = 1024.min(len);
+        let framed = loop {
+            match RegionFile::frame_pieces(&bytes[..first as usize], len).unwrap()[..] {
+                [(0, head)] => first = head,
+                [head, rest] => break fetch(head) + fetch(rest),
+                ref other => panic!("{name}: {other:?}"),
+            }
+        };
+        let by_nodes =
+            RegionFile::open_by_nodes(Input::new(name, Box::new(pieces.clone())).unwrap()).unwrap();
+        let whole = RegionFile::open(
+            Input::new(name, Box::new(std::io::Cursor::new(bytes.clone()))).unwrap(),
+        )
+        .unwrap();
+        let b = whole.bounds();
+        let at = |k: usize, f: f64| b.min[k] + f * (b.max[k] - b.min[k]);
+        let region = Region::new(
+            [at(0, 0.4), at(1, 0.4), b.min[2] - 1.0],
+            [at(0, 0.6), at(1, 0.6), b.max[2] + 1.0],
+        )
+        .unwrap();
+        let options = options(radius);
+        // Without the nodes' chunks, the read names the bytes it lacks.
+        let e = by_nodes
+            .smooth(&region, &options, None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("were not fetched"), "{name}: {e}");
+        let wanted = by_nodes.pieces_for(&region, &options).unwrap();
+        let nodes: u64 = wanted.iter().map(|&r| fetch(r)).sum();
+        let points = by_nodes.smooth(&region, &options, None).unwrap();
+        assert_eq!(
+            points,
+            whole.smooth(&region, &options, None).unwrap(),
+            "{name}"
+        );
+        assert!(!points.indices.is_empty(), "{name}");
+        eprintln!(
+            "{name}: framed from {framed} bytes, the region's {} nodes {nodes} bytes, of {len}",
+            wanted.len()
+        );
+        if wanted.len() < by_nodes.stream().copc_nodes().unwrap().len() {
+            assert!(nodes < len - framed, "{name}: {nodes} bytes of nodes");
+        }
+    }
+    // A file that is not a COPC is refused by name.
+    let bytes = fixture("pdal-laszip-generated.laz");
+    let pieces = Pieces::new(bytes.len() as u64);
+    pieces.add(0, bytes.clone()).unwrap();
+    let e = RegionFile::open_by_nodes(Input::new("plain.laz", Box::new(pieces)).unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("plain.laz is not a COPC"), "{e}");
+}

@@ -52,11 +52,16 @@ impl Frame {
     /// Frames a file of `file_len` bytes whose head is `head`, reading its
     /// chunk table and tail from `source`; a LAZ's compressed bytes are
     /// checked against its laszip VLR and header first (`laz_checks`).
+    /// With `walk_chunks` false (a COPC read by its nodes, fetched in
+    /// pieces) the chunks are not walked: the chunk table and the tail are
+    /// all that is read, each node's chunk is checked when it is read, and
+    /// the chunks are not decoded in parallel.
     pub(crate) fn read<S: Read + Seek + Send>(
         head: &[u8],
         layout: RecordLayout,
         file_len: u64,
         source: &mut S,
+        walk_chunks: bool,
     ) -> Result<Self> {
         let RecordLayout {
             count,
@@ -88,8 +93,10 @@ impl Frame {
                 return Err(fixed_size_copc());
             }
             check_chunk_table(source, file_len, &layout, &laszip)?;
-            check_layer_sizes(source, file_len, &layout, &laszip)?;
-            parallel = chunk_table_fits(source, &layout, &laszip);
+            if walk_chunks {
+                check_layer_sizes(source, file_len, &layout, &laszip)?;
+                parallel = chunk_table_fits(source, &layout, &laszip);
+            }
             if laszip.uses_variable_size_chunks() {
                 // Old LASzip (1.2r0) wrote variable-size chunks without a
                 // table; the points still decode in order, and are written

@@ -134,6 +134,27 @@ pub(super) fn check_layer_sizes<S: Read + Seek>(
     Ok(())
 }
 
+/// A chunk held alone (a COPC node's, `chunk` its bytes) against the
+/// points its node lists: a layered chunk's count and layer sizes must fit
+/// its bytes, as [`check_layer_sizes`] checks every chunk of a whole file.
+pub(super) fn check_lone_chunk(vlr: &LazVlr, chunk: &[u8], points: u64) -> Result<()> {
+    let Some(layers) = layers(vlr) else {
+        return Ok(()); // not layered
+    };
+    let found = layered_chunk(&mut std::io::Cursor::new(chunk), 0, vlr, layers);
+    match found {
+        Some((in_chunk, end)) if in_chunk == points && end == chunk.len() as u64 => Ok(()),
+        Some((in_chunk, end)) => Err(bad(format!(
+            "its chunk of {} bytes declares {in_chunk} points in layers of {end} bytes, where the hierarchy lists {points} points",
+            chunk.len()
+        ))),
+        None => Err(bad(format!(
+            "its chunk of {} bytes is cut short",
+            chunk.len()
+        ))),
+    }
+}
+
 /// True when the chunk table can be followed to every chunk, as the
 /// parallel decoder follows it: the chunks it lists end where the table
 /// starts, and each lands on a first point (stored raw) within the

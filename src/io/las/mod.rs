@@ -65,6 +65,7 @@ impl LasFile {
             layout,
             bytes.len() as u64,
             &mut Cursor::new(bytes),
+            true,
         )?;
         // Held whole: the records must fit this build's address space.
         let (points_len, count) = usize::try_from(layout.points_len())

@@ -60,10 +60,10 @@ impl LasStream {
                 point_bytes: self.file_len().saturating_sub(around),
             });
         };
-        let meets = |n: &&super::CopcNode| (0..3).all(|k| n.min[k] <= max[k] && min[k] <= n.max[k]);
+        let meeting = self.copc_nodes_meeting(min, max).unwrap_or_default();
         let (mut read, mut bytes) = (0, 0);
         let mut records = Vec::new();
-        for node in nodes.iter().filter(meets) {
+        for node in &meeting {
             records.clear();
             self.read_copc_node(node, &mut records)?;
             (records.chunks_exact(length).zip(node.first..))

@@ -14,7 +14,7 @@ use laz::{LasZipDecompressor, LazVlr};
 
 use super::frame::{Frame, batch_len};
 use super::layout::{RecordLayout, bad};
-use super::laz_checks::guarded;
+use super::laz_checks::{check_lone_chunk, guarded};
 use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::Result;
 use crate::io::decisions::FileDecisions;
@@ -203,6 +203,7 @@ fn in_order<'a, R: Read + Seek + Send + Sync + 'a>(
 /// table's offset, the chunk, a chunk table of one entry) for the laszip
 /// decoder.
 fn decode_lone_chunk(vlr: &LazVlr, chunk: &[u8], points: u64, out: &mut [u8]) -> Result<()> {
+    check_lone_chunk(vlr, chunk, points)?;
     let mut data = Vec::with_capacity(chunk.len() + 64);
     data.extend_from_slice(&(8 + chunk.len() as i64).to_le_bytes());
     data.extend_from_slice(chunk);
@@ -494,6 +495,26 @@ impl LasStream {
     /// The file with its frame read, before any decision: to split its
     /// chunks ([`LasStream::decode_ranges`]) or decode a range of them.
     pub fn framed(input: Input) -> Result<Self> {
+        Self::framed_walking(input, true)
+    }
+
+    /// A COPC framed for reads by nodes from an input fetched in pieces
+    /// ([`Pieces`](crate::io::Pieces)): only its head, its chunk table and
+    /// what follows (the EVLRs) are read, not every chunk; each node's
+    /// chunk is checked when it is read ([`LasStream::read_copc_node`]).
+    /// Refused for a file that is not a COPC.
+    pub fn framed_by_nodes(input: Input) -> Result<Self> {
+        let stream = Self::framed_walking(input, false)?;
+        match stream.frame.copc {
+            Some(_) => Ok(stream),
+            None => Err(bad(format!(
+                "{} is not a COPC (no copc info VLR and hierarchy): only a COPC is read by its nodes",
+                stream.input.name()
+            ))),
+        }
+    }
+
+    fn framed_walking(input: Input, walk_chunks: bool) -> Result<Self> {
         let file_len = input.len();
         let header = input.bytes_at(0, 375)?;
         let layout = RecordLayout::of_header(&header, file_len as usize)?;
@@ -504,7 +525,9 @@ impl LasStream {
                 layout.data_start
             )));
         }
-        let frame = input.at(0, |source| Frame::read(&head, layout, file_len, source))?;
+        let frame = input.at(0, |source| {
+            Frame::read(&head, layout, file_len, source, walk_chunks)
+        })?;
         Ok(LasStream {
             input,
             frame,
