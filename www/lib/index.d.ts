@@ -151,6 +151,63 @@ export function storedValues(levels: Uint8Array, values: Uint16Array, convention
 export function colorConvention(values: Uint16Array): ColorConvention;
 /** How far from a point, along x, y and z, the points its result depends on may lie: the halo to gather around own points. */
 export function haloAlong(options?: SmoothOptions): Float64Array;
+
+/** Where a COPC is read from: a URL (range requests), a Blob or File, in Node a path, or any source of bytes. */
+export type CopcInput = string | URL | Blob | CopcSource;
+/** A source of a file's bytes: its size, and exactly `length` bytes at `offset`. */
+export interface CopcSource {
+  name: string;
+  size(): Promise<number>;
+  read(offset: number, length: number): Promise<Uint8Array>;
+}
+export interface CopcNode {
+  /** 'depth-x-y-z'. */
+  key: string;
+  points: number;
+  /** Its chunk's byte offset and size in the file. */
+  offset: number;
+  bytes: number;
+  /** Its cube. */
+  min: Float64Array;
+  max: Float64Array;
+}
+/** A region's points, in hierarchy order (nodes as the hierarchy lists them, points in node order). */
+export interface CopcRegion {
+  /** x y z per point, as the file stores them (scaled). */
+  coordinates: Float64Array;
+  /** New r g b per point, as the file stores them. */
+  values: Uint16Array;
+  /** New r g b per point, as levels. */
+  levels: Uint8Array;
+  smoothed: Uint8Array;
+  /** Each point's index in the file. */
+  indices: Float64Array;
+  /** The convention used: the one given, or decided from the points read (region and halo). */
+  convention: ColorConvention;
+  haloPoints: number;
+  nodesRead: number;
+  /** With `laz`: the region as a plain LAZ (no COPC VLRs), every dimension kept. */
+  laz?: Uint8Array;
+}
+export interface CopcReader {
+  readonly name: string;
+  readonly points: number;
+  /** ⌊the header's minimum⌋: the run's origin (SPEC §11). */
+  readonly origin: Float64Array;
+  readonly bounds: { min: Float64Array; max: Float64Array };
+  readonly nodes: CopcNode[];
+  /** Bytes fetched from the source so far. */
+  bytesRead: number;
+  /** The points of `box` ([minx, miny, minz, maxx, maxy, maxz], faces included) with the whole run's colors, from the chunks of the nodes near it. `batch` is refused. */
+  smoothRegion(box: ArrayLike<number>, options?: SmoothOptions, control?: { colorConvention?: ColorConvention; laz?: boolean }): Promise<CopcRegion>;
+  free(): void;
+}
+/**
+ * Opens a COPC by its nodes: the head, chunk table and hierarchy are fetched (a few requests), then each region
+ * fetches only the chunks of the nodes near it. A URL's server must answer range requests (206); a server that
+ * ignores them, a refused cross-origin request, a short answer or a file that changes between requests is named.
+ */
+export function openCopc(input: CopcInput, control?: { retries?: number; fetchOptions?: RequestInit }): Promise<CopcReader>;
 /** The windowed UQI (Wang & Bovik): mean Q over every 8×8 window of an organized width×height cloud whose 64 points have finite positions (all points count without positions). */
 export function windowedUqi(reference: Uint8Array, other: Uint8Array, positions: Float32Array | null | undefined, width: number, height: number): WindowedQuality;
 /**

@@ -1,7 +1,8 @@
 // colorsmooth for browsers (ES module, no bundler needed): the wasm functions,
 // ready on import, and ColorSmoother over module Workers.
-import init, { ColorInput, addStats, defaultNoise, defaultOptions, latticeSlabs } from '../pkg/colorsmooth.js';
+import init, { ColorInput, CopcFile, addStats, defaultNoise, defaultOptions, latticeSlabs } from '../pkg/colorsmooth.js';
 import { ColorSmootherCore } from './color-smoother.js';
+import { browserSource, copcOpener } from './copc-reader.js';
 import { smoothBlobWithinBudget } from './budget.js';
 
 await init();
@@ -12,6 +13,9 @@ export * from '../pkg/colorsmooth.js';
 export { writeCloud as writePly, CloudFile as PlyCloud } from '../pkg/colorsmooth.js';
 // Files of any size: a Blob smoothed within a memory budget, in the private file system.
 export { removeLeftoverRuns, smoothBlobWithinBudget, storageUse } from './budget.js';
+
+/** A COPC read by its nodes from a URL (range requests) or a Blob: its header, bounds and hierarchy; `smoothRegion(box, options)`. */
+export const openCopc = copcOpener(CopcFile, browserSource);
 
 /** SPEC.md's smoothing and noise defaults, from the Rust core. */
 export const DEFAULT_OPTIONS = Object.freeze(defaultOptions());

@@ -35,4 +35,6 @@ module.exports = {
   ColorSmoother,
   /** Smooths the file `input` into `output` within `memory` bytes: `colorsmooth smooth --memory`'s bytes. */
   smoothFileWithinBudget: (input, output, options, budget) => smoothFileWithinBudget(wasm, input, output, options, budget),
+  /** A COPC read by its nodes from a path, a URL or a Blob (the ES module's, loaded on first use). */
+  openCopc: async (input, control) => (await import('./node.mjs')).openCopc(input, control),
 };

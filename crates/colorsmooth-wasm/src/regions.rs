@@ -1,10 +1,12 @@
 //! Parts of a cloud (SPEC §11) for viewers that stream: given points (a
 //! node the viewer holds, with its neighbours as halo) and the helpers that
 //! put a file's f64 coordinates and 16-bit colors into the run's frame
-//! and levels, and the new levels back into the file's values.
+//! and levels, and the new levels back into the file's values; and a
+//! COPC's regions, read by its nodes from pieces JS fetched.
 
-use colorsmooth::{WideLevels, WideLevelsScan};
-use js_sys::{Float32Array, Float64Array, Object, Uint16Array};
+use colorsmooth::io::{Input, Pieces};
+use colorsmooth::{Region, RegionFile, WideLevels, WideLevelsScan};
+use js_sys::{Array, Float32Array, Float64Array, Object, Uint8Array, Uint16Array};
 use wasm_bindgen::prelude::*;
 
 use crate::convert::{
@@ -150,4 +152,202 @@ pub fn color_convention(values: JsValue) -> JsResult<String> {
 pub fn halo_along(options: JsValue) -> JsResult<Float64Array> {
     let options = smooth_options(&options)?;
     Ok(Float64Array::from(&colorsmooth::halo_along(&options)[..]))
+}
+
+/// A COPC read by its nodes from pieces fetched beforehand (HTTP range
+/// requests, `Blob` slices): the JS reader (`openCopc`, www/lib/copc-reader.js)
+/// fetches what [`JsCopcFile::frame_pieces`] and
+/// [`JsCopcFile::pieces_for`] name, and the core reads only those.
+#[wasm_bindgen(js_name = CopcFile)]
+pub struct JsCopcFile {
+    file: RegionFile,
+    pieces: Pieces,
+}
+
+fn byte_offset(v: f64, what: &str) -> JsResult<u64> {
+    if v.is_finite() && v >= 0.0 && v.fract() == 0.0 && v <= 9_007_199_254_740_992.0 {
+        Ok(v as u64)
+    } else {
+        fail(format!("{what} must be a whole number of bytes, got {v}"))
+    }
+}
+
+fn ranges_array(ranges: &[(u64, u64)]) -> Array {
+    (ranges.iter())
+        .map(|&(offset, length)| Array::of2(&(offset as f64).into(), &(length as f64).into()))
+        .collect()
+}
+
+fn region_arg(region: &[f64]) -> JsResult<Region> {
+    match region {
+        [a, b, c, d, e, f] => Region::new([*a, *b, *c], [*d, *e, *f]).map_err(js_error),
+        _ => fail(format!(
+            "a region is 6 numbers (minx, miny, minz, maxx, maxy, maxz), got {}",
+            region.len()
+        )),
+    }
+}
+
+fn corner(v: [f64; 3]) -> Float64Array {
+    Float64Array::from(&v[..])
+}
+
+#[wasm_bindgen(js_class = CopcFile)]
+impl JsCopcFile {
+    /// `CopcFile.framePieces(first, size)`: the `[offset, length]` ranges
+    /// a COPC of `size` bytes is framed from, given its first bytes (fetch
+    /// any `first` does not hold, and ask again).
+    #[wasm_bindgen(js_name = framePieces)]
+    pub fn frame_pieces(first: &[u8], size: f64) -> JsResult<Array> {
+        let size = byte_offset(size, "size")?;
+        Ok(ranges_array(
+            &RegionFile::frame_pieces(first, size).map_err(js_error)?,
+        ))
+    }
+
+    /// `new CopcFile(name, size, pieces)`: the COPC named `name` (for
+    /// messages) of `size` bytes, framed from `pieces`, an array of
+    /// `[offset, Uint8Array]`.
+    #[wasm_bindgen(constructor)]
+    pub fn new(name: String, size: f64, pieces: Array) -> JsResult<JsCopcFile> {
+        let held = Pieces::new(byte_offset(size, "size")?);
+        for piece in pieces.iter() {
+            let piece = Array::from(&piece);
+            let offset = byte_offset(
+                piece.get(0).as_f64().unwrap_or(f64::NAN),
+                "a piece's offset",
+            )?;
+            let bytes = piece.get(1).dyn_into::<Uint8Array>().map_err(|v| {
+                JsError::new(&format!(
+                    "a piece's bytes must be a Uint8Array, got {}",
+                    type_name(&v)
+                ))
+            })?;
+            held.add(offset, bytes.to_vec()).map_err(js_error)?;
+        }
+        let input = Input::new(name, Box::new(held.clone())).map_err(js_error)?;
+        Ok(JsCopcFile {
+            file: RegionFile::open_by_nodes(input).map_err(js_error)?,
+            pieces: held,
+        })
+    }
+
+    /// The number of points.
+    #[wasm_bindgen(getter)]
+    pub fn points(&self) -> f64 {
+        self.file.stream().points() as f64
+    }
+
+    /// The run's origin: ⌊the header's minimum⌋ (SPEC §11).
+    #[wasm_bindgen(getter)]
+    pub fn origin(&self) -> Float64Array {
+        corner(self.file.origin())
+    }
+
+    /// The header's bounds, `{ min, max }` (Float64Array each).
+    #[wasm_bindgen(getter)]
+    pub fn bounds(&self) -> Object {
+        let (b, o) = (self.file.bounds(), Object::new());
+        set(&o, "min", corner(b.min));
+        set(&o, "max", corner(b.max));
+        o
+    }
+
+    /// The nodes that hold points, in hierarchy order: `{ key: 'd-x-y-z',
+    /// points, offset, bytes, min, max }`.
+    #[wasm_bindgen(getter)]
+    pub fn nodes(&self) -> Array {
+        let nodes = self.file.stream().copc_nodes().unwrap_or_default();
+        (nodes.iter())
+            .map(|n| {
+                let o = Object::new();
+                let [d, x, y, z] = n.key;
+                set(&o, "key", format!("{d}-{x}-{y}-{z}"));
+                set(&o, "points", n.points as f64);
+                set(&o, "offset", n.offset as f64);
+                set(&o, "bytes", n.bytes as f64);
+                set(&o, "min", corner(n.min));
+                set(&o, "max", corner(n.max));
+                JsValue::from(o)
+            })
+            .collect()
+    }
+
+    /// `piecesFor(region, options?)`: the `[offset, length]` ranges a
+    /// region (`[minx, miny, minz, maxx, maxy, maxz]`) reads: the chunks
+    /// of the nodes that meet it grown by the halo.
+    #[wasm_bindgen(js_name = piecesFor)]
+    pub fn pieces_for(&self, region: &[f64], options: JsValue) -> JsResult<Array> {
+        let (region, options) = (region_arg(region)?, smooth_options(&options)?);
+        Ok(ranges_array(
+            &self.file.pieces_for(&region, &options).unwrap_or_default(),
+        ))
+    }
+
+    /// `addPiece(offset, bytes)`: bytes fetched from `offset`.
+    #[wasm_bindgen(js_name = addPiece)]
+    pub fn add_piece(&self, offset: f64, bytes: &[u8]) -> JsResult<()> {
+        let offset = byte_offset(offset, "offset")?;
+        self.pieces.add(offset, bytes.to_vec()).map_err(js_error)
+    }
+
+    /// `removePiece(offset)`: drops the piece fetched from `offset`.
+    #[wasm_bindgen(js_name = removePiece)]
+    pub fn remove_piece(&self, offset: f64) -> JsResult<()> {
+        self.pieces.remove(byte_offset(offset, "offset")?);
+        Ok(())
+    }
+
+    /// `smoothRegion(region, options?, convention?, laz?)`: the region's
+    /// points with the whole run's colors (SPEC §11), from the pieces of
+    /// `piecesFor`: `coordinates` (Float64Array x y z as the file stores
+    /// them), `values` (Uint16Array, the new colors as the file stores
+    /// them), `levels` (Uint8Array), `smoothed`, `indices` (each point's
+    /// index in the file), `convention` (the one used: the given one, or
+    /// decided from the points read), `haloPoints`, `nodesRead`, and with
+    /// `laz` the region as a plain LAZ (`Uint8Array`).
+    #[wasm_bindgen(js_name = smoothRegion)]
+    pub fn smooth_region(
+        &self,
+        region: &[f64],
+        options: JsValue,
+        convention: Option<String>,
+        laz: bool,
+    ) -> JsResult<Object> {
+        let (region, options) = (region_arg(region)?, smooth_options(&options)?);
+        let convention = convention.as_deref().map(convention_arg).transpose()?;
+        let points = self
+            .file
+            .smooth(&region, &options, convention)
+            .map_err(js_error)?;
+        let o = Object::new();
+        set(
+            &o,
+            "coordinates",
+            Float64Array::from(points.coordinates.as_flattened()),
+        );
+        set(
+            &o,
+            "values",
+            Uint16Array::from(points.values.as_flattened()),
+        );
+        set(&o, "levels", flat_colors(&points.levels));
+        let smoothed: Vec<u8> = points.smoothed.iter().map(|&s| s as u8).collect();
+        set(&o, "smoothed", Uint8Array::from(&smoothed[..]));
+        let indices: Vec<f64> = points.indices.iter().map(|&i| i as f64).collect();
+        set(&o, "indices", Float64Array::from(&indices[..]));
+        set(&o, "convention", points.convention.name());
+        set(&o, "haloPoints", points.halo_points as f64);
+        set(
+            &o,
+            "nodesRead",
+            points.read.copc_nodes.map_or(0.0, |n| n.0 as f64),
+        );
+        if laz {
+            let mut out = std::io::Cursor::new(Vec::new());
+            self.file.write(&points, &mut out).map_err(js_error)?;
+            set(&o, "laz", Uint8Array::from(&out.get_ref()[..]));
+        }
+        Ok(o)
+    }
 }
