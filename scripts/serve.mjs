@@ -1,5 +1,6 @@
 // A static file server on 127.0.0.1 (a free port unless PORT is set), for the
-// demo page and the browser tests. `node scripts/serve.mjs [DIR]` serves DIR
+// demo page and the browser tests; it answers range requests (206), as the
+// COPC viewer (www/examples/copc.html) needs. `node scripts/serve.mjs [DIR]` serves DIR
 // (default www/) until stopped; `serve(dir)` does the same from a test.
 // A /node_modules/… path that DIR does not hold is served from the
 // repository's node_modules, for the examples' import maps (three.js from its
@@ -41,12 +42,27 @@ export function serve(dir, port = 0) {
     }
     try {
       if (statSync(file).isDirectory()) file = join(file, 'index.html');
-      const size = statSync(file).size;
-      res.writeHead(200, {
+      const { size, mtimeMs } = statSync(file);
+      const headers = {
         'Content-Type': TYPES[extname(file)] ?? 'application/octet-stream',
-        'Content-Length': size,
         'Cache-Control': 'no-cache',
-      });
+        'Accept-Ranges': 'bytes',
+        ETag: `"${size}-${Math.floor(mtimeMs)}"`,
+      };
+      // A range request (the COPC viewer's): 206 with those bytes.
+      const range = /^bytes=(\d+)-(\d*)$/.exec(req.headers.range ?? '');
+      if (range) {
+        const start = Number(range[1]);
+        const end = Math.min(range[2] === '' ? size - 1 : Number(range[2]), size - 1);
+        if (start > end) {
+          res.writeHead(416, { 'Content-Range': `bytes */${size}` }).end();
+          return;
+        }
+        res.writeHead(206, { ...headers, 'Content-Range': `bytes ${start}-${end}/${size}`, 'Content-Length': end - start + 1 });
+        createReadStream(file, { start, end }).pipe(res);
+        return;
+      }
+      res.writeHead(200, { ...headers, 'Content-Length': size });
       createReadStream(file).pipe(res);
     } catch {
       res.writeHead(404, { 'Content-Type': 'text/plain' }).end(`not found: ${path}`);

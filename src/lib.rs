@@ -61,9 +61,9 @@ pub use scene::{Camera, SCENES, make_scene, make_scene_drawn};
 pub use slab::{Slab, lattice_halo, slabs_for_workers};
 pub use tiles::{
     AgainstReference, BYTES_PER_TILE_POINT, BatchOrder, Bucket, BucketingJob, BudgetReport,
-    BudgetRun, Fingerprint, Folder, GroupCounts, Job, JobSize, MemoryBudget, Merged, OPEN_BUCKETS,
-    PLAN_FORMAT, Pass, Plan, Region, RegionFile, RegionPoints, Results, Sample, Scratch,
-    ScratchFile, Tile, TileColors, TileGrid, TiledInput, bucket_members, bucket_part,
+    BudgetRun, Fingerprint, Folder, GroupCounts, Job, JobSize, MemoryBudget, Merged, NodePoints,
+    OPEN_BUCKETS, PLAN_FORMAT, Pass, Plan, Region, RegionFile, RegionPoints, Results, Sample,
+    Scratch, ScratchFile, Tile, TileColors, TileGrid, TiledInput, bucket_members, bucket_part,
     job_file_bytes, job_file_name, local_positions, merge_jobs, part_names, plan_jobs, plan_tiles,
     run_job, smooth_bucket, smooth_in_tiles, smooth_own, smooth_tile, smooth_within_budget,
     tile_halo, tile_of,

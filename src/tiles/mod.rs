@@ -55,7 +55,7 @@ pub use jobs::{
     merge_jobs, plan_jobs, run_job,
 };
 pub use reference::AgainstReference;
-pub use region::{Region, RegionFile, RegionPoints, local_positions, smooth_own};
+pub use region::{NodePoints, Region, RegionFile, RegionPoints, local_positions, smooth_own};
 pub use results::Results;
 pub use sample::Sample;
 pub use storage::{Folder, Scratch, ScratchFile};

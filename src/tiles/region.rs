@@ -126,6 +126,17 @@ pub fn local_positions(coordinates: &[[f64; 3]], origin: [f64; 3]) -> Vec<[f32; 
         .collect()
 }
 
+/// A COPC node's points for a view ([`RegionFile::node_points`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NodePoints {
+    /// Positions in the run's frame (relative to the header's origin).
+    pub positions: Vec<[f32; 3]>,
+    /// Levels in `convention`.
+    pub levels: Vec<[u8; 3]>,
+    /// The color convention used.
+    pub convention: WideLevels,
+}
+
 /// How far a region's reads reach: the box's image in the run's f32
 /// frame, grown by the halo as the tile grid grows it.
 struct Reach {
@@ -176,6 +187,8 @@ pub struct RegionPoints {
     pub values: Vec<[u16; 3]>,
     /// Each point's new levels.
     pub levels: Vec<[u8; 3]>,
+    /// Each point's levels before (the input's, in `convention`).
+    pub before: Vec<[u8; 3]>,
     /// Whether each point was smoothed.
     pub smoothed: Vec<bool>,
     /// The color convention the levels were read and written in.
@@ -332,6 +345,7 @@ impl RegionFile {
             coordinates: Vec::new(),
             values: Vec::new(),
             levels: Vec::new(),
+            before: Vec::new(),
             smoothed: Vec::new(),
             convention,
             halo_points: 0,
@@ -343,6 +357,9 @@ impl RegionFile {
                 continue;
             }
             let mut bytes = record(m).to_vec();
+            points
+                .before
+                .push(layout.rgb(&bytes).map(|v| convention.level(v)));
             if out.smoothed[place] {
                 layout.set_rgb(&mut bytes, out.colors[place], convention);
             }
@@ -365,6 +382,40 @@ impl RegionFile {
         let (min, max) = Reach::of(region, options, origin).read_box(origin);
         let nodes = self.stream.copc_nodes_meeting(min, max)?;
         Some(nodes.iter().map(|n| (n.offset, n.bytes)).collect())
+    }
+
+    /// The points of node `node` (an index of the COPC's nodes, in
+    /// hierarchy order) for a view: their positions in the run's frame and
+    /// their levels in `convention` (decided from the node's values when
+    /// none is given), and the convention used.
+    pub fn node_points(&self, node: usize, convention: Option<WideLevels>) -> Result<NodePoints> {
+        let nodes = self.stream.copc_nodes().unwrap_or_default();
+        let Some(node) = nodes.get(node) else {
+            return Err(Error::LengthMismatch {
+                what: format!("node {node} of a COPC of {} nodes", nodes.len()),
+            });
+        };
+        let mut records = Vec::new();
+        self.stream.read_copc_node(node, &mut records)?;
+        let layout = self.stream.layout();
+        let records = records.chunks_exact(layout.record_length);
+        let convention = convention.unwrap_or_else(|| {
+            let mut scan = WideLevelsScan::default();
+            records.clone().for_each(|r| scan.add(layout.rgb(r)));
+            scan.decide()
+        });
+        let positions = records
+            .clone()
+            .map(|r| layout.position(r, layout.origin))
+            .collect();
+        let levels = records
+            .map(|r| layout.rgb(r).map(|v| convention.level(v)))
+            .collect();
+        Ok(NodePoints {
+            positions,
+            levels,
+            convention,
+        })
     }
 
     /// Writes `points` (of this file) as a plain LAS or LAZ of their own

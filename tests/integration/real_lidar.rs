@@ -855,3 +855,147 @@ fn a_copc_fetched_in_pieces_gives_the_region_of_the_whole_file() {
         .to_string();
     assert!(e.contains("plain.laz is not a COPC"), "{e}");
 }
+
+/// `colorsmooth copc`'s core: any cloud written as a COPC that the reader
+/// frames (its hierarchy checked against the chunks), every point once —
+/// a LAS input's coordinates and colors as they were — in an octree whose
+/// leaves hold at most `LEAF_POINTS`.
+#[test]
+fn any_cloud_written_as_a_copc_holds_every_point_once_in_an_octree_the_reader_checks() {
+    use colorsmooth::io::Input;
+    use colorsmooth::io::las::{LEAF_POINTS, LasStream, write_copc};
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/");
+    let as_copc = |name: &str, bytes: Vec<u8>| {
+        let mut out = std::io::Cursor::new(Vec::new());
+        let input = Input::new(name, Box::new(std::io::Cursor::new(bytes))).unwrap();
+        let built = write_copc(input, &mut out, &|_, _, _| {}).unwrap();
+        (built, out.into_inner())
+    };
+    for name in [
+        "lidar/pdal-1.2-with-color.las",
+        "lidar/pdal-sample_c_thin.las",
+        "lidar/las-rs-extrabytes.laz",
+        "lidar/pdal-1.2-with-color.copc.laz",
+        "las/scan_1_2_format2.las",
+        "las/scan_1_4_format8.laz",
+        "las/scan.ply",
+        "pcl/frame_binary.pcd",
+    ] {
+        let bytes = std::fs::read(format!("{root}{name}")).unwrap();
+        let input = CloudFile::parse(&bytes).unwrap();
+        let (built, copc) = as_copc(name, bytes.clone());
+        let output = las_of(&CloudFile::parse(&copc).unwrap());
+        assert!(output.is_copc(), "{name}");
+        let valid = input.cloud().valid_count() as u64;
+        assert_eq!(
+            (built.points, built.points + built.left_out),
+            (valid, input.cloud().len() as u64),
+            "{name}"
+        );
+        // The same levels, and for a LAS input the same raw coordinates.
+        let key = |xyz: [i32; 3], c: [u8; 3]| (xyz, c);
+        let raw = |r: &[u8]| {
+            [0, 1, 2].map(|k| i32::from_le_bytes(r[4 * k..4 * k + 4].try_into().unwrap()))
+        };
+        let mut after: Vec<_> = (output.records().chunks_exact(output.record_length()))
+            .zip(&output.cloud().colors)
+            .map(|(r, &c)| key(raw(r), c))
+            .collect();
+        after.sort();
+        match &input {
+            CloudFile::Las(las) => {
+                let mut before: Vec<_> = (las.records().chunks_exact(las.record_length()))
+                    .zip(&las.cloud().colors)
+                    .map(|(r, &c)| key(raw(r), c))
+                    .collect();
+                before.sort();
+                assert_eq!(before, after, "{name}: every point once");
+            }
+            _ => {
+                let mut before: Vec<[u8; 3]> =
+                    (input.cloud().colors.iter().zip(&input.cloud().positions))
+                        .filter(|(_, p)| colorsmooth::is_valid_position(p))
+                        .map(|(&c, _)| c)
+                        .collect();
+                let mut levels: Vec<[u8; 3]> = after.iter().map(|a| a.1).collect();
+                before.sort();
+                levels.sort();
+                assert_eq!(before, levels, "{name}: every color once");
+            }
+        }
+        let stream =
+            LasStream::framed(Input::new(name, Box::new(std::io::Cursor::new(copc))).unwrap())
+                .unwrap();
+        let nodes = stream.copc_nodes().unwrap();
+        assert_eq!(nodes.len(), built.nodes, "{name}");
+        assert_eq!(
+            nodes.iter().map(|n| n.points).sum::<u64>(),
+            built.points,
+            "{name}"
+        );
+    }
+    // A Kinect-sized frame: an octree of several levels, leaves of at most
+    // LEAF_POINTS, and its regions are the whole run's (SPEC §11).
+    let frame = colorsmooth::make_scene("kinect", 640, 480, false, 0).unwrap();
+    let ply = PlyFile::from_cloud(&frame, "a frame").to_bytes(Format::BinaryLittleEndian);
+    let (built, copc) = as_copc("frame.ply", ply);
+    assert!(built.depth >= 1 && built.nodes > 2, "{built:?}");
+    let stream = LasStream::framed(
+        Input::new("frame", Box::new(std::io::Cursor::new(copc.clone()))).unwrap(),
+    )
+    .unwrap();
+    let nodes = stream.copc_nodes().unwrap();
+    let keys: std::collections::HashSet<[i32; 4]> = nodes.iter().map(|n| n.key).collect();
+    for node in &nodes {
+        let [d, x, y, z] = node.key;
+        let leaf = (0..8).all(|o| {
+            !keys.contains(&[
+                d + 1,
+                2 * x + (o & 1),
+                2 * y + ((o >> 1) & 1),
+                2 * z + (o >> 2),
+            ])
+        });
+        assert!(
+            !leaf || node.points <= LEAF_POINTS as u64,
+            "{:?}: {} points",
+            node.key,
+            node.points
+        );
+    }
+    let options = options(0.02);
+    let las = las_of(&CloudFile::parse(&copc).unwrap());
+    let out = colorsmooth::smooth(las.cloud(), &options).unwrap();
+    let mut whole = las.clone();
+    whole.set_colors(&out.colors, &out.smoothed).unwrap();
+    let file = colorsmooth::RegionFile::open(
+        Input::new("frame", Box::new(std::io::Cursor::new(copc))).unwrap(),
+    )
+    .unwrap();
+    let b = file.bounds();
+    let at = |k: usize, f: f64| b.min[k] + f * (b.max[k] - b.min[k]);
+    let region = colorsmooth::Region::new(
+        [at(0, 0.1), at(1, 0.1), at(2, 0.0)],
+        [at(0, 0.3), at(1, 0.35), at(2, 1.0)],
+    )
+    .unwrap();
+    let points = file
+        .smooth(&region, &options, Some(las.color_levels()))
+        .unwrap();
+    let length = las.record_length();
+    let read = points.read.copc_nodes.unwrap().0;
+    assert!(
+        points.indices.len() > 1000 && read < nodes.len(),
+        "{} points from {read} of {} nodes",
+        points.indices.len(),
+        nodes.len()
+    );
+    for (j, &i) in points.indices.iter().enumerate() {
+        let i = i as usize;
+        assert_eq!(
+            &points.records[j * length..(j + 1) * length],
+            &whole.records()[i * length..(i + 1) * length],
+            "point {i}"
+        );
+    }
+}

@@ -181,7 +181,9 @@ test('a three.js BufferGeometry chunk whose offset is the run\'s origin, its nei
   const whole = cs.parseCloud(readFileSync(output)).colors;
   // A viewer's two chunks of one scan (left and right of x = 0.16), each a
   // Points object placed at the run's origin: its positions are the run's.
-  const cloud = cs.parseCloud(readFileSync(input));
+  // A CloudFile's getters copy out of wasm memory: each is read once.
+  const { positions, colors, origin } = cs.parseCloud(readFileSync(input));
+  const cloud = { positions, colors, origin, length: positions.length / 3 };
   const chunks = [(x) => x < 0.16, (x) => x >= 0.16].map((side) => {
     const indices = [];
     for (let i = 0; i < cloud.length; i++) {

@@ -179,6 +179,24 @@ class CopcReader {
     }
   }
 
+  /**
+   * The points of node `index` (of `nodes`) for a view: `positions`
+   * (relative to `origin`) and `colors` (levels in `colorConvention`, or
+   * decided from the node's values), fetched from its chunk alone.
+   */
+  async nodePoints(index, { colorConvention } = {}) {
+    const node = this.nodes[index];
+    if (!node) throw new RangeError(`node ${index} of ${this.nodes.length}`);
+    const [bytes] = await fetchAll(this.#source, [[node.offset, node.bytes]]);
+    this.bytesRead += bytes.length;
+    this.#file.addPiece(node.offset, bytes);
+    try {
+      return this.#file.nodePoints(index, colorConvention);
+    } finally {
+      this.#file.removePiece(node.offset);
+    }
+  }
+
   free() {
     this.#file.free();
   }

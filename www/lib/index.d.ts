@@ -179,6 +179,8 @@ export interface CopcRegion {
   values: Uint16Array;
   /** New r g b per point, as levels. */
   levels: Uint8Array;
+  /** r g b per point before, as levels. */
+  before: Uint8Array;
   smoothed: Uint8Array;
   /** Each point's index in the file. */
   indices: Float64Array;
@@ -200,6 +202,8 @@ export interface CopcReader {
   bytesRead: number;
   /** The points of `box` ([minx, miny, minz, maxx, maxy, maxz], faces included) with the whole run's colors, from the chunks of the nodes near it. `batch` is refused. */
   smoothRegion(box: ArrayLike<number>, options?: SmoothOptions, control?: { colorConvention?: ColorConvention; laz?: boolean }): Promise<CopcRegion>;
+  /** Node `index`'s points for a view (its chunk alone): positions relative to `origin`, levels in the convention used. */
+  nodePoints(index: number, control?: { colorConvention?: ColorConvention }): Promise<{ positions: Float32Array; colors: Uint8Array; convention: ColorConvention }>;
   free(): void;
 }
 /**

@@ -223,3 +223,69 @@ pub(crate) fn render(a: &RenderArgs) -> Result<()> {
     println!("{}×{} -> {}", image.width, image.height, a.output.display());
     Ok(())
 }
+
+#[derive(clap::Args)]
+pub(crate) struct CopcArgs {
+    /// Input cloud: LAS/LAZ/COPC, PLY or PCD (recognised from its first bytes).
+    pub(crate) input: PathBuf,
+    /// Output COPC (`.copc.laz`).
+    pub(crate) output: PathBuf,
+    /// Print one JSON object on stdout.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+/// `colorsmooth copc IN OUT`: the input as a COPC, written atomically.
+pub(crate) fn copc(a: &CopcArgs) -> Result<()> {
+    let started = std::time::Instant::now();
+    let bar = crate::progress::progress_bar(0, "reading");
+    let progress = |pass: &str, done: u64, total: u64| {
+        bar.set_length(total);
+        bar.set_position(done);
+        bar.set_message(if pass == "reading" {
+            "reading"
+        } else {
+            "writing"
+        });
+    };
+    let mut built = None;
+    crate::files::write_file_atomically(&a.output, |out| {
+        let input = colorsmooth::io::Input::open(&a.input)?;
+        built = Some(colorsmooth::io::las::write_copc(input, out, &progress)?);
+        Ok(())
+    })?;
+    bar.finish_and_clear();
+    let Some(b) = built else { return Ok(()) };
+    if a.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "input": a.input.display().to_string(),
+                "output": a.output.display().to_string(),
+                "points": b.points,
+                "nodes": b.nodes,
+                "depth": b.depth,
+                "largest_node_points": b.largest_node,
+                "point_format": b.point_format,
+                "left_out": b.left_out,
+                "total_ms": crate::report::ms(started),
+            })
+        );
+    } else {
+        println!(
+            "{}: {} points in {} nodes (depth {}, at most {} points a node), point format {} -> {}{}",
+            a.input.display(),
+            b.points,
+            b.nodes,
+            b.depth,
+            b.largest_node,
+            b.point_format,
+            a.output.display(),
+            match b.left_out {
+                0 => String::new(),
+                n => format!(" ({n} points without a finite position left out)"),
+            }
+        );
+    }
+    Ok(())
+}

@@ -44,6 +44,8 @@ enum Command {
     SpeedFigure(colorsmooth_lab::SpeedArgs),
     /// The lattice against the exact, uncut joint Gaussian at sampled points (JSON).
     LatticeAccuracy(colorsmooth_lab::LatticeAccuracyArgs),
+    /// Write any cloud (LAS/LAZ/COPC, PLY, PCD) as a COPC: an octree of nodes of at most about 100,000 points, every point once.
+    Copc(crate::commands::CopcArgs),
     /// SPEC §10's tiles as independent jobs: plan, run one, merge (for Dask, Slurm, …).
     #[command(subcommand)]
     Tiles(crate::tiles::TilesCommand),
@@ -68,6 +70,7 @@ pub fn main() -> ExitCode {
         Command::Real(a) => colorsmooth_lab::real(&a),
         Command::SpeedFigure(a) => colorsmooth_lab::speed_figure(&a),
         Command::LatticeAccuracy(a) => colorsmooth_lab::lattice_accuracy_command(&a),
+        Command::Copc(a) => crate::commands::copc(&a),
         Command::Tiles(a) => crate::tiles::tiles(&a),
     };
     match result {

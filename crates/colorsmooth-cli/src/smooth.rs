@@ -60,7 +60,7 @@ pub(crate) struct SmoothArgs {
     /// SPEC §11), each with the whole run's colors: a LAS, LAZ or COPC input
     /// (a COPC reads only the nodes near the box), written as a plain LAS
     /// or LAZ with every other dimension and VLR. batch is refused.
-    #[arg(long, value_parser = parse_region, conflicts_with_all = ["memory", "tile_size", "format"])]
+    #[arg(long, value_parser = parse_region, allow_hyphen_values = true, conflicts_with_all = ["memory", "tile_size", "format"])]
     pub(crate) region: Option<Region>,
     /// With --region: how the input's 16-bit colors hold levels (8-bit,
     /// x256 or x257), e.g. as a run over the whole file decided it

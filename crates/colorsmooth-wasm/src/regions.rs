@@ -298,11 +298,33 @@ impl JsCopcFile {
         Ok(())
     }
 
+    /// `nodePoints(index, convention?)`: the points of node `index` (of
+    /// `nodes`), whose chunk must have been added, for a view: `positions`
+    /// (Float32Array, relative to `origin`), `colors` (levels in the
+    /// convention, decided from the node's values if none is given) and the
+    /// `convention` used.
+    #[wasm_bindgen(js_name = nodePoints)]
+    pub fn node_points(&self, index: u32, convention: Option<String>) -> JsResult<Object> {
+        let convention = convention.as_deref().map(convention_arg).transpose()?;
+        let node = (self.file)
+            .node_points(index as usize, convention)
+            .map_err(js_error)?;
+        let o = Object::new();
+        set(
+            &o,
+            "positions",
+            Float32Array::from(node.positions.as_flattened()),
+        );
+        set(&o, "colors", flat_colors(&node.levels));
+        set(&o, "convention", node.convention.name());
+        Ok(o)
+    }
+
     /// `smoothRegion(region, options?, convention?, laz?)`: the region's
     /// points with the whole run's colors (SPEC §11), from the pieces of
     /// `piecesFor`: `coordinates` (Float64Array x y z as the file stores
     /// them), `values` (Uint16Array, the new colors as the file stores
-    /// them), `levels` (Uint8Array), `smoothed`, `indices` (each point's
+    /// them), `levels` (Uint8Array), `before` (the levels before), `smoothed`, `indices` (each point's
     /// index in the file), `convention` (the one used: the given one, or
     /// decided from the points read), `haloPoints`, `nodesRead`, and with
     /// `laz` the region as a plain LAZ (`Uint8Array`).
@@ -332,6 +354,7 @@ impl JsCopcFile {
             Uint16Array::from(points.values.as_flattened()),
         );
         set(&o, "levels", flat_colors(&points.levels));
+        set(&o, "before", flat_colors(&points.before));
         let smoothed: Vec<u8> = points.smoothed.iter().map(|&s| s as u8).collect();
         set(&o, "smoothed", Uint8Array::from(&smoothed[..]));
         let indices: Vec<f64> = points.indices.iter().map(|&i| i as f64).collect();

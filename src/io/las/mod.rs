@@ -14,12 +14,14 @@
 use std::io::Cursor;
 
 mod copc;
+mod copc_build;
 mod frame;
 mod layout;
 mod laz_checks;
 mod region;
 mod stream;
 
+pub use copc_build::{CopcBuilt, LEAF_POINTS, write_copc};
 use frame::Frame;
 use layout::{RecordLayout, declared_points};
 pub use region::NearRead;

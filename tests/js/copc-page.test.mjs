@@ -1,0 +1,87 @@
+// The COPC viewer (www/examples/copc.html) in headless chromium, against
+// the repository's server answering range requests: a generated COPC opens
+// by ?url=, its nodes are drawn level by level, only part of the file is
+// fetched, and "smooth what you see" gives, in a worker, the CLI's --region
+// bytes for the box the view shows; a dropped File works the same.
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { mkdirSync, readFileSync, statSync } from 'node:fs';
+import { join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { after, before, test } from 'node:test';
+import { serve } from '../../scripts/serve.mjs';
+import { launch } from './browser.mjs';
+import { cliFlags, root } from './helpers.mjs';
+
+const cli = fileURLToPath(new URL('target/release/colorsmooth', root));
+// Generated into target/ (ignored by git): the server serves the repository.
+const dir = fileURLToPath(new URL('target/copc-page/', root));
+const copc = join(dir, 'scene.copc.laz');
+let server;
+let browser;
+
+before(async () => {
+  mkdirSync(dir, { recursive: true });
+  const scene = join(dir, 'scene.ply');
+  execFileSync(cli, ['scene', scene, '--width', '640', '--height', '480']);
+  execFileSync(cli, ['copc', scene, copc]);
+  server = await serve(fileURLToPath(root));
+  browser = await launch();
+});
+after(async () => {
+  await browser?.close();
+  await server?.close();
+});
+
+async function smoothWhatIsSeen(page) {
+  await page.selectOption('#filter', 'bilateral');
+  await page.fill('#radius', '0.02');
+  await page.click('#smooth-view');
+  await page.waitForSelector('body[data-smoothed="1"]', { timeout: 60000 });
+  const { box, laz, points } = await page.evaluate(() => ({ box: window.example.box, laz: Array.from(window.example.region.laz), points: window.example.region.points }));
+  const region = join(dir, 'region.laz');
+  execFileSync(cli, ['smooth', copc, region, ...cliFlags({ filter: 'bilateral', radius: 0.02 }), '--region', box.join(',')]);
+  assert.deepEqual(Buffer.from(laz), readFileSync(region), 'the CLI\'s --region bytes');
+  return points;
+}
+
+test('the COPC viewer streams a COPC by range requests and smooths what it shows as the CLI\'s --region', async () => {
+  const page = await browser.newPage({ viewport: { width: 1000, height: 700 } });
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  await page.goto(`${server.url}www/examples/copc.html?url=/target/copc-page/scene.copc.laz`);
+  await page.waitForSelector('body[data-opened=true]', { timeout: 30000 });
+  await page.waitForSelector('body[data-settled=true]', { timeout: 60000 });
+  const view = await page.evaluate(() => ({ drawn: window.example.points, nodes: window.example.drawn.size, all: window.example.reader.nodes.length, bytes: window.example.bytes, total: window.example.reader.points }));
+  assert.ok(view.drawn > 0 && view.nodes >= 1, JSON.stringify(view));
+  assert.ok(view.bytes < statSync(copc).size, `${view.bytes} bytes fetched`);
+  assert.match(await page.textContent('#stats'), /points drawn, .* nodes; .* MB fetched/);
+  const points = await smoothWhatIsSeen(page);
+  assert.ok(points > 1000, `${points} points smoothed`);
+  // Before and after.
+  const shown = () => page.evaluate(() => Array.from(window.example.regionPoints.geometry.getAttribute('color').array.slice(0, 300)));
+  const after = await shown();
+  await page.uncheck('#after');
+  assert.notDeepEqual(await shown(), after);
+  await page.check('#after');
+  assert.deepEqual(await shown(), after);
+  await page.screenshot({ path: join(dir, 'copc.png') });
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('a COPC chosen as a File opens and smooths in the viewer too', async () => {
+  const page = await browser.newPage({ viewport: { width: 900, height: 600 } });
+  await page.goto(`${server.url}www/examples/copc.html`);
+  await page.waitForSelector('body[data-ready=true]', { timeout: 30000 });
+  await page.setInputFiles('#copc-file', copc);
+  await page.waitForSelector('body[data-opened=true]', { timeout: 30000 });
+  await page.waitForSelector('body[data-settled=true]', { timeout: 60000 });
+  assert.ok((await smoothWhatIsSeen(page)) > 0);
+  // A URL that is not there is named.
+  await page.fill('#url', '/target/copc-page/missing.copc.laz');
+  await page.click('#open');
+  await page.waitForFunction(() => document.getElementById('status').className === 'error');
+  assert.match(await page.textContent('#status'), /missing\.copc\.laz: .*404/);
+  await page.close();
+});
