@@ -23,7 +23,7 @@ let browser;
 before(async () => {
   mkdirSync(dir, { recursive: true });
   const scene = join(dir, 'scene.ply');
-  execFileSync(cli, ['scene', scene, '--width', '640', '--height', '480']);
+  execFileSync(cli, ['scene', scene, '--width', '1280', '--height', '960']);
   execFileSync(cli, ['copc', scene, copc]);
   server = await serve(fileURLToPath(root));
   browser = await launch();
@@ -33,7 +33,19 @@ after(async () => {
   await server?.close();
 });
 
+/** Zooms the view in (the mouse wheel, as a user does) and waits for the nodes it then needs. */
+async function zoomIn(page) {
+  await page.mouse.move(450, 330);
+  for (let i = 0; i < 6; i++) await page.mouse.wheel(0, -400);
+  await page.waitForTimeout(500);
+  await page.waitForSelector('body[data-settled=true]', { timeout: 60000 });
+}
+
+/** A checksum of the region's colors as shown. */
+const shownSum = (page) => page.evaluate(() => window.example.regionPoints.geometry.getAttribute('color').array.reduce((s, v) => (s * 31 + v) >>> 0, 7));
+
 async function smoothWhatIsSeen(page) {
+  await zoomIn(page);
   await page.selectOption('#filter', 'bilateral');
   await page.fill('#radius', '0.02');
   await page.click('#smooth-view');
@@ -58,13 +70,14 @@ test('the COPC viewer streams a COPC by range requests and smooths what it shows
   assert.match(await page.textContent('#stats'), /points drawn, .* nodes; .* MB fetched/);
   const points = await smoothWhatIsSeen(page);
   assert.ok(points > 1000, `${points} points smoothed`);
-  // Before and after.
-  const shown = () => page.evaluate(() => Array.from(window.example.regionPoints.geometry.getAttribute('color').array.slice(0, 300)));
-  const after = await shown();
+  // Zoomed in, the view drew deeper nodes; before and after toggle.
+  const zoomed = await page.evaluate(() => window.example.drawn.size);
+  assert.ok(zoomed > view.nodes, `${zoomed} nodes drawn zoomed in, ${view.nodes} before`);
+  const after = await shownSum(page);
   await page.uncheck('#after');
-  assert.notDeepEqual(await shown(), after);
+  assert.notEqual(await shownSum(page), after);
   await page.check('#after');
-  assert.deepEqual(await shown(), after);
+  assert.equal(await shownSum(page), after);
   await page.screenshot({ path: join(dir, 'copc.png') });
   assert.deepEqual(errors, []);
   await page.close();
