@@ -82,6 +82,25 @@ test('the installed package smooths a file within a memory budget, ESM and CJS: 
   }
 });
 
+test('the installed package reads a COPC region by its nodes, ESM and CJS: the CLI\'s --region bytes', () => {
+  const copc = fileURLToPath(new URL('tests/fixtures/lidar/pdal-1.2-with-color.copc.laz', root));
+  const cli = fileURLToPath(new URL('target/release/colorsmooth', root));
+  const box = [636000, 849000, 400, 637500, 851000, 600];
+  const native = join(app, 'region.laz');
+  execFileSync(cli, ['smooth', copc, native, '--radius', '150', '--region', box.join(',')]);
+  const body = (out) => `const reader = await openCopc(${JSON.stringify(copc)});
+const region = await reader.smoothRegion(${JSON.stringify(box)}, { radius: 150 }, { laz: true });
+writeFileSync(${JSON.stringify(join(app, out))}, region.laz);
+console.log(region.nodesRead, reader.nodes.length);`;
+  writeFileSync(join(app, 'copc.mjs'), `import { writeFileSync } from 'node:fs';\nimport { openCopc } from 'colorsmooth';\n${body('esm-region.laz')}`);
+  writeFileSync(join(app, 'copc.cjs'), `const { writeFileSync } = require('node:fs');\nconst { openCopc } = require('colorsmooth');\n(async () => {\n${body('cjs-region.laz')}\n})();`);
+  for (const [script, out] of [['copc.mjs', 'esm-region.laz'], ['copc.cjs', 'cjs-region.laz']]) {
+    const [read, nodes] = execFileSync('node', [script], { cwd: app, encoding: 'utf8' }).trim().split(' ').map(Number);
+    assert.ok(read < nodes, `${script}: ${read} of ${nodes} nodes`);
+    assert.ok(readFileSync(join(app, out)).equals(readFileSync(native)), `${script}: the CLI's bytes`);
+  }
+});
+
 test('a page with no bundler imports the installed package and smooths', async () => {
   writeFileSync(join(app, 'index.html'), `<!doctype html><meta charset="utf-8">
 <script type="importmap">{ "imports": { "colorsmooth": "./node_modules/colorsmooth/www/lib/index.js" } }</script>
@@ -149,14 +168,18 @@ console.log(JSON.stringify({ type: r.colors.constructor.name, pool: hash(r.color
 });
 
 test('TypeScript finds the types through import and through require', () => {
-  writeFileSync(join(app, 'esm.mts'), `import { smooth, ColorSmoother, type SmoothResult, type StoredRun, type BudgetReport } from 'colorsmooth';
+  writeFileSync(join(app, 'esm.mts'), `import { smooth, smoothOwn, storedValues, openCopc, ColorSmoother, type SmoothResult, type StoredRun, type BudgetReport, type CopcRegion } from 'colorsmooth';
 const r: SmoothResult = smooth(new Float32Array(3), new Uint8Array(3), { filter: 'mean' }, { colorSpace: 'srgb-linear' });
 const pending: Promise<SmoothResult> = new ColorSmoother({ workers: 1 }).smooth(new Float32Array(3), new Float32Array(3), {}, { outputFloat: true });
 const stored: Promise<StoredRun> = new ColorSmoother().smoothFile(new Blob([]), { radius: 0.5 }, { memory: 2 ** 30 }, { onPlanned: (p) => p.plannedTempBytes });
 const report: Promise<BudgetReport> = new ColorSmoother().smoothFile('in.laz', 'out.laz', {}, { memory: 2 ** 30, tempDir: '/tmp' });
 // @ts-expect-error: not a filter
 smooth(new Float32Array(3), new Uint8Array(3), { filter: 'blur' });
-export { r, pending, stored, report };
+const region: Promise<CopcRegion> = openCopc('scan.copc.laz').then((c) => c.smoothRegion([0, 0, 0, 1, 1, 1], { radius: 1 }, { colorConvention: 'x257' }));
+const own: Uint8Array = smoothOwn(new Float32Array(6), new Uint8Array(6), 1, { filter: 'lattice' }).colors;
+// @ts-expect-error: not a color convention
+storedValues(new Uint8Array(3), new Uint16Array(3), '12-bit');
+export { r, pending, stored, report, region, own };
 `);
   writeFileSync(join(app, 'cjs.cts'), `import colorsmooth = require('colorsmooth');
 const r: colorsmooth.SmoothResult = colorsmooth.smooth(new Float32Array(3), new Uint8Array(3));
