@@ -6,6 +6,7 @@
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { mkdirSync, readFileSync, statSync } from 'node:fs';
+import { createServer } from 'node:http';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { after, before, test } from 'node:test';
@@ -97,4 +98,43 @@ test('a COPC chosen as a File opens and smooths in the viewer too', async () => 
   await page.waitForFunction(() => document.getElementById('status').className === 'error');
   assert.match(await page.textContent('#status'), /missing\.copc\.laz: .*404/);
   await page.close();
+});
+
+test('a COPC on another origin is named when its server refuses the page or hides Content-Range', async (t) => {
+  const bytes = readFileSync(copc);
+  // Another origin: /plain answers range requests without CORS headers,
+  // /hidden allows the page's origin but does not expose Content-Range,
+  // /open allows it and exposes what the reader needs.
+  const other = createServer((request, response) => {
+    const mode = request.url.split('/')[1];
+    const cors = mode === 'plain' ? {} : { 'Access-Control-Allow-Origin': '*', ...(mode === 'open' ? { 'Access-Control-Expose-Headers': 'Content-Range, ETag' } : {}) };
+    const range = /^bytes=(\d+)-(\d+)$/.exec(request.headers.range ?? '');
+    if (request.method === 'OPTIONS') {
+      response.writeHead(204, { ...cors, 'Access-Control-Allow-Headers': 'Range' }).end();
+      return;
+    }
+    const [start, end] = range ? [Number(range[1]), Math.min(Number(range[2]), bytes.length - 1)] : [0, bytes.length - 1];
+    response.writeHead(range ? 206 : 200, { ...cors, ETag: '"1"', 'Content-Range': `bytes ${start}-${end}/${bytes.length}` }).end(bytes.subarray(start, end + 1));
+  });
+  await new Promise((resolve) => other.listen(0, '127.0.0.1', resolve));
+  other.unref(); // a failed assertion must not leave the test's process running
+  t.after(() => other.close());
+  // "localhost" is another origin than the page's 127.0.0.1.
+  const base = `http://localhost:${other.address().port}`;
+  const page = await browser.newPage();
+  t.after(() => page.close());
+  await page.goto(`${server.url}www/examples/copc.html`);
+  await page.waitForSelector('body[data-ready=true]', { timeout: 30000 });
+  const opened = (url) => page.evaluate(async (url) => {
+    const { openCopc } = await import('/www/lib/index.js');
+    try {
+      const reader = await openCopc(url, { retries: 0 });
+      return `${reader.points} points`;
+    } catch (error) {
+      return error.message;
+    }
+  }, url);
+  assert.match(await opened(`${base}/plain/scene.copc.laz`), /could not be fetched .*cross-origin request the server refused/);
+  assert.match(await opened(`${base}/hidden/scene.copc.laz`), /no Content-Range the page can read.*Access-Control-Expose-Headers/);
+  assert.match(await opened(`${base}/open/scene.copc.laz`), /^\d+ points$/);
 });

@@ -193,6 +193,19 @@ test('headers whose counts no page could hold are refused with what is wrong', a
   assert.match(await page.textContent('#message'), /the points are truncated at byte offset 487: the header declares 4294967295 of 26 bytes from offset 227/);
 });
 
+/** `promise`, or an error naming `step` if it has not settled in `ms`: a hang says where it is. */
+async function within(step, promise, ms = 60000) {
+  let timer;
+  const late = new Promise((_, fail) => {
+    timer = setTimeout(() => fail(new Error(`${step}: not done after ${ms / 1000} s`)), ms);
+  });
+  try {
+    return await Promise.race([promise, late]);
+  } finally {
+    clearTimeout(timer);
+  }
+}
+
 test('corrupt LAZ files fail with the reader\'s message; a file worker that traps is restarted; the page goes on', { timeout: 180000 }, async () => {
   const openAndRun = async () => {
     await dropFile('rich.ply', richPly(cs, 'binary_little_endian', 'uchar'));
@@ -201,15 +214,15 @@ test('corrupt LAZ files fail with the reader\'s message; a file worker that trap
     await runAndWait();
   };
   // The two LAZ streams on which the laz crate panicked and recursed without end are error values now.
-  await openAndRun();
+  await within('opening and running rich.ply', openAndRun());
   for (const [name, message] of [
     ['laz_decoder_panics_on_corrupt_stream', 'corrupt arithmetic-coded stream'],
     ['laz_gps_time_recursion_overflows_the_stack', 'corrupt gps time'],
   ]) {
-    await dropFile(`${name}.laz`, readFileSync(new URL(`fuzz/regressions/cloud_file/${name}`, root)));
+    await within(`dropping ${name}`, dropFile(`${name}.laz`, readFileSync(new URL(`fuzz/regressions/cloud_file/${name}`, root))));
     await page.waitForFunction(([n, m]) => document.getElementById('message').textContent.startsWith(`${n}.laz: LAS file: LAZ chunk 0 (points 0 to 575): IoError: ${m}`), [name, message]);
   }
-  const [kept] = await Promise.all([page.waitForEvent('download'), page.click('#download')]);
+  const [kept] = await within('the first download', Promise.all([page.waitForEvent('download'), page.click('#download')]));
   assert.equal(kept.suggestedFilename(), 'rich-mean-original.ply', 'the open cloud is still held');
   // A trap in the file worker (a stack overflow, injected into its parse for files named trap*) is reported
   // and the worker replaced. Routing turns the HTTP cache off, so the restarted worker is injected too.
@@ -221,18 +234,18 @@ test('corrupt LAZ files fail with the reader\'s message; a file worker that trap
     const body = overflow + real.replace(parse, `cloud = file.name.startsWith('trap') ? overflow(0) : parseCloud(`);
     await route.fulfill({ contentType: 'text/javascript', body });
   });
-  await page.reload();
+  await within('reloading with the injected worker', page.reload());
   await page.waitForSelector('body[data-ready=true]', { timeout: 30000 });
-  await openAndRun();
-  await dropFile('trap.laz', Buffer.from('LASF'));
+  await within('opening and running rich.ply after the reload', openAndRun());
+  await within('dropping trap.laz', dropFile('trap.laz', Buffer.from('LASF')));
   await page.waitForFunction(() => document.getElementById('message').textContent.startsWith('trap.laz: the decoder failed on corrupt data (Maximum call stack size exceeded); the file worker was restarted'));
   // The restarted file worker no longer holds rich.ply: the download says so; opened again, it works.
-  assert.match(await page.textContent('#cloud-info'), /^rich\.ply/);
+  assert.match(await within('reading the cloud info', page.textContent('#cloud-info')), /^rich\.ply/);
   // Download is asynchronous (the output is made, then saved): its message comes after the click.
-  await page.click('#download');
+  await within('clicking download with no cloud held', page.click('#download'));
   await page.waitForFunction(() => /no longer held for the download.*open it again/.test(document.getElementById('message').textContent));
-  await openAndRun();
-  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#download')]);
+  await within('opening and running rich.ply in the restarted worker', openAndRun());
+  const [download] = await within('the last download', Promise.all([page.waitForEvent('download'), page.click('#download')]));
   assert.equal(download.suggestedFilename(), 'rich-mean-original.ply');
   await page.unroute('**/file-worker.js');
 });

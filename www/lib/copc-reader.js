@@ -84,7 +84,7 @@ export function urlSource(url, { retries = 2, fetchOptions = {} } = {}) {
       await head.body?.cancel();
       if (head.status !== 206 || !total) {
         throw sourceError(name, head.status === 206
-          ? 'the answer has no Content-Range with the file\'s size (a server on another origin must list it in Access-Control-Expose-Headers)'
+          ? 'the answer has no Content-Range the page can read, with the file\'s size (a server on another origin must list it in Access-Control-Expose-Headers)'
           : `the server answered ${head.status} ${head.statusText}`);
       }
       first = { size: Number(total[1]), etag: head.headers.get('ETag'), modified: head.headers.get('Last-Modified') };

@@ -447,7 +447,10 @@ export class ColorInput {
   free(): void;
 }
 
-/** A parsed cloud file: its cloud and everything else it holds. Call free() when done. */
+/**
+ * A parsed cloud file: its cloud and everything else it holds. Call free() when done. Each array getter copies
+ * out of wasm memory: read `positions` and `colors` once, not once a point.
+ */
 export class CloudFile {
   private constructor();
   /** x y z per point, relative to `origin` (SPEC §9: double and LAS coordinates). */
