@@ -375,16 +375,7 @@ fn a_run_whose_tiles_are_smoothed_elsewhere_gives_the_same_bytes() {
                     .read_to_end(&mut bytes)
                     .unwrap();
                 scratch.remove(&bucket.name).unwrap();
-                let elsewhere = crate::support::MemoryScratch::default();
-                elsewhere
-                    .files
-                    .lock()
-                    .unwrap()
-                    .insert(bucket.name.clone(), bytes);
-                let colors = smooth_bucket(&elsewhere, &bucket.name, &options, order.as_ref())
-                    .unwrap()
-                    .to_bytes();
-                let tile = TileColors::from_bytes(&colors).unwrap();
+                let tile = smoothed_elsewhere(&bucket.name, bytes, &options, order.as_ref());
                 run.add_tile(bucket, &tile, &scratch, &|_, _, _| {})
                     .unwrap();
             }
@@ -542,9 +533,7 @@ fn refused_records(input: colorsmooth::io::Input, records: &[u8]) -> String {
 /// the single pass's buckets, and the run writes the same bytes.
 #[test]
 fn a_group_bucketed_apart_by_ranges_of_records_gives_the_single_pass_s_buckets() {
-    use colorsmooth::{
-        BatchOrder, BudgetRun, Scratch, TileColors, bucket_part, part_names, smooth_bucket,
-    };
+    use colorsmooth::{BatchOrder, BudgetRun, Scratch, bucket_part, part_names};
     use std::io::Read;
     let (_, ply) = noisy_scene_ply(120, 90, 5);
     let options = SmoothOptions::new(Filter::Bilateral, Method::Variation).with_radius(0.06);
@@ -598,14 +587,7 @@ fn a_group_bucketed_apart_by_ranges_of_records_gives_the_single_pass_s_buckets()
             for name in part_names(&bucket.name, 3) {
                 scratch.remove(&name).unwrap();
             }
-            let elsewhere = crate::support::MemoryScratch::default();
-            elsewhere
-                .files
-                .lock()
-                .unwrap()
-                .insert(bucket.name.clone(), bytes);
-            let colors = smooth_bucket(&elsewhere, &bucket.name, &options, order.as_ref()).unwrap();
-            let tile = TileColors::from_bytes(&colors.to_bytes()).unwrap();
+            let tile = smoothed_elsewhere(&bucket.name, bytes, &options, order.as_ref());
             run.add_tile(bucket, &tile, &scratch, &|_, _, _| {})
                 .unwrap();
             tiles += 1;
@@ -623,4 +605,22 @@ fn a_group_bucketed_apart_by_ranges_of_records_gives_the_single_pass_s_buckets()
         "{:?}",
         scratch.files.lock().unwrap().keys()
     );
+}
+
+/// A bucket's `bytes` smoothed in a scratch space of its own, as another
+/// instance smooths it, its colors passed back as bytes.
+fn smoothed_elsewhere(
+    name: &str,
+    bytes: Vec<u8>,
+    options: &SmoothOptions,
+    order: Option<&colorsmooth::BatchOrder>,
+) -> colorsmooth::TileColors {
+    let elsewhere = crate::support::MemoryScratch::default();
+    elsewhere
+        .files
+        .lock()
+        .unwrap()
+        .insert(name.to_string(), bytes);
+    let colors = colorsmooth::smooth_bucket(&elsewhere, name, options, order).unwrap();
+    colorsmooth::TileColors::from_bytes(&colors.to_bytes()).unwrap()
 }

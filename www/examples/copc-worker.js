@@ -5,12 +5,15 @@ import { localPositions, openCopc } from '../lib/index.js';
 
 let opened = null;
 
+/** The same source, message after message: a URL, or a File (a new clone each time) by name, size and date. */
+const sourceKey = (source) => (typeof source === 'string' ? source : `${source.name}|${source.size}|${source.lastModified}`);
+
 self.onmessage = async ({ data }) => {
   const { source, box, options, id } = data;
   try {
-    if (!opened || opened.source !== source) {
+    if (!opened || opened.key !== sourceKey(source)) {
       opened?.reader.free();
-      opened = { source, reader: await openCopc(source) };
+      opened = { key: sourceKey(source), reader: await openCopc(source) };
     }
     const { reader } = opened;
     const before = reader.bytesRead;

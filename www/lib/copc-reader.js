@@ -36,7 +36,10 @@ export function urlSource(url, { retries = 2, fetchOptions = {} } = {}) {
         if (attempt < retries) continue;
         throw sourceError(name, `could not be fetched (${error.message}): a network error, or a cross-origin request the server refused — it must answer this origin with Access-Control-Allow-Origin and expose Content-Range`);
       }
-      if (response.status >= 500 && attempt < retries) continue;
+      if (response.status >= 500 && attempt < retries) {
+        await response.body?.cancel();
+        continue;
+      }
       return response;
     }
   }
@@ -137,26 +140,15 @@ class CopcReader {
     this.bytesRead = bytesRead;
     /** The source's name, for messages. */
     this.name = source.name;
-  }
-
-  /** The number of points. */
-  get points() {
-    return this.#file.points;
-  }
-
-  /** ⌊the header's minimum⌋: the run's origin (SPEC §11). */
-  get origin() {
-    return this.#file.origin;
-  }
-
-  /** The header's bounds, `{ min, max }`. */
-  get bounds() {
-    return this.#file.bounds;
-  }
-
-  /** The nodes that hold points, in hierarchy order. */
-  get nodes() {
-    return this.#file.nodes;
+    // Read once: each of the wasm file's getters builds its value anew.
+    /** The number of points. */
+    this.points = file.points;
+    /** ⌊the header's minimum⌋: the run's origin (SPEC §11). */
+    this.origin = file.origin;
+    /** The header's bounds, `{ min, max }`. */
+    this.bounds = file.bounds;
+    /** The nodes that hold points, in hierarchy order. */
+    this.nodes = Object.freeze(file.nodes);
   }
 
   /**

@@ -42,13 +42,26 @@ pub(crate) fn positions_arg(value: &JsValue) -> JsResult<Vec<[f32; 3]>> {
             type_name(value)
         ));
     };
-    let len = array.length() as usize;
+    whole_triples("positions", array.length(), "x, y, z", |flat| {
+        array.copy_to(flat)
+    })
+}
+
+/// `len` values of the argument `name` checked to be whole triples (`each`:
+/// "x, y, z" or "r, g, b"), then copied by `copy`.
+pub(crate) fn whole_triples<T: Copy + Default>(
+    name: &str,
+    len: u32,
+    each: &str,
+    copy: impl FnOnce(&mut [T]),
+) -> JsResult<Vec<[T; 3]>> {
+    let len = len as usize;
     if !len.is_multiple_of(3) {
         return fail(format!(
-            "positions has {len} values, not a multiple of 3 (x, y, z per point)"
+            "{name} has {len} values, not a multiple of 3 ({each} per point)"
         ));
     }
-    triples(len, |flat| array.copy_to(flat))
+    triples(len, copy)
 }
 
 /// `len` values copied by `copy` straight into triples: a big cloud has no
@@ -75,13 +88,7 @@ pub(crate) fn colors_arg(value: &JsValue, name: &str) -> JsResult<Vec<[u8; 3]>> 
             type_name(value)
         ));
     };
-    let len = array.length() as usize;
-    if !len.is_multiple_of(3) {
-        return fail(format!(
-            "{name} has {len} values, not a multiple of 3 (r, g, b per point)"
-        ));
-    }
-    triples(len, |flat| array.copy_to(flat))
+    whole_triples(name, array.length(), "r, g, b", |flat| array.copy_to(flat))
 }
 
 pub(crate) fn bytes_arg(value: &JsValue) -> JsResult<Vec<u8>> {

@@ -10,8 +10,8 @@ use js_sys::{Array, Float32Array, Float64Array, Object, Uint8Array, Uint16Array}
 use wasm_bindgen::prelude::*;
 
 use crate::convert::{
-    JsResult, colors_arg, fail, flat_colors, js_error, positions_arg, set, smooth_options, triples,
-    type_name,
+    JsResult, colors_arg, fail, flat_colors, js_error, positions_arg, set, smooth_options,
+    type_name, whole_triples,
 };
 use crate::smoothing::output_object;
 
@@ -26,13 +26,7 @@ fn values_arg(value: &JsValue, name: &str) -> JsResult<Vec<[u16; 3]>> {
             type_name(value)
         ));
     };
-    let len = array.length() as usize;
-    if !len.is_multiple_of(3) {
-        return fail(format!(
-            "{name} has {len} values, not a multiple of 3 (r, g, b per point)"
-        ));
-    }
-    triples(len, |flat| array.copy_to(flat))
+    whole_triples(name, array.length(), "r, g, b", |flat| array.copy_to(flat))
 }
 
 /// `smoothOwn(positions, colors, ownCount, options?)`: the first `ownCount`
@@ -98,13 +92,9 @@ pub fn local_positions(
             origin.length()
         ));
     }
-    let len = coordinates.length() as usize;
-    if !len.is_multiple_of(3) {
-        return fail(format!(
-            "coordinates has {len} values, not a multiple of 3 (x, y, z per point)"
-        ));
-    }
-    let coordinates = triples(len, |flat| coordinates.copy_to(flat))?;
+    let coordinates = whole_triples("coordinates", coordinates.length(), "x, y, z", |flat| {
+        coordinates.copy_to(flat)
+    })?;
     let origin = [0, 1, 2].map(|k| origin.get_index(k));
     let positions = colorsmooth::local_positions(&coordinates, origin);
     Ok(Float32Array::from(positions.as_flattened()))

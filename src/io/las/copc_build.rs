@@ -22,7 +22,9 @@ use laz::laszip::LazVlrBuilder;
 
 use super::copc::{Hierarchy, info_vlr};
 use super::frame::Frame;
-use super::layout::{RecordLayout, bad, le_u16, le_u32, le_u64, minimum_record};
+use super::layout::{
+    EVLR_HEADER, RecordLayout, bad, evlr_spans, le_u16, le_u32, le_u64, minimum_record, vlr_spans,
+};
 use super::stream::LasStream;
 use crate::color_space::WideLevels;
 use crate::error::Result;
@@ -38,7 +40,6 @@ const SPAN: usize = 128;
 const MOST_DEPTH: i32 = 24;
 /// The COPC info VLR's payload and an EVLR's header.
 const INFO_LENGTH: usize = 160;
-const EVLR_HEADER: usize = 60;
 const HIERARCHY_ENTRY: usize = 32;
 
 /// What a COPC build made.
@@ -389,7 +390,7 @@ fn las_points(input: Input, progress: &dyn Fn(&str, u64, u64)) -> Result<Points>
         );
         Ok(())
     })?;
-    let (vlrs, vlr_count) = kept_vlrs(head, layout.header_size);
+    let (vlrs, vlr_count) = kept_vlrs(head, layout.header_size)?;
     let (evlrs, evlr_count) = kept_evlrs(head, &frame.tail, frame.vlr.is_some())?;
     Ok(Points {
         records,
@@ -433,21 +434,17 @@ fn legacy_as_format_7(record: &[u8], format: u8, extra: usize) -> Vec<u8> {
 }
 
 /// The head's VLRs but laszip's and COPC's, and how many they are.
-fn kept_vlrs(head: &[u8], header_size: usize) -> (Vec<u8>, u32) {
-    let (mut out, mut kept, mut at) = (Vec::new(), 0, header_size);
-    for _ in 0..le_u32(head, 100) {
-        let Some(len) = head.get(at..at + 54).map(|h| le_u16(h, 20) as usize) else {
-            break;
-        };
-        let end = (at + 54 + len).min(head.len());
-        let user = &head[at + 2..at + 18];
-        if !(user.starts_with(b"laszip encoded\0") || user.starts_with(b"copc\0")) {
-            out.extend_from_slice(&head[at..end]);
-            kept += 1;
-        }
-        at = end;
+fn kept_vlrs(head: &[u8], header_size: usize) -> Result<(Vec<u8>, u32)> {
+    let (mut out, mut kept) = (Vec::new(), 0);
+    let data_start = le_u32(head, 96) as usize;
+    for span in vlr_spans(head, header_size, data_start)?
+        .into_iter()
+        .filter(|v| !v.laszip && !v.copc)
+    {
+        out.extend_from_slice(&head[span.start..span.end]);
+        kept += 1;
     }
-    (out, kept)
+    Ok((out, kept))
 }
 
 /// A LAS 1.4 file's EVLRs but COPC's, and how many they are (a LAS
@@ -463,23 +460,14 @@ fn kept_evlrs(head: &[u8], tail: &[u8], compressed: bool) -> Result<(Vec<u8>, u3
             let start = le_u64(head, 235);
             let after_points = le_u32(head, 96) as u64
                 + super::layout::declared_points(head)? * le_u16(head, 105) as u64;
-            start.saturating_sub(after_points) as usize
+            (start.saturating_sub(after_points) as usize).min(tail.len())
         }
     };
-    let (mut out, mut kept, mut at) = (Vec::new(), 0, skip);
-    for _ in 0..le_u32(head, 243) {
-        let Some(len) = tail
-            .get(at..at + EVLR_HEADER)
-            .map(|h| le_u64(h, 20) as usize)
-        else {
-            break;
-        };
-        let end = (at + EVLR_HEADER).saturating_add(len).min(tail.len());
-        if !tail[at + 2..at + 18].starts_with(b"copc\0") {
-            out.extend_from_slice(&tail[at..end]);
-            kept += 1;
-        }
-        at = end;
+    let evlrs = &tail[skip..];
+    let (mut out, mut kept) = (Vec::new(), 0);
+    for span in evlr_spans(evlrs)?.into_iter().filter(|e| !e.copc) {
+        out.extend_from_slice(&evlrs[span.start..span.end]);
+        kept += 1;
     }
     Ok((out, kept))
 }

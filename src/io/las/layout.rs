@@ -59,6 +59,73 @@ pub(super) fn le_f64(b: &[u8], at: usize) -> f64 {
 /// Offset of the 1.4 header's "start of first EVLR".
 pub(super) const EVLR_START: usize = 235;
 
+/// A VLR's and an EVLR's header: 54 and 60 bytes before the payload.
+pub(super) const VLR_HEADER: usize = 54;
+pub(super) const EVLR_HEADER: usize = 60;
+
+/// Where a VLR of the head or an EVLR of the tail is (its header
+/// included), and whether it is laszip's or one of COPC's (user `copc`:
+/// the info VLR, the hierarchy).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct VlrSpan {
+    pub(super) start: usize,
+    pub(super) end: usize,
+    pub(super) laszip: bool,
+    pub(super) copc: bool,
+}
+
+fn span(bytes: &[u8], start: usize, end: usize) -> VlrSpan {
+    let user = &bytes[start + 2..start + 18];
+    VlrSpan {
+        start,
+        end,
+        laszip: user.starts_with(b"laszip encoded\0") && le_u16(bytes, start + 18) == 22204,
+        copc: user.starts_with(b"copc\0"),
+    }
+}
+
+/// The head's VLRs, as many as the header counts; one that runs past the
+/// point data is an error naming it.
+pub(super) fn vlr_spans(
+    head: &[u8],
+    header_size: usize,
+    data_start: usize,
+) -> Result<Vec<VlrSpan>> {
+    let (mut at, mut found) = (header_size, Vec::new());
+    for k in 0..le_u32(head, 100) {
+        let end = (head.get(at..at + VLR_HEADER))
+            .map(|h| at + VLR_HEADER + le_u16(h, 20) as usize)
+            .filter(|&end| end <= data_start.min(head.len()))
+            .ok_or_else(|| {
+                bad(format!(
+                    "VLR {k} at byte offset {at} runs past the point data"
+                ))
+            })?;
+        found.push(span(head, at, end));
+        at = end;
+    }
+    Ok(found)
+}
+
+/// The EVLRs that fill `tail`; one that runs past its end is an error.
+pub(super) fn evlr_spans(tail: &[u8]) -> Result<Vec<VlrSpan>> {
+    let (mut at, mut found) = (0, Vec::new());
+    while at < tail.len() {
+        let end = (tail.get(at..at + EVLR_HEADER))
+            .and_then(|h| usize::try_from(le_u64(h, 20)).ok())
+            .and_then(|len| (at + EVLR_HEADER).checked_add(len))
+            .filter(|&end| end <= tail.len())
+            .ok_or_else(|| {
+                bad(format!(
+                    "the EVLR at byte {at} after the points runs past the end of the file"
+                ))
+            })?;
+        found.push(span(tail, at, end));
+        at = end;
+    }
+    Ok(found)
+}
+
 /// What a LAS header says about the point records, from the header alone
 /// (checked against the file's length): shared by the whole-file parse and
 /// the streamed reader.

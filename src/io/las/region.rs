@@ -9,19 +9,11 @@ use laz::LazVlr;
 use laz::laszip::LazVlrBuilder;
 
 use super::frame::Frame;
-use super::layout::{EVLR_START, bad, le_u16, le_u32, le_u64};
+use super::layout::{EVLR_START, VLR_HEADER, bad, evlr_spans, le_u16, le_u64, vlr_spans};
 use super::stream::LasStream;
 use crate::error::Result;
 use crate::io::source::Sink;
 
-/// A VLR's or EVLR's header: 54 or 60 bytes before its payload.
-const VLR_HEADER: usize = 54;
-const EVLR_HEADER: usize = 60;
-/// The laszip VLR's user and record id.
-const LASZIP_USER: &[u8] = b"laszip encoded\0";
-const LASZIP_RECORD: u16 = 22204;
-/// COPC's VLRs and EVLRs (the info, the hierarchy) are all of user `copc`.
-const COPC_USER: &[u8] = b"copc\0";
 /// The chunk size LASzip and PDAL write a plain LAZ with.
 const PLAIN_LAZ_CHUNK: u32 = 50_000;
 
@@ -60,10 +52,9 @@ impl LasStream {
                 point_bytes: self.file_len().saturating_sub(around),
             });
         };
-        let meeting = self.copc_nodes_meeting(min, max).unwrap_or_default();
         let (mut read, mut bytes) = (0, 0);
         let mut records = Vec::new();
-        for node in &meeting {
+        for node in nodes.iter().filter(|n| n.meets(min, max)) {
             records.clear();
             self.read_copc_node(node, &mut records)?;
             (records.chunks_exact(length).zip(node.first..))
@@ -163,66 +154,37 @@ fn head_without_copc(
     copc: bool,
 ) -> Result<Vec<u8>> {
     let mut out = head[..header_size].to_vec();
-    let (mut at, mut kept) = (header_size, 0u32);
-    for k in 0..le_u32(head, 100) {
-        let payload = (head.get(at..at + VLR_HEADER))
-            .map(|h| le_u16(h, 20) as usize)
-            .filter(|len| at + VLR_HEADER + len <= data_start)
-            .ok_or_else(|| {
-                bad(format!(
-                    "VLR {k} at byte offset {at} runs past the point data"
-                ))
-            })?;
-        let end = at + VLR_HEADER + payload;
-        let (user, record) = (&head[at + 2..at + 18], le_u16(head, at + 18));
-        if copc && user.starts_with(COPC_USER) {
-            at = end;
+    let (mut after, mut kept) = (header_size, 0u32);
+    for span in vlr_spans(head, header_size, data_start)? {
+        after = span.end;
+        if copc && span.copc {
             continue;
         }
-        match vlr.filter(|_| user.starts_with(LASZIP_USER) && record == LASZIP_RECORD) {
+        match vlr.filter(|_| span.laszip) {
             Some(vlr) => {
                 let mut bytes = Vec::new();
                 (vlr.write_to(&mut bytes)).map_err(|e| bad(format!("the laszip VLR: {e}")))?;
-                let mut header = head[at..at + VLR_HEADER].to_vec();
+                let mut header = head[span.start..span.start + VLR_HEADER].to_vec();
                 header[20..22].copy_from_slice(&(bytes.len() as u16).to_le_bytes());
                 out.extend_from_slice(&header);
                 out.extend_from_slice(&bytes);
             }
-            None => out.extend_from_slice(&head[at..end]),
+            None => out.extend_from_slice(&head[span.start..span.end]),
         }
-        (at, kept) = (end, kept + 1);
+        kept += 1;
     }
-    out.extend_from_slice(&head[at..]);
+    out.extend_from_slice(&head[after..]);
     out[100..104].copy_from_slice(&kept.to_le_bytes());
     let start = u32::try_from(out.len()).map_err(|_| bad("a head past 4 GiB"))?;
     out[96..100].copy_from_slice(&start.to_le_bytes());
     Ok(out)
 }
 
-/// Walks the EVLRs in `tail`: `(start, end, is COPC's)` of each.
-fn evlrs(tail: &[u8]) -> Result<Vec<(usize, usize, bool)>> {
-    let (mut at, mut found) = (0, Vec::new());
-    while at < tail.len() {
-        let end = (tail.get(at..at + EVLR_HEADER))
-            .and_then(|h| usize::try_from(le_u64(h, 20)).ok())
-            .and_then(|len| (at + EVLR_HEADER).checked_add(len))
-            .filter(|&end| end <= tail.len())
-            .ok_or_else(|| {
-                bad(format!(
-                    "the EVLR at byte {at} after the points runs past the end of the file"
-                ))
-            })?;
-        found.push((at, end, tail[at + 2..at + 18].starts_with(COPC_USER)));
-        at = end;
-    }
-    Ok(found)
-}
-
 /// The EVLRs in `tail` but COPC's, and how many they are.
 fn evlrs_without_copc(tail: &[u8]) -> Result<(Vec<u8>, Option<u32>)> {
     let (mut out, mut kept) = (Vec::new(), 0);
-    for (start, end, _) in evlrs(tail)?.into_iter().filter(|e| !e.2) {
-        out.extend_from_slice(&tail[start..end]);
+    for span in evlr_spans(tail)?.into_iter().filter(|e| !e.copc) {
+        out.extend_from_slice(&tail[span.start..span.end]);
         kept += 1;
     }
     Ok((out, Some(kept)))

@@ -238,6 +238,13 @@ pub struct CopcNode {
     pub max: [f64; 3],
 }
 
+impl CopcNode {
+    /// True when the node's cube meets the closed box `min..=max`.
+    pub fn meets(&self, min: [f64; 3], max: [f64; 3]) -> bool {
+        (0..3).all(|k| self.min[k] <= max[k] && min[k] <= self.max[k])
+    }
+}
+
 impl LasStream {
     /// Reads `input`'s frame and makes the whole-file decisions in one pass
     /// over its records; `each` sees every record's scaled coordinates and
@@ -438,8 +445,11 @@ impl LasStream {
     /// nodes that can hold its points (SPEC §11); none for a file that is
     /// not a COPC.
     pub fn copc_nodes_meeting(&self, min: [f64; 3], max: [f64; 3]) -> Option<Vec<CopcNode>> {
-        let meets = |n: &CopcNode| (0..3).all(|k| n.min[k] <= max[k] && min[k] <= n.max[k]);
-        Some(self.copc_nodes()?.into_iter().filter(meets).collect())
+        Some(
+            (self.copc_nodes()?.into_iter())
+                .filter(|n| n.meets(min, max))
+                .collect(),
+        )
     }
 
     /// Decodes `node`'s records (whole, plainly) onto the end of `out`,
