@@ -284,6 +284,20 @@ pub enum Error {
         /// What is wrong with it.
         message: String,
     },
+    /// Files given as one set (SPEC §11) that do not make one cloud.
+    #[error("a set of files: {message}")]
+    NotOneSet {
+        /// Which files, and what differs.
+        message: String,
+    },
+    /// What is wrong with one file of a set, naming it.
+    #[error("{file}: {error}")]
+    InFile {
+        /// The file, as its input names it.
+        file: String,
+        /// What is wrong with it.
+        error: Box<Error>,
+    },
     /// A file could not be read or written.
     #[error("{path}: {message}")]
     Io {

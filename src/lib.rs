@@ -65,6 +65,6 @@ pub use tiles::{
     OPEN_BUCKETS, PLAN_FORMAT, Pass, Plan, Region, RegionFile, RegionPoints, Results, Sample,
     Scratch, ScratchFile, Tile, TileColors, TileGrid, TiledInput, bucket_members, bucket_part,
     job_file_bytes, job_file_name, local_positions, merge_jobs, part_names, plan_jobs, plan_tiles,
-    run_job, smooth_bucket, smooth_in_tiles, smooth_own, smooth_tile, smooth_within_budget,
-    tile_halo, tile_of,
+    run_job, smooth_bucket, smooth_in_tiles, smooth_own, smooth_set_within_budget, smooth_tile,
+    smooth_within_budget, tile_halo, tile_of,
 };

@@ -197,6 +197,18 @@ impl RecordStream {
         self.decisions
     }
 
+    /// Positions taken from `origin` on the axes stored as doubles (a set
+    /// of files' origin, SPEC §11); the others stay as stored.
+    pub fn set_origin(&mut self, origin: [f64; 3]) {
+        let double = self.codec.double_axes();
+        self.decisions.origin = [0, 1, 2].map(|k| if double[k] { origin[k] } else { 0.0 });
+    }
+
+    /// The axes an origin is taken off (those stored as doubles).
+    pub fn origin_axes(&self) -> [bool; 3] {
+        self.codec.double_axes()
+    }
+
     /// Calls `visit` with each batch of records (little-endian) in file
     /// order and the index of its first point.
     pub fn for_each_batch(

@@ -6,7 +6,7 @@
 
 use super::decisions::FileDecisions;
 use super::encoding::{Container, Encoding};
-use super::las::LasStream;
+use super::las::{CoordinateSystem, LasStream};
 use super::pcd::PcdFile;
 use super::ply::PlyFile;
 use super::records::RecordStream;
@@ -138,6 +138,33 @@ impl PointStream {
         match self {
             PointStream::Las(s) => s.decisions(),
             PointStream::Records(s) => s.decisions(),
+        }
+    }
+
+    /// Positions taken from `origin` from now on (a set of files' origin,
+    /// SPEC §11), on the axes [`PointStream::origin_axes`] gives.
+    pub fn set_origin(&mut self, origin: [f64; 3]) {
+        match self {
+            PointStream::Las(s) => s.set_origin(origin),
+            PointStream::Records(s) => s.set_origin(origin),
+        }
+    }
+
+    /// The axes a local origin is taken off: every axis of a LAS-family
+    /// file, a PLY's or PCD's axes stored as doubles.
+    pub fn origin_axes(&self) -> [bool; 3] {
+        match self {
+            PointStream::Las(_) => [true; 3],
+            PointStream::Records(s) => s.origin_axes(),
+        }
+    }
+
+    /// The coordinate system the file names (a LAS-family file's VLRs and
+    /// EVLRs; a PLY or PCD names none).
+    pub fn coordinate_system(input: &Input) -> Result<CoordinateSystem> {
+        match container(input)? {
+            Container::Las => super::las::coordinate_system(input),
+            Container::Ply | Container::Pcd => Ok(CoordinateSystem::default()),
         }
     }
 

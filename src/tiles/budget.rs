@@ -33,6 +33,7 @@ use crate::cloud::is_valid_position;
 use crate::error::{Error, Result};
 use crate::io::Encoding;
 use crate::io::FileDecisions;
+use crate::io::las::CoordinateSystem;
 use crate::io::las::DECODED_RECORDS;
 use crate::io::stream::{Decoding, PointStream};
 use crate::io::{Input, Sink};
@@ -170,14 +171,28 @@ fn over_budget(message: String) -> Error {
     Error::OverBudget { message }
 }
 
-/// A cloud file opened for tiles (any [`PointStream`] reads): its
-/// whole-file decisions made and its points counted on a density grid, in
-/// one pass.
+/// A cloud file, or a set of files taken as one cloud (SPEC §11), opened
+/// for tiles (any [`PointStream`] reads): the whole-file decisions made
+/// and the points counted on a density grid, in one pass over each file.
 pub struct TiledInput {
-    stream: PointStream,
+    /// The files, in the order given: a set's points are theirs
+    /// concatenated.
+    files: Vec<SetFile>,
     density: Density,
     halo: f64,
     sample: Option<Sample>,
+}
+
+/// One file of a [`TiledInput`], and where its points start among the set's.
+struct SetFile {
+    stream: PointStream,
+    first: u64,
+}
+
+impl SetFile {
+    fn one(stream: PointStream) -> Vec<SetFile> {
+        vec![SetFile { stream, first: 0 }]
+    }
 }
 
 impl TiledInput {
@@ -216,16 +231,104 @@ impl TiledInput {
             .then(|| reservoir.resolve(&stream))
             .transpose()?;
         Ok(TiledInput {
-            stream,
+            files: SetFile::one(stream),
             density,
             halo,
             sample,
         })
     }
 
-    /// The number of points.
+    /// Opens the files `inputs` as one cloud (SPEC §11): each scanned for
+    /// its own color convention, one origin for them all (the least of
+    /// their origins: ⌊the least header minimum⌋ of LAS-family files, §9's
+    /// over every file's points for PLY and PCD), one density grid. Files
+    /// that take an origin on different axes (a LAS beside a float PLY) are
+    /// refused, and so are files whose coordinate systems differ unless
+    /// `any_coordinate_system`; an error in a file names it.
+    pub fn open_set(
+        inputs: Vec<Input>,
+        options: &SmoothOptions,
+        side: Option<f64>,
+        any_coordinate_system: bool,
+        progress: &(dyn Fn(Pass, u64, u64) + Sync),
+    ) -> Result<Self> {
+        options.validate()?;
+        if inputs.is_empty() {
+            return Err(Error::NotOneSet {
+                message: "no files were given".into(),
+            });
+        }
+        if !any_coordinate_system {
+            same_coordinate_system(&inputs)?;
+        }
+        let halo = tile_halo(options);
+        let mut density = Density::counting(side.unwrap_or(halo).min(halo).max(1e-3));
+        let (mut files, mut scanned, mut first) = (Vec::new(), 0u64, 0u64);
+        let mut names = Vec::new();
+        for input in inputs {
+            let name = input.name().to_string();
+            let stream = PointStream::open(
+                input,
+                &mut |c, _| {
+                    density.add(c);
+                    scanned += 1;
+                    if scanned.is_multiple_of(1 << 20) {
+                        progress(Pass::Scanning, scanned, 0);
+                    }
+                },
+                Decoding::EachPass,
+            )
+            .map_err(|e| in_file(&name, e))?;
+            let points = stream.points();
+            files.push(SetFile { stream, first });
+            first = first.checked_add(points).ok_or_else(|| Error::NotOneSet {
+                message: "more than 2^64 points".into(),
+            })?;
+            names.push(name);
+        }
+        let axes = files[0].stream.origin_axes();
+        if let Some(k) = files.iter().position(|f| f.stream.origin_axes() != axes) {
+            return Err(Error::NotOneSet {
+                message: format!(
+                    "{} and {} take their origins on different axes (coordinates stored as doubles or scaled integers in one, as floats in the other): convert them to one kind",
+                    names[0], names[k]
+                ),
+            });
+        }
+        let origin = (files.iter()).fold([f64::INFINITY; 3], |o, f| {
+            let own = f.stream.decisions().origin;
+            [0, 1, 2].map(|k| o[k].min(own[k]))
+        });
+        for file in &mut files {
+            file.stream.set_origin(origin);
+        }
+        Ok(TiledInput {
+            files,
+            density: density.finish(),
+            halo,
+            sample: None,
+        })
+    }
+
+    /// The number of points (of every file of a set).
     pub fn points(&self) -> u64 {
-        self.stream.points()
+        self.files.iter().map(|f| f.stream.points()).sum()
+    }
+
+    /// The number of files: one, or a set's.
+    pub fn files(&self) -> usize {
+        self.files.len()
+    }
+
+    /// The first file's stream: a single file's.
+    fn first(&self) -> &PointStream {
+        &self.files[0].stream
+    }
+
+    /// Bytes of decoded records the passes read (kept in the scratch
+    /// space, or decoded elsewhere).
+    fn decoded_bytes(&self) -> u64 {
+        self.files.iter().map(|f| f.stream.decoded_bytes()).sum()
     }
 
     /// Opens `input` with the whole-file decisions a plan made when it
@@ -237,7 +340,7 @@ impl TiledInput {
     ) -> Result<Self> {
         options.validate()?;
         Ok(TiledInput {
-            stream: PointStream::open_decided(input, decisions)?,
+            files: SetFile::one(PointStream::open_decided(input, decisions)?),
             density: Density::counting(1.0).finish(),
             halo: tile_halo(options),
             sample: None,
@@ -245,9 +348,17 @@ impl TiledInput {
     }
 
     /// The whole-file decisions (SPEC §10): the local origin the tiles
-    /// are aligned at, and the color convention.
+    /// are aligned at (a set's), and the color convention (of the first
+    /// file: a single file's).
     pub fn decisions(&self) -> FileDecisions {
-        self.stream.decisions()
+        self.first().decisions()
+    }
+
+    /// Each file's color convention, in order.
+    pub fn color_conventions(&self) -> Vec<crate::color_space::WideLevels> {
+        (self.files.iter())
+            .map(|f| f.stream.decisions().color_levels)
+            .collect()
     }
 
     /// The local origin (SPEC §9) the tiles are aligned at.
@@ -260,9 +371,9 @@ impl TiledInput {
         self.halo
     }
 
-    /// The input's encoding (the output's).
+    /// The input's encoding (the output's; a set's first file's).
     pub fn encoding(&self) -> Encoding {
-        self.stream.encoding()
+        self.first().encoding()
     }
 
     /// The sample kept for a viewer, if one was asked for.
@@ -273,12 +384,17 @@ impl TiledInput {
     /// Bytes the density grid, the sample and a few batches of records hold.
     fn held_bytes(&self) -> u64 {
         let sample = (self.sample.as_ref()).map_or(0, |s| {
-            Sample::bytes_for(s.indices.len(), self.stream.record_length())
+            Sample::bytes_for(s.indices.len(), self.first().record_length())
         });
-        (self.density.counts.len() as u64) * 48
-            + sample
-            + 3 * (self.stream.batch_records() as u64).min(self.points())
-                * self.stream.record_length() as u64
+        // One file is read at a time.
+        let batches = (self.files.iter())
+            .map(|f| {
+                let s = &f.stream;
+                (s.batch_records() as u64).min(s.points()) * s.record_length() as u64
+            })
+            .max()
+            .unwrap_or(0);
+        (self.density.counts.len() as u64) * 48 + sample + 3 * batches
     }
 
     /// What a run over this input holds whatever its tiles, bytes: the
@@ -420,10 +536,7 @@ impl TiledInput {
         part: Option<&BucketingJob>,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<GroupCounts> {
-        let (range, parts) = part.map_or((0..self.points(), 1), |job| {
-            (job.first..job.first.saturating_add(job.count), job.parts)
-        });
-        let stream = &self.stream;
+        let parts = part.map_or(1, |job| job.parts);
         let mut writers: KeyMap<(usize, BucketWriter)> = KeyMap::default();
         // The parts of one pass share one pass's buffers.
         let buffer = (bucket_buffer(keys.len()) / parts.max(1)).max(4 << 10);
@@ -437,38 +550,46 @@ impl TiledInput {
             own_sum: vec![0; keys.len()],
             valid: 0,
         };
-        let length = stream.record_length();
+        let total = self.points();
         let mut failed = None;
-        stream.for_each_batch_in(range, &mut |first, records| {
-            for (i, record) in records.chunks_exact(length).enumerate() {
-                let p = stream.position(record);
-                if !is_valid_position(&p) {
-                    continue;
+        for file in &self.files {
+            let (stream, offset) = (&file.stream, file.first);
+            let range = part.map_or(0..stream.points(), |job| {
+                job.first..job.first.saturating_add(job.count)
+            });
+            let length = stream.record_length();
+            stream.for_each_batch_in(range, &mut |first, records| {
+                for (i, record) in records.chunks_exact(length).enumerate() {
+                    let p = stream.position(record);
+                    if !is_valid_position(&p) {
+                        continue;
+                    }
+                    counts.valid += 1;
+                    let own_index = first + i as u64;
+                    let color = stream.color(record, own_index)?;
+                    let index = offset + own_index;
+                    grid.holders(&p, |key, own| {
+                        let Some((k, writer)) = writers.get_mut(&key) else {
+                            return;
+                        };
+                        counts.members[*k] += 1;
+                        counts.own[*k] += own as u64;
+                        if own {
+                            counts.own_sum[*k] = counts.own_sum[*k].wrapping_add(index);
+                        }
+                        if let Err(e) = writer.write_all(&bucket_record(index, own, &p, color)) {
+                            failed.get_or_insert_with(|| scratch.error(&names[*k], e));
+                        }
+                    });
                 }
-                counts.valid += 1;
-                let index = first + i as u64;
-                let color = stream.color(record, index)?;
-                grid.holders(&p, |key, own| {
-                    let Some((k, writer)) = writers.get_mut(&key) else {
-                        return;
-                    };
-                    counts.members[*k] += 1;
-                    counts.own[*k] += own as u64;
-                    if own {
-                        counts.own_sum[*k] = counts.own_sum[*k].wrapping_add(index);
-                    }
-                    if let Err(e) = writer.write_all(&bucket_record(index, own, &p, color)) {
-                        failed.get_or_insert_with(|| scratch.error(&names[*k], e));
-                    }
-                });
-            }
-            progress(
-                Pass::Bucketing,
-                first + (records.len() / length) as u64,
-                self.points(),
-            );
-            failed.take().map_or(Ok(()), Err)
-        })?;
+                progress(
+                    Pass::Bucketing,
+                    offset + first + (records.len() / length) as u64,
+                    total,
+                );
+                failed.take().map_or(Ok(()), Err)
+            })?;
+        }
         for (_, (k, writer)) in writers {
             // Flushed before it closes: a storage may hold writes until then.
             let mut file =
@@ -478,68 +599,104 @@ impl TiledInput {
         Ok(counts)
     }
 
-    /// Writes the output to `out` (opened for reading too: a COPC's
-    /// hierarchy is fixed from what was written), reading the input again
+    /// Writes each file to its output in `outs` (opened for reading too: a
+    /// COPC's hierarchy is fixed from what was written), reading it again
     /// and the new colors from `results` in `scratch`: the whole run's
     /// bytes. Gives the sums that score the output against the input over
     /// every valid point (UQI, MSE, PSNR), adds the sample's new colors,
     /// and scores against `reference` if given.
     pub(crate) fn write(
         &mut self,
-        out: &mut dyn Sink,
+        outs: &mut [&mut dyn Sink],
         results: &Results,
         scratch: &dyn Scratch,
         mut reference: Option<&mut ReferenceScore>,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<QualitySums> {
+        if outs.len() != self.files.len() {
+            return Err(Error::LengthMismatch {
+                what: format!("{} outputs for {} files", outs.len(), self.files.len()),
+            });
+        }
         let n = self.points();
-        let stream = &self.stream;
         let mut sample = self.sample.as_mut();
         let mut next = 0;
         let place = results.locate(scratch);
+        // The files are written in order: their results follow each other.
         let mut colors = results.reader(scratch)?;
-        let length = stream.record_length();
         let mut patch = Vec::new();
         let mut sums = QualitySums::default();
-        stream.write(out, &mut |first, records| {
-            let count = records.len() / length;
-            patch.resize(RESULT_BYTES as usize * count, 0);
-            let patch = &mut patch[..];
-            (colors.read_exact(patch)).map_err(|e| Error::Io {
-                path: place.clone(),
-                message: e.to_string(),
-            })?;
-            if let Some(reference) = reference.as_deref_mut() {
-                reference.next_batch(count)?;
-            }
-            let entries = patch.chunks_exact(RESULT_BYTES as usize);
-            for (i, (record, c)) in records.chunks_exact_mut(length).zip(entries).enumerate() {
-                if !is_valid_position(&stream.position(record)) {
-                    continue;
-                }
-                let index = first + i as u64;
-                let before = stream.color(record, index)?;
-                let after = if c[3] == 1 {
-                    stream.set_color(record, [c[0], c[1], c[2]]);
-                    [c[0], c[1], c[2]]
-                } else {
-                    before
-                };
-                sums.add(before, after);
+        for (file, out) in self.files.iter().zip(outs.iter_mut()) {
+            let (stream, offset) = (&file.stream, file.first);
+            let length = stream.record_length();
+            stream.write(&mut **out, &mut |first, records| {
+                let count = records.len() / length;
+                patch.resize(RESULT_BYTES as usize * count, 0);
+                let patch = &mut patch[..];
+                (colors.read_exact(patch)).map_err(|e| Error::Io {
+                    path: place.clone(),
+                    message: e.to_string(),
+                })?;
                 if let Some(reference) = reference.as_deref_mut() {
-                    reference.add(i, before, after);
+                    reference.next_batch(count)?;
                 }
-                if let Some(s) = sample.as_deref_mut()
-                    && s.indices.get(next) == Some(&index)
-                {
-                    s.after.push(after);
-                    next += 1;
+                let entries = patch.chunks_exact(RESULT_BYTES as usize);
+                for (i, (record, c)) in records.chunks_exact_mut(length).zip(entries).enumerate() {
+                    if !is_valid_position(&stream.position(record)) {
+                        continue;
+                    }
+                    let own_index = first + i as u64;
+                    let before = stream.color(record, own_index)?;
+                    let after = if c[3] == 1 {
+                        stream.set_color(record, [c[0], c[1], c[2]]);
+                        [c[0], c[1], c[2]]
+                    } else {
+                        before
+                    };
+                    sums.add(before, after);
+                    if let Some(reference) = reference.as_deref_mut() {
+                        reference.add(i, before, after);
+                    }
+                    if let Some(s) = sample.as_deref_mut()
+                        && s.indices.get(next) == Some(&(offset + own_index))
+                    {
+                        s.after.push(after);
+                        next += 1;
+                    }
                 }
-            }
-            progress(Pass::Writing, first + count as u64, n);
-            Ok(())
-        })?;
+                progress(Pass::Writing, offset + first + count as u64, n);
+                Ok(())
+            })?;
+        }
         Ok(sums)
+    }
+}
+
+/// `error` in the file `name` of a set, naming it.
+fn in_file(name: &str, error: Error) -> Error {
+    Error::InFile {
+        file: name.to_string(),
+        error: Box::new(error),
+    }
+}
+
+/// Refuses files whose coordinate systems differ ([`CoordinateSystem::same_as`]),
+/// naming the first two that do; read from their headers only.
+fn same_coordinate_system(inputs: &[Input]) -> Result<()> {
+    let systems = (inputs.iter())
+        .map(|input| PointStream::coordinate_system(input).map_err(|e| in_file(input.name(), e)))
+        .collect::<Result<Vec<CoordinateSystem>>>()?;
+    match systems.iter().position(|s| !s.same_as(&systems[0])) {
+        None => Ok(()),
+        Some(k) => Err(Error::NotOneSet {
+            message: format!(
+                "{} is in {} but {} in {}: reproject them to one system, or take them as they are (--any-crs)",
+                inputs[0].name(),
+                systems[0].describe(),
+                inputs[k].name(),
+                systems[k].describe()
+            ),
+        }),
     }
 }
 
@@ -663,7 +820,7 @@ pub fn bucket_part(
         color_levels: job.color_levels.parse()?,
     };
     let tiled = TiledInput {
-        stream: PointStream::open_decided(input, decisions)?,
+        files: SetFile::one(PointStream::open_decided(input, decisions)?),
         density: Density::counting(1.0).finish(),
         halo: job.halo,
         sample: None,
@@ -746,6 +903,39 @@ impl BudgetRun {
             budget.sample,
             progress,
         )?;
+        Self::planned(tiled, keeps_decoded, options, budget, scratch)
+    }
+
+    /// Scans the files `inputs` as one cloud (SPEC §11:
+    /// [`TiledInput::open_set`]) and plans their tiles for `options`
+    /// within `budget`, its results file created in `scratch`; each file
+    /// is written to its own output ([`BudgetRun::finish_each`]).
+    pub fn open_set(
+        inputs: Vec<Input>,
+        any_coordinate_system: bool,
+        options: &SmoothOptions,
+        budget: &MemoryBudget,
+        scratch: &dyn Scratch,
+        progress: &(dyn Fn(Pass, u64, u64) + Sync),
+    ) -> Result<Self> {
+        let tiled = TiledInput::open_set(
+            inputs,
+            options,
+            budget.tile_size,
+            any_coordinate_system,
+            progress,
+        )?;
+        Self::planned(tiled, false, options, budget, scratch)
+    }
+
+    /// The run over `tiled`, its tiles planned within `budget`.
+    fn planned(
+        tiled: TiledInput,
+        keeps_decoded: bool,
+        options: &SmoothOptions,
+        budget: &MemoryBudget,
+        scratch: &dyn Scratch,
+    ) -> Result<Self> {
         let n = tiled.points();
         let points = usize::try_from(n).map_err(|_| over_budget(format!("{n} points")))?;
         let batch = options.method == crate::options::Method::Batch;
@@ -769,9 +959,9 @@ impl BudgetRun {
             largest_tile: 0,
             planned_bytes: fixed
                 + workers.max(1) * tiled.largest_tile(&grid) * tile_point_bytes(workers),
-            temp_bytes: RESULT_BYTES * n + tiled.stream.decoded_bytes(),
+            temp_bytes: RESULT_BYTES * n + tiled.decoded_bytes(),
             planned_temp_bytes: RESULT_BYTES * n
-                + tiled.stream.decoded_bytes()
+                + tiled.decoded_bytes()
                 + tiled.planned_bucket_bytes(&grid),
             estimated_neighbours: (options.filter != crate::options::Filter::Lattice)
                 .then(|| tiled.density.mean_neighbours(options.radius))
@@ -786,7 +976,7 @@ impl BudgetRun {
         };
         Ok(BudgetRun {
             tile_bytes: budget.bytes.saturating_sub(fixed),
-            keeps_decoded: keeps_decoded && tiled.stream.decoded_bytes() > 0,
+            keeps_decoded: keeps_decoded && tiled.decoded_bytes() > 0,
             tiled,
             grid,
             members_allowed,
@@ -803,7 +993,7 @@ impl BudgetRun {
     fn kept_bytes(&self) -> u64 {
         let n = self.tiled.points();
         RESULT_BYTES * n
-            + self.tiled.stream.decoded_bytes()
+            + self.tiled.decoded_bytes()
             + if self.reference_kept {
                 REFERENCE_ENTRY * n
             } else {
@@ -869,7 +1059,7 @@ impl BudgetRun {
     /// `parts` is below 2.
     pub fn bucketing_jobs(&self, group: usize, parts: usize) -> Option<Vec<BucketingJob>> {
         let tiled = &self.tiled;
-        if parts < 2 || !tiled.stream.reads_ranges() {
+        if parts < 2 || tiled.files() > 1 || !tiled.first().reads_ranges() {
             return None;
         }
         let tiles = tiled.tiles(&self.grid);
@@ -992,6 +1182,17 @@ impl BudgetRun {
         scratch: &dyn Scratch,
         progress: &(dyn Fn(Pass, u64, u64) + Sync),
     ) -> Result<BudgetReport> {
+        self.finish_each(&mut [out], scratch, progress)
+    }
+
+    /// [`BudgetRun::finish`] for a set of files: each written to its
+    /// output in `outs`, in the files' order.
+    pub fn finish_each(
+        self,
+        outs: &mut [&mut dyn Sink],
+        scratch: &dyn Scratch,
+        progress: &(dyn Fn(Pass, u64, u64) + Sync),
+    ) -> Result<BudgetReport> {
         let BudgetRun {
             mut tiled,
             results,
@@ -1004,7 +1205,7 @@ impl BudgetRun {
         let mut reference = reference_kept
             .then(|| ReferenceScore::open(scratch))
             .transpose()?;
-        let sums = tiled.write(out, &results, scratch, reference.as_mut(), progress)?;
+        let sums = tiled.write(outs, &results, scratch, reference.as_mut(), progress)?;
         report.quality = sums.quality().ok();
         if let Some(reference) = reference {
             report.against_reference = reference.scores();
@@ -1056,6 +1257,49 @@ pub fn smooth_within_budget(
         run.abandon(scratch);
         return Err(e);
     }
+    run_tiles(run, &mut [output], options, scratch, progress)
+}
+
+/// Smooths the files `inputs` as one cloud (SPEC §11), each into its own
+/// output in `outputs` (in order; read too), within `budget`: every
+/// point's colors those of one run over all the files' points, each file
+/// written with the bytes a whole-file run writes for it given those
+/// colors (for batch, its visiting order over the files' points in the
+/// given order, in tiles of one side). Files whose coordinate systems
+/// differ are refused unless `any_coordinate_system`.
+pub fn smooth_set_within_budget(
+    inputs: Vec<Input>,
+    outputs: &mut [&mut dyn Sink],
+    any_coordinate_system: bool,
+    options: &SmoothOptions,
+    budget: &MemoryBudget,
+    scratch: &dyn Scratch,
+    progress: &(dyn Fn(Pass, u64, u64) + Sync),
+) -> Result<BudgetReport> {
+    if outputs.len() != inputs.len() {
+        return Err(Error::LengthMismatch {
+            what: format!("{} outputs for {} files", outputs.len(), inputs.len()),
+        });
+    }
+    let run = BudgetRun::open_set(
+        inputs,
+        any_coordinate_system,
+        options,
+        budget,
+        scratch,
+        progress,
+    )?;
+    run_tiles(run, outputs, options, scratch, progress)
+}
+
+/// Buckets, smooths and writes `run`'s tiles, group by group.
+fn run_tiles(
+    mut run: BudgetRun,
+    outputs: &mut [&mut dyn Sink],
+    options: &SmoothOptions,
+    scratch: &dyn Scratch,
+    progress: &(dyn Fn(Pass, u64, u64) + Sync),
+) -> Result<BudgetReport> {
     let order = BatchOrder::for_points(run.tiled.points(), options)?;
     // The passes, whose failure (a full disk, a bad record) leaves nothing
     // in `scratch`: every file is closed before the removal.
@@ -1074,7 +1318,7 @@ pub fn smooth_within_budget(
         return Err(e);
     }
     // A failed write leaves only the results and decoded records.
-    (run.finish(output, scratch, progress)).inspect_err(|_| remove_run_files(scratch))
+    (run.finish_each(outputs, scratch, progress)).inspect_err(|_| remove_run_files(scratch))
 }
 
 /// Removes the results and decoded records a run keeps in `scratch` (a

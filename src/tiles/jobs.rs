@@ -645,7 +645,7 @@ fn merge_streamed(
     });
     let written = merged.and_then(|()| {
         tiled
-            .write(out, &results, scratch, None, progress)
+            .write(&mut [out], &results, scratch, None, progress)
             .map(drop)
     });
     results.remove(scratch)?;

@@ -46,7 +46,8 @@ mod storage;
 pub use bucket::{Bucket, TileColors, bucket_members, smooth_bucket};
 pub use budget::{
     BYTES_PER_TILE_POINT, BucketingJob, BudgetReport, BudgetRun, GroupCounts, MemoryBudget,
-    OPEN_BUCKETS, Pass, TiledInput, bucket_part, part_names, smooth_within_budget,
+    OPEN_BUCKETS, Pass, TiledInput, bucket_part, part_names, smooth_set_within_budget,
+    smooth_within_budget,
 };
 pub use grid::{Tile, TileGrid, plan_tiles, tile_halo, tile_of};
 pub use in_memory::{BatchOrder, smooth_in_tiles, smooth_tile};

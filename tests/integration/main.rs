@@ -15,4 +15,5 @@ mod properties;
 mod real_lidar;
 mod streamed;
 mod support;
+mod survey;
 mod tiles;

@@ -15,6 +15,7 @@ use std::io::Cursor;
 
 mod copc;
 mod copc_build;
+mod crs;
 mod frame;
 mod layout;
 mod laz_checks;
@@ -22,6 +23,7 @@ mod region;
 mod stream;
 
 pub use copc_build::{CopcBuilt, LEAF_POINTS, write_copc};
+pub use crs::{CoordinateSystem, coordinate_system};
 use frame::Frame;
 use layout::{RecordLayout, declared_points};
 pub use region::NearRead;

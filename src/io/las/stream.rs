@@ -589,6 +589,11 @@ impl LasStream {
         self.decisions
     }
 
+    /// Positions taken from `origin` (a set of files' origin, SPEC §11).
+    pub fn set_origin(&mut self, origin: [f64; 3]) {
+        self.decisions.origin = origin;
+    }
+
     /// Calls `read` with the records from the first.
     fn with_records<T>(
         &self,
