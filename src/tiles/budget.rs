@@ -159,8 +159,10 @@ pub struct BudgetReport {
     pub mean_radius: Option<f64>,
     /// The mean of the finite entropies of the points.
     pub mean_entropy: Option<f64>,
-    /// The output's encoding: the input's.
+    /// The output's encoding: the input's (a set's first file's).
     pub encoding: Encoding,
+    /// Each file's color convention, in order (one for a single file).
+    pub color_conventions: Vec<crate::color_space::WideLevels>,
     /// The sample kept for a viewer ([`MemoryBudget::sample`]), its new
     /// colors in once the output is written.
     pub sample: Option<Sample>,
@@ -972,6 +974,7 @@ impl BudgetRun {
             mean_radius: None,
             mean_entropy: None,
             encoding: tiled.encoding(),
+            color_conventions: tiled.color_conventions(),
             sample: None,
         };
         Ok(BudgetRun {

@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 
 use colorsmooth::{Error, Result};
 
-/// The temporary file being written, removed if a signal stops the tool.
-static PARTIAL: std::sync::Mutex<Option<PathBuf>> = std::sync::Mutex::new(None);
+/// The temporary files being written, removed if a signal stops the tool.
+static PARTIAL: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
 /// True once an output has been renamed into place.
 static FINISHED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 /// A run's temporary folder (buckets, a merge's colors), removed if a
@@ -73,8 +73,11 @@ pub(crate) fn remove_on_interrupt() {
     let _ = ctrlc::set_handler(|| {
         // Held until exit: no write starts or finishes meanwhile.
         let (partial_slot, scratch_slot) = (PARTIAL.lock(), SCRATCH.lock());
-        let partial = partial_slot.as_ref().ok().and_then(|p| (**p).clone());
-        if let Some(path) = &partial {
+        let partial = partial_slot
+            .as_ref()
+            .map(|p| (**p).clone())
+            .unwrap_or_default();
+        for path in &partial {
             let _ = std::fs::remove_file(path);
         }
         if let Some(path) = scratch_slot.as_ref().ok().and_then(|p| (**p).clone()) {
@@ -85,7 +88,7 @@ pub(crate) fn remove_on_interrupt() {
                 std::thread::sleep(std::time::Duration::from_millis(1));
             }
         }
-        match partial.is_none() && FINISHED.load(std::sync::atomic::Ordering::SeqCst) {
+        match partial.is_empty() && FINISHED.load(std::sync::atomic::Ordering::SeqCst) {
             true => eprintln!("colorsmooth: interrupted; the output was already written"),
             false => eprintln!("colorsmooth: interrupted; no output written"),
         }
@@ -243,45 +246,86 @@ fn write_and_rename(
     write: impl FnOnce(&mut OutputFile) -> Result<()>,
     renamed: impl FnOnce(),
 ) -> Result<()> {
-    let io = Error::io(path);
-    let name = path
-        .file_name()
-        .ok_or_else(|| io(std::io::Error::other("not a file name")))?;
-    remove_dead_leftovers(&folder_of(path));
-    let tmp = path.with_file_name(format!(".{}.partial-{}", name.to_string_lossy(), run_tag()));
+    write_all_and_rename(
+        std::slice::from_ref(&path.to_path_buf()),
+        |files| write(&mut files[0]),
+        renamed,
+    )
+}
+
+/// [`write_file_atomically`] for several outputs written together (a set
+/// of files, each smoothed into its own): every temporary file is renamed
+/// into place once `write` has filled them all, none if it fails.
+pub(crate) fn write_files_atomically(
+    paths: &[PathBuf],
+    write: impl FnOnce(&mut [OutputFile]) -> Result<()>,
+) -> Result<()> {
+    write_all_and_rename(paths, write, || {})
+}
+
+fn write_all_and_rename(
+    paths: &[PathBuf],
+    write: impl FnOnce(&mut [OutputFile]) -> Result<()>,
+    renamed: impl FnOnce(),
+) -> Result<()> {
+    let mut temporary = Vec::new();
+    for path in paths {
+        let name = (path.file_name())
+            .ok_or_else(|| Error::io(path)(std::io::Error::other("not a file name")))?;
+        remove_dead_leftovers(&folder_of(path));
+        temporary.push(path.with_file_name(format!(
+            ".{}.partial-{}",
+            name.to_string_lossy(),
+            run_tag()
+        )));
+    }
     let options = std::fs::File::options()
         .read(true)
         .write(true)
         .create(true)
         .truncate(true)
         .clone();
-    let opened = match PARTIAL.lock() {
-        Ok(mut slot) => {
-            *slot = Some(tmp.clone());
-            options.open(&tmp).map_err(&io)
-        }
-        Err(_) => Err(io(std::io::Error::other("lock"))),
+    // Registered before each is created: a signal removes what exists.
+    let opened: Result<Vec<OutputFile>> = match PARTIAL.lock() {
+        Ok(mut slot) => (temporary.iter().zip(paths))
+            .map(|(tmp, path)| {
+                slot.push(tmp.clone());
+                let file = options.open(tmp).map_err(Error::io(path))?;
+                Ok(OutputFile {
+                    file,
+                    path: tmp.clone(),
+                })
+            })
+            .collect(),
+        Err(_) => Err(Error::io(&paths[0])(std::io::Error::other("lock"))),
     };
-    let written = opened.and_then(|file| {
-        let mut out = OutputFile {
-            file,
-            path: tmp.clone(),
-        };
-        write(&mut out)?;
+    let written = opened.and_then(|mut files| {
+        write(&mut files)?;
+        drop(files);
         hold_before_rename();
         let mut held = PARTIAL.lock();
-        std::fs::rename(&tmp, path).map_err(&io)?;
+        for (tmp, path) in temporary.iter().zip(paths) {
+            std::fs::rename(tmp, path).map_err(Error::io(path))?;
+        }
         if let Ok(slot) = &mut held {
-            **slot = None; // the output is finished: a signal leaves it
+            slot.clear(); // the outputs are finished: a signal leaves them
         }
         FINISHED.store(true, std::sync::atomic::Ordering::SeqCst);
         renamed();
         Ok(())
     });
+    remove_partials(&temporary, written)
+}
+
+/// Forgets the temporary files `temporary`, removing those left when
+/// `written` failed; gives `written`.
+fn remove_partials(temporary: &[PathBuf], written: Result<()>) -> Result<()> {
     if let Ok(mut slot) = PARTIAL.lock() {
-        *slot = None;
+        slot.clear();
         if written.is_err() {
-            let _ = std::fs::remove_file(&tmp);
+            for tmp in temporary {
+                let _ = std::fs::remove_file(tmp);
+            }
         }
     }
     written

@@ -1,7 +1,8 @@
 //! `colorsmooth smooth`: the whole run, in tiles, or within a memory
 //! budget (streamed, never holding the file).
 
-use std::path::PathBuf;
+use std::io::Read;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use colorsmooth::{
@@ -14,7 +15,7 @@ use crate::args::{OptionArgs, RunArgs, parse_bytes, parse_index, parse_name};
 use crate::commands::finite_or_null;
 use crate::files::{
     create_scratch, folder_of, remove_dead_leftovers, remove_scratch, run_tag, write_atomically,
-    write_file_atomically,
+    write_file_atomically, write_files_atomically,
 };
 use crate::progress::{PassClock, pass_progress, progress_bar};
 use crate::report::{Finished, Invocation, ms, report_smoothing};
@@ -22,10 +23,22 @@ use crate::report::{Finished, Invocation, ms, report_smoothing};
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub(crate) struct SmoothArgs {
-    /// Input cloud: PLY, LAS/LAZ or PCD (recognised from its first bytes).
-    pub(crate) input: PathBuf,
-    /// Output cloud, in the input's format with everything else it held.
-    pub(crate) output: PathBuf,
+    /// INPUT OUTPUT: the input cloud (PLY, LAS/LAZ/COPC or PCD, recognised
+    /// from its first bytes) and the output, in the input's format with
+    /// everything else it held. With --out-dir, every path is an input.
+    #[arg(required = true, num_args = 1.., value_name = "INPUT… [OUTPUT]")]
+    pub(crate) paths: Vec<PathBuf>,
+    /// Smooth every input as one cloud (SPEC §11: the tiles of one survey,
+    /// halos across their borders) and write each into this folder under
+    /// its own name, in its own format, with a VPC (index.vpc) of the
+    /// LAS-family outputs; made if missing. Streamed in tiles within
+    /// --memory [default: 4GiB].
+    #[arg(long, conflicts_with_all = ["region", "format", "reference"])]
+    pub(crate) out_dir: Option<PathBuf>,
+    /// With --out-dir: take files whose coordinate systems differ (or that
+    /// name none beside others that do) as they are, instead of refusing them.
+    #[arg(long, requires = "out_dir")]
+    pub(crate) any_crs: bool,
     #[command(flatten)]
     pub(crate) options: OptionArgs,
     #[command(flatten)]
@@ -48,8 +61,9 @@ pub(crate) struct SmoothArgs {
     /// With --tile-size, tiles of that side.
     #[arg(long, value_parser = parse_bytes, conflicts_with = "format")]
     pub(crate) memory: Option<u64>,
-    /// Where a run within --memory keeps its tile buckets [default: the output's folder].
-    #[arg(long, requires = "memory")]
+    /// Where a run within --memory (or over a set of files) keeps its tile
+    /// buckets [default: the output's folder].
+    #[arg(long)]
     pub(crate) temp_dir: Option<PathBuf>,
     /// With --memory: score the input and the output against this file of
     /// the same points (UQI, MSE, PSNR over every point valid in both).
@@ -74,11 +88,24 @@ fn parse_region(text: &str) -> std::result::Result<Region, String> {
     Region::parse(text).map_err(|e| e.to_string())
 }
 
+/// The memory a set of files is smoothed within when --memory is not given.
+const SET_MEMORY: u64 = 4 << 30;
+
 impl SmoothArgs {
+    /// The input of a run over one file.
+    fn input(&self) -> &Path {
+        &self.paths[0]
+    }
+
+    /// The output of a run over one file.
+    fn output(&self) -> &Path {
+        &self.paths[self.paths.len() - 1]
+    }
+
     fn invocation(&self) -> Invocation<'_> {
         Invocation {
-            input: &self.input,
-            output: &self.output,
+            input: self.input(),
+            output: self.output(),
             json: self.run.json,
             tile_size: self.tile_size,
             index: self.index,
@@ -89,13 +116,30 @@ impl SmoothArgs {
 pub(crate) fn smooth(a: &SmoothArgs) -> Result<()> {
     let started = Instant::now();
     let options = a.options.options()?; // before reading: bad parameters never wait on I/O
+    if let Some(dir) = &a.out_dir {
+        return smooth_set(a, &options, dir, started);
+    }
+    if a.temp_dir.is_some() && a.memory.is_none() {
+        return Err(colorsmooth::Error::InvalidParameter {
+            name: "temp-dir",
+            value: format!("{:?}", a.temp_dir),
+            reason: "is where a run within --memory or over a set of files (--out-dir) keeps its buckets: give --memory",
+        });
+    }
+    if a.paths.len() != 2 {
+        return Err(colorsmooth::Error::InvalidParameter {
+            name: "paths",
+            value: format!("{} paths", a.paths.len()),
+            reason: "give INPUT OUTPUT, or INPUT… --out-dir DIR for a set of files",
+        });
+    }
     if let Some(budget) = a.memory {
         return smooth_within(a, &options, budget, started);
     }
     if let Some(region) = &a.region {
         return smooth_region(a, &options, region, started);
     }
-    let mut file = CloudFile::read(&a.input)?;
+    let mut file = CloudFile::read(a.input())?;
     let read_ms = ms(started);
     let cloud = file.cloud();
     let bar = progress_bar(cloud.len(), "smoothing");
@@ -112,7 +156,7 @@ pub(crate) fn smooth(a: &SmoothArgs) -> Result<()> {
     let write_started = Instant::now();
     file.set_colors(&out.colors, &out.smoothed)?;
     let format = a.format.unwrap_or(file.encoding());
-    write_atomically(&a.output, &file.to_bytes(Some(format))?)?;
+    write_atomically(a.output(), &file.to_bytes(Some(format))?)?;
     let mut means = Means::default();
     means.add(&out.smoothed, &out.radius, &out.entropy);
     report_smoothing(
@@ -143,7 +187,7 @@ fn smooth_within(
     bytes: u64,
     started: Instant,
 ) -> Result<()> {
-    let scratch_parent = (a.temp_dir.clone()).unwrap_or_else(|| folder_of(&a.output));
+    let scratch_parent = (a.temp_dir.clone()).unwrap_or_else(|| folder_of(a.output()));
     remove_dead_leftovers(&scratch_parent);
     let scratch = scratch_parent.join(format!(".colorsmooth-tiles-{}", run_tag()));
     let bar = progress_bar(0, "scanning");
@@ -153,13 +197,13 @@ fn smooth_within(
     let budget = MemoryBudget::new(bytes, a.tile_size);
     // The output is opened first: a missing folder is refused as the
     // whole run refuses it, not made by the scratch folder's creation.
-    let written = write_file_atomically(&a.output, |out| {
+    let written = write_file_atomically(a.output(), |out| {
         create_scratch(&scratch)?;
         let reference = (a.reference.as_deref())
             .map(colorsmooth::io::Input::open)
             .transpose()?;
         report = Some(colorsmooth::smooth_within_budget(
-            colorsmooth::io::Input::open(&a.input)?,
+            colorsmooth::io::Input::open(a.input())?,
             out,
             options,
             &budget,
@@ -223,6 +267,153 @@ fn smooth_within(
     Ok(())
 }
 
+/// `smooth IN… --out-dir DIR`: the files smoothed as one cloud (SPEC §11),
+/// each written into `dir` under its own name — all renamed into place
+/// together once every one is written — with a VPC of them.
+fn smooth_set(a: &SmoothArgs, options: &SmoothOptions, dir: &Path, started: Instant) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(colorsmooth::Error::io(dir))?;
+    let outputs = set_outputs(&a.paths, dir)?;
+    let scratch_parent = (a.temp_dir.clone()).unwrap_or_else(|| dir.to_path_buf());
+    remove_dead_leftovers(&scratch_parent);
+    let scratch = scratch_parent.join(format!(".colorsmooth-tiles-{}", run_tag()));
+    let bar = progress_bar(0, "scanning");
+    let clock = PassClock::new();
+    let progress = pass_progress(&bar, Some(&clock));
+    let bytes = a.memory.unwrap_or(SET_MEMORY);
+    let budget = MemoryBudget::new(bytes, a.tile_size);
+    let mut report = None;
+    let written = write_files_atomically(&outputs, |files| {
+        create_scratch(&scratch)?;
+        let inputs = (a.paths.iter())
+            .map(|p| colorsmooth::io::Input::open(p))
+            .collect::<Result<Vec<_>>>()?;
+        let mut sinks: Vec<&mut dyn colorsmooth::io::Sink> = (files.iter_mut())
+            .map(|f| f as &mut dyn colorsmooth::io::Sink)
+            .collect();
+        report = Some(colorsmooth::smooth_set_within_budget(
+            inputs,
+            &mut sinks,
+            a.any_crs,
+            options,
+            &budget,
+            &Folder(scratch.clone()),
+            &progress,
+        )?);
+        Ok(())
+    });
+    bar.finish_and_clear();
+    remove_scratch();
+    written?;
+    let Some(report) = report else {
+        return Ok(());
+    };
+    let vpc = write_vpc(&outputs, dir)?;
+    let smoothed = report.stats.smoothed;
+    let files: Vec<_> = (a.paths.iter().zip(&outputs).zip(&report.color_conventions))
+        .map(|((input, output), convention)| {
+            json!({"input": input.display().to_string(), "output": output.display().to_string(), "color_convention": convention.name()})
+        })
+        .collect();
+    if a.run.json {
+        let line = json!({
+            "files": files,
+            "out_dir": dir.display().to_string(),
+            "vpc": vpc.as_ref().map(|p| p.display().to_string()),
+            "parameters": options.to_json(),
+            "points": report.stats.points,
+            "valid": report.stats.valid,
+            "smoothed": smoothed,
+            "budget_bytes": bytes,
+            "tile_size": report.tile_size,
+            "tiles": report.tiles,
+            "largest_tile_points": report.largest_tile,
+            "planned_peak_bytes": report.planned_bytes,
+            "temp_disk_bytes": report.temp_bytes,
+            "mean_radius": report.mean_radius.map(finite_or_null),
+            "passes_ms": clock.durations_ms(),
+            "total_ms": ms(started),
+        });
+        println!("{line}");
+    } else {
+        println!(
+            "{} files smoothed as one cloud: {} points, {smoothed} smoothed, in {} tiles of side {}; wrote them to {}{} in {:.1} s",
+            outputs.len(),
+            report.stats.points,
+            report.tiles,
+            report.tile_size,
+            dir.display(),
+            vpc.map(|p| format!(" with {}", p.display()))
+                .unwrap_or_default(),
+            ms(started) / 1e3
+        );
+    }
+    Ok(())
+}
+
+/// Where each of `inputs` is written in `dir`: under its own name, two
+/// inputs of one name and an output over its own input refused.
+fn set_outputs(inputs: &[PathBuf], dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut outputs: Vec<PathBuf> = Vec::new();
+    for input in inputs {
+        let name = input.file_name().ok_or_else(|| {
+            colorsmooth::Error::io(input)(std::io::Error::other("not a file name"))
+        })?;
+        let output = dir.join(name);
+        if let Some(k) = outputs.iter().position(|o| o == &output) {
+            return Err(colorsmooth::Error::NotOneSet {
+                message: format!(
+                    "{} and {} would both be written to {}: give files of different names",
+                    inputs[k].display(),
+                    input.display(),
+                    output.display()
+                ),
+            });
+        }
+        let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => false,
+        };
+        if same(input, &output) {
+            return Err(colorsmooth::Error::NotOneSet {
+                message: format!(
+                    "{} would be written over itself: give an --out-dir other than its folder",
+                    input.display()
+                ),
+            });
+        }
+        outputs.push(output);
+    }
+    Ok(outputs)
+}
+
+/// Writes `dir/index.vpc` over `outputs` when every one is a LAS-family
+/// file (a VPC indexes those); its path, if written.
+fn write_vpc(outputs: &[PathBuf], dir: &Path) -> Result<Option<PathBuf>> {
+    let las = |path: &PathBuf| {
+        let mut magic = [0u8; 4];
+        let read = std::fs::File::open(path).and_then(|mut f| f.read_exact(&mut magic));
+        read.is_ok() && &magic == b"LASF"
+    };
+    if !outputs.iter().all(las) {
+        return Ok(None);
+    }
+    let inputs = (outputs.iter())
+        .map(|p| colorsmooth::io::Input::open(p))
+        .collect::<Result<Vec<_>>>()?;
+    let files: Vec<(String, &colorsmooth::io::Input)> = (outputs.iter().zip(&inputs))
+        .map(|(p, input)| {
+            let name = p.file_name().unwrap_or_default().to_string_lossy();
+            (format!("./{name}"), input)
+        })
+        .collect();
+    let path = dir.join("index.vpc");
+    write_atomically(
+        &path,
+        colorsmooth::io::las::virtual_point_cloud(&files)?.as_bytes(),
+    )?;
+    Ok(Some(path))
+}
+
 /// `smooth --region BOX`: the region's points with the whole run's colors
 /// (SPEC §11), written as a file of their own.
 fn smooth_region(
@@ -231,7 +422,7 @@ fn smooth_region(
     region: &Region,
     started: Instant,
 ) -> Result<()> {
-    let file = RegionFile::open(colorsmooth::io::Input::open(&a.input)?)?;
+    let file = RegionFile::open(colorsmooth::io::Input::open(a.input())?)?;
     let points = file.smooth(region, options, a.color_convention)?;
     if points.indices.is_empty() {
         let bounds = file.bounds();
@@ -244,13 +435,13 @@ fn smooth_region(
             reason: "holds none of the file's points",
         });
     }
-    write_file_atomically(&a.output, |out| file.write(&points, out))?;
+    write_file_atomically(a.output(), |out| file.write(&points, out))?;
     let smoothed = points.smoothed.iter().filter(|&&s| s).count();
     let nodes = points.read.copc_nodes;
     if a.run.json {
         let report = json!({
-            "input": a.input.display().to_string(),
-            "output": a.output.display().to_string(),
+            "input": a.input().display().to_string(),
+            "output": a.output().display().to_string(),
             "parameters": options.to_json(),
             "region": {"min": region.min, "max": region.max},
             "points": points.indices.len(),
@@ -274,7 +465,7 @@ fn smooth_region(
             points.halo_points,
             points.read.point_bytes,
             points.convention.name(),
-            a.output.display(),
+            a.output().display(),
             ms(started)
         );
     }

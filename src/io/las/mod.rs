@@ -21,6 +21,7 @@ mod layout;
 mod laz_checks;
 mod region;
 mod stream;
+mod vpc;
 
 pub use copc_build::{CopcBuilt, LEAF_POINTS, write_copc};
 pub use crs::{CoordinateSystem, coordinate_system};
@@ -29,6 +30,7 @@ use layout::{RecordLayout, declared_points};
 pub use region::NearRead;
 pub(crate) use stream::DECODED_RECORDS;
 pub use stream::{CopcNode, LasStream};
+pub use vpc::virtual_point_cloud;
 
 use crate::cloud::PointCloud;
 use crate::color_space::{WideLevels, WideLevelsScan};
