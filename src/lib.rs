@@ -68,3 +68,7 @@ pub use tiles::{
     run_job, smooth_bucket, smooth_in_tiles, smooth_own, smooth_set_within_budget, smooth_tile,
     smooth_within_budget, tile_halo, tile_of,
 };
+pub use tiles::{
+    FileBucketed, SURVEY_FORMAT, SurveyFile, SurveyPlan, SurveyTile, bucket_survey_file,
+    plan_survey, run_survey_tile, survey_tile_bytes, write_survey_file,
+};

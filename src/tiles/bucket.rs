@@ -183,13 +183,25 @@ pub fn smooth_bucket(
     options: &SmoothOptions,
     order: Option<&BatchOrder>,
 ) -> Result<TileColors> {
-    let tile = read_bucket(scratch, name)?;
+    smooth_bucket_parts(scratch, &[name.to_string()], options, order)
+}
+
+/// [`smooth_bucket`] over a bucket written in parts (`names`, in order:
+/// the files of a set, each bucketing its own points), its points theirs
+/// one after the other.
+pub(crate) fn smooth_bucket_parts(
+    scratch: &dyn Scratch,
+    names: &[String],
+    options: &SmoothOptions,
+    order: Option<&BatchOrder>,
+) -> Result<TileColors> {
+    let tile = read_bucket(scratch, names)?;
     let ranks = order
         .map(|o| {
             (tile.indices.iter())
                 .map(|&i| {
                     o.rank(i).ok_or_else(|| Error::Io {
-                        path: scratch.locate(name),
+                        path: scratch.locate(&names[0]),
                         message: format!("the bucket holds point {i}, beyond the run's points"),
                     })
                 })
@@ -208,8 +220,13 @@ struct BucketTile {
     own: Vec<bool>,
 }
 
-fn read_bucket(scratch: &dyn Scratch, name: &str) -> Result<BucketTile> {
-    let members = usize::try_from(bucket_members(scratch, name)?).unwrap_or(usize::MAX);
+/// The tile whose bucket is the files `names` in `scratch`, one after the other.
+fn read_bucket(scratch: &dyn Scratch, names: &[String]) -> Result<BucketTile> {
+    let mut sizes = Vec::new();
+    for name in names {
+        sizes.push(usize::try_from(bucket_members(scratch, name)?).unwrap_or(usize::MAX));
+    }
+    let members = sizes.iter().fold(0usize, |sum, &n| sum.saturating_add(n));
     let mut tile = BucketTile {
         indices: Vec::new(),
         positions: Vec::new(),
@@ -220,17 +237,19 @@ fn read_bucket(scratch: &dyn Scratch, name: &str) -> Result<BucketTile> {
     crate::io::reserve(&mut tile.positions, members)?;
     crate::io::reserve(&mut tile.colors, members)?;
     crate::io::reserve(&mut tile.own, members)?;
-    let mut reader = BufReader::with_capacity(1 << 20, scratch.open(name)?);
-    let mut entry = [0u8; BUCKET_RECORD];
-    for _ in 0..members {
-        (reader.read_exact(&mut entry)).map_err(|e| scratch.error(name, e))?;
-        let tagged = u64::from_le_bytes(crate::io::bytes::array(&entry));
-        tile.indices.push(tagged & !OWN_BIT);
-        tile.own.push(tagged & OWN_BIT != 0);
-        tile.positions.push(
-            [0, 1, 2].map(|k| f32::from_le_bytes(crate::io::bytes::array(&entry[8 + 4 * k..]))),
-        );
-        tile.colors.push([entry[20], entry[21], entry[22]]);
+    for (name, &size) in names.iter().zip(&sizes) {
+        let mut reader = BufReader::with_capacity(1 << 20, scratch.open(name)?);
+        let mut entry = [0u8; BUCKET_RECORD];
+        for _ in 0..size {
+            (reader.read_exact(&mut entry)).map_err(|e| scratch.error(name, e))?;
+            let tagged = u64::from_le_bytes(crate::io::bytes::array(&entry));
+            tile.indices.push(tagged & !OWN_BIT);
+            tile.own.push(tagged & OWN_BIT != 0);
+            tile.positions.push(
+                [0, 1, 2].map(|k| f32::from_le_bytes(crate::io::bytes::array(&entry[8 + 4 * k..]))),
+            );
+            tile.colors.push([entry[20], entry[21], entry[22]]);
+        }
     }
     Ok(tile)
 }

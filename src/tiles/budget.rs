@@ -312,6 +312,50 @@ impl TiledInput {
         })
     }
 
+    /// File `input` of a set as its jobs open it (SPEC §11): positions
+    /// from the set's `origin`, its points from `first` among the set's,
+    /// and its own color convention, decided now in a pass over it, or
+    /// `decided` (by that pass, in an earlier job).
+    pub(crate) fn open_member(
+        input: Input,
+        options: &SmoothOptions,
+        origin: [f64; 3],
+        first: u64,
+        decided: Option<crate::color_space::WideLevels>,
+    ) -> Result<Self> {
+        options.validate()?;
+        let mut stream = match decided {
+            Some(color_levels) => PointStream::open_decided(
+                input,
+                FileDecisions {
+                    origin,
+                    color_levels,
+                },
+            )?,
+            None => PointStream::open(input, &mut |_, _| {}, Decoding::EachPass)?,
+        };
+        stream.set_origin(origin);
+        Ok(TiledInput {
+            files: vec![SetFile { stream, first }],
+            density: Density::counting(1.0).finish(),
+            halo: tile_halo(options),
+            sample: None,
+        })
+    }
+
+    /// Copies every valid point into the bucket `names[k]` of each tile
+    /// `keys[k]` of `grid` that holds it, in one pass: [`GroupCounts`].
+    pub(crate) fn bucket_into(
+        &self,
+        grid: &TileGrid,
+        keys: &[[i64; 2]],
+        names: &[String],
+        scratch: &dyn Scratch,
+        progress: &(dyn Fn(Pass, u64, u64) + Sync),
+    ) -> Result<GroupCounts> {
+        self.fill_group(grid, keys, names, scratch, None, progress)
+    }
+
     /// The number of points (of every file of a set).
     pub fn points(&self) -> u64 {
         self.files.iter().map(|f| f.stream.points()).sum()
@@ -684,7 +728,7 @@ fn in_file(name: &str, error: Error) -> Error {
 
 /// Refuses files whose coordinate systems differ ([`CoordinateSystem::same_as`]),
 /// naming the first two that do; read from their headers only.
-fn same_coordinate_system(inputs: &[Input]) -> Result<()> {
+pub(crate) fn same_coordinate_system(inputs: &[Input]) -> Result<()> {
     let systems = (inputs.iter())
         .map(|input| PointStream::coordinate_system(input).map_err(|e| in_file(input.name(), e)))
         .collect::<Result<Vec<CoordinateSystem>>>()?;
@@ -714,6 +758,36 @@ pub struct GroupCounts {
 }
 
 impl GroupCounts {
+    /// Tile `k`'s points with its halo, its own points and their indices' wrapping sum.
+    pub(crate) fn of_tile(&self, k: usize) -> Option<(u64, u64, u64)> {
+        Some((
+            *self.members.get(k)?,
+            *self.own.get(k)?,
+            *self.own_sum.get(k)?,
+        ))
+    }
+
+    /// The valid points the pass read.
+    pub fn valid(&self) -> u64 {
+        self.valid
+    }
+
+    /// The counts of several passes over other tiles, one after the other.
+    pub(crate) fn joined(parts: Vec<GroupCounts>) -> GroupCounts {
+        let mut all = GroupCounts {
+            members: Vec::new(),
+            own: Vec::new(),
+            own_sum: Vec::new(),
+            valid: parts.first().map_or(0, |p| p.valid),
+        };
+        for part in parts {
+            all.members.extend(part.members);
+            all.own.extend(part.own);
+            all.own_sum.extend(part.own_sum);
+        }
+        all
+    }
+
     /// The counts of parts of one pass added up.
     fn added(parts: &[GroupCounts], tiles: usize) -> Result<GroupCounts> {
         let mut sum = GroupCounts {

@@ -140,7 +140,7 @@ impl Fingerprint {
 }
 
 /// SHA-256 of `bytes`, as lower-case hex.
-fn sha256_hex(bytes: &[u8]) -> String {
+pub(crate) fn sha256_hex(bytes: &[u8]) -> String {
     Sha256::digest(bytes)
         .iter()
         .map(|b| format!("{b:02x}"))
@@ -502,8 +502,15 @@ pub fn job_file_name(job: usize) -> String {
 
 /// Job `job` of `plan`'s result as its file holds it (`CSTILE3`).
 pub fn job_file_bytes(plan: &Plan, job: usize, tile: &TileColors) -> Vec<u8> {
+    tile_file_bytes(&plan.digest, job, tile)
+}
+
+/// Job `job`'s result of the plan sealed `digest`, as its file holds it:
+/// the magic, the seal, the job, the count, then per own point its index
+/// as u64, r g b and the smoothed flag.
+pub(crate) fn tile_file_bytes(digest: &str, job: usize, tile: &TileColors) -> Vec<u8> {
     let mut bytes = TILE_MAGIC.to_vec();
-    bytes.extend_from_slice(plan.digest.as_bytes());
+    bytes.extend_from_slice(digest.as_bytes());
     bytes.extend_from_slice(&(job as u64).to_le_bytes());
     bytes.extend_from_slice(&(tile.indices.len() as u64).to_le_bytes());
     for k in 0..tile.indices.len() {
@@ -518,20 +525,44 @@ pub fn job_file_bytes(plan: &Plan, job: usize, tile: &TileColors) -> Vec<u8> {
 /// `dir`: a file of another plan (a reused folder) or of another job (a
 /// copy) is refused.
 fn read_job_file(plan: &Plan, dir: &Path, job: usize) -> Result<TileColors> {
-    let (own, points) = (plan.jobs[job].own, plan.points);
     let path = dir.join(job_file_name(job));
+    let sealed = Sealed {
+        digest: &plan.digest,
+        at: &plan.at,
+    };
+    read_tile_file(&path, sealed, job, plan.jobs[job].own, plan.points)
+}
+
+/// The plan a job file must have been written for.
+#[derive(Clone, Copy)]
+pub(crate) struct Sealed<'a> {
+    /// Its seal.
+    pub(crate) digest: &'a str,
+    /// Where it was read from, for messages.
+    pub(crate) at: &'a str,
+}
+
+/// Job `job`'s colors of `own` points (of `points`) from the file at
+/// `path`, written for the plan `sealed`.
+pub(crate) fn read_tile_file(
+    path: &Path,
+    sealed: Sealed,
+    job: usize,
+    own: u64,
+    points: u64,
+) -> Result<TileColors> {
     let wrong = |why: String| Error::Io {
         path: path.display().to_string(),
         message: format!("job {job}'s colors: {why}"),
     };
-    let bytes = std::fs::read(&path).map_err(|e| wrong(e.to_string()))?;
+    let bytes = std::fs::read(path).map_err(|e| wrong(e.to_string()))?;
     if bytes.len() < TILE_HEADER || &bytes[..8] != TILE_MAGIC {
         return Err(wrong("not a job file of this colorsmooth (CSTILE3)".into()));
     }
-    if &bytes[8..72] != plan.digest.as_bytes() {
+    if &bytes[8..72] != sealed.digest.as_bytes() {
         return Err(wrong(format!(
             "written for another plan than {} (a folder reused across runs?): run the job again",
-            plan.at
+            sealed.at
         )));
     }
     let written_for = u64::from_le_bytes(crate::io::bytes::array(&bytes[72..]));

@@ -29,7 +29,8 @@
 //! against a file of the same points), `bucket` and `results` (the two on-disk
 //! formats), `storage` (where they live), `budget` (a file larger than
 //! memory on one machine), `jobs` (a plan's jobs on many) and `region`
-//! (one box of a file, SPEC §11: a tile whose square is the box).
+//! (one box of a file, SPEC §11: a tile whose square is the box) and
+//! `survey` (a set of files as jobs, SPEC §11).
 
 mod bucket;
 mod budget;
@@ -42,6 +43,7 @@ mod region;
 mod results;
 mod sample;
 mod storage;
+mod survey;
 
 pub use bucket::{Bucket, TileColors, bucket_members, smooth_bucket};
 pub use budget::{
@@ -60,3 +62,7 @@ pub use region::{NodePoints, Region, RegionFile, RegionPoints, local_positions, 
 pub use results::Results;
 pub use sample::Sample;
 pub use storage::{Folder, Scratch, ScratchFile};
+pub use survey::{
+    FileBucketed, SURVEY_FORMAT, SurveyFile, SurveyPlan, SurveyTile, bucket_survey_file,
+    plan_survey, run_survey_tile, survey_tile_bytes, write_survey_file,
+};

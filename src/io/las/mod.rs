@@ -36,6 +36,33 @@ use crate::cloud::PointCloud;
 use crate::color_space::{WideLevels, WideLevelsScan};
 use crate::error::Result;
 
+/// What a LAS-family file's header says of its points, read from the
+/// header alone: what a plan over many files needs of each.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeaderExtent {
+    /// Points, as the header declares them.
+    pub points: u64,
+    /// The header's minimum of each scaled coordinate.
+    pub min: [f64; 3],
+    /// Its maximum.
+    pub max: [f64; 3],
+    /// The local origin (SPEC §11: ⌊the header's minimum⌋).
+    pub origin: [f64; 3],
+}
+
+/// The header of `input`, a LAS, LAZ or COPC file ([`HeaderExtent`]).
+pub fn header_extent(input: &crate::io::Input) -> Result<HeaderExtent> {
+    let header = input.bytes_at(0, 375)?;
+    let layout = RecordLayout::of_header(&header, input.len() as usize)?;
+    let bounds = layout.bounds();
+    Ok(HeaderExtent {
+        points: layout.count,
+        min: bounds.map(|b| b[0]),
+        max: bounds.map(|b| b[1]),
+        origin: layout.origin,
+    })
+}
+
 /// A parsed LAS or LAZ file: its cloud and every byte it held.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LasFile {

@@ -110,7 +110,7 @@ fn item(href: &str, input: &Input) -> Result<Value> {
 
 /// Day `day` of `year` as an RFC 3339 date at midnight UTC.
 fn date_of(year: u16, day: u16) -> String {
-    let leap = (year % 4 == 0 && year % 100 != 0) || year % 400 == 0;
+    let leap = (year.is_multiple_of(4) && !year.is_multiple_of(100)) || year.is_multiple_of(400);
     let lengths = [
         31,
         if leap { 29 } else { 28 },
