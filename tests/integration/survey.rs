@@ -266,3 +266,127 @@ fn files_in_other_coordinate_systems_or_frames_are_refused_by_name() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The survey's jobs (plan from headers, a bucket job per file, the tile
+/// jobs, a write job per file), run here one after the other as a cluster
+/// would run them, give each part the bytes of the one run over all the
+/// points; a plan from a job's memory, and a file whose points leave its
+/// header's bounds.
+#[test]
+fn a_survey_s_jobs_give_the_one_run_s_files_and_refuse_points_outside_a_header() {
+    use colorsmooth::{
+        JobSize, bucket_survey_file, plan_survey, run_survey_tile, write_survey_file,
+    };
+    let names = [
+        "pdal-1.2-with-color.las",
+        "pdal-laszip-generated.laz",
+        "pdal-extrabytes.las",
+    ];
+    let sources: Vec<(LasStream, LasFile)> = (names.iter())
+        .map(|name| {
+            let bytes = fixture(name);
+            (
+                LasStream::framed(input(name, bytes.clone())).unwrap(),
+                las_of(&bytes),
+            )
+        })
+        .collect();
+    let bytes = fixture(names[0]);
+    let las = las_of(&bytes);
+    let points = coordinates(&bytes, &las);
+    let dir = std::env::temp_dir().join(format!("colorsmooth-survey-jobs-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("work")).unwrap();
+    let [boxes, _] = cuts(&points);
+    let paths: Vec<std::path::PathBuf> = (boxes.iter().enumerate())
+        .map(|(k, indices)| {
+            let (writer, file) = &sources[k % sources.len()];
+            let path = dir.join(format!(
+                "part{k}.{}",
+                if k % 3 == 1 { "laz" } else { "las" }
+            ));
+            std::fs::write(&path, part(writer, file, indices)).unwrap();
+            path
+        })
+        .collect();
+    let origin = (paths.iter()).fold([f64::MAX; 3], |o, p| {
+        let own = las_of(&std::fs::read(p).unwrap()).origin();
+        [0, 1, 2].map(|k| o[k].min(own[k]))
+    });
+    let cloud =
+        PointCloud::new(local_positions(&points, origin), las.cloud().colors.clone()).unwrap();
+    for (options, size) in [
+        (
+            SmoothOptions::new(Filter::Gaussian, Method::Variation).with_radius(150.0),
+            JobSize::Side(500.0),
+        ),
+        (
+            SmoothOptions::new(Filter::Lattice, Method::Original).with_radius(150.0),
+            JobSize::Memory((64 << 20) + 400 * 160),
+        ),
+    ] {
+        let plan = plan_survey(&paths, &options, size, &dir.join("work"), false).unwrap();
+        assert_eq!(plan.points, points.len() as u64);
+        assert_eq!(plan.origin, origin, "the least header minimum");
+        assert!(plan.tiles.len() > 1, "{} tiles", plan.tiles.len());
+        for k in 0..paths.len() {
+            let done = bucket_survey_file(&plan, k, &|_, _, _| {}).unwrap();
+            let text = serde_json::to_string(&done).unwrap();
+            std::fs::write(
+                plan.work.join(colorsmooth::SurveyPlan::bucketed_name(k)),
+                text,
+            )
+            .unwrap();
+        }
+        for t in 0..plan.tiles.len() {
+            let colors = run_survey_tile(&plan, t).unwrap();
+            let bytes = colorsmooth::survey_tile_bytes(&plan, t, &colors);
+            std::fs::write(plan.work.join(colorsmooth::SurveyPlan::tile_name(t)), bytes).unwrap();
+        }
+        let whole = smooth(&cloud, &options).unwrap();
+        let scratch = dir.join("scratch");
+        std::fs::create_dir_all(&scratch).unwrap();
+        for (k, indices) in boxes.iter().enumerate() {
+            let mut out = std::io::Cursor::new(Vec::new());
+            write_survey_file(&plan, k, &mut out, &Folder(scratch.clone()), &|_, _, _| {}).unwrap();
+            let (writer, file) = &sources[k % sources.len()];
+            let mut smoothed = file.clone();
+            smoothed.set_colors(&whole.colors, &whole.smoothed).unwrap();
+            let what = format!("{:?}, part {k}", options.filter);
+            assert!(
+                out.into_inner() == part(writer, &smoothed, indices),
+                "{what}: bytes"
+            );
+        }
+        assert_eq!(
+            std::fs::read_dir(&scratch).unwrap().count(),
+            0,
+            "the write leaves nothing"
+        );
+        // A tile job before its files' bucket jobs is named.
+        std::fs::remove_file(plan.work.join(colorsmooth::SurveyPlan::bucketed_name(0))).unwrap();
+        let e = run_survey_tile(&plan, plan.files[0].buckets[0]).unwrap_err();
+        assert!(e.to_string().contains("has its bucket job run?"), "{e}");
+    }
+    // A header whose bounds are tighter than its points: refused by name.
+    let mut tight = std::fs::read(&paths[0]).unwrap();
+    let max_x = f64::from_le_bytes(tight[179..187].try_into().unwrap());
+    let min_x = f64::from_le_bytes(tight[187..195].try_into().unwrap());
+    tight[179..187].copy_from_slice(&((max_x + min_x) / 2.0).to_le_bytes());
+    std::fs::write(&paths[0], tight).unwrap();
+    let options = SmoothOptions::new(Filter::Mean, Method::Original).with_radius(150.0);
+    let plan = plan_survey(
+        &paths,
+        &options,
+        JobSize::Side(500.0),
+        &dir.join("work"),
+        false,
+    )
+    .unwrap();
+    let e = bucket_survey_file(&plan, 0, &|_, _, _| {}).unwrap_err();
+    let text = e.to_string();
+    assert!(
+        text.contains("part0.las") && text.contains("outside its header's bounds"),
+        "{text}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

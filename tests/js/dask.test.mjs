@@ -5,7 +5,7 @@
 // COPC.
 import assert from 'node:assert/strict';
 import { execFileSync, spawnSync } from 'node:child_process';
-import { existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { existsSync, mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -78,4 +78,32 @@ test('the Dask driver removes its work folder on every outcome, with a message, 
     assert.ok(!existsSync(work), `${name}: the work folder is removed`);
   }
   assert.match(drive(join(dir, 'no-such.ply'), join(dir, 'w'), {}).stderr, /tiles plan failed/);
+});
+
+test('a survey on Dask: bucket, tile and write jobs give the bytes of smooth --out-dir, retrying a tile that fails', { timeout: 300000 }, () => {
+  const tiles = join(dir, 'survey-tiles');
+  const cutter = fileURLToPath(new URL('scripts/cut_tiles.py', root));
+  const real = fileURLToPath(new URL('tests/fixtures/lidar/pdal-1.2-with-color.las', root));
+  execFileSync('python3', [cutter, real, tiles, '--grid', '3', '--laz-every', '2']);
+  for (const [k, options] of [['--filter', 'gaussian', '--method', 'variation', '--radius', '150'], ['--filter', 'lattice', '--radius', '150']].entries()) {
+    const single = join(dir, `survey-single-${k}`);
+    const out = join(dir, `survey-dask-${k}`);
+    const work = join(dir, `survey-work-${k}`);
+    const inputs = readdirSync(tiles).sort().map((f) => join(tiles, f));
+    execFileSync(cli, ['smooth', ...inputs, '--out-dir', single, ...options]);
+    // The inputs as a glob; tile job 1 fails once and is retried.
+    const said = execFileSync('python3', [driver, join(tiles, '*'), '--out-dir', out, '--scheduler', 'local:2', '--bin', cli, '--work', work, '--keep-work', '--tile-size', '500', ...options], {
+      encoding: 'utf8',
+      env: { ...process.env, COLORSMOOTH_DASK_FAIL_ONCE: '1' },
+    });
+    const report = JSON.parse(said.trim().split('\n').at(-1));
+    assert.equal(report.files, inputs.length);
+    assert.ok(report.tiles > 4, `${report.tiles} tiles`);
+    assert.ok(existsSync(join(work, 'failed-once-1')), 'tile job 1 failed once and was retried');
+    for (const name of [...inputs.map((f) => f.split('/').pop()), 'index.vpc']) {
+      assert.ok(readFileSync(join(out, name)).equals(readFileSync(join(single, name))), `${k}: ${name} is the single process's`);
+    }
+    const plan = JSON.parse(readFileSync(join(work, 'survey.json'), 'utf8'));
+    assert.equal(plan.format, 'colorsmooth survey plan 1');
+  }
 });

@@ -46,6 +46,8 @@ enum Command {
     LatticeAccuracy(colorsmooth_lab::LatticeAccuracyArgs),
     /// Write any cloud (LAS/LAZ/COPC, PLY, PCD) as a COPC: an octree of nodes of at most about 100,000 points, every point once.
     Copc(crate::commands::CopcArgs),
+    /// Write a virtual point cloud (VPC, as PDAL wrench and QGIS read it) of LAS/LAZ/COPC files, from their headers.
+    Vpc(crate::smooth::VpcArgs),
     /// SPEC §10's tiles as independent jobs: plan, run one, merge (for Dask, Slurm, …).
     #[command(subcommand)]
     Tiles(crate::tiles::TilesCommand),
@@ -71,6 +73,7 @@ pub fn main() -> ExitCode {
         Command::SpeedFigure(a) => colorsmooth_lab::speed_figure(&a),
         Command::LatticeAccuracy(a) => colorsmooth_lab::lattice_accuracy_command(&a),
         Command::Copc(a) => crate::commands::copc(&a),
+        Command::Vpc(a) => crate::smooth::vpc(&a),
         Command::Tiles(a) => crate::tiles::tiles(&a),
     };
     match result {

@@ -307,7 +307,8 @@ fn smooth_set(a: &SmoothArgs, options: &SmoothOptions, dir: &Path, started: Inst
     let Some(report) = report else {
         return Ok(());
     };
-    let vpc = write_vpc(&outputs, dir)?;
+    let index = dir.join("index.vpc");
+    let vpc = write_vpc(&index, &outputs)?.then_some(index);
     let smoothed = report.stats.smoothed;
     let files: Vec<_> = (a.paths.iter().zip(&outputs).zip(&report.color_conventions))
         .map(|((input, output), convention)| {
@@ -336,10 +337,11 @@ fn smooth_set(a: &SmoothArgs, options: &SmoothOptions, dir: &Path, started: Inst
         println!("{line}");
     } else {
         println!(
-            "{} files smoothed as one cloud: {} points, {smoothed} smoothed, in {} tiles of side {}; wrote them to {}{} in {:.1} s",
+            "{} files smoothed as one cloud: {} points, {smoothed} smoothed, in {} tile{} of side {}; wrote them to {}{} in {:.1} s",
             outputs.len(),
             report.stats.points,
             report.tiles,
+            if report.tiles == 1 { "" } else { "s" },
             report.tile_size,
             dir.display(),
             vpc.map(|p| format!(" with {}", p.display()))
@@ -386,32 +388,56 @@ fn set_outputs(inputs: &[PathBuf], dir: &Path) -> Result<Vec<PathBuf>> {
     Ok(outputs)
 }
 
-/// Writes `dir/index.vpc` over `outputs` when every one is a LAS-family
-/// file (a VPC indexes those); its path, if written.
-fn write_vpc(outputs: &[PathBuf], dir: &Path) -> Result<Option<PathBuf>> {
+/// `colorsmooth vpc OUT.vpc FILE…`: a virtual point cloud of LAS-family
+/// files, from their headers (what a survey's driver writes beside its
+/// outputs).
+#[derive(clap::Args)]
+pub(crate) struct VpcArgs {
+    /// The VPC to write (JSON: a STAC ItemCollection, as PDAL wrench and QGIS read it).
+    vpc: PathBuf,
+    /// The LAS, LAZ or COPC files it indexes (named relative to it when beside it).
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+}
+
+pub(crate) fn vpc(a: &VpcArgs) -> Result<()> {
+    if !write_vpc(&a.vpc, &a.files)? {
+        return Err(colorsmooth::Error::NotOneSet {
+            message: "a VPC indexes LAS, LAZ and COPC files; some of the files are not".into(),
+        });
+    }
+    println!("{} files -> {}", a.files.len(), a.vpc.display());
+    Ok(())
+}
+
+/// Writes the VPC `vpc` over `files` when every one is a LAS-family file
+/// (a VPC indexes those): whether it did. A file beside the VPC is named
+/// `./NAME`, another by its absolute path.
+fn write_vpc(vpc: &Path, files: &[PathBuf]) -> Result<bool> {
     let las = |path: &PathBuf| {
         let mut magic = [0u8; 4];
         let read = std::fs::File::open(path).and_then(|mut f| f.read_exact(&mut magic));
         read.is_ok() && &magic == b"LASF"
     };
-    if !outputs.iter().all(las) {
-        return Ok(None);
+    if !files.iter().all(las) {
+        return Ok(false);
     }
-    let inputs = (outputs.iter())
+    let inputs = (files.iter())
         .map(|p| colorsmooth::io::Input::open(p))
         .collect::<Result<Vec<_>>>()?;
-    let files: Vec<(String, &colorsmooth::io::Input)> = (outputs.iter().zip(&inputs))
-        .map(|(p, input)| {
-            let name = p.file_name().unwrap_or_default().to_string_lossy();
-            (format!("./{name}"), input)
-        })
-        .collect();
-    let path = dir.join("index.vpc");
-    write_atomically(
-        &path,
-        colorsmooth::io::las::virtual_point_cloud(&files)?.as_bytes(),
-    )?;
-    Ok(Some(path))
+    let here = std::path::absolute(folder_of(vpc)).map_err(colorsmooth::Error::io(vpc))?;
+    let mut named = Vec::new();
+    for (path, input) in files.iter().zip(&inputs) {
+        let path = std::path::absolute(path).map_err(colorsmooth::Error::io(path))?;
+        let href = match (path.parent(), path.file_name()) {
+            (Some(parent), Some(name)) if parent == here => format!("./{}", name.to_string_lossy()),
+            _ => path.display().to_string(),
+        };
+        named.push((href, input));
+    }
+    let text = colorsmooth::io::las::virtual_point_cloud(&named)?;
+    write_atomically(vpc, text.as_bytes())?;
+    Ok(true)
 }
 
 /// `smooth --region BOX`: the region's points with the whole run's colors
