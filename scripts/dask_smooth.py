@@ -71,10 +71,11 @@ def run_cli(binary, argv, name, work, job_threads, *_after, fail_as=None):
     env = dict(os.environ)
     if job_threads:
         env["RAYON_NUM_THREADS"] = str(job_threads)
+    began = time.monotonic()
     done = subprocess.run([binary, "tiles", *argv], capture_output=True, text=True, env=env)
     if done.returncode != 0:
         raise RuntimeError(f"{name}: {done.stderr.strip()}")
-    return name
+    return time.monotonic() - began
 
 
 def remove_work(work, made):
@@ -213,6 +214,9 @@ def run_survey(args, binary, work, smooth_options):
         if failed or any(w.status != "finished" for w in writes):
             first = failed[0].exception() if failed else "a write job did not finish"
             raise SystemExit(f"dask_smooth: {len(failed)} jobs failed past {args.retries} retries: {first}")
+        # Each kind of job's seconds on the workers (the last attempt's): the per-job rates.
+        kinds = {kind: client.gather(futures) for kind, futures in
+                 [("bucket", buckets), ("tile", tile_jobs), ("write", writes)]}
     finally:
         client.close()
         if cluster is not None:
@@ -230,6 +234,7 @@ def run_survey(args, binary, work, smooth_options):
         "seconds": {"plan": planned - started, "jobs": ran - planned, "vpc": indexed - ran,
                     "total": indexed - started, "driver": driver},
         "driver_share": driver / max(indexed - started, 1e-9),
+        "job_seconds": {kind: {"sum": sum(v), "max": max(v, default=0.0), "jobs": len(v)} for kind, v in kinds.items()},
     }
 
 
