@@ -551,33 +551,81 @@ pub(crate) fn read_tile_file(
     own: u64,
     points: u64,
 ) -> Result<TileColors> {
+    read_tile_range(path, sealed, job, own, points, 0..points)
+}
+
+/// [`read_tile_file`]'s points whose indices lie in `range` only: found
+/// by bisection over the file's records (in index order) and read alone,
+/// so that a file's write reads its own points of a tile shared with other
+/// files, not the whole tile.
+pub(crate) fn read_tile_range(
+    path: &Path,
+    sealed: Sealed,
+    job: usize,
+    own: u64,
+    points: u64,
+    range: std::ops::Range<u64>,
+) -> Result<TileColors> {
+    use std::io::{Read, Seek, SeekFrom};
     let wrong = |why: String| Error::Io {
         path: path.display().to_string(),
         message: format!("job {job}'s colors: {why}"),
     };
-    let bytes = std::fs::read(path).map_err(|e| wrong(e.to_string()))?;
-    if bytes.len() < TILE_HEADER || &bytes[..8] != TILE_MAGIC {
+    let mut file = std::fs::File::open(path).map_err(|e| wrong(e.to_string()))?;
+    let mut header = [0u8; TILE_HEADER];
+    let length = file.metadata().map_err(|e| wrong(e.to_string()))?.len();
+    if length < TILE_HEADER as u64
+        || file.read_exact(&mut header).is_err()
+        || &header[..8] != TILE_MAGIC
+    {
         return Err(wrong("not a job file of this colorsmooth (CSTILE3)".into()));
     }
-    if &bytes[8..72] != sealed.digest.as_bytes() {
+    if &header[8..72] != sealed.digest.as_bytes() {
         return Err(wrong(format!(
             "written for another plan than {} (a folder reused across runs?): run the job again",
             sealed.at
         )));
     }
-    let written_for = u64::from_le_bytes(crate::io::bytes::array(&bytes[72..]));
+    let written_for = u64::from_le_bytes(crate::io::bytes::array(&header[72..]));
     if written_for != job as u64 {
         return Err(wrong(format!(
             "it holds job {written_for}'s colors (a copied file?)"
         )));
     }
-    if bytes.len() as u64 != TILE_HEADER as u64 + TILE_RECORD as u64 * own {
+    if length != TILE_HEADER as u64 + TILE_RECORD as u64 * own {
         return Err(wrong(format!("not {own} points of a job file")));
     }
+    let mut record = [0u8; TILE_RECORD];
+    let mut index_at = |k: u64| -> Result<u64> {
+        (file.seek(SeekFrom::Start(TILE_HEADER as u64 + k * TILE_RECORD as u64)))
+            .and_then(|_| file.read_exact(&mut record[..8]))
+            .map_err(|e| wrong(e.to_string()))?;
+        Ok(u64::from_le_bytes(crate::io::bytes::array(&record)))
+    };
+    // The first record at or past the range's start.
+    let (mut low, mut high) = (0u64, own);
+    while low < high {
+        let middle = low + (high - low) / 2;
+        match index_at(middle)? < range.start {
+            true => low = middle + 1,
+            false => high = middle,
+        }
+    }
+    (file.seek(SeekFrom::Start(
+        TILE_HEADER as u64 + low * TILE_RECORD as u64,
+    )))
+    .map_err(|e| wrong(e.to_string()))?;
+    let mut reader = std::io::BufReader::with_capacity(1 << 20, file);
     // A job file holds colors and flags; the radii and entropies stay empty.
     let mut tile = TileColors::default();
-    for record in bytes[TILE_HEADER..].chunks_exact(TILE_RECORD) {
-        let i = u64::from_le_bytes(crate::io::bytes::array(record));
+    for _ in low..own {
+        reader
+            .read_exact(&mut record)
+            .map_err(|e| wrong(e.to_string()))?;
+        let i = u64::from_le_bytes(crate::io::bytes::array(&record));
+        if i >= range.end {
+            break;
+        }
         if i >= points || tile.indices.last().is_some_and(|&last| last >= i) {
             return Err(wrong(format!(
                 "point {i} of {points}, out of order or of range"

@@ -33,7 +33,7 @@ use super::bucket::{TileColors, bucket_members, bucket_name, smooth_bucket_parts
 use super::budget::{BYTES_PER_TILE_POINT, GroupCounts, OPEN_BUCKETS, Pass, TiledInput};
 use super::grid::{TileGrid, tile_halo};
 use super::in_memory::BatchOrder;
-use super::jobs::{Fingerprint, JobSize, Merged, Sealed, read_tile_file, sha256_hex};
+use super::jobs::{Fingerprint, JobSize, Merged, Sealed, read_tile_range, sha256_hex};
 use super::results::Results;
 use super::storage::{Folder, Scratch};
 use crate::color_space::WideLevels;
@@ -603,16 +603,9 @@ pub fn write_survey_file(
             at: &plan.at,
         };
         let path = plan.work.join(SurveyPlan::tile_name(tile));
-        let colors = read_tile_file(&path, sealed, tile, own, plan.points)?;
-        let mine: Vec<usize> = (0..colors.indices.len())
-            .filter(|&k| (first..end).contains(&colors.indices[k]))
-            .collect();
-        let local = TileColors {
-            indices: mine.iter().map(|&k| colors.indices[k] - first).collect(),
-            colors: mine.iter().map(|&k| colors.colors[k]).collect(),
-            smoothed: mine.iter().map(|&k| colors.smoothed[k]).collect(),
-            ..TileColors::default()
-        };
+        // The file's own points of the tile: its range of the set's indices.
+        let mut local = read_tile_range(&path, sealed, tile, own, plan.points, first..end)?;
+        local.indices.iter_mut().for_each(|i| *i -= first);
         found += local.indices.len() as u64;
         smoothed += local.smoothed.iter().filter(|&&s| s).count();
         results.write(scratch, &local)
