@@ -105,3 +105,15 @@ test('a set whose files are in other coordinate systems, or would clash, is refu
   assert.notEqual(over.status, 0);
   assert.match(over.stderr, /written over itself/);
 });
+
+test('a survey of more files than the soft limit on open files allows still smooths', () => {
+  const many = join(dir, 'many');
+  const cut = execFileSync('python3', [script('cut_tiles.py'), join(fixtures, 'pdal-sample_c_thin.las'), many, '--grid', '8'], { encoding: 'utf8' });
+  const tiles = cut.trim().split('\n').map((line) => line.split(' ')[0]);
+  assert.ok(tiles.length > 40, `${tiles.length} tiles`);
+  // Each input and output is open at once: 64 descriptors are too few unless the tool raises its limit.
+  const out = join(dir, 'many-out');
+  const done = spawnSync('sh', ['-c', 'ulimit -Sn 64 && exec "$0" "$@"', cli, 'smooth', ...tiles, '--out-dir', out, '--radius', '3'], { encoding: 'utf8' });
+  assert.equal(done.status, 0, done.stderr);
+  assert.equal(readdirSync(out).length, tiles.length + 1);
+});

@@ -96,6 +96,24 @@ pub(crate) fn remove_on_interrupt() {
     });
 }
 
+/// Raises the soft limit on open files towards the hard one so that
+/// `needed` descriptors fit (a set of files holds its inputs and its
+/// outputs open at once, beside the buckets); a limit it cannot raise is
+/// left, and the open that fails names its file.
+pub(crate) fn allow_open_files(needed: u64) {
+    #[cfg(unix)]
+    {
+        use nix::sys::resource::{Resource, getrlimit, setrlimit};
+        if let Ok((soft, hard)) = getrlimit(Resource::RLIMIT_NOFILE)
+            && soft < needed
+        {
+            let _ = setrlimit(Resource::RLIMIT_NOFILE, needed.min(hard), hard);
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = needed;
+}
+
 /// This run's tag in temporary names: `HOST-PID`.
 pub(crate) fn run_tag() -> String {
     format!("{}-{}", host(), std::process::id())

@@ -14,8 +14,8 @@ use serde_json::json;
 use crate::args::{OptionArgs, RunArgs, parse_bytes, parse_index, parse_name};
 use crate::commands::finite_or_null;
 use crate::files::{
-    create_scratch, folder_of, remove_dead_leftovers, remove_scratch, run_tag, write_atomically,
-    write_file_atomically, write_files_atomically,
+    allow_open_files, create_scratch, folder_of, remove_dead_leftovers, remove_scratch, run_tag,
+    write_atomically, write_file_atomically, write_files_atomically,
 };
 use crate::progress::{PassClock, pass_progress, progress_bar};
 use crate::report::{Finished, Invocation, ms, report_smoothing};
@@ -273,6 +273,8 @@ fn smooth_within(
 fn smooth_set(a: &SmoothArgs, options: &SmoothOptions, dir: &Path, started: Instant) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(colorsmooth::Error::io(dir))?;
     let outputs = set_outputs(&a.paths, dir)?;
+    // Every input and output open at once, beside the buckets and the rest.
+    allow_open_files(2 * a.paths.len() as u64 + colorsmooth::OPEN_BUCKETS as u64 + 64);
     let scratch_parent = (a.temp_dir.clone()).unwrap_or_else(|| dir.to_path_buf());
     remove_dead_leftovers(&scratch_parent);
     let scratch = scratch_parent.join(format!(".colorsmooth-tiles-{}", run_tag()));
