@@ -189,7 +189,7 @@ def run_survey(args, binary, work, smooth_options):
     plan = os.path.join(work, "survey.json")
     started = time.monotonic()
     size = ["--tile-size", str(args.tile_size)] if args.tile_size else ["--memory", args.job_memory]
-    step(binary, "plan", [*inputs, plan, "--buckets", os.path.join(work, "survey.buckets"), *size, *smooth_options],
+    step(binary, "plan", ["--survey", *inputs, plan, "--buckets", os.path.join(work, "survey.buckets"), *size, *smooth_options],
          args.threads)
     planned_json = json.load(open(plan))
     files, tiles = planned_json["files"], planned_json["tiles"]

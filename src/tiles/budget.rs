@@ -985,7 +985,9 @@ impl BudgetRun {
     /// Scans the files `inputs` as one cloud (SPEC §11:
     /// [`TiledInput::open_set`]) and plans their tiles for `options`
     /// within `budget`, its results file created in `scratch`; each file
-    /// is written to its own output ([`BudgetRun::finish_each`]).
+    /// is written to its own output ([`BudgetRun::finish_each`]). Each pass
+    /// decodes a compressed file again (`budget.decode_once` and
+    /// `budget.sample` are a single file's).
     pub fn open_set(
         inputs: Vec<Input>,
         any_coordinate_system: bool,

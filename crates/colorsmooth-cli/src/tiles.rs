@@ -56,6 +56,9 @@ pub(crate) struct PlanArgs {
     /// A survey: take files whose coordinate systems differ as they are.
     #[arg(long)]
     any_crs: bool,
+    /// Plan a survey's jobs even for one file (more than one input always is).
+    #[arg(long)]
+    survey: bool,
     #[command(flatten)]
     options: OptionArgs,
 }
@@ -104,7 +107,7 @@ pub(crate) struct MergeArgs {
 
 pub(crate) fn tiles(command: &TilesCommand) -> Result<()> {
     match command {
-        TilesCommand::Plan(a) if a.paths.len() > 2 => plan_survey(a),
+        TilesCommand::Plan(a) if a.paths.len() > 2 || a.survey => plan_survey(a),
         TilesCommand::Plan(a) => plan(a),
         TilesCommand::Bucket(a) => bucket(a),
         TilesCommand::Run(a) if is_survey(&a.plan)? => run_survey_tile(a),
