@@ -4,7 +4,7 @@
     python3 scripts/dask_smooth.py IN OUT --scheduler local:N|tcp://HOST:PORT
         [--bin PATH] [--work DIR] [--keep-work] [--job-threads K] [--threads K]
         [--tile-size T | --job-memory SIZE] [every `colorsmooth smooth` option]
-    python3 scripts/dask_smooth.py IN… --out-dir DIR --scheduler …   (a survey)
+    python3 scripts/dask_smooth.py IN… --out-dir DIR --scheduler … [--any-crs] [--skip-colorless]   (a survey)
 
 A survey (SPEC §11: many LAS/LAZ/COPC files smoothed as one cloud; IN may
 be a glob such as 'tiles/*.laz' or @LIST, a file of paths one per line)
@@ -193,7 +193,7 @@ def run_survey(args, binary, work, smooth_options):
          args.threads)
     planned_json = json.load(open(plan))
     files, tiles = planned_json["files"], planned_json["tiles"]
-    outputs = [os.path.join(out_dir, os.path.basename(f)) for f in inputs]
+    outputs = [os.path.join(out_dir, os.path.basename(f["input"])) for f in files]
     planned = time.monotonic()
     cluster, client = cluster_for(args.scheduler)
     threads = args.job_threads
@@ -222,8 +222,13 @@ def run_survey(args, binary, work, smooth_options):
         if cluster is not None:
             cluster.close()
     ran = time.monotonic()
+    # Files without colors (--skip-colorless), copied unchanged.
+    copied = [os.path.join(out_dir, os.path.basename(f)) for f in planned_json.get("without_colors", [])]
+    for source, target in zip(planned_json.get("without_colors", []), copied):
+        shutil.copyfile(source, target)
     vpc = os.path.join(out_dir, "index.vpc")
-    done = subprocess.run([binary, "vpc", vpc, *outputs], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    every = [os.path.join(out_dir, os.path.basename(f)) for f in inputs]  # as given, as the CLI's
+    done = subprocess.run([binary, "vpc", vpc, *every], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     if done.returncode != 0:
         raise SystemExit(f"dask_smooth: vpc failed (exit {done.returncode}): {done.stderr.strip()}")
     indexed = time.monotonic()

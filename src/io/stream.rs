@@ -168,6 +168,23 @@ impl PointStream {
         }
     }
 
+    /// False for a cloud file without colors, read from its header alone
+    /// (a LAS point format without RGB, a PLY vertex or PCD fields without
+    /// them): what a set of files may leave out and copy unchanged.
+    pub fn has_colors(input: &Input) -> Result<bool> {
+        let checked = match container(input)? {
+            Container::Las => super::las::header_extent(input).map(drop),
+            Container::Ply => PlyFile::open_records(input).map(drop),
+            Container::Pcd => PcdFile::open_records(input).map(drop),
+        };
+        match checked {
+            Err(crate::Error::NoColors { .. } | crate::Error::MissingColor) => Ok(false),
+            // An ascii body's colors were found before it was refused.
+            Ok(()) | Err(crate::Error::NotStreamable { .. }) => Ok(true),
+            Err(e) => Err(e),
+        }
+    }
+
     /// The file's encoding (the output's).
     pub fn encoding(&self) -> Encoding {
         match self {

@@ -52,6 +52,10 @@ pub struct SurveyPlan {
     pub format: String,
     /// The files, in the order given: the set's points are theirs concatenated.
     pub files: Vec<SurveyFile>,
+    /// Files given without colors, left out of the cloud: written out
+    /// unchanged beside the others (`skip_colorless`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub without_colors: Vec<PathBuf>,
     /// Every file's points.
     pub points: u64,
     /// The set's local origin.
@@ -162,6 +166,7 @@ impl SurveyPlan {
         if let Some(plan) = value.as_object_mut() {
             plan.remove("work");
             plan.remove("digest");
+            plan.remove("without_colors");
             for file in (plan.get_mut("files").and_then(|f| f.as_array_mut()))
                 .into_iter()
                 .flatten()
@@ -312,15 +317,34 @@ fn estimated_largest(extents: &[HeaderExtent], origin: [f64; 3], side: f64, halo
 /// paths) smoothed as one cloud with `options`, tiles sized by `size` (a
 /// side, or the largest whose tiles the files' headers estimate to fit a
 /// job's memory), the jobs' files in `work`. Reads headers only. Files in
-/// other coordinate systems are refused unless `any_coordinate_system`.
+/// other coordinate systems are refused unless `any_coordinate_system`,
+/// files without colors unless `skip_colorless` (then left out, listed to
+/// be copied unchanged).
 pub fn plan_survey(
     inputs: &[PathBuf],
     options: &SmoothOptions,
     size: JobSize,
     work: &Path,
     any_coordinate_system: bool,
+    skip_colorless: bool,
 ) -> Result<SurveyPlan> {
     options.validate()?;
+    let (mut colored, mut without_colors) = (Vec::new(), Vec::new());
+    for path in inputs {
+        match crate::io::stream::PointStream::has_colors(&Input::open(path)?)? {
+            true => colored.push(path.clone()),
+            false if skip_colorless => without_colors.push(path.clone()),
+            false => {
+                return Err(Error::NotOneSet {
+                    message: format!(
+                        "{} has no colors to smooth: leave it out, or copy it unchanged beside the others (--skip-colorless)",
+                        path.display()
+                    ),
+                });
+            }
+        }
+    }
+    let inputs = &colored[..];
     let opened = (inputs.iter())
         .map(|p| Input::open(p))
         .collect::<Result<Vec<_>>>()?;
@@ -397,6 +421,7 @@ pub fn plan_survey(
     let mut plan = SurveyPlan {
         format: SURVEY_FORMAT.into(),
         files,
+        without_colors,
         points: first,
         origin,
         options: options.to_json(),

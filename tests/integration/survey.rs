@@ -324,7 +324,7 @@ fn a_survey_s_jobs_give_the_one_run_s_files_and_refuse_points_outside_a_header()
             JobSize::Memory((64 << 20) + 400 * 160),
         ),
     ] {
-        let plan = plan_survey(&paths, &options, size, &dir.join("work"), false).unwrap();
+        let plan = plan_survey(&paths, &options, size, &dir.join("work"), false, false).unwrap();
         assert_eq!(plan.points, points.len() as u64);
         assert_eq!(plan.origin, origin, "the least header minimum");
         assert!(plan.tiles.len() > 1, "{} tiles", plan.tiles.len());

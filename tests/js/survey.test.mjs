@@ -94,6 +94,17 @@ test('a set whose files are in other coordinate systems, or would clash, is refu
   // Taken as they are when asked.
   execFileSync(cli, ['smooth', named, unnamed, '--out-dir', out, '--radius', '150', '--any-crs']);
   assert.ok(existsSync(join(out, 'pdal-1.2-with-color.las')) && existsSync(join(out, 'index.vpc')));
+  // A file without colors: refused by name, or copied unchanged beside the others.
+  const gray = join(dir, 'gray.las');
+  execFileSync('python3', ['-c', 'import sys, laspy; laspy.convert(laspy.read(sys.argv[1]), point_format_id=1).write(sys.argv[2])', unnamed, gray]);
+  const colorless = spawnSync(cli, ['smooth', unnamed, gray, '--out-dir', join(dir, 'gray-out'), '--radius', '150'], { encoding: 'utf8' });
+  assert.notEqual(colorless.status, 0);
+  assert.ok(colorless.stderr.includes('gray.las') && colorless.stderr.includes('--skip-colorless'), colorless.stderr);
+  execFileSync(cli, ['smooth', unnamed, gray, '--out-dir', join(dir, 'gray-out'), '--radius', '150', '--skip-colorless']);
+  assert.ok(readFileSync(join(dir, 'gray-out', 'gray.las')).equals(readFileSync(gray)), 'copied unchanged');
+  const smoothedAlone = join(dir, 'alone.las');
+  execFileSync(cli, ['smooth', unnamed, smoothedAlone, '--radius', '150']);
+  assert.ok(readFileSync(join(dir, 'gray-out', 'pdal-1.2-with-color.las')).equals(readFileSync(smoothedAlone)), 'the colored file smoothed on its own');
   // Two inputs of one name would be one output.
   mkdirSync(join(dir, 'other'));
   copyFileSync(unnamed, join(dir, 'other', 'pdal-1.2-with-color.las'));

@@ -39,6 +39,10 @@ pub(crate) struct SmoothArgs {
     /// name none beside others that do) as they are, instead of refusing them.
     #[arg(long, requires = "out_dir")]
     pub(crate) any_crs: bool,
+    /// With --out-dir: copy files without colors into the folder unchanged
+    /// and smooth the others, instead of refusing them.
+    #[arg(long, requires = "out_dir")]
+    pub(crate) skip_colorless: bool,
     #[command(flatten)]
     pub(crate) options: OptionArgs,
     #[command(flatten)]
@@ -272,7 +276,33 @@ fn smooth_within(
 /// together once every one is written — with a VPC of them.
 fn smooth_set(a: &SmoothArgs, options: &SmoothOptions, dir: &Path, started: Instant) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(colorsmooth::Error::io(dir))?;
-    let outputs = set_outputs(&a.paths, dir)?;
+    let every_output = set_outputs(&a.paths, dir)?;
+    let (mut paths, mut outputs, mut copied) = (Vec::new(), Vec::new(), Vec::new());
+    for (input, output) in a.paths.iter().zip(&every_output) {
+        let colored = colorsmooth::io::stream::PointStream::has_colors(
+            &colorsmooth::io::Input::open(input)?,
+        )?;
+        match (colored, a.skip_colorless) {
+            (true, _) => {
+                paths.push(input.clone());
+                outputs.push(output.clone());
+            }
+            (false, true) => copied.push((input, output)),
+            (false, false) => {
+                return Err(colorsmooth::Error::NotOneSet {
+                    message: format!(
+                        "{} has no colors to smooth: leave it out, or copy it unchanged beside the others with --skip-colorless",
+                        input.display()
+                    ),
+                });
+            }
+        }
+    }
+    if paths.is_empty() {
+        return Err(colorsmooth::Error::NotOneSet {
+            message: "none of the files has colors to smooth".into(),
+        });
+    }
     // Every input and output open at once, beside the buckets and the rest.
     allow_open_files(2 * a.paths.len() as u64 + colorsmooth::OPEN_BUCKETS as u64 + 64);
     let scratch_parent = (a.temp_dir.clone()).unwrap_or_else(|| dir.to_path_buf());
@@ -286,7 +316,7 @@ fn smooth_set(a: &SmoothArgs, options: &SmoothOptions, dir: &Path, started: Inst
     let mut report = None;
     let written = write_files_atomically(&outputs, |files| {
         create_scratch(&scratch)?;
-        let inputs = (a.paths.iter())
+        let inputs = (paths.iter())
             .map(|p| colorsmooth::io::Input::open(p))
             .collect::<Result<Vec<_>>>()?;
         let mut sinks: Vec<&mut dyn colorsmooth::io::Sink> = (files.iter_mut())
@@ -309,10 +339,14 @@ fn smooth_set(a: &SmoothArgs, options: &SmoothOptions, dir: &Path, started: Inst
     let Some(report) = report else {
         return Ok(());
     };
+    for (input, output) in &copied {
+        let bytes = std::fs::read(input).map_err(colorsmooth::Error::io(input))?;
+        write_atomically(output, &bytes)?;
+    }
     let index = dir.join("index.vpc");
-    let vpc = write_vpc(&index, &outputs)?.then_some(index);
+    let vpc = write_vpc(&index, &every_output)?.then_some(index);
     let smoothed = report.stats.smoothed;
-    let files: Vec<_> = (a.paths.iter().zip(&outputs).zip(&report.color_conventions))
+    let files: Vec<_> = (paths.iter().zip(&outputs).zip(&report.color_conventions))
         .map(|((input, output), convention)| {
             json!({"input": input.display().to_string(), "output": output.display().to_string(), "color_convention": convention.name()})
         })
@@ -320,6 +354,7 @@ fn smooth_set(a: &SmoothArgs, options: &SmoothOptions, dir: &Path, started: Inst
     if a.run.json {
         let line = json!({
             "files": files,
+            "copied_without_colors": copied.iter().map(|(i, _)| i.display().to_string()).collect::<Vec<_>>(),
             "out_dir": dir.display().to_string(),
             "vpc": vpc.as_ref().map(|p| p.display().to_string()),
             "parameters": options.to_json(),
@@ -339,7 +374,7 @@ fn smooth_set(a: &SmoothArgs, options: &SmoothOptions, dir: &Path, started: Inst
         println!("{line}");
     } else {
         println!(
-            "{} files smoothed as one cloud: {} points, {smoothed} smoothed, in {} tile{} of side {}; wrote them to {}{} in {:.1} s",
+            "{} files smoothed as one cloud: {} points, {smoothed} smoothed, in {} tile{} of side {}; wrote them to {}{}{} in {:.1} s",
             outputs.len(),
             report.stats.points,
             report.tiles,
@@ -348,6 +383,10 @@ fn smooth_set(a: &SmoothArgs, options: &SmoothOptions, dir: &Path, started: Inst
             dir.display(),
             vpc.map(|p| format!(" with {}", p.display()))
                 .unwrap_or_default(),
+            match copied.len() {
+                0 => String::new(),
+                n => format!(" ({n} without colors copied unchanged)"),
+            },
             ms(started) / 1e3
         );
     }

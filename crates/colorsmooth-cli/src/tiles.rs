@@ -59,6 +59,10 @@ pub(crate) struct PlanArgs {
     /// Plan a survey's jobs even for one file (more than one input always is).
     #[arg(long)]
     survey: bool,
+    /// A survey: leave files without colors out (listed in the plan to be
+    /// copied unchanged) instead of refusing them.
+    #[arg(long)]
+    skip_colorless: bool,
     #[command(flatten)]
     options: OptionArgs,
 }
@@ -197,7 +201,14 @@ fn plan_survey(a: &PlanArgs) -> Result<()> {
         .map(|p| std::path::absolute(p).map_err(io(p)))
         .collect::<Result<Vec<_>>>()?;
     let work = work_folder(a, plan_path)?;
-    let plan = colorsmooth::plan_survey(&inputs, &options, job_size(a)?, &work, a.any_crs)?;
+    let plan = colorsmooth::plan_survey(
+        &inputs,
+        &options,
+        job_size(a)?,
+        &work,
+        a.any_crs,
+        a.skip_colorless,
+    )?;
     std::fs::create_dir_all(&work).map_err(io(&work))?;
     write_atomically(plan_path, plan.to_json().as_bytes())?;
     println!(
