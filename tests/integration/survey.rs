@@ -380,6 +380,7 @@ fn a_survey_s_jobs_give_the_one_run_s_files_and_refuse_points_outside_a_header()
         JobSize::Side(500.0),
         &dir.join("work"),
         false,
+        false,
     )
     .unwrap();
     let e = bucket_survey_file(&plan, 0, &|_, _, _| {}).unwrap_err();
