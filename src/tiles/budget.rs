@@ -314,14 +314,16 @@ impl TiledInput {
 
     /// File `input` of a set as its jobs open it (SPEC §11): positions
     /// from the set's `origin`, its points from `first` among the set's,
-    /// and its own color convention, decided now in a pass over it, or
-    /// `decided` (by that pass, in an earlier job).
+    /// and its own color convention, decided now in a pass over it that
+    /// shows `each` every record's coordinates, or `decided` (by that
+    /// pass, in an earlier job).
     pub(crate) fn open_member(
         input: Input,
         options: &SmoothOptions,
         origin: [f64; 3],
         first: u64,
         decided: Option<crate::color_space::WideLevels>,
+        each: &mut dyn FnMut([f64; 3]),
     ) -> Result<Self> {
         options.validate()?;
         let mut stream = match decided {
@@ -332,7 +334,7 @@ impl TiledInput {
                     color_levels,
                 },
             )?,
-            None => PointStream::open(input, &mut |_, _| {}, Decoding::EachPass)?,
+            None => PointStream::open(input, &mut |c, _| each(c), Decoding::EachPass)?,
         };
         stream.set_origin(origin);
         Ok(TiledInput {

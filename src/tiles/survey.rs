@@ -485,8 +485,27 @@ pub fn bucket_survey_file(
         file: name.clone(),
         error: Box::new(e),
     };
-    let tiled =
-        TiledInput::open_member(input, &options, plan.origin, f.first, None).map_err(in_file)?;
+    // Only the header bounds a file for the plan: a point outside it could
+    // be in the halo of a tile the plan did not give this file.
+    let (mut outside, mut example) = (0u64, None);
+    let mut inside = |c: [f64; 3]| {
+        let slack = |k: usize| (f.max[k] - f.min[k]).abs().max(f.min[k].abs()) * 1e-9;
+        let out = (0..3).any(|k| c[k] < f.min[k] - slack(k) || c[k] > f.max[k] + slack(k));
+        if out && c.iter().all(|v| v.is_finite()) {
+            outside += 1;
+            example.get_or_insert(c);
+        }
+    };
+    let tiled = TiledInput::open_member(input, &options, plan.origin, f.first, None, &mut inside)
+        .map_err(in_file)?;
+    if let Some(c) = example {
+        return Err(in_file(Error::NotOneSet {
+            message: format!(
+                "{outside} of its points lie outside its header's bounds {:?} to {:?} (one at {c:?}), which a survey's plan reads instead of its points: fix the header (e.g. rewrite the file with its bounds) or smooth the set with `smooth … --out-dir`",
+                f.min, f.max
+            ),
+        }));
+    }
     if tiled.points() != f.points {
         return Err(in_file(plan.wrong(format!(
             "holds {} points, the plan {}: plan it again",
@@ -521,14 +540,9 @@ pub fn bucket_survey_file(
         .sum();
     let valid = if keys.is_empty() { 0 } else { counts.valid() };
     if owned != valid {
-        return Err(in_file(Error::NotOneSet {
-            message: format!(
-                "{} of its {valid} valid points lie outside its header's bounds {:?} to {:?}, which a survey's plan reads instead of its points: fix the header (e.g. rewrite the file with its bounds) or smooth the set with `smooth … --out-dir`",
-                valid - owned.min(valid),
-                f.min,
-                f.max
-            ),
-        }));
+        return Err(in_file(plan.wrong(format!(
+            "its tiles own {owned} of its {valid} valid points: plan it again"
+        ))));
     }
     Ok(FileBucketed {
         digest: plan.digest.clone(),
@@ -609,7 +623,8 @@ pub fn write_survey_file(
     let done = plan.bucketed(file)?;
     let (f, input) = plan.open_file(file)?;
     let levels: WideLevels = done.color_levels.parse()?;
-    let mut tiled = TiledInput::open_member(input, &options, plan.origin, 0, Some(levels))?;
+    let mut tiled =
+        TiledInput::open_member(input, &options, plan.origin, 0, Some(levels), &mut |_| {})?;
     let (first, end) = (f.first, f.first + f.points);
     let results = Results::create(scratch, "colors.bin", f.points)?;
     let mut cache: std::collections::BTreeMap<usize, FileBucketed> = Default::default();

@@ -371,7 +371,10 @@ fn a_survey_s_jobs_give_the_one_run_s_files_and_refuse_points_outside_a_header()
     let mut tight = std::fs::read(&paths[0]).unwrap();
     let max_x = f64::from_le_bytes(tight[179..187].try_into().unwrap());
     let min_x = f64::from_le_bytes(tight[187..195].try_into().unwrap());
-    tight[179..187].copy_from_slice(&((max_x + min_x) / 2.0).to_le_bytes());
+    // Half a foot in from its farthest point: within the halo of its own
+    // tile, so only the scan's check against the header finds it.
+    assert!(max_x - min_x > 1.0);
+    tight[179..187].copy_from_slice(&(max_x - 0.5).to_le_bytes());
     std::fs::write(&paths[0], tight).unwrap();
     let options = SmoothOptions::new(Filter::Mean, Method::Original).with_radius(150.0);
     let plan = plan_survey(
