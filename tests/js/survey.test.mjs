@@ -105,6 +105,10 @@ test('a set whose files are in other coordinate systems, or would clash, is refu
   const smoothedAlone = join(dir, 'alone.las');
   execFileSync(cli, ['smooth', unnamed, smoothedAlone, '--radius', '150']);
   assert.ok(readFileSync(join(dir, 'gray-out', 'pdal-1.2-with-color.las')).equals(readFileSync(smoothedAlone)), 'the colored file smoothed on its own');
+  // A radius below the points' spacing is named, with one that would do.
+  const tiny = spawnSync(cli, ['smooth', unnamed, '--out-dir', join(dir, 'tiny'), '--radius', '1'], { encoding: 'utf8' });
+  assert.equal(tiny.status, 0, tiny.stderr);
+  assert.match(tiny.stderr, /next to nothing to average.*about --radius \d+/s);
   // Two inputs of one name would be one output.
   mkdirSync(join(dir, 'other'));
   copyFileSync(unnamed, join(dir, 'other', 'pdal-1.2-with-color.las'));

@@ -48,29 +48,41 @@ pub(crate) struct Finished<'a> {
 /// cloud's spacing (a lidar file at the default Kinect-scale radius).
 const FEW_NEIGHBOURS: f64 = 2.0;
 
+/// On the error stream, a note when the radius left the points of a run
+/// (its `stats`) next to no neighbours, with a radius that would give ten:
+/// from the cloud's `positions` if held, else a streamed run's `proposed`.
+pub(crate) fn note_few_neighbours(
+    options: &SmoothOptions,
+    s: &colorsmooth::SmoothStats,
+    positions: Option<&[[f32; 3]]>,
+    proposed: Option<f64>,
+) {
+    let mean_neighbours = s.neighbors_visited as f64 / s.valid.max(1) as f64;
+    if options.filter == colorsmooth::Filter::Lattice
+        || s.valid <= 1
+        || mean_neighbours >= FEW_NEIGHBOURS
+    {
+        return;
+    }
+    let extent = positions
+        .and_then(|p| colorsmooth::radius_for_neighbours(p, 10.0))
+        .map(|r| (r, "were they spread evenly over the cloud's x-y extent"));
+    let density = proposed.map(|r| (r, "by the scan's density grid"));
+    let hint = (extent.or(density))
+        .map(|(r, basis)| format!(" (about --radius {r:.2} gives a point ten neighbours, {basis})"))
+        .unwrap_or_default();
+    eprintln!(
+        "colorsmooth: at r = {} a point's neighbourhood holds {mean_neighbours:.2} points on average, itself included: there is next to nothing to average. The points are farther apart than the radius: raise --radius, in the file's unit{hint}.",
+        options.radius
+    );
+}
+
 /// Prints the run's line, or with --json its JSON object; on the error
 /// stream, a note when the radius left the points next to no neighbours.
 pub(crate) fn report_smoothing(options: &SmoothOptions, f: &Finished) {
     let s = f.stats;
+    note_few_neighbours(options, s, f.positions, f.proposed_radius);
     let mean_neighbours = s.neighbors_visited as f64 / s.valid.max(1) as f64;
-    if options.filter != colorsmooth::Filter::Lattice
-        && s.valid > 1
-        && mean_neighbours < FEW_NEIGHBOURS
-    {
-        let extent = (f.positions)
-            .and_then(|p| colorsmooth::radius_for_neighbours(p, 10.0))
-            .map(|r| (r, "were they spread evenly over the cloud's x-y extent"));
-        let density = (f.proposed_radius).map(|r| (r, "by the scan's density grid"));
-        let hint = (extent.or(density))
-            .map(|(r, basis)| {
-                format!(" (about --radius {r:.2} gives a point ten neighbours, {basis})")
-            })
-            .unwrap_or_default();
-        eprintln!(
-            "colorsmooth: at r = {} a point's neighbourhood holds {mean_neighbours:.2} points on average, itself included: there is next to nothing to average. The points are farther apart than the radius: raise --radius, in the file's unit{hint}.",
-            options.radius
-        );
-    }
     if f.asked.json {
         // The smoothing options by the core's table, and how the run ran.
         let mut parameters = options.to_json();

@@ -18,7 +18,7 @@ use crate::files::{
     write_atomically, write_file_atomically, write_files_atomically,
 };
 use crate::progress::{PassClock, pass_progress, progress_bar};
-use crate::report::{Finished, Invocation, ms, report_smoothing};
+use crate::report::{Finished, Invocation, ms, note_few_neighbours, report_smoothing};
 
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
@@ -345,6 +345,7 @@ fn smooth_set(a: &SmoothArgs, options: &SmoothOptions, dir: &Path, started: Inst
     }
     let index = dir.join("index.vpc");
     let vpc = write_vpc(&index, &every_output)?.then_some(index);
+    note_few_neighbours(options, &report.stats, None, report.proposed_radius);
     let smoothed = report.stats.smoothed;
     let files: Vec<_> = (paths.iter().zip(&outputs).zip(&report.color_conventions))
         .map(|((input, output), convention)| {
@@ -368,6 +369,8 @@ fn smooth_set(a: &SmoothArgs, options: &SmoothOptions, dir: &Path, started: Inst
             "planned_peak_bytes": report.planned_bytes,
             "temp_disk_bytes": report.temp_bytes,
             "mean_radius": report.mean_radius.map(finite_or_null),
+            "estimated_neighbours": report.estimated_neighbours,
+            "proposed_radius": report.proposed_radius,
             "passes_ms": clock.durations_ms(),
             "total_ms": ms(started),
         });
