@@ -139,8 +139,32 @@ impl Fingerprint {
     }
 }
 
+/// SHA-256 (hex) of `plan` as JSON without its fields `left_out` and,
+/// in each entry of its list `in_list.0`, without the field `in_list.1`:
+/// a plan's seal, leaving out what may move (its paths) and the seal.
+pub(crate) fn sealed_digest(
+    plan: &impl Serialize,
+    left_out: &[&str],
+    in_list: (&str, &str),
+) -> String {
+    let mut value = serde_json::to_value(plan).unwrap_or_default();
+    if let Some(fields) = value.as_object_mut() {
+        for field in left_out {
+            fields.remove(*field);
+        }
+        let (list, field) = in_list;
+        for entry in (fields.get_mut(list).and_then(|l| l.as_array_mut()))
+            .into_iter()
+            .flatten()
+        {
+            entry.as_object_mut().map(|e| e.remove(field));
+        }
+    }
+    sha256_hex(value.to_string().as_bytes())
+}
+
 /// SHA-256 of `bytes`, as lower-case hex.
-pub(crate) fn sha256_hex(bytes: &[u8]) -> String {
+fn sha256_hex(bytes: &[u8]) -> String {
     Sha256::digest(bytes)
         .iter()
         .map(|b| format!("{b:02x}"))
@@ -186,19 +210,7 @@ impl Plan {
     /// buckets' folder and each bucket) and its seal: what may not change
     /// between planning and the last job's merge.
     pub fn content_digest(&self) -> String {
-        let mut value = serde_json::to_value(self).unwrap_or_default();
-        if let Some(plan) = value.as_object_mut() {
-            for path in ["input", "buckets", "digest"] {
-                plan.remove(path);
-            }
-            for job in (plan.get_mut("jobs").and_then(|j| j.as_array_mut()))
-                .into_iter()
-                .flatten()
-            {
-                job.as_object_mut().map(|j| j.remove("bucket"));
-            }
-        }
-        sha256_hex(value.to_string().as_bytes())
+        sealed_digest(self, &["input", "buckets", "digest"], ("jobs", "bucket"))
     }
 
     /// Checks every field of the plan: its seal first (a plan whose

@@ -33,7 +33,7 @@ use super::bucket::{TileColors, bucket_members, bucket_name, smooth_bucket_parts
 use super::budget::{BYTES_PER_TILE_POINT, GroupCounts, OPEN_BUCKETS, Pass, TiledInput};
 use super::grid::{TileGrid, tile_halo};
 use super::in_memory::BatchOrder;
-use super::jobs::{Fingerprint, JobSize, Merged, Sealed, read_tile_range, sha256_hex};
+use super::jobs::{Fingerprint, JobSize, Merged, Sealed, read_tile_range, sealed_digest};
 use super::results::Results;
 use super::storage::{Folder, Scratch};
 use crate::color_space::WideLevels;
@@ -133,13 +133,17 @@ impl SurveyPlan {
     /// Reads the plan at `path`, checked.
     pub fn read(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(Error::io(path))?;
-        let at = path.display().to_string();
+        Self::parse(&text, &path.display().to_string())
+    }
+
+    /// Parses a plan read from `at` (for messages), checked.
+    pub fn parse(text: &str, at: &str) -> Result<Self> {
         let wrong = |message: String| Error::Io {
-            path: at.clone(),
+            path: at.to_string(),
             message,
         };
         let value: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| wrong(format!("not a plan: {e}")))?;
+            serde_json::from_str(text).map_err(|e| wrong(format!("not a plan: {e}")))?;
         if value["format"] != SURVEY_FORMAT {
             return Err(wrong(format!(
                 "not a survey plan: `format` is not {SURVEY_FORMAT:?}"
@@ -147,7 +151,7 @@ impl SurveyPlan {
         }
         let mut plan: SurveyPlan =
             serde_json::from_value(value).map_err(|e| wrong(format!("not a plan: {e}")))?;
-        plan.at = at;
+        plan.at = at.to_string();
         plan.check()?;
         Ok(plan)
     }
@@ -162,19 +166,11 @@ impl SurveyPlan {
     /// SHA-256 of the plan without its paths (the files', the work
     /// folder) and its seal.
     fn content_digest(&self) -> String {
-        let mut value = serde_json::to_value(self).unwrap_or_default();
-        if let Some(plan) = value.as_object_mut() {
-            plan.remove("work");
-            plan.remove("digest");
-            plan.remove("without_colors");
-            for file in (plan.get_mut("files").and_then(|f| f.as_array_mut()))
-                .into_iter()
-                .flatten()
-            {
-                file.as_object_mut().map(|f| f.remove("input"));
-            }
-        }
-        sha256_hex(value.to_string().as_bytes())
+        sealed_digest(
+            self,
+            &["work", "digest", "without_colors"],
+            ("files", "input"),
+        )
     }
 
     /// Checks the seal and every value; gives the options.

@@ -38,6 +38,20 @@ fn coordinates(bytes: &[u8], las: &LasFile) -> Vec<[f64; 3]> {
         .collect()
 }
 
+/// Each of the files `names` (the same points), framed for writing parts
+/// and parsed.
+fn sources(names: &[&str]) -> Vec<(LasStream, LasFile)> {
+    (names.iter())
+        .map(|name| {
+            let bytes = fixture(name);
+            (
+                LasStream::framed(input(name, bytes.clone())).unwrap(),
+                las_of(&bytes),
+            )
+        })
+        .collect()
+}
+
 /// The file of the records `indices` of `las`, written by `writer` (a
 /// LAS or a LAZ of the same points): a plain file of their own.
 fn part(writer: &LasStream, las: &LasFile, indices: &[usize]) -> Vec<u8> {
@@ -121,15 +135,7 @@ fn a_real_file_cut_into_parts_smooths_as_a_set_to_one_run_over_all_its_points() 
         (&["pdal-sample_c_thin.las"][..], 3.0),
     ] {
         let name = names[0];
-        let sources: Vec<(LasStream, LasFile)> = (names.iter())
-            .map(|name| {
-                let bytes = fixture(name);
-                (
-                    LasStream::framed(input(name, bytes.clone())).unwrap(),
-                    las_of(&bytes),
-                )
-            })
-            .collect();
+        let sources = sources(names);
         let bytes = fixture(name);
         let las = las_of(&bytes);
         let points = coordinates(&bytes, &las);
@@ -282,15 +288,7 @@ fn a_survey_s_jobs_give_the_one_run_s_files_and_refuse_points_outside_a_header()
         "pdal-laszip-generated.laz",
         "pdal-extrabytes.las",
     ];
-    let sources: Vec<(LasStream, LasFile)> = (names.iter())
-        .map(|name| {
-            let bytes = fixture(name);
-            (
-                LasStream::framed(input(name, bytes.clone())).unwrap(),
-                las_of(&bytes),
-            )
-        })
-        .collect();
+    let sources = sources(&names);
     let bytes = fixture(names[0]);
     let las = las_of(&bytes);
     let points = coordinates(&bytes, &las);

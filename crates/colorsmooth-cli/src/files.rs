@@ -32,6 +32,32 @@ pub(crate) fn create_scratch(path: &Path) -> Result<()> {
     std::fs::create_dir_all(path).map_err(Error::io(path))
 }
 
+/// The temporary folder for a run's tile buckets in `parent` (the leftovers
+/// of dead runs there removed first): `.colorsmooth-tiles-HOST-PID`.
+pub(crate) fn tiles_scratch(parent: &Path) -> PathBuf {
+    remove_dead_leftovers(parent);
+    parent.join(format!(".colorsmooth-tiles-{}", run_tag()))
+}
+
+/// Writes `output` atomically with `write`, which gets the output and a
+/// temporary folder beside it (`.colorsmooth-merge-HOST-PID`, removed
+/// after, on every outcome): how a merge gathers the jobs' colors.
+pub(crate) fn write_with_merge_scratch<T>(
+    output: &Path,
+    write: impl FnOnce(&mut OutputFile, &colorsmooth::Folder) -> Result<T>,
+) -> Result<T> {
+    let scratch = folder_of(output).join(format!(".colorsmooth-merge-{}", run_tag()));
+    let mut done = None;
+    let written = write_file_atomically(output, |out| {
+        create_scratch(&scratch)?;
+        done = Some(write(out, &colorsmooth::Folder(scratch.clone()))?);
+        Ok(())
+    });
+    remove_scratch();
+    written?;
+    done.ok_or_else(|| Error::io(output)(std::io::Error::other("nothing written")))
+}
+
 /// Renames the run's temporary folder to `to` (over an older one there),
 /// which a signal then removes until it is kept.
 pub(crate) fn move_scratch(to: &Path) -> Result<()> {

@@ -14,8 +14,8 @@ use serde_json::json;
 use crate::args::{OptionArgs, RunArgs, parse_bytes, parse_index, parse_name};
 use crate::commands::finite_or_null;
 use crate::files::{
-    allow_open_files, create_scratch, folder_of, remove_dead_leftovers, remove_scratch, run_tag,
-    write_atomically, write_file_atomically, write_files_atomically,
+    allow_open_files, create_scratch, folder_of, remove_scratch, tiles_scratch, write_atomically,
+    write_file_atomically, write_files_atomically,
 };
 use crate::progress::{PassClock, pass_progress, progress_bar};
 use crate::report::{Finished, Invocation, ms, note_few_neighbours, report_smoothing};
@@ -191,9 +191,7 @@ fn smooth_within(
     bytes: u64,
     started: Instant,
 ) -> Result<()> {
-    let scratch_parent = (a.temp_dir.clone()).unwrap_or_else(|| folder_of(a.output()));
-    remove_dead_leftovers(&scratch_parent);
-    let scratch = scratch_parent.join(format!(".colorsmooth-tiles-{}", run_tag()));
+    let scratch = tiles_scratch(&(a.temp_dir.clone()).unwrap_or_else(|| folder_of(a.output())));
     let bar = progress_bar(0, "scanning");
     let clock = PassClock::new();
     let progress = pass_progress(&bar, Some(&clock));
@@ -277,11 +275,14 @@ fn smooth_within(
 fn smooth_set(a: &SmoothArgs, options: &SmoothOptions, dir: &Path, started: Instant) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(colorsmooth::Error::io(dir))?;
     let every_output = set_outputs(&a.paths, dir)?;
+    // Which files are smoothed (the rest copied unchanged), in order.
     let (mut paths, mut outputs, mut copied) = (Vec::new(), Vec::new(), Vec::new());
+    let mut smoothed_here = Vec::new();
     for (input, output) in a.paths.iter().zip(&every_output) {
         let colored = colorsmooth::io::stream::PointStream::has_colors(
             &colorsmooth::io::Input::open(input)?,
         )?;
+        smoothed_here.push(colored);
         match (colored, a.skip_colorless) {
             (true, _) => {
                 paths.push(input.clone());
@@ -305,23 +306,28 @@ fn smooth_set(a: &SmoothArgs, options: &SmoothOptions, dir: &Path, started: Inst
     }
     // Every input and output open at once, beside the buckets and the rest.
     allow_open_files(2 * a.paths.len() as u64 + colorsmooth::OPEN_BUCKETS as u64 + 64);
-    let scratch_parent = (a.temp_dir.clone()).unwrap_or_else(|| dir.to_path_buf());
-    remove_dead_leftovers(&scratch_parent);
-    let scratch = scratch_parent.join(format!(".colorsmooth-tiles-{}", run_tag()));
+    let scratch = tiles_scratch(&(a.temp_dir.clone()).unwrap_or_else(|| dir.to_path_buf()));
     let bar = progress_bar(0, "scanning");
     let clock = PassClock::new();
     let progress = pass_progress(&bar, Some(&clock));
     let bytes = a.memory.unwrap_or(SET_MEMORY);
     let budget = MemoryBudget::new(bytes, a.tile_size);
     let mut report = None;
-    let written = write_files_atomically(&outputs, |files| {
+    // The copies are renamed into place with the smoothed files, or none is.
+    let written = write_files_atomically(&every_output, |files| {
         create_scratch(&scratch)?;
         let inputs = (paths.iter())
             .map(|p| colorsmooth::io::Input::open(p))
             .collect::<Result<Vec<_>>>()?;
-        let mut sinks: Vec<&mut dyn colorsmooth::io::Sink> = (files.iter_mut())
-            .map(|f| f as &mut dyn colorsmooth::io::Sink)
-            .collect();
+        let mut sinks: Vec<&mut dyn colorsmooth::io::Sink> = Vec::new();
+        for ((file, input), &smoothed) in files.iter_mut().zip(&a.paths).zip(&smoothed_here) {
+            if smoothed {
+                sinks.push(file);
+                continue;
+            }
+            let mut source = std::fs::File::open(input).map_err(colorsmooth::Error::io(input))?;
+            std::io::copy(&mut source, file).map_err(colorsmooth::Error::io(input))?;
+        }
         report = Some(colorsmooth::smooth_set_within_budget(
             inputs,
             &mut sinks,
@@ -339,10 +345,6 @@ fn smooth_set(a: &SmoothArgs, options: &SmoothOptions, dir: &Path, started: Inst
     let Some(report) = report else {
         return Ok(());
     };
-    for (input, output) in &copied {
-        let bytes = std::fs::read(input).map_err(colorsmooth::Error::io(input))?;
-        write_atomically(output, &bytes)?;
-    }
     let index = dir.join("index.vpc");
     let vpc = write_vpc(&index, &every_output)?.then_some(index);
     note_few_neighbours(options, &report.stats, None, report.proposed_radius);

@@ -4,12 +4,12 @@
 
 use std::path::{Path, PathBuf};
 
-use colorsmooth::{Folder, JobSize, Plan, Result, SurveyPlan, job_file_bytes, job_file_name};
+use colorsmooth::{JobSize, Plan, Result, SurveyPlan, job_file_bytes, job_file_name};
 
 use crate::args::{OptionArgs, parse_bytes, parse_name};
 use crate::files::{
     create_scratch, folder_of, keep_scratch, move_scratch, remove_dead_leftovers, remove_scratch,
-    run_tag, write_atomically, write_atomically_then, write_file_atomically,
+    run_tag, write_atomically, write_atomically_then, write_with_merge_scratch,
 };
 use crate::progress::{pass_progress, progress_bar};
 
@@ -114,8 +114,7 @@ pub(crate) fn tiles(command: &TilesCommand) -> Result<()> {
         TilesCommand::Plan(a) if a.paths.len() > 2 || a.survey => plan_survey(a),
         TilesCommand::Plan(a) => plan(a),
         TilesCommand::Bucket(a) => bucket(a),
-        TilesCommand::Run(a) if is_survey(&a.plan)? => run_survey_tile(a),
-        TilesCommand::Run(a) => run(a),
+        TilesCommand::Run(a) => run_any(a),
         TilesCommand::Merge(a) => merge(a),
         TilesCommand::Write(a) => write_survey_file(a),
     }
@@ -183,11 +182,16 @@ fn job_size(a: &PlanArgs) -> Result<JobSize> {
         })
 }
 
-/// True when the plan at `path` is a survey's.
-fn is_survey(path: &Path) -> Result<bool> {
-    let text = std::fs::read_to_string(path).map_err(colorsmooth::Error::io(path))?;
+/// `tiles run`: a survey's tile job or a single file's job, as the plan
+/// (read once) says.
+fn run_any(a: &RunArgs) -> Result<()> {
+    let text = std::fs::read_to_string(&a.plan).map_err(colorsmooth::Error::io(&a.plan))?;
+    let at = a.plan.display().to_string();
     let value: Option<serde_json::Value> = serde_json::from_str(&text).ok();
-    Ok(value.is_some_and(|v| v["format"] == colorsmooth::SURVEY_FORMAT))
+    match value.is_some_and(|v| v["format"] == colorsmooth::SURVEY_FORMAT) {
+        true => run_survey_tile(a, SurveyPlan::parse(&text, &at)?),
+        false => run(a, Plan::parse(&text, &at)?),
+    }
 }
 
 /// `tiles plan IN… PLAN`: a survey's plan, from the files' headers; its
@@ -246,8 +250,7 @@ fn bucket(a: &BucketArgs) -> Result<()> {
     Ok(())
 }
 
-fn run_survey_tile(a: &RunArgs) -> Result<()> {
-    let plan = SurveyPlan::read(&a.plan)?;
+fn run_survey_tile(a: &RunArgs, plan: SurveyPlan) -> Result<()> {
     if let Some(dir) = a
         .dir
         .as_ref()
@@ -281,36 +284,21 @@ fn write_survey_file(a: &WriteArgs) -> Result<()> {
     let plan = SurveyPlan::read(&a.plan)?;
     let bar = progress_bar(0, "writing");
     let progress = pass_progress(&bar, None);
-    let scratch = folder_of(&a.output).join(format!(".colorsmooth-merge-{}", run_tag()));
-    let mut merged = None;
-    let written = write_file_atomically(&a.output, |out| {
-        create_scratch(&scratch)?;
-        merged = Some(colorsmooth::write_survey_file(
-            &plan,
-            a.file,
-            out,
-            &Folder(scratch.clone()),
-            &progress,
-        )?);
-        Ok(())
+    let merged = write_with_merge_scratch(&a.output, |out, scratch| {
+        colorsmooth::write_survey_file(&plan, a.file, out, scratch, &progress)
     });
-    remove_scratch();
     bar.finish_and_clear();
-    written?;
-    if let Some(merged) = merged {
-        println!(
-            "file {} of {}: {} points smoothed -> {}",
-            a.file,
-            plan.files.len(),
-            merged.smoothed,
-            a.output.display()
-        );
-    }
+    println!(
+        "file {} of {}: {} points smoothed -> {}",
+        a.file,
+        plan.files.len(),
+        merged?.smoothed,
+        a.output.display()
+    );
     Ok(())
 }
 
-fn run(a: &RunArgs) -> Result<()> {
-    let plan = Plan::read(&a.plan)?;
+fn run(a: &RunArgs, plan: Plan) -> Result<()> {
     let dir = (a.dir.as_ref()).ok_or_else(|| colorsmooth::Error::Io {
         path: a.plan.display().to_string(),
         message: "give DIR, where the job writes its colors".into(),
@@ -339,27 +327,16 @@ fn merge(a: &MergeArgs) -> Result<()> {
     let bar = progress_bar(0, "writing");
     let progress = pass_progress(&bar, None);
     // A bucketed plan's colors are gathered in a folder beside the output.
-    let scratch = folder_of(&a.output).join(format!(".colorsmooth-merge-{}", run_tag()));
-    let mut merged = None;
-    let written = write_file_atomically(&a.output, |out| {
-        create_scratch(&scratch)?;
-        let folder = Folder(scratch.clone());
-        merged = Some(colorsmooth::merge_jobs(
-            &plan, &a.dir, out, a.format, &folder, &progress,
-        )?);
-        Ok(())
+    let merged = write_with_merge_scratch(&a.output, |out, scratch| {
+        colorsmooth::merge_jobs(&plan, &a.dir, out, a.format, scratch, &progress)
     });
-    remove_scratch();
     bar.finish_and_clear();
-    written?;
-    if let Some(merged) = merged {
-        println!(
-            "{} jobs merged: {} of {} points smoothed -> {}",
-            plan.jobs.len(),
-            merged.smoothed,
-            plan.points,
-            a.output.display()
-        );
-    }
+    println!(
+        "{} jobs merged: {} of {} points smoothed -> {}",
+        plan.jobs.len(),
+        merged?.smoothed,
+        plan.points,
+        a.output.display()
+    );
     Ok(())
 }
