@@ -8,13 +8,17 @@
 //! 2. draws — the original method at every radius, then the configurations
 //!    chosen on draw 1, re-run on draws 2..N (a draw: the scene's texture and
 //!    its depth and color noise together), which the tables report;
-//! 3. timings — those configurations timed on one thread, each run beside the
-//!    original method at the same filter and radius, and the variation method
-//!    also as the paper describes it (a query per radius), into timings.csv;
-//! 4. the report (report.rs): Table 1 at the paper's settings, per-scene
+//! 3. tie timings — every setting of every tie set (the settings within the
+//!    tolerance of a choice's best score) timed on one thread in rounds, in
+//!    turns, into tie-timings.csv: the selection takes the fastest;
+//! 4. timings — the chosen configurations timed again (separate runs) on one
+//!    thread, each run beside the original method at the same filter and
+//!    radius, and the variation method also as the paper describes it (a
+//!    query per radius), into timings.csv;
+//! 5. the report (report.rs): Table 1 at the paper's settings, per-scene
 //!    tables, results beyond the paper, verdicts and plots.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -25,10 +29,11 @@ use colorsmooth::{
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
-use crate::report::{self, Selection};
+use crate::report::{self, Records, Selection, TieTimes, paper_filter};
 use crate::results::{
-    Appender, Axes, Config, PAPER_SIGMA_C, ROW_HEADER, Row, SWEEP_SEED, Setting, TIMING_HEADER,
-    Timing, Variant, parse_size, read_rows, read_timings, run_key, timing_key,
+    Appender, Axes, Config, PAPER_SIGMA_C, ROW_HEADER, Row, SWEEP_SEED, Setting, TIE_TIMING_HEADER,
+    TIMING_HEADER, TieRole, TieTiming, Timing, Variant, parse_size, read_rows, read_tie_timings,
+    read_timings, run_key, tie_timing_key, timing_key,
 };
 
 #[derive(clap::Args)]
@@ -56,7 +61,8 @@ pub struct ExperimentArgs {
     /// chooses the configurations, draws 2..N report them [default: 5; --quick: 3].
     #[arg(long)]
     draws: Option<u64>,
-    /// Timed runs per configuration (the tables show the median; 0: no timings).
+    /// Timed runs per configuration, and rounds of the tie-timing campaign
+    /// (the tables show the median; 0: no timings, ties go to the best score).
     #[arg(long, default_value_t = 5)]
     runs: usize,
     /// Beyond the paper: the median filter and σc = 1, 10, 20 too.
@@ -314,12 +320,21 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
     std::fs::create_dir_all(args.out.join("plots")).map_err(Error::io(&args.out))?;
     let results = args.out.join("results.csv");
     let timings = args.out.join("timings.csv");
+    let tie_timings = args.out.join("tie-timings.csv");
     let resumed = sweep(&plan, &results)?;
     let axes = plan.axes();
     // The originals first: their spread over the draws is the selection's tolerance.
-    let originals = Selection::of(&read_rows(&results)?, &axes).originals();
+    let untimed = TieTimes::default();
+    let originals = Selection::of(&read_rows(&results)?, &axes, &untimed).originals();
     reseed(&plan, &results, &|_, _| originals.clone())?;
-    let selection = Selection::of(&read_rows(&results)?, &axes);
+    // The tie sets do not depend on times: timed, they decide the choice.
+    time_ties(
+        &plan,
+        &tie_timings,
+        &Selection::of(&read_rows(&results)?, &axes, &untimed),
+    )?;
+    let tie_runs = read_tie_timings(&tie_timings)?;
+    let selection = Selection::of(&read_rows(&results)?, &axes, &TieTimes::of(&tie_runs));
     reseed(&plan, &results, &|scene, noise| {
         selection.configs(scene, noise)
     })?;
@@ -328,10 +343,14 @@ pub fn experiment(args: &ExperimentArgs) -> Result<()> {
         .into_iter()
         .filter(|r| plan.scene_names().contains(&r.setting.scene))
         .collect();
+    let records = Records {
+        rows: &rows,
+        timings: &read_timings(&timings)?,
+        tie_timings: &tie_runs,
+    };
     report::write_report(
         &args.out,
-        &rows,
-        &read_timings(&timings)?,
+        &records,
         &axes,
         started.elapsed().as_secs_f64(),
         resumed,
@@ -503,7 +522,104 @@ fn reseed(plan: &Plan, path: &Path, configs: &dyn Fn(&str, &str) -> Vec<Config>)
     Ok(())
 }
 
-/// Phase 3: the reported configurations timed on one thread on the timing
+/// A setting timed in the first round at more than this many times the
+/// fastest of its noise's tie sets is not timed again: no timing noise
+/// brings it near the fastest.
+const OUT_OF_THE_RACE: f64 = 2.0;
+
+/// Phase 3: every setting of every tie set timed on one thread on the timing
+/// scene, `plan.runs` rounds; a round times, per noise, the reference (the
+/// original at the paper's filter and the radius nearest 0.03) first, then
+/// every member in turn (each round starting one further along), then the
+/// reference again. Resumes run by run.
+fn time_ties(plan: &Plan, path: &Path, selection: &Selection) -> Result<()> {
+    let Some(scene) = plan.scenes.first() else {
+        return Ok(());
+    };
+    let mut done: BTreeMap<String, f64> = read_tie_timings(path)?
+        .into_iter()
+        .map(|t| (t.key(), t.time_ms))
+        .collect();
+    let Some(&reference_radius) = plan
+        .radii
+        .iter()
+        .min_by(|a, b| (*a - 0.03).abs().total_cmp(&(*b - 0.03).abs()))
+    else {
+        return Ok(());
+    };
+    let sets: Vec<((&str, Noise), Vec<Config>)> = (plan.noises.iter())
+        .map(|&noise| (noise, selection.tie_sets(noise.0)))
+        .filter(|(_, members)| !members.is_empty())
+        .collect();
+    let members: usize = sets.iter().map(|s| s.1.len()).sum();
+    if plan.runs == 0 || members == 0 {
+        return Ok(());
+    }
+    eprintln!(
+        "tie timings: {members} settings in the tie sets of {} noises, {} rounds",
+        sets.len(),
+        plan.runs
+    );
+    let mut csv = Appender::open(path, TIE_TIMING_HEADER)?;
+    let bar = progress(plan.runs * sets.len(), "noise rounds");
+    let mut inputs: BTreeMap<&str, Input> = BTreeMap::new();
+    for round in 0..plan.runs {
+        for (noise, members) in &sets {
+            bar.inc(1);
+            let setting = plan.setting(scene, SWEEP_SEED, noise.0);
+            let first_round = |c: &Config| {
+                done.get(&tie_timing_key(&setting, c, TieRole::Member, 0))
+                    .copied()
+            };
+            let fastest = (members.iter())
+                .filter_map(first_round)
+                .fold(f64::INFINITY, f64::min);
+            let mut racing: Vec<&Config> = members
+                .iter()
+                .filter(|c| {
+                    round == 0 || first_round(c).is_some_and(|t| t <= OUT_OF_THE_RACE * fastest)
+                })
+                .collect();
+            let turn = round % racing.len().max(1);
+            racing.rotate_left(turn);
+            let reference = Config::paper_original(paper_filter(noise.0), reference_radius);
+            let mut jobs: Vec<(&Config, TieRole)> = vec![(&reference, TieRole::ReferenceFirst)];
+            jobs.extend(racing.into_iter().map(|c| (c, TieRole::Member)));
+            jobs.push((&reference, TieRole::ReferenceLast));
+            jobs.retain(|(c, role)| !done.contains_key(&tie_timing_key(&setting, c, *role, round)));
+            if jobs.is_empty() {
+                continue;
+            }
+            bar.set_message(format!("{} round {}", noise.0, round + 1));
+            let input = match inputs.entry(noise.0) {
+                std::collections::btree_map::Entry::Occupied(e) => e.into_mut(),
+                std::collections::btree_map::Entry::Vacant(e) => {
+                    e.insert(self::input(plan, scene, SWEEP_SEED, *noise)?)
+                }
+            };
+            for (config, role) in jobs {
+                let time_ms = colorsmooth::with_threads(Some(1), || -> Result<f64> {
+                    let t = Instant::now();
+                    drop(smooth(&input.noisy, &options(config))?);
+                    Ok(t.elapsed().as_secs_f64() * 1e3)
+                })?;
+                let timing = TieTiming {
+                    setting: setting.clone(),
+                    config: config.clone(),
+                    role,
+                    round,
+                    time_ms,
+                };
+                done.insert(timing.key(), time_ms);
+                csv.append([timing.csv()])?;
+            }
+        }
+    }
+    bar.finish_and_clear();
+    Ok(())
+}
+
+/// Phase 4: the reported configurations timed on one thread on the timing
 /// scene, each run beside the original at the same filter and radius.
 fn time(plan: &Plan, path: &Path, selection: &Selection) -> Result<()> {
     let existing = read_timings(path)?;

@@ -1,7 +1,8 @@
 //! The experiment's records and their CSV files, shared by the runner that
 //! writes them and the report that reads them (so neither depends on the
 //! other): `results.csv` (one line per scored run), `timings.csv` (one line
-//! per timed run), plus the small formatting and statistics helpers both use.
+//! per timed run), `tie-timings.csv` (one line per run of the tie-timing
+//! campaign), plus the small formatting and statistics helpers both use.
 
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -286,6 +287,89 @@ pub fn timing_key(setting: &Setting, config: &Config, variant: Variant) -> Strin
     )
 }
 
+/// What a line of tie-timings.csv times: a member of a tie set, or the
+/// timing floor's reference (the original method, timed first and last in
+/// every round: its two medians differ by what timing noise alone gives).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum TieRole {
+    Member,
+    ReferenceFirst,
+    ReferenceLast,
+}
+
+impl TieRole {
+    fn label(self) -> &'static str {
+        match self {
+            TieRole::Member => "member",
+            TieRole::ReferenceFirst => "reference-first",
+            TieRole::ReferenceLast => "reference-last",
+        }
+    }
+}
+
+/// One line of tie-timings.csv: one run of a setting, on one thread, in one
+/// round of the tie-timing campaign (a round times every setting of every
+/// tie set once, in turns).
+#[derive(Clone, Debug)]
+pub struct TieTiming {
+    pub setting: Setting,
+    pub config: Config,
+    pub role: TieRole,
+    pub round: usize,
+    pub time_ms: f64,
+}
+
+pub const TIE_TIMING_HEADER: &str =
+    "scene,size,seed,noise,filter,sigma_c,method,radius,threshold,role,round,time_ms";
+
+impl TieTiming {
+    /// Everything but the time: what a resumed campaign skips.
+    pub fn key(&self) -> String {
+        tie_timing_key(&self.setting, &self.config, self.role, self.round)
+    }
+
+    pub fn csv(&self) -> String {
+        format!(
+            "{},{},{},{},{}",
+            self.setting.fields(),
+            self.config.fields(),
+            self.role.label(),
+            self.round,
+            self.time_ms
+        )
+    }
+
+    fn parse(line: &str) -> Option<TieTiming> {
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != 12 {
+            return None;
+        }
+        let role = [
+            TieRole::Member,
+            TieRole::ReferenceFirst,
+            TieRole::ReferenceLast,
+        ]
+        .into_iter()
+        .find(|r| r.label() == f[9])?;
+        Some(TieTiming {
+            setting: Setting::parse(&f[0..4])?,
+            config: Config::parse(&f[4..9])?,
+            role,
+            round: f[10].parse().ok()?,
+            time_ms: f[11].parse().ok()?,
+        })
+    }
+}
+
+pub fn tie_timing_key(setting: &Setting, config: &Config, role: TieRole, round: usize) -> String {
+    format!(
+        "{}|{}|{}|{round}",
+        setting.fields(),
+        config.fields(),
+        role.label()
+    )
+}
+
 fn opt(v: Option<f64>) -> String {
     v.map_or(String::new(), |v| v.to_string())
 }
@@ -313,6 +397,10 @@ pub fn read_rows(path: &Path) -> Result<Vec<Row>> {
 
 pub fn read_timings(path: &Path) -> Result<Vec<Timing>> {
     read_lines(path, Timing::parse)
+}
+
+pub fn read_tie_timings(path: &Path) -> Result<Vec<TieTiming>> {
+    read_lines(path, TieTiming::parse)
 }
 
 /// A CSV file opened for appending, its header written when it is new.
@@ -474,6 +562,16 @@ mod tests {
         let back = Timing::parse(&timing.csv()).unwrap();
         assert_eq!((back.key(), back.csv()), (timing.key(), timing.csv()));
         assert_eq!(TIMING_HEADER.split(',').count(), 13);
+        let tie = TieTiming {
+            setting: timing.setting.clone(),
+            config: timing.config.clone(),
+            role: TieRole::ReferenceLast,
+            round: 3,
+            time_ms: 41.25,
+        };
+        let back = TieTiming::parse(&tie.csv()).unwrap();
+        assert_eq!((back.key(), back.csv()), (tie.key(), tie.csv()));
+        assert_eq!(TIE_TIMING_HEADER.split(',').count(), 12);
     }
 
     #[test]

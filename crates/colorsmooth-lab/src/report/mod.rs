@@ -11,8 +11,8 @@ use colorsmooth::{Error, Filter, Method, Result};
 
 use crate::plot::Series;
 use crate::results::{
-    Axes, Config, Metric, PAPER_FILTERS, PAPER_SIGMA_C, Row, SWEEP_SEED, Timing, Variant, chart,
-    fmt, mean_sd, median, quantile, run_key, write_claim,
+    Axes, Config, Metric, PAPER_FILTERS, PAPER_SIGMA_C, Row, SWEEP_SEED, TieRole, TieTiming,
+    Timing, Variant, chart, fmt, mean_sd, median, quantile, run_key, write_claim,
 };
 
 mod claims;
@@ -22,9 +22,10 @@ mod selection;
 mod tables;
 
 use claims::*;
+pub(crate) use paper::paper_filter;
 use paper::*;
 use plots::*;
-pub use selection::{Choice, Degenerate, Selection, reported_draw};
+pub use selection::{Choice, Degenerate, Selection, TieTimes, reported_draw};
 use tables::*;
 
 /// The rows' view the tables read.
@@ -210,15 +211,28 @@ pub(super) fn opt4(v: Option<f64>) -> String {
     v.map_or("–".into(), |v| fmt(v, 4))
 }
 
+/// What an experiment's report is made of: its rows, timings and the
+/// tie-timing campaign's runs.
+pub struct Records<'a> {
+    pub rows: &'a [Row],
+    pub timings: &'a [Timing],
+    pub tie_timings: &'a [TieTiming],
+}
+
 pub fn write_report(
     out: &Path,
-    rows: &[Row],
-    timings: &[Timing],
+    records: &Records,
     axes: &Axes,
     elapsed_s: f64,
     resumed: usize,
 ) -> Result<()> {
-    let selection = Selection::of(rows, axes);
+    let Records {
+        rows,
+        timings,
+        tie_timings,
+    } = *records;
+    let times = TieTimes::of(tie_timings);
+    let selection = Selection::of(rows, axes, &times);
     let data = Data {
         rows,
         timings,
@@ -249,7 +263,9 @@ pub fn write_report(
     );
     let _ = writeln!(
         md,
-        "**Selection.** Every table and verdict is given twice: selected and scored by the global UQI (SPEC §8, the paper's eq. 3–6) and by the windowed UQI_w (8×8 windows, Wang & Bovik 2002; organized clouds only). A setting whose output is the noisy input (nothing smoothed or nothing changed) or the original method's output is never chosen; settings within the tolerance of the best (the spread of a difference over the reported draws: the sd of the original method's difference between neighbouring radii, the median over the paper's filters and radii) are **ties**, broken by less work: the smaller radius, then fewer points smoothed. ⚠ marks a choice at the edge of the grid (radii {}–{}, thresholds 0–8 by 0.25).\n",
+        "**Selection.** Every table and verdict is given twice: selected and scored by the global UQI (SPEC §8, the paper's eq. 3–6) and by the windowed UQI_w (8×8 windows, Wang & Bovik 2002; organized clouds only). A setting whose output is the noisy input (nothing smoothed or nothing changed) or the original method's output is never chosen; settings within the tolerance of the best (the spread of a difference over the reported draws: the sd of the original method's difference between neighbouring radii, the median over the paper's filters and radii) are a **tie set**. From a tie set the **fastest by measured time** is chosen (the tie-timing campaign: {} runs in `tie-timings.csv`, every setting of every tie set timed on one thread on the timed scene in rounds, in turns; a setting more than twice the fastest's time in the first round is timed once); the settings whose median is within the **timing floor** (×{}: the original timed first and last in every round, the ratio of its two medians, the largest over the noises) of the fastest's stay tied, and the best score of them on the selection draw is chosen (then the smaller radius, then the lower threshold). A tie set not timed gets the best score. ⚠ marks a choice at the edge of the grid (radii {}–{}, thresholds 0–8 by 0.25).\n",
+        tie_timings.len(),
+        fmt(times.floor, 2),
         axes.radii.first().copied().unwrap_or(0.0),
         axes.radii.last().copied().unwrap_or(0.0),
     );

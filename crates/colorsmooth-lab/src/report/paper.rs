@@ -120,7 +120,7 @@ pub(super) fn family(noise: &str) -> &str {
 }
 
 /// The filter the paper's Table 1 uses for a noise.
-pub(super) fn paper_filter(noise: &str) -> Filter {
+pub(crate) fn paper_filter(noise: &str) -> Filter {
     if family(noise) == "gaussian" {
         Filter::Gaussian
     } else {

@@ -3,9 +3,17 @@
 //! on the other draws (the reported ones, so selection does not flatter)
 //! and times. A setting whose output is the noisy input itself (nothing
 //! smoothed, or nothing changed) or the original method's output is flagged
-//! and never chosen; settings within the draws' spread of the best are ties,
-//! broken by less work: the smaller radius (every method's work grows with
-//! the ball it queries), then fewer points smoothed.
+//! and never chosen. Settings within the draws' spread of the best are a
+//! **tie set**; one rule picks from it: the fastest by measured time (the
+//! tie-timing campaign, `TieTimes`), and among the settings whose median
+//! time is within the timing floor of the fastest's, the best score on the
+//! selection draw (then the smaller radius, then the lower threshold). A tie
+//! set that was not timed (`--runs 0`) gets the same rule without its first
+//! step: the best score. Less work cannot be read off the radius: batch
+//! gets faster as the radius grows, the others slower.
+//!
+//! `scripts/table1.py` applies the same rule to the CSVs on its own; a
+//! test below checks that both pick the same settings.
 
 use super::*;
 
@@ -18,12 +26,26 @@ pub enum Degenerate {
     Original,
 }
 
+/// How a tie set was decided by time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ByTime {
+    /// The chosen setting's median time in the campaign.
+    pub ms: f64,
+    /// The other settings whose median is within `floor` of the fastest's.
+    pub within_floor: usize,
+    pub floor: f64,
+}
+
 /// A configuration chosen on the selection draw, with how it won.
 #[derive(Clone, Debug)]
 pub struct Choice {
     pub config: Config,
     /// The other settings within `tolerance` of the best (0: a clear winner).
     pub tied: usize,
+    /// Every setting of the tie set, the chosen one included.
+    pub tie_set: Vec<Config>,
+    /// How the tie set was decided by time (`None`: no tie, or not timed).
+    pub by_time: Option<ByTime>,
     pub tolerance: f64,
     /// The grid's edges it sits at ("r = 0.005, the grid's smallest").
     pub edges: Vec<String>,
@@ -38,10 +60,21 @@ impl Choice {
         if self.tied > 0 {
             let _ = write!(
                 s,
-                " (tie: {} more within {})",
+                " (tie: {} more within {}; ",
                 self.tied,
                 fmt(self.tolerance, 4)
             );
+            let _ = match &self.by_time {
+                Some(t) if t.within_floor == 0 => write!(s, "the fastest, {} ms)", fmt(t.ms, 0)),
+                Some(t) => write!(
+                    s,
+                    "{} ms, the best score of the {} within ×{} of the fastest)",
+                    fmt(t.ms, 0),
+                    t.within_floor + 1,
+                    fmt(t.floor, 2)
+                ),
+                None => write!(s, "not timed: the best score)"),
+            };
         }
         for e in &self.edges {
             let _ = write!(s, " ⚠ {e}");
@@ -82,6 +115,51 @@ impl Originals {
 
 fn bits(r: &Row) -> (u64, Option<u64>) {
     (r.uqi.to_bits(), r.uqi_windowed.map(f64::to_bits))
+}
+
+/// The tie-timing campaign's results: per noise and setting the median of
+/// its runs, and the **timing floor** — the largest ratio, over the noises,
+/// between the median times of the same original run first and last in
+/// every round (the original against its own re-run). Two settings whose
+/// medians are within the floor are as fast as each other.
+#[derive(Default)]
+pub struct TieTimes {
+    medians: BTreeMap<(String, String), f64>,
+    pub floor: f64,
+}
+
+impl TieTimes {
+    pub fn of(timings: &[TieTiming]) -> TieTimes {
+        let mut runs: BTreeMap<(String, String, TieRole), Vec<f64>> = BTreeMap::new();
+        for t in timings {
+            let key = (t.setting.noise.clone(), t.config.fields(), t.role);
+            runs.entry(key).or_default().push(t.time_ms);
+        }
+        let mut floor: f64 = 1.0;
+        let mut medians = BTreeMap::new();
+        for ((noise, fields, role), times) in &runs {
+            match role {
+                TieRole::Member => {
+                    medians.insert((noise.clone(), fields.clone()), median(times));
+                }
+                TieRole::ReferenceFirst => {
+                    let last = runs.get(&(noise.clone(), fields.clone(), TieRole::ReferenceLast));
+                    if let Some(last) = last {
+                        let (a, b) = (median(times), median(last));
+                        floor = floor.max(a / b).max(b / a);
+                    }
+                }
+                TieRole::ReferenceLast => {}
+            }
+        }
+        TieTimes { medians, floor }
+    }
+
+    fn median(&self, noise: &str, config: &Config) -> Option<f64> {
+        self.medians
+            .get(&(noise.to_string(), config.fields()))
+            .copied()
+    }
 }
 
 /// The draws a table reports: every draw but the selection draw, when
@@ -171,18 +249,42 @@ impl Grid {
 
 /// The best configuration among `rows` on the selection draw, pooled over
 /// `scenes` (a configuration counts when every scene has it), by `metric`.
-fn best<'a>(
-    rows: impl Iterator<Item = &'a Row>,
+/// One call of [`best`]: what it chooses from and by.
+struct Pick<'a> {
+    noise: &'a str,
     scenes: usize,
     metric: Metric,
     tolerance: f64,
-    originals: &Originals,
-    grid: &Grid,
-) -> Option<Choice> {
+    originals: &'a Originals,
+    grid: &'a Grid,
+    times: &'a TieTimes,
+}
+
+/// The rule's last keys: the higher score, then the smaller radius, then the
+/// lower threshold.
+fn by_score(a: (&Config, f64), b: (&Config, f64)) -> std::cmp::Ordering {
+    (b.1.total_cmp(&a.1))
+        .then(a.0.radius.total_cmp(&b.0.radius))
+        .then(
+            a.0.threshold
+                .unwrap_or(0.0)
+                .total_cmp(&b.0.threshold.unwrap_or(0.0)),
+        )
+}
+
+fn best<'a>(rows: impl Iterator<Item = &'a Row>, pick: &Pick) -> Option<Choice> {
+    let Pick {
+        noise,
+        scenes,
+        metric,
+        tolerance,
+        originals,
+        grid,
+        times,
+    } = *pick;
     struct Pool {
         config: Config,
         sum: f64,
-        smoothed: f64,
         count: usize,
         degenerate: Vec<Option<Degenerate>>,
     }
@@ -192,12 +294,10 @@ fn best<'a>(
         let e = by.entry(r.config.fields()).or_insert(Pool {
             config: r.config.clone(),
             sum: 0.0,
-            smoothed: 0.0,
             count: 0,
             degenerate: Vec::new(),
         });
         e.sum += v;
-        e.smoothed += r.smoothed;
         e.count += 1;
         e.degenerate.push(originals.degenerate(r));
     }
@@ -216,23 +316,43 @@ fn best<'a>(
         .collect();
     let (valid, flagged): (Vec<_>, Vec<_>) = pools.iter().partition(|p| p.2.is_none());
     let top = valid.iter().map(|p| p.1).max_by(f64::total_cmp)?;
-    let tied: Vec<&&(Pool, f64, Option<Degenerate>)> =
-        valid.iter().filter(|p| p.1 >= top - tolerance).collect();
-    let chosen = tied.iter().min_by(|a, b| {
-        (a.0.config.radius.total_cmp(&b.0.config.radius))
-            .then(a.0.smoothed.total_cmp(&b.0.smoothed))
-            .then(b.1.total_cmp(&a.1))
-    })?;
+    // (configuration, score) of every setting within the tolerance of the best.
+    let tied: Vec<(&Config, f64)> = (valid.iter())
+        .filter(|p| p.1 >= top - tolerance)
+        .map(|p| (&p.0.config, p.1))
+        .collect();
+    let timed: Option<Vec<f64>> = (tied.len() > 1)
+        .then(|| tied.iter().map(|p| times.median(noise, p.0)).collect())
+        .flatten();
+    let (chosen, by_time) = match timed {
+        Some(ms) => {
+            let fastest = ms.iter().copied().fold(f64::INFINITY, f64::min);
+            let within: Vec<((&Config, f64), f64)> = (tied.iter().copied())
+                .zip(ms)
+                .filter(|(_, ms)| *ms <= fastest * times.floor)
+                .collect();
+            let (chosen, ms) = *within.iter().min_by(|a, b| by_score(a.0, b.0))?;
+            let by_time = ByTime {
+                ms,
+                within_floor: within.len() - 1,
+                floor: times.floor,
+            };
+            (chosen, Some(by_time))
+        }
+        None => (*tied.iter().min_by(|a, b| by_score(**a, **b))?, None),
+    };
     let degenerate_above = flagged
         .iter()
         .filter(|p| p.1 > chosen.1)
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .and_then(|p| Some((p.2?, p.1)));
     Some(Choice {
-        config: chosen.0.config.clone(),
+        config: chosen.0.clone(),
         tied: tied.len() - 1,
+        tie_set: tied.iter().map(|p| p.0.clone()).collect(),
+        by_time,
         tolerance,
-        edges: grid.edges(&chosen.0.config),
+        edges: grid.edges(chosen.0),
         degenerate_above,
     })
 }
@@ -253,7 +373,7 @@ pub struct Selection {
 
 impl Selection {
     /// Chosen from the rows of `axes`' scenes only (a results file may hold others).
-    pub fn of(rows: &[Row], axes: &Axes) -> Selection {
+    pub fn of(rows: &[Row], axes: &Axes, times: &TieTimes) -> Selection {
         let rows: Vec<&Row> = rows
             .iter()
             .filter(|r| axes.scenes.contains(&r.setting.scene))
@@ -298,9 +418,18 @@ impl Selection {
                             && r.config.filter == paper_filter(noise)
                     };
                     let n = axes.scenes.len();
-                    let choose = |keep: &dyn Fn(&&Row) -> bool, n, tolerance| {
+                    let choose = |keep: &dyn Fn(&&Row) -> bool, scenes, tolerance| {
                         let rows = rows.iter().copied().filter(|r| keep(r));
-                        best(rows, n, metric, tolerance, &originals, &grid)
+                        let pick = Pick {
+                            noise,
+                            scenes,
+                            metric,
+                            tolerance,
+                            originals: &originals,
+                            grid: &grid,
+                            times,
+                        };
+                        best(rows, &pick)
                     };
                     let key = (noise.clone(), method, metric);
                     if let Some(c) = choose(&paper, n, pooled) {
@@ -377,6 +506,26 @@ impl Selection {
         all.into_values().collect()
     }
 
+    /// Every setting of a noise's tie sets (more than one setting each), for
+    /// the tie-timing campaign, in a stable order.
+    pub fn tie_sets(&self, noise: &str) -> Vec<Config> {
+        let mut all: BTreeMap<String, Config> = BTreeMap::new();
+        let choices = (self.paper.iter().chain(&self.beyond))
+            .filter(|((n, ..), _)| n == noise)
+            .map(|(_, c)| c)
+            .chain(
+                (self.per_scene.iter())
+                    .filter(|((_, n, ..), _)| n == noise)
+                    .map(|(_, c)| c),
+            );
+        for c in choices.filter(|c| c.tie_set.len() > 1) {
+            for member in &c.tie_set {
+                all.insert(member.fields(), member.clone());
+            }
+        }
+        all.into_values().collect()
+    }
+
     /// The configurations timed for a noise: Table 1's by both metrics, and
     /// for the first noise the discrimination at t = 5 with the Gaussian
     /// filter at r ≥ 0.05 (the paper's "2× faster" claim).
@@ -412,7 +561,7 @@ impl Selection {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::results::Setting;
+    use crate::results::{ROW_HEADER, Setting, TIE_TIMING_HEADER, TieRole, TieTiming};
 
     fn row(scene: &str, seed: u64, config: Config, uqi: f64, smoothed: f64) -> Row {
         Row {
@@ -442,21 +591,23 @@ mod tests {
         }
     }
 
-    fn choose(rows: &[Row], tolerance: f64) -> Option<Choice> {
+    fn choose(rows: &[Row], tolerance: f64, times: &TieTimes) -> Option<Choice> {
         let refs: Vec<&Row> = rows.iter().collect();
         let grid = Grid {
             radii: (0.01, 0.05),
             thresholds: (0.0, 8.0),
         };
         let method = |m| rows.iter().filter(move |r: &&Row| r.config.method == m);
-        best(
-            method(Method::Discrimination),
-            1,
-            Metric::Global,
+        let pick = Pick {
+            noise: "gaussian σ=10",
+            scenes: 1,
+            metric: Metric::Global,
             tolerance,
-            &Originals::of(&refs),
-            &grid,
-        )
+            originals: &Originals::of(&refs),
+            grid: &grid,
+            times,
+        };
+        best(method(Method::Discrimination), &pick)
     }
 
     #[test]
@@ -471,15 +622,39 @@ mod tests {
             row("a", 1, d(0.03, 4.0), 0.95, 0.5),
             row("a", 1, d(0.03, 5.0), 0.96, 0.7),
         ];
-        let c = choose(&rows, 0.0).unwrap();
+        let c = choose(&rows, 0.0, &TieTimes::default()).unwrap();
         assert_eq!(c.config, d(0.03, 5.0));
         assert_eq!(c.tied, 0);
         assert_eq!(c.degenerate_above, Some((Degenerate::Identity, 0.99)));
         assert!(c.edges.is_empty());
     }
 
+    /// Tie timings: each (configuration, its runs' times), and the
+    /// reference's medians first and last in the rounds.
+    fn timings(members: &[(Config, &[f64])], reference: (f64, f64)) -> TieTimes {
+        let setting = row("a", 1, config(Method::Original, 0.03, None), 0.0, 1.0).setting;
+        let run = |config: &Config, role, round, time_ms| TieTiming {
+            setting: setting.clone(),
+            config: config.clone(),
+            role,
+            round,
+            time_ms,
+        };
+        let o = config(Method::Original, 0.03, None);
+        let mut all = vec![
+            run(&o, TieRole::ReferenceFirst, 0, reference.0),
+            run(&o, TieRole::ReferenceLast, 0, reference.1),
+        ];
+        for (c, times) in members {
+            for (round, &t) in times.iter().enumerate() {
+                all.push(run(c, TieRole::Member, round, t));
+            }
+        }
+        TieTimes::of(&all)
+    }
+
     #[test]
-    fn ties_go_to_less_work_and_edges_are_flagged() {
+    fn ties_go_to_the_fastest_then_the_best_score_and_edges_are_flagged() {
         let d = |r, t| config(Method::Discrimination, r, Some(t));
         let rows = vec![
             row("a", 1, d(0.05, 4.0), 0.9600, 0.5),
@@ -489,15 +664,62 @@ mod tests {
             // Another draw does not choose.
             row("a", 2, d(0.01, 2.0), 0.9900, 0.1),
         ];
-        let clear = choose(&rows, 0.0).unwrap();
+        let untimed = TieTimes::default();
+        let clear = choose(&rows, 0.0, &untimed).unwrap();
         assert_eq!(clear.config, d(0.05, 4.0));
         assert_eq!(
             clear.edges,
             vec!["r = 0.05, the grid's largest".to_string()]
         );
-        // Within 0.0005: three settings tie; the smaller radius, then fewer smoothed.
-        let tie = choose(&rows, 0.0005).unwrap();
-        assert_eq!((tie.config, tie.tied), (d(0.03, 3.0), 2));
+        // Within 0.0005 three settings tie; untimed, the best score.
+        let tie = choose(&rows, 0.0005, &untimed).unwrap();
+        assert_eq!(
+            (&tie.config, tie.tied, &tie.by_time),
+            (&d(0.05, 4.0), 2, &None)
+        );
+        assert!(tie.describe().ends_with("(tie: 2 more within 0.0005; not timed: the best score) ⚠ r = 0.05, the grid's largest"), "{}", tie.describe());
+        // Timed: the fastest median, whatever its radius (the floor is 1.05 here).
+        let times = timings(
+            &[
+                (d(0.05, 4.0), &[400.0, 420.0, 390.0]),
+                (d(0.03, 4.0), &[500.0, 480.0, 510.0]),
+                (d(0.03, 3.0), &[300.0, 290.0, 330.0]),
+            ],
+            (100.0, 105.0),
+        );
+        assert_eq!(times.floor, 1.05);
+        let fastest = choose(&rows, 0.0005, &times).unwrap();
+        let by_time = ByTime {
+            ms: 300.0,
+            within_floor: 0,
+            floor: 1.05,
+        };
+        assert_eq!(
+            (&fastest.config, &fastest.by_time),
+            (&d(0.03, 3.0), &Some(by_time))
+        );
+        // Within the floor of the fastest, the best score of them.
+        let times = timings(
+            &[
+                (d(0.05, 4.0), &[312.0, 314.0, 316.0]),
+                (d(0.03, 4.0), &[500.0]),
+                (d(0.03, 3.0), &[300.0, 290.0, 330.0]),
+            ],
+            (105.0, 100.0),
+        );
+        let close = choose(&rows, 0.0005, &times).unwrap();
+        let by_time = ByTime {
+            ms: 314.0,
+            within_floor: 1,
+            floor: 1.05,
+        };
+        assert_eq!(
+            (&close.config, &close.by_time),
+            (&d(0.05, 4.0), &Some(by_time))
+        );
+        // A tie set half timed is decided by score.
+        let times = timings(&[(d(0.03, 3.0), &[300.0])], (100.0, 100.0));
+        assert_eq!(choose(&rows, 0.0005, &times).unwrap().config, d(0.05, 4.0));
     }
 
     #[test]
@@ -517,5 +739,182 @@ mod tests {
         let refs: Vec<&Row> = rows.iter().collect();
         let t = tolerance(&refs, &["a".into()], "gaussian σ=10", Metric::Global);
         assert!((t - 0.002).abs() < 1e-9, "{t}");
+    }
+
+    /// Random scores on a coarse grid (so that many settings tie) and random
+    /// tie timings, written as the experiment writes them: the lab's
+    /// selection and `scripts/table1.py` must pick the same Table 1.
+    #[test]
+    fn table1_py_picks_what_the_lab_picks() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut random = move |n: u64| {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 33) % n
+        };
+        let scenes = ["kinect-natural", "office-natural"];
+        let noises = ["gaussian σ=10", "salt-pepper ρ=0.05"];
+        let radii = [0.01, 0.03, 0.05];
+        let thresholds = [0.0, 2.0, 4.0, 6.0, 8.0];
+        let mut rows = Vec::new();
+        for noise in noises {
+            for scene in scenes {
+                for seed in 1..=3 {
+                    let setting = Setting {
+                        scene: scene.into(),
+                        size: "64x48".into(),
+                        seed,
+                        noise: noise.into(),
+                    };
+                    let mut configs = Vec::new();
+                    for filter in PAPER_FILTERS {
+                        for radius in radii {
+                            configs.push(Config::paper_original(filter, radius));
+                            for method in [Method::Discrimination, Method::Variation, Method::Batch]
+                            {
+                                if seed > 1 && method != Method::Batch {
+                                    continue;
+                                }
+                                for t in thresholds {
+                                    configs.push(Config {
+                                        method,
+                                        threshold: Some(t),
+                                        ..Config::paper_original(filter, radius)
+                                    });
+                                }
+                            }
+                        }
+                    }
+                    for config in configs {
+                        let uqi = 0.95 + random(12) as f64 * 0.0004;
+                        let smoothed = match config.threshold {
+                            Some(0.0) => 0.0,
+                            _ => 0.1 + random(9) as f64 * 0.1,
+                        };
+                        rows.push(Row {
+                            setting: setting.clone(),
+                            config,
+                            uqi,
+                            uqi_windowed: Some(uqi - 0.4 - random(5) as f64 * 0.0007),
+                            psnr: 30.0,
+                            smoothed,
+                            uqi_noisy: 0.9,
+                            uqi_windowed_noisy: Some(0.4),
+                        });
+                    }
+                }
+            }
+        }
+        // Tie timings for every non-original setting of the first noise, and
+        // for half of the second's (those tie sets are decided by score).
+        let mut ties = Vec::new();
+        for (n, noise) in noises.into_iter().enumerate() {
+            let setting = rows
+                .iter()
+                .find(|r| r.setting.noise == noise)
+                .unwrap()
+                .setting
+                .clone();
+            let reference = Config::paper_original(paper_filter(noise), 0.03);
+            for round in 0..3 {
+                for (role, ms) in [
+                    (TieRole::ReferenceFirst, 100.0),
+                    (TieRole::ReferenceLast, 104.0 + n as f64),
+                ] {
+                    ties.push(TieTiming {
+                        setting: setting.clone(),
+                        config: reference.clone(),
+                        role,
+                        round,
+                        time_ms: ms + random(3) as f64,
+                    });
+                }
+                for r in rows
+                    .iter()
+                    .filter(|r| r.setting == setting && r.config.method != Method::Original)
+                {
+                    if n == 1 && random(2) == 0 {
+                        continue;
+                    }
+                    let time_ms = 200.0 + random(40) as f64 * 5.0;
+                    ties.push(TieTiming {
+                        setting: setting.clone(),
+                        config: r.config.clone(),
+                        role: TieRole::Member,
+                        round,
+                        time_ms,
+                    });
+                }
+            }
+        }
+        let folder =
+            std::env::temp_dir().join(format!("colorsmooth-table1-{}", std::process::id()));
+        std::fs::create_dir_all(&folder).unwrap();
+        let results = folder.join("results.csv");
+        let lines: Vec<String> = std::iter::once(ROW_HEADER.to_string())
+            .chain(rows.iter().map(Row::csv))
+            .collect();
+        std::fs::write(&results, lines.join("\n") + "\n").unwrap();
+        let lines: Vec<String> = std::iter::once(TIE_TIMING_HEADER.to_string())
+            .chain(ties.iter().map(TieTiming::csv))
+            .collect();
+        std::fs::write(folder.join("tie-timings.csv"), lines.join("\n") + "\n").unwrap();
+        let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/table1.py");
+        let out = std::process::Command::new("python3")
+            .arg(&script)
+            .arg(&results)
+            .output()
+            .unwrap();
+        std::fs::remove_dir_all(&folder).unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let python: BTreeSet<String> = String::from_utf8(out.stdout)
+            .unwrap()
+            .lines()
+            .map(|l| l.split(" | ").take(4).collect::<Vec<_>>().join(" | "))
+            .collect();
+        let axes = Axes {
+            scenes: scenes.map(String::from).to_vec(),
+            noises: noises.map(String::from).to_vec(),
+            radii: radii.to_vec(),
+            size: "64x48".into(),
+            runs: 3,
+            quick: false,
+        };
+        let selection = Selection::of(&rows, &axes, &TieTimes::of(&ties));
+        let lab: BTreeSet<String> = (selection.paper.iter())
+            .map(|((noise, method, metric), c)| {
+                let t = c
+                    .config
+                    .threshold
+                    .map_or(String::new(), |t| format!(", t = {t}"));
+                format!(
+                    "{noise} | {method} | by {} | {}, r = {}{t}",
+                    metric.label(),
+                    c.config.filter,
+                    c.config.radius
+                )
+            })
+            .collect();
+        assert_eq!(lab.len(), 16);
+        assert_eq!(lab, python);
+        // The rule was exercised: ties decided by time and by score.
+        let decided = |timed: bool| {
+            selection
+                .paper
+                .values()
+                .filter(|c| c.tied > 0 && c.by_time.is_some() == timed)
+                .count()
+        };
+        assert!(
+            decided(true) > 0 && decided(false) > 0,
+            "{} {}",
+            decided(true),
+            decided(false)
+        );
     }
 }
