@@ -58,31 +58,82 @@ struct Outcome {
     smoothed: f64,
 }
 
-const CSV_HEADER: &str = "scan,points,valid,organized,radius,threshold,filter,method,run,time_ms,original_ms,smoothed,uqi_vs_input,uqi_windowed_vs_input,uqi_vs_original,uqi_windowed_vs_original";
+const CSV_HEADER: &str = "scan,points,valid,organized,radius,threshold,filter,method,run,time_ms,original_before_ms,original_after_ms,smoothed,uqi_vs_input,uqi_windowed_vs_input,uqi_vs_original,uqi_windowed_vs_original";
 
-/// The four methods with `filter`, `runs` times each, every run of them
-/// starting with the original: the outputs and each method's times.
-fn timed(
-    cloud: &PointCloud,
-    filter: Filter,
-    args: &RealArgs,
-) -> Result<Vec<(Method, SmoothOutput, Vec<f64>)>> {
-    let mut runs: Vec<(Method, Option<SmoothOutput>, Vec<f64>)> =
-        Method::ALL.iter().map(|&m| (m, None, Vec::new())).collect();
-    for _ in 0..args.runs.max(1) {
-        for (method, out, times) in &mut runs {
-            let options = SmoothOptions::new(filter, *method)
-                .with_radius(args.radius)
-                .with_threshold(args.threshold);
-            let t = Instant::now();
-            *out = Some(smooth(cloud, &options)?);
-            times.push(t.elapsed().as_secs_f64() * 1e3);
-        }
+/// One method's runs on a scan: its output and, per round, its time and the
+/// original's just before and just after it.
+struct Runs {
+    method: Method,
+    out: SmoothOutput,
+    times: Vec<f64>,
+    before: Vec<f64>,
+    after: Vec<f64>,
+}
+
+impl Runs {
+    /// Per round, the method's time over the mean of the two originals
+    /// bracketing it; for the original, its first run over its last.
+    fn ratios(&self) -> Vec<f64> {
+        (self.times.iter().zip(&self.before).zip(&self.after))
+            .map(|((t, b), a)| match self.method {
+                Method::Original => t / a,
+                _ => t / ((b + a) / 2.0),
+            })
+            .collect()
     }
-    Ok(runs
-        .into_iter()
-        .map(|(m, out, times)| (m, out.expect("at least one run"), times))
-        .collect())
+}
+
+/// The four methods with `filter` on one thread, `args.runs` rounds; a round
+/// runs the original, then each proposed method followed by the original
+/// again (original, discrimination, original, variation, original, batch,
+/// original), so every method is bracketed by two runs of the original. The
+/// original's own row times its first run of a round against its last: the
+/// original against its own re-run, the timing floor.
+fn timed(cloud: &PointCloud, filter: Filter, args: &RealArgs) -> Result<Vec<Runs>> {
+    let options = |method| {
+        SmoothOptions::new(filter, method)
+            .with_radius(args.radius)
+            .with_threshold(args.threshold)
+    };
+    let run = |method| -> Result<(SmoothOutput, f64)> {
+        let t = Instant::now();
+        let out = smooth(cloud, &options(method))?;
+        Ok((out, t.elapsed().as_secs_f64() * 1e3))
+    };
+    colorsmooth::with_threads(Some(1), || {
+        let mut all: Vec<Option<Runs>> = Method::ALL.iter().map(|_| None).collect();
+        for _ in 0..args.runs.max(1) {
+            let (out, first) = run(Method::Original)?;
+            let mut previous = first;
+            let mut original = out;
+            for (k, &method) in Method::ALL.iter().enumerate().skip(1) {
+                let (out, time) = run(method)?;
+                let (again, after) = run(Method::Original)?;
+                let runs = all[k].get_or_insert_with(|| Runs {
+                    method,
+                    out: out.clone(),
+                    times: Vec::new(),
+                    before: Vec::new(),
+                    after: Vec::new(),
+                });
+                runs.times.push(time);
+                runs.before.push(previous);
+                runs.after.push(after);
+                (previous, original) = (after, again);
+            }
+            let runs = all[0].get_or_insert_with(|| Runs {
+                method: Method::Original,
+                out: original,
+                times: Vec::new(),
+                before: Vec::new(),
+                after: Vec::new(),
+            });
+            runs.times.push(first);
+            runs.before.push(first);
+            runs.after.push(previous);
+        }
+        Ok(all.into_iter().flatten().collect())
+    })
 }
 
 /// The windowed UQI of `other` against `reference` colors, for organized
@@ -110,11 +161,10 @@ pub fn real(args: &RealArgs) -> Result<()> {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "# Real scans and frames (the paper's §8)\n\nNo ground truth. As in the paper's Figure 21, each method is scored by UQI against the **input** (1 = unchanged), and by the windowed UQI_w (8×8 windows) where the cloud is organized; also against the original method's output with the same filter. r = {} m, t = {}, σs = r, σc = 5. Each of {} runs times the four methods in turn, the original first, on {} thread(s): the table gives the median time and the **median of the paired ratios** (method time / the original's in the same run) with its interquartile range. Every run is in [real.csv](real.csv).\n",
+        "# Real scans and frames (the paper's §8)\n\nNo ground truth. As in the paper's Figure 21, each method is scored by UQI against the **input** (1 = unchanged), and by the windowed UQI_w (8×8 windows) where the cloud is organized; also against the original method's output with the same filter. r = {} m, t = {}, σs = r, σc = 5. Each of {} rounds runs, on one thread, the original, then each proposed method followed by the original again (original, discrimination, original, variation, original, batch, original): a method's ratio is its time over the mean of the two original runs bracketing it, the table gives the median time and the **median of those ratios** with its interquartile range; the original's own row gives its first run of a round over its last (the original against its own re-run), and the largest of those medians (or of their inverses) over the scans and filters is the **timing floor**: times within it of each other count as equal. Every run is in [real.csv](real.csv).\n",
         args.radius,
         args.threshold,
         args.runs.max(1),
-        rayon::current_num_threads()
     );
     let mut all: Vec<(String, Vec<Outcome>)> = Vec::new();
     for path in &args.inputs {
@@ -140,17 +190,24 @@ pub fn real(args: &RealArgs) -> Result<()> {
         let mut outcomes = Vec::new();
         for filter in FILTERS {
             let runs = timed(&cloud, filter, args)?;
-            let (original, base) = (&runs[0].1.colors, runs[0].2.clone());
-            for (method, out, times) in &runs {
-                let ratios: Vec<f64> = times.iter().zip(&base).map(|(t, o)| t / o).collect();
+            let original = &runs[0].out.colors;
+            for r in &runs {
+                let ratios = r.ratios();
+                let Runs {
+                    method,
+                    out,
+                    times,
+                    before,
+                    after,
+                } = r;
                 let vs_input = uqi(&cloud, &cloud.colors, &out.colors)?;
                 let vs_original = uqi(&cloud, original, &out.colors)?;
                 let windowed = windowed_uqi(&cloud, &valid, &cloud.colors, &out.colors)?
                     .zip(windowed_uqi(&cloud, &valid, original, &out.colors)?);
                 let smoothed = out.stats.smoothed as f64 / cloud.valid_count().max(1) as f64;
-                for (run, (t, o)) in times.iter().zip(&base).enumerate() {
+                for (run, ((t, b), a)) in times.iter().zip(before).zip(after).enumerate() {
                     csv.append([format!(
-                        "{name},{},{},{},{},{},{filter},{method},{run},{t},{o},{smoothed},{vs_input},{},{vs_original},{}",
+                        "{name},{},{},{},{},{},{filter},{method},{run},{t},{b},{a},{smoothed},{vs_input},{},{vs_original},{}",
                         cloud.len(),
                         cloud.valid_count(),
                         organized.is_some(),
@@ -210,7 +267,12 @@ pub fn real(args: &RealArgs) -> Result<()> {
         }
         all.push((name, outcomes));
     }
-    verdicts(&mut md, &all);
+    // The original against its own re-run, over every scan and filter.
+    let floor = (all.iter().flat_map(|(_, o)| o))
+        .filter(|o| o.method == Method::Original)
+        .map(|o| o.ratio.0.max(1.0 / o.ratio.0))
+        .fold(1.0, f64::max);
+    verdicts(&mut md, &all, floor);
     let target = args.out.join("real.md");
     std::fs::write(&target, md).map_err(Error::io(&target))?;
     println!("{} and {} written", target.display(), csv_path.display());
@@ -294,10 +356,11 @@ fn colour_bar() -> String {
 }
 
 /// §8's claims against every scan and each of the paper's filters.
-fn verdicts(md: &mut String, all: &[(String, Vec<Outcome>)]) {
+fn verdicts(md: &mut String, all: &[(String, Vec<Outcome>)], floor: f64) {
     let _ = writeln!(
         md,
-        "## §8's claims, one verdict each\n\nOver every scan and frame and the paper's three filters (the median is in the tables, not in the verdicts); times are the medians of the paired ratios to the original.\n"
+        "## §8's claims, one verdict each\n\nOver every scan and frame and the paper's three filters (the median is in the tables, not in the verdicts); times are the medians of the bracketed ratios to the original. The timing floor is ×{}: a method is faster or slower than another only by more than it. Without ground truth or draws there is no score tolerance here; \"about as the original\" is read as within 0.01, the paper's \"about\".\n",
+        fmt(floor, 2)
     );
     let mut claims: Vec<(&str, Vec<Case>)> = vec![
         (
@@ -389,12 +452,12 @@ fn verdicts(md: &mut String, all: &[(String, Vec<Outcome>)]) {
             );
             claims[4]
                 .1
-                .push((rd <= 1f64.min(rv).min(rb), times.clone()));
-            claims[5].1.push((rd <= rv.min(rb), times.clone()));
+                .push((rd * floor < 1f64.min(rv).min(rb), times.clone()));
+            claims[5].1.push((rd * floor < rv.min(rb), times.clone()));
             claims[6]
                 .1
-                .push((rv >= 1f64.max(rd).max(rb), times.clone()));
-            claims[7].1.push((b.ratio.2 < 1.0, times));
+                .push((rv > floor * 1f64.max(rd).max(rb), times.clone()));
+            claims[7].1.push((rb * floor < 1.0, times));
         }
     }
     for (claim, cases) in claims {

@@ -43,7 +43,7 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
         let mut cases = Vec::new();
         for noise in axes.noises.iter().filter(|n| family(n) == fam) {
             for scene in &axes.scenes {
-                let peaks = filter_peaks(data, scene, noise, metric);
+                let peaks = filter_peaks(data, selection, scene, noise, metric);
                 let input = data
                     .score(
                         std::slice::from_ref(scene),
@@ -56,13 +56,14 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
                         .iter()
                         .map(|(f, r, u)| format!("{f} {} (r = {r}{})", fmt(*u, 4), edge(*r)))
                         .collect();
-                    // A filter that lowers the score below the input's helps
-                    // nothing; a lead within the tolerance is a tie.
-                    let helps = input.is_none_or(|i| top.2 > i);
+                    // A filter that does not lift the score above the input's
+                    // by more than the tolerance helps nothing; a lead within
+                    // the tolerance is a tie.
                     let tolerance = selection
                         .paper
                         .get(&(noise.clone(), Method::Original, metric))
                         .map_or(0.0, |c| c.tolerance);
+                    let helps = input.is_none_or(|i| top.2 - i > tolerance);
                     let runner_up = (peaks.iter())
                         .filter(|p| p.0 != top.0)
                         .map(|p| p.2)
@@ -88,7 +89,7 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
             md,
             claim,
             &format!(
-                "original method, σc = {PAPER_SIGMA_C}, each filter at its best radius, mean over the reported draws; holds when that filter is best by more than the tolerance and scores above the noisy input"
+                "original method, σc = {PAPER_SIGMA_C}, each filter at its radius chosen on the selection draw, scored over the reported draws; holds when that filter is best by more than the tolerance and scores above the noisy input by more than the tolerance"
             ),
             &cases,
         );
@@ -102,7 +103,7 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
             } else {
                 axes.radii[0]
             };
-            for (f, r, _) in filter_peaks(data, scene, noise, metric) {
+            for (f, r, _) in filter_peaks(data, selection, scene, noise, metric) {
                 cases.push((
                     r == want,
                     format!("{scene}, {noise}, {f}: best r = {r}{}", edge(r)),
@@ -116,7 +117,7 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
             "{} peaks at r = 0.03 for Gaussian noise and falls with the radius for salt-and-pepper noise and vignetting",
             metric.label()
         ),
-        "original method, each filter's best radius, mean over the reported draws",
+        "original method, each filter's radius chosen on the selection draw (ties by the selection's rule)",
         &cases,
     );
     // 5: discrimination at t = 5.
@@ -170,6 +171,10 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
             .filter_map(|&m| chosen(m).map(|(c, s)| (m, c, s)))
             .collect();
         let tolerance = scores.first().map_or(0.0, |s| s.1.tolerance);
+        let noisy = scores
+            .first()
+            .and_then(|s| data.score(&axes.scenes, noise, &s.1.config))
+            .and_then(|s| s.noisy(metric));
         if let Some(top) = scores.iter().max_by(|a, b| a.2.0.total_cmp(&b.2.0)) {
             let list: Vec<String> = scores
                 .iter()
@@ -178,13 +183,31 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
             let runner_up = scores
                 .iter()
                 .filter(|s| s.0 != top.0)
-                .map(|s| s.2.0)
-                .max_by(f64::total_cmp);
-            let clear = runner_up.is_none_or(|r| top.2.0 - r > tolerance);
+                .max_by(|a, b| a.2.0.total_cmp(&b.2.0));
+            let clear = runner_up.is_none_or(|r| top.2.0 - r.2.0 > tolerance);
+            let directions = match (scores.iter().find(|s| s.0 == Method::Variation), runner_up) {
+                (Some(v), Some(r)) if top.0 == Method::Variation => scene_directions(
+                    data,
+                    noise,
+                    metric,
+                    &v.1.config,
+                    &r.1.config,
+                    "variation − the next best",
+                ),
+                (Some(v), _) => scene_directions(
+                    data,
+                    noise,
+                    metric,
+                    &v.1.config,
+                    &top.1.config,
+                    "variation − the best",
+                ),
+                _ => String::new(),
+            };
             best_v.push((
                 top.0 == Method::Variation && clear,
                 format!(
-                    "{noise}: {}{}",
+                    "{noise}: {}{}{directions}",
                     list.join(", "),
                     if clear {
                         ""
@@ -194,10 +217,28 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
                 ),
             ));
             if let Some(o) = scores.iter().find(|s| s.0 == Method::Original) {
-                for (m, _, u) in scores.iter().filter(|s| s.0 != Method::Original) {
+                for (m, c, u) in scores.iter().filter(|s| s.0 != Method::Original) {
+                    // A method that only ties the noisy input improves nothing.
+                    let input_tie = noisy.is_some_and(|n| (u.0 - n).abs() <= tolerance);
                     beat.push((
-                        u.0 - o.2.0 > tolerance,
-                        format!("{noise}, {m}: {:+.4}", u.0 - o.2.0),
+                        u.0 - o.2.0 > tolerance && !input_tie,
+                        format!(
+                            "{noise}, {m}: {:+.4}{}{}",
+                            u.0 - o.2.0,
+                            if input_tie {
+                                " (a tie with the noisy input)"
+                            } else {
+                                ""
+                            },
+                            scene_directions(
+                                data,
+                                noise,
+                                metric,
+                                &c.config,
+                                &o.1.config,
+                                "method − original"
+                            )
+                        ),
                     ));
                 }
             }
@@ -220,17 +261,25 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
         }
         if let (Some(b), Some(v)) = (data.time(noise, &bc.config, Variant::Ours), &ours) {
             batch.push((
-                (vs.0 - bs.0).abs() <= 0.005 && b.ratio < v.ratio,
+                (vs.0 - bs.0).abs() <= tolerance && b.ratio * data.timing_floor < v.ratio,
                 format!(
-                    "{noise}: batch {} vs variation {}, time × {} vs × {}",
+                    "{noise}: batch {} vs variation {}, time × {} vs × {}{}",
                     fmt(bs.0, 4),
                     fmt(vs.0, 4),
                     b.show_ratio(),
-                    v.show_ratio()
+                    v.show_ratio(),
+                    scene_directions(
+                        data,
+                        noise,
+                        metric,
+                        &bc.config,
+                        &vc.config,
+                        "batch − variation"
+                    )
                 ),
             ));
             fast.push((
-                b.ratio_iqr.1 < 1.0,
+                b.ratio * data.timing_floor < 1.0,
                 format!("{noise} ({}): × {}", bc.config.describe(), b.show_ratio()),
             ));
         }
@@ -239,7 +288,7 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
     write_claim(
         md,
         &format!("Variation gives the best {label} of the four methods"),
-        "Table 1's configurations, pooled over scenes, mean ± sd over the reported draws; holds when variation leads by more than the tolerance",
+        "Table 1's configurations, pooled over scenes, mean ± sd over the reported draws; holds when variation leads by more than the tolerance; the direction per scene beside",
         &best_v,
     );
     write_claim(
@@ -251,20 +300,125 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
     write_claim(
         md,
         "Batch comes close to variation's score in less time",
-        "Table 1's configurations; holds when the scores are within 0.005 and batch's median paired ratio is below variation's",
+        &format!(
+            "Table 1's configurations; holds when the scores are within the tolerance and batch's median paired ratio is below variation's by more than the timing floor (×{})",
+            fmt(data.timing_floor, 2)
+        ),
         &batch,
     );
     write_claim(
         md,
         "Batch is faster than the original (§7.4)",
-        "Table 1's batch configuration; holds when the upper quartile of its paired ratios is below 1",
+        &format!(
+            "Table 1's batch configuration; holds when its median paired ratio is below 1 by more than the timing floor (× {} < 1)",
+            fmt(data.timing_floor, 2)
+        ),
         &fast,
+    );
+    // §7.2, Gaussian noise: with variation the Gaussian and mean filters
+    // beat their original and the bilateral does not; larger radii score better.
+    let (mut filters, mut radii) = (Vec::new(), Vec::new());
+    for noise in axes.noises.iter().filter(|n| family(n) == "gaussian") {
+        let tolerance = selection
+            .paper
+            .get(&(noise.clone(), Method::Original, metric))
+            .map_or(0.0, |c| c.tolerance);
+        for filter in PAPER_FILTERS {
+            let pooled = |m| {
+                let c = selection
+                    .by_filter
+                    .get(&(noise.clone(), m, metric, filter))?;
+                Some((c, data.score(&axes.scenes, noise, &c.config)?.mean(metric)?))
+            };
+            if let (Some((v, vs)), Some((o, os))) =
+                (pooled(Method::Variation), pooled(Method::Original))
+            {
+                let gain = vs - os;
+                filters.push((
+                    (gain > tolerance) == (filter != Filter::Bilateral),
+                    format!(
+                        "{noise}, {filter}: variation {} ({}) − original {} ({}) = {gain:+.4}{}",
+                        fmt(vs, 4),
+                        v.config.describe(),
+                        fmt(os, 4),
+                        o.config.describe(),
+                        scene_directions(
+                            data,
+                            noise,
+                            metric,
+                            &v.config,
+                            &o.config,
+                            "variation − original"
+                        )
+                    ),
+                ));
+            }
+            let series: Vec<(f64, f64)> = (axes.radii.iter())
+                .filter_map(|&r| {
+                    let key = (noise.clone(), metric, filter, r.to_bits());
+                    let c = selection.variation_by_radius.get(&key)?;
+                    Some((r, data.score(&axes.scenes, noise, &c.config)?.mean(metric)?))
+                })
+                .collect();
+            let best = series.iter().max_by(|a, b| a.1.total_cmp(&b.1));
+            if let (Some(best), Some(last)) = (best, series.last()) {
+                let listed: Vec<String> = (series.iter())
+                    .map(|(r, u)| format!("r = {r} {}", fmt(*u, 4)))
+                    .collect();
+                radii.push((
+                    best.1 - last.1 <= tolerance,
+                    format!(
+                        "{noise}, {filter}: {}; best r = {}",
+                        listed.join(", "),
+                        best.0
+                    ),
+                ));
+            }
+        }
+    }
+    write_claim(
+        md,
+        "With variation the Gaussian and mean filters score above their original, the bilateral does not (§7.2, Gaussian noise)",
+        "each filter's best variation setting against its best original, chosen on the selection draw, pooled over the scenes; holds for the Gaussian and mean filters when variation leads by more than the tolerance, for the bilateral when it does not",
+        &filters,
+    );
+    write_claim(
+        md,
+        "With variation larger radii give better scores, for every filter (§7.2, Gaussian noise)",
+        "variation's best threshold at each radius, chosen on the selection draw, pooled over the scenes; holds when the grid's largest radius scores within the tolerance of the best radius",
+        &radii,
     );
     write_claim(
         md,
         "The entropy methods improve on the original method",
-        "Table 1's configurations; holds when the method's score exceeds the original's by more than the tolerance",
+        "Table 1's configurations; holds when the method's score exceeds the original's by more than the tolerance and is not within the tolerance of the noisy input's",
         &beat,
     );
     let _ = writeln!(md);
+}
+
+/// " (per scene, a − b: kinect-natural +0.0012, office-natural −0.0004)":
+/// the direction of a pooled difference on each scene (mean over the
+/// reported draws).
+fn scene_directions(
+    data: &Data,
+    noise: &str,
+    metric: Metric,
+    a: &Config,
+    b: &Config,
+    what: &str,
+) -> String {
+    if data.axes.scenes.len() < 2 {
+        return String::new();
+    }
+    let diffs: Vec<String> = (data.axes.scenes.iter())
+        .filter_map(|scene| {
+            let on = |c| {
+                data.score(std::slice::from_ref(scene), noise, c)?
+                    .mean(metric)
+            };
+            Some(format!("{scene} {:+.4}", on(a)? - on(b)?))
+        })
+        .collect();
+    format!(" (per scene, {what}: {})", diffs.join(", "))
 }

@@ -33,6 +33,9 @@ pub(super) struct Data<'a> {
     pub(super) rows: &'a [Row],
     pub(super) timings: &'a [Timing],
     pub(super) axes: &'a Axes,
+    /// The tie-timing campaign's floor (1 without one): two times within it
+    /// of each other are as fast.
+    pub(super) timing_floor: f64,
 }
 
 /// A configuration's scores over the reported draws (the selection draw
@@ -237,6 +240,7 @@ pub fn write_report(
         rows,
         timings,
         axes,
+        timing_floor: times.floor,
     };
     let mut md = String::new();
     let _ = writeln!(

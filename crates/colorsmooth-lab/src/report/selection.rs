@@ -365,6 +365,18 @@ pub struct Selection {
     pub(super) per_scene: BTreeMap<(String, String, Method, Metric), Choice>,
     /// (noise, method, metric) → best over everything swept.
     pub(super) beyond: BTreeMap<(String, Method, Metric), Choice>,
+    /// (scene, noise, metric, filter) → the original method's best radius
+    /// with each of the paper's filters on that scene, for the filter and
+    /// radius claims.
+    pub(super) peaks: BTreeMap<(String, String, Metric, Filter), Choice>,
+    /// (noise, method, metric, filter) → the original's and variation's
+    /// best with each of the paper's filters, pooled over the scenes, for
+    /// §7.2's filter claim.
+    pub(super) by_filter: BTreeMap<(String, Method, Metric, Filter), Choice>,
+    /// (noise, metric, filter, radius bits) → variation's best threshold at
+    /// each radius, pooled over the scenes, for §7.2's radius claim
+    /// (Gaussian noise, where the paper makes it).
+    pub(super) variation_by_radius: BTreeMap<(String, Metric, Filter, u64), Choice>,
     pub(super) radii: Vec<f64>,
     /// The thresholds swept.
     thresholds: Vec<f64>,
@@ -400,6 +412,9 @@ impl Selection {
             paper: BTreeMap::new(),
             per_scene: BTreeMap::new(),
             beyond: BTreeMap::new(),
+            peaks: BTreeMap::new(),
+            by_filter: BTreeMap::new(),
+            variation_by_radius: BTreeMap::new(),
             radii: axes.radii.clone(),
             thresholds,
             first_noise: axes.noises.first().cloned().unwrap_or_default(),
@@ -438,11 +453,46 @@ impl Selection {
                     if let Some(c) = choose(&of, n, pooled) {
                         s.beyond.insert(key, c);
                     }
+                    let studied = [Method::Original, Method::Variation].contains(&method);
+                    for filter in PAPER_FILTERS.into_iter().filter(|_| studied) {
+                        let with = |r: &&Row| {
+                            of(r) && at_paper_settings(&r.config) && r.config.filter == filter
+                        };
+                        if let Some(c) = choose(&with, n, pooled) {
+                            s.by_filter
+                                .insert((noise.clone(), method, metric, filter), c);
+                        }
+                        if method != Method::Variation || !noise.starts_with("gaussian") {
+                            continue;
+                        }
+                        for &radius in &axes.radii {
+                            let at = |r: &&Row| with(r) && r.config.radius == radius;
+                            if let Some(c) = choose(&at, n, pooled) {
+                                let key = (noise.clone(), metric, filter, radius.to_bits());
+                                s.variation_by_radius.insert(key, c);
+                            }
+                        }
+                    }
                     for (scene, &own) in axes.scenes.iter().zip(&own) {
                         let keep = |r: &&Row| paper(r) && &r.setting.scene == scene;
                         if let Some(c) = choose(&keep, 1, own) {
                             s.per_scene
                                 .insert((scene.clone(), noise.clone(), method, metric), c);
+                        }
+                        if method != Method::Original {
+                            continue;
+                        }
+                        for filter in PAPER_FILTERS {
+                            let keep = |r: &&Row| {
+                                of(r)
+                                    && at_paper_settings(&r.config)
+                                    && r.config.filter == filter
+                                    && &r.setting.scene == scene
+                            };
+                            if let Some(c) = choose(&keep, 1, own) {
+                                let key = (scene.clone(), noise.clone(), metric, filter);
+                                s.peaks.insert(key, c);
+                            }
                         }
                     }
                 }
@@ -468,7 +518,8 @@ impl Selection {
     /// Every configuration reported for a scene and noise (re-run on each
     /// draw): Table 1's (at every threshold of its filter and radius, for
     /// the threshold figures), the scene's own best and the best beyond the
-    /// paper by both metrics, and [`Selection::originals`].
+    /// paper by both metrics, the filter study's (`by_filter`,
+    /// `variation_by_radius`), and [`Selection::originals`].
     pub fn configs(&self, scene: &str, noise: &str) -> Vec<Config> {
         let mut all: BTreeMap<String, Config> = BTreeMap::new();
         for &method in Method::ALL {
@@ -498,7 +549,19 @@ impl Selection {
                 {
                     all.insert(c.config.fields(), c.config.clone());
                 }
+                for filter in PAPER_FILTERS {
+                    if let Some(c) =
+                        self.by_filter
+                            .get(&(noise.to_string(), method, metric, filter))
+                    {
+                        all.insert(c.config.fields(), c.config.clone());
+                    }
+                }
             }
+        }
+        let of_noise = (self.variation_by_radius.iter()).filter(|((n, ..), _)| n == noise);
+        for (_, c) in of_noise {
+            all.insert(c.config.fields(), c.config.clone());
         }
         for c in self.originals() {
             all.insert(c.fields(), c);

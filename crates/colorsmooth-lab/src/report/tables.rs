@@ -26,11 +26,11 @@ pub(super) fn table_1(md: &mut String, data: &Data, selection: &Selection) {
     let axes = data.axes;
     let _ = writeln!(
         md,
-        "## Table 1 at the paper's settings\n\nPer noise the paper's filter (Gaussian for Gaussian noise, bilateral for the others) at σc = {PAPER_SIGMA_C}; per method and metric the radius and threshold with the best score on the selection draw, pooled over the scenes (mean), then reported over the other draws. \"× original\" is the median of the paired ratios to the original method at the same filter and radius (IQR in brackets); \"× original row\" is the median time over the original row's of the same noise and metric, which is how the paper's own ratio must be read (its rows use different radii).\n"
+        "## Table 1 at the paper's settings\n\nPer noise the paper's filter (Gaussian for Gaussian noise, bilateral for the others) at σc = {PAPER_SIGMA_C}; per method and metric the radius and threshold with the best score on the selection draw, pooled over the scenes (mean), then reported over the other draws. \"× original\" is the median of the paired ratios to the original method at the same filter and radius (IQR in brackets); \"× original row\" is a ratio of medians, the median time over the original row's of the same noise and metric, which is how the paper's own ratio must be read (its rows use different radii). \"ours / paper\" divides our score in the selecting index (UQI in UQI rows, UQI_w in UQI_w rows) by the paper's UQI.\n"
     );
     let _ = writeln!(
         md,
-        "| noise | method | selected by | configuration | UQI | UQI_w | scenes | noisy UQI / UQI_w | the paper | UQI ours / paper | time ms | × original | × original row | paper: s, × original row |"
+        "| noise | method | selected by | configuration | UQI | UQI_w | scenes | noisy UQI / UQI_w | the paper | ours / paper (the selecting index) | time ms | × original | × original row | paper: s, × original row |"
     );
     let _ = writeln!(
         md,
@@ -219,10 +219,12 @@ pub(super) fn windowed_range(md: &mut String, data: &Data, selection: &Selection
     );
 }
 
-/// Per paper filter, the original method's best radius by `metric` (mean
-/// over the reported draws) and its score.
+/// Per paper filter, the original method's radius chosen on the selection
+/// draw by `metric` (the selection's rule) and its score over the reported
+/// draws.
 pub(super) fn filter_peaks(
     data: &Data,
+    selection: &Selection,
     scene: &str,
     noise: &str,
     metric: Metric,
@@ -230,15 +232,10 @@ pub(super) fn filter_peaks(
     PAPER_FILTERS
         .iter()
         .filter_map(|&filter| {
-            data.axes
-                .radii
-                .iter()
-                .filter_map(|&radius| {
-                    let c = Config::paper_original(filter, radius);
-                    let s = data.score(&[scene.to_string()], noise, &c)?;
-                    Some((filter, radius, s.mean(metric)?))
-                })
-                .max_by(|a, b| a.2.total_cmp(&b.2))
+            let key = (scene.to_string(), noise.to_string(), metric, filter);
+            let c = &selection.peaks.get(&key)?.config;
+            let s = data.score(&[scene.to_string()], noise, c)?;
+            Some((filter, c.radius, s.mean(metric)?))
         })
         .collect()
 }
