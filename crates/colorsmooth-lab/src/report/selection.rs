@@ -51,6 +51,9 @@ pub struct Choice {
     pub edges: Vec<String>,
     /// The best flagged setting, when it scored above the choice.
     pub degenerate_above: Option<(Degenerate, f64)>,
+    /// Its score is within the tolerance of the noisy input's on the
+    /// selection draw: a tie with the input, whatever it smooths.
+    pub ties_input: bool,
 }
 
 impl Choice {
@@ -75,6 +78,9 @@ impl Choice {
                 ),
                 None => write!(s, "not timed: the best score)"),
             };
+        }
+        if self.ties_input {
+            s.push_str(" ≈ the input");
         }
         for e in &self.edges {
             let _ = write!(s, " ⚠ {e}");
@@ -285,6 +291,8 @@ fn best<'a>(rows: impl Iterator<Item = &'a Row>, pick: &Pick) -> Option<Choice> 
     struct Pool {
         config: Config,
         sum: f64,
+        /// The noisy input's scores, summed alike.
+        input: f64,
         count: usize,
         degenerate: Vec<Option<Degenerate>>,
     }
@@ -294,10 +302,12 @@ fn best<'a>(rows: impl Iterator<Item = &'a Row>, pick: &Pick) -> Option<Choice> 
         let e = by.entry(r.config.fields()).or_insert(Pool {
             config: r.config.clone(),
             sum: 0.0,
+            input: 0.0,
             count: 0,
             degenerate: Vec::new(),
         });
         e.sum += v;
+        e.input += metric.of_input(r).unwrap_or(f64::NAN);
         e.count += 1;
         e.degenerate.push(originals.degenerate(r));
     }
@@ -346,7 +356,11 @@ fn best<'a>(rows: impl Iterator<Item = &'a Row>, pick: &Pick) -> Option<Choice> 
         .filter(|p| p.1 > chosen.1)
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .and_then(|p| Some((p.2?, p.1)));
+    let input = (pools.iter())
+        .find(|p| &p.0.config == chosen.0)
+        .map(|p| p.0.input / p.0.count as f64);
     Some(Choice {
+        ties_input: input.is_some_and(|i| (chosen.1 - i).abs() <= tolerance),
         config: chosen.0.clone(),
         tied: tied.len() - 1,
         tie_set: tied.iter().map(|p| p.0.clone()).collect(),
