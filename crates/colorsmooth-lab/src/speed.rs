@@ -294,6 +294,24 @@ fn summarize(runs: &[Run]) -> Summary {
         .collect()
 }
 
+/// The timing floor: per filter and radius, the original's first run of a
+/// repeat against its last (the original against its own re-run; the CSV
+/// keeps the first and the two's mean), the ratio of their medians; the
+/// largest over the filters and radii, or of its inverse.
+fn timing_floor(runs: &[Run]) -> f64 {
+    let mut pairs: BTreeMap<(String, u64), (Vec<f64>, Vec<f64>)> = BTreeMap::new();
+    for r in runs.iter().filter(|r| r.method == Method::Original) {
+        let e = pairs
+            .entry((r.filter.to_string(), r.radius.to_bits()))
+            .or_default();
+        e.0.push(r.time_ms);
+        e.1.push(2.0 * r.original_ms - r.time_ms);
+    }
+    (pairs.values())
+        .map(|(first, last)| median(first) / median(last))
+        .fold(1.0, |floor, ratio| floor.max(ratio).max(1.0 / ratio))
+}
+
 fn report(args: &SpeedArgs, filters: &[Filter], runs: &[Run]) -> Result<()> {
     let summary = summarize(runs);
     let lines: Vec<String> = {
@@ -404,7 +422,7 @@ fn report(args: &SpeedArgs, filters: &[Filter], runs: &[Run]) -> Result<()> {
         )?;
         let _ = writeln!(md, "![time over the original's, {f}]({name})\n");
     }
-    verdicts(&mut md, args, filters, &summary, &lines);
+    verdicts(&mut md, args, filters, &summary, &lines, timing_floor(runs));
     let target = args.out.join("speed.md");
     std::fs::write(&target, md).map_err(Error::io(&target))?;
     println!("{} written", target.display());
@@ -418,8 +436,13 @@ fn verdicts(
     filters: &[Filter],
     summary: &Summary,
     lines: &[String],
+    floor: f64,
 ) {
-    let _ = writeln!(md, "## The paper's speed claims, one verdict each\n");
+    let _ = writeln!(
+        md,
+        "## The paper's speed claims, one verdict each\n\nThe timing floor is ×{}: the original's first run of a repeat against its last, the ratio of their medians, the largest over the filters and radii. A method is faster than another only by more than it.\n",
+        fmt(floor, 2)
+    );
     let get = |f: &Filter, line: &str, r: f64| {
         summary.get(&(f.to_string(), line.to_string(), r.to_bits()))
     };
@@ -455,7 +478,7 @@ fn verdicts(
                 }
                 if let (Some(b), Some(v), Some(d)) = (batch, var, disc) {
                     batch_fast.push((
-                        b.ratio < v.ratio.min(d.ratio),
+                        b.ratio * floor < v.ratio.min(d.ratio),
                         format!(
                             "{at}: batch × {}, discrimination × {}, variation × {}",
                             fmt(b.ratio, 2),
@@ -464,7 +487,7 @@ fn verdicts(
                         ),
                     ));
                     batch_below.push((
-                        b.q3 < 1.0,
+                        b.ratio * floor < 1.0,
                         format!(
                             "{at}: × {} ({}–{})",
                             fmt(b.ratio, 2),
@@ -499,12 +522,12 @@ fn verdicts(
         ),
         (
             "Batch is the fastest of the proposed methods (§7.4)",
-            "every filter, radius and threshold; holds when batch's median ratio is below discrimination's and variation's",
+            "every filter, radius and threshold; holds when batch's median ratio is below discrimination's and variation's by more than the timing floor",
             batch_fast,
         ),
         (
             "Batch runs below the original's time (§7.4)",
-            "every filter, radius and threshold; holds when the upper quartile of batch's paired ratios is below 1",
+            "every filter, radius and threshold; holds when batch's median paired ratio is below 1 by more than the timing floor",
             batch_below,
         ),
         (
