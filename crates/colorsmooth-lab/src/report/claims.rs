@@ -5,13 +5,64 @@
 use super::*;
 
 pub(super) fn claims(md: &mut String, data: &Data, selection: &Selection) {
+    let mut ledger = Ledger::default();
+    let mut cases = String::new();
     for metric in Metric::ALL {
-        let _ = writeln!(md, "### Selected and scored by {}\n", metric.label());
-        claims_by(md, data, selection, metric);
+        let _ = writeln!(cases, "### Selected and scored by {}\n", metric.label());
+        claims_by(&mut cases, &mut ledger, data, selection, metric);
+    }
+    let _ = writeln!(
+        md,
+        "| claim | by UQI | by UQI_w |\n|---|---|---|\n{}\n",
+        ledger.rows()
+    );
+    md.push_str(&cases);
+}
+
+/// Every claim's verdict under each metric, in the order judged: the
+/// summary table above the cases.
+#[derive(Default)]
+struct Ledger(Vec<(String, [Option<String>; 2])>);
+
+impl Ledger {
+    /// Writes the claim's line and records its verdict under `metric`.
+    fn write(
+        &mut self,
+        md: &mut String,
+        metric: Metric,
+        claim: &str,
+        condition: &str,
+        cases: &[Case],
+    ) {
+        write_claim(md, claim, condition, cases);
+        let holds = cases.iter().filter(|c| c.0).count();
+        let cell = format!("{}, {holds} of {}", verdict(cases), cases.len());
+        let at = match self.0.iter().position(|(c, _)| c == claim) {
+            Some(at) => at,
+            None => {
+                self.0.push((claim.to_string(), [None, None]));
+                self.0.len() - 1
+            }
+        };
+        self.0[at].1[metric as usize] = Some(cell);
+    }
+
+    fn rows(&self) -> String {
+        let cell = |c: &Option<String>| c.clone().unwrap_or_else(|| "—".into());
+        (self.0.iter())
+            .map(|(claim, v)| format!("| {claim} | {} | {} |", cell(&v[0]), cell(&v[1])))
+            .collect::<Vec<_>>()
+            .join("\n")
     }
 }
 
-fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric) {
+fn claims_by(
+    md: &mut String,
+    ledger: &mut Ledger,
+    data: &Data,
+    selection: &Selection,
+    metric: Metric,
+) {
     let axes = data.axes;
     let edge = |r: f64| {
         if Some(&r) == axes.radii.first() {
@@ -85,8 +136,9 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
                 }
             }
         }
-        write_claim(
+        ledger.write(
             md,
+            metric,
             claim,
             &format!(
                 "original method, σc = {PAPER_SIGMA_C}, each filter at its radius chosen on the selection draw, scored over the reported draws; holds when that filter is best by more than the tolerance and scores above the noisy input by more than the tolerance"
@@ -111,12 +163,10 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
             }
         }
     }
-    write_claim(
+    ledger.write(
         md,
-        &format!(
-            "{} peaks at r = 0.03 for Gaussian noise and falls with the radius for salt-and-pepper noise and vignetting",
-            metric.label()
-        ),
+        metric,
+        "The score peaks at r = 0.03 for Gaussian noise and falls with the radius for salt-and-pepper noise and vignetting",
         "original method, each filter's radius chosen on the selection draw (ties by the selection's rule)",
         &cases,
     );
@@ -145,8 +195,9 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
         ));
     }
     if metric == Metric::Global {
-        write_claim(
+        ledger.write(
             md,
+            metric,
             "Discrimination at t = 5 takes about half the original's time and smooths about half of the points",
             &format!(
                 "Gaussian filter, {noise}, {}; holds when the median paired time ratio is 0.33–0.67 and 25–75 % are smoothed",
@@ -284,21 +335,23 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
             ));
         }
     }
-    let label = metric.label();
-    write_claim(
+    ledger.write(
         md,
-        &format!("Variation gives the best {label} of the four methods"),
+        metric,
+        "Variation gives the best score of the four methods",
         "Table 1's configurations, pooled over scenes, mean ± sd over the reported draws; holds when variation leads by more than the tolerance; the direction per scene beside",
         &best_v,
     );
-    write_claim(
+    ledger.write(
         md,
+        metric,
         "Variation is 3–4× slower than the original",
         "Table 1's variation configuration, median paired ratio to the original at the same filter and radius; holds when the paper's algorithm (a query per radius) is 2.5–5× the original (the speed figure judges it over the radii)",
         &slow,
     );
-    write_claim(
+    ledger.write(
         md,
+        metric,
         "Batch comes close to variation's score in less time",
         &format!(
             "Table 1's configurations; holds when the scores are within the tolerance and batch's median paired ratio is below variation's by more than the timing floor (×{})",
@@ -306,8 +359,9 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
         ),
         &batch,
     );
-    write_claim(
+    ledger.write(
         md,
+        metric,
         "Batch is faster than the original (§7.4)",
         &format!(
             "Table 1's batch configuration; holds when its median paired ratio is below 1 by more than the timing floor (× {} < 1)",
@@ -376,20 +430,23 @@ fn claims_by(md: &mut String, data: &Data, selection: &Selection, metric: Metric
             }
         }
     }
-    write_claim(
+    ledger.write(
         md,
+        metric,
         "With variation the Gaussian and mean filters score above their original, the bilateral does not (§7.2, Gaussian noise)",
         "each filter's best variation setting against its best original, chosen on the selection draw, pooled over the scenes; holds for the Gaussian and mean filters when variation leads by more than the tolerance, for the bilateral when it does not",
         &filters,
     );
-    write_claim(
+    ledger.write(
         md,
+        metric,
         "With variation larger radii give better scores, for every filter (§7.2, Gaussian noise)",
         "variation's best threshold at each radius, chosen on the selection draw, pooled over the scenes; holds when the grid's largest radius scores within the tolerance of the best radius",
         &radii,
     );
-    write_claim(
+    ledger.write(
         md,
+        metric,
         "The entropy methods improve on the original method",
         "Table 1's configurations; holds when the method's score exceeds the original's by more than the tolerance and is not within the tolerance of the noisy input's",
         &beat,

@@ -11,8 +11,8 @@ use colorsmooth::{Error, Filter, Method, Result};
 
 use crate::plot::Series;
 use crate::results::{
-    Axes, Config, Metric, PAPER_FILTERS, PAPER_SIGMA_C, Row, SWEEP_SEED, TieRole, TieTiming,
-    Timing, Variant, chart, fmt, mean_sd, median, quantile, run_key, write_claim,
+    Axes, Case, Config, Metric, PAPER_FILTERS, PAPER_SIGMA_C, Row, SWEEP_SEED, TieRole, TieTiming,
+    Timing, Variant, chart, fmt, mean_sd, median, quantile, run_key, verdict, write_claim,
 };
 
 mod claims;
