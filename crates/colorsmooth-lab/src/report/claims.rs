@@ -211,6 +211,7 @@ fn claims_by(
     // methods beat the original.
     let (mut best_v, mut slow, mut batch, mut fast, mut beat) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut idle: Vec<&str> = Vec::new();
     for noise in &axes.noises {
         let chosen = |m: Method| {
             let c = selection.paper.get(&(noise.clone(), m, metric))?;
@@ -298,6 +299,12 @@ fn claims_by(
         else {
             continue;
         };
+        // Settings that only tie the input do nothing: their times say
+        // nothing of what smoothing costs.
+        if vc.ties_input || bc.ties_input {
+            idle.push(noise.as_str());
+            continue;
+        }
         let ours = data.time(noise, &vc.config, Variant::Ours);
         if let (Some(o), Some(n)) = (&ours, data.time(noise, &vc.config, Variant::Naive)) {
             slow.push((
@@ -346,7 +353,7 @@ fn claims_by(
         md,
         metric,
         "Variation is 3–4× slower than the original",
-        "Table 1's variation configuration, median paired ratio to the original at the same filter and radius; holds when the paper's algorithm (a query per radius) is 2.5–5× the original (the speed figure judges it over the radii)",
+        &format!("Table 1's variation configuration, median paired ratio to the original at the same filter and radius; holds when the paper's algorithm (a query per radius) is 2.5–5× the original (the speed figure judges it over the radii){}", not_judged(&idle)),
         &slow,
     );
     ledger.write(
@@ -354,8 +361,9 @@ fn claims_by(
         metric,
         "Batch comes close to variation's score in less time",
         &format!(
-            "Table 1's configurations; holds when the scores are within the tolerance and batch's median paired ratio is below variation's by more than the timing floor (×{})",
-            fmt(data.timing_floor, 2)
+            "Table 1's configurations; holds when the scores are within the tolerance and batch's median paired ratio is below variation's by more than the timing floor (×{}){}",
+            fmt(data.timing_floor, 2),
+            not_judged(&idle)
         ),
         &batch,
     );
@@ -364,8 +372,9 @@ fn claims_by(
         metric,
         "Batch is faster than the original (§7.4)",
         &format!(
-            "Table 1's batch configuration; holds when its median paired ratio is below 1 by more than the timing floor (× {} < 1)",
-            fmt(data.timing_floor, 2)
+            "Table 1's batch configuration; holds when its median paired ratio is below 1 by more than the timing floor (× {} < 1){}",
+            fmt(data.timing_floor, 2),
+            not_judged(&idle)
         ),
         &fast,
     );
@@ -478,4 +487,15 @@ fn scene_directions(
         })
         .collect();
     format!(" (per scene, {what}: {})", diffs.join(", "))
+}
+
+/// "; not judged: …, where the chosen settings only tie the noisy input".
+fn not_judged(idle: &[&str]) -> String {
+    if idle.is_empty() {
+        return String::new();
+    }
+    format!(
+        "; not judged: {}, where variation's or batch's setting only ties the noisy input (≈ the input)",
+        idle.join(", ")
+    )
 }
