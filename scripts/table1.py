@@ -4,7 +4,9 @@ report, by the rule docs/results.md states once:
 
 - per noise, method and metric, the settings of the paper's filter at σc = 5
   are scored on draw 1 (the mean over the scenes) and the ones whose output
-  is the noisy input or the original method's are left out;
+  is the noisy input or the original method's are left out (t = 0 always:
+  no entropy is below it, so discrimination smooths nothing and variation
+  and batch are the original at R/20);
 - the settings within the tolerance of the best are the tie set (the
   tolerance: over the other draws, the sd of the original method's change
   between neighbouring radii, the median over the paper's filters and radii);
@@ -14,7 +16,9 @@ report, by the rule docs/results.md states once:
   and the best score of them is chosen, then the smaller radius, then the
   lower threshold; a tie set not timed goes to the best score, then the
   smaller radius, then the lower threshold;
-- the chosen setting is reported as the mean and sd over the other draws.
+- the chosen setting is reported as the mean and sd over the other draws,
+  with the size of its tie set and how the tie was decided (the fastest
+  median, the settings within the floor of it, the chosen one's median).
 
     python3 scripts/table1.py docs/results/paper-640/results.csv.gz
 
@@ -79,6 +83,8 @@ for (k, role), first in reference.items():
 def degenerate(r):
     if float(r["fraction_smoothed"]) == 0 or (r["uqi"], r["uqi_windowed"]) == (r["uqi_noisy"], r["uqi_windowed_noisy"]):
         return True
+    if r["threshold"] and float(r["threshold"]) == 0:
+        return True  # no entropy below 0: the input (discrimination) or the original at R/20
     o = original.get((r["scene"], r["seed"], r["noise"], r["filter"], r["sigma_c"], r["radius"]))
     return r["method"] != "original" and o == (r["uqi"], r["uqi_windowed"])
 
@@ -109,12 +115,18 @@ def by_score(x):
 
 
 def choose(noise, tied):
-    """The rule: the fastest, then the best score within the floor; untimed, the best score."""
+    """The rule: the fastest, then the best score within the floor; untimed, the best score.
+    Returns the choice and how it was decided, for the table."""
     times = [medians.get((noise,) + k) for _, k in tied]
-    if len(tied) > 1 and all(t is not None for t in times):
-        fastest = min(times)
-        tied = [x for x, t in zip(tied, times) if t <= fastest * floor]
-    return min(tied, key=by_score)
+    if len(tied) < 2:
+        return tied[0], "no tie"
+    if not all(t is not None for t in times):
+        return min(tied, key=by_score), "not timed: the best score"
+    fastest = min(times)
+    near = [x for x, t in zip(tied, times) if t <= fastest * floor]
+    chosen = min(near, key=by_score)
+    return chosen, (f"fastest {fastest:.0f} ms; {len(near)} within ×{floor:.2f} of it; "
+                    f"chosen {medians[(noise,) + chosen[1]]:.0f} ms")
 
 
 for noise in sorted({r["noise"] for r in rows}):
@@ -132,7 +144,7 @@ for noise in sorted({r["noise"] for r in rows}):
                 continue
             top = max(s for s, _ in scored)
             tied = [x for x in scored if x[0] >= top - tol]
-            score, k = choose(noise, tied)
+            (score, k), decided = choose(noise, tied)
             per_draw = defaultdict(list)
             for r in rows:
                 if r["noise"] == noise and key(r) == k and r["seed"] != "1" and r[col]:
@@ -140,4 +152,4 @@ for noise in sorted({r["noise"] for r in rows}):
             means = [mean(v) for v in per_draw.values() if len(v) == len(scenes)]
             report = f"{mean(means):.4f} ± {sd(means):.4f} over {len(means)} draws" if len(means) > 1 else "–"
             t = f", t = {k[4]}" if k[4] else ""
-            print(f"{noise} | {method} | by {metric} | {k[0]}, r = {k[3]}{t} | {report} | ties {len(tied) - 1}")
+            print(f"{noise} | {method} | by {metric} | {k[0]}, r = {k[3]}{t} | {report} | ties {len(tied) - 1} | {decided}")

@@ -31,9 +31,9 @@ use rayon::prelude::*;
 
 use crate::report::{self, Records, Selection, TieTimes, paper_filter};
 use crate::results::{
-    Appender, Axes, Config, PAPER_SIGMA_C, ROW_HEADER, Row, SWEEP_SEED, Setting, TIE_TIMING_HEADER,
-    TIMING_HEADER, TieRole, TieTiming, Timing, Variant, parse_size, read_rows, read_tie_timings,
-    read_timings, run_key, tie_timing_key, timing_key,
+    Appender, Axes, Config, PAPER_SIGMA_C, ROW_HEADER, Row, SCAN_SIZE, SWEEP_SEED, Setting,
+    TIE_TIMING_HEADER, TIMING_HEADER, TieRole, TieTiming, Timing, Variant, parse_size, read_rows,
+    read_tie_timings, read_timings, run_key, tie_timing_key, timing_key,
 };
 
 #[derive(clap::Args)]
@@ -107,7 +107,7 @@ impl Scene {
     fn size(&self, (width, height): (usize, usize)) -> String {
         match self {
             Scene::Synthetic(_) => format!("{width}x{height}"),
-            Scene::Truth { .. } => "scan".into(),
+            Scene::Truth { .. } => SCAN_SIZE.into(),
         }
     }
 }

@@ -2,8 +2,11 @@
 //! have no ground truth. As the paper's Figure 21 does it, each method is
 //! scored by UQI against the input (and by the windowed UQI_w where the
 //! cloud is organized); also against the original method's output with the
-//! same filter. Each run of the four methods starts with the original, so
-//! every time ratio is the median of paired ratios; the raw runs go to
+//! same filter. Times come from rounds on one thread in which every
+//! proposed method is bracketed by two runs of the original (original,
+//! discrimination, original, variation, original, batch, original): a
+//! method's ratio is its time over the mean of the two, the original's own
+//! first run over its last gives the timing floor; the raw runs go to
 //! real.csv. The pictures carry a colour bar for the entropy; §8's claims
 //! get a verdict each, over the paper's three filters.
 

@@ -19,6 +19,9 @@ pub const PAPER_FILTERS: [Filter; 3] = [Filter::Mean, Filter::Gaussian, Filter::
 /// The seed of the sweep; other seeds re-run only the reported configurations.
 pub const SWEEP_SEED: u64 = 1;
 
+/// The `size` of a real scan's rows (a synthetic scene's is its image size).
+pub const SCAN_SIZE: &str = "scan";
+
 /// What an experiment covered, as the report needs to know it.
 pub struct Axes {
     /// Scene names; the first is the one timed.

@@ -11,8 +11,9 @@ use colorsmooth::{Error, Filter, Method, Result};
 
 use crate::plot::Series;
 use crate::results::{
-    Axes, Case, Config, Metric, PAPER_FILTERS, PAPER_SIGMA_C, Row, SWEEP_SEED, TieRole, TieTiming,
-    Timing, Variant, chart, fmt, mean_sd, median, quantile, run_key, verdict, write_claim,
+    Axes, Case, Config, Metric, PAPER_FILTERS, PAPER_SIGMA_C, Row, SCAN_SIZE, SWEEP_SEED, TieRole,
+    TieTiming, Timing, Variant, chart, fmt, mean_sd, median, quantile, run_key, verdict,
+    write_claim,
 };
 
 mod claims;
@@ -249,11 +250,16 @@ pub fn write_report(
         if axes.quick { " (quick)" } else { "" }
     );
     let draws: BTreeSet<u64> = rows.iter().map(|r| r.setting.seed).collect();
+    let scans_only = rows.iter().all(|r| r.setting.size == SCAN_SIZE);
     let _ = writeln!(
         md,
-        "Scenes {} (synthetic ones at {}, with depth noise), {} runs in `results.csv`, {} timed runs in `timings.csv`. This invocation took {elapsed_s:.0} s ({resumed} sweep groups resumed from an earlier run).\n",
+        "Scenes {} ({}), {} runs in `results.csv`, {} timed runs in `timings.csv`. This invocation took {elapsed_s:.0} s ({resumed} sweep groups resumed from an earlier run).\n",
         axes.scenes.join(", "),
-        axes.size,
+        if scans_only {
+            "real scans, their own colors the clean truth".to_string()
+        } else {
+            format!("synthetic ones at {}, with depth noise", axes.size)
+        },
         rows.len(),
         timings.len(),
     );

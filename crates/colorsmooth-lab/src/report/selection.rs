@@ -107,11 +107,23 @@ impl Originals {
         run_key(&r.setting, &r.config.original())
     }
 
+    /// At t = 0 no entropy is below the threshold, so by SPEC §5
+    /// discrimination smooths nothing (the input) and variation and batch
+    /// give every point r* = R/20 over its own ball (the original method at
+    /// R/20): flagged by the setting, whatever the few points with a
+    /// neighbour that close do to the score.
     fn degenerate(&self, r: &Row) -> Option<Degenerate> {
         let same_as_input = r.uqi.to_bits() == r.uqi_noisy.to_bits()
             && r.uqi_windowed.map(f64::to_bits) == r.uqi_windowed_noisy.map(f64::to_bits);
+        let nothing_below_threshold = r.config.threshold == Some(0.0);
         if r.smoothed == 0.0 || same_as_input {
             return Some(Degenerate::Identity);
+        }
+        if nothing_below_threshold {
+            return Some(match r.config.method {
+                Method::Discrimination => Degenerate::Identity,
+                _ => Degenerate::Original,
+            });
         }
         let original = self.0.get(&Originals::key(r));
         (r.config.method != Method::Original && original == Some(&bits(r)))
@@ -704,6 +716,24 @@ mod tests {
         assert_eq!(c.tied, 0);
         assert_eq!(c.degenerate_above, Some((Degenerate::Identity, 0.99)));
         assert!(c.edges.is_empty());
+        // t = 0 is flagged by the setting: variation smooths every point at
+        // R/20 (a few of them with a neighbour that close), the original
+        // method at R/20, whatever it scores.
+        let v = config(Method::Variation, 0.03, Some(0.0));
+        let originals = Originals::of(&[]);
+        let tiny_ball = row("a", 1, v.clone(), 0.9000004, 0.001);
+        assert_eq!(originals.degenerate(&tiny_ball), Some(Degenerate::Original));
+        let smoothing = row(
+            "a",
+            1,
+            Config {
+                threshold: Some(0.25),
+                ..v
+            },
+            0.9000004,
+            0.001,
+        );
+        assert_eq!(originals.degenerate(&smoothing), None);
     }
 
     /// Tie timings: each (configuration, its runs' times), and the
