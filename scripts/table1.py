@@ -9,7 +9,8 @@ report, by the rule docs/results.md states once:
   and batch are the original at R/20);
 - the settings within the tolerance of the best are the tie set (the
   tolerance: over the other draws, the sd of the original method's change
-  between neighbouring radii, the median over the paper's filters and radii);
+  between neighbouring radii, the median over the paper's filters and radii,
+  never below 0.0001, the tables' precision);
 - a tie set timed in tie-timings.csv (beside results.csv) goes to the fastest
   median time; the settings within the timing floor of it (the largest ratio
   between the reference's medians first and last in the rounds) stay tied,
@@ -106,7 +107,7 @@ def tolerance(noise, metric):
             diffs = [mean(by[(f, b)][d]) - mean(by[(f, a)][d]) for d in draws]
             if len(diffs) >= 2:
                 sds.append(sd(diffs))
-    return median(sds) if sds else 0.0
+    return max(median(sds) if sds else 0.0, 1e-4)  # never below the tables' precision
 
 
 def by_score(x):

@@ -191,7 +191,8 @@ pub fn reported_draw(seed: u64) -> bool {
 /// method at neighbouring radii (of the mean over `scenes`), the median over
 /// the paper's filters and the radius pairs. A paired spread: the scenes'
 /// own level varies from draw to draw far more than a difference does.
-/// 0 without two reported draws.
+/// Never below `TOLERANCE_FLOOR` (without two reported draws, or for a
+/// noise without randomness, whose draws do not differ).
 fn tolerance(rows: &[&Row], scenes: &[String], noise: &str, metric: Metric) -> f64 {
     // filter → draw → radius → the scenes' scores.
     type Runs = BTreeMap<String, BTreeMap<u64, BTreeMap<u64, Vec<f64>>>>;
@@ -235,8 +236,16 @@ fn tolerance(rows: &[&Row], scenes: &[String], noise: &str, metric: Metric) -> f
         .filter(|d| d.len() >= 2)
         .map(|d| mean_sd(&d).1)
         .collect();
-    if sds.is_empty() { 0.0 } else { median(&sds) }
+    if sds.is_empty() {
+        TOLERANCE_FLOOR
+    } else {
+        median(&sds).max(TOLERANCE_FLOOR)
+    }
 }
+
+/// The tables' precision, four digits: a difference they cannot show is no
+/// difference (vignetting is deterministic, so its draws do not spread).
+const TOLERANCE_FLOOR: f64 = 1e-4;
 
 /// What the selection needs to know of the grid.
 struct Grid {
