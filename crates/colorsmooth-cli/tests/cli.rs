@@ -385,8 +385,9 @@ fn the_quick_experiment_writes_a_report_and_resumes() {
                     .any(|v| l.contains(v))
         })
         .count();
-    // One verdict per claim and metric (the time of discrimination at t = 5 once).
-    assert_eq!(verdicts, 10 + 9, "one verdict per claim:\n{report}");
+    // One verdict per claim and metric: 12 claims, discrimination's time at
+    // t = 5 judged once (it has no UQI_w).
+    assert_eq!(verdicts, 11 * 2 + 1, "one verdict per claim:\n{report}");
     let plots: Vec<_> = std::fs::read_dir(out.join("plots"))
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -685,26 +686,48 @@ fn real_scores_each_method_against_the_input_with_verdicts_and_a_colour_bar() {
         .filter(|l| l.starts_with("| ") && !l.starts_with("| filter"))
         .collect();
     assert_eq!(rows.len(), 16, "{md}");
-    // The scene is organized, so it has a windowed UQI too; each original
-    // run is its own pair.
+    // The scene is organized, so it has a windowed UQI too; the original
+    // scores 1 against itself.
     assert!(
         rows.iter()
             .filter(|l| l.contains("| original |"))
-            .all(|l| l.ends_with("| 1.0000 | 1.0000 |") && l.contains("| 1.00 (1.00–1.00) |")),
+            .all(|l| l.ends_with("| 1.0000 | 1.0000 |")),
         "{md}"
     );
     let verdicts = md.lines().filter(|l| l.starts_with("- *")).count();
     assert_eq!(verdicts, 8, "{md}");
-    // Every run in the CSV: 16 configurations × 2 runs, the windowed columns filled.
+    // Every run in the CSV: 16 configurations × 2 rounds, the windowed
+    // columns filled.
     let csv = std::fs::read_to_string(out.join("real.csv")).unwrap();
-    let lines: Vec<&str> = csv.lines().skip(1).collect();
+    let lines: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
     assert_eq!(lines.len(), 32, "{csv}");
     assert!(
-        lines
-            .iter()
-            .all(|l| l.split(',').count() == 16 && !l.contains(",,")),
+        lines.iter().all(|f| f.len() == 17 && !f.contains(&"")),
         "{csv}"
     );
+    // Bracketed rounds: original, discrimination, original, variation,
+    // original, batch, original — each method's original after is the next
+    // one's original before, and the original's own run is the first.
+    let run = |filter: &str, method: &str, round: &str| {
+        (lines.iter())
+            .find(|f| f[6] == filter && f[7] == method && f[8] == round)
+            .unwrap_or_else(|| panic!("{filter} {method} {round}:\n{csv}"))
+    };
+    for filter in ["gaussian", "mean", "bilateral", "median"] {
+        for round in ["0", "1"] {
+            let [o, d, v, b] =
+                ["original", "discrimination", "variation", "batch"].map(|m| run(filter, m, round));
+            assert_eq!(o[9], o[10], "{csv}");
+            assert_eq!(d[10], o[10], "{csv}");
+            assert_eq!(d[11], v[10], "{csv}");
+            assert_eq!(v[11], b[10], "{csv}");
+            assert_eq!(b[11], o[11], "{csv}");
+        }
+    }
     let bar = std::fs::read_to_string(out.join("entropy_colorbar.svg")).unwrap();
     assert!(bar.contains("<rect") && bar.contains("entropy (bits)"));
     assert!(md.contains("](entropy_colorbar.svg)"));
