@@ -468,8 +468,7 @@ pub type Case = (bool, String);
 
 /// "confirmed" when every case holds, "not confirmed" when none does, else "partly".
 pub fn verdict(cases: &[Case]) -> &'static str {
-    let holds = cases.iter().filter(|c| c.0).count();
-    match holds {
+    match holds(cases) {
         _ if cases.is_empty() => "**not tested** (no data)",
         h if h == cases.len() => "**confirmed**",
         0 => "**not confirmed**",
@@ -477,17 +476,22 @@ pub fn verdict(cases: &[Case]) -> &'static str {
     }
 }
 
+/// How many of a claim's cases hold.
+pub fn holds(cases: &[Case]) -> usize {
+    cases.iter().filter(|c| c.0).count()
+}
+
 /// A claim's line in a report: its verdict, under what condition, and every case.
 pub fn write_claim(md: &mut String, claim: &str, condition: &str, cases: &[Case]) {
-    let holds = cases.iter().filter(|c| c.0).count();
     let listed: Vec<String> = cases
         .iter()
         .map(|c| format!("{}{}", if c.0 { "✓ " } else { "✗ " }, c.1))
         .collect();
     let _ = writeln!(
         md,
-        "- *{claim}* ({condition}): {} — holds in {holds} of {}. {}",
+        "- *{claim}* ({condition}): {} — holds in {} of {}. {}",
         verdict(cases),
+        holds(cases),
         cases.len(),
         listed.join("; ")
     );

@@ -35,8 +35,10 @@ impl Ledger {
         cases: &[Case],
     ) {
         write_claim(md, claim, condition, cases);
-        let holds = cases.iter().filter(|c| c.0).count();
-        let cell = format!("{}, {holds} of {}", verdict(cases), cases.len());
+        let cell = match cases {
+            [] => verdict(cases).to_string(),
+            _ => format!("{}, {} of {}", verdict(cases), holds(cases), cases.len()),
+        };
         let at = match self.0.iter().position(|(c, _)| c == claim) {
             Some(at) => at,
             None => {

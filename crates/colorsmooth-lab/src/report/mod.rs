@@ -12,7 +12,7 @@ use colorsmooth::{Error, Filter, Method, Result};
 use crate::plot::Series;
 use crate::results::{
     Axes, Case, Config, Metric, PAPER_FILTERS, PAPER_SIGMA_C, Row, SCAN_SIZE, SWEEP_SEED, TieRole,
-    TieTiming, Timing, Variant, chart, fmt, mean_sd, median, quantile, run_key, verdict,
+    TieTiming, Timing, Variant, chart, fmt, holds, mean_sd, median, quantile, run_key, verdict,
     write_claim,
 };
 
@@ -250,7 +250,7 @@ pub fn write_report(
         if axes.quick { " (quick)" } else { "" }
     );
     let draws: BTreeSet<u64> = rows.iter().map(|r| r.setting.seed).collect();
-    let scans_only = rows.iter().all(|r| r.setting.size == SCAN_SIZE);
+    let scans_only = !rows.is_empty() && rows.iter().all(|r| r.setting.size == SCAN_SIZE);
     let _ = writeln!(
         md,
         "Scenes {} ({}), {} runs in `results.csv`, {} timed runs in `timings.csv`. This invocation took {elapsed_s:.0} s ({resumed} sweep groups resumed from an earlier run).\n",

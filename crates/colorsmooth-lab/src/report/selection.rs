@@ -115,11 +115,10 @@ impl Originals {
     fn degenerate(&self, r: &Row) -> Option<Degenerate> {
         let same_as_input = r.uqi.to_bits() == r.uqi_noisy.to_bits()
             && r.uqi_windowed.map(f64::to_bits) == r.uqi_windowed_noisy.map(f64::to_bits);
-        let nothing_below_threshold = r.config.threshold == Some(0.0);
         if r.smoothed == 0.0 || same_as_input {
             return Some(Degenerate::Identity);
         }
-        if nothing_below_threshold {
+        if r.config.threshold == Some(0.0) {
             return Some(match r.config.method {
                 Method::Discrimination => Degenerate::Identity,
                 _ => Degenerate::Original,
